@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(boldray VERSION 0.1.0 LANGUAGES CXX)
+
+include(CTest) # defines BUILD_TESTING (ON by default)
+
+option(BOLDRAY_WERROR "Treat compiler warnings as errors" OFF)
+option(BOLDRAY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# Warnings for every target of the project, as one interface target.
+add_library(boldray_warnings INTERFACE)
+add_library(boldray::warnings ALIAS boldray_warnings)
+target_compile_options(boldray_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wfloat-conversion
+$<$<BOOL:${BOLDRAY_WERROR}>:-Werror>)
+if(BOLDRAY_SANITIZE)
+  target_compile_options(boldray_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(boldray_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
+find_package(TBB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+# Colour maps are data: the build tree and the install tree find them beside the executable.
+set(BOLDRAY_DATA_DIR ${CMAKE_SOURCE_DIR}/data)
+
+add_subdirectory(src/boldray)
+add_subdirectory(apps/cli)
+
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

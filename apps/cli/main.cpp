@@ -1,0 +1,32 @@
+// boldray: volume ray casting of structural and functional MRI (NIfTI).
+
+#include <cstdio>
+#include <exception>
+
+#include "commands.h"
+#include "boldray/util/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"boldray — volume ray casting of structural MRI and 4D functional MRI (NIfTI)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "boldray 0.1.0");
+  boldray::cli::addInfoCommand(app);
+  boldray::cli::addRenderCommand(app);
+  boldray::cli::addSynthCommand(app);
+  boldray::cli::addDemoCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const boldray::Error& e) {
+    std::fprintf(stderr, "boldray: error: %s\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "boldray: error: out of memory\n");
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "boldray: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,103 @@
+#pragma once
+// Loading an anatomy + functional pair and turning command-line choices into a Scene: shared by
+// `render` and the main job (`demo`).
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "boldray/appearance/auto_defaults.h"
+#include "boldray/appearance/colormap.h"
+#include "boldray/render/camera.h"
+#include "boldray/render/scene.h"
+#include "boldray/volume/functional_series.h"
+
+namespace CLI {
+class App;
+}
+
+namespace boldray::cli {
+
+/// What to load and how.
+struct LoadOptions {
+  std::string anatPath;
+  std::string funcPath;                 ///< empty: no functional layer
+  TimePointStorage storage = TimePointStorage::Preload;
+  std::string align = "header";        ///< "header" (sform/qform) or "fit" (the paper's)
+  int baselineVolumes = 1;              ///< baseline = mean of the first N time points
+};
+
+/// Loaded volumes with the statistics their defaults come from.
+struct LoadedData {
+  Volume anatomy;
+  io::NiftiHeader anatomyHeader;
+  std::optional<FunctionalSeries> functional;
+  Volume baseline;
+  ActivityScale activity;
+  Warnings warnings;
+};
+
+/// Loads both files, applies the alignment, computes baseline and activity scale. Warns when
+/// the two volumes are in different spaces or do not overlap.
+LoadedData loadData(const LoadOptions& options);
+
+/// Appearance choices; empty optionals take the data-driven defaults.
+struct AppearanceOptions {
+  std::optional<std::pair<double, double>> window;
+  std::string anatomyColormap = "gray";
+  std::string functionalColormap = "red";
+  std::optional<double> threshold;
+  std::optional<double> maxActivity;
+  double anatomyOpacity = 0.08;
+  double functionalOpacity = 0.6;
+};
+
+/// Tables and colour maps a Scene points to; owns them so the Scene stays valid.
+struct SceneResources {
+  OpacityTable opacity;
+  Colormap anatomyColormap, functionalColormap;
+  Scene scene;
+};
+
+/// Builds the scene for `data` at time point `time` (functional pointers filled when present).
+std::unique_ptr<SceneResources> makeScene(LoadedData& data, const AppearanceOptions& options,
+                                          std::int64_t time);
+
+/// Points the scene's functional layer at time point `time`.
+void setTimePoint(SceneResources& resources, LoadedData& data, std::int64_t time);
+
+/// The time point with the most supra-threshold activity (a default worth looking at).
+std::int64_t mostActiveTimePoint(LoadedData& data, double threshold);
+
+/// Adds the load and appearance options shared by commands to `cmd`.
+void addLoadOptions(CLI::App& cmd, LoadOptions& options, bool anatomyRequired);
+void addAppearanceOptions(CLI::App& cmd, AppearanceOptions& options);
+
+/// Parses "WxH" (e.g. 512x512).
+std::pair<int, int> parseSize(const std::string& text);
+
+}  // namespace boldray::cli
+
+namespace boldray::cli {
+
+/// Camera and ray-casting choices shared by the rendering commands.
+struct ViewOptions {
+  std::string size = "512x512";
+  double azimuthDeg = 0, elevationDeg = 0, zoom = 1;
+  std::optional<std::pair<double, double>> panMm;
+  RenderParams params;
+  std::optional<std::vector<double>> background;
+  bool noOpacityCorrection = false;
+};
+
+void addViewOptions(CLI::App& cmd, ViewOptions& options);
+
+/// The render parameters and the camera that frames the anatomy, from the options.
+struct View {
+  int width = 0, height = 0;
+  OrbitCamera camera;
+  RenderParams params;
+};
+View makeView(const ViewOptions& options, const Grid& framedGrid, RenderMode mode);
+
+}  // namespace boldray::cli

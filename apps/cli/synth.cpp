@@ -1,0 +1,251 @@
+#include "synth.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <numbers>
+#include <vector>
+
+#include "boldray/io/file_bytes.h"
+#include "boldray/io/nifti_writer.h"
+#include "boldray/util/progress.h"
+#include "boldray/volume/volume.h"
+
+namespace boldray::cli {
+namespace {
+
+/// splitmix64 + Box–Muller: the same numbers from the same seed on every platform
+/// (std::normal_distribution is not specified bit for bit).
+class Random {
+ public:
+  explicit Random(std::uint64_t seed) : state_(seed) {}
+  std::uint64_t next() {
+    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return (static_cast<double>(next() >> 11) + 0.5) * 0x1.0p-53; }
+  double normal() {
+    if (hasSpare_) {
+      hasSpare_ = false;
+      return spare_;
+    }
+    const double r = std::sqrt(-2.0 * std::log(uniform())), phi = 2 * std::numbers::pi * uniform();
+    spare_ = r * std::sin(phi);
+    hasSpare_ = true;
+    return r * std::cos(phi);
+  }
+
+ private:
+  std::uint64_t state_;
+  double spare_ = 0;
+  bool hasSpare_ = false;
+};
+
+/// LAS storage (as scanners and FSL write), voxel box centred on `centreWorld`.
+Mat4 lasWorldFromVoxel(const std::int64_t dims[3], const double spacing[3], Vec3 centreWorld) {
+  Mat4 m = Mat4::identity();
+  m.m[0][0] = -spacing[0];
+  m.m[1][1] = spacing[1];
+  m.m[2][2] = spacing[2];
+  const Vec3 centreVoxel{(dims[0] - 1) / 2.0, (dims[1] - 1) / 2.0, (dims[2] - 1) / 2.0};
+  const Vec3 offset = centreWorld - m.transformVector(centreVoxel);
+  for (int a = 0; a < 3; ++a) m.m[a][3] = offset[a];
+  return m;
+}
+
+/// A head-like phantom in world mm when no real anatomy is installed: scalp shell, grey-matter
+/// rim, white-matter core, ventricles.
+double phantomValue(Vec3 p) {
+  auto ellipsoid = [](Vec3 q, Vec3 c, Vec3 r) {
+    const Vec3 d{(q.x - c.x) / r.x, (q.y - c.y) / r.y, (q.z - c.z) / r.z};
+    return std::sqrt(dot(d, d));
+  };
+  const Vec3 c{0, -18, 18};
+  const double head = ellipsoid(p, c, {78, 98, 80});
+  if (head > 1.0) return 0;
+  if (head > 0.93) return 700;  // scalp
+  if (head > 0.88) return 0;    // skull (dark on T1)
+  const double ventricle = std::min(ellipsoid(p, {-10, -10, 25}, {6, 22, 10}),
+                                    ellipsoid(p, {10, -10, 25}, {6, 22, 10}));
+  if (ventricle < 1.0) return 150;
+  const double folds = 0.04 * std::sin(p.x * 0.25) * std::sin(p.y * 0.22) * std::sin(p.z * 0.27);
+  return head + folds > 0.7 ? 420 : 620;  // grey rim, white core
+}
+
+/// SPM's canonical haemodynamic response (double gamma, peak ~5 s, undershoot ~15 s).
+double haemodynamicResponse(double t) {
+  if (t <= 0) return 0;
+  auto gammaPdf = [](double x, double shape) {
+    return std::exp((shape - 1) * std::log(x) - x - std::lgamma(shape));
+  };
+  return gammaPdf(t, 6) - gammaPdf(t, 16) / 6.0;
+}
+
+/// Block design convolved with the HRF, sampled at each TR, normalized to peak 1.
+std::vector<double> blockResponse(std::int64_t n, double tr, double periodS, double onsetS,
+                                  double durationS) {
+  const double dt = 0.1;
+  std::vector<double> out(static_cast<std::size_t>(n), 0.0);
+  double peak = 0;
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) * tr;
+    double s = 0;
+    for (double u = 0; u <= 32.0; u += dt) {
+      const double when = std::fmod(t - u + 100 * periodS, periodS);
+      if (t - u >= 0 && when >= onsetS && when < onsetS + durationS) s += haemodynamicResponse(u) * dt;
+    }
+    out[static_cast<std::size_t>(i)] = s;
+    peak = std::max(peak, s);
+  }
+  if (peak > 0)
+    for (double& v : out) v /= peak;
+  return out;
+}
+
+struct Blob {
+  Vec3 centreWorld;
+  double sigmaMm;
+  double amplitude;  // fraction of the baseline signal
+  int task;          // 0: task A, 1: task B, 2: either (default-mode deactivation)
+};
+
+std::vector<std::uint8_t> int16Bytes(const std::vector<std::int16_t>& v) {
+  std::vector<std::uint8_t> bytes(v.size() * 2);
+  std::memcpy(bytes.data(), v.data(), bytes.size());
+  return bytes;
+}
+
+std::int16_t toInt16(double v) {
+  return static_cast<std::int16_t>(std::clamp(std::lround(v), -32768L, 32767L));
+}
+
+}  // namespace
+
+DatasetShape datasetShape(int dataset) {
+  if (dataset == 1) return {{64, 64, 24}, {3.75, 3.75, 5.0}, 126, 3.0};
+  if (dataset == 2) return {{80, 80, 41}, {3.0, 3.0, 3.5}, 114, 2.5};
+  throw Error("--dataset: " + std::to_string(dataset) + " is not 1 or 2");
+}
+
+std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint64_t seed,
+                              const std::string& anatomySource, Warnings& warnings) {
+  const DatasetShape shape = datasetShape(dataset);
+  std::filesystem::create_directories(outDir);
+  Random random(seed);
+  const Vec3 brainCentreWorld{0, -18, 18};
+
+  // Structural: 256×256×128, 0.9×0.9×1.4 mm (a 230×230×179 mm field of view), LAS.
+  const std::int64_t anatDims[3] = {256, 256, 128};
+  const double anatSpacing[3] = {0.9, 0.9, 1.4};
+  const Mat4 anatWorldFromVoxel = lasWorldFromVoxel(anatDims, anatSpacing, brainCentreWorld);
+  std::optional<Volume> source;
+  std::string origin = "phantom";
+  if (!anatomySource.empty() && io::fileExists(anatomySource)) {
+    source = loadStructuralVolume(anatomySource, warnings);
+    origin = anatomySource;
+  }
+  Progress progress("synth", anatDims[2] + shape.timePoints);
+  std::vector<std::int16_t> anat(static_cast<std::size_t>(anatDims[0] * anatDims[1] * anatDims[2]));
+  for (std::int64_t k = 0, i = 0; k < anatDims[2]; ++k) {
+    for (std::int64_t y = 0; y < anatDims[1]; ++y)
+      for (std::int64_t x = 0; x < anatDims[0]; ++x, ++i) {
+        const Vec3 posWorld = anatWorldFromVoxel.transformPoint(
+            {static_cast<double>(x), static_cast<double>(y), static_cast<double>(k)});
+        double v = 0;
+        if (source) {
+          if (!sampleTrilinear(*source, source->grid.voxelFromWorld.transformPoint(posWorld), v)) v = 0;
+          v *= 4.0;  // uint8 0..255 → a T1-like int16 range 0..1020
+        } else {
+          v = phantomValue(posWorld);
+        }
+        if (v > 0) v += 6.0 * random.normal();
+        anat[static_cast<std::size_t>(i)] = toInt16(std::max(0.0, v));
+      }
+    progress.update(k + 1);
+  }
+  io::NiftiWriteSpec anatSpec;
+  anatSpec.dims = {anatDims[0], anatDims[1], anatDims[2]};
+  anatSpec.datatype = io::DataType::Int16;
+  anatSpec.worldFromVoxel = anatWorldFromVoxel;
+  anatSpec.description = "boldray synth dataset " + std::to_string(dataset) + " anatomy";
+  Volume anatVolume;
+  anatVolume.grid = Grid::make({anatDims[0], anatDims[1], anatDims[2]}, anatWorldFromVoxel);
+  anatVolume.voxels.assign(anat.begin(), anat.end());
+
+  // Functional: baseline = smoothed anatomy in EPI contrast, activation blobs, noise.
+  const Mat4 funcWorldFromVoxel =
+      lasWorldFromVoxel(shape.funcDims, shape.funcSpacingMm, brainCentreWorld + Vec3{1.5, -2.0, 4.0});
+  const std::int64_t nx = shape.funcDims[0], ny = shape.funcDims[1], nz = shape.funcDims[2];
+  const std::size_t perVolume = static_cast<std::size_t>(nx * ny * nz);
+  std::vector<double> baseline(perVolume, 0.0);
+  std::vector<Vec3> positions(perVolume);
+  for (std::int64_t k = 0, i = 0; k < nz; ++k)
+    for (std::int64_t y = 0; y < ny; ++y)
+      for (std::int64_t x = 0; x < nx; ++x, ++i) {
+        const Vec3 posVoxel{static_cast<double>(x), static_cast<double>(y), static_cast<double>(k)};
+        positions[i] = funcWorldFromVoxel.transformPoint(posVoxel);
+        // Box filter over the functional voxel: 3×3×3 anatomy samples.
+        double sum = 0;
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const Vec3 p = funcWorldFromVoxel.transformPoint(posVoxel + Vec3{dx / 3.0, dy / 3.0, dz / 3.0});
+              double v = 0;
+              if (sampleTrilinear(anatVolume, anatVolume.grid.voxelFromWorld.transformPoint(p), v)) sum += v;
+            }
+        const double a = sum / 27.0;
+        baseline[i] = a > 80 ? 450.0 + 0.6 * a : 25.0;
+      }
+  // Task A (left hand + vision) in 30 s blocks every 120 s from 30 s; task B (right hand +
+  // vision) from 90 s; the default-mode region deactivates during either task.
+  const std::vector<Blob> blobs = {
+      {{-38, -22, 56}, 6.0, 0.05, 1},  // left motor cortex: right-hand task
+      {{38, -22, 56}, 6.0, 0.05, 0},   // right motor cortex: left-hand task
+      {{-12, -88, 6}, 7.0, 0.04, 2},   // visual cortex, both tasks
+      {{12, -88, 6}, 7.0, 0.04, 2},
+      {{0, -55, 28}, 8.0, -0.03, 2},   // posterior cingulate (default mode): deactivation
+  };
+  const double tr = shape.trSeconds;
+  const std::vector<double> responseA = blockResponse(shape.timePoints, tr, 120, 30, 30);
+  const std::vector<double> responseB = blockResponse(shape.timePoints, tr, 120, 90, 30);
+  std::vector<double> responseEither(responseA.size());
+  for (std::size_t t = 0; t < responseA.size(); ++t)
+    responseEither[t] = std::max(responseA[t], responseB[t]);
+  std::vector<std::vector<double>> weights(blobs.size(), std::vector<double>(perVolume));
+  for (std::size_t b = 0; b < blobs.size(); ++b)
+    for (std::size_t i = 0; i < perVolume; ++i) {
+      const double d = length(positions[i] - blobs[b].centreWorld) / blobs[b].sigmaMm;
+      weights[b][i] = baseline[i] > 100 ? blobs[b].amplitude * std::exp(-0.5 * d * d) : 0.0;
+    }
+  std::vector<std::int16_t> func(perVolume * static_cast<std::size_t>(shape.timePoints));
+  for (std::int64_t t = 0; t < shape.timePoints; ++t) {
+    const auto tt = static_cast<std::size_t>(t);
+    for (std::size_t i = 0; i < perVolume; ++i) {
+      double change = 0;
+      for (std::size_t b = 0; b < blobs.size(); ++b) {
+        const double r = blobs[b].task == 0 ? responseA[tt] : blobs[b].task == 1 ? responseB[tt] : responseEither[tt];
+        change += weights[b][i] * r;
+      }
+      const double noiseSigma = baseline[i] > 100 ? 0.005 * baseline[i] : 3.0;
+      func[tt * perVolume + i] = toInt16(baseline[i] * (1 + change) + noiseSigma * random.normal());
+    }
+    progress.update(anatDims[2] + t + 1);
+  }
+  progress.finish();
+
+  io::NiftiWriteSpec funcSpec;
+  funcSpec.dims = {nx, ny, nz, shape.timePoints};
+  funcSpec.datatype = io::DataType::Int16;
+  funcSpec.worldFromVoxel = funcWorldFromVoxel;
+  funcSpec.repetitionTimeSeconds = tr;
+  funcSpec.description = "boldray synth dataset " + std::to_string(dataset) + " BOLD";
+  io::writeNifti(outDir + "/anat.nii.gz", anatSpec, int16Bytes(anat));
+  io::writeNifti(outDir + "/func.nii.gz", funcSpec, int16Bytes(func));
+  return "dataset " + std::to_string(dataset) + " (anatomy from " + origin + ", seed " +
+         std::to_string(seed) + ") in " + outDir;
+}
+
+}  // namespace boldray::cli

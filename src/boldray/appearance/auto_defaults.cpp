@@ -1,0 +1,50 @@
+#include "boldray/appearance/auto_defaults.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "boldray/volume/statistics.h"
+
+namespace boldray {
+
+Window defaultWindow(const Volume& volume, double calMin, double calMax) {
+  if (std::isfinite(calMin) && std::isfinite(calMax) && calMax > calMin) return {calMin, calMax};
+  const double fractions[2] = {kWindowLowFraction, kWindowHighFraction};
+  const auto p = percentilesOfNonZero(volume.voxels, fractions);
+  if (!(p[1] > p[0])) return {p[0] - 0.5, p[0] + 0.5};  // a constant image still shows
+  return {p[0], p[1]};
+}
+
+ActivityScale estimateActivityScale(FunctionalSeries& series, const Volume& baseline) {
+  const double top[1] = {0.98};
+  const double maskLevel = 0.2 * percentilesOfNonZero(baseline.voxels, top)[0];
+  std::vector<std::size_t> mask;
+  for (std::size_t i = 0; i < baseline.voxels.size(); ++i)
+    if (baseline.voxels[i] > maskLevel) mask.push_back(i);
+
+  const std::int64_t n = series.timePoints();
+  // Time point 0 is often the baseline itself (zero activity): sample from 1 on when possible.
+  const std::int64_t first = n > 1 ? 1 : 0;
+  const std::int64_t picks = std::min<std::int64_t>(16, n - first);
+  const std::size_t stride = std::max<std::size_t>(1, mask.size() * picks / 2'000'000);
+  std::vector<double> magnitudes;
+  for (std::int64_t k = 0; k < picks; ++k) {
+    const std::int64_t t = first + (picks > 1 ? k * (n - 1 - first) / (picks - 1) : 0);
+    const Volume& v = series.volumeAt(t);
+    for (std::size_t m = 0; m < mask.size(); m += stride)
+      magnitudes.push_back(std::abs(double(v.voxels[mask[m]]) - baseline.voxels[mask[m]]));
+  }
+  ActivityScale s;
+  if (magnitudes.empty()) return s;
+  // Most voxels are inactive at most times: the median |activity| is noise. For a
+  // zero-mean normal, median |x| = 0.6745 σ.
+  const double fractions[2] = {0.5, 0.9995};
+  const auto p = percentiles(std::move(magnitudes), fractions);
+  s.noiseSigma = p[0] / 0.6745;
+  s.threshold = kThresholdSigmas * s.noiseSigma;
+  s.maxMagnitude = std::max(p[1], 2.0 * s.threshold);
+  if (!(s.maxMagnitude > 0)) s.maxMagnitude = 1;
+  return s;
+}
+
+}  // namespace boldray

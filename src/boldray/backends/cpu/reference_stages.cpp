@@ -1,0 +1,106 @@
+#include "boldray/backends/cpu/reference_stages.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace boldray::cpu {
+
+RaySegment setupRay(const Ray& ray, const Grid& grid) {
+  // An affine map keeps the ray parameter: the same t is a world distance (mm) before and
+  // after mapping origin and direction into voxel space.
+  const Vec3 o = grid.voxelFromWorld.transformPoint(ray.originWorld);
+  const Vec3 d = grid.voxelFromWorld.transformVector(ray.directionWorld);
+  double t0 = 0, t1 = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    const double lo = -0.5, hi = static_cast<double>(grid.dims[a]) - 0.5;
+    if (d[a] == 0) {
+      if (o[a] < lo || o[a] > hi) return {};
+      continue;
+    }
+    double ta = (lo - o[a]) / d[a], tb = (hi - o[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  if (!(t1 > t0)) return {};
+  return {true, t0, t1};
+}
+
+Resampled resample(const Scene& scene, RenderMode mode, Vec3 posWorld) {
+  Resampled s;
+  if (mode != RenderMode::Functional && scene.anatomy.volume) {
+    const Grid& g = scene.anatomy.volume->grid;
+    s.anatomyInside =
+        sampleTrilinear(*scene.anatomy.volume, g.voxelFromWorld.transformPoint(posWorld), s.anatomy);
+  }
+  if (mode != RenderMode::Structural && scene.functional.current && scene.functional.baseline) {
+    const Grid& g = scene.functional.current->grid;
+    const Vec3 posVoxel = g.voxelFromWorld.transformPoint(posWorld);
+    double current = 0, baseline = 0;
+    if (sampleTrilinear(*scene.functional.current, posVoxel, current) &&
+        sampleTrilinear(*scene.functional.baseline, posVoxel, baseline))
+      s.activity = current - baseline;
+  }
+  return s;
+}
+
+ClassifiedSample classifyStructural(const StructuralLayer& layer, double value) {
+  // NaN ("no data") fails `contains` and stays transparent.
+  if (!layer.window.contains(value)) return {};
+  const double t = layer.window.normalize(value);
+  return {layer.opacityScale * layer.opacity->lookup(t), layer.colormap->lookup(t)};
+}
+
+ClassifiedSample classifyFunctional(const FunctionalLayer& layer, double activity) {
+  const double magnitude = std::abs(activity);
+  if (!(magnitude >= layer.threshold) || magnitude == 0) return {};
+  const double m = std::min(1.0, magnitude / layer.maxMagnitude);
+  return {layer.opacityScale * m, layer.colormap->lookup(m)};
+}
+
+void composite(Accumulator& acc, const Rgb& premultiplied, double alpha) {
+  const double transmit = 1.0 - acc.alpha;
+  acc.r += transmit * premultiplied.r;
+  acc.g += transmit * premultiplied.g;
+  acc.b += transmit * premultiplied.b;
+  acc.alpha += transmit * alpha;
+}
+
+Accumulator castRay(const Scene& scene, const RenderParams& params, const Ray& ray) {
+  Accumulator acc;
+  const Volume* box = params.mode == RenderMode::Functional ? scene.functional.current
+                                                            : scene.anatomy.volume;
+  if (!box) return acc;
+  const RaySegment seg = setupRay(ray, box->grid);
+  if (!seg.hit) return acc;
+  const Volume* spacingSource = scene.anatomy.volume ? scene.anatomy.volume : box;
+  const double stepMm = params.stepVoxels * spacingSource->grid.minSpacingMm();
+  const double stepRatio = params.opacityCorrection ? params.stepVoxels : 1.0;
+  const bool anatomyOn = params.mode != RenderMode::Functional;
+  const bool functionalOn = params.mode != RenderMode::Structural;
+
+  // Samples at the middle of each step: t = tEnter + (k + ½)·step.
+  for (double t = seg.tEnterMm + 0.5 * stepMm; t < seg.tExitMm; t += stepMm) {
+    const Vec3 posWorld = ray.originWorld + ray.directionWorld * t;
+    const Resampled s = resample(scene, params.mode, posWorld);
+    // Colours of the layers add at the colouring stage (paper: multiple properties per point).
+    double alpha = 0;
+    Rgb premultiplied;
+    auto add = [&](const ClassifiedSample& c) {
+      const double a = correctOpacity(c.alpha, stepRatio);
+      alpha += a;
+      premultiplied.r += static_cast<float>(a * c.colour.r);
+      premultiplied.g += static_cast<float>(a * c.colour.g);
+      premultiplied.b += static_cast<float>(a * c.colour.b);
+    };
+    if (anatomyOn && s.anatomyInside) add(classifyStructural(scene.anatomy, s.anatomy));
+    if (functionalOn && s.activity != 0) add(classifyFunctional(scene.functional, s.activity));
+    if (alpha <= 0) continue;
+    composite(acc, premultiplied, std::min(alpha, 1.0));
+    if (acc.alpha >= params.terminateAt) break;
+  }
+  return acc;
+}
+
+}  // namespace boldray::cpu

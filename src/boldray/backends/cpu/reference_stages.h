@@ -1,0 +1,54 @@
+#pragma once
+// The paper's pipeline as named stages (design.md): ray setup, resample, classify, colour,
+// composite. Scalar and double precision: the reference that faster paths are checked against.
+
+#include "boldray/render/camera.h"
+#include "boldray/render/scene.h"
+
+namespace boldray::cpu {
+
+/// Stage 1 output: the part of a ray inside the volume box, as world distances along it.
+struct RaySegment {
+  bool hit = false;
+  double tEnterMm = 0, tExitMm = 0;
+};
+
+/// Stage 1 — ray setup: intersects `ray` with the voxel box [-0.5, n-0.5]³ of `grid`
+/// (an oriented box in world space), slab by slab in the grid's voxel space.
+RaySegment setupRay(const Ray& ray, const Grid& grid);
+
+/// Stage 2 output: the values of every layer at one world point.
+struct Resampled {
+  bool anatomyInside = false;
+  double anatomy = 0;
+  double activity = 0;  ///< current − baseline; 0 outside the functional box ("no data")
+};
+
+/// Stage 2 — resample: trilinear at `posWorld` in each volume's own voxel space.
+Resampled resample(const Scene& scene, RenderMode mode, Vec3 posWorld);
+
+/// Stage 3 + 4 output: a sample's opacity and colour, colour not yet weighted by opacity.
+struct ClassifiedSample {
+  double alpha = 0;
+  Rgb colour;
+};
+
+/// Stages 3 and 4 for the anatomy: window, Gaussian opacity × scale, colour map.
+ClassifiedSample classifyStructural(const StructuralLayer& layer, double value);
+/// Stages 3 and 4 for the activity: threshold, magnitude, colour map × magnitude opacity.
+ClassifiedSample classifyFunctional(const FunctionalLayer& layer, double activity);
+
+/// Running front-to-back accumulation of one ray.
+struct Accumulator {
+  double r = 0, g = 0, b = 0;  ///< associated (opacity-weighted) colour
+  double alpha = 0;
+};
+
+/// Stage 5 — composite one sample of associated colour `premultiplied` and opacity `alpha`:
+/// C += (1 − A)·c, A += (1 − A)·α (paper, eq. 1–2).
+void composite(Accumulator& acc, const Rgb& premultiplied, double alpha);
+
+/// The whole pipeline for one ray.
+Accumulator castRay(const Scene& scene, const RenderParams& params, const Ray& ray);
+
+}  // namespace boldray::cpu

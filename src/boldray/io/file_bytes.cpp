@@ -1,0 +1,165 @@
+#include "boldray/io/file_bytes.h"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include "boldray/util/error.h"
+
+namespace boldray::io {
+namespace {
+
+struct FileCloser {
+  void operator()(std::FILE* f) const { std::fclose(f); }
+};
+using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
+
+FilePtr openForReading(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throwFileError(path, "", "is a folder, not a file");
+  FilePtr f(std::fopen(path.c_str(), "rb"));
+  if (!f) throwFileError(path, "", "cannot open for reading (missing or no permission)");
+  return f;
+}
+
+/// Streams the decompressed bytes of a gzip file (all members, as pigz writes them) into a
+/// callback until it returns false or the stream ends. Returns the number of bytes produced.
+template <typename Sink>
+std::int64_t inflateFile(const std::string& path, const char* field, Sink&& sink) {
+  FilePtr f = openForReading(path);
+  z_stream zs{};
+  if (inflateInit2(&zs, 16 + MAX_WBITS) != Z_OK) throw Error("zlib: cannot initialise inflate");
+  std::vector<std::uint8_t> in(1 << 18), out(1 << 18);
+  std::int64_t produced = 0;
+  bool wantMore = true;
+  bool streamEnded = false;
+  try {
+    while (wantMore) {
+      if (zs.avail_in == 0) {
+        const std::size_t n = std::fread(in.data(), 1, in.size(), f.get());
+        if (n == 0) break;
+        zs.next_in = in.data();
+        zs.avail_in = static_cast<uInt>(n);
+      }
+      if (streamEnded) {
+        // Another gzip member may follow (pigz, concatenated files); anything else ends the data.
+        if (zs.avail_in < 2 || zs.next_in[0] != 0x1f || zs.next_in[1] != 0x8b) break;
+        inflateReset(&zs);
+        streamEnded = false;
+      }
+      zs.next_out = out.data();
+      zs.avail_out = static_cast<uInt>(out.size());
+      const int rc = inflate(&zs, Z_NO_FLUSH);
+      if (rc != Z_OK && rc != Z_STREAM_END && rc != Z_BUF_ERROR) {
+        const std::string why = zs.msg ? zs.msg : "corrupt data";
+        throwFileError(path, field, "gzip stream is corrupt (" + why + ")");
+      }
+      const std::size_t got = out.size() - zs.avail_out;
+      produced += static_cast<std::int64_t>(got);
+      if (got > 0) wantMore = sink(out.data(), got);
+      if (rc == Z_STREAM_END) streamEnded = true;
+    }
+  } catch (...) {
+    inflateEnd(&zs);
+    throw;
+  }
+  inflateEnd(&zs);
+  return produced;
+}
+
+}  // namespace
+
+bool isGzipFile(const std::string& path) {
+  FilePtr f = openForReading(path);
+  unsigned char magic[2] = {0, 0};
+  return std::fread(magic, 1, 2, f.get()) == 2 && magic[0] == 0x1f && magic[1] == 0x8b;
+}
+
+bool fileExists(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(path, ec);
+}
+
+std::vector<std::uint8_t> readPrefix(const std::string& path, std::size_t maxBytes) {
+  std::vector<std::uint8_t> bytes;
+  bytes.reserve(maxBytes);
+  if (isGzipFile(path)) {
+    inflateFile(path, "header", [&](const std::uint8_t* p, std::size_t n) {
+      const std::size_t take = std::min(n, maxBytes - bytes.size());
+      bytes.insert(bytes.end(), p, p + take);
+      return bytes.size() < maxBytes;
+    });
+  } else {
+    FilePtr f = openForReading(path);
+    bytes.resize(maxBytes);
+    bytes.resize(std::fread(bytes.data(), 1, maxBytes, f.get()));
+  }
+  return bytes;
+}
+
+void readExact(const std::string& path, std::int64_t offset, std::span<std::uint8_t> out,
+               const char* field) {
+  const auto need = static_cast<std::int64_t>(out.size());
+  auto truncated = [&](std::int64_t have) {
+    throwFileError(path, field,
+                   "file is truncated: needs " + std::to_string(offset + need) +
+                       " bytes (data from byte " + std::to_string(offset) + "), has " +
+                       std::to_string(have));
+  };
+  if (!isGzipFile(path)) {
+    std::error_code ec;
+    const auto size = static_cast<std::int64_t>(std::filesystem::file_size(path, ec));
+    if (ec) throwFileError(path, field, "cannot read the file size");
+    if (size < offset + need) truncated(size);
+    FilePtr f = openForReading(path);
+    if (std::fseek(f.get(), static_cast<long>(offset), SEEK_SET) != 0 ||
+        std::fread(out.data(), 1, out.size(), f.get()) != out.size())
+      throwFileError(path, field, "read failed");
+    return;
+  }
+  std::int64_t skipped = 0, filled = 0;
+  // After the data is complete, read on a little so that zlib checks the member's CRC; a huge
+  // trailing stream (gzip bomb) is not followed.
+  std::int64_t trailingBudget = 1 << 20;
+  const std::int64_t produced = inflateFile(path, field, [&](const std::uint8_t* p, std::size_t n) {
+    auto len = static_cast<std::int64_t>(n);
+    if (skipped < offset) {
+      const std::int64_t s = std::min(len, offset - skipped);
+      skipped += s;
+      p += s;
+      len -= s;
+    }
+    const std::int64_t take = std::min(len, need - filled);
+    std::copy(p, p + take, out.data() + filled);
+    filled += take;
+    if (filled == need) trailingBudget -= len - take;
+    return filled < need || trailingBudget > 0;
+  });
+  if (filled < need) truncated(produced);
+}
+
+void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes) {
+  const std::string tmp = path + ".part";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throwFileError(path, "", "cannot open for writing");
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
+    if (!out) {
+      std::remove(tmp.c_str());
+      throwFileError(path, "", "write failed (disk full?)");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throwFileError(path, "", "cannot rename the temporary file into place: " + ec.message());
+  }
+}
+
+}  // namespace boldray::io

@@ -1,0 +1,32 @@
+#pragma once
+// Reading bytes from files that may be gzip-compressed. Compression is detected by the gzip
+// magic bytes, never by the file name, so `x.nii` holding gzip data and `x.nii.gz` holding
+// plain data both read correctly.
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace boldray::io {
+
+/// True when the file starts with the gzip magic (1f 8b).
+bool isGzipFile(const std::string& path);
+
+/// Up to `maxBytes` bytes from the start of the (decompressed) file; fewer when it is shorter.
+std::vector<std::uint8_t> readPrefix(const std::string& path, std::size_t maxBytes);
+
+/// Fills `out` with the (decompressed) file's bytes from `offset` on. Throws an Error naming
+/// `field` when the file ends early or its gzip stream is corrupt. Never reads more than
+/// offset + out.size() decompressed bytes, so a gzip bomb costs no more than the declared size.
+void readExact(const std::string& path, std::int64_t offset, std::span<std::uint8_t> out,
+               const char* field);
+
+/// Whether `path` exists as a regular file.
+bool fileExists(const std::string& path);
+
+/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so a
+/// reader never sees a half-written file under the final name.
+void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes);
+
+}  // namespace boldray::io

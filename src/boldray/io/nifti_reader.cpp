@@ -1,0 +1,117 @@
+#include "boldray/io/nifti_reader.h"
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+#include <filesystem>
+
+#include "boldray/io/file_bytes.h"
+
+namespace boldray::io {
+namespace {
+
+bool endsWith(const std::string& s, std::string_view suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+/// For a pair, the other file: `x.hdr` → `x.img` (or `x.img.gz`), and back.
+std::string siblingPath(const std::string& path, bool wantImage) {
+  std::string stem = path;
+  for (std::string_view ext : {".gz", ".hdr", ".img", ".nii"})
+    if (endsWith(stem, ext)) stem.resize(stem.size() - ext.size());
+  const std::string base = stem + (wantImage ? ".img" : ".hdr");
+  if (fileExists(base)) return base;
+  if (fileExists(base + ".gz")) return base + ".gz";
+  return base;
+}
+
+template <typename T>
+void convertTyped(std::span<const std::uint8_t> raw, float* out, bool scaled, double slope,
+                  double inter) {
+  const std::size_t n = raw.size() / sizeof(T);
+  for (std::size_t i = 0; i < n; ++i) {
+    T v;
+    std::memcpy(&v, raw.data() + i * sizeof(T), sizeof(T));
+    const double d = static_cast<double>(v);
+    out[i] = static_cast<float>(scaled ? d * slope + inter : d);
+  }
+}
+
+void swapBytes(std::span<std::uint8_t> data, int width) {
+  if (width == 1) return;
+  for (std::size_t i = 0; i + width <= data.size(); i += width)
+    std::reverse(data.begin() + i, data.begin() + i + width);
+}
+
+}  // namespace
+
+std::span<const std::uint8_t> NiftiImage::volumeBytes(std::int64_t t) const {
+  const std::int64_t size = info.header.voxelsPerVolume * bytesPerVoxel(info.header.datatype);
+  return std::span<const std::uint8_t>(data).subspan(t * size, size);
+}
+
+NiftiFileInfo readNiftiInfo(const std::string& path) {
+  NiftiFileInfo info;
+  info.headerPath = path;
+  std::vector<std::uint8_t> prefix = readPrefix(path, kMaxHeaderBytes);
+  // A `.img` named on the command line: its header lives beside it.
+  const bool looksLikeImage = endsWith(path, ".img") || endsWith(path, ".img.gz");
+  if (looksLikeImage) {
+    Warnings ignored;
+    bool parses = true;
+    try {
+      parseNiftiHeader(prefix, path, ignored);
+    } catch (const Error&) {
+      parses = false;
+    }
+    if (!parses) {
+      info.headerPath = siblingPath(path, false);
+      if (!fileExists(info.headerPath))
+        throwFileError(path, "", "an image file of a pair, but its header " + info.headerPath +
+                                     " does not exist");
+      prefix = readPrefix(info.headerPath, kMaxHeaderBytes);
+    }
+  }
+  info.header = parseNiftiHeader(prefix, info.headerPath, info.warnings);
+  if (info.header.singleFile) {
+    info.dataPath = info.headerPath;
+  } else {
+    info.dataPath = looksLikeImage ? path : siblingPath(info.headerPath, true);
+    if (!fileExists(info.dataPath))
+      throwFileError(info.headerPath, "magic",
+                     "header of a .hdr/.img pair, but the image file " + info.dataPath +
+                         " does not exist");
+  }
+  return info;
+}
+
+NiftiImage readNifti(const std::string& path, const ReadOptions& options) {
+  NiftiImage image;
+  image.info = readNiftiInfo(path);
+  const NiftiHeader& h = image.info.header;
+  if (h.dataBytes > options.maxDataBytes)
+    throwFileError(image.info.headerPath, "dim",
+                   "declares " + std::to_string(h.dataBytes) + " bytes of voxel data, more than "
+                   "the memory cap of " + std::to_string(options.maxDataBytes) + " bytes");
+  image.data.resize(static_cast<std::size_t>(h.dataBytes));
+  readExact(image.info.dataPath, h.voxOffset, image.data, "data");
+  const bool hostBig = std::endian::native == std::endian::big;
+  if (h.bigEndian != hostBig) swapBytes(image.data, bytesPerVoxel(h.datatype));
+  return image;
+}
+
+void convertToFloat(const NiftiHeader& h, std::span<const std::uint8_t> raw, float* out) {
+  const bool s = h.scalingApplies();
+  switch (h.datatype) {
+    case DataType::UInt8: return convertTyped<std::uint8_t>(raw, out, s, h.sclSlope, h.sclInter);
+    case DataType::Int8: return convertTyped<std::int8_t>(raw, out, s, h.sclSlope, h.sclInter);
+    case DataType::Int16: return convertTyped<std::int16_t>(raw, out, s, h.sclSlope, h.sclInter);
+    case DataType::UInt16: return convertTyped<std::uint16_t>(raw, out, s, h.sclSlope, h.sclInter);
+    case DataType::Int32: return convertTyped<std::int32_t>(raw, out, s, h.sclSlope, h.sclInter);
+    case DataType::UInt32: return convertTyped<std::uint32_t>(raw, out, s, h.sclSlope, h.sclInter);
+    case DataType::Float32: return convertTyped<float>(raw, out, s, h.sclSlope, h.sclInter);
+    case DataType::Float64: return convertTyped<double>(raw, out, s, h.sclSlope, h.sclInter);
+  }
+}
+
+}  // namespace boldray::io

@@ -1,0 +1,132 @@
+#include "boldray/io/nifti_writer.h"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+
+#include "boldray/io/file_bytes.h"
+#include "boldray/io/nifti_transform.h"
+#include "boldray/util/error.h"
+
+namespace boldray::io {
+namespace {
+
+class FieldWriter {
+ public:
+  FieldWriter(std::vector<std::uint8_t>& bytes, bool swap) : bytes_(bytes), swap_(swap) {}
+  template <typename T>
+  void put(std::size_t offset, T value) {
+    auto raw = std::bit_cast<std::array<std::uint8_t, sizeof(T)>>(value);
+    if (swap_) std::reverse(raw.begin(), raw.end());
+    std::memcpy(bytes_.data() + offset, raw.data(), sizeof(T));
+  }
+  void text(std::size_t offset, std::string_view s, std::size_t capacity) {
+    std::memcpy(bytes_.data() + offset, s.data(), std::min(s.size(), capacity - 1));
+  }
+
+ private:
+  std::vector<std::uint8_t>& bytes_;
+  bool swap_;
+};
+
+}  // namespace
+
+std::vector<std::uint8_t> encodeNifti(const NiftiWriteSpec& spec,
+                                      std::span<const std::uint8_t> voxels) {
+  if (spec.dims.empty() || spec.dims.size() > 7) throw Error("encodeNifti: 1 to 7 dims required");
+  const bool v1 = spec.version == 1;
+  const std::size_t headerSize = v1 ? 348 : 540;
+  const std::size_t offset = headerSize + 4;  // + extension flag bytes (all zero)
+  std::vector<std::uint8_t> out(spec.singleFile ? offset : offset, 0);
+  const bool swap = spec.bigEndian != (std::endian::native == std::endian::big);
+  FieldWriter w(out, swap);
+  const QformParams q = qformFromWorldFromVoxel(spec.worldFromVoxel);
+  std::array<double, 8> pixdim{q.qfac, q.spacing[0], q.spacing[1], q.spacing[2],
+                               spec.repetitionTimeSeconds, 0, 0, 0};
+  const int bitpix = 8 * bytesPerVoxel(spec.datatype);
+  const double voxOffset = spec.singleFile ? static_cast<double>(offset) : 0.0;
+  const auto ndim = static_cast<std::int64_t>(spec.dims.size());
+  if (v1) {
+    w.put<std::int32_t>(0, 348);
+    w.put<std::int16_t>(40, static_cast<std::int16_t>(ndim));
+    for (std::size_t i = 0; i < 7; ++i)
+      w.put<std::int16_t>(42 + 2 * i, static_cast<std::int16_t>(i < spec.dims.size() ? spec.dims[i] : 1));
+    w.put<std::int16_t>(70, static_cast<std::int16_t>(spec.datatype));
+    w.put<std::int16_t>(72, static_cast<std::int16_t>(bitpix));
+    for (int i = 0; i < 8; ++i) w.put<float>(76 + 4 * i, static_cast<float>(pixdim[i]));
+    w.put<float>(108, static_cast<float>(voxOffset));
+    w.put<float>(112, static_cast<float>(spec.sclSlope));
+    w.put<float>(116, static_cast<float>(spec.sclInter));
+    w.put<std::uint8_t>(123, static_cast<std::uint8_t>(spec.xyztUnits));
+    w.put<float>(124, static_cast<float>(spec.calMax));
+    w.put<float>(128, static_cast<float>(spec.calMin));
+    w.text(148, spec.description, 80);
+    w.put<std::int16_t>(252, static_cast<std::int16_t>(spec.qformCode));
+    w.put<std::int16_t>(254, static_cast<std::int16_t>(spec.sformCode));
+    for (int i = 0; i < 3; ++i) w.put<float>(256 + 4 * i, static_cast<float>(q.quatern[i]));
+    for (int i = 0; i < 3; ++i) w.put<float>(268 + 4 * i, static_cast<float>(q.qoffset[i]));
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c)
+        w.put<float>(280 + 16 * r + 4 * c, static_cast<float>(spec.worldFromVoxel.m[r][c]));
+    w.text(344, spec.singleFile ? "n+1" : "ni1", 4);
+  } else {
+    w.put<std::int32_t>(0, 540);
+    w.text(4, spec.singleFile ? "n+2" : "ni2", 4);
+    static constexpr std::uint8_t kTail[4] = {'\r', '\n', 0x1a, '\n'};
+    std::memcpy(out.data() + 8, kTail, 4);
+    w.put<std::int16_t>(12, static_cast<std::int16_t>(spec.datatype));
+    w.put<std::int16_t>(14, static_cast<std::int16_t>(bitpix));
+    w.put<std::int64_t>(16, ndim);
+    for (std::size_t i = 0; i < 7; ++i)
+      w.put<std::int64_t>(24 + 8 * i, i < spec.dims.size() ? spec.dims[i] : 1);
+    for (int i = 0; i < 8; ++i) w.put<double>(104 + 8 * i, pixdim[i]);
+    w.put<std::int64_t>(168, static_cast<std::int64_t>(voxOffset));
+    w.put<double>(176, spec.sclSlope);
+    w.put<double>(184, spec.sclInter);
+    w.put<double>(192, spec.calMax);
+    w.put<double>(200, spec.calMin);
+    w.text(240, spec.description, 80);
+    w.put<std::int32_t>(344, spec.qformCode);
+    w.put<std::int32_t>(348, spec.sformCode);
+    for (int i = 0; i < 3; ++i) w.put<double>(352 + 8 * i, q.quatern[i]);
+    for (int i = 0; i < 3; ++i) w.put<double>(376 + 8 * i, q.qoffset[i]);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) w.put<double>(400 + 32 * r + 8 * c, spec.worldFromVoxel.m[r][c]);
+    w.put<std::int32_t>(500, spec.xyztUnits);
+  }
+  if (!spec.singleFile) return out;
+  const std::size_t width = static_cast<std::size_t>(bytesPerVoxel(spec.datatype));
+  out.insert(out.end(), voxels.begin(), voxels.end());
+  if (swap && width > 1)
+    for (std::size_t i = offset; i + width <= out.size(); i += width)
+      std::reverse(out.begin() + i, out.begin() + i + width);
+  return out;
+}
+
+std::vector<std::uint8_t> gzipCompress(std::span<const std::uint8_t> bytes, int level) {
+  z_stream zs{};
+  if (deflateInit2(&zs, level, Z_DEFLATED, 16 + MAX_WBITS, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+    throw Error("zlib: cannot initialise deflate");
+  std::vector<std::uint8_t> out(deflateBound(&zs, static_cast<uLong>(bytes.size())) + 64);
+  zs.next_in = const_cast<Bytef*>(bytes.data());
+  zs.avail_in = static_cast<uInt>(bytes.size());
+  zs.next_out = out.data();
+  zs.avail_out = static_cast<uInt>(out.size());
+  const int rc = deflate(&zs, Z_FINISH);
+  out.resize(zs.total_out);
+  deflateEnd(&zs);
+  if (rc != Z_STREAM_END) throw Error("zlib: deflate failed");
+  return out;
+}
+
+void writeNifti(const std::string& path, const NiftiWriteSpec& spec,
+                std::span<const std::uint8_t> voxels) {
+  std::vector<std::uint8_t> bytes = encodeNifti(spec, voxels);
+  const bool gz = path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0;
+  if (gz) bytes = gzipCompress(bytes, 3);
+  writeFileAtomically(path, bytes);
+}
+
+}  // namespace boldray::io

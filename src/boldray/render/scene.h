@@ -1,0 +1,51 @@
+#pragma once
+// Plain data shared by every backend (OSPRay's *Shared.h): what to draw and how. Backends read
+// the same numbers, so the reference and fast renderers agree by construction of their inputs.
+
+#include <string_view>
+
+#include "boldray/appearance/colormap.h"
+#include "boldray/appearance/transfer_function.h"
+#include "boldray/volume/volume.h"
+
+namespace boldray {
+
+/// The paper's three pipeline states.
+enum class RenderMode { Structural, Functional, Combined };
+std::string_view renderModeName(RenderMode mode);
+
+/// The anatomy layer: volume, window, opacity and colour.
+struct StructuralLayer {
+  const Volume* volume = nullptr;
+  Window window;
+  double opacityScale = 0.1;           ///< peak opacity per one-voxel step
+  const OpacityTable* opacity = nullptr;
+  const Colormap* colormap = nullptr;
+};
+
+/// The activity layer: activity = current − baseline, per world point.
+struct FunctionalLayer {
+  const Volume* current = nullptr;     ///< the time point being shown
+  const Volume* baseline = nullptr;    ///< same grid as `current`
+  double threshold = 0;                ///< |activity| below this is transparent
+  double maxMagnitude = 1;             ///< |activity| shown at full colour and opacity
+  double opacityScale = 0.5;           ///< opacity per one-voxel step at full magnitude
+  const Colormap* colormap = nullptr;  ///< over normalized magnitude (paper: red ramp)
+};
+
+/// Everything a backend draws.
+struct Scene {
+  StructuralLayer anatomy;
+  FunctionalLayer functional;
+};
+
+/// How to cast the rays.
+struct RenderParams {
+  RenderMode mode = RenderMode::Structural;
+  double stepVoxels = 1.0;         ///< sample spacing in units of the structural min spacing
+  double terminateAt = 0.99;       ///< early ray termination once opacity reaches this
+  bool opacityCorrection = true;   ///< α' = 1 − (1 − α)^stepVoxels
+  Rgb background{0, 0, 0};
+};
+
+}  // namespace boldray

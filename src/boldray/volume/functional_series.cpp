@@ -1,0 +1,70 @@
+#include "boldray/volume/functional_series.h"
+
+namespace boldray {
+
+FunctionalSeries FunctionalSeries::load(const std::string& path, TimePointStorage storage,
+                                        Warnings& warnings, const io::ReadOptions& options) {
+  io::NiftiImage image = io::readNifti(path, options);
+  warnings.insert(warnings.end(), image.info.warnings.begin(), image.info.warnings.end());
+  Grid grid = gridFromHeader(image.header(), path, warnings);
+  return FunctionalSeries(std::move(image), grid, storage);
+}
+
+FunctionalSeries::FunctionalSeries(io::NiftiImage image, Grid grid, TimePointStorage storage)
+    : raw_(std::move(image)), grid_(grid), storage_(storage) {
+  const io::NiftiHeader& h = raw_.header();
+  timePoints_ = h.volumes;
+  trSeconds_ = h.repetitionTimeSeconds();
+  toffsetSeconds_ = std::isfinite(h.toffset) ? h.toffset * h.secondsPerTimeUnit() : 0.0;
+  if (storage_ == TimePointStorage::Preload) {
+    preloaded_.reserve(static_cast<std::size_t>(timePoints_));
+    for (std::int64_t t = 0; t < timePoints_; ++t)
+      preloaded_.push_back(volumeFromImage(raw_, t, grid_));
+    raw_.data = {};  // the converted copies are all that is needed now
+    raw_.data.shrink_to_fit();
+  }
+}
+
+const Volume& FunctionalSeries::volumeAt(std::int64_t t) {
+  if (t < 0 || t >= timePoints_)
+    throw Error("time point " + std::to_string(t) + " is outside 0.." +
+                std::to_string(timePoints_ - 1));
+  if (storage_ == TimePointStorage::Preload) return preloaded_[static_cast<std::size_t>(t)];
+  if (cachedTime_ != t) {
+    cache_ = volumeFromImage(raw_, t, grid_);
+    cachedTime_ = t;
+  }
+  return cache_;
+}
+
+Volume FunctionalSeries::meanVolume(std::int64_t first, std::int64_t count) {
+  if (count < 1 || first < 0 || first + count > timePoints_)
+    throw Error("baseline volumes " + std::to_string(first) + ".." +
+                std::to_string(first + count - 1) + " are outside the run (0.." +
+                std::to_string(timePoints_ - 1) + ")");
+  Volume mean;
+  mean.grid = grid_;
+  std::vector<double> sum(static_cast<std::size_t>(grid_.voxelCount()), 0.0);
+  for (std::int64_t t = first; t < first + count; ++t) {
+    const Volume& v = volumeAt(t);
+    for (std::size_t i = 0; i < sum.size(); ++i) sum[i] += v.voxels[i];
+  }
+  mean.voxels.resize(sum.size());
+  for (std::size_t i = 0; i < sum.size(); ++i)
+    mean.voxels[i] = static_cast<float>(sum[i] / static_cast<double>(count));
+  return mean;
+}
+
+void FunctionalSeries::setGrid(const Grid& grid) {
+  grid_ = grid;
+  for (Volume& v : preloaded_) v.grid = grid;
+  cache_.grid = grid;
+}
+
+std::int64_t FunctionalSeries::heldBytes() const {
+  std::int64_t bytes = static_cast<std::int64_t>(raw_.data.size());
+  for (const Volume& v : preloaded_) bytes += static_cast<std::int64_t>(v.voxels.size() * 4);
+  return bytes + static_cast<std::int64_t>(cache_.voxels.size() * 4);
+}
+
+}  // namespace boldray

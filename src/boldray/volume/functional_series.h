@@ -1,0 +1,58 @@
+#pragma once
+// A 4D functional run: one Grid, many time points, held in one of the paper's two ways
+// (Tables 1–2): all converted at load (preload) or converted when the time point changes
+// (on demand).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "boldray/volume/volume.h"
+
+namespace boldray {
+
+/// How the time points of a run are held in memory.
+enum class TimePointStorage {
+  Preload,   ///< every time point converted to float at load
+  OnDemand,  ///< raw voxels kept; the current time point converted when it changes
+};
+
+/// A functional series with its timing.
+class FunctionalSeries {
+ public:
+  /// Reads a 3D or 4D NIfTI file (a 3D file is a run of one time point: a statistical map).
+  static FunctionalSeries load(const std::string& path, TimePointStorage storage,
+                               Warnings& warnings, const io::ReadOptions& options = {});
+  /// Wraps an image already read.
+  FunctionalSeries(io::NiftiImage image, Grid grid, TimePointStorage storage);
+
+  const Grid& grid() const { return grid_; }
+  std::int64_t timePoints() const { return timePoints_; }
+  TimePointStorage storage() const { return storage_; }
+  /// Seconds between time points (0 when the header does not say).
+  double repetitionTimeSeconds() const { return trSeconds_; }
+  /// Time of time point `t`, in seconds from the first volume (toffset + t·TR).
+  double timeOfSeconds(std::int64_t t) const { return toffsetSeconds_ + trSeconds_ * t; }
+
+  /// Render-ready volume at time point `t` (0-based; throws when out of range). On demand, this
+  /// converts into a cache: the reference stays valid until the next call with another `t`.
+  const Volume& volumeAt(std::int64_t t);
+  /// Voxel-wise mean of time points [first, first + count).
+  Volume meanVolume(std::int64_t first, std::int64_t count);
+  /// Moves the grid (e.g. to the paper's "fit" alignment); all time points follow.
+  void setGrid(const Grid& grid);
+  /// Bytes held for voxel data (raw and converted), for the memory report.
+  std::int64_t heldBytes() const;
+
+ private:
+  io::NiftiImage raw_;  // kept on demand only
+  Grid grid_;
+  TimePointStorage storage_;
+  std::int64_t timePoints_ = 0;
+  double trSeconds_ = 0, toffsetSeconds_ = 0;
+  std::vector<Volume> preloaded_;
+  Volume cache_;
+  std::int64_t cachedTime_ = -1;
+};
+
+}  // namespace boldray
