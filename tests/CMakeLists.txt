@@ -1,1 +1,26 @@
-# tests added below
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(boldray_test_support STATIC support/test_support.cpp)
+target_include_directories(boldray_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(boldray_test_support PUBLIC boldray::cpu GTest::gtest nlohmann_json::nlohmann_json
+                                                  PRIVATE boldray::warnings)
+target_compile_definitions(boldray_test_support PUBLIC
+  BOLDRAY_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  BOLDRAY_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
+  BOLDRAY_EXECUTABLE="$<TARGET_FILE:boldray>")
+
+# One executable per folder of tests, mirroring src/.
+function(boldray_add_test_executable name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE boldray_test_support GTest::gtest_main boldray::warnings)
+  add_dependencies(${name} boldray)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+boldray_add_test_executable(boldray_unit_tests
+  unit/math_test.cpp unit/nifti_read_test.cpp unit/nifti_errors_test.cpp unit/nibabel_oracle_test.cpp
+  unit/alignment_test.cpp unit/sampler_test.cpp unit/appearance_test.cpp)
+boldray_add_test_executable(boldray_render_tests
+  render/analytic_test.cpp render/functional_test.cpp render/golden_test.cpp)
+boldray_add_test_executable(boldray_cli_tests cli/cli_test.cpp)

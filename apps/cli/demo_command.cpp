@@ -55,8 +55,9 @@ void runDemo(const DemoOptions& o) {
 
   ViewOptions still;
   still.size = o.size;
-  still.azimuthDeg = 135;  // from the left, behind: motor and visual activation both in view
+  still.azimuthDeg = 135;  // from the right, behind: motor and visual activation both in view
   still.elevationDeg = 25;
+  still.zoom = 1.5;  // the box fits at zoom 1; the brain inside it is smaller
   const std::string imagesDir = o.out + "/images";
   fs::create_directories(imagesDir);
   for (RenderMode mode : {RenderMode::Structural, RenderMode::Functional, RenderMode::Combined}) {
@@ -99,13 +100,14 @@ void runDemo(const DemoOptions& o) {
       progress.update(t + 1);
     }
   }
-  std::printf("boldray demo: dataset %d, %lld time points (TR %.2f s), threshold %.4g\n",
-              o.dataset, static_cast<long long>(n), data.functional->repetitionTimeSeconds(),
+  std::printf("boldray demo: dataset %d, %lld time points (TR %.2f s), threshold %.4g\n", o.dataset,
+              static_cast<long long>(n), data.functional->repetitionTimeSeconds(),
               resources->scene.functional.threshold);
   std::printf("  modes (time point %lld): %s/{structural,functional,combined}.png\n",
               static_cast<long long>(active), imagesDir.c_str());
   std::printf("  turntable: %s/frame_000..%03d.png\n", turnDir.c_str(), o.turntableFrames - 1);
-  std::printf("  time series: %s/t_000..%03lld.png\n", seriesDir.c_str(), static_cast<long long>(n - 1));
+  std::printf("  time series: %s/t_000..%03lld.png\n", seriesDir.c_str(),
+              static_cast<long long>(n - 1));
   std::printf("  took %.1f s\n", secondsSince(start));
 }
 
@@ -113,12 +115,16 @@ void runDemo(const DemoOptions& o) {
 
 void addDemoCommand(CLI::App& app) {
   auto o = std::make_shared<DemoOptions>();
-  CLI::App* cmd = app.add_subcommand("demo", "The main job: default data -> all three modes, a turntable and the whole run as PNGs");
+  CLI::App* cmd = app.add_subcommand(
+      "demo",
+      "The main job: default data -> all three modes, a turntable and the whole run as PNGs");
   cmd->add_option("--out", o->out, "Output folder (data are made in OUT/data when missing)");
   cmd->add_option("--size", o->size, "Size of the mode and turntable images");
   cmd->add_option("--series-size", o->seriesSize, "Size of the time-series images");
-  cmd->add_option("--dataset", o->dataset, "Default dataset (1 or 2)")->check(CLI::IsMember({1, 2}));
-  cmd->add_option("--turntable-frames", o->turntableFrames, "Frames in one turn")->check(CLI::Range(1, 3600));
+  cmd->add_option("--dataset", o->dataset, "Default dataset (1 or 2)")
+      ->check(CLI::IsMember({1, 2}));
+  cmd->add_option("--turntable-frames", o->turntableFrames, "Frames in one turn")
+      ->check(CLI::Range(1, 3600));
   cmd->callback([o] { runDemo(*o); });
 }
 

@@ -83,7 +83,8 @@ void runInfo(const InfoOptions& o) {
 
 void addInfoCommand(CLI::App& app) {
   auto o = std::make_shared<InfoOptions>();
-  CLI::App* cmd = app.add_subcommand("info", "Show a NIfTI file's header, transform and orientation");
+  CLI::App* cmd =
+      app.add_subcommand("info", "Show a NIfTI file's header, transform and orientation");
   cmd->add_option("file", o->path, "NIfTI file (.nii, .nii.gz, .hdr/.img)")->required();
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->callback([o] { runInfo(*o); });

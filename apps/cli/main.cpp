@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <exception>
 
-#include "commands.h"
 #include "boldray/util/error.h"
+#include "commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"boldray — volume ray casting of structural MRI and 4D functional MRI (NIfTI)"};

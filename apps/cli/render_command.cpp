@@ -20,8 +20,8 @@ struct RenderCommandOptions {
 };
 
 void runRender(const RenderCommandOptions& o) {
-  const RenderMode mode = o.mode.value_or(o.load.funcPath.empty() ? RenderMode::Structural
-                                                                  : RenderMode::Combined);
+  const RenderMode mode =
+      o.mode.value_or(o.load.funcPath.empty() ? RenderMode::Structural : RenderMode::Combined);
   if (mode != RenderMode::Structural && o.load.funcPath.empty())
     throw Error(std::string("--mode ") + std::string(renderModeName(mode)) + " needs --func FILE");
   LoadedData data = loadData(o.load);
@@ -40,7 +40,8 @@ void runRender(const RenderCommandOptions& o) {
   cpu::ReferenceRenderer renderer;
   const auto start = std::chrono::steady_clock::now();
   renderer.render(resources->scene, view.camera, view.params, frame);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   io::writePng(o.output, toRgb8(frame));
   std::fprintf(stderr, "%s: %s mode", o.output.c_str(), std::string(renderModeName(mode)).c_str());
   if (data.functional)
@@ -58,12 +59,16 @@ void printWarnings(const std::vector<std::string>& warnings) {
 
 void addRenderCommand(CLI::App& app) {
   auto o = std::make_shared<RenderCommandOptions>();
-  CLI::App* cmd = app.add_subcommand("render", "Ray cast the anatomy and/or activity into a PNG image");
+  CLI::App* cmd =
+      app.add_subcommand("render", "Ray cast the anatomy and/or activity into a PNG image");
   addLoadOptions(*cmd, o->load, true);
-  cmd->add_option("--mode", o->mode, "structural, functional or combined (default: combined with --func, else structural)")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, RenderMode>{
-          {"structural", RenderMode::Structural}, {"functional", RenderMode::Functional},
-          {"combined", RenderMode::Combined}}));
+  cmd->add_option(
+         "--mode", o->mode,
+         "structural, functional or combined (default: combined with --func, else structural)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, RenderMode>{{"structural", RenderMode::Structural},
+                                            {"functional", RenderMode::Functional},
+                                            {"combined", RenderMode::Combined}}));
   cmd->add_option("--time", o->time, "Time point, 0-based (default: the most active one)");
   addAppearanceOptions(*cmd, o->appearance);
   addViewOptions(*cmd, o->view);

@@ -35,25 +35,29 @@ LoadedData loadData(const LoadOptions& options) {
   FunctionalSeries& f = *data.functional;
   const Grid& anat = data.anatomy.grid;
   if (options.align == "fit") {
-    f.setGrid(Grid::make(f.grid().dims, fitWorldFromVoxel(f.grid().dims, anat.dims, anat.worldFromVoxel),
+    f.setGrid(Grid::make(f.grid().dims,
+                         fitWorldFromVoxel(f.grid().dims, anat.dims, anat.worldFromVoxel),
                          TransformSource::Fit));
   } else if (options.align != "header") {
     throw Error("--align: '" + options.align + "' is not 'header' or 'fit'");
   } else {
     const Grid& func = f.grid();
-    const bool bothPlaced = anat.source != TransformSource::Pixdim && func.source != TransformSource::Pixdim;
+    const bool bothPlaced =
+        anat.source != TransformSource::Pixdim && func.source != TransformSource::Pixdim;
     if (bothPlaced && anat.transformCode != func.transformCode)
-      data.warnings.push_back("WARNING: the anatomy and functional transforms name different "
-                              "spaces (codes " + std::to_string(anat.transformCode) + " and " +
-                              std::to_string(func.transformCode) +
-                              "); the overlay is only right if both are in the same space");
+      data.warnings.push_back(
+          "WARNING: the anatomy and functional transforms name different "
+          "spaces (codes " +
+          std::to_string(anat.transformCode) + " and " + std::to_string(func.transformCode) +
+          "); the overlay is only right if both are in the same space");
     const auto [alo, ahi] = worldBounds(anat);
     const auto [flo, fhi] = worldBounds(func);
     bool overlap = true;
     for (int a = 0; a < 3; ++a) overlap = overlap && flo[a] < ahi[a] && alo[a] < fhi[a];
     if (!overlap)
-      data.warnings.push_back("WARNING: the functional volume does not overlap the anatomy in "
-                              "world space; nothing of it will show (try --align fit)");
+      data.warnings.push_back(
+          "WARNING: the functional volume does not overlap the anatomy in "
+          "world space; nothing of it will show (try --align fit)");
   }
   const int n = std::clamp<int>(options.baselineVolumes, 1, static_cast<int>(f.timePoints()));
   data.baseline = f.meanVolume(0, n);
@@ -68,9 +72,9 @@ std::unique_ptr<SceneResources> makeScene(LoadedData& data, const AppearanceOpti
   r->functionalColormap = loadColormap(o.functionalColormap);
   StructuralLayer& a = r->scene.anatomy;
   a.volume = &data.anatomy;
-  a.window = o.window ? Window{o.window->first, o.window->second}
-                      : defaultWindow(data.anatomy, data.anatomyHeader.calMin,
-                                      data.anatomyHeader.calMax);
+  a.window =
+      o.window ? Window{o.window->first, o.window->second}
+               : defaultWindow(data.anatomy, data.anatomyHeader.calMin, data.anatomyHeader.calMax);
   if (!(a.window.max > a.window.min)) throw Error("--window: MAX must be greater than MIN");
   a.opacityScale = o.anatomyOpacity;
   a.opacity = &r->opacity;
@@ -108,29 +112,41 @@ std::int64_t mostActiveTimePoint(LoadedData& data, double threshold) {
 }
 
 void addLoadOptions(CLI::App& cmd, LoadOptions& o, bool anatomyRequired) {
-  auto* anat = cmd.add_option("--anat", o.anatPath, "Structural (anatomical) NIfTI file: .nii, .nii.gz, .hdr/.img");
+  auto* anat = cmd.add_option("--anat", o.anatPath,
+                              "Structural (anatomical) NIfTI file: .nii, .nii.gz, .hdr/.img");
   if (anatomyRequired) anat->required();
   cmd.add_option("--func", o.funcPath, "Functional NIfTI file: 4D BOLD run (or a 3D map)");
-  cmd.add_option("--storage", o.storage, "How time points are held: preload (all converted at load) or ondemand")
+  cmd.add_option("--storage", o.storage,
+                 "How time points are held: preload (all converted at load) or ondemand")
       ->transform(CLI::CheckedTransformer(std::map<std::string, TimePointStorage>{
           {"preload", TimePointStorage::Preload}, {"ondemand", TimePointStorage::OnDemand}}));
-  cmd.add_option("--align", o.align, "World alignment: header (sform/qform, default) or fit (the paper's: stretch the functional box onto the anatomy's)")
+  cmd.add_option("--align", o.align,
+                 "World alignment: header (sform/qform, default) or fit (the paper's: stretch the "
+                 "functional box onto the anatomy's)")
       ->check(CLI::IsMember({"header", "fit"}));
-  cmd.add_option("--baseline", o.baselineVolumes, "Baseline = mean of the first N time points (default 1: the paper's first volume)")
+  cmd.add_option("--baseline", o.baselineVolumes,
+                 "Baseline = mean of the first N time points (default 1: the paper's first volume)")
       ->check(CLI::PositiveNumber);
 }
 
 void addAppearanceOptions(CLI::App& cmd, AppearanceOptions& o) {
-  cmd.add_option("--window", o.window, "Anatomy intensity window MIN,MAX (default: header cal_min/cal_max, else 2nd-99.8th percentile of non-zero voxels)")
+  cmd.add_option("--window", o.window,
+                 "Anatomy intensity window MIN,MAX (default: header cal_min/cal_max, else "
+                 "2nd-99.8th percentile of non-zero voxels)")
       ->delimiter(',');
   cmd.add_option("--cmap", o.anatomyColormap, "Anatomy colour map (data/colormaps/NAME.json)");
-  cmd.add_option("--func-cmap", o.functionalColormap, "Activation colour map over normalized |activity|");
-  cmd.add_option("--threshold", o.threshold, "|activity| below this shows nothing (default: 3.5 x the robust noise sigma)")
+  cmd.add_option("--func-cmap", o.functionalColormap,
+                 "Activation colour map over normalized |activity|");
+  cmd.add_option("--threshold", o.threshold,
+                 "|activity| below this shows nothing (default: 3.5 x the robust noise sigma)")
       ->check(CLI::NonNegativeNumber);
-  cmd.add_option("--max-activity", o.maxActivity, "|activity| shown at full colour (default: 99.95th percentile)")
+  cmd.add_option("--max-activity", o.maxActivity,
+                 "|activity| shown at full colour (default: 99.95th percentile)")
       ->check(CLI::PositiveNumber);
-  cmd.add_option("--opacity", o.anatomyOpacity, "Anatomy peak opacity per voxel step")->check(CLI::Range(0.0, 1.0));
-  cmd.add_option("--func-opacity", o.functionalOpacity, "Activation opacity per voxel step at full magnitude")
+  cmd.add_option("--opacity", o.anatomyOpacity, "Anatomy peak opacity per voxel step")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd.add_option("--func-opacity", o.functionalOpacity,
+                 "Activation opacity per voxel step at full magnitude")
       ->check(CLI::Range(0.0, 1.0));
 }
 
@@ -149,18 +165,24 @@ namespace boldray::cli {
 
 void addViewOptions(CLI::App& cmd, ViewOptions& o) {
   cmd.add_option("--size", o.size, "Image size WIDTHxHEIGHT");
-  cmd.add_option("--azimuth", o.azimuthDeg, "Degrees about the superior axis (0: from anterior, 90: from the right)");
-  cmd.add_option("--elevation", o.elevationDeg, "Degrees above the axial plane")->check(CLI::Range(-89.9, 89.9));
+  cmd.add_option("--azimuth", o.azimuthDeg,
+                 "Degrees about the superior axis (0: from anterior, 90: from the right)");
+  cmd.add_option("--elevation", o.elevationDeg, "Degrees above the axial plane")
+      ->check(CLI::Range(-89.9, 89.9));
   cmd.add_option("--zoom", o.zoom, "Zoom factor (>1 closer)")->check(CLI::PositiveNumber);
   cmd.add_option("--pan", o.panMm, "Pan RIGHT,UP in mm")->delimiter(',');
-  cmd.add_option("--step", o.params.stepVoxels, "Sampling step in voxels of the anatomy's smallest spacing")
+  cmd.add_option("--step", o.params.stepVoxels,
+                 "Sampling step in voxels of the anatomy's smallest spacing")
       ->check(CLI::Range(0.05, 16.0));
-  cmd.add_option("--terminate-at", o.params.terminateAt, "Early ray termination opacity (1 = the paper's)")
+  cmd.add_option("--terminate-at", o.params.terminateAt,
+                 "Early ray termination opacity (1 = the paper's)")
       ->check(CLI::Range(0.0, 1.0));
-  cmd.add_flag("--no-opacity-correction", o.noOpacityCorrection,
-               "Do not correct opacity for the step size (reproduces the paper's lighter 2-voxel images)");
+  cmd.add_flag(
+      "--no-opacity-correction", o.noOpacityCorrection,
+      "Do not correct opacity for the step size (reproduces the paper's lighter 2-voxel images)");
   cmd.add_option("--background", o.background, "Background colour R,G,B in 0..1")
-      ->delimiter(',')->expected(3);
+      ->delimiter(',')
+      ->expected(3);
 }
 
 View makeView(const ViewOptions& o, const Grid& framedGrid, RenderMode mode) {
@@ -171,7 +193,8 @@ View makeView(const ViewOptions& o, const Grid& framedGrid, RenderMode mode) {
   v.params.opacityCorrection = !o.noOpacityCorrection;
   if (o.background) {
     const auto& b = *o.background;
-    v.params.background = {static_cast<float>(b[0]), static_cast<float>(b[1]), static_cast<float>(b[2])};
+    v.params.background = {static_cast<float>(b[0]), static_cast<float>(b[1]),
+                           static_cast<float>(b[2])};
   }
   v.camera = OrbitCamera::fitting(framedGrid, static_cast<double>(v.width) / v.height);
   v.camera.azimuthDeg = o.azimuthDeg;

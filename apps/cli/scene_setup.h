@@ -21,10 +21,10 @@ namespace boldray::cli {
 /// What to load and how.
 struct LoadOptions {
   std::string anatPath;
-  std::string funcPath;                 ///< empty: no functional layer
+  std::string funcPath;  ///< empty: no functional layer
   TimePointStorage storage = TimePointStorage::Preload;
-  std::string align = "header";        ///< "header" (sform/qform) or "fit" (the paper's)
-  int baselineVolumes = 1;              ///< baseline = mean of the first N time points
+  std::string align = "header";  ///< "header" (sform/qform) or "fit" (the paper's)
+  int baselineVolumes = 1;       ///< baseline = mean of the first N time points
 };
 
 /// Loaded volumes with the statistics their defaults come from.

@@ -68,8 +68,8 @@ double phantomValue(Vec3 p) {
   if (head > 1.0) return 0;
   if (head > 0.93) return 700;  // scalp
   if (head > 0.88) return 0;    // skull (dark on T1)
-  const double ventricle = std::min(ellipsoid(p, {-10, -10, 25}, {6, 22, 10}),
-                                    ellipsoid(p, {10, -10, 25}, {6, 22, 10}));
+  const double ventricle =
+      std::min(ellipsoid(p, {-10, -10, 25}, {6, 22, 10}), ellipsoid(p, {10, -10, 25}, {6, 22, 10}));
   if (ventricle < 1.0) return 150;
   const double folds = 0.04 * std::sin(p.x * 0.25) * std::sin(p.y * 0.22) * std::sin(p.z * 0.27);
   return head + folds > 0.7 ? 420 : 620;  // grey rim, white core
@@ -95,7 +95,8 @@ std::vector<double> blockResponse(std::int64_t n, double tr, double periodS, dou
     double s = 0;
     for (double u = 0; u <= 32.0; u += dt) {
       const double when = std::fmod(t - u + 100 * periodS, periodS);
-      if (t - u >= 0 && when >= onsetS && when < onsetS + durationS) s += haemodynamicResponse(u) * dt;
+      if (t - u >= 0 && when >= onsetS && when < onsetS + durationS)
+        s += haemodynamicResponse(u) * dt;
     }
     out[static_cast<std::size_t>(i)] = s;
     peak = std::max(peak, s);
@@ -156,7 +157,8 @@ std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint6
             {static_cast<double>(x), static_cast<double>(y), static_cast<double>(k)});
         double v = 0;
         if (source) {
-          if (!sampleTrilinear(*source, source->grid.voxelFromWorld.transformPoint(posWorld), v)) v = 0;
+          if (!sampleTrilinear(*source, source->grid.voxelFromWorld.transformPoint(posWorld), v))
+            v = 0;
           v *= 4.0;  // uint8 0..255 → a T1-like int16 range 0..1020
         } else {
           v = phantomValue(posWorld);
@@ -176,8 +178,8 @@ std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint6
   anatVolume.voxels.assign(anat.begin(), anat.end());
 
   // Functional: baseline = smoothed anatomy in EPI contrast, activation blobs, noise.
-  const Mat4 funcWorldFromVoxel =
-      lasWorldFromVoxel(shape.funcDims, shape.funcSpacingMm, brainCentreWorld + Vec3{1.5, -2.0, 4.0});
+  const Mat4 funcWorldFromVoxel = lasWorldFromVoxel(shape.funcDims, shape.funcSpacingMm,
+                                                    brainCentreWorld + Vec3{1.5, -2.0, 4.0});
   const std::int64_t nx = shape.funcDims[0], ny = shape.funcDims[1], nz = shape.funcDims[2];
   const std::size_t perVolume = static_cast<std::size_t>(nx * ny * nz);
   std::vector<double> baseline(perVolume, 0.0);
@@ -192,9 +194,11 @@ std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint6
         for (int dz = -1; dz <= 1; ++dz)
           for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
-              const Vec3 p = funcWorldFromVoxel.transformPoint(posVoxel + Vec3{dx / 3.0, dy / 3.0, dz / 3.0});
+              const Vec3 p =
+                  funcWorldFromVoxel.transformPoint(posVoxel + Vec3{dx / 3.0, dy / 3.0, dz / 3.0});
               double v = 0;
-              if (sampleTrilinear(anatVolume, anatVolume.grid.voxelFromWorld.transformPoint(p), v)) sum += v;
+              if (sampleTrilinear(anatVolume, anatVolume.grid.voxelFromWorld.transformPoint(p), v))
+                sum += v;
             }
         const double a = sum / 27.0;
         baseline[i] = a > 80 ? 450.0 + 0.6 * a : 25.0;
@@ -206,7 +210,7 @@ std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint6
       {{38, -22, 56}, 6.0, 0.05, 0},   // right motor cortex: left-hand task
       {{-12, -88, 6}, 7.0, 0.04, 2},   // visual cortex, both tasks
       {{12, -88, 6}, 7.0, 0.04, 2},
-      {{0, -55, 28}, 8.0, -0.03, 2},   // posterior cingulate (default mode): deactivation
+      {{0, -55, 28}, 8.0, -0.03, 2},  // posterior cingulate (default mode): deactivation
   };
   const double tr = shape.trSeconds;
   const std::vector<double> responseA = blockResponse(shape.timePoints, tr, 120, 30, 30);
@@ -226,7 +230,9 @@ std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint6
     for (std::size_t i = 0; i < perVolume; ++i) {
       double change = 0;
       for (std::size_t b = 0; b < blobs.size(); ++b) {
-        const double r = blobs[b].task == 0 ? responseA[tt] : blobs[b].task == 1 ? responseB[tt] : responseEither[tt];
+        const double r = blobs[b].task == 0   ? responseA[tt]
+                         : blobs[b].task == 1 ? responseB[tt]
+                                              : responseEither[tt];
         change += weights[b][i] * r;
       }
       const double noiseSigma = baseline[i] > 100 ? 0.005 * baseline[i] : 3.0;

@@ -15,12 +15,15 @@ void addSynthCommand(CLI::App& app) {
     std::string anatomy = kRealAnatomyPath;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("synth", "Write look-alikes of the paper's datasets: DIR/anat.nii.gz + DIR/func.nii.gz");
-  cmd->add_option("--dataset", o->dataset, "1 (64x64x24 x 126, TR 3 s) or 2 (80x80x41 x 114, TR 2.5 s)")
+  CLI::App* cmd = app.add_subcommand(
+      "synth", "Write look-alikes of the paper's datasets: DIR/anat.nii.gz + DIR/func.nii.gz");
+  cmd->add_option("--dataset", o->dataset,
+                  "1 (64x64x24 x 126, TR 3 s) or 2 (80x80x41 x 114, TR 2.5 s)")
       ->check(CLI::IsMember({1, 2}));
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_option("--seed", o->seed, "Random seed (same seed, same files)");
-  cmd->add_option("--anatomy-source", o->anatomy, "Real T1 to resample (default: mricron-data's ch2bet; phantom when missing)");
+  cmd->add_option("--anatomy-source", o->anatomy,
+                  "Real T1 to resample (default: mricron-data's ch2bet; phantom when missing)");
   cmd->callback([o] {
     Warnings warnings;
     const std::string what = synthesizeDataset(o->dataset, o->out, o->seed, o->anatomy, warnings);

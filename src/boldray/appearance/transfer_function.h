@@ -22,7 +22,7 @@ struct Window {
 /// peak 1 at its centre, σ = 1/6 of the window, so exp(-4.5) ≈ 0.011 at both ends.
 class OpacityTable {
  public:
-  static constexpr int kEntries = 1024;
+  static constexpr int kEntries = 1025;  // odd: the centre is an entry, so the peak is exactly 1
   /// σ of the Gaussian as a fraction of the window width.
   static constexpr double kSigma = 1.0 / 6.0;
 

@@ -40,7 +40,14 @@ std::int32_t readSizeofHdr(std::span<const std::uint8_t> bytes, bool swap) {
 
 bool isSupported(int code) {
   switch (code) {
-    case 2: case 4: case 8: case 16: case 64: case 256: case 512: case 768:
+    case 2:
+    case 4:
+    case 8:
+    case 16:
+    case 64:
+    case 256:
+    case 512:
+    case 768:
       return true;
     default:
       return false;
@@ -57,24 +64,40 @@ std::string number(double v) {
 
 int bytesPerVoxel(DataType type) {
   switch (type) {
-    case DataType::UInt8: case DataType::Int8: return 1;
-    case DataType::Int16: case DataType::UInt16: return 2;
-    case DataType::Int32: case DataType::UInt32: case DataType::Float32: return 4;
-    case DataType::Float64: return 8;
+    case DataType::UInt8:
+    case DataType::Int8:
+      return 1;
+    case DataType::Int16:
+    case DataType::UInt16:
+      return 2;
+    case DataType::Int32:
+    case DataType::UInt32:
+    case DataType::Float32:
+      return 4;
+    case DataType::Float64:
+      return 8;
   }
   return 0;
 }
 
 std::string_view dataTypeName(DataType type) {
   switch (type) {
-    case DataType::UInt8: return "uint8";
-    case DataType::Int8: return "int8";
-    case DataType::Int16: return "int16";
-    case DataType::UInt16: return "uint16";
-    case DataType::Int32: return "int32";
-    case DataType::UInt32: return "uint32";
-    case DataType::Float32: return "float32";
-    case DataType::Float64: return "float64";
+    case DataType::UInt8:
+      return "uint8";
+    case DataType::Int8:
+      return "int8";
+    case DataType::Int16:
+      return "int16";
+    case DataType::UInt16:
+      return "uint16";
+    case DataType::Int32:
+      return "int32";
+    case DataType::UInt32:
+      return "uint32";
+    case DataType::Float32:
+      return "float32";
+    case DataType::Float64:
+      return "float64";
   }
   return "unknown";
 }
@@ -82,35 +105,54 @@ std::string_view dataTypeName(DataType type) {
 std::string dataTypeCodeName(int code) {
   if (isSupported(code)) return std::string(dataTypeName(static_cast<DataType>(code)));
   switch (code) {
-    case 0: return "unknown (0)";
-    case 1: return "binary (1)";
-    case 32: return "complex64 (32)";
-    case 128: return "RGB24 (128)";
-    case 1024: return "int64 (1024)";
-    case 1280: return "uint64 (1280)";
-    case 1536: return "float128 (1536)";
-    case 1792: return "complex128 (1792)";
-    case 2048: return "complex256 (2048)";
-    case 2304: return "RGBA32 (2304)";
-    default: return "code " + std::to_string(code);
+    case 0:
+      return "unknown (0)";
+    case 1:
+      return "binary (1)";
+    case 32:
+      return "complex64 (32)";
+    case 128:
+      return "RGB24 (128)";
+    case 1024:
+      return "int64 (1024)";
+    case 1280:
+      return "uint64 (1280)";
+    case 1536:
+      return "float128 (1536)";
+    case 1792:
+      return "complex128 (1792)";
+    case 2048:
+      return "complex256 (2048)";
+    case 2304:
+      return "RGBA32 (2304)";
+    default:
+      return "code " + std::to_string(code);
   }
 }
 
-bool NiftiHeader::scalingApplies() const { return std::isfinite(sclSlope) && sclSlope != 0.0; }
+bool NiftiHeader::scalingApplies() const {
+  return std::isfinite(sclSlope) && sclSlope != 0.0;
+}
 
 double NiftiHeader::mmPerSpatialUnit() const {
   switch (xyztUnits & 0x07) {
-    case 1: return 1000.0;  // metre
-    case 3: return 0.001;   // micron
-    default: return 1.0;    // mm, or unknown (read as mm, as every tool does)
+    case 1:
+      return 1000.0;  // metre
+    case 3:
+      return 0.001;  // micron
+    default:
+      return 1.0;  // mm, or unknown (read as mm, as every tool does)
   }
 }
 
 double NiftiHeader::secondsPerTimeUnit() const {
   switch (xyztUnits & 0x38) {
-    case 16: return 0.001;     // ms
-    case 24: return 0.000001;  // µs
-    default: return 1.0;       // s, or unknown
+    case 16:
+      return 0.001;  // ms
+    case 24:
+      return 0.000001;  // µs
+    default:
+      return 1.0;  // s, or unknown
   }
 }
 
@@ -129,8 +171,8 @@ NiftiHeader parseNiftiHeader(std::span<const std::uint8_t> bytes, std::string_vi
   };
 
   if (bytes.size() < 348)
-    fail("header", "truncated: " + std::to_string(bytes.size()) +
-                       " bytes, a NIfTI-1 header needs 348");
+    fail("header",
+         "truncated: " + std::to_string(bytes.size()) + " bytes, a NIfTI-1 header needs 348");
 
   NiftiHeader h;
   const bool hostLittle = std::endian::native == std::endian::little;
@@ -149,8 +191,8 @@ NiftiHeader parseNiftiHeader(std::span<const std::uint8_t> bytes, std::string_vi
   }
   h.bigEndian = hostLittle == swap;
   if (h.version == 2 && bytes.size() < 540)
-    fail("header", "truncated: " + std::to_string(bytes.size()) +
-                       " bytes, a NIfTI-2 header needs 540");
+    fail("header",
+         "truncated: " + std::to_string(bytes.size()) + " bytes, a NIfTI-2 header needs 540");
   const FieldReader r(bytes, swap);
 
   // Magic: decides single file vs header/image pair, independent of the file name.
@@ -167,7 +209,8 @@ NiftiHeader parseNiftiHeader(std::span<const std::uint8_t> bytes, std::string_vi
     static constexpr std::uint8_t kTail[4] = {'\r', '\n', 0x1a, '\n'};
     const std::string magic = r.text(4, 4);
     if ((magic != "n+2" && magic != "ni2") || std::memcmp(bytes.data() + 8, kTail, 4) != 0)
-      fail("magic", "'" + magic + "' is not a valid NIfTI-2 magic ('n+2' or 'ni2' + \\r\\n\\032\\n)");
+      fail("magic",
+           "'" + magic + "' is not a valid NIfTI-2 magic ('n+2' or 'ni2' + \\r\\n\\032\\n)");
     h.singleFile = magic == "n+2";
   }
 
@@ -231,8 +274,9 @@ NiftiHeader parseNiftiHeader(std::span<const std::uint8_t> bytes, std::string_vi
            std::to_string(h.dim[i]) + ": images with more than 4 dimensions are not supported");
 
   if (!isSupported(datatypeCode))
-    fail("datatype", dataTypeCodeName(datatypeCode) + " is not supported (supported: uint8, "
-                     "int8, int16, uint16, int32, uint32, float32, float64)");
+    fail("datatype", dataTypeCodeName(datatypeCode) +
+                         " is not supported (supported: uint8, "
+                         "int8, int16, uint16, int32, uint32, float32, float64)");
   h.datatype = static_cast<DataType>(datatypeCode);
   if (h.bitpix != 8 * bytesPerVoxel(h.datatype))
     warn("bitpix", std::to_string(h.bitpix) + " does not match datatype " +
@@ -252,8 +296,8 @@ NiftiHeader parseNiftiHeader(std::span<const std::uint8_t> bytes, std::string_vi
 
   // Data offset.
   const std::int64_t minOffset = h.singleFile ? (h.version == 1 ? 348 : 540) : 0;
-  if (!std::isfinite(voxOffsetRaw) || voxOffsetRaw < 0 || voxOffsetRaw != std::floor(voxOffsetRaw) ||
-      voxOffsetRaw > 9.0e15)
+  if (!std::isfinite(voxOffsetRaw) || voxOffsetRaw < 0 ||
+      voxOffsetRaw != std::floor(voxOffsetRaw) || voxOffsetRaw > 9.0e15)
     fail("vox_offset", number(voxOffsetRaw) + " is not a non-negative whole number of bytes");
   h.voxOffset = static_cast<std::int64_t>(voxOffsetRaw);
   if (h.voxOffset < minOffset)
@@ -278,11 +322,13 @@ NiftiHeader parseNiftiHeader(std::span<const std::uint8_t> bytes, std::string_vi
   if (h.dim[4] > 1) {
     const double tr = h.pixdim[4] * h.secondsPerTimeUnit();
     if (!std::isfinite(tr) || tr <= 0)
-      warn("pixdim[4]", "repetition time " + number(h.pixdim[4]) + " is not positive; "
-                        "playback at real time is unavailable");
+      warn("pixdim[4]", "repetition time " + number(h.pixdim[4]) +
+                            " is not positive; "
+                            "playback at real time is unavailable");
     else if (tr > 100)
-      warn("pixdim[4]", "repetition time " + number(tr) + " s is implausible for fMRI; check "
-                        "the time unit in xyzt_units");
+      warn("pixdim[4]", "repetition time " + number(tr) +
+                            " s is implausible for fMRI; check "
+                            "the time unit in xyzt_units");
   }
 
   // Scaling.

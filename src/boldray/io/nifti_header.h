@@ -35,20 +35,20 @@ std::string dataTypeCodeName(int code);
 /// The header fields boldray uses, widened to NIfTI-2 types; values as stored in the file
 /// (units not yet converted), byte order already corrected.
 struct NiftiHeader {
-  int version = 1;                       ///< 1 or 2
-  bool singleFile = true;                ///< `n+1`/`n+2` (data in the same file) vs `ni1`/`ni2`
-  bool bigEndian = false;                ///< byte order of the file
-  std::array<std::int64_t, 8> dim{};     ///< dim[0] = number of dimensions
+  int version = 1;                    ///< 1 or 2
+  bool singleFile = true;             ///< `n+1`/`n+2` (data in the same file) vs `ni1`/`ni2`
+  bool bigEndian = false;             ///< byte order of the file
+  std::array<std::int64_t, 8> dim{};  ///< dim[0] = number of dimensions
   DataType datatype = DataType::UInt8;
   int bitpix = 0;
-  std::array<double, 8> pixdim{};        ///< pixdim[0] = qfac, [1..3] spacing, [4] TR
-  std::int64_t voxOffset = 0;            ///< byte offset of the data in the data file
-  double sclSlope = 0, sclInter = 0;     ///< as stored (see `scalingApplies`)
-  double calMin = 0, calMax = 0;         ///< display range suggested by the writer
-  double toffset = 0;                    ///< time of the first volume, in header time units
-  int qformCode = 0, sformCode = 0;      ///< after validation: out-of-range codes are 0
-  std::array<double, 3> quatern{};       ///< b, c, d
-  std::array<double, 3> qoffset{};       ///< x, y, z
+  std::array<double, 8> pixdim{};               ///< pixdim[0] = qfac, [1..3] spacing, [4] TR
+  std::int64_t voxOffset = 0;                   ///< byte offset of the data in the data file
+  double sclSlope = 0, sclInter = 0;            ///< as stored (see `scalingApplies`)
+  double calMin = 0, calMax = 0;                ///< display range suggested by the writer
+  double toffset = 0;                           ///< time of the first volume, in header time units
+  int qformCode = 0, sformCode = 0;             ///< after validation: out-of-range codes are 0
+  std::array<double, 3> quatern{};              ///< b, c, d
+  std::array<double, 3> qoffset{};              ///< x, y, z
   std::array<std::array<double, 4>, 3> srow{};  ///< sform rows x, y, z
   int xyztUnits = 0;
   int intentCode = 0;

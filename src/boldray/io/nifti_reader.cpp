@@ -11,7 +11,8 @@ namespace boldray::io {
 namespace {
 
 bool endsWith(const std::string& s, std::string_view suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 /// For a pair, the other file: `x.hdr` → `x.img` (or `x.img.gz`), and back.
@@ -67,8 +68,9 @@ NiftiFileInfo readNiftiInfo(const std::string& path) {
     if (!parses) {
       info.headerPath = siblingPath(path, false);
       if (!fileExists(info.headerPath))
-        throwFileError(path, "", "an image file of a pair, but its header " + info.headerPath +
-                                     " does not exist");
+        throwFileError(
+            path, "",
+            "an image file of a pair, but its header " + info.headerPath + " does not exist");
       prefix = readPrefix(info.headerPath, kMaxHeaderBytes);
     }
   }
@@ -78,9 +80,9 @@ NiftiFileInfo readNiftiInfo(const std::string& path) {
   } else {
     info.dataPath = looksLikeImage ? path : siblingPath(info.headerPath, true);
     if (!fileExists(info.dataPath))
-      throwFileError(info.headerPath, "magic",
-                     "header of a .hdr/.img pair, but the image file " + info.dataPath +
-                         " does not exist");
+      throwFileError(
+          info.headerPath, "magic",
+          "header of a .hdr/.img pair, but the image file " + info.dataPath + " does not exist");
   }
   return info;
 }
@@ -91,8 +93,10 @@ NiftiImage readNifti(const std::string& path, const ReadOptions& options) {
   const NiftiHeader& h = image.info.header;
   if (h.dataBytes > options.maxDataBytes)
     throwFileError(image.info.headerPath, "dim",
-                   "declares " + std::to_string(h.dataBytes) + " bytes of voxel data, more than "
-                   "the memory cap of " + std::to_string(options.maxDataBytes) + " bytes");
+                   "declares " + std::to_string(h.dataBytes) +
+                       " bytes of voxel data, more than "
+                       "the memory cap of " +
+                       std::to_string(options.maxDataBytes) + " bytes");
   image.data.resize(static_cast<std::size_t>(h.dataBytes));
   readExact(image.info.dataPath, h.voxOffset, image.data, "data");
   const bool hostBig = std::endian::native == std::endian::big;
@@ -103,14 +107,22 @@ NiftiImage readNifti(const std::string& path, const ReadOptions& options) {
 void convertToFloat(const NiftiHeader& h, std::span<const std::uint8_t> raw, float* out) {
   const bool s = h.scalingApplies();
   switch (h.datatype) {
-    case DataType::UInt8: return convertTyped<std::uint8_t>(raw, out, s, h.sclSlope, h.sclInter);
-    case DataType::Int8: return convertTyped<std::int8_t>(raw, out, s, h.sclSlope, h.sclInter);
-    case DataType::Int16: return convertTyped<std::int16_t>(raw, out, s, h.sclSlope, h.sclInter);
-    case DataType::UInt16: return convertTyped<std::uint16_t>(raw, out, s, h.sclSlope, h.sclInter);
-    case DataType::Int32: return convertTyped<std::int32_t>(raw, out, s, h.sclSlope, h.sclInter);
-    case DataType::UInt32: return convertTyped<std::uint32_t>(raw, out, s, h.sclSlope, h.sclInter);
-    case DataType::Float32: return convertTyped<float>(raw, out, s, h.sclSlope, h.sclInter);
-    case DataType::Float64: return convertTyped<double>(raw, out, s, h.sclSlope, h.sclInter);
+    case DataType::UInt8:
+      return convertTyped<std::uint8_t>(raw, out, s, h.sclSlope, h.sclInter);
+    case DataType::Int8:
+      return convertTyped<std::int8_t>(raw, out, s, h.sclSlope, h.sclInter);
+    case DataType::Int16:
+      return convertTyped<std::int16_t>(raw, out, s, h.sclSlope, h.sclInter);
+    case DataType::UInt16:
+      return convertTyped<std::uint16_t>(raw, out, s, h.sclSlope, h.sclInter);
+    case DataType::Int32:
+      return convertTyped<std::int32_t>(raw, out, s, h.sclSlope, h.sclInter);
+    case DataType::UInt32:
+      return convertTyped<std::uint32_t>(raw, out, s, h.sclSlope, h.sclInter);
+    case DataType::Float32:
+      return convertTyped<float>(raw, out, s, h.sclSlope, h.sclInter);
+    case DataType::Float64:
+      return convertTyped<double>(raw, out, s, h.sclSlope, h.sclInter);
   }
 }
 

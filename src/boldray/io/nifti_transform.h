@@ -18,10 +18,10 @@ Mat4 sformWorldFromVoxel(const NiftiHeader& header);
 
 /// Quaternion parameters that encode the rotation part of `worldFromVoxel`.
 struct QformParams {
-  std::array<double, 3> quatern{};   ///< b, c, d
-  std::array<double, 3> qoffset{};   ///< translation
-  std::array<double, 3> spacing{};   ///< column lengths (pixdim[1..3])
-  double qfac = 1;                   ///< -1 for a left-handed matrix
+  std::array<double, 3> quatern{};  ///< b, c, d
+  std::array<double, 3> qoffset{};  ///< translation
+  std::array<double, 3> spacing{};  ///< column lengths (pixdim[1..3])
+  double qfac = 1;                  ///< -1 for a left-handed matrix
 };
 
 /// Inverse of `qformWorldFromVoxel` for a matrix whose columns are orthogonal

@@ -43,8 +43,8 @@ std::vector<std::uint8_t> encodeNifti(const NiftiWriteSpec& spec,
   const bool swap = spec.bigEndian != (std::endian::native == std::endian::big);
   FieldWriter w(out, swap);
   const QformParams q = qformFromWorldFromVoxel(spec.worldFromVoxel);
-  std::array<double, 8> pixdim{q.qfac, q.spacing[0], q.spacing[1], q.spacing[2],
-                               spec.repetitionTimeSeconds, 0, 0, 0};
+  std::array<double, 8> pixdim{
+      q.qfac, q.spacing[0], q.spacing[1], q.spacing[2], spec.repetitionTimeSeconds, 0, 0, 0};
   const int bitpix = 8 * bytesPerVoxel(spec.datatype);
   const double voxOffset = spec.singleFile ? static_cast<double>(offset) : 0.0;
   const auto ndim = static_cast<std::int64_t>(spec.dims.size());
@@ -52,7 +52,8 @@ std::vector<std::uint8_t> encodeNifti(const NiftiWriteSpec& spec,
     w.put<std::int32_t>(0, 348);
     w.put<std::int16_t>(40, static_cast<std::int16_t>(ndim));
     for (std::size_t i = 0; i < 7; ++i)
-      w.put<std::int16_t>(42 + 2 * i, static_cast<std::int16_t>(i < spec.dims.size() ? spec.dims[i] : 1));
+      w.put<std::int16_t>(42 + 2 * i,
+                          static_cast<std::int16_t>(i < spec.dims.size() ? spec.dims[i] : 1));
     w.put<std::int16_t>(70, static_cast<std::int16_t>(spec.datatype));
     w.put<std::int16_t>(72, static_cast<std::int16_t>(bitpix));
     for (int i = 0; i < 8; ++i) w.put<float>(76 + 4 * i, static_cast<float>(pixdim[i]));

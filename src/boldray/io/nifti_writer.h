@@ -15,15 +15,15 @@ namespace boldray::io {
 struct NiftiWriteSpec {
   int version = 1;
   bool bigEndian = false;
-  bool singleFile = true;                  ///< false: `ni1` header for a .hdr/.img pair
-  std::vector<std::int64_t> dims;          ///< 1 to 7 sizes
+  bool singleFile = true;          ///< false: `ni1` header for a .hdr/.img pair
+  std::vector<std::int64_t> dims;  ///< 1 to 7 sizes
   DataType datatype = DataType::Int16;
   Mat4 worldFromVoxel = Mat4::identity();
   int qformCode = 1, sformCode = 1;
-  double repetitionTimeSeconds = 0;        ///< pixdim[4]
+  double repetitionTimeSeconds = 0;  ///< pixdim[4]
   double sclSlope = 0, sclInter = 0;
   double calMin = 0, calMax = 0;
-  int xyztUnits = 2 | 8;                   ///< mm and seconds
+  int xyztUnits = 2 | 8;  ///< mm and seconds
   std::string description;
 };
 

@@ -17,14 +17,14 @@ struct Ray {
 /// posterior with superior up, so the patient's left is on the image's right; azimuth 90 looks
 /// from the patient's right side. Elevation > 0 looks from above.
 struct OrbitCamera {
-  Vec3 targetWorld;          ///< orbit centre, mm
-  double distanceMm = 500;   ///< eye to target at zoom 1
-  double azimuthDeg = 0;     ///< rotation about the world S axis
-  double elevationDeg = 0;   ///< angle above the axial plane, clamped to ±89.9
-  double zoom = 1;           ///< > 1 moves closer (distance / zoom)
-  double panRightMm = 0;     ///< target shift along the image's right, mm
-  double panUpMm = 0;        ///< target shift along the image's up, mm
-  double fovYDeg = 30;       ///< vertical field of view
+  Vec3 targetWorld;         ///< orbit centre, mm
+  double distanceMm = 500;  ///< eye to target at zoom 1
+  double azimuthDeg = 0;    ///< rotation about the world S axis
+  double elevationDeg = 0;  ///< angle above the axial plane, clamped to ±89.9
+  double zoom = 1;          ///< > 1 moves closer (distance / zoom)
+  double panRightMm = 0;    ///< target shift along the image's right, mm
+  double panUpMm = 0;       ///< target shift along the image's up, mm
+  double fovYDeg = 30;      ///< vertical field of view
 
   /// A camera that frames the whole voxel box of `grid` in an image of the given aspect.
   static OrbitCamera fitting(const Grid& grid, double aspect);
@@ -35,7 +35,7 @@ struct CameraFrame {
   Vec3 eyeWorld;
   Vec3 forwardWorld, rightWorld, upWorld;  ///< unit vectors
   double tanHalfFovY = 0;
-  double aspect = 1;                       ///< width / height
+  double aspect = 1;  ///< width / height
   int width = 0, height = 0;
 
   /// The ray through pixel (x, y) (pixel centres at +0.5; y down from the top row).

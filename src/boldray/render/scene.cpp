@@ -4,9 +4,12 @@ namespace boldray {
 
 std::string_view renderModeName(RenderMode mode) {
   switch (mode) {
-    case RenderMode::Structural: return "structural";
-    case RenderMode::Functional: return "functional";
-    case RenderMode::Combined: return "combined";
+    case RenderMode::Structural:
+      return "structural";
+    case RenderMode::Functional:
+      return "functional";
+    case RenderMode::Combined:
+      return "combined";
   }
   return "?";
 }

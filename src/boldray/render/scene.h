@@ -18,7 +18,7 @@ std::string_view renderModeName(RenderMode mode);
 struct StructuralLayer {
   const Volume* volume = nullptr;
   Window window;
-  double opacityScale = 0.1;           ///< peak opacity per one-voxel step
+  double opacityScale = 0.1;  ///< peak opacity per one-voxel step
   const OpacityTable* opacity = nullptr;
   const Colormap* colormap = nullptr;
 };
@@ -42,9 +42,9 @@ struct Scene {
 /// How to cast the rays.
 struct RenderParams {
   RenderMode mode = RenderMode::Structural;
-  double stepVoxels = 1.0;         ///< sample spacing in units of the structural min spacing
-  double terminateAt = 0.99;       ///< early ray termination once opacity reaches this
-  bool opacityCorrection = true;   ///< α' = 1 − (1 − α)^stepVoxels
+  double stepVoxels = 1.0;        ///< sample spacing in units of the structural min spacing
+  double terminateAt = 0.99;      ///< early ray termination once opacity reaches this
+  bool opacityCorrection = true;  ///< α' = 1 − (1 − α)^stepVoxels
   Rgb background{0, 0, 0};
 };
 

@@ -24,8 +24,7 @@ std::optional<Mat4> inverseAffine(const Mat4& a) {
   r.m[2][1] = (m[0][1] * m[2][0] - m[0][0] * m[2][1]) * inv;
   r.m[2][2] = (m[0][0] * m[1][1] - m[0][1] * m[1][0]) * inv;
   const Vec3 t{m[0][3], m[1][3], m[2][3]};
-  for (int i = 0; i < 3; ++i)
-    r.m[i][3] = -(r.m[i][0] * t.x + r.m[i][1] * t.y + r.m[i][2] * t.z);
+  for (int i = 0; i < 3; ++i) r.m[i][3] = -(r.m[i][0] * t.x + r.m[i][1] * t.y + r.m[i][2] * t.z);
   return r;
 }
 

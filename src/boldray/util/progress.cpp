@@ -6,12 +6,16 @@
 
 namespace boldray {
 
-bool stderrIsTerminal() { return isatty(STDERR_FILENO) == 1; }
+bool stderrIsTerminal() {
+  return isatty(STDERR_FILENO) == 1;
+}
 
 Progress::Progress(std::string label, std::int64_t total)
     : label_(std::move(label)), total_(total > 0 ? total : 1), visible_(stderrIsTerminal()) {}
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+  finish();
+}
 
 void Progress::update(std::int64_t done) {
   if (!visible_ || finished_) return;

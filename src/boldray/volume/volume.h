@@ -61,7 +61,6 @@ Volume volumeFromImage(const io::NiftiImage& image, std::int64_t t, const Grid& 
 /// Loads a 3D structural volume (the first volume of a 4D file, with a warning).
 /// `header`, when given, receives the file's header (for cal_min/cal_max and `info`).
 Volume loadStructuralVolume(const std::string& path, Warnings& warnings,
-                            const io::ReadOptions& options = {},
-                            io::NiftiHeader* header = nullptr);
+                            const io::ReadOptions& options = {}, io::NiftiHeader* header = nullptr);
 
 }  // namespace boldray

@@ -17,12 +17,18 @@ Mat4 toMillimetres(Mat4 m, double mmPerUnit) {
 
 std::string codeName(int code) {
   switch (code) {
-    case 1: return "scanner";
-    case 2: return "aligned";
-    case 3: return "Talairach";
-    case 4: return "MNI";
-    case 5: return "template";
-    default: return "unknown";
+    case 1:
+      return "scanner";
+    case 2:
+      return "aligned";
+    case 3:
+      return "Talairach";
+    case 4:
+      return "MNI";
+    case 5:
+      return "template";
+    default:
+      return "unknown";
   }
 }
 
@@ -30,10 +36,14 @@ std::string codeName(int code) {
 
 std::string_view transformSourceName(TransformSource source) {
   switch (source) {
-    case TransformSource::Sform: return "sform";
-    case TransformSource::Qform: return "qform";
-    case TransformSource::Pixdim: return "pixdim";
-    case TransformSource::Fit: return "fit";
+    case TransformSource::Sform:
+      return "sform";
+    case TransformSource::Qform:
+      return "qform";
+    case TransformSource::Pixdim:
+      return "pixdim";
+    case TransformSource::Fit:
+      return "fit";
   }
   return "?";
 }
@@ -73,8 +83,10 @@ WorldTransform chooseWorldFromVoxel(const io::NiftiHeader& h, std::string_view f
   if (sform && qform) {
     const double diff = maxAbsDifference(*sform, *qform);
     if ((sform->det3() < 0) != (qform->det3() < 0)) {
-      warnings.push_back(file + ": WARNING: qform and sform disagree in handedness (a left-right "
-                         "flip); using the sform (" + codeName(h.sformCode) + ")");
+      warnings.push_back(file +
+                         ": WARNING: qform and sform disagree in handedness (a left-right "
+                         "flip); using the sform (" +
+                         codeName(h.sformCode) + ")");
     } else if (diff > 1e-3) {
       char buf[64];
       std::snprintf(buf, sizeof buf, "%.3g", diff);
@@ -84,7 +96,8 @@ WorldTransform chooseWorldFromVoxel(const io::NiftiHeader& h, std::string_view f
   }
   if (sform) return {*sform, TransformSource::Sform, h.sformCode};
   if (qform) return {*qform, TransformSource::Qform, h.qformCode};
-  warnings.push_back(file + ": no usable sform or qform: placing voxels by pixdim only; "
+  warnings.push_back(file +
+                     ": no usable sform or qform: placing voxels by pixdim only; "
                      "left and right are unknown (shown as radiological LAS, as FSL does)");
   return {toMillimetres(pixdimWorldFromVoxel(h), mm), TransformSource::Pixdim, 0};
 }

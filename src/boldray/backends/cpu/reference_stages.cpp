@@ -31,8 +31,8 @@ Resampled resample(const Scene& scene, RenderMode mode, Vec3 posWorld) {
   Resampled s;
   if (mode != RenderMode::Functional && scene.anatomy.volume) {
     const Grid& g = scene.anatomy.volume->grid;
-    s.anatomyInside =
-        sampleTrilinear(*scene.anatomy.volume, g.voxelFromWorld.transformPoint(posWorld), s.anatomy);
+    s.anatomyInside = sampleTrilinear(*scene.anatomy.volume,
+                                      g.voxelFromWorld.transformPoint(posWorld), s.anatomy);
   }
   if (mode != RenderMode::Structural && scene.functional.current && scene.functional.baseline) {
     const Grid& g = scene.functional.current->grid;
@@ -69,8 +69,8 @@ void composite(Accumulator& acc, const Rgb& premultiplied, double alpha) {
 
 Accumulator castRay(const Scene& scene, const RenderParams& params, const Ray& ray) {
   Accumulator acc;
-  const Volume* box = params.mode == RenderMode::Functional ? scene.functional.current
-                                                            : scene.anatomy.volume;
+  const Volume* box =
+      params.mode == RenderMode::Functional ? scene.functional.current : scene.anatomy.volume;
   if (!box) return acc;
   const RaySegment seg = setupRay(ray, box->grid);
   if (!seg.hit) return acc;

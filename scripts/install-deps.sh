@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs boldray's Debian 12 packages. Run as root (CI and a fresh machine have no sudo and no
+# terminal). `--test` adds what the tests need: real NIfTI files (nibabel's and mricron's) and
+# nibabel itself as the oracle. Skips apt entirely when everything is already installed.
+set -euo pipefail
+
+packages=(
+  cmake ninja-build g++ pkg-config ca-certificates
+  zlib1g-dev libpng-dev libdeflate-dev libtbb-dev libhwy-dev
+  libcli11-dev nlohmann-json3-dev
+  mricron-data  # real T1 anatomy (ch2bet) for the default data
+)
+if [[ "${1:-}" == "--test" ]]; then
+  packages+=(libgtest-dev python3 python3-nibabel python3-numpy)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  echo "install-deps: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+if [[ $(id -u) -ne 0 ]]; then
+  echo "install-deps: missing packages: ${missing[*]}; run as root to install them" >&2
+  exit 1
+fi
+echo "install-deps: installing ${missing[*]}"
+apt-get update -q
+DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${missing[@]}"

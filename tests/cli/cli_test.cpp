@@ -1,0 +1,106 @@
+// The boldray executable end to end: errors users see, info against nibabel, render, synth.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "boldray/io/png.h"
+#include "support/test_support.h"
+
+namespace boldray {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string quoted(const std::string& s) {
+  return "'" + s + "'";
+}
+
+TEST(Cli, BadFileGivesOneClearLineAndNonZeroExit) {
+  const std::string dir = test::scratchDir("cli_bad");
+  test::writeBytes(dir + "/garbage.nii", std::vector<std::uint8_t>(400, 0x41));
+  const auto r = test::runBoldray("info " + quoted(dir + "/garbage.nii"));
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("garbage.nii: sizeof_hdr:"), std::string::npos) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+
+  const auto missing = test::runBoldray("render --anat " + quoted(dir + "/none.nii") + " -o " +
+                                        quoted(dir + "/x.png"));
+  EXPECT_NE(missing.exitCode, 0);
+  EXPECT_NE(missing.output.find("none.nii"), std::string::npos) << missing.output;
+  EXPECT_FALSE(fs::exists(dir + "/x.png"));
+
+  const auto noFunc =
+      test::runBoldray("render --anat " + quoted(test::nibabelDataDir() + "/anatomical.nii") +
+                       " --mode functional -o " + quoted(dir + "/x.png"));
+  EXPECT_NE(noFunc.exitCode, 0);
+  EXPECT_NE(noFunc.output.find("needs --func"), std::string::npos) << noFunc.output;
+}
+
+TEST(Cli, InfoJsonMatchesNibabel) {
+  const std::string path = test::nibabelDataDir() + "/example4d.nii.gz";
+  const auto r = test::runBoldray("info --json " + quoted(path) + " 2>/dev/null");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  const auto oracle = test::nibabelOracle(path);
+  EXPECT_EQ(j["dims"], oracle["shape"]);
+  EXPECT_EQ(j["datatype"], oracle["datatype"]);
+  EXPECT_EQ(j["transform_source"], "sform");
+  EXPECT_EQ(j["orientation"], oracle["axcodes"]);
+  const auto best = oracle["best_affine"].get<std::vector<std::vector<double>>>();
+  for (int row = 0; row < 4; ++row)
+    for (int c = 0; c < 4; ++c)
+      EXPECT_NEAR(j["world_from_voxel"][row][c].get<double>(), best[row][c], 1e-4);
+  ASSERT_TRUE(j["warnings"].is_array());
+  EXPECT_EQ(j["pixdim"].size(), 4u);
+}
+
+TEST(Cli, RenderWritesAPngOfTheRequestedSize) {
+  const std::string dir = test::scratchDir("cli_render");
+  const std::string nib = test::nibabelDataDir();
+  const auto r = test::runBoldray("render --anat " + quoted(nib + "/anatomical.nii") + " --func " +
+                                  quoted(nib + "/functional.nii") +
+                                  " --mode combined --size 80x60 -o " + quoted(dir + "/c.png"));
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const io::Rgb8Image image = io::readPng(dir + "/c.png");
+  EXPECT_EQ(image.width, 80);
+  EXPECT_EQ(image.height, 60);
+  EXPECT_FALSE(fs::exists(dir + "/c.png.part"));
+  const auto bad = test::runBoldray("render --anat " + quoted(nib + "/anatomical.nii") +
+                                    " --size 80by60 -o " + quoted(dir + "/d.png"));
+  EXPECT_NE(bad.exitCode, 0);
+  EXPECT_NE(bad.output.find("--size"), std::string::npos) << bad.output;
+}
+
+TEST(Cli, SynthIsDeterministicAndReadableByNibabel) {
+  const std::string a = test::scratchDir("cli_synth_a"), b = test::scratchDir("cli_synth_b");
+  ASSERT_EQ(test::runBoldray("synth --dataset 1 --seed 7 --out " + quoted(a)).exitCode, 0);
+  ASSERT_EQ(test::runBoldray("synth --dataset 1 --seed 7 --out " + quoted(b)).exitCode, 0);
+  EXPECT_EQ(test::readBytes(a + "/func.nii.gz"), test::readBytes(b + "/func.nii.gz"));
+  EXPECT_EQ(test::readBytes(a + "/anat.nii.gz"), test::readBytes(b + "/anat.nii.gz"));
+  const auto func = test::nibabelOracle(a + "/func.nii.gz");
+  EXPECT_EQ(func["shape"], nlohmann::json({64, 64, 24, 126}));
+  EXPECT_EQ(func["datatype"], "int16");
+  EXPECT_DOUBLE_EQ(func["zooms"][3].get<double>(), 3.0);
+  const auto anat = test::nibabelOracle(a + "/anat.nii.gz");
+  EXPECT_EQ(anat["shape"], nlohmann::json({256, 256, 128}));
+  EXPECT_EQ(anat["axcodes"], "LAS");
+}
+
+TEST(Cli, DemoWritesEveryImage) {
+  const std::string dir = test::scratchDir("cli_demo");
+  const auto r = test::runBoldray("demo --out " + quoted(dir) +
+                                  " --size 48x48 --series-size 24x24 --turntable-frames 4");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  for (const char* mode : {"structural", "functional", "combined"})
+    EXPECT_TRUE(fs::exists(dir + "/images/" + mode + ".png")) << mode;
+  auto count = [](const std::string& d) {
+    return std::distance(fs::directory_iterator(d), fs::directory_iterator{});
+  };
+  EXPECT_EQ(count(dir + "/turntable"), 4);
+  EXPECT_EQ(count(dir + "/timeseries"), 126);
+  EXPECT_NE(r.output.find("took"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace boldray

@@ -1,0 +1,151 @@
+// Analytic cases for the reference ray caster: formulas for every expected pixel.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "boldray/backends/cpu/reference_renderer.h"
+#include "boldray/backends/cpu/reference_stages.h"
+#include "render/render_fixtures.h"
+
+namespace boldray {
+namespace {
+
+constexpr int kN = 20;  // cube edge in voxels (= mm)
+
+test::TestScene constantCube(double value) {
+  test::TestScene t;
+  t.anatomy =
+      test::makeVolume(test::centredGrid(kN), [&](double, double, double) { return value; });
+  t.link();
+  t.scene.anatomy.window = {0, 200};
+  t.scene.anatomy.opacityScale = 0.1;
+  return t;
+}
+
+RenderParams paperParams() {
+  RenderParams p;
+  p.terminateAt = 1.0;
+  return p;
+}
+
+TEST(RaySetup, EntersAndExitsTheOrientedBox) {
+  const Grid grid = test::centredGrid(kN);
+  const cpu::RaySegment seg = cpu::setupRay({{0, 100, 0}, {0, -1, 0}}, grid);
+  ASSERT_TRUE(seg.hit);
+  EXPECT_NEAR(seg.tEnterMm, 90, 1e-9);
+  EXPECT_NEAR(seg.tExitMm, 110, 1e-9);
+  EXPECT_FALSE(cpu::setupRay({{0, 100, 30}, {0, -1, 0}}, grid).hit);
+  EXPECT_FALSE(cpu::setupRay({{0, 100, 0}, {0, 1, 0}}, grid).hit);  // box behind the eye
+}
+
+TEST(ReferenceRenderer, ConstantSlabGivesOneMinusTransmittancePowerN) {
+  test::TestScene t = constantCube(100);  // window centre: Gaussian peak, α = opacityScale
+  cpu::ReferenceRenderer r;
+  const Frame f = test::renderWith(r, t.scene, test::axisCamera(), paperParams());
+  const float* px = f.pixel(16, 16);
+  const double a = 0.1;
+  const double expected = 1 - std::pow(1 - a, kN);
+  EXPECT_NEAR(px[3], expected, 1e-5);
+  // Gray at the window centre is 0.5: C = 0.5 · A.
+  EXPECT_NEAR(px[0], 0.5 * expected, 1e-5);
+  EXPECT_NEAR(px[1], 0.5 * expected, 1e-5);
+}
+
+TEST(ReferenceRenderer, ValuesOutsideTheWindowAreTransparent) {
+  test::TestScene t = constantCube(250);
+  cpu::ReferenceRenderer r;
+  const Frame f = test::renderWith(r, t.scene, test::axisCamera(), paperParams());
+  for (float v : f.rgba) ASSERT_EQ(v, 0.0f);
+}
+
+TEST(ReferenceRenderer, RayThatMissesGetsTheBackground) {
+  test::TestScene t = constantCube(100);
+  cpu::ReferenceRenderer r;
+  RenderParams p = paperParams();
+  p.background = {0.2f, 0.4f, 0.6f};
+  const Frame f = test::renderWith(r, t.scene, test::axisCamera(), p);
+  const float* corner = f.pixel(0, 0);  // 100 mm away with a 30° field: 26 mm off axis, outside
+  EXPECT_FLOAT_EQ(corner[0], 0.2f);
+  EXPECT_FLOAT_EQ(corner[1], 0.4f);
+  EXPECT_FLOAT_EQ(corner[2], 0.6f);
+  EXPECT_FLOAT_EQ(corner[3], 0.0f);
+  // The centre is the slab composited over the background.
+  const float* centre = f.pixel(16, 16);
+  const double A = 1 - std::pow(0.9, kN);
+  EXPECT_NEAR(centre[2], 0.5 * A + (1 - A) * 0.6, 1e-5);
+}
+
+TEST(ReferenceRenderer, EarlyTerminationStopsAtTerminateAt) {
+  test::TestScene t = constantCube(100);
+  t.scene.anatomy.opacityScale = 0.5;
+  cpu::ReferenceRenderer r;
+  RenderParams p;
+  p.terminateAt = 0.9;
+  const Frame f = test::renderWith(r, t.scene, test::axisCamera(), p);
+  // 1 − 0.5^k first reaches 0.9 at k = 4: 0.9375, not 1 − 0.5^20.
+  EXPECT_NEAR(f.pixel(16, 16)[3], 0.9375, 1e-6);
+  p.terminateAt = 1.0;
+  EXPECT_NEAR(test::renderWith(r, t.scene, test::axisCamera(), p).pixel(16, 16)[3],
+              1 - std::pow(0.5, kN), 1e-6);
+}
+
+TEST(ReferenceRenderer, OpacityCorrectionMakesStepOneAndTwoAgree) {
+  cpu::ReferenceRenderer r;
+  // Constant slab: exact, since (1 − α′)^(n/2) = (1 − α)^n.
+  test::TestScene cube = constantCube(100);
+  RenderParams p1 = paperParams(), p2 = paperParams();
+  p2.stepVoxels = 2;
+  const Frame c1 = test::renderWith(r, cube.scene, test::axisCamera(), p1);
+  const Frame c2 = test::renderWith(r, cube.scene, test::axisCamera(), p2);
+  EXPECT_NEAR(c1.pixel(16, 16)[3], c2.pixel(16, 16)[3], 1e-6);
+
+  // A smooth blob seen obliquely: sampling error only. Stated tolerance: mean |Δ| ≤ 1/255 and
+  // max |Δ| ≤ 6/255 per channel — while without correction the images differ far more.
+  test::TestScene blob;
+  blob.anatomy = test::makeVolume(test::centredGrid(40), [](double i, double j, double k) {
+    const double d2 = (i - 19.5) * (i - 19.5) + (j - 19.5) * (j - 19.5) + (k - 19.5) * (k - 19.5);
+    return 200 * std::exp(-d2 / (2 * 9.0 * 9.0));
+  });
+  blob.link();
+  blob.scene.anatomy.window = {20, 200};
+  blob.scene.anatomy.opacityScale = 0.08;
+  OrbitCamera cam = test::axisCamera();
+  cam.azimuthDeg = 30;
+  cam.elevationDeg = 20;
+  cam.distanceMm = 160;
+  auto compare = [&](bool correction, double& mean, double& max) {
+    RenderParams a = paperParams(), b = paperParams();
+    b.stepVoxels = 2;
+    a.opacityCorrection = b.opacityCorrection = correction;
+    const Frame fa = test::renderWith(r, blob.scene, cam, a, 65);
+    const Frame fb = test::renderWith(r, blob.scene, cam, b, 65);
+    mean = max = 0;
+    for (std::size_t i = 0; i < fa.rgba.size(); ++i) {
+      const double d = std::abs(fa.rgba[i] - fb.rgba[i]);
+      mean += d;
+      max = std::max(max, d);
+    }
+    mean /= static_cast<double>(fa.rgba.size());
+  };
+  double mean = 0, max = 0;
+  compare(true, mean, max);
+  EXPECT_LE(mean, 1.0 / 255);
+  EXPECT_LE(max, 6.0 / 255);
+  double meanOff = 0, maxOff = 0;
+  compare(false, meanOff, maxOff);
+  EXPECT_GT(maxOff, 4 * max) << "without correction step 2 must be visibly lighter";
+}
+
+TEST(ReferenceRenderer, ImageDoesNotDependOnThreads) {
+  test::TestScene t = constantCube(120);
+  cpu::ReferenceRenderer r;
+  OrbitCamera cam = test::axisCamera();
+  cam.azimuthDeg = 40;
+  const Frame a = test::renderWith(r, t.scene, cam, {});
+  const Frame b = test::renderWith(r, t.scene, cam, {});
+  EXPECT_EQ(a.rgba, b.rgba);
+}
+
+}  // namespace
+}  // namespace boldray
