@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "boldray/backends/cpu/reference_renderer.h"
+#include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/io/file_bytes.h"
 #include "boldray/util/progress.h"
 #include "commands.h"
@@ -51,7 +51,7 @@ void runDemo(const DemoOptions& o) {
   auto resources = makeScene(data, {}, 0);
   const std::int64_t active = mostActiveTimePoint(data, resources->scene.functional.threshold);
   setTimePoint(*resources, data, active);
-  cpu::ReferenceRenderer renderer;
+  cpu::FastRenderer renderer;
 
   ViewOptions still;
   still.size = o.size;

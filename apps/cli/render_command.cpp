@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cstdio>
 
-#include "boldray/backends/cpu/reference_renderer.h"
 #include "commands.h"
 #include "scene_setup.h"
 
@@ -37,9 +36,9 @@ void runRender(const RenderCommandOptions& o) {
   }
   const View view = makeView(o.view, data.anatomy.grid, mode);
   Frame frame(view.width, view.height);
-  cpu::ReferenceRenderer renderer;
+  const auto renderer = makeRenderer(o.view.renderer);
   const auto start = std::chrono::steady_clock::now();
-  renderer.render(resources->scene, view.camera, view.params, frame);
+  renderer->render(resources->scene, view.camera, view.params, frame);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   io::writePng(o.output, toRgb8(frame));
@@ -48,7 +47,7 @@ void runRender(const RenderCommandOptions& o) {
     std::fprintf(stderr, ", time point %lld, threshold %.4g", static_cast<long long>(time),
                  resources->scene.functional.threshold);
   std::fprintf(stderr, ", %dx%d in %.2f s (%s renderer)\n", view.width, view.height, seconds,
-               std::string(renderer.name()).c_str());
+               std::string(renderer->name()).c_str());
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "boldray/backends/cpu/fast_renderer.h"
+#include "boldray/backends/cpu/reference_renderer.h"
 #include "boldray/util/progress.h"
 
 namespace boldray::cli {
@@ -183,6 +185,14 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o) {
   cmd.add_option("--background", o.background, "Background colour R,G,B in 0..1")
       ->delimiter(',')
       ->expected(3);
+  cmd.add_option("--renderer", o.renderer,
+                 "Backend: fast (SIMD, empty-space skipping) or reference (the scalar oracle)")
+      ->check(CLI::IsMember({"fast", "reference"}));
+}
+
+std::unique_ptr<Renderer> makeRenderer(const std::string& name) {
+  if (name == "reference") return std::make_unique<cpu::ReferenceRenderer>();
+  return std::make_unique<cpu::FastRenderer>();
 }
 
 View makeView(const ViewOptions& o, const Grid& framedGrid, RenderMode mode) {

@@ -9,6 +9,7 @@
 #include "boldray/appearance/auto_defaults.h"
 #include "boldray/appearance/colormap.h"
 #include "boldray/render/camera.h"
+#include "boldray/render/renderer.h"
 #include "boldray/render/scene.h"
 #include "boldray/volume/functional_series.h"
 
@@ -88,6 +89,7 @@ struct ViewOptions {
   RenderParams params;
   std::optional<std::vector<double>> background;
   bool noOpacityCorrection = false;
+  std::string renderer = "fast";  ///< "fast" or "reference"
 };
 
 void addViewOptions(CLI::App& cmd, ViewOptions& options);
@@ -99,5 +101,8 @@ struct View {
   RenderParams params;
 };
 View makeView(const ViewOptions& options, const Grid& framedGrid, RenderMode mode);
+
+/// The backend named by `--renderer`.
+std::unique_ptr<Renderer> makeRenderer(const std::string& name);
 
 }  // namespace boldray::cli

@@ -6,6 +6,7 @@
 
 #include "boldray/appearance/colormap.h"
 #include "boldray/appearance/transfer_function.h"
+#include "boldray/volume/macrocell_grid.h"
 #include "boldray/volume/volume.h"
 
 namespace boldray {
@@ -21,6 +22,9 @@ struct StructuralLayer {
   double opacityScale = 0.1;  ///< peak opacity per one-voxel step
   const OpacityTable* opacity = nullptr;
   const Colormap* colormap = nullptr;
+  /// Optional value ranges of `volume` for empty-space skipping; a backend that skips builds
+  /// its own when this is empty.
+  const MacrocellGrid* cells = nullptr;
 };
 
 /// The activity layer: activity = current − baseline, per world point.
@@ -31,6 +35,11 @@ struct FunctionalLayer {
   double maxMagnitude = 1;             ///< |activity| shown at full colour and opacity
   double opacityScale = 0.5;           ///< opacity per one-voxel step at full magnitude
   const Colormap* colormap = nullptr;  ///< over normalized magnitude (paper: red ramp)
+  /// Optional precomputed current − baseline (the paper's future work): one trilinear sample
+  /// instead of two. Same grid as `current`.
+  const Volume* difference = nullptr;
+  /// Optional ranges of current − baseline for empty-space skipping (as `cells` above).
+  const MacrocellGrid* activityCells = nullptr;
 };
 
 /// Everything a backend draws.

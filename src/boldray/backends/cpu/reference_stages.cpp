@@ -27,6 +27,12 @@ RaySegment setupRay(const Ray& ray, const Grid& grid) {
   return {true, t0, t1};
 }
 
+std::int64_t sampleCount(const RaySegment& segment, double stepMm) {
+  if (!segment.hit) return 0;
+  // Samples k = 0, 1, … with tEnter + (k + ½)·step < tExit.
+  return static_cast<std::int64_t>(std::ceil((segment.tExitMm - segment.tEnterMm) / stepMm - 0.5));
+}
+
 Resampled resample(const Scene& scene, RenderMode mode, Vec3 posWorld) {
   Resampled s;
   if (mode != RenderMode::Functional && scene.anatomy.volume) {
@@ -34,12 +40,14 @@ Resampled resample(const Scene& scene, RenderMode mode, Vec3 posWorld) {
     s.anatomyInside = sampleTrilinear(*scene.anatomy.volume,
                                       g.voxelFromWorld.transformPoint(posWorld), s.anatomy);
   }
-  if (mode != RenderMode::Structural && scene.functional.current && scene.functional.baseline) {
-    const Grid& g = scene.functional.current->grid;
-    const Vec3 posVoxel = g.voxelFromWorld.transformPoint(posWorld);
+  const FunctionalLayer& f = scene.functional;
+  if (mode != RenderMode::Structural && f.current && f.baseline) {
+    const Vec3 posVoxel = f.current->grid.voxelFromWorld.transformPoint(posWorld);
     double current = 0, baseline = 0;
-    if (sampleTrilinear(*scene.functional.current, posVoxel, current) &&
-        sampleTrilinear(*scene.functional.baseline, posVoxel, baseline))
+    if (f.difference)
+      sampleTrilinear(*f.difference, posVoxel, s.activity);
+    else if (sampleTrilinear(*f.current, posVoxel, current) &&
+             sampleTrilinear(*f.baseline, posVoxel, baseline))
       s.activity = current - baseline;
   }
   return s;
@@ -81,7 +89,9 @@ Accumulator castRay(const Scene& scene, const RenderParams& params, const Ray& r
   const bool functionalOn = params.mode != RenderMode::Structural;
 
   // Samples at the middle of each step: t = tEnter + (k + ½)·step.
-  for (double t = seg.tEnterMm + 0.5 * stepMm; t < seg.tExitMm; t += stepMm) {
+  const std::int64_t samples = sampleCount(seg, stepMm);
+  for (std::int64_t k = 0; k < samples; ++k) {
+    const double t = seg.tEnterMm + (static_cast<double>(k) + 0.5) * stepMm;
     const Vec3 posWorld = ray.originWorld + ray.directionWorld * t;
     const Resampled s = resample(scene, params.mode, posWorld);
     // Colours of the layers add at the colouring stage (paper: multiple properties per point).

@@ -17,6 +17,9 @@ struct RaySegment {
 /// (an oriented box in world space), slab by slab in the grid's voxel space.
 RaySegment setupRay(const Ray& ray, const Grid& grid);
 
+/// Number of samples on a segment: k = 0, 1, … at tEnter + (k + ½)·step, while before tExit.
+std::int64_t sampleCount(const RaySegment& segment, double stepMm);
+
 /// Stage 2 output: the values of every layer at one world point.
 struct Resampled {
   bool anatomyInside = false;

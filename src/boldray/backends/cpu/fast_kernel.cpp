@@ -1,0 +1,229 @@
+// Highway compiles this file once per SIMD target (foreach_target.h re-includes it).
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "boldray/backends/cpu/fast_kernel.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "boldray/backends/cpu/fast_kernel.h"
+#include "boldray/backends/cpu/reference_stages.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace boldray::cpu::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using DF = hn::ScalableTag<float>;
+using DI = hn::RebindToSigned<DF>;
+using VF = hn::Vec<DF>;
+using VI = hn::Vec<DI>;
+using MF = hn::Mask<DF>;
+
+/// A ray's sample positions in one volume's voxel space: p(k) = first + k·step.
+struct Line {
+  float first[3];
+  float step[3];
+};
+
+Line lineInVolume(const Mat4& voxelFromWorld, const Ray& ray, double tFirstMm, double stepMm) {
+  const Vec3 p = voxelFromWorld.transformPoint(ray.originWorld + ray.directionWorld * tFirstMm);
+  const Vec3 d = voxelFromWorld.transformVector(ray.directionWorld * stepMm);
+  return {{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)},
+          {static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z)}};
+}
+
+/// Trilinear samples at p(k), k = k0 + lane; `inside` is false outside the voxel box.
+HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const Line& line, VF k, MF& inside) {
+  const DF df;
+  const DI di;
+  VF frac[3];
+  VI index[3], next[3];
+  inside = hn::FirstN(df, hn::Lanes(df));
+  for (int a = 0; a < 3; ++a) {
+    const VF p = hn::MulAdd(k, hn::Set(df, line.step[a]), hn::Set(df, line.first[a]));
+    const float last = static_cast<float>(vol.dims[a] - 1);
+    inside = hn::And(inside,
+                     hn::And(hn::Ge(p, hn::Set(df, -0.5f)), hn::Le(p, hn::Set(df, last + 0.5f))));
+    const VF clamped = hn::Min(hn::Max(p, hn::Zero(df)), hn::Set(df, last));
+    const VF floor = hn::Floor(clamped);
+    frac[a] = hn::Sub(clamped, floor);
+    index[a] = hn::ConvertTo(di, floor);
+    next[a] =
+        hn::Sub(hn::Min(hn::Add(index[a], hn::Set(di, 1)), hn::Set(di, vol.dims[a] - 1)), index[a]);
+  }
+  const VI strideY = hn::Set(di, vol.dims[0]);
+  const VI strideZ = hn::Set(di, vol.dims[0] * vol.dims[1]);
+  const VI base =
+      hn::Add(index[0], hn::Add(hn::Mul(index[1], strideY), hn::Mul(index[2], strideZ)));
+  const VI dx = next[0], dy = hn::Mul(next[1], strideY), dz = hn::Mul(next[2], strideZ);
+  const float* v = vol.voxels;
+  auto lerp = [](VF a, VF b, VF t) { return hn::MulAdd(t, hn::Sub(b, a), a); };
+  const VF c00 =
+      lerp(hn::GatherIndex(df, v, base), hn::GatherIndex(df, v, hn::Add(base, dx)), frac[0]);
+  const VI b10 = hn::Add(base, dy);
+  const VF c10 =
+      lerp(hn::GatherIndex(df, v, b10), hn::GatherIndex(df, v, hn::Add(b10, dx)), frac[0]);
+  const VI b01 = hn::Add(base, dz);
+  const VF c01 =
+      lerp(hn::GatherIndex(df, v, b01), hn::GatherIndex(df, v, hn::Add(b01, dx)), frac[0]);
+  const VI b11 = hn::Add(b10, dz);
+  const VF c11 =
+      lerp(hn::GatherIndex(df, v, b11), hn::GatherIndex(df, v, hn::Add(b11, dx)), frac[0]);
+  return lerp(lerp(c00, c10, frac[1]), lerp(c01, c11, frac[1]), frac[2]);
+}
+
+/// Classify + colour for a packet: adds the layer's opacity and weighted colour where `on`.
+HWY_INLINE void addFromLut(const KernelLut& lut, VF position, MF on, VF& alpha, VF& r, VF& g,
+                           VF& b) {
+  const DF df;
+  const DI di;
+  const VI index =
+      hn::Min(hn::Max(hn::NearestInt(position), hn::Zero(di)), hn::Set(di, kLutEntries - 1));
+  alpha = hn::Add(alpha, hn::IfThenElseZero(on, hn::GatherIndex(df, lut.alpha.data(), index)));
+  r = hn::Add(r, hn::IfThenElseZero(on, hn::GatherIndex(df, lut.red.data(), index)));
+  g = hn::Add(g, hn::IfThenElseZero(on, hn::GatherIndex(df, lut.green.data(), index)));
+  b = hn::Add(b, hn::IfThenElseZero(on, hn::GatherIndex(df, lut.blue.data(), index)));
+}
+
+/// First sample index past the invisible cell that sample k lies in, or k when it is visible.
+HWY_INLINE std::int64_t skipEmpty(const KernelSkipGrid& skip, const Line& line, std::int64_t k) {
+  if (!skip.visible) return k;
+  const float s = static_cast<float>(skip.cellVoxels);
+  std::int32_t cell[3];
+  float p[3];
+  for (int a = 0; a < 3; ++a) {
+    p[a] = line.first[a] + static_cast<float>(k) * line.step[a];
+    const auto c = static_cast<std::int32_t>(std::floor((p[a] + 0.5f) / s));
+    cell[a] = std::clamp(c, 0, skip.cells[a] - 1);
+  }
+  if (skip.visible[cell[0] + skip.cells[0] * (cell[1] + skip.cells[1] * cell[2])]) return k;
+  float exitK = 1e30f;
+  for (int a = 0; a < 3; ++a) {
+    if (line.step[a] == 0) continue;
+    const float bound = (line.step[a] > 0 ? (cell[a] + 1) * s : cell[a] * s) - 0.5f;
+    exitK = std::min(exitK, (bound - line.first[a]) / line.step[a]);
+  }
+  // Never skip a sample that might lie in the next cell: step back by a little.
+  const auto next = static_cast<std::int64_t>(std::floor(exitK - 1e-3f)) + 1;
+  return std::max(k + 1, next);
+}
+
+/// Casts one ray; returns the number of samples evaluated.
+std::int64_t castRayPacketed(const KernelScene& sc, const Ray& ray, float* out) {
+  const DF df;
+  const std::size_t lanes = hn::Lanes(df);
+  HWY_ALIGN float alphaBuf[HWY_MAX_BYTES / sizeof(float)];
+  HWY_ALIGN float redBuf[HWY_MAX_BYTES / sizeof(float)];
+  HWY_ALIGN float greenBuf[HWY_MAX_BYTES / sizeof(float)];
+  HWY_ALIGN float blueBuf[HWY_MAX_BYTES / sizeof(float)];
+
+  double accR = 0, accG = 0, accB = 0, accA = 0;
+  std::int64_t evaluated = 0;
+  const RaySegment seg = setupRay(ray, *sc.boxGrid);
+  const std::int64_t samples = sampleCount(seg, sc.stepMm);
+  if (samples > 0) {
+    const double tFirst = seg.tEnterMm + 0.5 * sc.stepMm;
+    const Line box = lineInVolume(sc.boxGrid->voxelFromWorld, ray, tFirst, sc.stepMm);
+    const Line anat =
+        sc.anatomyOn ? lineInVolume(sc.anatomy.voxelFromWorld, ray, tFirst, sc.stepMm) : Line{};
+    const Line func =
+        sc.functionalOn ? lineInVolume(sc.current.voxelFromWorld, ray, tFirst, sc.stepMm) : Line{};
+    const VF iota = hn::Iota(df, 0.0f);
+    std::int64_t k = 0;
+    while (k < samples) {
+      k = skipEmpty(sc.skip, box, k);
+      if (k >= samples) break;
+      const VF kv = hn::Add(iota, hn::Set(df, static_cast<float>(k)));
+      VF alpha = hn::Zero(df), r = hn::Zero(df), g = hn::Zero(df), b = hn::Zero(df);
+      if (sc.anatomyOn) {
+        MF inside;
+        const VF v = sampleTrilinear(sc.anatomy, anat, kv, inside);
+        const MF on = hn::And(inside, hn::And(hn::Ge(v, hn::Set(df, sc.windowMin)),
+                                              hn::Le(v, hn::Set(df, sc.windowMax))));
+        addFromLut(*sc.anatomyLut,
+                   hn::Mul(hn::Sub(v, hn::Set(df, sc.windowMin)), hn::Set(df, sc.windowToLut)), on,
+                   alpha, r, g, b);
+      }
+      if (sc.functionalOn) {
+        MF inside;
+        VF activity;
+        if (sc.difference.voxels) {
+          activity = sampleTrilinear(sc.difference, func, kv, inside);
+        } else {
+          MF insideBase;
+          const VF cur = sampleTrilinear(sc.current, func, kv, inside);
+          activity = hn::Sub(cur, sampleTrilinear(sc.baseline, func, kv, insideBase));
+        }
+        const VF magnitude = hn::Abs(activity);
+        const MF on = hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, sc.threshold)),
+                                              hn::Gt(magnitude, hn::Zero(df))));
+        const VF position = hn::Min(hn::Mul(magnitude, hn::Set(df, sc.magnitudeToLut)),
+                                    hn::Set(df, float(kLutEntries - 1)));
+        addFromLut(*sc.functionalLut, position, on, alpha, r, g, b);
+      }
+      hn::Store(alpha, df, alphaBuf);
+      hn::Store(r, df, redBuf);
+      hn::Store(g, df, greenBuf);
+      hn::Store(b, df, blueBuf);
+      const std::size_t count = static_cast<std::size_t>(
+          std::min<std::int64_t>(static_cast<std::int64_t>(lanes), samples - k));
+      evaluated += static_cast<std::int64_t>(count);
+      bool done = false;
+      for (std::size_t i = 0; i < count; ++i) {
+        if (alphaBuf[i] <= 0) continue;
+        const double transmit = 1.0 - accA;
+        accR += transmit * redBuf[i];
+        accG += transmit * greenBuf[i];
+        accB += transmit * blueBuf[i];
+        accA += transmit * std::min(alphaBuf[i], 1.0f);
+        if (accA >= sc.terminateAt) {
+          done = true;
+          break;
+        }
+      }
+      if (done) break;
+      k += static_cast<std::int64_t>(lanes);
+    }
+  }
+  const double transmit = 1.0 - accA;
+  out[0] = static_cast<float>(accR + transmit * sc.background.r);
+  out[1] = static_cast<float>(accG + transmit * sc.background.g);
+  out[2] = static_cast<float>(accB + transmit * sc.background.b);
+  out[3] = static_cast<float>(accA);
+  return evaluated;
+}
+
+void RenderTileImpl(const KernelScene& sc, int x0, int y0, int x1, int y1, Frame& frame) {
+  std::int64_t samples = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x)
+      samples +=
+          castRayPacketed(sc, sc.camera.rayThroughPixel(x + 0.5, y + 0.5), frame.pixel(x, y));
+  if (sc.sampleCounter) sc.sampleCounter->fetch_add(samples, std::memory_order_relaxed);
+}
+
+const char* TargetNameImpl() {
+  return hwy::TargetName(HWY_TARGET);
+}
+
+}  // namespace boldray::cpu::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace boldray::cpu {
+
+HWY_EXPORT(RenderTileImpl);
+HWY_EXPORT(TargetNameImpl);
+
+void renderTile(const KernelScene& scene, int x0, int y0, int x1, int y1, Frame& frame) {
+  HWY_DYNAMIC_DISPATCH(RenderTileImpl)(scene, x0, y0, x1, y1, frame);
+}
+
+const char* simdTargetName() {
+  return HWY_DYNAMIC_DISPATCH(TargetNameImpl)();
+}
+
+}  // namespace boldray::cpu
+#endif

@@ -1,0 +1,65 @@
+#pragma once
+// The fast ray caster's inner loop, as plain data and one entry point. The kernel is compiled for
+// several SIMD targets with Google Highway and picked at run time (AVX-512, AVX2, SSE4, NEON, …,
+// scalar fallback). Lanes are consecutive samples along one ray: sampling and classification are
+// vectorized, compositing stays sequential so early termination is exact.
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+#include "boldray/render/camera.h"
+#include "boldray/render/frame.h"
+#include "boldray/render/scene.h"
+
+namespace boldray::cpu {
+
+/// Entries of the per-frame classification tables (nearest lookup; the reference interpolates).
+inline constexpr int kLutEntries = 4096;
+
+/// A layer's classification table: opacity (step-corrected) and opacity-weighted colour.
+struct KernelLut {
+  std::array<float, kLutEntries> alpha{}, red{}, green{}, blue{};
+};
+
+/// A volume as the kernel reads it.
+struct KernelVolume {
+  const float* voxels = nullptr;
+  std::int32_t dims[3] = {0, 0, 0};
+  Mat4 voxelFromWorld;
+};
+
+/// Empty-space skipping: which macrocells of the marching grid can contribute.
+struct KernelSkipGrid {
+  const std::uint8_t* visible = nullptr;
+  std::int32_t cells[3] = {0, 0, 0};
+  std::int32_t cellVoxels = 8;
+};
+
+/// Everything one frame needs, resolved to pointers and floats.
+struct KernelScene {
+  RenderMode mode = RenderMode::Structural;
+  bool anatomyOn = false, functionalOn = false;
+  KernelVolume anatomy;
+  float windowMin = 0, windowMax = 0, windowToLut = 0;  ///< lut index = (v − min)·windowToLut
+  const KernelLut* anatomyLut = nullptr;
+  KernelVolume current, baseline, difference;  ///< difference.voxels may be null
+  float threshold = 0, magnitudeToLut = 0;
+  const KernelLut* functionalLut = nullptr;
+  const Grid* boxGrid = nullptr;  ///< rays are clipped to this box
+  KernelSkipGrid skip;            ///< in `boxGrid`'s voxel space
+  double stepMm = 1;
+  float terminateAt = 0.99f;
+  Rgb background;
+  CameraFrame camera;
+  std::atomic<std::int64_t>* sampleCounter = nullptr;  ///< samples evaluated, summed per tile
+};
+
+/// Renders pixels [x0, x1) × [y0, y1) of `frame` (best SIMD target of this CPU).
+void renderTile(const KernelScene& scene, int x0, int y0, int x1, int y1, Frame& frame);
+
+/// Name of the SIMD target `renderTile` runs on (e.g. "AVX3", "AVX2").
+const char* simdTargetName();
+
+}  // namespace boldray::cpu

@@ -1,0 +1,266 @@
+#include "boldray/backends/cpu/fast_renderer.h"
+
+#include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "boldray/backends/cpu/reference_renderer.h"
+
+namespace boldray::cpu {
+namespace {
+
+constexpr int kAnatomyCellVoxels = 8;
+constexpr int kFunctionalCellVoxels = 4;
+constexpr int kTileSize = 16;
+
+/// Rebuilt only when its inputs change: a few thousand table entries, no voxels.
+struct LutKey {
+  const OpacityTable* opacity = nullptr;
+  const Colormap* colormap = nullptr;
+  double opacityScale = -1, stepRatio = -1;
+  bool operator==(const LutKey&) const = default;
+};
+
+void buildAnatomyLut(KernelLut& lut, const StructuralLayer& layer, double stepRatio) {
+  for (int i = 0; i < kLutEntries; ++i) {
+    const double t = static_cast<double>(i) / (kLutEntries - 1);
+    const double a = correctOpacity(layer.opacityScale * layer.opacity->lookup(t), stepRatio);
+    const Rgb c = layer.colormap->lookup(t);
+    lut.alpha[i] = static_cast<float>(a);
+    lut.red[i] = static_cast<float>(a * c.r);
+    lut.green[i] = static_cast<float>(a * c.g);
+    lut.blue[i] = static_cast<float>(a * c.b);
+  }
+}
+
+void buildFunctionalLut(KernelLut& lut, const FunctionalLayer& layer, double stepRatio) {
+  for (int i = 0; i < kLutEntries; ++i) {
+    const double m = static_cast<double>(i) / (kLutEntries - 1);
+    const double a = correctOpacity(layer.opacityScale * m, stepRatio);
+    const Rgb c = layer.colormap->lookup(m);
+    lut.alpha[i] = static_cast<float>(a);
+    lut.red[i] = static_cast<float>(a * c.r);
+    lut.green[i] = static_cast<float>(a * c.g);
+    lut.blue[i] = static_cast<float>(a * c.b);
+  }
+}
+
+KernelVolume kernelVolume(const Volume* v) {
+  KernelVolume k;
+  if (!v) return k;
+  k.voxels = v->voxels.data();
+  for (int a = 0; a < 3; ++a) k.dims[a] = static_cast<std::int32_t>(v->grid.dims[a]);
+  k.voxelFromWorld = v->grid.voxelFromWorld;
+  return k;
+}
+
+bool sameGrid(const Grid& a, const Grid& b) {
+  return a.dims == b.dims && maxAbsDifference(a.worldFromVoxel, b.worldFromVoxel) == 0;
+}
+
+/// Identifies a volume's contents cheaply (address, size, dims and 64 strided voxels), so a grid
+/// built for one volume is not reused for another that happens to live at the same address.
+std::uint64_t volumeFingerprint(const Volume& v) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](std::uint64_t x) { h = (h ^ x) * 1099511628211ull; };
+  mix(reinterpret_cast<std::uintptr_t>(v.voxels.data()));
+  mix(v.voxels.size());
+  for (auto d : v.grid.dims) mix(static_cast<std::uint64_t>(d));
+  const std::size_t stride = std::max<std::size_t>(1, v.voxels.size() / 64);
+  for (std::size_t i = 0; i < v.voxels.size(); i += stride) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &v.voxels[i], 4);
+    mix(bits);
+  }
+  return h;
+}
+
+double maxMagnitude(const MacrocellGrid& g, std::size_t c) {
+  return std::max(std::abs(double(g.minValue[c])), std::abs(double(g.maxValue[c])));
+}
+
+}  // namespace
+
+struct FastRenderer::Cache {
+  LutKey anatomyKey, functionalKey;
+  KernelLut anatomyLut, functionalLut;
+  // Grids built here when the scene brings none.
+  MacrocellGrid ownAnatomyCells, ownActivityCells;
+  std::uint64_t ownAnatomyKey = 0;
+  std::vector<std::uint8_t> visible;
+  // Which activity cells each anatomy cell overlaps (combined mode); depends on the grids only.
+  Grid mapAnatomyGrid, mapFunctionalGrid;
+  std::vector<std::array<std::int32_t, 6>> anatomyToActivityCells;
+  ReferenceRenderer fallback;
+};
+
+FastRenderer::FastRenderer() : cache_(std::make_unique<Cache>()) {}
+FastRenderer::~FastRenderer() = default;
+
+void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const RenderParams& params,
+                          Frame& frame) {
+  Cache& c = *cache_;
+  const bool functionalMode = params.mode == RenderMode::Functional;
+  KernelScene k;
+  k.mode = params.mode;
+  k.anatomyOn = !functionalMode && scene.anatomy.volume;
+  k.functionalOn = params.mode != RenderMode::Structural && scene.functional.current &&
+                   scene.functional.baseline;
+  const Volume* box = functionalMode ? scene.functional.current : scene.anatomy.volume;
+  if (!box) {  // nothing to draw: background
+    for (int y = 0; y < frame.height; ++y)
+      for (int x = 0; x < frame.width; ++x) {
+        float* p = frame.pixel(x, y);
+        p[0] = params.background.r, p[1] = params.background.g, p[2] = params.background.b,
+        p[3] = 0;
+      }
+    return;
+  }
+  constexpr std::int64_t kMaxVoxels = std::numeric_limits<std::int32_t>::max();
+  if ((k.anatomyOn && scene.anatomy.volume->grid.voxelCount() >= kMaxVoxels) ||
+      (k.functionalOn && scene.functional.current->grid.voxelCount() >= kMaxVoxels)) {
+    c.fallback.render(scene, camera, params, frame);
+    return;
+  }
+  const Volume* spacingSource = scene.anatomy.volume ? scene.anatomy.volume : box;
+  k.stepMm = params.stepVoxels * spacingSource->grid.minSpacingMm();
+  const double stepRatio = params.opacityCorrection ? params.stepVoxels : 1.0;
+  k.terminateAt = static_cast<float>(params.terminateAt);
+  k.background = params.background;
+  k.camera = cameraFrame(camera, frame.width, frame.height);
+  k.boxGrid = &box->grid;
+
+  const StructuralLayer& anat = scene.anatomy;
+  if (k.anatomyOn) {
+    const LutKey key{anat.opacity, anat.colormap, anat.opacityScale, stepRatio};
+    if (!(key == c.anatomyKey)) {
+      buildAnatomyLut(c.anatomyLut, anat, stepRatio);
+      c.anatomyKey = key;
+    }
+    k.anatomy = kernelVolume(anat.volume);
+    k.windowMin = static_cast<float>(anat.window.min);
+    k.windowMax = static_cast<float>(anat.window.max);
+    k.windowToLut = static_cast<float>((kLutEntries - 1) / (anat.window.max - anat.window.min));
+    k.anatomyLut = &c.anatomyLut;
+  }
+  const FunctionalLayer& func = scene.functional;
+  if (k.functionalOn) {
+    const LutKey key{nullptr, func.colormap, func.opacityScale, stepRatio};
+    if (!(key == c.functionalKey)) {
+      buildFunctionalLut(c.functionalLut, func, stepRatio);
+      c.functionalKey = key;
+    }
+    k.current = kernelVolume(func.current);
+    k.baseline = kernelVolume(func.baseline);
+    k.difference = kernelVolume(func.difference);
+    k.threshold = static_cast<float>(func.threshold);
+    k.magnitudeToLut = static_cast<float>((kLutEntries - 1) / func.maxMagnitude);
+    k.functionalLut = &c.functionalLut;
+  }
+
+  if (skipping_) {
+    // Value ranges: the scene's, or built here (anatomy once per volume, activity per frame).
+    const MacrocellGrid* anatomyCells = anat.cells;
+    if (k.anatomyOn && !anatomyCells) {
+      const std::uint64_t key = volumeFingerprint(*anat.volume);
+      if (c.ownAnatomyKey != key) {
+        c.ownAnatomyCells = buildMacrocellGrid(*anat.volume, kAnatomyCellVoxels);
+        c.ownAnatomyKey = key;
+      }
+      anatomyCells = &c.ownAnatomyCells;
+    }
+    const MacrocellGrid* activityCells = func.activityCells;
+    if (k.functionalOn && !activityCells) {
+      c.ownActivityCells =
+          func.difference
+              ? buildMacrocellGrid(*func.difference, kFunctionalCellVoxels)
+              : buildDifferenceMacrocellGrid(*func.current, *func.baseline, kFunctionalCellVoxels);
+      activityCells = &c.ownActivityCells;
+    }
+    const bool anatomyShows = k.anatomyOn && anat.opacityScale > 0;
+    const bool activityShows = k.functionalOn && func.opacityScale > 0;
+    auto activityVisible = [&](std::size_t cell) {
+      return activityShows && maxMagnitude(*activityCells, cell) >= func.threshold &&
+             maxMagnitude(*activityCells, cell) > 0;
+    };
+    const MacrocellGrid& marching = functionalMode ? *activityCells : *anatomyCells;
+    c.visible.assign(static_cast<std::size_t>(marching.cellCount()), 0);
+    if (functionalMode) {
+      for (std::size_t i = 0; i < c.visible.size(); ++i) c.visible[i] = activityVisible(i);
+    } else {
+      for (std::size_t i = 0; i < c.visible.size(); ++i)
+        c.visible[i] = anatomyShows && anatomyCells->maxValue[i] >= anat.window.min &&
+                       anatomyCells->minValue[i] <= anat.window.max;
+      if (activityShows) {
+        // Map each anatomy cell's world box into activity cells once per pair of grids.
+        const Grid& ag = anat.volume->grid;
+        const Grid& fg = func.current->grid;
+        if (!sameGrid(c.mapAnatomyGrid, ag) || !sameGrid(c.mapFunctionalGrid, fg) ||
+            c.anatomyToActivityCells.size() != c.visible.size()) {
+          c.mapAnatomyGrid = ag;
+          c.mapFunctionalGrid = fg;
+          c.anatomyToActivityCells.resize(c.visible.size());
+          const Mat4 funcFromAnat = fg.voxelFromWorld * ag.worldFromVoxel;
+          const double s = anatomyCells->cellVoxels, fs = activityCells->cellVoxels;
+          for (std::int64_t z = 0; z < anatomyCells->cells[2]; ++z)
+            for (std::int64_t y = 0; y < anatomyCells->cells[1]; ++y)
+              for (std::int64_t x = 0; x < anatomyCells->cells[0]; ++x) {
+                double lo[3] = {1e30, 1e30, 1e30}, hi[3] = {-1e30, -1e30, -1e30};
+                for (int corner = 0; corner < 8; ++corner) {
+                  const Vec3 pa{(x + (corner & 1)) * s - 0.5, (y + ((corner >> 1) & 1)) * s - 0.5,
+                                (z + ((corner >> 2) & 1)) * s - 0.5};
+                  const Vec3 pf = funcFromAnat.transformPoint(pa);
+                  for (int a = 0; a < 3; ++a)
+                    lo[a] = std::min(lo[a], pf[a]), hi[a] = std::max(hi[a], pf[a]);
+                }
+                std::array<std::int32_t, 6> range{};
+                for (int a = 0; a < 3; ++a) {
+                  // One cell of margin on each side; a box wholly outside maps to an empty range.
+                  const double n = static_cast<double>(activityCells->cells[a]);
+                  const double first = std::floor((lo[a] + 0.5) / fs) - 1;
+                  const double last = std::floor((hi[a] + 0.5) / fs) + 1;
+                  range[a] = static_cast<std::int32_t>(std::clamp(first, 0.0, n));
+                  range[a + 3] = static_cast<std::int32_t>(std::clamp(last, -1.0, n - 1));
+                }
+                c.anatomyToActivityCells[static_cast<std::size_t>(anatomyCells->index(x, y, z))] =
+                    range;
+              }
+        }
+        for (std::size_t i = 0; i < c.visible.size(); ++i) {
+          if (c.visible[i]) continue;
+          const auto& r = c.anatomyToActivityCells[i];
+          for (std::int32_t fz = r[2]; fz <= r[5] && !c.visible[i]; ++fz)
+            for (std::int32_t fy = r[1]; fy <= r[4] && !c.visible[i]; ++fy)
+              for (std::int32_t fx = r[0]; fx <= r[3]; ++fx)
+                if (activityVisible(static_cast<std::size_t>(activityCells->index(fx, fy, fz)))) {
+                  c.visible[i] = 1;
+                  break;
+                }
+        }
+      }
+    }
+    k.skip.visible = c.visible.data();
+    for (int a = 0; a < 3; ++a) k.skip.cells[a] = static_cast<std::int32_t>(marching.cells[a]);
+    k.skip.cellVoxels = marching.cellVoxels;
+  }
+
+  std::atomic<std::int64_t> samples{0};
+  k.sampleCounter = &samples;
+  tbb::parallel_for(
+      tbb::blocked_range2d<int>(0, frame.height, kTileSize, 0, frame.width, kTileSize),
+      [&](const tbb::blocked_range2d<int>& tile) {
+        renderTile(k, tile.cols().begin(), tile.rows().begin(), tile.cols().end(),
+                   tile.rows().end(), frame);
+      });
+  lastSamples_ = samples.load();
+}
+
+const char* FastRenderer::simdTarget() {
+  return simdTargetName();
+}
+
+}  // namespace boldray::cpu

@@ -1,0 +1,40 @@
+#pragma once
+// Fast CPU ray caster: same pictures as the reference (within 2/255), many times faster.
+//
+// Supports: every mode, alignment, step and termination setting of the reference.
+// How: SIMD over consecutive samples of a ray (Google Highway, runtime dispatch); image tiles
+// over all cores (oneTBB); empty-space skipping with macrocell grids — the anatomy's ranges
+// against the window, the activity's against the threshold — recomputed per frame from the
+// per-cell ranges only; early ray termination; optional precomputed difference volumes.
+// Not supported: volumes of 2³¹ voxels or more (falls back to the reference path).
+
+#include <memory>
+
+#include "boldray/backends/cpu/fast_kernel.h"
+#include "boldray/render/renderer.h"
+
+namespace boldray::cpu {
+
+class FastRenderer final : public Renderer {
+ public:
+  FastRenderer();
+  ~FastRenderer() override;
+  std::string_view name() const override { return "fast"; }
+  void render(const Scene& scene, const OrbitCamera& camera, const RenderParams& params,
+              Frame& frame) override;
+
+  /// Turns empty-space skipping off (for measuring what it buys).
+  void setEmptySpaceSkipping(bool on) { skipping_ = on; }
+  /// Samples evaluated in the last frame (after skipping and early termination).
+  std::int64_t lastFrameSamples() const { return lastSamples_; }
+  /// The SIMD target the kernel runs on here ("AVX3", "AVX2", …).
+  static const char* simdTarget();
+
+ private:
+  struct Cache;
+  std::unique_ptr<Cache> cache_;
+  bool skipping_ = true;
+  std::int64_t lastSamples_ = 0;
+};
+
+}  // namespace boldray::cpu

@@ -1,0 +1,130 @@
+// The fast renderer must draw the reference's picture: every mode, steps 1 and 2, several views,
+// big- and little-endian real inputs. Limits (issue "Fast CPU ray caster"): max |Δ| ≤ 2/255 per
+// channel, mean |Δ| ≤ 0.25/255.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "boldray/appearance/auto_defaults.h"
+#include "boldray/backends/cpu/fast_renderer.h"
+#include "boldray/backends/cpu/reference_renderer.h"
+#include "boldray/volume/functional_series.h"
+#include "render/render_fixtures.h"
+
+namespace boldray {
+namespace {
+
+struct Pair {
+  Volume anatomy, baseline, difference;
+  std::unique_ptr<FunctionalSeries> run;
+  ActivityScale activity;
+};
+
+Pair loadPair(const std::string& anatPath, const std::string& funcPath) {
+  Pair p;
+  Warnings w;
+  p.anatomy = loadStructuralVolume(anatPath, w);
+  p.run = std::make_unique<FunctionalSeries>(
+      FunctionalSeries::load(funcPath, TimePointStorage::Preload, w));
+  p.baseline = p.run->meanVolume(0, 1);
+  p.activity = estimateActivityScale(*p.run, p.baseline);
+  return p;
+}
+
+void compareAll(Pair& pair, std::int64_t time, const std::string& label) {
+  test::TestScene t;
+  t.link();
+  Scene& s = t.scene;
+  s.anatomy.volume = &pair.anatomy;
+  s.anatomy.window = defaultWindow(pair.anatomy, 0, 0);
+  s.anatomy.opacityScale = 0.08;
+  s.functional.current = &pair.run->volumeAt(time);
+  s.functional.baseline = &pair.baseline;
+  s.functional.threshold = pair.activity.threshold;
+  s.functional.maxMagnitude = pair.activity.maxMagnitude;
+  s.functional.opacityScale = 0.6;
+  // Precomputed difference, for the option's own comparison.
+  pair.difference = *s.functional.current;
+  for (std::size_t i = 0; i < pair.difference.voxels.size(); ++i)
+    pair.difference.voxels[i] -= pair.baseline.voxels[i];
+
+  cpu::ReferenceRenderer reference;
+  cpu::FastRenderer fast;
+  const double views[3][2] = {{0, 0}, {135, 25}, {-70, -40}};
+  for (RenderMode mode : {RenderMode::Structural, RenderMode::Functional, RenderMode::Combined})
+    for (double step : {1.0, 2.0})
+      for (const auto& view : views)
+        for (bool useDifference : {false, true}) {
+          if (useDifference && mode == RenderMode::Structural) continue;
+          s.functional.difference = useDifference ? &pair.difference : nullptr;
+          OrbitCamera cam = OrbitCamera::fitting(pair.anatomy.grid, 1.0);
+          cam.azimuthDeg = view[0];
+          cam.elevationDeg = view[1];
+          cam.zoom = 1.3;
+          RenderParams p;
+          p.mode = mode;
+          p.stepVoxels = step;
+          Frame a(96, 96), b(96, 96);
+          reference.render(s, cam, p, a);
+          fast.render(s, cam, p, b);
+          double worst = 0, sum = 0, lit = 0;
+          for (std::size_t i = 0; i < a.rgba.size(); ++i) {
+            if (i % 4 == 3) continue;
+            const double d =
+                std::abs(std::clamp(a.rgba[i], 0.f, 1.f) - std::clamp(b.rgba[i], 0.f, 1.f));
+            worst = std::max(worst, d);
+            sum += d;
+            lit += a.rgba[i] > 0.02;
+          }
+          const double mean = sum / (a.rgba.size() * 0.75);
+          const std::string where = label + " " + std::string(renderModeName(mode)) + " step " +
+                                    std::to_string(step) + " azimuth " + std::to_string(view[0]) +
+                                    (useDifference ? " difference volume" : "");
+          EXPECT_LE(worst * 255, 2.0) << where;
+          EXPECT_LE(mean * 255, 0.25) << where;
+          EXPECT_GT(lit, 50) << where << ": the comparison needs a picture";
+        }
+}
+
+TEST(FastVsReference, NibabelPairBigEndianAnatomy) {
+  Pair p = loadPair(test::nibabelDataDir() + "/anatomical.nii",
+                    test::nibabelDataDir() + "/functional.nii");
+  compareAll(p, 10, "nibabel");
+}
+
+TEST(FastVsReference, SynthDatasetLittleEndian) {
+  const std::string dir = test::scratchDir("synth");
+  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
+  Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
+  compareAll(p, 35, "synth");
+}
+
+TEST(FastVsReference, SkippingChangesNothing) {
+  const std::string dir = test::scratchDir("synth_skip");
+  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
+  Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
+  test::TestScene t;
+  t.link();
+  t.scene.anatomy.volume = &p.anatomy;
+  t.scene.anatomy.window = defaultWindow(p.anatomy, 0, 0);
+  t.scene.functional.current = &p.run->volumeAt(35);
+  t.scene.functional.baseline = &p.baseline;
+  t.scene.functional.threshold = p.activity.threshold;
+  t.scene.functional.maxMagnitude = p.activity.maxMagnitude;
+  cpu::FastRenderer skipping, plain;
+  plain.setEmptySpaceSkipping(false);
+  for (RenderMode mode : {RenderMode::Structural, RenderMode::Functional, RenderMode::Combined}) {
+    RenderParams params;
+    params.mode = mode;
+    OrbitCamera cam = OrbitCamera::fitting(p.anatomy.grid, 1.0);
+    cam.azimuthDeg = 200;
+    Frame a(128, 128), b(128, 128);
+    skipping.render(t.scene, cam, params, a);
+    plain.render(t.scene, cam, params, b);
+    EXPECT_EQ(a.rgba, b.rgba) << renderModeName(mode);
+  }
+}
+
+}  // namespace
+}  // namespace boldray
