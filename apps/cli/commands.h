@@ -9,6 +9,7 @@ void addInfoCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addSynthCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
+void addBenchCommand(CLI::App& app);
 
 /// Prints warnings to stderr, one line each, prefixed "warning: ".
 void printWarnings(const std::vector<std::string>& warnings);

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   boldray::cli::addRenderCommand(app);
   boldray::cli::addSynthCommand(app);
   boldray::cli::addDemoCommand(app);
+  boldray::cli::addBenchCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,316 @@
+// `boldray bench`: the paper's Tables 1–4 on synth datasets 1 and 2, made reproducible.
+// Every figure is a median over runs, with its spread; conditions follow design.md.
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "boldray/backends/cpu/fast_renderer.h"
+#include "boldray/io/file_bytes.h"
+#include "boldray/util/progress.h"
+#include "commands.h"
+#include "scene_setup.h"
+#include "synth.h"
+
+namespace boldray::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct BenchOptions {
+  std::string dataDir = "out/data";
+  std::string size = "512x512";
+  int runs = 5;
+  int frames = 100;
+  std::vector<int> datasets{1, 2};
+  bool json = false;
+};
+
+/// The paper's iPad Pro figures (Tables 1–4), for the table printed beside ours.
+struct PaperFigures {
+  double initSingle, initAll, memorySingleMb, memoryAllMb;
+  // Table 2 (step 1, still): structural, functional single/all, combined single/all.
+  double singleTexture[5], preload[5];
+  double step2[5];     // Table 4, preload
+  double rotating[5];  // Table 3, dataset 1 preload (0 = not measured)
+};
+const PaperFigures kPaper[2] = {
+    {16.4,
+     29.8,
+     362,
+     408,
+     {17.908, 45.096, 4.723, 11.845, 4.699},
+     {17.920, 51.787, 9.316, 11.972, 9.515},
+     {41.20, 60.03, 9.64, 22.60, 9.45},
+     {18.866, 47.854, 9.704, 11.016, 8.217}},
+    {18.1,
+     47.8,
+     670,
+     958,
+     {17.952, 31.528, 1.983, 9.846, 1.979},
+     {17.984, 37.345, 3.873, 11.705, 3.864},
+     {41.04, 60.02, 3.81, 21.55, 3.87},
+     {0, 0, 0, 0, 0}},
+};
+
+struct Stats {
+  double median = 0, min = 0, max = 0;
+};
+Stats stats(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return {v[v.size() / 2], v.front(), v.back()};
+}
+
+double seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+/// Peak resident memory of this process, MB (VmHWM).
+double peakResidentMb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return 0;
+}
+
+/// Init time and peak memory of loading a dataset, in a fresh child process each run, so that
+/// the peak belongs to that load alone.
+std::pair<Stats, Stats> measureInit(const LoadOptions& load, int runs) {
+  std::vector<double> times, memory;
+  for (int r = 0; r < runs; ++r) {
+    int fds[2];
+    if (pipe(fds) != 0) throw Error("bench: pipe failed");
+    const pid_t pid = fork();
+    if (pid == 0) {
+      close(fds[0]);
+      double out[2] = {-1, -1};
+      try {
+        const auto start = Clock::now();
+        LoadedData data = loadData(load);
+        out[0] = seconds(start, Clock::now());
+        out[1] = peakResidentMb();
+      } catch (...) {
+      }
+      if (write(fds[1], out, sizeof out) != sizeof out) _exit(1);
+      _exit(0);
+    }
+    close(fds[1]);
+    double in[2] = {-1, -1};
+    const bool got = read(fds[0], in, sizeof in) == sizeof in;
+    close(fds[0]);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (!got || in[0] < 0) throw Error("bench: loading " + load.funcPath + " failed in the child");
+    times.push_back(in[0]);
+    memory.push_back(in[1]);
+  }
+  return {stats(times), stats(memory)};
+}
+
+/// `gzip -dc` of the dataset's files, the decompression floor for init.
+Stats measureGunzip(const LoadOptions& load, int runs) {
+  std::vector<double> times;
+  const std::string cmd = "gzip -dc '" + load.anatPath + "' '" + load.funcPath + "' > /dev/null";
+  for (int r = 0; r < runs; ++r) {
+    const auto start = Clock::now();
+    if (std::system(cmd.c_str()) != 0) throw Error("bench: gzip -dc failed");
+    times.push_back(seconds(start, Clock::now()));
+  }
+  return stats(times);
+}
+
+struct FrameResult {
+  Stats fps;
+  double samplesPerFrame = 0;
+  double switchMs = 0;  // median time to switch the time point (all-time-points conditions)
+};
+
+FrameResult measureFrames(LoadedData& data, SceneResources& scene, RenderMode mode, bool playback,
+                          double step, bool rotating, const BenchOptions& o, Progress& progress,
+                          std::int64_t& progressDone) {
+  cpu::FastRenderer renderer;
+  ViewOptions viewOptions;
+  viewOptions.size = o.size;
+  viewOptions.zoom = 1.5;
+  viewOptions.elevationDeg = 20;
+  viewOptions.params.stepVoxels = step;
+  View view = makeView(viewOptions, data.anatomy.grid, mode);
+  Frame frame(view.width, view.height);
+  const std::int64_t n = data.functional->timePoints();
+  const std::int64_t still = mostActiveTimePoint(data, scene.scene.functional.threshold);
+  setTimePoint(scene, data, still);
+  renderer.render(scene.scene, view.camera, view.params, frame);  // warm-up: caches, pages
+  std::vector<double> fps, samples, switches;
+  for (int r = 0; r < o.runs; ++r) {
+    std::int64_t t = still;
+    const auto start = Clock::now();
+    for (int f = 0; f < o.frames; ++f) {
+      if (playback) {
+        t = (t + 1) % n;
+        const auto s0 = Clock::now();
+        setTimePoint(scene, data, t);
+        switches.push_back(1e3 * seconds(s0, Clock::now()));
+      }
+      if (rotating) view.camera.azimuthDeg = 36.0 * seconds(start, Clock::now());  // 1 turn / 10 s
+      renderer.render(scene.scene, view.camera, view.params, frame);
+      samples.push_back(static_cast<double>(renderer.lastFrameSamples()));
+      progress.update(++progressDone);
+    }
+    fps.push_back(o.frames / seconds(start, Clock::now()));
+  }
+  FrameResult result;
+  result.fps = stats(fps);
+  result.samplesPerFrame = stats(samples).median;
+  if (!switches.empty()) result.switchMs = stats(switches).median;
+  return result;
+}
+
+const char* kColumns[5] = {"structural", "functional single", "functional all", "combined single",
+                           "combined all"};
+const RenderMode kModes[5] = {RenderMode::Structural, RenderMode::Functional,
+                              RenderMode::Functional, RenderMode::Combined, RenderMode::Combined};
+const bool kPlayback[5] = {false, false, true, false, true};
+
+void runBench(const BenchOptions& o) {
+  const auto [width, height] = parseSize(o.size);
+  nlohmann::json report;
+  report["size"] = o.size;
+  report["pixels"] = width * height;
+  report["runs"] = o.runs;
+  report["frames_per_run"] = o.frames;
+  report["simd_target"] = cpu::FastRenderer::simdTarget();
+  report["threads"] = static_cast<int>(std::thread::hardware_concurrency());
+  std::string table;
+  auto row = [&](const std::string& label, const double ours[5], const double paper[5]) {
+    table += "| " + label;
+    for (int c = 0; c < 5; ++c) {
+      char cell[64];
+      if (paper && paper[c] > 0)
+        std::snprintf(cell, sizeof cell, " | %.1f (%.1f)", ours[c], paper[c]);
+      else
+        std::snprintf(cell, sizeof cell, " | %.1f", ours[c]);
+      table += cell;
+    }
+    table += " |\n";
+  };
+
+  for (int dataset : o.datasets) {
+    const std::string dir = o.dataDir + "/dataset" + std::to_string(dataset);
+    LoadOptions load;
+    load.anatPath = dir + "/anat.nii.gz";
+    load.funcPath = dir + "/func.nii.gz";
+    if (!io::fileExists(load.anatPath) || !io::fileExists(load.funcPath)) {
+      Warnings w;
+      std::fprintf(stderr, "bench: making dataset %d in %s\n", dataset, dir.c_str());
+      synthesizeDataset(dataset, dir, 1, kRealAnatomyPath, w);
+    }
+    const PaperFigures& paper = kPaper[dataset - 1];
+    nlohmann::json d;
+
+    // Table 1: init time and memory, one time point converted (on demand) vs all (preload).
+    LoadOptions single = load, all = load;
+    single.storage = TimePointStorage::OnDemand;
+    all.storage = TimePointStorage::Preload;
+    const auto [initSingle, memSingle] = measureInit(single, o.runs);
+    const auto [initAll, memAll] = measureInit(all, o.runs);
+    const Stats gunzip = measureGunzip(load, o.runs);
+    d["init_s"] = {{"single", initSingle.median},
+                   {"all", initAll.median},
+                   {"single_spread", {initSingle.min, initSingle.max}},
+                   {"all_spread", {initAll.min, initAll.max}},
+                   {"gzip_dc", gunzip.median}};
+    d["peak_memory_mb"] = {{"single", memSingle.median}, {"all", memAll.median}};
+
+    // Tables 2–4: frame rates.
+    const int conditions = 5 * 2 + 5 + (dataset == 1 ? 5 : 0);
+    Progress progress("bench dataset " + std::to_string(dataset),
+                      static_cast<std::int64_t>(conditions) * (o.runs * o.frames));
+    std::int64_t done = 0;
+    double singleFps[5], preloadFps[5], step2Fps[5], rotatingFps[5];
+    nlohmann::json conditionsJson = nlohmann::json::array();
+    for (TimePointStorage storage : {TimePointStorage::OnDemand, TimePointStorage::Preload}) {
+      LoadOptions opts = storage == TimePointStorage::Preload ? all : single;
+      LoadedData data = loadData(opts);
+      auto scene = makeScene(data, {}, 0);
+      struct Variant {
+        double step;
+        bool rotating;
+        double* out;
+      };
+      std::vector<Variant> variants;
+      if (storage == TimePointStorage::OnDemand) {
+        variants = {{1.0, false, singleFps}};
+      } else {
+        variants = {{1.0, false, preloadFps}, {2.0, false, step2Fps}};
+        if (dataset == 1) variants.push_back({1.0, true, rotatingFps});
+      }
+      for (const Variant& v : variants)
+        for (int c = 0; c < 5; ++c) {
+          const FrameResult r = measureFrames(data, *scene, kModes[c], kPlayback[c], v.step,
+                                              v.rotating, o, progress, done);
+          v.out[c] = r.fps.median;
+          conditionsJson.push_back(
+              {{"column", kColumns[c]},
+               {"storage", storage == TimePointStorage::Preload ? "preload" : "ondemand"},
+               {"step", v.step},
+               {"rotating", v.rotating},
+               {"fps", r.fps.median},
+               {"fps_spread", {r.fps.min, r.fps.max}},
+               {"samples_per_frame", r.samplesPerFrame},
+               {"samples_per_second", r.samplesPerFrame * r.fps.median},
+               {"switch_ms", r.switchMs}});
+        }
+    }
+    progress.finish();
+    d["conditions"] = conditionsJson;
+    report["dataset" + std::to_string(dataset)] = d;
+
+    char head[512];
+    std::snprintf(head, sizeof head,
+                  "\n### Dataset %d (paper's iPad Pro in parentheses)\n\n"
+                  "Init: %.2f s single, %.2f s all time points (%.1f, %.1f); gzip -dc of the same "
+                  "files %.2f s. Peak memory: %.0f MB single, %.0f MB all (%.0f, %.0f).\n\n"
+                  "| fps at %s | structural | functional single | functional all | combined "
+                  "single | combined all |\n|---|---|---|---|---|---|\n",
+                  dataset, initSingle.median, initAll.median, paper.initSingle, paper.initAll,
+                  gunzip.median, memSingle.median, memAll.median, paper.memorySingleMb,
+                  paper.memoryAllMb, o.size.c_str());
+    table += head;
+    row("on demand, step 1", singleFps, paper.singleTexture);
+    row("preload, step 1", preloadFps, paper.preload);
+    row("preload, step 2", step2Fps, paper.step2);
+    if (dataset == 1) row("preload, step 1, rotating", rotatingFps, paper.rotating);
+  }
+  if (o.json) {
+    std::printf("%s\n", report.dump(2).c_str());
+  } else {
+    std::printf("## boldray bench: %s, %d runs x %d frames, median fps (SIMD %s)\n%s",
+                o.size.c_str(), o.runs, o.frames, cpu::FastRenderer::simdTarget(), table.c_str());
+  }
+}
+
+}  // namespace
+
+void addBenchCommand(CLI::App& app) {
+  auto o = std::make_shared<BenchOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "bench", "Reproduce the paper's Tables 1-4 (init, memory, fps) on synth datasets");
+  cmd->add_option("--data", o->dataDir,
+                  "Folder of datasetN/{anat,func}.nii.gz (made when missing)");
+  cmd->add_option("--size", o->size, "Image size WIDTHxHEIGHT");
+  cmd->add_option("--runs", o->runs, "Runs per condition")->check(CLI::Range(1, 100));
+  cmd->add_option("--frames", o->frames, "Frames per run")->check(CLI::Range(1, 100000));
+  cmd->add_option("--dataset", o->datasets, "Datasets to run (1, 2 or both)")
+      ->check(CLI::IsMember({1, 2}));
+  cmd->add_flag("--json", o->json, "Print JSON instead of the markdown table");
+  cmd->callback([o] { runBench(*o); });
+}
+
+}  // namespace boldray::cli
