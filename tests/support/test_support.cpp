@@ -60,6 +60,14 @@ std::vector<std::uint8_t> encodeVoxels(const std::vector<double>& values, io::Da
       case io::DataType::Float64:
         put(v);
         break;
+      case io::DataType::Int64:
+        put(static_cast<std::int64_t>(v));
+        break;
+      case io::DataType::UInt64:
+        put(static_cast<std::uint64_t>(v));
+        break;
+      default:  // complex and colour voxels are built by hand in their tests
+        throw std::runtime_error("encodeVoxels: not a scalar type");
     }
   }
   return bytes;

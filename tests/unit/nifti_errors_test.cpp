@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 
@@ -132,7 +133,7 @@ TEST(NiftiErrors, BadMagic) {
 }
 
 TEST(NiftiErrors, UnsupportedDatatype) {
-  for (std::int16_t code : {128, 32, 1792, 0, 2304, 999}) {
+  for (std::int16_t code : {0, 1, 1536, 2048, 999, -4}) {
     Bytes b = validFile();
     patch<std::int16_t>(b, 70, code);
     expectError(b, "datatype", "not supported");
@@ -173,6 +174,123 @@ TEST(NiftiWarnings, RepairableFieldsWarn) {
   EXPECT_EQ(image.header().pixdim[1], 2.0);
   EXPECT_EQ(image.header().pixdim[2], 1.0);
   EXPECT_EQ(image.header().qformCode, 0);
+}
+
+TEST(NiftiErrors, FiveDimensionsAreRefusedClearly) {
+  Bytes b = validFile();
+  patch<std::int16_t>(b, 40, 5);
+  patch<std::int16_t>(b, 48, 1);  // dim[4]
+  patch<std::int16_t>(b, 50, 3);  // dim[5]
+  expectError(b, "dim[5]", "more than 4 dimensions");
+}
+
+TEST(NiftiErrors, CiftiIsNotAVolume) {
+  Bytes b = validFile(2);
+  patch<std::int32_t>(b, 504, 3001);  // intent: dense connectivity
+  expectError(b, "intent_code", "CIFTI");
+  // The real CIFTI-2 file nibabel ships.
+  try {
+    io::readNifti(test::nibabelDataDir() + "/row_major.dconn.nii");
+    ADD_FAILURE() << "CIFTI file accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("CIFTI"), std::string::npos) << e.what();
+  }
+}
+
+/// A single-file image with one extension of `code` and `size` bytes before the data.
+Bytes withExtension(std::int32_t code, std::int32_t size) {
+  io::NiftiWriteSpec spec;
+  spec.dims = {4, 3, 2};
+  const Bytes voxels = test::encodeVoxels(std::vector<double>(24, 7.0), io::DataType::Int16);
+  Bytes b = io::encodeNifti(spec, voxels);
+  Bytes ext(48, 0);
+  std::memcpy(ext.data(), &size, 4);
+  std::memcpy(ext.data() + 4, &code, 4);
+  std::memcpy(ext.data() + 8, "a comment", 9);
+  b.insert(b.begin() + 352, ext.begin(), ext.end());
+  b[348] = 1;  // extender: extensions follow
+  patch<float>(b, 108, 352.0f + 48);
+  return b;
+}
+
+TEST(NiftiExtensions, AreSkippedSafely) {
+  const std::string dir = test::scratchDir("ext");
+  test::writeBytes(dir + "/comment.nii", withExtension(6, 48));
+  const io::NiftiImage ok = io::readNifti(dir + "/comment.nii");
+  EXPECT_TRUE(ok.info.warnings.empty());
+  std::vector<float> v(24);
+  io::convertToFloat(ok.header(), ok.data, v.data());
+  EXPECT_EQ(v[23], 7.0f);
+
+  test::writeBytes(dir + "/badsize.nii", withExtension(6, 1000));
+  const io::NiftiImage bad = io::readNifti(dir + "/badsize.nii");
+  ASSERT_EQ(bad.info.warnings.size(), 1u);
+  EXPECT_NE(bad.info.warnings[0].find("extension"), std::string::npos);
+  io::convertToFloat(bad.header(), bad.data, v.data());
+  EXPECT_EQ(v[0], 7.0f);
+
+  expectError(withExtension(32, 48), "extension", "CIFTI");
+}
+
+TEST(NiftiErrors, PairMagicInsideASingleNii) {
+  Bytes b = validFile();
+  std::memcpy(b.data() + 344, "ni1", 4);
+  expectError(b, "magic", "single .nii file");
+}
+
+TEST(NiftiWarnings, InfiniteInterceptMeansNoScaling) {
+  Bytes b = validFile();
+  patch<float>(b, 112, 2.0f);
+  patch<float>(b, 116, INFINITY);
+  const std::string path = test::scratchDir("inter") + "/i.nii";
+  test::writeBytes(path, b);
+  const io::NiftiImage image = io::readNifti(path);
+  EXPECT_FALSE(image.header().scalingApplies());
+  ASSERT_EQ(image.info.warnings.size(), 1u);
+  EXPECT_NE(image.info.warnings[0].find("scl_inter"), std::string::npos);
+  std::vector<float> v(24);
+  io::convertToFloat(image.header(), image.data, v.data());
+  EXPECT_EQ(v[5], 7.0f);
+}
+
+TEST(NiftiWarnings, UnknownUnitsWarnAndNonTimeAxesHaveNoTr) {
+  const std::string dir = test::scratchDir("units");
+  Bytes b = validFile();
+  b[123] = 5 | 8;  // unknown spatial code
+  test::writeBytes(dir + "/space.nii", b);
+  EXPECT_NE(io::readNifti(dir + "/space.nii").info.warnings.at(0).find("spatial unit"),
+            std::string::npos);
+  b[123] = 2 | 32;  // Hz
+  patch<float>(b, 92, 2.0f);
+  test::writeBytes(dir + "/hz.nii", b);
+  const io::NiftiImage hz = io::readNifti(dir + "/hz.nii");
+  EXPECT_EQ(hz.header().repetitionTimeSeconds(), 0.0);
+  EXPECT_NE(hz.info.warnings.at(0).find("not time"), std::string::npos);
+}
+
+TEST(NiftiErrors, GzipWithBadCrcIsRejected) {
+  Bytes gz = io::gzipCompress(validFile());
+  gz[gz.size() - 6] ^= 0xff;  // inside the CRC-32 trailer
+  expectError(gz, "data", "corrupt", "crc.nii.gz");
+}
+
+TEST(NiftiErrors, GzipBombStopsAtTheDeclaredSize) {
+  // 2×2×2 int16 declared, then 256 MiB of zeros compressed to a few hundred KiB.
+  io::NiftiWriteSpec spec;
+  spec.dims = {2, 2, 2};
+  Bytes b = io::encodeNifti(spec, test::encodeVoxels(std::vector<double>(8, 3.0), spec.datatype));
+  b.resize(b.size() + (std::size_t{256} << 20), 0);
+  const Bytes gz = io::gzipCompress(b, 1);
+  b.clear();
+  b.shrink_to_fit();
+  const std::string path = test::scratchDir("bomb") + "/bomb.nii.gz";
+  test::writeBytes(path, gz);
+  const auto start = std::chrono::steady_clock::now();
+  const io::NiftiImage image = io::readNifti(path);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(image.data.size(), 16u);
+  EXPECT_LT(seconds, 2.0) << "the reader inflated the whole bomb";
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "boldray/io/file_bytes.h"
@@ -168,6 +169,81 @@ TEST(NiftiUnits, SpatialAndTimeUnitsAreConverted) {
   spec.xyztUnits = 1 | 8;  // metres
   io::writeNifti(dir + "/m.nii", spec, test::encodeVoxels(v, DataType::Int16));
   EXPECT_DOUBLE_EQ(io::readNiftiInfo(dir + "/m.nii").header.mmPerSpatialUnit(), 1000.0);
+}
+
+TEST(NiftiTypes, ComplexReadsAsMagnitudeInBothByteOrders) {
+  const std::string dir = test::scratchDir("complex");
+  for (bool bigEndian : {false, true})
+    for (DataType type : {DataType::Complex64, DataType::Complex128}) {
+      io::NiftiWriteSpec spec;
+      spec.dims = {2, 1, 1};
+      spec.datatype = type;
+      spec.bigEndian = bigEndian;
+      std::vector<std::uint8_t> voxels;
+      auto put = [&](auto re, auto im) {
+        const auto* p = reinterpret_cast<const std::uint8_t*>(&re);
+        voxels.insert(voxels.end(), p, p + sizeof re);
+        p = reinterpret_cast<const std::uint8_t*>(&im);
+        voxels.insert(voxels.end(), p, p + sizeof im);
+      };
+      if (type == DataType::Complex64)
+        put(3.0f, 4.0f), put(-5.0f, 12.0f);
+      else
+        put(3.0, 4.0), put(-5.0, 12.0);
+      // encodeNifti swaps whole voxels; complex needs per-component swaps, so write LE/BE by hand.
+      std::vector<std::uint8_t> bytes = io::encodeNifti(spec, {});
+      bytes.resize(352);
+      if (bigEndian) {
+        const int w = io::bytesPerComponent(type);
+        for (std::size_t i = 0; i < voxels.size(); i += w)
+          std::reverse(voxels.begin() + i, voxels.begin() + i + w);
+      }
+      bytes.insert(bytes.end(), voxels.begin(), voxels.end());
+      const std::string path = dir + "/c.nii";
+      test::writeBytes(path, bytes);
+      const io::NiftiImage image = io::readNifti(path);
+      std::vector<float> v(2);
+      io::convertToFloat(image.header(), image.data, v.data());
+      EXPECT_FLOAT_EQ(v[0], 5.0f) << io::dataTypeName(type) << bigEndian;
+      EXPECT_FLOAT_EQ(v[1], 13.0f);
+      EXPECT_NE(image.info.warnings.at(0).find("magnitude"), std::string::npos);
+    }
+}
+
+TEST(NiftiTypes, SixtyFourBitIntegersAndRgb) {
+  const std::string dir = test::scratchDir("int64");
+  io::NiftiWriteSpec spec;
+  spec.dims = {3, 1, 1};
+  spec.datatype = DataType::Int64;
+  spec.bigEndian = true;
+  const std::int64_t ints[3] = {-7, 0, 1234567};
+  io::writeNifti(dir + "/i.nii", spec, std::span(reinterpret_cast<const std::uint8_t*>(ints), 24));
+  const io::NiftiImage image = io::readNifti(dir + "/i.nii");
+  std::vector<float> v(3);
+  io::convertToFloat(image.header(), image.data, v.data());
+  EXPECT_EQ(v[0], -7.0f);
+  EXPECT_EQ(v[2], 1234567.0f);
+  const auto oracle = test::nibabelOracle(dir + "/i.nii");
+  EXPECT_EQ(oracle["datatype"], "int64");
+
+  spec.datatype = DataType::Rgb24;
+  const std::uint8_t rgb[9] = {255, 0, 0, 0, 255, 0, 10, 20, 30};
+  io::writeNifti(dir + "/rgb.nii", spec, rgb);
+  const io::NiftiImage colour = io::readNifti(dir + "/rgb.nii");
+  io::convertToFloat(colour.header(), colour.data, v.data());
+  EXPECT_NEAR(v[0], 0.299 * 255, 1e-3);
+  EXPECT_NEAR(v[1], 0.587 * 255, 1e-3);
+  EXPECT_NEAR(v[2], 0.299 * 10 + 0.587 * 20 + 0.114 * 30, 1e-3);
+  EXPECT_NE(colour.info.warnings.at(0).find("luminance"), std::string::npos);
+}
+
+TEST(NiftiContainers, GzippedImageOfAPair) {
+  const std::string dir = test::scratchDir("pair_gz");
+  io::NiftiWriteSpec spec = smallSpec();
+  spec.singleFile = false;
+  test::writeBytes(dir + "/p.hdr", io::encodeNifti(spec, {}));
+  test::writeBytes(dir + "/p.img.gz", io::gzipCompress(smallVoxels()));
+  expectSmallImage(dir + "/p.hdr");
 }
 
 }  // namespace

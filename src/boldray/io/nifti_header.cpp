@@ -48,6 +48,12 @@ bool isSupported(int code) {
     case 256:
     case 512:
     case 768:
+    case 1024:
+    case 1280:
+    case 32:
+    case 1792:
+    case 128:
+    case 2304:
       return true;
     default:
       return false;
@@ -70,14 +76,36 @@ int bytesPerVoxel(DataType type) {
     case DataType::Int16:
     case DataType::UInt16:
       return 2;
+    case DataType::Rgb24:
+      return 3;
     case DataType::Int32:
     case DataType::UInt32:
     case DataType::Float32:
+    case DataType::Rgba32:
       return 4;
     case DataType::Float64:
+    case DataType::Int64:
+    case DataType::UInt64:
+    case DataType::Complex64:
       return 8;
+    case DataType::Complex128:
+      return 16;
   }
   return 0;
+}
+
+int bytesPerComponent(DataType type) {
+  switch (type) {
+    case DataType::Complex64:
+      return 4;
+    case DataType::Complex128:
+      return 8;
+    case DataType::Rgb24:
+    case DataType::Rgba32:
+      return 1;
+    default:
+      return bytesPerVoxel(type);
+  }
 }
 
 std::string_view dataTypeName(DataType type) {
@@ -98,6 +126,18 @@ std::string_view dataTypeName(DataType type) {
       return "float32";
     case DataType::Float64:
       return "float64";
+    case DataType::Int64:
+      return "int64";
+    case DataType::UInt64:
+      return "uint64";
+    case DataType::Complex64:
+      return "complex64";
+    case DataType::Complex128:
+      return "complex128";
+    case DataType::Rgb24:
+      return "RGB24";
+    case DataType::Rgba32:
+      return "RGBA32";
   }
   return "unknown";
 }
@@ -157,6 +197,8 @@ double NiftiHeader::secondsPerTimeUnit() const {
 }
 
 double NiftiHeader::repetitionTimeSeconds() const {
+  const int time = xyztUnits & 0x38;
+  if (time == 32 || time == 40 || time == 48) return 0.0;  // Hz, ppm, rad/s: not a time axis
   const double tr = pixdim[4] * secondsPerTimeUnit();
   return std::isfinite(tr) && tr > 0 ? tr : 0.0;
 }
@@ -260,6 +302,11 @@ NiftiHeader parseNiftiHeader(std::span<const std::uint8_t> bytes, std::string_vi
     h.intentCode = r.get<std::int32_t>(504);
   }
 
+  // CIFTI (intent codes 3000–3099) reuses the NIfTI-2 container for non-volume data.
+  if (h.intentCode >= 3000 && h.intentCode <= 3099)
+    fail("intent_code", std::to_string(h.intentCode) +
+                            " marks a CIFTI file (connectivity / dense data), not a volume");
+
   // Dimensions: every size is checked before anything is allocated from it.
   const std::int64_t ndim = h.dim[0];
   if (ndim < 1 || ndim > 7)
@@ -275,9 +322,23 @@ NiftiHeader parseNiftiHeader(std::span<const std::uint8_t> bytes, std::string_vi
 
   if (!isSupported(datatypeCode))
     fail("datatype", dataTypeCodeName(datatypeCode) +
-                         " is not supported (supported: uint8, "
-                         "int8, int16, uint16, int32, uint32, float32, float64)");
+                         " is not supported (supported: uint8, int8, int16, uint16, int32, uint32, "
+                         "int64, uint64, float32, float64, complex64/128 as magnitude, "
+                         "RGB24/RGBA32 as luminance)");
   h.datatype = static_cast<DataType>(datatypeCode);
+  switch (h.datatype) {
+    case DataType::Complex64:
+    case DataType::Complex128:
+      warn("datatype", std::string(dataTypeName(h.datatype)) + ": showing the magnitude");
+      break;
+    case DataType::Rgb24:
+    case DataType::Rgba32:
+      warn("datatype", std::string(dataTypeName(h.datatype)) +
+                           ": colour volumes are shown as luminance (0.299 R + 0.587 G + 0.114 B)");
+      break;
+    default:
+      break;
+  }
   if (h.bitpix != 8 * bytesPerVoxel(h.datatype))
     warn("bitpix", std::to_string(h.bitpix) + " does not match datatype " +
                        std::string(dataTypeName(h.datatype)) + "; using the datatype");
@@ -335,9 +396,21 @@ NiftiHeader parseNiftiHeader(std::span<const std::uint8_t> bytes, std::string_vi
   if (h.sclSlope != 0 && !std::isfinite(h.sclSlope))
     warn("scl_slope", number(h.sclSlope) + " is not finite: no scaling applied");
   if (h.scalingApplies() && !std::isfinite(h.sclInter)) {
-    warn("scl_inter", number(h.sclInter) + " is not finite: using 0");
-    h.sclInter = 0;
+    warn("scl_inter", number(h.sclInter) + " is not finite: no scaling applied");
+    h.sclSlope = 0;
   }
+  if (h.datatype == DataType::Rgb24 || h.datatype == DataType::Rgba32)
+    h.sclSlope = 0;  // the standard does not scale colour data
+
+  // Units: unknown codes are read as mm and seconds, with a warning.
+  const int space = h.xyztUnits & 0x07, time = h.xyztUnits & 0x38;
+  if (space > 3)
+    warn("xyzt_units", "spatial unit code " + std::to_string(space) + " is unknown; reading mm");
+  if (time == 32 || time == 40 || time == 48)
+    warn("xyzt_units", "the 4th dimension is not time (unit code " + std::to_string(time) +
+                           "); no repetition time");
+  else if (time != 0 && time != 8 && time != 16 && time != 24)
+    warn("xyzt_units", "time unit code " + std::to_string(time) + " is unknown; reading seconds");
   if (!h.scalingApplies()) h.sclInter = 0;
 
   // Transform codes: out-of-range codes mean "no transform".
@@ -350,6 +423,33 @@ NiftiHeader parseNiftiHeader(std::span<const std::uint8_t> bytes, std::string_vi
   checkCode(h.qformCode, "qform_code");
   checkCode(h.sformCode, "sform_code");
   return h;
+}
+
+void checkExtensions(std::span<const std::uint8_t> bytes, const NiftiHeader& h,
+                     std::string_view fileName, Warnings& warnings) {
+  const std::size_t headerSize = h.version == 1 ? 348 : 540;
+  const std::size_t end =
+      h.singleFile ? std::min<std::size_t>(bytes.size(), static_cast<std::size_t>(h.voxOffset))
+                   : bytes.size();
+  // The 4-byte "extender" after the header says whether extensions follow.
+  if (end < headerSize + 4 || bytes[headerSize] == 0) return;
+  const bool swap = h.bigEndian != (std::endian::native == std::endian::big);
+  const FieldReader r(bytes, swap);
+  std::size_t pos = headerSize + 4;
+  while (pos + 8 <= end) {
+    const auto size = r.get<std::int32_t>(pos);
+    const auto code = r.get<std::int32_t>(pos + 4);
+    if (size < 16 || size % 16 != 0 || pos + static_cast<std::size_t>(size) > end) {
+      warnings.push_back(std::string(fileName) + ": extension at byte " + std::to_string(pos) +
+                         ": size " + std::to_string(size) +
+                         " is not a multiple of 16 inside the header space; ignoring the rest");
+      return;
+    }
+    if (code == kCiftiExtensionCode)
+      throwFileError(fileName, "extension",
+                     "is a CIFTI file (extension code 32): surfaces and matrices, not a volume");
+    pos += static_cast<std::size_t>(size);
+  }
 }
 
 }  // namespace boldray::io

@@ -23,10 +23,18 @@ enum class DataType : std::int16_t {
   Int8 = 256,
   UInt16 = 512,
   UInt32 = 768,
+  Int64 = 1024,
+  UInt64 = 1280,
+  Complex64 = 32,     ///< read as magnitude |re + i·im|
+  Complex128 = 1792,  ///< read as magnitude
+  Rgb24 = 128,        ///< read as luminance (0.299 R + 0.587 G + 0.114 B)
+  Rgba32 = 2304,      ///< read as luminance, alpha ignored
 };
 
 /// Bytes per voxel of a supported datatype.
 int bytesPerVoxel(DataType type);
+/// Bytes of one byte-swapped component (a complex voxel has two, RGB three of one byte).
+int bytesPerComponent(DataType type);
 /// "int16", "float32", … as nibabel names them.
 std::string_view dataTypeName(DataType type);
 /// Name of any NIfTI datatype code, supported or not ("complex64", "RGB24", …).
@@ -79,5 +87,14 @@ inline constexpr std::size_t kMaxHeaderBytes = 540;
 /// recoverable oddities are appended to `warnings`.
 NiftiHeader parseNiftiHeader(std::span<const std::uint8_t> bytes, std::string_view fileName,
                              Warnings& warnings);
+
+/// Extension codes with a meaning for boldray.
+inline constexpr int kCiftiExtensionCode = 32;
+
+/// Walks the header extensions in `bytes` (the file from byte 0; for a single file up to
+/// vox_offset). Malformed extensions are skipped with a warning — the data start at vox_offset
+/// regardless. A CIFTI extension throws: CIFTI files are surfaces and matrices, not volumes.
+void checkExtensions(std::span<const std::uint8_t> bytes, const NiftiHeader& header,
+                     std::string_view fileName, Warnings& warnings);
 
 }  // namespace boldray::io

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 
@@ -35,6 +36,28 @@ void convertTyped(std::span<const std::uint8_t> raw, float* out, bool scaled, do
     std::memcpy(&v, raw.data() + i * sizeof(T), sizeof(T));
     const double d = static_cast<double>(v);
     out[i] = static_cast<float>(scaled ? d * slope + inter : d);
+  }
+}
+
+/// Magnitude of complex voxels (re, im pairs), as FSL and nibabel viewers show them.
+template <typename T>
+void convertComplex(std::span<const std::uint8_t> raw, float* out, bool scaled, double slope,
+                    double inter) {
+  const std::size_t n = raw.size() / (2 * sizeof(T));
+  for (std::size_t i = 0; i < n; ++i) {
+    T z[2];
+    std::memcpy(z, raw.data() + i * sizeof z, sizeof z);
+    const double magnitude = std::hypot(static_cast<double>(z[0]), static_cast<double>(z[1]));
+    out[i] = static_cast<float>(scaled ? magnitude * slope + inter : magnitude);
+  }
+}
+
+/// Luminance of RGB(A) voxels (Rec. 601 weights), alpha ignored.
+void convertColour(std::span<const std::uint8_t> raw, float* out, std::size_t width) {
+  const std::size_t n = raw.size() / width;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* p = raw.data() + i * width;
+    out[i] = static_cast<float>(0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2]);
   }
 }
 
@@ -75,6 +98,19 @@ NiftiFileInfo readNiftiInfo(const std::string& path) {
     }
   }
   info.header = parseNiftiHeader(prefix, info.headerPath, info.warnings);
+  const NiftiHeader& h = info.header;
+  if (!h.singleFile && (endsWith(info.headerPath, ".nii") || endsWith(info.headerPath, ".nii.gz")))
+    throwFileError(info.headerPath, "magic",
+                   "'ni1'/'ni2' says the voxels are in a separate .img file, but this is a "
+                   "single .nii file (corrupt or mislabelled)");
+  // Extensions live between the header and the data (or after a pair's header).
+  constexpr std::size_t kExtensionScanBytes = std::size_t{1} << 20;
+  const std::size_t scan =
+      h.singleFile
+          ? std::min<std::size_t>(static_cast<std::size_t>(h.voxOffset), kExtensionScanBytes)
+          : kExtensionScanBytes;
+  if (scan > prefix.size()) prefix = readPrefix(info.headerPath, scan);
+  checkExtensions(prefix, h, info.headerPath, info.warnings);
   if (info.header.singleFile) {
     info.dataPath = info.headerPath;
   } else {
@@ -100,29 +136,42 @@ NiftiImage readNifti(const std::string& path, const ReadOptions& options) {
   image.data.resize(static_cast<std::size_t>(h.dataBytes));
   readExact(image.info.dataPath, h.voxOffset, image.data, "data");
   const bool hostBig = std::endian::native == std::endian::big;
-  if (h.bigEndian != hostBig) swapBytes(image.data, bytesPerVoxel(h.datatype));
+  if (h.bigEndian != hostBig) swapBytes(image.data, bytesPerComponent(h.datatype));
   return image;
 }
 
 void convertToFloat(const NiftiHeader& h, std::span<const std::uint8_t> raw, float* out) {
   const bool s = h.scalingApplies();
+  const double m = h.sclSlope, b = h.sclInter;
   switch (h.datatype) {
     case DataType::UInt8:
-      return convertTyped<std::uint8_t>(raw, out, s, h.sclSlope, h.sclInter);
+      return convertTyped<std::uint8_t>(raw, out, s, m, b);
     case DataType::Int8:
-      return convertTyped<std::int8_t>(raw, out, s, h.sclSlope, h.sclInter);
+      return convertTyped<std::int8_t>(raw, out, s, m, b);
     case DataType::Int16:
-      return convertTyped<std::int16_t>(raw, out, s, h.sclSlope, h.sclInter);
+      return convertTyped<std::int16_t>(raw, out, s, m, b);
     case DataType::UInt16:
-      return convertTyped<std::uint16_t>(raw, out, s, h.sclSlope, h.sclInter);
+      return convertTyped<std::uint16_t>(raw, out, s, m, b);
     case DataType::Int32:
-      return convertTyped<std::int32_t>(raw, out, s, h.sclSlope, h.sclInter);
+      return convertTyped<std::int32_t>(raw, out, s, m, b);
     case DataType::UInt32:
-      return convertTyped<std::uint32_t>(raw, out, s, h.sclSlope, h.sclInter);
+      return convertTyped<std::uint32_t>(raw, out, s, m, b);
+    case DataType::Int64:
+      return convertTyped<std::int64_t>(raw, out, s, m, b);
+    case DataType::UInt64:
+      return convertTyped<std::uint64_t>(raw, out, s, m, b);
     case DataType::Float32:
-      return convertTyped<float>(raw, out, s, h.sclSlope, h.sclInter);
+      return convertTyped<float>(raw, out, s, m, b);
     case DataType::Float64:
-      return convertTyped<double>(raw, out, s, h.sclSlope, h.sclInter);
+      return convertTyped<double>(raw, out, s, m, b);
+    case DataType::Complex64:
+      return convertComplex<float>(raw, out, s, m, b);
+    case DataType::Complex128:
+      return convertComplex<double>(raw, out, s, m, b);
+    case DataType::Rgb24:
+      return convertColour(raw, out, 3);
+    case DataType::Rgba32:
+      return convertColour(raw, out, 4);
   }
 }
 

@@ -98,7 +98,7 @@ std::vector<std::uint8_t> encodeNifti(const NiftiWriteSpec& spec,
     w.put<std::int32_t>(500, spec.xyztUnits);
   }
   if (!spec.singleFile) return out;
-  const std::size_t width = static_cast<std::size_t>(bytesPerVoxel(spec.datatype));
+  const std::size_t width = static_cast<std::size_t>(bytesPerComponent(spec.datatype));
   out.insert(out.end(), voxels.begin(), voxels.end());
   if (swap && width > 1)
     for (std::size_t i = offset; i + width <= out.size(); i += width)
