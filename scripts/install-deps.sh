@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs boldray's Debian 12 packages. Run as root (CI and a fresh machine have no sudo and no
 # terminal). `--test` adds what the tests need: real NIfTI files (nibabel's and mricron's) and
-# nibabel itself as the oracle. Skips apt entirely when everything is already installed.
+# nibabel itself as the oracle, and clang for the fuzz run. Skips apt entirely when everything is already installed.
 set -euo pipefail
 
 packages=(
@@ -11,7 +11,8 @@ packages=(
   mricron-data  # real T1 anatomy (ch2bet) for the default data
 )
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(libgtest-dev python3 python3-nibabel python3-numpy)
+  packages+=(libgtest-dev python3 python3-nibabel python3-numpy python3-nipy
+             clang-14 libclang-rt-14-dev)  # nipy: more real files; clang: libFuzzer
 fi
 
 missing=()

@@ -110,6 +110,15 @@ nlohmann::json nibabelOracle(const std::string& path) {
   return nlohmann::json::parse(r.output);
 }
 
+nlohmann::json nibabelOracleMany(const std::vector<std::string>& paths) {
+  std::string command = std::string("/usr/bin/python3 ") + BOLDRAY_TEST_SOURCE_DIR +
+                        "/oracle/nibabel_oracle.py --many";
+  for (const auto& p : paths) command += " '" + p + "'";
+  const CommandResult r = run(command);
+  if (r.exitCode != 0) throw std::runtime_error("nibabel oracle failed: " + r.output);
+  return nlohmann::json::parse(r.output);
+}
+
 CommandResult runBoldray(const std::string& args) {
   return run(std::string(BOLDRAY_EXECUTABLE) + " " + args);
 }

@@ -26,6 +26,8 @@ std::vector<std::uint8_t> readBytes(const std::string& path);
 std::string nibabelDataDir();
 /// Runs tests/oracle/nibabel_oracle.py on `path` with Debian's /usr/bin/python3; its JSON.
 nlohmann::json nibabelOracle(const std::string& path);
+/// The oracle on many files in one Python process: a JSON list, one object (with "status") each.
+nlohmann::json nibabelOracleMany(const std::vector<std::string>& paths);
 
 /// Result of running a command.
 struct CommandResult {
