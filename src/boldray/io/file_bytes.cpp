@@ -1,5 +1,6 @@
 #include "boldray/io/file_bytes.h"
 
+#include <libdeflate.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -140,6 +141,40 @@ void readExact(const std::string& path, std::int64_t offset, std::span<std::uint
     return filled < need || trailingBudget > 0;
   });
   if (filled < need) truncated(produced);
+}
+
+void readGzipPrefix(const std::string& path, std::int64_t count, std::vector<std::uint8_t>& buffer,
+                    const char* field) {
+  buffer.resize(static_cast<std::size_t>(count));
+  std::error_code ec;
+  const auto compressedSize = std::filesystem::file_size(path, ec);
+  if (ec) throwFileError(path, field, "cannot read the file size");
+  std::vector<std::uint8_t> in(compressedSize);
+  {
+    FilePtr f = openForReading(path);
+    if (std::fread(in.data(), 1, in.size(), f.get()) != in.size())
+      throwFileError(path, field, "read failed");
+  }
+  struct Freer {
+    void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
+  };
+  std::unique_ptr<libdeflate_decompressor, Freer> d(libdeflate_alloc_decompressor());
+  std::size_t inPos = 0, outPos = 0;
+  bool whole = d != nullptr;
+  while (whole && outPos < buffer.size() && inPos + 2 <= in.size() && in[inPos] == 0x1f &&
+         in[inPos + 1] == 0x8b) {
+    std::size_t inUsed = 0, outUsed = 0;
+    const libdeflate_result r = libdeflate_gzip_decompress_ex(
+        d.get(), in.data() + inPos, in.size() - inPos, buffer.data() + outPos,
+        buffer.size() - outPos, &inUsed, &outUsed);
+    if (r != LIBDEFLATE_SUCCESS) whole = false;
+    inPos += inUsed;
+    outPos += outUsed;
+  }
+  if (whole && outPos == buffer.size()) return;
+  // Slow path: streams, stops at `count`, and says exactly what is wrong with a damaged file.
+  in = {};
+  readExact(path, 0, buffer, field);
 }
 
 void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes) {

@@ -22,6 +22,12 @@ std::vector<std::uint8_t> readPrefix(const std::string& path, std::size_t maxByt
 void readExact(const std::string& path, std::int64_t offset, std::span<std::uint8_t> out,
                const char* field);
 
+/// Reads the first `count` decompressed bytes of a gzip file into `buffer` (resized to `count`):
+/// libdeflate for whole members (several times zlib's speed), zlib streaming when a member runs
+/// past `count` (trailing data, a gzip bomb) or for the precise error on a damaged stream.
+void readGzipPrefix(const std::string& path, std::int64_t count, std::vector<std::uint8_t>& buffer,
+                    const char* field);
+
 /// Whether `path` exists as a regular file.
 bool fileExists(const std::string& path);
 

@@ -133,8 +133,15 @@ NiftiImage readNifti(const std::string& path, const ReadOptions& options) {
                        " bytes of voxel data, more than "
                        "the memory cap of " +
                        std::to_string(options.maxDataBytes) + " bytes");
-  image.data.resize(static_cast<std::size_t>(h.dataBytes));
-  readExact(image.info.dataPath, h.voxOffset, image.data, "data");
+  if (isGzipFile(image.info.dataPath)) {
+    // Inflate header and data in one pass, then drop the header bytes in place (no second
+    // buffer, so the peak stays at the data size).
+    readGzipPrefix(image.info.dataPath, h.voxOffset + h.dataBytes, image.data, "data");
+    image.data.erase(image.data.begin(), image.data.begin() + h.voxOffset);
+  } else {
+    image.data.resize(static_cast<std::size_t>(h.dataBytes));
+    readExact(image.info.dataPath, h.voxOffset, image.data, "data");
+  }
   const bool hostBig = std::endian::native == std::endian::big;
   if (h.bigEndian != hostBig) swapBytes(image.data, bytesPerComponent(h.datatype));
   return image;
