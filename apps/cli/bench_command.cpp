@@ -30,6 +30,9 @@ struct BenchOptions {
   int frames = 100;
   std::vector<int> datasets{1, 2};
   bool json = false;
+  std::string layout = "bricked";
+  double anatomyOpacity = AppearanceOptions{}.anatomyOpacity;
+  bool framesOnly = false;
 };
 
 /// The paper's iPad Pro figures (Tables 1–4), for the table printed beside ours.
@@ -136,6 +139,7 @@ FrameResult measureFrames(LoadedData& data, SceneResources& scene, RenderMode mo
                           double step, bool rotating, const BenchOptions& o, Progress& progress,
                           std::int64_t& progressDone) {
   cpu::FastRenderer renderer;
+  renderer.setBrickedLayout(o.layout == "bricked");
   ViewOptions viewOptions;
   viewOptions.size = o.size;
   viewOptions.zoom = 1.5;
@@ -182,6 +186,8 @@ void runBench(const BenchOptions& o) {
   const auto [width, height] = parseSize(o.size);
   nlohmann::json report;
   report["size"] = o.size;
+  report["layout"] = o.layout;
+  report["anatomy_opacity"] = o.anatomyOpacity;
   report["pixels"] = width * height;
   report["runs"] = o.runs;
   report["frames_per_run"] = o.frames;
@@ -218,9 +224,12 @@ void runBench(const BenchOptions& o) {
     LoadOptions single = load, all = load;
     single.storage = TimePointStorage::OnDemand;
     all.storage = TimePointStorage::Preload;
-    const auto [initSingle, memSingle] = measureInit(single, o.runs);
-    const auto [initAll, memAll] = measureInit(all, o.runs);
-    const Stats gunzip = measureGunzip(load, o.runs);
+    Stats initSingle, memSingle, initAll, memAll, gunzip;
+    if (!o.framesOnly) {
+      std::tie(initSingle, memSingle) = measureInit(single, o.runs);
+      std::tie(initAll, memAll) = measureInit(all, o.runs);
+      gunzip = measureGunzip(load, o.runs);
+    }
     d["init_s"] = {{"single", initSingle.median},
                    {"all", initAll.median},
                    {"single_spread", {initSingle.min, initSingle.max}},
@@ -238,7 +247,9 @@ void runBench(const BenchOptions& o) {
     for (TimePointStorage storage : {TimePointStorage::OnDemand, TimePointStorage::Preload}) {
       LoadOptions opts = storage == TimePointStorage::Preload ? all : single;
       LoadedData data = loadData(opts);
-      auto scene = makeScene(data, {}, 0);
+      AppearanceOptions appearance;
+      appearance.anatomyOpacity = o.anatomyOpacity;
+      auto scene = makeScene(data, appearance, 0);
       struct Variant {
         double step;
         bool rotating;
@@ -310,6 +321,12 @@ void addBenchCommand(CLI::App& app) {
   cmd->add_option("--dataset", o->datasets, "Datasets to run (1, 2 or both)")
       ->check(CLI::IsMember({1, 2}));
   cmd->add_flag("--json", o->json, "Print JSON instead of the markdown table");
+  cmd->add_option("--layout", o->layout, "Anatomy memory layout: bricked (default) or linear")
+      ->check(CLI::IsMember({"bricked", "linear"}));
+  cmd->add_option("--opacity", o->anatomyOpacity,
+                  "Anatomy peak opacity per voxel step (the render default)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_flag("--frames-only", o->framesOnly, "Skip the init and memory measurements");
   cmd->callback([o] { runBench(*o); });
 }
 

@@ -53,12 +53,29 @@ HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const Line& line, VF k, M
     next[a] =
         hn::Sub(hn::Min(hn::Add(index[a], hn::Set(di, 1)), hn::Set(di, vol.dims[a] - 1)), index[a]);
   }
-  const VI strideY = hn::Set(di, vol.dims[0]);
-  const VI strideZ = hn::Set(di, vol.dims[0] * vol.dims[1]);
-  const VI base =
-      hn::Add(index[0], hn::Add(hn::Mul(index[1], strideY), hn::Mul(index[2], strideZ)));
-  const VI dx = next[0], dy = hn::Mul(next[1], strideY), dz = hn::Mul(next[2], strideZ);
   const float* v = vol.voxels;
+  VI base, dx, dy, dz;
+  if (vol.bricked) {
+    // Brick (i >> 3), place in brick (i & 7); the apron holds every +1 neighbour.
+    const VI seven = hn::Set(di, 7);
+    const VI brick =
+        hn::Add(hn::ShiftRight<3>(index[0]),
+                hn::Mul(hn::Set(di, vol.bricks[0]),
+                        hn::Add(hn::ShiftRight<3>(index[1]),
+                                hn::Mul(hn::Set(di, vol.bricks[1]), hn::ShiftRight<3>(index[2])))));
+    const VI local = hn::Add(hn::And(index[0], seven),
+                             hn::Add(hn::Mul(hn::And(index[1], seven), hn::Set(di, 9)),
+                                     hn::Mul(hn::And(index[2], seven), hn::Set(di, 81))));
+    base = hn::Add(hn::Mul(brick, hn::Set(di, 729)), local);
+    dx = hn::Set(di, 1);
+    dy = hn::Set(di, 9);
+    dz = hn::Set(di, 81);
+  } else {
+    const VI strideY = hn::Set(di, vol.dims[0]);
+    const VI strideZ = hn::Set(di, vol.dims[0] * vol.dims[1]);
+    base = hn::Add(index[0], hn::Add(hn::Mul(index[1], strideY), hn::Mul(index[2], strideZ)));
+    dx = next[0], dy = hn::Mul(next[1], strideY), dz = hn::Mul(next[2], strideZ);
+  }
   auto lerp = [](VF a, VF b, VF t) { return hn::MulAdd(t, hn::Sub(b, a), a); };
   const VF c00 =
       lerp(hn::GatherIndex(df, v, base), hn::GatherIndex(df, v, hn::Add(base, dx)), frac[0]);

@@ -28,6 +28,9 @@ struct KernelVolume {
   const float* voxels = nullptr;
   std::int32_t dims[3] = {0, 0, 0};
   Mat4 voxelFromWorld;
+  /// Layout of `voxels`: linear (x fastest) or BrickedVolume's 8³ bricks stored 9³.
+  bool bricked = false;
+  std::int32_t bricks[2] = {0, 0};  ///< brick counts along x and y (bricked only)
 };
 
 /// Empty-space skipping: which macrocells of the marching grid can contribute.

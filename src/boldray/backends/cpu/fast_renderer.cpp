@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "boldray/backends/cpu/reference_renderer.h"
+#include "boldray/volume/bricked_volume.h"
 
 namespace boldray::cpu {
 namespace {
@@ -86,6 +87,8 @@ double maxMagnitude(const MacrocellGrid& g, std::size_t c) {
 }  // namespace
 
 struct FastRenderer::Cache {
+  BrickedVolume anatomyBricks;
+  std::uint64_t anatomyBricksKey = 0;
   LutKey anatomyKey, functionalKey;
   KernelLut anatomyLut, functionalLut;
   // Grids built here when the scene brings none.
@@ -142,6 +145,18 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
       c.anatomyKey = key;
     }
     k.anatomy = kernelVolume(anat.volume);
+    if (bricked_) {
+      // The render-ready copy, made once per anatomy.
+      const std::uint64_t key = volumeFingerprint(*anat.volume);
+      if (c.anatomyBricksKey != key) {
+        c.anatomyBricks = makeBricked(*anat.volume);
+        c.anatomyBricksKey = key;
+      }
+      k.anatomy.voxels = c.anatomyBricks.values.data();
+      k.anatomy.bricked = true;
+      k.anatomy.bricks[0] = static_cast<std::int32_t>(c.anatomyBricks.bricks[0]);
+      k.anatomy.bricks[1] = static_cast<std::int32_t>(c.anatomyBricks.bricks[1]);
+    }
     k.windowMin = static_cast<float>(anat.window.min);
     k.windowMax = static_cast<float>(anat.window.max);
     k.windowToLut = static_cast<float>((kLutEntries - 1) / (anat.window.max - anat.window.min));

@@ -25,6 +25,8 @@ class FastRenderer final : public Renderer {
 
   /// Turns empty-space skipping off (for measuring what it buys).
   void setEmptySpaceSkipping(bool on) { skipping_ = on; }
+  /// Anatomy layout: bricked (default, chosen by measurement) or linear.
+  void setBrickedLayout(bool on) { bricked_ = on; }
   /// Samples evaluated in the last frame (after skipping and early termination).
   std::int64_t lastFrameSamples() const { return lastSamples_; }
   /// The SIMD target the kernel runs on here ("AVX3", "AVX2", …).
@@ -34,6 +36,7 @@ class FastRenderer final : public Renderer {
   struct Cache;
   std::unique_ptr<Cache> cache_;
   bool skipping_ = true;
+  bool bricked_ = true;
   std::int64_t lastSamples_ = 0;
 };
 

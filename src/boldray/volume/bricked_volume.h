@@ -1,0 +1,35 @@
+#pragma once
+// A render-ready copy of a volume in bricks of 8³ voxels, each stored as 9³ with a one-voxel
+// apron on the high side, so the 8 corners of any trilinear sample lie in one brick at fixed
+// offsets (+1, +9, +81). Consecutive samples of a ray then touch a few nearby bricks instead of
+// lines a whole slice apart: the gather ceiling (bench/gather_benchmark.cpp) falls from 400 to
+// 90 M samples/s per core between volumes that fit the L2 cache and 256×256×128 linear ones.
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "boldray/volume/volume.h"
+
+namespace boldray {
+
+struct BrickedVolume {
+  static constexpr int kBrick = 8;   ///< voxels per brick edge
+  static constexpr int kStored = 9;  ///< stored per brick edge (apron included)
+  static constexpr int kBrickValues = kStored * kStored * kStored;
+
+  std::array<std::int64_t, 3> dims{0, 0, 0};
+  std::array<std::int64_t, 3> bricks{0, 0, 0};
+  std::vector<float> values;  ///< brick after brick, x fastest inside and across bricks
+
+  /// Index of voxel (i, j, k) (each clamped to the volume) inside `values`.
+  std::int64_t index(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    const std::int64_t brick = (i / kBrick) + bricks[0] * ((j / kBrick) + bricks[1] * (k / kBrick));
+    return brick * kBrickValues + (i % kBrick) + kStored * ((j % kBrick) + kStored * (k % kBrick));
+  }
+};
+
+/// Copies `volume` into bricks; apron voxels repeat the volume's last voxel (clamp to edge).
+BrickedVolume makeBricked(const Volume& volume);
+
+}  // namespace boldray
