@@ -33,6 +33,8 @@ struct BenchOptions {
   std::string layout = "bricked";
   double anatomyOpacity = AppearanceOptions{}.anatomyOpacity;
   bool framesOnly = false;
+  bool structuralOnly = false;  ///< one condition: structural, preload, step 1, still
+  std::optional<std::pair<double, double>> window;
 };
 
 /// The paper's iPad Pro figures (Tables 1–4), for the table printed beside ours.
@@ -225,7 +227,7 @@ void runBench(const BenchOptions& o) {
     single.storage = TimePointStorage::OnDemand;
     all.storage = TimePointStorage::Preload;
     Stats initSingle, memSingle, initAll, memAll, gunzip;
-    if (!o.framesOnly) {
+    if (!o.framesOnly && !o.structuralOnly) {
       std::tie(initSingle, memSingle) = measureInit(single, o.runs);
       std::tie(initAll, memAll) = measureInit(all, o.runs);
       gunzip = measureGunzip(load, o.runs);
@@ -238,17 +240,22 @@ void runBench(const BenchOptions& o) {
     d["peak_memory_mb"] = {{"single", memSingle.median}, {"all", memAll.median}};
 
     // Tables 2–4: frame rates.
-    const int conditions = 5 * 2 + 5 + (dataset == 1 ? 5 : 0);
+    const int conditions = o.structuralOnly ? 1 : 5 * 4 + (dataset == 1 ? 5 : 0);
     Progress progress("bench dataset " + std::to_string(dataset),
                       static_cast<std::int64_t>(conditions) * (o.runs * o.frames));
     std::int64_t done = 0;
-    double singleFps[5], preloadFps[5], step2Fps[5], rotatingFps[5];
+    double singleFps[5], preloadFps[5], step2Fps[5], rotatingFps[5], differenceFps[5];
     nlohmann::json conditionsJson = nlohmann::json::array();
-    for (TimePointStorage storage : {TimePointStorage::OnDemand, TimePointStorage::Preload}) {
+    // Third pass: preloaded with precomputed difference volumes (the paper's future work).
+    for (int pass = 0; pass < 3; ++pass) {
+      const TimePointStorage storage =
+          pass == 0 ? TimePointStorage::OnDemand : TimePointStorage::Preload;
       LoadOptions opts = storage == TimePointStorage::Preload ? all : single;
+      opts.differenceVolumes = pass == 2;
       LoadedData data = loadData(opts);
       AppearanceOptions appearance;
       appearance.anatomyOpacity = o.anatomyOpacity;
+      appearance.window = o.window;
       auto scene = makeScene(data, appearance, 0);
       struct Variant {
         double step;
@@ -256,20 +263,27 @@ void runBench(const BenchOptions& o) {
         double* out;
       };
       std::vector<Variant> variants;
-      if (storage == TimePointStorage::OnDemand) {
+      if (pass == 0) {
         variants = {{1.0, false, singleFps}};
+      } else if (pass == 2) {
+        variants = {{1.0, false, differenceFps}};
       } else {
         variants = {{1.0, false, preloadFps}, {2.0, false, step2Fps}};
         if (dataset == 1) variants.push_back({1.0, true, rotatingFps});
       }
+      if (o.structuralOnly) {
+        if (pass != 1) continue;
+        variants = {{1.0, false, preloadFps}};
+      }
       for (const Variant& v : variants)
-        for (int c = 0; c < 5; ++c) {
+        for (int c = 0; c < (o.structuralOnly ? 1 : 5); ++c) {
           const FrameResult r = measureFrames(data, *scene, kModes[c], kPlayback[c], v.step,
                                               v.rotating, o, progress, done);
           v.out[c] = r.fps.median;
           conditionsJson.push_back(
               {{"column", kColumns[c]},
                {"storage", storage == TimePointStorage::Preload ? "preload" : "ondemand"},
+               {"difference_volumes", pass == 2},
                {"step", v.step},
                {"rotating", v.rotating},
                {"fps", r.fps.median},
@@ -297,6 +311,7 @@ void runBench(const BenchOptions& o) {
     row("on demand, step 1", singleFps, paper.singleTexture);
     row("preload, step 1", preloadFps, paper.preload);
     row("preload, step 2", step2Fps, paper.step2);
+    row("preload + difference volumes, step 1", differenceFps, nullptr);
     if (dataset == 1) row("preload, step 1, rotating", rotatingFps, paper.rotating);
   }
   if (o.json) {
@@ -327,6 +342,11 @@ void addBenchCommand(CLI::App& app) {
                   "Anatomy peak opacity per voxel step (the render default)")
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--frames-only", o->framesOnly, "Skip the init and memory measurements");
+  cmd->add_flag(
+      "--structural-only", o->structuralOnly,
+      "Only structural, preload, step 1, still (for peer comparisons; implies --frames-only)");
+  cmd->add_option("--window", o->window, "Anatomy window MIN,MAX (default: as render)")
+      ->delimiter(',');
   cmd->callback([o] { runBench(*o); });
 }
 

@@ -64,6 +64,21 @@ LoadedData loadData(const LoadOptions& options) {
   const int n = std::clamp<int>(options.baselineVolumes, 1, static_cast<int>(f.timePoints()));
   data.baseline = f.meanVolume(0, n);
   data.activity = estimateActivityScale(f, data.baseline);
+  data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
+  if (options.differenceVolumes) {
+    for (std::int64_t t = 0; t < f.timePoints(); ++t) {
+      Volume d = f.volumeAt(t);
+      for (std::size_t i = 0; i < d.voxels.size(); ++i) d.voxels[i] -= data.baseline.voxels[i];
+      data.differences.push_back(std::move(d));
+    }
+  }
+  if (f.storage() == TimePointStorage::Preload)
+    for (std::int64_t t = 0; t < f.timePoints(); ++t)
+      data.activityCells.push_back(
+          data.differences.empty()
+              ? buildDifferenceMacrocellGrid(f.volumeAt(t), data.baseline, kActivityCellVoxels)
+              : buildMacrocellGrid(data.differences[static_cast<std::size_t>(t)],
+                                   kActivityCellVoxels));
   return data;
 }
 
@@ -81,6 +96,7 @@ std::unique_ptr<SceneResources> makeScene(LoadedData& data, const AppearanceOpti
   a.opacityScale = o.anatomyOpacity;
   a.opacity = &r->opacity;
   a.colormap = &r->anatomyColormap;
+  a.cells = &data.anatomyCells;
   FunctionalLayer& f = r->scene.functional;
   f.threshold = o.threshold.value_or(data.activity.threshold);
   f.maxMagnitude = o.maxActivity.value_or(std::max(data.activity.maxMagnitude, f.threshold * 1.5));
@@ -92,8 +108,22 @@ std::unique_ptr<SceneResources> makeScene(LoadedData& data, const AppearanceOpti
 }
 
 void setTimePoint(SceneResources& r, LoadedData& data, std::int64_t time) {
-  r.scene.functional.current = &data.functional->volumeAt(time);
-  r.scene.functional.baseline = &data.baseline;
+  FunctionalLayer& f = r.scene.functional;
+  f.current = &data.functional->volumeAt(time);
+  f.baseline = &data.baseline;
+  const auto t = static_cast<std::size_t>(time);
+  f.difference = data.differences.empty() ? nullptr : &data.differences[t];
+  if (!data.activityCells.empty()) {
+    f.activityCells = &data.activityCells[t];
+  } else {
+    if (data.cellsTime != time) {
+      data.currentActivityCells =
+          f.difference ? buildMacrocellGrid(*f.difference, kActivityCellVoxels)
+                       : buildDifferenceMacrocellGrid(*f.current, *f.baseline, kActivityCellVoxels);
+      data.cellsTime = time;
+    }
+    f.activityCells = &data.currentActivityCells;
+  }
 }
 
 std::int64_t mostActiveTimePoint(LoadedData& data, double threshold) {
@@ -126,6 +156,8 @@ void addLoadOptions(CLI::App& cmd, LoadOptions& o, bool anatomyRequired) {
                  "World alignment: header (sform/qform, default) or fit (the paper's: stretch the "
                  "functional box onto the anatomy's)")
       ->check(CLI::IsMember({"header", "fit"}));
+  cmd.add_flag("--difference-volumes", o.differenceVolumes,
+               "Precompute activity volumes (current - baseline) for every time point at load");
   cmd.add_option("--baseline", o.baselineVolumes,
                  "Baseline = mean of the first N time points (default 1: the paper's first volume)")
       ->check(CLI::PositiveNumber);

@@ -24,8 +24,9 @@ struct LoadOptions {
   std::string anatPath;
   std::string funcPath;  ///< empty: no functional layer
   TimePointStorage storage = TimePointStorage::Preload;
-  std::string align = "header";  ///< "header" (sform/qform) or "fit" (the paper's)
-  int baselineVolumes = 1;       ///< baseline = mean of the first N time points
+  std::string align = "header";    ///< "header" (sform/qform) or "fit" (the paper's)
+  int baselineVolumes = 1;         ///< baseline = mean of the first N time points
+  bool differenceVolumes = false;  ///< precompute current − baseline for every time point
 };
 
 /// Loaded volumes with the statistics their defaults come from.
@@ -36,6 +37,13 @@ struct LoadedData {
   Volume baseline;
   ActivityScale activity;
   Warnings warnings;
+  /// Empty-space skipping data made once: the anatomy's value ranges and, when preloaded, the
+  /// activity ranges of every time point (so playback and slider moves touch no voxels).
+  MacrocellGrid anatomyCells;
+  std::vector<MacrocellGrid> activityCells;
+  MacrocellGrid currentActivityCells;  ///< on demand: rebuilt when the time point changes
+  std::vector<Volume> differences;     ///< with `differenceVolumes`, one per time point
+  std::int64_t cellsTime = -1;
 };
 
 /// Loads both files, applies the alignment, computes baseline and activity scale. Warns when

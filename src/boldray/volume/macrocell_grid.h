@@ -11,6 +11,10 @@
 
 namespace boldray {
 
+/// Cell edges that served best here: fine anatomy voxels, coarse functional ones.
+inline constexpr int kAnatomyCellVoxels = 8;
+inline constexpr int kActivityCellVoxels = 4;
+
 /// Per-cell value ranges of one volume (or of a difference of two).
 struct MacrocellGrid {
   int cellVoxels = 8;                          ///< cell edge s, in voxels

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <string>
 
 #include "boldray/backends/cpu/fast_kernel.h"
 #include "boldray/backends/cpu/reference_stages.h"
@@ -233,6 +235,21 @@ namespace boldray::cpu {
 
 HWY_EXPORT(RenderTileImpl);
 HWY_EXPORT(TargetNameImpl);
+
+namespace {
+/// BOLDRAY_SIMD=avx2|sse4|scalar caps the SIMD target (for measuring; default: the best).
+const bool kTargetsCapped = [] {
+  const char* cap = std::getenv("BOLDRAY_SIMD");
+  if (!cap) return false;
+  const std::string c = cap;
+  std::int64_t disable = 0;
+  if (c == "avx2" || c == "sse4" || c == "scalar") disable |= HWY_AVX3 | HWY_AVX3_DL;
+  if (c == "sse4" || c == "scalar") disable |= HWY_AVX2;
+  if (c == "scalar") disable |= HWY_SSE4 | HWY_SSSE3;
+  hwy::DisableTargets(disable);
+  return true;
+}();
+}  // namespace
 
 void renderTile(const KernelScene& scene, int x0, int y0, int x1, int y1, Frame& frame) {
   HWY_DYNAMIC_DISPATCH(RenderTileImpl)(scene, x0, y0, x1, y1, frame);

@@ -14,8 +14,6 @@
 namespace boldray::cpu {
 namespace {
 
-constexpr int kAnatomyCellVoxels = 8;
-constexpr int kFunctionalCellVoxels = 4;
 constexpr int kTileSize = 16;
 
 /// Rebuilt only when its inputs change: a few thousand table entries, no voxels.
@@ -192,8 +190,8 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
     if (k.functionalOn && !activityCells) {
       c.ownActivityCells =
           func.difference
-              ? buildMacrocellGrid(*func.difference, kFunctionalCellVoxels)
-              : buildDifferenceMacrocellGrid(*func.current, *func.baseline, kFunctionalCellVoxels);
+              ? buildMacrocellGrid(*func.difference, kActivityCellVoxels)
+              : buildDifferenceMacrocellGrid(*func.current, *func.baseline, kActivityCellVoxels);
       activityCells = &c.ownActivityCells;
     }
     const bool anatomyShows = k.anatomyOn && anat.opacityScale > 0;
