@@ -34,6 +34,7 @@ struct BenchOptions {
   double anatomyOpacity = AppearanceOptions{}.anatomyOpacity;
   bool framesOnly = false;
   bool structuralOnly = false;  ///< one condition: structural, preload, step 1, still
+  bool scaling = false;         ///< the scaling sweeps instead of the paper's tables
   std::optional<std::pair<double, double>> window;
 };
 
@@ -139,7 +140,7 @@ struct FrameResult {
 
 FrameResult measureFrames(LoadedData& data, SceneResources& scene, RenderMode mode, bool playback,
                           double step, bool rotating, const BenchOptions& o, Progress& progress,
-                          std::int64_t& progressDone) {
+                          std::int64_t& progressDone, std::int64_t cycle = 0) {
   cpu::FastRenderer renderer;
   renderer.setBrickedLayout(o.layout == "bricked");
   ViewOptions viewOptions;
@@ -149,8 +150,9 @@ FrameResult measureFrames(LoadedData& data, SceneResources& scene, RenderMode mo
   viewOptions.params.stepVoxels = step;
   View view = makeView(viewOptions, data.anatomy.grid, mode);
   Frame frame(view.width, view.height);
-  const std::int64_t n = data.functional->timePoints();
-  const std::int64_t still = mostActiveTimePoint(data, scene.scene.functional.threshold);
+  const std::int64_t n = cycle > 0 ? cycle : data.functional->timePoints();
+  const std::int64_t still =
+      cycle > 0 ? 0 : mostActiveTimePoint(data, scene.scene.functional.threshold);
   setTimePoint(scene, data, still);
   renderer.render(scene.scene, view.camera, view.params, frame);  // warm-up: caches, pages
   std::vector<double> fps, samples, switches;
@@ -184,7 +186,87 @@ const RenderMode kModes[5] = {RenderMode::Structural, RenderMode::Functional,
                               RenderMode::Functional, RenderMode::Combined, RenderMode::Combined};
 const bool kPlayback[5] = {false, false, true, false, true};
 
+/// A copy of `v` resampled to n³ voxels over the same world box (for the volume-size sweep).
+Volume resampledCube(const Volume& v, std::int64_t n) {
+  const std::array<std::int64_t, 3> dims{n, n, n};
+  Volume out;
+  out.grid = Grid::make(dims, fitWorldFromVoxel(dims, v.grid.dims, v.grid.worldFromVoxel));
+  out.voxels.resize(static_cast<std::size_t>(n * n * n));
+  std::size_t i = 0;
+  for (std::int64_t z = 0; z < n; ++z)
+    for (std::int64_t y = 0; y < n; ++y)
+      for (std::int64_t x = 0; x < n; ++x) {
+        const Vec3 posWorld = out.grid.worldFromVoxel.transformPoint(
+            {static_cast<double>(x), static_cast<double>(y), static_cast<double>(z)});
+        double value = 0;
+        sampleTrilinear(v, v.grid.voxelFromWorld.transformPoint(posWorld), value);
+        out.voxels[i++] = static_cast<float>(value);
+      }
+  return out;
+}
+
+/// fps against image size, structural volume size and run length (dataset 1, preload).
+void runScaling(const BenchOptions& o) {
+  const std::string dir = o.dataDir + "/dataset1";
+  LoadOptions load;
+  load.anatPath = dir + "/anat.nii.gz";
+  load.funcPath = dir + "/func.nii.gz";
+  if (!io::fileExists(load.anatPath) || !io::fileExists(load.funcPath)) {
+    Warnings w;
+    synthesizeDataset(1, dir, 1, kRealAnatomyPath, w);
+  }
+  LoadedData data = loadData(load);
+  AppearanceOptions appearance;
+  appearance.anatomyOpacity = o.anatomyOpacity;
+  auto scene = makeScene(data, appearance, 0);
+  Progress progress("bench scaling", 3 * 2 + 4 + 4);
+  std::int64_t done = 0;
+  BenchOptions q = o;
+  q.runs = std::max(1, o.runs);
+  nlohmann::json report;
+  std::string table =
+      "\n### Scaling (dataset 1, preload, step 1)\n\n| what | fps | samples/frame | samples/s "
+      "|\n|---|---|---|---|\n";
+  auto line = [&](const std::string& what, const FrameResult& r) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "| %s | %.1f | %.2fM | %.0fM |\n", what.c_str(), r.fps.median,
+                  r.samplesPerFrame / 1e6, r.samplesPerFrame * r.fps.median / 1e6);
+    table += buf;
+    report.push_back(
+        {{"what", what}, {"fps", r.fps.median}, {"samples_per_frame", r.samplesPerFrame}});
+  };
+  for (const char* size : {"256x256", "512x512", "1024x1024"}) {
+    q.size = size;
+    line(std::string("image ") + size + ", structural",
+         measureFrames(data, *scene, RenderMode::Structural, false, 1, false, q, progress, ++done));
+    line(std::string("image ") + size + ", combined all",
+         measureFrames(data, *scene, RenderMode::Combined, true, 1, false, q, progress, ++done));
+  }
+  q.size = o.size;
+  const Volume original = data.anatomy;
+  for (std::int64_t n : {128, 256, 384, 512}) {
+    data.anatomy = resampledCube(original, n);
+    data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
+    auto cube = makeScene(data, appearance, 0);
+    line("anatomy " + std::to_string(n) + "^3, structural " + o.size,
+         measureFrames(data, *cube, RenderMode::Structural, false, 1, false, q, progress, ++done));
+  }
+  data.anatomy = original;
+  data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
+  scene = makeScene(data, appearance, 0);
+  for (std::int64_t cycle : {2, 16, 64, 126})
+    line("playback over " + std::to_string(cycle) + " time points, combined " + o.size,
+         measureFrames(data, *scene, RenderMode::Combined, true, 1, false, q, progress, ++done,
+                       cycle));
+  progress.finish();
+  if (o.json)
+    std::printf("%s\n", report.dump(2).c_str());
+  else
+    std::printf("%s", table.c_str());
+}
+
 void runBench(const BenchOptions& o) {
+  if (o.scaling) return runScaling(o);
   const auto [width, height] = parseSize(o.size);
   nlohmann::json report;
   report["size"] = o.size;
@@ -345,6 +427,8 @@ void addBenchCommand(CLI::App& app) {
   cmd->add_flag(
       "--structural-only", o->structuralOnly,
       "Only structural, preload, step 1, still (for peer comparisons; implies --frames-only)");
+  cmd->add_flag("--scaling", o->scaling,
+                "fps vs image size (256-1024), anatomy size (128^3-512^3) and run length");
   cmd->add_option("--window", o->window, "Anatomy window MIN,MAX (default: as render)")
       ->delimiter(',');
   cmd->callback([o] { runBench(*o); });
