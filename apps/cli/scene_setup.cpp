@@ -29,6 +29,9 @@ LoadedData loadData(const LoadOptions& options) {
   Progress progress("loading", options.funcPath.empty() ? 1 : 2);
   data.anatomy = loadStructuralVolume(options.anatPath, data.warnings, {}, &data.anatomyHeader);
   progress.update(1);
+  if (isColourImage(data.anatomyHeader))
+    data.anatomyColour = loadColourChannels(options.anatPath, data.anatomy.grid);
+  data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
   if (options.funcPath.empty()) return data;
 
   data.functional = FunctionalSeries::load(options.funcPath, options.storage, data.warnings);
@@ -64,7 +67,6 @@ LoadedData loadData(const LoadOptions& options) {
   const int n = std::clamp<int>(options.baselineVolumes, 1, static_cast<int>(f.timePoints()));
   data.baseline = f.meanVolume(0, n);
   data.activity = estimateActivityScale(f, data.baseline);
-  data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
   if (options.differenceVolumes) {
     for (std::int64_t t = 0; t < f.timePoints(); ++t) {
       Volume d = f.volumeAt(t);
@@ -97,6 +99,8 @@ std::unique_ptr<SceneResources> makeScene(LoadedData& data, const AppearanceOpti
   a.opacity = &r->opacity;
   a.colormap = &r->anatomyColormap;
   a.cells = &data.anatomyCells;
+  if (data.anatomyColour)
+    for (int c = 0; c < 3; ++c) a.colourChannels[c] = &(*data.anatomyColour)[c];
   FunctionalLayer& f = r->scene.functional;
   f.threshold = o.threshold.value_or(data.activity.threshold);
   f.maxMagnitude = o.maxActivity.value_or(std::max(data.activity.maxMagnitude, f.threshold * 1.5));

@@ -40,6 +40,7 @@ struct LoadedData {
   /// Empty-space skipping data made once: the anatomy's value ranges and, when preloaded, the
   /// activity ranges of every time point (so playback and slider moves touch no voxels).
   MacrocellGrid anatomyCells;
+  std::optional<std::array<Volume, 3>> anatomyColour;  ///< RGB anatomy: its channels
   std::vector<MacrocellGrid> activityCells;
   MacrocellGrid currentActivityCells;  ///< on demand: rebuilt when the time point changes
   std::vector<Volume> differences;     ///< with `differenceVolumes`, one per time point

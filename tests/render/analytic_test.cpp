@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "boldray/appearance/auto_defaults.h"
+#include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/backends/cpu/reference_renderer.h"
 #include "boldray/backends/cpu/reference_stages.h"
 #include "render/render_fixtures.h"
@@ -145,6 +147,51 @@ TEST(ReferenceRenderer, ImageDoesNotDependOnThreads) {
   const Frame a = test::renderWith(r, t.scene, cam, {});
   const Frame b = test::renderWith(r, t.scene, cam, {});
   EXPECT_EQ(a.rgba, b.rgba);
+}
+
+TEST(ReferenceRenderer, NanVoxelsAreNoDataAndTransparent) {
+  // The near half (y > 0 in world: voxel j ≥ 10) is NaN: the ray crosses only 10 real samples.
+  test::TestScene t = constantCube(100);
+  for (std::int64_t k = 0; k < kN; ++k)
+    for (std::int64_t j = kN / 2; j < kN; ++j)
+      for (std::int64_t i = 0; i < kN; ++i)
+        t.anatomy.voxels[static_cast<std::size_t>(i + kN * (j + kN * k))] = std::nanf("");
+  cpu::ReferenceRenderer r;
+  const Frame f = test::renderWith(r, t.scene, test::axisCamera(), paperParams());
+  // Samples straddling the NaN boundary interpolate with NaN: also transparent (9 remain).
+  EXPECT_NEAR(f.pixel(16, 16)[3], 1 - std::pow(0.9, 9), 1e-5);
+  const Window w = defaultWindow(t.anatomy, 0, 0);
+  EXPECT_TRUE(std::isfinite(w.min) && std::isfinite(w.max));
+}
+
+TEST(ReferenceRenderer, RgbAnatomyIsShownInItsOwnColours) {
+  // An RGB file: pure red voxels. Opacity from the luminance, colour from the voxels.
+  const std::string dir = test::scratchDir("rgb");
+  io::NiftiWriteSpec spec;
+  spec.dims = {kN, kN, kN};
+  spec.datatype = io::DataType::Rgb24;
+  spec.worldFromVoxel = test::centredGrid(kN).worldFromVoxel;
+  std::vector<std::uint8_t> rgb;
+  for (int i = 0; i < kN * kN * kN; ++i) rgb.insert(rgb.end(), {255, 0, 0});
+  io::writeNifti(dir + "/red.nii", spec, rgb);
+  Warnings w;
+  test::TestScene t;
+  t.anatomy = loadStructuralVolume(dir + "/red.nii", w);
+  const auto channels = loadColourChannels(dir + "/red.nii", t.anatomy.grid);
+  t.link();
+  for (int c = 0; c < 3; ++c) t.scene.anatomy.colourChannels[c] = &channels[c];
+  const double luminance = 0.299 * 255;
+  t.scene.anatomy.window = {0, 2 * luminance};  // luminance at the window centre: peak opacity
+  t.scene.anatomy.opacityScale = 0.1;
+  cpu::ReferenceRenderer reference;
+  cpu::FastRenderer fast;
+  for (Renderer* r : {static_cast<Renderer*>(&reference), static_cast<Renderer*>(&fast)}) {
+    const Frame f = test::renderWith(*r, t.scene, test::axisCamera(), paperParams());
+    const double A = 1 - std::pow(0.9, kN);
+    EXPECT_NEAR(f.pixel(16, 16)[0], A, 1e-4) << r->name();
+    EXPECT_NEAR(f.pixel(16, 16)[1], 0.0, 1e-6) << r->name();
+    EXPECT_NEAR(f.pixel(16, 16)[2], 0.0, 1e-6) << r->name();
+  }
 }
 
 }  // namespace

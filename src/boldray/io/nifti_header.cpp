@@ -333,8 +333,10 @@ NiftiHeader parseNiftiHeader(std::span<const std::uint8_t> bytes, std::string_vi
       break;
     case DataType::Rgb24:
     case DataType::Rgba32:
-      warn("datatype", std::string(dataTypeName(h.datatype)) +
-                           ": colour volumes are shown as luminance (0.299 R + 0.587 G + 0.114 B)");
+      warn("datatype",
+           std::string(dataTypeName(h.datatype)) +
+               ": colour data; its luminance (0.299 R + 0.587 G + 0.114 B) is the intensity for "
+               "windows and opacity, the voxel colours colour the anatomy");
       break;
     default:
       break;

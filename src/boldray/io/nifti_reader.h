@@ -45,4 +45,8 @@ NiftiImage readNifti(const std::string& path, const ReadOptions& options = {});
 /// Converts `count` raw voxels (host byte order) to float, applying the header's scaling.
 void convertToFloat(const NiftiHeader& header, std::span<const std::uint8_t> raw, float* out);
 
+/// One channel (0 = R, 1 = G, 2 = B) of RGB24/RGBA32 voxels as float 0–255.
+void convertChannelToFloat(const NiftiHeader& header, std::span<const std::uint8_t> raw,
+                           int channel, float* out);
+
 }  // namespace boldray::io

@@ -2,6 +2,7 @@
 // Plain data shared by every backend (OSPRay's *Shared.h): what to draw and how. Backends read
 // the same numbers, so the reference and fast renderers agree by construction of their inputs.
 
+#include <array>
 #include <string_view>
 
 #include "boldray/appearance/colormap.h"
@@ -25,6 +26,10 @@ struct StructuralLayer {
   /// Optional value ranges of `volume` for empty-space skipping; a backend that skips builds
   /// its own when this is empty.
   const MacrocellGrid* cells = nullptr;
+  /// For colour (RGB) data: red, green and blue volumes (0–255, same grid as `volume`, which
+  /// then holds the luminance). The colour stage uses these instead of `colormap`.
+  std::array<const Volume*, 3> colourChannels{nullptr, nullptr, nullptr};
+  bool hasColour() const { return colourChannels[0] != nullptr; }
 };
 
 /// The activity layer: activity = current − baseline, per world point.

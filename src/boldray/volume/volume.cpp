@@ -86,6 +86,23 @@ Volume volumeFromImage(const io::NiftiImage& image, std::int64_t t, const Grid& 
   return v;
 }
 
+bool isColourImage(const io::NiftiHeader& h) {
+  return h.datatype == io::DataType::Rgb24 || h.datatype == io::DataType::Rgba32;
+}
+
+std::array<Volume, 3> loadColourChannels(const std::string& path, const Grid& grid,
+                                         const io::ReadOptions& options) {
+  const io::NiftiImage image = io::readNifti(path, options);
+  if (!isColourImage(image.header())) throwFileError(path, "datatype", "is not an RGB image");
+  std::array<Volume, 3> channels;
+  for (int c = 0; c < 3; ++c) {
+    channels[c].grid = grid;
+    channels[c].voxels.resize(static_cast<std::size_t>(grid.voxelCount()));
+    io::convertChannelToFloat(image.header(), image.volumeBytes(0), c, channels[c].voxels.data());
+  }
+  return channels;
+}
+
 Volume loadStructuralVolume(const std::string& path, Warnings& warnings,
                             const io::ReadOptions& options, io::NiftiHeader* header) {
   io::NiftiImage image = io::readNifti(path, options);

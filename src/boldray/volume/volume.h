@@ -58,6 +58,13 @@ Grid gridFromHeader(const io::NiftiHeader& header, std::string_view fileName, Wa
 /// Converts 3D volume `t` of an image to a float Volume on `grid`.
 Volume volumeFromImage(const io::NiftiImage& image, std::int64_t t, const Grid& grid);
 
+/// True for RGB24/RGBA32 images, whose colour `loadColourChannels` reads.
+bool isColourImage(const io::NiftiHeader& header);
+
+/// The red, green and blue channels (0–255) of the first volume of an RGB file, on `grid`.
+std::array<Volume, 3> loadColourChannels(const std::string& path, const Grid& grid,
+                                         const io::ReadOptions& options = {});
+
 /// Loads a 3D structural volume (the first volume of a 4D file, with a warning).
 /// `header`, when given, receives the file's header (for cal_min/cal_max and `info`).
 Volume loadStructuralVolume(const std::string& path, Warnings& warnings,

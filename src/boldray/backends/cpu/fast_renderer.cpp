@@ -78,6 +78,10 @@ std::uint64_t volumeFingerprint(const Volume& v) {
   return h;
 }
 
+bool anatomyHasColour(const Scene& scene) {
+  return scene.anatomy.hasColour();
+}
+
 double maxMagnitude(const MacrocellGrid& g, std::size_t c) {
   return std::max(std::abs(double(g.minValue[c])), std::abs(double(g.maxValue[c])));
 }
@@ -122,7 +126,8 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
     return;
   }
   constexpr std::int64_t kMaxVoxels = std::numeric_limits<std::int32_t>::max();
-  if ((k.anatomyOn && scene.anatomy.volume->grid.voxelCount() >= kMaxVoxels) ||
+  if ((k.anatomyOn && anatomyHasColour(scene)) ||
+      (k.anatomyOn && scene.anatomy.volume->grid.voxelCount() >= kMaxVoxels) ||
       (k.functionalOn && scene.functional.current->grid.voxelCount() >= kMaxVoxels)) {
     c.fallback.render(scene, camera, params, frame);
     return;

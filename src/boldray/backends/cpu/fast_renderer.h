@@ -6,7 +6,7 @@
 // over all cores (oneTBB); empty-space skipping with macrocell grids — the anatomy's ranges
 // against the window, the activity's against the threshold — recomputed per frame from the
 // per-cell ranges only; early ray termination; optional precomputed difference volumes.
-// Not supported: volumes of 2³¹ voxels or more (falls back to the reference path).
+// Not supported: volumes of 2³¹ voxels or more, and RGB anatomy (both take the reference path).
 
 #include <memory>
 

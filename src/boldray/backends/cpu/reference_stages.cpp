@@ -37,8 +37,14 @@ Resampled resample(const Scene& scene, RenderMode mode, Vec3 posWorld) {
   Resampled s;
   if (mode != RenderMode::Functional && scene.anatomy.volume) {
     const Grid& g = scene.anatomy.volume->grid;
-    s.anatomyInside = sampleTrilinear(*scene.anatomy.volume,
-                                      g.voxelFromWorld.transformPoint(posWorld), s.anatomy);
+    const Vec3 posVoxel = g.voxelFromWorld.transformPoint(posWorld);
+    s.anatomyInside = sampleTrilinear(*scene.anatomy.volume, posVoxel, s.anatomy);
+    if (s.anatomyInside && scene.anatomy.hasColour()) {
+      double c[3] = {0, 0, 0};
+      for (int i = 0; i < 3; ++i) sampleTrilinear(*scene.anatomy.colourChannels[i], posVoxel, c[i]);
+      s.anatomyColour = {static_cast<float>(c[0] / 255), static_cast<float>(c[1] / 255),
+                         static_cast<float>(c[2] / 255)};
+    }
   }
   const FunctionalLayer& f = scene.functional;
   if (mode != RenderMode::Structural && f.current && f.baseline) {
@@ -53,11 +59,13 @@ Resampled resample(const Scene& scene, RenderMode mode, Vec3 posWorld) {
   return s;
 }
 
-ClassifiedSample classifyStructural(const StructuralLayer& layer, double value) {
+ClassifiedSample classifyStructural(const StructuralLayer& layer, double value,
+                                    const Rgb& sampledColour) {
   // NaN ("no data") fails `contains` and stays transparent.
   if (!layer.window.contains(value)) return {};
   const double t = layer.window.normalize(value);
-  return {layer.opacityScale * layer.opacity->lookup(t), layer.colormap->lookup(t)};
+  return {layer.opacityScale * layer.opacity->lookup(t),
+          layer.hasColour() ? sampledColour : layer.colormap->lookup(t)};
 }
 
 ClassifiedSample classifyFunctional(const FunctionalLayer& layer, double activity) {
@@ -104,7 +112,8 @@ Accumulator castRay(const Scene& scene, const RenderParams& params, const Ray& r
       premultiplied.g += static_cast<float>(a * c.colour.g);
       premultiplied.b += static_cast<float>(a * c.colour.b);
     };
-    if (anatomyOn && s.anatomyInside) add(classifyStructural(scene.anatomy, s.anatomy));
+    if (anatomyOn && s.anatomyInside)
+      add(classifyStructural(scene.anatomy, s.anatomy, s.anatomyColour));
     if (functionalOn && s.activity != 0) add(classifyFunctional(scene.functional, s.activity));
     if (alpha <= 0) continue;
     composite(acc, premultiplied, std::min(alpha, 1.0));

@@ -24,6 +24,7 @@ std::int64_t sampleCount(const RaySegment& segment, double stepMm);
 struct Resampled {
   bool anatomyInside = false;
   double anatomy = 0;
+  Rgb anatomyColour;    ///< RGB data only: the voxel colour at the point, 0–1
   double activity = 0;  ///< current − baseline; 0 outside the functional box ("no data")
 };
 
@@ -37,7 +38,9 @@ struct ClassifiedSample {
 };
 
 /// Stages 3 and 4 for the anatomy: window, Gaussian opacity × scale, colour map.
-ClassifiedSample classifyStructural(const StructuralLayer& layer, double value);
+/// For RGB data the colour is the sampled voxel colour (`sampledColour`), not the colour map.
+ClassifiedSample classifyStructural(const StructuralLayer& layer, double value,
+                                    const Rgb& sampledColour = {});
 /// Stages 3 and 4 for the activity: threshold, magnitude, colour map × magnitude opacity.
 ClassifiedSample classifyFunctional(const FunctionalLayer& layer, double activity);
 
