@@ -27,14 +27,16 @@ std::pair<Vec3, Vec3> worldBounds(const Grid& g) {
 LoadedData loadData(const LoadOptions& options) {
   LoadedData data;
   Progress progress("loading", options.funcPath.empty() ? 1 : 2);
-  data.anatomy = loadStructuralVolume(options.anatPath, data.warnings, {}, &data.anatomyHeader);
+  io::ReadOptions read;
+  read.maxDataBytes = static_cast<std::int64_t>(options.maxMemoryGiB * double(std::int64_t{1} << 30));
+  data.anatomy = loadStructuralVolume(options.anatPath, data.warnings, read, &data.anatomyHeader);
   progress.update(1);
   if (isColourImage(data.anatomyHeader))
-    data.anatomyColour = loadColourChannels(options.anatPath, data.anatomy.grid);
+    data.anatomyColour = loadColourChannels(options.anatPath, data.anatomy.grid, read);
   data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
   if (options.funcPath.empty()) return data;
 
-  data.functional = FunctionalSeries::load(options.funcPath, options.storage, data.warnings);
+  data.functional = FunctionalSeries::load(options.funcPath, options.storage, data.warnings, read);
   progress.update(2);
   progress.finish();
   FunctionalSeries& f = *data.functional;
@@ -160,6 +162,9 @@ void addLoadOptions(CLI::App& cmd, LoadOptions& o, bool anatomyRequired) {
                  "World alignment: header (sform/qform, default) or fit (the paper's: stretch the "
                  "functional box onto the anatomy's)")
       ->check(CLI::IsMember({"header", "fit"}));
+  cmd.add_option("--max-memory", o.maxMemoryGiB,
+                 "Refuse files that declare more voxel data than this, in GiB")
+      ->check(CLI::PositiveNumber);
   cmd.add_flag("--difference-volumes", o.differenceVolumes,
                "Precompute activity volumes (current - baseline) for every time point at load");
   cmd.add_option("--baseline", o.baselineVolumes,

@@ -27,6 +27,7 @@ struct LoadOptions {
   std::string align = "header";    ///< "header" (sform/qform) or "fit" (the paper's)
   int baselineVolumes = 1;         ///< baseline = mean of the first N time points
   bool differenceVolumes = false;  ///< precompute current − baseline for every time point
+  double maxMemoryGiB = 8;         ///< largest voxel data a file may declare
 };
 
 /// Loaded volumes with the statistics their defaults come from.

@@ -91,7 +91,10 @@ TEST(NiftiErrors, DimensionProductOverflows) {
 TEST(NiftiErrors, DeclaredSizeBeyondMemoryCapIsRefusedBeforeAllocating) {
   Bytes b = validFile(2);
   for (int i = 0; i < 3; ++i) patch<std::int64_t>(b, 24 + 8 * i, 4000);  // 128 GB of int16
-  expectError(b, "dim", "memory cap");
+  // gzip: the uncompressed size is unknown until read, so the cap must stop it first.
+  expectError(io::gzipCompress(b), "dim", "memory cap", "cap.nii.gz");
+  // Uncompressed: the file is visibly too short for what it declares.
+  expectError(b, "data", "truncated");
 }
 
 TEST(NiftiErrors, DeclaredSizeBeyondTheFile) {

@@ -89,7 +89,7 @@ std::vector<std::uint8_t> readPrefix(const std::string& path, std::size_t maxByt
   std::vector<std::uint8_t> bytes;
   bytes.reserve(maxBytes);
   if (isGzipFile(path)) {
-    inflateFile(path, "header", [&](const std::uint8_t* p, std::size_t n) {
+    inflateFile(path, "gzip", [&](const std::uint8_t* p, std::size_t n) {
       const std::size_t take = std::min(n, maxBytes - bytes.size());
       bytes.insert(bytes.end(), p, p + take);
       return bytes.size() < maxBytes;

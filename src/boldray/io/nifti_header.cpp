@@ -324,7 +324,7 @@ NiftiHeader parseNiftiHeader(std::span<const std::uint8_t> bytes, std::string_vi
     fail("datatype", dataTypeCodeName(datatypeCode) +
                          " is not supported (supported: uint8, int8, int16, uint16, int32, uint32, "
                          "int64, uint64, float32, float64, complex64/128 as magnitude, "
-                         "RGB24/RGBA32 as luminance)");
+                         "RGB24/RGBA32)");
   h.datatype = static_cast<DataType>(datatypeCode);
   switch (h.datatype) {
     case DataType::Complex64:

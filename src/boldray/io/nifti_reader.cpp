@@ -120,6 +120,17 @@ NiftiFileInfo readNiftiInfo(const std::string& path) {
           info.headerPath, "magic",
           "header of a .hdr/.img pair, but the image file " + info.dataPath + " does not exist");
   }
+  // The declared data must fit in the file; cheap to know for uncompressed files (gzip files
+  // are checked while they are read).
+  if (!isGzipFile(info.dataPath)) {
+    std::error_code ec;
+    const auto size = static_cast<std::int64_t>(std::filesystem::file_size(info.dataPath, ec));
+    if (!ec && size < h.voxOffset + h.dataBytes)
+      throwFileError(info.dataPath, "data",
+                     "file is truncated: needs " + std::to_string(h.voxOffset + h.dataBytes) +
+                         " bytes (data from byte " + std::to_string(h.voxOffset) + "), has " +
+                         std::to_string(size));
+  }
   return info;
 }
 
