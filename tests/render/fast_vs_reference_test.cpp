@@ -122,7 +122,15 @@ TEST(FastVsReference, SkippingChangesNothing) {
     Frame a(128, 128), b(128, 128);
     skipping.render(t.scene, cam, params, a);
     plain.render(t.scene, cam, params, b);
-    EXPECT_EQ(a.rgba, b.rgba) << renderModeName(mode);
+    // Skipping moves where packets of samples start, and a packet composites by a float prefix
+    // product, so pixels differ by rounding (measured ≤ 2.7e-5 over ~300 samples a ray). The
+    // bound, 1e-4 (1/40 of an 8-bit step), is that rounding — not room for skipped samples.
+    double worst = 0;
+    for (std::size_t i = 0; i < a.rgba.size(); ++i)
+      worst = std::max(worst, double(std::abs(a.rgba[i] - b.rgba[i])));
+    EXPECT_LE(worst, 1e-4) << renderModeName(mode);
+    EXPECT_GT(skipping.lastFrameSamples(), 0);
+    EXPECT_LT(skipping.lastFrameSamples(), plain.lastFrameSamples()) << "skipping must skip";
   }
 }
 

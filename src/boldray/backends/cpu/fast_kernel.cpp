@@ -133,12 +133,8 @@ HWY_INLINE std::int64_t skipEmpty(const KernelSkipGrid& skip, const Line& line, 
 std::int64_t castRayPacketed(const KernelScene& sc, const Ray& ray, float* out) {
   const DF df;
   const std::size_t lanes = hn::Lanes(df);
-  HWY_ALIGN float alphaBuf[HWY_MAX_BYTES / sizeof(float)];
-  HWY_ALIGN float redBuf[HWY_MAX_BYTES / sizeof(float)];
-  HWY_ALIGN float greenBuf[HWY_MAX_BYTES / sizeof(float)];
-  HWY_ALIGN float blueBuf[HWY_MAX_BYTES / sizeof(float)];
 
-  double accR = 0, accG = 0, accB = 0, accA = 0;
+  double accR = 0, accG = 0, accB = 0, transmitBefore = 1;
   std::int64_t evaluated = 0;
   const RaySegment seg = setupRay(ray, *sc.boxGrid);
   const std::int64_t samples = sampleCount(seg, sc.stepMm);
@@ -150,6 +146,18 @@ std::int64_t castRayPacketed(const KernelScene& sc, const Ray& ray, float* out) 
     const Line func =
         sc.functionalOn ? lineInVolume(sc.current.voxelFromWorld, ray, tFirst, sc.stepMm) : Line{};
     const VF iota = hn::Iota(df, 0.0f);
+    // Lane i ← lane i − 2^step, for the prefix product below (lanes below stay in place).
+    using Indices = decltype(hn::SetTableIndices(df, static_cast<const std::int32_t*>(nullptr)));
+    Indices shiftUp[5];
+    {
+      HWY_ALIGN std::int32_t idx[HWY_MAX_BYTES / sizeof(float)];
+      for (std::size_t step = 0; step < 5; ++step) {
+        const std::size_t shift = std::size_t{1} << step;
+        for (std::size_t i = 0; i < lanes; ++i)
+          idx[i] = static_cast<std::int32_t>(i >= shift ? i - shift : i);
+        shiftUp[step] = hn::SetTableIndices(df, idx);
+      }
+    }
     std::int64_t k = 0;
     while (k < samples) {
       k = skipEmpty(sc.skip, box, k);
@@ -182,35 +190,50 @@ std::int64_t castRayPacketed(const KernelScene& sc, const Ray& ray, float* out) 
                                     hn::Set(df, float(kLutEntries - 1)));
         addFromLut(*sc.functionalLut, position, on, alpha, r, g, b);
       }
-      hn::Store(alpha, df, alphaBuf);
-      hn::Store(r, df, redBuf);
-      hn::Store(g, df, greenBuf);
-      hn::Store(b, df, blueBuf);
       const std::size_t count = static_cast<std::size_t>(
           std::min<std::int64_t>(static_cast<std::int64_t>(lanes), samples - k));
       evaluated += static_cast<std::int64_t>(count);
-      bool done = false;
-      for (std::size_t i = 0; i < count; ++i) {
-        if (alphaBuf[i] <= 0) continue;
-        const double transmit = 1.0 - accA;
-        accR += transmit * redBuf[i];
-        accG += transmit * greenBuf[i];
-        accB += transmit * blueBuf[i];
-        accA += transmit * std::min(alphaBuf[i], 1.0f);
-        if (accA >= sc.terminateAt) {
-          done = true;
-          break;
-        }
+      if (hn::AllFalse(df, hn::Gt(alpha, hn::Zero(df)))) {  // nothing visible: next packet
+        k += static_cast<std::int64_t>(lanes);
+        continue;
       }
+      // Composite the packet front to back without a per-lane loop: transmittance through the
+      // lanes is an exclusive prefix product of (1 − α), 4 steps for 16 lanes.
+      const VF one = hn::Set(df, 1.0f);
+      VF inclusive = hn::Sub(one, hn::Min(alpha, one));
+      for (std::size_t s = 1, step = 0; s < lanes; s *= 2, ++step)
+        inclusive = hn::Mul(
+            inclusive,
+            hn::IfThenElse(hn::FirstN(df, s), one, hn::TableLookupLanes(inclusive, shiftUp[step])));
+      const VF exclusive = lanes > 1 ? hn::IfThenElse(hn::FirstN(df, 1), one,
+                                                      hn::TableLookupLanes(inclusive, shiftUp[0]))
+                                     : one;
+      const VF transmit = hn::Set(df, static_cast<float>(transmitBefore));
+      MF valid = hn::FirstN(df, count);
+      std::size_t last = count - 1;
+      // Early termination inside the packet: the first lane whose accumulated opacity reaches
+      // terminateAt is the last one composited, exactly as a sequential loop would stop.
+      const MF reached = hn::And(
+          valid, hn::Ge(hn::Sub(one, hn::Mul(transmit, inclusive)), hn::Set(df, sc.terminateAt)));
+      bool done = false;
+      if (!hn::AllFalse(df, reached)) {
+        last = static_cast<std::size_t>(hn::FindFirstTrue(df, reached));
+        valid = hn::FirstN(df, last + 1);
+        done = true;
+      }
+      const VF weight = hn::IfThenElseZero(valid, hn::Mul(transmit, exclusive));
+      accR += hn::GetLane(hn::SumOfLanes(df, hn::Mul(weight, r)));
+      accG += hn::GetLane(hn::SumOfLanes(df, hn::Mul(weight, g)));
+      accB += hn::GetLane(hn::SumOfLanes(df, hn::Mul(weight, b)));
+      transmitBefore *= hn::ExtractLane(inclusive, last);
       if (done) break;
       k += static_cast<std::int64_t>(lanes);
     }
   }
-  const double transmit = 1.0 - accA;
-  out[0] = static_cast<float>(accR + transmit * sc.background.r);
-  out[1] = static_cast<float>(accG + transmit * sc.background.g);
-  out[2] = static_cast<float>(accB + transmit * sc.background.b);
-  out[3] = static_cast<float>(accA);
+  out[0] = static_cast<float>(accR + transmitBefore * sc.background.r);
+  out[1] = static_cast<float>(accG + transmitBefore * sc.background.g);
+  out[2] = static_cast<float>(accB + transmitBefore * sc.background.b);
+  out[3] = static_cast<float>(1.0 - transmitBefore);
   return evaluated;
 }
 
