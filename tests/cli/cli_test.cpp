@@ -37,6 +37,18 @@ TEST(Cli, BadFileGivesOneClearLineAndNonZeroExit) {
   EXPECT_NE(noFunc.output.find("needs --func"), std::string::npos) << noFunc.output;
 }
 
+TEST(Cli, OverlayOfDifferentSpacesWarnsBeforeRendering) {
+  // ch2bet is in MNI space (sform_code 4), nibabel's functional.nii in an aligned scanner space
+  // (code 2) somewhere else: both warnings a user needs before trusting an overlay.
+  const std::string dir = test::scratchDir("cli_spaces");
+  const auto r =
+      test::runBoldray("render --anat /usr/share/mricron/templates/ch2bet.nii.gz --func " +
+                       quoted(test::nibabelDataDir() + "/functional.nii") + " --size 32x32 -o " +
+                       quoted(dir + "/x.png"));
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("name different spaces (codes 4 and 2)"), std::string::npos) << r.output;
+}
+
 TEST(Cli, InfoJsonMatchesNibabel) {
   const std::string path = test::nibabelDataDir() + "/example4d.nii.gz";
   const auto r = test::runBoldray("info --json " + quoted(path) + " 2>/dev/null");
