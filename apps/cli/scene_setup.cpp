@@ -28,7 +28,8 @@ LoadedData loadData(const LoadOptions& options) {
   LoadedData data;
   Progress progress("loading", options.funcPath.empty() ? 1 : 2);
   io::ReadOptions read;
-  read.maxDataBytes = static_cast<std::int64_t>(options.maxMemoryGiB * double(std::int64_t{1} << 30));
+  read.maxDataBytes =
+      static_cast<std::int64_t>(options.maxMemoryGiB * double(std::int64_t{1} << 30));
   data.anatomy = loadStructuralVolume(options.anatPath, data.warnings, read, &data.anatomyHeader);
   progress.update(1);
   if (isColourImage(data.anatomyHeader))

@@ -74,6 +74,14 @@ std::int64_t inflateFile(const std::string& path, const char* field, Sink&& sink
 
 }  // namespace
 
+void throwTruncated(const std::string& path, const char* field, std::int64_t offset,
+                    std::int64_t need, std::int64_t have) {
+  throwFileError(path, field,
+                 "file is truncated: needs " + std::to_string(offset + need) +
+                     " bytes (data from byte " + std::to_string(offset) + "), has " +
+                     std::to_string(have));
+}
+
 bool isGzipFile(const std::string& path) {
   FilePtr f = openForReading(path);
   unsigned char magic[2] = {0, 0};
@@ -105,12 +113,7 @@ std::vector<std::uint8_t> readPrefix(const std::string& path, std::size_t maxByt
 void readExact(const std::string& path, std::int64_t offset, std::span<std::uint8_t> out,
                const char* field) {
   const auto need = static_cast<std::int64_t>(out.size());
-  auto truncated = [&](std::int64_t have) {
-    throwFileError(path, field,
-                   "file is truncated: needs " + std::to_string(offset + need) +
-                       " bytes (data from byte " + std::to_string(offset) + "), has " +
-                       std::to_string(have));
-  };
+  auto truncated = [&](std::int64_t have) { throwTruncated(path, field, offset, need, have); };
   if (!isGzipFile(path)) {
     std::error_code ec;
     const auto size = static_cast<std::int64_t>(std::filesystem::file_size(path, ec));

@@ -28,6 +28,10 @@ void readExact(const std::string& path, std::int64_t offset, std::span<std::uint
 void readGzipPrefix(const std::string& path, std::int64_t count, std::vector<std::uint8_t>& buffer,
                     const char* field);
 
+/// Throws "FILE: FIELD: file is truncated: needs N bytes (data from byte O), has H".
+[[noreturn]] void throwTruncated(const std::string& path, const char* field, std::int64_t offset,
+                                 std::int64_t need, std::int64_t have);
+
 /// Whether `path` exists as a regular file.
 bool fileExists(const std::string& path);
 

@@ -126,10 +126,7 @@ NiftiFileInfo readNiftiInfo(const std::string& path) {
     std::error_code ec;
     const auto size = static_cast<std::int64_t>(std::filesystem::file_size(info.dataPath, ec));
     if (!ec && size < h.voxOffset + h.dataBytes)
-      throwFileError(info.dataPath, "data",
-                     "file is truncated: needs " + std::to_string(h.voxOffset + h.dataBytes) +
-                         " bytes (data from byte " + std::to_string(h.voxOffset) + "), has " +
-                         std::to_string(size));
+      throwTruncated(info.dataPath, "data", h.voxOffset, h.dataBytes, size);
   }
   return info;
 }
