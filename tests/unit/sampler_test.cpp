@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "boldray/volume/macrocell_grid.h"
 #include "support/test_support.h"
 
 namespace boldray {
@@ -52,6 +53,54 @@ TEST(Sampler, ClampsInsideTheHalfVoxelBorderAndRejectsOutside) {
   EXPECT_FALSE(sampleTrilinear(v, {8.51, 3, 2}, value));
   EXPECT_FALSE(sampleTrilinear(v, {4, 3, 4.6}, value));
   EXPECT_FALSE(sampleTrilinear(v, {std::nan(""), 3, 2}, value));
+}
+
+}  // namespace
+}  // namespace boldray
+
+namespace boldray {
+namespace {
+
+TEST(MacrocellGrid, EachCellBoundsEverySampleItsFootprintCanReturn) {
+  // Brute force: every trilinear sample in cell c reads voxels [c·s − 1, c·s + s] (clamped).
+  const Grid grid = Grid::make({13, 9, 7}, Mat4::identity());
+  std::uint64_t state = 12345;
+  const Volume v = test::makeVolume(grid, [&](double, double, double) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 40) / 1e3;
+  });
+  Volume withNan = v;
+  withNan.voxels[17] = std::nanf("");
+  for (int s : {2, 4, 8}) {
+    const MacrocellGrid g = buildMacrocellGrid(withNan, s);
+    ASSERT_EQ(g.cells[0], (13 + s - 1) / s);
+    for (std::int64_t cz = 0; cz < g.cells[2]; ++cz)
+      for (std::int64_t cy = 0; cy < g.cells[1]; ++cy)
+        for (std::int64_t cx = 0; cx < g.cells[0]; ++cx) {
+          float mn = INFINITY, mx = -INFINITY;
+          for (std::int64_t k = std::max<std::int64_t>(0, cz * s - 1);
+               k <= std::min<std::int64_t>(6, cz * s + s); ++k)
+            for (std::int64_t j = std::max<std::int64_t>(0, cy * s - 1);
+                 j <= std::min<std::int64_t>(8, cy * s + s); ++j)
+              for (std::int64_t i = std::max<std::int64_t>(0, cx * s - 1);
+                   i <= std::min<std::int64_t>(12, cx * s + s); ++i) {
+                const float x = withNan.at(i, j, k);
+                if (std::isnan(x)) continue;
+                mn = std::min(mn, x);
+                mx = std::max(mx, x);
+              }
+          const auto c = static_cast<std::size_t>(g.index(cx, cy, cz));
+          EXPECT_EQ(g.minValue[c], mn) << s << " cell " << cx << "," << cy << "," << cz;
+          EXPECT_EQ(g.maxValue[c], mx) << s << " cell " << cx << "," << cy << "," << cz;
+        }
+  }
+  // The difference grid is the grid of the difference.
+  const Volume zero = test::makeVolume(grid, [](double, double, double) { return 1.5; });
+  Volume diff = v;
+  for (float& x : diff.voxels) x -= 1.5f;
+  const MacrocellGrid a = buildDifferenceMacrocellGrid(v, zero, 4), b = buildMacrocellGrid(diff, 4);
+  EXPECT_EQ(a.minValue, b.minValue);
+  EXPECT_EQ(a.maxValue, b.maxValue);
 }
 
 }  // namespace

@@ -7,45 +7,66 @@
 namespace boldray {
 namespace {
 
-std::int64_t floorDiv(std::int64_t a, std::int64_t b) {
-  return a >= 0 ? a / b : -((-a + b - 1) / b);
-}
-
 template <typename ValueAt>
 MacrocellGrid buildGrid(const Grid& grid, int s, ValueAt&& valueAt) {
   MacrocellGrid g;
   g.cellVoxels = s;
   for (int a = 0; a < 3; ++a) g.cells[a] = (grid.dims[a] + s - 1) / s;
-  const auto n = static_cast<std::size_t>(g.cellCount());
-  g.minValue.assign(n, std::numeric_limits<float>::infinity());
-  g.maxValue.assign(n, -std::numeric_limits<float>::infinity());
-  // Samples in cell c touch voxels [c·s − 1, c·s + s]; one more on each side absorbs rounding.
-  // So voxel v widens cells ceil((v − s − 1)/s) = floor((v − 2)/s) .. floor((v + 2)/s).
-  auto cellRange = [s](std::int64_t v, std::int64_t cells, std::int64_t& lo, std::int64_t& hi) {
-    lo = std::max<std::int64_t>(0, floorDiv(v - 2, s));
-    hi = std::min<std::int64_t>(cells - 1, floorDiv(v + 2, s));
-  };
   const auto& d = grid.dims;
-  for (std::int64_t k = 0; k < d[2]; ++k) {
-    std::int64_t z0, z1;
-    cellRange(k, g.cells[2], z0, z1);
-    for (std::int64_t j = 0; j < d[1]; ++j) {
-      std::int64_t y0, y1;
-      cellRange(j, g.cells[1], y0, y1);
-      for (std::int64_t i = 0; i < d[0]; ++i) {
-        const float v = valueAt(static_cast<std::size_t>(i + d[0] * (j + d[1] * k)));
-        if (std::isnan(v)) continue;
-        std::int64_t x0, x1;
-        cellRange(i, g.cells[0], x0, x1);
-        for (std::int64_t cz = z0; cz <= z1; ++cz)
-          for (std::int64_t cy = y0; cy <= y1; ++cy)
-            for (std::int64_t cx = x0; cx <= x1; ++cx) {
-              const auto c = static_cast<std::size_t>(g.index(cx, cy, cz));
-              g.minValue[c] = std::min(g.minValue[c], v);
-              g.maxValue[c] = std::max(g.maxValue[c], v);
-            }
+  const auto& c = g.cells;
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  // Samples in cell c (positions [c·s − 0.5, c·s + s − 0.5)) touch voxels [c·s − 1, c·s + s].
+  // That footprint covers positions [c·s − 1, c·s + s): a sample misplaced by rounding (far
+  // less than half a voxel) is still inside it. Min/max over it, one axis at a time.
+  auto footprint = [s](std::int64_t cell, std::int64_t n, std::int64_t& lo, std::int64_t& hi) {
+    lo = std::max<std::int64_t>(0, cell * s - 1);
+    hi = std::min<std::int64_t>(n - 1, cell * s + s);
+  };
+  // Pass x: per row, per x cell.
+  std::vector<float> minX(static_cast<std::size_t>(c[0] * d[1] * d[2]), kInf);
+  std::vector<float> maxX(minX.size(), -kInf);
+  for (std::int64_t row = 0; row < d[1] * d[2]; ++row)
+    for (std::int64_t cx = 0; cx < c[0]; ++cx) {
+      std::int64_t lo, hi;
+      footprint(cx, d[0], lo, hi);
+      float mn = kInf, mx = -kInf;
+      for (std::int64_t i = lo; i <= hi; ++i) {
+        const float v = valueAt(static_cast<std::size_t>(i + d[0] * row));
+        if (std::isnan(v)) continue;  // "no data" widens nothing
+        mn = std::min(mn, v);
+        mx = std::max(mx, v);
       }
+      minX[static_cast<std::size_t>(cx + c[0] * row)] = mn;
+      maxX[static_cast<std::size_t>(cx + c[0] * row)] = mx;
     }
+  // Pass y: per (x cell, z), per y cell.
+  std::vector<float> minY(static_cast<std::size_t>(c[0] * c[1] * d[2]), kInf);
+  std::vector<float> maxY(minY.size(), -kInf);
+  for (std::int64_t z = 0; z < d[2]; ++z)
+    for (std::int64_t cy = 0; cy < c[1]; ++cy) {
+      std::int64_t lo, hi;
+      footprint(cy, d[1], lo, hi);
+      for (std::int64_t y = lo; y <= hi; ++y)
+        for (std::int64_t cx = 0; cx < c[0]; ++cx) {
+          const auto from = static_cast<std::size_t>(cx + c[0] * (y + d[1] * z));
+          const auto to = static_cast<std::size_t>(cx + c[0] * (cy + c[1] * z));
+          minY[to] = std::min(minY[to], minX[from]);
+          maxY[to] = std::max(maxY[to], maxX[from]);
+        }
+    }
+  // Pass z.
+  g.minValue.assign(static_cast<std::size_t>(g.cellCount()), kInf);
+  g.maxValue.assign(g.minValue.size(), -kInf);
+  for (std::int64_t cz = 0; cz < c[2]; ++cz) {
+    std::int64_t lo, hi;
+    footprint(cz, d[2], lo, hi);
+    for (std::int64_t z = lo; z <= hi; ++z)
+      for (std::int64_t cxy = 0; cxy < c[0] * c[1]; ++cxy) {
+        const auto from = static_cast<std::size_t>(cxy + c[0] * c[1] * z);
+        const auto to = static_cast<std::size_t>(cxy + c[0] * c[1] * cz);
+        g.minValue[to] = std::min(g.minValue[to], minY[from]);
+        g.maxValue[to] = std::max(g.maxValue[to], maxY[from]);
+      }
   }
   return g;
 }
