@@ -3,7 +3,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstring>
 
@@ -278,22 +277,29 @@ TEST(NiftiErrors, GzipWithBadCrcIsRejected) {
 }
 
 TEST(NiftiErrors, GzipBombStopsAtTheDeclaredSize) {
-  // 2×2×2 int16 declared, then 256 MiB of zeros compressed to a few hundred KiB.
+  // 2×2×2 int16 declared, then 64 MiB of zeros, with the compressed stream damaged far past the
+  // declared size. A reader that stops at the declared size (plus its 1 MiB read-ahead for the
+  // CRC) never meets the damage; one that inflated the whole bomb would (at the latest at the
+  // CRC) and throw. No timing involved.
   io::NiftiWriteSpec spec;
   spec.dims = {2, 2, 2};
   Bytes b = io::encodeNifti(spec, test::encodeVoxels(std::vector<double>(8, 3.0), spec.datatype));
-  b.resize(b.size() + (std::size_t{256} << 20), 0);
-  const Bytes gz = io::gzipCompress(b, 1);
-  b.clear();
-  b.shrink_to_fit();
-  const std::string path = test::scratchDir("bomb") + "/bomb.nii.gz";
-  test::writeBytes(path, gz);
-  const auto start = std::chrono::steady_clock::now();
-  const io::NiftiImage image = io::readNifti(path);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  b.resize(b.size() + (std::size_t{64} << 20), 0);
+  Bytes gz = io::gzipCompress(b, 1);
+  gz[gz.size() * 3 / 4] ^= 0x55;
+  const std::string dir = test::scratchDir("bomb");
+  test::writeBytes(dir + "/bomb.nii.gz", gz);
+  const io::NiftiImage image = io::readNifti(dir + "/bomb.nii.gz");
   EXPECT_EQ(image.data.size(), 16u);
-  EXPECT_LT(seconds, 2.0) << "the reader inflated the whole bomb";
+  std::vector<float> v(8);
+  io::convertToFloat(image.header(), image.data, v.data());
+  EXPECT_EQ(v[7], 3.0f);
+  // The control: the same damage within what must be read is reported.
+  Bytes small = io::gzipCompress(
+      io::encodeNifti(spec, test::encodeVoxels(std::vector<double>(8, 3.0), spec.datatype)));
+  small[small.size() - 6] ^= 0xff;
+  test::writeBytes(dir + "/damaged.nii.gz", small);
+  EXPECT_THROW(io::readNifti(dir + "/damaged.nii.gz"), Error);
 }
 
 }  // namespace
