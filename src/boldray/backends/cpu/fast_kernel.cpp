@@ -41,7 +41,7 @@ HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const Line& line, VF k, M
   const DF df;
   const DI di;
   VF frac[3];
-  VI index[3], next[3];
+  VI index[3];
   inside = hn::FirstN(df, hn::Lanes(df));
   for (int a = 0; a < 3; ++a) {
     const VF p = hn::MulAdd(k, hn::Set(df, line.step[a]), hn::Set(df, line.first[a]));
@@ -52,8 +52,6 @@ HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const Line& line, VF k, M
     const VF floor = hn::Floor(clamped);
     frac[a] = hn::Sub(clamped, floor);
     index[a] = hn::ConvertTo(di, floor);
-    next[a] =
-        hn::Sub(hn::Min(hn::Add(index[a], hn::Set(di, 1)), hn::Set(di, vol.dims[a] - 1)), index[a]);
   }
   const float* v = vol.voxels;
   VI base, dx, dy, dz;
@@ -76,6 +74,11 @@ HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const Line& line, VF k, M
     const VI strideY = hn::Set(di, vol.dims[0]);
     const VI strideZ = hn::Set(di, vol.dims[0] * vol.dims[1]);
     base = hn::Add(index[0], hn::Add(hn::Mul(index[1], strideY), hn::Mul(index[2], strideZ)));
+    // The +1 neighbour, or 0 at the last voxel (clamp to edge); bricks store it in the apron.
+    VI next[3];
+    for (int a = 0; a < 3; ++a)
+      next[a] = hn::Sub(hn::Min(hn::Add(index[a], hn::Set(di, 1)), hn::Set(di, vol.dims[a] - 1)),
+                        index[a]);
     dx = next[0], dy = hn::Mul(next[1], strideY), dz = hn::Mul(next[2], strideZ);
   }
   auto lerp = [](VF a, VF b, VF t) { return hn::MulAdd(t, hn::Sub(b, a), a); };

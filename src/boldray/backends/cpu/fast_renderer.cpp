@@ -24,23 +24,14 @@ struct LutKey {
   bool operator==(const LutKey&) const = default;
 };
 
-void buildAnatomyLut(KernelLut& lut, const StructuralLayer& layer, double stepRatio) {
+/// Fills a table over normalized position x ∈ [0, 1] with α'(x) (step-corrected) and
+/// α'(x)·colour(x); `alphaAt` gives the uncorrected opacity.
+template <typename AlphaAt>
+void buildLut(KernelLut& lut, const Colormap& colormap, double stepRatio, AlphaAt&& alphaAt) {
   for (int i = 0; i < kLutEntries; ++i) {
-    const double t = static_cast<double>(i) / (kLutEntries - 1);
-    const double a = correctOpacity(layer.opacityScale * layer.opacity->lookup(t), stepRatio);
-    const Rgb c = layer.colormap->lookup(t);
-    lut.alpha[i] = static_cast<float>(a);
-    lut.red[i] = static_cast<float>(a * c.r);
-    lut.green[i] = static_cast<float>(a * c.g);
-    lut.blue[i] = static_cast<float>(a * c.b);
-  }
-}
-
-void buildFunctionalLut(KernelLut& lut, const FunctionalLayer& layer, double stepRatio) {
-  for (int i = 0; i < kLutEntries; ++i) {
-    const double m = static_cast<double>(i) / (kLutEntries - 1);
-    const double a = correctOpacity(layer.opacityScale * m, stepRatio);
-    const Rgb c = layer.colormap->lookup(m);
+    const double x = static_cast<double>(i) / (kLutEntries - 1);
+    const double a = correctOpacity(alphaAt(x), stepRatio);
+    const Rgb c = colormap.lookup(x);
     lut.alpha[i] = static_cast<float>(a);
     lut.red[i] = static_cast<float>(a * c.r);
     lut.green[i] = static_cast<float>(a * c.g);
@@ -144,7 +135,8 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
   if (k.anatomyOn) {
     const LutKey key{anat.opacity, anat.colormap, anat.opacityScale, stepRatio};
     if (!(key == c.anatomyKey)) {
-      buildAnatomyLut(c.anatomyLut, anat, stepRatio);
+      buildLut(c.anatomyLut, *anat.colormap, stepRatio,
+               [&](double t) { return anat.opacityScale * anat.opacity->lookup(t); });
       c.anatomyKey = key;
     }
     k.anatomy = kernelVolume(anat.volume);
@@ -169,7 +161,8 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
   if (k.functionalOn) {
     const LutKey key{nullptr, func.colormap, func.opacityScale, stepRatio};
     if (!(key == c.functionalKey)) {
-      buildFunctionalLut(c.functionalLut, func, stepRatio);
+      buildLut(c.functionalLut, *func.colormap, stepRatio,
+               [&](double m) { return func.opacityScale * m; });
       c.functionalKey = key;
     }
     k.current = kernelVolume(func.current);
