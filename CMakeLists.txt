@@ -39,6 +39,7 @@ set(BOLDRAY_DATA_DIR ${CMAKE_SOURCE_DIR}/data)
 
 add_subdirectory(src/boldray)
 add_subdirectory(apps/cli)
+add_subdirectory(apps/viewer)
 
 if(BUILD_TESTING)
   add_subdirectory(tests)

@@ -25,3 +25,9 @@ boldray_add_test_executable(boldray_render_tests
   render/analytic_test.cpp render/functional_test.cpp render/golden_test.cpp
   render/fast_vs_reference_test.cpp)
 boldray_add_test_executable(boldray_cli_tests cli/cli_test.cpp)
+
+# The viewer in a real window under Xvfb (scripts/install-deps.sh --test installs xvfb).
+add_test(NAME viewer_window
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.py
+                 $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/viewer_window)
+set_tests_properties(viewer_window PROPERTIES TIMEOUT 600)

@@ -10,6 +10,7 @@ void addRenderCommand(CLI::App& app);
 void addSynthCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
+void addViewCommand(CLI::App& app);
 
 /// Prints warnings to stderr, one line each, prefixed "warning: ".
 void printWarnings(const std::vector<std::string>& warnings);

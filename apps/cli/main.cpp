@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   boldray::cli::addSynthCommand(app);
   boldray::cli::addDemoCommand(app);
   boldray::cli::addBenchCommand(app);
+  boldray::cli::addViewCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -27,6 +27,10 @@ std::pair<Vec3, Vec3> worldBounds(const Grid& g) {
 LoadedData loadData(const LoadOptions& options) {
   LoadedData data;
   Progress progress("loading", options.funcPath.empty() ? 1 : 2);
+  const auto stage = [&](double fraction, const char* what) {
+    if (options.onProgress) options.onProgress(fraction, what);
+  };
+  stage(0, "reading the anatomy");
   io::ReadOptions read;
   read.maxDataBytes =
       static_cast<std::int64_t>(options.maxMemoryGiB * double(std::int64_t{1} << 30));
@@ -34,8 +38,10 @@ LoadedData loadData(const LoadOptions& options) {
   progress.update(1);
   if (isColourImage(data.anatomyHeader))
     data.anatomyColour = loadColourChannels(options.anatPath, data.anatomy.grid, read);
+  stage(0.2, "anatomy: empty-space cells");
   data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
   if (options.funcPath.empty()) return data;
+  stage(0.3, "reading the functional run");
 
   data.functional = FunctionalSeries::load(options.funcPath, options.storage, data.warnings, read);
   progress.update(2);
@@ -68,6 +74,7 @@ LoadedData loadData(const LoadOptions& options) {
           "world space; nothing of it will show (try --align fit)");
   }
   const int n = std::clamp<int>(options.baselineVolumes, 1, static_cast<int>(f.timePoints()));
+  stage(0.7, "baseline and activity scale");
   data.baseline = f.meanVolume(0, n);
   data.activity = estimateActivityScale(f, data.baseline);
   if (options.differenceVolumes) {
@@ -77,6 +84,7 @@ LoadedData loadData(const LoadOptions& options) {
       data.differences.push_back(std::move(d));
     }
   }
+  stage(0.85, "activity: empty-space cells");
   if (f.storage() == TimePointStorage::Preload)
     for (std::int64_t t = 0; t < f.timePoints(); ++t)
       data.activityCells.push_back(

@@ -2,6 +2,7 @@
 // Loading an anatomy + functional pair and turning command-line choices into a Scene: shared by
 // `render` and the main job (`demo`).
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -28,6 +29,9 @@ struct LoadOptions {
   int baselineVolumes = 1;         ///< baseline = mean of the first N time points
   bool differenceVolumes = false;  ///< precompute current − baseline for every time point
   double maxMemoryGiB = 8;         ///< largest voxel data a file may declare
+  /// Called between loading stages with the fraction done and what comes next (the viewer's
+  /// progress bar); may be empty.
+  std::function<void(double fraction, const char* stage)> onProgress;
 };
 
 /// Loaded volumes with the statistics their defaults come from.

@@ -37,6 +37,24 @@ const Volume& FunctionalSeries::volumeAt(std::int64_t t) {
   return cache_;
 }
 
+float FunctionalSeries::valueAt(std::int64_t t, std::int64_t index) const {
+  if (storage_ == TimePointStorage::Preload)
+    return preloaded_[static_cast<std::size_t>(t)].voxels[static_cast<std::size_t>(index)];
+  const io::NiftiHeader& h = raw_.header();
+  const auto bytes = static_cast<std::size_t>(io::bytesPerVoxel(h.datatype));
+  float value = 0;
+  io::convertToFloat(h, raw_.volumeBytes(t).subspan(static_cast<std::size_t>(index) * bytes, bytes),
+                     &value);
+  return value;
+}
+
+std::vector<float> FunctionalSeries::timeCourse(std::int64_t index) const {
+  std::vector<float> values(static_cast<std::size_t>(timePoints_));
+  for (std::int64_t t = 0; t < timePoints_; ++t)
+    values[static_cast<std::size_t>(t)] = valueAt(t, index);
+  return values;
+}
+
 Volume FunctionalSeries::meanVolume(std::int64_t first, std::int64_t count) {
   if (count < 1 || first < 0 || first + count > timePoints_)
     throw Error("baseline volumes " + std::to_string(first) + ".." +

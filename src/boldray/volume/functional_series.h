@@ -37,6 +37,17 @@ class FunctionalSeries {
   /// Render-ready volume at time point `t` (0-based; throws when out of range). On demand, this
   /// converts into a cache: the reference stays valid until the next call with another `t`.
   const Volume& volumeAt(std::int64_t t);
+  /// Value of voxel `index` (x fastest) at time point `t`, read without touching the on-demand
+  /// cache, so another thread may call it while one renders. Both must be in range.
+  float valueAt(std::int64_t t, std::int64_t index) const;
+  /// The converted volume at `t` when preloaded (safe from any thread), else null.
+  const Volume* preloadedVolume(std::int64_t t) const {
+    return storage_ == TimePointStorage::Preload && t >= 0 && t < timePoints_
+               ? &preloaded_[static_cast<std::size_t>(t)]
+               : nullptr;
+  }
+  /// Values of voxel `index` at every time point (a time course), as `valueAt`.
+  std::vector<float> timeCourse(std::int64_t index) const;
   /// Voxel-wise mean of time points [first, first + count).
   Volume meanVolume(std::int64_t first, std::int64_t count);
   /// Moves the grid (e.g. to the paper's "fit" alignment); all time points follow.

@@ -83,7 +83,12 @@ void composite(Accumulator& acc, const Rgb& premultiplied, double alpha) {
   acc.alpha += transmit * alpha;
 }
 
-Accumulator castRay(const Scene& scene, const RenderParams& params, const Ray& ray) {
+namespace {
+
+/// The pipeline along one ray; `visit(tMm, acc)` sees the accumulation after every sample that
+/// added opacity.
+template <class Visit>
+Accumulator marchRay(const Scene& scene, const RenderParams& params, const Ray& ray, Visit visit) {
   Accumulator acc;
   const Volume* box =
       params.mode == RenderMode::Functional ? scene.functional.current : scene.anatomy.volume;
@@ -117,9 +122,26 @@ Accumulator castRay(const Scene& scene, const RenderParams& params, const Ray& r
     if (functionalOn && s.activity != 0) add(classifyFunctional(scene.functional, s.activity));
     if (alpha <= 0) continue;
     composite(acc, premultiplied, std::min(alpha, 1.0));
+    visit(t, acc);
     if (acc.alpha >= params.terminateAt) break;
   }
   return acc;
+}
+
+}  // namespace
+
+Accumulator castRay(const Scene& scene, const RenderParams& params, const Ray& ray) {
+  return marchRay(scene, params, ray, [](double, const Accumulator&) {});
+}
+
+std::optional<double> pickDepthMm(const Scene& scene, const RenderParams& params, const Ray& ray) {
+  const double finalAlpha = castRay(scene, params, ray).alpha;
+  if (finalAlpha < 0.02) return std::nullopt;  // nothing visible along the ray
+  std::optional<double> depth;
+  marchRay(scene, params, ray, [&](double t, const Accumulator& acc) {
+    if (!depth && acc.alpha >= 0.5 * finalAlpha) depth = t;
+  });
+  return depth;
 }
 
 }  // namespace boldray::cpu

@@ -2,6 +2,8 @@
 // The paper's pipeline as named stages (design.md): ray setup, resample, classify, colour,
 // composite. Scalar and double precision: the reference that faster paths are checked against.
 
+#include <optional>
+
 #include "boldray/render/camera.h"
 #include "boldray/render/scene.h"
 
@@ -56,5 +58,9 @@ void composite(Accumulator& acc, const Rgb& premultiplied, double alpha);
 
 /// The whole pipeline for one ray.
 Accumulator castRay(const Scene& scene, const RenderParams& params, const Ray& ray);
+
+/// Picking (the viewer's click in 3D): the distance along `ray` at which its opacity reaches
+/// half of its final value — the surface the eye sees there; empty when the ray shows nothing.
+std::optional<double> pickDepthMm(const Scene& scene, const RenderParams& params, const Ray& ray);
 
 }  // namespace boldray::cpu

@@ -1,0 +1,40 @@
+// `boldray view`: the interactive viewer (apps/viewer) on the command line.
+
+#include <cstdio>
+
+#include "commands.h"
+#include "viewer.h"
+
+namespace boldray::cli {
+
+void addViewCommand(CLI::App& app) {
+  auto o = std::make_shared<viewer::ViewerOptions>();
+  o->defaultData = "out";
+  CLI::App* cmd = app.add_subcommand(
+      "view",
+      "Interactive viewer: rotate, scrub and play the run (no files: the default data). Keys: "
+      "space play/pause, left/right time point, 1/2/3 or M mode, R reset camera, L loop");
+  addLoadOptions(*cmd, o->load, false);
+  cmd->add_option("--data", o->defaultData,
+                  "Folder of the default data (DATA/data/dataset1, made when missing)");
+  cmd->add_option("--script", o->script,
+                  "Run the viewer actions in FILE, then quit (for tests; see apps/viewer/script.h)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--window-size", o->windowSize, "Window size WIDTHxHEIGHT");
+  cmd->add_option("--renderer", o->renderer, "Backend: fast or reference")
+      ->check(CLI::IsMember({"fast", "reference"}));
+  cmd->callback([o] {
+    if (!o->load.funcPath.empty() && o->load.anatPath.empty())
+      throw Error("--func needs --anat (the functional run is shown over an anatomy)");
+    int status = 0;
+    try {
+      status = viewer::runViewer(*o);
+    } catch (const viewer::NoDisplayError& e) {
+      std::fprintf(stderr, "boldray view: %s\n", e.what());
+      throw CLI::RuntimeError(3);  // scripts/main.sh falls back to the headless job on 3
+    }
+    if (status != 0) throw CLI::RuntimeError(status);
+  });
+}
+
+}  // namespace boldray::cli

@@ -1,0 +1,13 @@
+# The interactive viewer: GLFW window, OpenGL 3.3 core, Dear ImGui (Debian's libimgui-dev ships
+# the GLFW and OpenGL 3 backends inside libimgui.a; their headers under imgui/backends/).
+find_package(glfw3 REQUIRED)
+find_package(OpenGL REQUIRED)
+pkg_check_modules(imgui REQUIRED IMPORTED_TARGET imgui)
+
+add_library(boldray_viewer STATIC session.cpp view_state.cpp render_worker.cpp slices.cpp
+                                  script.cpp file_browser.cpp viewer_app.cpp panel.cpp)
+add_library(boldray::viewer ALIAS boldray_viewer)
+target_include_directories(boldray_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(boldray_viewer PUBLIC boldray::app_support
+                      PRIVATE glfw OpenGL::GL PkgConfig::imgui nlohmann_json::nlohmann_json
+                              boldray::warnings)

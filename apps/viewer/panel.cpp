@@ -1,0 +1,500 @@
+// The viewer's layout: the 3D view, the three slices under it and the control panel.
+
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "viewer_app.h"
+
+namespace boldray::viewer {
+namespace {
+
+constexpr float kPanelWidth = 390;
+constexpr ImGuiWindowFlags kFixedWindow = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove |
+                                          ImGuiWindowFlags_NoSavedSettings |
+                                          ImGuiWindowFlags_NoBringToFrontOnFocus;
+const ImVec4 kErrorColour(1.0f, 0.45f, 0.4f, 1.0f);
+const ImVec4 kWarningColour(1.0f, 0.8f, 0.3f, 1.0f);
+
+ImTextureID textureId(const Texture& t) {
+  return reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(t.id));
+}
+
+float sliceStripHeight(float windowHeight) {
+  return std::clamp(windowHeight * 0.3f, 150.0f, 320.0f);
+}
+
+/// A colour map chooser; returns true when the choice changed.
+bool colormapCombo(const char* label, int& index, const std::vector<Colormap>& maps) {
+  bool changed = false;
+  if (ImGui::BeginCombo(label, maps[static_cast<std::size_t>(index)].name().c_str())) {
+    for (std::size_t i = 0; i < maps.size(); ++i)
+      if (ImGui::Selectable(maps[i].name().c_str(), int(i) == index)) {
+        index = static_cast<int>(i);
+        changed = true;
+      }
+    ImGui::EndCombo();
+  }
+  return changed;
+}
+
+/// A slider over a double; returns true when it moved.
+bool sliderDouble(const char* label, double& value, double lo, double hi, const char* format,
+                  ImGuiSliderFlags flags = 0) {
+  float f = static_cast<float>(value);
+  if (!ImGui::SliderFloat(label, &f, static_cast<float>(lo), static_cast<float>(hi), format, flags))
+    return false;
+  value = f;
+  return true;
+}
+
+const char* sliceName(SliceAxis axis) {
+  switch (axis) {
+    case SliceAxis::Axial:
+      return "axial";
+    case SliceAxis::Coronal:
+      return "coronal";
+    case SliceAxis::Sagittal:
+      return "sagittal";
+  }
+  return "";
+}
+
+}  // namespace
+
+void ViewerApp::drawFrame() {
+  const ImVec2 display = ImGui::GetIO().DisplaySize;
+  updateSlices();
+  draw3DView();
+  drawSlices();
+  drawPanel();
+  if (const auto chosen = browser_.draw()) loadFile(*chosen, browserRole_);
+  (void)display;
+}
+
+void ViewerApp::draw3DView() {
+  const ImVec2 display = ImGui::GetIO().DisplaySize;
+  const ImVec2 size(std::max(64.0f, display.x - kPanelWidth),
+                    std::max(64.0f, display.y - sliceStripHeight(display.y)));
+  ImGui::SetNextWindowPos(ImVec2(0, 0));
+  ImGui::SetNextWindowSize(size);
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowBorderSize, 0);
+  ImGui::Begin("##view", nullptr, kFixedWindow | ImGuiWindowFlags_NoScrollWithMouse);
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  ImGui::InvisibleButton("view", size,
+                         ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
+                             ImGuiButtonFlags_MouseButtonMiddle);
+  viewRect_ = {origin.x, origin.y, size.x, size.y};
+  handleViewInput(viewRect_);
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  const ImVec2 end(origin.x + size.x, origin.y + size.y);
+  if (viewTexture_.id) draw->AddImage(textureId(viewTexture_), origin, end);
+
+  if (session_ && shown_) {  // the crosshair, projected with the camera of the shown frame
+    const CameraFrame f = cameraFrame(shown_->camera, shown_->width, shown_->height);
+    const Vec3 d = crosshairWorld_ - f.eyeWorld;
+    const double depth = dot(d, f.forwardWorld);
+    if (depth > 0) {
+      const double nx = dot(d, f.rightWorld) / (depth * f.tanHalfFovY * f.aspect);
+      const double ny = dot(d, f.upWorld) / (depth * f.tanHalfFovY);
+      const ImVec2 p(origin.x + float((nx + 1) / 2) * size.x,
+                     origin.y + float((1 - ny) / 2) * size.y);
+      draw->AddCircle(p, 7, IM_COL32(0, 255, 120, 220), 16, 1.5f);
+      draw->AddLine(ImVec2(p.x - 12, p.y), ImVec2(p.x - 4, p.y), IM_COL32(0, 255, 120, 220));
+      draw->AddLine(ImVec2(p.x + 4, p.y), ImVec2(p.x + 12, p.y), IM_COL32(0, 255, 120, 220));
+    }
+  }
+  char text[256];
+  if (session_) {
+    const int fps = static_cast<int>(shownTimes_.size());
+    if (session_->hasFunctional())
+      std::snprintf(text, sizeof text, "%s   t = %lld / %lld   %d fps   %.0f ms  %dx%d%s",
+                    std::string(renderModeName(settings_.mode)).c_str(),
+                    static_cast<long long>(settings_.time),
+                    static_cast<long long>(session_->timePoints() - 1), fps, lastRenderMs_,
+                    shown_ ? shown_->width : 0, shown_ ? shown_->height : 0,
+                    shown_ && !shown_->fullResolution ? " (reduced)" : "");
+    else
+      std::snprintf(text, sizeof text, "%s   %d fps   %.0f ms",
+                    std::string(renderModeName(settings_.mode)).c_str(), fps, lastRenderMs_);
+    draw->AddText(ImVec2(origin.x + 8, origin.y + 6), IM_COL32(230, 230, 230, 255), text);
+  }
+  if (loading_) {
+    ImGui::SetCursorScreenPos(ImVec2(origin.x + size.x * 0.25f, origin.y + size.y * 0.5f));
+    std::snprintf(text, sizeof text, "loading: %s", loading_->stage().c_str());
+    ImGui::ProgressBar(static_cast<float>(loading_->fraction()), ImVec2(size.x * 0.5f, 0), text);
+  }
+  if (!error_.empty()) {
+    ImGui::SetCursorScreenPos(ImVec2(origin.x + 8, origin.y + 28));
+    ImGui::PushStyleColor(ImGuiCol_ChildBg, ImVec4(0.25f, 0.05f, 0.05f, 0.9f));
+    ImGui::BeginChild("error", ImVec2(size.x - 16, 3.5f * ImGui::GetTextLineHeightWithSpacing()),
+                      true);
+    ImGui::PushTextWrapPos(0);
+    ImGui::TextColored(kErrorColour, "Error: %s", error_.c_str());
+    ImGui::PopTextWrapPos();
+    if (ImGui::SmallButton("Dismiss")) error_.clear();
+    ImGui::EndChild();
+    ImGui::PopStyleColor();
+  }
+  if (!session_ && !loading_)
+    draw->AddText(ImVec2(origin.x + 20, origin.y + size.y / 2), IM_COL32(200, 200, 200, 255),
+                  "No data: open an anatomy in the File section, or drop a NIfTI file here.");
+  ImGui::End();
+  ImGui::PopStyleVar(2);
+}
+
+void ViewerApp::updateSlices() {
+  if (!session_) return;
+  char anatomyKey[200], overlayKey[160];
+  std::snprintf(anatomyKey, sizeof anatomyKey, "%p %.9g %.9g %.9g %d %.9g %.9g %d",
+                static_cast<const void*>(session_.get()), crosshairWorld_.x, crosshairWorld_.y,
+                crosshairWorld_.z, radiological_, settings_.window.min, settings_.window.max,
+                settings_.anatomyColormap);
+  std::snprintf(overlayKey, sizeof overlayKey, "%lld %.9g %.9g %d %d",
+                static_cast<long long>(settings_.time), settings_.threshold, settings_.maxMagnitude,
+                settings_.functionalColormap, static_cast<int>(settings_.mode));
+  const bool anatomyChanged = sliceAnatomyKey_ != anatomyKey;
+  if (anatomyChanged || sliceOverlayKey_ != overlayKey) {
+    for (int a = 0; a < 3; ++a) {
+      if (anatomyChanged) {
+        slicePlanes_[a] = slicePlane(session_->data.anatomy.grid, static_cast<SliceAxis>(a),
+                                     crosshairWorld_, radiological_);
+        sliceLayers_[a] = sliceLayers(*session_, settings_, colormaps_, slicePlanes_[a]);
+      }
+      const std::vector<std::uint8_t> rgba =
+          compositeSlice(sliceLayers_[a], *session_, settings_, colormaps_);
+      sliceTextures_[a].upload(rgba.data(), slicePlanes_[a].width, slicePlanes_[a].height, true);
+    }
+    sliceAnatomyKey_ = anatomyKey;
+    sliceOverlayKey_ = overlayKey;
+  }
+  const Readout r = readoutAt(*session_, crosshairWorld_, settings_.time);
+  if (timeCourseSession_ != session_.get() || timeCourseIndex_ != r.functionalIndex) {
+    timeCourseSession_ = session_.get();
+    timeCourseIndex_ = r.functionalIndex;
+    timeCourse_.clear();
+    if (r.functionalInside) timeCourse_ = session_->data.functional->timeCourse(r.functionalIndex);
+  }
+}
+
+void ViewerApp::drawSlices() {
+  const ImVec2 display = ImGui::GetIO().DisplaySize;
+  const float stripHeight = sliceStripHeight(display.y);
+  const float stripWidth = std::max(64.0f, display.x - kPanelWidth);
+  ImGui::SetNextWindowPos(ImVec2(0, display.y - stripHeight));
+  ImGui::SetNextWindowSize(ImVec2(stripWidth, stripHeight));
+  ImGui::Begin("##slices", nullptr, kFixedWindow);
+  if (!session_) {
+    ImGui::End();
+    return;
+  }
+  const float cellWidth = (stripWidth - 4 * ImGui::GetStyle().ItemSpacing.x) / 3;
+  const float cellHeight =
+      stripHeight - 2 * ImGui::GetStyle().WindowPadding.y - ImGui::GetTextLineHeightWithSpacing();
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  for (int a = 0; a < 3; ++a) {
+    const SlicePlane& p = slicePlanes_[a];
+    if (a > 0) ImGui::SameLine();
+    ImGui::BeginGroup();
+    const double spacing = length(p.uWorld);
+    const Vec3 normal{p.uWorld.x == 0 && p.vWorld.x == 0 ? 1.0 : 0.0,
+                      p.uWorld.y == 0 && p.vWorld.y == 0 ? 1.0 : 0.0,
+                      p.uWorld.z == 0 && p.vWorld.z == 0 ? 1.0 : 0.0};
+    ImGui::Text("%s  %c = %.1f mm", sliceName(p.axis),
+                "xyz"[normal.y > 0   ? 1
+                      : normal.z > 0 ? 2
+                                     : 0],
+                dot(crosshairWorld_, normal));
+    (void)spacing;
+    const float scale = std::min(cellWidth / p.width, cellHeight / p.height);
+    const ImVec2 size(p.width * scale, p.height * scale);
+    const ImVec2 origin = ImGui::GetCursorScreenPos();
+    char id[16];
+    std::snprintf(id, sizeof id, "slice%d", a);
+    ImGui::InvisibleButton(id, size);
+    if (ImGui::IsItemActive() && ImGui::IsMouseDown(0)) {  // click or drag moves the crosshair
+      const ImVec2 m = ImGui::GetIO().MousePos;
+      const Vec3 w =
+          worldAtPixel(p, (m.x - origin.x) / scale - 0.5, (m.y - origin.y) / scale - 0.5);
+      for (int k = 0; k < 3; ++k)
+        if (p.uWorld[k] != 0 || p.vWorld[k] != 0) crosshairWorld_[k] = w[k];
+    }
+    const ImVec2 end(origin.x + size.x, origin.y + size.y);
+    draw->AddImage(textureId(sliceTextures_[a]), origin, end);
+    const auto px = pixelOfWorld(p, crosshairWorld_);
+    const float cx = origin.x + float(px[0] + 0.5) * scale,
+                cy = origin.y + float(px[1] + 0.5) * scale;
+    const ImU32 green = IM_COL32(0, 255, 120, 160);
+    draw->AddLine(ImVec2(cx, origin.y), ImVec2(cx, end.y), green);
+    draw->AddLine(ImVec2(origin.x, cy), ImVec2(end.x, cy), green);
+    const auto letters = edgeLetters(p);
+    const ImU32 label = IM_COL32(255, 220, 80, 255);
+    const float mid = ImGui::GetTextLineHeight() / 2;
+    draw->AddText(ImVec2(origin.x + 3, (origin.y + end.y) / 2 - mid), label,
+                  std::string(1, letters[0]).c_str());
+    draw->AddText(ImVec2(end.x - 12, (origin.y + end.y) / 2 - mid), label,
+                  std::string(1, letters[1]).c_str());
+    draw->AddText(ImVec2((origin.x + end.x) / 2 - 4, origin.y + 2), label,
+                  std::string(1, letters[2]).c_str());
+    draw->AddText(ImVec2((origin.x + end.x) / 2 - 4, end.y - 2 * mid - 2), label,
+                  std::string(1, letters[3]).c_str());
+    ImGui::EndGroup();
+  }
+  ImGui::End();
+}
+
+void ViewerApp::drawPanel() {
+  const ImVec2 display = ImGui::GetIO().DisplaySize;
+  ImGui::SetNextWindowPos(ImVec2(display.x - kPanelWidth, 0));
+  ImGui::SetNextWindowSize(ImVec2(kPanelWidth, display.y));
+  ImGui::Begin("boldray", nullptr,
+               ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                   ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoBringToFrontOnFocus);
+  ImGui::PushItemWidth(-130);
+  ImGui::Text("3D view: %d fps, last frame %.1f ms (%s)", static_cast<int>(shownTimes_.size()),
+              lastRenderMs_, std::string(worker_->rendererName()).c_str());
+  ImGui::Text("window: %.0f fps", ImGui::GetIO().Framerate);
+  drawFileSection();
+  if (session_) {
+    if (ImGui::CollapsingHeader("Mode", ImGuiTreeNodeFlags_DefaultOpen)) {
+      int mode = static_cast<int>(settings_.mode);
+      const bool f = session_->hasFunctional();
+      if (ImGui::RadioButton("structural (1)", &mode, 0)) setMode(RenderMode::Structural);
+      if (!f) ImGui::BeginDisabled();
+      ImGui::SameLine();
+      if (ImGui::RadioButton("functional (2)", &mode, 1)) setMode(RenderMode::Functional);
+      ImGui::SameLine();
+      if (ImGui::RadioButton("combined (3)", &mode, 2)) setMode(RenderMode::Combined);
+      if (!f) ImGui::EndDisabled();
+    }
+    drawTimeSection();
+    drawAppearanceSections();
+    drawCrosshairSection();
+  }
+  ImGui::PopItemWidth();
+  ImGui::End();
+}
+
+void ViewerApp::drawFileSection() {
+  if (!ImGui::CollapsingHeader("File", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  const std::string here =
+      session_ ? std::filesystem::path(session_->load.anatPath).parent_path().string()
+               : std::string(".");
+  if (ImGui::Button("Open anatomy...")) {
+    browserRole_ = 1;
+    browser_.open("Open anatomy", here.empty() ? "." : here);
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Open functional...")) {
+    browserRole_ = 2;
+    browser_.open("Open functional run", here.empty() ? "." : here);
+  }
+  if (session_) {
+    ImGui::TextWrapped("anatomy: %s", session_->load.anatPath.c_str());
+    if (session_->hasFunctional())
+      ImGui::TextWrapped("functional: %s (%lld time points, TR %.2f s)",
+                         session_->load.funcPath.c_str(),
+                         static_cast<long long>(session_->timePoints()),
+                         session_->data.functional->repetitionTimeSeconds());
+  }
+  ImGui::TextDisabled("or drop NIfTI files on the window");
+  if (loading_) {
+    ImGui::ProgressBar(static_cast<float>(loading_->fraction()), ImVec2(-1, 0),
+                       loading_->stage().c_str());
+  }
+  if (!status_.empty()) ImGui::TextWrapped("%s", status_.c_str());
+  if (!error_.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, kErrorColour);
+    ImGui::TextWrapped("Error: %s", error_.c_str());
+    ImGui::PopStyleColor();
+  }
+  if (!warnings_.empty() && ImGui::TreeNode("warnings", "%zu warnings", warnings_.size())) {
+    ImGui::PushStyleColor(ImGuiCol_Text, kWarningColour);
+    for (const std::string& w : warnings_) ImGui::TextWrapped("%s", w.c_str());
+    ImGui::PopStyleColor();
+    ImGui::TreePop();
+  }
+}
+
+void ViewerApp::drawTimeSection() {
+  if (!session_->hasFunctional() ||
+      !ImGui::CollapsingHeader("Time", ImGuiTreeNodeFlags_DefaultOpen))
+    return;
+  const FunctionalSeries& f = *session_->data.functional;
+  int t = static_cast<int>(settings_.time);
+  if (ImGui::SliderInt("time point", &t, 0, static_cast<int>(f.timePoints() - 1))) setTime(t);
+  ImGui::Text("t = %.1f s  (TR %.2f s)", f.timeOfSeconds(settings_.time),
+              f.repetitionTimeSeconds());
+  if (ImGui::Button("|<")) setTime(0);
+  ImGui::SameLine();
+  if (ImGui::Button("<")) setTime(settings_.time - 1);
+  ImGui::SameLine();
+  if (ImGui::Button(playing_ ? "Pause (space)" : "Play (space)")) {
+    playing_ = !playing_;
+    lastStep_ = Clock::now();
+  }
+  ImGui::SameLine();
+  if (ImGui::Button(">")) setTime(settings_.time + 1);
+  ImGui::SameLine();
+  if (ImGui::Button(">|")) setTime(f.timePoints() - 1);
+  ImGui::SameLine();
+  ImGui::Checkbox("loop", &loop_);
+  ImGui::Combo("speed", &speedIndex_, kSpeedNames, IM_ARRAYSIZE(kSpeedNames));
+  ImGui::InputInt("baseline volumes", &baselineVolumes_);
+  baselineVolumes_ = std::clamp(baselineVolumes_, 1, static_cast<int>(f.timePoints()));
+  if (baselineVolumes_ != session_->load.baselineVolumes) {
+    ImGui::SameLine();
+    if (ImGui::Button("Apply")) {
+      cli::LoadOptions load = session_->load;
+      load.baselineVolumes = baselineVolumes_;
+      startLoad(load);
+    }
+  }
+  ImGui::TextDisabled("baseline = mean of the first %d volume(s)", session_->load.baselineVolumes);
+}
+
+void ViewerApp::drawAppearanceSections() {
+  if (ImGui::CollapsingHeader("Anatomy", ImGuiTreeNodeFlags_DefaultOpen)) {
+    const Histogram& h = session_->histogram;
+    const ImVec2 plotStart = ImGui::GetCursorScreenPos();
+    ImGui::PlotHistogram("##histogram", h.counts.data(), static_cast<int>(h.counts.size()), 0,
+                         nullptr, 0, FLT_MAX, ImVec2(ImGui::CalcItemWidth(), 60));
+    const ImVec2 plotSize = ImGui::GetItemRectSize();
+    ImDrawList* draw = ImGui::GetWindowDrawList();
+    for (double edge : {settings_.window.min, settings_.window.max}) {
+      const float x = plotStart.x + float((edge - h.min) / (h.max - h.min)) * plotSize.x;
+      if (x >= plotStart.x && x <= plotStart.x + plotSize.x)
+        draw->AddLine(ImVec2(x, plotStart.y), ImVec2(x, plotStart.y + plotSize.y),
+                      IM_COL32(80, 200, 255, 255), 2);
+    }
+    ImGui::SameLine();
+    ImGui::TextDisabled("histogram\n(log count)");
+    float lo = static_cast<float>(settings_.window.min),
+          hi = static_cast<float>(settings_.window.max);
+    const float speed = static_cast<float>((h.max - h.min) / 500);
+    if (ImGui::DragFloatRange2("window", &lo, &hi, speed, static_cast<float>(h.min),
+                               static_cast<float>(h.max), "min %.4g", "max %.4g") &&
+        hi > lo) {
+      settings_.window = {lo, hi};
+      noteChange();
+    }
+    if (sliderDouble("opacity##anatomy", settings_.anatomyOpacity, 0.001, 1, "%.3f",
+                     ImGuiSliderFlags_Logarithmic))
+      noteChange();
+    if (colormapCombo("colour map##anatomy", settings_.anatomyColormap, colormaps_)) noteChange();
+  }
+  if (session_->hasFunctional() &&
+      ImGui::CollapsingHeader("Activation", ImGuiTreeNodeFlags_DefaultOpen)) {
+    const double top = std::max(settings_.maxMagnitude, settings_.threshold) * 2;
+    if (sliderDouble("threshold", settings_.threshold, 0, top, "%.4g")) noteChange();
+    if (sliderDouble("full colour at", settings_.maxMagnitude, top / 200, top, "%.4g") &&
+        settings_.maxMagnitude > 0)
+      noteChange();
+    if (sliderDouble("opacity##activation", settings_.functionalOpacity, 0.001, 1, "%.3f",
+                     ImGuiSliderFlags_Logarithmic))
+      noteChange();
+    if (colormapCombo("colour map##activation", settings_.functionalColormap, colormaps_))
+      noteChange();
+  }
+  if (ImGui::CollapsingHeader("Rendering", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (sliderDouble("step (voxels)", settings_.stepVoxels, 0.25, 4, "%.2f")) noteChange();
+    if (ImGui::Checkbox("opacity correction", &settings_.opacityCorrection)) noteChange();
+    ImGui::SliderInt("fps while moving", &targetFps_, 5, 60);
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip(
+          "While you drag or play, frames are reduced to keep this rate;\n"
+          "they refine to full size when you stop.");
+    ImGui::Checkbox("radiological slices (L on the right)", &radiological_);
+  }
+  if (ImGui::CollapsingHeader("Camera and screenshot", ImGuiTreeNodeFlags_DefaultOpen)) {
+    ImGui::Text("azimuth %.1f, elevation %.1f, zoom %.2f", camera_.azimuthDeg, camera_.elevationDeg,
+                camera_.zoom);
+    ImGui::TextDisabled(
+        "left-drag rotate, right/middle-drag pan, wheel zoom,\n"
+        "click pick, double-click reset (R)");
+    if (ImGui::Button("Reset camera")) resetCamera();
+    ImGui::SameLine();
+    if (ImGui::Button("Copy camera as CLI arguments")) {
+      copiedCommand_ = commandLine();
+      glfwSetClipboardString(window_, copiedCommand_.c_str());
+      status_ = "copied the render command to the clipboard";
+    }
+    if (!copiedCommand_.empty()) {
+      ImGui::PushTextWrapPos(0);
+      ImGui::TextDisabled("%s", copiedCommand_.c_str());
+      ImGui::PopTextWrapPos();
+    }
+    ImGui::InputText("##shot", screenshotPath_, sizeof screenshotPath_);
+    ImGui::SameLine();
+    if (ImGui::Button("Save screenshot")) saveView(screenshotPath_);
+  }
+}
+
+void ViewerApp::drawCrosshairSection() {
+  if (!ImGui::CollapsingHeader("Crosshair", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  const Readout r = readoutAt(*session_, crosshairWorld_, settings_.time);
+  ImGui::Text("world  %.1f, %.1f, %.1f mm (RAS)", r.world.x, r.world.y, r.world.z);
+  if (r.anatomyInside)
+    ImGui::Text("anatomy voxel %lld, %lld, %lld: %.4g", static_cast<long long>(r.anatomyVoxel[0]),
+                static_cast<long long>(r.anatomyVoxel[1]),
+                static_cast<long long>(r.anatomyVoxel[2]), r.anatomyValue);
+  else
+    ImGui::TextDisabled("outside the anatomy");
+  if (session_->hasFunctional()) {
+    if (r.functionalInside) {
+      ImGui::Text("functional voxel %lld, %lld, %lld: %.4g",
+                  static_cast<long long>(r.functionalVoxel[0]),
+                  static_cast<long long>(r.functionalVoxel[1]),
+                  static_cast<long long>(r.functionalVoxel[2]), r.functionalValue);
+      ImGui::Text("activity %+.4g (threshold %.4g)%s", r.activity, settings_.threshold,
+                  std::abs(r.activity) >= settings_.threshold ? "  active" : "");
+      drawTimeCourse();
+    } else {
+      ImGui::TextDisabled("outside the functional volume");
+    }
+  }
+}
+
+void ViewerApp::drawTimeCourse() {
+  if (timeCourse_.empty()) return;
+  const ImVec2 size(ImGui::GetContentRegionAvail().x, 110);
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  ImGui::InvisibleButton("timecourse", size);
+  const auto n = static_cast<int>(timeCourse_.size());
+  if (ImGui::IsItemActive() && n > 1) {  // click or drag in the plot picks the time point
+    const float fx = (ImGui::GetIO().MousePos.x - origin.x) / size.x;
+    setTime(std::lround(std::clamp(fx, 0.0f, 1.0f) * (n - 1)));
+  }
+  const double base = session_->data.baseline.voxels[static_cast<std::size_t>(timeCourseIndex_)];
+  double lo = base - settings_.threshold, hi = base + settings_.threshold;
+  for (float v : timeCourse_) lo = std::min(lo, double(v)), hi = std::max(hi, double(v));
+  if (!(hi > lo)) hi = lo + 1;
+  const double pad = 0.05 * (hi - lo);
+  lo -= pad;
+  hi += pad;
+  auto toScreen = [&](double i, double v) {
+    return ImVec2(origin.x + float(n > 1 ? i / (n - 1) : 0.5) * size.x,
+                  origin.y + float((hi - v) / (hi - lo)) * size.y);
+  };
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  draw->AddRectFilled(origin, ImVec2(origin.x + size.x, origin.y + size.y),
+                      IM_COL32(20, 20, 24, 255));
+  // The band |activity| < threshold around the baseline: inside it nothing is drawn.
+  draw->AddRectFilled(toScreen(0, base + settings_.threshold),
+                      toScreen(n - 1, base - settings_.threshold), IM_COL32(70, 70, 90, 120));
+  draw->AddLine(toScreen(0, base), toScreen(n - 1, base), IM_COL32(150, 150, 170, 200));
+  for (int i = 1; i < n; ++i)
+    draw->AddLine(toScreen(i - 1, timeCourse_[i - 1]), toScreen(i, timeCourse_[i]),
+                  IM_COL32(255, 200, 60, 255), 1.5f);
+  const ImVec2 top = toScreen(double(settings_.time), hi),
+               bottom = toScreen(double(settings_.time), lo);
+  draw->AddLine(top, bottom, IM_COL32(255, 80, 80, 255), 2);
+  ImGui::TextDisabled("time course: line = baseline, band = +-threshold, red = now");
+}
+
+}  // namespace boldray::viewer

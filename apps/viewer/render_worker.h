@@ -1,0 +1,68 @@
+#pragma once
+// Renders on its own thread so that the window never waits for the ray caster: the UI submits
+// the picture it wants, the worker always renders the newest request, and the UI shows each
+// frame as it comes. Requests that save a file are never dropped.
+
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "boldray/render/renderer.h"
+#include "view_state.h"
+
+namespace boldray::viewer {
+
+struct RenderRequest {
+  std::shared_ptr<Session> session;
+  ViewSettings settings;
+  OrbitCamera camera;
+  int width = 0, height = 0;
+  bool fullResolution = true;  ///< false: a reduced frame (and step) while the user interacts
+  std::string savePath;        ///< non-empty: write the frame there as PNG (a screenshot)
+  std::uint64_t serial = 0;
+};
+
+struct RenderResult {
+  Frame frame;
+  RenderRequest request;
+  double renderMs = 0;
+  std::string error;  ///< a failed render or save (the viewer shows it)
+};
+
+class RenderWorker {
+ public:
+  /// `onFrame` runs on the worker thread after each frame (the viewer wakes its loop there).
+  RenderWorker(std::unique_ptr<Renderer> renderer, const std::vector<Colormap>* colormaps,
+               std::function<void()> onFrame = {});
+  ~RenderWorker();
+  RenderWorker(const RenderWorker&) = delete;
+  RenderWorker& operator=(const RenderWorker&) = delete;
+
+  /// Queues `request`, replacing a queued one that saves nothing.
+  void submit(RenderRequest request);
+  /// The newest finished frame, once.
+  std::optional<RenderResult> poll();
+  /// True when nothing is queued or rendering.
+  bool idle() const;
+  std::string_view rendererName() const { return renderer_->name(); }
+
+ private:
+  void run();
+
+  std::unique_ptr<Renderer> renderer_;
+  const std::vector<Colormap>* colormaps_;
+  std::function<void()> onFrame_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<RenderRequest> queue_;
+  std::optional<RenderResult> done_;
+  bool busy_ = false, stop_ = false;
+  std::thread thread_;
+};
+
+}  // namespace boldray::viewer

@@ -1,0 +1,81 @@
+#include "session.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "boldray/io/nifti_reader.h"
+
+namespace boldray::viewer {
+namespace {
+
+Histogram anatomyHistogram(const Volume& anatomy) {
+  Histogram h;
+  double lo = INFINITY, hi = -INFINITY;
+  for (float v : anatomy.voxels)
+    if (std::isfinite(v) && v != 0) lo = std::min(lo, double(v)), hi = std::max(hi, double(v));
+  if (!(hi > lo)) {  // empty or constant: a unit range around what there is
+    lo = std::isfinite(lo) ? lo - 0.5 : 0;
+    hi = lo + 1;
+  }
+  h.min = lo;
+  h.max = hi;
+  constexpr int kBins = 128;
+  std::vector<double> counts(kBins, 0);
+  for (float v : anatomy.voxels)
+    if (std::isfinite(v) && v != 0) {
+      const int bin = std::clamp(int((v - lo) / (hi - lo) * kBins), 0, kBins - 1);
+      counts[static_cast<std::size_t>(bin)] += 1;
+    }
+  for (double c : counts) h.counts.push_back(static_cast<float>(std::log1p(c)));
+  return h;
+}
+
+}  // namespace
+
+std::shared_ptr<Session> loadSession(const cli::LoadOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  auto s = std::make_shared<Session>();
+  s->load = options;
+  s->data = cli::loadData(options);
+  if (options.onProgress) options.onProgress(0.95, "scene");
+  s->resources = cli::makeScene(s->data, {}, 0);
+  if (s->hasFunctional())
+    s->mostActiveTime = cli::mostActiveTimePoint(s->data, s->resources->scene.functional.threshold);
+  s->histogram = anatomyHistogram(s->data.anatomy);
+  s->loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return s;
+}
+
+BackgroundLoad::BackgroundLoad(cli::LoadOptions options) : options_(std::move(options)) {
+  cli::LoadOptions withProgress = options_;
+  withProgress.onProgress = [this](double fraction, const char* stage) {
+    fraction_ = fraction;
+    std::lock_guard lock(stageMutex_);
+    stage_ = stage;
+  };
+  result_ = std::async(std::launch::async, [withProgress] { return loadSession(withProgress); });
+}
+
+BackgroundLoad::~BackgroundLoad() {
+  if (result_.valid()) result_.wait();  // the loader's callback points to this object
+}
+
+bool BackgroundLoad::ready() const {
+  return result_.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+}
+
+std::shared_ptr<Session> BackgroundLoad::take() {
+  return result_.get();
+}
+
+std::string BackgroundLoad::stage() const {
+  std::lock_guard lock(stageMutex_);
+  return stage_;
+}
+
+bool looksFunctional(const std::string& path) {
+  return io::readNiftiInfo(path).header.volumes > 1;
+}
+
+}  // namespace boldray::viewer

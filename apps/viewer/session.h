@@ -1,0 +1,64 @@
+#pragma once
+// What the viewer has loaded: the data of one anatomy + functional pair, the scene resources
+// built from it, and the statistics the panel shows (histogram, time range). A Session is
+// made on a loader thread and then shared: the render worker alone changes its scene and
+// on-demand cache; the UI thread only reads what never changes after loading.
+
+#include <atomic>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "scene_setup.h"
+
+namespace boldray::viewer {
+
+/// Intensity histogram of the anatomy's non-zero voxels, for the window control.
+struct Histogram {
+  double min = 0, max = 1;
+  std::vector<float> counts;  ///< log(1 + count) per bin, so small tails stay visible
+};
+
+struct Session {
+  cli::LoadOptions load;
+  cli::LoadedData data;
+  std::unique_ptr<cli::SceneResources> resources;  ///< the defaults; changed by the worker only
+  Histogram histogram;
+  std::int64_t mostActiveTime = 0;
+  double loadSeconds = 0;
+
+  bool hasFunctional() const { return data.functional.has_value(); }
+  std::int64_t timePoints() const { return hasFunctional() ? data.functional->timePoints() : 0; }
+};
+
+/// Loads a session; throws boldray::Error on a bad file.
+std::shared_ptr<Session> loadSession(const cli::LoadOptions& options);
+
+/// A load running on its own thread, so the window stays responsive.
+class BackgroundLoad {
+ public:
+  explicit BackgroundLoad(cli::LoadOptions options);
+  ~BackgroundLoad();
+  /// True once the load has finished, with success or an error.
+  bool ready() const;
+  /// The loaded session; throws the load's error. Call once, after `ready()`.
+  std::shared_ptr<Session> take();
+  double fraction() const { return fraction_.load(); }
+  std::string stage() const;
+  const cli::LoadOptions& options() const { return options_; }
+
+ private:
+  cli::LoadOptions options_;
+  std::atomic<double> fraction_{0};
+  mutable std::mutex stageMutex_;
+  std::string stage_ = "starting";
+  std::future<std::shared_ptr<Session>> result_;
+};
+
+/// Which of the two layers a dropped or chosen file should be: a 4D file with more than one
+/// volume is a functional run, anything else an anatomy. Throws on an unreadable header.
+bool looksFunctional(const std::string& path);
+
+}  // namespace boldray::viewer

@@ -1,0 +1,168 @@
+#include "slices.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace boldray::viewer {
+namespace {
+
+struct Bounds {
+  Vec3 lo, hi;
+};
+
+Bounds worldBounds(const Grid& g) {
+  Bounds b{{1e300, 1e300, 1e300}, {-1e300, -1e300, -1e300}};
+  for (const Vec3& c : g.cornersWorld())
+    for (int a = 0; a < 3; ++a) {
+      b.lo[a] = std::min(b.lo[a], c[a]);
+      b.hi[a] = std::max(b.hi[a], c[a]);
+    }
+  return b;
+}
+
+/// World axis (0 = x, 1 = y, 2 = z) and sign along the slice's screen-right and screen-down.
+struct AxisPair {
+  int u, v;
+  double uSign, vSign;
+};
+
+AxisPair screenAxes(SliceAxis axis, bool radiological) {
+  const double lr = radiological ? -1 : 1;
+  switch (axis) {
+    case SliceAxis::Axial:
+      return {0, 1, lr, -1};  // right = R (neurological), down = posterior
+    case SliceAxis::Coronal:
+      return {0, 2, lr, -1};  // down = inferior
+    case SliceAxis::Sagittal:
+      return {1, 2, -1, -1};  // right = posterior: anterior on the left
+  }
+  return {0, 1, 1, -1};
+}
+
+char letter(int axis, double sign) {
+  static constexpr char kPositive[] = {'R', 'A', 'S'}, kNegative[] = {'L', 'P', 'I'};
+  return sign > 0 ? kPositive[axis] : kNegative[axis];
+}
+
+std::uint8_t toByte(double v) {
+  return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0, 1.0) * 255));
+}
+
+}  // namespace
+
+SlicePlane slicePlane(const Grid& anatomy, SliceAxis axis, Vec3 crosshairWorld, bool radiological,
+                      int maxPixels) {
+  const Bounds b = worldBounds(anatomy);
+  const AxisPair ax = screenAxes(axis, radiological);
+  const double extentU = b.hi[ax.u] - b.lo[ax.u], extentV = b.hi[ax.v] - b.lo[ax.v];
+  const double pixelMm =
+      std::max(anatomy.minSpacingMm(), std::max(extentU, extentV) / std::max(maxPixels, 1));
+  SlicePlane p;
+  p.axis = axis;
+  p.width = std::max(1, static_cast<int>(std::ceil(extentU / pixelMm)));
+  p.height = std::max(1, static_cast<int>(std::ceil(extentV / pixelMm)));
+  p.uWorld[ax.u] = ax.uSign * pixelMm;
+  p.vWorld[ax.v] = ax.vSign * pixelMm;
+  p.originWorld = crosshairWorld;
+  // Pixel centres start half a pixel inside the box edge that the screen axis starts from.
+  p.originWorld[ax.u] = (ax.uSign > 0 ? b.lo[ax.u] : b.hi[ax.u]) + 0.5 * ax.uSign * pixelMm;
+  p.originWorld[ax.v] = (ax.vSign > 0 ? b.lo[ax.v] : b.hi[ax.v]) + 0.5 * ax.vSign * pixelMm;
+  return p;
+}
+
+Vec3 worldAtPixel(const SlicePlane& p, double px, double py) {
+  return p.originWorld + p.uWorld * px + p.vWorld * py;
+}
+
+std::array<double, 2> pixelOfWorld(const SlicePlane& p, Vec3 world) {
+  const Vec3 d = world - p.originWorld;
+  return {dot(d, p.uWorld) / dot(p.uWorld, p.uWorld), dot(d, p.vWorld) / dot(p.vWorld, p.vWorld)};
+}
+
+std::array<char, 4> edgeLetters(const SlicePlane& p) {
+  auto axisOf = [](Vec3 v) { return std::abs(v.x) > 0 ? 0 : (std::abs(v.y) > 0 ? 1 : 2); };
+  const int u = axisOf(p.uWorld), v = axisOf(p.vWorld);
+  const double su = p.uWorld[u], sv = p.vWorld[v];
+  return {letter(u, -su), letter(u, su), letter(v, -sv), letter(v, sv)};
+}
+
+std::optional<std::pair<std::array<std::int64_t, 3>, std::int64_t>> nearestVoxel(const Grid& g,
+                                                                                 Vec3 world) {
+  const Vec3 posVoxel = g.voxelFromWorld.transformPoint(world);
+  std::array<std::int64_t, 3> ijk{};
+  for (int a = 0; a < 3; ++a) {
+    const double r = std::round(posVoxel[a]);
+    if (!(r >= 0 && r < static_cast<double>(g.dims[a]))) return std::nullopt;
+    ijk[a] = static_cast<std::int64_t>(r);
+  }
+  return std::pair{ijk, ijk[0] + g.dims[0] * (ijk[1] + g.dims[1] * ijk[2])};
+}
+
+SliceLayers sliceLayers(const Session& session, const ViewSettings& s,
+                        const std::vector<Colormap>& colormaps, const SlicePlane& plane) {
+  const Volume& anatomy = session.data.anatomy;
+  const Colormap& map = colormaps[static_cast<std::size_t>(s.anatomyColormap)];
+  SliceLayers layers;
+  layers.plane = plane;
+  const auto pixels = static_cast<std::size_t>(plane.width) * plane.height;
+  layers.anatomyRgba.assign(pixels * 4, 0);
+  layers.functionalIndex.assign(pixels, -1);
+  for (int py = 0; py < plane.height; ++py)
+    for (int px = 0; px < plane.width; ++px) {
+      const Vec3 world = worldAtPixel(plane, px, py);
+      const std::size_t i = static_cast<std::size_t>(py) * plane.width + px;
+      double value = 0;
+      Rgb c{0, 0, 0};
+      if (sampleTrilinear(anatomy, anatomy.grid.voxelFromWorld.transformPoint(world), value) &&
+          std::isfinite(value))
+        c = map.lookup(s.window.normalize(value));
+      std::uint8_t* out = &layers.anatomyRgba[i * 4];
+      out[0] = toByte(c.r), out[1] = toByte(c.g), out[2] = toByte(c.b), out[3] = 255;
+      if (session.hasFunctional())
+        if (const auto voxel = nearestVoxel(session.data.functional->grid(), world))
+          layers.functionalIndex[i] = voxel->second;
+    }
+  return layers;
+}
+
+std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Session& session,
+                                         const ViewSettings& s,
+                                         const std::vector<Colormap>& colormaps) {
+  std::vector<std::uint8_t> rgba = layers.anatomyRgba;
+  if (!session.hasFunctional() || s.mode == RenderMode::Structural) return rgba;
+  const Colormap& map = colormaps[static_cast<std::size_t>(s.functionalColormap)];
+  const FunctionalSeries& f = *session.data.functional;
+  for (std::size_t i = 0; i < layers.functionalIndex.size(); ++i) {
+    const std::int64_t v = layers.functionalIndex[i];
+    if (v < 0) continue;
+    const double activity =
+        f.valueAt(s.time, v) - double(session.data.baseline.voxels[static_cast<std::size_t>(v)]);
+    if (activity == 0 || std::abs(activity) < s.threshold) continue;
+    const Rgb c = map.lookup(std::abs(activity) / s.maxMagnitude);
+    rgba[i * 4] = toByte(c.r), rgba[i * 4 + 1] = toByte(c.g), rgba[i * 4 + 2] = toByte(c.b);
+  }
+  return rgba;
+}
+
+Readout readoutAt(const Session& session, Vec3 world, std::int64_t time) {
+  Readout r;
+  r.world = world;
+  const Volume& anatomy = session.data.anatomy;
+  if (const auto voxel = nearestVoxel(anatomy.grid, world)) {
+    r.anatomyVoxel = voxel->first;
+    r.anatomyInside =
+        sampleTrilinear(anatomy, anatomy.grid.voxelFromWorld.transformPoint(world), r.anatomyValue);
+  }
+  if (session.hasFunctional())
+    if (const auto voxel = nearestVoxel(session.data.functional->grid(), world)) {
+      r.functionalInside = true;
+      r.functionalVoxel = voxel->first;
+      r.functionalIndex = voxel->second;
+      r.functionalValue = session.data.functional->valueAt(time, voxel->second);
+      r.activity =
+          r.functionalValue - session.data.baseline.voxels[static_cast<std::size_t>(voxel->second)];
+    }
+  return r;
+}
+
+}  // namespace boldray::viewer

@@ -1,0 +1,70 @@
+#pragma once
+// The viewer's state that decides the 3D picture — appearance, time, camera — kept apart from
+// the window code so that the camera gestures and "copy camera as CLI arguments" are plain
+// functions.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "boldray/appearance/colormap.h"
+#include "boldray/render/camera.h"
+#include "boldray/render/scene.h"
+#include "session.h"
+
+namespace boldray::viewer {
+
+/// The camera as the user moves it; the distance comes from framing the anatomy at the view's
+/// aspect, exactly as `boldray render` frames it, so the CLI arguments reproduce the view.
+struct CameraControl {
+  double azimuthDeg = 135, elevationDeg = 25, zoom = 1.5;  // the demo's view
+  double panRightMm = 0, panUpMm = 0;
+  bool operator==(const CameraControl&) const = default;
+};
+
+/// The camera for a `width`×`height` view of `anatomy`.
+OrbitCamera orbitCamera(const CameraControl& control, const Grid& anatomy, int width, int height);
+
+/// Left-drag: the surface under the cursor follows it (drag right turns the front to the right).
+void orbitByDrag(CameraControl& control, double dxPixels, double dyPixels);
+/// Right/middle drag: the picture follows the cursor; `viewHeight` pixels span the view.
+void panByDrag(CameraControl& control, const OrbitCamera& camera, int viewHeight, double dxPixels,
+               double dyPixels);
+/// Mouse wheel: each notch zooms by 10 %.
+void zoomByWheel(CameraControl& control, double notches);
+
+/// Appearance and time: everything of the picture but the camera.
+struct ViewSettings {
+  RenderMode mode = RenderMode::Combined;
+  std::int64_t time = 0;
+  Window window;
+  double anatomyOpacity = 0.08, functionalOpacity = 0.6;
+  double threshold = 0, maxMagnitude = 1;
+  int anatomyColormap = 0, functionalColormap = 0;  ///< indices into the viewer's map list
+  double stepVoxels = 1;
+  bool opacityCorrection = true;
+  bool operator==(const ViewSettings& o) const {
+    return mode == o.mode && time == o.time && window.min == o.window.min &&
+           window.max == o.window.max && anatomyOpacity == o.anatomyOpacity &&
+           functionalOpacity == o.functionalOpacity && threshold == o.threshold &&
+           maxMagnitude == o.maxMagnitude && anatomyColormap == o.anatomyColormap &&
+           functionalColormap == o.functionalColormap && stepVoxels == o.stepVoxels &&
+           opacityCorrection == o.opacityCorrection;
+  }
+};
+
+/// Settings that show `session` as `boldray render` would by default (its window, threshold,
+/// most active time point); colour maps looked up by name in `colormaps`.
+ViewSettings defaultSettings(const Session& session, const std::vector<Colormap>& colormaps);
+
+/// The scene to draw: the session's scene with `settings` applied (the time point is applied
+/// separately, by the render worker, because on demand it converts voxels).
+Scene sceneFor(const Session& session, const ViewSettings& settings,
+               const std::vector<Colormap>& colormaps);
+
+/// The `boldray render` command line that reproduces the view, output `view.png`.
+std::string renderCommandLine(const Session& session, const ViewSettings& settings,
+                              const CameraControl& camera, const std::vector<Colormap>& colormaps,
+                              int width, int height);
+
+}  // namespace boldray::viewer

@@ -1,0 +1,26 @@
+#pragma once
+// `boldray view`: the interactive viewer (GLFW window, OpenGL 3.3 core, Dear ImGui).
+
+#include <string>
+
+#include "scene_setup.h"
+
+namespace boldray::viewer {
+
+struct ViewerOptions {
+  cli::LoadOptions load;    ///< empty anatomy path: the default data
+  std::string defaultData;  ///< folder of the default data (made when missing)
+  std::string script;       ///< actions to run, then quit (see script.h)
+  std::string windowSize = "1280x800";
+  std::string renderer = "fast";
+};
+
+/// Thrown when no window can be opened (no display): the caller may fall back to headless.
+struct NoDisplayError : Error {
+  using Error::Error;
+};
+
+/// Runs the viewer until its window closes (or its script quits); returns the exit status.
+int runViewer(const ViewerOptions& options);
+
+}  // namespace boldray::viewer

@@ -1,0 +1,145 @@
+#pragma once
+// The viewer's window, its loop and its state. viewer_app.cpp holds the loop, input and
+// script; panel.cpp draws the controls, slices and time course.
+
+#include <chrono>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "file_browser.h"
+#include "render_worker.h"
+#include "script.h"
+#include "slices.h"
+#include "viewer.h"
+
+struct GLFWwindow;
+
+namespace boldray::viewer {
+
+using Clock = std::chrono::steady_clock;
+
+/// Playback speeds: multiples of the acquisition rate (1 = real time at the file's TR);
+/// 0 = as fast as frames come.
+inline constexpr double kSpeeds[] = {1, 2, 5, 10, 0};
+inline constexpr const char* kSpeedNames[] = {"real time (TR)", "2x", "5x", "10x",
+                                              "as fast as possible"};
+
+/// A GL texture holding an RGB or RGBA8 image.
+struct Texture {
+  unsigned id = 0;
+  int width = 0, height = 0;
+  void upload(const std::uint8_t* pixels, int w, int h, bool rgba);
+  void release();
+};
+
+/// The image rectangle of a view, in ImGui (window) coordinates.
+struct ViewRect {
+  float x = 0, y = 0, w = 1, h = 1;
+};
+
+class ViewerApp {
+ public:
+  ViewerApp(GLFWwindow* window, const ViewerOptions& options);
+  ~ViewerApp();
+  /// Runs until the window closes or the script quits; returns the exit status.
+  int run();
+  /// Files dropped on the window (GLFW callback).
+  void onDrop(int count, const char** paths);
+
+ private:
+  // viewer_app.cpp
+  void startLoad(cli::LoadOptions options);
+  void loadFile(const std::string& path, int role);  // role: 0 auto, 1 anatomy, 2 functional
+  void pollLoad();
+  void adopt(std::shared_ptr<Session> session);
+  void advancePlayback();
+  void requestRender();
+  void pollRenderWorker();
+  bool settled() const;
+  double nextWakeSeconds() const;
+  void runScript();
+  void runScriptCommand(const ScriptCommand& command);
+  void handleKeys();
+  void handleViewInput(const ViewRect& rect);
+  void pick(const ViewRect& rect, double mouseX, double mouseY);
+  void resetCamera();
+  void setMode(RenderMode mode);
+  void setTime(std::int64_t t);
+  void noteChange() { lastChange_ = Clock::now(); }
+  void captureWindow(const std::string& path);
+  void saveView(const std::string& path);
+  void writeState(const std::string& path);
+  std::string commandLine() const;
+  std::pair<int, int> viewPixels() const;
+
+  // panel.cpp
+  void drawFrame();
+  void draw3DView();
+  void drawSlices();
+  void drawPanel();
+  void drawFileSection();
+  void drawTimeSection();
+  void drawAppearanceSections();
+  void drawCrosshairSection();
+  void drawTimeCourse();
+  void updateSlices();
+
+  GLFWwindow* window_;
+  ViewerOptions options_;
+  std::vector<Colormap> colormaps_;
+  std::shared_ptr<Session> session_;
+  std::unique_ptr<BackgroundLoad> loading_;
+  std::string error_;
+  std::vector<std::string> warnings_;
+  std::vector<std::string> dropped_;
+
+  ViewSettings settings_;
+  CameraControl camera_;
+  Vec3 crosshairWorld_;
+  bool radiological_ = false;
+
+  std::unique_ptr<RenderWorker> worker_;
+  std::uint64_t serial_ = 0;
+  std::optional<RenderRequest> submitted_;  // the newest request sent
+  std::optional<RenderRequest> shown_;      // the request whose frame is on screen
+  Texture viewTexture_;
+  ViewRect viewRect_;
+  double interactiveScale_ = 0.5;
+  int targetFps_ = 30;  ///< while interacting, reduced frames aim at this rate
+  double lastRenderMs_ = 0;
+  std::deque<Clock::time_point> shownTimes_;  // for the 3D fps readout
+  Clock::time_point lastChange_{};
+  bool dragging_[3] = {false, false, false};
+  double dragTravel_ = 0;
+
+  bool playing_ = false, loop_ = true;
+  int speedIndex_ = 0;  // into kSpeeds in viewer_app.cpp
+  Clock::time_point lastStep_{};
+
+  std::array<Texture, 3> sliceTextures_;
+  std::array<SlicePlane, 3> slicePlanes_;
+  std::array<SliceLayers, 3> sliceLayers_;
+  std::string sliceAnatomyKey_, sliceOverlayKey_;  // what the slice textures show
+  std::vector<float> timeCourse_;
+  std::int64_t timeCourseIndex_ = -2;
+  const Session* timeCourseSession_ = nullptr;
+
+  FileBrowser browser_;
+  int browserRole_ = 0;
+  int baselineVolumes_ = 1;
+  char screenshotPath_[512] = "boldray_view.png";
+  std::string status_;
+  std::string copiedCommand_;
+
+  std::vector<ScriptCommand> script_;
+  std::size_t scriptNext_ = 0;
+  Clock::time_point scriptWaitUntil_{};
+  Clock::time_point scriptSettleStart_{};
+  bool quit_ = false;
+  int exitStatus_ = 0;
+};
+
+}  // namespace boldray::viewer

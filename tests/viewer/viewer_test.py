@@ -1,0 +1,161 @@
+#!/usr/bin/python3
+"""The viewer in a real window: Xvfb (Mesa llvmpipe, no GPU) runs `boldray view --script`, and
+the window's own pixels (glReadPixels) and state are checked.
+
+Usage: viewer_test.py BOLDRAY WORKDIR
+"""
+import gzip
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+from PIL import Image
+
+boldray, work = sys.argv[1], sys.argv[2]
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+data = os.path.join(work, "data")
+subprocess.run([boldray, "synth", "--dataset", "1", "--out", data], check=True)
+bad = os.path.join(work, "bad.nii")
+with gzip.open(os.path.join(data, "anat.nii.gz")) as f:
+    whole = f.read()
+with open(bad, "wb") as f:  # a good header, half the voxels: fails in the background load
+    f.write(whole[:len(whole) // 2])
+garbage = os.path.join(work, "garbage.nii")
+with open(garbage, "wb") as f:  # not NIfTI at all: fails on its header
+    f.write(b"this is not a NIfTI file" * 20)
+
+
+def path(name):
+    return os.path.join(work, name)
+
+
+script = f"""
+mode combined
+time 0
+screenshot {path('t0.png')}
+state {path('state_t0.json')}
+time 60
+screenshot {path('t60.png')}
+state {path('state_t60.json')}
+drag 150 0
+screenshot {path('rotated.png')}
+mode structural
+screenshot {path('structural.png')}
+mode combined
+click-slice axial 0.5 0.5
+state {path('state_click.json')}
+save-view {path('view.png')}
+wait 1
+load {garbage}
+state {path('state_garbage.json')}
+load {bad}
+wait 0.5
+screenshot {path('after_bad.png')}
+state {path('state_bad.json')}
+time 61
+state {path('state_alive.json')}
+speed max
+play
+wait 3
+state {path('state_playing.json')}
+pause
+quit
+"""
+with open(path("script.txt"), "w") as f:
+    f.write(script)
+
+env = dict(os.environ, ASAN_OPTIONS="detect_leaks=0")  # Mesa's own allocations are not ours
+run = subprocess.run(
+    ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", boldray, "view", "--anat",
+     os.path.join(data, "anat.nii.gz"), "--func", os.path.join(data, "func.nii.gz"),
+     "--script", path("script.txt")],
+    env=env, capture_output=True, text=True, timeout=600)
+print(run.stdout)
+print(run.stderr, file=sys.stderr)
+assert run.returncode == 0, f"viewer exited with {run.returncode}"
+
+failures = []
+
+
+def check(ok, what):
+    print(("ok   " if ok else "FAIL ") + what)
+    if not ok:
+        failures.append(what)
+
+
+def state(name):
+    with open(path(name)) as f:
+        return json.load(f)
+
+
+s0 = state("state_t0.json")
+v = s0["view"]
+x0, y0, w, h = int(v["x"]), int(v["y"]), int(v["width"]), int(v["height"])
+
+
+def view_pixels(name):
+    image = np.asarray(Image.open(path(name)).convert("RGB"), dtype=np.int32)
+    # Skip the text overlay at the top of the view.
+    return image[y0 + 30:y0 + h, x0:x0 + w]
+
+
+def red_pixels(p):
+    return int(np.sum((p[..., 0] > p[..., 1] + 40) & (p[..., 0] > p[..., 2] + 40)))
+
+
+t0, t60 = view_pixels("t0.png"), view_pixels("t60.png")
+lit = np.mean(t60.max(axis=2) > 30)
+check(lit > 0.10, f"the 3D view shows the brain ({lit:.0%} of the view lit)")
+check(s0["shown"]["fullResolution"] and s0["shown"]["width"] == w,
+      "the settled frame is the full view size")
+check(red_pixels(t0) < 20, f"time point 0 (the baseline) shows no activation ({red_pixels(t0)} red)")
+check(red_pixels(t60) > 500, f"time point 60 shows activation ({red_pixels(t60)} red pixels)")
+changed = np.mean(np.abs(t60 - t0).max(axis=2) > 10)
+check(changed > 0.003, f"changing the time point changes the view ({changed:.2%} of pixels)")
+rotated = view_pixels("rotated.png")
+moved = np.mean(np.abs(rotated - t60).max(axis=2) > 20)
+check(moved > 0.05, f"rotating changes the view ({moved:.0%} of pixels)")
+turned = state("state_click.json")["camera"]["azimuth"] - s0["camera"]["azimuth"]
+check(abs((turned - 60 + 180) % 360 - 180) < 1e-6,
+      "a 150-pixel drag turns the camera 60 degrees")
+structural = view_pixels("structural.png")
+check(red_pixels(structural) < 20, "structural mode shows no activation")
+
+click = state("state_click.json")
+check(len(click["timeCourse"]) == 126, "the time course under the crosshair has every time point")
+check(click["crosshair"]["functionalInside"], "the crosshair (clicked in the axial slice) is in the run")
+
+# The view saved at full size is what `boldray render` makes from "copy camera as CLI arguments".
+command = click["renderCommand"].split()
+assert command[0] == "boldray" and command[-2] == "-o"
+command[0], command[-1] = boldray, path("from_cli.png")
+subprocess.run(command, check=True, capture_output=True)
+saved = np.asarray(Image.open(path("view.png")).convert("RGB"), dtype=np.int32)
+from_cli = np.asarray(Image.open(path("from_cli.png")).convert("RGB"), dtype=np.int32)
+check(saved.shape == from_cli.shape and saved.shape[:2] == (h, w),
+      f"the saved view is the view's size ({saved.shape[1]}x{saved.shape[0]})")
+check(saved.shape == from_cli.shape and np.abs(saved - from_cli).max() <= 1,
+      "the copied CLI arguments reproduce the saved view")
+
+bad_state, alive = state("state_bad.json"), state("state_alive.json")
+garbage_state = state("state_garbage.json")
+check("garbage.nii" in garbage_state["error"],
+      f"a file that is not NIfTI shows its error: {garbage_state['error'][:90]}")
+check("bad.nii" in bad_state["error"],
+      f"a truncated file shows its error: {bad_state['error'][:90]}")
+check(bad_state["loaded"] and bad_state["anat"].endswith("anat.nii.gz"),
+      "after the bad file the data shown are still loaded")
+banner = view_pixels("after_bad.png")[:60]
+check(np.sum((banner[..., 0] > 150) & (banner[..., 1] < 140)) > 200,
+      "the error is drawn in the window (red text in the view)")
+check(alive["time"] == 61, "the viewer keeps running after the bad file")
+playing = state("state_playing.json")
+check(playing["playing"] and playing["time"] != 61, "play advances the time point")
+
+if failures:
+    sys.exit(f"{len(failures)} viewer checks failed")
+print("all viewer checks passed")
