@@ -8,11 +8,13 @@ packages=(
   cmake ninja-build g++ pkg-config ca-certificates
   zlib1g-dev libpng-dev libdeflate-dev libtbb-dev libhwy-dev
   libcli11-dev nlohmann-json3-dev
+  libglfw3-dev libimgui-dev libgl-dev libgl1-mesa-dri  # the viewer: GLFW, Dear ImGui, OpenGL
   mricron-data  # real T1 anatomy (ch2bet) for the default data
 )
 if [[ "${1:-}" == "--test" ]]; then
   packages+=(libgtest-dev python3 python3-nibabel python3-numpy python3-nipy
-             clang-14 libclang-rt-14-dev)  # nipy: more real files; clang: libFuzzer
+             clang-14 libclang-rt-14-dev  # nipy: more real files; clang: libFuzzer
+             xvfb xauth python3-pil)       # the viewer test: a real window on a virtual display
 fi
 
 missing=()

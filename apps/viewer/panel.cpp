@@ -193,7 +193,8 @@ void ViewerApp::drawSlices() {
     ImGui::End();
     return;
   }
-  const float cellWidth = (stripWidth - 4 * ImGui::GetStyle().ItemSpacing.x) / 3;
+  // Three slices and, in the fourth cell, the readout and time course under the crosshair.
+  const float cellWidth = (stripWidth - 5 * ImGui::GetStyle().ItemSpacing.x) / 4;
   const float cellHeight =
       stripHeight - 2 * ImGui::GetStyle().WindowPadding.y - ImGui::GetTextLineHeightWithSpacing();
   ImDrawList* draw = ImGui::GetWindowDrawList();
@@ -245,6 +246,10 @@ void ViewerApp::drawSlices() {
                   std::string(1, letters[3]).c_str());
     ImGui::EndGroup();
   }
+  ImGui::SameLine();
+  ImGui::BeginGroup();
+  drawCrosshairSection();
+  ImGui::EndGroup();
   ImGui::End();
 }
 
@@ -274,7 +279,6 @@ void ViewerApp::drawPanel() {
     }
     drawTimeSection();
     drawAppearanceSections();
-    drawCrosshairSection();
   }
   ImGui::PopItemWidth();
   ImGui::End();
@@ -436,23 +440,22 @@ void ViewerApp::drawAppearanceSections() {
 }
 
 void ViewerApp::drawCrosshairSection() {
-  if (!ImGui::CollapsingHeader("Crosshair", ImGuiTreeNodeFlags_DefaultOpen)) return;
   const Readout r = readoutAt(*session_, crosshairWorld_, settings_.time);
-  ImGui::Text("world  %.1f, %.1f, %.1f mm (RAS)", r.world.x, r.world.y, r.world.z);
+  ImGui::Text("crosshair %.1f, %.1f, %.1f mm", r.world.x, r.world.y, r.world.z);
   if (r.anatomyInside)
-    ImGui::Text("anatomy voxel %lld, %lld, %lld: %.4g", static_cast<long long>(r.anatomyVoxel[0]),
+    ImGui::Text("anat [%lld %lld %lld] %.4g", static_cast<long long>(r.anatomyVoxel[0]),
                 static_cast<long long>(r.anatomyVoxel[1]),
                 static_cast<long long>(r.anatomyVoxel[2]), r.anatomyValue);
   else
     ImGui::TextDisabled("outside the anatomy");
   if (session_->hasFunctional()) {
     if (r.functionalInside) {
-      ImGui::Text("functional voxel %lld, %lld, %lld: %.4g",
+      ImGui::Text("func [%lld %lld %lld] %.4g",
                   static_cast<long long>(r.functionalVoxel[0]),
                   static_cast<long long>(r.functionalVoxel[1]),
                   static_cast<long long>(r.functionalVoxel[2]), r.functionalValue);
-      ImGui::Text("activity %+.4g (threshold %.4g)%s", r.activity, settings_.threshold,
-                  std::abs(r.activity) >= settings_.threshold ? "  active" : "");
+      ImGui::Text("activity %+.4g%s", r.activity,
+                  std::abs(r.activity) >= settings_.threshold ? " (above threshold)" : "");
       drawTimeCourse();
     } else {
       ImGui::TextDisabled("outside the functional volume");
@@ -462,9 +465,13 @@ void ViewerApp::drawCrosshairSection() {
 
 void ViewerApp::drawTimeCourse() {
   if (timeCourse_.empty()) return;
-  const ImVec2 size(ImGui::GetContentRegionAvail().x, 110);
+  const float width = (ImGui::GetIO().DisplaySize.x - kPanelWidth) / 4 - 12;
+  const ImVec2 size(std::max(60.0f, width),
+                    std::max(40.0f, ImGui::GetContentRegionAvail().y -
+                                        ImGui::GetTextLineHeightWithSpacing()));
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   ImGui::InvisibleButton("timecourse", size);
+  const bool plotHovered = ImGui::IsItemHovered();
   const auto n = static_cast<int>(timeCourse_.size());
   if (ImGui::IsItemActive() && n > 1) {  // click or drag in the plot picks the time point
     const float fx = (ImGui::GetIO().MousePos.x - origin.x) / size.x;
@@ -494,7 +501,11 @@ void ViewerApp::drawTimeCourse() {
   const ImVec2 top = toScreen(double(settings_.time), hi),
                bottom = toScreen(double(settings_.time), lo);
   draw->AddLine(top, bottom, IM_COL32(255, 80, 80, 255), 2);
-  ImGui::TextDisabled("time course: line = baseline, band = +-threshold, red = now");
+  ImGui::TextDisabled("time course (hover for the key)");
+  if (ImGui::IsItemHovered() || plotHovered)
+    ImGui::SetTooltip("Time course of the functional voxel under the crosshair:\n"
+                      "gray line = baseline, band = baseline +- threshold,\n"
+                      "red line = the time point shown. Click to go to a time point.");
 }
 
 }  // namespace boldray::viewer
