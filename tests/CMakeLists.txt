@@ -31,3 +31,5 @@ add_test(NAME viewer_window
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.py
                  $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/viewer_window)
 set_tests_properties(viewer_window PROPERTIES TIMEOUT 600)
+boldray_add_test_executable(boldray_viewer_tests viewer/viewer_unit_test.cpp)
+target_link_libraries(boldray_viewer_tests PRIVATE boldray::viewer)

@@ -450,8 +450,7 @@ void ViewerApp::drawCrosshairSection() {
     ImGui::TextDisabled("outside the anatomy");
   if (session_->hasFunctional()) {
     if (r.functionalInside) {
-      ImGui::Text("func [%lld %lld %lld] %.4g",
-                  static_cast<long long>(r.functionalVoxel[0]),
+      ImGui::Text("func [%lld %lld %lld] %.4g", static_cast<long long>(r.functionalVoxel[0]),
                   static_cast<long long>(r.functionalVoxel[1]),
                   static_cast<long long>(r.functionalVoxel[2]), r.functionalValue);
       ImGui::Text("activity %+.4g%s", r.activity,
@@ -466,9 +465,9 @@ void ViewerApp::drawCrosshairSection() {
 void ViewerApp::drawTimeCourse() {
   if (timeCourse_.empty()) return;
   const float width = (ImGui::GetIO().DisplaySize.x - kPanelWidth) / 4 - 12;
-  const ImVec2 size(std::max(60.0f, width),
-                    std::max(40.0f, ImGui::GetContentRegionAvail().y -
-                                        ImGui::GetTextLineHeightWithSpacing()));
+  const ImVec2 size(
+      std::max(60.0f, width),
+      std::max(40.0f, ImGui::GetContentRegionAvail().y - ImGui::GetTextLineHeightWithSpacing()));
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   ImGui::InvisibleButton("timecourse", size);
   const bool plotHovered = ImGui::IsItemHovered();
@@ -503,9 +502,10 @@ void ViewerApp::drawTimeCourse() {
   draw->AddLine(top, bottom, IM_COL32(255, 80, 80, 255), 2);
   ImGui::TextDisabled("time course (hover for the key)");
   if (ImGui::IsItemHovered() || plotHovered)
-    ImGui::SetTooltip("Time course of the functional voxel under the crosshair:\n"
-                      "gray line = baseline, band = baseline +- threshold,\n"
-                      "red line = the time point shown. Click to go to a time point.");
+    ImGui::SetTooltip(
+        "Time course of the functional voxel under the crosshair:\n"
+        "gray line = baseline, band = baseline +- threshold,\n"
+        "red line = the time point shown. Click to go to a time point.");
 }
 
 }  // namespace boldray::viewer

@@ -17,7 +17,8 @@ std::vector<ScriptCommand> parseScript(const std::string& path) {
       {"reset-camera", {0, 0}}, {"click-view", {2, 2}}, {"click-slice", {3, 3}},
       {"crosshair", {3, 3}},    {"threshold", {1, 1}},  {"step", {1, 1}},
       {"wait", {1, 1}},         {"screenshot", {1, 1}}, {"save-view", {1, 1}},
-      {"state", {1, 1}},        {"speed", {1, 1}},      {"quit", {0, 0}}};
+      {"state", {1, 1}},        {"speed", {1, 1}},      {"drop", {1, 2}},
+      {"quit", {0, 0}}};
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open the script");
   std::vector<ScriptCommand> commands;

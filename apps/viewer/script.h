@@ -4,6 +4,7 @@
 // It drives the real window for tests and for reproducible screenshots.
 //
 //   load PATH | load-anat PATH | load-func PATH   open a file (a bad one shows its error)
+//   drop PATH [PATH]        as files dropped on the window (the same handler)
 //   mode structural|functional|combined           time N      play      pause
 //   speed 1|2|5|10|max      playback speed: multiples of real time (the TR), or frame-bound
 //   drag DX DY [left|right]                       wheel NOTCHES      reset-camera

@@ -506,6 +506,10 @@ void ViewerApp::runScriptCommand(const ScriptCommand& c) {
   const auto arg = [&](std::size_t i) { return numberArg(c, i); };
   if (v == "load") {
     loadFile(c.args[0], 0);
+  } else if (v == "drop") {
+    std::vector<const char*> paths;
+    for (const std::string& p : c.args) paths.push_back(p.c_str());
+    onDrop(static_cast<int>(paths.size()), paths.data());
   } else if (v == "load-anat") {
     loadFile(c.args[0], 1);
   } else if (v == "load-func") {

@@ -19,6 +19,8 @@ shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
 data = os.path.join(work, "data")
 subprocess.run([boldray, "synth", "--dataset", "1", "--out", data], check=True)
+data2 = os.path.join(work, "data2")  # a second pair to drop on the window
+subprocess.run([boldray, "synth", "--dataset", "1", "--seed", "2", "--out", data2], check=True)
 bad = os.path.join(work, "bad.nii")
 with gzip.open(os.path.join(data, "anat.nii.gz")) as f:
     whole = f.read()
@@ -49,6 +51,8 @@ mode combined
 click-slice axial 0.5 0.5
 state {path('state_click.json')}
 save-view {path('view.png')}
+click-view 0.5 0.5
+state {path('state_pick.json')}
 wait 1
 load {garbage}
 state {path('state_garbage.json')}
@@ -63,6 +67,8 @@ play
 wait 3
 state {path('state_playing.json')}
 pause
+drop {os.path.join(data2, 'func.nii.gz')} {os.path.join(data2, 'anat.nii.gz')}
+state {path('state_dropped.json')}
 quit
 """
 with open(path("script.txt"), "w") as f:
@@ -140,6 +146,13 @@ check(saved.shape == from_cli.shape and saved.shape[:2] == (h, w),
       f"the saved view is the view's size ({saved.shape[1]}x{saved.shape[0]})")
 check(saved.shape == from_cli.shape and np.abs(saved - from_cli).max() <= 1,
       "the copied CLI arguments reproduce the saved view")
+
+pick = state("state_pick.json")
+check(pick["crosshair"]["world"] != click["crosshair"]["world"] and pick["crosshair"]["anatomyValue"] > 0,
+      f"a click in the 3D view picks a point on the brain: {pick['crosshair']['world']}")
+dropped = state("state_dropped.json")
+check(dropped["anat"].startswith(data2) and dropped["func"].startswith(data2) and not dropped["error"],
+      "dropping an anatomy and a run on the window loads both (told apart by their headers)")
 
 bad_state, alive = state("state_bad.json"), state("state_alive.json")
 garbage_state = state("state_garbage.json")
