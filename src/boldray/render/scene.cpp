@@ -1,5 +1,8 @@
 #include "boldray/render/scene.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace boldray {
 
 std::string_view renderModeName(RenderMode mode) {
@@ -12,6 +15,40 @@ std::string_view renderModeName(RenderMode mode) {
       return "combined";
   }
   return "?";
+}
+
+}  // namespace boldray
+
+namespace boldray {
+
+SampleWindow clipSamples(const RenderParams& params, const Ray& ray, double tFirstMm,
+                         double stepMm) {
+  SampleWindow w;
+  if (params.clipPlanes.empty()) return w;
+  // Along the ray each plane's signed distance is linear in k: s(k) = A + B·k, and the convex
+  // set — where every plane keeps (s ≤ 0), or for a cutaway where every plane removes (s > 0) —
+  // is one interval of k.
+  constexpr auto kMin = std::numeric_limits<std::int64_t>::min();
+  constexpr auto kMax = std::numeric_limits<std::int64_t>::max();
+  const auto toIndex = [](double k) {
+    return static_cast<std::int64_t>(std::clamp(k, -9.0e15, 9.0e15));
+  };
+  w.keepInside = !params.cutaway;
+  for (const ClipPlane& p : params.clipPlanes) {
+    const double b = dot(p.normalWorld, ray.directionWorld) * stepMm;
+    const double a = dot(p.normalWorld, ray.originWorld + ray.directionWorld * tFirstMm) - p.offsetMm;
+    const double root = b != 0 ? -a / b : 0;
+    if (!params.cutaway) {  // keep s ≤ 0
+      if (b > 0) w.last = std::min(w.last, toIndex(std::floor(root)));
+      else if (b < 0) w.first = std::max(w.first, toIndex(std::ceil(root)));
+      else if (a > 0) w.first = kMax, w.last = kMin;  // parallel, on the removed side
+    } else {  // remove s > 0
+      if (b > 0) w.first = std::max(w.first, toIndex(std::floor(root)) + 1);
+      else if (b < 0) w.last = std::min(w.last, toIndex(std::ceil(root)) - 1);
+      else if (a <= 0) w.first = kMax, w.last = kMin;  // parallel, on the kept side: cuts nothing
+    }
+  }
+  return w;
 }
 
 }  // namespace boldray

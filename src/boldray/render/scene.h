@@ -3,10 +3,14 @@
 // the same numbers, so the reference and fast renderers agree by construction of their inputs.
 
 #include <array>
+#include <cstdint>
+#include <limits>
+#include <vector>
 #include <string_view>
 
 #include "boldray/appearance/colormap.h"
 #include "boldray/appearance/transfer_function.h"
+#include "boldray/render/camera.h"
 #include "boldray/volume/macrocell_grid.h"
 #include "boldray/volume/volume.h"
 
@@ -32,11 +36,22 @@ struct StructuralLayer {
   bool hasColour() const { return colourChannels[0] != nullptr; }
 };
 
+/// How the activity layer meets the ray: composited sample by sample like the anatomy, or as
+/// a maximum intensity projection (the largest activity along the ray, blended over the rest).
+enum class Projection { Composite, Maximum };
+
 /// The activity layer: activity = current − baseline, per world point.
 struct FunctionalLayer {
   const Volume* current = nullptr;     ///< the time point being shown
   const Volume* baseline = nullptr;    ///< same grid as `current`
-  double threshold = 0;                ///< |activity| below this is transparent
+  /// Activity below this is transparent: |activity| with one colour map (the paper), positive
+  /// activity when `negativeColormap` is set. +infinity hides that sign.
+  double threshold = 0;
+  /// Negative activation on its own (as FSLeyes shows ±): activity ≤ −negativeThreshold
+  /// coloured by its magnitude with this map. Null: the paper's one map over |activity|.
+  const Colormap* negativeColormap = nullptr;
+  double negativeThreshold = 0;
+  Projection projection = Projection::Composite;
   double maxMagnitude = 1;             ///< |activity| shown at full colour and opacity
   double opacityScale = 0.5;           ///< opacity per one-voxel step at full magnitude
   const Colormap* colormap = nullptr;  ///< over normalized magnitude (paper: red ramp)
@@ -53,6 +68,12 @@ struct Scene {
   FunctionalLayer functional;
 };
 
+/// A clip plane in world space: it removes the points p with normalWorld·p > offsetMm.
+struct ClipPlane {
+  Vec3 normalWorld{1, 0, 0};
+  double offsetMm = 0;
+};
+
 /// How to cast the rays.
 struct RenderParams {
   RenderMode mode = RenderMode::Structural;
@@ -60,6 +81,22 @@ struct RenderParams {
   double terminateAt = 0.99;      ///< early ray termination once opacity reaches this
   bool opacityCorrection = true;  ///< α' = 1 − (1 − α)^stepVoxels
   Rgb background{0, 0, 0};
+  /// Up to 3 clip planes. Each removes its side; with `cutaway`, only the region all of them
+  /// remove is cut out (a wedge or corner, MRIcroGL's cutaway).
+  std::vector<ClipPlane> clipPlanes;
+  bool cutaway = false;
 };
+
+/// The samples k of a ray (at tFirst + k·step) that the clip planes leave: those in
+/// [first, last] when `keepInside`, else those outside it.
+struct SampleWindow {
+  std::int64_t first = std::numeric_limits<std::int64_t>::min();
+  std::int64_t last = std::numeric_limits<std::int64_t>::max();
+  bool keepInside = true;
+  bool keeps(std::int64_t k) const { return (k >= first && k <= last) == keepInside; }
+};
+/// Both renderers take the clip test from here, so they keep exactly the same samples.
+SampleWindow clipSamples(const RenderParams& params, const Ray& ray, double tFirstMm,
+                         double stepMm);
 
 }  // namespace boldray

@@ -149,6 +149,11 @@ std::int64_t castRayPacketed(const KernelScene& sc, const Ray& ray, float* out) 
     const Line func =
         sc.functionalOn ? lineInVolume(sc.current.voxelFromWorld, ray, tFirst, sc.stepMm) : Line{};
     const VF iota = hn::Iota(df, 0.0f);
+    const bool clipped = sc.clip && !sc.clip->clipPlanes.empty();
+    SampleWindow clip = clipped ? clipSamples(*sc.clip, ray, tFirst, sc.stepMm) : SampleWindow{};
+    // As floats the window's ends must stay exact integers: clamp them to the ray's samples.
+    clip.first = std::clamp<std::int64_t>(clip.first, -1, samples);
+    clip.last = std::clamp<std::int64_t>(clip.last, -1, samples);
     // Lane i ← lane i − 2^step, for the prefix product below (lanes below stay in place).
     using Indices = decltype(hn::SetTableIndices(df, static_cast<const std::int32_t*>(nullptr)));
     Indices shiftUp[5];
@@ -187,11 +192,32 @@ std::int64_t castRayPacketed(const KernelScene& sc, const Ray& ray, float* out) 
           activity = hn::Sub(cur, sampleTrilinear(sc.baseline, func, kv, insideBase));
         }
         const VF magnitude = hn::Abs(activity);
-        const MF on = hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, sc.threshold)),
-                                              hn::Gt(magnitude, hn::Zero(df))));
         const VF position = hn::Min(hn::Mul(magnitude, hn::Set(df, sc.magnitudeToLut)),
                                     hn::Set(df, float(kLutEntries - 1)));
-        addFromLut(*sc.functionalLut, position, on, alpha, r, g, b);
+        if (sc.negativeLut) {  // ±: each sign its own threshold and table
+          const VF zero = hn::Zero(df);
+          const MF positive = hn::And(
+              inside, hn::And(hn::Gt(activity, zero), hn::Ge(activity, hn::Set(df, sc.threshold))));
+          const MF negative =
+              hn::And(inside, hn::And(hn::Lt(activity, zero),
+                                      hn::Ge(magnitude, hn::Set(df, sc.negativeThreshold))));
+          addFromLut(*sc.functionalLut, position, positive, alpha, r, g, b);
+          addFromLut(*sc.negativeLut, position, negative, alpha, r, g, b);
+        } else {
+          const MF on = hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, sc.threshold)),
+                                                hn::Gt(magnitude, hn::Zero(df))));
+          addFromLut(*sc.functionalLut, position, on, alpha, r, g, b);
+        }
+      }
+      if (clipped) {  // the samples the clip planes remove add nothing
+        const VF first = hn::Set(df, static_cast<float>(clip.first));
+        const VF last = hn::Set(df, static_cast<float>(clip.last));
+        MF inWindow = hn::And(hn::Ge(kv, first), hn::Le(kv, last));
+        if (!clip.keepInside) inWindow = hn::Not(inWindow);
+        alpha = hn::IfThenElseZero(inWindow, alpha);
+        r = hn::IfThenElseZero(inWindow, r);
+        g = hn::IfThenElseZero(inWindow, g);
+        b = hn::IfThenElseZero(inWindow, b);
       }
       const std::size_t count = static_cast<std::size_t>(
           std::min<std::int64_t>(static_cast<std::int64_t>(lanes), samples - k));

@@ -50,6 +50,11 @@ struct KernelScene {
   KernelVolume current, baseline, difference;  ///< difference.voxels may be null
   float threshold = 0, magnitudeToLut = 0;
   const KernelLut* functionalLut = nullptr;
+  /// ± display: negative activity classified with its own threshold and table; null: |activity|.
+  const KernelLut* negativeLut = nullptr;
+  float negativeThreshold = 0;
+  /// Clip planes (as `clipSamples` reads them); null or none: nothing clipped.
+  const RenderParams* clip = nullptr;
   const Grid* boxGrid = nullptr;  ///< rays are clipped to this box
   KernelSkipGrid skip;            ///< in `boxGrid`'s voxel space
   double stepMm = 1;

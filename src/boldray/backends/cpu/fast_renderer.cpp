@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "boldray/backends/cpu/reference_renderer.h"
+#include "boldray/backends/cpu/reference_stages.h"
 #include "boldray/volume/bricked_volume.h"
 
 namespace boldray::cpu {
@@ -77,13 +78,41 @@ double maxMagnitude(const MacrocellGrid& g, std::size_t c) {
   return std::max(std::abs(double(g.minValue[c])), std::abs(double(g.maxValue[c])));
 }
 
+/// The maximum intensity projection of the activity over a tile, blended over what the kernel
+/// drew there (or the background). Scalar: the functional box is small, and this is the
+/// reference's own code, so both renderers agree exactly on it.
+void projectActivity(const Scene& scene, const RenderParams& params, const CameraFrame& camera,
+                     const tbb::blocked_range2d<int>& tile, Frame& frame) {
+  const bool overKernel = params.mode != RenderMode::Functional;
+  for (int y = tile.rows().begin(); y < tile.rows().end(); ++y)
+    for (int x = tile.cols().begin(); x < tile.cols().end(); ++x) {
+      float* p = frame.pixel(x, y);
+      // Undo the background to get back the ray's own associated colour.
+      const double transmit = overKernel ? 1.0 - p[3] : 1.0;
+      Accumulator acc;
+      if (overKernel) {
+        acc.r = p[0] - transmit * params.background.r;
+        acc.g = p[1] - transmit * params.background.g;
+        acc.b = p[2] - transmit * params.background.b;
+        acc.alpha = p[3];
+      }
+      const Ray ray = camera.rayThroughPixel(x + 0.5, y + 0.5);
+      blendMaximum(acc, scene.functional, maximumActivity(scene, params, ray));
+      const double left = 1.0 - acc.alpha;
+      p[0] = static_cast<float>(acc.r + left * params.background.r);
+      p[1] = static_cast<float>(acc.g + left * params.background.g);
+      p[2] = static_cast<float>(acc.b + left * params.background.b);
+      p[3] = static_cast<float>(acc.alpha);
+    }
+}
+
 }  // namespace
 
 struct FastRenderer::Cache {
   BrickedVolume anatomyBricks;
   std::uint64_t anatomyBricksKey = 0;
-  LutKey anatomyKey, functionalKey;
-  KernelLut anatomyLut, functionalLut;
+  LutKey anatomyKey, functionalKey, negativeKey;
+  KernelLut anatomyLut, functionalLut, negativeLut;
   // Grids built here when the scene brings none.
   MacrocellGrid ownAnatomyCells, ownActivityCells;
   std::uint64_t ownAnatomyKey = 0;
@@ -104,8 +133,13 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
   KernelScene k;
   k.mode = params.mode;
   k.anatomyOn = !functionalMode && scene.anatomy.volume;
+  // A maximum intensity projection of the activity is a pass of its own, after the kernel.
+  const bool projected = scene.functional.projection == Projection::Maximum &&
+                         params.mode != RenderMode::Structural && scene.functional.current &&
+                         scene.functional.baseline;
   k.functionalOn = params.mode != RenderMode::Structural && scene.functional.current &&
-                   scene.functional.baseline;
+                   scene.functional.baseline && !projected;
+  k.clip = &params;
   const Volume* box = functionalMode ? scene.functional.current : scene.anatomy.volume;
   if (!box) {  // nothing to draw: background
     for (int y = 0; y < frame.height; ++y)
@@ -169,6 +203,16 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
     k.baseline = kernelVolume(func.baseline);
     k.difference = kernelVolume(func.difference);
     k.threshold = static_cast<float>(func.threshold);
+    if (func.negativeColormap) {
+      const LutKey negative{nullptr, func.negativeColormap, func.opacityScale, stepRatio};
+      if (!(negative == c.negativeKey)) {
+        buildLut(c.negativeLut, *func.negativeColormap, stepRatio,
+                 [&](double m) { return func.opacityScale * m; });
+        c.negativeKey = negative;
+      }
+      k.negativeLut = &c.negativeLut;
+      k.negativeThreshold = static_cast<float>(func.negativeThreshold);
+    }
     k.magnitudeToLut = static_cast<float>((kLutEntries - 1) / func.maxMagnitude);
     k.functionalLut = &c.functionalLut;
   }
@@ -195,7 +239,11 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
     const bool anatomyShows = k.anatomyOn && anat.opacityScale > 0;
     const bool activityShows = k.functionalOn && func.opacityScale > 0;
     auto activityVisible = [&](std::size_t cell) {
-      return activityShows && maxMagnitude(*activityCells, cell) >= func.threshold &&
+      if (!activityShows) return false;
+      const double lo = activityCells->minValue[cell], hi = activityCells->maxValue[cell];
+      if (func.negativeColormap)  // each sign against its own threshold
+        return (hi > 0 && hi >= func.threshold) || (lo < 0 && -lo >= func.negativeThreshold);
+      return maxMagnitude(*activityCells, cell) >= func.threshold &&
              maxMagnitude(*activityCells, cell) > 0;
     };
     const MacrocellGrid& marching = functionalMode ? *activityCells : *anatomyCells;
@@ -261,11 +309,14 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
 
   std::atomic<std::int64_t> samples{0};
   k.sampleCounter = &samples;
+  const bool kernelDraws = k.anatomyOn || k.functionalOn;
   tbb::parallel_for(
       tbb::blocked_range2d<int>(0, frame.height, kTileSize, 0, frame.width, kTileSize),
       [&](const tbb::blocked_range2d<int>& tile) {
-        renderTile(k, tile.cols().begin(), tile.rows().begin(), tile.cols().end(),
-                   tile.rows().end(), frame);
+        if (kernelDraws)
+          renderTile(k, tile.cols().begin(), tile.rows().begin(), tile.cols().end(),
+                     tile.rows().end(), frame);
+        if (projected) projectActivity(scene, params, k.camera, tile, frame);
       });
   lastSamples_ = samples.load();
 }

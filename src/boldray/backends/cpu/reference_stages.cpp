@@ -70,9 +70,11 @@ ClassifiedSample classifyStructural(const StructuralLayer& layer, double value,
 
 ClassifiedSample classifyFunctional(const FunctionalLayer& layer, double activity) {
   const double magnitude = std::abs(activity);
-  if (!(magnitude >= layer.threshold) || magnitude == 0) return {};
+  const bool negative = layer.negativeColormap && activity < 0;
+  const double threshold = negative ? layer.negativeThreshold : layer.threshold;
+  if (!(magnitude >= threshold) || magnitude == 0) return {};
   const double m = std::min(1.0, magnitude / layer.maxMagnitude);
-  return {layer.opacityScale * m, layer.colormap->lookup(m)};
+  return {layer.opacityScale * m, (negative ? layer.negativeColormap : layer.colormap)->lookup(m)};
 }
 
 void composite(Accumulator& acc, const Rgb& premultiplied, double alpha) {
@@ -99,11 +101,16 @@ Accumulator marchRay(const Scene& scene, const RenderParams& params, const Ray& 
   const double stepMm = params.stepVoxels * spacingSource->grid.minSpacingMm();
   const double stepRatio = params.opacityCorrection ? params.stepVoxels : 1.0;
   const bool anatomyOn = params.mode != RenderMode::Functional;
-  const bool functionalOn = params.mode != RenderMode::Structural;
+  // A maximum intensity projection of the activity is taken separately (see castRay).
+  const bool functionalOn = params.mode != RenderMode::Structural &&
+                            scene.functional.projection == Projection::Composite;
+  if (!anatomyOn && !functionalOn) return acc;
+  const SampleWindow clip = clipSamples(params, ray, seg.tEnterMm + 0.5 * stepMm, stepMm);
 
   // Samples at the middle of each step: t = tEnter + (k + ½)·step.
   const std::int64_t samples = sampleCount(seg, stepMm);
   for (std::int64_t k = 0; k < samples; ++k) {
+    if (!clip.keeps(k)) continue;
     const double t = seg.tEnterMm + (static_cast<double>(k) + 0.5) * stepMm;
     const Vec3 posWorld = ray.originWorld + ray.directionWorld * t;
     const Resampled s = resample(scene, params.mode, posWorld);
@@ -130,8 +137,46 @@ Accumulator marchRay(const Scene& scene, const RenderParams& params, const Ray& 
 
 }  // namespace
 
+double maximumActivity(const Scene& scene, const RenderParams& params, const Ray& ray) {
+  const FunctionalLayer& f = scene.functional;
+  if (params.mode == RenderMode::Structural || !f.current || !f.baseline) return 0;
+  const RaySegment seg = setupRay(ray, f.current->grid);
+  if (!seg.hit) return 0;
+  const Volume* spacingSource = scene.anatomy.volume ? scene.anatomy.volume : f.current;
+  const double stepMm = params.stepVoxels * spacingSource->grid.minSpacingMm();
+  const SampleWindow clip = clipSamples(params, ray, seg.tEnterMm + 0.5 * stepMm, stepMm);
+  // The largest activity of each sign, then whichever of the two shows more.
+  double highest = 0, lowest = 0;
+  const std::int64_t samples = sampleCount(seg, stepMm);
+  for (std::int64_t k = 0; k < samples; ++k) {
+    if (!clip.keeps(k)) continue;
+    const double t = seg.tEnterMm + (static_cast<double>(k) + 0.5) * stepMm;
+    const double a = resample(scene, RenderMode::Functional, ray.originWorld + ray.directionWorld * t)
+                         .activity;
+    highest = std::max(highest, a);
+    lowest = std::min(lowest, a);
+  }
+  const double positive = classifyFunctional(f, highest).alpha;
+  const double negative = classifyFunctional(f, lowest).alpha;
+  if (positive == 0 && negative == 0) return 0;
+  return positive >= negative ? highest : lowest;
+}
+
+void blendMaximum(Accumulator& acc, const FunctionalLayer& layer, double activity) {
+  const ClassifiedSample c = classifyFunctional(layer, activity);
+  if (c.alpha <= 0) return;
+  const double a = std::min(c.alpha, 1.0), keep = 1 - a;
+  acc.r = a * c.colour.r + keep * acc.r;
+  acc.g = a * c.colour.g + keep * acc.g;
+  acc.b = a * c.colour.b + keep * acc.b;
+  acc.alpha = a + keep * acc.alpha;
+}
+
 Accumulator castRay(const Scene& scene, const RenderParams& params, const Ray& ray) {
-  return marchRay(scene, params, ray, [](double, const Accumulator&) {});
+  Accumulator acc = marchRay(scene, params, ray, [](double, const Accumulator&) {});
+  if (scene.functional.projection == Projection::Maximum)
+    blendMaximum(acc, scene.functional, maximumActivity(scene, params, ray));
+  return acc;
 }
 
 std::optional<double> pickDepthMm(const Scene& scene, const RenderParams& params, const Ray& ray) {

@@ -56,6 +56,13 @@ struct Accumulator {
 /// C += (1 − A)·c, A += (1 − A)·α (paper, eq. 1–2).
 void composite(Accumulator& acc, const Rgb& premultiplied, double alpha);
 
+/// Maximum intensity projection of the activity along `ray` (inside the functional box and the
+/// clip planes): the largest positive or most negative activity, whichever classifies more
+/// opaque; 0 when neither shows.
+double maximumActivity(const Scene& scene, const RenderParams& params, const Ray& ray);
+/// Blends a projected activity over what the ray composited: C = α·c + (1 − α)·C.
+void blendMaximum(Accumulator& acc, const FunctionalLayer& layer, double activity);
+
 /// The whole pipeline for one ray.
 Accumulator castRay(const Scene& scene, const RenderParams& params, const Ray& ray);
 

@@ -1,0 +1,307 @@
+#include "boldray/volume/activity.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "boldray/volume/statistics.h"
+
+namespace boldray {
+namespace {
+
+bool inRestBlock(double seconds, double rest, double task, double offset) {
+  if (seconds < offset) return true;  // before the first block: nothing has happened yet
+  const double phase = std::fmod(seconds - offset, rest + task);
+  return phase < rest;
+}
+
+/// Indices of the volumes the baseline of time point `t` averages.
+std::vector<std::int64_t> baselineVolumesOf(const ActivitySpec& spec, std::int64_t n,
+                                            std::int64_t t) {
+  std::vector<std::int64_t> picks;
+  switch (spec.baseline) {
+    case BaselineKind::FirstVolumes:
+      for (std::int64_t i = 0; i < std::clamp<std::int64_t>(spec.baselineVolumes, 1, n); ++i)
+        picks.push_back(i);
+      break;
+    case BaselineKind::RestBlocks:
+      for (std::int64_t i = 0; i < n; ++i)
+        if (spec.rest[static_cast<std::size_t>(i)]) picks.push_back(i);
+      break;
+    case BaselineKind::Rolling: {
+      const std::int64_t w = std::max(1, spec.rollingWindow);
+      for (std::int64_t i = std::max<std::int64_t>(0, t - w); i < t; ++i) picks.push_back(i);
+      if (picks.empty()) picks.push_back(0);  // the first volume is its own baseline
+      break;
+    }
+  }
+  return picks;
+}
+
+/// Mean and σ over `picks` of every voxel.
+void meanAndSigma(const std::vector<Volume>& v, const std::vector<std::int64_t>& picks,
+                  std::vector<double>& mean, std::vector<double>& sigma) {
+  const std::size_t voxels = v.front().voxels.size();
+  mean.assign(voxels, 0);
+  sigma.assign(voxels, 0);
+  for (std::int64_t p : picks)
+    for (std::size_t i = 0; i < voxels; ++i) mean[i] += v[static_cast<std::size_t>(p)].voxels[i];
+  const double count = static_cast<double>(picks.size());
+  for (double& m : mean) m /= count;
+  if (picks.size() < 2) return;
+  for (std::int64_t p : picks)
+    for (std::size_t i = 0; i < voxels; ++i) {
+      const double d = v[static_cast<std::size_t>(p)].voxels[i] - mean[i];
+      sigma[i] += d * d;
+    }
+  for (double& s : sigma) s = std::sqrt(s / (count - 1));
+}
+
+}  // namespace
+
+bool ActivitySpec::isPaperDifference() const {
+  return baseline == BaselineKind::FirstVolumes && measure == ActivityMeasure::Difference &&
+         smoothing == TemporalSmoothing::None;
+}
+
+std::vector<bool> restFromBlocks(std::int64_t n, double tr, double rest, double task,
+                                 double offset, double lag) {
+  if (!(rest > 0) || !(task > 0) || !(tr > 0))
+    throw Error("--blocks: the rest and task durations and the TR must be positive");
+  std::vector<bool> flags(static_cast<std::size_t>(n));
+  for (std::int64_t t = 0; t < n; ++t) {
+    const double s = static_cast<double>(t) * tr;
+    flags[static_cast<std::size_t>(t)] =
+        inRestBlock(s, rest, task, offset) && inRestBlock(std::max(0.0, s - lag), rest, task, offset);
+  }
+  return flags;
+}
+
+std::vector<bool> restFromEventsTsv(const std::string& path, std::int64_t n, double tr,
+                                    double lag) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open the events file");
+  if (!(tr > 0)) throw Error(path + ": the run has no TR, so event times cannot be placed");
+  std::string line;
+  if (!std::getline(in, line)) throw Error(path + ": empty (expected a header line)");
+  std::vector<std::string> columns;
+  {
+    std::istringstream header(line);
+    for (std::string c; std::getline(header, c, '\t');) {
+      while (!c.empty() && (c.back() == '\r' || c.back() == ' ')) c.pop_back();
+      columns.push_back(c);
+    }
+  }
+  const auto column = [&](const char* name) {
+    const auto it = std::find(columns.begin(), columns.end(), name);
+    if (it == columns.end())
+      throw Error(path + ": no '" + name + "' column (BIDS events.tsv needs onset and duration)");
+    return static_cast<std::size_t>(it - columns.begin());
+  };
+  const std::size_t onsetColumn = column("onset"), durationColumn = column("duration");
+  std::vector<bool> flags(static_cast<std::size_t>(n), true);
+  for (int lineNo = 2; std::getline(in, line); ++lineNo) {
+    if (line.empty() || line == "\r") continue;
+    std::vector<std::string> cells;
+    std::istringstream row(line);
+    for (std::string c; std::getline(row, c, '\t');) cells.push_back(c);
+    double onset = 0, duration = 0;
+    try {
+      onset = std::stod(cells.at(onsetColumn));
+      duration = std::stod(cells.at(durationColumn));
+    } catch (const std::exception&) {
+      throw Error(path + ":" + std::to_string(lineNo) + ": onset and duration must be numbers");
+    }
+    if (!(duration >= 0))
+      throw Error(path + ":" + std::to_string(lineNo) + ": duration must not be negative");
+    for (std::int64_t t = 0; t < n; ++t) {
+      const double s = static_cast<double>(t) * tr;
+      if (s >= onset && s < onset + duration + lag) flags[static_cast<std::size_t>(t)] = false;
+    }
+  }
+  return flags;
+}
+
+void smoothOverTime(std::vector<Volume>& series, TemporalSmoothing kind, double width) {
+  if (kind == TemporalSmoothing::None || series.size() < 2) return;
+  // Kernel weights over offsets −r..r.
+  std::vector<double> weights;
+  if (kind == TemporalSmoothing::MovingAverage) {
+    const int r = std::max(0, static_cast<int>(std::lround(width)) / 2);
+    weights.assign(static_cast<std::size_t>(2 * r + 1), 1.0);
+  } else {
+    const double sigma = std::max(width, 1e-3) / 2.3548;  // FWHM → σ
+    const int r = std::max(1, static_cast<int>(std::ceil(3 * sigma)));
+    for (int o = -r; o <= r; ++o) weights.push_back(std::exp(-0.5 * o * o / (sigma * sigma)));
+  }
+  const int r = static_cast<int>(weights.size() / 2);
+  const auto n = static_cast<std::int64_t>(series.size());
+  const std::size_t voxels = series.front().voxels.size();
+  std::vector<float> course(static_cast<std::size_t>(n));
+  for (std::size_t i = 0; i < voxels; ++i) {
+    for (std::int64_t t = 0; t < n; ++t)
+      course[static_cast<std::size_t>(t)] = series[static_cast<std::size_t>(t)].voxels[i];
+    for (std::int64_t t = 0; t < n; ++t) {
+      double sum = 0, weight = 0;
+      for (int o = -r; o <= r; ++o) {
+        const std::int64_t s = t + o;
+        if (s < 0 || s >= n) continue;
+        const double w = weights[static_cast<std::size_t>(o + r)];
+        sum += w * course[static_cast<std::size_t>(s)];
+        weight += w;
+      }
+      series[static_cast<std::size_t>(t)].voxels[i] = static_cast<float>(sum / weight);
+    }
+  }
+}
+
+std::vector<Volume> computeActivity(FunctionalSeries& series, const ActivitySpec& spec) {
+  const std::int64_t n = series.timePoints();
+  if (spec.baseline == BaselineKind::RestBlocks) {
+    if (spec.rest.size() != static_cast<std::size_t>(n))
+      throw Error("rest blocks: " + std::to_string(spec.rest.size()) + " flags for " +
+                  std::to_string(n) + " time points");
+    if (std::none_of(spec.rest.begin(), spec.rest.end(), [](bool r) { return r; }))
+      throw Error("rest blocks: no time point of the run is rest");
+  }
+  std::vector<Volume> values;
+  values.reserve(static_cast<std::size_t>(n));
+  for (std::int64_t t = 0; t < n; ++t) values.push_back(series.volumeAt(t));
+  smoothOverTime(values, spec.smoothing, spec.smoothingWidth);
+
+  const std::size_t voxels = values.front().voxels.size();
+  std::vector<double> mean, sigma;
+  std::vector<std::uint8_t> brain(voxels, 1);
+  const bool fixedBaseline = spec.baseline != BaselineKind::Rolling;
+  if (fixedBaseline) meanAndSigma(values, baselineVolumesOf(spec, n, 0), mean, sigma);
+  if (spec.measure != ActivityMeasure::Difference) {
+    if (spec.measure == ActivityMeasure::ZScore && fixedBaseline &&
+        baselineVolumesOf(spec, n, 0).size() < 2)
+      throw Error("z-score needs a baseline of at least 2 volumes (its spread)");
+    std::vector<double> m0, s0;
+    meanAndSigma(values, baselineVolumesOf(spec, n, std::min<std::int64_t>(n - 1, 10)), m0, s0);
+    std::vector<float> asFloat(m0.begin(), m0.end());
+    const double top[1] = {0.98};
+    const double level = 0.2 * percentilesOfNonZero(asFloat, top)[0];
+    for (std::size_t i = 0; i < voxels; ++i) brain[i] = m0[i] > level && m0[i] > 0;
+  }
+
+  std::vector<Volume> activity(static_cast<std::size_t>(n));
+  for (std::int64_t t = 0; t < n; ++t) {
+    if (!fixedBaseline) meanAndSigma(values, baselineVolumesOf(spec, n, t), mean, sigma);
+    Volume& a = activity[static_cast<std::size_t>(t)];
+    a.grid = series.grid();
+    a.voxels.resize(voxels);
+    const Volume& v = values[static_cast<std::size_t>(t)];
+    for (std::size_t i = 0; i < voxels; ++i) {
+      const double d = v.voxels[i] - mean[i];
+      double out = d;
+      if (spec.measure == ActivityMeasure::PercentChange)
+        out = brain[i] ? 100.0 * d / mean[i] : 0.0;
+      else if (spec.measure == ActivityMeasure::ZScore)
+        out = brain[i] && sigma[i] > 1e-6 * std::abs(mean[i]) && sigma[i] > 0 ? d / sigma[i] : 0.0;
+      a.voxels[i] = std::isfinite(out) ? static_cast<float>(out) : 0.0f;
+    }
+  }
+  return activity;
+}
+
+Volume baselineVolume(FunctionalSeries& series, const ActivitySpec& spec) {
+  const std::int64_t n = series.timePoints();
+  const std::vector<std::int64_t> picks = baselineVolumesOf(
+      spec, n, spec.baseline == BaselineKind::Rolling ? std::min<std::int64_t>(n, spec.rollingWindow) : 0);
+  Volume mean;
+  mean.grid = series.grid();
+  std::vector<double> sum(static_cast<std::size_t>(series.grid().voxelCount()), 0.0);
+  for (std::int64_t p : picks) {
+    const Volume& v = series.volumeAt(p);
+    for (std::size_t i = 0; i < sum.size(); ++i) sum[i] += v.voxels[i];
+  }
+  mean.voxels.resize(sum.size());
+  for (std::size_t i = 0; i < sum.size(); ++i)
+    mean.voxels[i] = static_cast<float>(sum[i] / static_cast<double>(picks.size()));
+  return mean;
+}
+
+std::vector<std::int64_t> labelClusters(const std::vector<std::uint8_t>& mask,
+                                        const std::array<std::int64_t, 3>& d, int connectivity,
+                                        std::vector<std::int32_t>& labels) {
+  if (connectivity != 6 && connectivity != 18 && connectivity != 26)
+    throw Error("cluster connectivity must be 6, 18 or 26, not " + std::to_string(connectivity));
+  std::vector<std::array<int, 3>> offsets;
+  for (int z = -1; z <= 1; ++z)
+    for (int y = -1; y <= 1; ++y)
+      for (int x = -1; x <= 1; ++x) {
+        const int order = std::abs(x) + std::abs(y) + std::abs(z);
+        if (order == 0 || (connectivity == 6 && order > 1) || (connectivity == 18 && order > 2))
+          continue;
+        offsets.push_back({x, y, z});
+      }
+  labels.assign(mask.size(), 0);
+  std::vector<std::int64_t> sizes{0};  // label 0 = background
+  std::vector<std::int64_t> stack;
+  for (std::size_t seed = 0; seed < mask.size(); ++seed) {
+    if (!mask[seed] || labels[seed]) continue;
+    const auto label = static_cast<std::int32_t>(sizes.size());
+    std::int64_t size = 0;
+    stack.assign(1, static_cast<std::int64_t>(seed));
+    labels[seed] = label;
+    while (!stack.empty()) {  // flood fill with an explicit stack: no recursion depth limit
+      const std::int64_t i = stack.back();
+      stack.pop_back();
+      ++size;
+      const std::int64_t x = i % d[0], y = i / d[0] % d[1], z = i / (d[0] * d[1]);
+      for (const auto& o : offsets) {
+        const std::int64_t nx = x + o[0], ny = y + o[1], nz = z + o[2];
+        if (nx < 0 || ny < 0 || nz < 0 || nx >= d[0] || ny >= d[1] || nz >= d[2]) continue;
+        const std::int64_t j = nx + d[0] * (ny + d[1] * nz);
+        if (mask[static_cast<std::size_t>(j)] && !labels[static_cast<std::size_t>(j)]) {
+          labels[static_cast<std::size_t>(j)] = label;
+          stack.push_back(j);
+        }
+      }
+    }
+    sizes.push_back(size);
+  }
+  return sizes;
+}
+
+void removeSmallClusters(std::vector<Volume>& activity, double positive, double negative,
+                         const ClusterSpec& spec) {
+  if (spec.minVoxels <= 1 || activity.empty()) return;
+  const auto& dims = activity.front().grid.dims;
+  const std::size_t voxels = activity.front().voxels.size();
+  std::vector<std::int32_t> labels;
+  for (int sign : {+1, -1}) {
+    auto supra = [&](float a) { return sign > 0 ? a >= positive && a > 0 : a <= -negative && a < 0; };
+    std::vector<std::uint8_t> mask(voxels);
+    auto clear = [&](Volume& v, const std::vector<std::int64_t>& sizes) {
+      for (std::size_t i = 0; i < voxels; ++i)
+        if (supra(v.voxels[i]) && (!labels[i] || sizes[static_cast<std::size_t>(labels[i])] <
+                                                     spec.minVoxels))
+          v.voxels[i] = 0;
+    };
+    if (spec.wholeRun) {
+      for (const Volume& v : activity)
+        for (std::size_t i = 0; i < voxels; ++i) mask[i] = mask[i] || supra(v.voxels[i]);
+      const auto sizes = labelClusters(mask, dims, spec.connectivity, labels);
+      for (Volume& v : activity) clear(v, sizes);
+    } else {
+      for (Volume& v : activity) {
+        for (std::size_t i = 0; i < voxels; ++i) mask[i] = supra(v.voxels[i]);
+        clear(v, labelClusters(mask, dims, spec.connectivity, labels));
+      }
+    }
+  }
+}
+
+void interpolateVolumes(const Volume& before, const Volume& after, double fraction, Volume& out) {
+  out.grid = before.grid;
+  out.voxels.resize(before.voxels.size());
+  const auto f = static_cast<float>(fraction);
+  for (std::size_t i = 0; i < before.voxels.size(); ++i)
+    out.voxels[i] = before.voxels[i] + f * (after.voxels[i] - before.voxels[i]);
+}
+
+}  // namespace boldray

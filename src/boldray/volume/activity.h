@@ -1,0 +1,87 @@
+#pragma once
+// Activity beyond the paper's "current − first volume": which volumes form the baseline (the
+// first N, the rest blocks of a design, or a rolling window), how activity is measured (raw
+// difference, percent signal change, z-score against the baseline's spread), temporal
+// smoothing, cluster-size thresholds, statistical maps, and interpolation between time points.
+// Everything here is computed once at load into one activity volume per time point, so that
+// playback stays a pointer change.
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "boldray/volume/functional_series.h"
+
+namespace boldray {
+
+enum class BaselineKind {
+  FirstVolumes,  ///< mean of the first N volumes (N = 1: the paper)
+  RestBlocks,    ///< mean of the volumes marked rest (block design or events.tsv)
+  Rolling,       ///< mean of the W volumes before each time point
+};
+
+enum class ActivityMeasure {
+  Difference,     ///< value − baseline (the paper)
+  PercentChange,  ///< 100 · (value − baseline) / baseline
+  ZScore,         ///< (value − baseline) / σ of the baseline volumes
+};
+
+enum class TemporalSmoothing { None, MovingAverage, Gaussian };
+
+struct ActivitySpec {
+  BaselineKind baseline = BaselineKind::FirstVolumes;
+  int baselineVolumes = 1;    ///< FirstVolumes: N
+  std::vector<bool> rest;     ///< RestBlocks: one flag per time point
+  int rollingWindow = 10;     ///< Rolling: W volumes
+  ActivityMeasure measure = ActivityMeasure::Difference;
+  TemporalSmoothing smoothing = TemporalSmoothing::None;
+  double smoothingWidth = 3;  ///< moving average: window in volumes; Gaussian: FWHM in volumes
+  /// True for what the paper does (first-volume difference, no smoothing): the renderer can then
+  /// subtract per sample and nothing needs precomputing.
+  bool isPaperDifference() const;
+};
+
+/// Rest flags of a block design: blocks of `restSeconds` rest and `taskSeconds` task
+/// alternating from `offsetSeconds` (rest first). A volume counts as rest only when it and the
+/// moment `lagSeconds` before it are both in rest, so the haemodynamic tail of a task block is
+/// not taken for baseline.
+std::vector<bool> restFromBlocks(std::int64_t timePoints, double trSeconds, double restSeconds,
+                                 double taskSeconds, double offsetSeconds, double lagSeconds = 6);
+/// Rest flags from a BIDS events.tsv (columns onset and duration, seconds): a volume is rest
+/// when no event (extended by `lagSeconds`) covers it. Throws an Error naming the file and line.
+std::vector<bool> restFromEventsTsv(const std::string& path, std::int64_t timePoints,
+                                    double trSeconds, double lagSeconds = 6);
+
+/// Smooths every voxel's time course in place (edges renormalized, so a constant stays put).
+void smoothOverTime(std::vector<Volume>& series, TemporalSmoothing kind, double width);
+
+/// One activity volume per time point of `series` (every volume read once). Voxels whose
+/// baseline is below a fifth of the brain's 98th percentile get 0 for percent change and
+/// z-score (outside the brain both are noise over nothing).
+std::vector<Volume> computeActivity(FunctionalSeries& series, const ActivitySpec& spec);
+
+/// The baseline volume the spec uses for display (for Rolling: the mean of the first W).
+Volume baselineVolume(FunctionalSeries& series, const ActivitySpec& spec);
+
+/// Cluster-size threshold: in each volume, supra-threshold voxels (activity ≥ positive or
+/// ≤ −negative, each sign on its own) in connected clusters of fewer than `minVoxels` voxels
+/// are set to 0. `connectivity` is 6 (faces), 18 (and edges) or 26 (and corners). With
+/// `wholeRun`, clusters are those of the union over time of each sign's supra-threshold voxels,
+/// and a voxel outside a large enough one is cleared at every time point.
+struct ClusterSpec {
+  int minVoxels = 0;
+  int connectivity = 26;
+  bool wholeRun = false;
+};
+void removeSmallClusters(std::vector<Volume>& activity, double positiveThreshold,
+                         double negativeThreshold, const ClusterSpec& spec);
+/// Sizes of the clusters of `mask` (x fastest in `dims`), one label per voxel (0 = none).
+std::vector<std::int64_t> labelClusters(const std::vector<std::uint8_t>& mask,
+                                        const std::array<std::int64_t, 3>& dims, int connectivity,
+                                        std::vector<std::int32_t>& labels);
+
+/// Activity at fractional time `t` ∈ [0, n − 1]: linear between the two nearest time points.
+void interpolateVolumes(const Volume& before, const Volume& after, double fraction, Volume& out);
+
+}  // namespace boldray
