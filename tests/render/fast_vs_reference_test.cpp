@@ -32,6 +32,26 @@ Pair loadPair(const std::string& anatPath, const std::string& funcPath) {
   return p;
 }
 
+/// The limits: max |Δ| ≤ 2/255 per channel, mean |Δ| ≤ 0.25/255, on a picture.
+void expectSamePicture(Renderer& reference, Renderer& fast, const Scene& s, const OrbitCamera& cam,
+                       const RenderParams& p, const std::string& where) {
+  Frame a(96, 96), b(96, 96);
+  reference.render(s, cam, p, a);
+  fast.render(s, cam, p, b);
+  double worst = 0, sum = 0, lit = 0;
+  for (std::size_t i = 0; i < a.rgba.size(); ++i) {
+    if (i % 4 == 3) continue;
+    const double d = std::abs(std::clamp(a.rgba[i], 0.f, 1.f) - std::clamp(b.rgba[i], 0.f, 1.f));
+    worst = std::max(worst, d);
+    sum += d;
+    lit += a.rgba[i] > 0.02;
+  }
+  const double mean = sum / (a.rgba.size() * 0.75);
+  EXPECT_LE(worst * 255, 2.0) << where;
+  EXPECT_LE(mean * 255, 0.25) << where;
+  EXPECT_GT(lit, 50) << where << ": the comparison needs a picture";
+}
+
 void compareAll(Pair& pair, std::int64_t time, const std::string& label) {
   test::TestScene t;
   t.link();
@@ -65,25 +85,10 @@ void compareAll(Pair& pair, std::int64_t time, const std::string& label) {
           RenderParams p;
           p.mode = mode;
           p.stepVoxels = step;
-          Frame a(96, 96), b(96, 96);
-          reference.render(s, cam, p, a);
-          fast.render(s, cam, p, b);
-          double worst = 0, sum = 0, lit = 0;
-          for (std::size_t i = 0; i < a.rgba.size(); ++i) {
-            if (i % 4 == 3) continue;
-            const double d =
-                std::abs(std::clamp(a.rgba[i], 0.f, 1.f) - std::clamp(b.rgba[i], 0.f, 1.f));
-            worst = std::max(worst, d);
-            sum += d;
-            lit += a.rgba[i] > 0.02;
-          }
-          const double mean = sum / (a.rgba.size() * 0.75);
           const std::string where = label + " " + std::string(renderModeName(mode)) + " step " +
                                     std::to_string(step) + " azimuth " + std::to_string(view[0]) +
                                     (useDifference ? " difference volume" : "");
-          EXPECT_LE(worst * 255, 2.0) << where;
-          EXPECT_LE(mean * 255, 0.25) << where;
-          EXPECT_GT(lit, 50) << where << ": the comparison needs a picture";
+          expectSamePicture(reference, fast, s, cam, p, where);
         }
 }
 
@@ -98,6 +103,48 @@ TEST(FastVsReference, SynthDatasetLittleEndian) {
   ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
   Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
   compareAll(p, 35, "synth");
+}
+
+TEST(FastVsReference, PlusMinusClipPlanesCutawayAndMip) {
+  const std::string dir = test::scratchDir("synth_features");
+  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
+  Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
+  test::TestScene t;
+  t.link();
+  Scene& s = t.scene;
+  Colormap hot = loadColormap("hot"), cool = loadColormap("cool");
+  s.anatomy.volume = &p.anatomy;
+  s.anatomy.window = defaultWindow(p.anatomy, 0, 0);
+  s.anatomy.opacityScale = 0.08;
+  s.functional.current = &p.run->volumeAt(35);
+  s.functional.baseline = &p.baseline;
+  s.functional.colormap = &hot;
+  s.functional.negativeColormap = &cool;
+  s.functional.threshold = p.activity.threshold;
+  s.functional.negativeThreshold = 0.8 * p.activity.threshold;
+  s.functional.maxMagnitude = p.activity.maxMagnitude;
+  s.functional.opacityScale = 0.6;
+  cpu::ReferenceRenderer reference;
+  cpu::FastRenderer fast;
+  OrbitCamera cam = OrbitCamera::fitting(p.anatomy.grid, 1.0);
+  cam.azimuthDeg = 135;
+  cam.elevationDeg = 25;
+  cam.zoom = 1.3;
+  const Vec3 centre = p.anatomy.grid.centreWorld();
+  const ClipPlane sagittal{{1, 0, 0}, centre.x + 5};
+  const ClipPlane axial{normalize({0.2, 0.1, 1}), dot(normalize({0.2, 0.1, 1}), centre)};
+  for (RenderMode mode : {RenderMode::Functional, RenderMode::Combined})
+    for (int variant = 0; variant < 4; ++variant) {
+      RenderParams params;
+      params.mode = mode;
+      s.functional.projection = variant == 3 ? Projection::Maximum : Projection::Composite;
+      if (variant == 1) params.clipPlanes = {sagittal};
+      if (variant == 2) params.clipPlanes = {sagittal, axial}, params.cutaway = true;
+      if (variant == 3) params.clipPlanes = {axial};
+      const char* names[] = {"plus/minus", "clip plane", "cutaway", "MIP with a clip plane"};
+      expectSamePicture(reference, fast, s, cam, params,
+                        std::string(renderModeName(mode)) + " " + names[variant]);
+    }
 }
 
 TEST(FastVsReference, SkippingChangesNothing) {

@@ -36,16 +36,23 @@ SampleWindow clipSamples(const RenderParams& params, const Ray& ray, double tFir
   w.keepInside = !params.cutaway;
   for (const ClipPlane& p : params.clipPlanes) {
     const double b = dot(p.normalWorld, ray.directionWorld) * stepMm;
-    const double a = dot(p.normalWorld, ray.originWorld + ray.directionWorld * tFirstMm) - p.offsetMm;
+    const double a =
+        dot(p.normalWorld, ray.originWorld + ray.directionWorld * tFirstMm) - p.offsetMm;
     const double root = b != 0 ? -a / b : 0;
     if (!params.cutaway) {  // keep s ≤ 0
-      if (b > 0) w.last = std::min(w.last, toIndex(std::floor(root)));
-      else if (b < 0) w.first = std::max(w.first, toIndex(std::ceil(root)));
-      else if (a > 0) w.first = kMax, w.last = kMin;  // parallel, on the removed side
-    } else {  // remove s > 0
-      if (b > 0) w.first = std::max(w.first, toIndex(std::floor(root)) + 1);
-      else if (b < 0) w.last = std::min(w.last, toIndex(std::ceil(root)) - 1);
-      else if (a <= 0) w.first = kMax, w.last = kMin;  // parallel, on the kept side: cuts nothing
+      if (b > 0)
+        w.last = std::min(w.last, toIndex(std::floor(root)));
+      else if (b < 0)
+        w.first = std::max(w.first, toIndex(std::ceil(root)));
+      else if (a > 0)
+        w.first = kMax, w.last = kMin;  // parallel, on the removed side
+    } else {                            // remove s > 0
+      if (b > 0)
+        w.first = std::max(w.first, toIndex(std::floor(root)) + 1);
+      else if (b < 0)
+        w.last = std::min(w.last, toIndex(std::ceil(root)) - 1);
+      else if (a <= 0)
+        w.first = kMax, w.last = kMin;  // parallel, on the kept side: cuts nothing
     }
   }
   return w;

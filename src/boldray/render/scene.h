@@ -5,8 +5,8 @@
 #include <array>
 #include <cstdint>
 #include <limits>
-#include <vector>
 #include <string_view>
+#include <vector>
 
 #include "boldray/appearance/colormap.h"
 #include "boldray/appearance/transfer_function.h"
@@ -42,8 +42,8 @@ enum class Projection { Composite, Maximum };
 
 /// The activity layer: activity = current − baseline, per world point.
 struct FunctionalLayer {
-  const Volume* current = nullptr;     ///< the time point being shown
-  const Volume* baseline = nullptr;    ///< same grid as `current`
+  const Volume* current = nullptr;   ///< the time point being shown
+  const Volume* baseline = nullptr;  ///< same grid as `current`
   /// Activity below this is transparent: |activity| with one colour map (the paper), positive
   /// activity when `negativeColormap` is set. +infinity hides that sign.
   double threshold = 0;

@@ -65,15 +65,15 @@ bool ActivitySpec::isPaperDifference() const {
          smoothing == TemporalSmoothing::None;
 }
 
-std::vector<bool> restFromBlocks(std::int64_t n, double tr, double rest, double task,
-                                 double offset, double lag) {
+std::vector<bool> restFromBlocks(std::int64_t n, double tr, double rest, double task, double offset,
+                                 double lag) {
   if (!(rest > 0) || !(task > 0) || !(tr > 0))
     throw Error("--blocks: the rest and task durations and the TR must be positive");
   std::vector<bool> flags(static_cast<std::size_t>(n));
   for (std::int64_t t = 0; t < n; ++t) {
     const double s = static_cast<double>(t) * tr;
-    flags[static_cast<std::size_t>(t)] =
-        inRestBlock(s, rest, task, offset) && inRestBlock(std::max(0.0, s - lag), rest, task, offset);
+    flags[static_cast<std::size_t>(t)] = inRestBlock(s, rest, task, offset) &&
+                                         inRestBlock(std::max(0.0, s - lag), rest, task, offset);
   }
   return flags;
 }
@@ -210,7 +210,8 @@ std::vector<Volume> computeActivity(FunctionalSeries& series, const ActivitySpec
 Volume baselineVolume(FunctionalSeries& series, const ActivitySpec& spec) {
   const std::int64_t n = series.timePoints();
   const std::vector<std::int64_t> picks = baselineVolumesOf(
-      spec, n, spec.baseline == BaselineKind::Rolling ? std::min<std::int64_t>(n, spec.rollingWindow) : 0);
+      spec, n,
+      spec.baseline == BaselineKind::Rolling ? std::min<std::int64_t>(n, spec.rollingWindow) : 0);
   Volume mean;
   mean.grid = series.grid();
   std::vector<double> sum(static_cast<std::size_t>(series.grid().voxelCount()), 0.0);
@@ -274,12 +275,14 @@ void removeSmallClusters(std::vector<Volume>& activity, double positive, double 
   const std::size_t voxels = activity.front().voxels.size();
   std::vector<std::int32_t> labels;
   for (int sign : {+1, -1}) {
-    auto supra = [&](float a) { return sign > 0 ? a >= positive && a > 0 : a <= -negative && a < 0; };
+    auto supra = [&](float a) {
+      return sign > 0 ? a >= positive && a > 0 : a <= -negative && a < 0;
+    };
     std::vector<std::uint8_t> mask(voxels);
     auto clear = [&](Volume& v, const std::vector<std::int64_t>& sizes) {
       for (std::size_t i = 0; i < voxels; ++i)
-        if (supra(v.voxels[i]) && (!labels[i] || sizes[static_cast<std::size_t>(labels[i])] <
-                                                     spec.minVoxels))
+        if (supra(v.voxels[i]) &&
+            (!labels[i] || sizes[static_cast<std::size_t>(labels[i])] < spec.minVoxels))
           v.voxels[i] = 0;
     };
     if (spec.wholeRun) {

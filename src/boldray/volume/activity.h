@@ -31,9 +31,9 @@ enum class TemporalSmoothing { None, MovingAverage, Gaussian };
 
 struct ActivitySpec {
   BaselineKind baseline = BaselineKind::FirstVolumes;
-  int baselineVolumes = 1;    ///< FirstVolumes: N
-  std::vector<bool> rest;     ///< RestBlocks: one flag per time point
-  int rollingWindow = 10;     ///< Rolling: W volumes
+  int baselineVolumes = 1;  ///< FirstVolumes: N
+  std::vector<bool> rest;   ///< RestBlocks: one flag per time point
+  int rollingWindow = 10;   ///< Rolling: W volumes
   ActivityMeasure measure = ActivityMeasure::Difference;
   TemporalSmoothing smoothing = TemporalSmoothing::None;
   double smoothingWidth = 3;  ///< moving average: window in volumes; Gaussian: FWHM in volumes

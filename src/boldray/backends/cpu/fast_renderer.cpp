@@ -217,7 +217,7 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
     k.functionalLut = &c.functionalLut;
   }
 
-  if (skipping_) {
+  if (skipping_ && (k.anatomyOn || k.functionalOn)) {
     // Value ranges: the scene's, or built here (anatomy once per volume, activity per frame).
     const MacrocellGrid* anatomyCells = anat.cells;
     if (k.anatomyOn && !anatomyCells) {

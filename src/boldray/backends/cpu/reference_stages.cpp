@@ -102,8 +102,8 @@ Accumulator marchRay(const Scene& scene, const RenderParams& params, const Ray& 
   const double stepRatio = params.opacityCorrection ? params.stepVoxels : 1.0;
   const bool anatomyOn = params.mode != RenderMode::Functional;
   // A maximum intensity projection of the activity is taken separately (see castRay).
-  const bool functionalOn = params.mode != RenderMode::Structural &&
-                            scene.functional.projection == Projection::Composite;
+  const bool functionalOn =
+      params.mode != RenderMode::Structural && scene.functional.projection == Projection::Composite;
   if (!anatomyOn && !functionalOn) return acc;
   const SampleWindow clip = clipSamples(params, ray, seg.tEnterMm + 0.5 * stepMm, stepMm);
 
@@ -151,8 +151,8 @@ double maximumActivity(const Scene& scene, const RenderParams& params, const Ray
   for (std::int64_t k = 0; k < samples; ++k) {
     if (!clip.keeps(k)) continue;
     const double t = seg.tEnterMm + (static_cast<double>(k) + 0.5) * stepMm;
-    const double a = resample(scene, RenderMode::Functional, ray.originWorld + ray.directionWorld * t)
-                         .activity;
+    const double a =
+        resample(scene, RenderMode::Functional, ray.originWorld + ray.directionWorld * t).activity;
     highest = std::max(highest, a);
     lowest = std::min(lowest, a);
   }

@@ -1,0 +1,181 @@
+// Rendering features beyond the paper, on analytic scenes and against the reference: a clip
+// plane removes exactly its half-space, a cutaway exactly its corner, the activity MIP is the
+// maximum along the ray, and ± activation takes each sign's own map and threshold.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "boldray/appearance/auto_defaults.h"
+#include "boldray/backends/cpu/fast_renderer.h"
+#include "boldray/backends/cpu/reference_renderer.h"
+#include "boldray/backends/cpu/reference_stages.h"
+#include "boldray/volume/functional_series.h"
+#include "render/render_fixtures.h"
+
+namespace boldray {
+namespace {
+
+constexpr int kSize = 41;
+
+/// A 21³ cube of value 1 at the origin, gray, clearly translucent.
+test::TestScene cubeScene() {
+  test::TestScene t;
+  t.anatomy = test::makeVolume(test::centredGrid(21), [](double, double, double) { return 1.0; });
+  t.link();
+  t.scene.anatomy.window = {0, 2};
+  t.scene.anatomy.opacityScale = 0.05;
+  return t;
+}
+
+/// The world x range a pixel's ray covers inside the cube.
+std::pair<double, double> rayRange(const Grid& g, const CameraFrame& f, int x, int y, int axis) {
+  const Ray ray = f.rayThroughPixel(x + 0.5, y + 0.5);
+  const cpu::RaySegment s = cpu::setupRay(ray, g);
+  if (!s.hit) return {1, -1};
+  const double a = (ray.originWorld + ray.directionWorld * s.tEnterMm)[axis];
+  const double b = (ray.originWorld + ray.directionWorld * s.tExitMm)[axis];
+  return {std::min(a, b), std::max(a, b)};
+}
+
+void expectHalfSpaceRemoved(Renderer& renderer) {
+  test::TestScene t = cubeScene();
+  const OrbitCamera camera = test::axisCamera();
+  RenderParams whole;
+  RenderParams clipped = whole;
+  clipped.clipPlanes = {{{1, 0, 0}, 0.0}};  // removes x > 0
+  const Frame a = test::renderWith(renderer, t.scene, camera, whole, kSize);
+  const Frame b = test::renderWith(renderer, t.scene, camera, clipped, kSize);
+  const CameraFrame f = cameraFrame(camera, kSize, kSize);
+  int removed = 0, kept = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      const auto [lo, hi] = rayRange(t.anatomy.grid, f, x, y, 0);
+      if (lo > hi) continue;
+      if (lo > 0.01) {  // the whole ray is on the removed side: background
+        EXPECT_EQ(b.pixel(x, y)[3], 0) << x << "," << y;
+        EXPECT_GT(a.pixel(x, y)[3], 0.1);
+        ++removed;
+      } else if (hi < -0.01) {  // wholly kept: exactly as without the plane
+        for (int c = 0; c < 4; ++c) EXPECT_EQ(a.pixel(x, y)[c], b.pixel(x, y)[c]) << x << "," << y;
+        ++kept;
+      } else if (lo < -0.5 && hi > 0.5) {  // crossing it well: partly removed
+        EXPECT_LT(b.pixel(x, y)[3], a.pixel(x, y)[3]) << x << "," << y;
+      }
+    }
+  EXPECT_GT(removed, 100);
+  EXPECT_GT(kept, 100);
+}
+
+TEST(ClipPlanes, OnePlaneRemovesExactlyItsHalfSpace) {
+  cpu::ReferenceRenderer reference;
+  cpu::FastRenderer fast;
+  expectHalfSpaceRemoved(reference);
+  expectHalfSpaceRemoved(fast);
+}
+
+TEST(ClipPlanes, CutawayRemovesOnlyWhereEveryPlaneRemoves) {
+  test::TestScene t = cubeScene();
+  const OrbitCamera camera = test::axisCamera();
+  RenderParams whole, cut;
+  cut.clipPlanes = {{{1, 0, 0}, 0.0}, {{0, 0, 1}, 0.0}};  // the corner x > 0 and z > 0
+  cut.cutaway = true;
+  for (Renderer* r :
+       std::initializer_list<Renderer*>{new cpu::ReferenceRenderer, new cpu::FastRenderer}) {
+    std::unique_ptr<Renderer> owner(r);
+    const Frame a = test::renderWith(*r, t.scene, camera, whole, kSize);
+    const Frame b = test::renderWith(*r, t.scene, camera, cut, kSize);
+    const CameraFrame f = cameraFrame(camera, kSize, kSize);
+    int removed = 0, kept = 0;
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x) {
+        const auto [xlo, xhi] = rayRange(t.anatomy.grid, f, x, y, 0);
+        const auto [zlo, zhi] = rayRange(t.anatomy.grid, f, x, y, 2);
+        if (xlo > xhi) continue;
+        if (xlo > 0.01 && zlo > 0.01) {
+          EXPECT_EQ(b.pixel(x, y)[3], 0) << r->name() << " " << x << "," << y;
+          ++removed;
+        } else if (xhi < -0.01 || zhi < -0.01) {
+          for (int c = 0; c < 4; ++c) EXPECT_EQ(a.pixel(x, y)[c], b.pixel(x, y)[c]);
+          ++kept;
+        }
+      }
+    EXPECT_GT(removed, 50) << r->name();
+    EXPECT_GT(kept, 150) << r->name();
+  }
+}
+
+TEST(Projection, ActivityMipIsTheMaximumAlongTheRay) {
+  // Activity at voxel centres only varies along y (the view axis), so the centre ray samples
+  // exactly the voxel values of its column (1 mm steps start half a step inside the box).
+  test::TestScene t;
+  const Grid g = test::centredGrid(21);
+  t.anatomy = test::makeVolume(g, [](double, double, double) { return 0.0; });
+  t.baseline = t.anatomy;
+  t.current = test::makeVolume(g, [](double, double j, double) {
+    return 3.0 * std::sin(0.9 * j) + (j == 6 ? 2.5 : 0.0);  // max at j = 6: 3 sin 5.4 + 2.5
+  });
+  t.link();
+  Colormap hot = loadColormap("hot");
+  t.scene.functional.colormap = &hot;
+  t.scene.functional.threshold = 0.5;
+  t.scene.functional.maxMagnitude = 4;
+  t.scene.functional.opacityScale = 0.8;
+  t.scene.functional.projection = Projection::Maximum;
+  double expected = 0;
+  for (int j = 0; j < 21; ++j)
+    expected = std::max(expected, std::abs(3.0 * std::sin(0.9 * j) + (j == 6 ? 2.5 : 0.0)));
+  const double m = std::min(1.0, expected / 4);
+  const Rgb c = hot.lookup(m);
+  RenderParams params;
+  params.mode = RenderMode::Functional;
+  const int centre = kSize / 2;
+  for (Renderer* r :
+       std::initializer_list<Renderer*>{new cpu::ReferenceRenderer, new cpu::FastRenderer}) {
+    std::unique_ptr<Renderer> owner(r);
+    const Frame f = test::renderWith(*r, t.scene, test::axisCamera(), params, kSize);
+    const float* p = f.pixel(centre, centre);
+    EXPECT_NEAR(p[3], 0.8 * m, 1e-5) << r->name();
+    EXPECT_NEAR(p[0], 0.8 * m * c.r, 1e-5) << r->name();
+    EXPECT_NEAR(p[1], 0.8 * m * c.g, 1e-5) << r->name();
+    EXPECT_NEAR(p[2], 0.8 * m * c.b, 1e-5) << r->name();
+  }
+}
+
+TEST(PlusMinus, EachSignTakesItsOwnMapAndThreshold) {
+  // Left half of the box +2, right half −2 (world x), seen from anterior.
+  test::TestScene t;
+  const Grid g = test::centredGrid(21);
+  t.anatomy = test::makeVolume(g, [](double, double, double) { return 0.0; });
+  t.baseline = t.anatomy;
+  t.current = test::makeVolume(g, [&](double i, double, double) { return i < 10 ? -2.0 : 2.0; });
+  t.link();
+  Colormap cool = loadColormap("cool");
+  t.scene.functional.negativeColormap = &cool;
+  t.scene.functional.threshold = 1;
+  t.scene.functional.negativeThreshold = 1;
+  t.scene.functional.maxMagnitude = 2;
+  t.scene.functional.opacityScale = 0.3;
+  RenderParams params;
+  params.mode = RenderMode::Functional;
+  cpu::ReferenceRenderer reference;
+  cpu::FastRenderer fast;
+  // centredGrid is LAS: voxel i < 10 lies at world x > 0, on the image's left from anterior.
+  const int y = kSize / 2, left = kSize / 2 - 8, right = kSize / 2 + 8;
+  for (Renderer* r : std::initializer_list<Renderer*>{&reference, &fast}) {
+    Frame f = test::renderWith(*r, t.scene, test::axisCamera(), params, kSize);
+    const float* neg = f.pixel(left, y);  // red map: red; cool at 1: magenta (1, 0, 1)
+    const float* pos = f.pixel(right, y);
+    EXPECT_GT(neg[2], 0.3) << r->name() << ": negative in the cool map (blue)";
+    EXPECT_GT(pos[0], 0.3) << r->name();
+    EXPECT_LT(pos[2], 0.01) << r->name() << ": positive in the red map (no blue)";
+    t.scene.functional.negativeThreshold = INFINITY;  // hide the negative sign
+    f = test::renderWith(*r, t.scene, test::axisCamera(), params, kSize);
+    EXPECT_EQ(f.pixel(left, y)[3], 0) << r->name();
+    EXPECT_GT(f.pixel(right, y)[3], 0.3) << r->name();
+    t.scene.functional.negativeThreshold = 1;
+  }
+}
+
+}  // namespace
+}  // namespace boldray
