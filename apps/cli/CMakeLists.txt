@@ -1,6 +1,6 @@
 # What the commands and the viewer share: loading a pair of files into a scene, and the
 # synthetic datasets.
-add_library(boldray_app_support STATIC scene_setup.cpp synth.cpp)
+add_library(boldray_app_support STATIC scene_setup.cpp synth.cpp movie.cpp)
 add_library(boldray::app_support ALIAS boldray_app_support)
 target_include_directories(boldray_app_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(boldray_app_support PUBLIC boldray::cpu CLI11::CLI11 PRIVATE TBB::tbb

@@ -3,7 +3,9 @@
 #include <chrono>
 #include <cstdio>
 
+#include "boldray/util/progress.h"
 #include "commands.h"
+#include "movie.h"
 #include "scene_setup.h"
 
 namespace boldray::cli {
@@ -14,9 +16,44 @@ struct RenderCommandOptions {
   AppearanceOptions appearance;
   ViewOptions view;
   std::optional<RenderMode> mode;
-  std::optional<std::int64_t> time;
+  std::optional<double> time;
   std::string output;
+  std::string movie;        ///< "", "turntable" or "time"
+  int movieFrames = 72;     ///< turntable: frames in one turn
+  int framesPerVolume = 1;  ///< time: > 1 interpolates between time points
+  std::optional<double> fps;
 };
+
+/// The movie: a turntable around the view, or the run (with interpolated frames between time
+/// points when asked), through MovieWriter.
+void renderMovie(const RenderCommandOptions& o, LoadedData& data, SceneResources& resources,
+                 RenderMode mode, double time, Renderer& renderer) {
+  const bool turntable = o.movie == "turntable";
+  if (!turntable && !data.functional) throw Error("--movie time needs --func FILE");
+  const std::int64_t timePoints = data.functional ? data.functional->timePoints() : 1;
+  const int frames =
+      turntable ? o.movieFrames : static_cast<int>((timePoints - 1) * o.framesPerVolume + 1);
+  const double fps = o.fps.value_or(turntable ? 24.0 : 10.0);
+  MovieWriter writer(o.output, frames, fps);
+  Progress progress(o.movie + " movie", frames);
+  View view = makeView(o.view, data.anatomy.grid, mode);
+  Frame frame(view.width, view.height);
+  for (int i = 0; i < frames; ++i) {
+    if (turntable) {
+      view.camera.azimuthDeg = o.view.azimuthDeg + 360.0 * i / frames;
+    } else {
+      setTimePoint(resources, data, static_cast<double>(i) / o.framesPerVolume);
+    }
+    renderer.render(resources.scene, view.camera, view.params, frame);
+    writer.add(toRgb8(frame));
+    progress.update(i + 1);
+  }
+  progress.finish();
+  writer.finish();
+  std::fprintf(stderr, "%s: %d frames, %s movie at %.3g fps\n", o.output.c_str(), frames,
+               o.movie.c_str(), fps);
+  (void)time;
+}
 
 void runRender(const RenderCommandOptions& o) {
   const RenderMode mode =
@@ -26,17 +63,19 @@ void runRender(const RenderCommandOptions& o) {
   LoadedData data = loadData(o.load);
   printWarnings(data.warnings);
   auto resources = makeScene(data, o.appearance, 0);
-  std::int64_t time = 0;
+  double time = 0;
   if (data.functional) {
-    time = o.time ? *o.time : mostActiveTimePoint(data, resources->scene.functional.threshold);
-    if (time < 0 || time >= data.functional->timePoints())
+    time =
+        o.time ? *o.time : double(mostActiveTimePoint(data, resources->scene.functional.threshold));
+    if (!(time >= 0 && time <= double(data.functional->timePoints() - 1)))
       throw Error("--time: " + std::to_string(time) + " is outside 0.." +
                   std::to_string(data.functional->timePoints() - 1));
-    setTimePoint(*resources, data, time);
+    setTimePoint(*resources, data, time);  // a fractional time interpolates
   }
+  const auto renderer = makeRenderer(o.view.renderer);
+  if (!o.movie.empty()) return renderMovie(o, data, *resources, mode, time, *renderer);
   const View view = makeView(o.view, data.anatomy.grid, mode);
   Frame frame(view.width, view.height);
-  const auto renderer = makeRenderer(o.view.renderer);
   const auto start = std::chrono::steady_clock::now();
   renderer->render(resources->scene, view.camera, view.params, frame);
   const double seconds =
@@ -44,7 +83,7 @@ void runRender(const RenderCommandOptions& o) {
   io::writePng(o.output, toRgb8(frame));
   std::fprintf(stderr, "%s: %s mode", o.output.c_str(), std::string(renderModeName(mode)).c_str());
   if (data.functional)
-    std::fprintf(stderr, ", time point %lld, threshold %.4g", static_cast<long long>(time),
+    std::fprintf(stderr, ", time point %g, threshold %.4g", time,
                  resources->scene.functional.threshold);
   std::fprintf(stderr, ", %dx%d in %.2f s (%s renderer)\n", view.width, view.height, seconds,
                std::string(renderer->name()).c_str());
@@ -68,10 +107,25 @@ void addRenderCommand(CLI::App& app) {
           std::map<std::string, RenderMode>{{"structural", RenderMode::Structural},
                                             {"functional", RenderMode::Functional},
                                             {"combined", RenderMode::Combined}}));
-  cmd->add_option("--time", o->time, "Time point, 0-based (default: the most active one)");
+  cmd->add_option("--time", o->time,
+                  "Time point, 0-based (default: the most active one); a fraction such as 10.5 "
+                  "interpolates between its neighbours");
   addAppearanceOptions(*cmd, o->appearance);
   addViewOptions(*cmd, o->view);
-  cmd->add_option("-o,--output", o->output, "Output PNG file")->required();
+  cmd->add_option("-o,--output", o->output,
+                  "Output PNG file; with --movie: NAME.mp4, NAME.gif or a folder for PNG frames")
+      ->required();
+  cmd->add_option("--movie", o->movie,
+                  "turntable (one turn around the view) or time (the whole run)")
+      ->check(CLI::IsMember({"turntable", "time"}));
+  cmd->add_option("--movie-frames", o->movieFrames, "Turntable: frames in one turn")
+      ->check(CLI::Range(2, 36000));
+  cmd->add_option("--frames-per-volume", o->framesPerVolume,
+                  "Time movie: frames per time point; above 1 the frames between are "
+                  "interpolated (smooth playback)")
+      ->check(CLI::Range(1, 100));
+  cmd->add_option("--fps", o->fps, "Movie frame rate (default 24 turntable, 10 time)")
+      ->check(CLI::Range(0.1, 240.0));
   cmd->callback([o] { runRender(*o); });
 }
 

@@ -22,7 +22,39 @@ std::pair<Vec3, Vec3> worldBounds(const Grid& g) {
   return {lo, hi};
 }
 
+/// Empty-space cells of every preloaded time point's activity (on demand: none; they are made
+/// when the time point changes).
+void buildActivityCells(LoadedData& data) {
+  FunctionalSeries& f = *data.functional;
+  data.activityCells.clear();
+  data.cellsTime = -1;
+  data.interpolatedTime = -1;
+  if (f.storage() != TimePointStorage::Preload && data.differences.empty()) return;
+  for (std::int64_t t = 0; t < f.timePoints(); ++t)
+    data.activityCells.push_back(
+        data.differences.empty()
+            ? buildDifferenceMacrocellGrid(f.volumeAt(t), data.baseline, kActivityCellVoxels)
+            : buildMacrocellGrid(data.differences[static_cast<std::size_t>(t)],
+                                 kActivityCellVoxels));
+}
+
+/// The cells of two grids' union of ranges: a bound for anything interpolated between them.
+MacrocellGrid unionOfRanges(const MacrocellGrid& a, const MacrocellGrid& b) {
+  MacrocellGrid u = a;
+  for (std::size_t i = 0; i < u.minValue.size(); ++i) {
+    u.minValue[i] = std::min(a.minValue[i], b.minValue[i]);
+    u.maxValue[i] = std::max(a.maxValue[i], b.maxValue[i]);
+  }
+  return u;
+}
+
 }  // namespace
+
+double LoadedData::activityAt(std::int64_t t, std::int64_t index) const {
+  const auto i = static_cast<std::size_t>(index);
+  if (!differences.empty()) return differences[static_cast<std::size_t>(t)].voxels[i];
+  return double(functional->valueAt(t, index)) - baseline.voxels[i];
+}
 
 LoadedData loadData(const LoadOptions& options) {
   LoadedData data;
@@ -73,25 +105,40 @@ LoadedData loadData(const LoadOptions& options) {
           "WARNING: the functional volume does not overlap the anatomy in "
           "world space; nothing of it will show (try --align fit)");
   }
-  const int n = std::clamp<int>(options.baselineVolumes, 1, static_cast<int>(f.timePoints()));
-  stage(0.7, "baseline and activity scale");
-  data.baseline = f.meanVolume(0, n);
-  data.activity = estimateActivityScale(f, data.baseline);
-  if (options.differenceVolumes) {
-    for (std::int64_t t = 0; t < f.timePoints(); ++t) {
-      Volume d = f.volumeAt(t);
-      for (std::size_t i = 0; i < d.voxels.size(); ++i) d.voxels[i] -= data.baseline.voxels[i];
-      data.differences.push_back(std::move(d));
+  data.clusters = options.clusters;
+  if (f.timePoints() == 1) {
+    // A 3D file is a statistical map (z or t, as FSL and SPM write them): its values are the
+    // activity, against a baseline of zero.
+    data.statisticalMap = true;
+    data.baseline = f.volumeAt(0);
+    std::fill(data.baseline.voxels.begin(), data.baseline.voxels.end(), 0.0f);
+    data.differences = {f.volumeAt(0)};
+    data.activity = statisticalMapScale(data.differences[0]);
+  } else {
+    ActivitySpec spec = options.activity;
+    spec.baselineVolumes =
+        std::clamp<int>(options.baselineVolumes, 1, static_cast<int>(f.timePoints()));
+    if (!options.blocks.empty() || !options.eventsPath.empty()) {
+      spec.baseline = BaselineKind::RestBlocks;
+      spec.rest = options.eventsPath.empty()
+                      ? restFromBlocks(f.timePoints(), f.repetitionTimeSeconds(),
+                                       options.blocks.at(0), options.blocks.at(1),
+                                       options.blocks.size() > 2 ? options.blocks[2] : 0.0,
+                                       options.hrfLagSeconds)
+                      : restFromEventsTsv(options.eventsPath, f.timePoints(),
+                                          f.repetitionTimeSeconds(), options.hrfLagSeconds);
+    }
+    stage(0.7, "baseline and activity");
+    data.baseline = baselineVolume(f, spec);
+    if (!spec.isPaperDifference() || options.differenceVolumes || options.clusters.minVoxels > 1) {
+      data.differences = computeActivity(f, spec);
+      data.activity = estimateActivityScale(data.differences, data.baseline);
+    } else {
+      data.activity = estimateActivityScale(f, data.baseline);
     }
   }
   stage(0.85, "activity: empty-space cells");
-  if (f.storage() == TimePointStorage::Preload)
-    for (std::int64_t t = 0; t < f.timePoints(); ++t)
-      data.activityCells.push_back(
-          data.differences.empty()
-              ? buildDifferenceMacrocellGrid(f.volumeAt(t), data.baseline, kActivityCellVoxels)
-              : buildMacrocellGrid(data.differences[static_cast<std::size_t>(t)],
-                                   kActivityCellVoxels));
+  buildActivityCells(data);
   return data;
 }
 
@@ -100,6 +147,8 @@ std::unique_ptr<SceneResources> makeScene(LoadedData& data, const AppearanceOpti
   auto r = std::make_unique<SceneResources>();
   r->anatomyColormap = loadColormap(o.anatomyColormap);
   r->functionalColormap = loadColormap(o.functionalColormap);
+  const bool plusMinus = o.negativeColormap != "none";
+  if (plusMinus) r->negativeColormap = loadColormap(o.negativeColormap);
   StructuralLayer& a = r->scene.anatomy;
   a.volume = &data.anatomy;
   a.window =
@@ -114,28 +163,81 @@ std::unique_ptr<SceneResources> makeScene(LoadedData& data, const AppearanceOpti
     for (int c = 0; c < 3; ++c) a.colourChannels[c] = &(*data.anatomyColour)[c];
   FunctionalLayer& f = r->scene.functional;
   f.threshold = o.threshold.value_or(data.activity.threshold);
+  f.negativeThreshold = o.negativeThreshold.value_or(f.threshold);
   f.maxMagnitude = o.maxActivity.value_or(std::max(data.activity.maxMagnitude, f.threshold * 1.5));
   if (!(f.maxMagnitude > 0)) f.maxMagnitude = 1;
   f.opacityScale = o.functionalOpacity;
   f.colormap = &r->functionalColormap;
-  if (data.functional) setTimePoint(*r, data, time);
+  f.negativeColormap = plusMinus ? &r->negativeColormap : nullptr;
+  if (o.sign != "both" && !plusMinus)
+    throw Error("--sign " + o.sign + " needs a negative colour map (--neg-cmap is none)");
+  if (o.sign == "positive") f.negativeThreshold = INFINITY;
+  if (o.sign == "negative") f.threshold = INFINITY;
+  if (o.projection != "composite" && o.projection != "mip")
+    throw Error("--func-render: '" + o.projection + "' is not composite or mip");
+  f.projection = o.projection == "mip" ? Projection::Maximum : Projection::Composite;
+  if (data.functional && data.clusters.minVoxels > 1) {
+    // Cluster extent depends on the thresholds, so it is applied here, once.
+    removeSmallClusters(data.differences, f.threshold,
+                        plusMinus ? f.negativeThreshold : f.threshold, data.clusters);
+    data.clusters.minVoxels = 0;
+    buildActivityCells(data);
+  }
+  if (data.functional) setTimePoint(*r, data, static_cast<double>(time));
   return r;
 }
 
-void setTimePoint(SceneResources& r, LoadedData& data, std::int64_t time) {
+void setTimePoint(SceneResources& r, LoadedData& data, double time) {
   FunctionalLayer& f = r.scene.functional;
-  f.current = &data.functional->volumeAt(time);
+  FunctionalSeries& series = *data.functional;
+  const double last = static_cast<double>(series.timePoints() - 1);
+  if (!(time >= 0 && time <= last))
+    throw Error("time point " + std::to_string(time) + " is outside 0.." +
+                std::to_string(series.timePoints() - 1));
+  const auto t0 = static_cast<std::int64_t>(std::floor(time));
+  const double fraction = time - static_cast<double>(t0);
   f.baseline = &data.baseline;
-  const auto t = static_cast<std::size_t>(time);
+  if (fraction > 0) {  // temporal interpolation between t0 and t0 + 1
+    if (data.interpolatedTime != time) {
+      if (!data.differences.empty()) {
+        interpolateVolumes(data.differences[static_cast<std::size_t>(t0)],
+                           data.differences[static_cast<std::size_t>(t0 + 1)], fraction,
+                           data.interpolated);
+      } else {
+        const Volume before = series.volumeAt(t0);  // a copy: on demand, the cache moves on
+        interpolateVolumes(before, series.volumeAt(t0 + 1), fraction, data.interpolated);
+      }
+      data.interpolatedCells =
+          !data.activityCells.empty()
+              ? unionOfRanges(data.activityCells[static_cast<std::size_t>(t0)],
+                              data.activityCells[static_cast<std::size_t>(t0 + 1)])
+              : (!data.differences.empty()
+                     ? buildMacrocellGrid(data.interpolated, kActivityCellVoxels)
+                     : buildDifferenceMacrocellGrid(data.interpolated, data.baseline,
+                                                    kActivityCellVoxels));
+      data.interpolatedTime = time;
+    }
+    if (!data.differences.empty()) {
+      f.current = &series.volumeAt(t0);
+      f.difference = &data.interpolated;
+    } else {
+      f.current = &data.interpolated;
+      f.difference = nullptr;
+    }
+    f.activityCells = &data.interpolatedCells;
+    return;
+  }
+  f.current = &series.volumeAt(t0);
+  const auto t = static_cast<std::size_t>(t0);
   f.difference = data.differences.empty() ? nullptr : &data.differences[t];
   if (!data.activityCells.empty()) {
     f.activityCells = &data.activityCells[t];
   } else {
-    if (data.cellsTime != time) {
+    if (data.cellsTime != t0) {
       data.currentActivityCells =
           f.difference ? buildMacrocellGrid(*f.difference, kActivityCellVoxels)
                        : buildDifferenceMacrocellGrid(*f.current, *f.baseline, kActivityCellVoxels);
-      data.cellsTime = time;
+      data.cellsTime = t0;
     }
     f.activityCells = &data.currentActivityCells;
   }
@@ -147,10 +249,12 @@ std::int64_t mostActiveTimePoint(LoadedData& data, double threshold) {
   std::int64_t best = 0;
   double bestScore = -1;
   for (std::int64_t t = 0; t < f.timePoints(); ++t) {
-    const Volume& v = f.volumeAt(t);
+    const Volume* activity = data.differences.empty() ? nullptr : &data.differences[t];
+    const Volume& v = activity ? *activity : f.volumeAt(t);
     double score = 0;
     for (std::size_t i = 0; i < v.voxels.size(); ++i) {
-      const double a = std::abs(double(v.voxels[i]) - data.baseline.voxels[i]);
+      const double a =
+          std::abs(activity ? double(v.voxels[i]) : double(v.voxels[i]) - data.baseline.voxels[i]);
       if (a >= threshold) score += a;
     }
     if (score > bestScore) bestScore = score, best = t;
@@ -179,6 +283,46 @@ void addLoadOptions(CLI::App& cmd, LoadOptions& o, bool anatomyRequired) {
   cmd.add_option("--baseline", o.baselineVolumes,
                  "Baseline = mean of the first N time points (default 1: the paper's first volume)")
       ->check(CLI::PositiveNumber);
+  cmd.add_option("--blocks", o.blocks,
+                 "Baseline = mean of the rest blocks of a block design REST,TASK[,OFFSET] in "
+                 "seconds (rest first)")
+      ->delimiter(',')
+      ->expected(2, 3);
+  cmd.add_option("--events", o.eventsPath,
+                 "Baseline = mean of the volumes outside the events of a BIDS events.tsv "
+                 "(onset, duration)")
+      ->check(CLI::ExistingFile);
+  cmd.add_option("--hrf-lag", o.hrfLagSeconds,
+                 "Seconds after a task block or event before volumes count as rest again")
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--rolling", o.activity.rollingWindow,
+                 "Baseline = mean of the W volumes before each time point")
+      ->check(CLI::PositiveNumber)
+      ->each([&o](const std::string&) { o.activity.baseline = BaselineKind::Rolling; });
+  cmd.add_option("--measure", o.activity.measure,
+                 "Activity: difference (value - baseline, the paper), percent (signal change) or "
+                 "zscore (against the baseline volumes' standard deviation)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, ActivityMeasure>{{"difference", ActivityMeasure::Difference},
+                                                 {"percent", ActivityMeasure::PercentChange},
+                                                 {"zscore", ActivityMeasure::ZScore}}));
+  cmd.add_option("--smooth-time", o.activity.smoothing,
+                 "Temporal smoothing of every voxel: none, moving (average) or gaussian")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, TemporalSmoothing>{{"none", TemporalSmoothing::None},
+                                                   {"moving", TemporalSmoothing::MovingAverage},
+                                                   {"gaussian", TemporalSmoothing::Gaussian}}));
+  cmd.add_option("--smooth-width", o.activity.smoothingWidth,
+                 "Width of the temporal smoothing in volumes (moving: window; gaussian: FWHM)")
+      ->check(CLI::Range(0.5, 1000.0));
+  cmd.add_option("--cluster-size", o.clusters.minVoxels,
+                 "Drop supra-threshold clusters smaller than K functional voxels")
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--cluster-connectivity", o.clusters.connectivity,
+                 "Neighbours of a cluster voxel: 6 (faces), 18 (edges) or 26 (corners)")
+      ->check(CLI::IsMember({6, 18, 26}));
+  cmd.add_flag("--cluster-run", o.clusters.wholeRun,
+               "Judge cluster sizes on the whole run (the union over time), not per time point");
 }
 
 void addAppearanceOptions(CLI::App& cmd, AppearanceOptions& o) {
@@ -188,10 +332,22 @@ void addAppearanceOptions(CLI::App& cmd, AppearanceOptions& o) {
       ->delimiter(',');
   cmd.add_option("--cmap", o.anatomyColormap, "Anatomy colour map (data/colormaps/NAME.json)");
   cmd.add_option("--func-cmap", o.functionalColormap,
-                 "Activation colour map over normalized |activity|");
+                 "Colour map of positive activation over its normalized magnitude");
+  cmd.add_option("--neg-cmap", o.negativeColormap,
+                 "Colour map of negative activation; none: one map over |activity| (the paper)");
   cmd.add_option("--threshold", o.threshold,
-                 "|activity| below this shows nothing (default: 3.5 x the robust noise sigma)")
+                 "Positive activity below this shows nothing (default: 3.5 x the robust noise "
+                 "sigma; 3.1 for a statistical map)")
       ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--neg-threshold", o.negativeThreshold,
+                 "Negative activity above -T shows nothing (default: --threshold)")
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--sign", o.sign, "Activation shown: both, positive or negative")
+      ->check(CLI::IsMember({"both", "positive", "negative"}));
+  cmd.add_option("--func-render", o.projection,
+                 "Activation layer: composite (sample by sample) or mip (maximum intensity "
+                 "projection, drawn over the anatomy)")
+      ->check(CLI::IsMember({"composite", "mip"}));
   cmd.add_option("--max-activity", o.maxActivity,
                  "|activity| shown at full colour (default: 99.95th percentile)")
       ->check(CLI::PositiveNumber);
@@ -235,6 +391,14 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o) {
   cmd.add_option("--background", o.background, "Background colour R,G,B in 0..1")
       ->delimiter(',')
       ->expected(3);
+  cmd.add_option("--clip", o.clipPlanes,
+                 "Clip plane NX,NY,NZ,D in world mm: removes the points with N.p > D (up to 3)")
+      ->delimiter(',')
+      ->expected(4)
+      ->take_all()
+      ->allow_extra_args(false);
+  cmd.add_flag("--cutaway", o.cutaway,
+               "Remove only where every clip plane removes (a wedge or corner cut out)");
   cmd.add_option("--renderer", o.renderer,
                  "Backend: fast (SIMD, empty-space skipping) or reference (the scalar oracle)")
       ->check(CLI::IsMember({"fast", "reference"}));
@@ -256,6 +420,14 @@ View makeView(const ViewOptions& o, const Grid& framedGrid, RenderMode mode) {
     v.params.background = {static_cast<float>(b[0]), static_cast<float>(b[1]),
                            static_cast<float>(b[2])};
   }
+  if (o.clipPlanes.size() > 3) throw Error("--clip: at most 3 planes");
+  for (const std::vector<double>& c : o.clipPlanes) {
+    const Vec3 n{c.at(0), c.at(1), c.at(2)};
+    if (!(length(n) > 0)) throw Error("--clip: the normal must not be zero");
+    v.params.clipPlanes.push_back({normalize(n), c.at(3) / length(n)});
+  }
+  v.params.cutaway = o.cutaway;
+  if (o.cutaway && o.clipPlanes.empty()) throw Error("--cutaway needs --clip planes");
   v.camera = OrbitCamera::fitting(framedGrid, static_cast<double>(v.width) / v.height);
   v.camera.azimuthDeg = o.azimuthDeg;
   v.camera.elevationDeg = o.elevationDeg;

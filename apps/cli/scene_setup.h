@@ -12,6 +12,7 @@
 #include "boldray/render/camera.h"
 #include "boldray/render/renderer.h"
 #include "boldray/render/scene.h"
+#include "boldray/volume/activity.h"
 #include "boldray/volume/functional_series.h"
 
 namespace CLI {
@@ -28,7 +29,14 @@ struct LoadOptions {
   std::string align = "header";    ///< "header" (sform/qform) or "fit" (the paper's)
   int baselineVolumes = 1;         ///< baseline = mean of the first N time points
   bool differenceVolumes = false;  ///< precompute current − baseline for every time point
-  double maxMemoryGiB = 8;         ///< largest voxel data a file may declare
+  /// Baseline kind, measure and smoothing beyond the paper (anything but the paper's first-N
+  /// difference precomputes one activity volume per time point).
+  ActivitySpec activity;
+  std::vector<double> blocks;  ///< REST,TASK[,OFFSET] seconds: rest-block baseline
+  std::string eventsPath;      ///< BIDS events.tsv: rest-block baseline
+  double hrfLagSeconds = 6;    ///< rest starts this long after a task block or event ends
+  ClusterSpec clusters;        ///< applied once the thresholds are known (makeScene)
+  double maxMemoryGiB = 8;     ///< largest voxel data a file may declare
   /// Called between loading stages with the fraction done and what comes next (the viewer's
   /// progress bar); may be empty.
   std::function<void(double fraction, const char* stage)> onProgress;
@@ -48,8 +56,19 @@ struct LoadedData {
   std::optional<std::array<Volume, 3>> anatomyColour;  ///< RGB anatomy: its channels
   std::vector<MacrocellGrid> activityCells;
   MacrocellGrid currentActivityCells;  ///< on demand: rebuilt when the time point changes
-  std::vector<Volume> differences;     ///< with `differenceVolumes`, one per time point
+  /// One activity volume per time point: with `differenceVolumes`, any measure but the
+  /// paper's, a cluster threshold, or a statistical map.
+  std::vector<Volume> differences;
   std::int64_t cellsTime = -1;
+  bool statisticalMap = false;  ///< a 3D functional file: its values are the activity
+  ClusterSpec clusters;         ///< applied (once) by makeScene
+  // A fractional time point: the activity (or the run) interpolated, and its cells.
+  Volume interpolated;
+  MacrocellGrid interpolatedCells;
+  double interpolatedTime = -1;
+
+  /// Activity of functional voxel `index` at integer time point `t` (thread-safe reads only).
+  double activityAt(std::int64_t t, std::int64_t index) const;
 };
 
 /// Loads both files, applies the alignment, computes baseline and activity scale. Warns when
@@ -60,8 +79,12 @@ LoadedData loadData(const LoadOptions& options);
 struct AppearanceOptions {
   std::optional<std::pair<double, double>> window;
   std::string anatomyColormap = "gray";
-  std::string functionalColormap = "red";
+  std::string functionalColormap = "hot";  ///< positive (or, without a negative map, |activity|)
+  std::string negativeColormap = "cool";   ///< "none": one map over |activity| (the paper)
   std::optional<double> threshold;
+  std::optional<double> negativeThreshold;  ///< default: the threshold
+  std::string sign = "both";                ///< both, positive or negative
+  std::string projection = "composite";     ///< composite or mip
   std::optional<double> maxActivity;
   double anatomyOpacity = 0.08;
   double functionalOpacity = 0.6;
@@ -70,7 +93,7 @@ struct AppearanceOptions {
 /// Tables and colour maps a Scene points to; owns them so the Scene stays valid.
 struct SceneResources {
   OpacityTable opacity;
-  Colormap anatomyColormap, functionalColormap;
+  Colormap anatomyColormap, functionalColormap, negativeColormap;
   Scene scene;
 };
 
@@ -78,8 +101,9 @@ struct SceneResources {
 std::unique_ptr<SceneResources> makeScene(LoadedData& data, const AppearanceOptions& options,
                                           std::int64_t time);
 
-/// Points the scene's functional layer at time point `time`.
-void setTimePoint(SceneResources& resources, LoadedData& data, std::int64_t time);
+/// Points the scene's functional layer at time point `time`; a fractional time interpolates
+/// linearly between its two neighbours (temporal interpolation).
+void setTimePoint(SceneResources& resources, LoadedData& data, double time);
 
 /// The time point with the most supra-threshold activity (a default worth looking at).
 std::int64_t mostActiveTimePoint(LoadedData& data, double threshold);
@@ -102,6 +126,8 @@ struct ViewOptions {
   std::optional<std::pair<double, double>> panMm;
   RenderParams params;
   std::optional<std::vector<double>> background;
+  std::vector<std::vector<double>> clipPlanes;  ///< NX,NY,NZ,D each (world mm)
+  bool cutaway = false;
   bool noOpacityCorrection = false;
   std::string renderer = "fast";  ///< "fast" or "reference"
 };

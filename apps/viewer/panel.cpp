@@ -155,9 +155,11 @@ void ViewerApp::updateSlices() {
                 static_cast<const void*>(session_.get()), crosshairWorld_.x, crosshairWorld_.y,
                 crosshairWorld_.z, radiological_, settings_.window.min, settings_.window.max,
                 settings_.anatomyColormap);
-  std::snprintf(overlayKey, sizeof overlayKey, "%lld %.9g %.9g %d %d",
+  std::snprintf(overlayKey, sizeof overlayKey, "%lld %.9g %.9g %d %d %d %.9g %d %d",
                 static_cast<long long>(settings_.time), settings_.threshold, settings_.maxMagnitude,
-                settings_.functionalColormap, static_cast<int>(settings_.mode));
+                settings_.functionalColormap, static_cast<int>(settings_.mode),
+                settings_.negativeColormap, settings_.negativeThreshold, settings_.showPositive,
+                settings_.showNegative);
   const bool anatomyChanged = sliceAnatomyKey_ != anatomyKey;
   if (anatomyChanged || sliceOverlayKey_ != overlayKey) {
     for (int a = 0; a < 3; ++a) {
@@ -178,7 +180,15 @@ void ViewerApp::updateSlices() {
     timeCourseSession_ = session_.get();
     timeCourseIndex_ = r.functionalIndex;
     timeCourse_.clear();
-    if (r.functionalInside) timeCourse_ = session_->data.functional->timeCourse(r.functionalIndex);
+    if (r.functionalInside) {
+      // Precomputed activity (any measure but the paper's) is plotted as activity around 0;
+      // the paper's difference as the raw signal around its baseline.
+      if (!session_->data.differences.empty())
+        for (const Volume& a : session_->data.differences)
+          timeCourse_.push_back(a.voxels[static_cast<std::size_t>(r.functionalIndex)]);
+      else
+        timeCourse_ = session_->data.functional->timeCourse(r.functionalIndex);
+    }
   }
 }
 
@@ -349,6 +359,14 @@ void ViewerApp::drawTimeSection() {
   ImGui::SameLine();
   ImGui::Checkbox("loop", &loop_);
   ImGui::Combo("speed", &speedIndex_, kSpeedNames, IM_ARRAYSIZE(kSpeedNames));
+  if (ImGui::Checkbox("interpolate between time points", &interpolate_) && !interpolate_) {
+    settings_.timeFraction = 0;
+    noteChange();
+  }
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(
+        "Smooth playback: frames between two time points show the activity\n"
+        "interpolated linearly between them.");
   ImGui::InputInt("baseline volumes", &baselineVolumes_);
   baselineVolumes_ = std::clamp(baselineVolumes_, 1, static_cast<int>(f.timePoints()));
   if (baselineVolumes_ != session_->load.baselineVolumes) {
@@ -392,19 +410,11 @@ void ViewerApp::drawAppearanceSections() {
       noteChange();
     if (colormapCombo("colour map##anatomy", settings_.anatomyColormap, colormaps_)) noteChange();
   }
-  if (session_->hasFunctional() &&
-      ImGui::CollapsingHeader("Activation", ImGuiTreeNodeFlags_DefaultOpen)) {
-    const double top = std::max(settings_.maxMagnitude, settings_.threshold) * 2;
-    if (sliderDouble("threshold", settings_.threshold, 0, top, "%.4g")) noteChange();
-    if (sliderDouble("full colour at", settings_.maxMagnitude, top / 200, top, "%.4g") &&
-        settings_.maxMagnitude > 0)
-      noteChange();
-    if (sliderDouble("opacity##activation", settings_.functionalOpacity, 0.001, 1, "%.3f",
-                     ImGuiSliderFlags_Logarithmic))
-      noteChange();
-    if (colormapCombo("colour map##activation", settings_.functionalColormap, colormaps_))
-      noteChange();
+  if (session_->hasFunctional()) {
+    drawActivationSection();
+    drawActivitySection();
   }
+  drawClipSection();
   if (ImGui::CollapsingHeader("Rendering", ImGuiTreeNodeFlags_DefaultOpen)) {
     if (sliderDouble("step (voxels)", settings_.stepVoxels, 0.25, 4, "%.2f")) noteChange();
     if (ImGui::Checkbox("opacity correction", &settings_.opacityCorrection)) noteChange();
@@ -476,8 +486,12 @@ void ViewerApp::drawTimeCourse() {
     const float fx = (ImGui::GetIO().MousePos.x - origin.x) / size.x;
     setTime(std::lround(std::clamp(fx, 0.0f, 1.0f) * (n - 1)));
   }
-  const double base = session_->data.baseline.voxels[static_cast<std::size_t>(timeCourseIndex_)];
-  double lo = base - settings_.threshold, hi = base + settings_.threshold;
+  const bool activity = !session_->data.differences.empty();
+  const double base =
+      activity ? 0.0 : session_->data.baseline.voxels[static_cast<std::size_t>(timeCourseIndex_)];
+  const double below =
+      settings_.negativeColormap >= 0 ? settings_.negativeThreshold : settings_.threshold;
+  double lo = base - below, hi = base + settings_.threshold;
   for (float v : timeCourse_) lo = std::min(lo, double(v)), hi = std::max(hi, double(v));
   if (!(hi > lo)) hi = lo + 1;
   const double pad = 0.05 * (hi - lo);
@@ -491,8 +505,8 @@ void ViewerApp::drawTimeCourse() {
   draw->AddRectFilled(origin, ImVec2(origin.x + size.x, origin.y + size.y),
                       IM_COL32(20, 20, 24, 255));
   // The band |activity| < threshold around the baseline: inside it nothing is drawn.
-  draw->AddRectFilled(toScreen(0, base + settings_.threshold),
-                      toScreen(n - 1, base - settings_.threshold), IM_COL32(70, 70, 90, 120));
+  draw->AddRectFilled(toScreen(0, base + settings_.threshold), toScreen(n - 1, base - below),
+                      IM_COL32(70, 70, 90, 120));
   draw->AddLine(toScreen(0, base), toScreen(n - 1, base), IM_COL32(150, 150, 170, 200));
   for (int i = 1; i < n; ++i)
     draw->AddLine(toScreen(i - 1, timeCourse_[i - 1]), toScreen(i, timeCourse_[i]),
@@ -500,7 +514,7 @@ void ViewerApp::drawTimeCourse() {
   const ImVec2 top = toScreen(double(settings_.time), hi),
                bottom = toScreen(double(settings_.time), lo);
   draw->AddLine(top, bottom, IM_COL32(255, 80, 80, 255), 2);
-  ImGui::TextDisabled("time course (hover for the key)");
+  ImGui::TextDisabled(activity ? "activity (hover for the key)" : "signal (hover for the key)");
   if (ImGui::IsItemHovered() || plotHovered)
     ImGui::SetTooltip(
         "Time course of the functional voxel under the crosshair:\n"

@@ -61,15 +61,14 @@ void RenderWorker::run() {
     try {
       Session& session = *request.session;
       if (session.hasFunctional())
-        cli::setTimePoint(*session.resources, session.data, request.settings.time);
+        cli::setTimePoint(
+            *session.resources, session.data,
+            static_cast<double>(request.settings.time) + request.settings.timeFraction);
       const Scene scene = sceneFor(session, request.settings, *colormaps_);
-      RenderParams params;
-      params.mode = request.settings.mode;
-      params.stepVoxels = request.settings.stepVoxels;
+      RenderParams params = renderParamsFor(session, request.settings);
       // Reduced frames also sample every other step (VTK's InteractiveSampleDistance); opacity
       // correction keeps their look.
       if (!request.fullResolution) params.stepVoxels = std::min(2 * params.stepVoxels, 4.0);
-      params.opacityCorrection = request.settings.opacityCorrection;
       if (frame.width != request.width || frame.height != request.height)
         frame = Frame(request.width, request.height);
       renderer_->render(scene, request.camera, params, frame);

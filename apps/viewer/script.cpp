@@ -18,6 +18,7 @@ std::vector<ScriptCommand> parseScript(const std::string& path) {
       {"crosshair", {3, 3}},    {"threshold", {1, 1}},  {"step", {1, 1}},
       {"wait", {1, 1}},         {"screenshot", {1, 1}}, {"save-view", {1, 1}},
       {"state", {1, 1}},        {"speed", {1, 1}},      {"drop", {1, 2}},
+      {"mip", {1, 1}},          {"clip", {1, 3}},       {"cutaway", {1, 1}},
       {"quit", {0, 0}}};
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open the script");

@@ -11,6 +11,9 @@
 //   click-view FX FY        pick in 3D at a fraction of the view's width and height
 //   click-slice axial|coronal|sagittal FX FY      crosshair X Y Z (world mm)
 //   threshold T             step S      wait SECONDS
+//   time T                  a fraction (10.5) interpolates between time points
+//   mip on|off              clip AZ EL OFFSET (a plane, as the panel sets it) | clip off
+//   cutaway on|off
 //   screenshot PATH         the whole window as shown (glReadPixels)
 //   save-view PATH          the 3D view at full resolution (the panel's screenshot button)
 //   state PATH              the viewer's state as JSON      quit

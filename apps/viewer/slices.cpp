@@ -130,15 +130,21 @@ std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Sessio
                                          const std::vector<Colormap>& colormaps) {
   std::vector<std::uint8_t> rgba = layers.anatomyRgba;
   if (!session.hasFunctional() || s.mode == RenderMode::Structural) return rgba;
-  const Colormap& map = colormaps[static_cast<std::size_t>(s.functionalColormap)];
-  const FunctionalSeries& f = *session.data.functional;
+  const Colormap& positive = colormaps[static_cast<std::size_t>(s.functionalColormap)];
+  const bool plusMinus = s.negativeColormap >= 0;
+  const Colormap& negative =
+      plusMinus ? colormaps[static_cast<std::size_t>(s.negativeColormap)] : positive;
+  const double positiveThreshold = s.showPositive || !plusMinus ? s.threshold : INFINITY;
+  const double negativeThreshold =
+      plusMinus ? (s.showNegative ? s.negativeThreshold : INFINITY) : s.threshold;
   for (std::size_t i = 0; i < layers.functionalIndex.size(); ++i) {
     const std::int64_t v = layers.functionalIndex[i];
     if (v < 0) continue;
-    const double activity =
-        f.valueAt(s.time, v) - double(session.data.baseline.voxels[static_cast<std::size_t>(v)]);
-    if (activity == 0 || std::abs(activity) < s.threshold) continue;
-    const Rgb c = map.lookup(std::abs(activity) / s.maxMagnitude);
+    const double activity = session.data.activityAt(s.time, v);
+    const bool below = activity < 0;
+    if (activity == 0 || std::abs(activity) < (below ? negativeThreshold : positiveThreshold))
+      continue;
+    const Rgb c = (below ? negative : positive).lookup(std::abs(activity) / s.maxMagnitude);
     rgba[i * 4] = toByte(c.r), rgba[i * 4 + 1] = toByte(c.g), rgba[i * 4 + 2] = toByte(c.b);
   }
   return rgba;
@@ -159,8 +165,7 @@ Readout readoutAt(const Session& session, Vec3 world, std::int64_t time) {
       r.functionalVoxel = voxel->first;
       r.functionalIndex = voxel->second;
       r.functionalValue = session.data.functional->valueAt(time, voxel->second);
-      r.activity =
-          r.functionalValue - session.data.baseline.voxels[static_cast<std::size_t>(voxel->second)];
+      r.activity = session.data.activityAt(time, voxel->second);
     }
   return r;
 }

@@ -64,8 +64,12 @@ ViewSettings defaultSettings(const Session& session, const std::vector<Colormap>
   s.functionalOpacity = scene.functional.opacityScale;
   s.threshold = scene.functional.threshold;
   s.maxMagnitude = scene.functional.maxMagnitude;
-  s.anatomyColormap = colormapIndex(colormaps, "gray");
-  s.functionalColormap = colormapIndex(colormaps, "red");
+  s.anatomyColormap = colormapIndex(colormaps, scene.anatomy.colormap->name());
+  s.functionalColormap = colormapIndex(colormaps, scene.functional.colormap->name());
+  s.negativeColormap = scene.functional.negativeColormap
+                           ? colormapIndex(colormaps, scene.functional.negativeColormap->name())
+                           : -1;
+  s.negativeThreshold = scene.functional.negativeThreshold;
   return s;
 }
 
@@ -75,11 +79,41 @@ Scene sceneFor(const Session& session, const ViewSettings& s,
   scene.anatomy.window = s.window;
   scene.anatomy.opacityScale = s.anatomyOpacity;
   scene.anatomy.colormap = &colormaps[static_cast<std::size_t>(s.anatomyColormap)];
-  scene.functional.threshold = s.threshold;
+  const bool plusMinus = s.negativeColormap >= 0;
+  scene.functional.threshold = s.showPositive || !plusMinus ? s.threshold : INFINITY;
+  scene.functional.negativeColormap =
+      plusMinus ? &colormaps[static_cast<std::size_t>(s.negativeColormap)] : nullptr;
+  scene.functional.negativeThreshold = s.showNegative ? s.negativeThreshold : INFINITY;
+  scene.functional.projection = s.maximumProjection ? Projection::Maximum : Projection::Composite;
   scene.functional.maxMagnitude = s.maxMagnitude;
   scene.functional.opacityScale = s.functionalOpacity;
   scene.functional.colormap = &colormaps[static_cast<std::size_t>(s.functionalColormap)];
   return scene;
+}
+
+namespace {
+
+Vec3 clipNormal(const ViewClipPlane& p) {
+  const double az = p.azimuthDeg * 3.14159265358979 / 180,
+               el = p.elevationDeg * 3.14159265358979 / 180;
+  return {std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el)};
+}
+
+}  // namespace
+
+RenderParams renderParamsFor(const Session& session, const ViewSettings& s) {
+  RenderParams params;
+  params.mode = s.mode;
+  params.stepVoxels = s.stepVoxels;
+  params.opacityCorrection = s.opacityCorrection;
+  const Vec3 centre = session.data.anatomy.grid.centreWorld();
+  for (const ViewClipPlane& p : s.clipPlanes)
+    if (p.enabled) {
+      const Vec3 n = clipNormal(p);
+      params.clipPlanes.push_back({n, dot(n, centre) + p.offsetMm});
+    }
+  params.cutaway = s.cutaway && !params.clipPlanes.empty();
+  return params;
 }
 
 std::string renderCommandLine(const Session& session, const ViewSettings& s, const CameraControl& c,
@@ -89,7 +123,35 @@ std::string renderCommandLine(const Session& session, const ViewSettings& s, con
   const cli::LoadOptions& load = session.load;
   out << "boldray render --anat " << shellQuoted(load.anatPath);
   if (!load.funcPath.empty()) {
-    out << " --func " << shellQuoted(load.funcPath) << " --time " << s.time;
+    out << " --func " << shellQuoted(load.funcPath) << " --time "
+        << static_cast<double>(s.time) + s.timeFraction;
+    const ActivitySpec& a = load.activity;
+    if (!load.blocks.empty()) {
+      out << " --blocks " << load.blocks[0];
+      for (std::size_t i = 1; i < load.blocks.size(); ++i) out << ',' << load.blocks[i];
+    }
+    if (!load.eventsPath.empty()) out << " --events " << shellQuoted(load.eventsPath);
+    if (!load.blocks.empty() || !load.eventsPath.empty())
+      if (load.hrfLagSeconds != 6) out << " --hrf-lag " << load.hrfLagSeconds;
+    if (a.baseline == BaselineKind::Rolling) out << " --rolling " << a.rollingWindow;
+    if (a.measure == ActivityMeasure::PercentChange) out << " --measure percent";
+    if (a.measure == ActivityMeasure::ZScore) out << " --measure zscore";
+    if (a.smoothing != TemporalSmoothing::None)
+      out << " --smooth-time "
+          << (a.smoothing == TemporalSmoothing::Gaussian ? "gaussian" : "moving")
+          << " --smooth-width " << a.smoothingWidth;
+    if (load.clusters.minVoxels > 1)
+      out << " --cluster-size " << load.clusters.minVoxels << " --cluster-connectivity "
+          << load.clusters.connectivity << (load.clusters.wholeRun ? " --cluster-run" : "");
+    if (s.negativeColormap >= 0) {
+      out << " --neg-cmap " << colormaps[static_cast<std::size_t>(s.negativeColormap)].name()
+          << " --neg-threshold " << s.negativeThreshold;
+      if (!s.showPositive || !s.showNegative)
+        out << " --sign " << (s.showPositive ? "positive" : "negative");
+    } else {
+      out << " --neg-cmap none";
+    }
+    if (s.maximumProjection) out << " --func-render mip";
     if (load.storage == TimePointStorage::OnDemand) out << " --storage ondemand";
     if (load.align != "header") out << " --align " << load.align;
     if (load.baselineVolumes != 1) out << " --baseline " << load.baselineVolumes;
@@ -104,6 +166,10 @@ std::string renderCommandLine(const Session& session, const ViewSettings& s, con
       << c.zoom;
   if (c.panRightMm != 0 || c.panUpMm != 0) out << " --pan " << c.panRightMm << ',' << c.panUpMm;
   out << " --step " << s.stepVoxels;
+  for (const ClipPlane& p : renderParamsFor(session, s).clipPlanes)
+    out << " --clip " << p.normalWorld.x << ',' << p.normalWorld.y << ',' << p.normalWorld.z << ','
+        << p.offsetMm;
+  if (renderParamsFor(session, s).cutaway) out << " --cutaway";
   if (!s.opacityCorrection) out << " --no-opacity-correction";
   out << " -o view.png";
   return out.str();

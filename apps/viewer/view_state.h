@@ -3,6 +3,7 @@
 // the window code so that the camera gestures and "copy camera as CLI arguments" are plain
 // functions.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -33,23 +34,42 @@ void panByDrag(CameraControl& control, const OrbitCamera& camera, int viewHeight
 /// Mouse wheel: each notch zooms by 10 %.
 void zoomByWheel(CameraControl& control, double notches);
 
+/// A clip plane as the panel sets it: a normal by azimuth and elevation (the camera's
+/// convention: 0, 0 points anterior; 90, 0 right; elevation 90 superior) and its distance from
+/// the anatomy's centre along the normal. It removes the side the normal points to.
+struct ViewClipPlane {
+  bool enabled = false;
+  double azimuthDeg = 90, elevationDeg = 0, offsetMm = 0;
+  bool operator==(const ViewClipPlane&) const = default;
+};
+
 /// Appearance and time: everything of the picture but the camera.
 struct ViewSettings {
   RenderMode mode = RenderMode::Combined;
   std::int64_t time = 0;
+  double timeFraction = 0;  ///< temporal interpolation: shown time = time + timeFraction
   Window window;
   double anatomyOpacity = 0.08, functionalOpacity = 0.6;
   double threshold = 0, maxMagnitude = 1;
   int anatomyColormap = 0, functionalColormap = 0;  ///< indices into the viewer's map list
+  int negativeColormap = -1;                        ///< −1: one map over |activity| (the paper)
+  double negativeThreshold = 0;
+  bool showPositive = true, showNegative = true;
+  bool maximumProjection = false;  ///< MIP of the activity
+  std::array<ViewClipPlane, 3> clipPlanes;
+  bool cutaway = false;
   double stepVoxels = 1;
   bool opacityCorrection = true;
   bool operator==(const ViewSettings& o) const {
-    return mode == o.mode && time == o.time && window.min == o.window.min &&
-           window.max == o.window.max && anatomyOpacity == o.anatomyOpacity &&
-           functionalOpacity == o.functionalOpacity && threshold == o.threshold &&
-           maxMagnitude == o.maxMagnitude && anatomyColormap == o.anatomyColormap &&
-           functionalColormap == o.functionalColormap && stepVoxels == o.stepVoxels &&
-           opacityCorrection == o.opacityCorrection;
+    return mode == o.mode && time == o.time && timeFraction == o.timeFraction &&
+           negativeColormap == o.negativeColormap && negativeThreshold == o.negativeThreshold &&
+           showPositive == o.showPositive && showNegative == o.showNegative &&
+           maximumProjection == o.maximumProjection && clipPlanes == o.clipPlanes &&
+           cutaway == o.cutaway && window.min == o.window.min && window.max == o.window.max &&
+           anatomyOpacity == o.anatomyOpacity && functionalOpacity == o.functionalOpacity &&
+           threshold == o.threshold && maxMagnitude == o.maxMagnitude &&
+           anatomyColormap == o.anatomyColormap && functionalColormap == o.functionalColormap &&
+           stepVoxels == o.stepVoxels && opacityCorrection == o.opacityCorrection;
   }
 };
 
@@ -61,6 +81,9 @@ ViewSettings defaultSettings(const Session& session, const std::vector<Colormap>
 /// separately, by the render worker, because on demand it converts voxels).
 Scene sceneFor(const Session& session, const ViewSettings& settings,
                const std::vector<Colormap>& colormaps);
+
+/// Ray-casting parameters of the settings (clip planes placed around the anatomy's centre).
+RenderParams renderParamsFor(const Session& session, const ViewSettings& settings);
 
 /// The `boldray render` command line that reproduces the view, output `view.png`.
 std::string renderCommandLine(const Session& session, const ViewSettings& settings,

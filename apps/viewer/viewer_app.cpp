@@ -184,6 +184,8 @@ void ViewerApp::adopt(std::shared_ptr<Session> s) {
   if (!first && (mode == RenderMode::Structural || session_->hasFunctional()))
     settings_.mode = mode;
   baselineVolumes_ = session_->load.baselineVolumes;
+  pendingLoad_ = session_->load;
+  std::snprintf(eventsPath_, sizeof eventsPath_, "%s", pendingLoad_.eventsPath.c_str());
   crosshairWorld_ = mostActiveWorld(*session_);
   error_.clear();
   char text[160];
@@ -204,6 +206,7 @@ void ViewerApp::setMode(RenderMode mode) {
 void ViewerApp::setTime(std::int64_t t) {
   if (!session_ || !session_->hasFunctional()) return;
   settings_.time = std::clamp<std::int64_t>(t, 0, session_->timePoints() - 1);
+  settings_.timeFraction = 0;
   noteChange();
 }
 
@@ -223,6 +226,19 @@ void ViewerApp::advancePlayback() {
     step = shown_ && submitted_ && shown_->serial == submitted_->serial;
   } else {
     step = secondsBetween(lastStep_, now) >= tr / speed;
+  }
+  if (interpolate_ && speed > 0 && tr > 0) {
+    // Smooth playback: time moves on continuously, frames between time points interpolated.
+    const double shown = double(settings_.time) + settings_.timeFraction +
+                         secondsBetween(lastStep_, now) * speed / tr;
+    lastStep_ = now;
+    const double end = double(session_->timePoints() - 1);
+    double t = shown > end ? (loop_ ? std::fmod(shown, end) : end) : shown;
+    if (shown > end && !loop_) playing_ = false;
+    settings_.time = static_cast<std::int64_t>(std::floor(t));
+    settings_.timeFraction = t - std::floor(t);
+    noteChange();
+    return;
   }
   if (!step) return;
   lastStep_ = now;
@@ -437,6 +453,7 @@ void ViewerApp::writeState(const std::string& path) {
   j["status"] = status_;
   j["mode"] = std::string(renderModeName(settings_.mode));
   j["time"] = settings_.time;
+  j["timeFraction"] = settings_.timeFraction;
   j["playing"] = playing_;
   j["speed"] = kSpeedNames[speedIndex_];
   j["camera"] = {{"azimuth", camera_.azimuthDeg},
@@ -521,7 +538,25 @@ void ViewerApp::runScriptCommand(const ScriptCommand& c) {
     if (!modes.count(c.args[0])) throw Error("unknown mode '" + c.args[0] + "'");
     setMode(modes.at(c.args[0]));
   } else if (v == "time") {
-    setTime(static_cast<std::int64_t>(arg(0)));
+    const double t = arg(0);
+    setTime(static_cast<std::int64_t>(std::floor(t)));
+    if (t > std::floor(t) && settings_.time + 1 < session_->timePoints())
+      settings_.timeFraction = t - std::floor(t);
+  } else if (v == "mip" || v == "cutaway") {
+    if (c.args[0] != "on" && c.args[0] != "off") throw Error(v + " takes on or off");
+    (v == "mip" ? settings_.maximumProjection : settings_.cutaway) = c.args[0] == "on";
+    noteChange();
+  } else if (v == "clip") {
+    if (c.args[0] == "off") {
+      for (ViewClipPlane& p : settings_.clipPlanes) p.enabled = false;
+    } else {
+      if (c.args.size() != 3) throw Error("clip takes AZIMUTH ELEVATION OFFSET, or off");
+      const auto free = std::find_if(settings_.clipPlanes.begin(), settings_.clipPlanes.end(),
+                                     [](const ViewClipPlane& p) { return !p.enabled; });
+      if (free == settings_.clipPlanes.end()) throw Error("clip: 3 planes already");
+      *free = {true, arg(0), arg(1), arg(2)};
+    }
+    noteChange();
   } else if (v == "play") {
     playing_ = true;
     lastStep_ = Clock::now();
@@ -580,6 +615,7 @@ void ViewerApp::runScriptCommand(const ScriptCommand& c) {
 double ViewerApp::nextWakeSeconds() const {
   if (loading_ || scriptNext_ < script_.size() || (!script_.empty() && !quit_)) return 0.03;
   if (!settled() && worker_->idle()) return 0.03;  // a refinement is due soon
+  if (playing_ && interpolate_) return 0.001;      // continuous time: the next frame when it can
   if (playing_ && session_ && session_->hasFunctional()) {
     const double speed = kSpeeds[speedIndex_];
     const double tr = session_->data.functional->repetitionTimeSeconds();

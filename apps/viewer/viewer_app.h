@@ -83,6 +83,10 @@ class ViewerApp {
   void drawFileSection();
   void drawTimeSection();
   void drawAppearanceSections();
+  // panel_activity.cpp
+  void drawActivationSection();
+  void drawActivitySection();
+  void drawClipSection();
   void drawCrosshairSection();
   void drawTimeCourse();
   void updateSlices();
@@ -115,7 +119,9 @@ class ViewerApp {
   bool dragging_[3] = {false, false, false};
   double dragTravel_ = 0;
 
-  bool playing_ = false, loop_ = true;
+  bool playing_ = false, loop_ = true, interpolate_ = false;
+  cli::LoadOptions pendingLoad_;  // the Activity section's choices, applied by reloading
+  char eventsPath_[512] = "";
   int speedIndex_ = 0;  // into kSpeeds in viewer_app.cpp
   Clock::time_point lastStep_{};
 

@@ -15,14 +15,16 @@ Window defaultWindow(const Volume& volume, double calMin, double calMax) {
   return {p[0], p[1]};
 }
 
-ActivityScale estimateActivityScale(FunctionalSeries& series, const Volume& baseline) {
+namespace {
+
+/// The scale from |activity| at `n` time points inside the mask of `baseline`.
+template <class ActivityAt>
+ActivityScale scaleOf(std::int64_t n, const Volume& baseline, ActivityAt&& activityAt) {
   const double top[1] = {0.98};
   const double maskLevel = 0.2 * percentilesOfNonZero(baseline.voxels, top)[0];
   std::vector<std::size_t> mask;
   for (std::size_t i = 0; i < baseline.voxels.size(); ++i)
     if (baseline.voxels[i] > maskLevel) mask.push_back(i);
-
-  const std::int64_t n = series.timePoints();
   // Time point 0 is often the baseline itself (zero activity): sample from 1 on when possible.
   const std::int64_t first = n > 1 ? 1 : 0;
   const std::int64_t picks = std::min<std::int64_t>(16, n - first);
@@ -30,9 +32,8 @@ ActivityScale estimateActivityScale(FunctionalSeries& series, const Volume& base
   std::vector<double> magnitudes;
   for (std::int64_t k = 0; k < picks; ++k) {
     const std::int64_t t = first + (picks > 1 ? k * (n - 1 - first) / (picks - 1) : 0);
-    const Volume& v = series.volumeAt(t);
     for (std::size_t m = 0; m < mask.size(); m += stride)
-      magnitudes.push_back(std::abs(double(v.voxels[mask[m]]) - baseline.voxels[mask[m]]));
+      magnitudes.push_back(std::abs(activityAt(t, mask[m])));
   }
   ActivityScale s;
   if (magnitudes.empty()) return s;
@@ -44,6 +45,33 @@ ActivityScale estimateActivityScale(FunctionalSeries& series, const Volume& base
   s.threshold = kThresholdSigmas * s.noiseSigma;
   s.maxMagnitude = std::max(p[1], 2.0 * s.threshold);
   if (!(s.maxMagnitude > 0)) s.maxMagnitude = 1;
+  return s;
+}
+
+}  // namespace
+
+ActivityScale estimateActivityScale(FunctionalSeries& series, const Volume& baseline) {
+  return scaleOf(series.timePoints(), baseline, [&](std::int64_t t, std::size_t i) {
+    return double(series.volumeAt(t).voxels[i]) - baseline.voxels[i];
+  });
+}
+
+ActivityScale estimateActivityScale(const std::vector<Volume>& activity, const Volume& baseline) {
+  return scaleOf(static_cast<std::int64_t>(activity.size()), baseline,
+                 [&](std::int64_t t, std::size_t i) {
+                   return double(activity[static_cast<std::size_t>(t)].voxels[i]);
+                 });
+}
+
+ActivityScale statisticalMapScale(const Volume& map) {
+  ActivityScale s;
+  s.threshold = kStatisticThreshold;
+  std::vector<float> magnitudes;
+  for (float v : map.voxels)
+    if (std::isfinite(v) && v != 0) magnitudes.push_back(std::abs(v));
+  const double top[1] = {0.9995};
+  const double high = magnitudes.empty() ? 0 : percentilesOfNonZero(magnitudes, top)[0];
+  s.maxMagnitude = std::max(high, 1.5 * s.threshold);
   return s;
 }
 

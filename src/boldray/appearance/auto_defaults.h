@@ -25,5 +25,13 @@ inline constexpr double kThresholdSigmas = 3.5;
 /// Estimates the activity scale from up to 16 evenly spread time points, inside the mask where
 /// the baseline exceeds 20% of its 98th percentile.
 ActivityScale estimateActivityScale(FunctionalSeries& series, const Volume& baseline);
+/// The same from precomputed activity volumes (any measure), masked by `baseline`.
+ActivityScale estimateActivityScale(const std::vector<Volume>& activity, const Volume& baseline);
+
+/// A z or t map's default threshold: 3.1 (one-sided p < 0.001 for z, FSL's cluster default).
+inline constexpr double kStatisticThreshold = 3.1;
+/// Scale of a statistical map: the threshold above, full colour at the 99.95th percentile of
+/// |value| (at least 1.5 × the threshold).
+ActivityScale statisticalMapScale(const Volume& map);
 
 }  // namespace boldray
