@@ -9,6 +9,7 @@ packages=(
   zlib1g-dev libpng-dev libdeflate-dev libtbb-dev libhwy-dev
   libcli11-dev nlohmann-json3-dev
   libglfw3-dev libimgui-dev libgl-dev libgl1-mesa-dri  # the viewer: GLFW, Dear ImGui, OpenGL
+  ffmpeg  # movies: MP4 and GIF (and ffprobe for their test)
   mricron-data  # real T1 anatomy (ch2bet) for the default data
 )
 if [[ "${1:-}" == "--test" ]]; then

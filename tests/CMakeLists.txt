@@ -34,3 +34,9 @@ add_test(NAME viewer_window
 set_tests_properties(viewer_window PROPERTIES TIMEOUT 600)
 boldray_add_test_executable(boldray_viewer_tests viewer/viewer_unit_test.cpp)
 target_link_libraries(boldray_viewer_tests PRIVATE boldray::viewer)
+
+# Movies (ffmpeg, ffprobe) and statistical maps through the executable.
+add_test(NAME movies_and_maps
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/movie_test.py
+                 $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/movies_and_maps)
+set_tests_properties(movies_and_maps PROPERTIES TIMEOUT 600)

@@ -21,6 +21,15 @@
 namespace boldray::cli {
 namespace {
 
+/// The paper's activation display: one red map over |activity| (the bench reproduces its
+/// tables, so it renders what the paper rendered).
+AppearanceOptions paperAppearance() {
+  AppearanceOptions a;
+  a.functionalColormap = "red";
+  a.negativeColormap = "none";
+  return a;
+}
+
 using Clock = std::chrono::steady_clock;
 
 struct BenchOptions {
@@ -216,7 +225,7 @@ void runScaling(const BenchOptions& o) {
     synthesizeDataset(1, dir, 1, kRealAnatomyPath, w);
   }
   LoadedData data = loadData(load);
-  AppearanceOptions appearance;
+  AppearanceOptions appearance = paperAppearance();
   appearance.anatomyOpacity = o.anatomyOpacity;
   auto scene = makeScene(data, appearance, 0);
   Progress progress("bench scaling", 3 * 2 + 4 + 4);
@@ -335,7 +344,7 @@ void runBench(const BenchOptions& o) {
       LoadOptions opts = storage == TimePointStorage::Preload ? all : single;
       opts.differenceVolumes = pass == 2;
       LoadedData data = loadData(opts);
-      AppearanceOptions appearance;
+      AppearanceOptions appearance = paperAppearance();
       appearance.anatomyOpacity = o.anatomyOpacity;
       appearance.window = o.window;
       auto scene = makeScene(data, appearance, 0);
