@@ -446,6 +446,35 @@ void ViewerApp::drawAppearanceSections() {
     ImGui::InputText("##shot", screenshotPath_, sizeof screenshotPath_);
     ImGui::SameLine();
     if (ImGui::Button("Save screenshot")) saveView(screenshotPath_);
+    drawMovieControls();
+  }
+}
+
+void ViewerApp::drawMovieControls() {
+  const char* kinds[] = {"turntable", "time series"};
+  ImGui::Combo("movie", &movieKind_, kinds, session_->hasFunctional() ? 2 : 1);
+  if (movieKind_ == 0)
+    ImGui::SliderInt("frames in a turn", &movieFrames_, 2, 720);
+  else
+    ImGui::SliderInt("frames per volume", &movieFramesPerVolume_, 1, 10);
+  ImGui::SliderFloat("movie fps", &movieFps_, 1, 60, "%.0f");
+  ImGui::InputText("##movie", moviePath_, sizeof moviePath_);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("NAME.mp4 (H.264), NAME.gif, or a folder for PNG frames");
+  ImGui::SameLine();
+  const bool running = movieJob_ && !movieJob_->finished;
+  if (!running && ImGui::Button("Export movie")) exportMovie();
+  if (running) {
+    if (ImGui::Button("Cancel")) movieJob_->cancel = true;
+    const int total = std::max(1, movieJob_->total.load());
+    char text[64];
+    std::snprintf(text, sizeof text, "%d / %d frames", movieJob_->done.load(), total);
+    ImGui::ProgressBar(float(movieJob_->done.load()) / total, ImVec2(-1, 0), text);
+  } else if (movieJob_) {
+    if (movieJob_->error.empty())
+      ImGui::TextWrapped("wrote %s", movieJob_->path.c_str());
+    else
+      ImGui::TextColored(kErrorColour, "%s", movieJob_->error.c_str());
   }
 }
 

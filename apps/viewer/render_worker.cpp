@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "boldray/util/error.h"
+#include "movie.h"
 
 namespace boldray::viewer {
 
@@ -26,7 +27,8 @@ RenderWorker::~RenderWorker() {
 void RenderWorker::submit(RenderRequest request) {
   {
     std::lock_guard lock(mutex_);
-    if (!queue_.empty() && queue_.back().savePath.empty()) queue_.pop_back();
+    if (!queue_.empty() && queue_.back().savePath.empty() && !queue_.back().movie)
+      queue_.pop_back();
     queue_.push_back(std::move(request));
   }
   wake_.notify_one();
@@ -42,6 +44,37 @@ std::optional<RenderResult> RenderWorker::poll() {
 bool RenderWorker::idle() const {
   std::lock_guard lock(mutex_);
   return queue_.empty() && !busy_ && !done_;
+}
+
+void RenderWorker::exportMovie(const RenderRequest& request, const RenderParams& params,
+                               Frame& frame) {
+  MovieJob& job = *request.movie;
+  try {
+    Session& session = *request.session;
+    const std::int64_t timePoints = session.timePoints();
+    if (!job.turntable && timePoints < 2) throw Error("a time movie needs a functional run");
+    const int frames =
+        job.turntable ? job.frames : static_cast<int>((timePoints - 1) * job.framesPerVolume + 1);
+    job.total = frames;
+    cli::MovieWriter writer(job.path, frames, job.fps);
+    OrbitCamera camera = request.camera;
+    for (int i = 0; i < frames; ++i) {
+      if (job.cancel) throw Error("cancelled: " + job.path + " was not written");
+      if (job.turntable)
+        camera.azimuthDeg = request.camera.azimuthDeg + 360.0 * i / frames;
+      else
+        cli::setTimePoint(*session.resources, session.data,
+                          static_cast<double>(i) / job.framesPerVolume);
+      const Scene scene = sceneFor(session, request.settings, *colormaps_);
+      renderer_->render(scene, camera, params, frame);
+      writer.add(toRgb8(frame));
+      job.done = i + 1;
+    }
+    writer.finish();
+  } catch (const std::exception& e) {
+    job.error = e.what();
+  }
+  job.finished = true;
 }
 
 void RenderWorker::run() {
@@ -71,8 +104,12 @@ void RenderWorker::run() {
       if (!request.fullResolution) params.stepVoxels = std::min(2 * params.stepVoxels, 4.0);
       if (frame.width != request.width || frame.height != request.height)
         frame = Frame(request.width, request.height);
-      renderer_->render(scene, request.camera, params, frame);
-      if (!request.savePath.empty()) io::writePng(request.savePath, toRgb8(frame));
+      if (request.movie) {
+        exportMovie(request, params, frame);
+      } else {
+        renderer_->render(scene, request.camera, params, frame);
+        if (!request.savePath.empty()) io::writePng(request.savePath, toRgb8(frame));
+      }
     } catch (const std::exception& e) {
       result.error = e.what();
     }

@@ -3,6 +3,7 @@
 // the picture it wants, the worker always renders the newest request, and the UI shows each
 // frame as it comes. Requests that save a file are never dropped.
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -17,13 +18,27 @@
 
 namespace boldray::viewer {
 
+/// A movie export the worker runs frame by frame (the panel's Export button); the UI reads the
+/// progress and may cancel.
+struct MovieJob {
+  std::string path;  ///< .mp4, .gif or a folder (cli::MovieWriter)
+  bool turntable = true;
+  int frames = 72;          ///< turntable: frames in one turn
+  int framesPerVolume = 1;  ///< time: > 1 interpolates
+  double fps = 24;
+  std::atomic<int> done{0}, total{0};
+  std::atomic<bool> cancel{false}, finished{false};
+  std::string error;  ///< read once `finished`
+};
+
 struct RenderRequest {
   std::shared_ptr<Session> session;
   ViewSettings settings;
   OrbitCamera camera;
   int width = 0, height = 0;
-  bool fullResolution = true;  ///< false: a reduced frame (and step) while the user interacts
-  std::string savePath;        ///< non-empty: write the frame there as PNG (a screenshot)
+  bool fullResolution = true;       ///< false: a reduced frame (and step) while the user interacts
+  std::string savePath;             ///< non-empty: write the frame there as PNG (a screenshot)
+  std::shared_ptr<MovieJob> movie;  ///< non-null: export a movie from this view
   std::uint64_t serial = 0;
 };
 
@@ -53,6 +68,7 @@ class RenderWorker {
 
  private:
   void run();
+  void exportMovie(const RenderRequest& request, const RenderParams& params, Frame& frame);
 
   std::unique_ptr<Renderer> renderer_;
   const std::vector<Colormap>* colormaps_;

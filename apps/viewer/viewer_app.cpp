@@ -293,6 +293,7 @@ void ViewerApp::pollRenderWorker() {
     error_ = result->error;
     return;
   }
+  if (result->request.movie) return;  // the panel reports the export from its job
   if (!result->request.savePath.empty()) {
     status_ = "saved " + result->request.savePath;
     return;  // a screenshot: the view on screen stays as it is
@@ -439,6 +440,24 @@ void ViewerApp::saveView(const std::string& path) {
   worker_->submit(std::move(r));
 }
 
+void ViewerApp::exportMovie() {
+  if (!session_ || (movieJob_ && !movieJob_->finished)) return;
+  movieJob_ = std::make_shared<MovieJob>();
+  movieJob_->path = moviePath_;
+  movieJob_->turntable = movieKind_ == 0;
+  movieJob_->frames = std::max(2, movieFrames_);
+  movieJob_->framesPerVolume = std::max(1, movieFramesPerVolume_);
+  movieJob_->fps = std::max(0.1f, movieFps_);
+  RenderRequest r;
+  r.session = session_;
+  r.settings = settings_;
+  std::tie(r.width, r.height) = viewPixels();
+  r.camera = orbitCamera(camera_, session_->data.anatomy.grid, r.width, r.height);
+  r.movie = movieJob_;
+  r.serial = ++serial_;
+  worker_->submit(std::move(r));
+}
+
 std::string ViewerApp::commandLine() const {
   if (!session_) return {};
   const auto [w, h] = viewPixels();
@@ -542,6 +561,13 @@ void ViewerApp::runScriptCommand(const ScriptCommand& c) {
     setTime(static_cast<std::int64_t>(std::floor(t)));
     if (t > std::floor(t) && settings_.time + 1 < session_->timePoints())
       settings_.timeFraction = t - std::floor(t);
+  } else if (v == "movie") {
+    std::snprintf(moviePath_, sizeof moviePath_, "%s", c.args[0].c_str());
+    if (c.args[1] != "turntable" && c.args[1] != "time")
+      throw Error("movie KIND is turntable or time, not '" + c.args[1] + "'");
+    movieKind_ = c.args[1] == "turntable" ? 0 : 1;
+    if (c.args.size() > 2) (movieKind_ == 0 ? movieFrames_ : movieFramesPerVolume_) = int(arg(2));
+    exportMovie();
   } else if (v == "mip" || v == "cutaway") {
     if (c.args[0] != "on" && c.args[0] != "off") throw Error(v + " takes on or off");
     (v == "mip" ? settings_.maximumProjection : settings_.cutaway) = c.args[0] == "on";
@@ -614,8 +640,9 @@ void ViewerApp::runScriptCommand(const ScriptCommand& c) {
 
 double ViewerApp::nextWakeSeconds() const {
   if (loading_ || scriptNext_ < script_.size() || (!script_.empty() && !quit_)) return 0.03;
-  if (!settled() && worker_->idle()) return 0.03;  // a refinement is due soon
-  if (playing_ && interpolate_) return 0.001;      // continuous time: the next frame when it can
+  if (!settled() && worker_->idle()) return 0.03;     // a refinement is due soon
+  if (movieJob_ && !movieJob_->finished) return 0.1;  // the export's progress bar
+  if (playing_ && interpolate_) return 0.001;         // continuous time: the next frame when it can
   if (playing_ && session_ && session_->hasFunctional()) {
     const double speed = kSpeeds[speedIndex_];
     const double tr = session_->data.functional->repetitionTimeSeconds();

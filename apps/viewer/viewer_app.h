@@ -71,6 +71,8 @@ class ViewerApp {
   void noteChange() { lastChange_ = Clock::now(); }
   void captureWindow(const std::string& path);
   void saveView(const std::string& path);
+  void exportMovie();
+  void drawMovieControls();
   void writeState(const std::string& path);
   std::string commandLine() const;
   std::pair<int, int> viewPixels() const;
@@ -137,6 +139,10 @@ class ViewerApp {
   int browserRole_ = 0;
   int baselineVolumes_ = 1;
   char screenshotPath_[512] = "boldray_view.png";
+  std::shared_ptr<MovieJob> movieJob_;  // the export running or last run
+  char moviePath_[512] = "boldray_movie.mp4";
+  int movieKind_ = 0, movieFrames_ = 72, movieFramesPerVolume_ = 1;
+  float movieFps_ = 24;
   std::string status_;
   std::string copiedCommand_;
 

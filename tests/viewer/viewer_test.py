@@ -51,6 +51,8 @@ mode combined
 click-slice axial 0.5 0.5
 state {path('state_click.json')}
 save-view {path('view.png')}
+movie {path('viewer_turn.gif')} turntable 6
+state {path('state_movie.json')}
 click-view 0.5 0.5
 state {path('state_pick.json')}
 wait 1
@@ -146,6 +148,12 @@ check(saved.shape == from_cli.shape and saved.shape[:2] == (h, w),
       f"the saved view is the view's size ({saved.shape[1]}x{saved.shape[0]})")
 check(saved.shape == from_cli.shape and np.abs(saved - from_cli).max() <= 1,
       "the copied CLI arguments reproduce the saved view")
+
+movie = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
+                        "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0",
+                        path("viewer_turn.gif")], capture_output=True, text=True)
+check(movie.returncode == 0 and movie.stdout.strip() == "6",
+      f"the panel's movie export writes a 6-frame turntable GIF ({movie.stdout.strip()})")
 
 pick = state("state_pick.json")
 check(pick["crosshair"]["world"] != click["crosshair"]["world"] and pick["crosshair"]["anatomyValue"] > 0,
