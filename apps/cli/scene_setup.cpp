@@ -156,6 +156,7 @@ std::unique_ptr<SceneResources> makeScene(LoadedData& data, const AppearanceOpti
                : defaultWindow(data.anatomy, data.anatomyHeader.calMin, data.anatomyHeader.calMax);
   if (!(a.window.max > a.window.min)) throw Error("--window: MAX must be greater than MIN");
   a.opacityScale = o.anatomyOpacity;
+  a.shading = o.shading;
   a.opacity = &r->opacity;
   a.colormap = &r->anatomyColormap;
   a.cells = &data.anatomyCells;
@@ -351,6 +352,8 @@ void addAppearanceOptions(CLI::App& cmd, AppearanceOptions& o) {
   cmd.add_option("--max-activity", o.maxActivity,
                  "|activity| shown at full colour (default: 99.95th percentile)")
       ->check(CLI::PositiveNumber);
+  cmd.add_flag("--shading", o.shading,
+               "Gradient shading of the anatomy (headlight; central differences)");
   cmd.add_option("--opacity", o.anatomyOpacity, "Anatomy peak opacity per voxel step")
       ->check(CLI::Range(0.0, 1.0));
   cmd.add_option("--func-opacity", o.functionalOpacity,

@@ -86,6 +86,7 @@ struct AppearanceOptions {
   std::string sign = "both";                ///< both, positive or negative
   std::string projection = "composite";     ///< composite or mip
   std::optional<double> maxActivity;
+  bool shading = false;  ///< gradient shading of the anatomy
   double anatomyOpacity = 0.08;
   double functionalOpacity = 0.6;
 };

@@ -409,6 +409,7 @@ void ViewerApp::drawAppearanceSections() {
                      ImGuiSliderFlags_Logarithmic))
       noteChange();
     if (colormapCombo("colour map##anatomy", settings_.anatomyColormap, colormaps_)) noteChange();
+    if (ImGui::Checkbox("gradient shading", &settings_.shading)) noteChange();
   }
   if (session_->hasFunctional()) {
     drawActivationSection();

@@ -13,6 +13,7 @@
 //   threshold T             step S      wait SECONDS
 //   time T                  a fraction (10.5) interpolates between time points
 //   mip on|off              clip AZ EL OFFSET (a plane, as the panel sets it) | clip off
+//   shading on|off          gradient shading of the anatomy
 //   cutaway on|off          movie PATH turntable|time [FRAMES | FRAMES-PER-VOLUME]
 //   screenshot PATH         the whole window as shown (glReadPixels)
 //   save-view PATH          the 3D view at full resolution (the panel's screenshot button)

@@ -78,6 +78,7 @@ Scene sceneFor(const Session& session, const ViewSettings& s,
   Scene scene = session.resources->scene;
   scene.anatomy.window = s.window;
   scene.anatomy.opacityScale = s.anatomyOpacity;
+  scene.anatomy.shading = s.shading;
   scene.anatomy.colormap = &colormaps[static_cast<std::size_t>(s.anatomyColormap)];
   const bool plusMinus = s.negativeColormap >= 0;
   scene.functional.threshold = s.showPositive || !plusMinus ? s.threshold : INFINITY;
@@ -165,6 +166,7 @@ std::string renderCommandLine(const Session& session, const ViewSettings& s, con
       << height << " --azimuth " << c.azimuthDeg << " --elevation " << c.elevationDeg << " --zoom "
       << c.zoom;
   if (c.panRightMm != 0 || c.panUpMm != 0) out << " --pan " << c.panRightMm << ',' << c.panUpMm;
+  if (s.shading) out << " --shading";
   out << " --step " << s.stepVoxels;
   for (const ClipPlane& p : renderParamsFor(session, s).clipPlanes)
     out << " --clip " << p.normalWorld.x << ',' << p.normalWorld.y << ',' << p.normalWorld.z << ','

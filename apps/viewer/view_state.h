@@ -56,6 +56,7 @@ struct ViewSettings {
   double negativeThreshold = 0;
   bool showPositive = true, showNegative = true;
   bool maximumProjection = false;  ///< MIP of the activity
+  bool shading = false;            ///< gradient shading of the anatomy
   std::array<ViewClipPlane, 3> clipPlanes;
   bool cutaway = false;
   double stepVoxels = 1;
@@ -65,11 +66,12 @@ struct ViewSettings {
            negativeColormap == o.negativeColormap && negativeThreshold == o.negativeThreshold &&
            showPositive == o.showPositive && showNegative == o.showNegative &&
            maximumProjection == o.maximumProjection && clipPlanes == o.clipPlanes &&
-           cutaway == o.cutaway && window.min == o.window.min && window.max == o.window.max &&
-           anatomyOpacity == o.anatomyOpacity && functionalOpacity == o.functionalOpacity &&
-           threshold == o.threshold && maxMagnitude == o.maxMagnitude &&
-           anatomyColormap == o.anatomyColormap && functionalColormap == o.functionalColormap &&
-           stepVoxels == o.stepVoxels && opacityCorrection == o.opacityCorrection;
+           shading == o.shading && cutaway == o.cutaway && window.min == o.window.min &&
+           window.max == o.window.max && anatomyOpacity == o.anatomyOpacity &&
+           functionalOpacity == o.functionalOpacity && threshold == o.threshold &&
+           maxMagnitude == o.maxMagnitude && anatomyColormap == o.anatomyColormap &&
+           functionalColormap == o.functionalColormap && stepVoxels == o.stepVoxels &&
+           opacityCorrection == o.opacityCorrection;
   }
 };
 

@@ -568,9 +568,11 @@ void ViewerApp::runScriptCommand(const ScriptCommand& c) {
     movieKind_ = c.args[1] == "turntable" ? 0 : 1;
     if (c.args.size() > 2) (movieKind_ == 0 ? movieFrames_ : movieFramesPerVolume_) = int(arg(2));
     exportMovie();
-  } else if (v == "mip" || v == "cutaway") {
+  } else if (v == "mip" || v == "cutaway" || v == "shading") {
     if (c.args[0] != "on" && c.args[0] != "off") throw Error(v + " takes on or off");
-    (v == "mip" ? settings_.maximumProjection : settings_.cutaway) = c.args[0] == "on";
+    (v == "mip"       ? settings_.maximumProjection
+     : v == "cutaway" ? settings_.cutaway
+                      : settings_.shading) = c.args[0] == "on";
     noteChange();
   } else if (v == "clip") {
     if (c.args[0] == "off") {

@@ -105,7 +105,7 @@ TEST(FastVsReference, SynthDatasetLittleEndian) {
   compareAll(p, 35, "synth");
 }
 
-TEST(FastVsReference, PlusMinusClipPlanesCutawayAndMip) {
+TEST(FastVsReference, PlusMinusClipPlanesCutawayMipAndShading) {
   const std::string dir = test::scratchDir("synth_features");
   ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
   Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
@@ -133,15 +133,18 @@ TEST(FastVsReference, PlusMinusClipPlanesCutawayAndMip) {
   const Vec3 centre = p.anatomy.grid.centreWorld();
   const ClipPlane sagittal{{1, 0, 0}, centre.x + 5};
   const ClipPlane axial{normalize({0.2, 0.1, 1}), dot(normalize({0.2, 0.1, 1}), centre)};
-  for (RenderMode mode : {RenderMode::Functional, RenderMode::Combined})
-    for (int variant = 0; variant < 4; ++variant) {
+  for (RenderMode mode : {RenderMode::Functional, RenderMode::Combined, RenderMode::Structural})
+    for (int variant = 0; variant < 5; ++variant) {
+      if (mode == RenderMode::Structural && variant != 4) continue;
       RenderParams params;
       params.mode = mode;
       s.functional.projection = variant == 3 ? Projection::Maximum : Projection::Composite;
+      s.anatomy.shading = variant == 4;
       if (variant == 1) params.clipPlanes = {sagittal};
       if (variant == 2) params.clipPlanes = {sagittal, axial}, params.cutaway = true;
       if (variant == 3) params.clipPlanes = {axial};
-      const char* names[] = {"plus/minus", "clip plane", "cutaway", "MIP with a clip plane"};
+      const char* names[] = {"plus/minus", "clip plane", "cutaway", "MIP with a clip plane",
+                             "gradient shading"};
       expectSamePicture(reference, fast, s, cam, params,
                         std::string(renderModeName(mode)) + " " + names[variant]);
     }

@@ -179,3 +179,50 @@ TEST(PlusMinus, EachSignTakesItsOwnMapAndThreshold) {
 
 }  // namespace
 }  // namespace boldray
+
+namespace boldray {
+namespace {
+
+/// Shading scales a sample's colour by shadeFactor(cos): a ramp along the view axis faces the
+/// eye (factor ≈ 1.3), one across it is edge-on (0.3), and opacity is untouched.
+TEST(Shading, FactorFollowsTheGradientAgainstTheView) {
+  for (int axis : {0, 1}) {  // voxel axis i is world x (across the view), j is y (along it)
+    test::TestScene t;
+    t.anatomy = test::makeVolume(test::centredGrid(21), [&](double i, double j, double) {
+      return 1.0 + 0.05 * (axis == 0 ? i : j);
+    });
+    t.link();
+    t.scene.anatomy.window = {0.5, 2.5};
+    t.scene.anatomy.opacityScale = 0.05;
+    // Interior samples see the exact gradient, 0.05 per voxel (and 1 mm voxels): c = g/√(g²+ε²).
+    const double g = 0.05, epsilon = Shading::kFlatFraction * 2.0;
+    const double expected = axis == 0 ? shadeFactor(0) : shadeFactor(g / std::hypot(g, epsilon));
+    const Vec3 inside{2.5, 1.5, -3};
+    // (voxels are floats: 0.05 steps are stored to ~1e-8)
+    EXPECT_NEAR(cpu::shadingAt(t.scene.anatomy, inside, {0, -1, 0}), expected, 1e-6);
+    double centre[2][3];
+    for (Renderer* r :
+         std::initializer_list<Renderer*>{new cpu::ReferenceRenderer, new cpu::FastRenderer}) {
+      std::unique_ptr<Renderer> owner(r);
+      RenderParams params;
+      t.scene.anatomy.shading = false;
+      const Frame plain = test::renderWith(*r, t.scene, test::axisCamera(), params, kSize);
+      t.scene.anatomy.shading = true;
+      const Frame shaded = test::renderWith(*r, t.scene, test::axisCamera(), params, kSize);
+      const float* a = plain.pixel(kSize / 2, kSize / 2);
+      const float* b = shaded.pixel(kSize / 2, kSize / 2);
+      EXPECT_EQ(a[3], b[3]) << r->name();
+      for (int c = 0; c < 3; ++c) {
+        // Edge-on: every sample, the faces' too, is exactly ambient. Facing: the first and last
+        // samples see half the gradient (the lattice is clamped), the rest the exact one.
+        if (axis == 0) EXPECT_NEAR(b[c] / a[c], expected, 1e-5) << r->name();
+        if (axis == 1) EXPECT_NEAR(b[c] / a[c], expected, 0.01) << r->name();
+        centre[r->name() == "fast"][c] = b[c];
+      }
+    }
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(centre[0][c], centre[1][c], 1e-4);
+  }
+}
+
+}  // namespace
+}  // namespace boldray

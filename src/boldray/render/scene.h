@@ -34,7 +34,26 @@ struct StructuralLayer {
   /// then holds the luminance). The colour stage uses these instead of `colormap`.
   std::array<const Volume*, 3> colourChannels{nullptr, nullptr, nullptr};
   bool hasColour() const { return colourChannels[0] != nullptr; }
+  /// Gradient shading with a headlight: colour × shadeFactor(cos of the normal and the view).
+  bool shading = false;
 };
+
+/// Gradient shading (Blinn-Phong with the light at the eye, two-sided): the factor on a
+/// sample's colour for the cosine between its gradient and the ray.
+struct Shading {
+  static constexpr double kAmbient = 0.3, kDiffuse = 0.7, kSpecular = 0.3;
+  static constexpr int kShininess = 20;
+  /// Gradients much weaker than the window per mm count as flat: c = g·l / √(|g|² + ε²) with
+  /// ε = kFlatFraction · window width / smallest spacing.
+  static constexpr double kFlatFraction = 1e-3;
+};
+inline double shadeFactor(double cosine) {
+  const double c = cosine < 0 ? -cosine : cosine;
+  double c4 = c * c;
+  c4 *= c4;
+  const double c16 = c4 * c4 * c4 * c4;
+  return Shading::kAmbient + Shading::kDiffuse * c + Shading::kSpecular * c16 * c4;
+}
 
 /// How the activity layer meets the ray: composited sample by sample like the anatomy, or as
 /// a maximum intensity projection (the largest activity along the ray, blended over the rest).

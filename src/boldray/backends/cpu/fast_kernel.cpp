@@ -109,6 +109,41 @@ HWY_INLINE void addFromLut(const KernelLut& lut, VF position, MF on, VF& alpha, 
   b = hn::Add(b, hn::IfThenElseZero(on, hn::GatherIndex(df, lut.blue.data(), index)));
 }
 
+/// Gradient shading factors of a packet (as the reference's `shadingAt`): central differences
+/// of the clamped trilinear interpolant at ±1 voxel, taken to world space, cosine with the ray.
+HWY_INLINE VF shadeFactors(const KernelScene& sc, const Line& line, VF k, const Vec3& direction) {
+  const DF df;
+  MF ignored;
+  VF gVoxel[3];
+  for (int a = 0; a < 3; ++a) {
+    Line plus = line, minus = line;
+    plus.first[a] += 1;
+    minus.first[a] -= 1;
+    gVoxel[a] = hn::Mul(hn::Set(df, 0.5f), hn::Sub(sampleTrilinear(sc.anatomy, plus, k, ignored),
+                                                   sampleTrilinear(sc.anatomy, minus, k, ignored)));
+  }
+  const float d[3] = {static_cast<float>(direction.x), static_cast<float>(direction.y),
+                      static_cast<float>(direction.z)};
+  VF dotL = hn::Zero(df), norm2 = hn::Set(df, sc.shadeEpsilon * sc.shadeEpsilon);
+  for (int j = 0; j < 3; ++j) {
+    VF w = hn::Mul(gVoxel[0], hn::Set(df, sc.voxelFromWorldLinear[0][j]));
+    w = hn::MulAdd(gVoxel[1], hn::Set(df, sc.voxelFromWorldLinear[1][j]), w);
+    w = hn::MulAdd(gVoxel[2], hn::Set(df, sc.voxelFromWorldLinear[2][j]), w);
+    dotL = hn::MulAdd(w, hn::Set(df, d[j]), dotL);
+    norm2 = hn::MulAdd(w, w, norm2);
+  }
+  const VF c = hn::Abs(hn::Div(dotL, hn::Sqrt(norm2)));
+  VF c4 = hn::Mul(c, c);
+  c4 = hn::Mul(c4, c4);
+  const VF c8 = hn::Mul(c4, c4);
+  const VF c20 = hn::Mul(hn::Mul(c8, c8), c4);
+  VF f =
+      hn::MulAdd(hn::Set(df, float(Shading::kDiffuse)), c, hn::Set(df, float(Shading::kAmbient)));
+  f = hn::MulAdd(hn::Set(df, float(Shading::kSpecular)), c20, f);
+  // A NaN gradient (NaN voxels nearby) shades as flat, as in the reference.
+  return hn::IfThenElse(hn::IsNaN(f), hn::Set(df, float(Shading::kAmbient)), f);
+}
+
 /// First sample index past the invisible cell that sample k lies in, or k when it is visible.
 HWY_INLINE std::int64_t skipEmpty(const KernelSkipGrid& skip, const Line& line, std::int64_t k) {
   if (!skip.visible) return k;
@@ -177,9 +212,18 @@ std::int64_t castRayPacketed(const KernelScene& sc, const Ray& ray, float* out) 
         const VF v = sampleTrilinear(sc.anatomy, anat, kv, inside);
         const MF on = hn::And(inside, hn::And(hn::Ge(v, hn::Set(df, sc.windowMin)),
                                               hn::Le(v, hn::Set(df, sc.windowMax))));
-        addFromLut(*sc.anatomyLut,
-                   hn::Mul(hn::Sub(v, hn::Set(df, sc.windowMin)), hn::Set(df, sc.windowToLut)), on,
-                   alpha, r, g, b);
+        const VF position =
+            hn::Mul(hn::Sub(v, hn::Set(df, sc.windowMin)), hn::Set(df, sc.windowToLut));
+        if (sc.shading && !hn::AllFalse(df, on)) {
+          VF sr = hn::Zero(df), sg = hn::Zero(df), sb = hn::Zero(df);
+          addFromLut(*sc.anatomyLut, position, on, alpha, sr, sg, sb);
+          const VF f = shadeFactors(sc, anat, kv, ray.directionWorld);
+          r = hn::MulAdd(sr, f, r);
+          g = hn::MulAdd(sg, f, g);
+          b = hn::MulAdd(sb, f, b);
+        } else {
+          addFromLut(*sc.anatomyLut, position, on, alpha, r, g, b);
+        }
       }
       if (sc.functionalOn) {
         MF inside;

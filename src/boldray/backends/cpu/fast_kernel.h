@@ -47,6 +47,11 @@ struct KernelScene {
   KernelVolume anatomy;
   float windowMin = 0, windowMax = 0, windowToLut = 0;  ///< lut index = (v − min)·windowToLut
   const KernelLut* anatomyLut = nullptr;
+  /// Gradient shading (as `shadingAt`): voxelFromWorld's linear part takes voxel gradients to
+  /// world ones (transposed), ε is the flat-gradient floor.
+  bool shading = false;
+  float voxelFromWorldLinear[3][3] = {};
+  float shadeEpsilon = 0;
   KernelVolume current, baseline, difference;  ///< difference.voxels may be null
   float threshold = 0, magnitudeToLut = 0;
   const KernelLut* functionalLut = nullptr;

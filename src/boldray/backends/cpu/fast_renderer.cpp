@@ -190,6 +190,14 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
     k.windowMax = static_cast<float>(anat.window.max);
     k.windowToLut = static_cast<float>((kLutEntries - 1) / (anat.window.max - anat.window.min));
     k.anatomyLut = &c.anatomyLut;
+    k.shading = anat.shading;
+    for (int row = 0; row < 3; ++row)
+      for (int col = 0; col < 3; ++col)
+        k.voxelFromWorldLinear[row][col] =
+            static_cast<float>(anat.volume->grid.voxelFromWorld.m[row][col]);
+    k.shadeEpsilon =
+        static_cast<float>(Shading::kFlatFraction * (anat.window.max - anat.window.min) /
+                           anat.volume->grid.minSpacingMm());
   }
   const FunctionalLayer& func = scene.functional;
   if (k.functionalOn) {

@@ -59,6 +59,35 @@ Resampled resample(const Scene& scene, RenderMode mode, Vec3 posWorld) {
   return s;
 }
 
+double shadingAt(const StructuralLayer& layer, Vec3 posWorld, Vec3 directionWorld) {
+  const Volume& v = *layer.volume;
+  const Mat4& voxelFromWorld = v.grid.voxelFromWorld;
+  const Vec3 p = voxelFromWorld.transformPoint(posWorld);
+  auto at = [&](Vec3 q) {
+    for (int a = 0; a < 3; ++a) q[a] = std::clamp(q[a], 0.0, double(v.grid.dims[a] - 1));
+    double value = 0;
+    sampleTrilinear(v, q, value);
+    return value;
+  };
+  Vec3 gVoxel;
+  for (int a = 0; a < 3; ++a) {
+    Vec3 plus = p, minus = p;
+    plus[a] += 1;
+    minus[a] -= 1;
+    gVoxel[a] = 0.5 * (at(plus) - at(minus));
+  }
+  // d/dworld = (d voxel / d world)ᵀ · d/dvoxel.
+  Vec3 gWorld;
+  for (int j = 0; j < 3; ++j)
+    gWorld[j] = voxelFromWorld.m[0][j] * gVoxel[0] + voxelFromWorld.m[1][j] * gVoxel[1] +
+                voxelFromWorld.m[2][j] * gVoxel[2];
+  const double epsilon =
+      Shading::kFlatFraction * (layer.window.max - layer.window.min) / v.grid.minSpacingMm();
+  const double cosine =
+      dot(gWorld, directionWorld) / std::sqrt(dot(gWorld, gWorld) + epsilon * epsilon);
+  return std::isfinite(cosine) ? shadeFactor(cosine) : shadeFactor(0);
+}
+
 ClassifiedSample classifyStructural(const StructuralLayer& layer, double value,
                                     const Rgb& sampledColour) {
   // NaN ("no data") fails `contains` and stays transparent.
@@ -124,8 +153,14 @@ Accumulator marchRay(const Scene& scene, const RenderParams& params, const Ray& 
       premultiplied.g += static_cast<float>(a * c.colour.g);
       premultiplied.b += static_cast<float>(a * c.colour.b);
     };
-    if (anatomyOn && s.anatomyInside)
-      add(classifyStructural(scene.anatomy, s.anatomy, s.anatomyColour));
+    if (anatomyOn && s.anatomyInside) {
+      ClassifiedSample c = classifyStructural(scene.anatomy, s.anatomy, s.anatomyColour);
+      if (scene.anatomy.shading && c.alpha > 0) {
+        const auto f = static_cast<float>(shadingAt(scene.anatomy, posWorld, ray.directionWorld));
+        c.colour = {c.colour.r * f, c.colour.g * f, c.colour.b * f};
+      }
+      add(c);
+    }
     if (functionalOn && s.activity != 0) add(classifyFunctional(scene.functional, s.activity));
     if (alpha <= 0) continue;
     composite(acc, premultiplied, std::min(alpha, 1.0));

@@ -33,6 +33,11 @@ struct Resampled {
 /// Stage 2 — resample: trilinear at `posWorld` in each volume's own voxel space.
 Resampled resample(const Scene& scene, RenderMode mode, Vec3 posWorld);
 
+/// Gradient shading of the anatomy at `posWorld` seen along `directionWorld`: the gradient
+/// by central differences (±1 voxel, positions clamped into the lattice) taken to world space,
+/// then `shadeFactor` of its cosine with the ray (Shading's flat-gradient rule).
+double shadingAt(const StructuralLayer& layer, Vec3 posWorld, Vec3 directionWorld);
+
 /// Stage 3 + 4 output: a sample's opacity and colour, colour not yet weighted by opacity.
 struct ClassifiedSample {
   double alpha = 0;
