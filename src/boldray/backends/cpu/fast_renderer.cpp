@@ -176,10 +176,10 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
     k.anatomy = kernelVolume(anat.volume);
     if (bricked_) {
       // The render-ready copy, made once per anatomy.
-      const std::uint64_t key = volumeFingerprint(*anat.volume);
-      if (c.anatomyBricksKey != key) {
+      const std::uint64_t fingerprint = volumeFingerprint(*anat.volume);
+      if (c.anatomyBricksKey != fingerprint) {
         c.anatomyBricks = makeBricked(*anat.volume);
-        c.anatomyBricksKey = key;
+        c.anatomyBricksKey = fingerprint;
       }
       k.anatomy.voxels = c.anatomyBricks.values.data();
       k.anatomy.bricked = true;
