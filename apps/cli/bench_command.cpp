@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -291,7 +292,9 @@ void runBench(const BenchOptions& o) {
     table += "| " + label;
     for (int c = 0; c < 5; ++c) {
       char cell[64];
-      if (paper && paper[c] > 0)
+      if (std::isnan(ours[c]))
+        std::snprintf(cell, sizeof cell, " | -");
+      else if (paper && paper[c] > 0)
         std::snprintf(cell, sizeof cell, " | %.1f (%.1f)", ours[c], paper[c]);
       else
         std::snprintf(cell, sizeof cell, " | %.1f", ours[c]);
@@ -335,7 +338,10 @@ void runBench(const BenchOptions& o) {
     Progress progress("bench dataset " + std::to_string(dataset),
                       static_cast<std::int64_t>(conditions) * (o.runs * o.frames));
     std::int64_t done = 0;
+    // NaN: not measured in this run (e.g. --structural-only), printed as "-".
     double singleFps[5], preloadFps[5], step2Fps[5], rotatingFps[5], differenceFps[5];
+    for (double* t : {singleFps, preloadFps, step2Fps, rotatingFps, differenceFps})
+      std::fill(t, t + 5, std::nan(""));
     nlohmann::json conditionsJson = nlohmann::json::array();
     // Third pass: preloaded with precomputed difference volumes (the paper's future work).
     for (int pass = 0; pass < 3; ++pass) {

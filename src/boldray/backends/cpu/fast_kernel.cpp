@@ -111,7 +111,7 @@ HWY_INLINE void addFromLut(const KernelLut& lut, VF position, MF on, VF& alpha, 
 
 /// Gradient shading factors of a packet (as the reference's `shadingAt`): central differences
 /// of the clamped trilinear interpolant at ±1 voxel, taken to world space, cosine with the ray.
-HWY_INLINE VF shadeFactors(const KernelScene& sc, const Line& line, VF k, const Vec3& direction) {
+HWY_NOINLINE VF shadeFactors(const KernelScene& sc, const Line& line, VF k, const Vec3& direction) {
   const DF df;
   MF ignored;
   VF gVoxel[3];
