@@ -133,4 +133,27 @@ void MovieWriter::finish() {
   finished_ = true;
 }
 
+int movieFrameCount(const MovieSpec& spec, std::int64_t timePoints) {
+  return spec.turntable ? spec.frames
+                        : static_cast<int>((timePoints - 1) * spec.framesPerVolume + 1);
+}
+
+void writeMovie(const MovieSpec& spec, const std::string& output, std::int64_t timePoints,
+                const OrbitCamera& camera, int width, int height,
+                const std::function<void(const OrbitCamera&, double, Frame&)>& draw,
+                const std::function<void(int, int)>& afterFrame) {
+  if (!spec.turntable && timePoints < 2) throw Error("a time movie needs a functional run");
+  const int frames = movieFrameCount(spec, timePoints);
+  MovieWriter writer(output, frames, spec.fps);
+  OrbitCamera turned = camera;
+  Frame frame(width, height);
+  for (int i = 0; i < frames; ++i) {
+    if (spec.turntable) turned.azimuthDeg = camera.azimuthDeg + 360.0 * i / frames;
+    draw(turned, spec.turntable ? -1.0 : static_cast<double>(i) / spec.framesPerVolume, frame);
+    writer.add(toRgb8(frame));
+    afterFrame(i + 1, frames);
+  }
+  writer.finish();
+}
+
 }  // namespace boldray::cli

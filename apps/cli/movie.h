@@ -4,9 +4,13 @@
 // a finished export is renamed to the final name, so an interrupted one (Ctrl-C included)
 // leaves nothing half-written there.
 
+#include <cstdint>
+#include <functional>
 #include <string>
 
 #include "boldray/io/png.h"
+#include "boldray/render/camera.h"
+#include "boldray/render/frame.h"
 
 namespace boldray::cli {
 
@@ -37,5 +41,25 @@ class MovieWriter {
   double fps_;
   bool finished_ = false;
 };
+
+/// What a movie shows: one turn around the view, or the run from its first time point to its
+/// last (with `framesPerVolume` − 1 interpolated frames between two time points).
+struct MovieSpec {
+  bool turntable = true;
+  int frames = 72;  ///< turntable: frames in one turn
+  int framesPerVolume = 1;
+  double fps = 24;
+};
+
+/// Frames of the movie for a run of `timePoints`.
+int movieFrameCount(const MovieSpec& spec, std::int64_t timePoints);
+
+/// Makes the movie: frame i is drawn by `draw(camera, time, frame)` — the camera turned by
+/// 360°·i/n (turntable) or the time i / framesPerVolume — and written; `afterFrame(done, total)`
+/// follows each frame and may throw to cancel (nothing is then left under `output`).
+void writeMovie(const MovieSpec& spec, const std::string& output, std::int64_t timePoints,
+                const OrbitCamera& camera, int width, int height,
+                const std::function<void(const OrbitCamera&, double, Frame&)>& draw,
+                const std::function<void(int, int)>& afterFrame);
 
 }  // namespace boldray::cli

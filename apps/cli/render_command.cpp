@@ -25,34 +25,29 @@ struct RenderCommandOptions {
 };
 
 /// The movie: a turntable around the view, or the run (with interpolated frames between time
-/// points when asked), through MovieWriter.
+/// points when asked).
 void renderMovie(const RenderCommandOptions& o, LoadedData& data, SceneResources& resources,
-                 RenderMode mode, double time, Renderer& renderer) {
-  const bool turntable = o.movie == "turntable";
-  if (!turntable && !data.functional) throw Error("--movie time needs --func FILE");
+                 RenderMode mode, Renderer& renderer) {
+  MovieSpec spec;
+  spec.turntable = o.movie == "turntable";
+  spec.frames = o.movieFrames;
+  spec.framesPerVolume = o.framesPerVolume;
+  spec.fps = o.fps.value_or(spec.turntable ? 24.0 : 10.0);
+  if (!spec.turntable && !data.functional) throw Error("--movie time needs --func FILE");
   const std::int64_t timePoints = data.functional ? data.functional->timePoints() : 1;
-  const int frames =
-      turntable ? o.movieFrames : static_cast<int>((timePoints - 1) * o.framesPerVolume + 1);
-  const double fps = o.fps.value_or(turntable ? 24.0 : 10.0);
-  MovieWriter writer(o.output, frames, fps);
+  const View view = makeView(o.view, data.anatomy.grid, mode);
+  const int frames = movieFrameCount(spec, timePoints);
   Progress progress(o.movie + " movie", frames);
-  View view = makeView(o.view, data.anatomy.grid, mode);
-  Frame frame(view.width, view.height);
-  for (int i = 0; i < frames; ++i) {
-    if (turntable) {
-      view.camera.azimuthDeg = o.view.azimuthDeg + 360.0 * i / frames;
-    } else {
-      setTimePoint(resources, data, static_cast<double>(i) / o.framesPerVolume);
-    }
-    renderer.render(resources.scene, view.camera, view.params, frame);
-    writer.add(toRgb8(frame));
-    progress.update(i + 1);
-  }
+  writeMovie(
+      spec, o.output, timePoints, view.camera, view.width, view.height,
+      [&](const OrbitCamera& camera, double time, Frame& frame) {
+        if (time >= 0) setTimePoint(resources, data, time);
+        renderer.render(resources.scene, camera, view.params, frame);
+      },
+      [&](int done, int) { progress.update(done); });
   progress.finish();
-  writer.finish();
   std::fprintf(stderr, "%s: %d frames, %s movie at %.3g fps\n", o.output.c_str(), frames,
-               o.movie.c_str(), fps);
-  (void)time;
+               o.movie.c_str(), spec.fps);
 }
 
 void runRender(const RenderCommandOptions& o) {
@@ -73,7 +68,7 @@ void runRender(const RenderCommandOptions& o) {
     setTimePoint(*resources, data, time);  // a fractional time interpolates
   }
   const auto renderer = makeRenderer(o.view.renderer);
-  if (!o.movie.empty()) return renderMovie(o, data, *resources, mode, time, *renderer);
+  if (!o.movie.empty()) return renderMovie(o, data, *resources, mode, *renderer);
   const View view = makeView(o.view, data.anatomy.grid, mode);
   Frame frame(view.width, view.height);
   const auto start = std::chrono::steady_clock::now();

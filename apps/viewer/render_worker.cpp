@@ -46,31 +46,22 @@ bool RenderWorker::idle() const {
   return queue_.empty() && !busy_ && !done_;
 }
 
-void RenderWorker::exportMovie(const RenderRequest& request, const RenderParams& params,
-                               Frame& frame) {
+void RenderWorker::exportMovie(const RenderRequest& request, const RenderParams& params) {
   MovieJob& job = *request.movie;
   try {
     Session& session = *request.session;
-    const std::int64_t timePoints = session.timePoints();
-    if (!job.turntable && timePoints < 2) throw Error("a time movie needs a functional run");
-    const int frames =
-        job.turntable ? job.frames : static_cast<int>((timePoints - 1) * job.framesPerVolume + 1);
-    job.total = frames;
-    cli::MovieWriter writer(job.path, frames, job.fps);
-    OrbitCamera camera = request.camera;
-    for (int i = 0; i < frames; ++i) {
-      if (job.cancel) throw Error("cancelled: " + job.path + " was not written");
-      if (job.turntable)
-        camera.azimuthDeg = request.camera.azimuthDeg + 360.0 * i / frames;
-      else
-        cli::setTimePoint(*session.resources, session.data,
-                          static_cast<double>(i) / job.framesPerVolume);
-      const Scene scene = sceneFor(session, request.settings, *colormaps_);
-      renderer_->render(scene, camera, params, frame);
-      writer.add(toRgb8(frame));
-      job.done = i + 1;
-    }
-    writer.finish();
+    job.total = cli::movieFrameCount(job.spec, session.timePoints());
+    cli::writeMovie(
+        job.spec, job.path, session.timePoints(), request.camera, request.width, request.height,
+        [&](const OrbitCamera& camera, double time, Frame& frame) {
+          if (time >= 0) cli::setTimePoint(*session.resources, session.data, time);
+          renderer_->render(sceneFor(session, request.settings, *colormaps_), camera, params,
+                            frame);
+        },
+        [&](int done, int) {
+          job.done = done;
+          if (job.cancel) throw Error("cancelled: " + job.path + " was not written");
+        });
   } catch (const std::exception& e) {
     job.error = e.what();
   }
@@ -105,7 +96,7 @@ void RenderWorker::run() {
       if (frame.width != request.width || frame.height != request.height)
         frame = Frame(request.width, request.height);
       if (request.movie) {
-        exportMovie(request, params, frame);
+        exportMovie(request, params);
       } else {
         renderer_->render(scene, request.camera, params, frame);
         if (!request.savePath.empty()) io::writePng(request.savePath, toRgb8(frame));

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "boldray/render/renderer.h"
+#include "movie.h"
 #include "view_state.h"
 
 namespace boldray::viewer {
@@ -22,10 +23,7 @@ namespace boldray::viewer {
 /// progress and may cancel.
 struct MovieJob {
   std::string path;  ///< .mp4, .gif or a folder (cli::MovieWriter)
-  bool turntable = true;
-  int frames = 72;          ///< turntable: frames in one turn
-  int framesPerVolume = 1;  ///< time: > 1 interpolates
-  double fps = 24;
+  cli::MovieSpec spec;
   std::atomic<int> done{0}, total{0};
   std::atomic<bool> cancel{false}, finished{false};
   std::string error;  ///< read once `finished`
@@ -68,7 +66,7 @@ class RenderWorker {
 
  private:
   void run();
-  void exportMovie(const RenderRequest& request, const RenderParams& params, Frame& frame);
+  void exportMovie(const RenderRequest& request, const RenderParams& params);
 
   std::unique_ptr<Renderer> renderer_;
   const std::vector<Colormap>* colormaps_;

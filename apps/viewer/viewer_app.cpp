@@ -430,31 +430,31 @@ void ViewerApp::saveView(const std::string& path) {
     error_ = "nothing to save: no data loaded";
     return;
   }
+  RenderRequest r = fullViewRequest();
+  r.savePath = path;
+  worker_->submit(std::move(r));
+}
+
+RenderRequest ViewerApp::fullViewRequest() {
   RenderRequest r;
   r.session = session_;
   r.settings = settings_;
   std::tie(r.width, r.height) = viewPixels();
   r.camera = orbitCamera(camera_, session_->data.anatomy.grid, r.width, r.height);
-  r.savePath = path;
   r.serial = ++serial_;
-  worker_->submit(std::move(r));
+  return r;
 }
 
 void ViewerApp::exportMovie() {
   if (!session_ || (movieJob_ && !movieJob_->finished)) return;
   movieJob_ = std::make_shared<MovieJob>();
   movieJob_->path = moviePath_;
-  movieJob_->turntable = movieKind_ == 0;
-  movieJob_->frames = std::max(2, movieFrames_);
-  movieJob_->framesPerVolume = std::max(1, movieFramesPerVolume_);
-  movieJob_->fps = std::max(0.1f, movieFps_);
-  RenderRequest r;
-  r.session = session_;
-  r.settings = settings_;
-  std::tie(r.width, r.height) = viewPixels();
-  r.camera = orbitCamera(camera_, session_->data.anatomy.grid, r.width, r.height);
+  movieJob_->spec.turntable = movieKind_ == 0;
+  movieJob_->spec.frames = std::max(2, movieFrames_);
+  movieJob_->spec.framesPerVolume = std::max(1, movieFramesPerVolume_);
+  movieJob_->spec.fps = std::max(0.1f, movieFps_);
+  RenderRequest r = fullViewRequest();
   r.movie = movieJob_;
-  r.serial = ++serial_;
   worker_->submit(std::move(r));
 }
 

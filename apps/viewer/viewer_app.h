@@ -72,6 +72,7 @@ class ViewerApp {
   void captureWindow(const std::string& path);
   void saveView(const std::string& path);
   void exportMovie();
+  RenderRequest fullViewRequest();  // the view at full size, with a new serial
   void drawMovieControls();
   void writeState(const std::string& path);
   std::string commandLine() const;
