@@ -215,8 +215,7 @@ TEST(Shading, FactorFollowsTheGradientAgainstTheView) {
       for (int c = 0; c < 3; ++c) {
         // Edge-on: every sample, the faces' too, is exactly ambient. Facing: the first and last
         // samples see half the gradient (the lattice is clamped), the rest the exact one.
-        if (axis == 0) EXPECT_NEAR(b[c] / a[c], expected, 1e-5) << r->name();
-        if (axis == 1) EXPECT_NEAR(b[c] / a[c], expected, 0.01) << r->name();
+        EXPECT_NEAR(b[c] / a[c], expected, axis == 0 ? 1e-5 : 0.01) << r->name();
         centre[r->name() == "fast"][c] = b[c];
       }
     }
