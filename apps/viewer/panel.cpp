@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "panel_widgets.h"
 #include "viewer_app.h"
 
 namespace boldray::viewer {
@@ -26,30 +27,6 @@ ImTextureID textureId(const Texture& t) {
 
 float sliceStripHeight(float windowHeight) {
   return std::clamp(windowHeight * 0.3f, 150.0f, 320.0f);
-}
-
-/// A colour map chooser; returns true when the choice changed.
-bool colormapCombo(const char* label, int& index, const std::vector<Colormap>& maps) {
-  bool changed = false;
-  if (ImGui::BeginCombo(label, maps[static_cast<std::size_t>(index)].name().c_str())) {
-    for (std::size_t i = 0; i < maps.size(); ++i)
-      if (ImGui::Selectable(maps[i].name().c_str(), int(i) == index)) {
-        index = static_cast<int>(i);
-        changed = true;
-      }
-    ImGui::EndCombo();
-  }
-  return changed;
-}
-
-/// A slider over a double; returns true when it moved.
-bool sliderDouble(const char* label, double& value, double lo, double hi, const char* format,
-                  ImGuiSliderFlags flags = 0) {
-  float f = static_cast<float>(value);
-  if (!ImGui::SliderFloat(label, &f, static_cast<float>(lo), static_cast<float>(hi), format, flags))
-    return false;
-  value = f;
-  return true;
 }
 
 const char* sliceName(SliceAxis axis) {

@@ -7,35 +7,10 @@
 #include <cmath>
 #include <cstdio>
 
+#include "panel_widgets.h"
 #include "viewer_app.h"
 
 namespace boldray::viewer {
-namespace {
-
-bool sliderDouble(const char* label, double& value, double lo, double hi, const char* format) {
-  float f = static_cast<float>(value);
-  if (!ImGui::SliderFloat(label, &f, static_cast<float>(lo), static_cast<float>(hi), format))
-    return false;
-  value = f;
-  return true;
-}
-
-/// A colour map chooser with an optional "none" entry (index −1).
-bool mapCombo(const char* label, int& index, const std::vector<Colormap>& maps,
-              const char* noneName) {
-  bool changed = false;
-  const char* shown = index >= 0 ? maps[static_cast<std::size_t>(index)].name().c_str() : noneName;
-  if (ImGui::BeginCombo(label, shown)) {
-    if (noneName && ImGui::Selectable(noneName, index < 0)) index = -1, changed = true;
-    for (std::size_t i = 0; i < maps.size(); ++i)
-      if (ImGui::Selectable(maps[i].name().c_str(), int(i) == index))
-        index = static_cast<int>(i), changed = true;
-    ImGui::EndCombo();
-  }
-  return changed;
-}
-
-}  // namespace
 
 void ViewerApp::drawActivationSection() {
   if (!ImGui::CollapsingHeader("Activation", ImGuiTreeNodeFlags_DefaultOpen)) return;
@@ -48,14 +23,14 @@ void ViewerApp::drawActivationSection() {
   ImGui::SetNextItemWidth(plusMinus ? ImGui::CalcItemWidth() - 80 : ImGui::CalcItemWidth());
   changed |= sliderDouble(plusMinus ? "threshold +" : "threshold |a|", s.threshold, 0, top, "%.4g");
   changed |=
-      mapCombo(plusMinus ? "map +" : "colour map", s.functionalColormap, colormaps_, nullptr);
+      colormapCombo(plusMinus ? "map +" : "colour map", s.functionalColormap, colormaps_, nullptr);
   if (plusMinus) {
     changed |= ImGui::Checkbox("negative", &s.showNegative);
     ImGui::SameLine();
     ImGui::SetNextItemWidth(ImGui::CalcItemWidth() - 80);
     changed |= sliderDouble("threshold -", s.negativeThreshold, 0, top, "%.4g");
   }
-  if (mapCombo("map -", s.negativeColormap, colormaps_, "none: one map over |a|")) {
+  if (colormapCombo("map -", s.negativeColormap, colormaps_, "none: one map over |a|")) {
     changed = true;
     if (s.negativeColormap >= 0 && s.negativeThreshold <= 0) s.negativeThreshold = s.threshold;
   }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "boldray/backends/cpu/reference_stages.h"
+
 namespace boldray::viewer {
 namespace {
 
@@ -130,22 +132,17 @@ std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Sessio
                                          const std::vector<Colormap>& colormaps) {
   std::vector<std::uint8_t> rgba = layers.anatomyRgba;
   if (!session.hasFunctional() || s.mode == RenderMode::Structural) return rgba;
-  const Colormap& positive = colormaps[static_cast<std::size_t>(s.functionalColormap)];
-  const bool plusMinus = s.negativeColormap >= 0;
-  const Colormap& negative =
-      plusMinus ? colormaps[static_cast<std::size_t>(s.negativeColormap)] : positive;
-  const double positiveThreshold = s.showPositive || !plusMinus ? s.threshold : INFINITY;
-  const double negativeThreshold =
-      plusMinus ? (s.showNegative ? s.negativeThreshold : INFINITY) : s.threshold;
+  // Classified as the 3D view classifies it (threshold and map per sign), at full opacity.
+  FunctionalLayer layer = activationLayer(s, colormaps);
+  layer.opacityScale = 1;
   for (std::size_t i = 0; i < layers.functionalIndex.size(); ++i) {
     const std::int64_t v = layers.functionalIndex[i];
     if (v < 0) continue;
-    const double activity = session.data.activityAt(s.time, v);
-    const bool below = activity < 0;
-    if (activity == 0 || std::abs(activity) < (below ? negativeThreshold : positiveThreshold))
-      continue;
-    const Rgb c = (below ? negative : positive).lookup(std::abs(activity) / s.maxMagnitude);
-    rgba[i * 4] = toByte(c.r), rgba[i * 4 + 1] = toByte(c.g), rgba[i * 4 + 2] = toByte(c.b);
+    const cpu::ClassifiedSample c =
+        cpu::classifyFunctional(layer, session.data.activityAt(s.time, v));
+    if (c.alpha <= 0) continue;
+    rgba[i * 4] = toByte(c.colour.r), rgba[i * 4 + 1] = toByte(c.colour.g),
+             rgba[i * 4 + 2] = toByte(c.colour.b);
   }
   return rgba;
 }

@@ -73,6 +73,20 @@ ViewSettings defaultSettings(const Session& session, const std::vector<Colormap>
   return s;
 }
 
+FunctionalLayer activationLayer(const ViewSettings& s, const std::vector<Colormap>& colormaps) {
+  FunctionalLayer f;
+  const bool plusMinus = s.negativeColormap >= 0;
+  f.threshold = s.showPositive || !plusMinus ? s.threshold : INFINITY;
+  f.negativeColormap =
+      plusMinus ? &colormaps[static_cast<std::size_t>(s.negativeColormap)] : nullptr;
+  f.negativeThreshold = s.showNegative ? s.negativeThreshold : INFINITY;
+  f.projection = s.maximumProjection ? Projection::Maximum : Projection::Composite;
+  f.maxMagnitude = s.maxMagnitude;
+  f.opacityScale = s.functionalOpacity;
+  f.colormap = &colormaps[static_cast<std::size_t>(s.functionalColormap)];
+  return f;
+}
+
 Scene sceneFor(const Session& session, const ViewSettings& s,
                const std::vector<Colormap>& colormaps) {
   Scene scene = session.resources->scene;
@@ -80,15 +94,13 @@ Scene sceneFor(const Session& session, const ViewSettings& s,
   scene.anatomy.opacityScale = s.anatomyOpacity;
   scene.anatomy.shading = s.shading;
   scene.anatomy.colormap = &colormaps[static_cast<std::size_t>(s.anatomyColormap)];
-  const bool plusMinus = s.negativeColormap >= 0;
-  scene.functional.threshold = s.showPositive || !plusMinus ? s.threshold : INFINITY;
-  scene.functional.negativeColormap =
-      plusMinus ? &colormaps[static_cast<std::size_t>(s.negativeColormap)] : nullptr;
-  scene.functional.negativeThreshold = s.showNegative ? s.negativeThreshold : INFINITY;
-  scene.functional.projection = s.maximumProjection ? Projection::Maximum : Projection::Composite;
-  scene.functional.maxMagnitude = s.maxMagnitude;
-  scene.functional.opacityScale = s.functionalOpacity;
-  scene.functional.colormap = &colormaps[static_cast<std::size_t>(s.functionalColormap)];
+  const FunctionalLayer& f = session.resources->scene.functional;
+  scene.functional = activationLayer(s, colormaps);
+  // What the time point sets (the render thread keeps these current).
+  scene.functional.current = f.current;
+  scene.functional.baseline = f.baseline;
+  scene.functional.difference = f.difference;
+  scene.functional.activityCells = f.activityCells;
   return scene;
 }
 
@@ -168,10 +180,11 @@ std::string renderCommandLine(const Session& session, const ViewSettings& s, con
   if (c.panRightMm != 0 || c.panUpMm != 0) out << " --pan " << c.panRightMm << ',' << c.panUpMm;
   if (s.shading) out << " --shading";
   out << " --step " << s.stepVoxels;
-  for (const ClipPlane& p : renderParamsFor(session, s).clipPlanes)
+  const RenderParams params = renderParamsFor(session, s);
+  for (const ClipPlane& p : params.clipPlanes)
     out << " --clip " << p.normalWorld.x << ',' << p.normalWorld.y << ',' << p.normalWorld.z << ','
         << p.offsetMm;
-  if (renderParamsFor(session, s).cutaway) out << " --cutaway";
+  if (params.cutaway) out << " --cutaway";
   if (!s.opacityCorrection) out << " --no-opacity-correction";
   out << " -o view.png";
   return out.str();

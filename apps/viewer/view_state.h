@@ -61,23 +61,17 @@ struct ViewSettings {
   bool cutaway = false;
   double stepVoxels = 1;
   bool opacityCorrection = true;
-  bool operator==(const ViewSettings& o) const {
-    return mode == o.mode && time == o.time && timeFraction == o.timeFraction &&
-           negativeColormap == o.negativeColormap && negativeThreshold == o.negativeThreshold &&
-           showPositive == o.showPositive && showNegative == o.showNegative &&
-           maximumProjection == o.maximumProjection && clipPlanes == o.clipPlanes &&
-           shading == o.shading && cutaway == o.cutaway && window.min == o.window.min &&
-           window.max == o.window.max && anatomyOpacity == o.anatomyOpacity &&
-           functionalOpacity == o.functionalOpacity && threshold == o.threshold &&
-           maxMagnitude == o.maxMagnitude && anatomyColormap == o.anatomyColormap &&
-           functionalColormap == o.functionalColormap && stepVoxels == o.stepVoxels &&
-           opacityCorrection == o.opacityCorrection;
-  }
+  bool operator==(const ViewSettings&) const = default;
 };
 
 /// Settings that show `session` as `boldray render` would by default (its window, threshold,
 /// most active time point); colour maps looked up by name in `colormaps`.
 ViewSettings defaultSettings(const Session& session, const std::vector<Colormap>& colormaps);
+
+/// The activation's thresholds, maps, magnitude, opacity and projection from `settings` (no
+/// volumes): what the 3D view and the slices classify activity with.
+FunctionalLayer activationLayer(const ViewSettings& settings,
+                                const std::vector<Colormap>& colormaps);
 
 /// The scene to draw: the session's scene with `settings` applied (the time point is applied
 /// separately, by the render worker, because on demand it converts voxels).

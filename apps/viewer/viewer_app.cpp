@@ -46,8 +46,7 @@ Vec3 mostActiveWorld(const Session& s) {
   std::int64_t best = -1;
   double bestValue = -1;
   for (std::int64_t i = 0; i < f.grid().voxelCount(); ++i) {
-    const double a = std::abs(f.valueAt(s.mostActiveTime, i) -
-                              double(s.data.baseline.voxels[static_cast<std::size_t>(i)]));
+    const double a = std::abs(s.data.activityAt(s.mostActiveTime, i));
     if (a > bestValue) bestValue = a, best = i;
   }
   const auto& d = f.grid().dims;

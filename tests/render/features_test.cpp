@@ -18,6 +18,14 @@ namespace {
 
 constexpr int kSize = 41;
 
+/// The reference and the fast renderer: every check below holds for both.
+std::vector<std::unique_ptr<Renderer>> bothRenderers() {
+  std::vector<std::unique_ptr<Renderer>> r;
+  r.push_back(std::make_unique<cpu::ReferenceRenderer>());
+  r.push_back(std::make_unique<cpu::FastRenderer>());
+  return r;
+}
+
 /// A 21³ cube of value 1 at the origin, gray, clearly translucent.
 test::TestScene cubeScene() {
   test::TestScene t;
@@ -80,9 +88,8 @@ TEST(ClipPlanes, CutawayRemovesOnlyWhereEveryPlaneRemoves) {
   RenderParams whole, cut;
   cut.clipPlanes = {{{1, 0, 0}, 0.0}, {{0, 0, 1}, 0.0}};  // the corner x > 0 and z > 0
   cut.cutaway = true;
-  for (Renderer* r :
-       std::initializer_list<Renderer*>{new cpu::ReferenceRenderer, new cpu::FastRenderer}) {
-    std::unique_ptr<Renderer> owner(r);
+  for (const auto& owner : bothRenderers()) {
+    Renderer* r = owner.get();
     const Frame a = test::renderWith(*r, t.scene, camera, whole, kSize);
     const Frame b = test::renderWith(*r, t.scene, camera, cut, kSize);
     const CameraFrame f = cameraFrame(camera, kSize, kSize);
@@ -130,9 +137,8 @@ TEST(Projection, ActivityMipIsTheMaximumAlongTheRay) {
   RenderParams params;
   params.mode = RenderMode::Functional;
   const int centre = kSize / 2;
-  for (Renderer* r :
-       std::initializer_list<Renderer*>{new cpu::ReferenceRenderer, new cpu::FastRenderer}) {
-    std::unique_ptr<Renderer> owner(r);
+  for (const auto& owner : bothRenderers()) {
+    Renderer* r = owner.get();
     const Frame f = test::renderWith(*r, t.scene, test::axisCamera(), params, kSize);
     const float* p = f.pixel(centre, centre);
     EXPECT_NEAR(p[3], 0.8 * m, 1e-5) << r->name();
@@ -201,9 +207,8 @@ TEST(Shading, FactorFollowsTheGradientAgainstTheView) {
     // (voxels are floats: 0.05 steps are stored to ~1e-8)
     EXPECT_NEAR(cpu::shadingAt(t.scene.anatomy, inside, {0, -1, 0}), expected, 1e-6);
     double centre[2][3];
-    for (Renderer* r :
-         std::initializer_list<Renderer*>{new cpu::ReferenceRenderer, new cpu::FastRenderer}) {
-      std::unique_ptr<Renderer> owner(r);
+    for (const auto& owner : bothRenderers()) {
+      Renderer* r = owner.get();
       RenderParams params;
       t.scene.anatomy.shading = false;
       const Frame plain = test::renderWith(*r, t.scene, test::axisCamera(), params, kSize);

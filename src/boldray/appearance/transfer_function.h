@@ -16,6 +16,7 @@ struct Window {
   bool contains(double v) const { return v >= min && v <= max; }
   /// Position of `v` inside the window, 0 at `min`, 1 at `max`.
   double normalize(double v) const { return max > min ? (v - min) / (max - min) : 0.5; }
+  bool operator==(const Window&) const = default;
 };
 
 /// The paper's opacity transfer function: a Gaussian ("normal distribution") over the window,
