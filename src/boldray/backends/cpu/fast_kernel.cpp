@@ -167,6 +167,27 @@ HWY_INLINE std::int64_t skipEmpty(const KernelSkipGrid& skip, const Line& line, 
   return std::max(k + 1, next);
 }
 
+/// Whether any cell that samples [k, kLast] lie in carries `bit`: the cells of a straight segment
+/// lie in the box spanned by the cells of its ends, so testing that box never misses one.
+HWY_INLINE bool anyCellMarked(const KernelSkipGrid& skip, const Line& line, std::int64_t k,
+                              std::int64_t kLast, std::uint8_t bit) {
+  const float s = static_cast<float>(skip.cellVoxels);
+  std::int32_t lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    const float p0 = line.first[a] + static_cast<float>(k) * line.step[a];
+    const float p1 = line.first[a] + static_cast<float>(kLast) * line.step[a];
+    const auto c0 = static_cast<std::int32_t>(std::floor((std::min(p0, p1) + 0.5f) / s));
+    const auto c1 = static_cast<std::int32_t>(std::floor((std::max(p0, p1) + 0.5f) / s));
+    lo[a] = std::clamp(c0, 0, skip.cells[a] - 1);
+    hi[a] = std::clamp(c1, 0, skip.cells[a] - 1);
+  }
+  for (std::int32_t z = lo[2]; z <= hi[2]; ++z)
+    for (std::int32_t y = lo[1]; y <= hi[1]; ++y)
+      for (std::int32_t x = lo[0]; x <= hi[0]; ++x)
+        if (skip.visible[x + skip.cells[0] * (y + skip.cells[1] * z)] & bit) return true;
+  return false;
+}
+
 /// Casts one ray; returns the number of samples evaluated.
 std::int64_t castRayPacketed(const KernelScene& sc, const Ray& ray, float* out) {
   const DF df;
@@ -225,7 +246,12 @@ std::int64_t castRayPacketed(const KernelScene& sc, const Ray& ray, float* out) 
           addFromLut(*sc.anatomyLut, position, on, alpha, r, g, b);
         }
       }
-      if (sc.functionalOn) {
+      const std::size_t count = static_cast<std::size_t>(
+          std::min<std::int64_t>(static_cast<std::int64_t>(lanes), samples - k));
+      if (sc.functionalOn &&
+          (!sc.skip.activityMarked ||
+           anyCellMarked(sc.skip, box, k, k + static_cast<std::int64_t>(count) - 1,
+                         KernelSkipGrid::kActivityVisible))) {
         MF inside;
         VF activity;
         if (sc.difference.voxels) {
@@ -263,8 +289,6 @@ std::int64_t castRayPacketed(const KernelScene& sc, const Ray& ray, float* out) 
         g = hn::IfThenElseZero(inWindow, g);
         b = hn::IfThenElseZero(inWindow, b);
       }
-      const std::size_t count = static_cast<std::size_t>(
-          std::min<std::int64_t>(static_cast<std::int64_t>(lanes), samples - k));
       evaluated += static_cast<std::int64_t>(count);
       if (hn::AllFalse(df, hn::Gt(alpha, hn::Zero(df)))) {  // nothing visible: next packet
         k += static_cast<std::int64_t>(lanes);

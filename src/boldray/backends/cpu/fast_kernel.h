@@ -35,7 +35,11 @@ struct KernelVolume {
 
 /// Empty-space skipping: which macrocells of the marching grid can contribute.
 struct KernelSkipGrid {
+  /// Per cell: kAnatomyVisible | kActivityVisible (combined), or 0/1 (one layer). Zero: skipped.
   const std::uint8_t* visible = nullptr;
+  static constexpr std::uint8_t kAnatomyVisible = 1, kActivityVisible = 2;
+  /// Combined mode: the activity is sampled only in packets whose cells carry kActivityVisible.
+  bool activityMarked = false;
   std::int32_t cells[3] = {0, 0, 0};
   std::int32_t cellVoxels = 8;
 };

@@ -261,7 +261,9 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
     } else {
       for (std::size_t i = 0; i < c.visible.size(); ++i)
         c.visible[i] = anatomyShows && anatomyCells->maxValue[i] >= anat.window.min &&
-                       anatomyCells->minValue[i] <= anat.window.max;
+                               anatomyCells->minValue[i] <= anat.window.max
+                           ? KernelSkipGrid::kAnatomyVisible
+                           : 0;
       if (activityShows) {
         // Map each anatomy cell's world box into activity cells once per pair of grids.
         const Grid& ag = anat.volume->grid;
@@ -286,10 +288,13 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
                 }
                 std::array<std::int32_t, 6> range{};
                 for (int a = 0; a < 3; ++a) {
-                  // One cell of margin on each side; a box wholly outside maps to an empty range.
+                  // The activity cells whose sample positions [c·fs − 0.5, c·fs + fs − 0.5)
+                  // overlap the box. No margin is needed: a cell's range already covers every
+                  // voxel its samples touch, with half a voxel to spare for rounding. A box
+                  // wholly outside maps to an empty range.
                   const double n = static_cast<double>(activityCells->cells[a]);
-                  const double first = std::floor((lo[a] + 0.5) / fs) - 1;
-                  const double last = std::floor((hi[a] + 0.5) / fs) + 1;
+                  const double first = std::floor((lo[a] + 0.5) / fs);
+                  const double last = std::floor((hi[a] + 0.5) / fs);
                   range[a] = static_cast<std::int32_t>(std::clamp(first, 0.0, n));
                   range[a + 3] = static_cast<std::int32_t>(std::clamp(last, -1.0, n - 1));
                 }
@@ -297,17 +302,20 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
                     range;
               }
         }
+        // Each anatomy cell also says whether any activity can show in it, so the kernel
+        // samples the functional volumes only there (activation is sparse: most of the brain
+        // then costs what structural mode costs).
         for (std::size_t i = 0; i < c.visible.size(); ++i) {
-          if (c.visible[i]) continue;
           const auto& r = c.anatomyToActivityCells[i];
-          for (std::int32_t fz = r[2]; fz <= r[5] && !c.visible[i]; ++fz)
-            for (std::int32_t fy = r[1]; fy <= r[4] && !c.visible[i]; ++fy)
-              for (std::int32_t fx = r[0]; fx <= r[3]; ++fx)
-                if (activityVisible(static_cast<std::size_t>(activityCells->index(fx, fy, fz)))) {
-                  c.visible[i] = 1;
-                  break;
-                }
+          bool active = false;
+          for (std::int32_t fz = r[2]; fz <= r[5] && !active; ++fz)
+            for (std::int32_t fy = r[1]; fy <= r[4] && !active; ++fy)
+              for (std::int32_t fx = r[0]; fx <= r[3] && !active; ++fx)
+                active =
+                    activityVisible(static_cast<std::size_t>(activityCells->index(fx, fy, fz)));
+          if (active) c.visible[i] |= KernelSkipGrid::kActivityVisible;
         }
+        k.skip.activityMarked = true;
       }
     }
     k.skip.visible = c.visible.data();
