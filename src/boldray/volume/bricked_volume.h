@@ -20,7 +20,15 @@ struct BrickedVolume {
 
   std::array<std::int64_t, 3> dims{0, 0, 0};
   std::array<std::int64_t, 3> bricks{0, 0, 0};
-  std::vector<float> values;  ///< brick after brick, x fastest inside and across bricks
+  /// Brick after brick, x fastest inside and across bricks; empty when `compact` holds them.
+  std::vector<float> values;
+  /// Integer-valued volumes (most MRI: int16 or uint8 on disk, slope 1) are stored exactly as
+  /// value − compactOffset in int16: half the bytes, and one 32-bit load reads a voxel with its
+  /// +x neighbour, so a trilinear sample takes 4 gathers instead of 8.
+  std::vector<std::int16_t> compact;
+  float compactOffset = 0;
+
+  bool isCompact() const { return !compact.empty(); }
 
   /// Index of voxel (i, j, k) (each clamped to the volume) inside `values`.
   std::int64_t index(std::int64_t i, std::int64_t j, std::int64_t k) const {
@@ -30,6 +38,7 @@ struct BrickedVolume {
 };
 
 /// Copies `volume` into bricks; apron voxels repeat the volume's last voxel (clamp to edge).
-BrickedVolume makeBricked(const Volume& volume);
+/// The int16 form is chosen when it holds every voxel exactly (`allowCompact`), else float.
+BrickedVolume makeBricked(const Volume& volume, bool allowCompact = true);
 
 }  // namespace boldray

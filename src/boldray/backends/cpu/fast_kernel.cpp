@@ -6,6 +6,7 @@
 #include <hwy/highway.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -23,10 +24,12 @@ using VF = hn::Vec<DF>;
 using VI = hn::Vec<DI>;
 using MF = hn::Mask<DF>;
 
+constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
+
 /// A ray's sample positions in one volume's voxel space: p(k) = first + k·step.
 struct Line {
-  float first[3];
-  float step[3];
+  float first[3] = {0, 0, 0};
+  float step[3] = {0, 0, 0};
 };
 
 Line lineInVolume(const Mat4& voxelFromWorld, const Ray& ray, double tFirstMm, double stepMm) {
@@ -36,19 +39,46 @@ Line lineInVolume(const Mat4& voxelFromWorld, const Ray& ray, double tFirstMm, d
           {static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z)}};
 }
 
-/// Trilinear samples at p(k), k = k0 + lane; `inside` is false outside the voxel box.
-HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const Line& line, VF k, MF& inside) {
+/// The lines of a packet's rays in one volume, one ray per lane.
+struct Lines {
+  VF first[3], step[3];
+
+  /// Sample positions at each lane's own sample index k.
+  void at(VF k, VF p[3]) const {
+    for (int a = 0; a < 3; ++a) p[a] = hn::MulAdd(k, step[a], first[a]);
+  }
+};
+
+/// Per-lane scalars gathered while setting up a packet's rays, then loaded as vectors.
+struct LaneLines {
+  HWY_ALIGN float first[3][kMaxLanes] = {};
+  HWY_ALIGN float step[3][kMaxLanes] = {};
+
+  void set(std::size_t lane, const Line& line) {
+    for (int a = 0; a < 3; ++a) first[a][lane] = line.first[a], step[a][lane] = line.step[a];
+  }
+  Lines load() const {
+    const DF df;
+    Lines l;
+    for (int a = 0; a < 3; ++a)
+      l.first[a] = hn::Load(df, first[a]), l.step[a] = hn::Load(df, step[a]);
+    return l;
+  }
+};
+
+/// Trilinear samples at voxel positions `p`; `inside` is false outside the voxel box.
+HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const VF p[3], MF& inside) {
   const DF df;
   const DI di;
   VF frac[3];
   VI index[3];
   inside = hn::FirstN(df, hn::Lanes(df));
   for (int a = 0; a < 3; ++a) {
-    const VF p = hn::MulAdd(k, hn::Set(df, line.step[a]), hn::Set(df, line.first[a]));
     const float last = static_cast<float>(vol.dims[a] - 1);
-    inside = hn::And(inside,
-                     hn::And(hn::Ge(p, hn::Set(df, -0.5f)), hn::Le(p, hn::Set(df, last + 0.5f))));
-    const VF clamped = hn::Min(hn::Max(p, hn::Zero(df)), hn::Set(df, last));
+    inside = hn::And(
+        inside, hn::And(hn::Ge(p[a], hn::Set(df, -0.5f)), hn::Le(p[a], hn::Set(df, last + 0.5f))));
+    // Clamped first: every lane reads inside the volume, whatever its position (or NaN).
+    const VF clamped = hn::Min(hn::Max(p[a], hn::Zero(df)), hn::Set(df, last));
     const VF floor = hn::Floor(clamped);
     frac[a] = hn::Sub(clamped, floor);
     index[a] = hn::ConvertTo(di, floor);
@@ -82,6 +112,22 @@ HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const Line& line, VF k, M
     dx = next[0], dy = hn::Mul(next[1], strideY), dz = hn::Mul(next[2], strideZ);
   }
   auto lerp = [](VF a, VF b, VF t) { return hn::MulAdd(t, hn::Sub(b, a), a); };
+  if (vol.compact) {
+    // One 32-bit gather at a voxel's byte offset brings the voxel (low half on little-endian
+    // machines) and its +x neighbour (high half), which the apron keeps in the same brick.
+    static_assert(std::endian::native == std::endian::little, "int16 pairs assume little-endian");
+    const auto* pairs = reinterpret_cast<const std::int32_t*>(vol.compact);
+    const VI offset = hn::ShiftLeft<1>(base);
+    auto pairLerp = [&](int elementDelta) {
+      const VI pair = hn::GatherOffset(di, pairs, hn::Add(offset, hn::Set(di, 2 * elementDelta)));
+      const VF low = hn::ConvertTo(df, hn::ShiftRight<16>(hn::ShiftLeft<16>(pair)));
+      const VF high = hn::ConvertTo(df, hn::ShiftRight<16>(pair));
+      return lerp(low, high, frac[0]);
+    };
+    const VF c00 = pairLerp(0), c10 = pairLerp(9), c01 = pairLerp(81), c11 = pairLerp(90);
+    return hn::Add(lerp(lerp(c00, c10, frac[1]), lerp(c01, c11, frac[1]), frac[2]),
+                   hn::Set(df, vol.compactOffset));
+  }
   const VF c00 =
       lerp(hn::GatherIndex(df, v, base), hn::GatherIndex(df, v, hn::Add(base, dx)), frac[0]);
   const VI b10 = hn::Add(base, dy);
@@ -111,25 +157,23 @@ HWY_INLINE void addFromLut(const KernelLut& lut, VF position, MF on, VF& alpha, 
 
 /// Gradient shading factors of a packet (as the reference's `shadingAt`): central differences
 /// of the clamped trilinear interpolant at ±1 voxel, taken to world space, cosine with the ray.
-HWY_NOINLINE VF shadeFactors(const KernelScene& sc, const Line& line, VF k, const Vec3& direction) {
+HWY_NOINLINE VF shadeFactors(const KernelScene& sc, const VF p[3], const VF direction[3]) {
   const DF df;
   MF ignored;
   VF gVoxel[3];
   for (int a = 0; a < 3; ++a) {
-    Line plus = line, minus = line;
-    plus.first[a] += 1;
-    minus.first[a] -= 1;
-    gVoxel[a] = hn::Mul(hn::Set(df, 0.5f), hn::Sub(sampleTrilinear(sc.anatomy, plus, k, ignored),
-                                                   sampleTrilinear(sc.anatomy, minus, k, ignored)));
+    VF plus[3] = {p[0], p[1], p[2]}, minus[3] = {p[0], p[1], p[2]};
+    plus[a] = hn::Add(p[a], hn::Set(df, 1.0f));
+    minus[a] = hn::Sub(p[a], hn::Set(df, 1.0f));
+    gVoxel[a] = hn::Mul(hn::Set(df, 0.5f), hn::Sub(sampleTrilinear(sc.anatomy, plus, ignored),
+                                                   sampleTrilinear(sc.anatomy, minus, ignored)));
   }
-  const float d[3] = {static_cast<float>(direction.x), static_cast<float>(direction.y),
-                      static_cast<float>(direction.z)};
   VF dotL = hn::Zero(df), norm2 = hn::Set(df, sc.shadeEpsilon * sc.shadeEpsilon);
   for (int j = 0; j < 3; ++j) {
     VF w = hn::Mul(gVoxel[0], hn::Set(df, sc.voxelFromWorldLinear[0][j]));
     w = hn::MulAdd(gVoxel[1], hn::Set(df, sc.voxelFromWorldLinear[1][j]), w);
     w = hn::MulAdd(gVoxel[2], hn::Set(df, sc.voxelFromWorldLinear[2][j]), w);
-    dotL = hn::MulAdd(w, hn::Set(df, d[j]), dotL);
+    dotL = hn::MulAdd(w, direction[j], dotL);
     norm2 = hn::MulAdd(w, w, norm2);
   }
   const VF c = hn::Abs(hn::Div(dotL, hn::Sqrt(norm2)));
@@ -144,202 +188,215 @@ HWY_NOINLINE VF shadeFactors(const KernelScene& sc, const Line& line, VF k, cons
   return hn::IfThenElse(hn::IsNaN(f), hn::Set(df, float(Shading::kAmbient)), f);
 }
 
-/// First sample index past the invisible cell that sample k lies in, or k when it is visible.
-HWY_INLINE std::int64_t skipEmpty(const KernelSkipGrid& skip, const Line& line, std::int64_t k) {
-  if (!skip.visible) return k;
-  const float s = static_cast<float>(skip.cellVoxels);
-  std::int32_t cell[3];
-  float p[3];
-  for (int a = 0; a < 3; ++a) {
-    p[a] = line.first[a] + static_cast<float>(k) * line.step[a];
-    const auto c = static_cast<std::int32_t>(std::floor((p[a] + 0.5f) / s));
-    cell[a] = std::clamp(c, 0, skip.cells[a] - 1);
-  }
-  if (skip.visible[cell[0] + skip.cells[0] * (cell[1] + skip.cells[1] * cell[2])]) return k;
-  float exitK = 1e30f;
-  for (int a = 0; a < 3; ++a) {
-    if (line.step[a] == 0) continue;
-    const float bound = (line.step[a] > 0 ? (cell[a] + 1) * s : cell[a] * s) - 0.5f;
-    exitK = std::min(exitK, (bound - line.first[a]) / line.step[a]);
-  }
-  // Never skip a sample that might lie in the next cell: step back by a little.
-  const auto next = static_cast<std::int64_t>(std::floor(exitK - 1e-3f)) + 1;
-  return std::max(k + 1, next);
-}
-
-/// Whether any cell that samples [k, kLast] lie in carries `bit`: the cells of a straight segment
-/// lie in the box spanned by the cells of its ends, so testing that box never misses one.
-HWY_INLINE bool anyCellMarked(const KernelSkipGrid& skip, const Line& line, std::int64_t k,
-                              std::int64_t kLast, std::uint8_t bit) {
-  const float s = static_cast<float>(skip.cellVoxels);
-  std::int32_t lo[3], hi[3];
-  for (int a = 0; a < 3; ++a) {
-    const float p0 = line.first[a] + static_cast<float>(k) * line.step[a];
-    const float p1 = line.first[a] + static_cast<float>(kLast) * line.step[a];
-    const auto c0 = static_cast<std::int32_t>(std::floor((std::min(p0, p1) + 0.5f) / s));
-    const auto c1 = static_cast<std::int32_t>(std::floor((std::max(p0, p1) + 0.5f) / s));
-    lo[a] = std::clamp(c0, 0, skip.cells[a] - 1);
-    hi[a] = std::clamp(c1, 0, skip.cells[a] - 1);
-  }
-  for (std::int32_t z = lo[2]; z <= hi[2]; ++z)
-    for (std::int32_t y = lo[1]; y <= hi[1]; ++y)
-      for (std::int32_t x = lo[0]; x <= hi[0]; ++x)
-        if (skip.visible[x + skip.cells[0] * (y + skip.cells[1] * z)] & bit) return true;
-  return false;
-}
-
-/// Casts one ray; returns the number of samples evaluated.
-std::int64_t castRayPacketed(const KernelScene& sc, const Ray& ray, float* out) {
+/// Empty-space skipping for a packet: the skip-grid byte of each lane's macrocell at positions
+/// `p` (box voxel space). Cell c holds positions [c·s − 0.5, c·s + s − 0.5) per axis.
+HWY_INLINE VI cellsAt(const KernelSkipGrid& skip, const VF p[3], VI cell[3]) {
   const DF df;
+  const DI di;
+  const VF inverse = hn::Set(df, 1.0f / static_cast<float>(skip.cellVoxels));
+  for (int a = 0; a < 3; ++a) {
+    const VF c = hn::Floor(hn::Mul(hn::Add(p[a], hn::Set(df, 0.5f)), inverse));
+    cell[a] = hn::Min(hn::Max(hn::ConvertTo(di, c), hn::Zero(di)), hn::Set(di, skip.cells[a] - 1));
+  }
+  const VI index =
+      hn::Add(cell[0], hn::Mul(hn::Set(di, skip.cells[0]),
+                               hn::Add(cell[1], hn::Mul(hn::Set(di, skip.cells[1]), cell[2]))));
+  // 32-bit loads at byte offsets (the table has 3 bytes of padding), low byte kept.
+  const auto* words = reinterpret_cast<const std::int32_t*>(skip.visible);
+  return hn::And(hn::GatherOffset(di, words, index), hn::Set(di, 0xFF));
+}
+
+/// The first sample index of each lane past its cell (`cell`, from cellsAt): where the box line
+/// leaves the cell, stepped back by a little so that no sample of the next cell is skipped.
+HWY_INLINE VF pastCell(const KernelSkipGrid& skip, const Lines& box, const VI cell[3], VF k) {
+  const DF df;
+  const VF s = hn::Set(df, static_cast<float>(skip.cellVoxels));
+  VF exitK = hn::Set(df, 1e30f);
+  for (int a = 0; a < 3; ++a) {
+    const VF c = hn::ConvertTo(df, cell[a]);
+    const MF forward = hn::Gt(box.step[a], hn::Zero(df));
+    const VF bound = hn::Sub(hn::Mul(hn::IfThenElse(forward, hn::Add(c, hn::Set(df, 1.0f)), c), s),
+                             hn::Set(df, 0.5f));
+    const VF t = hn::Div(hn::Sub(bound, box.first[a]), box.step[a]);
+    const MF moving = hn::Ne(box.step[a], hn::Zero(df));
+    exitK = hn::Min(exitK, hn::IfThenElse(moving, t, hn::Set(df, 1e30f)));
+  }
+  const VF next = hn::Add(hn::Floor(hn::Sub(exitK, hn::Set(df, 1e-3f))), hn::Set(df, 1.0f));
+  return hn::Max(hn::Add(k, hn::Set(df, 1.0f)), next);
+}
+
+/// Casts a packet of rays, one per lane: pixels x0 + (lane mod w), y0 + (lane div w), those
+/// outside [x1, y1) left alone. Each lane marches, skips and terminates on its own; sampling,
+/// classification and compositing are vectorized across the rays. Returns samples evaluated.
+std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, int y1,
+                        Frame& frame) {
+  const DF df;
+  const DI di;
   const std::size_t lanes = hn::Lanes(df);
 
-  double accR = 0, accG = 0, accB = 0, transmitBefore = 1;
-  std::int64_t evaluated = 0;
-  const RaySegment seg = setupRay(ray, *sc.boxGrid);
-  const std::int64_t samples = sampleCount(seg, sc.stepMm);
-  if (samples > 0) {
+  // Ray setup, per lane in double precision (as the reference).
+  LaneLines boxL, anatL, funcL;
+  HWY_ALIGN float dir[3][kMaxLanes] = {}, total[kMaxLanes] = {};
+  HWY_ALIGN float clipFirst[kMaxLanes] = {}, clipLast[kMaxLanes] = {};
+  HWY_ALIGN std::int32_t clipKeepInside[kMaxLanes] = {};
+  const bool clipped = sc.clip && !sc.clip->clipPlanes.empty();
+  for (std::size_t lane = 0; lane < lanes; ++lane) {
+    const int x = x0 + static_cast<int>(lane) % w, y = y0 + static_cast<int>(lane) / w;
+    if (x >= x1 || y >= y1) continue;
+    const Ray ray = sc.camera.rayThroughPixel(x + 0.5, y + 0.5);
+    dir[0][lane] = static_cast<float>(ray.directionWorld.x);
+    dir[1][lane] = static_cast<float>(ray.directionWorld.y);
+    dir[2][lane] = static_cast<float>(ray.directionWorld.z);
+    const RaySegment seg = setupRay(ray, *sc.boxGrid);
+    const std::int64_t samples = sampleCount(seg, sc.stepMm);
+    if (samples <= 0) continue;
+    // k stays an exact integer as a float up to 2^24 samples.
+    total[lane] = static_cast<float>(std::min<std::int64_t>(samples, std::int64_t{1} << 24));
     const double tFirst = seg.tEnterMm + 0.5 * sc.stepMm;
-    const Line box = lineInVolume(sc.boxGrid->voxelFromWorld, ray, tFirst, sc.stepMm);
-    const Line anat =
-        sc.anatomyOn ? lineInVolume(sc.anatomy.voxelFromWorld, ray, tFirst, sc.stepMm) : Line{};
-    const Line func =
-        sc.functionalOn ? lineInVolume(sc.current.voxelFromWorld, ray, tFirst, sc.stepMm) : Line{};
-    const VF iota = hn::Iota(df, 0.0f);
-    const bool clipped = sc.clip && !sc.clip->clipPlanes.empty();
-    SampleWindow clip = clipped ? clipSamples(*sc.clip, ray, tFirst, sc.stepMm) : SampleWindow{};
-    // As floats the window's ends must stay exact integers: clamp them to the ray's samples.
-    clip.first = std::clamp<std::int64_t>(clip.first, -1, samples);
-    clip.last = std::clamp<std::int64_t>(clip.last, -1, samples);
-    // Lane i ← lane i − 2^step, for the prefix product below (lanes below stay in place).
-    using Indices = decltype(hn::SetTableIndices(df, static_cast<const std::int32_t*>(nullptr)));
-    Indices shiftUp[5];
-    {
-      HWY_ALIGN std::int32_t idx[HWY_MAX_BYTES / sizeof(float)];
-      for (std::size_t step = 0; step < 5; ++step) {
-        const std::size_t shift = std::size_t{1} << step;
-        for (std::size_t i = 0; i < lanes; ++i)
-          idx[i] = static_cast<std::int32_t>(i >= shift ? i - shift : i);
-        shiftUp[step] = hn::SetTableIndices(df, idx);
-      }
-    }
-    std::int64_t k = 0;
-    while (k < samples) {
-      k = skipEmpty(sc.skip, box, k);
-      if (k >= samples) break;
-      const VF kv = hn::Add(iota, hn::Set(df, static_cast<float>(k)));
-      VF alpha = hn::Zero(df), r = hn::Zero(df), g = hn::Zero(df), b = hn::Zero(df);
-      if (sc.anatomyOn) {
-        MF inside;
-        const VF v = sampleTrilinear(sc.anatomy, anat, kv, inside);
-        const MF on = hn::And(inside, hn::And(hn::Ge(v, hn::Set(df, sc.windowMin)),
-                                              hn::Le(v, hn::Set(df, sc.windowMax))));
-        const VF position =
-            hn::Mul(hn::Sub(v, hn::Set(df, sc.windowMin)), hn::Set(df, sc.windowToLut));
-        if (sc.shading && !hn::AllFalse(df, on)) {
-          VF sr = hn::Zero(df), sg = hn::Zero(df), sb = hn::Zero(df);
-          addFromLut(*sc.anatomyLut, position, on, alpha, sr, sg, sb);
-          const VF f = shadeFactors(sc, anat, kv, ray.directionWorld);
-          r = hn::MulAdd(sr, f, r);
-          g = hn::MulAdd(sg, f, g);
-          b = hn::MulAdd(sb, f, b);
-        } else {
-          addFromLut(*sc.anatomyLut, position, on, alpha, r, g, b);
-        }
-      }
-      const std::size_t count = static_cast<std::size_t>(
-          std::min<std::int64_t>(static_cast<std::int64_t>(lanes), samples - k));
-      if (sc.functionalOn &&
-          (!sc.skip.activityMarked ||
-           anyCellMarked(sc.skip, box, k, k + static_cast<std::int64_t>(count) - 1,
-                         KernelSkipGrid::kActivityVisible))) {
-        MF inside;
-        VF activity;
-        if (sc.difference.voxels) {
-          activity = sampleTrilinear(sc.difference, func, kv, inside);
-        } else {
-          MF insideBase;
-          const VF cur = sampleTrilinear(sc.current, func, kv, inside);
-          activity = hn::Sub(cur, sampleTrilinear(sc.baseline, func, kv, insideBase));
-        }
-        const VF magnitude = hn::Abs(activity);
-        const VF position = hn::Min(hn::Mul(magnitude, hn::Set(df, sc.magnitudeToLut)),
-                                    hn::Set(df, float(kLutEntries - 1)));
-        if (sc.negativeLut) {  // ±: each sign its own threshold and table
-          const VF zero = hn::Zero(df);
-          const MF positive = hn::And(
-              inside, hn::And(hn::Gt(activity, zero), hn::Ge(activity, hn::Set(df, sc.threshold))));
-          const MF negative =
-              hn::And(inside, hn::And(hn::Lt(activity, zero),
-                                      hn::Ge(magnitude, hn::Set(df, sc.negativeThreshold))));
-          addFromLut(*sc.functionalLut, position, positive, alpha, r, g, b);
-          addFromLut(*sc.negativeLut, position, negative, alpha, r, g, b);
-        } else {
-          const MF on = hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, sc.threshold)),
-                                                hn::Gt(magnitude, hn::Zero(df))));
-          addFromLut(*sc.functionalLut, position, on, alpha, r, g, b);
-        }
-      }
-      if (clipped) {  // the samples the clip planes remove add nothing
-        const VF first = hn::Set(df, static_cast<float>(clip.first));
-        const VF last = hn::Set(df, static_cast<float>(clip.last));
-        MF inWindow = hn::And(hn::Ge(kv, first), hn::Le(kv, last));
-        if (!clip.keepInside) inWindow = hn::Not(inWindow);
-        alpha = hn::IfThenElseZero(inWindow, alpha);
-        r = hn::IfThenElseZero(inWindow, r);
-        g = hn::IfThenElseZero(inWindow, g);
-        b = hn::IfThenElseZero(inWindow, b);
-      }
-      evaluated += static_cast<std::int64_t>(count);
-      if (hn::AllFalse(df, hn::Gt(alpha, hn::Zero(df)))) {  // nothing visible: next packet
-        k += static_cast<std::int64_t>(lanes);
-        continue;
-      }
-      // Composite the packet front to back without a per-lane loop: transmittance through the
-      // lanes is an exclusive prefix product of (1 − α), 4 steps for 16 lanes.
-      const VF one = hn::Set(df, 1.0f);
-      VF inclusive = hn::Sub(one, hn::Min(alpha, one));
-      for (std::size_t s = 1, step = 0; s < lanes; s *= 2, ++step)
-        inclusive = hn::Mul(
-            inclusive,
-            hn::IfThenElse(hn::FirstN(df, s), one, hn::TableLookupLanes(inclusive, shiftUp[step])));
-      const VF exclusive = lanes > 1 ? hn::IfThenElse(hn::FirstN(df, 1), one,
-                                                      hn::TableLookupLanes(inclusive, shiftUp[0]))
-                                     : one;
-      const VF transmit = hn::Set(df, static_cast<float>(transmitBefore));
-      MF valid = hn::FirstN(df, count);
-      std::size_t last = count - 1;
-      // Early termination inside the packet: the first lane whose accumulated opacity reaches
-      // terminateAt is the last one composited, exactly as a sequential loop would stop.
-      const MF reached = hn::And(
-          valid, hn::Ge(hn::Sub(one, hn::Mul(transmit, inclusive)), hn::Set(df, sc.terminateAt)));
-      bool done = false;
-      if (!hn::AllFalse(df, reached)) {
-        last = static_cast<std::size_t>(hn::FindFirstTrue(df, reached));
-        valid = hn::FirstN(df, last + 1);
-        done = true;
-      }
-      const VF weight = hn::IfThenElseZero(valid, hn::Mul(transmit, exclusive));
-      accR += hn::GetLane(hn::SumOfLanes(df, hn::Mul(weight, r)));
-      accG += hn::GetLane(hn::SumOfLanes(df, hn::Mul(weight, g)));
-      accB += hn::GetLane(hn::SumOfLanes(df, hn::Mul(weight, b)));
-      transmitBefore *= hn::ExtractLane(inclusive, last);
-      if (done) break;
-      k += static_cast<std::int64_t>(lanes);
+    boxL.set(lane, lineInVolume(sc.boxGrid->voxelFromWorld, ray, tFirst, sc.stepMm));
+    if (sc.anatomyOn)
+      anatL.set(lane, lineInVolume(sc.anatomy.voxelFromWorld, ray, tFirst, sc.stepMm));
+    if (sc.functionalOn)
+      funcL.set(lane, lineInVolume(sc.current.voxelFromWorld, ray, tFirst, sc.stepMm));
+    if (clipped) {
+      const SampleWindow clip = clipSamples(*sc.clip, ray, tFirst, sc.stepMm);
+      // As floats the window's ends must stay exact integers: clamp them to the ray's samples.
+      clipFirst[lane] = static_cast<float>(std::clamp<std::int64_t>(clip.first, -1, samples));
+      clipLast[lane] = static_cast<float>(std::clamp<std::int64_t>(clip.last, -1, samples));
+      clipKeepInside[lane] = clip.keepInside ? -1 : 0;
     }
   }
-  out[0] = static_cast<float>(accR + transmitBefore * sc.background.r);
-  out[1] = static_cast<float>(accG + transmitBefore * sc.background.g);
-  out[2] = static_cast<float>(accB + transmitBefore * sc.background.b);
-  out[3] = static_cast<float>(1.0 - transmitBefore);
+  const Lines box = boxL.load(), anat = anatL.load(), func = funcL.load();
+  const VF end = hn::Load(df, total);
+  VF direction[3];
+  for (int a = 0; a < 3; ++a) direction[a] = hn::Load(df, dir[a]);
+  const VF windowFirst = hn::Load(df, clipFirst), windowLast = hn::Load(df, clipLast);
+  const MF keepInside = hn::RebindMask(df, hn::Ne(hn::Load(di, clipKeepInside), hn::Zero(di)));
+
+  const VF one = hn::Set(df, 1.0f);
+  VF k = hn::Zero(df), transmit = one;
+  VF accR = hn::Zero(df), accG = hn::Zero(df), accB = hn::Zero(df);
+  MF active = hn::Lt(k, end);
+  const VF terminateTransmit = hn::Set(df, 1.0f - sc.terminateAt);
+  std::int64_t evaluated = 0;
+  while (!hn::AllFalse(df, active)) {
+    MF sampling = active;
+    MF activityHere = active;
+    if (sc.skip.visible) {
+      VF pBox[3];
+      box.at(k, pBox);
+      VI cell[3];
+      const VI bits = cellsAt(sc.skip, pBox, cell);
+      const MF empty = hn::And(active, hn::RebindMask(df, hn::Eq(bits, hn::Zero(di))));
+      if (!hn::AllFalse(df, empty)) {  // those lanes jump past their cell and sample next time
+        k = hn::IfThenElse(empty, pastCell(sc.skip, box, cell, k), k);
+        sampling = hn::AndNot(empty, active);
+        active = hn::And(active, hn::Lt(k, end));
+      }
+      if (sc.skip.activityMarked)
+        activityHere = hn::And(
+            sampling, hn::RebindMask(df, hn::Ne(hn::And(bits, hn::Set(di, 2)), hn::Zero(di))));
+      if (hn::AllFalse(df, sampling)) continue;
+    }
+    VF alpha = hn::Zero(df), r = hn::Zero(df), g = hn::Zero(df), b = hn::Zero(df);
+    if (sc.anatomyOn) {
+      VF p[3];
+      anat.at(k, p);
+      MF inside;
+      const VF v = sampleTrilinear(sc.anatomy, p, inside);
+      const MF on = hn::And(
+          hn::And(sampling, inside),
+          hn::And(hn::Ge(v, hn::Set(df, sc.windowMin)), hn::Le(v, hn::Set(df, sc.windowMax))));
+      const VF position =
+          hn::Mul(hn::Sub(v, hn::Set(df, sc.windowMin)), hn::Set(df, sc.windowToLut));
+      if (sc.shading && !hn::AllFalse(df, on)) {
+        VF sr = hn::Zero(df), sg = hn::Zero(df), sb = hn::Zero(df);
+        addFromLut(*sc.anatomyLut, position, on, alpha, sr, sg, sb);
+        const VF f = shadeFactors(sc, p, direction);
+        r = hn::MulAdd(sr, f, r);
+        g = hn::MulAdd(sg, f, g);
+        b = hn::MulAdd(sb, f, b);
+      } else {
+        addFromLut(*sc.anatomyLut, position, on, alpha, r, g, b);
+      }
+    }
+    const MF functionalHere = hn::And(sampling, activityHere);
+    if (sc.functionalOn && !hn::AllFalse(df, functionalHere)) {
+      VF p[3];
+      func.at(k, p);
+      MF inside;
+      VF activity;
+      if (sc.difference.voxels) {
+        activity = sampleTrilinear(sc.difference, p, inside);
+      } else {
+        MF insideBase;
+        const VF cur = sampleTrilinear(sc.current, p, inside);
+        activity = hn::Sub(cur, sampleTrilinear(sc.baseline, p, insideBase));
+      }
+      inside = hn::And(inside, functionalHere);
+      const VF magnitude = hn::Abs(activity);
+      const VF position = hn::Min(hn::Mul(magnitude, hn::Set(df, sc.magnitudeToLut)),
+                                  hn::Set(df, float(kLutEntries - 1)));
+      if (sc.negativeLut) {  // ±: each sign its own threshold and table
+        const VF zero = hn::Zero(df);
+        const MF positive = hn::And(
+            inside, hn::And(hn::Gt(activity, zero), hn::Ge(activity, hn::Set(df, sc.threshold))));
+        const MF negative = hn::And(
+            inside,
+            hn::And(hn::Lt(activity, zero), hn::Ge(magnitude, hn::Set(df, sc.negativeThreshold))));
+        addFromLut(*sc.functionalLut, position, positive, alpha, r, g, b);
+        addFromLut(*sc.negativeLut, position, negative, alpha, r, g, b);
+      } else {
+        const MF on = hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, sc.threshold)),
+                                              hn::Gt(magnitude, hn::Zero(df))));
+        addFromLut(*sc.functionalLut, position, on, alpha, r, g, b);
+      }
+    }
+    if (clipped) {  // the samples the clip planes remove add nothing
+      const MF inWindow = hn::And(hn::Ge(k, windowFirst), hn::Le(k, windowLast));
+      const MF kept =
+          hn::Or(hn::And(inWindow, keepInside), hn::AndNot(keepInside, hn::Not(inWindow)));
+      alpha = hn::IfThenElseZero(kept, alpha);
+      r = hn::IfThenElseZero(kept, r);
+      g = hn::IfThenElseZero(kept, g);
+      b = hn::IfThenElseZero(kept, b);
+    }
+    evaluated += static_cast<std::int64_t>(hn::CountTrue(df, sampling));
+    // Front to back (paper, eq. 1–2): C += T·c, T ·= 1 − α; lanes that did not sample add 0.
+    accR = hn::MulAdd(transmit, r, accR);
+    accG = hn::MulAdd(transmit, g, accG);
+    accB = hn::MulAdd(transmit, b, accB);
+    transmit = hn::Mul(transmit, hn::Sub(one, hn::Min(alpha, one)));
+    // Early termination, per lane, right after the sample that reached terminateAt.
+    const MF opaque = hn::And(sampling, hn::Le(transmit, terminateTransmit));
+    k = hn::IfThenElse(sampling, hn::Add(k, one), k);
+    active = hn::AndNot(opaque, hn::And(active, hn::Lt(k, end)));
+  }
+
+  HWY_ALIGN float outR[kMaxLanes], outG[kMaxLanes], outB[kMaxLanes], outT[kMaxLanes];
+  hn::Store(hn::MulAdd(transmit, hn::Set(df, sc.background.r), accR), df, outR);
+  hn::Store(hn::MulAdd(transmit, hn::Set(df, sc.background.g), accG), df, outG);
+  hn::Store(hn::MulAdd(transmit, hn::Set(df, sc.background.b), accB), df, outB);
+  hn::Store(transmit, df, outT);
+  for (std::size_t lane = 0; lane < lanes; ++lane) {
+    const int x = x0 + static_cast<int>(lane) % w, y = y0 + static_cast<int>(lane) / w;
+    if (x >= x1 || y >= y1) continue;
+    float* out = frame.pixel(x, y);
+    out[0] = outR[lane], out[1] = outG[lane], out[2] = outB[lane], out[3] = 1.0f - outT[lane];
+  }
   return evaluated;
 }
 
 void RenderTileImpl(const KernelScene& sc, int x0, int y0, int x1, int y1, Frame& frame) {
+  // Packets of nearby pixels (4×4 for 16 lanes, 4×2 for 8, 2×2 for 4), so that their rays
+  // enter, cross and leave the tissue nearly together.
+  const int lanes = static_cast<int>(hn::Lanes(DF()));
+  int w = 1;
+  while (w * w < lanes) w *= 2;
+  const int h = lanes / w;
   std::int64_t samples = 0;
-  for (int y = y0; y < y1; ++y)
-    for (int x = x0; x < x1; ++x)
-      samples +=
-          castRayPacketed(sc, sc.camera.rayThroughPixel(x + 0.5, y + 0.5), frame.pixel(x, y));
+  for (int y = y0; y < y1; y += h)
+    for (int x = x0; x < x1; x += w) samples += castPacket(sc, x, y, w, x1, y1, frame);
   if (sc.sampleCounter) sc.sampleCounter->fetch_add(samples, std::memory_order_relaxed);
 }
 

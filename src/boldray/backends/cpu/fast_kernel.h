@@ -31,6 +31,9 @@ struct KernelVolume {
   /// Layout of `voxels`: linear (x fastest) or BrickedVolume's 8³ bricks stored 9³.
   bool bricked = false;
   std::int32_t bricks[2] = {0, 0};  ///< brick counts along x and y (bricked only)
+  /// Bricked only: int16 voxels (value − compactOffset) instead of `voxels`; see BrickedVolume.
+  const std::int16_t* compact = nullptr;
+  float compactOffset = 0;
 };
 
 /// Empty-space skipping: which macrocells of the marching grid can contribute.

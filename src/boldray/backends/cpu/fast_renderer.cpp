@@ -182,6 +182,9 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
         c.anatomyBricksKey = fingerprint;
       }
       k.anatomy.voxels = c.anatomyBricks.values.data();
+      k.anatomy.compact = c.anatomyBricks.compact.data();
+      if (!c.anatomyBricks.isCompact()) k.anatomy.compact = nullptr;
+      k.anatomy.compactOffset = c.anatomyBricks.compactOffset;
       k.anatomy.bricked = true;
       k.anatomy.bricks[0] = static_cast<std::int32_t>(c.anatomyBricks.bricks[0]);
       k.anatomy.bricks[1] = static_cast<std::int32_t>(c.anatomyBricks.bricks[1]);
@@ -255,11 +258,13 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
              maxMagnitude(*activityCells, cell) > 0;
     };
     const MacrocellGrid& marching = functionalMode ? *activityCells : *anatomyCells;
-    c.visible.assign(static_cast<std::size_t>(marching.cellCount()), 0);
+    const auto cellCount = static_cast<std::size_t>(marching.cellCount());
+    // 3 bytes of padding: the kernel reads the table with 32-bit loads at byte offsets.
+    c.visible.assign(cellCount + 3, 0);
     if (functionalMode) {
-      for (std::size_t i = 0; i < c.visible.size(); ++i) c.visible[i] = activityVisible(i);
+      for (std::size_t i = 0; i < cellCount; ++i) c.visible[i] = activityVisible(i);
     } else {
-      for (std::size_t i = 0; i < c.visible.size(); ++i)
+      for (std::size_t i = 0; i < cellCount; ++i)
         c.visible[i] = anatomyShows && anatomyCells->maxValue[i] >= anat.window.min &&
                                anatomyCells->minValue[i] <= anat.window.max
                            ? KernelSkipGrid::kAnatomyVisible
@@ -269,10 +274,10 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
         const Grid& ag = anat.volume->grid;
         const Grid& fg = func.current->grid;
         if (!sameGrid(c.mapAnatomyGrid, ag) || !sameGrid(c.mapFunctionalGrid, fg) ||
-            c.anatomyToActivityCells.size() != c.visible.size()) {
+            c.anatomyToActivityCells.size() != cellCount) {
           c.mapAnatomyGrid = ag;
           c.mapFunctionalGrid = fg;
-          c.anatomyToActivityCells.resize(c.visible.size());
+          c.anatomyToActivityCells.resize(cellCount);
           const Mat4 funcFromAnat = fg.voxelFromWorld * ag.worldFromVoxel;
           const double s = anatomyCells->cellVoxels, fs = activityCells->cellVoxels;
           for (std::int64_t z = 0; z < anatomyCells->cells[2]; ++z)
@@ -305,7 +310,7 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
         // Each anatomy cell also says whether any activity can show in it, so the kernel
         // samples the functional volumes only there (activation is sparse: most of the brain
         // then costs what structural mode costs).
-        for (std::size_t i = 0; i < c.visible.size(); ++i) {
+        for (std::size_t i = 0; i < cellCount; ++i) {
           const auto& r = c.anatomyToActivityCells[i];
           bool active = false;
           for (std::int32_t fz = r[2]; fz <= r[5] && !active; ++fz)
