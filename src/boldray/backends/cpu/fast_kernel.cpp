@@ -42,6 +42,7 @@ Line lineInVolume(const Mat4& voxelFromWorld, const Ray& ray, double tFirstMm, d
 /// The lines of a packet's rays in one volume, one ray per lane.
 struct Lines {
   VF first[3], step[3];
+  VF inverseStep[3];  ///< 1/step, or 0 where the ray does not move along that axis
 
   /// Sample positions at each lane's own sample index k.
   void at(VF k, VF p[3]) const {
@@ -60,8 +61,13 @@ struct LaneLines {
   Lines load() const {
     const DF df;
     Lines l;
-    for (int a = 0; a < 3; ++a)
-      l.first[a] = hn::Load(df, first[a]), l.step[a] = hn::Load(df, step[a]);
+    for (int a = 0; a < 3; ++a) {
+      l.first[a] = hn::Load(df, first[a]);
+      l.step[a] = hn::Load(df, step[a]);
+      const MF moving = hn::Ne(l.step[a], hn::Zero(df));
+      l.inverseStep[a] = hn::IfThenElseZero(
+          moving, hn::Div(hn::Set(df, 1.0f), hn::IfThenElse(moving, l.step[a], hn::Set(df, 1.0f))));
+    }
     return l;
   }
 };
@@ -217,7 +223,7 @@ HWY_INLINE VF pastCell(const KernelSkipGrid& skip, const Lines& box, const VI ce
     const MF forward = hn::Gt(box.step[a], hn::Zero(df));
     const VF bound = hn::Sub(hn::Mul(hn::IfThenElse(forward, hn::Add(c, hn::Set(df, 1.0f)), c), s),
                              hn::Set(df, 0.5f));
-    const VF t = hn::Div(hn::Sub(bound, box.first[a]), box.step[a]);
+    const VF t = hn::Mul(hn::Sub(bound, box.first[a]), box.inverseStep[a]);
     const MF moving = hn::Ne(box.step[a], hn::Zero(df));
     exitK = hn::Min(exitK, hn::IfThenElse(moving, t, hn::Set(df, 1e30f)));
   }
@@ -276,27 +282,32 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
   const VF one = hn::Set(df, 1.0f);
   VF k = hn::Zero(df), transmit = one;
   VF accR = hn::Zero(df), accG = hn::Zero(df), accB = hn::Zero(df);
-  MF active = hn::Lt(k, end);
+  MF live = hn::Lt(k, end);  // lanes with samples left that have not yet turned opaque
   const VF terminateTransmit = hn::Set(df, 1.0f - sc.terminateAt);
   std::int64_t evaluated = 0;
-  while (!hn::AllFalse(df, active)) {
-    MF sampling = active;
-    MF activityHere = active;
+  while (!hn::AllFalse(df, live)) {
+    // The next sample of every lane follows from k and the skip grid alone, never from what was
+    // sampled: the march runs ahead of the gathers, so their latencies overlap across steps.
+    VF kNext = hn::Add(k, one);
+    MF sampling = live;
+    MF activityHere = live;
     if (sc.skip.visible) {
       VF pBox[3];
       box.at(k, pBox);
       VI cell[3];
       const VI bits = cellsAt(sc.skip, pBox, cell);
-      const MF empty = hn::And(active, hn::RebindMask(df, hn::Eq(bits, hn::Zero(di))));
-      if (!hn::AllFalse(df, empty)) {  // those lanes jump past their cell and sample next time
-        k = hn::IfThenElse(empty, pastCell(sc.skip, box, cell, k), k);
-        sampling = hn::AndNot(empty, active);
-        active = hn::And(active, hn::Lt(k, end));
+      const MF empty = hn::RebindMask(df, hn::Eq(bits, hn::Zero(di)));
+      if (!hn::AllFalse(df, hn::And(empty, live))) {  // they jump past their cell, sample nothing
+        kNext = hn::IfThenElse(empty, pastCell(sc.skip, box, cell, k), kNext);
+        sampling = hn::AndNot(empty, live);
       }
       if (sc.skip.activityMarked)
-        activityHere = hn::And(
-            sampling, hn::RebindMask(df, hn::Ne(hn::And(bits, hn::Set(di, 2)), hn::Zero(di))));
-      if (hn::AllFalse(df, sampling)) continue;
+        activityHere = hn::RebindMask(df, hn::Ne(hn::And(bits, hn::Set(di, 2)), hn::Zero(di)));
+    }
+    if (hn::AllFalse(df, sampling)) {
+      k = kNext;
+      live = hn::And(live, hn::Lt(k, end));
+      continue;
     }
     VF alpha = hn::Zero(df), r = hn::Zero(df), g = hn::Zero(df), b = hn::Zero(df);
     if (sc.anatomyOn) {
@@ -369,8 +380,8 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
     transmit = hn::Mul(transmit, hn::Sub(one, hn::Min(alpha, one)));
     // Early termination, per lane, right after the sample that reached terminateAt.
     const MF opaque = hn::And(sampling, hn::Le(transmit, terminateTransmit));
-    k = hn::IfThenElse(sampling, hn::Add(k, one), k);
-    active = hn::AndNot(opaque, hn::And(active, hn::Lt(k, end)));
+    live = hn::AndNot(opaque, hn::And(live, hn::Lt(kNext, end)));
+    k = kNext;
   }
 
   HWY_ALIGN float outR[kMaxLanes], outG[kMaxLanes], outB[kMaxLanes], outT[kMaxLanes];
