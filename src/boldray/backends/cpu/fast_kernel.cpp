@@ -155,10 +155,21 @@ HWY_INLINE void addFromLut(const KernelLut& lut, VF position, MF on, VF& alpha, 
   const DI di;
   const VI index =
       hn::Min(hn::Max(hn::NearestInt(position), hn::Zero(di)), hn::Set(di, kLutEntries - 1));
-  alpha = hn::Add(alpha, hn::IfThenElseZero(on, hn::GatherIndex(df, lut.alpha.data(), index)));
-  r = hn::Add(r, hn::IfThenElseZero(on, hn::GatherIndex(df, lut.red.data(), index)));
-  g = hn::Add(g, hn::IfThenElseZero(on, hn::GatherIndex(df, lut.green.data(), index)));
-  b = hn::Add(b, hn::IfThenElseZero(on, hn::GatherIndex(df, lut.blue.data(), index)));
+  const hn::RebindToUnsigned<DF> du;
+  const auto* words0 = reinterpret_cast<const std::int32_t*>(lut.alphaRed.data());
+  const auto* words1 = reinterpret_cast<const std::int32_t*>(lut.greenBlue.data());
+  const VI alphaRed = hn::GatherIndex(di, words0, index);
+  const VI greenBlue = hn::GatherIndex(di, words1, index);
+  const VI low16 = hn::Set(di, 0xFFFF);
+  auto part = [&](VI halves, bool high, int channel) {
+    const VI q = high ? hn::BitCast(di, hn::ShiftRight<16>(hn::BitCast(du, halves)))
+                      : hn::And(halves, low16);
+    return hn::IfThenElseZero(on, hn::Mul(hn::ConvertTo(df, q), hn::Set(df, lut.scale[channel])));
+  };
+  alpha = hn::Add(alpha, part(alphaRed, false, 0));
+  r = hn::Add(r, part(alphaRed, true, 1));
+  g = hn::Add(g, part(greenBlue, false, 2));
+  b = hn::Add(b, part(greenBlue, true, 3));
 }
 
 /// Gradient shading factors of a packet (as the reference's `shadingAt`): central differences

@@ -18,9 +18,13 @@ namespace boldray::cpu {
 /// Entries of the per-frame classification tables (nearest lookup; the reference interpolates).
 inline constexpr int kLutEntries = 4096;
 
-/// A layer's classification table: opacity (step-corrected) and opacity-weighted colour.
+/// A layer's classification table: opacity (step-corrected) and opacity-weighted colour, as
+/// 16-bit fractions of each channel's largest entry, two channels to a 32-bit word, so a sample
+/// takes 2 gathers instead of 4. Entry = (word part / 65535) · scale: the error is at most
+/// 1/131070 of the channel's peak, far below the 4096-entry table's own step.
 struct KernelLut {
-  std::array<float, kLutEntries> alpha{}, red{}, green{}, blue{};
+  std::array<std::uint32_t, kLutEntries> alphaRed{}, greenBlue{};
+  float scale[4] = {0, 0, 0, 0};  ///< peak of alpha, red, green, blue, each divided by 65535
 };
 
 /// A volume as the kernel reads it.

@@ -29,15 +29,25 @@ struct LutKey {
 /// α'(x)·colour(x); `alphaAt` gives the uncorrected opacity.
 template <typename AlphaAt>
 void buildLut(KernelLut& lut, const Colormap& colormap, double stepRatio, AlphaAt&& alphaAt) {
+  std::vector<std::array<double, 4>> entries(kLutEntries);
+  double peak[4] = {0, 0, 0, 0};
   for (int i = 0; i < kLutEntries; ++i) {
     const double x = static_cast<double>(i) / (kLutEntries - 1);
     const double a = correctOpacity(alphaAt(x), stepRatio);
     const Rgb c = colormap.lookup(x);
-    lut.alpha[i] = static_cast<float>(a);
-    lut.red[i] = static_cast<float>(a * c.r);
-    lut.green[i] = static_cast<float>(a * c.g);
-    lut.blue[i] = static_cast<float>(a * c.b);
+    entries[i] = {a, a * c.r, a * c.g, a * c.b};
+    for (int ch = 0; ch < 4; ++ch) peak[ch] = std::max(peak[ch], entries[i][ch]);
   }
+  auto quantize = [&](int i, int ch) {
+    if (!(peak[ch] > 0)) return std::uint32_t{0};
+    return static_cast<std::uint32_t>(
+        std::lround(std::clamp(entries[i][ch] / peak[ch], 0.0, 1.0) * 65535));
+  };
+  for (int i = 0; i < kLutEntries; ++i) {
+    lut.alphaRed[i] = quantize(i, 0) | quantize(i, 1) << 16;
+    lut.greenBlue[i] = quantize(i, 2) | quantize(i, 3) << 16;
+  }
+  for (int ch = 0; ch < 4; ++ch) lut.scale[ch] = static_cast<float>(peak[ch] / 65535);
 }
 
 KernelVolume kernelVolume(const Volume* v) {
