@@ -1,6 +1,8 @@
 // The ceiling for the fast renderer's inner loop: trilinear samples per second per core when
-// all that is done is the 8 gathers and 7 lerps of a sample, at random-walk positions along
-// rays through a 256×256×128 float volume (the structural volume of both datasets).
+// all that is done is the gathers and 7 lerps of a sample, along rays through a 256×256×128
+// volume (the structural volume of both datasets): float voxels with 8 gathers per sample, and
+// int16 voxels with 4 gathers that each read a voxel and its +x neighbour (what the renderer
+// does for integer anatomy).
 
 #include <benchmark/benchmark.h>
 
@@ -10,6 +12,8 @@
 #include <hwy/highway.h>
 
 #include <cmath>
+#include <cstdint>
+#include <type_traits>
 #include <vector>
 
 HWY_BEFORE_NAMESPACE();
@@ -17,8 +21,9 @@ namespace boldray::bench::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
 /// Trilinear samples along `rays` rays of `steps` samples, 1 voxel apart, lanes = consecutive
-/// samples (as the renderer does). Returns a checksum.
-float TrilinearAlongRaysImpl(const float* volume, int nx, int ny, int nz, int rays, int steps) {
+/// samples. `T` float: 8 gathers; int16: 4 paired 32-bit gathers. Returns a checksum.
+template <typename T>
+float TrilinearAlongRays(const T* volume, int nx, int ny, int nz, int rays, int steps) {
   const hn::ScalableTag<float> df;
   const hn::RebindToSigned<decltype(df)> di;
   const int lanes = static_cast<int>(hn::Lanes(df));
@@ -45,16 +50,38 @@ float TrilinearAlongRaysImpl(const float* volume, int nx, int ny, int nz, int ra
           idx[0], hn::Add(hn::Mul(idx[1], hn::Set(di, nx)), hn::Mul(idx[2], hn::Set(di, nx * ny))));
       const auto one = hn::Set(di, 1), sy = hn::Set(di, nx), sz = hn::Set(di, nx * ny);
       auto lerp = [](auto x, auto y, auto t) { return hn::MulAdd(t, hn::Sub(y, x), x); };
-      auto g = [&](auto i) { return hn::GatherIndex(df, volume, i); };
-      const auto c00 = lerp(g(base), g(hn::Add(base, one)), frac[0]);
-      const auto c10 = lerp(g(hn::Add(base, sy)), g(hn::Add(hn::Add(base, sy), one)), frac[0]);
-      const auto c01 = lerp(g(hn::Add(base, sz)), g(hn::Add(hn::Add(base, sz), one)), frac[0]);
-      const auto c11 = lerp(g(hn::Add(hn::Add(base, sy), sz)),
-                            g(hn::Add(hn::Add(hn::Add(base, sy), sz), one)), frac[0]);
+      hn::Vec<decltype(df)> c00, c10, c01, c11;
+      if constexpr (std::is_same_v<T, float>) {
+        auto g = [&](auto i) { return hn::GatherIndex(df, volume, i); };
+        c00 = lerp(g(base), g(hn::Add(base, one)), frac[0]);
+        c10 = lerp(g(hn::Add(base, sy)), g(hn::Add(hn::Add(base, sy), one)), frac[0]);
+        c01 = lerp(g(hn::Add(base, sz)), g(hn::Add(hn::Add(base, sz), one)), frac[0]);
+        c11 = lerp(g(hn::Add(hn::Add(base, sy), sz)),
+                   g(hn::Add(hn::Add(hn::Add(base, sy), sz), one)), frac[0]);
+      } else {
+        const auto* pairs = reinterpret_cast<const std::int32_t*>(volume);
+        auto pairLerp = [&](auto i) {
+          const auto pair = hn::GatherOffset(di, pairs, hn::ShiftLeft<1>(i));
+          return lerp(hn::ConvertTo(df, hn::ShiftRight<16>(hn::ShiftLeft<16>(pair))),
+                      hn::ConvertTo(df, hn::ShiftRight<16>(pair)), frac[0]);
+        };
+        c00 = pairLerp(base);
+        c10 = pairLerp(hn::Add(base, sy));
+        c01 = pairLerp(hn::Add(base, sz));
+        c11 = pairLerp(hn::Add(hn::Add(base, sy), sz));
+      }
       sum = hn::Add(sum, lerp(lerp(c00, c10, frac[1]), lerp(c01, c11, frac[1]), frac[2]));
     }
   }
   return hn::GetLane(hn::SumOfLanes(df, sum));
+}
+
+float TrilinearAlongRaysImpl(const float* volume, int nx, int ny, int nz, int rays, int steps) {
+  return TrilinearAlongRays(volume, nx, ny, nz, rays, steps);
+}
+float PairedTrilinearAlongRaysImpl(const std::int16_t* volume, int nx, int ny, int nz, int rays,
+                                   int steps) {
+  return TrilinearAlongRays(volume, nx, ny, nz, rays, steps);
 }
 
 const char* TargetNameImpl() {
@@ -67,6 +94,7 @@ HWY_AFTER_NAMESPACE();
 #if HWY_ONCE
 namespace boldray::bench {
 HWY_EXPORT(TrilinearAlongRaysImpl);
+HWY_EXPORT(PairedTrilinearAlongRaysImpl);
 HWY_EXPORT(TargetNameImpl);
 
 void BM_TrilinearGatherCeiling(benchmark::State& state) {
@@ -81,6 +109,19 @@ void BM_TrilinearGatherCeiling(benchmark::State& state) {
   state.SetLabel(HWY_DYNAMIC_DISPATCH(TargetNameImpl)());
 }
 BENCHMARK(BM_TrilinearGatherCeiling)->Arg(64)->Arg(128)->Arg(256)->Unit(benchmark::kMillisecond);
+
+void BM_PairedInt16GatherCeiling(benchmark::State& state) {
+  const int nx = static_cast<int>(state.range(0)), ny = nx, nz = nx / 2, rays = 512, steps = 256;
+  // One voxel of padding: the pair read at the last voxel takes 2 bytes past it.
+  std::vector<std::int16_t> volume(static_cast<std::size_t>(nx) * ny * nz + 1);
+  for (std::size_t i = 0; i < volume.size(); ++i) volume[i] = static_cast<std::int16_t>(i % 1021);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        HWY_DYNAMIC_DISPATCH(PairedTrilinearAlongRaysImpl)(volume.data(), nx, ny, nz, rays, steps));
+  state.SetItemsProcessed(state.iterations() * rays * steps);  // items = samples
+  state.SetLabel(HWY_DYNAMIC_DISPATCH(TargetNameImpl)());
+}
+BENCHMARK(BM_PairedInt16GatherCeiling)->Arg(64)->Arg(128)->Arg(256)->Unit(benchmark::kMillisecond);
 
 }  // namespace boldray::bench
 #endif

@@ -1,8 +1,11 @@
 #pragma once
 // The fast ray caster's inner loop, as plain data and one entry point. The kernel is compiled for
 // several SIMD targets with Google Highway and picked at run time (AVX-512, AVX2, SSE4, NEON, …,
-// scalar fallback). Lanes are consecutive samples along one ray: sampling and classification are
-// vectorized, compositing stays sequential so early termination is exact.
+// scalar fallback). Lanes are rays: a packet is a block of nearby pixels (4×4 for 16 lanes),
+// and each lane marches, skips empty macrocells and terminates on its own, so no lane computes
+// a sample its ray does not take. (The first version had lanes = consecutive samples of one ray;
+// it evaluated up to 16 samples past every entry into a visible cell and past termination, and
+// ran 3.5–4× slower on the same scenes.)
 
 #include <array>
 #include <atomic>

@@ -2,10 +2,13 @@
 // Fast CPU ray caster: same pictures as the reference (within 2/255), many times faster.
 //
 // Supports: every mode, alignment, step and termination setting of the reference.
-// How: SIMD over consecutive samples of a ray (Google Highway, runtime dispatch); image tiles
+// How: SIMD over packets of rays, one per lane (Google Highway, runtime dispatch); image tiles
 // over all cores (oneTBB); empty-space skipping with macrocell grids — the anatomy's ranges
 // against the window, the activity's against the threshold — recomputed per frame from the
-// per-cell ranges only; early ray termination; optional precomputed difference volumes.
+// per-cell ranges only (in combined mode each cell also says whether activity can show there,
+// and the functional volumes are sampled only where it can); early ray termination; optional
+// precomputed difference volumes; integer anatomy stored as int16 bricks (one 32-bit gather
+// reads two voxels); classification tables of 16-bit channel pairs (2 gathers, not 4).
 // Not supported: volumes of 2³¹ voxels or more, and RGB anatomy (both take the reference path).
 
 #include <memory>
