@@ -34,8 +34,9 @@ Pair loadPair(const std::string& anatPath, const std::string& funcPath) {
 
 /// The limits: max |Δ| ≤ 2/255 per channel, mean |Δ| ≤ 0.25/255, on a picture.
 void expectSamePicture(Renderer& reference, Renderer& fast, const Scene& s, const OrbitCamera& cam,
-                       const RenderParams& p, const std::string& where) {
-  Frame a(96, 96), b(96, 96);
+                       const RenderParams& p, const std::string& where, int width = 96,
+                       int height = 96) {
+  Frame a(width, height), b(width, height);
   reference.render(s, cam, p, a);
   fast.render(s, cam, p, b);
   double worst = 0, sum = 0, lit = 0;
@@ -150,6 +151,40 @@ TEST(FastVsReference, PlusMinusClipPlanesCutawayMipAndShading) {
     }
 }
 
+TEST(FastVsReference, FloatAnatomyLinearLayoutAndPartialPackets) {
+  // Non-integer anatomy takes the float bricks (integer data takes int16), the linear layout
+  // reads the volume itself, and a 97×61 frame leaves packets of rays partly outside the image.
+  const std::string dir = test::scratchDir("synth_float");
+  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
+  Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
+  for (float& v : p.anatomy.voxels) v = v * 1.37f + 0.25f;
+  test::TestScene t;
+  t.link();
+  t.scene.anatomy.volume = &p.anatomy;
+  t.scene.anatomy.window = defaultWindow(p.anatomy, 0, 0);
+  t.scene.anatomy.opacityScale = 0.08;
+  t.scene.functional.current = &p.run->volumeAt(35);
+  t.scene.functional.baseline = &p.baseline;
+  t.scene.functional.threshold = p.activity.threshold;
+  t.scene.functional.maxMagnitude = p.activity.maxMagnitude;
+  t.scene.functional.opacityScale = 0.6;
+  cpu::ReferenceRenderer reference;
+  for (bool bricked : {true, false}) {
+    cpu::FastRenderer fast;
+    fast.setBrickedLayout(bricked);
+    for (RenderMode mode : {RenderMode::Structural, RenderMode::Combined}) {
+      RenderParams params;
+      params.mode = mode;
+      OrbitCamera cam = OrbitCamera::fitting(p.anatomy.grid, 1.0);
+      cam.azimuthDeg = 40;
+      cam.elevationDeg = 15;
+      expectSamePicture(reference, fast, t.scene, cam, params,
+                        std::string(renderModeName(mode)) + (bricked ? " bricked" : " linear"), 97,
+                        61);
+    }
+  }
+}
+
 TEST(FastVsReference, SkippingChangesNothing) {
   const std::string dir = test::scratchDir("synth_skip");
   ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
@@ -172,13 +207,12 @@ TEST(FastVsReference, SkippingChangesNothing) {
     Frame a(128, 128), b(128, 128);
     skipping.render(t.scene, cam, params, a);
     plain.render(t.scene, cam, params, b);
-    // Skipping moves where packets of samples start, and a packet composites by a float prefix
-    // product, so pixels differ by rounding (measured ≤ 2.7e-5 over ~300 samples a ray). The
-    // bound, 1e-4 (1/40 of an 8-bit step), is that rounding — not room for skipped samples.
+    // Each lane is one ray and a skipped sample would have added exactly nothing, so the
+    // pictures are the same to the bit.
     double worst = 0;
     for (std::size_t i = 0; i < a.rgba.size(); ++i)
       worst = std::max(worst, double(std::abs(a.rgba[i] - b.rgba[i])));
-    EXPECT_LE(worst, 1e-4) << renderModeName(mode);
+    EXPECT_EQ(worst, 0.0) << renderModeName(mode);
     EXPECT_GT(skipping.lastFrameSamples(), 0);
     EXPECT_LT(skipping.lastFrameSamples(), plain.lastFrameSamples()) << "skipping must skip";
   }

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "boldray/volume/bricked_volume.h"
 #include "boldray/volume/macrocell_grid.h"
 #include "support/test_support.h"
 
@@ -39,6 +40,45 @@ TEST(Sampler, ReproducesARampGivenInWorldCoordinates) {
   double value = 0;
   ASSERT_TRUE(sampleTrilinear(v, grid.voxelFromWorld.transformPoint(posWorld), value));
   EXPECT_NEAR(value, field(posWorld), 1e-4);
+}
+
+TEST(BrickedVolume, IntegerVoxelsAreStoredExactlyAsInt16AndOthersAsFloat) {
+  const Grid grid = Grid::make({19, 10, 9}, Mat4::identity());
+  auto expectEveryVoxel = [&](const Volume& v, const BrickedVolume& b) {
+    for (std::int64_t k = 0; k < 9; ++k)
+      for (std::int64_t j = 0; j < 10; ++j)
+        for (std::int64_t i = 0; i < 19; ++i) {
+          const auto at = static_cast<std::size_t>(b.index(i, j, k));
+          const float stored = b.isCompact() ? b.compact[at] + b.compactOffset : b.values[at];
+          ASSERT_EQ(stored, v.at(i, j, k)) << i << "," << j << "," << k;
+        }
+  };
+  // Signed 16-bit values: kept as they are.
+  const Volume signed16 =
+      test::makeVolume(grid, [](double i, double j, double k) { return i * 97 - j * 3001 + k; });
+  const BrickedVolume a = makeBricked(signed16);
+  EXPECT_TRUE(a.isCompact());
+  EXPECT_EQ(a.compactOffset, 0.0f);
+  EXPECT_TRUE(a.values.empty());
+  expectEveryVoxel(signed16, a);
+  // An unsigned 16-bit range (0 … 60000) fits with an offset.
+  const Volume unsigned16 = test::makeVolume(
+      grid, [](double i, double j, double k) { return i == 18 && j == 9 && k == 8 ? 60000 : i; });
+  const BrickedVolume u = makeBricked(unsigned16);
+  EXPECT_TRUE(u.isCompact());
+  expectEveryVoxel(unsigned16, u);
+  // Fractions, NaN, a range wider than 16 bits, or the caller's choice: float.
+  Volume fraction = signed16, withNan = signed16, wide = signed16;
+  fraction.voxels[5] += 0.5f;
+  withNan.voxels[7] = std::nanf("");
+  wide.voxels[0] = -40000, wide.voxels[1] = 40000;
+  for (const Volume* v : {&fraction, &wide}) {
+    const BrickedVolume f = makeBricked(*v);
+    EXPECT_FALSE(f.isCompact());
+    expectEveryVoxel(*v, f);
+  }
+  EXPECT_FALSE(makeBricked(withNan).isCompact());
+  EXPECT_FALSE(makeBricked(signed16, false).isCompact());
 }
 
 TEST(Sampler, ClampsInsideTheHalfVoxelBorderAndRejectsOutside) {
