@@ -148,13 +148,15 @@ HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const VF p[3], MF& inside
   return lerp(lerp(c00, c10, frac[1]), lerp(c01, c11, frac[1]), frac[2]);
 }
 
-/// Classify + colour for a packet: adds the layer's opacity and weighted colour where `on`.
-HWY_INLINE void addFromLut(const KernelLut& lut, VF position, MF on, VF& alpha, VF& r, VF& g,
-                           VF& b) {
+/// Classify + colour for a packet: adds the layer's opacity and weighted colour where `on`,
+/// from the table's second half where `secondHalf`.
+HWY_INLINE void addFromLut(const KernelLut& lut, VF position, MF on, VF& alpha, VF& r, VF& g, VF& b,
+                           MF secondHalf) {
   const DF df;
   const DI di;
-  const VI index =
-      hn::Min(hn::Max(hn::NearestInt(position), hn::Zero(di)), hn::Set(di, kLutEntries - 1));
+  const VI index = hn::Add(
+      hn::Min(hn::Max(hn::NearestInt(position), hn::Zero(di)), hn::Set(di, kLutEntries - 1)),
+      hn::IfThenElseZero(hn::RebindMask(di, secondHalf), hn::Set(di, kLutEntries)));
   const hn::RebindToUnsigned<DF> du;
   const auto* words0 = reinterpret_cast<const std::int32_t*>(lut.alphaRed.data());
   const auto* words1 = reinterpret_cast<const std::int32_t*>(lut.greenBlue.data());
@@ -333,13 +335,13 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
           hn::Mul(hn::Sub(v, hn::Set(df, sc.windowMin)), hn::Set(df, sc.windowToLut));
       if (sc.shading && !hn::AllFalse(df, on)) {
         VF sr = hn::Zero(df), sg = hn::Zero(df), sb = hn::Zero(df);
-        addFromLut(*sc.anatomyLut, position, on, alpha, sr, sg, sb);
+        addFromLut(*sc.anatomyLut, position, on, alpha, sr, sg, sb, hn::FirstN(df, 0));
         const VF f = shadeFactors(sc, p, direction);
         r = hn::MulAdd(sr, f, r);
         g = hn::MulAdd(sg, f, g);
         b = hn::MulAdd(sb, f, b);
       } else {
-        addFromLut(*sc.anatomyLut, position, on, alpha, r, g, b);
+        addFromLut(*sc.anatomyLut, position, on, alpha, r, g, b, hn::FirstN(df, 0));
       }
     }
     const MF functionalHere = hn::And(sampling, activityHere);
@@ -359,19 +361,19 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
       const VF magnitude = hn::Abs(activity);
       const VF position = hn::Min(hn::Mul(magnitude, hn::Set(df, sc.magnitudeToLut)),
                                   hn::Set(df, float(kLutEntries - 1)));
-      if (sc.negativeLut) {  // ±: each sign its own threshold and table
+      if (sc.signedActivity) {  // ±: each sign its own threshold and half of the table
         const VF zero = hn::Zero(df);
         const MF positive = hn::And(
             inside, hn::And(hn::Gt(activity, zero), hn::Ge(activity, hn::Set(df, sc.threshold))));
         const MF negative = hn::And(
             inside,
             hn::And(hn::Lt(activity, zero), hn::Ge(magnitude, hn::Set(df, sc.negativeThreshold))));
-        addFromLut(*sc.functionalLut, position, positive, alpha, r, g, b);
-        addFromLut(*sc.negativeLut, position, negative, alpha, r, g, b);
+        addFromLut(*sc.functionalLut, position, hn::Or(positive, negative), alpha, r, g, b,
+                   negative);
       } else {
         const MF on = hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, sc.threshold)),
                                               hn::Gt(magnitude, hn::Zero(df))));
-        addFromLut(*sc.functionalLut, position, on, alpha, r, g, b);
+        addFromLut(*sc.functionalLut, position, on, alpha, r, g, b, hn::FirstN(df, 0));
       }
     }
     if (clipped) {  // the samples the clip planes remove add nothing

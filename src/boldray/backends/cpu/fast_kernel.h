@@ -25,8 +25,10 @@ inline constexpr int kLutEntries = 4096;
 /// 16-bit fractions of each channel's largest entry, two channels to a 32-bit word, so a sample
 /// takes 2 gathers instead of 4. Entry = (word part / 65535) · scale: the error is at most
 /// 1/131070 of the channel's peak, far below the 4096-entry table's own step.
+/// The activity's table has a second half for negative activity (± display), so both signs
+/// take one pair of gathers.
 struct KernelLut {
-  std::array<std::uint32_t, kLutEntries> alphaRed{}, greenBlue{};
+  std::array<std::uint32_t, 2 * kLutEntries> alphaRed{}, greenBlue{};
   float scale[4] = {0, 0, 0, 0};  ///< peak of alpha, red, green, blue, each divided by 65535
 };
 
@@ -69,8 +71,9 @@ struct KernelScene {
   KernelVolume current, baseline, difference;  ///< difference.voxels may be null
   float threshold = 0, magnitudeToLut = 0;
   const KernelLut* functionalLut = nullptr;
-  /// ± display: negative activity classified with its own threshold and table; null: |activity|.
-  const KernelLut* negativeLut = nullptr;
+  /// ± display: negative activity classified with its own threshold and with the second half
+  /// of `functionalLut`; false: |activity| with the first half.
+  bool signedActivity = false;
   float negativeThreshold = 0;
   /// Clip planes (as `clipSamples` reads them); null or none: nothing clipped.
   const RenderParams* clip = nullptr;

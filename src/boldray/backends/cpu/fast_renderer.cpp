@@ -26,24 +26,28 @@ struct LutKey {
 };
 
 /// Fills a table over normalized position x ∈ [0, 1] with α'(x) (step-corrected) and
-/// α'(x)·colour(x); `alphaAt` gives the uncorrected opacity.
+/// α'(x)·colour(x); `alphaAt` gives the uncorrected opacity. With `negative`, the second half
+/// holds the same over that colour map (negative activity).
 template <typename AlphaAt>
-void buildLut(KernelLut& lut, const Colormap& colormap, double stepRatio, AlphaAt&& alphaAt) {
-  std::vector<std::array<double, 4>> entries(kLutEntries);
+void buildLut(KernelLut& lut, const Colormap& colormap, const Colormap* negative, double stepRatio,
+              AlphaAt&& alphaAt) {
+  std::vector<std::array<double, 4>> entries(2 * kLutEntries);
   double peak[4] = {0, 0, 0, 0};
-  for (int i = 0; i < kLutEntries; ++i) {
-    const double x = static_cast<double>(i) / (kLutEntries - 1);
-    const double a = correctOpacity(alphaAt(x), stepRatio);
-    const Rgb c = colormap.lookup(x);
-    entries[i] = {a, a * c.r, a * c.g, a * c.b};
-    for (int ch = 0; ch < 4; ++ch) peak[ch] = std::max(peak[ch], entries[i][ch]);
-  }
-  auto quantize = [&](int i, int ch) {
+  for (int half = 0; half < (negative ? 2 : 1); ++half)
+    for (int i = 0; i < kLutEntries; ++i) {
+      const double x = static_cast<double>(i) / (kLutEntries - 1);
+      const double a = correctOpacity(alphaAt(x), stepRatio);
+      const Rgb c = (half ? *negative : colormap).lookup(x);
+      auto& e = entries[static_cast<std::size_t>(half * kLutEntries + i)];
+      e = {a, a * c.r, a * c.g, a * c.b};
+      for (int ch = 0; ch < 4; ++ch) peak[ch] = std::max(peak[ch], e[ch]);
+    }
+  auto quantize = [&](std::size_t i, int ch) {
     if (!(peak[ch] > 0)) return std::uint32_t{0};
     return static_cast<std::uint32_t>(
         std::lround(std::clamp(entries[i][ch] / peak[ch], 0.0, 1.0) * 65535));
   };
-  for (int i = 0; i < kLutEntries; ++i) {
+  for (std::size_t i = 0; i < entries.size(); ++i) {
     lut.alphaRed[i] = quantize(i, 0) | quantize(i, 1) << 16;
     lut.greenBlue[i] = quantize(i, 2) | quantize(i, 3) << 16;
   }
@@ -122,7 +126,7 @@ struct FastRenderer::Cache {
   BrickedVolume anatomyBricks;
   std::uint64_t anatomyBricksKey = 0;
   LutKey anatomyKey, functionalKey, negativeKey;
-  KernelLut anatomyLut, functionalLut, negativeLut;
+  KernelLut anatomyLut, functionalLut;
   // Grids built here when the scene brings none.
   MacrocellGrid ownAnatomyCells, ownActivityCells;
   std::uint64_t ownAnatomyKey = 0;
@@ -179,7 +183,7 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
   if (k.anatomyOn) {
     const LutKey key{anat.opacity, anat.colormap, anat.opacityScale, stepRatio};
     if (!(key == c.anatomyKey)) {
-      buildLut(c.anatomyLut, *anat.colormap, stepRatio,
+      buildLut(c.anatomyLut, *anat.colormap, nullptr, stepRatio,
                [&](double t) { return anat.opacityScale * anat.opacity->lookup(t); });
       c.anatomyKey = key;
     }
@@ -215,25 +219,19 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
   const FunctionalLayer& func = scene.functional;
   if (k.functionalOn) {
     const LutKey key{nullptr, func.colormap, func.opacityScale, stepRatio};
-    if (!(key == c.functionalKey)) {
-      buildLut(c.functionalLut, *func.colormap, stepRatio,
+    const LutKey negative{nullptr, func.negativeColormap, func.opacityScale, stepRatio};
+    if (!(key == c.functionalKey) || !(negative == c.negativeKey)) {
+      buildLut(c.functionalLut, *func.colormap, func.negativeColormap, stepRatio,
                [&](double m) { return func.opacityScale * m; });
       c.functionalKey = key;
+      c.negativeKey = negative;
     }
     k.current = kernelVolume(func.current);
     k.baseline = kernelVolume(func.baseline);
     k.difference = kernelVolume(func.difference);
     k.threshold = static_cast<float>(func.threshold);
-    if (func.negativeColormap) {
-      const LutKey negative{nullptr, func.negativeColormap, func.opacityScale, stepRatio};
-      if (!(negative == c.negativeKey)) {
-        buildLut(c.negativeLut, *func.negativeColormap, stepRatio,
-                 [&](double m) { return func.opacityScale * m; });
-        c.negativeKey = negative;
-      }
-      k.negativeLut = &c.negativeLut;
-      k.negativeThreshold = static_cast<float>(func.negativeThreshold);
-    }
+    k.signedActivity = func.negativeColormap != nullptr;
+    k.negativeThreshold = static_cast<float>(func.negativeThreshold);
     k.magnitudeToLut = static_cast<float>((kLutEntries - 1) / func.maxMagnitude);
     k.functionalLut = &c.functionalLut;
   }
