@@ -11,9 +11,12 @@
 
 namespace boldray {
 
-/// Cell edges that served best here: fine anatomy voxels, coarse functional ones.
+/// Cell edges that served best here (`boldray bench`, same-run A/B). Activity cells of 2 voxels
+/// rather than 4: functional and combined 512² +20–30 % (activation is sparse, and a coarse cell
+/// lit by one noisy voxel makes a large region sampled), for 8× the cells (+27 MB of ranges for
+/// dataset 2's 114 time points).
 inline constexpr int kAnatomyCellVoxels = 8;
-inline constexpr int kActivityCellVoxels = 4;
+inline constexpr int kActivityCellVoxels = 2;
 
 /// Per-cell value ranges of one volume (or of a difference of two).
 struct MacrocellGrid {
