@@ -150,9 +150,11 @@ struct FrameResult {
 
 FrameResult measureFrames(LoadedData& data, SceneResources& scene, RenderMode mode, bool playback,
                           double step, bool rotating, const BenchOptions& o, Progress& progress,
-                          std::int64_t& progressDone, std::int64_t cycle = 0) {
+                          std::int64_t& progressDone, std::int64_t cycle = 0,
+                          bool activityPerSample = false) {
   cpu::FastRenderer renderer;
   renderer.setBrickedLayout(o.layout == "bricked");
+  renderer.setActivityPerSample(activityPerSample);
   ViewOptions viewOptions;
   viewOptions.size = o.size;
   viewOptions.zoom = 1.5;
@@ -334,13 +336,14 @@ void runBench(const BenchOptions& o) {
     d["peak_memory_mb"] = {{"single", memSingle.median}, {"all", memAll.median}};
 
     // Tables 2–4: frame rates.
-    const int conditions = o.structuralOnly ? 1 : 5 * 4 + (dataset == 1 ? 5 : 0);
+    const int conditions = o.structuralOnly ? 1 : 5 * 4 + 4 + (dataset == 1 ? 5 : 0);
     Progress progress("bench dataset " + std::to_string(dataset),
                       static_cast<std::int64_t>(conditions) * (o.runs * o.frames));
     std::int64_t done = 0;
     // NaN: not measured in this run (e.g. --structural-only), printed as "-".
-    double singleFps[5], preloadFps[5], step2Fps[5], rotatingFps[5], differenceFps[5];
-    for (double* t : {singleFps, preloadFps, step2Fps, rotatingFps, differenceFps})
+    double singleFps[5], preloadFps[5], step2Fps[5], rotatingFps[5], differenceFps[5],
+        perSampleFps[5];
+    for (double* t : {singleFps, preloadFps, step2Fps, rotatingFps, differenceFps, perSampleFps})
       std::fill(t, t + 5, std::nan(""));
     nlohmann::json conditionsJson = nlohmann::json::array();
     // Third pass: preloaded with precomputed difference volumes (the paper's future work).
@@ -358,6 +361,7 @@ void runBench(const BenchOptions& o) {
         double step;
         bool rotating;
         double* out;
+        bool activityPerSample = false;  ///< trilinear(current) − trilinear(baseline)
       };
       std::vector<Variant> variants;
       if (pass == 0) {
@@ -365,7 +369,8 @@ void runBench(const BenchOptions& o) {
       } else if (pass == 2) {
         variants = {{1.0, false, differenceFps}};
       } else {
-        variants = {{1.0, false, preloadFps}, {2.0, false, step2Fps}};
+        variants = {
+            {1.0, false, preloadFps}, {2.0, false, step2Fps}, {1.0, false, perSampleFps, true}};
         if (dataset == 1) variants.push_back({1.0, true, rotatingFps});
       }
       if (o.structuralOnly) {
@@ -374,13 +379,16 @@ void runBench(const BenchOptions& o) {
       }
       for (const Variant& v : variants)
         for (int c = 0; c < (o.structuralOnly ? 1 : 5); ++c) {
-          const FrameResult r = measureFrames(data, *scene, kModes[c], kPlayback[c], v.step,
-                                              v.rotating, o, progress, done);
+          if (v.activityPerSample && kModes[c] == RenderMode::Structural) continue;  // no activity
+          const FrameResult r =
+              measureFrames(data, *scene, kModes[c], kPlayback[c], v.step, v.rotating, o, progress,
+                            done, 0, v.activityPerSample);
           v.out[c] = r.fps.median;
           conditionsJson.push_back(
               {{"column", kColumns[c]},
                {"storage", storage == TimePointStorage::Preload ? "preload" : "ondemand"},
                {"difference_volumes", pass == 2},
+               {"activity_per_sample", v.activityPerSample},
                {"step", v.step},
                {"rotating", v.rotating},
                {"fps", r.fps.median},
@@ -409,6 +417,7 @@ void runBench(const BenchOptions& o) {
     row("preload, step 1", preloadFps, paper.preload);
     row("preload, step 2", step2Fps, paper.step2);
     row("preload + difference volumes, step 1", differenceFps, nullptr);
+    row("preload, activity per sample, step 1", perSampleFps, nullptr);
     if (dataset == 1) row("preload, step 1, rotating", rotatingFps, paper.rotating);
   }
   if (o.json) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 
 #include "boldray/io/png.h"
 #include "support/test_support.h"
@@ -112,6 +113,57 @@ TEST(Cli, DemoWritesEveryImage) {
   EXPECT_EQ(count(dir + "/turntable"), 4);
   EXPECT_EQ(count(dir + "/timeseries"), 126);
   EXPECT_NE(r.output.find("took"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace boldray
+
+namespace boldray {
+namespace {
+
+TEST(Cli, BenchMeasuresEveryConditionOfThePaperTables) {
+  // A tiny run of the real command: every table cell present and measured, the per-sample
+  // activity taking the same samples as the per-frame difference (only their cost differs).
+  const std::string dir = test::scratchDir("cli_bench");
+  // Progress goes to stderr, which the test runner merges into the output: read stdout back
+  // from a file.
+  const std::string jsonPath = dir + "/bench.json", mdPath = dir + "/bench.md";
+  const auto r = test::runBoldray("bench --data " + quoted(dir) +
+                                  " --dataset 1 --runs 1 --frames 2 --size 48x32 --json > " +
+                                  quoted(jsonPath) + " 2>/dev/null && cat " + quoted(jsonPath));
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  const auto& conditions = j["dataset1"]["conditions"];
+  // 5 columns × (on demand, preload, step 2, difference volumes, rotating) + 4 per-sample.
+  ASSERT_EQ(conditions.size(), 29u);
+  std::map<std::string, double> defaultSamples;
+  for (const auto& c : conditions) {
+    EXPECT_GT(c["fps"].get<double>(), 0) << c.dump();
+    EXPECT_GT(c["samples_per_frame"].get<double>(), 0) << c.dump();
+    if (c["storage"] == "preload" && c["step"] == 1.0 && !c["rotating"].get<bool>() &&
+        !c["difference_volumes"].get<bool>() && !c["activity_per_sample"].get<bool>())
+      defaultSamples[c["column"].get<std::string>()] = c["samples_per_frame"].get<double>();
+  }
+  int perSample = 0;
+  for (const auto& c : conditions)
+    if (c["activity_per_sample"].get<bool>()) {
+      ++perSample;
+      const double expected = defaultSamples.at(c["column"].get<std::string>());
+      EXPECT_NEAR(c["samples_per_frame"].get<double>(), expected, 1e-3 * expected) << c.dump();
+    }
+  EXPECT_EQ(perSample, 4);
+  EXPECT_GT(j["dataset1"]["init_s"]["all"].get<double>(), 0);
+  EXPECT_GT(j["dataset1"]["init_s"]["gzip_dc"].get<double>(), 0);
+  EXPECT_GT(j["dataset1"]["peak_memory_mb"]["all"].get<double>(),
+            j["dataset1"]["peak_memory_mb"]["single"].get<double>());
+  // The markdown table: unmeasured cells print "-", never a number.
+  const auto md =
+      test::runBoldray("bench --data " + quoted(dir) +
+                       " --dataset 1 --runs 1 --frames 1 --size 16x16 --frames-only > " +
+                       quoted(mdPath) + " 2>/dev/null && cat " + quoted(mdPath));
+  ASSERT_EQ(md.exitCode, 0) << md.output;
+  EXPECT_NE(md.output.find("| preload, activity per sample, step 1 | - |"), std::string::npos)
+      << md.output;
 }
 
 }  // namespace

@@ -71,7 +71,8 @@ void compareAll(Pair& pair, std::int64_t time, const std::string& label) {
     pair.difference.voxels[i] -= pair.baseline.voxels[i];
 
   cpu::ReferenceRenderer reference;
-  cpu::FastRenderer fast;
+  cpu::FastRenderer fast, perSample;  // activity from a per-frame difference, or per sample
+  perSample.setActivityPerSample(true);
   const double views[3][2] = {{0, 0}, {135, 25}, {-70, -40}};
   for (RenderMode mode : {RenderMode::Structural, RenderMode::Functional, RenderMode::Combined})
     for (double step : {1.0, 2.0})
@@ -90,6 +91,8 @@ void compareAll(Pair& pair, std::int64_t time, const std::string& label) {
                                     std::to_string(step) + " azimuth " + std::to_string(view[0]) +
                                     (useDifference ? " difference volume" : "");
           expectSamePicture(reference, fast, s, cam, p, where);
+          if (!useDifference && mode != RenderMode::Structural)
+            expectSamePicture(reference, perSample, s, cam, p, where + " per sample");
         }
 }
 

@@ -1,5 +1,6 @@
 #include "boldray/backends/cpu/fast_renderer.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 
@@ -131,6 +132,7 @@ struct FastRenderer::Cache {
   MacrocellGrid ownAnatomyCells, ownActivityCells;
   std::uint64_t ownAnatomyKey = 0;
   std::vector<std::uint8_t> visible;
+  Volume frameDifference;  // current − baseline of the frame being drawn
   // Which activity cells each anatomy cell overlaps (combined mode); depends on the grids only.
   Grid mapAnatomyGrid, mapFunctionalGrid;
   std::vector<std::array<std::int32_t, 6>> anatomyToActivityCells;
@@ -229,6 +231,23 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
     k.current = kernelVolume(func.current);
     k.baseline = kernelVolume(func.baseline);
     k.difference = kernelVolume(func.difference);
+    if (!func.difference && !activityPerSample_ &&
+        func.current->voxels.size() == func.baseline->voxels.size()) {
+      // One subtraction per functional voxel per frame buys one trilinear sample instead of
+      // two at every functional sample (and keeps the buffer: no allocation per frame).
+      const float* current = func.current->voxels.data();
+      const float* baseline = func.baseline->voxels.data();
+      c.frameDifference.grid = func.current->grid;
+      c.frameDifference.voxels.resize(func.current->voxels.size());
+      float* difference = c.frameDifference.voxels.data();
+      tbb::parallel_for(
+          tbb::blocked_range<std::size_t>(0, c.frameDifference.voxels.size(), 1 << 15),
+          [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i < r.end(); ++i)
+              difference[i] = current[i] - baseline[i];
+          });
+      k.difference = kernelVolume(&c.frameDifference);
+    }
     k.threshold = static_cast<float>(func.threshold);
     k.signedActivity = func.negativeColormap != nullptr;
     k.negativeThreshold = static_cast<float>(func.negativeThreshold);

@@ -28,6 +28,11 @@ class FastRenderer final : public Renderer {
 
   /// Turns empty-space skipping off (for measuring what it buys).
   void setEmptySpaceSkipping(bool on) { skipping_ = on; }
+  /// Activity per sample as trilinear(current) − trilinear(baseline), two samples (for
+  /// measuring). Default: the renderer forms current − baseline once per frame (a pass over the
+  /// functional voxels, ~0.1 ms) and samples that once — the paper's precomputed difference
+  /// without its memory; a scene's own difference volume is used when it brings one.
+  void setActivityPerSample(bool on) { activityPerSample_ = on; }
   /// Anatomy layout: bricked (default, chosen by measurement) or linear.
   void setBrickedLayout(bool on) { bricked_ = on; }
   /// Samples evaluated in the last frame (after skipping and early termination).
@@ -40,6 +45,7 @@ class FastRenderer final : public Renderer {
   std::unique_ptr<Cache> cache_;
   bool skipping_ = true;
   bool bricked_ = true;
+  bool activityPerSample_ = false;
   std::int64_t lastSamples_ = 0;
 };
 
