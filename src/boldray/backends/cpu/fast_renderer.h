@@ -6,7 +6,8 @@
 // over all cores (oneTBB); empty-space skipping with macrocell grids — the anatomy's ranges
 // against the window, the activity's against the threshold — recomputed per frame from the
 // per-cell ranges only (in combined mode each cell also says whether activity can show there,
-// and the functional volumes are sampled only where it can); early ray termination; optional
+// and the functional volumes are sampled only where it can); early ray termination; the
+// activity sampled from current − baseline formed once per frame, or from the optional
 // precomputed difference volumes; integer anatomy stored as int16 bricks (one 32-bit gather
 // reads two voxels); classification tables of 16-bit channel pairs (2 gathers, not 4).
 // Not supported: volumes of 2³¹ voxels or more, and RGB anatomy (both take the reference path).
