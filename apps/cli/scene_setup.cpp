@@ -1,5 +1,6 @@
 #include "scene_setup.h"
 
+#include <tbb/parallel_for.h>
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
@@ -30,12 +31,16 @@ void buildActivityCells(LoadedData& data) {
   data.cellsTime = -1;
   data.interpolatedTime = -1;
   if (f.storage() != TimePointStorage::Preload && data.differences.empty()) return;
-  for (std::int64_t t = 0; t < f.timePoints(); ++t)
-    data.activityCells.push_back(
-        data.differences.empty()
-            ? buildDifferenceMacrocellGrid(f.volumeAt(t), data.baseline, kActivityCellVoxels)
-            : buildMacrocellGrid(data.differences[static_cast<std::size_t>(t)],
-                                 kActivityCellVoxels));
+  // One grid per time point, independent of each other: built on all cores (the volumes are
+  // preloaded or precomputed, so reading them from several threads is safe).
+  data.activityCells.resize(static_cast<std::size_t>(f.timePoints()));
+  tbb::parallel_for(std::int64_t{0}, f.timePoints(), [&](std::int64_t t) {
+    const auto i = static_cast<std::size_t>(t);
+    data.activityCells[i] = data.differences.empty()
+                                ? buildDifferenceMacrocellGrid(*f.preloadedVolume(t), data.baseline,
+                                                               kActivityCellVoxels)
+                                : buildMacrocellGrid(data.differences[i], kActivityCellVoxels);
+  });
 }
 
 /// The cells of two grids' union of ranges: a bound for anything interpolated between them.

@@ -9,6 +9,7 @@
 #include "boldray/appearance/auto_defaults.h"
 #include "boldray/appearance/colormap.h"
 #include "boldray/appearance/transfer_function.h"
+#include "boldray/volume/statistics.h"
 #include "support/test_support.h"
 
 namespace boldray {
@@ -98,6 +99,23 @@ TEST(Defaults, WindowFromCalFieldsElseRobustPercentiles) {
   EXPECT_NEAR(w.min, 0.02 * 501 + 1, 2);
   EXPECT_LT(w.max, 1e6);  // outliers do not stretch the window
   EXPECT_GT(w.max, 490);
+}
+
+TEST(Statistics, PercentilesInterpolateBetweenOrderStatistics) {
+  // 0…999 shuffled, with non-finite values that must be ignored.
+  std::vector<double> values;
+  for (int i = 0; i < 1000; ++i) values.push_back((i * 617) % 1000);
+  values.push_back(std::nan(""));
+  values.push_back(INFINITY);
+  const double fractions[] = {0.0, 0.5, 0.999, 1.0, 0.25};
+  const auto p = percentiles(values, fractions);
+  ASSERT_EQ(p.size(), 5u);
+  EXPECT_DOUBLE_EQ(p[0], 0);
+  EXPECT_DOUBLE_EQ(p[1], 499.5);  // between the 499th and 500th
+  EXPECT_NEAR(p[2], 998.001, 1e-9);
+  EXPECT_DOUBLE_EQ(p[3], 999);
+  EXPECT_DOUBLE_EQ(p[4], 249.75);
+  EXPECT_EQ(percentiles({}, fractions), std::vector<double>(5, 0.0));
 }
 
 }  // namespace

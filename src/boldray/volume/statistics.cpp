@@ -9,13 +9,18 @@ std::vector<double> percentiles(std::vector<double> values, std::span<const doub
   std::erase_if(values, [](double v) { return !std::isfinite(v); });
   std::vector<double> out(fractions.size(), 0.0);
   if (values.empty()) return out;
-  std::sort(values.begin(), values.end());
+  // Two order statistics per fraction by selection (linear time), not a full sort: the same
+  // values, several times faster on the millions of voxels a default window looks at.
   for (std::size_t i = 0; i < fractions.size(); ++i) {
     const double pos = std::clamp(fractions[i], 0.0, 1.0) * static_cast<double>(values.size() - 1);
     const auto lo = static_cast<std::size_t>(std::floor(pos));
     const std::size_t hi = std::min(lo + 1, values.size() - 1);
     const double f = pos - static_cast<double>(lo);
-    out[i] = values[lo] * (1 - f) + values[hi] * f;
+    const auto loAt = values.begin() + static_cast<std::ptrdiff_t>(lo);
+    std::nth_element(values.begin(), loAt, values.end());
+    const double low = *loAt;
+    const double high = hi == lo ? low : *std::min_element(loAt + 1, values.end());
+    out[i] = low * (1 - f) + high * f;
   }
   return out;
 }
