@@ -1,5 +1,7 @@
 #include "boldray/volume/functional_series.h"
 
+#include <tbb/parallel_for.h>
+
 namespace boldray {
 
 FunctionalSeries FunctionalSeries::load(const std::string& path, TimePointStorage storage,
@@ -17,9 +19,11 @@ FunctionalSeries::FunctionalSeries(io::NiftiImage image, Grid grid, TimePointSto
   trSeconds_ = h.repetitionTimeSeconds();
   toffsetSeconds_ = std::isfinite(h.toffset) ? h.toffset * h.secondsPerTimeUnit() : 0.0;
   if (storage_ == TimePointStorage::Preload) {
-    preloaded_.reserve(static_cast<std::size_t>(timePoints_));
-    for (std::int64_t t = 0; t < timePoints_; ++t)
-      preloaded_.push_back(volumeFromImage(raw_, t, grid_));
+    // Time points convert independently: all cores (init is measured against gzip -dc).
+    preloaded_.resize(static_cast<std::size_t>(timePoints_));
+    tbb::parallel_for(std::int64_t{0}, timePoints_, [&](std::int64_t t) {
+      preloaded_[static_cast<std::size_t>(t)] = volumeFromImage(raw_, t, grid_);
+    });
     raw_.data = {};  // the converted copies are all that is needed now
     raw_.data.shrink_to_fit();
   }
