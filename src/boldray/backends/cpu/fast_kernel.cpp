@@ -311,7 +311,16 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
       const VI bits = cellsAt(sc.skip, pBox, cell);
       const MF empty = hn::RebindMask(df, hn::Eq(bits, hn::Zero(di)));
       if (!hn::AllFalse(df, hn::And(empty, live))) {  // they jump past their cell, sample nothing
-        kNext = hn::IfThenElse(empty, pastCell(sc.skip, box, cell, k), kNext);
+        VF jump = pastCell(sc.skip, box, cell, k);
+        if (sc.skip.coarse) {  // or past the whole coarse cell, where that is empty too
+          VI coarseCell[3];
+          const VI coarseBits = cellsAt(*sc.skip.coarse, pBox, coarseCell);
+          const MF far = hn::And(empty, hn::RebindMask(df, hn::Eq(coarseBits, hn::Zero(di))));
+          if (!hn::AllFalse(df, far))
+            jump = hn::IfThenElse(far, hn::Max(jump, pastCell(*sc.skip.coarse, box, coarseCell, k)),
+                                  jump);
+        }
+        kNext = hn::IfThenElse(empty, jump, kNext);
         sampling = hn::AndNot(empty, live);
       }
       if (sc.skip.activityMarked)

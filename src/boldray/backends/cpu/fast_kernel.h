@@ -50,10 +50,13 @@ struct KernelSkipGrid {
   /// Per cell: kAnatomyVisible | kActivityVisible (combined), or 0/1 (one layer). Zero: skipped.
   const std::uint8_t* visible = nullptr;
   static constexpr std::uint8_t kAnatomyVisible = 1, kActivityVisible = 2;
-  /// Combined mode: the activity is sampled only in packets whose cells carry kActivityVisible.
+  /// Combined mode: the activity is sampled only in cells that carry kActivityVisible.
   bool activityMarked = false;
   std::int32_t cells[3] = {0, 0, 0};
   std::int32_t cellVoxels = 8;
+  /// Cells of 4³ of these (non-zero where any of them is): a ray in empty space jumps a
+  /// coarse cell at a time instead of one fine cell per step. Null: one level.
+  const KernelSkipGrid* coarse = nullptr;
 };
 
 /// Everything one frame needs, resolved to pointers and floats.

@@ -133,6 +133,8 @@ struct FastRenderer::Cache {
   std::uint64_t ownAnatomyKey = 0;
   std::vector<std::uint8_t> visible;
   Volume frameDifference;  // current − baseline of the frame being drawn
+  std::vector<std::uint8_t> coarseVisible;
+  KernelSkipGrid coarseSkip;
   // Which activity cells each anatomy cell overlaps (combined mode); depends on the grids only.
   Grid mapAnatomyGrid, mapFunctionalGrid;
   std::vector<std::array<std::int32_t, 6>> anatomyToActivityCells;
@@ -353,6 +355,22 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
     k.skip.visible = c.visible.data();
     for (int a = 0; a < 3; ++a) k.skip.cells[a] = static_cast<std::int32_t>(marching.cells[a]);
     k.skip.cellVoxels = marching.cellVoxels;
+    // The coarse level: 4³ fine cells each, a few hundred bytes, rebuilt with the fine one.
+    constexpr int kCoarse = 4;
+    KernelSkipGrid& coarse = c.coarseSkip;
+    for (int a = 0; a < 3; ++a) coarse.cells[a] = (k.skip.cells[a] + kCoarse - 1) / kCoarse;
+    coarse.cellVoxels = k.skip.cellVoxels * kCoarse;
+    c.coarseVisible.assign(
+        static_cast<std::size_t>(coarse.cells[0]) * coarse.cells[1] * coarse.cells[2] + 3, 0);
+    for (std::int32_t z = 0; z < k.skip.cells[2]; ++z)
+      for (std::int32_t y = 0; y < k.skip.cells[1]; ++y)
+        for (std::int32_t x = 0; x < k.skip.cells[0]; ++x)
+          if (c.visible[static_cast<std::size_t>(x + k.skip.cells[0] * (y + k.skip.cells[1] * z))])
+            c.coarseVisible[static_cast<std::size_t>(
+                x / kCoarse + coarse.cells[0] * (y / kCoarse + coarse.cells[1] * (z / kCoarse)))] =
+                1;
+    coarse.visible = c.coarseVisible.data();
+    k.skip.coarse = &coarse;
   }
 
   std::atomic<std::int64_t> samples{0};
