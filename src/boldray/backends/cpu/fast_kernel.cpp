@@ -303,7 +303,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
     // sampled: the march runs ahead of the gathers, so their latencies overlap across steps.
     VF kNext = hn::Add(k, one);
     MF sampling = live;
-    MF activityHere = live;
+    MF activityHere = live, anatomyHere = live;
     if (sc.skip.visible) {
       VF pBox[3];
       box.at(k, pBox);
@@ -323,8 +323,10 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
         kNext = hn::IfThenElse(empty, jump, kNext);
         sampling = hn::AndNot(empty, live);
       }
-      if (sc.skip.activityMarked)
+      if (sc.skip.activityMarked) {  // combined: each layer only where its bit says it shows
         activityHere = hn::RebindMask(df, hn::Ne(hn::And(bits, hn::Set(di, 2)), hn::Zero(di)));
+        anatomyHere = hn::RebindMask(df, hn::Ne(hn::And(bits, hn::Set(di, 1)), hn::Zero(di)));
+      }
     }
     if (hn::AllFalse(df, sampling)) {
       k = kNext;
@@ -332,7 +334,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
       continue;
     }
     VF alpha = hn::Zero(df), r = hn::Zero(df), g = hn::Zero(df), b = hn::Zero(df);
-    if (sc.anatomyOn) {
+    if (sc.anatomyOn && !hn::AllFalse(df, hn::And(sampling, anatomyHere))) {
       VF p[3];
       anat.at(k, p);
       MF inside;
