@@ -1,6 +1,7 @@
 // `boldray bench`: the paper's Tables 1–4 on synth datasets 1 and 2, made reproducible.
 // Every figure is a median over runs, with its spread; conditions follow design.md.
 
+#include <malloc.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -108,6 +110,11 @@ std::pair<Stats, Stats> measureInit(const LoadOptions& load, int runs) {
       close(fds[0]);
       double out[2] = {-1, -1};
       try {
+        // The child starts with the parent's resident pages, freed ones included (earlier
+        // conditions' memory kept by malloc's per-thread arenas): give those back and reset the
+        // peak, so that it is this load's alone.
+        malloc_trim(0);
+        std::ofstream("/proc/self/clear_refs") << "5";
         const auto start = Clock::now();
         LoadedData data = loadData(load);
         out[0] = seconds(start, Clock::now());
@@ -305,29 +312,50 @@ void runBench(const BenchOptions& o) {
     table += " |\n";
   };
 
-  for (int dataset : o.datasets) {
+  auto loadOptionsOf = [&](int dataset) {
     const std::string dir = o.dataDir + "/dataset" + std::to_string(dataset);
     LoadOptions load;
     load.anatPath = dir + "/anat.nii.gz";
     load.funcPath = dir + "/func.nii.gz";
+    return load;
+  };
+  // Table 1 first, for every dataset: init time and memory, one time point converted (on
+  // demand) vs all (preload). Before any frames, so that the children forked for it start from
+  // a small parent, not from what earlier conditions left resident.
+  struct InitFigures {
+    Stats initSingle, memSingle, initAll, memAll, gunzip;
+  };
+  std::map<int, InitFigures> init;
+  for (int dataset : o.datasets) {
+    const LoadOptions load = loadOptionsOf(dataset);
     if (!io::fileExists(load.anatPath) || !io::fileExists(load.funcPath)) {
       Warnings w;
+      const std::string dir = o.dataDir + "/dataset" + std::to_string(dataset);
       std::fprintf(stderr, "bench: making dataset %d in %s\n", dataset, dir.c_str());
       synthesizeDataset(dataset, dir, 1, kRealAnatomyPath, w);
     }
-    const PaperFigures& paper = kPaper[dataset - 1];
-    nlohmann::json d;
-
-    // Table 1: init time and memory, one time point converted (on demand) vs all (preload).
+  }
+  for (int dataset : o.datasets) {
+    const LoadOptions load = loadOptionsOf(dataset);
     LoadOptions single = load, all = load;
     single.storage = TimePointStorage::OnDemand;
     all.storage = TimePointStorage::Preload;
-    Stats initSingle, memSingle, initAll, memAll, gunzip;
+    InitFigures& f = init[dataset];
     if (!o.framesOnly && !o.structuralOnly) {
-      std::tie(initSingle, memSingle) = measureInit(single, o.runs);
-      std::tie(initAll, memAll) = measureInit(all, o.runs);
-      gunzip = measureGunzip(load, o.runs);
+      std::tie(f.initSingle, f.memSingle) = measureInit(single, o.runs);
+      std::tie(f.initAll, f.memAll) = measureInit(all, o.runs);
+      f.gunzip = measureGunzip(load, o.runs);
     }
+  }
+
+  for (int dataset : o.datasets) {
+    const LoadOptions load = loadOptionsOf(dataset);
+    LoadOptions single = load, all = load;
+    single.storage = TimePointStorage::OnDemand;
+    all.storage = TimePointStorage::Preload;
+    const PaperFigures& paper = kPaper[dataset - 1];
+    nlohmann::json d;
+    const auto& [initSingle, memSingle, initAll, memAll, gunzip] = init[dataset];
     d["init_s"] = {{"single", initSingle.median},
                    {"all", initAll.median},
                    {"single_spread", {initSingle.min, initSingle.max}},
