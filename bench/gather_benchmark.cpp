@@ -97,31 +97,35 @@ HWY_EXPORT(TrilinearAlongRaysImpl);
 HWY_EXPORT(PairedTrilinearAlongRaysImpl);
 HWY_EXPORT(TargetNameImpl);
 
-void BM_TrilinearGatherCeiling(benchmark::State& state) {
+/// Samples per second of the gather loop: float voxels (8 gathers a sample) or int16 (4 paired).
+template <typename T>
+void BM_GatherCeiling(benchmark::State& state) {
   const int nx = static_cast<int>(state.range(0)), ny = nx, nz = nx / 2, rays = 512,
             steps = 256;  // clamped to the box
-  std::vector<float> volume(static_cast<std::size_t>(nx) * ny * nz);
-  for (std::size_t i = 0; i < volume.size(); ++i) volume[i] = static_cast<float>(i % 1021);
-  for (auto _ : state)
-    benchmark::DoNotOptimize(
-        HWY_DYNAMIC_DISPATCH(TrilinearAlongRaysImpl)(volume.data(), nx, ny, nz, rays, steps));
+  // One voxel of padding: an int16 pair read at the last voxel takes 2 bytes past it.
+  std::vector<T> volume(static_cast<std::size_t>(nx) * ny * nz + 1);
+  for (std::size_t i = 0; i < volume.size(); ++i) volume[i] = static_cast<T>(i % 1021);
+  for (auto _ : state) {
+    if constexpr (std::is_same_v<T, float>)
+      benchmark::DoNotOptimize(
+          HWY_DYNAMIC_DISPATCH(TrilinearAlongRaysImpl)(volume.data(), nx, ny, nz, rays, steps));
+    else
+      benchmark::DoNotOptimize(HWY_DYNAMIC_DISPATCH(PairedTrilinearAlongRaysImpl)(
+          volume.data(), nx, ny, nz, rays, steps));
+  }
   state.SetItemsProcessed(state.iterations() * rays * steps);  // items = samples
   state.SetLabel(HWY_DYNAMIC_DISPATCH(TargetNameImpl)());
 }
-BENCHMARK(BM_TrilinearGatherCeiling)->Arg(64)->Arg(128)->Arg(256)->Unit(benchmark::kMillisecond);
-
-void BM_PairedInt16GatherCeiling(benchmark::State& state) {
-  const int nx = static_cast<int>(state.range(0)), ny = nx, nz = nx / 2, rays = 512, steps = 256;
-  // One voxel of padding: the pair read at the last voxel takes 2 bytes past it.
-  std::vector<std::int16_t> volume(static_cast<std::size_t>(nx) * ny * nz + 1);
-  for (std::size_t i = 0; i < volume.size(); ++i) volume[i] = static_cast<std::int16_t>(i % 1021);
-  for (auto _ : state)
-    benchmark::DoNotOptimize(
-        HWY_DYNAMIC_DISPATCH(PairedTrilinearAlongRaysImpl)(volume.data(), nx, ny, nz, rays, steps));
-  state.SetItemsProcessed(state.iterations() * rays * steps);  // items = samples
-  state.SetLabel(HWY_DYNAMIC_DISPATCH(TargetNameImpl)());
-}
-BENCHMARK(BM_PairedInt16GatherCeiling)->Arg(64)->Arg(128)->Arg(256)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_GatherCeiling, float)
+    ->Arg(64)
+    ->Arg(128)
+    ->Arg(256)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_GatherCeiling, std::int16_t)
+    ->Arg(64)
+    ->Arg(128)
+    ->Arg(256)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace boldray::bench
 #endif
