@@ -324,8 +324,10 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
         sampling = hn::AndNot(empty, live);
       }
       if (sc.skip.activityMarked) {  // combined: each layer only where its bit says it shows
-        activityHere = hn::RebindMask(df, hn::Ne(hn::And(bits, hn::Set(di, 2)), hn::Zero(di)));
-        anatomyHere = hn::RebindMask(df, hn::Ne(hn::And(bits, hn::Set(di, 1)), hn::Zero(di)));
+        activityHere = hn::RebindMask(
+            df, hn::Ne(hn::And(bits, hn::Set(di, KernelSkipGrid::kActivityVisible)), hn::Zero(di)));
+        anatomyHere = hn::RebindMask(
+            df, hn::Ne(hn::And(bits, hn::Set(di, KernelSkipGrid::kAnatomyVisible)), hn::Zero(di)));
       }
     }
     if (hn::AllFalse(df, sampling)) {

@@ -200,8 +200,7 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
         c.anatomyBricksKey = fingerprint;
       }
       k.anatomy.voxels = c.anatomyBricks.values.data();
-      k.anatomy.compact = c.anatomyBricks.compact.data();
-      if (!c.anatomyBricks.isCompact()) k.anatomy.compact = nullptr;
+      k.anatomy.compact = c.anatomyBricks.isCompact() ? c.anatomyBricks.compact.data() : nullptr;
       k.anatomy.compactOffset = c.anatomyBricks.compactOffset;
       k.anatomy.bricked = true;
       k.anatomy.bricks[0] = static_cast<std::int32_t>(c.anatomyBricks.bricks[0]);
