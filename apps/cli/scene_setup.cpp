@@ -31,25 +31,27 @@ void buildActivityCells(LoadedData& data) {
   data.cellsTime = -1;
   data.interpolatedTime = -1;
   if (f.storage() != TimePointStorage::Preload && data.differences.empty()) return;
-  // One grid per time point, independent of each other: built on all cores (the volumes are
-  // preloaded or precomputed, so reading them from several threads is safe).
+  // One grid per time point, independent of each other: built on all cores (reading the run's
+  // voxels or the precomputed volumes from several threads is safe).
   data.activityCells.resize(static_cast<std::size_t>(f.timePoints()));
   tbb::parallel_for(std::int64_t{0}, f.timePoints(), [&](std::int64_t t) {
     const auto i = static_cast<std::size_t>(t);
-    data.activityCells[i] = data.differences.empty()
-                                ? buildDifferenceMacrocellGrid(*f.preloadedVolume(t), data.baseline,
-                                                               kActivityCellVoxels)
-                                : buildMacrocellGrid(data.differences[i], kActivityCellVoxels);
+    data.activityCells[i] =
+        data.differences.empty()
+            ? buildDifferenceMacrocellGrid(f.convertedVolume(t), data.baseline, kActivityCellVoxels)
+            : buildMacrocellGrid(data.differences[i], kActivityCellVoxels);
   });
 }
 
 /// The cells of two grids' union of ranges: a bound for anything interpolated between them.
 MacrocellGrid unionOfRanges(const MacrocellGrid& a, const MacrocellGrid& b) {
   MacrocellGrid u = a;
-  for (std::size_t i = 0; i < u.minValue.size(); ++i) {
-    u.minValue[i] = std::min(a.minValue[i], b.minValue[i]);
-    u.maxValue[i] = std::max(a.maxValue[i], b.maxValue[i]);
+  std::vector<float> low(u.lowUnits.size()), high(low.size());
+  for (std::size_t i = 0; i < low.size(); ++i) {
+    low[i] = std::min(a.low(i), b.low(i));
+    high[i] = std::max(a.high(i), b.high(i));
   }
+  u.setRanges(low, high);
   return u;
 }
 

@@ -327,24 +327,25 @@ void ViewerApp::pick(const ViewRect& rect, double mouseX, double mouseY) {
       cameraFrame(orbitCamera(camera_, session_->data.anatomy.grid, w, h), w, h);
   const double x = (mouseX - rect.x) / rect.w * w, y = (mouseY - rect.y) / rect.h * h;
   const Ray ray = frame.rayThroughPixel(x, y);
-  // Built here from what the render thread never changes: the anatomy, and a functional
-  // time point only when it is preloaded.
+  // Built here from what the render thread never changes: the anatomy, and a copy of the
+  // functional time point (converted here; the series' own cache belongs to the render thread).
   Scene scene;
+  Volume current;
   scene.anatomy = session_->resources->scene.anatomy;
   scene.anatomy.window = settings_.window;
   scene.anatomy.opacityScale = settings_.anatomyOpacity;
   RenderParams params;
   params.mode = RenderMode::Structural;
   params.stepVoxels = settings_.stepVoxels;
-  if (settings_.mode == RenderMode::Functional)
-    if (const Volume* current = session_->data.functional->preloadedVolume(settings_.time)) {
-      scene.functional.current = current;
-      scene.functional.baseline = &session_->data.baseline;
-      scene.functional.threshold = settings_.threshold;
-      scene.functional.maxMagnitude = settings_.maxMagnitude;
-      scene.functional.opacityScale = settings_.functionalOpacity;
-      params.mode = RenderMode::Functional;
-    }
+  if (settings_.mode == RenderMode::Functional && session_->hasFunctional()) {
+    current = session_->data.functional->convertedVolume(settings_.time);
+    scene.functional.current = &current;
+    scene.functional.baseline = &session_->data.baseline;
+    scene.functional.threshold = settings_.threshold;
+    scene.functional.maxMagnitude = settings_.maxMagnitude;
+    scene.functional.opacityScale = settings_.functionalOpacity;
+    params.mode = RenderMode::Functional;
+  }
   if (const auto depth = cpu::pickDepthMm(scene, params, ray)) {
     crosshairWorld_ = ray.originWorld + ray.directionWorld * *depth;
   } else {

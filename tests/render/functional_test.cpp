@@ -105,10 +105,11 @@ TEST(CombinedMode, FunctionalOutsideItsBoxContributesNothing) {
 }
 
 /// A 4D run on disk: voxel value = 1000 + 10·t + x (so every time point differs).
-std::string writeRun(const std::string& dir, std::int64_t timePoints) {
+std::string writeRun(const std::string& dir, std::int64_t timePoints,
+                     io::DataType datatype = io::DataType::Int16) {
   io::NiftiWriteSpec spec;
   spec.dims = {5, 5, 5, timePoints};
-  spec.datatype = io::DataType::Int16;
+  spec.datatype = datatype;
   spec.worldFromVoxel = test::centredGrid(5, 4.0).worldFromVoxel;
   spec.repetitionTimeSeconds = 2;
   std::vector<double> v;
@@ -134,26 +135,42 @@ TEST(FunctionalSeries, BaselineIsTheMeanOfTheFirstNVolumes) {
 }
 
 TEST(FunctionalSeries, PreloadAndOnDemandRenderIdenticalImages) {
-  const std::string path = writeRun(test::scratchDir("storage"), 4);
-  Warnings w;
-  FunctionalSeries preload = FunctionalSeries::load(path, TimePointStorage::Preload, w);
-  FunctionalSeries onDemand = FunctionalSeries::load(path, TimePointStorage::OnDemand, w);
-  test::TestScene t = activityCube(0);
-  t.baseline = preload.meanVolume(0, 1);
-  t.scene.functional.threshold = 5;
-  t.scene.functional.maxMagnitude = 30;
-  cpu::ReferenceRenderer r;
-  OrbitCamera cam = test::axisCamera();
-  cam.azimuthDeg = 25;
-  for (std::int64_t time : {1, 3, 2}) {
-    t.scene.functional.current = &preload.volumeAt(time);
-    const Frame a = test::renderWith(r, t.scene, cam, params(RenderMode::Combined));
-    t.scene.functional.current = &onDemand.volumeAt(time);
-    const Frame b = test::renderWith(r, t.scene, cam, params(RenderMode::Combined));
-    EXPECT_EQ(a.rgba, b.rgba) << "time point " << time;
-    EXPECT_GT(a.pixel(16, 16)[0], a.pixel(16, 16)[1]) << "activity shows in red";
+  for (const io::DataType type : {io::DataType::Int16, io::DataType::Float32}) {
+    const std::string path =
+        writeRun(test::scratchDir("storage" + std::to_string(int(type))), 4, type);
+    Warnings w;
+    FunctionalSeries preload = FunctionalSeries::load(path, TimePointStorage::Preload, w);
+    FunctionalSeries onDemand = FunctionalSeries::load(path, TimePointStorage::OnDemand, w);
+    test::TestScene t = activityCube(0);
+    t.baseline = preload.meanVolume(0, 1);
+    t.scene.functional.threshold = 5;
+    t.scene.functional.maxMagnitude = 30;
+    cpu::ReferenceRenderer r;
+    OrbitCamera cam = test::axisCamera();
+    cam.azimuthDeg = 25;
+    for (std::int64_t time : {1, 3, 2}) {
+      t.scene.functional.current = &preload.volumeAt(time);
+      const Frame a = test::renderWith(r, t.scene, cam, params(RenderMode::Combined));
+      t.scene.functional.current = &onDemand.volumeAt(time);
+      const Frame b = test::renderWith(r, t.scene, cam, params(RenderMode::Combined));
+      EXPECT_EQ(a.rgba, b.rgba) << "time point " << time;
+      EXPECT_GT(a.pixel(16, 16)[0], a.pixel(16, 16)[1]) << "activity shows in red";
+      // The thread-safe copy is the same volume.
+      EXPECT_EQ(preload.convertedVolume(time).voxels, onDemand.volumeAt(time).voxels);
+      const std::int64_t other = (time + 1) % 4;
+      EXPECT_EQ(onDemand.convertedVolume(other).voxels, preload.volumeAt(other).voxels);
+    }
+    // Memory: int16 voxels are kept as they are (4 time points × 125 voxels × 2 bytes, plus the
+    // one float time point converted for display); float32 ones become the float copies.
+    const std::int64_t floatVolume = 125 * 4;
+    if (type == io::DataType::Int16) {
+      EXPECT_EQ(preload.heldBytes(), 4 * 125 * 2 + floatVolume);
+      EXPECT_EQ(onDemand.heldBytes(), 4 * 125 * 2 + floatVolume);
+    } else {
+      EXPECT_EQ(preload.heldBytes(), 4 * floatVolume);
+      EXPECT_EQ(onDemand.heldBytes(), 4 * 125 * 4 + floatVolume);
+    }
   }
-  EXPECT_LT(onDemand.heldBytes(), preload.heldBytes());
 }
 
 }  // namespace

@@ -130,8 +130,11 @@ TEST(MacrocellGrid, EachCellBoundsEverySampleItsFootprintCanReturn) {
                 mx = std::max(mx, x);
               }
           const auto c = static_cast<std::size_t>(g.index(cx, cy, cz));
-          EXPECT_EQ(g.minValue[c], mn) << s << " cell " << cx << "," << cy << "," << cz;
-          EXPECT_EQ(g.maxValue[c], mx) << s << " cell " << cx << "," << cy << "," << cz;
+          // Rounded outward, by less than one unit.
+          EXPECT_LE(g.low(c), mn) << s << " cell " << cx << "," << cy << "," << cz;
+          EXPECT_GT(g.low(c) + g.unit, mn) << s << " cell " << cx << "," << cy << "," << cz;
+          EXPECT_GE(g.high(c), mx) << s << " cell " << cx << "," << cy << "," << cz;
+          EXPECT_LT(g.high(c) - g.unit, mx) << s << " cell " << cx << "," << cy << "," << cz;
         }
   }
   // The difference grid is the grid of the difference.
@@ -139,8 +142,38 @@ TEST(MacrocellGrid, EachCellBoundsEverySampleItsFootprintCanReturn) {
   Volume diff = v;
   for (float& x : diff.voxels) x -= 1.5f;
   const MacrocellGrid a = buildDifferenceMacrocellGrid(v, zero, 4), b = buildMacrocellGrid(diff, 4);
-  EXPECT_EQ(a.minValue, b.minValue);
-  EXPECT_EQ(a.maxValue, b.maxValue);
+  EXPECT_EQ(a.lowUnits, b.lowUnits);
+  EXPECT_EQ(a.highUnits, b.highUnits);
+  EXPECT_EQ(a.unit, b.unit);
+}
+
+TEST(MacrocellGrid, RangesKeepTheirBoundsAtEveryScale) {
+  constexpr float kInf = INFINITY;
+  for (const float scale : {1e-6f, 1.0f, 3.7f, 4095.0f, 1e9f}) {
+    const std::vector<float> low{-scale, 0.3f * scale, kInf, -kInf, 0.0f, -0.7f * scale};
+    const std::vector<float> high{scale, 0.31f * scale, -kInf, kInf, 0.0f, 1e-3f * scale};
+    MacrocellGrid g;
+    g.setRanges(low, high);
+    EXPECT_GE(g.unit * float(MacrocellGrid::kInfinite - 1), scale) << scale;
+    EXPECT_LT(g.unit * float(MacrocellGrid::kInfinite - 1) / 2, scale) << "unit as fine as fits";
+    for (std::size_t c = 0; c < low.size(); ++c) {
+      EXPECT_LE(g.low(c), low[c]) << scale << " cell " << c;
+      EXPECT_GE(g.high(c), high[c]) << scale << " cell " << c;
+      if (std::isfinite(low[c])) {
+        EXPECT_GT(g.low(c) + g.unit, low[c]) << scale << " cell " << c;
+      }
+      if (std::isfinite(high[c])) {
+        EXPECT_LT(g.high(c) - g.unit, high[c]) << scale << " cell " << c;
+      }
+    }
+    // An empty cell (all voxels NaN) stays empty; infinities stay infinite.
+    EXPECT_EQ(g.low(2), kInf);
+    EXPECT_EQ(g.high(2), -kInf);
+    EXPECT_EQ(g.low(3), -kInf);
+    EXPECT_EQ(g.high(3), kInf);
+    EXPECT_EQ(g.low(4), 0.0f);
+    EXPECT_EQ(g.high(4), 0.0f);
+  }
 }
 
 }  // namespace

@@ -18,7 +18,9 @@ FunctionalSeries::FunctionalSeries(io::NiftiImage image, Grid grid, TimePointSto
   timePoints_ = h.volumes;
   trSeconds_ = h.repetitionTimeSeconds();
   toffsetSeconds_ = std::isfinite(h.toffset) ? h.toffset * h.secondsPerTimeUnit() : 0.0;
-  if (storage_ == TimePointStorage::Preload) {
+  convertedAtLoad_ =
+      storage_ == TimePointStorage::Preload && io::bytesPerVoxel(h.datatype) >= int(sizeof(float));
+  if (convertedAtLoad_) {
     // Time points convert independently: all cores (init is measured against gzip -dc).
     preloaded_.resize(static_cast<std::size_t>(timePoints_));
     tbb::parallel_for(std::int64_t{0}, timePoints_, [&](std::int64_t t) {
@@ -33,7 +35,7 @@ const Volume& FunctionalSeries::volumeAt(std::int64_t t) {
   if (t < 0 || t >= timePoints_)
     throw Error("time point " + std::to_string(t) + " is outside 0.." +
                 std::to_string(timePoints_ - 1));
-  if (storage_ == TimePointStorage::Preload) return preloaded_[static_cast<std::size_t>(t)];
+  if (convertedAtLoad_) return preloaded_[static_cast<std::size_t>(t)];
   if (cachedTime_ != t) {
     cache_ = volumeFromImage(raw_, t, grid_);
     cachedTime_ = t;
@@ -41,8 +43,13 @@ const Volume& FunctionalSeries::volumeAt(std::int64_t t) {
   return cache_;
 }
 
+Volume FunctionalSeries::convertedVolume(std::int64_t t) const {
+  return convertedAtLoad_ ? preloaded_[static_cast<std::size_t>(t)]
+                          : volumeFromImage(raw_, t, grid_);
+}
+
 float FunctionalSeries::valueAt(std::int64_t t, std::int64_t index) const {
-  if (storage_ == TimePointStorage::Preload)
+  if (convertedAtLoad_)
     return preloaded_[static_cast<std::size_t>(t)].voxels[static_cast<std::size_t>(index)];
   const io::NiftiHeader& h = raw_.header();
   const auto bytes = static_cast<std::size_t>(io::bytesPerVoxel(h.datatype));

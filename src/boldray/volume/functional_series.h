@@ -13,8 +13,12 @@ namespace boldray {
 
 /// How the time points of a run are held in memory.
 enum class TimePointStorage {
-  Preload,   ///< every time point converted to float at load
-  OnDemand,  ///< raw voxels kept; the current time point converted when it changes
+  /// Every time point ready at load, with its empty-space cells. Voxels of fewer bytes than float
+  /// (int16, uint8: most BOLD runs) stay as they are, host byte order: they are exact and half
+  /// the memory of float, and converting the one time point shown costs ~0.1 ms at a switch.
+  /// Wider types (float32, int32, float64) are converted to float at load.
+  Preload,
+  OnDemand,  ///< raw voxels kept; the current time point converted (and its cells built) on change
 };
 
 /// A functional series with its timing.
@@ -40,12 +44,9 @@ class FunctionalSeries {
   /// Value of voxel `index` (x fastest) at time point `t`, read without touching the on-demand
   /// cache, so another thread may call it while one renders. Both must be in range.
   float valueAt(std::int64_t t, std::int64_t index) const;
-  /// The converted volume at `t` when preloaded (safe from any thread), else null.
-  const Volume* preloadedVolume(std::int64_t t) const {
-    return storage_ == TimePointStorage::Preload && t >= 0 && t < timePoints_
-               ? &preloaded_[static_cast<std::size_t>(t)]
-               : nullptr;
-  }
+  /// A float copy of time point `t` (in range), made without touching the on-demand cache: safe
+  /// from any thread.
+  Volume convertedVolume(std::int64_t t) const;
   /// Values of voxel `index` at every time point (a time course), as `valueAt`.
   std::vector<float> timeCourse(std::int64_t index) const;
   /// Voxel-wise mean of time points [first, first + count).
@@ -56,7 +57,8 @@ class FunctionalSeries {
   std::int64_t heldBytes() const;
 
  private:
-  io::NiftiImage raw_;  // kept on demand only
+  io::NiftiImage raw_;            // kept unless every time point was converted at load
+  bool convertedAtLoad_ = false;  // preloaded_ holds float time points
   Grid grid_;
   TimePointStorage storage_;
   std::int64_t timePoints_ = 0;

@@ -55,8 +55,8 @@ MacrocellGrid buildGrid(const Grid& grid, int s, ValueAt&& valueAt) {
         }
     }
   // Pass z.
-  g.minValue.assign(static_cast<std::size_t>(g.cellCount()), kInf);
-  g.maxValue.assign(g.minValue.size(), -kInf);
+  std::vector<float> minValue(static_cast<std::size_t>(g.cellCount()), kInf);
+  std::vector<float> maxValue(minValue.size(), -kInf);
   for (std::int64_t cz = 0; cz < c[2]; ++cz) {
     std::int64_t lo, hi;
     footprint(cz, d[2], lo, hi);
@@ -64,14 +64,38 @@ MacrocellGrid buildGrid(const Grid& grid, int s, ValueAt&& valueAt) {
       for (std::int64_t cxy = 0; cxy < c[0] * c[1]; ++cxy) {
         const auto from = static_cast<std::size_t>(cxy + c[0] * c[1] * z);
         const auto to = static_cast<std::size_t>(cxy + c[0] * c[1] * cz);
-        g.minValue[to] = std::min(g.minValue[to], minY[from]);
-        g.maxValue[to] = std::max(g.maxValue[to], maxY[from]);
+        minValue[to] = std::min(minValue[to], minY[from]);
+        maxValue[to] = std::max(maxValue[to], maxY[from]);
       }
   }
+  g.setRanges(minValue, maxValue);
   return g;
 }
 
 }  // namespace
+
+void MacrocellGrid::setRanges(const std::vector<float>& low, const std::vector<float>& high) {
+  float largest = 0;
+  for (const std::vector<float>* values : {&low, &high})
+    for (float v : *values)
+      if (std::isfinite(v)) largest = std::max(largest, std::abs(v));
+  // The smallest power of two that keeps `largest` within kInfinite − 1 units.
+  int exponent = 0;
+  std::frexp(largest / float(kInfinite - 1), &exponent);
+  unit = std::ldexp(1.0f, std::max(exponent, -100));
+  // Exact: dividing by a power of two only moves the exponent, so floor and ceil see the value.
+  const auto toUnits = [&](float v, bool roundUp) {
+    if (std::isinf(v)) return static_cast<std::int16_t>(v > 0 ? kInfinite : -kInfinite);
+    const float u = roundUp ? std::ceil(v / unit) : std::floor(v / unit);
+    return static_cast<std::int16_t>(std::clamp(u, float(-(kInfinite - 1)), float(kInfinite - 1)));
+  };
+  lowUnits.resize(low.size());
+  highUnits.resize(high.size());
+  for (std::size_t c = 0; c < low.size(); ++c) {
+    lowUnits[c] = toUnits(low[c], false);
+    highUnits[c] = toUnits(high[c], true);
+  }
+}
 
 MacrocellGrid buildMacrocellGrid(const Volume& volume, int cellVoxels) {
   return buildGrid(volume.grid, cellVoxels, [&](std::size_t i) { return volume.voxels[i]; });

@@ -5,6 +5,7 @@
 // decided per frame from these few numbers, never by revisiting voxels.
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "boldray/volume/volume.h"
@@ -18,15 +19,34 @@ namespace boldray {
 inline constexpr int kAnatomyCellVoxels = 8;
 inline constexpr int kActivityCellVoxels = 2;
 
-/// Per-cell value ranges of one volume (or of a difference of two).
+/// Per-cell value ranges of one volume (or of a difference of two), NaN voxels ignored.
 struct MacrocellGrid {
   int cellVoxels = 8;                          ///< cell edge s, in voxels
   std::array<std::int64_t, 3> cells{0, 0, 0};  ///< cell counts per axis
-  std::vector<float> minValue, maxValue;       ///< per cell, x fastest; NaN voxels ignored
+  /// Per cell, x fastest, in units of `unit`: the low end rounded down and the high end up, so a
+  /// range still bounds every value it stands for. Half the bytes of two floats (dataset 2's 114
+  /// activity grids: 15 MB instead of 31); ±kInfinite stand for ±infinity (an empty cell: +, −).
+  std::vector<std::int16_t> lowUnits, highUnits;
+  /// A power of two (so that units convert exactly) that keeps the largest finite |value| below
+  /// kInfinite units.
+  float unit = 1;
+  static constexpr int kInfinite = 32767;
+
+  float low(std::size_t cell) const { return fromUnits(lowUnits[cell]); }
+  float high(std::size_t cell) const { return fromUnits(highUnits[cell]); }
+  /// Stores the ranges `low[c]`..`high[c]` (one per cell), choosing `unit` for them.
+  void setRanges(const std::vector<float>& low, const std::vector<float>& high);
 
   std::int64_t cellCount() const { return cells[0] * cells[1] * cells[2]; }
   std::int64_t index(std::int64_t cx, std::int64_t cy, std::int64_t cz) const {
     return cx + cells[0] * (cy + cells[1] * cz);
+  }
+
+ private:
+  float fromUnits(std::int16_t u) const {
+    if (u == kInfinite) return std::numeric_limits<float>::infinity();
+    if (u == -kInfinite) return -std::numeric_limits<float>::infinity();
+    return float(u) * unit;
   }
 };
 

@@ -90,7 +90,7 @@ bool anatomyHasColour(const Scene& scene) {
 }
 
 double maxMagnitude(const MacrocellGrid& g, std::size_t c) {
-  return std::max(std::abs(double(g.minValue[c])), std::abs(double(g.maxValue[c])));
+  return std::max(std::abs(double(g.low(c))), std::abs(double(g.high(c))));
 }
 
 /// The maximum intensity projection of the activity over a tile, blended over what the kernel
@@ -279,7 +279,7 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
     const bool activityShows = k.functionalOn && func.opacityScale > 0;
     auto activityVisible = [&](std::size_t cell) {
       if (!activityShows) return false;
-      const double lo = activityCells->minValue[cell], hi = activityCells->maxValue[cell];
+      const double lo = activityCells->low(cell), hi = activityCells->high(cell);
       if (func.negativeColormap)  // each sign against its own threshold
         return (hi > 0 && hi >= func.threshold) || (lo < 0 && -lo >= func.negativeThreshold);
       return maxMagnitude(*activityCells, cell) >= func.threshold &&
@@ -293,8 +293,8 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
       for (std::size_t i = 0; i < cellCount; ++i) c.visible[i] = activityVisible(i);
     } else {
       for (std::size_t i = 0; i < cellCount; ++i)
-        c.visible[i] = anatomyShows && anatomyCells->maxValue[i] >= anat.window.min &&
-                               anatomyCells->minValue[i] <= anat.window.max
+        c.visible[i] = anatomyShows && anatomyCells->high(i) >= anat.window.min &&
+                               anatomyCells->low(i) <= anat.window.max
                            ? KernelSkipGrid::kAnatomyVisible
                            : 0;
       if (activityShows) {
