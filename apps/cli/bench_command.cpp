@@ -98,17 +98,26 @@ double peakResidentMb() {
   return 0;
 }
 
-/// Init time and peak memory of loading a dataset, in a fresh child process each run, so that
-/// the peak belongs to that load alone.
-std::pair<Stats, Stats> measureInit(const LoadOptions& load, int runs) {
-  std::vector<double> times, memory;
-  for (int r = 0; r < runs; ++r) {
+struct InitResult {
+  Stats seconds;  ///< loading: files read, activity and empty-space cells made
+  Stats peakMb;   ///< at the end of loading
+  /// Once the fast renderer has drawn a first combined frame at the bench's size: its own
+  /// render-ready copy of the anatomy, tables and frame added (the paper's figures include its
+  /// Metal textures).
+  Stats readySeconds, readyPeakMb;
+};
+
+/// Init time and peak memory of loading a dataset and of drawing its first frame, in a fresh
+/// child process each run, so that the peak belongs to that load alone.
+InitResult measureInit(const LoadOptions& load, const BenchOptions& o) {
+  std::vector<double> times, memory, readyTimes, readyMemory;
+  for (int r = 0; r < o.runs; ++r) {
     int fds[2];
     if (pipe(fds) != 0) throw Error("bench: pipe failed");
     const pid_t pid = fork();
     if (pid == 0) {
       close(fds[0]);
-      double out[2] = {-1, -1};
+      double out[4] = {-1, -1, -1, -1};
       try {
         // The child starts with the parent's resident pages, freed ones included (earlier
         // conditions' memory kept by malloc's per-thread arenas): give those back and reset the
@@ -119,22 +128,36 @@ std::pair<Stats, Stats> measureInit(const LoadOptions& load, int runs) {
         LoadedData data = loadData(load);
         out[0] = seconds(start, Clock::now());
         out[1] = peakResidentMb();
+        AppearanceOptions appearance = paperAppearance();
+        appearance.anatomyOpacity = o.anatomyOpacity;
+        const auto scene = makeScene(data, appearance, 0);
+        cpu::FastRenderer renderer;
+        renderer.setBrickedLayout(o.layout == "bricked");
+        ViewOptions viewOptions;
+        viewOptions.size = o.size;
+        const View view = makeView(viewOptions, data.anatomy.grid, RenderMode::Combined);
+        Frame frame(view.width, view.height);
+        renderer.render(scene->scene, view.camera, view.params, frame);
+        out[2] = seconds(start, Clock::now());
+        out[3] = peakResidentMb();
       } catch (...) {
       }
       if (write(fds[1], out, sizeof out) != sizeof out) _exit(1);
       _exit(0);
     }
     close(fds[1]);
-    double in[2] = {-1, -1};
+    double in[4] = {-1, -1, -1, -1};
     const bool got = read(fds[0], in, sizeof in) == sizeof in;
     close(fds[0]);
     int status = 0;
     waitpid(pid, &status, 0);
-    if (!got || in[0] < 0) throw Error("bench: loading " + load.funcPath + " failed in the child");
+    if (!got || in[2] < 0) throw Error("bench: loading " + load.funcPath + " failed in the child");
     times.push_back(in[0]);
     memory.push_back(in[1]);
+    readyTimes.push_back(in[2]);
+    readyMemory.push_back(in[3]);
   }
-  return {stats(times), stats(memory)};
+  return {stats(times), stats(memory), stats(readyTimes), stats(readyMemory)};
 }
 
 /// `gzip -dc` of the dataset's files, the decompression floor for init.
@@ -323,7 +346,8 @@ void runBench(const BenchOptions& o) {
   // demand) vs all (preload). Before any frames, so that the children forked for it start from
   // a small parent, not from what earlier conditions left resident.
   struct InitFigures {
-    Stats initSingle, memSingle, initAll, memAll, gunzip;
+    InitResult single, all;
+    Stats gunzip;
   };
   std::map<int, InitFigures> init;
   for (int dataset : o.datasets) {
@@ -342,8 +366,8 @@ void runBench(const BenchOptions& o) {
     all.storage = TimePointStorage::Preload;
     InitFigures& f = init[dataset];
     if (!o.framesOnly && !o.structuralOnly) {
-      std::tie(f.initSingle, f.memSingle) = measureInit(single, o.runs);
-      std::tie(f.initAll, f.memAll) = measureInit(all, o.runs);
+      f.single = measureInit(single, o);
+      f.all = measureInit(all, o);
       f.gunzip = measureGunzip(load, o.runs);
     }
   }
@@ -355,13 +379,18 @@ void runBench(const BenchOptions& o) {
     all.storage = TimePointStorage::Preload;
     const PaperFigures& paper = kPaper[dataset - 1];
     nlohmann::json d;
-    const auto& [initSingle, memSingle, initAll, memAll, gunzip] = init[dataset];
-    d["init_s"] = {{"single", initSingle.median},
-                   {"all", initAll.median},
-                   {"single_spread", {initSingle.min, initSingle.max}},
-                   {"all_spread", {initAll.min, initAll.max}},
-                   {"gzip_dc", gunzip.median}};
-    d["peak_memory_mb"] = {{"single", memSingle.median}, {"all", memAll.median}};
+    const auto& [singleInit, allInit, gunzip] = init[dataset];
+    d["init_s"] = {{"single", singleInit.seconds.median},
+                   {"all", allInit.seconds.median},
+                   {"single_spread", {singleInit.seconds.min, singleInit.seconds.max}},
+                   {"all_spread", {allInit.seconds.min, allInit.seconds.max}},
+                   {"gzip_dc", gunzip.median},
+                   {"single_first_frame", singleInit.readySeconds.median},
+                   {"all_first_frame", allInit.readySeconds.median}};
+    d["peak_memory_mb"] = {{"single", singleInit.peakMb.median},
+                           {"all", allInit.peakMb.median},
+                           {"single_first_frame", singleInit.readyPeakMb.median},
+                           {"all_first_frame", allInit.readyPeakMb.median}};
 
     // Tables 2–4: frame rates.
     const int conditions = o.structuralOnly ? 1 : 5 * 4 + 4 + (dataset == 1 ? 5 : 0);
@@ -434,12 +463,15 @@ void runBench(const BenchOptions& o) {
     std::snprintf(head, sizeof head,
                   "\n### Dataset %d (paper's iPad Pro in parentheses)\n\n"
                   "Init: %.2f s single, %.2f s all time points (%.1f, %.1f); gzip -dc of the same "
-                  "files %.2f s. Peak memory: %.0f MB single, %.0f MB all (%.0f, %.0f).\n\n"
+                  "files %.2f s. Peak memory: %.0f MB single, %.0f MB all (%.0f, %.0f). With the "
+                  "first frame drawn: %.2f s, %.2f s; %.0f MB, %.0f MB.\n\n"
                   "| fps at %s | structural | functional single | functional all | combined "
                   "single | combined all |\n|---|---|---|---|---|---|\n",
-                  dataset, initSingle.median, initAll.median, paper.initSingle, paper.initAll,
-                  gunzip.median, memSingle.median, memAll.median, paper.memorySingleMb,
-                  paper.memoryAllMb, o.size.c_str());
+                  dataset, singleInit.seconds.median, allInit.seconds.median, paper.initSingle,
+                  paper.initAll, gunzip.median, singleInit.peakMb.median, allInit.peakMb.median,
+                  paper.memorySingleMb, paper.memoryAllMb, singleInit.readySeconds.median,
+                  allInit.readySeconds.median, singleInit.readyPeakMb.median,
+                  allInit.readyPeakMb.median, o.size.c_str());
     table += head;
     row("on demand, step 1", singleFps, paper.singleTexture);
     row("preload, step 1", preloadFps, paper.preload);
