@@ -32,12 +32,30 @@ struct Line {
   float step[3] = {0, 0, 0};
 };
 
-Line lineInVolume(const Mat4& voxelFromWorld, const Ray& ray, double tFirstMm, double stepMm) {
-  const Vec3 p = voxelFromWorld.transformPoint(ray.originWorld + ray.directionWorld * tFirstMm);
-  const Vec3 d = voxelFromWorld.transformVector(ray.directionWorld * stepMm);
-  return {{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)},
-          {static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z)}};
-}
+/// The camera's rays in one volume's voxel space. An affine map takes the ray through pixel
+/// (ndcX, ndcY), eye + t·(forward + ndcX·right + ndcY·up)/len, to origin + t·(its mapped
+/// direction), so the eye and the three axes are mapped once per packet, not per ray; len is
+/// √(1 + ndcX² + ndcY²), the axes being orthonormal.
+struct RaysInVolume {
+  Vec3 originVoxel, forwardVoxel, rightVoxel, upVoxel;
+
+  RaysInVolume(const Mat4& voxelFromWorld, const CameraFrame& camera)
+      : originVoxel(voxelFromWorld.transformPoint(camera.eyeWorld)),
+        forwardVoxel(voxelFromWorld.transformVector(camera.forwardWorld)),
+        rightVoxel(voxelFromWorld.transformVector(camera.rightWorld)),
+        upVoxel(voxelFromWorld.transformVector(camera.upWorld)) {}
+
+  Vec3 direction(double ndcX, double ndcY, double inverseLength) const {
+    return (forwardVoxel + rightVoxel * ndcX + upVoxel * ndcY) * inverseLength;
+  }
+  /// The samples at tFirst + k·step along a ray of voxel-space direction `directionVoxel`.
+  Line line(Vec3 directionVoxel, double tFirstMm, double stepMm) const {
+    const Vec3 p = originVoxel + directionVoxel * tFirstMm;
+    const Vec3 d = directionVoxel * stepMm;
+    return {{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)},
+            {static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z)}};
+  }
+};
 
 /// The lines of a packet's rays in one volume, one ray per lane.
 struct Lines {
@@ -259,26 +277,41 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
   HWY_ALIGN float clipFirst[kMaxLanes] = {}, clipLast[kMaxLanes] = {};
   HWY_ALIGN std::int32_t clipKeepInside[kMaxLanes] = {};
   const bool clipped = sc.clip && !sc.clip->clipPlanes.empty();
+  const CameraFrame& camera = sc.camera;
+  const RaysInVolume inBox(sc.boxGrid->voxelFromWorld, camera);
+  const RaysInVolume inAnatomy(sc.anatomy.voxelFromWorld, camera);
+  const RaysInVolume inFunctional(sc.current.voxelFromWorld, camera);
+  const double ndcScaleX = 2.0 / camera.width * camera.tanHalfFovY * camera.aspect;
+  const double ndcScaleY = 2.0 / camera.height * camera.tanHalfFovY;
   for (std::size_t lane = 0; lane < lanes; ++lane) {
     const int x = x0 + static_cast<int>(lane) % w, y = y0 + static_cast<int>(lane) / w;
     if (x >= x1 || y >= y1) continue;
-    const Ray ray = sc.camera.rayThroughPixel(x + 0.5, y + 0.5);
-    dir[0][lane] = static_cast<float>(ray.directionWorld.x);
-    dir[1][lane] = static_cast<float>(ray.directionWorld.y);
-    dir[2][lane] = static_cast<float>(ray.directionWorld.z);
-    const RaySegment seg = setupRay(ray, *sc.boxGrid);
+    // As CameraFrame::rayThroughPixel, through the pixel's centre.
+    const double ndcX = (x + 0.5) * ndcScaleX - camera.tanHalfFovY * camera.aspect;
+    const double ndcY = camera.tanHalfFovY - (y + 0.5) * ndcScaleY;
+    const double inverseLength = 1.0 / std::sqrt(1.0 + ndcX * ndcX + ndcY * ndcY);
+    const Vec3 directionWorld =
+        (camera.forwardWorld + camera.rightWorld * ndcX + camera.upWorld * ndcY) * inverseLength;
+    dir[0][lane] = static_cast<float>(directionWorld.x);
+    dir[1][lane] = static_cast<float>(directionWorld.y);
+    dir[2][lane] = static_cast<float>(directionWorld.z);
+    const Vec3 boxDirection = inBox.direction(ndcX, ndcY, inverseLength);
+    const RaySegment seg = segmentInBox(inBox.originVoxel, boxDirection, *sc.boxGrid);
     const std::int64_t samples = sampleCount(seg, sc.stepMm);
     if (samples <= 0) continue;
     // k stays an exact integer as a float up to 2^24 samples.
     total[lane] = static_cast<float>(std::min<std::int64_t>(samples, std::int64_t{1} << 24));
     const double tFirst = seg.tEnterMm + 0.5 * sc.stepMm;
-    boxL.set(lane, lineInVolume(sc.boxGrid->voxelFromWorld, ray, tFirst, sc.stepMm));
+    boxL.set(lane, inBox.line(boxDirection, tFirst, sc.stepMm));
     if (sc.anatomyOn)
-      anatL.set(lane, lineInVolume(sc.anatomy.voxelFromWorld, ray, tFirst, sc.stepMm));
+      anatL.set(lane,
+                inAnatomy.line(inAnatomy.direction(ndcX, ndcY, inverseLength), tFirst, sc.stepMm));
     if (sc.functionalOn)
-      funcL.set(lane, lineInVolume(sc.current.voxelFromWorld, ray, tFirst, sc.stepMm));
+      funcL.set(lane, inFunctional.line(inFunctional.direction(ndcX, ndcY, inverseLength), tFirst,
+                                        sc.stepMm));
     if (clipped) {
-      const SampleWindow clip = clipSamples(*sc.clip, ray, tFirst, sc.stepMm);
+      const SampleWindow clip =
+          clipSamples(*sc.clip, Ray{camera.eyeWorld, directionWorld}, tFirst, sc.stepMm);
       // As floats the window's ends must stay exact integers: clamp them to the ray's samples.
       clipFirst[lane] = static_cast<float>(std::clamp<std::int64_t>(clip.first, -1, samples));
       clipLast[lane] = static_cast<float>(std::clamp<std::int64_t>(clip.last, -1, samples));

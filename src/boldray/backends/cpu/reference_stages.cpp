@@ -9,8 +9,11 @@ namespace boldray::cpu {
 RaySegment setupRay(const Ray& ray, const Grid& grid) {
   // An affine map keeps the ray parameter: the same t is a world distance (mm) before and
   // after mapping origin and direction into voxel space.
-  const Vec3 o = grid.voxelFromWorld.transformPoint(ray.originWorld);
-  const Vec3 d = grid.voxelFromWorld.transformVector(ray.directionWorld);
+  return segmentInBox(grid.voxelFromWorld.transformPoint(ray.originWorld),
+                      grid.voxelFromWorld.transformVector(ray.directionWorld), grid);
+}
+
+RaySegment segmentInBox(Vec3 o, Vec3 d, const Grid& grid) {
   double t0 = 0, t1 = std::numeric_limits<double>::infinity();
   for (int a = 0; a < 3; ++a) {
     const double lo = -0.5, hi = static_cast<double>(grid.dims[a]) - 0.5;

@@ -18,6 +18,9 @@ struct RaySegment {
 /// Stage 1 — ray setup: intersects `ray` with the voxel box [-0.5, n-0.5]³ of `grid`
 /// (an oriented box in world space), slab by slab in the grid's voxel space.
 RaySegment setupRay(const Ray& ray, const Grid& grid);
+/// The same, with the ray already in the grid's voxel space (origin and direction mapped by
+/// `voxelFromWorld`; t stays a world distance).
+RaySegment segmentInBox(Vec3 originVoxel, Vec3 directionVoxel, const Grid& grid);
 
 /// Number of samples on a segment: k = 0, 1, … at tEnter + (k + ½)·step, while before tExit.
 std::int64_t sampleCount(const RaySegment& segment, double stepMm);
