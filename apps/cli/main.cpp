@@ -1,5 +1,7 @@
 // boldray: volume ray casting of structural and functional MRI (NIfTI).
 
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 
@@ -7,6 +9,13 @@
 #include "commands.h"
 
 int main(int argc, char** argv) {
+#ifdef M_MMAP_THRESHOLD
+  // Voxel buffers of a megabyte or more come from mmap, so that freeing one (a file's compressed
+  // bytes, the raw anatomy once bricked) gives its memory back at once. glibc's default raises
+  // the threshold after the first large free, and later buffers freed inside the heap stay
+  // resident (dataset 2's peak: +20 MB).
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
+#endif
   CLI::App app{"boldray — volume ray casting of structural MRI and 4D functional MRI (NIfTI)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "boldray 0.1.0");

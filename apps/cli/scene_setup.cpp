@@ -69,21 +69,29 @@ LoadedData loadData(const LoadOptions& options) {
   const auto stage = [&](double fraction, const char* what) {
     if (options.onProgress) options.onProgress(fraction, what);
   };
-  stage(0, "reading the anatomy");
   io::ReadOptions read;
   read.maxDataBytes =
       static_cast<std::int64_t>(options.maxMemoryGiB * double(std::int64_t{1} << 30));
-  data.anatomy = loadStructuralVolume(options.anatPath, data.warnings, read, &data.anatomyHeader);
-  progress.update(1);
+  // The run first, while nothing else is held: its compressed bytes and its voxels are the
+  // largest things a load holds at once (dataset 2: 25 + 60 MB). The anatomy's header is
+  // checked before, so that a bad anatomy fails at once, not after the run is read.
+  io::readNiftiInfo(options.anatPath);
+  if (!options.funcPath.empty()) {
+    stage(0, "reading the functional run");
+    data.functional =
+        FunctionalSeries::load(options.funcPath, options.storage, data.warnings, read);
+    progress.update(1);
+  }
+  stage(0.4, "reading the anatomy");
+  // Held once, as the bricks the fast renderer samples (int16 where exact).
+  data.anatomy = loadStructuralVolume(options.anatPath, data.warnings, read, &data.anatomyHeader,
+                                      VolumeStorage::Bricked);
+  progress.update(options.funcPath.empty() ? 1 : 2);
   if (isColourImage(data.anatomyHeader))
     data.anatomyColour = loadColourChannels(options.anatPath, data.anatomy.grid, read);
-  stage(0.2, "anatomy: empty-space cells");
+  stage(0.5, "anatomy: empty-space cells");
   data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
   if (options.funcPath.empty()) return data;
-  stage(0.3, "reading the functional run");
-
-  data.functional = FunctionalSeries::load(options.funcPath, options.storage, data.warnings, read);
-  progress.update(2);
   progress.finish();
   FunctionalSeries& f = *data.functional;
   const Grid& anat = data.anatomy.grid;

@@ -12,8 +12,9 @@ namespace {
 Histogram anatomyHistogram(const Volume& anatomy) {
   Histogram h;
   double lo = INFINITY, hi = -INFINITY;
-  for (float v : anatomy.voxels)
+  forEachVoxelValue(anatomy, [&](float v) {
     if (std::isfinite(v) && v != 0) lo = std::min(lo, double(v)), hi = std::max(hi, double(v));
+  });
   if (!(hi > lo)) {  // empty or constant: a unit range around what there is
     lo = std::isfinite(lo) ? lo - 0.5 : 0;
     hi = lo + 1;
@@ -22,11 +23,12 @@ Histogram anatomyHistogram(const Volume& anatomy) {
   h.max = hi;
   constexpr int kBins = 128;
   std::vector<double> counts(kBins, 0);
-  for (float v : anatomy.voxels)
+  forEachVoxelValue(anatomy, [&](float v) {
     if (std::isfinite(v) && v != 0) {
       const int bin = std::clamp(int((v - lo) / (hi - lo) * kBins), 0, kBins - 1);
       counts[static_cast<std::size_t>(bin)] += 1;
     }
+  });
   for (double c : counts) h.counts.push_back(static_cast<float>(std::log1p(c)));
   return h;
 }

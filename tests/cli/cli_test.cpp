@@ -154,11 +154,11 @@ TEST(Cli, BenchMeasuresEveryConditionOfThePaperTables) {
   EXPECT_EQ(perSample, 4);
   EXPECT_GT(j["dataset1"]["init_s"]["all"].get<double>(), 0);
   EXPECT_GT(j["dataset1"]["init_s"]["gzip_dc"].get<double>(), 0);
+  // Memory: the anatomy is held once. The fast renderer samples the bricks loaded (int16, 24 MB
+  // for dataset 1's 256×256×128 voxels), so drawing the first frame adds no copy of them.
   const auto& memory = j["dataset1"]["peak_memory_mb"];
-  EXPECT_GT(memory["all"].get<double>(), memory["single"].get<double>());
-  // The first frame adds the renderer's own copy of the anatomy (int16 bricks of dataset 1's
-  // 256×256×128 voxels: 24 MB), so the child must really have drawn it.
-  EXPECT_GT(memory["all_first_frame"].get<double>(), memory["all"].get<double>() + 15);
+  EXPECT_GT(memory["single"].get<double>(), 24);
+  EXPECT_LT(memory["all_first_frame"].get<double>(), memory["all"].get<double>() + 10);
   EXPECT_GT(j["dataset1"]["init_s"]["all_first_frame"].get<double>(),
             j["dataset1"]["init_s"]["all"].get<double>());
   // The markdown table: unmeasured cells print "-", never a number.

@@ -9,6 +9,7 @@
 #include "boldray/appearance/auto_defaults.h"
 #include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/backends/cpu/reference_renderer.h"
+#include "boldray/volume/bricked_volume.h"
 #include "boldray/volume/functional_series.h"
 #include "render/render_fixtures.h"
 
@@ -184,6 +185,46 @@ TEST(FastVsReference, FloatAnatomyLinearLayoutAndPartialPackets) {
       expectSamePicture(reference, fast, t.scene, cam, params,
                         std::string(renderModeName(mode)) + (bricked ? " bricked" : " linear"), 97,
                         61);
+    }
+  }
+}
+
+TEST(FastVsReference, AnatomyHeldAsBricksDrawsTheSamePicture) {
+  // loadData keeps the anatomy only as bricks: both renderers, both layouts, draw from them
+  // exactly what they draw from the float volume.
+  const std::string dir = test::scratchDir("synth_held");
+  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
+  Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
+  Warnings w;
+  const Volume held =
+      loadStructuralVolume(dir + "/anat.nii.gz", w, {}, nullptr, VolumeStorage::Bricked);
+  ASSERT_TRUE(held.isBricked());
+  ASSERT_TRUE(held.bricked->isCompact());
+  test::TestScene t;
+  t.link();
+  t.scene.anatomy.window = defaultWindow(p.anatomy, 0, 0);
+  EXPECT_EQ(defaultWindow(held, 0, 0).min, t.scene.anatomy.window.min);
+  EXPECT_EQ(defaultWindow(held, 0, 0).max, t.scene.anatomy.window.max);
+  t.scene.functional.current = &p.run->volumeAt(35);
+  t.scene.functional.baseline = &p.baseline;
+  t.scene.functional.threshold = p.activity.threshold;
+  t.scene.functional.maxMagnitude = p.activity.maxMagnitude;
+  cpu::ReferenceRenderer reference;
+  cpu::FastRenderer bricked, linear;
+  linear.setBrickedLayout(false);
+  for (RenderMode mode : {RenderMode::Structural, RenderMode::Combined}) {
+    RenderParams params;
+    params.mode = mode;
+    OrbitCamera cam = OrbitCamera::fitting(p.anatomy.grid, 1.0);
+    cam.azimuthDeg = 130;
+    for (Renderer* r : std::initializer_list<Renderer*>{&reference, &bricked, &linear}) {
+      Frame a(64, 64), b(64, 64);
+      t.scene.anatomy.volume = &p.anatomy;
+      r->render(t.scene, cam, params, a);
+      t.scene.anatomy.volume = &held;
+      r->render(t.scene, cam, params, b);
+      EXPECT_EQ(a.rgba, b.rgba) << renderModeName(mode);
+      EXPECT_GT(*std::max_element(a.rgba.begin(), a.rgba.end()), 0.1f) << "a picture";
     }
   }
 }

@@ -10,7 +10,7 @@ namespace boldray {
 Window defaultWindow(const Volume& volume, double calMin, double calMax) {
   if (std::isfinite(calMin) && std::isfinite(calMax) && calMax > calMin) return {calMin, calMax};
   const double fractions[2] = {kWindowLowFraction, kWindowHighFraction};
-  const auto p = percentilesOfNonZero(volume.voxels, fractions);
+  const auto p = percentilesOfNonZero(volume, fractions);
   if (!(p[1] > p[0])) return {p[0] - 0.5, p[0] + 0.5};  // a constant image still shows
   return {p[0], p[1]};
 }

@@ -30,6 +30,18 @@ struct BrickedVolume {
 
   bool isCompact() const { return !compact.empty(); }
 
+  /// Value of voxel (i, j, k), inside the volume.
+  float value(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    const auto at = static_cast<std::size_t>(index(i, j, k));
+    return isCompact() ? float(compact[at]) + compactOffset : values[at];
+  }
+  /// The dims[0] values of voxel row (j, k), x fastest, into `out`.
+  void row(std::int64_t j, std::int64_t k, float* out) const;
+  /// Bytes held.
+  std::int64_t heldBytes() const {
+    return static_cast<std::int64_t>(values.size() * sizeof(float) + compact.size() * 2);
+  }
+
   /// Index of voxel (i, j, k) (each clamped to the volume) inside `values`.
   std::int64_t index(std::int64_t i, std::int64_t j, std::int64_t k) const {
     const std::int64_t brick = (i / kBrick) + bricks[0] * ((j / kBrick) + bricks[1] * (k / kBrick));
@@ -40,5 +52,10 @@ struct BrickedVolume {
 /// Copies `volume` into bricks; apron voxels repeat the volume's last voxel (clamp to edge).
 /// The int16 form is chosen when it holds every voxel exactly (`allowCompact`), else float.
 BrickedVolume makeBricked(const Volume& volume, bool allowCompact = true);
+/// The same from 3D volume `t` of an image's raw voxels, converted a slab of slices at a time
+/// (never the whole volume in float).
+BrickedVolume makeBricked(const io::NiftiImage& image, std::int64_t t, bool allowCompact = true);
+/// A float copy, x fastest, on `grid` (e.g. for the linear layout).
+Volume linearCopy(const BrickedVolume& bricks, const Grid& grid);
 
 }  // namespace boldray

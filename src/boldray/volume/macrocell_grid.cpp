@@ -1,5 +1,7 @@
 #include "boldray/volume/macrocell_grid.h"
 
+#include "boldray/volume/bricked_volume.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -7,8 +9,10 @@
 namespace boldray {
 namespace {
 
-template <typename ValueAt>
-MacrocellGrid buildGrid(const Grid& grid, int s, ValueAt&& valueAt) {
+/// `rowAt(row, buffer)` gives the d[0] values of voxel row `row` (y + d[1]·z), x fastest: a
+/// pointer into the volume, or to `buffer` filled with them.
+template <typename RowAt>
+MacrocellGrid buildGrid(const Grid& grid, int s, RowAt&& rowAt) {
   MacrocellGrid g;
   g.cellVoxels = s;
   for (int a = 0; a < 3; ++a) g.cells[a] = (grid.dims[a] + s - 1) / s;
@@ -25,13 +29,15 @@ MacrocellGrid buildGrid(const Grid& grid, int s, ValueAt&& valueAt) {
   // Pass x: per row, per x cell.
   std::vector<float> minX(static_cast<std::size_t>(c[0] * d[1] * d[2]), kInf);
   std::vector<float> maxX(minX.size(), -kInf);
-  for (std::int64_t row = 0; row < d[1] * d[2]; ++row)
+  std::vector<float> buffer(static_cast<std::size_t>(d[0]));
+  for (std::int64_t row = 0; row < d[1] * d[2]; ++row) {
+    const float* values = rowAt(row, buffer.data());
     for (std::int64_t cx = 0; cx < c[0]; ++cx) {
       std::int64_t lo, hi;
       footprint(cx, d[0], lo, hi);
       float mn = kInf, mx = -kInf;
       for (std::int64_t i = lo; i <= hi; ++i) {
-        const float v = valueAt(static_cast<std::size_t>(i + d[0] * row));
+        const float v = values[i];
         if (std::isnan(v)) continue;  // "no data" widens nothing
         mn = std::min(mn, v);
         mx = std::max(mx, v);
@@ -39,6 +45,7 @@ MacrocellGrid buildGrid(const Grid& grid, int s, ValueAt&& valueAt) {
       minX[static_cast<std::size_t>(cx + c[0] * row)] = mn;
       maxX[static_cast<std::size_t>(cx + c[0] * row)] = mx;
     }
+  }
   // Pass y: per (x cell, z), per y cell.
   std::vector<float> minY(static_cast<std::size_t>(c[0] * c[1] * d[2]), kInf);
   std::vector<float> maxY(minY.size(), -kInf);
@@ -83,10 +90,11 @@ void MacrocellGrid::setRanges(const std::vector<float>& low, const std::vector<f
   int exponent = 0;
   std::frexp(largest / float(kInfinite - 1), &exponent);
   unit = std::ldexp(1.0f, std::max(exponent, -100));
-  // Exact: dividing by a power of two only moves the exponent, so floor and ceil see the value.
+  // Exact: scaling by a power of two only moves the exponent, so floor and ceil see the value.
+  const float perUnit = 1.0f / unit;
   const auto toUnits = [&](float v, bool roundUp) {
     if (std::isinf(v)) return static_cast<std::int16_t>(v > 0 ? kInfinite : -kInfinite);
-    const float u = roundUp ? std::ceil(v / unit) : std::floor(v / unit);
+    const float u = roundUp ? std::ceil(v * perUnit) : std::floor(v * perUnit);
     return static_cast<std::int16_t>(std::clamp(u, float(-(kInfinite - 1)), float(kInfinite - 1)));
   };
   lowUnits.resize(low.size());
@@ -98,13 +106,24 @@ void MacrocellGrid::setRanges(const std::vector<float>& low, const std::vector<f
 }
 
 MacrocellGrid buildMacrocellGrid(const Volume& volume, int cellVoxels) {
-  return buildGrid(volume.grid, cellVoxels, [&](std::size_t i) { return volume.voxels[i]; });
+  const auto& d = volume.grid.dims;
+  return buildGrid(volume.grid, cellVoxels, [&](std::int64_t row, float* buffer) {
+    if (!volume.isBricked()) return volume.voxels.data() + row * d[0];
+    volume.bricked->row(row % d[1], row / d[1], buffer);
+    return static_cast<const float*>(buffer);
+  });
 }
 
 MacrocellGrid buildDifferenceMacrocellGrid(const Volume& current, const Volume& baseline,
                                            int cellVoxels) {
-  return buildGrid(current.grid, cellVoxels,
-                   [&](std::size_t i) { return current.voxels[i] - baseline.voxels[i]; });
+  const auto& d = current.grid.dims;
+  return buildGrid(current.grid, cellVoxels, [&](std::int64_t row, float* buffer) {
+    for (std::int64_t i = 0; i < d[0]; ++i) {
+      const auto at = static_cast<std::size_t>(i + d[0] * row);
+      buffer[i] = current.voxels[at] - baseline.voxels[at];
+    }
+    return static_cast<const float*>(buffer);
+  });
 }
 
 }  // namespace boldray

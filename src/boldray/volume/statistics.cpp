@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "boldray/volume/bricked_volume.h"
+
 namespace boldray {
 
 std::vector<double> percentiles(std::vector<double> values, std::span<const double> fractions) {
@@ -25,9 +27,73 @@ std::vector<double> percentiles(std::vector<double> values, std::span<const doub
   return out;
 }
 
+namespace {
+
+/// At most ~2M evenly strided values are looked at, whatever the volume's size.
+std::size_t strideFor(std::size_t count) {
+  return std::max<std::size_t>(1, count / 2'000'000);
+}
+
+/// Calls f(value) for voxels 0, stride, 2·stride, … (x fastest) of a bricked volume.
+template <typename F>
+void forEachStridedValue(const Volume& volume, std::size_t stride, F&& f) {
+  const auto& d = volume.grid.dims;
+  std::int64_t x = 0, y = 0, z = 0;
+  const auto step = static_cast<std::int64_t>(stride);
+  while (z < d[2]) {
+    f(volume.at(x, y, z));
+    for (x += step; x >= d[0] && z < d[2];) {
+      x -= d[0];
+      if (++y == d[1]) y = 0, ++z;
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<double> percentilesOfNonZero(const Volume& volume, std::span<const double> fractions) {
+  if (!volume.isBricked()) return percentilesOfNonZero(volume.voxels, fractions);
+  const BrickedVolume& b = *volume.bricked;
+  const std::size_t stride = strideFor(static_cast<std::size_t>(volume.grid.voxelCount()));
+  if (!b.isCompact()) {
+    std::vector<double> kept;
+    forEachStridedValue(volume, stride, [&](float v) {
+      if (v != 0.0f && std::isfinite(v)) kept.push_back(v);
+    });
+    return percentiles(std::move(kept), fractions);
+  }
+  // Counts of each int16 value: the order statistics of the same values as above.
+  std::vector<std::int64_t> counts(65536, 0);
+  std::int64_t n = 0;
+  forEachStridedValue(volume, stride, [&](float v) {
+    if (v == 0.0f) return;
+    ++counts[static_cast<std::size_t>(std::lround(v - b.compactOffset) + 32768)];
+    ++n;
+  });
+  std::vector<double> out(fractions.size(), 0.0);
+  if (n == 0) return out;
+  const auto orderStatistic = [&](std::int64_t rank) {  // the rank-th smallest, from 0
+    std::int64_t below = 0;
+    for (std::size_t bin = 0; bin < counts.size(); ++bin) {
+      below += counts[bin];
+      if (below > rank) return double(bin) - 32768.0 + double(b.compactOffset);
+    }
+    return 0.0;
+  };
+  for (std::size_t i = 0; i < fractions.size(); ++i) {
+    const double pos = std::clamp(fractions[i], 0.0, 1.0) * static_cast<double>(n - 1);
+    const auto lo = static_cast<std::int64_t>(std::floor(pos));
+    const double f = pos - static_cast<double>(lo);
+    const double low = orderStatistic(lo);
+    const double high = lo + 1 < n ? orderStatistic(lo + 1) : low;
+    out[i] = low * (1 - f) + high * f;
+  }
+  return out;
+}
+
 std::vector<double> percentilesOfNonZero(std::span<const float> values,
                                          std::span<const double> fractions) {
-  const std::size_t stride = std::max<std::size_t>(1, values.size() / 2'000'000);
+  const std::size_t stride = strideFor(values.size());
   std::vector<double> kept;
   kept.reserve(values.size() / stride + 1);
   for (std::size_t i = 0; i < values.size(); i += stride)

@@ -1,5 +1,7 @@
 #include "boldray/volume/volume.h"
 
+#include "boldray/volume/bricked_volume.h"
+
 #include <algorithm>
 
 namespace boldray {
@@ -104,7 +106,8 @@ std::array<Volume, 3> loadColourChannels(const std::string& path, const Grid& gr
 }
 
 Volume loadStructuralVolume(const std::string& path, Warnings& warnings,
-                            const io::ReadOptions& options, io::NiftiHeader* header) {
+                            const io::ReadOptions& options, io::NiftiHeader* header,
+                            VolumeStorage storage) {
   io::NiftiImage image = io::readNifti(path, options);
   if (header) *header = image.header();
   warnings.insert(warnings.end(), image.info.warnings.begin(), image.info.warnings.end());
@@ -112,7 +115,19 @@ Volume loadStructuralVolume(const std::string& path, Warnings& warnings,
     warnings.push_back(path + ": has " + std::to_string(image.header().volumes) +
                        " volumes; using the first as the structural volume");
   const Grid grid = gridFromHeader(image.header(), path, warnings);
-  return volumeFromImage(image, 0, grid);
+  if (storage == VolumeStorage::Float) return volumeFromImage(image, 0, grid);
+  Volume v;
+  v.grid = grid;
+  v.bricked = std::make_shared<const BrickedVolume>(makeBricked(image, 0));
+  return v;
+}
+
+float Volume::brickedAt(std::int64_t i, std::int64_t j, std::int64_t k) const {
+  return bricked->value(i, j, k);
+}
+
+void Volume::brickedRow(std::int64_t j, std::int64_t k, float* out) const {
+  bricked->row(j, k, out);
 }
 
 }  // namespace boldray

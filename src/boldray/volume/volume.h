@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -37,15 +38,44 @@ struct Grid {
   Vec3 centreWorld() const;
 };
 
-/// A 3D scalar volume in float (scaled values, NaN = no data), x fastest.
+struct BrickedVolume;
+
+/// A 3D scalar volume (scaled values, NaN = no data), held in one of two ways: float voxels,
+/// x fastest; or, for a loaded anatomy, only the bricks the fast renderer samples
+/// (`bricked`, int16 when exact), so that the largest volume is not held twice. Read it with
+/// `at` or `forEachVoxelValue`, which serve both; `voxels` is empty when `bricked` is set.
 struct Volume {
   Grid grid;
   std::vector<float> voxels;
+  std::shared_ptr<const BrickedVolume> bricked;
 
+  bool isBricked() const { return bricked != nullptr; }
+  /// Bricked only: the d[0] values of row (j, k) into `out`.
+  void brickedRow(std::int64_t j, std::int64_t k, float* out) const;
   float at(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    if (bricked) return brickedAt(i, j, k);
     return voxels[static_cast<std::size_t>(i + grid.dims[0] * (j + grid.dims[1] * k))];
   }
+
+ private:
+  float brickedAt(std::int64_t i, std::int64_t j, std::int64_t k) const;
 };
+
+/// Calls `f(value)` for every voxel of `volume`, x fastest, whichever way it is held.
+template <typename F>
+void forEachVoxelValue(const Volume& volume, F&& f) {
+  if (!volume.isBricked()) {
+    for (const float v : volume.voxels) f(v);
+    return;
+  }
+  const auto& d = volume.grid.dims;
+  std::vector<float> row(static_cast<std::size_t>(d[0]));
+  for (std::int64_t k = 0; k < d[2]; ++k)
+    for (std::int64_t j = 0; j < d[1]; ++j) {
+      volume.brickedRow(j, k, row.data());
+      for (const float v : row) f(v);
+    }
+}
 
 /// Trilinear interpolation at `posVoxel` (0-based voxel centres). Inside the voxel box
 /// [-0.5, n-0.5]³ the edge voxels extend to the box faces (clamp to edge); outside it returns
@@ -65,9 +95,16 @@ bool isColourImage(const io::NiftiHeader& header);
 std::array<Volume, 3> loadColourChannels(const std::string& path, const Grid& grid,
                                          const io::ReadOptions& options = {});
 
+/// How `loadStructuralVolume` holds the voxels.
+enum class VolumeStorage {
+  Float,    ///< float voxels, x fastest
+  Bricked,  ///< bricks only (Volume::bricked), made slab by slab from the file's voxels
+};
+
 /// Loads a 3D structural volume (the first volume of a 4D file, with a warning).
 /// `header`, when given, receives the file's header (for cal_min/cal_max and `info`).
 Volume loadStructuralVolume(const std::string& path, Warnings& warnings,
-                            const io::ReadOptions& options = {}, io::NiftiHeader* header = nullptr);
+                            const io::ReadOptions& options = {}, io::NiftiHeader* header = nullptr,
+                            VolumeStorage storage = VolumeStorage::Float);
 
 }  // namespace boldray

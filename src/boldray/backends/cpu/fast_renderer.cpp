@@ -70,9 +70,11 @@ bool sameGrid(const Grid& a, const Grid& b) {
 
 /// Identifies a volume's contents cheaply (address, size, dims and 64 strided voxels), so a grid
 /// built for one volume is not reused for another that happens to live at the same address.
+/// Bricks are immutable once shared: their address is enough.
 std::uint64_t volumeFingerprint(const Volume& v) {
   std::uint64_t h = 1469598103934665603ull;
   auto mix = [&](std::uint64_t x) { h = (h ^ x) * 1099511628211ull; };
+  mix(reinterpret_cast<std::uintptr_t>(v.bricked.get()));
   mix(reinterpret_cast<std::uintptr_t>(v.voxels.data()));
   mix(v.voxels.size());
   for (auto d : v.grid.dims) mix(static_cast<std::uint64_t>(d));
@@ -124,8 +126,12 @@ void projectActivity(const Scene& scene, const RenderParams& params, const Camer
 }  // namespace
 
 struct FastRenderer::Cache {
+  // Own copies of the anatomy, made once per anatomy: bricks of a float one, or a float one
+  // of a bricked one for the linear layout.
   BrickedVolume anatomyBricks;
   std::uint64_t anatomyBricksKey = 0;
+  Volume linearAnatomy;
+  std::shared_ptr<const BrickedVolume> linearAnatomyOf;
   LutKey anatomyKey, functionalKey, negativeKey;
   KernelLut anatomyLut, functionalLut;
   // Grids built here when the scene brings none.
@@ -193,18 +199,31 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
     }
     k.anatomy = kernelVolume(anat.volume);
     if (bricked_) {
-      // The render-ready copy, made once per anatomy.
-      const std::uint64_t fingerprint = volumeFingerprint(*anat.volume);
-      if (c.anatomyBricksKey != fingerprint) {
-        c.anatomyBricks = makeBricked(*anat.volume);
-        c.anatomyBricksKey = fingerprint;
+      // The volume's own bricks when it is held that way, else a copy made once per anatomy.
+      const BrickedVolume* bricks = anat.volume->bricked.get();
+      if (bricks) {
+        c.anatomyBricks = {};
+        c.anatomyBricksKey = 0;
+      } else {
+        const std::uint64_t fingerprint = volumeFingerprint(*anat.volume);
+        if (c.anatomyBricksKey != fingerprint) {
+          c.anatomyBricks = makeBricked(*anat.volume);
+          c.anatomyBricksKey = fingerprint;
+        }
+        bricks = &c.anatomyBricks;
       }
-      k.anatomy.voxels = c.anatomyBricks.values.data();
-      k.anatomy.compact = c.anatomyBricks.isCompact() ? c.anatomyBricks.compact.data() : nullptr;
-      k.anatomy.compactOffset = c.anatomyBricks.compactOffset;
+      k.anatomy.voxels = bricks->values.data();
+      k.anatomy.compact = bricks->isCompact() ? bricks->compact.data() : nullptr;
+      k.anatomy.compactOffset = bricks->compactOffset;
       k.anatomy.bricked = true;
-      k.anatomy.bricks[0] = static_cast<std::int32_t>(c.anatomyBricks.bricks[0]);
-      k.anatomy.bricks[1] = static_cast<std::int32_t>(c.anatomyBricks.bricks[1]);
+      k.anatomy.bricks[0] = static_cast<std::int32_t>(bricks->bricks[0]);
+      k.anatomy.bricks[1] = static_cast<std::int32_t>(bricks->bricks[1]);
+    } else if (anat.volume->isBricked()) {
+      if (c.linearAnatomyOf != anat.volume->bricked) {
+        c.linearAnatomy = linearCopy(*anat.volume->bricked, anat.volume->grid);
+        c.linearAnatomyOf = anat.volume->bricked;
+      }
+      k.anatomy.voxels = c.linearAnatomy.voxels.data();
     }
     k.windowMin = static_cast<float>(anat.window.min);
     k.windowMax = static_cast<float>(anat.window.max);
