@@ -1,5 +1,6 @@
 #include "boldray/volume/functional_series.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 namespace boldray {
@@ -37,15 +38,33 @@ const Volume& FunctionalSeries::volumeAt(std::int64_t t) {
                 std::to_string(timePoints_ - 1));
   if (convertedAtLoad_) return preloaded_[static_cast<std::size_t>(t)];
   if (cachedTime_ != t) {
-    cache_ = volumeFromImage(raw_, t, grid_);
+    convertInto(t, cache_);
     cachedTime_ = t;
   }
   return cache_;
 }
 
+void FunctionalSeries::convertInto(std::int64_t t, Volume& out) const {
+  // Into the same buffer each time, in parallel blocks: a switch of time point costs no
+  // allocation (with its page faults) and a fraction of a millisecond.
+  out.grid = grid_;
+  out.voxels.resize(static_cast<std::size_t>(grid_.voxelCount()));
+  const io::NiftiHeader& h = raw_.header();
+  const auto bytesPerVoxel = static_cast<std::size_t>(io::bytesPerVoxel(h.datatype));
+  const std::span<const std::uint8_t> bytes = raw_.volumeBytes(t);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.voxels.size(), 1 << 16),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      io::convertToFloat(
+                          h, bytes.subspan(r.begin() * bytesPerVoxel, r.size() * bytesPerVoxel),
+                          out.voxels.data() + r.begin());
+                    });
+}
+
 Volume FunctionalSeries::convertedVolume(std::int64_t t) const {
-  return convertedAtLoad_ ? preloaded_[static_cast<std::size_t>(t)]
-                          : volumeFromImage(raw_, t, grid_);
+  if (convertedAtLoad_) return preloaded_[static_cast<std::size_t>(t)];
+  Volume v;
+  convertInto(t, v);
+  return v;
 }
 
 float FunctionalSeries::valueAt(std::int64_t t, std::int64_t index) const {

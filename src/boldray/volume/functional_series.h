@@ -63,6 +63,9 @@ class FunctionalSeries {
   TimePointStorage storage_;
   std::int64_t timePoints_ = 0;
   double trSeconds_ = 0, toffsetSeconds_ = 0;
+  /// Converts time point `t` of the raw voxels into `out` (reusing its buffer).
+  void convertInto(std::int64_t t, Volume& out) const;
+
   std::vector<Volume> preloaded_;
   Volume cache_;
   std::int64_t cachedTime_ = -1;
