@@ -176,10 +176,10 @@ HWY_INLINE void addFromLut(const KernelLut& lut, VF position, MF on, VF& alpha, 
       hn::Min(hn::Max(hn::NearestInt(position), hn::Zero(di)), hn::Set(di, kLutEntries - 1)),
       hn::IfThenElseZero(hn::RebindMask(di, secondHalf), hn::Set(di, kLutEntries)));
   const hn::RebindToUnsigned<DF> du;
-  const auto* words0 = reinterpret_cast<const std::int32_t*>(lut.alphaRed.data());
-  const auto* words1 = reinterpret_cast<const std::int32_t*>(lut.greenBlue.data());
-  const VI alphaRed = hn::GatherIndex(di, words0, index);
-  const VI greenBlue = hn::GatherIndex(di, words1, index);
+  const auto* words = reinterpret_cast<const std::int32_t*>(lut.words.data());
+  const VI pair = hn::Add(index, index);
+  const VI alphaRed = hn::GatherIndex(di, words, pair);
+  const VI greenBlue = hn::GatherIndex(di, words + 1, pair);
   const VI low16 = hn::Set(di, 0xFFFF);
   auto part = [&](VI halves, bool high, int channel) {
     const VI q = high ? hn::BitCast(di, hn::ShiftRight<16>(hn::BitCast(du, halves)))

@@ -28,7 +28,9 @@ inline constexpr int kLutEntries = 4096;
 /// The activity's table has a second half for negative activity (± display), so both signs
 /// take one pair of gathers.
 struct KernelLut {
-  std::array<std::uint32_t, 2 * kLutEntries> alphaRed{}, greenBlue{};
+  /// Entry i: words 2i (alpha | red << 16) and 2i + 1 (green | blue << 16), side by side, so
+  /// that both gathers of a lookup read the same cache line.
+  std::array<std::uint32_t, 4 * kLutEntries> words{};
   float scale[4] = {0, 0, 0, 0};  ///< peak of alpha, red, green, blue, each divided by 65535
 };
 

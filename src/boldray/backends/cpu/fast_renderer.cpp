@@ -49,8 +49,8 @@ void buildLut(KernelLut& lut, const Colormap& colormap, const Colormap* negative
         std::lround(std::clamp(entries[i][ch] / peak[ch], 0.0, 1.0) * 65535));
   };
   for (std::size_t i = 0; i < entries.size(); ++i) {
-    lut.alphaRed[i] = quantize(i, 0) | quantize(i, 1) << 16;
-    lut.greenBlue[i] = quantize(i, 2) | quantize(i, 3) << 16;
+    lut.words[2 * i] = quantize(i, 0) | quantize(i, 1) << 16;
+    lut.words[2 * i + 1] = quantize(i, 2) | quantize(i, 3) << 16;
   }
   for (int ch = 0; ch < 4; ++ch) lut.scale[ch] = static_cast<float>(peak[ch] / 65535);
 }
