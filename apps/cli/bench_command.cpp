@@ -101,9 +101,9 @@ double peakResidentMb() {
 struct InitResult {
   Stats seconds;  ///< loading: files read, activity and empty-space cells made
   Stats peakMb;   ///< at the end of loading
-  /// Once the fast renderer has drawn a first combined frame at the bench's size: its own
-  /// render-ready copy of the anatomy, tables and frame added (the paper's figures include its
-  /// Metal textures).
+  /// Once the fast renderer has drawn a first combined frame at the bench's size: its tables,
+  /// frame and per-frame buffers added (the paper's figures include its Metal textures). It
+  /// samples the anatomy's bricks as loaded; only the linear layout makes a float copy.
   Stats readySeconds, readyPeakMb;
 };
 

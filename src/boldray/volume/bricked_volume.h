@@ -37,10 +37,6 @@ struct BrickedVolume {
   }
   /// The dims[0] values of voxel row (j, k), x fastest, into `out`.
   void row(std::int64_t j, std::int64_t k, float* out) const;
-  /// Bytes held.
-  std::int64_t heldBytes() const {
-    return static_cast<std::int64_t>(values.size() * sizeof(float) + compact.size() * 2);
-  }
 
   /// Index of voxel (i, j, k) (each clamped to the volume) inside `values`.
   std::int64_t index(std::int64_t i, std::int64_t j, std::int64_t k) const {
