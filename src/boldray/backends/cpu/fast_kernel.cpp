@@ -9,6 +9,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <string>
 
 #include "boldray/backends/cpu/fast_kernel.h"
@@ -23,14 +24,10 @@ using DI = hn::RebindToSigned<DF>;
 using VF = hn::Vec<DF>;
 using VI = hn::Vec<DI>;
 using MF = hn::Mask<DF>;
+using DD = hn::ScalableTag<double>;
+using VD = hn::Vec<DD>;
 
 constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
-
-/// A ray's sample positions in one volume's voxel space: p(k) = first + k·step.
-struct Line {
-  float first[3] = {0, 0, 0};
-  float step[3] = {0, 0, 0};
-};
 
 /// The camera's rays in one volume's voxel space. An affine map takes the ray through pixel
 /// (ndcX, ndcY), eye + t·(forward + ndcX·right + ndcY·up)/len, to origin + t·(its mapped
@@ -44,17 +41,6 @@ struct RaysInVolume {
         forwardVoxel(voxelFromWorld.transformVector(camera.forwardWorld)),
         rightVoxel(voxelFromWorld.transformVector(camera.rightWorld)),
         upVoxel(voxelFromWorld.transformVector(camera.upWorld)) {}
-
-  Vec3 direction(double ndcX, double ndcY, double inverseLength) const {
-    return (forwardVoxel + rightVoxel * ndcX + upVoxel * ndcY) * inverseLength;
-  }
-  /// The samples at tFirst + k·step along a ray of voxel-space direction `directionVoxel`.
-  Line line(Vec3 directionVoxel, double tFirstMm, double stepMm) const {
-    const Vec3 p = originVoxel + directionVoxel * tFirstMm;
-    const Vec3 d = directionVoxel * stepMm;
-    return {{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)},
-            {static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z)}};
-  }
 };
 
 /// The lines of a packet's rays in one volume, one ray per lane.
@@ -68,14 +54,12 @@ struct Lines {
   }
 };
 
-/// Per-lane scalars gathered while setting up a packet's rays, then loaded as vectors.
+/// A packet's lines as the ray setup writes them, then loaded as vectors: lane i's samples in
+/// one volume's voxel space are p(k) = first[·][i] + k·step[·][i].
 struct LaneLines {
   HWY_ALIGN float first[3][kMaxLanes] = {};
   HWY_ALIGN float step[3][kMaxLanes] = {};
 
-  void set(std::size_t lane, const Line& line) {
-    for (int a = 0; a < 3; ++a) first[a][lane] = line.first[a], step[a][lane] = line.step[a];
-  }
   Lines load() const {
     const DF df;
     Lines l;
@@ -262,6 +246,92 @@ HWY_INLINE VF pastCell(const KernelSkipGrid& skip, const Lines& box, const VI ce
   return hn::Max(hn::Add(k, hn::Set(df, 1.0f)), next);
 }
 
+/// Ray setup of a packet (as `CameraFrame::rayThroughPixel`, `setupRay` and `sampleCount` per
+/// lane, the same double-precision formulas) in double vectors: for the few samples of a
+/// functional frame, setting rays up one lane at a time cost as much as marching them.
+/// Writes each lane's world direction, sample count (0: no samples), first sample's distance
+/// and its lines in the box, anatomy and functional volumes.
+void setupRays(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, LaneLines& boxL,
+               LaneLines& anatL, LaneLines& funcL, float dir[3][kMaxLanes], float total[kMaxLanes],
+               double tFirst[kMaxLanes], double directionWorld[3][kMaxLanes]) {
+  const DD dd;
+  const hn::Rebind<float, DD> dh;
+  const std::size_t lanes = hn::Lanes(DF()), wide = hn::Lanes(dd);
+  const CameraFrame& camera = sc.camera;
+  const RaysInVolume inBox(sc.boxGrid->voxelFromWorld, camera);
+  const RaysInVolume inAnatomy(sc.anatomy.voxelFromWorld, camera);
+  const RaysInVolume inFunctional(sc.current.voxelFromWorld, camera);
+  HWY_ALIGN double pixelX[kMaxLanes], pixelY[kMaxLanes], inImage[kMaxLanes];
+  for (std::size_t lane = 0; lane < lanes; ++lane) {
+    const int x = x0 + static_cast<int>(lane) % w, y = y0 + static_cast<int>(lane) / w;
+    pixelX[lane] = x + 0.5, pixelY[lane] = y + 0.5;  // through the pixel's centre
+    inImage[lane] = x < x1 && y < y1 ? 1.0 : 0.0;
+  }
+  const VD one = hn::Set(dd, 1.0), zero = hn::Zero(dd);
+  const VD step = hn::Set(dd, sc.stepMm), halfStep = hn::Set(dd, 0.5 * sc.stepMm);
+  // d = (forward + right·ndcX + up·ndcY)·inverseLength, per axis, for one space's axes.
+  const auto directionIn = [&](const RaysInVolume& rays, int a, VD ndcX, VD ndcY, VD invLength) {
+    return hn::Mul(hn::MulAdd(hn::Set(dd, rays.upVoxel[a]), ndcY,
+                              hn::MulAdd(hn::Set(dd, rays.rightVoxel[a]), ndcX,
+                                         hn::Set(dd, rays.forwardVoxel[a]))),
+                   invLength);
+  };
+  const auto storeLine = [&](const RaysInVolume& rays, LaneLines& out, std::size_t base, VD ndcX,
+                             VD ndcY, VD invLength, VD t) {
+    for (int a = 0; a < 3; ++a) {
+      const VD d = directionIn(rays, a, ndcX, ndcY, invLength);
+      hn::StoreU(hn::DemoteTo(dh, hn::MulAdd(d, t, hn::Set(dd, rays.originVoxel[a]))), dh,
+                 out.first[a] + base);
+      hn::StoreU(hn::DemoteTo(dh, hn::Mul(d, step)), dh, out.step[a] + base);
+    }
+  };
+  for (std::size_t base = 0; base < lanes; base += wide) {
+    const VD ndcX = hn::MulSub(hn::LoadU(dd, pixelX + base),
+                               hn::Set(dd, 2.0 / camera.width * camera.tanHalfFovY * camera.aspect),
+                               hn::Set(dd, camera.tanHalfFovY * camera.aspect));
+    const VD ndcY = hn::NegMulAdd(hn::LoadU(dd, pixelY + base),
+                                  hn::Set(dd, 2.0 / camera.height * camera.tanHalfFovY),
+                                  hn::Set(dd, camera.tanHalfFovY));
+    const VD invLength =
+        hn::Div(one, hn::Sqrt(hn::MulAdd(ndcX, ndcX, hn::MulAdd(ndcY, ndcY, one))));
+    const Vec3 worldAxes[3] = {camera.forwardWorld, camera.rightWorld, camera.upWorld};
+    for (int a = 0; a < 3; ++a) {
+      const VD d = hn::Mul(
+          hn::MulAdd(hn::Set(dd, worldAxes[2][a]), ndcY,
+                     hn::MulAdd(hn::Set(dd, worldAxes[1][a]), ndcX, hn::Set(dd, worldAxes[0][a]))),
+          invLength);
+      hn::StoreU(d, dd, directionWorld[a] + base);
+      hn::StoreU(hn::DemoteTo(dh, d), dh, dir[a] + base);
+    }
+    // The box, slab by slab in its voxel space (as segmentInBox; an axis the ray does not move
+    // along either excludes the ray or leaves t alone).
+    VD t0 = zero, t1 = hn::Set(dd, std::numeric_limits<double>::infinity());
+    auto hit = hn::Gt(hn::LoadU(dd, inImage + base), zero);
+    for (int a = 0; a < 3; ++a) {
+      const VD d = directionIn(inBox, a, ndcX, ndcY, invLength);
+      const double o = inBox.originVoxel[a];
+      const double lo = -0.5, hi = static_cast<double>(sc.boxGrid->dims[a]) - 0.5;
+      const auto still = hn::Eq(d, zero);
+      if (o < lo || o > hi) hit = hn::AndNot(still, hit);
+      const VD ta = hn::Div(hn::Set(dd, lo - o), d), tb = hn::Div(hn::Set(dd, hi - o), d);
+      t0 = hn::IfThenElse(still, t0, hn::Max(t0, hn::Min(ta, tb)));
+      t1 = hn::IfThenElse(still, t1, hn::Min(t1, hn::Max(ta, tb)));
+    }
+    hit = hn::And(hit, hn::Gt(t1, t0));
+    // Samples k = 0, 1, … with tEnter + (k + ½)·step < tExit; k stays an exact integer as a
+    // float up to 2^24 samples.
+    const VD samples =
+        hn::Min(hn::Max(hn::Ceil(hn::Sub(hn::Div(hn::Sub(t1, t0), step), hn::Set(dd, 0.5))), zero),
+                hn::Set(dd, double(1 << 24)));
+    hn::StoreU(hn::DemoteTo(dh, hn::IfThenElseZero(hit, samples)), dh, total + base);
+    const VD first = hn::Add(t0, halfStep);
+    hn::StoreU(first, dd, tFirst + base);
+    storeLine(inBox, boxL, base, ndcX, ndcY, invLength, first);
+    if (sc.anatomyOn) storeLine(inAnatomy, anatL, base, ndcX, ndcY, invLength, first);
+    if (sc.functionalOn) storeLine(inFunctional, funcL, base, ndcX, ndcY, invLength, first);
+  }
+}
+
 /// Casts a packet of rays, one per lane: pixels x0 + (lane mod w), y0 + (lane div w), those
 /// outside [x1, y1) left alone. Each lane marches, skips and terminates on its own; sampling,
 /// classification and compositing are vectorized across the rays. Returns samples evaluated.
@@ -271,53 +341,26 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
   const DI di;
   const std::size_t lanes = hn::Lanes(df);
 
-  // Ray setup, per lane in double precision (as the reference).
+  // Ray setup in double precision (as the reference), the lanes side by side.
   LaneLines boxL, anatL, funcL;
   HWY_ALIGN float dir[3][kMaxLanes] = {}, total[kMaxLanes] = {};
   HWY_ALIGN float clipFirst[kMaxLanes] = {}, clipLast[kMaxLanes] = {};
   HWY_ALIGN std::int32_t clipKeepInside[kMaxLanes] = {};
   const bool clipped = sc.clip && !sc.clip->clipPlanes.empty();
-  const CameraFrame& camera = sc.camera;
-  const RaysInVolume inBox(sc.boxGrid->voxelFromWorld, camera);
-  const RaysInVolume inAnatomy(sc.anatomy.voxelFromWorld, camera);
-  const RaysInVolume inFunctional(sc.current.voxelFromWorld, camera);
-  const double ndcScaleX = 2.0 / camera.width * camera.tanHalfFovY * camera.aspect;
-  const double ndcScaleY = 2.0 / camera.height * camera.tanHalfFovY;
-  for (std::size_t lane = 0; lane < lanes; ++lane) {
-    const int x = x0 + static_cast<int>(lane) % w, y = y0 + static_cast<int>(lane) / w;
-    if (x >= x1 || y >= y1) continue;
-    // As CameraFrame::rayThroughPixel, through the pixel's centre.
-    const double ndcX = (x + 0.5) * ndcScaleX - camera.tanHalfFovY * camera.aspect;
-    const double ndcY = camera.tanHalfFovY - (y + 0.5) * ndcScaleY;
-    const double inverseLength = 1.0 / std::sqrt(1.0 + ndcX * ndcX + ndcY * ndcY);
-    const Vec3 directionWorld =
-        (camera.forwardWorld + camera.rightWorld * ndcX + camera.upWorld * ndcY) * inverseLength;
-    dir[0][lane] = static_cast<float>(directionWorld.x);
-    dir[1][lane] = static_cast<float>(directionWorld.y);
-    dir[2][lane] = static_cast<float>(directionWorld.z);
-    const Vec3 boxDirection = inBox.direction(ndcX, ndcY, inverseLength);
-    const RaySegment seg = segmentInBox(inBox.originVoxel, boxDirection, *sc.boxGrid);
-    const std::int64_t samples = sampleCount(seg, sc.stepMm);
-    if (samples <= 0) continue;
-    // k stays an exact integer as a float up to 2^24 samples.
-    total[lane] = static_cast<float>(std::min<std::int64_t>(samples, std::int64_t{1} << 24));
-    const double tFirst = seg.tEnterMm + 0.5 * sc.stepMm;
-    boxL.set(lane, inBox.line(boxDirection, tFirst, sc.stepMm));
-    if (sc.anatomyOn)
-      anatL.set(lane,
-                inAnatomy.line(inAnatomy.direction(ndcX, ndcY, inverseLength), tFirst, sc.stepMm));
-    if (sc.functionalOn)
-      funcL.set(lane, inFunctional.line(inFunctional.direction(ndcX, ndcY, inverseLength), tFirst,
-                                        sc.stepMm));
-    if (clipped) {
+  HWY_ALIGN double tFirst[kMaxLanes], directionWorld[3][kMaxLanes];
+  setupRays(sc, x0, y0, w, x1, y1, boxL, anatL, funcL, dir, total, tFirst, directionWorld);
+  if (clipped)
+    for (std::size_t lane = 0; lane < lanes; ++lane) {
+      if (!(total[lane] > 0)) continue;
+      const Vec3 d{directionWorld[0][lane], directionWorld[1][lane], directionWorld[2][lane]};
+      const auto samples = static_cast<std::int64_t>(total[lane]);
       const SampleWindow clip =
-          clipSamples(*sc.clip, Ray{camera.eyeWorld, directionWorld}, tFirst, sc.stepMm);
+          clipSamples(*sc.clip, Ray{sc.camera.eyeWorld, d}, tFirst[lane], sc.stepMm);
       // As floats the window's ends must stay exact integers: clamp them to the ray's samples.
       clipFirst[lane] = static_cast<float>(std::clamp<std::int64_t>(clip.first, -1, samples));
       clipLast[lane] = static_cast<float>(std::clamp<std::int64_t>(clip.last, -1, samples));
       clipKeepInside[lane] = clip.keepInside ? -1 : 0;
     }
-  }
   const Lines box = boxL.load(), anat = anatL.load(), func = funcL.load();
   const VF end = hn::Load(df, total);
   VF direction[3];
