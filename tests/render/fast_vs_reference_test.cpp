@@ -33,6 +33,14 @@ Pair loadPair(const std::string& anatPath, const std::string& funcPath) {
   return p;
 }
 
+/// Points the activity layer at time point `time` of the pair, with the data's default scale.
+void showActivity(FunctionalLayer& f, Pair& p, std::int64_t time) {
+  f.current = &p.run->volumeAt(time);
+  f.baseline = &p.baseline;
+  f.threshold = p.activity.threshold;
+  f.maxMagnitude = p.activity.maxMagnitude;
+}
+
 /// The limits: max |Δ| ≤ 2/255 per channel, mean |Δ| ≤ 0.25/255, on a picture.
 void expectSamePicture(Renderer& reference, Renderer& fast, const Scene& s, const OrbitCamera& cam,
                        const RenderParams& p, const std::string& where, int width = 96,
@@ -167,10 +175,7 @@ TEST(FastVsReference, FloatAnatomyLinearLayoutAndPartialPackets) {
   t.scene.anatomy.volume = &p.anatomy;
   t.scene.anatomy.window = defaultWindow(p.anatomy, 0, 0);
   t.scene.anatomy.opacityScale = 0.08;
-  t.scene.functional.current = &p.run->volumeAt(35);
-  t.scene.functional.baseline = &p.baseline;
-  t.scene.functional.threshold = p.activity.threshold;
-  t.scene.functional.maxMagnitude = p.activity.maxMagnitude;
+  showActivity(t.scene.functional, p, 35);
   t.scene.functional.opacityScale = 0.6;
   cpu::ReferenceRenderer reference;
   for (bool bricked : {true, false}) {
@@ -205,10 +210,7 @@ TEST(FastVsReference, AnatomyHeldAsBricksDrawsTheSamePicture) {
   t.scene.anatomy.window = defaultWindow(p.anatomy, 0, 0);
   EXPECT_EQ(defaultWindow(held, 0, 0).min, t.scene.anatomy.window.min);
   EXPECT_EQ(defaultWindow(held, 0, 0).max, t.scene.anatomy.window.max);
-  t.scene.functional.current = &p.run->volumeAt(35);
-  t.scene.functional.baseline = &p.baseline;
-  t.scene.functional.threshold = p.activity.threshold;
-  t.scene.functional.maxMagnitude = p.activity.maxMagnitude;
+  showActivity(t.scene.functional, p, 35);
   cpu::ReferenceRenderer reference;
   cpu::FastRenderer bricked, linear;
   linear.setBrickedLayout(false);
@@ -237,10 +239,7 @@ TEST(FastVsReference, SkippingChangesNothing) {
   t.link();
   t.scene.anatomy.volume = &p.anatomy;
   t.scene.anatomy.window = defaultWindow(p.anatomy, 0, 0);
-  t.scene.functional.current = &p.run->volumeAt(35);
-  t.scene.functional.baseline = &p.baseline;
-  t.scene.functional.threshold = p.activity.threshold;
-  t.scene.functional.maxMagnitude = p.activity.maxMagnitude;
+  showActivity(t.scene.functional, p, 35);
   cpu::FastRenderer skipping, plain;
   plain.setEmptySpaceSkipping(false);
   for (RenderMode mode : {RenderMode::Structural, RenderMode::Functional, RenderMode::Combined}) {
