@@ -41,6 +41,20 @@ void showActivity(FunctionalLayer& f, Pair& p, std::int64_t time) {
   f.maxMagnitude = p.activity.maxMagnitude;
 }
 
+/// A camera framing `grid`, turned to `azimuthDeg` and `elevationDeg`.
+OrbitCamera turnedCamera(const Grid& grid, double azimuthDeg, double elevationDeg = 0) {
+  OrbitCamera cam = OrbitCamera::fitting(grid, 1.0);
+  cam.azimuthDeg = azimuthDeg;
+  cam.elevationDeg = elevationDeg;
+  return cam;
+}
+
+RenderParams paramsFor(RenderMode mode) {
+  RenderParams params;
+  params.mode = mode;
+  return params;
+}
+
 /// The limits: max |Δ| ≤ 2/255 per channel, mean |Δ| ≤ 0.25/255, on a picture.
 void expectSamePicture(Renderer& reference, Renderer& fast, const Scene& s, const OrbitCamera& cam,
                        const RenderParams& p, const std::string& where, int width = 96,
@@ -182,11 +196,8 @@ TEST(FastVsReference, FloatAnatomyLinearLayoutAndPartialPackets) {
     cpu::FastRenderer fast;
     fast.setBrickedLayout(bricked);
     for (RenderMode mode : {RenderMode::Structural, RenderMode::Combined}) {
-      RenderParams params;
-      params.mode = mode;
-      OrbitCamera cam = OrbitCamera::fitting(p.anatomy.grid, 1.0);
-      cam.azimuthDeg = 40;
-      cam.elevationDeg = 15;
+      const RenderParams params = paramsFor(mode);
+      const OrbitCamera cam = turnedCamera(p.anatomy.grid, 40, 15);
       expectSamePicture(reference, fast, t.scene, cam, params,
                         std::string(renderModeName(mode)) + (bricked ? " bricked" : " linear"), 97,
                         61);
@@ -215,10 +226,8 @@ TEST(FastVsReference, AnatomyHeldAsBricksDrawsTheSamePicture) {
   cpu::FastRenderer bricked, linear;
   linear.setBrickedLayout(false);
   for (RenderMode mode : {RenderMode::Structural, RenderMode::Combined}) {
-    RenderParams params;
-    params.mode = mode;
-    OrbitCamera cam = OrbitCamera::fitting(p.anatomy.grid, 1.0);
-    cam.azimuthDeg = 130;
+    const RenderParams params = paramsFor(mode);
+    const OrbitCamera cam = turnedCamera(p.anatomy.grid, 130);
     for (Renderer* r : std::initializer_list<Renderer*>{&reference, &bricked, &linear}) {
       Frame a(64, 64), b(64, 64);
       t.scene.anatomy.volume = &p.anatomy;
@@ -243,10 +252,8 @@ TEST(FastVsReference, SkippingChangesNothing) {
   cpu::FastRenderer skipping, plain;
   plain.setEmptySpaceSkipping(false);
   for (RenderMode mode : {RenderMode::Structural, RenderMode::Functional, RenderMode::Combined}) {
-    RenderParams params;
-    params.mode = mode;
-    OrbitCamera cam = OrbitCamera::fitting(p.anatomy.grid, 1.0);
-    cam.azimuthDeg = 200;
+    const RenderParams params = paramsFor(mode);
+    const OrbitCamera cam = turnedCamera(p.anatomy.grid, 200);
     Frame a(128, 128), b(128, 128);
     skipping.render(t.scene, cam, params, a);
     plain.render(t.scene, cam, params, b);
