@@ -3,7 +3,7 @@ include(GoogleTest)
 
 add_library(boldray_test_support STATIC support/test_support.cpp support/nibabel_compare.cpp)
 target_include_directories(boldray_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(boldray_test_support PUBLIC boldray::cpu GTest::gtest nlohmann_json::nlohmann_json
+target_link_libraries(boldray_test_support PUBLIC boldray::engine GTest::gtest nlohmann_json::nlohmann_json
                                                   PRIVATE boldray::warnings)
 target_compile_definitions(boldray_test_support PUBLIC
   BOLDRAY_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"

@@ -15,14 +15,23 @@
 #include <thread>
 
 #include "boldray/backends/cpu/fast_renderer.h"
+#include "boldray/engine/backends.h"
+#include "boldray/engine/study.h"
+#include "boldray/engine/synth.h"
+#include "boldray/engine/view.h"
 #include "boldray/io/file_bytes.h"
 #include "boldray/util/progress.h"
 #include "commands.h"
-#include "scene_setup.h"
-#include "synth.h"
 
 namespace boldray::cli {
 namespace {
+
+using engine::AppearanceOptions;
+using engine::LoadOptions;
+using engine::SceneResources;
+using engine::Study;
+using engine::View;
+using engine::ViewOptions;
 
 /// The paper's activation display: one red map over |activity| (the bench reproduces its
 /// tables, so it renders what the paper rendered).
@@ -85,6 +94,13 @@ Stats stats(std::vector<double> v) {
   return {v[v.size() / 2], v.front(), v.back()};
 }
 
+/// The bench's view: its image size, the render defaults otherwise.
+ViewOptions benchView(const BenchOptions& o) {
+  ViewOptions v;
+  std::tie(v.width, v.height) = engine::parseSize(o.size);
+  return v;
+}
+
 double seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
@@ -118,6 +134,7 @@ InitResult measureInit(const LoadOptions& load, const BenchOptions& o) {
     if (pid == 0) {
       close(fds[0]);
       double out[4] = {-1, -1, -1, -1};
+      std::string error;
       try {
         // The child starts with the parent's resident pages, freed ones included (earlier
         // conditions' memory kept by malloc's per-thread arenas): give those back and reset the
@@ -125,33 +142,42 @@ InitResult measureInit(const LoadOptions& load, const BenchOptions& o) {
         malloc_trim(0);
         std::ofstream("/proc/self/clear_refs") << "5";
         const auto start = Clock::now();
-        LoadedData data = loadData(load);
+        const auto study = Study::load(load);
         out[0] = seconds(start, Clock::now());
         out[1] = peakResidentMb();
         AppearanceOptions appearance = paperAppearance();
         appearance.anatomyOpacity = o.anatomyOpacity;
-        const auto scene = makeScene(data, appearance, 0);
+        const auto scene = study->makeScene(appearance, 0);
         cpu::FastRenderer renderer;
         renderer.setBrickedLayout(o.layout == "bricked");
-        ViewOptions viewOptions;
-        viewOptions.size = o.size;
-        const View view = makeView(viewOptions, data.anatomy.grid, RenderMode::Combined);
+        const View view =
+            engine::makeView(benchView(o), *study, scene->scene, RenderMode::Combined);
         Frame frame(view.width, view.height);
-        renderer.render(scene->scene, view.camera, view.params, frame);
+        renderer.renderScene(scene->scene, view.camera, view.params, frame);
         out[2] = seconds(start, Clock::now());
         out[3] = peakResidentMb();
-      } catch (...) {
+      } catch (const std::exception& e) {
+        error = e.what();
       }
+      // The figures, then the child's error (if any) as text.
       if (write(fds[1], out, sizeof out) != sizeof out) _exit(1);
+      if (!error.empty() && write(fds[1], error.data(), error.size()) < 0) _exit(1);
       _exit(0);
     }
     close(fds[1]);
     double in[4] = {-1, -1, -1, -1};
     const bool got = read(fds[0], in, sizeof in) == sizeof in;
+    std::string childError;
+    char buffer[512];
+    for (ssize_t n; (n = read(fds[0], buffer, sizeof buffer)) > 0;)
+      childError.append(buffer, static_cast<std::size_t>(n));
     close(fds[0]);
     int status = 0;
     waitpid(pid, &status, 0);
-    if (!got || in[2] < 0) throw Error("bench: loading " + load.funcPath + " failed in the child");
+    if (!got || in[2] < 0)
+      throw Error(
+          "bench: loading " + load.funcPath + " failed in the child: " +
+          (childError.empty() ? "it exited with status " + std::to_string(status) : childError));
     times.push_back(in[0]);
     memory.push_back(in[1]);
     readyTimes.push_back(in[2]);
@@ -178,25 +204,24 @@ struct FrameResult {
   double switchMs = 0;  // median time to switch the time point (all-time-points conditions)
 };
 
-FrameResult measureFrames(LoadedData& data, SceneResources& scene, RenderMode mode, bool playback,
+FrameResult measureFrames(Study& study, SceneResources& scene, RenderMode mode, bool playback,
                           double step, bool rotating, const BenchOptions& o, Progress& progress,
                           std::int64_t& progressDone, std::int64_t cycle = 0,
                           bool activityPerSample = false) {
   cpu::FastRenderer renderer;
   renderer.setBrickedLayout(o.layout == "bricked");
   renderer.setActivityPerSample(activityPerSample);
-  ViewOptions viewOptions;
-  viewOptions.size = o.size;
+  ViewOptions viewOptions = benchView(o);
   viewOptions.zoom = 1.5;
   viewOptions.elevationDeg = 20;
-  viewOptions.params.stepVoxels = step;
-  View view = makeView(viewOptions, data.anatomy.grid, mode);
+  viewOptions.stepVoxels = step;
+  View view = engine::makeView(viewOptions, study, scene.scene, mode);
   Frame frame(view.width, view.height);
-  const std::int64_t n = cycle > 0 ? cycle : data.functional->timePoints();
+  const std::int64_t n = cycle > 0 ? cycle : study.timePoints();
   const std::int64_t still =
-      cycle > 0 ? 0 : mostActiveTimePoint(data, scene.scene.functional.threshold);
-  setTimePoint(scene, data, still);
-  renderer.render(scene.scene, view.camera, view.params, frame);  // warm-up: caches, pages
+      cycle > 0 ? 0 : study.mostActiveTimePoint(scene.scene.functional.threshold);
+  study.setTimePoint(scene, static_cast<double>(still));
+  renderer.renderScene(scene.scene, view.camera, view.params, frame);  // warm-up: caches, pages
   std::vector<double> fps, samples, switches;
   for (int r = 0; r < o.runs; ++r) {
     std::int64_t t = still;
@@ -205,11 +230,12 @@ FrameResult measureFrames(LoadedData& data, SceneResources& scene, RenderMode mo
       if (playback) {
         t = (t + 1) % n;
         const auto s0 = Clock::now();
-        setTimePoint(scene, data, t);
+        study.setTimePoint(scene, static_cast<double>(t));
+        renderer.setScene(scene.scene, SceneChange::TimePoint);
         switches.push_back(1e3 * seconds(s0, Clock::now()));
       }
       if (rotating) view.camera.azimuthDeg = 36.0 * seconds(start, Clock::now());  // 1 turn / 10 s
-      renderer.render(scene.scene, view.camera, view.params, frame);
+      renderer.render(view.camera, view.params, frame);
       samples.push_back(static_cast<double>(renderer.lastFrameSamples()));
       progress.update(++progressDone);
     }
@@ -255,16 +281,17 @@ void runScaling(const BenchOptions& o) {
   load.funcPath = dir + "/func.nii.gz";
   if (!io::fileExists(load.anatPath) || !io::fileExists(load.funcPath)) {
     Warnings w;
-    synthesizeDataset(1, dir, 1, kRealAnatomyPath, w);
+    engine::synthesizeDataset(1, dir, 1, engine::kRealAnatomyPath, w);
   }
-  LoadedData data = loadData(load);
+  const auto study = Study::load(load);
   AppearanceOptions appearance = paperAppearance();
   appearance.anatomyOpacity = o.anatomyOpacity;
-  auto scene = makeScene(data, appearance, 0);
-  Progress progress("bench scaling", 3 * 2 + 4 + 4);
-  std::int64_t done = 0;
+  auto scene = study->makeScene(appearance, 0);
   BenchOptions q = o;
   q.runs = std::max(1, o.runs);
+  // Every frame of every condition counts once: 3 image sizes × 2, 4 anatomy sizes, 4 cycles.
+  Progress progress("bench scaling", std::int64_t{3 * 2 + 4 + 4} * q.runs * q.frames);
+  std::int64_t done = 0;
   nlohmann::json report;
   std::string table =
       "\n### Scaling (dataset 1, preload, step 1)\n\n| what | fps | samples/frame | samples/s "
@@ -280,25 +307,26 @@ void runScaling(const BenchOptions& o) {
   for (const char* size : {"256x256", "512x512", "1024x1024"}) {
     q.size = size;
     line(std::string("image ") + size + ", structural",
-         measureFrames(data, *scene, RenderMode::Structural, false, 1, false, q, progress, ++done));
+         measureFrames(*study, *scene, RenderMode::Structural, false, 1, false, q, progress, done));
     line(std::string("image ") + size + ", combined all",
-         measureFrames(data, *scene, RenderMode::Combined, true, 1, false, q, progress, ++done));
+         measureFrames(*study, *scene, RenderMode::Combined, true, 1, false, q, progress, done));
   }
   q.size = o.size;
+  engine::StudyData& data = study->mutableData();
   const Volume original = data.anatomy;
   for (std::int64_t n : {128, 256, 384, 512}) {
     data.anatomy = resampledCube(original, n);
     data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
-    auto cube = makeScene(data, appearance, 0);
+    auto cube = study->makeScene(appearance, 0);
     line("anatomy " + std::to_string(n) + "^3, structural " + o.size,
-         measureFrames(data, *cube, RenderMode::Structural, false, 1, false, q, progress, ++done));
+         measureFrames(*study, *cube, RenderMode::Structural, false, 1, false, q, progress, done));
   }
   data.anatomy = original;
   data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
-  scene = makeScene(data, appearance, 0);
+  scene = study->makeScene(appearance, 0);
   for (std::int64_t cycle : {2, 16, 64, 126})
     line("playback over " + std::to_string(cycle) + " time points, combined " + o.size,
-         measureFrames(data, *scene, RenderMode::Combined, true, 1, false, q, progress, ++done,
+         measureFrames(*study, *scene, RenderMode::Combined, true, 1, false, q, progress, done,
                        cycle));
   progress.finish();
   if (o.json)
@@ -309,7 +337,7 @@ void runScaling(const BenchOptions& o) {
 
 void runBench(const BenchOptions& o) {
   if (o.scaling) return runScaling(o);
-  const auto [width, height] = parseSize(o.size);
+  const auto [width, height] = engine::parseSize(o.size);
   nlohmann::json report;
   report["size"] = o.size;
   report["layout"] = o.layout;
@@ -356,7 +384,7 @@ void runBench(const BenchOptions& o) {
       Warnings w;
       const std::string dir = o.dataDir + "/dataset" + std::to_string(dataset);
       std::fprintf(stderr, "bench: making dataset %d in %s\n", dataset, dir.c_str());
-      synthesizeDataset(dataset, dir, 1, kRealAnatomyPath, w);
+      engine::synthesizeDataset(dataset, dir, 1, engine::kRealAnatomyPath, w);
     }
   }
   for (int dataset : o.datasets) {
@@ -409,11 +437,11 @@ void runBench(const BenchOptions& o) {
           pass == 0 ? TimePointStorage::OnDemand : TimePointStorage::Preload;
       LoadOptions opts = storage == TimePointStorage::Preload ? all : single;
       opts.differenceVolumes = pass == 2;
-      LoadedData data = loadData(opts);
+      const auto study = Study::load(opts);
       AppearanceOptions appearance = paperAppearance();
       appearance.anatomyOpacity = o.anatomyOpacity;
       appearance.window = o.window;
-      auto scene = makeScene(data, appearance, 0);
+      auto scene = study->makeScene(appearance, 0);
       struct Variant {
         double step;
         bool rotating;
@@ -438,8 +466,8 @@ void runBench(const BenchOptions& o) {
         for (int c = 0; c < (o.structuralOnly ? 1 : 5); ++c) {
           if (v.activityPerSample && kModes[c] == RenderMode::Structural) continue;  // no activity
           const FrameResult r =
-              measureFrames(data, *scene, kModes[c], kPlayback[c], v.step, v.rotating, o, progress,
-                            done, 0, v.activityPerSample);
+              measureFrames(*study, *scene, kModes[c], kPlayback[c], v.step, v.rotating, o,
+                            progress, done, 0, v.activityPerSample);
           v.out[c] = r.fps.median;
           conditionsJson.push_back(
               {{"column", kColumns[c]},

@@ -6,14 +6,17 @@
 #include <filesystem>
 
 #include "boldray/backends/cpu/fast_renderer.h"
+#include "boldray/engine/study.h"
+#include "boldray/engine/synth.h"
+#include "boldray/engine/view.h"
 #include "boldray/io/file_bytes.h"
 #include "boldray/util/progress.h"
 #include "commands.h"
-#include "scene_setup.h"
-#include "synth.h"
 
 namespace boldray::cli {
 namespace {
+
+using namespace engine;
 
 struct DemoOptions {
   std::string out = "out";
@@ -46,24 +49,26 @@ void runDemo(const DemoOptions& o) {
     synthesizeDataset(o.dataset, dataDir, 1, kRealAnatomyPath, warnings);
     printWarnings(warnings);
   }
-  LoadedData data = loadData(load);
-  printWarnings(data.warnings);
-  auto resources = makeScene(data, {}, 0);
-  const std::int64_t active = mostActiveTimePoint(data, resources->scene.functional.threshold);
-  setTimePoint(*resources, data, active);
+  const auto study = Study::load(load);
+  printWarnings(study->warnings());
+  auto resources = study->makeScene({}, 0);
+  const std::int64_t active =
+      study->mostActiveTimePoint(resources->scene.functional.threshold, resources->clustered.get());
+  study->setTimePoint(*resources, static_cast<double>(active));
   cpu::FastRenderer renderer;
+  renderer.setScene(resources->scene, SceneChange::All);
 
   ViewOptions still;
-  still.size = o.size;
+  std::tie(still.width, still.height) = parseSize(o.size);
   still.azimuthDeg = 135;  // from the right, behind: motor and visual activation both in view
   still.elevationDeg = 25;
   still.zoom = 1.5;  // the box fits at zoom 1; the brain inside it is smaller
   const std::string imagesDir = o.out + "/images";
   fs::create_directories(imagesDir);
   for (RenderMode mode : {RenderMode::Structural, RenderMode::Functional, RenderMode::Combined}) {
-    const View view = makeView(still, data.anatomy.grid, mode);
+    const View view = makeView(still, *study, resources->scene, mode);
     Frame frame(view.width, view.height);
-    renderer.render(resources->scene, view.camera, view.params, frame);
+    renderer.render(view.camera, view.params, frame);
     io::writePng(imagesDir + "/" + std::string(renderModeName(mode)) + ".png", toRgb8(frame));
   }
 
@@ -75,9 +80,9 @@ void runDemo(const DemoOptions& o) {
     for (int i = 0; i < o.turntableFrames; ++i) {
       ViewOptions v = still;
       v.azimuthDeg = 360.0 * i / o.turntableFrames;
-      const View view = makeView(v, data.anatomy.grid, RenderMode::Combined);
+      const View view = makeView(v, *study, resources->scene, RenderMode::Combined);
       Frame frame(view.width, view.height);
-      renderer.render(resources->scene, view.camera, view.params, frame);
+      renderer.render(view.camera, view.params, frame);
       io::writePng(frameName(turnDir, "frame", i), toRgb8(frame));
       progress.update(i + 1);
     }
@@ -86,22 +91,23 @@ void runDemo(const DemoOptions& o) {
   // The whole run, combined mode, fixed view.
   const std::string seriesDir = o.out + "/timeseries";
   fs::create_directories(seriesDir);
-  const std::int64_t n = data.functional->timePoints();
+  const std::int64_t n = study->timePoints();
   {
     Progress progress("time series", n);
     ViewOptions v = still;
-    v.size = o.seriesSize;
-    const View view = makeView(v, data.anatomy.grid, RenderMode::Combined);
+    std::tie(v.width, v.height) = parseSize(o.seriesSize);
+    const View view = makeView(v, *study, resources->scene, RenderMode::Combined);
     Frame frame(view.width, view.height);
     for (std::int64_t t = 0; t < n; ++t) {
-      setTimePoint(*resources, data, t);
-      renderer.render(resources->scene, view.camera, view.params, frame);
+      study->setTimePoint(*resources, static_cast<double>(t));
+      renderer.setScene(resources->scene, SceneChange::TimePoint);
+      renderer.render(view.camera, view.params, frame);
       io::writePng(frameName(seriesDir, "t", t), toRgb8(frame));
       progress.update(t + 1);
     }
   }
   std::printf("boldray demo: dataset %d, %lld time points (TR %.2f s), threshold %.4g\n", o.dataset,
-              static_cast<long long>(n), data.functional->repetitionTimeSeconds(),
+              static_cast<long long>(n), study->repetitionTimeSeconds(),
               resources->scene.functional.threshold);
   std::printf("  modes (time point %lld): %s/{structural,functional,combined}.png\n",
               static_cast<long long>(active), imagesDir.c_str());

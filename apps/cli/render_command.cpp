@@ -3,18 +3,23 @@
 #include <chrono>
 #include <cstdio>
 
+#include "boldray/engine/backends.h"
+#include "boldray/engine/movie.h"
+#include "boldray/engine/study.h"
+#include "boldray/engine/view.h"
 #include "boldray/util/progress.h"
+#include "cli_options.h"
 #include "commands.h"
-#include "movie.h"
-#include "scene_setup.h"
 
 namespace boldray::cli {
 namespace {
 
+using namespace engine;
+
 struct RenderCommandOptions {
   LoadOptions load;
   AppearanceOptions appearance;
-  ViewOptions view;
+  CliViewOptions view;
   std::optional<RenderMode> mode;
   std::optional<double> time;
   std::string output;
@@ -26,23 +31,25 @@ struct RenderCommandOptions {
 
 /// The movie: a turntable around the view, or the run (with interpolated frames between time
 /// points when asked).
-void renderMovie(const RenderCommandOptions& o, LoadedData& data, SceneResources& resources,
-                 RenderMode mode, Renderer& renderer) {
+void renderMovie(const RenderCommandOptions& o, Study& study, SceneResources& resources,
+                 const View& view, Renderer& renderer) {
   MovieSpec spec;
   spec.turntable = o.movie == "turntable";
   spec.frames = o.movieFrames;
   spec.framesPerVolume = o.framesPerVolume;
   spec.fps = o.fps.value_or(spec.turntable ? 24.0 : 10.0);
-  if (!spec.turntable && !data.functional) throw Error("--movie time needs --func FILE");
-  const std::int64_t timePoints = data.functional ? data.functional->timePoints() : 1;
-  const View view = makeView(o.view, data.anatomy.grid, mode);
+  if (!spec.turntable && !study.hasFunctional()) throw Error("--movie time needs --func FILE");
+  const std::int64_t timePoints = study.hasFunctional() ? study.timePoints() : 1;
   const int frames = movieFrameCount(spec, timePoints);
   Progress progress(o.movie + " movie", frames);
   writeMovie(
       spec, o.output, timePoints, view.camera, view.width, view.height,
       [&](const OrbitCamera& camera, double time, Frame& frame) {
-        if (time >= 0) setTimePoint(resources, data, time);
-        renderer.render(resources.scene, camera, view.params, frame);
+        if (time >= 0) {
+          study.setTimePoint(resources, time);
+          renderer.setScene(resources.scene, SceneChange::TimePoint);
+        }
+        renderer.render(camera, view.params, frame);
       },
       [&](int done, int) { progress.update(done); });
   progress.finish();
@@ -55,29 +62,33 @@ void runRender(const RenderCommandOptions& o) {
       o.mode.value_or(o.load.funcPath.empty() ? RenderMode::Structural : RenderMode::Combined);
   if (mode != RenderMode::Structural && o.load.funcPath.empty())
     throw Error(std::string("--mode ") + std::string(renderModeName(mode)) + " needs --func FILE");
-  LoadedData data = loadData(o.load);
-  printWarnings(data.warnings);
-  auto resources = makeScene(data, o.appearance, 0);
+  const ViewOptions viewOptions = o.view.resolve();
+  // The backend first: an unknown name fails before the files are read.
+  const auto renderer = makeRenderer(viewOptions.renderer);
+  const auto study = Study::load(o.load);
+  printWarnings(study->warnings());
+  auto resources = study->makeScene(o.appearance, 0);
   double time = 0;
-  if (data.functional) {
-    time =
-        o.time ? *o.time : double(mostActiveTimePoint(data, resources->scene.functional.threshold));
-    if (!(time >= 0 && time <= double(data.functional->timePoints() - 1)))
+  if (study->hasFunctional()) {
+    time = o.time ? *o.time
+                  : double(study->mostActiveTimePoint(resources->scene.functional.threshold,
+                                                      resources->clustered.get()));
+    if (!(time >= 0 && time <= double(study->timePoints() - 1)))
       throw Error("--time: " + std::to_string(time) + " is outside 0.." +
-                  std::to_string(data.functional->timePoints() - 1));
-    setTimePoint(*resources, data, time);  // a fractional time interpolates
+                  std::to_string(study->timePoints() - 1));
+    study->setTimePoint(*resources, time);  // a fractional time interpolates
   }
-  const auto renderer = makeRenderer(o.view.renderer);
-  if (!o.movie.empty()) return renderMovie(o, data, *resources, mode, *renderer);
-  const View view = makeView(o.view, data.anatomy.grid, mode);
+  const View view = makeView(viewOptions, *study, resources->scene, mode);
+  renderer->setScene(resources->scene, SceneChange::All);
+  if (!o.movie.empty()) return renderMovie(o, *study, *resources, view, *renderer);
   Frame frame(view.width, view.height);
   const auto start = std::chrono::steady_clock::now();
-  renderer->render(resources->scene, view.camera, view.params, frame);
+  renderer->render(view.camera, view.params, frame);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   io::writePng(o.output, toRgb8(frame));
   std::fprintf(stderr, "%s: %s mode", o.output.c_str(), std::string(renderModeName(mode)).c_str());
-  if (data.functional)
+  if (study->hasFunctional())
     std::fprintf(stderr, ", time point %g, threshold %.4g", time,
                  resources->scene.functional.threshold);
   std::fprintf(stderr, ", %dx%d in %.2f s (%s renderer)\n", view.width, view.height, seconds,
@@ -99,9 +110,7 @@ void addRenderCommand(CLI::App& app) {
          "--mode", o->mode,
          "structural, functional or combined (default: combined with --func, else structural)")
       ->transform(CLI::CheckedTransformer(
-          std::map<std::string, RenderMode>{{"structural", RenderMode::Structural},
-                                            {"functional", RenderMode::Functional},
-                                            {"combined", RenderMode::Combined}}));
+          std::map<std::string, RenderMode>(renderModeNames().begin(), renderModeNames().end())));
   cmd->add_option("--time", o->time,
                   "Time point, 0-based (default: the most active one); a fraction such as 10.5 "
                   "interpolates between its neighbours");

@@ -2,8 +2,8 @@
 
 #include <cstdio>
 
+#include "boldray/engine/synth.h"
 #include "commands.h"
-#include "synth.h"
 
 namespace boldray::cli {
 
@@ -12,7 +12,7 @@ void addSynthCommand(CLI::App& app) {
     int dataset = 1;
     std::string out;
     std::uint64_t seed = 1;
-    std::string anatomy = kRealAnatomyPath;
+    std::string anatomy = engine::kRealAnatomyPath;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -26,7 +26,8 @@ void addSynthCommand(CLI::App& app) {
                   "Real T1 to resample (default: mricron-data's ch2bet; phantom when missing)");
   cmd->callback([o] {
     Warnings warnings;
-    const std::string what = synthesizeDataset(o->dataset, o->out, o->seed, o->anatomy, warnings);
+    const std::string what =
+        engine::synthesizeDataset(o->dataset, o->out, o->seed, o->anatomy, warnings);
     printWarnings(warnings);
     std::printf("wrote %s\n", what.c_str());
   });

@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "boldray/engine/backends.h"
+#include "cli_options.h"
 #include "commands.h"
 #include "viewer.h"
 
@@ -21,9 +23,9 @@ void addViewCommand(CLI::App& app) {
                   "Run the viewer actions in FILE, then quit (for tests; see apps/viewer/script.h)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--window-size", o->windowSize, "Window size WIDTHxHEIGHT");
-  cmd->add_option("--renderer", o->renderer, "Backend: fast or reference")
-      ->check(CLI::IsMember({"fast", "reference"}));
+  cmd->add_option("--renderer", o->renderer, "Backend: fast or reference");
   cmd->callback([o] {
+    engine::checkRendererName(o->renderer);
     if (!o->load.funcPath.empty() && o->load.anatPath.empty())
       throw Error("--func needs --anat (the functional run is shown over an anatomy)");
     int status = 0;

@@ -141,7 +141,7 @@ void ViewerApp::updateSlices() {
   if (anatomyChanged || sliceOverlayKey_ != overlayKey) {
     for (int a = 0; a < 3; ++a) {
       if (anatomyChanged) {
-        slicePlanes_[a] = slicePlane(session_->data.anatomy.grid, static_cast<SliceAxis>(a),
+        slicePlanes_[a] = slicePlane(session_->data().anatomy.grid, static_cast<SliceAxis>(a),
                                      crosshairWorld_, radiological_);
         sliceLayers_[a] = sliceLayers(*session_, settings_, colormaps_, slicePlanes_[a]);
       }
@@ -153,19 +153,13 @@ void ViewerApp::updateSlices() {
     sliceOverlayKey_ = overlayKey;
   }
   const Readout r = readoutAt(*session_, crosshairWorld_, settings_.time);
-  if (timeCourseSession_ != session_.get() || timeCourseIndex_ != r.functionalIndex) {
+  const auto clustered = session_->clustered();
+  if (timeCourseSession_ != session_.get() || timeCourseIndex_ != r.functionalIndex ||
+      timeCourseClusters_ != clustered.get()) {
     timeCourseSession_ = session_.get();
     timeCourseIndex_ = r.functionalIndex;
-    timeCourse_.clear();
-    if (r.functionalInside) {
-      // Precomputed activity (any measure but the paper's) is plotted as activity around 0;
-      // the paper's difference as the raw signal around its baseline.
-      if (!session_->data.differences.empty())
-        for (const Volume& a : session_->data.differences)
-          timeCourse_.push_back(a.voxels[static_cast<std::size_t>(r.functionalIndex)]);
-      else
-        timeCourse_ = session_->data.functional->timeCourse(r.functionalIndex);
-    }
+    timeCourseClusters_ = clustered.get();
+    timeCourse_ = session_->study->timeCourse(crosshairWorld_, clustered.get());
   }
 }
 
@@ -291,7 +285,7 @@ void ViewerApp::drawFileSection() {
       ImGui::TextWrapped("functional: %s (%lld time points, TR %.2f s)",
                          session_->load.funcPath.c_str(),
                          static_cast<long long>(session_->timePoints()),
-                         session_->data.functional->repetitionTimeSeconds());
+                         session_->data().functional->repetitionTimeSeconds());
   }
   ImGui::TextDisabled("or drop NIfTI files on the window");
   if (loading_) {
@@ -316,7 +310,7 @@ void ViewerApp::drawTimeSection() {
   if (!session_->hasFunctional() ||
       !ImGui::CollapsingHeader("Time", ImGuiTreeNodeFlags_DefaultOpen))
     return;
-  const FunctionalSeries& f = *session_->data.functional;
+  const FunctionalSeries& f = *session_->data().functional;
   int t = static_cast<int>(settings_.time);
   if (ImGui::SliderInt("time point", &t, 0, static_cast<int>(f.timePoints() - 1))) setTime(t);
   ImGui::Text("t = %.1f s  (TR %.2f s)", f.timeOfSeconds(settings_.time),
@@ -349,7 +343,7 @@ void ViewerApp::drawTimeSection() {
   if (baselineVolumes_ != session_->load.baselineVolumes) {
     ImGui::SameLine();
     if (ImGui::Button("Apply")) {
-      cli::LoadOptions load = session_->load;
+      engine::LoadOptions load = session_->load;
       load.baselineVolumes = baselineVolumes_;
       startLoad(load);
     }
@@ -480,7 +474,7 @@ void ViewerApp::drawCrosshairSection() {
 }
 
 void ViewerApp::drawTimeCourse() {
-  if (timeCourse_.empty()) return;
+  if (timeCourse_.values.empty()) return;
   const float width = (ImGui::GetIO().DisplaySize.x - kPanelWidth) / 4 - 12;
   const ImVec2 size(
       std::max(60.0f, width),
@@ -488,18 +482,16 @@ void ViewerApp::drawTimeCourse() {
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   ImGui::InvisibleButton("timecourse", size);
   const bool plotHovered = ImGui::IsItemHovered();
-  const auto n = static_cast<int>(timeCourse_.size());
+  const auto n = static_cast<int>(timeCourse_.values.size());
   if (ImGui::IsItemActive() && n > 1) {  // click or drag in the plot picks the time point
     const float fx = (ImGui::GetIO().MousePos.x - origin.x) / size.x;
     setTime(std::lround(std::clamp(fx, 0.0f, 1.0f) * (n - 1)));
   }
-  const bool activity = !session_->data.differences.empty();
-  const double base =
-      activity ? 0.0 : session_->data.baseline.voxels[static_cast<std::size_t>(timeCourseIndex_)];
+  const double base = timeCourse_.baseline;
   const double below =
       settings_.negativeColormap >= 0 ? settings_.negativeThreshold : settings_.threshold;
   double lo = base - below, hi = base + settings_.threshold;
-  for (float v : timeCourse_) lo = std::min(lo, double(v)), hi = std::max(hi, double(v));
+  for (float v : timeCourse_.values) lo = std::min(lo, double(v)), hi = std::max(hi, double(v));
   if (!(hi > lo)) hi = lo + 1;
   const double pad = 0.05 * (hi - lo);
   lo -= pad;
@@ -516,12 +508,13 @@ void ViewerApp::drawTimeCourse() {
                       IM_COL32(70, 70, 90, 120));
   draw->AddLine(toScreen(0, base), toScreen(n - 1, base), IM_COL32(150, 150, 170, 200));
   for (int i = 1; i < n; ++i)
-    draw->AddLine(toScreen(i - 1, timeCourse_[i - 1]), toScreen(i, timeCourse_[i]),
+    draw->AddLine(toScreen(i - 1, timeCourse_.values[i - 1]), toScreen(i, timeCourse_.values[i]),
                   IM_COL32(255, 200, 60, 255), 1.5f);
   const ImVec2 top = toScreen(double(settings_.time), hi),
                bottom = toScreen(double(settings_.time), lo);
   draw->AddLine(top, bottom, IM_COL32(255, 80, 80, 255), 2);
-  ImGui::TextDisabled(activity ? "activity (hover for the key)" : "signal (hover for the key)");
+  ImGui::TextDisabled(timeCourse_.isActivity ? "activity (hover for the key)"
+                                             : "signal (hover for the key)");
   if (ImGui::IsItemHovered() || plotHovered)
     ImGui::SetTooltip(
         "Time course of the functional voxel under the crosshair:\n"

@@ -50,10 +50,10 @@ void ViewerApp::drawActivationSection() {
 
 void ViewerApp::drawActivitySection() {
   if (!ImGui::CollapsingHeader("Activity (applied by reloading)")) return;
-  cli::LoadOptions& p = pendingLoad_;
+  engine::LoadOptions& p = pendingLoad_;
   ActivitySpec& a = p.activity;
-  const FunctionalSeries& f = *session_->data.functional;
-  if (session_->data.statisticalMap) {
+  const FunctionalSeries& f = *session_->data().functional;
+  if (session_->data().statisticalMap) {
     ImGui::TextWrapped("This functional file is 3D: a statistical map, shown as it is.");
     return;
   }
@@ -111,7 +111,7 @@ void ViewerApp::drawActivitySection() {
     ImGui::Checkbox("judge clusters on the whole run", &p.clusters.wholeRun);
   }
   if (ImGui::Button("Apply (reload)")) {
-    cli::LoadOptions load = pendingLoad_;
+    engine::LoadOptions load = pendingLoad_;
     load.anatPath = session_->load.anatPath;
     load.funcPath = session_->load.funcPath;
     startLoad(load);
@@ -123,7 +123,7 @@ void ViewerApp::drawActivitySection() {
 void ViewerApp::drawClipSection() {
   if (!ImGui::CollapsingHeader("Clip planes")) return;
   bool changed = false;
-  const Grid& g = session_->data.anatomy.grid;
+  const Grid& g = session_->data().anatomy.grid;
   double radius = 0;
   for (const Vec3& c : g.cornersWorld()) radius = std::max(radius, length(c - g.centreWorld()));
   for (int i = 0; i < 3; ++i) {

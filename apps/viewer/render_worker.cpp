@@ -2,18 +2,19 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 
+#include "boldray/engine/backends.h"
 #include "boldray/util/error.h"
-#include "movie.h"
 
 namespace boldray::viewer {
 
-RenderWorker::RenderWorker(std::unique_ptr<Renderer> renderer,
-                           const std::vector<Colormap>* colormaps, std::function<void()> onFrame)
-    : renderer_(std::move(renderer)),
-      colormaps_(colormaps),
-      onFrame_(std::move(onFrame)),
-      thread_([this] { run(); }) {}
+RenderWorker::RenderWorker(const std::string& rendererName, const std::vector<Colormap>* colormaps,
+                           std::function<void()> onFrame)
+    : rendererName_(rendererName), colormaps_(colormaps), onFrame_(std::move(onFrame)) {
+  engine::checkRendererName(rendererName);
+  thread_ = std::thread([this] { run(); });
+}
 
 RenderWorker::~RenderWorker() {
   {
@@ -50,13 +51,16 @@ void RenderWorker::exportMovie(const RenderRequest& request, const RenderParams&
   MovieJob& job = *request.movie;
   try {
     Session& session = *request.session;
-    job.total = cli::movieFrameCount(job.spec, session.timePoints());
-    cli::writeMovie(
+    job.total = engine::movieFrameCount(job.spec, session.timePoints());
+    engine::writeMovie(
         job.spec, job.path, session.timePoints(), request.camera, request.width, request.height,
         [&](const OrbitCamera& camera, double time, Frame& frame) {
-          if (time >= 0) cli::setTimePoint(*session.resources, session.data, time);
-          renderer_->render(sceneFor(session, request.settings, *colormaps_), camera, params,
-                            frame);
+          if (time >= 0) {
+            session.study->setTimePoint(*session.resources, time);
+            renderer_->setScene(sceneFor(session, request.settings, *colormaps_),
+                                SceneChange::TimePoint);
+          }
+          renderer_->render(camera, params, frame);
         },
         [&](int done, int) {
           job.done = done;
@@ -68,7 +72,47 @@ void RenderWorker::exportMovie(const RenderRequest& request, const RenderParams&
   job.finished = true;
 }
 
+void RenderWorker::setScene(const RenderRequest& request) {
+  Session& session = *request.session;
+  const ViewSettings& s = request.settings;
+  SceneChange changes = SceneChange::None;
+  if (session.hasFunctional()) {
+    // Clusters follow the thresholds: filtered again when they move, then shared with the
+    // slices so that both show the same clusters.
+    FunctionalLayer& f = session.resources->scene.functional;
+    const FunctionalLayer wanted = activationLayer(s, *colormaps_);
+    f.threshold = wanted.threshold;
+    f.negativeThreshold = wanted.negativeThreshold;
+    f.negativeColormap = wanted.negativeColormap;
+    session.study->updateClusters(*session.resources);
+    if (session.resources->clustered.get() != lastClustered_) {
+      session.setClustered(session.resources->clustered);
+      lastClustered_ = session.resources->clustered.get();
+      changes = changes | SceneChange::TimePoint;
+    }
+    session.study->setTimePoint(*session.resources, static_cast<double>(s.time) + s.timeFraction);
+  }
+  if (lastSession_ != request.session || !lastSettings_) {
+    changes = SceneChange::All;
+  } else {
+    if (lastSettings_->time != s.time || lastSettings_->timeFraction != s.timeFraction)
+      changes = changes | SceneChange::TimePoint;
+    ViewSettings appearance = s;
+    appearance.time = lastSettings_->time;
+    appearance.timeFraction = lastSettings_->timeFraction;
+    if (!(appearance == *lastSettings_)) changes = changes | SceneChange::Appearance;
+  }
+  lastSession_ = request.session;
+  lastSettings_ = s;
+  renderer_->setScene(sceneFor(session, s, *colormaps_), changes);
+}
+
 void RenderWorker::run() {
+  try {
+    renderer_ = engine::makeRenderer(rendererName_);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "boldray view: %s\n", e.what());
+  }
   Frame frame;
   for (;;) {
     RenderRequest request;
@@ -83,12 +127,9 @@ void RenderWorker::run() {
     RenderResult result;
     const auto start = std::chrono::steady_clock::now();
     try {
+      if (!renderer_) throw Error("no renderer: '" + rendererName_ + "' could not be made");
       Session& session = *request.session;
-      if (session.hasFunctional())
-        cli::setTimePoint(
-            *session.resources, session.data,
-            static_cast<double>(request.settings.time) + request.settings.timeFraction);
-      const Scene scene = sceneFor(session, request.settings, *colormaps_);
+      setScene(request);
       RenderParams params = renderParamsFor(session, request.settings);
       // Reduced frames also sample every other step (VTK's InteractiveSampleDistance); opacity
       // correction keeps their look.
@@ -97,8 +138,9 @@ void RenderWorker::run() {
         frame = Frame(request.width, request.height);
       if (request.movie) {
         exportMovie(request, params);
+        lastSettings_.reset();  // the movie moved the time point: tell the next scene whole
       } else {
-        renderer_->render(scene, request.camera, params, frame);
+        renderer_->render(request.camera, params, frame);
         if (!request.savePath.empty()) io::writePng(request.savePath, toRgb8(frame));
       }
     } catch (const std::exception& e) {

@@ -13,8 +13,8 @@
 #include <string>
 #include <thread>
 
+#include "boldray/engine/movie.h"
 #include "boldray/render/renderer.h"
-#include "movie.h"
 #include "view_state.h"
 
 namespace boldray::viewer {
@@ -22,8 +22,8 @@ namespace boldray::viewer {
 /// A movie export the worker runs frame by frame (the panel's Export button); the UI reads the
 /// progress and may cancel.
 struct MovieJob {
-  std::string path;  ///< .mp4, .gif or a folder (cli::MovieWriter)
-  cli::MovieSpec spec;
+  std::string path;  ///< .mp4, .gif or a folder (engine::MovieWriter)
+  engine::MovieSpec spec;
   std::atomic<int> done{0}, total{0};
   std::atomic<bool> cancel{false}, finished{false};
   std::string error;  ///< read once `finished`
@@ -49,8 +49,10 @@ struct RenderResult {
 
 class RenderWorker {
  public:
-  /// `onFrame` runs on the worker thread after each frame (the viewer wakes its loop there).
-  RenderWorker(std::unique_ptr<Renderer> renderer, const std::vector<Colormap>* colormaps,
+  /// The backend `rendererName` is made on the worker thread and used only there (a GL
+  /// backend's context belongs to one thread). `onFrame` runs on the worker thread after each
+  /// frame (the viewer wakes its loop there). Throws the registry's error for an unknown name.
+  RenderWorker(const std::string& rendererName, const std::vector<Colormap>* colormaps,
                std::function<void()> onFrame = {});
   ~RenderWorker();
   RenderWorker(const RenderWorker&) = delete;
@@ -62,13 +64,19 @@ class RenderWorker {
   std::optional<RenderResult> poll();
   /// True when nothing is queued or rendering.
   bool idle() const;
-  std::string_view rendererName() const { return renderer_->name(); }
+  const std::string& rendererName() const { return rendererName_; }
 
  private:
   void run();
+  /// Tells the backend the request's scene, with what changed since the last one.
+  void setScene(const RenderRequest& request);
   void exportMovie(const RenderRequest& request, const RenderParams& params);
 
-  std::unique_ptr<Renderer> renderer_;
+  std::string rendererName_;
+  std::unique_ptr<Renderer> renderer_;  ///< made and used on the worker thread
+  std::shared_ptr<Session> lastSession_;
+  std::optional<ViewSettings> lastSettings_;
+  const engine::ClusteredActivity* lastClustered_ = nullptr;
   const std::vector<Colormap>* colormaps_;
   std::function<void()> onFrame_;
   mutable std::mutex mutex_;

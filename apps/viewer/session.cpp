@@ -35,28 +35,32 @@ Histogram anatomyHistogram(const Volume& anatomy) {
 
 }  // namespace
 
-std::shared_ptr<Session> loadSession(const cli::LoadOptions& options) {
+std::shared_ptr<Session> loadSession(const engine::LoadOptions& options,
+                                     const engine::LoadControl& control) {
   const auto start = std::chrono::steady_clock::now();
   auto s = std::make_shared<Session>();
   s->load = options;
-  s->data = cli::loadData(options);
-  if (options.onProgress) options.onProgress(0.95, "scene");
-  s->resources = cli::makeScene(s->data, {}, 0);
+  s->study = engine::Study::load(options, control);
+  if (control.onProgress) control.onProgress(0.95, "scene");
+  s->resources = s->study->makeScene({}, 0);
+  s->setClustered(s->resources->clustered);
   if (s->hasFunctional())
-    s->mostActiveTime = cli::mostActiveTimePoint(s->data, s->resources->scene.functional.threshold);
-  s->histogram = anatomyHistogram(s->data.anatomy);
+    s->mostActiveTime = s->study->mostActiveTimePoint(s->resources->scene.functional.threshold,
+                                                      s->resources->clustered.get());
+  s->histogram = anatomyHistogram(s->study->anatomy());
   s->loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return s;
 }
 
-BackgroundLoad::BackgroundLoad(cli::LoadOptions options) : options_(std::move(options)) {
-  cli::LoadOptions withProgress = options_;
-  withProgress.onProgress = [this](double fraction, const char* stage) {
+BackgroundLoad::BackgroundLoad(engine::LoadOptions options) : options_(std::move(options)) {
+  engine::LoadControl control;
+  control.onProgress = [this](double fraction, const char* stage) {
     fraction_ = fraction;
     std::lock_guard lock(stageMutex_);
     stage_ = stage;
   };
-  result_ = std::async(std::launch::async, [withProgress] { return loadSession(withProgress); });
+  result_ =
+      std::async(std::launch::async, [this, control] { return loadSession(options_, control); });
 }
 
 BackgroundLoad::~BackgroundLoad() {

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "scene_setup.h"
+#include "boldray/engine/study.h"
 
 namespace boldray::viewer {
 
@@ -22,24 +22,41 @@ struct Histogram {
 };
 
 struct Session {
-  cli::LoadOptions load;
-  cli::LoadedData data;
-  std::unique_ptr<cli::SceneResources> resources;  ///< the defaults; changed by the worker only
+  engine::LoadOptions load;
+  std::unique_ptr<engine::Study> study;
+  std::unique_ptr<engine::SceneResources> resources;  ///< the defaults; changed by the worker only
   Histogram histogram;
   std::int64_t mostActiveTime = 0;
   double loadSeconds = 0;
 
-  bool hasFunctional() const { return data.functional.has_value(); }
-  std::int64_t timePoints() const { return hasFunctional() ? data.functional->timePoints() : 0; }
+  const engine::StudyData& data() const { return study->data(); }
+  bool hasFunctional() const { return study->hasFunctional(); }
+  std::int64_t timePoints() const { return study->timePoints(); }
+
+  /// With a cluster size: the activity filtered at the thresholds last drawn (the render worker
+  /// sets it; the slices and readouts read it, so all show the same clusters). Null otherwise.
+  std::shared_ptr<const engine::ClusteredActivity> clustered() const {
+    std::lock_guard lock(clusteredMutex_);
+    return clustered_;
+  }
+  void setClustered(std::shared_ptr<const engine::ClusteredActivity> c) {
+    std::lock_guard lock(clusteredMutex_);
+    clustered_ = std::move(c);
+  }
+
+ private:
+  mutable std::mutex clusteredMutex_;
+  std::shared_ptr<const engine::ClusteredActivity> clustered_;
 };
 
 /// Loads a session; throws boldray::Error on a bad file.
-std::shared_ptr<Session> loadSession(const cli::LoadOptions& options);
+std::shared_ptr<Session> loadSession(const engine::LoadOptions& options,
+                                     const engine::LoadControl& control = {});
 
 /// A load running on its own thread, so the window stays responsive.
 class BackgroundLoad {
  public:
-  explicit BackgroundLoad(cli::LoadOptions options);
+  explicit BackgroundLoad(engine::LoadOptions options);
   ~BackgroundLoad();
   /// True once the load has finished, with success or an error.
   bool ready() const;
@@ -47,10 +64,10 @@ class BackgroundLoad {
   std::shared_ptr<Session> take();
   double fraction() const { return fraction_.load(); }
   std::string stage() const;
-  const cli::LoadOptions& options() const { return options_; }
+  const engine::LoadOptions& options() const { return options_; }
 
  private:
-  cli::LoadOptions options_;
+  engine::LoadOptions options_;
   std::atomic<double> fraction_{0};
   mutable std::mutex stageMutex_;
   std::string stage_ = "starting";

@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "boldray/backends/cpu/reference_stages.h"
-
 namespace boldray::viewer {
 namespace {
 
@@ -88,21 +86,9 @@ std::array<char, 4> edgeLetters(const SlicePlane& p) {
   return {letter(u, -su), letter(u, su), letter(v, -sv), letter(v, sv)};
 }
 
-std::optional<std::pair<std::array<std::int64_t, 3>, std::int64_t>> nearestVoxel(const Grid& g,
-                                                                                 Vec3 world) {
-  const Vec3 posVoxel = g.voxelFromWorld.transformPoint(world);
-  std::array<std::int64_t, 3> ijk{};
-  for (int a = 0; a < 3; ++a) {
-    const double r = std::round(posVoxel[a]);
-    if (!(r >= 0 && r < static_cast<double>(g.dims[a]))) return std::nullopt;
-    ijk[a] = static_cast<std::int64_t>(r);
-  }
-  return std::pair{ijk, ijk[0] + g.dims[0] * (ijk[1] + g.dims[1] * ijk[2])};
-}
-
 SliceLayers sliceLayers(const Session& session, const ViewSettings& s,
                         const std::vector<Colormap>& colormaps, const SlicePlane& plane) {
-  const Volume& anatomy = session.data.anatomy;
+  const Volume& anatomy = session.data().anatomy;
   const Colormap& map = colormaps[static_cast<std::size_t>(s.anatomyColormap)];
   SliceLayers layers;
   layers.plane = plane;
@@ -121,7 +107,7 @@ SliceLayers sliceLayers(const Session& session, const ViewSettings& s,
       std::uint8_t* out = &layers.anatomyRgba[i * 4];
       out[0] = toByte(c.r), out[1] = toByte(c.g), out[2] = toByte(c.b), out[3] = 255;
       if (session.hasFunctional())
-        if (const auto voxel = nearestVoxel(session.data.functional->grid(), world))
+        if (const auto voxel = nearestVoxel(session.data().functional->grid(), world))
           layers.functionalIndex[i] = voxel->second;
     }
   return layers;
@@ -135,11 +121,12 @@ std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Sessio
   // Classified as the 3D view classifies it (threshold and map per sign), at full opacity.
   FunctionalLayer layer = activationLayer(s, colormaps);
   layer.opacityScale = 1;
+  const auto clustered = session.clustered();  // the clusters the 3D view shows
   for (std::size_t i = 0; i < layers.functionalIndex.size(); ++i) {
     const std::int64_t v = layers.functionalIndex[i];
     if (v < 0) continue;
-    const cpu::ClassifiedSample c =
-        cpu::classifyFunctional(layer, session.data.activityAt(s.time, v));
+    const ActivityColour c =
+        classifyActivity(layer, session.study->activityAt(s.time, v, clustered.get()));
     if (c.alpha <= 0) continue;
     rgba[i * 4] = toByte(c.colour.r), rgba[i * 4 + 1] = toByte(c.colour.g),
              rgba[i * 4 + 2] = toByte(c.colour.b);
@@ -150,19 +137,19 @@ std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Sessio
 Readout readoutAt(const Session& session, Vec3 world, std::int64_t time) {
   Readout r;
   r.world = world;
-  const Volume& anatomy = session.data.anatomy;
+  const Volume& anatomy = session.data().anatomy;
   if (const auto voxel = nearestVoxel(anatomy.grid, world)) {
     r.anatomyVoxel = voxel->first;
     r.anatomyInside =
         sampleTrilinear(anatomy, anatomy.grid.voxelFromWorld.transformPoint(world), r.anatomyValue);
   }
   if (session.hasFunctional())
-    if (const auto voxel = nearestVoxel(session.data.functional->grid(), world)) {
+    if (const auto voxel = nearestVoxel(session.data().functional->grid(), world)) {
       r.functionalInside = true;
       r.functionalVoxel = voxel->first;
       r.functionalIndex = voxel->second;
-      r.functionalValue = session.data.functional->valueAt(time, voxel->second);
-      r.activity = session.data.activityAt(time, voxel->second);
+      r.functionalValue = session.data().functional->valueAt(time, voxel->second);
+      r.activity = session.study->activityAt(time, voxel->second, session.clustered().get());
     }
   return r;
 }

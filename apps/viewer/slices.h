@@ -62,8 +62,7 @@ struct Readout {
 };
 Readout readoutAt(const Session& session, Vec3 world, std::int64_t time);
 
-/// Nearest voxel of `grid` to `world` and its linear index; empty outside the lattice.
-std::optional<std::pair<std::array<std::int64_t, 3>, std::int64_t>> nearestVoxel(const Grid& grid,
-                                                                                 Vec3 world);
+/// Nearest voxel of a grid to a world point (the engine's rule).
+using engine::nearestVoxel;
 
 }  // namespace boldray::viewer

@@ -76,10 +76,12 @@ ViewSettings defaultSettings(const Session& session, const std::vector<Colormap>
 FunctionalLayer activationLayer(const ViewSettings& s, const std::vector<Colormap>& colormaps) {
   FunctionalLayer f;
   const bool plusMinus = s.negativeColormap >= 0;
-  f.threshold = s.showPositive || !plusMinus ? s.threshold : INFINITY;
+  f.threshold = s.threshold;
   f.negativeColormap =
       plusMinus ? &colormaps[static_cast<std::size_t>(s.negativeColormap)] : nullptr;
-  f.negativeThreshold = s.showNegative ? s.negativeThreshold : INFINITY;
+  f.negativeThreshold = s.negativeThreshold;
+  // With one map over |activity| there are no signs to hide.
+  showSigns(f, s.showPositive || !plusMinus, s.showNegative || !plusMinus);
   f.projection = s.maximumProjection ? Projection::Maximum : Projection::Composite;
   f.maxMagnitude = s.maxMagnitude;
   f.opacityScale = s.functionalOpacity;
@@ -87,15 +89,22 @@ FunctionalLayer activationLayer(const ViewSettings& s, const std::vector<Colorma
   return f;
 }
 
-Scene sceneFor(const Session& session, const ViewSettings& s,
-               const std::vector<Colormap>& colormaps) {
-  Scene scene = session.resources->scene;
+Scene pickingScene(const Session& session, const ViewSettings& s,
+                   const std::vector<Colormap>& colormaps) {
+  Scene scene;
+  scene.anatomy = session.resources->scene.anatomy;  // the worker changes only the activity
   scene.anatomy.window = s.window;
   scene.anatomy.opacityScale = s.anatomyOpacity;
   scene.anatomy.shading = s.shading;
   scene.anatomy.colormap = &colormaps[static_cast<std::size_t>(s.anatomyColormap)];
-  const FunctionalLayer& f = session.resources->scene.functional;
   scene.functional = activationLayer(s, colormaps);
+  return scene;
+}
+
+Scene sceneFor(const Session& session, const ViewSettings& s,
+               const std::vector<Colormap>& colormaps) {
+  Scene scene = pickingScene(session, s, colormaps);
+  const FunctionalLayer& f = session.resources->scene.functional;
   // What the time point sets (the render thread keeps these current).
   scene.functional.current = f.current;
   scene.functional.baseline = f.baseline;
@@ -119,9 +128,9 @@ RenderParams renderParamsFor(const Session& session, const ViewSettings& s) {
   params.mode = s.mode;
   params.stepVoxels = s.stepVoxels;
   params.opacityCorrection = s.opacityCorrection;
-  const Vec3 centre = session.data.anatomy.grid.centreWorld();
   for (const ViewClipPlane& p : s.clipPlanes)
     if (p.enabled) {
+      const Vec3 centre = session.data().anatomy.grid.centreWorld();
       const Vec3 n = clipNormal(p);
       params.clipPlanes.push_back({n, dot(n, centre) + p.offsetMm});
     }
@@ -133,7 +142,7 @@ std::string renderCommandLine(const Session& session, const ViewSettings& s, con
                               const std::vector<Colormap>& colormaps, int width, int height) {
   std::ostringstream out;
   out.precision(6);
-  const cli::LoadOptions& load = session.load;
+  const engine::LoadOptions& load = session.load;
   out << "boldray render --anat " << shellQuoted(load.anatPath);
   if (!load.funcPath.empty()) {
     out << " --func " << shellQuoted(load.funcPath) << " --time "
@@ -147,11 +156,10 @@ std::string renderCommandLine(const Session& session, const ViewSettings& s, con
     if (!load.blocks.empty() || !load.eventsPath.empty())
       if (load.hrfLagSeconds != 6) out << " --hrf-lag " << load.hrfLagSeconds;
     if (a.baseline == BaselineKind::Rolling) out << " --rolling " << a.rollingWindow;
-    if (a.measure == ActivityMeasure::PercentChange) out << " --measure percent";
-    if (a.measure == ActivityMeasure::ZScore) out << " --measure zscore";
+    if (a.measure != ActivityMeasure::Difference)
+      out << " --measure " << engine::nameOf(engine::measureNames(), a.measure);
     if (a.smoothing != TemporalSmoothing::None)
-      out << " --smooth-time "
-          << (a.smoothing == TemporalSmoothing::Gaussian ? "gaussian" : "moving")
+      out << " --smooth-time " << engine::nameOf(engine::smoothingNames(), a.smoothing)
           << " --smooth-width " << a.smoothingWidth;
     if (load.clusters.minVoxels > 1)
       out << " --cluster-size " << load.clusters.minVoxels << " --cluster-connectivity "
@@ -166,7 +174,8 @@ std::string renderCommandLine(const Session& session, const ViewSettings& s, con
     }
     if (s.maximumProjection) out << " --func-render mip";
     if (load.storage == TimePointStorage::OnDemand) out << " --storage ondemand";
-    if (load.align != "header") out << " --align " << load.align;
+    if (load.align != engine::Alignment::Header)
+      out << " --align " << engine::nameOf(engine::alignmentNames(), load.align);
     if (load.baselineVolumes != 1) out << " --baseline " << load.baselineVolumes;
     out << " --threshold " << s.threshold << " --max-activity " << s.maxMagnitude
         << " --func-opacity " << s.functionalOpacity << " --func-cmap "

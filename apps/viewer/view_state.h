@@ -78,6 +78,11 @@ FunctionalLayer activationLayer(const ViewSettings& settings,
 Scene sceneFor(const Session& session, const ViewSettings& settings,
                const std::vector<Colormap>& colormaps);
 
+/// The scene's appearance without its time point (the anatomy and `settings`), safe to build
+/// on any thread: what picking hands to the engine.
+Scene pickingScene(const Session& session, const ViewSettings& settings,
+                   const std::vector<Colormap>& colormaps);
+
 /// Ray-casting parameters of the settings (clip planes placed around the anatomy's centre).
 RenderParams renderParamsFor(const Session& session, const ViewSettings& settings);
 

@@ -3,14 +3,15 @@
 
 #include <string>
 
-#include "scene_setup.h"
+#include "boldray/engine/options.h"
+#include "boldray/util/error.h"
 
 namespace boldray::viewer {
 
 struct ViewerOptions {
-  cli::LoadOptions load;    ///< empty anatomy path: the default data
-  std::string defaultData;  ///< folder of the default data (made when missing)
-  std::string script;       ///< actions to run, then quit (see script.h)
+  engine::LoadOptions load;  ///< empty anatomy path: the default data
+  std::string defaultData;   ///< folder of the default data (made when missing)
+  std::string script;        ///< actions to run, then quit (see script.h)
   std::string windowSize = "1280x800";
   std::string renderer = "fast";
 };

@@ -15,9 +15,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "boldray/backends/cpu/reference_stages.h"
+#include "boldray/engine/synth.h"
 #include "boldray/io/file_bytes.h"
-#include "synth.h"
 
 namespace boldray::viewer {
 namespace {
@@ -41,12 +40,13 @@ bool sameRequest(const RenderRequest& a, const RenderRequest& b) {
 /// The voxel of the most active time point with the largest |activity|, in world mm; the
 /// anatomy's centre without a functional run. The crosshair starts there.
 Vec3 mostActiveWorld(const Session& s) {
-  if (!s.hasFunctional()) return s.data.anatomy.grid.centreWorld();
-  const FunctionalSeries& f = *s.data.functional;
+  if (!s.hasFunctional()) return s.data().anatomy.grid.centreWorld();
+  const FunctionalSeries& f = *s.data().functional;
+  const auto clustered = s.clustered();
   std::int64_t best = -1;
   double bestValue = -1;
   for (std::int64_t i = 0; i < f.grid().voxelCount(); ++i) {
-    const double a = std::abs(s.data.activityAt(s.mostActiveTime, i));
+    const double a = std::abs(s.study->activityAt(s.mostActiveTime, i, clustered.get()));
     if (a > bestValue) bestValue = a, best = i;
   }
   const auto& d = f.grid().dims;
@@ -82,10 +82,10 @@ ViewerApp::ViewerApp(GLFWwindow* window, const ViewerOptions& options)
     : window_(window), options_(options) {
   for (const std::string& name : availableColormaps()) colormaps_.push_back(loadColormap(name));
   if (colormaps_.empty()) throw Error("no colour maps found (data/colormaps)");
-  worker_ = std::make_unique<RenderWorker>(cli::makeRenderer(options.renderer), &colormaps_,
-                                           [] { glfwPostEmptyEvent(); });
+  worker_ =
+      std::make_unique<RenderWorker>(options.renderer, &colormaps_, [] { glfwPostEmptyEvent(); });
   if (!options.script.empty()) script_ = parseScript(options.script);
-  cli::LoadOptions load = options.load;
+  engine::LoadOptions load = options.load;
   if (load.anatPath.empty()) {  // the default data, made on first use as `demo` does
     const std::string dir = options.defaultData + "/data/dataset1";
     load.anatPath = dir + "/anat.nii.gz";
@@ -93,7 +93,7 @@ ViewerApp::ViewerApp(GLFWwindow* window, const ViewerOptions& options)
     if (!io::fileExists(load.anatPath) || !io::fileExists(load.funcPath)) {
       std::fprintf(stderr, "making the default data (synth --dataset 1) ...\n");
       Warnings warnings;
-      cli::synthesizeDataset(1, dir, 1, cli::kRealAnatomyPath, warnings);
+      engine::synthesizeDataset(1, dir, 1, engine::kRealAnatomyPath, warnings);
     }
   }
   baselineVolumes_ = load.baselineVolumes;
@@ -111,17 +111,16 @@ void ViewerApp::onDrop(int count, const char** paths) {
   for (int i = 0; i < count; ++i) dropped_.emplace_back(paths[i]);
 }
 
-void ViewerApp::startLoad(cli::LoadOptions options) {
+void ViewerApp::startLoad(engine::LoadOptions options) {
   if (loading_) {
     error_ = "a file is still loading; try again when it has finished";
     return;
   }
-  options.onProgress = nullptr;
   loading_ = std::make_unique<BackgroundLoad>(std::move(options));
 }
 
 void ViewerApp::loadFile(const std::string& path, int role) {
-  cli::LoadOptions load = session_ ? session_->load : options_.load;
+  engine::LoadOptions load = session_ ? session_->load : options_.load;
   try {
     if (role == 0) role = looksFunctional(path) ? 2 : 1;
   } catch (const std::exception& e) {
@@ -154,7 +153,7 @@ void ViewerApp::pollLoad() {
       }
     }
     if (!anat.empty() && !func.empty()) {
-      cli::LoadOptions load = session_ ? session_->load : options_.load;
+      engine::LoadOptions load = session_ ? session_->load : options_.load;
       load.anatPath = anat;
       load.funcPath = func;
       startLoad(load);
@@ -176,7 +175,7 @@ void ViewerApp::pollLoad() {
 void ViewerApp::adopt(std::shared_ptr<Session> s) {
   const bool first = !session_;
   session_ = std::move(s);
-  warnings_ = session_->data.warnings;
+  warnings_ = session_->data().warnings;
   for (const std::string& w : warnings_) std::fprintf(stderr, "warning: %s\n", w.c_str());
   const RenderMode mode = settings_.mode;
   settings_ = defaultSettings(*session_, colormaps_);
@@ -218,7 +217,7 @@ void ViewerApp::advancePlayback() {
   if (!playing_ || !session_ || session_->timePoints() < 2) return;
   const auto now = Clock::now();
   const double speed = kSpeeds[speedIndex_];
-  const double tr = session_->data.functional->repetitionTimeSeconds();
+  const double tr = session_->data().functional->repetitionTimeSeconds();
   bool step = false;
   if (speed == 0 || tr <= 0) {
     // As fast as possible: the next time point once the last one is on screen.
@@ -264,7 +263,7 @@ void ViewerApp::requestRender() {
   RenderRequest r;
   r.session = session_;
   r.settings = settings_;
-  r.camera = orbitCamera(camera_, session_->data.anatomy.grid, w, h);
+  r.camera = orbitCamera(camera_, session_->data().anatomy.grid, w, h);
   // Playing at the acquisition rate leaves time to refine each time point; playing as fast as
   // possible changes the time point every frame and so stays interactive.
   const bool interacting = secondsBetween(lastChange_, Clock::now()) < kInteractiveSeconds;
@@ -324,30 +323,15 @@ void ViewerApp::pick(const ViewRect& rect, double mouseX, double mouseY) {
   if (!session_) return;
   const auto [w, h] = viewPixels();
   const CameraFrame frame =
-      cameraFrame(orbitCamera(camera_, session_->data.anatomy.grid, w, h), w, h);
+      cameraFrame(orbitCamera(camera_, session_->data().anatomy.grid, w, h), w, h);
   const double x = (mouseX - rect.x) / rect.w * w, y = (mouseY - rect.y) / rect.h * h;
   const Ray ray = frame.rayThroughPixel(x, y);
-  // Built here from what the render thread never changes: the anatomy, and a copy of the
-  // functional time point (converted here; the series' own cache belongs to the render thread).
-  Scene scene;
-  Volume current;
-  scene.anatomy = session_->resources->scene.anatomy;
-  scene.anatomy.window = settings_.window;
-  scene.anatomy.opacityScale = settings_.anatomyOpacity;
-  RenderParams params;
-  params.mode = RenderMode::Structural;
-  params.stepVoxels = settings_.stepVoxels;
-  if (settings_.mode == RenderMode::Functional && session_->hasFunctional()) {
-    current = session_->data.functional->convertedVolume(settings_.time);
-    scene.functional.current = &current;
-    scene.functional.baseline = &session_->data.baseline;
-    scene.functional.threshold = settings_.threshold;
-    scene.functional.maxMagnitude = settings_.maxMagnitude;
-    scene.functional.opacityScale = settings_.functionalOpacity;
-    params.mode = RenderMode::Functional;
-  }
-  if (const auto depth = cpu::pickDepthMm(scene, params, ray)) {
-    crosshairWorld_ = ray.originWorld + ray.directionWorld * *depth;
+  // The picture's own scene, mode and clip planes: the surface the user clicked.
+  const auto clustered = session_->clustered();
+  if (const auto hit = session_->study->pick(pickingScene(*session_, settings_, colormaps_),
+                                             renderParamsFor(*session_, settings_), ray,
+                                             settings_.time, clustered.get())) {
+    crosshairWorld_ = *hit;
   } else {
     status_ = "nothing visible under the cursor";
   }
@@ -375,7 +359,7 @@ void ViewerApp::handleViewInput(const ViewRect& rect) {
       noteChange();
     } else if (dragging_[1] || dragging_[2]) {
       const auto [w, h] = viewPixels();
-      panByDrag(camera_, orbitCamera(camera_, session_->data.anatomy.grid, w, h),
+      panByDrag(camera_, orbitCamera(camera_, session_->data().anatomy.grid, w, h),
                 static_cast<int>(rect.h), dx, dy);
       noteChange();
     }
@@ -440,7 +424,7 @@ RenderRequest ViewerApp::fullViewRequest() {
   r.session = session_;
   r.settings = settings_;
   std::tie(r.width, r.height) = viewPixels();
-  r.camera = orbitCamera(camera_, session_->data.anatomy.grid, r.width, r.height);
+  r.camera = orbitCamera(camera_, session_->data().anatomy.grid, r.width, r.height);
   r.serial = ++serial_;
   return r;
 }
@@ -504,7 +488,7 @@ void ViewerApp::writeState(const std::string& path) {
                       {"functionalInside", r.functionalInside},
                       {"functionalVoxel", r.functionalVoxel},
                       {"activity", r.activity}};
-    j["timeCourse"] = timeCourse_;
+    j["timeCourse"] = timeCourse_.values;
     j["renderCommand"] = commandLine();
   }
   std::ofstream(path) << j.dump(2) << '\n';
@@ -598,7 +582,7 @@ void ViewerApp::runScriptCommand(const ScriptCommand& c) {
     const bool pan = c.args.size() > 2 && c.args[2] == "right";
     if (pan && session_) {
       const auto [w, h] = viewPixels();
-      panByDrag(camera_, orbitCamera(camera_, session_->data.anatomy.grid, w, h),
+      panByDrag(camera_, orbitCamera(camera_, session_->data().anatomy.grid, w, h),
                 static_cast<int>(viewRect_.h), arg(0), arg(1));
     } else {
       orbitByDrag(camera_, arg(0), arg(1));
@@ -647,7 +631,7 @@ double ViewerApp::nextWakeSeconds() const {
   if (playing_ && interpolate_) return 0.001;         // continuous time: the next frame when it can
   if (playing_ && session_ && session_->hasFunctional()) {
     const double speed = kSpeeds[speedIndex_];
-    const double tr = session_->data.functional->repetitionTimeSeconds();
+    const double tr = session_->data().functional->repetitionTimeSeconds();
     if (speed > 0 && tr > 0)
       return std::clamp(tr / speed - secondsBetween(lastStep_, Clock::now()), 0.001, 0.5);
   }
@@ -691,7 +675,7 @@ int runViewer(const ViewerOptions& options) {
   glfwSetErrorCallback(
       [](int, const char* text) { std::fprintf(stderr, "boldray view: GLFW: %s\n", text); });
   if (!glfwInit()) throw NoDisplayError("no display to open a window on (is DISPLAY set?)");
-  const auto [width, height] = cli::parseSize(options.windowSize);
+  const auto [width, height] = engine::parseSize(options.windowSize);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);

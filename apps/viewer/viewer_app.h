@@ -51,7 +51,7 @@ class ViewerApp {
 
  private:
   // viewer_app.cpp
-  void startLoad(cli::LoadOptions options);
+  void startLoad(engine::LoadOptions options);
   void loadFile(const std::string& path, int role);  // role: 0 auto, 1 anatomy, 2 functional
   void pollLoad();
   void adopt(std::shared_ptr<Session> session);
@@ -123,7 +123,7 @@ class ViewerApp {
   double dragTravel_ = 0;
 
   bool playing_ = false, loop_ = true, interpolate_ = false;
-  cli::LoadOptions pendingLoad_;  // the Activity section's choices, applied by reloading
+  engine::LoadOptions pendingLoad_;  // the Activity section's choices, applied by reloading
   char eventsPath_[512] = "";
   int speedIndex_ = 0;  // into kSpeeds in viewer_app.cpp
   Clock::time_point lastStep_{};
@@ -132,9 +132,10 @@ class ViewerApp {
   std::array<SlicePlane, 3> slicePlanes_;
   std::array<SliceLayers, 3> sliceLayers_;
   std::string sliceAnatomyKey_, sliceOverlayKey_;  // what the slice textures show
-  std::vector<float> timeCourse_;
+  engine::TimeCourse timeCourse_;
   std::int64_t timeCourseIndex_ = -2;
   const Session* timeCourseSession_ = nullptr;
+  const engine::ClusteredActivity* timeCourseClusters_ = nullptr;
 
   FileBrowser browser_;
   int browserRole_ = 0;

@@ -60,8 +60,8 @@ void expectSamePicture(Renderer& reference, Renderer& fast, const Scene& s, cons
                        const RenderParams& p, const std::string& where, int width = 96,
                        int height = 96) {
   Frame a(width, height), b(width, height);
-  reference.render(s, cam, p, a);
-  fast.render(s, cam, p, b);
+  reference.renderScene(s, cam, p, a);
+  fast.renderScene(s, cam, p, b);
   double worst = 0, sum = 0, lit = 0;
   for (std::size_t i = 0; i < a.rgba.size(); ++i) {
     if (i % 4 == 3) continue;
@@ -231,9 +231,9 @@ TEST(FastVsReference, AnatomyHeldAsBricksDrawsTheSamePicture) {
     for (Renderer* r : std::initializer_list<Renderer*>{&reference, &bricked, &linear}) {
       Frame a(64, 64), b(64, 64);
       t.scene.anatomy.volume = &p.anatomy;
-      r->render(t.scene, cam, params, a);
+      r->renderScene(t.scene, cam, params, a);
       t.scene.anatomy.volume = &held;
-      r->render(t.scene, cam, params, b);
+      r->renderScene(t.scene, cam, params, b);
       EXPECT_EQ(a.rgba, b.rgba) << renderModeName(mode);
       EXPECT_GT(*std::max_element(a.rgba.begin(), a.rgba.end()), 0.1f) << "a picture";
     }
@@ -255,8 +255,8 @@ TEST(FastVsReference, SkippingChangesNothing) {
     const RenderParams params = paramsFor(mode);
     const OrbitCamera cam = turnedCamera(p.anatomy.grid, 200);
     Frame a(128, 128), b(128, 128);
-    skipping.render(t.scene, cam, params, a);
-    plain.render(t.scene, cam, params, b);
+    skipping.renderScene(t.scene, cam, params, a);
+    plain.renderScene(t.scene, cam, params, b);
     // Each lane is one ray and a skipped sample would have added exactly nothing, so the
     // pictures are the same to the bit.
     double worst = 0;

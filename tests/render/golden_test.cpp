@@ -57,7 +57,7 @@ void checkGolden(const std::string& name, RenderMode mode) {
   p.background = {0.05f, 0.05f, 0.1f};
   cpu::ReferenceRenderer r;
   Frame frame(96, 96);
-  r.render(t.scene, cam, p, frame);
+  r.renderScene(t.scene, cam, p, frame);
   const io::Rgb8Image actual = toRgb8(frame);
 
   const std::string expectedPath =

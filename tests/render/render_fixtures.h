@@ -49,7 +49,7 @@ inline OrbitCamera axisCamera() {
 inline Frame renderWith(Renderer& r, const Scene& s, const OrbitCamera& c, const RenderParams& p,
                         int size = 33) {
   Frame f(size, size);
-  r.render(s, c, p, f);
+  r.renderScene(s, c, p, f);
   return f;
 }
 

@@ -96,7 +96,7 @@ TEST(Camera, DragsTurnAndPanByTheirPixels) {
 TEST(ViewState, CommandLineQuotesPathsAndCarriesTheView) {
   Session s;
   s.load.anatPath = "/data/my brain's/T1.nii.gz";
-  s.resources = std::make_unique<cli::SceneResources>();
+  s.resources = std::make_unique<engine::SceneResources>();
   std::vector<Colormap> maps{Colormap("gray", {}), Colormap("red", {})};
   ViewSettings v;
   v.mode = RenderMode::Structural;

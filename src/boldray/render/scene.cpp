@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace boldray {
 
@@ -15,6 +16,18 @@ std::string_view renderModeName(RenderMode mode) {
       return "combined";
   }
   return "?";
+}
+
+ActivityColour classifyActivity(const FunctionalLayer& layer, double activity) {
+  if (!activityShows(layer, activity)) return {};
+  const bool negative = layer.negativeColormap && activity < 0;
+  const double m = std::min(1.0, std::abs(activity) / layer.maxMagnitude);
+  return {layer.opacityScale * m, (negative ? layer.negativeColormap : layer.colormap)->lookup(m)};
+}
+
+void showSigns(FunctionalLayer& layer, bool positive, bool negative) {
+  if (!positive) layer.threshold = std::numeric_limits<double>::infinity();
+  if (!negative) layer.negativeThreshold = std::numeric_limits<double>::infinity();
 }
 
 }  // namespace boldray

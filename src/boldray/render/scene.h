@@ -81,6 +81,33 @@ struct FunctionalLayer {
   const MacrocellGrid* activityCells = nullptr;
 };
 
+/// The activity rules every backend follows (the GPU shader mirrors these): which threshold
+/// applies to a value, whether it shows, and how a sign is hidden.
+/// The threshold of `activity`'s sign: negative activity has its own with a negative map.
+inline double thresholdFor(const FunctionalLayer& layer, double activity) {
+  return layer.negativeColormap && activity < 0 ? layer.negativeThreshold : layer.threshold;
+}
+/// Whether one activity value shows: its magnitude reaches its sign's threshold and is not 0.
+inline bool activityShows(const FunctionalLayer& layer, double activity) {
+  const double magnitude = activity < 0 ? -activity : activity;
+  return magnitude >= thresholdFor(layer, activity) && magnitude != 0;
+}
+/// Whether any activity in [low, high] can show (empty-space skipping, framing): the extremes
+/// decide, since both rules are monotonic in the magnitude.
+inline bool activityCanShow(const FunctionalLayer& layer, double low, double high) {
+  return activityShows(layer, high) || activityShows(layer, low);
+}
+/// Classify and colour of one activity value (stages 3 and 4): nothing below its sign's
+/// threshold; else opacity = opacityScale · m and the sign's colour map at m, with
+/// m = min(1, |activity| / maxMagnitude). Colour not yet weighted by opacity.
+struct ActivityColour {
+  double alpha = 0;
+  Rgb colour;
+};
+ActivityColour classifyActivity(const FunctionalLayer& layer, double activity);
+/// Hides a sign by making its threshold +infinity (the one encoding of "not shown").
+void showSigns(FunctionalLayer& layer, bool positive, bool negative);
+
 /// Everything a backend draws.
 struct Scene {
   StructuralLayer anatomy;

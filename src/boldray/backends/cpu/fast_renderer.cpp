@@ -68,31 +68,8 @@ bool sameGrid(const Grid& a, const Grid& b) {
   return a.dims == b.dims && maxAbsDifference(a.worldFromVoxel, b.worldFromVoxel) == 0;
 }
 
-/// Identifies a volume's contents cheaply (address, size, dims and 64 strided voxels), so a grid
-/// built for one volume is not reused for another that happens to live at the same address.
-/// Bricks are immutable once shared: their address is enough.
-std::uint64_t volumeFingerprint(const Volume& v) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto mix = [&](std::uint64_t x) { h = (h ^ x) * 1099511628211ull; };
-  mix(reinterpret_cast<std::uintptr_t>(v.bricked.get()));
-  mix(reinterpret_cast<std::uintptr_t>(v.voxels.data()));
-  mix(v.voxels.size());
-  for (auto d : v.grid.dims) mix(static_cast<std::uint64_t>(d));
-  const std::size_t stride = std::max<std::size_t>(1, v.voxels.size() / 64);
-  for (std::size_t i = 0; i < v.voxels.size(); i += stride) {
-    std::uint32_t bits;
-    std::memcpy(&bits, &v.voxels[i], 4);
-    mix(bits);
-  }
-  return h;
-}
-
 bool anatomyHasColour(const Scene& scene) {
   return scene.anatomy.hasColour();
-}
-
-double maxMagnitude(const MacrocellGrid& g, std::size_t c) {
-  return std::max(std::abs(double(g.low(c))), std::abs(double(g.high(c))));
 }
 
 /// The maximum intensity projection of the activity over a tile, blended over what the kernel
@@ -126,33 +103,284 @@ void projectActivity(const Scene& scene, const RenderParams& params, const Camer
 }  // namespace
 
 struct FastRenderer::Cache {
-  // Own copies of the anatomy, made once per anatomy: bricks of a float one, or a float one
-  // of a bricked one for the linear layout.
+  // Own copies of the anatomy, made once per anatomy (SceneChange::Data): bricks of a float
+  // one, or a float one of a bricked one for the linear layout.
   BrickedVolume anatomyBricks;
-  std::uint64_t anatomyBricksKey = 0;
+  bool anatomyBricksMade = false;
   Volume linearAnatomy;
   std::shared_ptr<const BrickedVolume> linearAnatomyOf;
   LutKey anatomyKey, functionalKey, negativeKey;
   KernelLut anatomyLut, functionalLut;
   // Grids built here when the scene brings none.
   MacrocellGrid ownAnatomyCells, ownActivityCells;
-  std::uint64_t ownAnatomyKey = 0;
+  bool ownAnatomyMade = false, ownActivityMade = false;
+  // current − baseline of the time point shown, formed once per time point.
+  Volume frameDifference;
+  bool frameDifferenceMade = false;
+  // The skip grids of the last frame, kept until the scene or the mode changes.
   std::vector<std::uint8_t> visible;
-  Volume frameDifference;  // current − baseline of the frame being drawn
   std::vector<std::uint8_t> coarseVisible;
-  KernelSkipGrid coarseSkip;
+  KernelSkipGrid skip, coarseSkip;
+  bool skipMade = false;
+  RenderMode skipMode = RenderMode::Structural;
   // Which activity cells each anatomy cell overlaps (combined mode); depends on the grids only.
   Grid mapAnatomyGrid, mapFunctionalGrid;
   std::vector<std::array<std::int32_t, 6>> anatomyToActivityCells;
   ReferenceRenderer fallback;
+
+  /// Forgets what `changes` makes stale.
+  void invalidate(SceneChange changes) {
+    if (any(changes, SceneChange::Data)) {
+      anatomyBricksMade = ownAnatomyMade = false;
+      anatomyBricks = {};
+      linearAnatomyOf.reset();
+    }
+    if (any(changes, SceneChange::Data | SceneChange::TimePoint))
+      frameDifferenceMade = ownActivityMade = false;
+    if (changes != SceneChange::None) skipMade = false;
+    if (any(changes, SceneChange::Appearance | SceneChange::Data))
+      anatomyKey = functionalKey = negativeKey = {};
+  }
 };
+
+namespace {
+
+/// The anatomy's kernel view: its layout, window, table and shading constants.
+void prepareAnatomy(FastRenderer::Cache& c, const StructuralLayer& anat, double stepRatio,
+                    bool bricked, KernelScene& k) {
+  const LutKey key{anat.opacity, anat.colormap, anat.opacityScale, stepRatio};
+  if (!(key == c.anatomyKey)) {
+    buildLut(c.anatomyLut, *anat.colormap, nullptr, stepRatio,
+             [&](double t) { return anat.opacityScale * anat.opacity->lookup(t); });
+    c.anatomyKey = key;
+  }
+  k.anatomy = kernelVolume(anat.volume);
+  if (bricked) {
+    // The volume's own bricks when it is held that way, else a copy made once per anatomy.
+    const BrickedVolume* bricks = anat.volume->bricked.get();
+    if (!bricks) {
+      if (!c.anatomyBricksMade) c.anatomyBricks = makeBricked(*anat.volume);
+      c.anatomyBricksMade = true;
+      bricks = &c.anatomyBricks;
+    }
+    k.anatomy.voxels = bricks->values.data();
+    k.anatomy.compact = bricks->isCompact() ? bricks->compact.data() : nullptr;
+    k.anatomy.compactOffset = bricks->compactOffset;
+    k.anatomy.bricked = true;
+    k.anatomy.bricks[0] = static_cast<std::int32_t>(bricks->bricks[0]);
+    k.anatomy.bricks[1] = static_cast<std::int32_t>(bricks->bricks[1]);
+  } else if (anat.volume->isBricked()) {
+    if (c.linearAnatomyOf != anat.volume->bricked) {
+      c.linearAnatomy = linearCopy(*anat.volume->bricked, anat.volume->grid);
+      c.linearAnatomyOf = anat.volume->bricked;
+    }
+    k.anatomy.voxels = c.linearAnatomy.voxels.data();
+  }
+  k.windowMin = static_cast<float>(anat.window.min);
+  k.windowMax = static_cast<float>(anat.window.max);
+  k.windowToLut = static_cast<float>((kLutEntries - 1) / (anat.window.max - anat.window.min));
+  k.anatomyLut = &c.anatomyLut;
+  k.shading = anat.shading;
+  for (int row = 0; row < 3; ++row)
+    for (int col = 0; col < 3; ++col)
+      k.voxelFromWorldLinear[row][col] =
+          static_cast<float>(anat.volume->grid.voxelFromWorld.m[row][col]);
+  k.shadeEpsilon = static_cast<float>(Shading::kFlatFraction * (anat.window.max - anat.window.min) /
+                                      anat.volume->grid.minSpacingMm());
+}
+
+/// The activity's kernel view: volumes, thresholds and table.
+void prepareFunctional(FastRenderer::Cache& c, const FunctionalLayer& func, double stepRatio,
+                       bool perSample, KernelScene& k) {
+  const LutKey key{nullptr, func.colormap, func.opacityScale, stepRatio};
+  const LutKey negative{nullptr, func.negativeColormap, func.opacityScale, stepRatio};
+  if (!(key == c.functionalKey) || !(negative == c.negativeKey)) {
+    buildLut(c.functionalLut, *func.colormap, func.negativeColormap, stepRatio,
+             [&](double m) { return func.opacityScale * m; });
+    c.functionalKey = key;
+    c.negativeKey = negative;
+  }
+  k.current = kernelVolume(func.current);
+  k.baseline = kernelVolume(func.baseline);
+  k.difference = kernelVolume(func.difference);
+  if (!func.difference && !perSample &&
+      func.current->voxels.size() == func.baseline->voxels.size()) {
+    // One subtraction per functional voxel per time point buys one trilinear sample instead of
+    // two at every functional sample (and keeps the buffer: no allocation per time point).
+    if (!c.frameDifferenceMade) {
+      const float* current = func.current->voxels.data();
+      const float* baseline = func.baseline->voxels.data();
+      c.frameDifference.grid = func.current->grid;
+      c.frameDifference.voxels.resize(func.current->voxels.size());
+      float* difference = c.frameDifference.voxels.data();
+      tbb::parallel_for(
+          tbb::blocked_range<std::size_t>(0, c.frameDifference.voxels.size(), 1 << 15),
+          [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i < r.end(); ++i)
+              difference[i] = current[i] - baseline[i];
+          });
+      c.frameDifferenceMade = true;
+    }
+    k.difference = kernelVolume(&c.frameDifference);
+  }
+  k.threshold = static_cast<float>(func.threshold);
+  k.signedActivity = func.negativeColormap != nullptr;
+  k.negativeThreshold = static_cast<float>(func.negativeThreshold);
+  k.magnitudeToLut = static_cast<float>((kLutEntries - 1) / func.maxMagnitude);
+  k.functionalLut = &c.functionalLut;
+}
+
+/// For each anatomy cell, the box of activity cells its world box overlaps (once per pair of
+/// grids).
+void mapAnatomyToActivityCells(FastRenderer::Cache& c, const MacrocellGrid& anatomyCells,
+                               const MacrocellGrid& activityCells, const Grid& ag, const Grid& fg) {
+  const auto cellCount = static_cast<std::size_t>(anatomyCells.cellCount());
+  if (sameGrid(c.mapAnatomyGrid, ag) && sameGrid(c.mapFunctionalGrid, fg) &&
+      c.anatomyToActivityCells.size() == cellCount)
+    return;
+  c.mapAnatomyGrid = ag;
+  c.mapFunctionalGrid = fg;
+  c.anatomyToActivityCells.resize(cellCount);
+  const Mat4 funcFromAnat = fg.voxelFromWorld * ag.worldFromVoxel;
+  const double s = anatomyCells.cellVoxels, fs = activityCells.cellVoxels;
+  for (std::int64_t z = 0; z < anatomyCells.cells[2]; ++z)
+    for (std::int64_t y = 0; y < anatomyCells.cells[1]; ++y)
+      for (std::int64_t x = 0; x < anatomyCells.cells[0]; ++x) {
+        double lo[3] = {1e30, 1e30, 1e30}, hi[3] = {-1e30, -1e30, -1e30};
+        for (int corner = 0; corner < 8; ++corner) {
+          const Vec3 pa{(x + (corner & 1)) * s - 0.5, (y + ((corner >> 1) & 1)) * s - 0.5,
+                        (z + ((corner >> 2) & 1)) * s - 0.5};
+          const Vec3 pf = funcFromAnat.transformPoint(pa);
+          for (int a = 0; a < 3; ++a)
+            lo[a] = std::min(lo[a], pf[a]), hi[a] = std::max(hi[a], pf[a]);
+        }
+        std::array<std::int32_t, 6> range{};
+        for (int a = 0; a < 3; ++a) {
+          // The activity cells whose sample positions [c·fs − 0.5, c·fs + fs − 0.5) overlap the
+          // box. No margin is needed: a cell's range already covers every voxel its samples
+          // touch, with half a voxel to spare for rounding. A box wholly outside maps to an
+          // empty range.
+          const double n = static_cast<double>(activityCells.cells[a]);
+          const double first = std::floor((lo[a] + 0.5) / fs);
+          const double last = std::floor((hi[a] + 0.5) / fs);
+          range[a] = static_cast<std::int32_t>(std::clamp(first, 0.0, n));
+          range[a + 3] = static_cast<std::int32_t>(std::clamp(last, -1.0, n - 1));
+        }
+        c.anatomyToActivityCells[static_cast<std::size_t>(anatomyCells.index(x, y, z))] = range;
+      }
+}
+
+/// The coarse level of the skip grid: 4³ fine cells each, a few hundred bytes.
+void buildCoarseSkip(FastRenderer::Cache& c) {
+  constexpr int kCoarse = 4;
+  const KernelSkipGrid& fine = c.skip;
+  KernelSkipGrid& coarse = c.coarseSkip;
+  for (int a = 0; a < 3; ++a) coarse.cells[a] = (fine.cells[a] + kCoarse - 1) / kCoarse;
+  coarse.cellVoxels = fine.cellVoxels * kCoarse;
+  c.coarseVisible.assign(
+      static_cast<std::size_t>(coarse.cells[0]) * coarse.cells[1] * coarse.cells[2] + 3, 0);
+  for (std::int32_t z = 0; z < fine.cells[2]; ++z)
+    for (std::int32_t y = 0; y < fine.cells[1]; ++y)
+      for (std::int32_t x = 0; x < fine.cells[0]; ++x)
+        if (c.visible[static_cast<std::size_t>(x + fine.cells[0] * (y + fine.cells[1] * z))])
+          c.coarseVisible[static_cast<std::size_t>(
+              x / kCoarse + coarse.cells[0] * (y / kCoarse + coarse.cells[1] * (z / kCoarse)))] = 1;
+  coarse.visible = c.coarseVisible.data();
+  c.skip.coarse = &coarse;
+}
+
+/// Empty-space skipping: which cells of the marching grid can show — the anatomy's ranges
+/// against the window, the activity's against the thresholds — from the per-cell ranges only.
+void prepareSkipping(FastRenderer::Cache& c, const Scene& scene, RenderMode mode,
+                     const KernelScene& k) {
+  const StructuralLayer& anat = scene.anatomy;
+  const FunctionalLayer& func = scene.functional;
+  const bool functionalMode = mode == RenderMode::Functional;
+  // Value ranges: the scene's, or built here (anatomy once per volume, activity per time point).
+  const MacrocellGrid* anatomyCells = anat.cells;
+  if (k.anatomyOn && !anatomyCells) {
+    if (!c.ownAnatomyMade) c.ownAnatomyCells = buildMacrocellGrid(*anat.volume, kAnatomyCellVoxels);
+    c.ownAnatomyMade = true;
+    anatomyCells = &c.ownAnatomyCells;
+  }
+  const MacrocellGrid* activityCells = func.activityCells;
+  if (k.functionalOn && !activityCells) {
+    if (!c.ownActivityMade)
+      c.ownActivityCells =
+          func.difference
+              ? buildMacrocellGrid(*func.difference, kActivityCellVoxels)
+              : buildDifferenceMacrocellGrid(*func.current, *func.baseline, kActivityCellVoxels);
+    c.ownActivityMade = true;
+    activityCells = &c.ownActivityCells;
+  }
+  const bool anatomyShows = k.anatomyOn && anat.opacityScale > 0;
+  const bool activityOn = k.functionalOn && func.opacityScale > 0;
+  auto activityVisible = [&](std::size_t cell) {
+    return activityOn && activityCanShow(func, activityCells->low(cell), activityCells->high(cell));
+  };
+  const MacrocellGrid& marching = functionalMode ? *activityCells : *anatomyCells;
+  const auto cellCount = static_cast<std::size_t>(marching.cellCount());
+  c.skip = {};
+  // 3 bytes of padding: the kernel reads the table with 32-bit loads at byte offsets.
+  c.visible.assign(cellCount + 3, 0);
+  if (functionalMode) {
+    for (std::size_t i = 0; i < cellCount; ++i) c.visible[i] = activityVisible(i);
+  } else {
+    for (std::size_t i = 0; i < cellCount; ++i)
+      c.visible[i] = anatomyShows && anatomyCells->high(i) >= anat.window.min &&
+                             anatomyCells->low(i) <= anat.window.max
+                         ? KernelSkipGrid::kAnatomyVisible
+                         : 0;
+    if (activityOn) {
+      mapAnatomyToActivityCells(c, *anatomyCells, *activityCells, anat.volume->grid,
+                                func.current->grid);
+      // Each anatomy cell also says whether any activity can show in it, so the kernel
+      // samples the functional volumes only there (activation is sparse: most of the brain
+      // then costs what structural mode costs).
+      for (std::size_t i = 0; i < cellCount; ++i) {
+        const auto& r = c.anatomyToActivityCells[i];
+        bool active = false;
+        for (std::int32_t fz = r[2]; fz <= r[5] && !active; ++fz)
+          for (std::int32_t fy = r[1]; fy <= r[4] && !active; ++fy)
+            for (std::int32_t fx = r[0]; fx <= r[3] && !active; ++fx)
+              active = activityVisible(static_cast<std::size_t>(activityCells->index(fx, fy, fz)));
+        if (active) c.visible[i] |= KernelSkipGrid::kActivityVisible;
+      }
+      c.skip.activityMarked = true;
+    }
+  }
+  c.skip.visible = c.visible.data();
+  for (int a = 0; a < 3; ++a) c.skip.cells[a] = static_cast<std::int32_t>(marching.cells[a]);
+  c.skip.cellVoxels = marching.cellVoxels;
+  buildCoarseSkip(c);
+  c.skipMade = true;
+  c.skipMode = mode;
+}
+
+void fillBackground(const RenderParams& params, Frame& frame) {
+  for (int y = 0; y < frame.height; ++y)
+    for (int x = 0; x < frame.width; ++x) {
+      float* p = frame.pixel(x, y);
+      p[0] = params.background.r, p[1] = params.background.g, p[2] = params.background.b, p[3] = 0;
+    }
+}
+
+}  // namespace
 
 FastRenderer::FastRenderer() : cache_(std::make_unique<Cache>()) {}
 FastRenderer::~FastRenderer() = default;
 
-void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const RenderParams& params,
-                          Frame& frame) {
+void FastRenderer::setScene(const Scene& scene, SceneChange changes) {
+  scene_ = scene;
+  pending_ = pending_ | changes;
+  cache_->fallback.setScene(scene, changes);
+}
+
+void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params, Frame& frame) {
   Cache& c = *cache_;
+  const Scene& scene = scene_;
+  c.invalidate(pending_);
+  pending_ = SceneChange::None;
   const bool functionalMode = params.mode == RenderMode::Functional;
   KernelScene k;
   k.mode = params.mode;
@@ -165,20 +393,12 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
                    scene.functional.baseline && !projected;
   k.clip = &params;
   const Volume* box = functionalMode ? scene.functional.current : scene.anatomy.volume;
-  if (!box) {  // nothing to draw: background
-    for (int y = 0; y < frame.height; ++y)
-      for (int x = 0; x < frame.width; ++x) {
-        float* p = frame.pixel(x, y);
-        p[0] = params.background.r, p[1] = params.background.g, p[2] = params.background.b,
-        p[3] = 0;
-      }
-    return;
-  }
+  if (!box) return fillBackground(params, frame);
   constexpr std::int64_t kMaxVoxels = std::numeric_limits<std::int32_t>::max();
   if ((k.anatomyOn && anatomyHasColour(scene)) ||
       (k.anatomyOn && scene.anatomy.volume->grid.voxelCount() >= kMaxVoxels) ||
       (k.functionalOn && scene.functional.current->grid.voxelCount() >= kMaxVoxels)) {
-    c.fallback.render(scene, camera, params, frame);
+    c.fallback.render(camera, params, frame);
     return;
   }
   const Volume* spacingSource = scene.anatomy.volume ? scene.anatomy.volume : box;
@@ -188,207 +408,11 @@ void FastRenderer::render(const Scene& scene, const OrbitCamera& camera, const R
   k.background = params.background;
   k.camera = cameraFrame(camera, frame.width, frame.height);
   k.boxGrid = &box->grid;
-
-  const StructuralLayer& anat = scene.anatomy;
-  if (k.anatomyOn) {
-    const LutKey key{anat.opacity, anat.colormap, anat.opacityScale, stepRatio};
-    if (!(key == c.anatomyKey)) {
-      buildLut(c.anatomyLut, *anat.colormap, nullptr, stepRatio,
-               [&](double t) { return anat.opacityScale * anat.opacity->lookup(t); });
-      c.anatomyKey = key;
-    }
-    k.anatomy = kernelVolume(anat.volume);
-    if (bricked_) {
-      // The volume's own bricks when it is held that way, else a copy made once per anatomy.
-      const BrickedVolume* bricks = anat.volume->bricked.get();
-      if (bricks) {
-        c.anatomyBricks = {};
-        c.anatomyBricksKey = 0;
-      } else {
-        const std::uint64_t fingerprint = volumeFingerprint(*anat.volume);
-        if (c.anatomyBricksKey != fingerprint) {
-          c.anatomyBricks = makeBricked(*anat.volume);
-          c.anatomyBricksKey = fingerprint;
-        }
-        bricks = &c.anatomyBricks;
-      }
-      k.anatomy.voxels = bricks->values.data();
-      k.anatomy.compact = bricks->isCompact() ? bricks->compact.data() : nullptr;
-      k.anatomy.compactOffset = bricks->compactOffset;
-      k.anatomy.bricked = true;
-      k.anatomy.bricks[0] = static_cast<std::int32_t>(bricks->bricks[0]);
-      k.anatomy.bricks[1] = static_cast<std::int32_t>(bricks->bricks[1]);
-    } else if (anat.volume->isBricked()) {
-      if (c.linearAnatomyOf != anat.volume->bricked) {
-        c.linearAnatomy = linearCopy(*anat.volume->bricked, anat.volume->grid);
-        c.linearAnatomyOf = anat.volume->bricked;
-      }
-      k.anatomy.voxels = c.linearAnatomy.voxels.data();
-    }
-    k.windowMin = static_cast<float>(anat.window.min);
-    k.windowMax = static_cast<float>(anat.window.max);
-    k.windowToLut = static_cast<float>((kLutEntries - 1) / (anat.window.max - anat.window.min));
-    k.anatomyLut = &c.anatomyLut;
-    k.shading = anat.shading;
-    for (int row = 0; row < 3; ++row)
-      for (int col = 0; col < 3; ++col)
-        k.voxelFromWorldLinear[row][col] =
-            static_cast<float>(anat.volume->grid.voxelFromWorld.m[row][col]);
-    k.shadeEpsilon =
-        static_cast<float>(Shading::kFlatFraction * (anat.window.max - anat.window.min) /
-                           anat.volume->grid.minSpacingMm());
-  }
-  const FunctionalLayer& func = scene.functional;
-  if (k.functionalOn) {
-    const LutKey key{nullptr, func.colormap, func.opacityScale, stepRatio};
-    const LutKey negative{nullptr, func.negativeColormap, func.opacityScale, stepRatio};
-    if (!(key == c.functionalKey) || !(negative == c.negativeKey)) {
-      buildLut(c.functionalLut, *func.colormap, func.negativeColormap, stepRatio,
-               [&](double m) { return func.opacityScale * m; });
-      c.functionalKey = key;
-      c.negativeKey = negative;
-    }
-    k.current = kernelVolume(func.current);
-    k.baseline = kernelVolume(func.baseline);
-    k.difference = kernelVolume(func.difference);
-    if (!func.difference && !activityPerSample_ &&
-        func.current->voxels.size() == func.baseline->voxels.size()) {
-      // One subtraction per functional voxel per frame buys one trilinear sample instead of
-      // two at every functional sample (and keeps the buffer: no allocation per frame).
-      const float* current = func.current->voxels.data();
-      const float* baseline = func.baseline->voxels.data();
-      c.frameDifference.grid = func.current->grid;
-      c.frameDifference.voxels.resize(func.current->voxels.size());
-      float* difference = c.frameDifference.voxels.data();
-      tbb::parallel_for(
-          tbb::blocked_range<std::size_t>(0, c.frameDifference.voxels.size(), 1 << 15),
-          [&](const tbb::blocked_range<std::size_t>& r) {
-            for (std::size_t i = r.begin(); i < r.end(); ++i)
-              difference[i] = current[i] - baseline[i];
-          });
-      k.difference = kernelVolume(&c.frameDifference);
-    }
-    k.threshold = static_cast<float>(func.threshold);
-    k.signedActivity = func.negativeColormap != nullptr;
-    k.negativeThreshold = static_cast<float>(func.negativeThreshold);
-    k.magnitudeToLut = static_cast<float>((kLutEntries - 1) / func.maxMagnitude);
-    k.functionalLut = &c.functionalLut;
-  }
-
+  if (k.anatomyOn) prepareAnatomy(c, scene.anatomy, stepRatio, bricked_, k);
+  if (k.functionalOn) prepareFunctional(c, scene.functional, stepRatio, activityPerSample_, k);
   if (skipping_ && (k.anatomyOn || k.functionalOn)) {
-    // Value ranges: the scene's, or built here (anatomy once per volume, activity per frame).
-    const MacrocellGrid* anatomyCells = anat.cells;
-    if (k.anatomyOn && !anatomyCells) {
-      const std::uint64_t key = volumeFingerprint(*anat.volume);
-      if (c.ownAnatomyKey != key) {
-        c.ownAnatomyCells = buildMacrocellGrid(*anat.volume, kAnatomyCellVoxels);
-        c.ownAnatomyKey = key;
-      }
-      anatomyCells = &c.ownAnatomyCells;
-    }
-    const MacrocellGrid* activityCells = func.activityCells;
-    if (k.functionalOn && !activityCells) {
-      c.ownActivityCells =
-          func.difference
-              ? buildMacrocellGrid(*func.difference, kActivityCellVoxels)
-              : buildDifferenceMacrocellGrid(*func.current, *func.baseline, kActivityCellVoxels);
-      activityCells = &c.ownActivityCells;
-    }
-    const bool anatomyShows = k.anatomyOn && anat.opacityScale > 0;
-    const bool activityShows = k.functionalOn && func.opacityScale > 0;
-    auto activityVisible = [&](std::size_t cell) {
-      if (!activityShows) return false;
-      const double lo = activityCells->low(cell), hi = activityCells->high(cell);
-      if (func.negativeColormap)  // each sign against its own threshold
-        return (hi > 0 && hi >= func.threshold) || (lo < 0 && -lo >= func.negativeThreshold);
-      return maxMagnitude(*activityCells, cell) >= func.threshold &&
-             maxMagnitude(*activityCells, cell) > 0;
-    };
-    const MacrocellGrid& marching = functionalMode ? *activityCells : *anatomyCells;
-    const auto cellCount = static_cast<std::size_t>(marching.cellCount());
-    // 3 bytes of padding: the kernel reads the table with 32-bit loads at byte offsets.
-    c.visible.assign(cellCount + 3, 0);
-    if (functionalMode) {
-      for (std::size_t i = 0; i < cellCount; ++i) c.visible[i] = activityVisible(i);
-    } else {
-      for (std::size_t i = 0; i < cellCount; ++i)
-        c.visible[i] = anatomyShows && anatomyCells->high(i) >= anat.window.min &&
-                               anatomyCells->low(i) <= anat.window.max
-                           ? KernelSkipGrid::kAnatomyVisible
-                           : 0;
-      if (activityShows) {
-        // Map each anatomy cell's world box into activity cells once per pair of grids.
-        const Grid& ag = anat.volume->grid;
-        const Grid& fg = func.current->grid;
-        if (!sameGrid(c.mapAnatomyGrid, ag) || !sameGrid(c.mapFunctionalGrid, fg) ||
-            c.anatomyToActivityCells.size() != cellCount) {
-          c.mapAnatomyGrid = ag;
-          c.mapFunctionalGrid = fg;
-          c.anatomyToActivityCells.resize(cellCount);
-          const Mat4 funcFromAnat = fg.voxelFromWorld * ag.worldFromVoxel;
-          const double s = anatomyCells->cellVoxels, fs = activityCells->cellVoxels;
-          for (std::int64_t z = 0; z < anatomyCells->cells[2]; ++z)
-            for (std::int64_t y = 0; y < anatomyCells->cells[1]; ++y)
-              for (std::int64_t x = 0; x < anatomyCells->cells[0]; ++x) {
-                double lo[3] = {1e30, 1e30, 1e30}, hi[3] = {-1e30, -1e30, -1e30};
-                for (int corner = 0; corner < 8; ++corner) {
-                  const Vec3 pa{(x + (corner & 1)) * s - 0.5, (y + ((corner >> 1) & 1)) * s - 0.5,
-                                (z + ((corner >> 2) & 1)) * s - 0.5};
-                  const Vec3 pf = funcFromAnat.transformPoint(pa);
-                  for (int a = 0; a < 3; ++a)
-                    lo[a] = std::min(lo[a], pf[a]), hi[a] = std::max(hi[a], pf[a]);
-                }
-                std::array<std::int32_t, 6> range{};
-                for (int a = 0; a < 3; ++a) {
-                  // The activity cells whose sample positions [c·fs − 0.5, c·fs + fs − 0.5)
-                  // overlap the box. No margin is needed: a cell's range already covers every
-                  // voxel its samples touch, with half a voxel to spare for rounding. A box
-                  // wholly outside maps to an empty range.
-                  const double n = static_cast<double>(activityCells->cells[a]);
-                  const double first = std::floor((lo[a] + 0.5) / fs);
-                  const double last = std::floor((hi[a] + 0.5) / fs);
-                  range[a] = static_cast<std::int32_t>(std::clamp(first, 0.0, n));
-                  range[a + 3] = static_cast<std::int32_t>(std::clamp(last, -1.0, n - 1));
-                }
-                c.anatomyToActivityCells[static_cast<std::size_t>(anatomyCells->index(x, y, z))] =
-                    range;
-              }
-        }
-        // Each anatomy cell also says whether any activity can show in it, so the kernel
-        // samples the functional volumes only there (activation is sparse: most of the brain
-        // then costs what structural mode costs).
-        for (std::size_t i = 0; i < cellCount; ++i) {
-          const auto& r = c.anatomyToActivityCells[i];
-          bool active = false;
-          for (std::int32_t fz = r[2]; fz <= r[5] && !active; ++fz)
-            for (std::int32_t fy = r[1]; fy <= r[4] && !active; ++fy)
-              for (std::int32_t fx = r[0]; fx <= r[3] && !active; ++fx)
-                active =
-                    activityVisible(static_cast<std::size_t>(activityCells->index(fx, fy, fz)));
-          if (active) c.visible[i] |= KernelSkipGrid::kActivityVisible;
-        }
-        k.skip.activityMarked = true;
-      }
-    }
-    k.skip.visible = c.visible.data();
-    for (int a = 0; a < 3; ++a) k.skip.cells[a] = static_cast<std::int32_t>(marching.cells[a]);
-    k.skip.cellVoxels = marching.cellVoxels;
-    // The coarse level: 4³ fine cells each, a few hundred bytes, rebuilt with the fine one.
-    constexpr int kCoarse = 4;
-    KernelSkipGrid& coarse = c.coarseSkip;
-    for (int a = 0; a < 3; ++a) coarse.cells[a] = (k.skip.cells[a] + kCoarse - 1) / kCoarse;
-    coarse.cellVoxels = k.skip.cellVoxels * kCoarse;
-    c.coarseVisible.assign(
-        static_cast<std::size_t>(coarse.cells[0]) * coarse.cells[1] * coarse.cells[2] + 3, 0);
-    for (std::int32_t z = 0; z < k.skip.cells[2]; ++z)
-      for (std::int32_t y = 0; y < k.skip.cells[1]; ++y)
-        for (std::int32_t x = 0; x < k.skip.cells[0]; ++x)
-          if (c.visible[static_cast<std::size_t>(x + k.skip.cells[0] * (y + k.skip.cells[1] * z))])
-            c.coarseVisible[static_cast<std::size_t>(
-                x / kCoarse + coarse.cells[0] * (y / kCoarse + coarse.cells[1] * (z / kCoarse)))] =
-                1;
-    coarse.visible = c.coarseVisible.data();
-    k.skip.coarse = &coarse;
+    if (!c.skipMade || c.skipMode != params.mode) prepareSkipping(c, scene, params.mode, k);
+    k.skip = c.skip;
   }
 
   std::atomic<std::int64_t> samples{0};

@@ -10,6 +10,9 @@
 // activity sampled from current − baseline formed once per frame, or from the optional
 // precomputed difference volumes; integer anatomy stored as int16 bricks (one 32-bit gather
 // reads two voxels); classification tables of 16-bit channel pairs (2 gathers, not 4).
+// State: told the scene once (setScene), it keeps its tables, its own bricks or cells when the
+// scene brings none, the time point's current − baseline and the skip grids until a SceneChange
+// says they are stale, so a frame with only a new camera prepares nothing.
 // Not supported: volumes of 2³¹ voxels or more, and RGB anatomy (both take the reference path).
 
 #include <memory>
@@ -24,8 +27,8 @@ class FastRenderer final : public Renderer {
   FastRenderer();
   ~FastRenderer() override;
   std::string_view name() const override { return "fast"; }
-  void render(const Scene& scene, const OrbitCamera& camera, const RenderParams& params,
-              Frame& frame) override;
+  void setScene(const Scene& scene, SceneChange changes) override;
+  void render(const OrbitCamera& camera, const RenderParams& params, Frame& frame) override;
 
   /// Turns empty-space skipping off (for measuring what it buys).
   void setEmptySpaceSkipping(bool on) { skipping_ = on; }
@@ -33,17 +36,27 @@ class FastRenderer final : public Renderer {
   /// measuring). Default: the renderer forms current − baseline once per frame (a pass over the
   /// functional voxels, ~0.1 ms) and samples that once — the paper's precomputed difference
   /// without its memory; a scene's own difference volume is used when it brings one.
-  void setActivityPerSample(bool on) { activityPerSample_ = on; }
+  void setActivityPerSample(bool on) {
+    activityPerSample_ = on;
+    pending_ = SceneChange::All;
+  }
   /// Anatomy layout: bricked (default, chosen by measurement) or linear.
-  void setBrickedLayout(bool on) { bricked_ = on; }
+  void setBrickedLayout(bool on) {
+    bricked_ = on;
+    pending_ = SceneChange::All;
+  }
   /// Samples evaluated in the last frame (after skipping and early termination).
   std::int64_t lastFrameSamples() const { return lastSamples_; }
   /// The SIMD target the kernel runs on here ("AVX3", "AVX2", …).
   static const char* simdTarget();
 
- private:
+  /// Prepared data: tables, bricks, skip grids, the time point's activity (fast_renderer.cpp).
   struct Cache;
+
+ private:
   std::unique_ptr<Cache> cache_;
+  Scene scene_;
+  SceneChange pending_ = SceneChange::All;
   bool skipping_ = true;
   bool bricked_ = true;
   bool activityPerSample_ = false;

@@ -7,8 +7,9 @@
 
 namespace boldray::cpu {
 
-void ReferenceRenderer::render(const Scene& scene, const OrbitCamera& camera,
-                               const RenderParams& params, Frame& frame) {
+void ReferenceRenderer::render(const OrbitCamera& camera, const RenderParams& params,
+                               Frame& frame) {
+  const Scene& scene = scene_;
   const CameraFrame view = cameraFrame(camera, frame.width, frame.height);
   tbb::parallel_for(tbb::blocked_range<int>(0, frame.height),
                     [&](const tbb::blocked_range<int>& rows) {

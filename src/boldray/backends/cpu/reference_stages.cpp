@@ -101,12 +101,8 @@ ClassifiedSample classifyStructural(const StructuralLayer& layer, double value,
 }
 
 ClassifiedSample classifyFunctional(const FunctionalLayer& layer, double activity) {
-  const double magnitude = std::abs(activity);
-  const bool negative = layer.negativeColormap && activity < 0;
-  const double threshold = negative ? layer.negativeThreshold : layer.threshold;
-  if (!(magnitude >= threshold) || magnitude == 0) return {};
-  const double m = std::min(1.0, magnitude / layer.maxMagnitude);
-  return {layer.opacityScale * m, (negative ? layer.negativeColormap : layer.colormap)->lookup(m)};
+  const ActivityColour c = classifyActivity(layer, activity);  // the rule of every backend
+  return {c.alpha, c.colour};
 }
 
 void composite(Accumulator& acc, const Rgb& premultiplied, double alpha) {

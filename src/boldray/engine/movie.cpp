@@ -1,4 +1,4 @@
-#include "movie.h"
+#include "boldray/engine/movie.h"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,7 +11,7 @@
 #include "boldray/util/error.h"
 #include "boldray/util/progress.h"
 
-namespace boldray::cli {
+namespace boldray::engine {
 namespace fs = std::filesystem;
 namespace {
 
@@ -156,4 +156,4 @@ void writeMovie(const MovieSpec& spec, const std::string& output, std::int64_t t
   writer.finish();
 }
 
-}  // namespace boldray::cli
+}  // namespace boldray::engine

@@ -8,7 +8,7 @@
 
 #include "boldray/util/error.h"
 
-namespace boldray::cli {
+namespace boldray::engine {
 
 /// The shape of one of the paper's datasets.
 struct DatasetShape {
@@ -29,4 +29,4 @@ inline constexpr const char* kRealAnatomyPath = "/usr/share/mricron/templates/ch
 std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint64_t seed,
                               const std::string& anatomySource, Warnings& warnings);
 
-}  // namespace boldray::cli
+}  // namespace boldray::engine

@@ -12,7 +12,7 @@
 #include "boldray/render/camera.h"
 #include "boldray/render/frame.h"
 
-namespace boldray::cli {
+namespace boldray::engine {
 
 enum class MovieFormat { PngSequence, Mp4, Gif };
 
@@ -62,4 +62,4 @@ void writeMovie(const MovieSpec& spec, const std::string& output, std::int64_t t
                 const std::function<void(const OrbitCamera&, double, Frame&)>& draw,
                 const std::function<void(int, int)>& afterFrame);
 
-}  // namespace boldray::cli
+}  // namespace boldray::engine

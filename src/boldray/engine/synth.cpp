@@ -1,4 +1,4 @@
-#include "synth.h"
+#include "boldray/engine/synth.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +12,7 @@
 #include "boldray/util/progress.h"
 #include "boldray/volume/volume.h"
 
-namespace boldray::cli {
+namespace boldray::engine {
 namespace {
 
 /// splitmix64 + Box–Muller: the same numbers from the same seed on every platform
@@ -254,4 +254,4 @@ std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint6
          std::to_string(seed) + ") in " + outDir;
 }
 
-}  // namespace boldray::cli
+}  // namespace boldray::engine

@@ -1,0 +1,126 @@
+#pragma once
+// What a front end asks of the engine, as plain typed structs: how to load a study, how the
+// picture looks, and how it is viewed. The CLI, the viewer and later front ends fill these;
+// the engine validates them once (`Study::load`, `Study::makeScene`, `makeView`), with the
+// errors a user sees.
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "boldray/render/scene.h"
+#include "boldray/volume/activity.h"
+#include "boldray/volume/functional_series.h"
+
+namespace boldray::engine {
+
+/// Where the functional run is placed in world space.
+enum class Alignment {
+  Header,  ///< by each file's sform/qform (default): left is left
+  Fit,     ///< the paper's: the functional box stretched onto the anatomy's
+};
+
+/// Which sign of the activity is shown.
+enum class ActivitySign { Both, Positive, Negative };
+
+/// The names a front end offers for each enum, in one place (CLI choices, the viewer's copy as
+/// CLI arguments, the Python keywords later).
+template <typename Enum>
+using NamedValues = std::vector<std::pair<std::string, Enum>>;
+const NamedValues<RenderMode>& renderModeNames();
+const NamedValues<Alignment>& alignmentNames();
+const NamedValues<ActivitySign>& activitySignNames();
+const NamedValues<Projection>& projectionNames();
+const NamedValues<TimePointStorage>& storageNames();
+const NamedValues<ActivityMeasure>& measureNames();
+const NamedValues<TemporalSmoothing>& smoothingNames();
+
+/// The name of `value` in `names` (e.g. "combined").
+template <typename Enum>
+std::string nameOf(const NamedValues<Enum>& names, Enum value) {
+  for (const auto& [name, v] : names)
+    if (v == value) return name;
+  return "?";
+}
+
+/// Progress of a load: the fraction done and the stage that comes next.
+using ProgressCallback = std::function<void(double fraction, const char* stage)>;
+
+/// What to load and how the activity is computed.
+struct LoadOptions {
+  std::string anatPath;
+  std::string funcPath;  ///< empty: no functional layer
+  TimePointStorage storage = TimePointStorage::Preload;
+  Alignment align = Alignment::Header;
+  int baselineVolumes = 1;         ///< baseline = mean of the first N time points
+  bool differenceVolumes = false;  ///< precompute current − baseline for every time point
+  /// Baseline kind, measure and smoothing beyond the paper (anything but the paper's first-N
+  /// difference precomputes one activity volume per time point).
+  ActivitySpec activity;
+  std::vector<double> blocks;  ///< REST,TASK[,OFFSET] seconds: rest-block baseline
+  std::string eventsPath;      ///< BIDS events.tsv: rest-block baseline
+  double hrfLagSeconds = 6;    ///< rest starts this long after a task block or event ends
+  /// Supra-threshold clusters smaller than this are dropped, judged at the thresholds of each
+  /// scene (so they follow the threshold).
+  ClusterSpec clusters;
+  double maxMemoryGiB = 8;  ///< largest voxel data a file may declare
+};
+
+/// How a load reports and is stopped; both may be empty.
+struct LoadControl {
+  ProgressCallback onProgress;
+  /// Polled between stages: once true, the load throws `Cancelled`.
+  const std::function<bool()>* cancelled = nullptr;
+};
+
+/// Thrown by a load that was cancelled.
+struct Cancelled : Error {
+  using Error::Error;
+};
+
+/// Appearance choices; empty optionals take the data-driven defaults.
+struct AppearanceOptions {
+  std::optional<std::pair<double, double>> window;
+  std::string anatomyColormap = "gray";
+  std::string functionalColormap = "hot";  ///< positive (or, without a negative map, |activity|)
+  std::string negativeColormap = "cool";   ///< "none": one map over |activity| (the paper)
+  std::optional<double> threshold;
+  std::optional<double> negativeThreshold;  ///< default: the threshold
+  ActivitySign sign = ActivitySign::Both;
+  Projection projection = Projection::Composite;
+  std::optional<double> maxActivity;
+  bool shading = false;  ///< gradient shading of the anatomy
+  double anatomyOpacity = 0.08;
+  double functionalOpacity = 0.6;
+};
+
+/// A clip plane as a user gives it: a normal (any length but zero) and an offset in world mm;
+/// it removes the points p with normal·p > offset.
+struct ClipPlaneSpec {
+  Vec3 normal{1, 0, 0};
+  double offsetMm = 0;
+};
+
+/// Camera and ray-casting choices of one view.
+struct ViewOptions {
+  int width = 512, height = 512;
+  double azimuthDeg = 0, elevationDeg = 0, zoom = 1;
+  double panRightMm = 0, panUpMm = 0;
+  double stepVoxels = 1.0;    ///< sample step in voxels of the anatomy's smallest spacing
+  double terminateAt = 0.99;  ///< early ray termination opacity
+  bool opacityCorrection = true;
+  Rgb background{0, 0, 0};
+  std::vector<ClipPlaneSpec> clipPlanes;  ///< up to 3
+  bool cutaway = false;
+  std::string renderer = "fast";  ///< a backend name (`rendererNames()`)
+};
+
+/// Parses "WxH" (e.g. 512x512) into width and height, 1..16384 each.
+std::pair<int, int> parseSize(const std::string& text);
+
+}  // namespace boldray::engine

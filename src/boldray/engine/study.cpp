@@ -1,0 +1,410 @@
+#include "boldray/engine/study.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "boldray/backends/cpu/reference_stages.h"
+#include "boldray/io/nifti_reader.h"
+#include "boldray/util/progress.h"
+
+namespace boldray::engine {
+namespace {
+
+/// World-space axis-aligned bounds of a grid's box.
+std::pair<Vec3, Vec3> worldBounds(const Grid& g) {
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (const Vec3& c : g.cornersWorld())
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], c[a]);
+      hi[a] = std::max(hi[a], c[a]);
+    }
+  return {lo, hi};
+}
+
+/// Empty-space cells of every activity volume, or of every preloaded time point's
+/// current − baseline (on demand: none; they are made when the time point changes).
+std::vector<MacrocellGrid> activityCellsOf(FunctionalSeries& f, const Volume& baseline,
+                                           const std::vector<Volume>& activity) {
+  std::vector<MacrocellGrid> cells;
+  if (f.storage() != TimePointStorage::Preload && activity.empty()) return cells;
+  // One grid per time point, independent of each other: built on all cores (reading the run's
+  // voxels or the precomputed volumes from several threads is safe).
+  cells.resize(static_cast<std::size_t>(f.timePoints()));
+  tbb::parallel_for(std::int64_t{0}, f.timePoints(), [&](std::int64_t t) {
+    const auto i = static_cast<std::size_t>(t);
+    cells[i] = activity.empty() ? buildDifferenceMacrocellGrid(f.convertedVolume(t), baseline,
+                                                               kActivityCellVoxels)
+                                : buildMacrocellGrid(activity[i], kActivityCellVoxels);
+  });
+  return cells;
+}
+
+/// The cells of two grids' union of ranges: a bound for anything interpolated between them.
+MacrocellGrid unionOfRanges(const MacrocellGrid& a, const MacrocellGrid& b) {
+  MacrocellGrid u = a;
+  std::vector<float> low(u.lowUnits.size()), high(low.size());
+  for (std::size_t i = 0; i < low.size(); ++i) {
+    low[i] = std::min(a.low(i), b.low(i));
+    high[i] = std::max(a.high(i), b.high(i));
+  }
+  u.setRanges(low, high);
+  return u;
+}
+
+void checkCancelled(const LoadControl& control) {
+  if (control.cancelled && *control.cancelled && (*control.cancelled)())
+    throw Cancelled("cancelled: the load was stopped");
+}
+
+/// Warns when the two volumes name different spaces or do not overlap.
+void checkPlacement(const Grid& anat, const Grid& func, Warnings& warnings) {
+  const bool bothPlaced =
+      anat.source != TransformSource::Pixdim && func.source != TransformSource::Pixdim;
+  if (bothPlaced && anat.transformCode != func.transformCode)
+    warnings.push_back(
+        "WARNING: the anatomy and functional transforms name different spaces (codes " +
+        std::to_string(anat.transformCode) + " and " + std::to_string(func.transformCode) +
+        "); the overlay is only right if both are in the same space");
+  const auto [alo, ahi] = worldBounds(anat);
+  const auto [flo, fhi] = worldBounds(func);
+  bool overlap = true;
+  for (int a = 0; a < 3; ++a) overlap = overlap && flo[a] < ahi[a] && alo[a] < fhi[a];
+  if (!overlap)
+    warnings.push_back(
+        "WARNING: the functional volume does not overlap the anatomy in world space; nothing "
+        "of it will show (try --align fit)");
+}
+
+/// Baseline, activity volumes and scale of a loaded run, as `options` asks.
+void computeActivityOf(const LoadOptions& options, const LoadControl& control, StudyData& data) {
+  FunctionalSeries& f = *data.functional;
+  if (f.timePoints() == 1) {
+    // A 3D file is a statistical map (z or t, as FSL and SPM write them): its values are the
+    // activity, against a baseline of zero.
+    data.statisticalMap = true;
+    data.baseline = f.volumeAt(0);
+    std::fill(data.baseline.voxels.begin(), data.baseline.voxels.end(), 0.0f);
+    data.differences = {f.volumeAt(0)};
+    data.activity = statisticalMapScale(data.differences[0]);
+    return;
+  }
+  ActivitySpec spec = options.activity;
+  spec.baselineVolumes =
+      std::clamp<int>(options.baselineVolumes, 1, static_cast<int>(f.timePoints()));
+  if (!options.blocks.empty() || !options.eventsPath.empty()) {
+    if (options.eventsPath.empty() && options.blocks.size() != 2 && options.blocks.size() != 3)
+      throw Error("--blocks: give REST,TASK[,OFFSET] in seconds");
+    spec.baseline = BaselineKind::RestBlocks;
+    spec.rest =
+        options.eventsPath.empty()
+            ? restFromBlocks(f.timePoints(), f.repetitionTimeSeconds(), options.blocks[0],
+                             options.blocks[1], options.blocks.size() > 2 ? options.blocks[2] : 0.0,
+                             options.hrfLagSeconds)
+            : restFromEventsTsv(options.eventsPath, f.timePoints(), f.repetitionTimeSeconds(),
+                                options.hrfLagSeconds);
+  }
+  if (control.onProgress) control.onProgress(0.7, "baseline and activity");
+  data.baseline = baselineVolume(f, spec);
+  checkCancelled(control);
+  if (!spec.isPaperDifference() || options.differenceVolumes || options.clusters.minVoxels > 1) {
+    data.differences = computeActivity(f, spec);
+    data.activity = estimateActivityScale(data.differences, data.baseline);
+  } else {
+    data.activity = estimateActivityScale(f, data.baseline);
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<Study> Study::load(const LoadOptions& options, const LoadControl& control) {
+  std::unique_ptr<Study> study(new Study);
+  study->options_ = options;
+  StudyData& data = study->data_;
+  Progress progress("loading", options.funcPath.empty() ? 1 : 2);
+  const auto stage = [&](double fraction, const char* what) {
+    checkCancelled(control);
+    if (control.onProgress) control.onProgress(fraction, what);
+  };
+  io::ReadOptions read;
+  read.maxDataBytes =
+      static_cast<std::int64_t>(options.maxMemoryGiB * double(std::int64_t{1} << 30));
+  // The run first, while nothing else is held: its compressed bytes and its voxels are the
+  // largest things a load holds at once (dataset 2: 25 + 60 MB). The anatomy's header is
+  // checked before, so that a bad anatomy fails at once, not after the run is read.
+  io::readNiftiInfo(options.anatPath);
+  if (!options.funcPath.empty()) {
+    stage(0, "reading the functional run");
+    data.functional =
+        FunctionalSeries::load(options.funcPath, options.storage, data.warnings, read);
+    progress.update(1);
+  }
+  stage(0.4, "reading the anatomy");
+  // Held once, as the bricks the fast renderer samples (int16 where exact).
+  data.anatomy = loadStructuralVolume(options.anatPath, data.warnings, read, &data.anatomyHeader,
+                                      VolumeStorage::Bricked);
+  progress.update(options.funcPath.empty() ? 1 : 2);
+  if (isColourImage(data.anatomyHeader))
+    data.anatomyColour = loadColourChannels(options.anatPath, data.anatomy.grid, read);
+  stage(0.5, "anatomy: empty-space cells");
+  data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
+  if (options.funcPath.empty()) return study;
+  progress.finish();
+  FunctionalSeries& f = *data.functional;
+  const Grid& anat = data.anatomy.grid;
+  if (options.align == Alignment::Fit)
+    f.setGrid(Grid::make(f.grid().dims,
+                         fitWorldFromVoxel(f.grid().dims, anat.dims, anat.worldFromVoxel),
+                         TransformSource::Fit));
+  else
+    checkPlacement(anat, f.grid(), data.warnings);
+  computeActivityOf(options, control, data);
+  stage(0.85, "activity: empty-space cells");
+  data.activityCells = activityCellsOf(f, data.baseline, data.differences);
+  return study;
+}
+
+std::int64_t Study::timePoints() const {
+  return hasFunctional() ? data_.functional->timePoints() : 0;
+}
+
+double Study::repetitionTimeSeconds() const {
+  return hasFunctional() ? data_.functional->repetitionTimeSeconds() : 0;
+}
+
+std::shared_ptr<const ClusteredActivity> Study::clusterActivity(double positiveThreshold,
+                                                                double negativeThreshold) const {
+  if (!hasFunctional() || options_.clusters.minVoxels <= 1) return nullptr;
+  auto c = std::make_shared<ClusteredActivity>();
+  c->positiveThreshold = positiveThreshold;
+  c->negativeThreshold = negativeThreshold;
+  c->activity = data_.differences;
+  removeSmallClusters(c->activity, positiveThreshold, negativeThreshold, options_.clusters);
+  c->cells = activityCellsOf(*const_cast<FunctionalSeries*>(&*data_.functional), data_.baseline,
+                             c->activity);
+  return c;
+}
+
+void Study::updateClusters(SceneResources& r) const {
+  if (options_.clusters.minVoxels <= 1 || !hasFunctional()) return;
+  const FunctionalLayer& f = r.scene.functional;
+  // One map over |activity| judges both signs at the one threshold.
+  const double negative = f.negativeColormap ? f.negativeThreshold : f.threshold;
+  if (r.clustered && r.clustered->positiveThreshold == f.threshold &&
+      r.clustered->negativeThreshold == negative)
+    return;
+  r.clustered = clusterActivity(f.threshold, negative);
+  r.interpolatedTime = -1;
+}
+
+std::unique_ptr<SceneResources> Study::makeScene(const AppearanceOptions& o, double time) {
+  auto r = std::make_unique<SceneResources>();
+  r->anatomyColormap = loadColormap(o.anatomyColormap);
+  r->functionalColormap = loadColormap(o.functionalColormap);
+  const bool plusMinus = o.negativeColormap != "none";
+  if (plusMinus) r->negativeColormap = loadColormap(o.negativeColormap);
+  StructuralLayer& a = r->scene.anatomy;
+  a.volume = &data_.anatomy;
+  a.window = o.window ? Window{o.window->first, o.window->second}
+                      : defaultWindow(data_.anatomy, data_.anatomyHeader.calMin,
+                                      data_.anatomyHeader.calMax);
+  if (!(a.window.max > a.window.min)) throw Error("--window: MAX must be greater than MIN");
+  a.opacityScale = o.anatomyOpacity;
+  a.shading = o.shading;
+  a.opacity = &r->opacity;
+  a.colormap = &r->anatomyColormap;
+  a.cells = &data_.anatomyCells;
+  if (data_.anatomyColour)
+    for (int c = 0; c < 3; ++c) a.colourChannels[c] = &(*data_.anatomyColour)[c];
+  FunctionalLayer& f = r->scene.functional;
+  f.threshold = o.threshold.value_or(data_.activity.threshold);
+  f.negativeThreshold = o.negativeThreshold.value_or(f.threshold);
+  f.maxMagnitude = o.maxActivity.value_or(std::max(data_.activity.maxMagnitude, f.threshold * 1.5));
+  if (!(f.maxMagnitude > 0)) f.maxMagnitude = 1;
+  f.opacityScale = o.functionalOpacity;
+  f.colormap = &r->functionalColormap;
+  f.negativeColormap = plusMinus ? &r->negativeColormap : nullptr;
+  if (o.sign != ActivitySign::Both && !plusMinus)
+    throw Error("--sign " + nameOf(activitySignNames(), o.sign) +
+                " needs a negative colour map (--neg-cmap is none)");
+  showSigns(f, o.sign != ActivitySign::Negative, o.sign != ActivitySign::Positive);
+  f.projection = o.projection;
+  if (hasFunctional()) {
+    updateClusters(*r);
+    setTimePoint(*r, time);
+  }
+  return r;
+}
+
+void Study::setTimePoint(SceneResources& r, double time) {
+  FunctionalLayer& f = r.scene.functional;
+  FunctionalSeries& series = *data_.functional;
+  const double last = static_cast<double>(series.timePoints() - 1);
+  if (!(time >= 0 && time <= last))
+    throw Error("time point " + std::to_string(time) + " is outside 0.." +
+                std::to_string(series.timePoints() - 1));
+  const std::vector<Volume>& activity = r.clustered ? r.clustered->activity : data_.differences;
+  const std::vector<MacrocellGrid>& cells = r.clustered ? r.clustered->cells : data_.activityCells;
+  const auto t0 = static_cast<std::int64_t>(std::floor(time));
+  const auto i0 = static_cast<std::size_t>(t0);
+  const double fraction = time - static_cast<double>(t0);
+  f.baseline = &data_.baseline;
+  if (fraction > 0) {  // temporal interpolation between t0 and t0 + 1
+    if (r.interpolatedTime != time) {
+      if (!activity.empty()) {
+        interpolateVolumes(activity[i0], activity[i0 + 1], fraction, r.interpolated);
+      } else {
+        const Volume before = series.volumeAt(t0);  // a copy: on demand, the cache moves on
+        interpolateVolumes(before, series.volumeAt(t0 + 1), fraction, r.interpolated);
+      }
+      r.interpolatedCells =
+          !cells.empty() ? unionOfRanges(cells[i0], cells[i0 + 1])
+          : !activity.empty()
+              ? buildMacrocellGrid(r.interpolated, kActivityCellVoxels)
+              : buildDifferenceMacrocellGrid(r.interpolated, data_.baseline, kActivityCellVoxels);
+      r.interpolatedTime = time;
+    }
+    f.current = activity.empty() ? &r.interpolated : &series.volumeAt(t0);
+    f.difference = activity.empty() ? nullptr : &r.interpolated;
+    f.activityCells = &r.interpolatedCells;
+    return;
+  }
+  f.current = &series.volumeAt(t0);
+  f.difference = activity.empty() ? nullptr : &activity[i0];
+  if (!cells.empty()) {
+    f.activityCells = &cells[i0];
+    return;
+  }
+  if (r.cellsTime != t0) {
+    r.currentActivityCells =
+        f.difference ? buildMacrocellGrid(*f.difference, kActivityCellVoxels)
+                     : buildDifferenceMacrocellGrid(*f.current, *f.baseline, kActivityCellVoxels);
+    r.cellsTime = t0;
+  }
+  f.activityCells = &r.currentActivityCells;
+}
+
+double Study::activityAt(std::int64_t t, std::int64_t index,
+                         const ClusteredActivity* clustered) const {
+  const auto i = static_cast<std::size_t>(index);
+  const auto ti = static_cast<std::size_t>(t);
+  if (clustered) return clustered->activity[ti].voxels[i];
+  if (!data_.differences.empty()) return data_.differences[ti].voxels[i];
+  return double(data_.functional->valueAt(t, index)) - data_.baseline.voxels[i];
+}
+
+std::int64_t Study::mostActiveTimePoint(double threshold, const ClusteredActivity* clustered) {
+  if (!hasFunctional()) return 0;
+  FunctionalSeries& f = *data_.functional;
+  const std::vector<Volume>& activity = clustered ? clustered->activity : data_.differences;
+  std::int64_t best = 0;
+  double bestScore = -1;
+  for (std::int64_t t = 0; t < f.timePoints(); ++t) {
+    const Volume* a = activity.empty() ? nullptr : &activity[static_cast<std::size_t>(t)];
+    const Volume& v = a ? *a : f.volumeAt(t);
+    double score = 0;
+    for (std::size_t i = 0; i < v.voxels.size(); ++i) {
+      const double m =
+          std::abs(a ? double(v.voxels[i]) : double(v.voxels[i]) - data_.baseline.voxels[i]);
+      if (m >= threshold) score += m;
+    }
+    if (score > bestScore) bestScore = score, best = t;
+  }
+  return best;
+}
+
+TimeCourse Study::timeCourse(Vec3 posWorld, const ClusteredActivity* clustered) const {
+  TimeCourse c;
+  if (!hasFunctional()) return c;
+  const auto voxel = nearestVoxel(data_.functional->grid(), posWorld);
+  if (!voxel) return c;
+  c.functionalIndex = voxel->second;
+  const auto i = static_cast<std::size_t>(c.functionalIndex);
+  const std::vector<Volume>& activity = clustered ? clustered->activity : data_.differences;
+  c.isActivity = !activity.empty();
+  if (c.isActivity) {
+    for (const Volume& a : activity) c.values.push_back(a.voxels[i]);
+  } else {
+    c.values = data_.functional->timeCourse(c.functionalIndex);
+    c.baseline = data_.baseline.voxels[i];
+  }
+  return c;
+}
+
+std::optional<Vec3> Study::pick(const Scene& view, const RenderParams& params, const Ray& ray,
+                                std::int64_t time, const ClusteredActivity* clustered) const {
+  Scene scene = view;
+  Volume current, difference;
+  FunctionalLayer& f = scene.functional;
+  f.current = f.baseline = f.difference = nullptr;
+  f.activityCells = nullptr;
+  if (params.mode != RenderMode::Structural && hasFunctional()) {
+    time = std::clamp<std::int64_t>(time, 0, timePoints() - 1);
+    current = data_.functional->convertedVolume(time);  // a copy: the cache is the renderer's
+    f.current = &current;
+    f.baseline = &data_.baseline;
+    const std::vector<Volume>& activity = clustered ? clustered->activity : data_.differences;
+    if (!activity.empty()) f.difference = &activity[static_cast<std::size_t>(time)];
+  }
+  const auto depth = cpu::pickDepthMm(scene, params, ray);
+  if (!depth) return std::nullopt;
+  return ray.originWorld + ray.directionWorld * *depth;
+}
+
+std::array<Vec3, 2> Study::visibleBoxWorld(const Scene& scene, RenderMode mode) const {
+  const bool functional = mode == RenderMode::Functional && hasFunctional();
+  const Grid& grid = functional ? data_.functional->grid() : data_.anatomy.grid;
+  const MacrocellGrid* cells = functional ? scene.functional.activityCells : &data_.anatomyCells;
+  // The voxel box of the cells that can show: the anatomy's above the window's low end, or
+  // the activity's beyond a threshold.
+  std::array<std::int64_t, 3> lo{cells ? cells->cells[0] : 0, cells ? cells->cells[1] : 0,
+                                 cells ? cells->cells[2] : 0};
+  std::array<std::int64_t, 3> hi{-1, -1, -1};
+  if (cells)
+    for (std::int64_t z = 0; z < cells->cells[2]; ++z)
+      for (std::int64_t y = 0; y < cells->cells[1]; ++y)
+        for (std::int64_t x = 0; x < cells->cells[0]; ++x) {
+          const auto i = static_cast<std::size_t>(cells->index(x, y, z));
+          const FunctionalLayer& fl = scene.functional;
+          const bool shows = functional ? activityCanShow(fl, cells->low(i), cells->high(i))
+                                        : cells->high(i) >= scene.anatomy.window.min &&
+                                              cells->low(i) <= scene.anatomy.window.max;
+          if (!shows) continue;
+          const std::int64_t at[3] = {x, y, z};
+          for (int a = 0; a < 3; ++a)
+            lo[a] = std::min(lo[a], at[a]), hi[a] = std::max(hi[a], at[a]);
+        }
+  Vec3 boxLo{-0.5, -0.5, -0.5},
+      boxHi{double(grid.dims[0]) - 0.5, double(grid.dims[1]) - 0.5, double(grid.dims[2]) - 0.5};
+  if (hi[0] >= 0) {
+    const double s = cells->cellVoxels;
+    for (int a = 0; a < 3; ++a) {
+      boxLo[a] = std::max(boxLo[a], double(lo[a]) * s - 0.5);
+      boxHi[a] = std::min(boxHi[a], double(hi[a] + 1) * s - 0.5);
+    }
+  }
+  Vec3 worldLo{1e300, 1e300, 1e300}, worldHi{-1e300, -1e300, -1e300};
+  for (int corner = 0; corner < 8; ++corner) {
+    const Vec3 v{corner & 1 ? boxHi[0] : boxLo[0], corner & 2 ? boxHi[1] : boxLo[1],
+                 corner & 4 ? boxHi[2] : boxLo[2]};
+    const Vec3 w = grid.worldFromVoxel.transformPoint(v);
+    for (int a = 0; a < 3; ++a)
+      worldLo[a] = std::min(worldLo[a], w[a]), worldHi[a] = std::max(worldHi[a], w[a]);
+  }
+  return {worldLo, worldHi};
+}
+
+std::optional<std::pair<std::array<std::int64_t, 3>, std::int64_t>> nearestVoxel(const Grid& g,
+                                                                                 Vec3 posWorld) {
+  const Vec3 posVoxel = g.voxelFromWorld.transformPoint(posWorld);
+  std::array<std::int64_t, 3> ijk{};
+  for (int a = 0; a < 3; ++a) {
+    const double r = std::round(posVoxel[a]);
+    if (!(r >= 0 && r < static_cast<double>(g.dims[a]))) return std::nullopt;
+    ijk[a] = static_cast<std::int64_t>(r);
+  }
+  return std::pair{ijk, ijk[0] + g.dims[0] * (ijk[1] + g.dims[1] * ijk[2])};
+}
+
+}  // namespace boldray::engine

@@ -1,0 +1,141 @@
+#pragma once
+// A study: an anatomy, an optional functional run (or statistical map) and the activity computed
+// from it — the whole job from files to a Scene, shared by every front end (CLI commands, the
+// viewer, and later Python, the web page and batch). See docs/architecture.md.
+
+#include <array>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <vector>
+
+#include "boldray/appearance/auto_defaults.h"
+#include "boldray/appearance/colormap.h"
+#include "boldray/engine/options.h"
+#include "boldray/io/nifti_header.h"
+#include "boldray/render/camera.h"
+#include "boldray/render/scene.h"
+#include "boldray/volume/activity.h"
+#include "boldray/volume/functional_series.h"
+#include "boldray/volume/macrocell_grid.h"
+
+namespace boldray::engine {
+
+/// Activity with the clusters smaller than the study's cluster size dropped, judged at one pair
+/// of thresholds. Immutable once made, so the views and slices that show it share it freely.
+struct ClusteredActivity {
+  double positiveThreshold = 0, negativeThreshold = 0;
+  std::vector<Volume> activity;      ///< one volume per time point
+  std::vector<MacrocellGrid> cells;  ///< their value ranges for empty-space skipping
+};
+
+/// The loaded volumes with the statistics their defaults come from.
+struct StudyData {
+  Volume anatomy;
+  io::NiftiHeader anatomyHeader;
+  std::optional<FunctionalSeries> functional;
+  Volume baseline;
+  ActivityScale activity;
+  Warnings warnings;
+  /// Empty-space skipping data made once: the anatomy's value ranges and, when preloaded, the
+  /// activity ranges of every time point (so playback and slider moves touch no voxels).
+  MacrocellGrid anatomyCells;
+  std::optional<std::array<Volume, 3>> anatomyColour;  ///< RGB anatomy: its channels
+  std::vector<MacrocellGrid> activityCells;
+  /// One activity volume per time point: with `differenceVolumes`, any measure but the
+  /// paper's, a cluster size, or a statistical map. Never cluster-filtered (see
+  /// ClusteredActivity).
+  std::vector<Volume> differences;
+  bool statisticalMap = false;  ///< a 3D functional file: its values are the activity
+};
+
+/// Tables, colour maps and per-view state a Scene points to; owns them so that the Scene stays
+/// valid. One per view: two views of one study each have their own.
+struct SceneResources {
+  OpacityTable opacity;
+  Colormap anatomyColormap, functionalColormap, negativeColormap;
+  /// With a cluster size: the activity filtered at this scene's thresholds.
+  std::shared_ptr<const ClusteredActivity> clustered;
+  Scene scene;
+  // The time point's derived data: on demand, its activity cells; a fractional time, the
+  // activity (or the run) interpolated and its cells.
+  MacrocellGrid currentActivityCells;
+  std::int64_t cellsTime = -1;
+  Volume interpolated;
+  MacrocellGrid interpolatedCells;
+  double interpolatedTime = -1;
+};
+
+/// The functional signal at one world point over the run.
+struct TimeCourse {
+  std::int64_t functionalIndex = -1;  ///< linear index of the nearest functional voxel; −1: none
+  /// Precomputed activity (any measure but the paper's) as activity around 0; the paper's
+  /// difference as the raw signal around its baseline.
+  std::vector<float> values;
+  double baseline = 0;
+  bool isActivity = false;
+};
+
+class Study {
+ public:
+  /// Loads both files, applies the alignment, computes baseline, activity and its scale.
+  /// Warns when the two volumes are in different spaces or do not overlap. Throws Error with
+  /// the file and field for bad input, Cancelled when `control` cancels.
+  static std::unique_ptr<Study> load(const LoadOptions& options, const LoadControl& control = {});
+
+  const LoadOptions& options() const { return options_; }
+  const StudyData& data() const { return data_; }
+  /// For benchmarks that swap the anatomy; nothing else should change a loaded study.
+  StudyData& mutableData() { return data_; }
+  const Warnings& warnings() const { return data_.warnings; }
+  const Volume& anatomy() const { return data_.anatomy; }
+  bool hasFunctional() const { return data_.functional.has_value(); }
+  std::int64_t timePoints() const;
+  double repetitionTimeSeconds() const;
+  bool isStatisticalMap() const { return data_.statisticalMap; }
+  /// Default threshold and full-colour magnitude of the activity.
+  const ActivityScale& activityScale() const { return data_.activity; }
+
+  /// Builds the scene for `options` at time point `time` (functional pointers filled when
+  /// there is a run). Throws Error for bad options (unknown colour map, empty window, …).
+  std::unique_ptr<SceneResources> makeScene(const AppearanceOptions& options, double time);
+  /// Points the scene's functional layer at time point `time`; a fractional time interpolates
+  /// linearly between its two neighbours. Throws outside 0..timePoints − 1.
+  void setTimePoint(SceneResources& resources, double time);
+  /// Makes `resources.clustered` match the scene's thresholds (after a threshold change); a
+  /// no-op without a cluster size. Call `setTimePoint` afterwards.
+  void updateClusters(SceneResources& resources) const;
+
+  /// The time point with the most supra-threshold activity (a default worth looking at).
+  std::int64_t mostActiveTimePoint(double threshold, const ClusteredActivity* clustered = nullptr);
+  /// Activity of functional voxel `index` at integer time point `t` (thread-safe).
+  double activityAt(std::int64_t t, std::int64_t index,
+                    const ClusteredActivity* clustered = nullptr) const;
+  /// The signal over the run at the functional voxel nearest to `posWorld` (thread-safe).
+  TimeCourse timeCourse(Vec3 posWorld, const ClusteredActivity* clustered = nullptr) const;
+  /// The activity filtered at these thresholds (null without a cluster size).
+  std::shared_ptr<const ClusteredActivity> clusterActivity(double positiveThreshold,
+                                                           double negativeThreshold) const;
+
+  /// Picking (a click in 3D): the world point where `ray`'s opacity reaches half its final
+  /// value in `view` — its appearance, mode and clip planes — at integer time point `time`;
+  /// empty when the ray shows nothing. Thread-safe: reads the time point without the on-demand
+  /// cache. `view`'s functional volumes are ignored (taken from the study).
+  std::optional<Vec3> pick(const Scene& view, const RenderParams& params, const Ray& ray,
+                           std::int64_t time, const ClusteredActivity* clustered = nullptr) const;
+
+  /// The world box worth framing in `mode`: the anatomy voxels inside the window (structural,
+  /// combined), or the visible activity (functional); the whole grid when nothing shows.
+  std::array<Vec3, 2> visibleBoxWorld(const Scene& scene, RenderMode mode) const;
+
+ private:
+  Study() = default;
+  LoadOptions options_;
+  StudyData data_;
+};
+
+/// Nearest voxel of `grid` to `posWorld` and its linear index; empty outside the lattice.
+std::optional<std::pair<std::array<std::int64_t, 3>, std::int64_t>> nearestVoxel(const Grid& grid,
+                                                                                 Vec3 posWorld);
+
+}  // namespace boldray::engine
