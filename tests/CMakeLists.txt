@@ -26,6 +26,7 @@ boldray_add_test_executable(boldray_render_tests
   render/analytic_test.cpp render/functional_test.cpp render/golden_test.cpp
   render/fast_vs_reference_test.cpp render/features_test.cpp)
 boldray_add_test_executable(boldray_cli_tests cli/cli_test.cpp)
+boldray_add_test_executable(boldray_engine_tests engine/study_test.cpp)
 
 # The viewer in a real window under Xvfb (scripts/install-deps.sh --test installs xvfb).
 add_test(NAME viewer_window

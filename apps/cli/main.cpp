@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "boldray/util/error.h"
 #include "commands.h"
@@ -25,6 +26,21 @@ int main(int argc, char** argv) {
   boldray::cli::addDemoCommand(app);
   boldray::cli::addBenchCommand(app);
   boldray::cli::addViewCommand(app);
+  // CLI11 would print the main help for `boldray nonsense --help` and exit 0: a word that is
+  // not a command is an error naming the commands.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string known;
+    bool isCommand = false;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      known += (known.empty() ? "" : ", ") + sub->get_name();
+      isCommand = isCommand || sub->check_name(argv[1]);
+    }
+    if (!isCommand) {
+      std::fprintf(stderr, "boldray: error: unknown command '%s' (known: %s)\n", argv[1],
+                   known.c_str());
+      return 1;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

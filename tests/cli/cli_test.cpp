@@ -38,6 +38,44 @@ TEST(Cli, BadFileGivesOneClearLineAndNonZeroExit) {
   EXPECT_NE(noFunc.output.find("needs --func"), std::string::npos) << noFunc.output;
 }
 
+TEST(Cli, UnknownCommandIsAnErrorNamingTheKnownOnes) {
+  for (const char* args : {"nonsense --help", "nonsense", "rendr --anat x.nii -o x.png"}) {
+    const auto r = test::runBoldray(args);
+    EXPECT_NE(r.exitCode, 0) << args;
+    EXPECT_NE(r.output.find("unknown command '"), std::string::npos) << r.output;
+    for (const char* known : {"info", "render", "synth", "demo", "bench", "view"})
+      EXPECT_NE(r.output.find(known), std::string::npos) << known << " in " << r.output;
+  }
+  EXPECT_EQ(test::runBoldray("--version").exitCode, 0);
+}
+
+TEST(Cli, UnknownRendererIsAnErrorNamingTheBackends) {
+  const std::string dir = test::scratchDir("cli_renderer");
+  const auto r =
+      test::runBoldray("render --anat " + quoted(test::nibabelDataDir() + "/anatomical.nii") +
+                       " --renderer nonsense -o " + quoted(dir + "/x.png"));
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("unknown backend 'nonsense' (known: fast, reference"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/x.png"));
+  const auto view = test::runBoldray("view --renderer nonsense");
+  EXPECT_NE(view.exitCode, 0);
+  EXPECT_NE(view.output.find("unknown backend 'nonsense'"), std::string::npos) << view.output;
+}
+
+TEST(Cli, BenchSaysWhyALoadFailedInItsChild) {
+  // The init figures come from child processes: a child's error must reach the user.
+  const std::string dir = test::scratchDir("cli_bench_bad");
+  fs::create_directories(dir + "/dataset1");
+  fs::copy_file("/usr/share/mricron/templates/ch2bet.nii.gz", dir + "/dataset1/anat.nii.gz");
+  test::writeBytes(dir + "/dataset1/func.nii.gz", std::vector<std::uint8_t>(400, 0x41));
+  const auto r =
+      test::runBoldray("bench --data " + quoted(dir) + " --dataset 1 --runs 1 --frames 1");
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("failed in the child"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("func.nii.gz: sizeof_hdr"), std::string::npos) << r.output;
+}
+
 TEST(Cli, OverlayOfDifferentSpacesWarnsBeforeRendering) {
   // ch2bet is in MNI space (sform_code 4), nibabel's functional.nii in an aligned scanner space
   // (code 2) somewhere else: both warnings a user needs before trusting an overlay.

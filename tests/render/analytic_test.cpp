@@ -1,6 +1,7 @@
 // Analytic cases for the reference ray caster: formulas for every expected pixel.
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <cmath>
 
@@ -139,14 +140,27 @@ TEST(ReferenceRenderer, OpacityCorrectionMakesStepOneAndTwoAgree) {
   EXPECT_GT(maxOff, 4 * max) << "without correction step 2 must be visibly lighter";
 }
 
-TEST(ReferenceRenderer, ImageDoesNotDependOnThreads) {
+TEST(Renderers, ImageDoesNotDependOnThreads) {
+  // One thread against all of them (tbb::global_control caps the pool), for both CPU backends:
+  // the tiles a thread takes must not change a pixel.
   test::TestScene t = constantCube(120);
-  cpu::ReferenceRenderer r;
+  t.scene.anatomy.shading = true;
   OrbitCamera cam = test::axisCamera();
   cam.azimuthDeg = 40;
-  const Frame a = test::renderWith(r, t.scene, cam, {});
-  const Frame b = test::renderWith(r, t.scene, cam, {});
-  EXPECT_EQ(a.rgba, b.rgba);
+  cam.elevationDeg = 20;
+  cpu::ReferenceRenderer reference;
+  cpu::FastRenderer fast;
+  for (Renderer* r : {static_cast<Renderer*>(&reference), static_cast<Renderer*>(&fast)}) {
+    Frame one;
+    {
+      tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
+      one = test::renderWith(*r, t.scene, cam, {}, 67);
+    }
+    tbb::global_control many(tbb::global_control::max_allowed_parallelism, 8);
+    const Frame all = test::renderWith(*r, t.scene, cam, {}, 67);
+    EXPECT_EQ(one.rgba, all.rgba) << r->name();
+    EXPECT_GT(*std::max_element(one.rgba.begin(), one.rgba.end()), 0.1f) << "a picture";
+  }
 }
 
 TEST(ReferenceRenderer, NanVoxelsAreNoDataAndTransparent) {
@@ -165,7 +179,9 @@ TEST(ReferenceRenderer, NanVoxelsAreNoDataAndTransparent) {
 }
 
 TEST(ReferenceRenderer, RgbAnatomyIsShownInItsOwnColours) {
-  // An RGB file: pure red voxels. Opacity from the luminance, colour from the voxels.
+  // An RGB file: pure red voxels. Opacity from the luminance, colour from the voxels. The fast
+  // renderer has no RGB path: it hands RGB scenes to the reference (fast_renderer.h), so the
+  // second pass checks that hand-over, not a second implementation.
   const std::string dir = test::scratchDir("rgb");
   io::NiftiWriteSpec spec;
   spec.dims = {kN, kN, kN};

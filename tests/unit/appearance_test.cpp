@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
+
 #include <cmath>
 #include <fstream>
 
@@ -46,14 +49,26 @@ TEST(OpacityCorrection, MatchesTheFormulaAndComposesOverSteps) {
 }
 
 TEST(Colormaps, EveryShippedMapLoadsWithSensibleEnds) {
-  for (const char* name : {"gray", "blue", "red", "hot", "cool", "winter", "nih", "viridis"}) {
+  // Every file in data/colormaps, found by walking the folder: a new map is tested by adding it.
+  std::vector<std::string> shipped;
+  for (const auto& entry : std::filesystem::directory_iterator(
+           std::filesystem::path(BOLDRAY_TEST_SOURCE_DIR) / ".." / "data" / "colormaps"))
+    if (entry.path().extension() == ".json") shipped.push_back(entry.path().stem().string());
+  ASSERT_GE(shipped.size(), 8u);
+  const std::vector<std::string> available = availableColormaps();
+  for (const std::string& name : shipped) {
+    EXPECT_NE(std::find(available.begin(), available.end(), name), available.end()) << name;
     const Colormap map = loadColormap(name);
     EXPECT_EQ(map.name(), name);
+    ASSERT_FALSE(map.table().empty()) << name;
     for (const Rgb& c : map.table()) {
       ASSERT_GE(std::min({c.r, c.g, c.b}), 0.0f) << name;
       ASSERT_LE(std::max({c.r, c.g, c.b}), 1.0f) << name;
     }
   }
+  // The maps design.md says must ship.
+  for (const char* name : {"gray", "blue", "red", "hot", "cool", "winter", "nih", "viridis"})
+    EXPECT_NE(std::find(shipped.begin(), shipped.end(), name), shipped.end()) << name;
   const Colormap gray = loadColormap("gray");
   EXPECT_FLOAT_EQ(gray.lookup(0.0).r, 0.0f);
   EXPECT_FLOAT_EQ(gray.lookup(1.0).g, 1.0f);

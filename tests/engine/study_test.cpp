@@ -1,0 +1,175 @@
+// The engine every front end calls: a study's load, scenes, clusters that follow the threshold,
+// picking, time courses, the backend registry and stateful backends.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "boldray/engine/backends.h"
+#include "boldray/engine/study.h"
+#include "boldray/engine/synth.h"
+#include "boldray/engine/view.h"
+#include "support/test_support.h"
+
+namespace boldray::engine {
+namespace {
+
+/// Synth dataset 1, made once for every test of this file.
+const std::string& datasetDir() {
+  static const std::string dir = [] {
+    const std::string d = test::scratchDir("engine_dataset1");
+    Warnings w;
+    synthesizeDataset(1, d, 1, kRealAnatomyPath, w);
+    return d;
+  }();
+  return dir;
+}
+
+LoadOptions datasetLoad() {
+  LoadOptions o;
+  o.anatPath = datasetDir() + "/anat.nii.gz";
+  o.funcPath = datasetDir() + "/func.nii.gz";
+  return o;
+}
+
+std::size_t nonZero(const Volume& v) {
+  return static_cast<std::size_t>(
+      std::count_if(v.voxels.begin(), v.voxels.end(), [](float x) { return x != 0; }));
+}
+
+TEST(Engine, RegistryMakesEveryNamedBackendAndRefusesOthers) {
+  const std::vector<std::string> names = rendererNames();
+  ASSERT_GE(names.size(), 2u);
+  EXPECT_EQ(names.front(), "fast");  // the default comes first
+  for (const std::string& name : names) EXPECT_EQ(makeRenderer(name)->name(), name);
+  try {
+    makeRenderer("nonsense");
+    FAIL() << "an unknown backend was made";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("unknown backend 'nonsense'"), std::string::npos) << m;
+    for (const std::string& name : names) EXPECT_NE(m.find(name), std::string::npos) << m;
+  }
+}
+
+TEST(Engine, ClustersAreJudgedAtTheThresholdsOfTheScene) {
+  LoadOptions load = datasetLoad();
+  load.clusters.minVoxels = 12;
+  const auto study = Study::load(load);
+  AppearanceOptions high;
+  high.negativeColormap = "none";
+  high.threshold = 3 * study->activityScale().threshold;
+  auto scene = study->makeScene(high, 0);
+  ASSERT_TRUE(scene->clustered);
+  EXPECT_EQ(scene->clustered->positiveThreshold, *high.threshold);
+
+  // The viewer's slider: the thresholds move, the clusters are judged again at the new ones,
+  // exactly as a fresh scene at that threshold (the CLI's --threshold) judges them.
+  const double low = 0.5 * study->activityScale().threshold;
+  scene->scene.functional.threshold = low;
+  study->updateClusters(*scene);
+  ASSERT_TRUE(scene->clustered);
+  EXPECT_EQ(scene->clustered->positiveThreshold, low);
+  std::vector<Volume> expected = study->data().differences;
+  removeSmallClusters(expected, low, low, load.clusters);
+  AppearanceOptions lowOptions = high;
+  lowOptions.threshold = low;
+  const auto fresh = study->makeScene(lowOptions, 0);
+  std::size_t kept = 0, dropped = 0;
+  for (std::size_t t = 0; t < expected.size(); ++t) {
+    EXPECT_EQ(scene->clustered->activity[t].voxels, expected[t].voxels) << t;
+    EXPECT_EQ(fresh->clustered->activity[t].voxels, expected[t].voxels) << t;
+    kept += nonZero(expected[t]);
+    dropped += nonZero(study->data().differences[t]) - nonZero(expected[t]);
+  }
+  EXPECT_GT(kept, 0u);
+  EXPECT_GT(dropped, 0u) << "the filter must drop something at the low threshold";
+  // The study's own activity is never filtered.
+  study->setTimePoint(*scene, 40);
+  EXPECT_EQ(scene->scene.functional.difference, &scene->clustered->activity[40]);
+  EXPECT_GT(nonZero(study->data().differences[40]), nonZero(scene->clustered->activity[40]));
+}
+
+TEST(Engine, PickingHonoursTheModeAndTheClipPlanes) {
+  const auto study = Study::load(datasetLoad());
+  auto resources = study->makeScene({}, 0);
+  ViewOptions vo;
+  vo.width = vo.height = 64;
+  const View view = makeView(vo, *study, resources->scene, RenderMode::Structural);
+  const CameraFrame frame = cameraFrame(view.camera, 64, 64);
+  const Ray ray = frame.rayThroughPixel(32, 32);  // from anterior through the brain's centre
+  const auto front = study->pick(resources->scene, view.params, ray, 0);
+  ASSERT_TRUE(front);
+  // A clip plane through the centre, removing the anterior half: the surface moves back.
+  RenderParams clipped = view.params;
+  const Vec3 centre = study->anatomy().grid.centreWorld();
+  clipped.clipPlanes = {{{0, 1, 0}, centre.y}};
+  const auto behind = study->pick(resources->scene, clipped, ray, 0);
+  ASSERT_TRUE(behind);
+  EXPECT_LT(behind->y, centre.y + 1.0);
+  EXPECT_GT(front->y, behind->y + 20) << "the anterior surface is in front of the cut";
+  // In functional mode only the activity shows: a ray that misses it picks nothing.
+  RenderParams functional = view.params;
+  functional.mode = RenderMode::Functional;
+  const Ray corner = frame.rayThroughPixel(1, 1);
+  EXPECT_FALSE(study->pick(resources->scene, functional, corner, 40));
+  EXPECT_TRUE(study->pick(resources->scene, view.params, ray, 40));
+}
+
+TEST(Engine, TimeCourseIsTheActivityOfTheNearestFunctionalVoxel) {
+  const auto study = Study::load(datasetLoad());
+  const Grid& g = study->data().functional->grid();
+  const Vec3 posWorld = g.worldFromVoxel.transformPoint({20.2, 30.4, 11.8});
+  const TimeCourse c = study->timeCourse(posWorld);
+  ASSERT_EQ(c.functionalIndex, 20 + 64 * (30 + 64 * 12));
+  ASSERT_EQ(static_cast<std::int64_t>(c.values.size()), study->timePoints());
+  EXPECT_FALSE(c.isActivity);  // the paper's difference: the signal around its baseline
+  for (std::int64_t t = 0; t < study->timePoints(); ++t)
+    EXPECT_NEAR(c.values[static_cast<std::size_t>(t)] - c.baseline,
+                study->activityAt(t, c.functionalIndex), 1e-3);
+  EXPECT_EQ(study->timeCourse({1e4, 0, 0}).functionalIndex, -1);  // outside the run
+}
+
+TEST(Engine, ALoadCanBeCancelled) {
+  int stages = 0;
+  const std::function<bool()> cancelled = [&] { return stages >= 2; };
+  LoadControl control;
+  control.onProgress = [&](double, const char*) { ++stages; };
+  control.cancelled = &cancelled;
+  EXPECT_THROW(Study::load(datasetLoad(), control), Cancelled);
+  EXPECT_EQ(stages, 2);
+}
+
+TEST(Engine, AStatefulBackendToldOnlyTheTimePointDrawsWhatAFreshOneDraws) {
+  const auto study = Study::load(datasetLoad());
+  auto resources = study->makeScene({}, 0);
+  ViewOptions vo;
+  vo.width = vo.height = 48;
+  vo.azimuthDeg = 135;
+  vo.elevationDeg = 25;
+  const View view = makeView(vo, *study, resources->scene, RenderMode::Combined);
+  for (const std::string& name : rendererNames()) {
+    const auto playing = makeRenderer(name);
+    playing->setScene(resources->scene, SceneChange::All);
+    Frame a(48, 48), b(48, 48);
+    playing->render(view.camera, view.params, a);
+    for (double t : {10.0, 40.0, 40.5, 41.0, 3.0}) {
+      study->setTimePoint(*resources, t);
+      playing->setScene(resources->scene, SceneChange::TimePoint);
+      playing->render(view.camera, view.params, a);
+      makeRenderer(name)->renderScene(resources->scene, view.camera, view.params, b);
+      EXPECT_EQ(a.rgba, b.rgba) << name << " at time " << t;
+    }
+    // A new window is an appearance change: told, the backend draws it.
+    resources->scene.anatomy.window.max *= 0.5;
+    playing->setScene(resources->scene, SceneChange::Appearance);
+    playing->render(view.camera, view.params, a);
+    makeRenderer(name)->renderScene(resources->scene, view.camera, view.params, b);
+    EXPECT_EQ(a.rgba, b.rgba) << name << " after a window change";
+    resources->scene.anatomy.window.max *= 2;
+  }
+}
+
+}  // namespace
+}  // namespace boldray::engine
