@@ -177,6 +177,37 @@ check(alive["time"] == 61, "the viewer keeps running after the bad file")
 playing = state("state_playing.json")
 check(playing["playing"] and playing["time"] != 61, "play advances the time point")
 
+# Clusters follow the threshold: loaded with a cluster size, the slider moved below the load's
+# threshold; the copied command (with --cluster-size and the new --threshold) must draw the view.
+low = 0.6 * s0["threshold"]
+with open(path("clusters.txt"), "w") as f:
+    f.write(f"mode combined\ntime 60\nthreshold {low}\nsave-view {path('clusters_view.png')}\n"
+            f"state {path('state_clusters.json')}\nquit\n")
+run = subprocess.run(
+    ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", boldray, "view", "--anat",
+     os.path.join(data, "anat.nii.gz"), "--func", os.path.join(data, "func.nii.gz"),
+     "--cluster-size", "40", "--script", path("clusters.txt")],
+    env=env, capture_output=True, text=True, timeout=600)
+print(run.stderr, file=sys.stderr)
+check(run.returncode == 0, f"the viewer with clusters exits cleanly ({run.returncode})")
+if run.returncode == 0:
+    command = state("state_clusters.json")["renderCommand"].split()
+    check("--cluster-size" in command and "--threshold" in command,
+          "the copied command carries the cluster size and the moved threshold")
+    command[0], command[-1] = boldray, path("clusters_cli.png")
+    subprocess.run(command, check=True, capture_output=True)
+    unfiltered = [a for i, a in enumerate(command)
+                  if a != "--cluster-size" and (i == 0 or command[i - 1] != "--cluster-size")]
+    unfiltered[-1] = path("clusters_none.png")
+    subprocess.run(unfiltered, check=True, capture_output=True)
+    view = np.asarray(Image.open(path("clusters_view.png")).convert("RGB"), dtype=np.int32)
+    cli = np.asarray(Image.open(path("clusters_cli.png")).convert("RGB"), dtype=np.int32)
+    none = np.asarray(Image.open(path("clusters_none.png")).convert("RGB"), dtype=np.int32)
+    check(view.shape == cli.shape and np.abs(view - cli).max() <= 1,
+          "with clusters and a moved threshold the copied command reproduces the view")
+    check(view.shape == none.shape and np.abs(view - none).max() > 20,
+          "the cluster size changes this picture (the case tests something)")
+
 if failures:
     sys.exit(f"{len(failures)} viewer checks failed")
 print("all viewer checks passed")
