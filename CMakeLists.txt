@@ -2,6 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(boldray VERSION 0.1.0 LANGUAGES CXX)
 
 include(CTest) # defines BUILD_TESTING (ON by default)
+include(GNUInstallDirs)
 
 option(BOLDRAY_WERROR "Treat compiler warnings as errors" OFF)
 option(BOLDRAY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
@@ -14,6 +15,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+# Every layer goes into the shared libboldray.so as well as into the executable.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 # Warnings for every target of the project, as one interface target.
 add_library(boldray_warnings INTERFACE)
@@ -40,6 +44,8 @@ set(BOLDRAY_DATA_DIR ${CMAKE_SOURCE_DIR}/data)
 add_subdirectory(src/boldray)
 add_subdirectory(apps/cli)
 add_subdirectory(apps/viewer)
+
+include(cmake/install.cmake)
 
 if(BUILD_TESTING)
   add_subdirectory(tests)

@@ -41,3 +41,12 @@ add_test(NAME movies_and_maps
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/movie_test.py
                  $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/movies_and_maps)
 set_tests_properties(movies_and_maps PROPERTIES TIMEOUT 600)
+
+# Install, build an outside program against the CMake package, make the .deb. It tests packaging,
+# not memory safety: the sanitizer build skips it (an outside program would need ASan's runtime).
+if(NOT BOLDRAY_SANITIZE)
+  add_test(NAME install_and_consume
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/install_and_consume ${PROJECT_SOURCE_DIR})
+  set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600)
+endif()

@@ -1,5 +1,7 @@
 #include "boldray/appearance/colormap.h"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -50,11 +52,22 @@ Rgb Colormap::lookup(double t) const {
 std::vector<std::string> dataDirectories() {
   std::vector<std::string> dirs;
   if (const char* env = std::getenv("BOLDRAY_DATA_DIR"); env && *env) dirs.emplace_back(env);
+  // Beside the binary that holds this code: the executable, or libboldray.so inside another
+  // program (a consumer, Python), where /proc/self/exe names that program instead.
+  Dl_info self{};
+  if (dladdr(reinterpret_cast<void*>(&dataDirectories), &self) && self.dli_fname) {
+    std::error_code ec;
+    const fs::path binary = fs::canonical(self.dli_fname, ec);
+    if (!ec) dirs.push_back((binary.parent_path().parent_path() / "share" / "boldray").string());
+  }
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) dirs.push_back((exe.parent_path().parent_path() / "share" / "boldray").string());
 #ifdef BOLDRAY_SOURCE_DATA_DIR
   dirs.emplace_back(BOLDRAY_SOURCE_DATA_DIR);
+#endif
+#ifdef BOLDRAY_INSTALL_DATA_DIR
+  dirs.emplace_back(BOLDRAY_INSTALL_DATA_DIR);  // the configured prefix, for a moved binary
 #endif
   return dirs;
 }

@@ -37,7 +37,8 @@ class Colormap {
 };
 
 /// Folders searched for `colormaps/NAME.json`, in order: $BOLDRAY_DATA_DIR, `../share/boldray`
-/// beside the executable, the source tree's `data/` (for builds run in place).
+/// beside the binary holding the library (libboldray.so or the executable), beside the
+/// executable, the source tree's `data/` (builds run in place), the configured install prefix.
 std::vector<std::string> dataDirectories();
 
 /// Loads `NAME` from the first data folder that has it; throws an Error listing the maps there
