@@ -38,26 +38,35 @@ std::int32_t readSizeofHdr(std::span<const std::uint8_t> bytes, bool swap) {
   return FieldReader(bytes, swap).get<std::int32_t>(0);
 }
 
-bool isSupported(int code) {
-  switch (code) {
-    case 2:
-    case 4:
-    case 8:
-    case 16:
-    case 64:
-    case 256:
-    case 512:
-    case 768:
-    case 1024:
-    case 1280:
-    case 32:
-    case 1792:
-    case 128:
-    case 2304:
-      return true;
-    default:
-      return false;
-  }
+/// NIfTI-1's datatype codes (nifti1.h), those boldray reads and those it only names.
+constexpr DataTypeInfo kDataTypes[] = {
+    // code, name, supported, bytes per voxel, per component, kind, fits int16
+    {2, "uint8", true, 1, 1, DataKind::Integer, true},
+    {4, "int16", true, 2, 2, DataKind::Integer, true},
+    {8, "int32", true, 4, 4, DataKind::Integer, false},
+    {16, "float32", true, 4, 4, DataKind::Float, false},
+    {64, "float64", true, 8, 8, DataKind::Float, false},
+    {256, "int8", true, 1, 1, DataKind::Integer, true},
+    {512, "uint16", true, 2, 2, DataKind::Integer, false},
+    {768, "uint32", true, 4, 4, DataKind::Integer, false},
+    {1024, "int64", true, 8, 8, DataKind::Integer, false},
+    {1280, "uint64", true, 8, 8, DataKind::Integer, false},
+    {32, "complex64", true, 8, 4, DataKind::Complex, false},
+    {1792, "complex128", true, 16, 8, DataKind::Complex, false},
+    {128, "RGB24", true, 3, 1, DataKind::Colour, false},
+    {2304, "RGBA32", true, 4, 1, DataKind::Colour, false},
+    {0, "unknown", false, 0, 0, DataKind::Integer, false},
+    {1, "binary", false, 0, 0, DataKind::Integer, false},
+    {1536, "float128", false, 16, 16, DataKind::Float, false},
+    {2048, "complex256", false, 32, 16, DataKind::Complex, false},
+};
+
+/// The supported names for an error, from the table.
+std::string supportedNames() {
+  std::string names;
+  for (const DataTypeInfo& info : kDataTypes)
+    if (info.supported) names += (names.empty() ? "" : ", ") + std::string(info.name);
+  return names;
 }
 
 std::string number(double v) {
@@ -68,106 +77,45 @@ std::string number(double v) {
 
 }  // namespace
 
+const DataTypeInfo* dataTypeInfo(int code) {
+  for (const DataTypeInfo& info : kDataTypes)
+    if (info.code == code) return &info;
+  return nullptr;
+}
+
+const DataTypeInfo& dataTypeInfo(DataType type) {
+  const DataTypeInfo* info = dataTypeInfo(static_cast<int>(type));
+  if (!info || !info->supported)
+    throw Error("datatype " + std::to_string(static_cast<int>(type)) + " is not supported");
+  return *info;
+}
+
+namespace {
+
+bool isSupported(int code) {
+  const DataTypeInfo* info = dataTypeInfo(code);
+  return info && info->supported;
+}
+
+}  // namespace
+
 int bytesPerVoxel(DataType type) {
-  switch (type) {
-    case DataType::UInt8:
-    case DataType::Int8:
-      return 1;
-    case DataType::Int16:
-    case DataType::UInt16:
-      return 2;
-    case DataType::Rgb24:
-      return 3;
-    case DataType::Int32:
-    case DataType::UInt32:
-    case DataType::Float32:
-    case DataType::Rgba32:
-      return 4;
-    case DataType::Float64:
-    case DataType::Int64:
-    case DataType::UInt64:
-    case DataType::Complex64:
-      return 8;
-    case DataType::Complex128:
-      return 16;
-  }
-  return 0;
+  return dataTypeInfo(type).bytesPerVoxel;
 }
 
 int bytesPerComponent(DataType type) {
-  switch (type) {
-    case DataType::Complex64:
-      return 4;
-    case DataType::Complex128:
-      return 8;
-    case DataType::Rgb24:
-    case DataType::Rgba32:
-      return 1;
-    default:
-      return bytesPerVoxel(type);
-  }
+  return dataTypeInfo(type).bytesPerComponent;
 }
 
 std::string_view dataTypeName(DataType type) {
-  switch (type) {
-    case DataType::UInt8:
-      return "uint8";
-    case DataType::Int8:
-      return "int8";
-    case DataType::Int16:
-      return "int16";
-    case DataType::UInt16:
-      return "uint16";
-    case DataType::Int32:
-      return "int32";
-    case DataType::UInt32:
-      return "uint32";
-    case DataType::Float32:
-      return "float32";
-    case DataType::Float64:
-      return "float64";
-    case DataType::Int64:
-      return "int64";
-    case DataType::UInt64:
-      return "uint64";
-    case DataType::Complex64:
-      return "complex64";
-    case DataType::Complex128:
-      return "complex128";
-    case DataType::Rgb24:
-      return "RGB24";
-    case DataType::Rgba32:
-      return "RGBA32";
-  }
-  return "unknown";
+  return dataTypeInfo(type).name;
 }
 
 std::string dataTypeCodeName(int code) {
-  if (isSupported(code)) return std::string(dataTypeName(static_cast<DataType>(code)));
-  switch (code) {
-    case 0:
-      return "unknown (0)";
-    case 1:
-      return "binary (1)";
-    case 32:
-      return "complex64 (32)";
-    case 128:
-      return "RGB24 (128)";
-    case 1024:
-      return "int64 (1024)";
-    case 1280:
-      return "uint64 (1280)";
-    case 1536:
-      return "float128 (1536)";
-    case 1792:
-      return "complex128 (1792)";
-    case 2048:
-      return "complex256 (2048)";
-    case 2304:
-      return "RGBA32 (2304)";
-    default:
-      return "code " + std::to_string(code);
-  }
+  if (isSupported(code)) return dataTypeInfo(code)->name;
+  if (const DataTypeInfo* info = dataTypeInfo(code))
+    return std::string(info->name) + " (" + std::to_string(code) + ")";
+  return "code " + std::to_string(code);
 }
 
 bool NiftiHeader::scalingApplies() const {
@@ -321,26 +269,17 @@ NiftiHeader parseNiftiHeader(std::span<const std::uint8_t> bytes, std::string_vi
            std::to_string(h.dim[i]) + ": images with more than 4 dimensions are not supported");
 
   if (!isSupported(datatypeCode))
-    fail("datatype", dataTypeCodeName(datatypeCode) +
-                         " is not supported (supported: uint8, int8, int16, uint16, int32, uint32, "
-                         "int64, uint64, float32, float64, complex64/128 as magnitude, "
-                         "RGB24/RGBA32)");
+    fail("datatype", dataTypeCodeName(datatypeCode) + " is not supported (supported: " +
+                         supportedNames() + "; complex as magnitude, RGB as luminance)");
   h.datatype = static_cast<DataType>(datatypeCode);
-  switch (h.datatype) {
-    case DataType::Complex64:
-    case DataType::Complex128:
-      warn("datatype", std::string(dataTypeName(h.datatype)) + ": showing the magnitude");
-      break;
-    case DataType::Rgb24:
-    case DataType::Rgba32:
-      warn("datatype",
-           std::string(dataTypeName(h.datatype)) +
-               ": colour data; its luminance (0.299 R + 0.587 G + 0.114 B) is the intensity for "
-               "windows and opacity, the voxel colours colour the anatomy");
-      break;
-    default:
-      break;
-  }
+  const DataKind kind = dataTypeInfo(h.datatype).kind;
+  if (kind == DataKind::Complex)
+    warn("datatype", std::string(dataTypeName(h.datatype)) + ": showing the magnitude");
+  if (kind == DataKind::Colour)
+    warn("datatype",
+         std::string(dataTypeName(h.datatype)) +
+             ": colour data; its luminance (0.299 R + 0.587 G + 0.114 B) is the intensity for "
+             "windows and opacity, the voxel colours colour the anatomy");
   if (h.bitpix != 8 * bytesPerVoxel(h.datatype))
     warn("bitpix", std::to_string(h.bitpix) + " does not match datatype " +
                        std::string(dataTypeName(h.datatype)) + "; using the datatype");

@@ -31,6 +31,26 @@ enum class DataType : std::int16_t {
   Rgba32 = 2304,      ///< read as luminance, alpha ignored
 };
 
+/// How boldray reads a datatype's voxels.
+enum class DataKind { Integer, Float, Complex, Colour };
+
+/// Everything boldray knows of one NIfTI datatype code: the one table (nifti_header.cpp) that
+/// sizes, names, validation and conversion read. Adding a datatype is a row there, an enum
+/// value above and its conversion in nifti_reader.cpp's `convertToFloat`.
+struct DataTypeInfo {
+  int code = 0;
+  const char* name = "";   ///< as nibabel names it ("int16", "RGB24", …)
+  bool supported = false;  ///< false: known only to name it in an error
+  int bytesPerVoxel = 0;
+  int bytesPerComponent = 0;  ///< of one byte-swapped component (complex: 2, RGB: 3 bytes)
+  DataKind kind = DataKind::Integer;
+  bool fitsInt16 = false;  ///< every value is an int16 as it is (bricks need no range pass)
+};
+/// The row of `code`; null for a code NIfTI does not define.
+const DataTypeInfo* dataTypeInfo(int code);
+/// The row of a supported datatype.
+const DataTypeInfo& dataTypeInfo(DataType type);
+
 /// Bytes per voxel of a supported datatype.
 int bytesPerVoxel(DataType type);
 /// Bytes of one byte-swapped component (a complex voxel has two, RGB three of one byte).

@@ -192,7 +192,7 @@ void convertToFloat(const NiftiHeader& h, std::span<const std::uint8_t> raw, flo
 
 void convertChannelToFloat(const NiftiHeader& h, std::span<const std::uint8_t> raw, int channel,
                            float* out) {
-  if (h.datatype != DataType::Rgb24 && h.datatype != DataType::Rgba32)
+  if (dataTypeInfo(h.datatype).kind != DataKind::Colour)
     throw Error("convertChannelToFloat: not a colour image");
   const std::size_t width = static_cast<std::size_t>(bytesPerVoxel(h.datatype));
   for (std::size_t i = 0; i < raw.size() / width; ++i) out[i] = raw[i * width + channel];

@@ -46,6 +46,10 @@ struct Shading {
   /// Gradients much weaker than the window per mm count as flat: c = g·l / √(|g|² + ε²) with
   /// ε = kFlatFraction · window width / smallest spacing.
   static constexpr double kFlatFraction = 1e-3;
+  /// ε of that rule for a window and the volume's smallest spacing.
+  static double flatEpsilon(const Window& window, double minSpacingMm) {
+    return kFlatFraction * (window.max - window.min) / minSpacingMm;
+  }
 };
 inline double shadeFactor(double cosine) {
   const double c = cosine < 0 ? -cosine : cosine;

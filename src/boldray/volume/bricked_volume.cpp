@@ -118,9 +118,7 @@ BrickedVolume makeBricked(const io::NiftiImage& image, std::int64_t t, bool allo
       static_cast<std::size_t>(dims[0] * dims[1] * io::bytesPerVoxel(h.datatype));
   const std::span<const std::uint8_t> bytes = image.volumeBytes(t);
   // Unscaled 8- and 16-bit signed voxels fit int16 as they are: no pass to find out.
-  const bool fitsAsIs = !h.scalingApplies() &&
-                        (h.datatype == io::DataType::Int16 || h.datatype == io::DataType::Int8 ||
-                         h.datatype == io::DataType::UInt8);
+  const bool fitsAsIs = !h.scalingApplies() && io::dataTypeInfo(h.datatype).fitsInt16;
   return bricksFrom(
       dims,
       [&](std::int64_t z, float* out) {

@@ -89,7 +89,7 @@ Volume volumeFromImage(const io::NiftiImage& image, std::int64_t t, const Grid& 
 }
 
 bool isColourImage(const io::NiftiHeader& h) {
-  return h.datatype == io::DataType::Rgb24 || h.datatype == io::DataType::Rgba32;
+  return io::dataTypeInfo(h.datatype).kind == io::DataKind::Colour;
 }
 
 std::array<Volume, 3> loadColourChannels(const std::string& path, const Grid& grid,

@@ -185,8 +185,8 @@ void prepareAnatomy(FastRenderer::Cache& c, const StructuralLayer& anat, double 
     for (int col = 0; col < 3; ++col)
       k.voxelFromWorldLinear[row][col] =
           static_cast<float>(anat.volume->grid.voxelFromWorld.m[row][col]);
-  k.shadeEpsilon = static_cast<float>(Shading::kFlatFraction * (anat.window.max - anat.window.min) /
-                                      anat.volume->grid.minSpacingMm());
+  k.shadeEpsilon =
+      static_cast<float>(Shading::flatEpsilon(anat.window, anat.volume->grid.minSpacingMm()));
 }
 
 /// The activity's kernel view: volumes, thresholds and table.

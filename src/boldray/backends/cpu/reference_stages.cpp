@@ -84,8 +84,7 @@ double shadingAt(const StructuralLayer& layer, Vec3 posWorld, Vec3 directionWorl
   for (int j = 0; j < 3; ++j)
     gWorld[j] = voxelFromWorld.m[0][j] * gVoxel[0] + voxelFromWorld.m[1][j] * gVoxel[1] +
                 voxelFromWorld.m[2][j] * gVoxel[2];
-  const double epsilon =
-      Shading::kFlatFraction * (layer.window.max - layer.window.min) / v.grid.minSpacingMm();
+  const double epsilon = Shading::flatEpsilon(layer.window, v.grid.minSpacingMm());
   const double cosine =
       dot(gWorld, directionWorld) / std::sqrt(dot(gWorld, gWorld) + epsilon * epsilon);
   return std::isfinite(cosine) ? shadeFactor(cosine) : shadeFactor(0);
