@@ -212,7 +212,7 @@ FrameResult measureFrames(Study& study, SceneResources& scene, RenderMode mode, 
   renderer.setBrickedLayout(o.layout == "bricked");
   renderer.setActivityPerSample(activityPerSample);
   ViewOptions viewOptions = benchView(o);
-  viewOptions.zoom = 1.5;
+  viewOptions.zoom = 1;  // the default framing fits the brain
   viewOptions.elevationDeg = 20;
   viewOptions.stepVoxels = step;
   View view = engine::makeView(viewOptions, study, scene.scene, mode);

@@ -62,7 +62,7 @@ void runDemo(const DemoOptions& o) {
   std::tie(still.width, still.height) = parseSize(o.size);
   still.azimuthDeg = 135;  // from the right, behind: motor and visual activation both in view
   still.elevationDeg = 25;
-  still.zoom = 1.5;  // the box fits at zoom 1; the brain inside it is smaller
+  still.zoom = 1;  // the default framing already fits the brain, not its grid
   const std::string imagesDir = o.out + "/images";
   fs::create_directories(imagesDir);
   for (RenderMode mode : {RenderMode::Structural, RenderMode::Functional, RenderMode::Combined}) {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "boldray/engine/view.h"
+
 namespace boldray::viewer {
 namespace {
 
@@ -25,14 +27,14 @@ std::string shellQuoted(const std::string& text) {
 
 }  // namespace
 
-OrbitCamera orbitCamera(const CameraControl& c, const Grid& anatomy, int width, int height) {
-  OrbitCamera camera = OrbitCamera::fitting(anatomy, double(width) / std::max(height, 1));
-  camera.azimuthDeg = c.azimuthDeg;
-  camera.elevationDeg = c.elevationDeg;
-  camera.zoom = c.zoom;
-  camera.panRightMm = c.panRightMm;
-  camera.panUpMm = c.panUpMm;
-  return camera;
+OrbitCamera orbitCamera(const CameraControl& c, const SphereWorld& framed, int width, int height) {
+  engine::ViewOptions o;
+  o.azimuthDeg = c.azimuthDeg;
+  o.elevationDeg = c.elevationDeg;
+  o.zoom = c.zoom;
+  o.panRightMm = c.panRightMm;
+  o.panUpMm = c.panUpMm;
+  return engine::framingCamera(framed, double(width) / std::max(height, 1), o);
 }
 
 void orbitByDrag(CameraControl& c, double dx, double dy) {

@@ -18,13 +18,15 @@ namespace boldray::viewer {
 /// The camera as the user moves it; the distance comes from framing the anatomy at the view's
 /// aspect, exactly as `boldray render` frames it, so the CLI arguments reproduce the view.
 struct CameraControl {
-  double azimuthDeg = 135, elevationDeg = 25, zoom = 1.5;  // the demo's view
+  double azimuthDeg = 135, elevationDeg = 25, zoom = 1;  // the demo's view
   double panRightMm = 0, panUpMm = 0;
   bool operator==(const CameraControl&) const = default;
 };
 
-/// The camera for a `width`×`height` view of `anatomy`.
-OrbitCamera orbitCamera(const CameraControl& control, const Grid& anatomy, int width, int height);
+/// The camera for a `width`×`height` view framing `framedSphereWorld` (the study's default
+/// framing) as `boldray render` frames it.
+OrbitCamera orbitCamera(const CameraControl& control, const SphereWorld& framed, int width,
+                        int height);
 
 /// Left-drag: the surface under the cursor follows it (drag right turns the front to the right).
 void orbitByDrag(CameraControl& control, double dxPixels, double dyPixels);

@@ -263,7 +263,7 @@ void ViewerApp::requestRender() {
   RenderRequest r;
   r.session = session_;
   r.settings = settings_;
-  r.camera = orbitCamera(camera_, session_->data().anatomy.grid, w, h);
+  r.camera = orbitCamera(camera_, session_->study->framedSphereWorld(), w, h);
   // Playing at the acquisition rate leaves time to refine each time point; playing as fast as
   // possible changes the time point every frame and so stays interactive.
   const bool interacting = secondsBetween(lastChange_, Clock::now()) < kInteractiveSeconds;
@@ -323,7 +323,7 @@ void ViewerApp::pick(const ViewRect& rect, double mouseX, double mouseY) {
   if (!session_) return;
   const auto [w, h] = viewPixels();
   const CameraFrame frame =
-      cameraFrame(orbitCamera(camera_, session_->data().anatomy.grid, w, h), w, h);
+      cameraFrame(orbitCamera(camera_, session_->study->framedSphereWorld(), w, h), w, h);
   const double x = (mouseX - rect.x) / rect.w * w, y = (mouseY - rect.y) / rect.h * h;
   const Ray ray = frame.rayThroughPixel(x, y);
   // The picture's own scene, mode and clip planes: the surface the user clicked.
@@ -359,7 +359,7 @@ void ViewerApp::handleViewInput(const ViewRect& rect) {
       noteChange();
     } else if (dragging_[1] || dragging_[2]) {
       const auto [w, h] = viewPixels();
-      panByDrag(camera_, orbitCamera(camera_, session_->data().anatomy.grid, w, h),
+      panByDrag(camera_, orbitCamera(camera_, session_->study->framedSphereWorld(), w, h),
                 static_cast<int>(rect.h), dx, dy);
       noteChange();
     }
@@ -424,7 +424,7 @@ RenderRequest ViewerApp::fullViewRequest() {
   r.session = session_;
   r.settings = settings_;
   std::tie(r.width, r.height) = viewPixels();
-  r.camera = orbitCamera(camera_, session_->data().anatomy.grid, r.width, r.height);
+  r.camera = orbitCamera(camera_, session_->study->framedSphereWorld(), r.width, r.height);
   r.serial = ++serial_;
   return r;
 }
@@ -582,7 +582,7 @@ void ViewerApp::runScriptCommand(const ScriptCommand& c) {
     const bool pan = c.args.size() > 2 && c.args[2] == "right";
     if (pan && session_) {
       const auto [w, h] = viewPixels();
-      panByDrag(camera_, orbitCamera(camera_, session_->data().anatomy.grid, w, h),
+      panByDrag(camera_, orbitCamera(camera_, session_->study->framedSphereWorld(), w, h),
                 static_cast<int>(viewRect_.h), arg(0), arg(1));
     } else {
       orbitByDrag(camera_, arg(0), arg(1));

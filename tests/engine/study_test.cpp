@@ -141,6 +141,37 @@ TEST(Engine, ALoadCanBeCancelled) {
   EXPECT_EQ(stages, 2);
 }
 
+TEST(Engine, TheDefaultViewFillsTheImageWithTheBrainNotItsGrid) {
+  // Synth anatomy: ch2bet's brain in a 256×256×128 grid with much air around it. Framing the
+  // grid left the brain at ~40 % of the width; framing the visible voxels fills the view.
+  const auto study = Study::load(datasetLoad());
+  const auto resources = study->makeScene({}, 0);
+  const Grid& g = study->anatomy().grid;
+  EXPECT_LT(study->framedSphereWorld().radiusMm,
+            0.8 * length(g.cornersWorld()[0] - g.centreWorld()));
+  for (double azimuth : {0.0, 90.0, 135.0}) {
+    ViewOptions vo;
+    vo.width = vo.height = 128;
+    vo.azimuthDeg = azimuth;
+    vo.elevationDeg = azimuth == 135 ? 25 : 0;
+    const View view = makeView(vo, *study, resources->scene, RenderMode::Structural);
+    Frame f(128, 128);
+    makeRenderer("fast")->renderScene(resources->scene, view.camera, view.params, f);
+    int first = 128, last = -1, top = 128, bottom = -1;
+    for (int y = 0; y < 128; ++y)
+      for (int x = 0; x < 128; ++x)
+        if (f.pixel(x, y)[3] > 0.1f)
+          first = std::min(first, x), last = std::max(last, x), top = std::min(top, y),
+          bottom = std::max(bottom, y);
+    const double wide = (last - first + 1) / 128.0, high = (bottom - top + 1) / 128.0;
+    EXPECT_GT(std::max(wide, high), 0.55) << "azimuth " << azimuth;  // the grid gave ~0.37
+    EXPECT_GT(first, 0) << "nothing cut at the left, azimuth " << azimuth;
+    EXPECT_LT(last, 127) << "nothing cut at the right, azimuth " << azimuth;
+    EXPECT_GT(top, 0) << "nothing cut at the top, azimuth " << azimuth;
+    EXPECT_LT(bottom, 127) << "nothing cut at the bottom, azimuth " << azimuth;
+  }
+}
+
 TEST(Engine, AStatefulBackendToldOnlyTheTimePointDrawsWhatAFreshOneDraws) {
   const auto study = Study::load(datasetLoad());
   auto resources = study->makeScene({}, 0);

@@ -10,6 +10,7 @@
 
 #include "boldray/backends/cpu/reference_renderer.h"
 #include "boldray/io/png.h"
+#include "boldray/render/framing.h"
 #include "render/render_fixtures.h"
 
 namespace boldray {
@@ -49,7 +50,10 @@ test::TestScene phantomScene() {
 
 void checkGolden(const std::string& name, RenderMode mode) {
   test::TestScene t = phantomScene();
-  OrbitCamera cam = OrbitCamera::fitting(t.anatomy.grid, 1.0);
+  // The default framing: the sphere around what the window shows (render/framing.h).
+  const SphereWorld framed = visibleSphereWorld(
+      t.anatomy.grid, buildMacrocellGrid(t.anatomy, kAnatomyCellVoxels), t.scene.anatomy.window);
+  OrbitCamera cam = OrbitCamera::fitting(framed.centreWorld, framed.radiusMm, 1.0);
   cam.azimuthDeg = 30;
   cam.elevationDeg = 20;
   RenderParams p;

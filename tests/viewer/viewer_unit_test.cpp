@@ -83,7 +83,7 @@ TEST(Camera, DragsTurnAndPanByTheirPixels) {
 
   const Grid g = rasGrid();
   CameraControl p;
-  const OrbitCamera camera = orbitCamera(p, g, 400, 300);
+  const OrbitCamera camera = orbitCamera(p, {g.centreWorld(), 20}, 400, 300);
   panByDrag(p, camera, 300, 30, 0);
   // 300 pixels span 2·d·tan(fov/2)/zoom mm at the orbit centre.
   const double mmPerPixel =

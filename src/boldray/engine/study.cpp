@@ -7,6 +7,7 @@
 
 #include "boldray/backends/cpu/reference_stages.h"
 #include "boldray/io/nifti_reader.h"
+#include "boldray/render/framing.h"
 #include "boldray/util/progress.h"
 
 namespace boldray::engine {
@@ -149,6 +150,9 @@ std::unique_ptr<Study> Study::load(const LoadOptions& options, const LoadControl
     data.anatomyColour = loadColourChannels(options.anatPath, data.anatomy.grid, read);
   stage(0.5, "anatomy: empty-space cells");
   data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
+  study->framedSphereWorld_ = visibleSphereWorld(
+      data.anatomy.grid, data.anatomyCells,
+      defaultWindow(data.anatomy, data.anatomyHeader.calMin, data.anatomyHeader.calMax));
   if (options.funcPath.empty()) return study;
   progress.finish();
   FunctionalSeries& f = *data.functional;
@@ -350,49 +354,6 @@ std::optional<Vec3> Study::pick(const Scene& view, const RenderParams& params, c
   const auto depth = cpu::pickDepthMm(scene, params, ray);
   if (!depth) return std::nullopt;
   return ray.originWorld + ray.directionWorld * *depth;
-}
-
-std::array<Vec3, 2> Study::visibleBoxWorld(const Scene& scene, RenderMode mode) const {
-  const bool functional = mode == RenderMode::Functional && hasFunctional();
-  const Grid& grid = functional ? data_.functional->grid() : data_.anatomy.grid;
-  const MacrocellGrid* cells = functional ? scene.functional.activityCells : &data_.anatomyCells;
-  // The voxel box of the cells that can show: the anatomy's above the window's low end, or
-  // the activity's beyond a threshold.
-  std::array<std::int64_t, 3> lo{cells ? cells->cells[0] : 0, cells ? cells->cells[1] : 0,
-                                 cells ? cells->cells[2] : 0};
-  std::array<std::int64_t, 3> hi{-1, -1, -1};
-  if (cells)
-    for (std::int64_t z = 0; z < cells->cells[2]; ++z)
-      for (std::int64_t y = 0; y < cells->cells[1]; ++y)
-        for (std::int64_t x = 0; x < cells->cells[0]; ++x) {
-          const auto i = static_cast<std::size_t>(cells->index(x, y, z));
-          const FunctionalLayer& fl = scene.functional;
-          const bool shows = functional ? activityCanShow(fl, cells->low(i), cells->high(i))
-                                        : cells->high(i) >= scene.anatomy.window.min &&
-                                              cells->low(i) <= scene.anatomy.window.max;
-          if (!shows) continue;
-          const std::int64_t at[3] = {x, y, z};
-          for (int a = 0; a < 3; ++a)
-            lo[a] = std::min(lo[a], at[a]), hi[a] = std::max(hi[a], at[a]);
-        }
-  Vec3 boxLo{-0.5, -0.5, -0.5},
-      boxHi{double(grid.dims[0]) - 0.5, double(grid.dims[1]) - 0.5, double(grid.dims[2]) - 0.5};
-  if (hi[0] >= 0) {
-    const double s = cells->cellVoxels;
-    for (int a = 0; a < 3; ++a) {
-      boxLo[a] = std::max(boxLo[a], double(lo[a]) * s - 0.5);
-      boxHi[a] = std::min(boxHi[a], double(hi[a] + 1) * s - 0.5);
-    }
-  }
-  Vec3 worldLo{1e300, 1e300, 1e300}, worldHi{-1e300, -1e300, -1e300};
-  for (int corner = 0; corner < 8; ++corner) {
-    const Vec3 v{corner & 1 ? boxHi[0] : boxLo[0], corner & 2 ? boxHi[1] : boxLo[1],
-                 corner & 4 ? boxHi[2] : boxLo[2]};
-    const Vec3 w = grid.worldFromVoxel.transformPoint(v);
-    for (int a = 0; a < 3; ++a)
-      worldLo[a] = std::min(worldLo[a], w[a]), worldHi[a] = std::max(worldHi[a], w[a]);
-  }
-  return {worldLo, worldHi};
 }
 
 std::optional<std::pair<std::array<std::int64_t, 3>, std::int64_t>> nearestVoxel(const Grid& g,

@@ -14,6 +14,7 @@
 #include "boldray/engine/options.h"
 #include "boldray/io/nifti_header.h"
 #include "boldray/render/camera.h"
+#include "boldray/render/framing.h"
 #include "boldray/render/scene.h"
 #include "boldray/volume/activity.h"
 #include "boldray/volume/functional_series.h"
@@ -124,14 +125,15 @@ class Study {
   std::optional<Vec3> pick(const Scene& view, const RenderParams& params, const Ray& ray,
                            std::int64_t time, const ClusteredActivity* clustered = nullptr) const;
 
-  /// The world box worth framing in `mode`: the anatomy voxels inside the window (structural,
-  /// combined), or the visible activity (functional); the whole grid when nothing shows.
-  std::array<Vec3, 2> visibleBoxWorld(const Scene& scene, RenderMode mode) const;
+  /// What the default view frames, in every mode (so switching modes keeps the camera): the
+  /// anatomy's voxels inside its default window (render/framing.h).
+  const SphereWorld& framedSphereWorld() const { return framedSphereWorld_; }
 
  private:
   Study() = default;
   LoadOptions options_;
   StudyData data_;
+  SphereWorld framedSphereWorld_;
 };
 
 /// Nearest voxel of `grid` to `posWorld` and its linear index; empty outside the lattice.

@@ -26,8 +26,8 @@ RenderParams renderParams(const ViewOptions& o, RenderMode mode) {
   return p;
 }
 
-OrbitCamera framingCamera(const Grid& framed, double aspect, const ViewOptions& o) {
-  OrbitCamera camera = OrbitCamera::fitting(framed, aspect);
+OrbitCamera framingCamera(const SphereWorld& framed, double aspect, const ViewOptions& o) {
+  OrbitCamera camera = OrbitCamera::fitting(framed.centreWorld, framed.radiusMm, aspect);
   camera.azimuthDeg = o.azimuthDeg;
   camera.elevationDeg = o.elevationDeg;
   camera.zoom = o.zoom;
@@ -44,7 +44,7 @@ View makeView(const ViewOptions& o, const Study& study, const Scene&, RenderMode
   v.width = o.width;
   v.height = o.height;
   v.params = renderParams(o, mode);
-  v.camera = framingCamera(study.anatomy().grid, static_cast<double>(v.width) / v.height, o);
+  v.camera = framingCamera(study.framedSphereWorld(), static_cast<double>(v.width) / v.height, o);
   return v;
 }
 

@@ -4,6 +4,7 @@
 
 #include "boldray/engine/options.h"
 #include "boldray/render/camera.h"
+#include "boldray/render/framing.h"
 #include "boldray/render/scene.h"
 
 namespace boldray::engine {
@@ -17,14 +18,14 @@ struct View {
   RenderParams params;
 };
 
-/// The view `options` ask for in `mode`, framing what `scene` shows of `study` (the anatomy
-/// inside the window, or the visible activity in functional mode; MRIcroGL and NiiVue frame
-/// the head, not the grid). Throws Error for bad options (clip planes, cutaway).
+/// The view `options` ask for in `mode`, framing what the study shows by default (its
+/// `framedSphereWorld`: the head, not the grid). Throws Error for bad options (size, step,
+/// clip planes, cutaway).
 View makeView(const ViewOptions& options, const Study& study, const Scene& scene, RenderMode mode);
 
-/// The orbit camera framing `framed` at `aspect`, turned and zoomed as `options`
-/// say (the viewer frames with this too, so its views reproduce on the CLI).
-OrbitCamera framingCamera(const Grid& framed, double aspect, const ViewOptions& options);
+/// The orbit camera framing the sphere `framed` at `aspect`, turned, zoomed and panned
+/// as `options` say (the viewer frames with this too, so its views reproduce on the CLI).
+OrbitCamera framingCamera(const SphereWorld& framed, double aspect, const ViewOptions& options);
 
 /// The ray-casting parameters of `options` in `mode`.
 RenderParams renderParams(const ViewOptions& options, RenderMode mode);

@@ -9,16 +9,32 @@ namespace {
 constexpr double kDegree = std::numbers::pi / 180.0;
 }
 
+namespace {
+
+/// The distance at which a sphere of `radius` fits the narrower of the two fields of view, with
+/// a small margin.
+double fittingDistance(const OrbitCamera& c, double radius, double aspect) {
+  const double halfY = 0.5 * c.fovYDeg * kDegree;
+  const double halfX = std::atan(std::tan(halfY) * aspect);
+  return 1.02 * radius / std::sin(std::min(halfX, halfY));
+}
+
+}  // namespace
+
 OrbitCamera OrbitCamera::fitting(const Grid& grid, double aspect) {
   OrbitCamera c;
   c.targetWorld = grid.centreWorld();
   double radius = 0;
   for (const Vec3& corner : grid.cornersWorld())
     radius = std::max(radius, length(corner - c.targetWorld));
-  // The bounding sphere fits the narrower of the two fields of view, with a small margin.
-  const double halfY = 0.5 * c.fovYDeg * kDegree;
-  const double halfX = std::atan(std::tan(halfY) * aspect);
-  c.distanceMm = 1.02 * radius / std::sin(std::min(halfX, halfY));
+  c.distanceMm = fittingDistance(c, radius, aspect);
+  return c;
+}
+
+OrbitCamera OrbitCamera::fitting(Vec3 centreWorld, double radiusMm, double aspect) {
+  OrbitCamera c;
+  c.targetWorld = centreWorld;
+  c.distanceMm = fittingDistance(c, radiusMm, aspect);
   return c;
 }
 

@@ -28,6 +28,8 @@ struct OrbitCamera {
 
   /// A camera that frames the whole voxel box of `grid` in an image of the given aspect.
   static OrbitCamera fitting(const Grid& grid, double aspect);
+  /// A camera that frames the sphere of `radiusMm` around `centreWorld` at the given aspect.
+  static OrbitCamera fitting(Vec3 centreWorld, double radiusMm, double aspect);
 };
 
 /// The camera's basis for one image size: everything a backend needs to make rays.
