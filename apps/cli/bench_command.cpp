@@ -1,5 +1,5 @@
 // `boldray bench`: the paper's Tables 1–4 on synth datasets 1 and 2, made reproducible.
-// Every figure is a median over runs, with its spread; conditions follow design.md.
+// Every figure is a median over runs, with its spread; conditions: docs/architecture.md.
 
 #include <malloc.h>
 #include <sys/wait.h>

@@ -66,7 +66,7 @@ TEST(Colormaps, EveryShippedMapLoadsWithSensibleEnds) {
       ASSERT_LE(std::max({c.r, c.g, c.b}), 1.0f) << name;
     }
   }
-  // The maps design.md says must ship.
+  // The maps the project brief asks to ship.
   for (const char* name : {"gray", "blue", "red", "hot", "cool", "winter", "nih", "viridis"})
     EXPECT_NE(std::find(shipped.begin(), shipped.end(), name), shipped.end()) << name;
   const Colormap gray = loadColormap("gray");

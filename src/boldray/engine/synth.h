@@ -1,7 +1,7 @@
 #pragma once
-// Look-alikes of the paper's two datasets (design.md, "Benchmark conditions"): a structural
-// 256×256×128 int16 volume and a 4D int16 BOLD run with block-design activation, written as
-// NIfTI with correct affines. Deterministic from the seed.
+// Look-alikes of the paper's two datasets (docs/architecture.md, "Benchmark conditions"): a
+// structural 256×256×128 int16 volume and a 4D int16 BOLD run with block-design activation, written
+// as NIfTI with correct affines. Deterministic from the seed.
 
 #include <cstdint>
 #include <string>

@@ -1,6 +1,7 @@
 #pragma once
-// The paper's pipeline as named stages (design.md): ray setup, resample, classify, colour,
-// composite. Scalar and double precision: the reference that faster paths are checked against.
+// The paper's pipeline as named stages (docs/architecture.md): ray setup, resample, classify,
+// colour, composite. Scalar and double precision: the reference that faster paths are checked
+// against.
 
 #include <optional>
 
