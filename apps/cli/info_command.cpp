@@ -1,8 +1,8 @@
 // `boldray info`: what a NIfTI file holds and where it sits in the world.
 
 #include <cstdio>
-#include <nlohmann/json.hpp>
 
+#include "boldray/engine/info.h"
 #include "boldray/io/nifti_reader.h"
 #include "boldray/io/nifti_transform.h"
 #include "boldray/volume/world_transform.h"
@@ -16,13 +16,11 @@ struct InfoOptions {
   bool json = false;
 };
 
-nlohmann::json matrixJson(const Mat4& m) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (const auto& row : m.m) rows.push_back(row);
-  return rows;
-}
-
 void runInfo(const InfoOptions& o) {
+  if (o.json) {
+    std::printf("%s\n", engine::describeFileJson(o.path).c_str());
+    return;
+  }
   io::NiftiFileInfo info = io::readNiftiInfo(o.path);
   const io::NiftiHeader& h = info.header;
   Warnings warnings = info.warnings;
@@ -31,32 +29,6 @@ void runInfo(const InfoOptions& o) {
   std::vector<double> pixdim(h.pixdim.begin() + 1, h.pixdim.begin() + 1 + h.dim[0]);
   const std::string orientation = orientationLetters(chosen.worldFromVoxel);
 
-  if (o.json) {
-    nlohmann::json j;
-    j["file"] = o.path;
-    j["data_file"] = info.dataPath;
-    j["nifti_version"] = h.version;
-    j["byte_order"] = h.bigEndian ? "big" : "little";
-    j["dims"] = dims;
-    j["datatype"] = dataTypeName(h.datatype);
-    j["pixdim"] = pixdim;
-    j["repetition_time_s"] = h.repetitionTimeSeconds();
-    j["scl_slope"] = h.scalingApplies() ? nlohmann::json(h.sclSlope) : nlohmann::json(nullptr);
-    j["scl_inter"] = h.scalingApplies() ? nlohmann::json(h.sclInter) : nlohmann::json(nullptr);
-    j["cal_min"] = h.calMin;
-    j["cal_max"] = h.calMax;
-    j["qform_code"] = h.qformCode;
-    j["sform_code"] = h.sformCode;
-    j["world_from_voxel"] = matrixJson(chosen.worldFromVoxel);
-    j["transform_source"] = transformSourceName(chosen.source);
-    j["orientation"] = orientation;
-    if (auto q = io::qformWorldFromVoxel(h)) j["qform"] = matrixJson(*q);
-    j["sform"] = matrixJson(io::sformWorldFromVoxel(h));
-    j["description"] = h.descrip;
-    j["warnings"] = warnings;
-    std::printf("%s\n", j.dump(2).c_str());
-    return;
-  }
   std::printf("file:        %s\n", o.path.c_str());
   if (info.dataPath != o.path) std::printf("data file:   %s\n", info.dataPath.c_str());
   std::printf("format:      NIfTI-%d, %s-endian\n", h.version, h.bigEndian ? "big" : "little");

@@ -2,6 +2,18 @@
 
 namespace boldray::engine {
 
+io::NiftiSource anatomySource(const LoadOptions& o) {
+  return o.anatMemory ? io::NiftiSource(o.anatMemory) : io::NiftiSource(o.anatPath);
+}
+
+io::NiftiSource functionalSource(const LoadOptions& o) {
+  return o.funcMemory ? io::NiftiSource(o.funcMemory) : io::NiftiSource(o.funcPath);
+}
+
+bool hasFunctionalInput(const LoadOptions& o) {
+  return o.funcMemory || !o.funcPath.empty();
+}
+
 const NamedValues<RenderMode>& renderModeNames() {
   static const NamedValues<RenderMode> names = {{"structural", RenderMode::Structural},
                                                 {"functional", RenderMode::Functional},

@@ -7,12 +7,14 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
 
+#include "boldray/io/nifti_reader.h"
 #include "boldray/render/scene.h"
 #include "boldray/volume/activity.h"
 #include "boldray/volume/functional_series.h"
@@ -55,6 +57,8 @@ using ProgressCallback = std::function<void(double fraction, const char* stage)>
 struct LoadOptions {
   std::string anatPath;
   std::string funcPath;  ///< empty: no functional layer
+  /// In-memory images (Python): used instead of the paths, which then only name them.
+  std::shared_ptr<const io::NiftiMemoryImage> anatMemory, funcMemory;
   TimePointStorage storage = TimePointStorage::Preload;
   Alignment align = Alignment::Header;
   int baselineVolumes = 1;         ///< baseline = mean of the first N time points
@@ -70,6 +74,12 @@ struct LoadOptions {
   ClusterSpec clusters;
   double maxMemoryGiB = 8;  ///< largest voxel data a file may declare
 };
+
+/// Where the anatomy and the run come from: memory when given, else the paths.
+io::NiftiSource anatomySource(const LoadOptions& options);
+io::NiftiSource functionalSource(const LoadOptions& options);
+/// True when a functional run (or map) is to be loaded.
+bool hasFunctionalInput(const LoadOptions& options);
 
 /// How a load reports and is stopped; both may be empty.
 struct LoadControl {

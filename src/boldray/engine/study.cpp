@@ -123,7 +123,9 @@ std::unique_ptr<Study> Study::load(const LoadOptions& options, const LoadControl
   std::unique_ptr<Study> study(new Study);
   study->options_ = options;
   StudyData& data = study->data_;
-  Progress progress("loading", options.funcPath.empty() ? 1 : 2);
+  const bool withRun = hasFunctionalInput(options);
+  const io::NiftiSource anatomy = anatomySource(options);
+  Progress progress("loading", withRun ? 2 : 1);
   const auto stage = [&](double fraction, const char* what) {
     checkCancelled(control);
     if (control.onProgress) control.onProgress(fraction, what);
@@ -134,26 +136,26 @@ std::unique_ptr<Study> Study::load(const LoadOptions& options, const LoadControl
   // The run first, while nothing else is held: its compressed bytes and its voxels are the
   // largest things a load holds at once (dataset 2: 25 + 60 MB). The anatomy's header is
   // checked before, so that a bad anatomy fails at once, not after the run is read.
-  io::readNiftiInfo(options.anatPath);
-  if (!options.funcPath.empty()) {
+  io::readNiftiInfo(anatomy);
+  if (withRun) {
     stage(0, "reading the functional run");
     data.functional =
-        FunctionalSeries::load(options.funcPath, options.storage, data.warnings, read);
+        FunctionalSeries::load(functionalSource(options), options.storage, data.warnings, read);
     progress.update(1);
   }
   stage(0.4, "reading the anatomy");
   // Held once, as the bricks the fast renderer samples (int16 where exact).
-  data.anatomy = loadStructuralVolume(options.anatPath, data.warnings, read, &data.anatomyHeader,
+  data.anatomy = loadStructuralVolume(anatomy, data.warnings, read, &data.anatomyHeader,
                                       VolumeStorage::Bricked);
-  progress.update(options.funcPath.empty() ? 1 : 2);
+  progress.update(withRun ? 2 : 1);
   if (isColourImage(data.anatomyHeader))
-    data.anatomyColour = loadColourChannels(options.anatPath, data.anatomy.grid, read);
+    data.anatomyColour = loadColourChannels(anatomy, data.anatomy.grid, read);
   stage(0.5, "anatomy: empty-space cells");
   data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
   study->framedSphereWorld_ = visibleSphereWorld(
       data.anatomy.grid, data.anatomyCells,
       defaultWindow(data.anatomy, data.anatomyHeader.calMin, data.anatomyHeader.calMax));
-  if (options.funcPath.empty()) return study;
+  if (!withRun) return study;
   progress.finish();
   FunctionalSeries& f = *data.functional;
   const Grid& anat = data.anatomy.grid;

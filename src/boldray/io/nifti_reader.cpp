@@ -71,10 +71,27 @@ void swapBytes(std::span<std::uint8_t> data, int width) {
 
 std::span<const std::uint8_t> NiftiImage::volumeBytes(std::int64_t t) const {
   const std::int64_t size = info.header.voxelsPerVolume * bytesPerVoxel(info.header.datatype);
-  return std::span<const std::uint8_t>(data).subspan(t * size, size);
+  return bytes().subspan(static_cast<std::size_t>(t * size), static_cast<std::size_t>(size));
 }
 
-NiftiFileInfo readNiftiInfo(const std::string& path) {
+namespace {
+
+NiftiFileInfo memoryImageInfo(const NiftiMemoryImage& m) {
+  NiftiFileInfo info;
+  info.headerPath = info.dataPath = m.name;
+  info.header = parseNiftiHeader(m.header, m.name, info.warnings);
+  if (static_cast<std::int64_t>(m.voxels.size()) != info.header.dataBytes)
+    throwFileError(m.name, "data",
+                   "holds " + std::to_string(m.voxels.size()) + " bytes, the header declares " +
+                       std::to_string(info.header.dataBytes));
+  return info;
+}
+
+}  // namespace
+
+NiftiFileInfo readNiftiInfo(const NiftiSource& source) {
+  if (source.memory) return memoryImageInfo(*source.memory);
+  const std::string& path = source.path;
   NiftiFileInfo info;
   info.headerPath = path;
   std::vector<std::uint8_t> prefix = readPrefix(path, kMaxHeaderBytes);
@@ -131,10 +148,21 @@ NiftiFileInfo readNiftiInfo(const std::string& path) {
   return info;
 }
 
-NiftiImage readNifti(const std::string& path, const ReadOptions& options) {
+NiftiImage readNifti(const NiftiSource& source, const ReadOptions& options) {
   NiftiImage image;
-  image.info = readNiftiInfo(path);
+  image.info = readNiftiInfo(source);
   const NiftiHeader& h = image.info.header;
+  const bool hostBig = std::endian::native == std::endian::big;
+  if (source.memory) {
+    if (h.bigEndian == hostBig) {  // used where it is
+      image.borrowed = source.memory->voxels;
+      image.owner = source.memory->owner;
+    } else {
+      image.data.assign(source.memory->voxels.begin(), source.memory->voxels.end());
+      swapBytes(image.data, bytesPerComponent(h.datatype));
+    }
+    return image;
+  }
   if (h.dataBytes > options.maxDataBytes)
     throwFileError(image.info.headerPath, "dim",
                    "declares " + std::to_string(h.dataBytes) +
@@ -150,7 +178,6 @@ NiftiImage readNifti(const std::string& path, const ReadOptions& options) {
     image.data.resize(static_cast<std::size_t>(h.dataBytes));
     readExact(image.info.dataPath, h.voxOffset, image.data, "data");
   }
-  const bool hostBig = std::endian::native == std::endian::big;
   if (h.bigEndian != hostBig) swapBytes(image.data, bytesPerComponent(h.datatype));
   return image;
 }

@@ -4,6 +4,7 @@
 // `convertToFloat` applies the datatype and scl_slope/scl_inter.
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -26,21 +27,54 @@ struct NiftiFileInfo {
   Warnings warnings;
 };
 
-/// A whole image: header and raw voxels (host byte order, `header.dataBytes` bytes).
+/// An image already in memory (a nibabel image or a numpy array from Python): the header as a
+/// file's first bytes and the voxels, borrowed — kept alive by `owner` and never copied unless
+/// they must be byte-swapped. Validated exactly as a file's header is.
+struct NiftiMemoryImage {
+  std::string name;                      ///< stands for the path in messages
+  std::vector<std::uint8_t> header;      ///< 348 (NIfTI-1) or 540 (NIfTI-2) bytes
+  std::span<const std::uint8_t> voxels;  ///< x fastest, in the header's byte order
+  std::shared_ptr<const void> owner;     ///< holds `voxels` alive
+};
+
+/// Where an image comes from: a file (any path a user gives) or memory.
+struct NiftiSource {
+  NiftiSource(std::string filePath) : path(std::move(filePath)) {}
+  NiftiSource(const char* filePath) : path(filePath) {}
+  explicit NiftiSource(std::shared_ptr<const NiftiMemoryImage> image)
+      : path(image->name), memory(std::move(image)) {}
+  std::string path;  ///< the file, or the memory image's name
+  std::shared_ptr<const NiftiMemoryImage> memory;
+};
+
+/// A whole image: header and raw voxels (host byte order, `header.dataBytes` bytes), read into
+/// `data` or borrowed from memory.
 struct NiftiImage {
   NiftiFileInfo info;
   std::vector<std::uint8_t> data;
+  std::span<const std::uint8_t> borrowed;  ///< a memory image's voxels, when not copied
+  std::shared_ptr<const void> owner;       ///< keeps `borrowed` alive
 
   const NiftiHeader& header() const { return info.header; }
+  /// All voxel bytes, read or borrowed.
+  std::span<const std::uint8_t> bytes() const {
+    return borrowed.empty() ? std::span<const std::uint8_t>(data) : borrowed;
+  }
+  /// Drops the voxels (once converted).
+  void release() {
+    data = {};
+    borrowed = {};
+    owner.reset();
+  }
   /// Raw bytes of 3D volume `t` (0-based).
   std::span<const std::uint8_t> volumeBytes(std::int64_t t) const;
 };
 
 /// Reads and validates the header only (cheap; used by `boldray info`).
-NiftiFileInfo readNiftiInfo(const std::string& path);
+NiftiFileInfo readNiftiInfo(const NiftiSource& source);
 
 /// Reads header and data. Throws an Error naming the file and field on any problem.
-NiftiImage readNifti(const std::string& path, const ReadOptions& options = {});
+NiftiImage readNifti(const NiftiSource& source, const ReadOptions& options = {});
 
 /// Converts `count` raw voxels (host byte order) to float, applying the header's scaling.
 void convertToFloat(const NiftiHeader& header, std::span<const std::uint8_t> raw, float* out);

@@ -5,11 +5,11 @@
 
 namespace boldray {
 
-FunctionalSeries FunctionalSeries::load(const std::string& path, TimePointStorage storage,
+FunctionalSeries FunctionalSeries::load(const io::NiftiSource& source, TimePointStorage storage,
                                         Warnings& warnings, const io::ReadOptions& options) {
-  io::NiftiImage image = io::readNifti(path, options);
+  io::NiftiImage image = io::readNifti(source, options);
   warnings.insert(warnings.end(), image.info.warnings.begin(), image.info.warnings.end());
-  Grid grid = gridFromHeader(image.header(), path, warnings);
+  Grid grid = gridFromHeader(image.header(), source.path, warnings);
   return FunctionalSeries(std::move(image), grid, storage);
 }
 
@@ -27,8 +27,7 @@ FunctionalSeries::FunctionalSeries(io::NiftiImage image, Grid grid, TimePointSto
     tbb::parallel_for(std::int64_t{0}, timePoints_, [&](std::int64_t t) {
       preloaded_[static_cast<std::size_t>(t)] = volumeFromImage(raw_, t, grid_);
     });
-    raw_.data = {};  // the converted copies are all that is needed now
-    raw_.data.shrink_to_fit();
+    raw_.release();  // the converted copies are all that is needed now
   }
 }
 

@@ -25,7 +25,7 @@ enum class TimePointStorage {
 class FunctionalSeries {
  public:
   /// Reads a 3D or 4D NIfTI file (a 3D file is a run of one time point: a statistical map).
-  static FunctionalSeries load(const std::string& path, TimePointStorage storage,
+  static FunctionalSeries load(const io::NiftiSource& source, TimePointStorage storage,
                                Warnings& warnings, const io::ReadOptions& options = {});
   /// Wraps an image already read.
   FunctionalSeries(io::NiftiImage image, Grid grid, TimePointStorage storage);

@@ -92,10 +92,11 @@ bool isColourImage(const io::NiftiHeader& h) {
   return io::dataTypeInfo(h.datatype).kind == io::DataKind::Colour;
 }
 
-std::array<Volume, 3> loadColourChannels(const std::string& path, const Grid& grid,
+std::array<Volume, 3> loadColourChannels(const io::NiftiSource& source, const Grid& grid,
                                          const io::ReadOptions& options) {
-  const io::NiftiImage image = io::readNifti(path, options);
-  if (!isColourImage(image.header())) throwFileError(path, "datatype", "is not an RGB image");
+  const io::NiftiImage image = io::readNifti(source, options);
+  if (!isColourImage(image.header()))
+    throwFileError(source.path, "datatype", "is not an RGB image");
   std::array<Volume, 3> channels;
   for (int c = 0; c < 3; ++c) {
     channels[c].grid = grid;
@@ -105,10 +106,11 @@ std::array<Volume, 3> loadColourChannels(const std::string& path, const Grid& gr
   return channels;
 }
 
-Volume loadStructuralVolume(const std::string& path, Warnings& warnings,
+Volume loadStructuralVolume(const io::NiftiSource& source, Warnings& warnings,
                             const io::ReadOptions& options, io::NiftiHeader* header,
                             VolumeStorage storage) {
-  io::NiftiImage image = io::readNifti(path, options);
+  const std::string& path = source.path;
+  io::NiftiImage image = io::readNifti(source, options);
   if (header) *header = image.header();
   warnings.insert(warnings.end(), image.info.warnings.begin(), image.info.warnings.end());
   if (image.header().volumes > 1)

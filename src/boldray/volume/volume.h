@@ -92,7 +92,7 @@ Volume volumeFromImage(const io::NiftiImage& image, std::int64_t t, const Grid& 
 bool isColourImage(const io::NiftiHeader& header);
 
 /// The red, green and blue channels (0–255) of the first volume of an RGB file, on `grid`.
-std::array<Volume, 3> loadColourChannels(const std::string& path, const Grid& grid,
+std::array<Volume, 3> loadColourChannels(const io::NiftiSource& source, const Grid& grid,
                                          const io::ReadOptions& options = {});
 
 /// How `loadStructuralVolume` holds the voxels.
@@ -103,7 +103,7 @@ enum class VolumeStorage {
 
 /// Loads a 3D structural volume (the first volume of a 4D file, with a warning).
 /// `header`, when given, receives the file's header (for cal_min/cal_max and `info`).
-Volume loadStructuralVolume(const std::string& path, Warnings& warnings,
+Volume loadStructuralVolume(const io::NiftiSource& source, Warnings& warnings,
                             const io::ReadOptions& options = {}, io::NiftiHeader* header = nullptr,
                             VolumeStorage storage = VolumeStorage::Float);
 
