@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "boldray/engine/backends.h"
-#include "cli_options.h"
+#include "boldray/frontend/command_line.h"
 #include "commands.h"
 #include "viewer.h"
 
@@ -16,7 +16,7 @@ void addViewCommand(CLI::App& app) {
       "view",
       "Interactive viewer: rotate, scrub and play the run (no files: the default data). Keys: "
       "space play/pause, left/right time point, 1/2/3 or M mode, R reset camera, L loop");
-  addLoadOptions(*cmd, o->load, false);
+  frontend::addLoadOptions(*cmd, o->load, false);
   cmd->add_option("--data", o->defaultData,
                   "Folder of the default data (DATA/data/dataset1, made when missing)");
   cmd->add_option("--script", o->script,

@@ -6,6 +6,7 @@ add_subdirectory(appearance)
 add_subdirectory(render)
 add_subdirectory(backends/cpu)
 add_subdirectory(engine)
+add_subdirectory(frontend)
 
 # The installed library: every layer above in one shared libboldray.so (their archives whole,
 # built position-independent), with only standard-library headers in its interface.

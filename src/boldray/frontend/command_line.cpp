@@ -1,9 +1,9 @@
-#include "cli_options.h"
+#include "boldray/frontend/command_line.h"
 
 #include <CLI/CLI.hpp>
 #include <map>
 
-namespace boldray::cli {
+namespace boldray::frontend {
 namespace {
 
 /// CLI11's choices of an engine enum.
@@ -138,6 +138,49 @@ void addViewOptions(CLI::App& cmd, CliViewOptions& o) {
                  "Backend: fast (SIMD, empty-space skipping), reference (the scalar oracle)");
 }
 
+void addShotOptions(CLI::App& cmd, ShotOptions& o) {
+  cmd.add_option(
+         "--mode", o.mode,
+         "structural, functional or combined (default: combined with --func, else structural)")
+      ->transform(CLI::CheckedTransformer(choices(engine::renderModeNames())));
+  cmd.add_option("--time", o.time,
+                 "Time point, 0-based (default: the most active one); a fraction such as 10.5 "
+                 "interpolates between its neighbours");
+}
+
+namespace {
+
+/// Parses `words` with the options `add` puts on a fresh CLI11 app.
+template <typename Add>
+void parseWords(const std::vector<std::string>& words, Add&& add) {
+  CLI::App app{"boldray"};
+  add(app);
+  std::vector<std::string> reversed(words.rbegin(), words.rend());  // CLI11 takes them so
+  try {
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    throw Error(e.what());
+  }
+}
+
+}  // namespace
+
+engine::LoadOptions parseLoadWords(const std::vector<std::string>& words) {
+  engine::LoadOptions o;
+  parseWords(words, [&](CLI::App& app) { addLoadOptions(app, o, false); });
+  return o;
+}
+
+PictureOptions parsePictureWords(const std::vector<std::string>& words) {
+  PictureOptions o;
+  parseWords(words, [&](CLI::App& app) {
+    addAppearanceOptions(app, o.appearance);
+    addViewOptions(app, o.view);
+    addShotOptions(app, o.shot);
+  });
+  return o;
+}
+
 engine::ViewOptions CliViewOptions::resolve() const {
   engine::ViewOptions v = view;
   std::tie(v.width, v.height) = engine::parseSize(size);
@@ -151,4 +194,4 @@ engine::ViewOptions CliViewOptions::resolve() const {
   return v;
 }
 
-}  // namespace boldray::cli
+}  // namespace boldray::frontend

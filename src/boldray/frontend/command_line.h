@@ -1,0 +1,55 @@
+#pragma once
+// The engine's option structs as command-line words (CLI11): the one place that names them. The
+// CLI's commands add them to their subcommands; the Python module parses its keywords through
+// the same words, so both accept the same options with the same checks and messages. Not part
+// of libboldray (whose interface is the standard library only): front ends link it.
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "boldray/engine/options.h"
+
+namespace CLI {
+class App;
+}
+
+namespace boldray::frontend {
+
+/// The view options as the shell gives them; `resolve` makes the engine's ViewOptions.
+struct CliViewOptions {
+  engine::ViewOptions view;
+  std::string size = "512x512";
+  std::optional<std::pair<double, double>> panMm;  ///< RIGHT,UP
+  std::optional<std::vector<double>> background;   ///< R,G,B in 0..1
+  std::vector<std::vector<double>> clipPlanes;     ///< NX,NY,NZ,D each (world mm)
+  bool noOpacityCorrection = false;
+
+  engine::ViewOptions resolve() const;
+};
+
+/// Which picture of a study: the mode and the time point (both defaulted from the data).
+struct ShotOptions {
+  std::optional<RenderMode> mode;
+  std::optional<double> time;
+};
+
+void addLoadOptions(CLI::App& cmd, engine::LoadOptions& options, bool anatomyRequired);
+void addAppearanceOptions(CLI::App& cmd, engine::AppearanceOptions& options);
+void addViewOptions(CLI::App& cmd, CliViewOptions& options);
+void addShotOptions(CLI::App& cmd, ShotOptions& options);
+
+/// Parses `words` (e.g. {"--baseline", "10"}) as the load options of `boldray render`, without
+/// the file options. Throws Error with CLI11's message for a bad word or value.
+engine::LoadOptions parseLoadWords(const std::vector<std::string>& words);
+
+/// The appearance, view and shot options of `boldray render`, parsed from words.
+struct PictureOptions {
+  engine::AppearanceOptions appearance;
+  CliViewOptions view;
+  ShotOptions shot;
+};
+PictureOptions parsePictureWords(const std::vector<std::string>& words);
+
+}  // namespace boldray::frontend
