@@ -45,6 +45,19 @@ add_subdirectory(src/boldray)
 add_subdirectory(apps/cli)
 add_subdirectory(apps/viewer)
 
+# The Python module (pybind11-dev): on when pybind11 is installed. Built for Debian's python3,
+# whose packages (numpy, nibabel) it works with; another python3 may come first on PATH.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG QUIET)
+option(BOLDRAY_PYTHON "Build the Python module (python/)" ${pybind11_FOUND})
+if(BOLDRAY_PYTHON)
+  add_subdirectory(python)
+endif()
+
 include(cmake/install.cmake)
 
 if(BUILD_TESTING)

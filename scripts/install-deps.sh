@@ -11,11 +11,13 @@ packages=(
   libglfw3-dev libimgui-dev libgl-dev libgl1-mesa-dri  # the viewer: GLFW, Dear ImGui, OpenGL
   ffmpeg  # movies: MP4 and GIF (and ffprobe for their test)
   mricron-data  # real T1 anatomy (ch2bet) for the default data
+  pybind11-dev python3-dev python3-numpy  # the Python module
 )
 if [[ "${1:-}" == "--test" ]]; then
   packages+=(libgtest-dev python3 python3-nibabel python3-numpy python3-nipy
              clang-14 libclang-rt-14-dev  # nipy: more real files; clang: libFuzzer
-             xvfb xauth python3-pil)       # the viewer test: a real window on a virtual display
+             xvfb xauth python3-pil         # the viewer test: a real window on a virtual display
+             python3-pytest python3-matplotlib)  # the Python module's tests
 fi
 
 missing=()

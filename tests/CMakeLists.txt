@@ -50,3 +50,12 @@ if(NOT BOLDRAY_SANITIZE)
                    ${CMAKE_CURRENT_BINARY_DIR}/install_and_consume ${PROJECT_SOURCE_DIR})
   set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600)
 endif()
+
+# The Python module with pytest, against the executable (Release only: a sanitized module would
+# need ASan's runtime preloaded into the interpreter).
+if(BOLDRAY_PYTHON AND NOT BOLDRAY_SANITIZE)
+  add_test(NAME python_module
+           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES TIMEOUT 600
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;BOLDRAY=$<TARGET_FILE:boldray>;BOLDRAY_TEST_WORK=${CMAKE_CURRENT_BINARY_DIR}/python_module")
+endif()

@@ -2,7 +2,7 @@
 # Installs the build to a scratch prefix, renders from another working directory with the
 # installed executable, builds an outside program against the installed CMake package, checks
 # that both draw the same picture with a colour map that exists only in the install tree, and
-# makes the .deb with CPack.
+# makes the .deb with CPack; the installed Python package draws the same picture.
 # Usage: install_test.sh BUILD_DIR WORK_DIR SOURCE_DIR
 set -euo pipefail
 build=$1 work=$2 source=$3
@@ -30,6 +30,20 @@ cmake --build "$work/consumer" >/dev/null
 "$work/consumer/consumer" "$anat" installed_only consumer.png
 cmp cli.png consumer.png || { echo "FAIL: the consumer's picture differs from boldray render's"; exit 1; }
 echo "ok   the installed boldray and an outside program draw the same picture"
+
+# The installed Python package: imported from the prefix, it finds the installed data too.
+python_dir=$(ls -d "$prefix"/lib/python3*/dist-packages)
+PYTHONPATH="$python_dir" /usr/bin/python3 - "$anat" <<'PY'
+import sys
+import numpy as np
+from PIL import Image
+import boldray
+picture = boldray.Study(sys.argv[1]).render(cmap="installed_only", size=(96, 80), azimuth=30,
+                                            elevation=10)
+cli = np.asarray(Image.open("cli.png").convert("RGB"))
+assert np.array_equal(np.asarray(picture)[..., :3], cli), "the installed module's picture differs"
+PY
+echo "ok   the installed Python package draws the same picture (PYTHONPATH=${python_dir#$work/})"
 
 (cd "$build" && cpack -G DEB -B "$work/deb" >/dev/null)
 deb=$(ls "$work"/deb/boldray_*.deb)

@@ -1,5 +1,8 @@
 # What front ends share beyond the engine: its options as command-line words (CLI11). Not in
-# libboldray.so, whose interface is the standard library only.
-add_library(boldray_frontend STATIC command_line.cpp)
+# libboldray.so, whose interface is the standard library only. An object library, so that each
+# front end takes its engine from where it links it: the CLI statically, the Python module from
+# libboldray.so (one copy of the engine there, which finds its data beside the library).
+add_library(boldray_frontend OBJECT command_line.cpp)
 add_library(boldray::frontend ALIAS boldray_frontend)
-target_link_libraries(boldray_frontend PUBLIC boldray::engine PRIVATE CLI11::CLI11 boldray::warnings)
+target_include_directories(boldray_frontend PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(boldray_frontend PRIVATE CLI11::CLI11 boldray::warnings)

@@ -181,6 +181,35 @@ PictureOptions parsePictureWords(const std::vector<std::string>& words) {
   return o;
 }
 
+namespace {
+
+template <typename Add>
+std::vector<std::string> optionNames(Add&& add) {
+  CLI::App app{"boldray"};
+  add(app);
+  std::vector<std::string> names;
+  for (const CLI::Option* option : app.get_options())
+    for (const std::string& name : option->get_lnames())
+      if (name != "help") names.push_back(name);
+  return names;
+}
+
+}  // namespace
+
+std::vector<std::string> loadOptionNames() {
+  engine::LoadOptions o;
+  return optionNames([&](CLI::App& app) { addLoadOptions(app, o, false); });
+}
+
+std::vector<std::string> pictureOptionNames() {
+  PictureOptions o;
+  return optionNames([&](CLI::App& app) {
+    addAppearanceOptions(app, o.appearance);
+    addViewOptions(app, o.view);
+    addShotOptions(app, o.shot);
+  });
+}
+
 engine::ViewOptions CliViewOptions::resolve() const {
   engine::ViewOptions v = view;
   std::tie(v.width, v.height) = engine::parseSize(size);

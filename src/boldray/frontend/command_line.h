@@ -52,4 +52,8 @@ struct PictureOptions {
 };
 PictureOptions parsePictureWords(const std::vector<std::string>& words);
 
+/// The long names (without "--") that parseLoadWords and parsePictureWords take.
+std::vector<std::string> loadOptionNames();
+std::vector<std::string> pictureOptionNames();
+
 }  // namespace boldray::frontend

@@ -1,0 +1,209 @@
+"""boldray: volume ray casting of structural MRI and 4D functional MRI (BOLD), from Python.
+
+    import boldray
+    study = boldray.Study("T1.nii.gz", "bold.nii.gz", baseline=10)
+    image = study.render(mode="combined", azimuth=135, elevation=25)   # (H, W, 4) uint8
+
+`anat` and `func` are each a path, a nibabel image (its affine and header honoured exactly as its
+file's would be) or an ``(array, affine)`` pair. Options are the command line's with underscores:
+``Study(..., measure="percent", blocks=(30, 30))``, ``render(..., neg_cmap="none", clip=[(1, 0,
+0, 0)])``. Errors are ``ValueError`` (bad options or data) or ``OSError`` (a file that cannot be
+read), with the command line's one-line message.
+"""
+
+import io as _io
+import os
+import sys
+
+import numpy as np
+
+from . import _boldray
+
+__all__ = ["Study", "Image", "info", "show", "version"]
+
+version = _boldray.version()
+_LOAD_NAMES = set(_boldray.load_option_names())
+_PICTURE_NAMES = set(_boldray.picture_option_names())
+
+# NIfTI datatype codes of the numpy dtypes boldray reads (nifti1.h).
+_DATATYPES = {
+    np.dtype(np.uint8): 2, np.dtype(np.int16): 4, np.dtype(np.int32): 8,
+    np.dtype(np.float32): 16, np.dtype(np.float64): 64, np.dtype(np.int8): 256,
+    np.dtype(np.uint16): 512, np.dtype(np.uint32): 768, np.dtype(np.int64): 1024,
+    np.dtype(np.uint64): 1280, np.dtype(np.complex64): 32, np.dtype(np.complex128): 1792,
+}
+
+
+def info(path):
+    """The header summary of a NIfTI file, as ``boldray info --json`` prints it."""
+    import json
+    path = _path(path)
+    return json.loads(_boldray.info_json(path))
+
+
+def _path(p):
+    p = os.fspath(p)
+    if not os.path.exists(p):
+        raise FileNotFoundError(f"boldray: {p}: cannot open for reading (missing or no permission)")
+    return p
+
+
+def _word(value):
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return ",".join(_word(v) for v in value)
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    return str(value)
+
+
+def _words(options, known=None, what="option"):
+    """Keyword options as the command line's words: cluster_size=10 -> --cluster-size 10."""
+    words = []
+    for name, value in options.items():
+        if known is not None and name.replace("_", "-") not in known:
+            takes = ", ".join(sorted(n.replace("-", "_") for n in known))
+            raise ValueError(f"boldray: unknown {what} '{name}' (known: {takes})")
+        if value is None or value is False:
+            continue
+        flag = "--" + name.replace("_", "-")
+        if value is True:
+            words.append(flag)
+        elif name == "size":
+            words += [flag, value if isinstance(value, str) else f"{value[0]}x{value[1]}"]
+        elif name == "clip":
+            planes = [value] if np.ndim(value) == 1 else value
+            for plane in planes:
+                words += [flag, _word(plane)]
+        else:
+            words += [flag, _word(value)]
+    return words
+
+
+def _array_source(array, affine, name):
+    array = np.asarray(array)
+    if array.dtype.kind == "b":
+        raise ValueError(f"boldray: {name}: dtype bool is not supported (use uint8)")
+    dtype = array.dtype.newbyteorder("=")
+    if dtype not in _DATATYPES:
+        raise ValueError(f"boldray: {name}: dtype {array.dtype} is not supported "
+                         f"(supported: {', '.join(str(d) for d in _DATATYPES)})")
+    affine = np.asarray(affine, dtype=np.float64)
+    if affine.shape != (4, 4):
+        raise ValueError(f"boldray: {name}: the affine has shape {affine.shape}, not (4, 4)")
+    if not np.all(np.isfinite(affine)):
+        raise ValueError(f"boldray: {name}: the affine holds a non-finite value")
+    # NIfTI stores x fastest: a Fortran-ordered array is used where it is, without a copy.
+    array = np.asfortranarray(array)
+    big = array.dtype.byteorder == ">" or (array.dtype.byteorder == "=" and sys.byteorder == "big")
+    header = _boldray.array_header(list(array.shape), _DATATYPES[dtype], big,
+                                   affine.ravel().tolist())
+    return (name, header, array.reshape(-1, order="F").view(np.uint8))
+
+
+def _nibabel_source(image, name):
+    """A nibabel image as its file would be: the header nibabel would write, the stored values."""
+    import nibabel as nib
+    image = image.__class__(image.dataobj, image.affine, image.header)
+    image.update_header()  # what to_filename() does first: sform/qform from the affine
+    header = image.header.copy()
+    if nib.is_proxy(image.dataobj):
+        data = np.asanyarray(image.dataobj.get_unscaled())  # stored values; the header scales
+    else:
+        data = np.asanyarray(image.dataobj)  # the values themselves
+        header.set_data_dtype(data.dtype)
+        header.set_slope_inter(None, None)
+    header.set_data_shape(data.shape)
+    native = "<" if sys.byteorder == "little" else ">"
+    if not data.dtype.isnative:
+        data = data.astype(data.dtype.newbyteorder("="))
+    if header.endianness != native:
+        header = header.as_byteswapped(native)
+    header["vox_offset"] = header.single_vox_offset
+    data = np.asfortranarray(data)
+    block = header.binaryblock + b"\0\0\0\0"  # no extensions
+    return (name, block, data.reshape(-1, order="F").view(np.uint8))
+
+
+def _source(value, role):
+    if value is None:
+        return None
+    if isinstance(value, (str, os.PathLike)):
+        return _path(value)
+    if isinstance(value, tuple) and len(value) == 2:
+        return _array_source(value[0], value[1], f"<{role} array>")
+    if hasattr(value, "dataobj") and hasattr(value, "affine") and hasattr(value, "header"):
+        return _nibabel_source(value, f"<{role} nibabel image>")
+    raise ValueError(f"boldray: {role}: give a path, a nibabel image or an (array, affine) pair, "
+                     f"not {type(value).__name__}")
+
+
+class Image(np.ndarray):
+    """A rendered picture: an (H, W, 4) uint8 array that shows itself in Jupyter."""
+
+    def _repr_png_(self):
+        from PIL import Image as PilImage
+        buffer = _io.BytesIO()
+        PilImage.fromarray(np.asarray(self)).save(buffer, format="PNG")
+        return buffer.getvalue()
+
+
+class Study:
+    """An anatomy, an optional run (or statistical map) and its activity, ready to render.
+
+    Load options are ``boldray render``'s: storage, align, baseline, blocks, events, hrf_lag,
+    rolling, measure, smooth_time, smooth_width, cluster_size, cluster_connectivity,
+    cluster_run, difference_volumes, max_memory.
+    """
+
+    def __init__(self, anat, func=None, **load_options):
+        if "events" in load_options and load_options["events"] is not None:
+            load_options["events"] = _path(load_options["events"])
+        self._study = _boldray.Study(_source(anat, "anat"), _source(func, "func"),
+                                     _words(load_options, _LOAD_NAMES, "load option"))
+
+    n_time_points = property(lambda self: self._study.n_time_points,
+                             doc="time points of the run (0 without one)")
+    tr = property(lambda self: self._study.tr, doc="repetition time, seconds")
+    threshold = property(lambda self: self._study.threshold,
+                         doc="the default activity threshold (3.5 x robust noise sigma)")
+    warnings = property(lambda self: list(self._study.warnings))
+
+    def render(self, mode=None, time=None, size=(512, 512), azimuth=0, elevation=0, zoom=1,
+               window=None, threshold=None, renderer="fast", **appearance):
+        """The picture ``boldray render`` draws with these options, as an (H, W, 4) uint8 Image
+        (alpha: the ray's opacity). Every appearance option of ``boldray render`` is a keyword."""
+        options = dict(mode=mode, time=time, size=size, azimuth=azimuth, elevation=elevation,
+                       zoom=zoom, window=window, threshold=threshold, renderer=renderer)
+        options.update(appearance)
+        return self._study.render(_words(options, _PICTURE_NAMES)).view(Image)
+
+    def movie(self, path, kind="time", frames=72, frames_per_volume=1, fps=None, **view):
+        """Writes a movie as ``boldray render --movie``: ``kind`` "time" (the run) or
+        "turntable"; PATH.mp4, PATH.gif or a folder of PNG frames."""
+        if kind not in ("time", "turntable"):
+            raise ValueError(f"boldray: kind: '{kind}' is not time or turntable")
+        self._study.movie(os.fspath(path), kind == "turntable", frames, frames_per_volume,
+                          fps or 0, _words(view, _PICTURE_NAMES))
+        return path
+
+    def activity(self, t):
+        """The activity of time point ``t`` on the run's grid, (x, y, z) float32."""
+        return self._study.activity(int(t))
+
+    def time_course(self, world_mm):
+        """The signal over the run at the run's voxel nearest to ``world_mm`` (x, y, z in RAS+
+        mm): the activity, or for the paper's difference the signal minus its baseline."""
+        values, baseline, is_activity, index = self._study.time_course(*map(float, world_mm))
+        return values if is_activity else values - np.float32(baseline)
+
+
+def show(study, ax=None, **options):
+    """Renders ``study`` with ``options`` and draws it with matplotlib (on ``ax`` if given)."""
+    import matplotlib.pyplot as plt
+    image = study.render(**options)
+    ax = ax or plt.gca()
+    ax.imshow(np.asarray(image))
+    ax.set_axis_off()
+    return ax

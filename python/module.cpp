@@ -1,0 +1,189 @@
+// boldray._boldray: the engine for Python (pybind11). The Pythonic layer — nibabel images, numpy
+// arrays, keyword options, pictures that show themselves — is boldray/__init__.py; this file
+// turns its words and buffers into engine calls, releasing the GIL while the engine works.
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "boldray/boldray.h"
+#include "boldray/engine/info.h"
+#include "boldray/engine/shot.h"
+#include "boldray/frontend/command_line.h"
+#include "boldray/io/nifti_writer.h"
+
+namespace py = pybind11;
+
+namespace boldray::python {
+namespace {
+
+/// A source as __init__.py hands it over: a path, or (name, header bytes, voxel buffer).
+std::shared_ptr<const io::NiftiMemoryImage> memoryImage(const py::tuple& t) {
+  auto image = std::make_shared<io::NiftiMemoryImage>();
+  image->name = t[0].cast<std::string>();
+  const std::string header = t[1].cast<py::bytes>();
+  image->header.assign(header.begin(), header.end());
+  // The voxels stay in the array: a buffer view, kept alive by a reference to its object.
+  const py::buffer buffer = t[2].cast<py::buffer>();
+  const py::buffer_info info = buffer.request();
+  image->voxels = {static_cast<const std::uint8_t*>(info.ptr),
+                   static_cast<std::size_t>(info.size * info.itemsize)};
+  auto* held = new py::object(t[2]);
+  image->owner = std::shared_ptr<const void>(held, [](const void* p) {
+    py::gil_scoped_acquire gil;  // released from engine threads too
+    delete static_cast<const py::object*>(p);
+  });
+  return image;
+}
+
+/// A study and the backends it has drawn with (kept: they are stateful).
+class PyStudy {
+ public:
+  PyStudy(const py::object& anat, const py::object& func, const std::vector<std::string>& words) {
+    engine::LoadOptions load = frontend::parseLoadWords(words);
+    setSource(anat, load.anatPath, load.anatMemory);
+    if (!func.is_none()) setSource(func, load.funcPath, load.funcMemory);
+    py::gil_scoped_release release;
+    study_ = engine::Study::load(load);
+  }
+
+  std::int64_t timePoints() const { return study_->timePoints(); }
+  double tr() const { return study_->repetitionTimeSeconds(); }
+  double threshold() const { return study_->activityScale().threshold; }
+  const Warnings& warnings() const { return study_->warnings(); }
+  bool statisticalMap() const { return study_->isStatisticalMap(); }
+  std::int64_t heldBytes() const {
+    return study_->hasFunctional() ? study_->data().functional->heldBytes() : 0;
+  }
+
+  /// RGBA8 of the picture `words` ask for, (height, width, 4).
+  py::array_t<std::uint8_t> render(const std::vector<std::string>& words) {
+    const frontend::PictureOptions o = frontend::parsePictureWords(words);
+    const engine::ViewOptions view = o.view.resolve();
+    Frame frame;
+    {
+      py::gil_scoped_release release;
+      engine::Shot shot =
+          engine::prepareShot(*study_, o.appearance, view, o.shot.mode, o.shot.time);
+      frame = engine::renderShot(shot);
+    }
+    const io::Rgb8Image rgb = toRgb8(frame);
+    py::array_t<std::uint8_t> out({frame.height, frame.width, 4});
+    std::uint8_t* p = out.mutable_data();
+    for (std::size_t i = 0; i < static_cast<std::size_t>(frame.width) * frame.height; ++i) {
+      std::memcpy(p + 4 * i, &rgb.rgb[3 * i], 3);
+      const float a = std::clamp(frame.rgba[4 * i + 3], 0.0f, 1.0f);
+      p[4 * i + 3] = static_cast<std::uint8_t>(std::lround(a * 255.0f));
+    }
+    return out;
+  }
+
+  void movie(const std::string& path, bool turntable, int frames, int framesPerVolume, double fps,
+             const std::vector<std::string>& words) {
+    const frontend::PictureOptions o = frontend::parsePictureWords(words);
+    const engine::ViewOptions view = o.view.resolve();
+    engine::MovieSpec spec;
+    spec.turntable = turntable;
+    spec.frames = frames;
+    spec.framesPerVolume = framesPerVolume;
+    spec.fps = fps > 0 ? fps : (turntable ? 24.0 : 10.0);
+    py::gil_scoped_release release;
+    engine::Shot shot = engine::prepareShot(*study_, o.appearance, view, o.shot.mode, o.shot.time);
+    engine::writeShotMovie(*study_, shot, spec, path, [](int, int) {});
+  }
+
+  /// Activity of time point `t` on the run's grid, (x, y, z) float32.
+  py::array_t<float> activity(std::int64_t t) const {
+    if (!study_->hasFunctional()) throw Error("activity: the study has no functional run");
+    if (t < 0 || t >= study_->timePoints())
+      throw Error("activity: time point " + std::to_string(t) + " is outside 0.." +
+                  std::to_string(study_->timePoints() - 1));
+    const auto& d = study_->data().functional->grid().dims;
+    py::array_t<float, py::array::f_style> out({d[0], d[1], d[2]});
+    float* p = out.mutable_data();
+    const std::int64_t n = d[0] * d[1] * d[2];
+    py::gil_scoped_release release;
+    for (std::int64_t i = 0; i < n; ++i) p[i] = static_cast<float>(study_->activityAt(t, i));
+    return out;
+  }
+
+  /// The signal at the functional voxel nearest to a world point: (values, baseline, is
+  /// activity, voxel index); empty values outside the run.
+  py::tuple timeCourse(double x, double y, double z) const {
+    const engine::TimeCourse c = study_->timeCourse({x, y, z});
+    return py::make_tuple(py::array_t<float>(c.values.size(), c.values.data()), c.baseline,
+                          c.isActivity, c.functionalIndex);
+  }
+
+ private:
+  static void setSource(const py::object& source, std::string& path,
+                        std::shared_ptr<const io::NiftiMemoryImage>& memory) {
+    if (py::isinstance<py::str>(source)) {
+      path = source.cast<std::string>();
+      return;
+    }
+    memory = memoryImage(source.cast<py::tuple>());
+    path = memory->name;
+  }
+
+  std::unique_ptr<engine::Study> study_;
+};
+
+/// A NIfTI-1 header (348 bytes + the 4 extension bytes) for an array of `shape` and datatype
+/// `code` placed by `affine` (4×4, row-major): sform code 2 ("aligned"), as nibabel writes an
+/// image made from an array and an affine.
+py::bytes arrayHeader(const std::vector<std::int64_t>& shape, int code, bool bigEndian,
+                      const std::vector<double>& affine) {
+  if (shape.size() < 3 || shape.size() > 4)
+    throw Error("the array has " + std::to_string(shape.size()) +
+                " dimensions; a volume has 3 (x, y, z), a run 4 (x, y, z, t)");
+  if (affine.size() != 16) throw Error("the affine must be 4x4");
+  io::NiftiWriteSpec spec;
+  spec.dims = shape;
+  spec.datatype = static_cast<io::DataType>(code);
+  spec.bigEndian = bigEndian;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) {
+      const double v = affine[static_cast<std::size_t>(4 * r + c)];
+      if (!std::isfinite(v)) throw Error("the affine holds a non-finite value");
+      spec.worldFromVoxel.m[r][c] = v;
+    }
+  spec.qformCode = 0;
+  spec.sformCode = 2;
+  const std::vector<std::uint8_t> bytes = io::encodeNifti(spec, {});
+  return py::bytes(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+}
+
+}  // namespace
+}  // namespace boldray::python
+
+PYBIND11_MODULE(_boldray, m) {
+  using namespace boldray;
+  using python::PyStudy;
+  m.doc() = "boldray's engine (see the boldray package for the Python API)";
+  py::register_exception<Error>(m, "Error", PyExc_ValueError);
+  m.def("version", [] { return std::string(version()); });
+  m.def("info_json", &engine::describeFileJson, py::arg("path"),
+        py::call_guard<py::gil_scoped_release>());
+  m.def("array_header", &python::arrayHeader);
+  m.def("renderer_names", &engine::rendererNames);
+  m.def("load_option_names", &frontend::loadOptionNames);
+  m.def("picture_option_names", &frontend::pictureOptionNames);
+  py::class_<PyStudy>(m, "Study")
+      .def(py::init<const py::object&, const py::object&, const std::vector<std::string>&>())
+      .def_property_readonly("n_time_points", &PyStudy::timePoints)
+      .def_property_readonly("tr", &PyStudy::tr)
+      .def_property_readonly("threshold", &PyStudy::threshold)
+      .def_property_readonly("warnings", &PyStudy::warnings)
+      .def_property_readonly("is_statistical_map", &PyStudy::statisticalMap)
+      .def_property_readonly("held_bytes", &PyStudy::heldBytes)
+      .def("render", &PyStudy::render)
+      .def("movie", &PyStudy::movie)
+      .def("activity", &PyStudy::activity)
+      .def("time_course", &PyStudy::timeCourse);
+}

@@ -1,0 +1,284 @@
+"""The Python module against the command line: the same pictures bit for bit, nibabel images and
+arrays as their files, every option by keyword, clear errors, no copy of a run, the GIL released.
+
+Run by CTest: BOLDRAY (the executable) and BOLDRAY_TEST_WORK (a scratch folder) are set, and
+PYTHONPATH points at build/python.
+"""
+import json
+import os
+import re
+import subprocess
+import threading
+import time
+
+import nibabel as nib
+import numpy as np
+import pytest
+from PIL import Image as PilImage
+
+import boldray
+
+BOLDRAY = os.environ["BOLDRAY"]
+WORK = os.environ["BOLDRAY_TEST_WORK"]
+NIBABEL_DATA = os.path.join(os.path.dirname(nib.__file__), "tests", "data")
+ANATOMICAL = os.path.join(NIBABEL_DATA, "anatomical.nii")
+FUNCTIONAL = os.path.join(NIBABEL_DATA, "functional.nii")
+
+
+@pytest.fixture(scope="session")
+def synth():
+    folder = os.path.join(WORK, "synth1")
+    if not os.path.exists(os.path.join(folder, "func.nii.gz")):
+        subprocess.run([BOLDRAY, "synth", "--dataset", "1", "--out", folder], check=True,
+                       capture_output=True)
+    return os.path.join(folder, "anat.nii.gz"), os.path.join(folder, "func.nii.gz")
+
+
+def cli_picture(anat, func, words, name):
+    """`boldray render` of the same options: its PNG as an (H, W, 3) array."""
+    out = os.path.join(WORK, name + ".png")
+    command = [BOLDRAY, "render", "--anat", anat] + (["--func", func] if func else [])
+    subprocess.run(command + words + ["-o", out], check=True, capture_output=True)
+    return np.asarray(PilImage.open(out).convert("RGB"))
+
+
+def words_of(options):
+    return boldray._words(options)
+
+
+def same_as_cli(study, anat, func, name, **options):
+    picture = np.asarray(study.render(**options))
+    expected = cli_picture(anat, func, words_of(dict(options)), name)
+    assert picture.shape[:2] == expected.shape[:2]
+    assert picture.dtype == np.uint8 and picture.shape[2] == 4
+    assert np.array_equal(picture[..., :3], expected), f"{name}: differs from the CLI's picture"
+    return picture
+
+
+CASES = [
+    dict(size=(96, 80)),
+    dict(size=(64, 64), mode="functional", neg_cmap="none", func_cmap="red"),
+    dict(size=(72, 72), mode="combined", azimuth=135, elevation=25, shading=True,
+         clip=[(1, 0, 0, 0)], window=(20, 180), threshold=12.5),
+    dict(size=(64, 48), mode="combined", time=40.5, func_render="mip", sign="positive",
+         background=(0.1, 0.1, 0.2), renderer="reference"),
+]
+
+
+@pytest.mark.parametrize("case", range(len(CASES)))
+def test_render_equals_the_cli_bit_for_bit_on_synth_data(synth, case):
+    anat, func = synth
+    study = boldray.Study(anat, func)
+    picture = same_as_cli(study, anat, func, f"synth_case{case}", **CASES[case])
+    assert picture[..., :3].max() > 40, "a picture, not the background"
+
+
+def test_render_equals_the_cli_on_the_nibabel_pair():
+    study = boldray.Study(ANATOMICAL, FUNCTIONAL, baseline=3, measure="percent")
+    options = dict(size=(64, 64), azimuth=30, threshold=0.5)
+    picture = np.asarray(study.render(**options))
+    expected = cli_picture(ANATOMICAL, FUNCTIONAL, words_of(options) + ["--baseline", "3",
+                                                                        "--measure", "percent"],
+                           "nibabel_pair")
+    assert np.array_equal(picture[..., :3], expected)
+    assert study.n_time_points == 20 and isinstance(study.warnings, list)
+
+
+def test_a_nibabel_image_in_memory_draws_what_its_file_draws(synth):
+    anat, func = synth
+    from_files = boldray.Study(anat, func).render(size=(64, 64), azimuth=60)
+    from_images = boldray.Study(nib.load(anat), nib.load(func)).render(size=(64, 64), azimuth=60)
+    assert np.array_equal(np.asarray(from_files), np.asarray(from_images))
+    # An image made in memory (float values, an affine, no file) against the file it saves as.
+    image = nib.load(ANATOMICAL)
+    made = nib.Nifti1Image(np.asarray(image.dataobj, dtype=np.float32) * 2.0, image.affine)
+    path = os.path.join(WORK, "made.nii")
+    made.to_filename(path)
+    a = boldray.Study(made).render(size=(48, 48), azimuth=20)
+    b = boldray.Study(path).render(size=(48, 48), azimuth=20)
+    assert np.array_equal(np.asarray(a), np.asarray(b))
+    assert np.asarray(a)[..., :3].max() > 40
+
+
+@pytest.mark.parametrize("change", ["flipped", "permuted"])
+def test_an_array_with_a_flipped_or_permuted_affine_draws_as_its_file(change):
+    image = nib.load(ANATOMICAL)
+    data = np.asarray(image.dataobj)
+    affine = image.affine.copy()
+    if change == "flipped":  # x reversed in the array, the affine follows: the same world
+        data = data[::-1]
+        affine[:, 0] = -affine[:, 0]
+        affine[:3, 3] = image.affine[:3, 3] + image.affine[:3, 0] * (image.shape[0] - 1)
+    else:  # axes permuted (z, x, y), the affine's columns with them
+        data = np.transpose(data, (2, 0, 1))
+        affine = affine[:, [2, 0, 1, 3]]
+    path = os.path.join(WORK, f"array_{change}.nii")
+    nib.Nifti1Image(data, affine).to_filename(path)
+    options = dict(size=(64, 64), azimuth=40, elevation=10, window=(20, 200))
+    from_array = np.asarray(boldray.Study((data, affine)).render(**options))
+    from_file = np.asarray(boldray.Study(path).render(**options))
+    assert np.array_equal(from_array, from_file)
+    # The same world as the original: the same picture (left is left), up to rounding.
+    original = np.asarray(boldray.Study(ANATOMICAL).render(**options))
+    assert np.abs(from_array.astype(int) - original.astype(int)).max() <= 2
+
+
+def render_options():
+    """The options of `boldray render --help` a picture takes (not files, loading or movies)."""
+    help_text = subprocess.run([BOLDRAY, "render", "--help"], capture_output=True,
+                               text=True).stdout
+    names = re.findall(r"^\s+(?:-\w,)?--([a-z][a-z-]*)", help_text, flags=re.M)
+    not_picture = {"help", "anat", "func", "output", "movie", "movie-frames",
+                   "frames-per-volume", "fps"} | set(LOAD_SAMPLES)
+    return [n for n in names if n.replace("-", "_") not in not_picture and n not in not_picture]
+
+
+# A valid value for every option: a new option without one fails the walk below.
+PICTURE_SAMPLES = dict(
+    mode="combined", time=3.5, window=(10, 200), cmap="viridis", func_cmap="red",
+    neg_cmap="winter", threshold=1.0, neg_threshold=2.0, sign="negative", func_render="mip",
+    max_activity=20.0, shading=True, opacity=0.1, func_opacity=0.5, size=(16, 12), azimuth=10,
+    elevation=5, zoom=1.2, pan=(1, 2), step=1.5, terminate_at=0.95, no_opacity_correction=True,
+    background=(0, 0, 0.2), clip=[(1, 0, 0, 0)], cutaway=True, renderer="reference")
+LOAD_SAMPLES = dict(
+    storage="ondemand", align="fit", max_memory=4.0, difference_volumes=True, baseline=2,
+    blocks=(10, 10), events=None, hrf_lag=4.0, rolling=3, measure="percent",
+    smooth_time="gaussian", smooth_width=2.0, cluster_size=2, cluster_connectivity=6,
+    cluster_run=True)
+
+
+def test_every_render_option_of_the_cli_is_a_keyword():
+    options = render_options()
+    assert len(options) > 20
+    missing = [n for n in options if n.replace("-", "_") not in PICTURE_SAMPLES]
+    assert not missing, f"render options without a Python test value: {missing}"
+    study = boldray.Study(ANATOMICAL, FUNCTIONAL)
+    for name in options:
+        key = name.replace("-", "_")
+        extra = dict(clip=[(1, 0, 0, 0)]) if key == "cutaway" else {}
+        extra["neg_cmap"] = "cool" if key == "sign" else extra.get("neg_cmap")
+        picture = study.render(**{"size": (16, 12), key: PICTURE_SAMPLES[key], **extra})
+        assert picture.shape[2] == 4, name
+
+
+def test_every_load_option_of_the_cli_is_a_keyword():
+    help_text = subprocess.run([BOLDRAY, "render", "--help"], capture_output=True,
+                               text=True).stdout
+    names = re.findall(r"^\s+--([a-z][a-z-]*)", help_text, flags=re.M)
+    start, end = names.index("storage"), names.index("cluster-run")
+    loads = [n.replace("-", "_") for n in names[start:end + 1]]
+    assert set(loads) == set(LOAD_SAMPLES), "a load option without a Python test value"
+    events = os.path.join(WORK, "events.tsv")
+    with open(events, "w") as f:
+        f.write("onset\tduration\n10\t10\n30\t10\n")
+    for key in loads:
+        value = events if key == "events" else LOAD_SAMPLES[key]
+        study = boldray.Study(ANATOMICAL, FUNCTIONAL, **{key: value})
+        assert study.n_time_points == 20, key
+
+
+def test_bad_inputs_raise_with_the_clis_message():
+    with pytest.raises(OSError, match="missing.nii"):
+        boldray.Study("missing.nii")
+    with pytest.raises(ValueError, match="sizeof_hdr"):
+        garbage = os.path.join(WORK, "garbage.nii")
+        with open(garbage, "wb") as f:
+            f.write(b"A" * 400)
+        boldray.Study(garbage)
+    affine = np.eye(4)
+    with pytest.raises(ValueError, match="2 dimensions"):
+        boldray.Study((np.zeros((4, 4), np.float32), affine))
+    with pytest.raises(ValueError, match="non-finite"):
+        boldray.Study((np.zeros((4, 4, 4), np.float32), np.full((4, 4), np.nan)))
+    with pytest.raises(ValueError, match="bool"):
+        boldray.Study((np.zeros((4, 4, 4), bool), affine))
+    with pytest.raises(ValueError, match="affine has shape"):
+        boldray.Study((np.zeros((4, 4, 4), np.float32), np.eye(3)))
+    study = boldray.Study(ANATOMICAL)
+    with pytest.raises(ValueError, match="--opacity"):
+        study.render(opacity=3)
+    with pytest.raises(ValueError, match="not_an_option"):
+        study.render(not_an_option=1)
+    with pytest.raises(ValueError, match="cluster_sise"):
+        boldray.Study(ANATOMICAL, cluster_sise=3)
+    with pytest.raises(ValueError, match="unknown backend 'gpu2'"):
+        study.render(renderer="gpu2")
+    with pytest.raises(ValueError, match="needs --func"):
+        study.render(mode="functional")
+    with pytest.raises(ValueError, match="unknown colour map"):
+        study.render(cmap="nonsense")
+
+
+def rss_bytes():
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+def test_a_run_array_is_used_without_a_copy():
+    anat = nib.load(ANATOMICAL)
+    # 64×64×24 × 160 int16, Fortran order (x fastest, as NIfTI stores it): 31 MB.
+    run = np.asfortranarray(np.random.default_rng(1).integers(
+        900, 1100, size=(64, 64, 24, 160), dtype=np.int16))
+    affine = np.diag([3.0, 3.0, 3.0, 1.0])
+    affine[:3, 3] = [-96, -96, -36]
+    before = rss_bytes()
+    for storage in ("ondemand", "preload"):
+        study = boldray.Study(anat, (run, affine), storage=storage)
+        assert study.n_time_points == 160
+        # Held: one converted time point (and cells), never the run's 31 MB again.
+        assert study._study.held_bytes < 2e6, storage
+        del study
+    assert rss_bytes() - before < 0.5 * run.nbytes
+
+
+def test_activity_and_time_course_agree():
+    study = boldray.Study(ANATOMICAL, FUNCTIONAL)
+    grid = nib.load(FUNCTIONAL)
+    i, j, k = 8, 10, 1
+    world = grid.affine @ [i, j, k, 1]
+    course = study.time_course(world[:3])
+    assert course.shape == (20,)
+    for t in (0, 7, 19):
+        assert study.activity(t).shape == grid.shape[:3]
+        assert course[t] == pytest.approx(study.activity(t)[i, j, k], abs=1e-3)
+    assert study.tr == pytest.approx(float(grid.header.get_zooms()[3]))
+    assert study.threshold > 0
+
+
+def test_a_picture_shows_itself_and_in_matplotlib():
+    import matplotlib
+    matplotlib.use("Agg")
+    study = boldray.Study(ANATOMICAL)
+    png = study.render(size=(32, 32))._repr_png_()
+    assert png.startswith(b"\x89PNG")
+    axes = boldray.show(study, size=(32, 32))
+    assert axes.images
+
+
+def test_movie_and_info(tmp_path):
+    study = boldray.Study(ANATOMICAL, FUNCTIONAL)
+    folder = study.movie(tmp_path / "turn", kind="turntable", frames=3, size=(16, 16))
+    assert sorted(os.listdir(folder)) == [f"frame_{i:05d}.png" for i in range(3)]
+    cli = json.loads(subprocess.run([BOLDRAY, "info", "--json", FUNCTIONAL], capture_output=True,
+                                    text=True).stdout)
+    assert boldray.info(FUNCTIONAL) == cli
+
+
+def test_rendering_releases_the_gil(synth):
+    anat, func = synth
+    study = boldray.Study(anat, func)
+    done = threading.Event()
+    worker = threading.Thread(target=lambda: (study.render(size=(384, 384), renderer="reference"),
+                                              done.set()))
+    start = time.perf_counter()
+    worker.start()
+    gaps, last = [], time.perf_counter()
+    while not done.is_set():
+        now = time.perf_counter()
+        gaps.append(now - last)
+        last = now
+        time.sleep(0.001)
+    worker.join()
+    took = time.perf_counter() - start
+    assert took > 0.2, "the render is long enough to tell"
+    assert max(gaps) < 0.5 * took, f"the main thread waited {max(gaps):.2f} of {took:.2f} s"
