@@ -12,6 +12,14 @@ std::map<std::string, Enum> choices(const engine::NamedValues<Enum>& names) {
   return {names.begin(), names.end()};
 }
 
+/// The choices as the help shows them: "header|fit".
+template <typename Enum>
+std::string choiceText(const engine::NamedValues<Enum>& names) {
+  std::string text;
+  for (const auto& entry : names) text += (text.empty() ? "" : "|") + entry.first;
+  return text;
+}
+
 }  // namespace
 
 void addLoadOptions(CLI::App& cmd, engine::LoadOptions& o, bool anatomyRequired) {
@@ -21,11 +29,13 @@ void addLoadOptions(CLI::App& cmd, engine::LoadOptions& o, bool anatomyRequired)
   cmd.add_option("--func", o.funcPath, "Functional NIfTI file: 4D BOLD run (or a 3D map)");
   cmd.add_option("--storage", o.storage,
                  "How time points are held: preload (all converted at load) or ondemand")
-      ->transform(CLI::CheckedTransformer(choices(engine::storageNames())));
+      ->transform(CLI::CheckedTransformer(choices(engine::storageNames())))
+      ->option_text(choiceText(engine::storageNames()));
   cmd.add_option("--align", o.align,
                  "World alignment: header (sform/qform, default) or fit (the paper's: stretch the "
                  "functional box onto the anatomy's)")
-      ->transform(CLI::CheckedTransformer(choices(engine::alignmentNames())));
+      ->transform(CLI::CheckedTransformer(choices(engine::alignmentNames())))
+      ->option_text(choiceText(engine::alignmentNames()));
   cmd.add_option("--max-memory", o.maxMemoryGiB,
                  "Refuse files that declare more voxel data than this, in GiB")
       ->check(CLI::PositiveNumber);
@@ -53,10 +63,12 @@ void addLoadOptions(CLI::App& cmd, engine::LoadOptions& o, bool anatomyRequired)
   cmd.add_option("--measure", o.activity.measure,
                  "Activity: difference (value - baseline, the paper), percent (signal change) or "
                  "zscore (against the baseline volumes' standard deviation)")
-      ->transform(CLI::CheckedTransformer(choices(engine::measureNames())));
+      ->transform(CLI::CheckedTransformer(choices(engine::measureNames())))
+      ->option_text(choiceText(engine::measureNames()));
   cmd.add_option("--smooth-time", o.activity.smoothing,
                  "Temporal smoothing of every voxel: none, moving (average) or gaussian")
-      ->transform(CLI::CheckedTransformer(choices(engine::smoothingNames())));
+      ->transform(CLI::CheckedTransformer(choices(engine::smoothingNames())))
+      ->option_text(choiceText(engine::smoothingNames()));
   cmd.add_option("--smooth-width", o.activity.smoothingWidth,
                  "Width of the temporal smoothing in volumes (moving: window; gaussian: FWHM)")
       ->check(CLI::Range(0.5, 1000.0));
@@ -88,11 +100,13 @@ void addAppearanceOptions(CLI::App& cmd, engine::AppearanceOptions& o) {
                  "Negative activity above -T shows nothing (default: --threshold)")
       ->check(CLI::NonNegativeNumber);
   cmd.add_option("--sign", o.sign, "Activation shown: both, positive or negative")
-      ->transform(CLI::CheckedTransformer(choices(engine::activitySignNames())));
+      ->transform(CLI::CheckedTransformer(choices(engine::activitySignNames())))
+      ->option_text(choiceText(engine::activitySignNames()));
   cmd.add_option("--func-render", o.projection,
                  "Activation layer: composite (sample by sample) or mip (maximum intensity "
                  "projection, drawn over the anatomy)")
-      ->transform(CLI::CheckedTransformer(choices(engine::projectionNames())));
+      ->transform(CLI::CheckedTransformer(choices(engine::projectionNames())))
+      ->option_text(choiceText(engine::projectionNames()));
   cmd.add_option("--max-activity", o.maxActivity,
                  "|activity| shown at full colour (default: 99.95th percentile)")
       ->check(CLI::PositiveNumber);
@@ -142,7 +156,8 @@ void addShotOptions(CLI::App& cmd, ShotOptions& o) {
   cmd.add_option(
          "--mode", o.mode,
          "structural, functional or combined (default: combined with --func, else structural)")
-      ->transform(CLI::CheckedTransformer(choices(engine::renderModeNames())));
+      ->transform(CLI::CheckedTransformer(choices(engine::renderModeNames())))
+      ->option_text(choiceText(engine::renderModeNames()));
   cmd.add_option("--time", o.time,
                  "Time point, 0-based (default: the most active one); a fraction such as 10.5 "
                  "interpolates between its neighbours");
