@@ -76,6 +76,18 @@ TEST(Cli, BenchSaysWhyALoadFailedInItsChild) {
   EXPECT_NE(r.output.find("func.nii.gz: sizeof_hdr"), std::string::npos) << r.output;
 }
 
+TEST(Cli, NoErrorIsABareOutOfMemory) {
+  // The fuzzer's 79-byte finding: the error names the file and the field.
+  const std::string finding =
+      std::string(BOLDRAY_TEST_SOURCE_DIR) + "/fuzz/corpus/nifti/vox-offset-3.8e11.nii.gz";
+  const std::string dir = test::scratchDir("cli_oom");
+  const auto r =
+      test::runBoldray("render --anat " + quoted(finding) + " -o " + quoted(dir + "/x.png"));
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("vox-offset-3.8e11.nii.gz: vox_offset:"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("error: out of memory\n"), std::string::npos) << r.output;
+}
+
 TEST(Cli, OverlayOfDifferentSpacesWarnsBeforeRendering) {
   // ch2bet is in MNI space (sform_code 4), nibabel's functional.nii in an aligned scanner space
   // (code 2) somewhere else: both warnings a user needs before trusting an overlay.

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 
 #include "boldray/io/nifti_reader.h"
 #include "support/test_support.h"
@@ -300,6 +301,64 @@ TEST(NiftiErrors, GzipBombStopsAtTheDeclaredSize) {
   small[small.size() - 6] ^= 0xff;
   test::writeBytes(dir + "/damaged.nii.gz", small);
   EXPECT_THROW(io::readNifti(dir + "/damaged.nii.gz"), Error);
+}
+
+TEST(NiftiErrors, AVoxOffsetPastTheDataIsRefusedByNameWithoutAllocatingIt) {
+  // The fuzzer's finding (tests/fuzz/corpus/nifti): 79 bytes of .nii.gz whose header says
+  // vox_offset = 3.78e11. It used to end in a bare "out of memory".
+  const std::string finding =
+      std::string(BOLDRAY_TEST_SOURCE_DIR) + "/fuzz/corpus/nifti/vox-offset-3.8e11.nii.gz";
+  try {
+    io::readNifti(finding);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(finding + ": vox_offset: "), std::string::npos) << m;
+    EXPECT_NE(m.find("past the end of the data"), std::string::npos) << m;
+  }
+  // A declared size no gzip stream of this length can hold is refused by name too.
+  Bytes big = validFile();
+  patch<std::int16_t>(big, 42, 30000);  // 30000×3×2 int16: 360 kB from a ~100-byte stream
+  expectError(io::gzipCompress(big), "data", "inflate to at most", "big.nii.gz");
+  // A large offset that is true (2 MiB of padding in the gzip stream) is streamed past.
+  Bytes b = validFile();
+  const std::size_t offset = (std::size_t{2} << 20) + 352;
+  Bytes padded(b.begin(), b.begin() + 352);
+  padded.resize(offset, 0);
+  padded.insert(padded.end(), b.begin() + 352, b.end());
+  patch<float>(padded, 108, static_cast<float>(offset));
+  const std::string path = test::scratchDir("errors_offset") + "/far.nii.gz";
+  test::writeBytes(path, io::gzipCompress(padded));
+  const io::NiftiImage image = io::readNifti(path);
+  ASSERT_EQ(image.data.size(), 48u);
+  std::vector<float> v(24);
+  io::convertToFloat(image.header(), image.bytes(), v.data());
+  EXPECT_EQ(v[23], 7.0f);
+  // Cut short inside the padding: the offset is what the file cannot reach.
+  Bytes cut(padded.begin(), padded.begin() + (std::int64_t{1} << 20));
+  expectError(io::gzipCompress(cut), "vox_offset", "past the end", "cut_offset.nii.gz");
+}
+
+TEST(NiftiErrors, TheRegressionCorpusGivesClearErrorsNeverACrash) {
+  // Minimized inputs the fuzzers found, kept in the repository: each must load or give a
+  // boldray::Error naming its file — never another exception (a bad_alloc included).
+  const std::filesystem::path corpus =
+      std::filesystem::path(BOLDRAY_TEST_SOURCE_DIR) / "fuzz" / "corpus" / "nifti";
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(corpus)) {
+    ++files;
+    const std::string path = entry.path().string();
+    try {
+      io::ReadOptions options;
+      options.maxDataBytes = std::int64_t{256} << 20;
+      io::readNifti(path, options);
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << path << ": " << e.what();
+    }
+  }
+  EXPECT_GE(files, 1);
 }
 
 }  // namespace

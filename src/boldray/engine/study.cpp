@@ -120,6 +120,28 @@ void computeActivityOf(const LoadOptions& options, const LoadControl& control, S
 }  // namespace
 
 std::unique_ptr<Study> Study::load(const LoadOptions& options, const LoadControl& control) {
+  // A bad_alloc says nothing a user can act on: say what was being made, and from which file.
+  std::string doing = "reading the header of " + anatomySource(options).path;
+  LoadControl tracked = control;
+  tracked.onProgress = [&](double fraction, const char* what) {
+    doing = what;
+    doing +=
+        " (" +
+        (std::string(what).find("anatomy") != std::string::npos ? anatomySource(options).path
+                                                                : functionalSource(options).path) +
+        ")";
+    if (control.onProgress) control.onProgress(fraction, what);
+  };
+  try {
+    return loadTracked(options, tracked);
+  } catch (const std::bad_alloc&) {
+    throw Error("out of memory while " + doing +
+                ": the data do not fit in this machine's memory (see --max-memory, --storage "
+                "ondemand)");
+  }
+}
+
+std::unique_ptr<Study> Study::loadTracked(const LoadOptions& options, const LoadControl& control) {
   std::unique_ptr<Study> study(new Study);
   study->options_ = options;
   StudyData& data = study->data_;

@@ -131,6 +131,7 @@ class Study {
 
  private:
   Study() = default;
+  static std::unique_ptr<Study> loadTracked(const LoadOptions& options, const LoadControl& control);
   LoadOptions options_;
   StudyData data_;
   SphereWorld framedSphereWorld_;

@@ -111,9 +111,15 @@ std::vector<std::uint8_t> readPrefix(const std::string& path, std::size_t maxByt
 }
 
 void readExact(const std::string& path, std::int64_t offset, std::span<std::uint8_t> out,
-               const char* field) {
+               const char* field, const char* offsetField) {
   const auto need = static_cast<std::int64_t>(out.size());
-  auto truncated = [&](std::int64_t have) { throwTruncated(path, field, offset, need, have); };
+  auto truncated = [&](std::int64_t have) {
+    if (offsetField && have <= offset)
+      throwFileError(path, offsetField,
+                     std::to_string(offset) + " is past the end of the data (the file holds " +
+                         std::to_string(have) + " bytes)");
+    throwTruncated(path, field, offset, need, have);
+  };
   if (!isGzipFile(path)) {
     std::error_code ec;
     const auto size = static_cast<std::int64_t>(std::filesystem::file_size(path, ec));

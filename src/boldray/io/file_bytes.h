@@ -16,11 +16,12 @@ bool isGzipFile(const std::string& path);
 /// Up to `maxBytes` bytes from the start of the (decompressed) file; fewer when it is shorter.
 std::vector<std::uint8_t> readPrefix(const std::string& path, std::size_t maxBytes);
 
-/// Fills `out` with the (decompressed) file's bytes from `offset` on. Throws an Error naming
-/// `field` when the file ends early or its gzip stream is corrupt. Never reads more than
-/// offset + out.size() decompressed bytes, so a gzip bomb costs no more than the declared size.
+/// Fills `out` with the (decompressed) file's bytes from `offset` on, streaming past the bytes
+/// before `offset` (never holding them). Throws an Error naming `field` when the file ends early
+/// — `offsetField` when it ends before `offset` — or its gzip stream is corrupt. Never reads
+/// more than offset + out.size() decompressed bytes, so a gzip bomb costs no more than that.
 void readExact(const std::string& path, std::int64_t offset, std::span<std::uint8_t> out,
-               const char* field);
+               const char* field, const char* offsetField = nullptr);
 
 /// Reads the first `count` decompressed bytes of a gzip file into `buffer` (resized to `count`):
 /// libdeflate for whole members (several times zlib's speed), zlib streaming when a member runs

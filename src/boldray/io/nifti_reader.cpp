@@ -5,11 +5,15 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 
 #include "boldray/io/file_bytes.h"
 
 namespace boldray::io {
 namespace {
+
+/// Deflate's largest compression ratio (RFC 1951: a 258-byte match in about 2 bits).
+constexpr std::int64_t kMaxDeflateRatio = 1032;
 
 bool endsWith(const std::string& s, std::string_view suffix) {
   return s.size() >= suffix.size() &&
@@ -87,6 +91,26 @@ NiftiFileInfo memoryImageInfo(const NiftiMemoryImage& m) {
   return info;
 }
 
+/// A gzip file of C bytes inflates to at most 1032·C (deflate's largest ratio): a header that
+/// declares more (a lying vox_offset or dim) is refused before anything is inflated.
+void checkGzipBound(const NiftiFileInfo& info) {
+  const NiftiHeader& h = info.header;
+  std::error_code ec;
+  const auto compressed = static_cast<std::int64_t>(std::filesystem::file_size(info.dataPath, ec));
+  if (ec) return;  // read errors are reported by the read itself
+  const std::int64_t most = compressed * kMaxDeflateRatio + std::int64_t{kMaxHeaderBytes};
+  const std::string bound =
+      std::to_string(compressed) + " compressed bytes inflate to at most " + std::to_string(most);
+  if (h.voxOffset > most)
+    throwFileError(info.dataPath, "vox_offset",
+                   std::to_string(h.voxOffset) + " is past the end of the data: " + bound);
+  if (h.voxOffset + h.dataBytes > most)
+    throwFileError(info.dataPath, "data",
+                   "the header declares " + std::to_string(h.dataBytes) + " bytes from byte " +
+                       std::to_string(h.voxOffset) + ", but " + bound +
+                       " (the file is truncated or its header is wrong)");
+}
+
 }  // namespace
 
 NiftiFileInfo readNiftiInfo(const NiftiSource& source) {
@@ -137,8 +161,8 @@ NiftiFileInfo readNiftiInfo(const NiftiSource& source) {
           info.headerPath, "magic",
           "header of a .hdr/.img pair, but the image file " + info.dataPath + " does not exist");
   }
-  // The declared data must fit in the file; cheap to know for uncompressed files (gzip files
-  // are checked while they are read).
+  // The declared data must fit in the file; cheap to know for uncompressed files (gzip files:
+  // `checkGzipBound` when they are read).
   if (!isGzipFile(info.dataPath)) {
     std::error_code ec;
     const auto size = static_cast<std::int64_t>(std::filesystem::file_size(info.dataPath, ec));
@@ -169,14 +193,19 @@ NiftiImage readNifti(const NiftiSource& source, const ReadOptions& options) {
                        " bytes of voxel data, more than "
                        "the memory cap of " +
                        std::to_string(options.maxDataBytes) + " bytes");
-  if (isGzipFile(image.info.dataPath)) {
+  const bool gzip = isGzipFile(image.info.dataPath);
+  if (gzip) checkGzipBound(image.info);
+  // Headers and extensions up to this size are inflated with the data in one pass; a larger
+  // vox_offset is streamed past (never allocated: a hostile header may say 3.8e11).
+  constexpr std::int64_t kInlineOffsetBytes = std::int64_t{1} << 20;
+  if (gzip && h.voxOffset <= kInlineOffsetBytes) {
     // Inflate header and data in one pass, then drop the header bytes in place (no second
     // buffer, so the peak stays at the data size).
     readGzipPrefix(image.info.dataPath, h.voxOffset + h.dataBytes, image.data, "data");
     image.data.erase(image.data.begin(), image.data.begin() + h.voxOffset);
   } else {
     image.data.resize(static_cast<std::size_t>(h.dataBytes));
-    readExact(image.info.dataPath, h.voxOffset, image.data, "data");
+    readExact(image.info.dataPath, h.voxOffset, image.data, "data", "vox_offset");
   }
   if (h.bigEndian != hostBig) swapBytes(image.data, bytesPerComponent(h.datatype));
   return image;
