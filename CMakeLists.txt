@@ -64,13 +64,10 @@ if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 
-# libFuzzer target for the NIfTI reader (clang only; see scripts/fuzz.sh).
-option(BOLDRAY_FUZZ "Build the libFuzzer target (needs clang)" OFF)
+# libFuzzer targets for every parser of untrusted input (clang only; see scripts/fuzz.sh).
+option(BOLDRAY_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 if(BOLDRAY_FUZZ)
-  add_executable(nifti_fuzzer tests/fuzz/nifti_fuzzer.cpp)
-  target_link_libraries(nifti_fuzzer PRIVATE boldray::io boldray::warnings)
-  target_compile_options(nifti_fuzzer PRIVATE -fsanitize=fuzzer)
-  target_link_options(nifti_fuzzer PRIVATE -fsanitize=fuzzer)
+  add_subdirectory(tests/fuzz)
 endif()
 
 option(BOLDRAY_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks (bench/)" OFF)

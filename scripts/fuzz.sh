@@ -1,19 +1,57 @@
 #!/usr/bin/env bash
-# Fuzzes the NIfTI reader with libFuzzer (clang-14, AddressSanitizer + UBSan) for SECONDS
-# (default 60; CI runs 60, a longer run: `bash scripts/fuzz.sh 3600`). Seeds: the real NIfTI
-# files Debian ships. Findings land in build-fuzz/findings/ and fail the run.
+# Fuzzes every parser of untrusted input with libFuzzer (clang-14, AddressSanitizer + UBSan) for
+# SECONDS in all (default 60, split between the targets; CI runs 60; a longer run:
+# `bash scripts/fuzz.sh 3600`). Targets: nifti_fuzzer (NIfTI header, extensions, conversion, and
+# the file path with gzip), events_fuzzer (BIDS events.tsv), colormap_fuzzer (colour-map JSON),
+# script_fuzzer (the viewer's script parser). Seeds are small (a header and a few voxels, short
+# texts), so that a second holds thousands of executions; the minimized inputs kept in
+# tests/fuzz/corpus/TARGET/ are read as seeds too. Findings land in build-fuzz/findings/ and fail
+# the run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
+targets=(nifti_fuzzer events_fuzzer colormap_fuzzer script_fuzzer)
+build_log=$(mktemp)
 CC=clang-14 CXX=clang++-14 BUILD_DIR=build-fuzz BUILD_TYPE=RelWithDebInfo \
-  BUILD_TARGET=nifti_fuzzer bash scripts/build.sh -DBUILD_TESTING=OFF -DBOLDRAY_FUZZ=ON -DBOLDRAY_SANITIZE=ON >/dev/null
-corpus=build-fuzz/corpus
-mkdir -p "$corpus" build-fuzz/findings
+  BUILD_TARGET="${targets[*]}" bash scripts/build.sh -DBUILD_TESTING=OFF -DBOLDRAY_FUZZ=ON \
+  -DBOLDRAY_SANITIZE=ON -DBOLDRAY_PYTHON=OFF >"$build_log" 2>&1 ||
+  { tail -n 40 "$build_log"; echo "fuzz: the fuzz build failed"; exit 1; }
+rm -f "$build_log"
+
+seeds=build-fuzz/seeds
+rm -rf "$seeds"
+mkdir -p "$seeds"/{nifti_fuzzer,events_fuzzer,colormap_fuzzer,script_fuzzer} build-fuzz/findings
+# NIfTI: each real file Debian ships, cut to its header and first voxels, plain and gzipped.
 for f in /usr/lib/python3/dist-packages/nibabel/tests/data/*.nii* \
          /usr/lib/python3/dist-packages/nibabel/tests/data/*.hdr \
          /usr/share/mricron/templates/ch2bet.nii.gz; do
-  [[ -f "$f" ]] && head -c 1048576 "$f" > "$corpus/$(basename "$f")"
+  [[ -f "$f" ]] || continue
+  name=$(basename "$f")
+  if [[ "$f" == *.gz ]]; then gzip -dc "$f" 2>/dev/null | head -c 1024 >"$seeds/nifti_fuzzer/$name.head" || true
+  else head -c 1024 "$f" >"$seeds/nifti_fuzzer/$name.head"; fi
+  gzip -c "$seeds/nifti_fuzzer/$name.head" >"$seeds/nifti_fuzzer/$name.head.gz"
 done
-echo "fuzz: nifti_fuzzer for ${seconds} s"
-./build-fuzz/bin/nifti_fuzzer "$corpus" -max_total_time="$seconds" -max_len=1048576 \
-  -rss_limit_mb=2048 -artifact_prefix=build-fuzz/findings/ -print_final_stats=1 2>&1 | tail -n 12
+printf 'onset\tduration\ttrial_type\n0\t20\ttask\n40\t20\ttask\n' >"$seeds/events_fuzzer/blocks.tsv"
+printf 'onset\tduration\n1.5\t2\n10\tn/a\n' >"$seeds/events_fuzzer/na.tsv"
+printf 'duration\tonset\r\n3\t0\r\n' >"$seeds/events_fuzzer/crlf.tsv"
+cp data/colormaps/*.json "$seeds/colormap_fuzzer/"
+printf 'mode combined\ntime 10.5\ndrag 40 -3 right\nclip 90 0 -5\n# comment\nstate out.json\nquit\n' \
+  >"$seeds/script_fuzzer/script.txt"
+
+total=0
+per=$((seconds / ${#targets[@]} > 0 ? seconds / ${#targets[@]} : 1))
+for target in "${targets[@]}"; do
+  corpus=build-fuzz/corpus/$target
+  mkdir -p "$corpus"
+  kept=()
+  [[ -d tests/fuzz/corpus/$target ]] && kept=("tests/fuzz/corpus/$target")
+  log=build-fuzz/$target.log
+  ./build-fuzz/bin/"$target" "$corpus" "$seeds/$target" "${kept[@]}" -max_total_time="$per" \
+    -max_len=65536 -rss_limit_mb=2048 -artifact_prefix=build-fuzz/findings/ \
+    -print_final_stats=1 >"$log" 2>&1 || { tail -n 30 "$log"; echo "fuzz: $target found a bug"; exit 1; }
+  runs=$(awk '/stat::number_of_executed_units/ {print $2}' "$log")
+  rate=$(awk '/stat::average_exec_per_sec/ {print $2}' "$log")
+  echo "fuzz: $target: $runs executions in ${per} s ($rate/s)"
+  total=$((total + runs))
+done
+echo "fuzz: $total executions in all, no finding"

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # README command 2: install, build, and run all tests — the Release build, the same suite under
-# AddressSanitizer + UndefinedBehaviorSanitizer, then 60 s of fuzzing the NIfTI reader.
+# AddressSanitizer + UndefinedBehaviorSanitizer, then 60 s of fuzzing every parser of untrusted input.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh --test

@@ -2,14 +2,12 @@
 // conversion, and the whole file path (gzip sniffing and inflation) through an in-memory file.
 // Built by scripts/fuzz.sh with clang-14; any crash, sanitizer report or leak is a bug.
 
-#include <sys/mman.h>
-#include <unistd.h>
-
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "boldray/io/nifti_reader.h"
+#include "fuzz_file.h"
 
 namespace {
 
@@ -32,17 +30,14 @@ void parseInMemory(std::span<const std::uint8_t> bytes) {
 }
 
 void readAsFile(std::span<const std::uint8_t> bytes) {
-  const int fd = memfd_create("boldray-fuzz", 0);
-  if (fd < 0) return;
-  if (write(fd, bytes.data(), bytes.size()) == static_cast<ssize_t>(bytes.size())) {
+  boldray::fuzz::withFile(bytes, [](const std::string& path) {
     boldray::io::ReadOptions options;
     options.maxDataBytes = std::int64_t{64} << 20;  // keep each input cheap
     try {
-      boldray::io::readNifti("/proc/self/fd/" + std::to_string(fd), options);
+      boldray::io::readNifti(path, options);
     } catch (const boldray::Error&) {
     }
-  }
-  close(fd);
+  });
 }
 
 }  // namespace

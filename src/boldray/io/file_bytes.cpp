@@ -29,12 +29,27 @@ FilePtr openForReading(const std::string& path) {
 
 /// Streams the decompressed bytes of a gzip file (all members, as pigz writes them) into a
 /// callback until it returns false or the stream ends. Returns the number of bytes produced.
+/// `outChunk` sizes the output buffer: a header read needs a few hundred bytes, not 256 KiB
+/// (uninitialized buffers: zeroing them dominated small reads).
 template <typename Sink>
-std::int64_t inflateFile(const std::string& path, const char* field, Sink&& sink) {
+std::int64_t inflateFile(const std::string& path, const char* field, Sink&& sink,
+                         std::size_t outChunk = std::size_t{1} << 18) {
   FilePtr f = openForReading(path);
   z_stream zs{};
   if (inflateInit2(&zs, 16 + MAX_WBITS) != Z_OK) throw Error("zlib: cannot initialise inflate");
-  std::vector<std::uint8_t> in(1 << 18), out(1 << 18);
+  std::error_code ec;
+  const auto fileSize = std::filesystem::file_size(path, ec);
+  const std::size_t inChunk =
+      std::min<std::size_t>(std::size_t{1} << 18, ec ? 1 << 18 : fileSize + 1);
+  outChunk = std::clamp<std::size_t>(outChunk, 1024, std::size_t{1} << 18);
+  struct Buffer {
+    std::unique_ptr<std::uint8_t[]> bytes;
+    std::size_t n;
+    std::uint8_t* data() { return bytes.get(); }
+    std::size_t size() const { return n; }
+  };
+  Buffer in{std::unique_ptr<std::uint8_t[]>(new std::uint8_t[inChunk]), inChunk};
+  Buffer out{std::unique_ptr<std::uint8_t[]>(new std::uint8_t[outChunk]), outChunk};
   std::int64_t produced = 0;
   bool wantMore = true;
   bool streamEnded = false;
@@ -95,17 +110,22 @@ bool fileExists(const std::string& path) {
 
 std::vector<std::uint8_t> readPrefix(const std::string& path, std::size_t maxBytes) {
   std::vector<std::uint8_t> bytes;
-  bytes.reserve(maxBytes);
   if (isGzipFile(path)) {
-    inflateFile(path, "gzip", [&](const std::uint8_t* p, std::size_t n) {
-      const std::size_t take = std::min(n, maxBytes - bytes.size());
-      bytes.insert(bytes.end(), p, p + take);
-      return bytes.size() < maxBytes;
-    });
+    inflateFile(
+        path, "gzip",
+        [&](const std::uint8_t* p, std::size_t n) {
+          const std::size_t take = std::min(n, maxBytes - bytes.size());
+          bytes.insert(bytes.end(), p, p + take);
+          return bytes.size() < maxBytes;
+        },
+        maxBytes);
   } else {
     FilePtr f = openForReading(path);
-    bytes.resize(maxBytes);
-    bytes.resize(std::fread(bytes.data(), 1, maxBytes, f.get()));
+    // No more than the file holds: the extension scan asks for up to 1 MiB of a small file.
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    bytes.resize(ec ? maxBytes : std::min<std::size_t>(maxBytes, size));
+    bytes.resize(std::fread(bytes.data(), 1, bytes.size(), f.get()));
   }
   return bytes;
 }

@@ -1,0 +1,18 @@
+# libFuzzer targets, one per parser of untrusted input (clang only; see scripts/fuzz.sh).
+function(boldray_add_fuzzer name)
+  add_executable(${name} ${name}.cpp ${ARGN})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(${name} PRIVATE boldray::warnings)
+endfunction()
+
+boldray_add_fuzzer(nifti_fuzzer)  # header, extensions, conversion, gzip and pairs via a file
+target_link_libraries(nifti_fuzzer PRIVATE boldray::io)
+boldray_add_fuzzer(events_fuzzer)  # BIDS events.tsv
+target_link_libraries(events_fuzzer PRIVATE boldray::volume)
+boldray_add_fuzzer(colormap_fuzzer)  # colour-map JSON
+target_link_libraries(colormap_fuzzer PRIVATE boldray::appearance)
+# The viewer's script parser, built from its one source file (no window libraries needed).
+boldray_add_fuzzer(script_fuzzer ${PROJECT_SOURCE_DIR}/apps/viewer/script.cpp)
+target_include_directories(script_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/apps/viewer)
+target_link_libraries(script_fuzzer PRIVATE boldray::util)
