@@ -207,10 +207,13 @@ struct FrameResult {
 FrameResult measureFrames(Study& study, SceneResources& scene, RenderMode mode, bool playback,
                           double step, bool rotating, const BenchOptions& o, Progress& progress,
                           std::int64_t& progressDone, std::int64_t cycle = 0,
-                          bool activityPerSample = false) {
+                          bool activityPerSample = false, bool incremental = false) {
   cpu::FastRenderer renderer;
   renderer.setBrickedLayout(o.layout == "bricked");
   renderer.setActivityPerSample(activityPerSample);
+  // The paper's conditions cast every pixel of every frame; the incremental row says what
+  // re-casting only the tiles activity reaches buys for playback with a still camera.
+  renderer.setIncrementalPlayback(incremental);
   ViewOptions viewOptions = benchView(o);
   viewOptions.zoom = 1;  // the default framing fits the brain
   viewOptions.elevationDeg = 20;
@@ -421,14 +424,15 @@ void runBench(const BenchOptions& o) {
                            {"all_first_frame", allInit.readyPeakMb.median}};
 
     // Tables 2–4: frame rates.
-    const int conditions = o.structuralOnly ? 1 : 5 * 4 + 4 + (dataset == 1 ? 5 : 0);
+    const int conditions = o.structuralOnly ? 1 : 5 * 4 + 4 + 2 + (dataset == 1 ? 5 : 0);
     Progress progress("bench dataset " + std::to_string(dataset),
                       static_cast<std::int64_t>(conditions) * (o.runs * o.frames));
     std::int64_t done = 0;
     // NaN: not measured in this run (e.g. --structural-only), printed as "-".
     double singleFps[5], preloadFps[5], step2Fps[5], rotatingFps[5], differenceFps[5],
-        perSampleFps[5];
-    for (double* t : {singleFps, preloadFps, step2Fps, rotatingFps, differenceFps, perSampleFps})
+        perSampleFps[5], incrementalFps[5];
+    for (double* t : {singleFps, preloadFps, step2Fps, rotatingFps, differenceFps, perSampleFps,
+                      incrementalFps})
       std::fill(t, t + 5, std::nan(""));
     nlohmann::json conditionsJson = nlohmann::json::array();
     // Third pass: preloaded with precomputed difference volumes (the paper's future work).
@@ -447,6 +451,7 @@ void runBench(const BenchOptions& o) {
         bool rotating;
         double* out;
         bool activityPerSample = false;  ///< trilinear(current) − trilinear(baseline)
+        bool incremental = false;        ///< playback re-casts only what activity reaches
       };
       std::vector<Variant> variants;
       if (pass == 0) {
@@ -454,8 +459,10 @@ void runBench(const BenchOptions& o) {
       } else if (pass == 2) {
         variants = {{1.0, false, differenceFps}};
       } else {
-        variants = {
-            {1.0, false, preloadFps}, {2.0, false, step2Fps}, {1.0, false, perSampleFps, true}};
+        variants = {{1.0, false, preloadFps},
+                    {2.0, false, step2Fps},
+                    {1.0, false, perSampleFps, true},
+                    {1.0, false, incrementalFps, false, true}};
         if (dataset == 1) variants.push_back({1.0, true, rotatingFps});
       }
       if (o.structuralOnly) {
@@ -465,15 +472,17 @@ void runBench(const BenchOptions& o) {
       for (const Variant& v : variants)
         for (int c = 0; c < (o.structuralOnly ? 1 : 5); ++c) {
           if (v.activityPerSample && kModes[c] == RenderMode::Structural) continue;  // no activity
+          if (v.incremental && !kPlayback[c]) continue;  // only playback has frames to reuse
           const FrameResult r =
               measureFrames(*study, *scene, kModes[c], kPlayback[c], v.step, v.rotating, o,
-                            progress, done, 0, v.activityPerSample);
+                            progress, done, 0, v.activityPerSample, v.incremental);
           v.out[c] = r.fps.median;
           conditionsJson.push_back(
               {{"column", kColumns[c]},
                {"storage", storage == TimePointStorage::Preload ? "preload" : "ondemand"},
                {"difference_volumes", pass == 2},
                {"activity_per_sample", v.activityPerSample},
+               {"incremental", v.incremental},
                {"step", v.step},
                {"rotating", v.rotating},
                {"fps", r.fps.median},
@@ -506,6 +515,7 @@ void runBench(const BenchOptions& o) {
     row("preload, step 2", step2Fps, paper.step2);
     row("preload + difference volumes, step 1", differenceFps, nullptr);
     row("preload, activity per sample, step 1", perSampleFps, nullptr);
+    row("preload, playback, still camera, incremental", incrementalFps, nullptr);
     if (dataset == 1) row("preload, step 1, rotating", rotatingFps, paper.rotating);
   }
   if (o.json) {

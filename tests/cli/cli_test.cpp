@@ -184,14 +184,16 @@ TEST(Cli, BenchMeasuresEveryConditionOfThePaperTables) {
   ASSERT_EQ(r.exitCode, 0) << r.output;
   const auto j = nlohmann::json::parse(r.output);
   const auto& conditions = j["dataset1"]["conditions"];
-  // 5 columns × (on demand, preload, step 2, difference volumes, rotating) + 4 per-sample.
-  ASSERT_EQ(conditions.size(), 29u);
+  // 5 columns × (on demand, preload, step 2, difference volumes, rotating) + 4 per-sample
+  // + 2 incremental (the playback columns).
+  ASSERT_EQ(conditions.size(), 31u);
   std::map<std::string, double> defaultSamples;
   for (const auto& c : conditions) {
     EXPECT_GT(c["fps"].get<double>(), 0) << c.dump();
     EXPECT_GT(c["samples_per_frame"].get<double>(), 0) << c.dump();
     if (c["storage"] == "preload" && c["step"] == 1.0 && !c["rotating"].get<bool>() &&
-        !c["difference_volumes"].get<bool>() && !c["activity_per_sample"].get<bool>())
+        !c["difference_volumes"].get<bool>() && !c["activity_per_sample"].get<bool>() &&
+        !c["incremental"].get<bool>())
       defaultSamples[c["column"].get<std::string>()] = c["samples_per_frame"].get<double>();
   }
   int perSample = 0;
@@ -202,6 +204,15 @@ TEST(Cli, BenchMeasuresEveryConditionOfThePaperTables) {
       EXPECT_NEAR(c["samples_per_frame"].get<double>(), expected, 1e-3 * expected) << c.dump();
     }
   EXPECT_EQ(perSample, 4);
+  int incremental = 0;
+  for (const auto& c : conditions)
+    if (c["incremental"].get<bool>()) {  // a subset of the tiles: never more samples
+      ++incremental;
+      EXPECT_LE(c["samples_per_frame"].get<double>(),
+                defaultSamples.at(c["column"].get<std::string>()))
+          << c.dump();
+    }
+  EXPECT_EQ(incremental, 2);
   EXPECT_GT(j["dataset1"]["init_s"]["all"].get<double>(), 0);
   EXPECT_GT(j["dataset1"]["init_s"]["gzip_dc"].get<double>(), 0);
   // Memory: the anatomy is held once. The fast renderer samples the bricks loaded (int16, 24 MB

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/engine/backends.h"
 #include "boldray/engine/study.h"
 #include "boldray/engine/synth.h"
@@ -169,6 +170,50 @@ TEST(Engine, TheDefaultViewFillsTheImageWithTheBrainNotItsGrid) {
     EXPECT_LT(last, 127) << "nothing cut at the right, azimuth " << azimuth;
     EXPECT_GT(top, 0) << "nothing cut at the top, azimuth " << azimuth;
     EXPECT_LT(bottom, 127) << "nothing cut at the bottom, azimuth " << azimuth;
+  }
+}
+
+TEST(Engine, IncrementalPlaybackDrawsEveryFrameAsAFullRenderDoes) {
+  // The fast renderer told only a new time point casts only the tiles activity can reach; every
+  // frame of the run must equal a full render, bit for bit, in both modes that show activity.
+  for (TimePointStorage storage : {TimePointStorage::Preload, TimePointStorage::OnDemand}) {
+    LoadOptions load = datasetLoad();
+    load.storage = storage;
+    const auto study = Study::load(load);
+    auto resources = study->makeScene({}, 0);
+    for (RenderMode mode : {RenderMode::Combined, RenderMode::Functional}) {
+      ViewOptions vo;
+      vo.width = vo.height = 96;
+      vo.azimuthDeg = 135;
+      vo.elevationDeg = 25;
+      const View view = makeView(vo, *study, resources->scene, mode);
+      cpu::FastRenderer incremental, full;
+      full.setIncrementalPlayback(false);
+      const std::int64_t tiles = 6 * 6;
+      std::int64_t skipped = 0;
+      Frame a(96, 96), b(96, 96);
+      for (double t = 0; t < double(study->timePoints()); t += t < 60 ? 1.0 : 2.5) {
+        study->setTimePoint(*resources, t);
+        const SceneChange change = t == 0 ? SceneChange::All : SceneChange::TimePoint;
+        incremental.setScene(resources->scene, change);
+        full.setScene(resources->scene, change);
+        incremental.render(view.camera, view.params, a);
+        full.render(view.camera, view.params, b);
+        ASSERT_EQ(a.rgba, b.rgba) << renderModeName(mode) << " at time " << t;
+        if (t > 0) skipped += tiles - incremental.lastFrameTilesCast();
+      }
+      EXPECT_GT(skipped, 0) << "playback cast every tile: nothing incremental";
+      // A new camera or a new threshold is drawn whole.
+      OrbitCamera turned = view.camera;
+      turned.azimuthDeg += 10;
+      incremental.render(turned, view.params, a);
+      EXPECT_EQ(incremental.lastFrameTilesCast(), tiles);
+      resources->scene.functional.threshold *= 0.8;
+      incremental.setScene(resources->scene, SceneChange::Appearance);
+      incremental.render(turned, view.params, a);
+      EXPECT_EQ(incremental.lastFrameTilesCast(), tiles);
+      resources->scene.functional.threshold /= 0.8;
+    }
   }
 }
 

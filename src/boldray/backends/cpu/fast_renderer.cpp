@@ -127,9 +127,17 @@ struct FastRenderer::Cache {
   Grid mapAnatomyGrid, mapFunctionalGrid;
   std::vector<std::array<std::int32_t, 6>> anatomyToActivityCells;
   ReferenceRenderer fallback;
+  // Incremental playback: the last frame drawn, the view it was drawn from and its skip grid.
+  std::vector<float> lastRgba;
+  std::vector<std::uint8_t> lastVisible;
+  OrbitCamera lastCamera;
+  RenderParams lastParams;
+  int lastWidth = 0, lastHeight = 0;
+  bool lastValid = false;
 
   /// Forgets what `changes` makes stale.
   void invalidate(SceneChange changes) {
+    if (any(changes, SceneChange::Appearance | SceneChange::Data)) lastValid = false;
     if (any(changes, SceneChange::Data)) {
       anatomyBricksMade = ownAnatomyMade = false;
       anatomyBricks = {};
@@ -357,6 +365,73 @@ void prepareSkipping(FastRenderer::Cache& c, const Scene& scene, RenderMode mode
   c.skipMode = mode;
 }
 
+bool sameCamera(const OrbitCamera& a, const OrbitCamera& b) {
+  return a.targetWorld.x == b.targetWorld.x && a.targetWorld.y == b.targetWorld.y &&
+         a.targetWorld.z == b.targetWorld.z && a.distanceMm == b.distanceMm &&
+         a.azimuthDeg == b.azimuthDeg && a.elevationDeg == b.elevationDeg && a.zoom == b.zoom &&
+         a.panRightMm == b.panRightMm && a.panUpMm == b.panUpMm && a.fovYDeg == b.fovYDeg;
+}
+
+bool sameParams(const RenderParams& a, const RenderParams& b) {
+  if (a.mode != b.mode || a.stepVoxels != b.stepVoxels || a.terminateAt != b.terminateAt ||
+      a.opacityCorrection != b.opacityCorrection || a.cutaway != b.cutaway ||
+      a.background.r != b.background.r || a.background.g != b.background.g ||
+      a.background.b != b.background.b || a.clipPlanes.size() != b.clipPlanes.size())
+    return false;
+  for (std::size_t i = 0; i < a.clipPlanes.size(); ++i) {
+    const ClipPlane &p = a.clipPlanes[i], &q = b.clipPlanes[i];
+    if (p.offsetMm != q.offsetMm || p.normalWorld.x != q.normalWorld.x ||
+        p.normalWorld.y != q.normalWorld.y || p.normalWorld.z != q.normalWorld.z)
+      return false;
+  }
+  return true;
+}
+
+/// Incremental playback: the tiles (kTileSize squares, row-major) whose rays can meet a cell
+/// where activity shows at the old or the new time point. A ray that meets none of them samples
+/// only the anatomy (the kernel samples activity only in cells that carry its bit), the same at
+/// both time points, so its pixel is the previous frame's. Each such cell's box is projected to
+/// the screen and the tiles under its bounding rectangle (one pixel wider) are marked. Empty
+/// when every tile must be cast (a cell reaches behind the eye).
+std::vector<std::uint8_t> tilesMeetingActivity(const std::vector<std::uint8_t>& before,
+                                               const std::vector<std::uint8_t>& after,
+                                               const KernelSkipGrid& skip, bool functionalMode,
+                                               const Grid& grid, const CameraFrame& view) {
+  const int tilesX = (view.width + kTileSize - 1) / kTileSize;
+  const int tilesY = (view.height + kTileSize - 1) / kTileSize;
+  std::vector<std::uint8_t> tiles(static_cast<std::size_t>(tilesX) * tilesY, 0);
+  const std::uint8_t bit = functionalMode ? 1 : KernelSkipGrid::kActivityVisible;
+  const double s = skip.cellVoxels;
+  const double sx = view.tanHalfFovY * view.aspect, sy = view.tanHalfFovY;
+  for (std::int32_t z = 0; z < skip.cells[2]; ++z)
+    for (std::int32_t y = 0; y < skip.cells[1]; ++y)
+      for (std::int32_t x = 0; x < skip.cells[0]; ++x) {
+        const auto i = static_cast<std::size_t>(x + skip.cells[0] * (y + skip.cells[1] * z));
+        if (!((before[i] | after[i]) & bit)) continue;
+        double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+        for (int corner = 0; corner < 8; ++corner) {
+          const Vec3 posVoxel{(x + (corner & 1)) * s - 0.5, (y + (corner >> 1 & 1)) * s - 0.5,
+                              (z + (corner >> 2 & 1)) * s - 0.5};
+          const Vec3 fromEye = grid.worldFromVoxel.transformPoint(posVoxel) - view.eyeWorld;
+          const double depth = dot(fromEye, view.forwardWorld);
+          if (!(depth > 1e-6)) return {};
+          const double px = (dot(fromEye, view.rightWorld) / depth / sx + 1) * 0.5 * view.width;
+          const double py = (1 - dot(fromEye, view.upWorld) / depth / sy) * 0.5 * view.height;
+          lo[0] = std::min(lo[0], px), hi[0] = std::max(hi[0], px);
+          lo[1] = std::min(lo[1], py), hi[1] = std::max(hi[1], py);
+        }
+        const auto tileOf = [](double p, int count) {
+          return std::clamp(static_cast<int>(std::floor(p / kTileSize)), 0, count - 1);
+        };
+        if (hi[0] < -1 || lo[0] > view.width + 1 || hi[1] < -1 || lo[1] > view.height + 1)
+          continue;  // off screen
+        for (int ty = tileOf(lo[1] - 1, tilesY); ty <= tileOf(hi[1] + 1, tilesY); ++ty)
+          for (int tx = tileOf(lo[0] - 1, tilesX); tx <= tileOf(hi[0] + 1, tilesX); ++tx)
+            tiles[static_cast<std::size_t>(ty * tilesX + tx)] = 1;
+      }
+  return tiles;
+}
+
 void fillBackground(const RenderParams& params, Frame& frame) {
   for (int y = 0; y < frame.height; ++y)
     for (int x = 0; x < frame.width; ++x) {
@@ -379,6 +454,7 @@ void FastRenderer::setScene(const Scene& scene, SceneChange changes) {
 void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params, Frame& frame) {
   Cache& c = *cache_;
   const Scene& scene = scene_;
+  const bool onlyTimeChanged = pending_ == SceneChange::TimePoint;
   c.invalidate(pending_);
   pending_ = SceneChange::None;
   const bool functionalMode = params.mode == RenderMode::Functional;
@@ -418,15 +494,41 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
   std::atomic<std::int64_t> samples{0};
   k.sampleCounter = &samples;
   const bool kernelDraws = k.anatomyOn || k.functionalOn;
-  tbb::parallel_for(
-      tbb::blocked_range2d<int>(0, frame.height, kTileSize, 0, frame.width, kTileSize),
-      [&](const tbb::blocked_range2d<int>& tile) {
-        if (kernelDraws)
-          renderTile(k, tile.cols().begin(), tile.rows().begin(), tile.cols().end(),
-                     tile.rows().end(), frame);
-        if (projected) projectActivity(scene, params, k.camera, tile, frame);
-      });
+  // Only the time point changed, the view did not: cast only the tiles activity can reach.
+  std::vector<std::uint8_t> castTiles;
+  if (incremental_ && onlyTimeChanged && c.lastValid && k.functionalOn && k.skip.visible &&
+      frame.width == c.lastWidth && frame.height == c.lastHeight &&
+      sameCamera(camera, c.lastCamera) && sameParams(params, c.lastParams) &&
+      c.lastVisible.size() == c.visible.size()) {
+    castTiles = tilesMeetingActivity(c.lastVisible, c.visible, k.skip, functionalMode, *k.boxGrid,
+                                     k.camera);
+    if (!castTiles.empty()) std::copy(c.lastRgba.begin(), c.lastRgba.end(), frame.rgba.begin());
+  }
+  const int tilesX = (frame.width + kTileSize - 1) / kTileSize;
+  const int tilesY = (frame.height + kTileSize - 1) / kTileSize;
+  std::atomic<std::int64_t> cast{0};
+  tbb::parallel_for(0, tilesX * tilesY, [&](int t) {
+    if (!castTiles.empty() && !castTiles[static_cast<std::size_t>(t)]) return;
+    const int x0 = t % tilesX * kTileSize, y0 = t / tilesX * kTileSize;
+    const int x1 = std::min(x0 + kTileSize, frame.width),
+              y1 = std::min(y0 + kTileSize, frame.height);
+    if (kernelDraws) renderTile(k, x0, y0, x1, y1, frame);
+    if (projected)
+      projectActivity(scene, params, k.camera, tbb::blocked_range2d<int>(y0, y1, x0, x1), frame);
+    cast.fetch_add(1, std::memory_order_relaxed);
+  });
   lastSamples_ = samples.load();
+  lastTilesCast_ = cast.load();
+  // What the next frame needs to draw only what changed.
+  c.lastValid = kernelDraws && !projected && skipping_;
+  if (c.lastValid) {
+    c.lastRgba = frame.rgba;
+    c.lastVisible = c.visible;
+    c.lastCamera = camera;
+    c.lastParams = params;
+    c.lastWidth = frame.width;
+    c.lastHeight = frame.height;
+  }
 }
 
 const char* FastRenderer::simdTarget() {

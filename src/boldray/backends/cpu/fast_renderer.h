@@ -45,6 +45,12 @@ class FastRenderer final : public Renderer {
     bricked_ = on;
     pending_ = SceneChange::All;
   }
+  /// Incremental playback (default on): when only the time point changed since the last frame
+  /// and the view did not, only the tiles whose rays can meet activity visible at the old or the
+  /// new time point are cast; the rest is the last frame's (bit-identical to a full render).
+  void setIncrementalPlayback(bool on) { incremental_ = on; }
+  /// Tiles (16×16 pixels) cast in the last frame.
+  std::int64_t lastFrameTilesCast() const { return lastTilesCast_; }
   /// Samples evaluated in the last frame (after skipping and early termination).
   std::int64_t lastFrameSamples() const { return lastSamples_; }
   /// The SIMD target the kernel runs on here ("AVX3", "AVX2", …).
@@ -60,7 +66,8 @@ class FastRenderer final : public Renderer {
   bool skipping_ = true;
   bool bricked_ = true;
   bool activityPerSample_ = false;
-  std::int64_t lastSamples_ = 0;
+  bool incremental_ = true;
+  std::int64_t lastSamples_ = 0, lastTilesCast_ = 0;
 };
 
 }  // namespace boldray::cpu
