@@ -519,8 +519,10 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
   });
   lastSamples_ = samples.load();
   lastTilesCast_ = cast.load();
-  // What the next frame needs to draw only what changed.
-  c.lastValid = kernelDraws && !projected && skipping_;
+  // What the next frame needs to draw only what changed, kept while playing (a copy of the
+  // frame costs ~1 ms, which a turning camera should not pay): the first frame of a playback
+  // is cast whole, the next ones incrementally.
+  c.lastValid = onlyTimeChanged && kernelDraws && !projected && skipping_;
   if (c.lastValid) {
     c.lastRgba = frame.rgba;
     c.lastVisible = c.visible;
