@@ -26,7 +26,7 @@ std::pair<Vec3, Vec3> worldBounds(const Grid& g) {
 
 /// Empty-space cells of every activity volume, or of every preloaded time point's
 /// current − baseline (on demand: none; they are made when the time point changes).
-std::vector<MacrocellGrid> activityCellsOf(FunctionalSeries& f, const Volume& baseline,
+std::vector<MacrocellGrid> activityCellsOf(const FunctionalSeries& f, const Volume& baseline,
                                            const std::vector<Volume>& activity) {
   std::vector<MacrocellGrid> cells;
   if (f.storage() != TimePointStorage::Preload && activity.empty()) return cells;
@@ -209,8 +209,7 @@ std::shared_ptr<const ClusteredActivity> Study::clusterActivity(double positiveT
   c->negativeThreshold = negativeThreshold;
   c->activity = data_.differences;
   removeSmallClusters(c->activity, positiveThreshold, negativeThreshold, options_.clusters);
-  c->cells = activityCellsOf(*const_cast<FunctionalSeries*>(&*data_.functional), data_.baseline,
-                             c->activity);
+  c->cells = activityCellsOf(*data_.functional, data_.baseline, c->activity);
   return c;
 }
 
