@@ -5,13 +5,14 @@ add_subdirectory(volume)
 add_subdirectory(appearance)
 add_subdirectory(render)
 add_subdirectory(backends/cpu)
+add_subdirectory(backends/gl)
 add_subdirectory(engine)
 add_subdirectory(frontend)
 
 # The installed library: every layer above in one shared libboldray.so (their archives whole,
 # built position-independent), with only standard-library headers in its interface.
 set(boldray_layers boldray_util boldray_io boldray_volume boldray_appearance boldray_render
-                   boldray_cpu boldray_engine)
+                   boldray_cpu boldray_gl boldray_engine)
 set(boldray_archives)
 foreach(layer IN LISTS boldray_layers)
   list(APPEND boldray_archives $<TARGET_FILE:${layer}>)

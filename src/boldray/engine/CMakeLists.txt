@@ -3,5 +3,5 @@
 add_library(boldray_engine STATIC options.cpp study.cpp view.cpp shot.cpp backends.cpp info.cpp movie.cpp
                                   synth.cpp)
 add_library(boldray::engine ALIAS boldray_engine)
-target_link_libraries(boldray_engine PUBLIC boldray::cpu PRIVATE TBB::tbb nlohmann_json::nlohmann_json
+target_link_libraries(boldray_engine PUBLIC boldray::cpu PRIVATE boldray::gl TBB::tbb nlohmann_json::nlohmann_json
                                                           boldray::warnings)

@@ -4,6 +4,7 @@
 
 #include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/backends/cpu/reference_renderer.h"
+#include "boldray/backends/gl/gl_renderer.h"
 #include "boldray/util/error.h"
 
 namespace boldray::engine {
@@ -16,6 +17,7 @@ const std::vector<std::pair<std::string, Factory>>& registry() {
       {"fast", [] { return std::unique_ptr<Renderer>(std::make_unique<cpu::FastRenderer>()); }},
       {"reference",
        [] { return std::unique_ptr<Renderer>(std::make_unique<cpu::ReferenceRenderer>()); }},
+      {"gpu", [] { return std::unique_ptr<Renderer>(gl::GlRenderer::makeHeadless()); }},
   };
   return backends;
 }

@@ -83,6 +83,10 @@ struct FunctionalLayer {
   const Volume* difference = nullptr;
   /// Optional ranges of current − baseline for empty-space skipping (as `cells` above).
   const MacrocellGrid* activityCells = nullptr;
+  /// Names this time point's data (`difference`, else `current`, and `activityCells`) for a
+  /// backend that keeps time points resident (the GPU): equal keys mean equal voxels until a
+  /// SceneChange::Data. 0: unnamed (on demand, interpolated), so a backend uploads it afresh.
+  std::uint64_t residentKey = 0;
 };
 
 /// The activity rules every backend follows (the GPU shader mirrors these): which threshold

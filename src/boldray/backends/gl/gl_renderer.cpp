@@ -1,0 +1,373 @@
+#include "boldray/backends/gl/gl_renderer.h"
+
+#include <algorithm>
+#include <cstring>
+#include <optional>
+#include <unordered_map>
+#include <vector>
+
+#include "boldray/backends/gl/gl_api.h"
+#include "boldray/backends/gl/gl_program.h"
+#include "boldray/backends/gl/gl_textures.h"
+#include "boldray/util/error.h"
+
+namespace boldray::gl {
+
+/// Texture units of the shader's samplers.
+enum Unit : int {
+  kAnatomyUnit,
+  kAnatomyColourUnit,
+  kOpacityUnit,
+  kColormapsUnit,
+  kAnatomyCellsUnit,
+  kActivityUnit,
+  kBaselineUnit,
+  kActivityCellsUnit
+};
+
+struct GlRenderer::State {
+  std::optional<Program> floatProgram, integerProgram;
+  VertexArray vertexArray;
+  Framebuffer framebuffer;
+  Texture target;
+  int targetWidth = 0, targetHeight = 0;
+  std::vector<float> readback;
+
+  const Volume* anatomySource = nullptr;
+  const MacrocellGrid* anatomyCellsSource = nullptr;
+  VolumeTexture anatomy, anatomyColour, anatomyCells;
+  Texture opacity, colormaps;
+  const Volume* baselineSource = nullptr;
+  VolumeTexture baseline;
+
+  /// Time points kept by their scene's residentKey, least recently used first out.
+  struct Resident {
+    VolumeTexture activity, cells;
+    std::uint64_t lastUse = 0;
+  };
+  std::unordered_map<std::uint64_t, Resident> resident;
+  std::int64_t residentBytes = 0;
+  std::uint64_t clock = 0;
+  VolumeTexture streamed, streamedCells;  // a time point with no key
+  const VolumeTexture* activity = nullptr;
+  const VolumeTexture* activityCells = nullptr;
+
+  Program& program(bool integerAnatomy) {
+    std::optional<Program>& p = integerAnatomy ? integerProgram : floatProgram;
+    if (!p)
+      p.emplace(integerAnatomy ? std::vector<std::string>{"ANATOMY_INTEGER"}
+                               : std::vector<std::string>{});
+    return *p;
+  }
+};
+
+namespace {
+
+void bindTexture(int unit, GLenum kind, GLuint texture) {
+  glActiveTexture(GL_TEXTURE0 + static_cast<GLenum>(unit));
+  glBindTexture(kind, texture);
+}
+
+/// Column-major floats of a row-major Mat4 (GLSL's layout).
+std::array<float, 16> columnMajor(const Mat4& m) {
+  std::array<float, 16> out{};
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) out[static_cast<std::size_t>(c * 4 + r)] = float(m.m[r][c]);
+  return out;
+}
+
+/// The shader's stand-in for +infinity (a hidden sign's threshold): WebGL2 need not keep ±inf
+/// in uniforms, and no activity reaches 3e38.
+float finiteThreshold(double threshold) {
+  return float(std::min(threshold, 3.0e38));
+}
+
+void setVec3(GLint location, Vec3 v) {
+  glUniform3f(location, float(v.x), float(v.y), float(v.z));
+}
+
+void setDims(GLint location, const std::array<int, 3>& d) {
+  glUniform3i(location, d[0], d[1], d[2]);
+}
+
+std::array<int, 3> cellCounts(const MacrocellGrid& cells) {
+  return {int(cells.cells[0]), int(cells.cells[1]), int(cells.cells[2])};
+}
+
+}  // namespace
+
+std::unique_ptr<GlRenderer> GlRenderer::makeHeadless() {
+  return std::unique_ptr<GlRenderer>(new GlRenderer(HeadlessContext::make()));
+}
+
+std::unique_ptr<GlRenderer> GlRenderer::inCurrentContext() {
+  return std::unique_ptr<GlRenderer>(new GlRenderer(nullptr));
+}
+
+GlRenderer::GlRenderer(std::unique_ptr<HeadlessContext> context) : context_(std::move(context)) {
+  const ContextScope scope(context_.get());
+  info_ = currentGlInfo();
+  state_ = std::make_unique<State>();
+  GLuint id = 0;
+  glGenVertexArrays(1, &id);
+  state_->vertexArray = VertexArray(id);
+  state_->program(false);  // compile now: a driver that rejects the shader fails here, clearly
+}
+
+GlRenderer::~GlRenderer() {
+  // GL objects die with their context current.
+  const ContextScope scope(context_.get());
+  state_.reset();
+}
+
+void GlRenderer::setScene(const Scene& scene, SceneChange changes) {
+  scene_ = scene;
+  pending_ = pending_ | changes;
+}
+
+std::int64_t GlRenderer::textureBytes() const {
+  const State& s = *state_;
+  return s.anatomy.bytes + s.anatomyColour.bytes + s.anatomyCells.bytes + s.baseline.bytes +
+         s.residentBytes + s.streamed.bytes + s.streamedCells.bytes +
+         (OpacityTable::kEntries + Colormap::kEntries * 3 * 4) * 4;
+}
+
+void GlRenderer::prepare() {
+  State& s = *state_;
+  lastUpload_ = 0;
+  const bool data = any(pending_, SceneChange::Data);
+  if (data) {
+    s.resident.clear();
+    s.residentBytes = 0;
+  }
+  const StructuralLayer& a = scene_.anatomy;
+  if (data || a.volume != s.anatomySource) {
+    s.anatomy = {};
+    s.anatomyColour = {};
+    if (a.volume) {
+      s.anatomy = uploadAnatomy(*a.volume, "the anatomy");
+      lastUpload_ += s.anatomy.bytes;
+      if (a.hasColour()) s.anatomyColour = uploadColour(a.colourChannels, "the anatomy's colour");
+    }
+    s.anatomySource = a.volume;
+  }
+  if (data || a.cells != s.anatomyCellsSource) {
+    s.anatomyCells = a.cells ? uploadCells(*a.cells, "the anatomy's macrocells") : VolumeTexture{};
+    s.anatomyCellsSource = a.cells;
+  }
+  if (any(pending_, SceneChange::Appearance | SceneChange::Data) || !s.colormaps) {
+    if (a.opacity) s.opacity = uploadOpacityTable(*a.opacity);
+    const FunctionalLayer& f = scene_.functional;
+    s.colormaps = uploadColormaps(
+        {a.colormap, f.colormap, f.negativeColormap ? f.negativeColormap : f.colormap});
+  }
+  const FunctionalLayer& f = scene_.functional;
+  if (f.baseline && !f.difference && (data || f.baseline != s.baselineSource)) {
+    uploadFloatVolume(*f.baseline, s.baseline, "the baseline");
+    s.baselineSource = f.baseline;
+    lastUpload_ += s.baseline.bytes;
+  }
+  if (any(pending_, SceneChange::TimePoint | SceneChange::Data)) {
+    s.activity = s.activityCells = nullptr;
+    const Volume* v = f.difference ? f.difference : f.current;
+    if (v && (f.difference || f.baseline)) {
+      State::Resident* kept = nullptr;
+      if (f.residentKey != 0) {
+        if (const auto found = s.resident.find(f.residentKey); found != s.resident.end()) {
+          kept = &found->second;
+        } else {
+          const std::int64_t bytes =
+              v->grid.voxelCount() * 4 + (f.activityCells ? f.activityCells->cellCount() * 8 : 0);
+          while (!s.resident.empty() && s.residentBytes + bytes > residentBudget_) {
+            auto oldest = std::min_element(
+                s.resident.begin(), s.resident.end(),
+                [](const auto& x, const auto& y) { return x.second.lastUse < y.second.lastUse; });
+            s.residentBytes -= oldest->second.activity.bytes + oldest->second.cells.bytes;
+            s.resident.erase(oldest);
+          }
+          if (bytes <= residentBudget_) {
+            kept = &s.resident[f.residentKey];
+            uploadFloatVolume(*v, kept->activity, "a time point");
+            if (f.activityCells)
+              kept->cells = uploadCells(*f.activityCells, "a time point's cells");
+            s.residentBytes += kept->activity.bytes + kept->cells.bytes;
+            lastUpload_ += kept->activity.bytes + kept->cells.bytes;
+          }
+        }
+      }
+      if (kept) {
+        kept->lastUse = ++s.clock;
+        s.activity = &kept->activity;
+        s.activityCells = kept->cells.texture ? &kept->cells : nullptr;
+      } else {  // streamed: uploaded for this time point only
+        uploadFloatVolume(*v, s.streamed, "a time point");
+        s.streamedCells = f.activityCells ? uploadCells(*f.activityCells, "a time point's cells")
+                                          : VolumeTexture{};
+        lastUpload_ += s.streamed.bytes + s.streamedCells.bytes;
+        s.activity = &s.streamed;
+        s.activityCells = f.activityCells ? &s.streamedCells : nullptr;
+      }
+    }
+  }
+  pending_ = SceneChange::None;
+}
+
+void GlRenderer::draw(const OrbitCamera& camera, const RenderParams& params, int width,
+                      int height) {
+  State& s = *state_;
+  if (params.clipPlanes.size() > 3)
+    throw Error("--clip: the GPU renderer takes at most 3 clip planes (" +
+                std::to_string(params.clipPlanes.size()) + " given)");
+  const StructuralLayer& a = scene_.anatomy;
+  const FunctionalLayer& f = scene_.functional;
+  const bool hasAnatomy = a.volume && a.opacity && a.colormap;
+  const bool hasFunctional = f.current && s.activity && f.colormap && (f.difference || f.baseline);
+  Program& program = s.program(hasAnatomy && s.anatomy.integer);
+  glUseProgram(program.id());
+  glBindVertexArray(s.vertexArray.get());
+  glDisable(GL_BLEND);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_SCISSOR_TEST);
+  glDisable(GL_CULL_FACE);
+  glViewport(0, 0, width, height);
+  const auto u = [&](const char* name) { return program.uniform(name); };
+
+  const CameraFrame view = cameraFrame(camera, width, height);
+  setVec3(u("uEyeWorld"), view.eyeWorld);
+  setVec3(u("uForwardWorld"), view.forwardWorld);
+  setVec3(u("uRightWorld"), view.rightWorld);
+  setVec3(u("uUpWorld"), view.upWorld);
+  glUniform2f(u("uTanHalfFov"), float(view.tanHalfFovY * view.aspect), float(view.tanHalfFovY));
+  glUniform2f(u("uViewportSize"), float(width), float(height));
+  glUniform1i(u("uMode"), static_cast<int>(params.mode));
+  const Volume* spacingSource = a.volume ? a.volume : f.current;
+  const double stepMm =
+      params.stepVoxels * (spacingSource ? spacingSource->grid.minSpacingMm() : 1);
+  glUniform1f(u("uStepMm"), float(stepMm));
+  glUniform1f(u("uStepRatio"), float(params.opacityCorrection ? params.stepVoxels : 1.0));
+  glUniform1f(u("uTerminateAt"), float(params.terminateAt));
+  glUniform3f(u("uBackground"), params.background.r, params.background.g, params.background.b);
+  std::array<float, 12> planes{};
+  for (std::size_t i = 0; i < params.clipPlanes.size(); ++i) {
+    const ClipPlane& p = params.clipPlanes[i];
+    planes[4 * i] = float(p.normalWorld.x);
+    planes[4 * i + 1] = float(p.normalWorld.y);
+    planes[4 * i + 2] = float(p.normalWorld.z);
+    planes[4 * i + 3] = float(p.offsetMm);
+  }
+  glUniform1i(u("uClipCount"), static_cast<int>(params.clipPlanes.size()));
+  glUniform4fv(u("uClipPlanes"), 3, planes.data());
+  glUniform1i(u("uCutaway"), params.cutaway);
+
+  glUniform1i(u("uHasAnatomy"), hasAnatomy);
+  if (hasAnatomy) {
+    const Grid& g = a.volume->grid;
+    glUniformMatrix4fv(u("uAnatomyVoxelFromWorld"), 1, GL_FALSE,
+                       columnMajor(g.voxelFromWorld).data());
+    setDims(u("uAnatomyDims"), s.anatomy.dims);
+    glUniform1f(u("uAnatomyOffset"), s.anatomy.offset);
+    glUniform2f(u("uWindow"), float(a.window.min), float(a.window.max));
+    glUniform1f(u("uAnatomyOpacity"), float(a.opacityScale));
+    glUniform1i(u("uAnatomyRgb"), a.hasColour() && s.anatomyColour.texture);
+    glUniform1i(u("uShading"), a.shading);
+    glUniform1f(u("uFlatEpsilon"), float(Shading::flatEpsilon(a.window, g.minSpacingMm())));
+    glUniform4f(u("uShadingTerms"), float(Shading::kAmbient), float(Shading::kDiffuse),
+                float(Shading::kSpecular), float(Shading::kShininess));
+    const bool skip = skipping_ && s.anatomyCells.texture;
+    glUniform1i(u("uAnatomySkip"), skip);
+    if (skip) {
+      setDims(u("uAnatomyCellCount"), cellCounts(*a.cells));
+      glUniform1f(u("uAnatomyCellVoxels"), float(a.cells->cellVoxels));
+    }
+    bindTexture(kAnatomyUnit, GL_TEXTURE_3D, s.anatomy.texture.get());
+    bindTexture(kAnatomyColourUnit, GL_TEXTURE_3D, s.anatomyColour.texture.get());
+    bindTexture(kOpacityUnit, GL_TEXTURE_2D, s.opacity.get());
+    bindTexture(kAnatomyCellsUnit, GL_TEXTURE_3D, s.anatomyCells.texture.get());
+  }
+  bindTexture(kColormapsUnit, GL_TEXTURE_2D, s.colormaps.get());
+
+  glUniform1i(u("uHasFunctional"), hasFunctional);
+  if (hasFunctional) {
+    const Grid& g = f.current->grid;
+    glUniformMatrix4fv(u("uFunctionalVoxelFromWorld"), 1, GL_FALSE,
+                       columnMajor(g.voxelFromWorld).data());
+    setDims(u("uFunctionalDims"), s.activity->dims);
+    glUniform1i(u("uHasDifference"), f.difference != nullptr);
+    glUniform2f(u("uThresholds"), finiteThreshold(f.threshold),
+                finiteThreshold(f.negativeThreshold));
+    glUniform1i(u("uSignedMaps"), f.negativeColormap != nullptr);
+    glUniform1f(u("uMaxMagnitude"), float(f.maxMagnitude));
+    glUniform1f(u("uFunctionalOpacity"), float(f.opacityScale));
+    glUniform1i(u("uMaximumProjection"), f.projection == Projection::Maximum);
+    const bool skip = skipping_ && s.activityCells && f.activityCells;
+    glUniform1i(u("uActivitySkip"), skip);
+    if (skip) {
+      setDims(u("uActivityCellCount"), cellCounts(*f.activityCells));
+      glUniform1f(u("uActivityCellVoxels"), float(f.activityCells->cellVoxels));
+    }
+    bindTexture(kActivityUnit, GL_TEXTURE_3D, s.activity->texture.get());
+    bindTexture(kBaselineUnit, GL_TEXTURE_3D, f.difference ? 0 : s.baseline.texture.get());
+    bindTexture(kActivityCellsUnit, GL_TEXTURE_3D, skip ? s.activityCells->texture.get() : 0);
+  }
+  for (const auto& [name, unit] : {std::pair{"uAnatomy", kAnatomyUnit},
+                                   {"uAnatomyColour", kAnatomyColourUnit},
+                                   {"uOpacityTable", kOpacityUnit},
+                                   {"uColormaps", kColormapsUnit},
+                                   {"uAnatomyCells", kAnatomyCellsUnit},
+                                   {"uActivity", kActivityUnit},
+                                   {"uBaseline", kBaselineUnit},
+                                   {"uActivityCells", kActivityCellsUnit}})
+    glUniform1i(u(name), unit);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glActiveTexture(GL_TEXTURE0);
+  checkGlError("the ray-casting draw");
+}
+
+void GlRenderer::render(const OrbitCamera& camera, const RenderParams& params, Frame& frame) {
+  const ContextScope scope(context_.get());
+  prepare();
+  State& s = *state_;
+  if (!s.framebuffer || s.targetWidth != frame.width || s.targetHeight != frame.height) {
+    GLuint id = 0;
+    glGenTextures(1, &id);
+    s.target = Texture(id);
+    glBindTexture(GL_TEXTURE_2D, id);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32F, frame.width, frame.height);
+    glGenFramebuffers(1, &id);
+    s.framebuffer = Framebuffer(id);
+    glBindFramebuffer(GL_FRAMEBUFFER, id);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, s.target.get(), 0);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw Error("--renderer gpu: this GPU cannot render into a " + std::to_string(frame.width) +
+                  "×" + std::to_string(frame.height) + " float framebuffer");
+    s.targetWidth = frame.width;
+    s.targetHeight = frame.height;
+  }
+  GLint previous = 0;
+  glGetIntegerv(GL_FRAMEBUFFER_BINDING, &previous);
+  glBindFramebuffer(GL_FRAMEBUFFER, s.framebuffer.get());
+  draw(camera, params, frame.width, frame.height);
+  const auto row = static_cast<std::size_t>(frame.width) * 4;
+  s.readback.resize(row * static_cast<std::size_t>(frame.height));
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, frame.width, frame.height, GL_RGBA, GL_FLOAT, s.readback.data());
+  glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(previous));
+  checkGlError("reading the frame back");
+  // GL's rows run bottom to top, the Frame's top to bottom.
+  for (int y = 0; y < frame.height; ++y)
+    std::memcpy(frame.pixel(0, y),
+                s.readback.data() + row * static_cast<std::size_t>(frame.height - 1 - y),
+                row * sizeof(float));
+}
+
+void GlRenderer::render(const OrbitCamera& camera, const RenderParams& params, GpuTarget& target) {
+  const ContextScope scope(context_.get());
+  prepare();
+  GLint previous = 0;
+  glGetIntegerv(GL_FRAMEBUFFER_BINDING, &previous);
+  glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer);
+  draw(camera, params, target.width, target.height);
+  glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(previous));
+}
+
+}  // namespace boldray::gl
