@@ -9,6 +9,7 @@ packages=(
   zlib1g-dev libpng-dev libdeflate-dev libtbb-dev libhwy-dev
   libcli11-dev nlohmann-json3-dev
   libglfw3-dev libimgui-dev libgl-dev libgl1-mesa-dri  # the viewer: GLFW, Dear ImGui, OpenGL
+  libegl-dev libegl1 libegl-mesa0  # the GPU backend without a display (EGL; llvmpipe where no GPU)
   ffmpeg  # movies: MP4 and GIF (and ffprobe for their test)
   mricron-data  # real T1 anatomy (ch2bet) for the default data
   pybind11-dev python3-dev python3-numpy  # the Python module
@@ -17,7 +18,8 @@ if [[ "${1:-}" == "--test" ]]; then
   packages+=(libgtest-dev python3 python3-nibabel python3-numpy python3-nipy
              clang-14 libclang-rt-14-dev  # nipy: more real files; clang: libFuzzer
              xvfb xauth python3-pil         # the viewer test: a real window on a virtual display
-             python3-pytest python3-matplotlib)  # the Python module's tests
+             python3-pytest python3-matplotlib  # the Python module's tests
+             glslang-tools)                     # every shader checked as GLSL 4.50 and ES 3.00
 fi
 
 missing=()

@@ -24,7 +24,14 @@ boldray_add_test_executable(boldray_unit_tests
   unit/activity_test.cpp unit/bricked_storage_test.cpp)
 boldray_add_test_executable(boldray_render_tests
   render/analytic_test.cpp render/functional_test.cpp render/golden_test.cpp
-  render/fast_vs_reference_test.cpp render/features_test.cpp)
+  render/fast_vs_reference_test.cpp render/features_test.cpp render/gpu_vs_reference_test.cpp)
+target_link_libraries(boldray_render_tests PRIVATE boldray::gl)
+
+# Every shader compiles as GLSL 4.50 core and as GLSL ES 3.00 (WebGL2), checked by glslangValidator.
+get_property(shader_dir GLOBAL PROPERTY BOLDRAY_SHADER_DIR)
+add_test(NAME shaders_both_profiles
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render/check_shaders.sh ${shader_dir}
+                 ${CMAKE_CURRENT_BINARY_DIR}/shaders_both_profiles)
 boldray_add_test_executable(boldray_cli_tests cli/cli_test.cpp)
 boldray_add_test_executable(boldray_engine_tests engine/study_test.cpp)
 

@@ -10,7 +10,6 @@
 
 #include "boldray/backends/cpu/reference_renderer.h"
 #include "boldray/io/png.h"
-#include "boldray/render/framing.h"
 #include "render/render_fixtures.h"
 
 namespace boldray {
@@ -20,42 +19,9 @@ namespace {
 constexpr int kMaxChannelDifference = 2;     // of 255
 constexpr double kMaxMeanDifference = 0.25;  // of 255
 
-test::TestScene phantomScene() {
-  test::TestScene t;
-  // Anatomy: a shell (cortex-like) around a dimmer core, with a notch so views differ.
-  t.anatomy = test::makeVolume(test::centredGrid(48), [](double i, double j, double k) {
-    const double x = i - 23.5, y = j - 23.5, z = k - 23.5;
-    const double r = std::sqrt(x * x + y * y + z * z);
-    if (r > 21 || (x > 6 && z > 6)) return 0.0;
-    return r > 15 ? 140.0 + 2.0 * z : 60.0 + r;
-  });
-  // Activity: two blobs of opposite sign on a coarse, differently placed grid.
-  const Grid funcGrid = test::centredGrid(12, 4.0);
-  t.baseline = test::makeVolume(funcGrid, [](double, double, double) { return 800.0; });
-  t.current = test::makeVolume(funcGrid, [](double i, double j, double k) {
-    auto blob = [&](double ci, double cj, double ck) {
-      const double d2 = (i - ci) * (i - ci) + (j - cj) * (j - cj) + (k - ck) * (k - ck);
-      return std::exp(-d2 / 2.0);
-    };
-    return 800.0 + 60 * blob(3, 5, 7) - 40 * blob(8, 6, 4);
-  });
-  t.link();
-  t.scene.anatomy.window = {50, 200};
-  t.scene.anatomy.opacityScale = 0.15;
-  t.scene.functional.threshold = 8;
-  t.scene.functional.maxMagnitude = 50;
-  t.scene.functional.opacityScale = 0.6;
-  return t;
-}
-
 void checkGolden(const std::string& name, RenderMode mode) {
-  test::TestScene t = phantomScene();
-  // The default framing: the sphere around what the window shows (render/framing.h).
-  const SphereWorld framed = visibleSphereWorld(
-      t.anatomy.grid, buildMacrocellGrid(t.anatomy, kAnatomyCellVoxels), t.scene.anatomy.window);
-  OrbitCamera cam = OrbitCamera::fitting(framed.centreWorld, framed.radiusMm, 1.0);
-  cam.azimuthDeg = 30;
-  cam.elevationDeg = 20;
+  test::TestScene t = test::phantomScene();
+  const OrbitCamera cam = test::phantomCamera(t);
   RenderParams p;
   p.mode = mode;
   p.background = {0.05f, 0.05f, 0.1f};

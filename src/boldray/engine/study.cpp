@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include "boldray/backends/cpu/reference_stages.h"
@@ -22,6 +23,12 @@ std::pair<Vec3, Vec3> worldBounds(const Grid& g) {
       hi[a] = std::max(hi[a], c[a]);
     }
   return {lo, hi};
+}
+
+/// A new name for a set of volumes (StudyData::generation): unique in the process.
+std::uint64_t nextGeneration() {
+  static std::atomic<std::uint64_t> counter{0};
+  return ++counter;
 }
 
 /// Empty-space cells of every activity volume, or of every preloaded time point's
@@ -145,6 +152,7 @@ std::unique_ptr<Study> Study::loadTracked(const LoadOptions& options, const Load
   std::unique_ptr<Study> study(new Study);
   study->options_ = options;
   StudyData& data = study->data_;
+  data.generation = nextGeneration();
   const bool withRun = hasFunctionalInput(options);
   const io::NiftiSource anatomy = anatomySource(options);
   Progress progress("loading", withRun ? 2 : 1);
@@ -210,6 +218,7 @@ std::shared_ptr<const ClusteredActivity> Study::clusterActivity(double positiveT
   c->activity = data_.differences;
   removeSmallClusters(c->activity, positiveThreshold, negativeThreshold, options_.clusters);
   c->cells = activityCellsOf(*data_.functional, data_.baseline, c->activity);
+  c->generation = nextGeneration();
   return c;
 }
 
@@ -277,6 +286,10 @@ void Study::setTimePoint(SceneResources& r, double time) {
   const auto i0 = static_cast<std::size_t>(t0);
   const double fraction = time - static_cast<double>(t0);
   f.baseline = &data_.baseline;
+  // An integer time point of this load (or of this clustering) always has the same voxels, held
+  // or converted again on demand: a GPU may keep it resident under that name.
+  const std::uint64_t generation = r.clustered ? r.clustered->generation : data_.generation;
+  f.residentKey = fraction == 0 ? (generation << 32) | static_cast<std::uint64_t>(t0 + 1) : 0;
   if (fraction > 0) {  // temporal interpolation between t0 and t0 + 1
     if (r.interpolatedTime != time) {
       if (!activity.empty()) {

@@ -28,6 +28,7 @@ struct ClusteredActivity {
   double positiveThreshold = 0, negativeThreshold = 0;
   std::vector<Volume> activity;      ///< one volume per time point
   std::vector<MacrocellGrid> cells;  ///< their value ranges for empty-space skipping
+  std::uint64_t generation = 0;      ///< names these volumes (Scene's residentKey)
 };
 
 /// The loaded volumes with the statistics their defaults come from.
@@ -48,6 +49,9 @@ struct StudyData {
   /// ClusteredActivity).
   std::vector<Volume> differences;
   bool statisticalMap = false;  ///< a 3D functional file: its values are the activity
+  /// Names this load's volumes for backends that keep time points resident (Scene's
+  /// residentKey); unique in the process.
+  std::uint64_t generation = 0;
 };
 
 /// Tables, colour maps and per-view state a Scene points to; owns them so that the Scene stays

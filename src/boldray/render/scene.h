@@ -85,7 +85,7 @@ struct FunctionalLayer {
   const MacrocellGrid* activityCells = nullptr;
   /// Names this time point's data (`difference`, else `current`, and `activityCells`) for a
   /// backend that keeps time points resident (the GPU): equal keys mean equal voxels until a
-  /// SceneChange::Data. 0: unnamed (on demand, interpolated), so a backend uploads it afresh.
+  /// SceneChange::Data. 0: unnamed (an interpolated time), so a backend uploads it afresh.
   std::uint64_t residentKey = 0;
 };
 
