@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "boldray/backends/cpu/fast_renderer.h"
+#include "boldray/backends/gl/gl_renderer.h"
 #include "boldray/engine/backends.h"
 #include "boldray/engine/study.h"
 #include "boldray/engine/synth.h"
@@ -57,7 +58,45 @@ struct BenchOptions {
   bool structuralOnly = false;  ///< one condition: structural, preload, step 1, still
   bool scaling = false;         ///< the scaling sweeps instead of the paper's tables
   std::optional<std::pair<double, double>> window;
+  std::string renderer = "fast";  ///< fast or gpu (the reference is too slow to bench)
 };
+
+/// The bench's backend, with the fast renderer's variants set: on the GPU those rows (its
+/// layout, activity per sample, incremental playback) do not apply and are left out.
+std::unique_ptr<Renderer> benchRenderer(const BenchOptions& o, bool activityPerSample = false,
+                                        bool incremental = false) {
+  std::unique_ptr<Renderer> renderer = engine::makeRenderer(o.renderer);
+  if (auto* fast = dynamic_cast<cpu::FastRenderer*>(renderer.get())) {
+    fast->setBrickedLayout(o.layout == "bricked");
+    fast->setActivityPerSample(activityPerSample);
+    // The paper's conditions cast every pixel of every frame; the incremental row says what
+    // re-casting only the tiles activity reaches buys for playback with a still camera.
+    fast->setIncrementalPlayback(incremental);
+  }
+  return renderer;
+}
+
+/// One frame as the front end would show it: the CPU renderers into a Frame; the GPU into its
+/// own framebuffer, finished but not read back (a window presents it where it is).
+void drawFrame(Renderer& renderer, const View& view, Frame& frame) {
+  if (auto* gpu = dynamic_cast<gl::GlRenderer*>(&renderer))
+    gpu->renderOffscreen(view.camera, view.params, frame.width, frame.height);
+  else
+    renderer.render(view.camera, view.params, frame);
+}
+
+/// GPU: the part of a time-point switch done at the next frame (binding or streaming its
+/// texture); 0 for the CPU renderers, which do theirs in setScene or in the frame itself.
+double switchPrepareMs(const Renderer& renderer) {
+  const auto* gpu = dynamic_cast<const gl::GlRenderer*>(&renderer);
+  return gpu ? gpu->lastFramePrepareMs() : 0;
+}
+
+/// Samples the fast renderer evaluated in its last frame (0 for a backend that does not count).
+double lastSamples(const Renderer& renderer) {
+  const auto* fast = dynamic_cast<const cpu::FastRenderer*>(&renderer);
+  return fast ? static_cast<double>(fast->lastFrameSamples()) : 0;
+}
 
 /// The paper's iPad Pro figures (Tables 1–4), for the table printed beside ours.
 struct PaperFigures {
@@ -148,12 +187,11 @@ InitResult measureInit(const LoadOptions& load, const BenchOptions& o) {
         AppearanceOptions appearance = paperAppearance();
         appearance.anatomyOpacity = o.anatomyOpacity;
         const auto scene = study->makeScene(appearance, 0);
-        cpu::FastRenderer renderer;
-        renderer.setBrickedLayout(o.layout == "bricked");
+        const auto renderer = benchRenderer(o);
         const View view =
             engine::makeView(benchView(o), *study, scene->scene, RenderMode::Combined);
         Frame frame(view.width, view.height);
-        renderer.renderScene(scene->scene, view.camera, view.params, frame);
+        renderer->renderScene(scene->scene, view.camera, view.params, frame);
         out[2] = seconds(start, Clock::now());
         out[3] = peakResidentMb();
       } catch (const std::exception& e) {
@@ -201,19 +239,15 @@ Stats measureGunzip(const LoadOptions& load, int runs) {
 struct FrameResult {
   Stats fps;
   double samplesPerFrame = 0;
-  double switchMs = 0;  // median time to switch the time point (all-time-points conditions)
+  double switchMs = 0;   // median time to switch the time point (all-time-points conditions)
+  double textureMb = 0;  // GPU: texture memory held at the end
 };
 
 FrameResult measureFrames(Study& study, SceneResources& scene, RenderMode mode, bool playback,
                           double step, bool rotating, const BenchOptions& o, Progress& progress,
                           std::int64_t& progressDone, std::int64_t cycle = 0,
                           bool activityPerSample = false, bool incremental = false) {
-  cpu::FastRenderer renderer;
-  renderer.setBrickedLayout(o.layout == "bricked");
-  renderer.setActivityPerSample(activityPerSample);
-  // The paper's conditions cast every pixel of every frame; the incremental row says what
-  // re-casting only the tiles activity reaches buys for playback with a still camera.
-  renderer.setIncrementalPlayback(incremental);
+  const auto renderer = benchRenderer(o, activityPerSample, incremental);
   ViewOptions viewOptions = benchView(o);
   viewOptions.zoom = 1;  // the default framing fits the brain
   viewOptions.elevationDeg = 20;
@@ -224,7 +258,8 @@ FrameResult measureFrames(Study& study, SceneResources& scene, RenderMode mode, 
   const std::int64_t still =
       cycle > 0 ? 0 : study.mostActiveTimePoint(scene.scene.functional.threshold);
   study.setTimePoint(scene, static_cast<double>(still));
-  renderer.renderScene(scene.scene, view.camera, view.params, frame);  // warm-up: caches, pages
+  renderer->setScene(scene.scene, SceneChange::All);
+  drawFrame(*renderer, view, frame);  // warm-up: caches, pages, textures
   std::vector<double> fps, samples, switches;
   for (int r = 0; r < o.runs; ++r) {
     std::int64_t t = still;
@@ -234,12 +269,13 @@ FrameResult measureFrames(Study& study, SceneResources& scene, RenderMode mode, 
         t = (t + 1) % n;
         const auto s0 = Clock::now();
         study.setTimePoint(scene, static_cast<double>(t));
-        renderer.setScene(scene.scene, SceneChange::TimePoint);
+        renderer->setScene(scene.scene, SceneChange::TimePoint);
         switches.push_back(1e3 * seconds(s0, Clock::now()));
       }
       if (rotating) view.camera.azimuthDeg = 36.0 * seconds(start, Clock::now());  // 1 turn / 10 s
-      renderer.render(view.camera, view.params, frame);
-      samples.push_back(static_cast<double>(renderer.lastFrameSamples()));
+      drawFrame(*renderer, view, frame);
+      if (playback) switches.back() += switchPrepareMs(*renderer);
+      samples.push_back(lastSamples(*renderer));
       progress.update(++progressDone);
     }
     fps.push_back(o.frames / seconds(start, Clock::now()));
@@ -248,6 +284,8 @@ FrameResult measureFrames(Study& study, SceneResources& scene, RenderMode mode, 
   result.fps = stats(fps);
   result.samplesPerFrame = stats(samples).median;
   if (!switches.empty()) result.switchMs = stats(switches).median;
+  if (const auto* gpu = dynamic_cast<const gl::GlRenderer*>(renderer.get()))
+    result.textureMb = double(gpu->textureBytes()) / 1e6;
   return result;
 }
 
@@ -349,6 +387,13 @@ void runBench(const BenchOptions& o) {
   report["runs"] = o.runs;
   report["frames_per_run"] = o.frames;
   report["simd_target"] = cpu::FastRenderer::simdTarget();
+  report["renderer"] = o.renderer;
+  std::string gpuLine;
+  if (o.renderer == "gpu") {
+    gpuLine = gl::headlessGlInfo().summary();
+    report["gl"] = gpuLine;
+    gpuLine = "; GL " + gpuLine + ", frames finished on the GPU, not read back";
+  }
   report["threads"] = static_cast<int>(std::thread::hardware_concurrency());
   std::string table;
   auto row = [&](const std::string& label, const double ours[5], const double paper[5]) {
@@ -435,6 +480,7 @@ void runBench(const BenchOptions& o) {
                       incrementalFps})
       std::fill(t, t + 5, std::nan(""));
     nlohmann::json conditionsJson = nlohmann::json::array();
+    double switchMs[5] = {0, 0, 0, 0, 0}, textureMb = 0;
     // Third pass: preloaded with precomputed difference volumes (the paper's future work).
     for (int pass = 0; pass < 3; ++pass) {
       const TimePointStorage storage =
@@ -473,6 +519,7 @@ void runBench(const BenchOptions& o) {
         for (int c = 0; c < (o.structuralOnly ? 1 : 5); ++c) {
           if (v.activityPerSample && kModes[c] == RenderMode::Structural) continue;  // no activity
           if (v.incremental && !kPlayback[c]) continue;  // only playback has frames to reuse
+          if (o.renderer != "fast" && (v.activityPerSample || v.incremental)) continue;
           const FrameResult r =
               measureFrames(*study, *scene, kModes[c], kPlayback[c], v.step, v.rotating, o,
                             progress, done, 0, v.activityPerSample, v.incremental);
@@ -489,7 +536,10 @@ void runBench(const BenchOptions& o) {
                {"fps_spread", {r.fps.min, r.fps.max}},
                {"samples_per_frame", r.samplesPerFrame},
                {"samples_per_second", r.samplesPerFrame * r.fps.median},
-               {"switch_ms", r.switchMs}});
+               {"switch_ms", r.switchMs},
+               {"gpu_texture_mb", r.textureMb}});
+          if (kPlayback[c]) switchMs[c] = r.switchMs;
+          textureMb = std::max(textureMb, r.textureMb);
         }
     }
     progress.finish();
@@ -517,12 +567,23 @@ void runBench(const BenchOptions& o) {
     row("preload, activity per sample, step 1", perSampleFps, nullptr);
     row("preload, playback, still camera, incremental", incrementalFps, nullptr);
     if (dataset == 1) row("preload, step 1, rotating", rotatingFps, paper.rotating);
+    char foot[256];
+    std::snprintf(
+        foot, sizeof foot,
+        "\nTime-point switch (preload, median): %.3f ms functional, %.3f ms combined.%s\n",
+        switchMs[2], switchMs[4],
+        textureMb > 0
+            ? (" GPU textures: up to " + std::to_string(int(textureMb + 0.5)) + " MB.").c_str()
+            : "");
+    table += foot;
   }
   if (o.json) {
     std::printf("%s\n", report.dump(2).c_str());
   } else {
-    std::printf("## boldray bench: %s, %d runs x %d frames, median fps (SIMD %s)\n%s",
-                o.size.c_str(), o.runs, o.frames, cpu::FastRenderer::simdTarget(), table.c_str());
+    std::printf(
+        "## boldray bench: %s, %d runs x %d frames, median fps (%s renderer; SIMD %s%s)\n%s",
+        o.size.c_str(), o.runs, o.frames, o.renderer.c_str(), cpu::FastRenderer::simdTarget(),
+        gpuLine.c_str(), table.c_str());
   }
 }
 
@@ -545,6 +606,8 @@ void addBenchCommand(CLI::App& app) {
   cmd->add_option("--opacity", o->anatomyOpacity,
                   "Anatomy peak opacity per voxel step (the render default)")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--renderer", o->renderer, "Backend: fast (default) or gpu")
+      ->check(CLI::IsMember({"fast", "gpu"}));
   cmd->add_flag("--frames-only", o->framesOnly, "Skip the init and memory measurements");
   cmd->add_flag(
       "--structural-only", o->structuralOnly,

@@ -1,6 +1,7 @@
 #include "boldray/backends/gl/gl_renderer.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <optional>
 #include <unordered_map>
@@ -133,6 +134,7 @@ std::int64_t GlRenderer::textureBytes() const {
 }
 
 void GlRenderer::prepare() {
+  const auto start = std::chrono::steady_clock::now();
   State& s = *state_;
   lastUpload_ = 0;
   const bool data = any(pending_, SceneChange::Data);
@@ -210,6 +212,8 @@ void GlRenderer::prepare() {
     }
   }
   pending_ = SceneChange::None;
+  lastPrepareMs_ =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
 void GlRenderer::draw(const OrbitCamera& camera, const RenderParams& params, int width,
@@ -323,29 +327,34 @@ void GlRenderer::draw(const OrbitCamera& camera, const RenderParams& params, int
   checkGlError("the ray-casting draw");
 }
 
-void GlRenderer::render(const OrbitCamera& camera, const RenderParams& params, Frame& frame) {
-  const ContextScope scope(context_.get());
-  prepare();
+void GlRenderer::bindOwnTarget(int width, int height) {
   State& s = *state_;
-  if (!s.framebuffer || s.targetWidth != frame.width || s.targetHeight != frame.height) {
+  if (!s.framebuffer || s.targetWidth != width || s.targetHeight != height) {
     GLuint id = 0;
     glGenTextures(1, &id);
     s.target = Texture(id);
     glBindTexture(GL_TEXTURE_2D, id);
-    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32F, frame.width, frame.height);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32F, width, height);
     glGenFramebuffers(1, &id);
     s.framebuffer = Framebuffer(id);
     glBindFramebuffer(GL_FRAMEBUFFER, id);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, s.target.get(), 0);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw Error("--renderer gpu: this GPU cannot render into a " + std::to_string(frame.width) +
-                  "×" + std::to_string(frame.height) + " float framebuffer");
-    s.targetWidth = frame.width;
-    s.targetHeight = frame.height;
+      throw Error("--renderer gpu: this GPU cannot render into a " + std::to_string(width) + "×" +
+                  std::to_string(height) + " float framebuffer");
+    s.targetWidth = width;
+    s.targetHeight = height;
   }
+  glBindFramebuffer(GL_FRAMEBUFFER, s.framebuffer.get());
+}
+
+void GlRenderer::render(const OrbitCamera& camera, const RenderParams& params, Frame& frame) {
+  const ContextScope scope(context_.get());
+  prepare();
+  State& s = *state_;
   GLint previous = 0;
   glGetIntegerv(GL_FRAMEBUFFER_BINDING, &previous);
-  glBindFramebuffer(GL_FRAMEBUFFER, s.framebuffer.get());
+  bindOwnTarget(frame.width, frame.height);
   draw(camera, params, frame.width, frame.height);
   const auto row = static_cast<std::size_t>(frame.width) * 4;
   s.readback.resize(row * static_cast<std::size_t>(frame.height));
@@ -358,6 +367,18 @@ void GlRenderer::render(const OrbitCamera& camera, const RenderParams& params, F
     std::memcpy(frame.pixel(0, y),
                 s.readback.data() + row * static_cast<std::size_t>(frame.height - 1 - y),
                 row * sizeof(float));
+}
+
+void GlRenderer::renderOffscreen(const OrbitCamera& camera, const RenderParams& params, int width,
+                                 int height) {
+  const ContextScope scope(context_.get());
+  prepare();
+  GLint previous = 0;
+  glGetIntegerv(GL_FRAMEBUFFER_BINDING, &previous);
+  bindOwnTarget(width, height);
+  draw(camera, params, width, height);
+  glFinish();
+  glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(previous));
 }
 
 void GlRenderer::render(const OrbitCamera& camera, const RenderParams& params, GpuTarget& target) {

@@ -34,6 +34,11 @@ class GlRenderer final : public Renderer {
   bool rendersToGpuTarget() const override { return true; }
   void render(const OrbitCamera& camera, const RenderParams& params, GpuTarget& target) override;
 
+  /// Renders into the backend's own framebuffer and waits for the GPU to finish, reading
+  /// nothing back: what a window would show, as the benchmark times it.
+  void renderOffscreen(const OrbitCamera& camera, const RenderParams& params, int width,
+                       int height);
+
   /// The context's vendor, renderer and version.
   const GlInfo& info() const { return info_; }
   /// GPU memory the time points kept resident may use (default 2 GiB); the anatomy and tables
@@ -43,6 +48,9 @@ class GlRenderer final : public Renderer {
   std::int64_t textureBytes() const;
   /// Bytes uploaded for the last frame (0 for a time-point switch that only binds).
   std::int64_t lastFrameUploadBytes() const { return lastUpload_; }
+  /// Milliseconds the last frame spent preparing its data before drawing (a time-point switch:
+  /// binding a resident texture, or streaming one).
+  double lastFramePrepareMs() const { return lastPrepareMs_; }
   /// Turns empty-space skipping off (for measuring what it buys).
   void setEmptySpaceSkipping(bool on) { skipping_ = on; }
 
@@ -51,6 +59,7 @@ class GlRenderer final : public Renderer {
  private:
   explicit GlRenderer(std::unique_ptr<HeadlessContext> context);
   void prepare();
+  void bindOwnTarget(int width, int height);
   void draw(const OrbitCamera& camera, const RenderParams& params, int width, int height);
 
   std::unique_ptr<HeadlessContext> context_;  // null: the caller's context
@@ -60,6 +69,7 @@ class GlRenderer final : public Renderer {
   SceneChange pending_ = SceneChange::All;
   std::int64_t residentBudget_ = std::int64_t{2} << 30;
   std::int64_t lastUpload_ = 0;
+  double lastPrepareMs_ = 0;
   bool skipping_ = true;
 };
 
