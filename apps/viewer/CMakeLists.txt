@@ -5,10 +5,10 @@ find_package(OpenGL REQUIRED)
 pkg_check_modules(imgui REQUIRED IMPORTED_TARGET imgui)
 
 add_library(boldray_viewer STATIC session.cpp view_state.cpp render_worker.cpp slices.cpp
-                                  script.cpp file_browser.cpp viewer_app.cpp panel.cpp
+                                  script.cpp file_browser.cpp viewer_app.cpp panel.cpp gpu_frames.cpp
                                   panel_activity.cpp)
 add_library(boldray::viewer ALIAS boldray_viewer)
 target_include_directories(boldray_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(boldray_viewer PUBLIC boldray::engine
-                      PRIVATE glfw OpenGL::GL PkgConfig::imgui nlohmann_json::nlohmann_json
+                      PRIVATE boldray::gl glfw OpenGL::GL PkgConfig::imgui nlohmann_json::nlohmann_json
                               boldray::warnings)

@@ -70,7 +70,11 @@ void ViewerApp::draw3DView() {
   handleViewInput(viewRect_);
   ImDrawList* draw = ImGui::GetWindowDrawList();
   const ImVec2 end(origin.x + size.x, origin.y + size.y);
-  if (viewTexture_.id) draw->AddImage(textureId(viewTexture_), origin, end);
+  if (gpuTexture_)  // the GPU backend's own texture: GL's rows, bottom to top
+    draw->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::uintptr_t>(gpuTexture_)), origin,
+                   end, ImVec2(0, 1), ImVec2(1, 0));
+  else if (viewTexture_.id)
+    draw->AddImage(textureId(viewTexture_), origin, end);
 
   if (session_ && shown_) {  // the crosshair, projected with the camera of the shown frame
     const CameraFrame f = cameraFrame(shown_->camera, shown_->width, shown_->height);

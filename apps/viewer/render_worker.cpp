@@ -4,14 +4,19 @@
 #include <chrono>
 #include <cstdio>
 
+#include "boldray/backends/gl/gl_renderer.h"
 #include "boldray/engine/backends.h"
 #include "boldray/util/error.h"
+#include "gpu_frames.h"
 
 namespace boldray::viewer {
 
 RenderWorker::RenderWorker(const std::string& rendererName, const std::vector<Colormap>* colormaps,
-                           std::function<void()> onFrame)
-    : rendererName_(rendererName), colormaps_(colormaps), onFrame_(std::move(onFrame)) {
+                           std::function<void()> onFrame, std::function<void(bool)> gpuContext)
+    : rendererName_(rendererName),
+      colormaps_(colormaps),
+      onFrame_(std::move(onFrame)),
+      gpuContext_(std::move(gpuContext)) {
   engine::checkRendererName(rendererName);
   thread_ = std::thread([this] { run(); });
 }
@@ -39,6 +44,7 @@ std::optional<RenderResult> RenderWorker::poll() {
   std::lock_guard lock(mutex_);
   std::optional<RenderResult> result = std::move(done_);
   done_.reset();
+  if (result && result->gpuTexture) shownTexture_ = result->gpuTexture;
   return result;
 }
 
@@ -109,10 +115,24 @@ void RenderWorker::setScene(const RenderRequest& request) {
 
 void RenderWorker::run() {
   try {
-    renderer_ = engine::makeRenderer(rendererName_);
+    if (gpuContext_ && rendererName_ == "gpu") {
+      gpuContext_(true);
+      renderer_ = gl::GlRenderer::inCurrentContext();
+      gpuFrames_ = std::make_unique<GpuFrames>();
+    } else {
+      renderer_ = engine::makeRenderer(rendererName_);
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "boldray view: %s\n", e.what());
   }
+  serve();
+  // GL objects go while this thread's context is still current.
+  gpuFrames_.reset();
+  renderer_.reset();
+  if (gpuContext_ && rendererName_ == "gpu") gpuContext_(false);
+}
+
+void RenderWorker::serve() {
   Frame frame;
   for (;;) {
     RenderRequest request;
@@ -139,6 +159,15 @@ void RenderWorker::run() {
       if (request.movie) {
         exportMovie(request, params);
         lastSettings_.reset();  // the movie moved the time point: tell the next scene whole
+      } else if (gpuFrames_ && request.savePath.empty()) {
+        unsigned shown = 0, waiting = 0;
+        {
+          std::lock_guard lock(mutex_);
+          shown = shownTexture_;
+          waiting = done_ ? done_->gpuTexture : 0;
+        }
+        result.gpuTexture = gpuFrames_->draw(*renderer_, request.camera, params, request.width,
+                                             request.height, shown, waiting);
       } else {
         renderer_->render(request.camera, params, frame);
         if (!request.savePath.empty()) io::writePng(request.savePath, toRgb8(frame));
@@ -148,7 +177,7 @@ void RenderWorker::run() {
     }
     result.renderMs =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    result.frame = frame;
+    if (!result.gpuTexture) result.frame = frame;
     result.request = std::move(request);
     {
       std::lock_guard lock(mutex_);

@@ -42,6 +42,9 @@ struct RenderRequest {
 
 struct RenderResult {
   Frame frame;
+  /// GPU backend in the window: the frame as a texture of the window's context (rows bottom to
+  /// top); `frame` is then empty.
+  unsigned gpuTexture = 0;
   RenderRequest request;
   double renderMs = 0;
   std::string error;  ///< a failed render or save (the viewer shows it)
@@ -52,8 +55,11 @@ class RenderWorker {
   /// The backend `rendererName` is made on the worker thread and used only there (a GL
   /// backend's context belongs to one thread). `onFrame` runs on the worker thread after each
   /// frame (the viewer wakes its loop there). Throws the registry's error for an unknown name.
+  /// `gpuContext` (renderer "gpu" in a window): makes a context that shares objects with the
+  /// window's current on the calling thread (true) or releases it (false); the worker's frames
+  /// then come as textures.
   RenderWorker(const std::string& rendererName, const std::vector<Colormap>* colormaps,
-               std::function<void()> onFrame = {});
+               std::function<void()> onFrame = {}, std::function<void(bool)> gpuContext = {});
   ~RenderWorker();
   RenderWorker(const RenderWorker&) = delete;
   RenderWorker& operator=(const RenderWorker&) = delete;
@@ -68,6 +74,7 @@ class RenderWorker {
 
  private:
   void run();
+  void serve();  ///< the request loop
   /// Tells the backend the request's scene, with what changed since the last one.
   void setScene(const RenderRequest& request);
   void exportMovie(const RenderRequest& request, const RenderParams& params);
@@ -79,6 +86,9 @@ class RenderWorker {
   const engine::ClusteredActivity* lastClustered_ = nullptr;
   const std::vector<Colormap>* colormaps_;
   std::function<void()> onFrame_;
+  std::function<void(bool)> gpuContext_;
+  std::unique_ptr<class GpuFrames> gpuFrames_;  ///< worker thread only
+  unsigned shownTexture_ = 0;                   ///< the GPU frame last polled (on screen)
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<RenderRequest> queue_;

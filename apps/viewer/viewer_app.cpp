@@ -78,12 +78,15 @@ void Texture::release() {
   id = 0;
 }
 
-ViewerApp::ViewerApp(GLFWwindow* window, const ViewerOptions& options)
+ViewerApp::ViewerApp(GLFWwindow* window, const ViewerOptions& options, GLFWwindow* renderContext)
     : window_(window), options_(options) {
   for (const std::string& name : availableColormaps()) colormaps_.push_back(loadColormap(name));
   if (colormaps_.empty()) throw Error("no colour maps found (data/colormaps)");
-  worker_ =
-      std::make_unique<RenderWorker>(options.renderer, &colormaps_, [] { glfwPostEmptyEvent(); });
+  std::function<void(bool)> gpuContext;
+  if (renderContext)
+    gpuContext = [renderContext](bool on) { glfwMakeContextCurrent(on ? renderContext : nullptr); };
+  worker_ = std::make_unique<RenderWorker>(
+      options.renderer, &colormaps_, [] { glfwPostEmptyEvent(); }, gpuContext);
   if (!options.script.empty()) script_ = parseScript(options.script);
   engine::LoadOptions load = options.load;
   if (load.anatPath.empty()) {  // the default data, made on first use as `demo` does
@@ -296,8 +299,11 @@ void ViewerApp::pollRenderWorker() {
     status_ = "saved " + result->request.savePath;
     return;  // a screenshot: the view on screen stays as it is
   }
-  const io::Rgb8Image rgb = toRgb8(result->frame);
-  viewTexture_.upload(rgb.rgb.data(), rgb.width, rgb.height, false);
+  gpuTexture_ = result->gpuTexture;
+  if (!gpuTexture_) {
+    const io::Rgb8Image rgb = toRgb8(result->frame);
+    viewTexture_.upload(rgb.rgb.data(), rgb.width, rgb.height, false);
+  }
   lastRenderMs_ = result->renderMs;
   if (!result->request.fullResolution) {
     // Aim the next reduced frame at the target rate, leaving a quarter of each frame to the
@@ -676,14 +682,30 @@ int runViewer(const ViewerOptions& options) {
       [](int, const char* text) { std::fprintf(stderr, "boldray view: GLFW: %s\n", text); });
   if (!glfwInit()) throw NoDisplayError("no display to open a window on (is DISPLAY set?)");
   const auto [width, height] = engine::parseSize(options.windowSize);
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  // The GPU backend's shaders need OpenGL 4.5 core; the CPU backends only show a texture.
+  const bool gpu = options.renderer == "gpu";
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, gpu ? 4 : 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, gpu ? 5 : 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
   GLFWwindow* window = glfwCreateWindow(width, height, "boldray", nullptr, nullptr);
   if (!window) {
     glfwTerminate();
+    if (gpu)
+      throw Error("view --renderer gpu: no OpenGL 4.5 core window here (try --renderer fast)");
     throw NoDisplayError("cannot open an OpenGL 3.3 window");
+  }
+  // The render thread's context: hidden, sharing the window's textures.
+  GLFWwindow* renderContext = nullptr;
+  if (gpu) {
+    glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
+    renderContext = glfwCreateWindow(16, 16, "boldray render", nullptr, window);
+    glfwDefaultWindowHints();
+    if (!renderContext) {
+      glfwDestroyWindow(window);
+      glfwTerminate();
+      throw Error("view --renderer gpu: no second OpenGL 4.5 context to render on");
+    }
   }
   glfwMakeContextCurrent(window);
   glfwSwapInterval(1);
@@ -695,7 +717,7 @@ int runViewer(const ViewerOptions& options) {
   ImGui_ImplOpenGL3_Init("#version 330 core");
   int status = 1;
   {
-    ViewerApp app(window, options);
+    ViewerApp app(window, options, renderContext);
     glfwSetWindowUserPointer(window, &app);
     glfwSetDropCallback(window, [](GLFWwindow* w, int count, const char** paths) {
       static_cast<ViewerApp*>(glfwGetWindowUserPointer(w))->onDrop(count, paths);
@@ -706,6 +728,7 @@ int runViewer(const ViewerOptions& options) {
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext();
+  if (renderContext) glfwDestroyWindow(renderContext);
   glfwDestroyWindow(window);
   glfwTerminate();
   return status;

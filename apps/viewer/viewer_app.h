@@ -42,7 +42,9 @@ struct ViewRect {
 
 class ViewerApp {
  public:
-  ViewerApp(GLFWwindow* window, const ViewerOptions& options);
+  /// `renderContext` (the GPU backend): a hidden window whose context shares the window's
+  /// objects, for the render thread; null for the CPU backends.
+  ViewerApp(GLFWwindow* window, const ViewerOptions& options, GLFWwindow* renderContext = nullptr);
   ~ViewerApp();
   /// Runs until the window closes or the script quits; returns the exit status.
   int run();
@@ -113,6 +115,7 @@ class ViewerApp {
   std::optional<RenderRequest> submitted_;  // the newest request sent
   std::optional<RenderRequest> shown_;      // the request whose frame is on screen
   Texture viewTexture_;
+  unsigned gpuTexture_ = 0;  ///< the GPU frame shown instead (owned by the render thread)
   ViewRect viewRect_;
   double interactiveScale_ = 0.5;
   int targetFps_ = 30;  ///< while interacting, reduced frames aim at this rate

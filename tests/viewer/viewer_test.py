@@ -208,6 +208,42 @@ if run.returncode == 0:
     check(view.shape == none.shape and np.abs(view - none).max() > 20,
           "the cluster size changes this picture (the case tests something)")
 
+# The GPU backend in the window (llvmpipe here): the render thread draws into a texture of the
+# window's context and the window shows it with no readback. That picture, read off the window,
+# must be the one `render` draws with the CPU renderer.
+with open(path("gpu.txt"), "w") as f:
+    f.write(f"mode combined\ntime 60\nwait 0.5\nscreenshot {path('gpu_window.png')}\n"
+            f"save-view {path('gpu_view.png')}\nstate {path('state_gpu.json')}\nquit\n")
+run = subprocess.run(
+    ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", boldray, "view", "--anat",
+     os.path.join(data, "anat.nii.gz"), "--func", os.path.join(data, "func.nii.gz"),
+     "--renderer", "gpu", "--script", path("gpu.txt")],
+    env=env, capture_output=True, text=True, timeout=600)
+print(run.stderr, file=sys.stderr)
+check(run.returncode == 0, f"the viewer with --renderer gpu exits cleanly ({run.returncode})")
+if run.returncode == 0:
+    sg = state("state_gpu.json")
+    check(sg["renderer"] == "gpu" and sg["shown"]["fullResolution"] and not sg["error"],
+          f"the window shows a full-size GPU frame ({sg['shown']}, error '{sg['error']}')")
+    command = sg["renderCommand"].split()
+    command[0], command[-1] = boldray, path("gpu_cli.png")
+    subprocess.run(command + ["--renderer", "fast"], check=True, capture_output=True)
+    cli = np.asarray(Image.open(path("gpu_cli.png")).convert("RGB"), dtype=np.int32)
+    saved = np.asarray(Image.open(path("gpu_view.png")).convert("RGB"), dtype=np.int32)
+    check(saved.shape == cli.shape and np.abs(saved - cli).max() <= 2,
+          "the GPU view saved from the viewer is the fast renderer's picture (within 2/255)")
+    gv = sg["view"]
+    gx, gy, gw, gh = int(gv["x"]), int(gv["y"]), int(gv["width"]), int(gv["height"])
+    window = np.asarray(Image.open(path("gpu_window.png")).convert("RGB"), dtype=np.int32)
+    shown = window[gy + 30:gy + gh, gx:gx + gw]  # below the text overlay
+    if cli.shape[:2] == (gh, gw):
+        d = np.abs(shown - cli[30:])
+        off = float(np.mean(d.max(axis=2) > 8))  # the crosshair is drawn over the view
+        check(off < 0.01 and float(np.mean(shown.max(axis=2) > 30)) > 0.10,
+              f"the window shows the GPU texture upright and unchanged ({off:.2%} of pixels differ)")
+    else:
+        check(False, f"view {gw}x{gh} is not the rendered size {cli.shape[1]}x{cli.shape[0]}")
+
 if failures:
     sys.exit(f"{len(failures)} viewer checks failed")
 print("all viewer checks passed")
