@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "boldray/backends/cpu/fast_renderer.h"
+#include "boldray/engine/backends.h"
 #include "boldray/engine/study.h"
 #include "boldray/engine/synth.h"
 #include "boldray/engine/view.h"
@@ -24,6 +24,7 @@ struct DemoOptions {
   std::string seriesSize = "256x256";
   int dataset = 1;
   int turntableFrames = 36;
+  std::string renderer = "fast";
 };
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
@@ -55,7 +56,8 @@ void runDemo(const DemoOptions& o) {
   const std::int64_t active =
       study->mostActiveTimePoint(resources->scene.functional.threshold, resources->clustered.get());
   study->setTimePoint(*resources, static_cast<double>(active));
-  cpu::FastRenderer renderer;
+  const std::unique_ptr<Renderer> backend = makeRenderer(o.renderer);
+  Renderer& renderer = *backend;
   renderer.setScene(resources->scene, SceneChange::All);
 
   ViewOptions still;
@@ -129,6 +131,7 @@ void addDemoCommand(CLI::App& app) {
   cmd->add_option("--series-size", o->seriesSize, "Size of the time-series images");
   cmd->add_option("--dataset", o->dataset, "Default dataset (1 or 2)")
       ->check(CLI::IsMember({1, 2}));
+  cmd->add_option("--renderer", o->renderer, "Backend: fast (default), reference or gpu");
   cmd->add_option("--turntable-frames", o->turntableFrames, "Frames in one turn")
       ->check(CLI::Range(1, 3600));
   cmd->callback([o] { runDemo(*o); });

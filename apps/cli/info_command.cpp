@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "boldray/backends/gl/gl_context.h"
 #include "boldray/engine/info.h"
 #include "boldray/io/nifti_reader.h"
 #include "boldray/io/nifti_transform.h"
@@ -14,9 +15,23 @@ namespace {
 struct InfoOptions {
   std::string path;
   bool json = false;
+  bool gpu = false;
 };
 
+/// `info --gpu`: the OpenGL context `--renderer gpu` would render with (headless EGL).
+void printGpu() {
+  const gl::GlInfo gl = gl::headlessGlInfo();
+  std::printf("gpu vendor:   %s\ngpu renderer: %s%s\ngpu version:  %s\n", gl.vendor.c_str(),
+              gl.renderer.c_str(), gl.isSoftware() ? " (software: correct, not fast)" : "",
+              gl.version.c_str());
+}
+
 void runInfo(const InfoOptions& o) {
+  if (o.gpu) printGpu();
+  if (o.path.empty()) {
+    if (!o.gpu) throw Error("info: give a NIfTI file (or --gpu)");
+    return;
+  }
   if (o.json) {
     std::printf("%s\n", engine::describeFileJson(o.path).c_str());
     return;
@@ -57,7 +72,9 @@ void addInfoCommand(CLI::App& app) {
   auto o = std::make_shared<InfoOptions>();
   CLI::App* cmd =
       app.add_subcommand("info", "Show a NIfTI file's header, transform and orientation");
-  cmd->add_option("file", o->path, "NIfTI file (.nii, .nii.gz, .hdr/.img)")->required();
+  cmd->add_option("file", o->path, "NIfTI file (.nii, .nii.gz, .hdr/.img)");
+  cmd->add_flag("--gpu", o->gpu,
+                "Print the OpenGL vendor, renderer and version that --renderer gpu uses");
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->callback([o] { runInfo(*o); });
 }

@@ -171,6 +171,67 @@ TEST(Cli, DemoWritesEveryImage) {
 namespace boldray {
 namespace {
 
+TEST(Cli, GpuRendererDrawsTheFastPictureAndSaysWhichContextItUses) {
+  const std::string dir = test::scratchDir("cli_gpu");
+  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out " + quoted(dir)).exitCode, 0);
+  const auto info = test::runBoldray("info --gpu");
+  ASSERT_EQ(info.exitCode, 0) << info.output;
+  EXPECT_NE(info.output.find("gpu renderer:"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("gpu version:  4."), std::string::npos) << info.output;
+  io::Rgb8Image pictures[2];
+  int i = 0;
+  for (const char* renderer : {"fast", "gpu"}) {
+    const std::string png = dir + "/" + renderer + ".png";
+    const auto r = test::runBoldray("render --anat " + quoted(dir + "/anat.nii.gz") + " --func " +
+                                    quoted(dir + "/func.nii.gz") + " --size 64x48 --renderer " +
+                                    renderer + " -o " + quoted(png));
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find(std::string("(") + renderer + " renderer)"), std::string::npos)
+        << r.output;
+    pictures[i++] = io::readPng(png);
+  }
+  ASSERT_EQ(pictures[0].rgb.size(), pictures[1].rgb.size());
+  int worst = 0, lit = 0;
+  for (std::size_t k = 0; k < pictures[0].rgb.size(); ++k) {
+    worst = std::max(worst, std::abs(int(pictures[0].rgb[k]) - int(pictures[1].rgb[k])));
+    lit += pictures[0].rgb[k] > 30;
+  }
+  EXPECT_LE(worst, 2);
+  EXPECT_GT(lit, 500) << "the comparison needs a picture";
+  // The bench on the GPU: every condition of the paper's tables that applies to it.
+  const std::string jsonPath = dir + "/bench.json";
+  const auto b = test::runBoldray("bench --renderer gpu --frames-only --data " + quoted(dir) +
+                                  "/bench --dataset 1 --runs 1 --frames 1 --size 32x24 --json > " +
+                                  quoted(jsonPath) + " 2>/dev/null && cat " + quoted(jsonPath));
+  ASSERT_EQ(b.exitCode, 0) << b.output;
+  const auto j = nlohmann::json::parse(b.output);
+  EXPECT_EQ(j["renderer"], "gpu");
+  const auto& conditions = j["dataset1"]["conditions"];
+  EXPECT_EQ(conditions.size(),
+            25u);  // 5 columns × (on demand, preload, step 2, difference, rotating)
+  for (const auto& c : conditions) {
+    EXPECT_GT(c["fps"].get<double>(), 0) << c.dump();
+    EXPECT_GT(c["gpu_texture_mb"].get<double>(), 0) << c.dump();
+  }
+}
+
+TEST(Cli, GpuRendererWithoutAnOpenGLContextIsAClearError) {
+  // No EGL driver at all (glvnd pointed at none): a clear error, no picture, no crash.
+  const std::string dir = test::scratchDir("cli_no_gpu");
+  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out " + quoted(dir)).exitCode, 0);
+  const auto r = test::runBoldrayWithEnvironment("__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json",
+                                                 "render --anat " + quoted(dir + "/anat.nii.gz") +
+                                                     " --renderer gpu --size 32x32 -o " +
+                                                     quoted(dir + "/none.png"));
+  EXPECT_EQ(r.exitCode, 1) << r.output;
+  EXPECT_NE(r.output.find("--renderer gpu: no OpenGL context can be made here"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/none.png"));
+  const auto info = test::runBoldrayWithEnvironment(
+      "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json", "info --gpu");
+  EXPECT_EQ(info.exitCode, 1) << info.output;
+}
+
 TEST(Cli, BenchMeasuresEveryConditionOfThePaperTables) {
   // A tiny run of the real command: every table cell present and measured, the per-sample
   // activity taking the same samples as the per-frame difference (only their cost differs).

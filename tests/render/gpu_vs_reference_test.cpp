@@ -70,8 +70,7 @@ TEST(GpuVsReference, GoldenScenes) {
     RenderParams p;
     p.mode = mode;
     p.background = {0.05f, 0.05f, 0.1f};
-    expectParity(t.scene, test::phantomCamera(t), p,
-                 "golden " + std::string(renderModeName(mode)));
+    expectParity(t.scene, test::phantomCamera(t), p, "golden " + std::string(renderModeName(mode)));
   }
 }
 
@@ -96,8 +95,12 @@ void compareDataset(int dataset, double time, const std::string& label) {
   }
 }
 
-TEST(GpuVsReference, SynthDataset1EveryMode) { compareDataset(1, 35, "synth 1"); }
-TEST(GpuVsReference, SynthDataset2EveryMode) { compareDataset(2, 40, "synth 2"); }
+TEST(GpuVsReference, SynthDataset1EveryMode) {
+  compareDataset(1, 35, "synth 1");
+}
+TEST(GpuVsReference, SynthDataset2EveryMode) {
+  compareDataset(2, 40, "synth 2");
+}
 TEST(GpuVsReference, TemporalInterpolationBetweenTwoTimePoints) {
   compareDataset(1, 35.4, "synth 1 at time 35.4");
 }
@@ -118,8 +121,7 @@ TEST(GpuVsReference, EveryFeatureOfTheCpuRenderers) {
   vo.azimuthDeg = -70;
   vo.elevationDeg = -40;
   vo.width = vo.height = 96;
-  const RenderParams base =
-      engine::makeView(vo, *study, s, RenderMode::Combined).params;
+  const RenderParams base = engine::makeView(vo, *study, s, RenderMode::Combined).params;
   const OrbitCamera camera = engine::makeView(vo, *study, s, RenderMode::Combined).camera;
   const Vec3 c = study->framedSphereWorld().centreWorld;
   for (RenderMode mode : kModes) {

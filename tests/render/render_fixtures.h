@@ -86,7 +86,6 @@ inline TestScene phantomScene() {
   return t;
 }
 
-
 /// The golden scenes' camera: the default framing (the sphere around what the window shows,
 /// render/framing.h), turned to azimuth 30 and elevation 20.
 inline OrbitCamera phantomCamera(const TestScene& t) {

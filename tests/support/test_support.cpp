@@ -123,4 +123,8 @@ CommandResult runBoldray(const std::string& args) {
   return run(std::string(BOLDRAY_EXECUTABLE) + " " + args);
 }
 
+CommandResult runBoldrayWithEnvironment(const std::string& assignments, const std::string& args) {
+  return run(assignments + " " + std::string(BOLDRAY_EXECUTABLE) + " " + args);
+}
+
 }  // namespace boldray::test

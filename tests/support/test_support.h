@@ -36,6 +36,8 @@ struct CommandResult {
 };
 /// Runs the boldray executable with `args` (shell-quoted by the caller where needed).
 CommandResult runBoldray(const std::string& args);
+/// The same with environment assignments ("NAME=value ...") for that run only.
+CommandResult runBoldrayWithEnvironment(const std::string& assignments, const std::string& args);
 
 /// A volume on `grid` with voxels from f(i, j, k).
 template <typename F>

@@ -20,6 +20,8 @@ F eglFunction(const char* name) {
 std::string eglErrorText() {
   const EGLint code = eglGetError();
   switch (code) {
+    case EGL_SUCCESS:
+      return "no EGL driver answered";
     case EGL_NOT_INITIALIZED:
       return "EGL_NOT_INITIALIZED";
     case EGL_BAD_MATCH:
