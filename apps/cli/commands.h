@@ -12,6 +12,9 @@ void addDemoCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 void addViewCommand(CLI::App& app);
 
+/// Says once, on stderr, why `requested` ("auto") renders on the CPU here; nothing otherwise.
+void printRendererNotice(const std::string& requested);
+
 /// Prints warnings to stderr, one line each, prefixed "warning: ".
 void printWarnings(const std::vector<std::string>& warnings);
 

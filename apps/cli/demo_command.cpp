@@ -24,7 +24,7 @@ struct DemoOptions {
   std::string seriesSize = "256x256";
   int dataset = 1;
   int turntableFrames = 36;
-  std::string renderer = "fast";
+  std::string renderer = "auto";
 };
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
@@ -57,6 +57,7 @@ void runDemo(const DemoOptions& o) {
       study->mostActiveTimePoint(resources->scene.functional.threshold, resources->clustered.get());
   study->setTimePoint(*resources, static_cast<double>(active));
   const std::unique_ptr<Renderer> backend = makeRenderer(o.renderer);
+  printRendererNotice(o.renderer);
   Renderer& renderer = *backend;
   renderer.setScene(resources->scene, SceneChange::All);
 
@@ -131,7 +132,9 @@ void addDemoCommand(CLI::App& app) {
   cmd->add_option("--series-size", o->seriesSize, "Size of the time-series images");
   cmd->add_option("--dataset", o->dataset, "Default dataset (1 or 2)")
       ->check(CLI::IsMember({1, 2}));
-  cmd->add_option("--renderer", o->renderer, "Backend: fast (default), reference or gpu");
+  cmd->add_option(
+      "--renderer", o->renderer,
+      "Backend: auto (default: gpu where there is a GPU, else fast), fast, reference or gpu");
   cmd->add_option("--turntable-frames", o->turntableFrames, "Frames in one turn")
       ->check(CLI::Range(1, 3600));
   cmd->callback([o] { runDemo(*o); });

@@ -52,6 +52,7 @@ void runRender(const RenderCommandOptions& o) {
   const auto study = Study::load(o.load);
   printWarnings(study->warnings());
   Shot shot = prepareShot(*study, o.appearance, viewOptions, o.shot.mode, o.shot.time);
+  printRendererNotice(viewOptions.renderer);
   if (!o.movie.empty()) return renderMovie(o, *study, shot);
   const auto start = std::chrono::steady_clock::now();
   const Frame frame = renderShot(shot);
@@ -68,6 +69,11 @@ void runRender(const RenderCommandOptions& o) {
 }
 
 }  // namespace
+
+void printRendererNotice(const std::string& requested) {
+  if (requested == "auto" && !engine::autoRenderer().notice.empty())
+    std::fprintf(stderr, "boldray: %s\n", engine::autoRenderer().notice.c_str());
+}
 
 void printWarnings(const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());

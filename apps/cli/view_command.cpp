@@ -23,8 +23,9 @@ void addViewCommand(CLI::App& app) {
                   "Run the viewer actions in FILE, then quit (for tests; see apps/viewer/script.h)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--window-size", o->windowSize, "Window size WIDTHxHEIGHT");
-  cmd->add_option("--renderer", o->renderer,
-                  "Backend: fast, reference or gpu (OpenGL 4.5, drawn straight into the window)");
+  cmd->add_option(
+      "--renderer", o->renderer,
+      "Backend: auto (default: gpu where there is a GPU, else fast), fast, reference or gpu");
   cmd->callback([o] {
     engine::checkRendererName(o->renderer);
     if (!o->load.funcPath.empty() && o->load.anatPath.empty())

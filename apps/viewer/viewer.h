@@ -13,7 +13,7 @@ struct ViewerOptions {
   std::string defaultData;   ///< folder of the default data (made when missing)
   std::string script;        ///< actions to run, then quit (see script.h)
   std::string windowSize = "1280x800";
-  std::string renderer = "fast";
+  std::string renderer = "auto";
 };
 
 /// Thrown when no window can be opened (no display): the caller may fall back to headless.

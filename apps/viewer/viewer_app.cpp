@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "boldray/engine/backends.h"
 #include "boldray/engine/synth.h"
 #include "boldray/io/file_bytes.h"
 
@@ -677,7 +678,11 @@ int ViewerApp::run() {
   return exitStatus_;
 }
 
-int runViewer(const ViewerOptions& options) {
+int runViewer(const ViewerOptions& requested) {
+  ViewerOptions options = requested;
+  options.renderer = engine::resolveRendererName(requested.renderer);
+  if (requested.renderer == "auto" && !engine::autoRenderer().notice.empty())
+    std::fprintf(stderr, "boldray view: %s\n", engine::autoRenderer().notice.c_str());
   glfwSetErrorCallback(
       [](int, const char* text) { std::fprintf(stderr, "boldray view: GLFW: %s\n", text); });
   if (!glfwInit()) throw NoDisplayError("no display to open a window on (is DISPLAY set?)");

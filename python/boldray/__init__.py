@@ -171,7 +171,7 @@ class Study:
     warnings = property(lambda self: list(self._study.warnings))
 
     def render(self, mode=None, time=None, size=(512, 512), azimuth=0, elevation=0, zoom=1,
-               window=None, threshold=None, renderer="fast", **appearance):
+               window=None, threshold=None, renderer="auto", **appearance):
         """The picture ``boldray render`` draws with these options, as an (H, W, 4) uint8 Image
         (alpha: the ray's opacity). Every appearance option of ``boldray render`` is a keyword."""
         options = dict(mode=mode, time=time, size=size, azimuth=azimuth, elevation=elevation,

@@ -55,7 +55,8 @@ TEST(Cli, UnknownRendererIsAnErrorNamingTheBackends) {
       test::runBoldray("render --anat " + quoted(test::nibabelDataDir() + "/anatomical.nii") +
                        " --renderer nonsense -o " + quoted(dir + "/x.png"));
   EXPECT_NE(r.exitCode, 0);
-  EXPECT_NE(r.output.find("unknown backend 'nonsense' (known: fast, reference"), std::string::npos)
+  EXPECT_NE(r.output.find("unknown backend 'nonsense' (known: auto, fast, reference"),
+            std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir + "/x.png"));
   const auto view = test::runBoldray("view --renderer nonsense");

@@ -41,9 +41,14 @@ std::size_t nonZero(const Volume& v) {
 
 TEST(Engine, RegistryMakesEveryNamedBackendAndRefusesOthers) {
   const std::vector<std::string> names = rendererNames();
-  ASSERT_GE(names.size(), 2u);
-  EXPECT_EQ(names.front(), "fast");  // the default comes first
-  for (const std::string& name : names) EXPECT_EQ(makeRenderer(name)->name(), name);
+  ASSERT_GE(names.size(), 4u);
+  EXPECT_EQ(names.front(), "auto");  // the default comes first
+  for (const std::string& name : names)
+    EXPECT_EQ(makeRenderer(name)->name(), resolveRendererName(name));
+  // "auto" is the GPU only where there is a hardware one; here (CI: llvmpipe) it says why not.
+  const AutoRenderer& chosen = autoRenderer();
+  EXPECT_TRUE(chosen.name == "gpu" || chosen.name == "fast") << chosen.name;
+  EXPECT_EQ(chosen.name == "fast", !chosen.notice.empty()) << chosen.notice;
   try {
     makeRenderer("nonsense");
     FAIL() << "an unknown backend was made";
@@ -226,6 +231,7 @@ TEST(Engine, AStatefulBackendToldOnlyTheTimePointDrawsWhatAFreshOneDraws) {
   vo.elevationDeg = 25;
   const View view = makeView(vo, *study, resources->scene, RenderMode::Combined);
   for (const std::string& name : rendererNames()) {
+    if (name == "auto") continue;  // one of the others
     const auto playing = makeRenderer(name);
     playing->setScene(resources->scene, SceneChange::All);
     Frame a(48, 48), b(48, 48);

@@ -105,6 +105,45 @@ TEST(GpuVsReference, TemporalInterpolationBetweenTwoTimePoints) {
   compareDataset(1, 35.4, "synth 1 at time 35.4");
 }
 
+TEST(GpuVsReference, BetweenTwoResidentTimePointsTheGpuBlendsThemUploadingNothing) {
+  // Precomputed activity volumes stay put, so the scene names both neighbours of a fractional
+  // time: the GPU keeps them resident and blends per sample. Pictures as the reference's.
+  const std::string dir = test::scratchDir("gpu_blend");
+  Warnings w;
+  engine::synthesizeDataset(1, dir, 1, engine::kRealAnatomyPath, w);
+  engine::LoadOptions load;
+  load.anatPath = dir + "/anat.nii.gz";
+  load.funcPath = dir + "/func.nii.gz";
+  load.differenceVolumes = true;
+  const auto study = engine::Study::load(load);
+  auto resources = study->makeScene({}, 35);
+  engine::ViewOptions vo;
+  vo.width = vo.height = 96;
+  vo.azimuthDeg = 135;
+  vo.elevationDeg = 25;
+  const engine::View view = engine::makeView(vo, *study, resources->scene, RenderMode::Combined);
+  const auto renderer = gl::GlRenderer::makeHeadless();
+  renderer->setScene(resources->scene, SceneChange::All);
+  cpu::ReferenceRenderer reference;
+  for (double t : {35.25, 35.75, 35.5}) {
+    study->setTimePoint(*resources, t);
+    ASSERT_GT(resources->scene.functional.blendWeight, 0);
+    ASSERT_NE(resources->scene.functional.blend[1].volume, nullptr);
+    renderer->setScene(resources->scene, SceneChange::TimePoint);
+    Frame a(96, 96), b(96, 96);
+    renderer->render(view.camera, view.params, b);
+    if (t != 35.25) {
+      EXPECT_EQ(renderer->lastFrameUploadBytes(), 0) << "time " << t << " uploaded again";
+    }
+    reference.renderScene(resources->scene, view.camera, view.params, a);
+    const Parity p = compare(a, b);
+    std::cout << "[parity] blended time " << t << ": mean " << p.mean << "/255, 99.9% " << p.p999
+              << "/255, max " << p.worst << "/255\n";
+    EXPECT_LE(p.mean, 0.25) << t;
+    EXPECT_LE(p.p999, 2.0) << t;
+  }
+}
+
 TEST(GpuVsReference, EveryFeatureOfTheCpuRenderers) {
   const std::string dir = test::scratchDir("gpu_features");
   Warnings w;

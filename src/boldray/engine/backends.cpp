@@ -4,6 +4,7 @@
 
 #include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/backends/cpu/reference_renderer.h"
+#include "boldray/backends/gl/gl_context.h"
 #include "boldray/backends/gl/gl_renderer.h"
 #include "boldray/util/error.h"
 
@@ -24,25 +25,50 @@ const std::vector<std::pair<std::string, Factory>>& registry() {
 
 }  // namespace
 
+const AutoRenderer& autoRenderer() {
+  static const AutoRenderer chosen = [] {
+    // Listing EGL's devices is cheap; a context (which loads the driver) is made only where a
+    // hardware device is listed, so a machine without a GPU pays nothing for asking.
+    std::string why = gl::whyNoHardwareGpu();
+    if (why.empty()) {
+      try {
+        const gl::GlInfo info = gl::headlessGlInfo();
+        if (!info.isSoftware()) return AutoRenderer{"gpu", ""};
+        why = "no GPU here (OpenGL renders in software: " + info.renderer + ")";
+      } catch (const Error& e) {
+        why = e.what();
+      }
+    }
+    return AutoRenderer{"fast", why + ": rendering with the fast CPU renderer"};
+  }();
+  return chosen;
+}
+
+std::string resolveRendererName(const std::string& name) {
+  return name == "auto" ? autoRenderer().name : name;
+}
+
 std::vector<std::string> rendererNames() {
-  std::vector<std::string> names;
+  std::vector<std::string> names{"auto"};
   for (const auto& entry : registry()) names.push_back(entry.first);
   return names;
 }
 
 void checkRendererName(const std::string& name) {
-  std::string known;
+  if (name == "auto") return;
+  std::string known = "auto";
   for (const auto& entry : registry()) {
     if (entry.first == name) return;
-    known += (known.empty() ? "" : ", ") + entry.first;
+    known += ", " + entry.first;
   }
   throw Error("--renderer: unknown backend '" + name + "' (known: " + known + ")");
 }
 
 std::unique_ptr<Renderer> makeRenderer(const std::string& name) {
   checkRendererName(name);
+  const std::string resolved = resolveRendererName(name);
   for (const auto& [n, make] : registry())
-    if (n == name) return make();
+    if (n == resolved) return make();
   return nullptr;  // not reached: checked above
 }
 

@@ -11,15 +11,26 @@
 
 namespace boldray::engine {
 
-/// The registered backend names, in the order they are offered ("fast" first: the default).
+/// The names a front end offers: "auto" (the default) and then the registered backends.
 std::vector<std::string> rendererNames();
 
-/// Throws Error naming the known backends unless `name` is one of them.
+/// Throws Error naming the known backends unless `name` is "auto" or one of them.
 void checkRendererName(const std::string& name);
 
-/// A new backend registered as `name`. Throws Error naming the known backends for an unknown
-/// name. A backend belongs to the thread that uses it: make it on that thread when its context
-/// is per thread (GL).
+/// What "auto" stands for on this machine, decided once per process: "gpu" where EGL lists a
+/// hardware device and a GPU context can be made on it, else "fast", with `notice` saying why
+/// (for the user, once).
+struct AutoRenderer {
+  std::string name;
+  std::string notice;  ///< empty when the GPU is used
+};
+const AutoRenderer& autoRenderer();
+/// `name`, with "auto" replaced by what it stands for here.
+std::string resolveRendererName(const std::string& name);
+
+/// A new backend registered as `name` ("auto": see autoRenderer). Throws Error naming the known
+/// backends for an unknown name. A backend belongs to the thread that uses it: make it on that
+/// thread when its context is per thread (GL).
 std::unique_ptr<Renderer> makeRenderer(const std::string& name);
 
 }  // namespace boldray::engine

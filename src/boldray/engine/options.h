@@ -127,7 +127,7 @@ struct ViewOptions {
   Rgb background{0, 0, 0};
   std::vector<ClipPlaneSpec> clipPlanes;  ///< up to 3
   bool cutaway = false;
-  std::string renderer = "fast";  ///< a backend name (`rendererNames()`)
+  std::string renderer = "auto";  ///< a backend name (`rendererNames()`); auto: the GPU if any
 };
 
 /// Parses "WxH" (e.g. 512x512) into width and height, 1..16384 each.

@@ -289,7 +289,14 @@ void Study::setTimePoint(SceneResources& r, double time) {
   // An integer time point of this load (or of this clustering) always has the same voxels, held
   // or converted again on demand: a GPU may keep it resident under that name.
   const std::uint64_t generation = r.clustered ? r.clustered->generation : data_.generation;
-  f.residentKey = fraction == 0 ? (generation << 32) | static_cast<std::uint64_t>(t0 + 1) : 0;
+  const auto keyOf = [&](std::int64_t t) { return (generation << 32) | std::uint64_t(t + 1); };
+  f.residentKey = fraction == 0 ? keyOf(t0) : 0;
+  f.blend = {};
+  f.blendWeight = fraction;
+  if (fraction > 0 && (!activity.empty() || series.holdsEveryTimePoint()))
+    for (std::size_t n = 0; n < 2; ++n)  // the neighbours, for a backend that blends them
+      f.blend[n] = {activity.empty() ? &series.volumeAt(t0 + std::int64_t(n)) : &activity[i0 + n],
+                    cells.empty() ? nullptr : &cells[i0 + n], keyOf(t0 + std::int64_t(n))};
   if (fraction > 0) {  // temporal interpolation between t0 and t0 + 1
     if (r.interpolatedTime != time) {
       if (!activity.empty()) {

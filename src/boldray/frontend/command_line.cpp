@@ -148,8 +148,10 @@ void addViewOptions(CLI::App& cmd, CliViewOptions& o) {
   cmd.add_flag("--cutaway", o.view.cutaway,
                "Remove only where every clip plane removes (a wedge or corner cut out)");
   // Not checked here: the engine's registry names the known backends in its error.
-  cmd.add_option("--renderer", o.view.renderer,
-                 "Backend: fast (SIMD, empty-space skipping), reference (the scalar oracle)");
+  cmd.add_option(
+      "--renderer", o.view.renderer,
+      "Backend: auto (default: gpu where EGL lists a GPU, else fast), fast (SIMD, empty-space "
+      "skipping), reference (the scalar oracle), gpu (OpenGL 4.5)");
 }
 
 void addShotOptions(CLI::App& cmd, ShotOptions& o) {

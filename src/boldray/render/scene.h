@@ -87,6 +87,18 @@ struct FunctionalLayer {
   /// backend that keeps time points resident (the GPU): equal keys mean equal voxels until a
   /// SceneChange::Data. 0: unnamed (an interpolated time), so a backend uploads it afresh.
   std::uint64_t residentKey = 0;
+  /// A fractional time point, for a backend that blends two time points itself (the GPU): each
+  /// neighbour's data as `difference` (else `current`), `activityCells` and `residentKey` would
+  /// be at that time point, and the weight of the later one (0: not between two). Null volumes:
+  /// not available (a run converted on demand); `current`, `difference` and `activityCells`
+  /// always hold the interpolated time, which the other backends draw.
+  struct Neighbour {
+    const Volume* volume = nullptr;
+    const MacrocellGrid* cells = nullptr;
+    std::uint64_t residentKey = 0;
+  };
+  std::array<Neighbour, 2> blend{};
+  double blendWeight = 0;
 };
 
 /// The activity rules every backend follows (the GPU shader mirrors these): which threshold

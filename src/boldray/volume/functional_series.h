@@ -41,6 +41,9 @@ class FunctionalSeries {
   /// Render-ready volume at time point `t` (0-based; throws when out of range). On demand, this
   /// converts into a cache: the reference stays valid until the next call with another `t`.
   const Volume& volumeAt(std::int64_t t);
+  /// True when every time point was converted at load: `volumeAt(t)` then returns the same
+  /// unchanging volume for each t, not a cache that moves on.
+  bool holdsEveryTimePoint() const { return convertedAtLoad_; }
   /// Value of voxel `index` (x fastest) at time point `t`, read without touching the on-demand
   /// cache, so another thread may call it while one renders. Both must be in range.
   float valueAt(std::int64_t t, std::int64_t index) const;

@@ -3,6 +3,7 @@
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 
+#include <algorithm>
 #include <array>
 #include <vector>
 
@@ -49,15 +50,26 @@ EGLDisplay initialize(EGLenum platform, void* nativeDisplay) {
   return display;
 }
 
+/// True for Mesa's software device (llvmpipe), which says so in its extensions.
+bool isSoftwareDevice(EGLDeviceEXT device) {
+  const auto queryString = eglFunction<PFNEGLQUERYDEVICESTRINGEXTPROC>("eglQueryDeviceStringEXT");
+  const char* extensions = queryString ? queryString(device, EGL_EXTENSIONS) : nullptr;
+  return extensions &&
+         std::string(extensions).find("EGL_MESA_device_software") != std::string::npos;
+}
+
 /// The EGL devices of this machine, hardware first (NVIDIA's driver lists its GPUs here; Mesa
-/// adds a software device last).
+/// adds a software device).
 std::vector<EGLDeviceEXT> devices() {
   const auto queryDevices = eglFunction<PFNEGLQUERYDEVICESEXTPROC>("eglQueryDevicesEXT");
   if (!queryDevices) return {};
   std::array<EGLDeviceEXT, 16> found{};
   EGLint count = 0;
   if (!queryDevices(static_cast<EGLint>(found.size()), found.data(), &count)) return {};
-  return {found.begin(), found.begin() + count};
+  std::vector<EGLDeviceEXT> list(found.begin(), found.begin() + count);
+  std::stable_partition(list.begin(), list.end(),
+                        [](EGLDeviceEXT d) { return !isSoftwareDevice(d); });
+  return list;
 }
 
 EGLContext createCoreContext(EGLDisplay display) {
@@ -146,6 +158,14 @@ GlInfo currentGlInfo() {
     return std::string(s ? s : "?");
   };
   return {text(GL_VENDOR), text(GL_RENDERER), text(GL_VERSION)};
+}
+
+std::string whyNoHardwareGpu() {
+  const std::vector<EGLDeviceEXT> list = devices();
+  if (list.empty()) return "no GPU here (EGL lists no device)";
+  if (isSoftwareDevice(list.front()))
+    return "no GPU here (EGL lists only Mesa's software rasterizer)";
+  return {};
 }
 
 GlInfo headlessGlInfo() {

@@ -58,6 +58,10 @@ class ContextScope {
 /// Vendor, renderer and version of the context current on this thread.
 GlInfo currentGlInfo();
 
+/// Why this machine has no GPU to render on (empty when EGL lists a hardware device): cheap, it
+/// makes no context (Mesa's software device says so in its extensions).
+std::string whyNoHardwareGpu();
+
 /// Makes a headless context and reports it (for `info --gpu`); throws Error when none can be made.
 GlInfo headlessGlInfo();
 

@@ -23,7 +23,9 @@ enum Unit : int {
   kAnatomyCellsUnit,
   kActivityUnit,
   kBaselineUnit,
-  kActivityCellsUnit
+  kActivityCellsUnit,
+  kNextActivityUnit,
+  kNextActivityCellsUnit
 };
 
 struct GlRenderer::State {
@@ -52,6 +54,36 @@ struct GlRenderer::State {
   VolumeTexture streamed, streamedCells;  // a time point with no key
   const VolumeTexture* activity = nullptr;
   const VolumeTexture* activityCells = nullptr;
+  // Blending two resident time points (a fractional time): the later one and its weight.
+  const VolumeTexture* nextActivity = nullptr;
+  const VolumeTexture* nextActivityCells = nullptr;
+  float blendWeight = 0;
+
+  /// The resident textures of `key` (uploading `volume` and `cells` when new), or null when
+  /// they do not fit the budget. Evicts the least recently used others to make room.
+  Resident* keep(std::uint64_t key, const Volume& volume, const MacrocellGrid* cells,
+                 std::int64_t budget, std::int64_t& uploaded) {
+    if (const auto found = resident.find(key); found != resident.end()) {
+      found->second.lastUse = ++clock;
+      return &found->second;
+    }
+    const std::int64_t bytes = volume.grid.voxelCount() * 4 + (cells ? cells->cellCount() * 8 : 0);
+    if (bytes > budget) return nullptr;
+    while (!resident.empty() && residentBytes + bytes > budget) {
+      auto oldest = std::min_element(
+          resident.begin(), resident.end(),
+          [](const auto& x, const auto& y) { return x.second.lastUse < y.second.lastUse; });
+      residentBytes -= oldest->second.activity.bytes + oldest->second.cells.bytes;
+      resident.erase(oldest);
+    }
+    Resident& kept = resident[key];
+    uploadFloatVolume(volume, kept.activity, "a time point");
+    if (cells) kept.cells = uploadCells(*cells, "a time point's cells");
+    residentBytes += kept.activity.bytes + kept.cells.bytes;
+    uploaded += kept.activity.bytes + kept.cells.bytes;
+    kept.lastUse = ++clock;
+    return &kept;
+  }
 
   Program& program(bool integerAnatomy) {
     std::optional<Program>& p = integerAnatomy ? integerProgram : floatProgram;
@@ -169,51 +201,50 @@ void GlRenderer::prepare() {
     s.baselineSource = f.baseline;
     lastUpload_ += s.baseline.bytes;
   }
-  if (any(pending_, SceneChange::TimePoint | SceneChange::Data)) {
-    s.activity = s.activityCells = nullptr;
-    const Volume* v = f.difference ? f.difference : f.current;
-    if (v && (f.difference || f.baseline)) {
-      State::Resident* kept = nullptr;
-      if (f.residentKey != 0) {
-        if (const auto found = s.resident.find(f.residentKey); found != s.resident.end()) {
-          kept = &found->second;
-        } else {
-          const std::int64_t bytes =
-              v->grid.voxelCount() * 4 + (f.activityCells ? f.activityCells->cellCount() * 8 : 0);
-          while (!s.resident.empty() && s.residentBytes + bytes > residentBudget_) {
-            auto oldest = std::min_element(
-                s.resident.begin(), s.resident.end(),
-                [](const auto& x, const auto& y) { return x.second.lastUse < y.second.lastUse; });
-            s.residentBytes -= oldest->second.activity.bytes + oldest->second.cells.bytes;
-            s.resident.erase(oldest);
-          }
-          if (bytes <= residentBudget_) {
-            kept = &s.resident[f.residentKey];
-            uploadFloatVolume(*v, kept->activity, "a time point");
-            if (f.activityCells)
-              kept->cells = uploadCells(*f.activityCells, "a time point's cells");
-            s.residentBytes += kept->activity.bytes + kept->cells.bytes;
-            lastUpload_ += kept->activity.bytes + kept->cells.bytes;
-          }
-        }
-      }
-      if (kept) {
-        kept->lastUse = ++s.clock;
-        s.activity = &kept->activity;
-        s.activityCells = kept->cells.texture ? &kept->cells : nullptr;
-      } else {  // streamed: uploaded for this time point only
-        uploadFloatVolume(*v, s.streamed, "a time point");
-        s.streamedCells = f.activityCells ? uploadCells(*f.activityCells, "a time point's cells")
-                                          : VolumeTexture{};
-        lastUpload_ += s.streamed.bytes + s.streamedCells.bytes;
-        s.activity = &s.streamed;
-        s.activityCells = f.activityCells ? &s.streamedCells : nullptr;
-      }
-    }
-  }
+  if (any(pending_, SceneChange::TimePoint | SceneChange::Data)) selectTimePoint();
   pending_ = SceneChange::None;
   lastPrepareMs_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+void GlRenderer::selectTimePoint() {
+  State& s = *state_;
+  const FunctionalLayer& f = scene_.functional;
+  s.activity = s.activityCells = s.nextActivity = s.nextActivityCells = nullptr;
+  s.blendWeight = 0;
+  const Volume* v = f.difference ? f.difference : f.current;
+  if (!v || (!f.difference && !f.baseline)) return;
+  // Between two time points: both resident, blended per sample (nothing streamed).
+  if (f.blendWeight > 0 && f.blend[0].volume && f.blend[1].volume) {
+    State::Resident* a = s.keep(f.blend[0].residentKey, *f.blend[0].volume, f.blend[0].cells,
+                                residentBudget_, lastUpload_);
+    State::Resident* b = s.keep(f.blend[1].residentKey, *f.blend[1].volume, f.blend[1].cells,
+                                residentBudget_, lastUpload_);
+    if (a && b && s.resident.count(f.blend[0].residentKey)) {  // b's upload may have evicted a
+      s.activity = &a->activity;
+      s.nextActivity = &b->activity;
+      const bool cells = a->cells.texture && b->cells.texture;
+      s.activityCells = cells ? &a->cells : nullptr;
+      s.nextActivityCells = cells ? &b->cells : nullptr;
+      s.blendWeight = float(f.blendWeight);
+      return;
+    }
+  }
+  State::Resident* kept =
+      f.residentKey != 0 ? s.keep(f.residentKey, *v, f.activityCells, residentBudget_, lastUpload_)
+                         : nullptr;
+  if (kept) {
+    s.activity = &kept->activity;
+    s.activityCells = kept->cells.texture ? &kept->cells : nullptr;
+    return;
+  }
+  // Streamed: uploaded for this time point only.
+  uploadFloatVolume(*v, s.streamed, "a time point");
+  s.streamedCells =
+      f.activityCells ? uploadCells(*f.activityCells, "a time point's cells") : VolumeTexture{};
+  lastUpload_ += s.streamed.bytes + s.streamedCells.bytes;
+  s.activity = &s.streamed;
+  s.activityCells = f.activityCells ? &s.streamedCells : nullptr;
 }
 
 void GlRenderer::draw(const OrbitCamera& camera, const RenderParams& params, int width,
@@ -303,12 +334,19 @@ void GlRenderer::draw(const OrbitCamera& camera, const RenderParams& params, int
     glUniform1f(u("uMaxMagnitude"), float(f.maxMagnitude));
     glUniform1f(u("uFunctionalOpacity"), float(f.opacityScale));
     glUniform1i(u("uMaximumProjection"), f.projection == Projection::Maximum);
-    const bool skip = skipping_ && s.activityCells && f.activityCells;
+    const bool blending = s.nextActivity != nullptr;
+    glUniform1i(u("uBlending"), blending);
+    glUniform1f(u("uBlendWeight"), s.blendWeight);
+    const MacrocellGrid* cells = blending ? f.blend[0].cells : f.activityCells;
+    const bool skip = skipping_ && s.activityCells && cells;
     glUniform1i(u("uActivitySkip"), skip);
     if (skip) {
-      setDims(u("uActivityCellCount"), cellCounts(*f.activityCells));
-      glUniform1f(u("uActivityCellVoxels"), float(f.activityCells->cellVoxels));
+      setDims(u("uActivityCellCount"), cellCounts(*cells));
+      glUniform1f(u("uActivityCellVoxels"), float(cells->cellVoxels));
     }
+    bindTexture(kNextActivityUnit, GL_TEXTURE_3D, blending ? s.nextActivity->texture.get() : 0);
+    bindTexture(kNextActivityCellsUnit, GL_TEXTURE_3D,
+                blending && skip ? s.nextActivityCells->texture.get() : 0);
     bindTexture(kActivityUnit, GL_TEXTURE_3D, s.activity->texture.get());
     bindTexture(kBaselineUnit, GL_TEXTURE_3D, f.difference ? 0 : s.baseline.texture.get());
     bindTexture(kActivityCellsUnit, GL_TEXTURE_3D, skip ? s.activityCells->texture.get() : 0);
@@ -320,7 +358,9 @@ void GlRenderer::draw(const OrbitCamera& camera, const RenderParams& params, int
                                    {"uAnatomyCells", kAnatomyCellsUnit},
                                    {"uActivity", kActivityUnit},
                                    {"uBaseline", kBaselineUnit},
-                                   {"uActivityCells", kActivityCellsUnit}})
+                                   {"uActivityCells", kActivityCellsUnit},
+                                   {"uNextActivity", kNextActivityUnit},
+                                   {"uNextActivityCells", kNextActivityCellsUnit}})
     glUniform1i(u(name), unit);
   glDrawArrays(GL_TRIANGLES, 0, 3);
   glActiveTexture(GL_TEXTURE0);

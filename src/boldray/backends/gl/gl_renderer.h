@@ -6,10 +6,11 @@
 // channels as RGBA8, the macrocell ranges as RG32F for empty-space skipping, the opacity table
 // and colour maps as small 2D textures. The run: every time point the scene names by a
 // `residentKey` stays resident up to the memory budget (a time-point switch then binds a
-// texture and uploads nothing); a time point without a key (on demand, interpolated) streams
-// into one reused texture. A window or threshold move changes uniforms only.
-// Contexts: headless (its own EGL context, made current for each call on the calling thread),
-// or the caller's current context (a window), which can also be drawn into with no readback.
+// texture and uploads nothing); a fractional time blends its two resident neighbours per sample
+// where the scene names them; anything else streams into one reused texture. A window or threshold
+// move changes uniforms only. Contexts: headless (its own EGL context, made current for each call
+// on the calling thread), or the caller's current context (a window), which can also be drawn into
+// with no readback.
 
 #include <cstdint>
 #include <memory>
@@ -59,6 +60,7 @@ class GlRenderer final : public Renderer {
  private:
   explicit GlRenderer(std::unique_ptr<HeadlessContext> context);
   void prepare();
+  void selectTimePoint();
   void bindOwnTarget(int width, int height);
   void draw(const OrbitCamera& camera, const RenderParams& params, int width, int height);
 

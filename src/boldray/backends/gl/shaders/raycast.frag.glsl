@@ -54,6 +54,11 @@ uniform bool uActivitySkip;
 uniform sampler3D uActivityCells;
 uniform ivec3 uActivityCellCount;
 uniform float uActivityCellVoxels;
+// A fractional time point: the later neighbour (and its cells), blended with weight uBlendWeight.
+uniform bool uBlending;
+uniform float uBlendWeight;
+uniform sampler3D uNextActivity;
+uniform sampler3D uNextActivityCells;
 
 layout(location = 0) out vec4 fragColour;
 
@@ -195,6 +200,8 @@ float activityAt(vec3 posWorld) {
   vec3 f;
   if (!corners(p, uFunctionalDims, i0, i1, f)) return 0.0;
   float value = functionalAt(uActivity, i0, i1, f);
+  // Linear in the voxels, as the engine's interpolated volume: before + w·(after − before).
+  if (uBlending) value += uBlendWeight * (functionalAt(uNextActivity, i0, i1, f) - value);
   return uHasDifference ? value : value - functionalAt(uBaseline, i0, i1, f);
 }
 
@@ -303,6 +310,10 @@ float emptyUntil(vec3 originWorld, vec3 directionWorld, float t, bool anatomyOn,
       ivec3 c = clamp(ivec3(floor((p + 0.5) / uActivityCellVoxels)), ivec3(0),
                       uActivityCellCount - 1);
       vec2 range = texelFetch(uActivityCells, c, 0).rg;
+      if (uBlending) {  // between two time points: the union of their ranges
+        vec2 next = texelFetch(uNextActivityCells, c, 0).rg;
+        range = vec2(min(range.x, next.x), max(range.y, next.y));
+      }
       if (activityCanShow(range.x, range.y)) return t;
       until = min(until, cellExit(p, mat3(uFunctionalVoxelFromWorld) * directionWorld, c,
                                   uActivityCellVoxels, t));
