@@ -4,6 +4,7 @@ arrays as their files, every option by keyword, clear errors, no copy of a run, 
 Run by CTest: BOLDRAY (the executable) and BOLDRAY_TEST_WORK (a scratch folder) are set, and
 PYTHONPATH points at build/python.
 """
+import ctypes
 import json
 import os
 import re
@@ -139,7 +140,8 @@ PICTURE_SAMPLES = dict(
     neg_cmap="winter", threshold=1.0, neg_threshold=2.0, sign="negative", func_render="mip",
     max_activity=20.0, shading=True, opacity=0.1, func_opacity=0.5, size=(16, 12), azimuth=10,
     elevation=5, zoom=1.2, pan=(1, 2), step=1.5, terminate_at=0.95, no_opacity_correction=True,
-    background=(0, 0, 0.2), clip=[(1, 0, 0, 0)], cutaway=True, renderer="reference")
+    background=(0, 0, 0.2), clip=[(1, 0, 0, 0)], cutaway=True, renderer="reference",
+    gpu_memory=64.0)
 LOAD_SAMPLES = dict(
     storage="ondemand", align="fit", max_memory=4.0, difference_volumes=True, baseline=2,
     blocks=(10, 10), events=None, hrf_lag=4.0, rolling=3, measure="percent",
@@ -210,6 +212,9 @@ def test_bad_inputs_raise_with_the_clis_message():
 
 
 def rss_bytes():
+    """Resident bytes still in use: freed heap is handed back first (malloc_trim), so a
+    temporary buffer of the load does not count as memory kept."""
+    ctypes.CDLL("libc.so.6").malloc_trim(0)
     with open("/proc/self/statm") as f:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 

@@ -72,4 +72,12 @@ std::unique_ptr<Renderer> makeRenderer(const std::string& name) {
   return nullptr;  // not reached: checked above
 }
 
+std::unique_ptr<Renderer> makeRenderer(const std::string& name, double gpuMemoryMb) {
+  if (!(gpuMemoryMb >= 0)) throw Error("--gpu-memory: must be 0 or more MB");
+  std::unique_ptr<Renderer> renderer = makeRenderer(name);
+  if (auto* gpu = dynamic_cast<gl::GlRenderer*>(renderer.get()))
+    gpu->setResidentBudgetBytes(static_cast<std::int64_t>(gpuMemoryMb * 1e6));
+  return renderer;
+}
+
 }  // namespace boldray::engine

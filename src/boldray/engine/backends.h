@@ -32,5 +32,7 @@ std::string resolveRendererName(const std::string& name);
 /// backends for an unknown name. A backend belongs to the thread that uses it: make it on that
 /// thread when its context is per thread (GL).
 std::unique_ptr<Renderer> makeRenderer(const std::string& name);
+/// The same with a view's backend settings applied (the GPU's resident memory budget).
+std::unique_ptr<Renderer> makeRenderer(const std::string& name, double gpuMemoryMb);
 
 }  // namespace boldray::engine

@@ -128,6 +128,8 @@ struct ViewOptions {
   std::vector<ClipPlaneSpec> clipPlanes;  ///< up to 3
   bool cutaway = false;
   std::string renderer = "auto";  ///< a backend name (`rendererNames()`); auto: the GPU if any
+  /// GPU memory the time points kept resident may use, MB (the rest stream, one at a time).
+  double gpuMemoryMb = 2048;
 };
 
 /// Parses "WxH" (e.g. 512x512) into width and height, 1..16384 each.

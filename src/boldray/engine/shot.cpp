@@ -15,7 +15,7 @@ Shot prepareShot(Study& study, const AppearanceOptions& appearance, const ViewOp
                  std::optional<RenderMode> mode, std::optional<double> time) {
   Shot shot;
   shot.mode = pictureMode(study.hasFunctional(), mode);
-  shot.renderer = makeRenderer(view.renderer);
+  shot.renderer = makeRenderer(view.renderer, view.gpuMemoryMb);
   shot.resources = study.makeScene(appearance, 0);
   if (study.hasFunctional()) {
     const SceneResources& r = *shot.resources;

@@ -152,6 +152,9 @@ void addViewOptions(CLI::App& cmd, CliViewOptions& o) {
       "--renderer", o.view.renderer,
       "Backend: auto (default: gpu where EGL lists a GPU, else fast), fast (SIMD, empty-space "
       "skipping), reference (the scalar oracle), gpu (OpenGL 4.5)");
+  cmd.add_option("--gpu-memory", o.view.gpuMemoryMb,
+                 "GPU backend: MB of GPU memory for time points kept resident (the rest stream)")
+      ->check(CLI::NonNegativeNumber);
 }
 
 void addShotOptions(CLI::App& cmd, ShotOptions& o) {
