@@ -249,6 +249,20 @@ void ViewerApp::drawPanel() {
   ImGui::Text("3D view: %d fps, last frame %.1f ms (%s)", static_cast<int>(shownTimes_.size()),
               lastRenderMs_, std::string(worker_->rendererName()).c_str());
   ImGui::Text("window: %.0f fps", ImGui::GetIO().Framerate);
+  {  // the backend: the CPU ones always, the GPU one where the window has OpenGL 4.5
+    const char* names[] = {"fast", "reference", "gpu"};
+    int current = 0;
+    for (int i = 0; i < 3; ++i)
+      if (worker_->rendererName() == names[i]) current = i;
+    if (ImGui::Combo("renderer", &current, names, gpuAvailable_ ? 3 : 2)) {
+      try {
+        setRenderer(names[current]);
+        noteChange();
+      } catch (const std::exception& e) {
+        error_ = e.what();
+      }
+    }
+  }
   drawFileSection();
   if (session_) {
     if (ImGui::CollapsingHeader("Mode", ImGuiTreeNodeFlags_DefaultOpen)) {

@@ -14,6 +14,7 @@
 //   time T                  a fraction (10.5) interpolates between time points
 //   mip on|off              clip AZ EL OFFSET (a plane, as the panel sets it) | clip off
 //   shading on|off          gradient shading of the anatomy
+//   renderer fast|reference|gpu                   the backend (as the panel's control)
 //   cutaway on|off          movie PATH turntable|time [FRAMES | FRAMES-PER-VOLUME]
 //   screenshot PATH         the whole window as shown (glReadPixels)
 //   save-view PATH          the 3D view at full resolution (the panel's screenshot button)

@@ -79,15 +79,14 @@ void Texture::release() {
   id = 0;
 }
 
-ViewerApp::ViewerApp(GLFWwindow* window, const ViewerOptions& options, GLFWwindow* renderContext)
+ViewerApp::ViewerApp(GLFWwindow* window, const ViewerOptions& options)
     : window_(window), options_(options) {
   for (const std::string& name : availableColormaps()) colormaps_.push_back(loadColormap(name));
   if (colormaps_.empty()) throw Error("no colour maps found (data/colormaps)");
-  std::function<void(bool)> gpuContext;
-  if (renderContext)
-    gpuContext = [renderContext](bool on) { glfwMakeContextCurrent(on ? renderContext : nullptr); };
-  worker_ = std::make_unique<RenderWorker>(
-      options.renderer, &colormaps_, [] { glfwPostEmptyEvent(); }, gpuContext);
+  gpuAvailable_ = glfwGetWindowAttrib(window, GLFW_CONTEXT_VERSION_MAJOR) * 10 +
+                      glfwGetWindowAttrib(window, GLFW_CONTEXT_VERSION_MINOR) >=
+                  45;
+  setRenderer(options.renderer);
   if (!options.script.empty()) script_ = parseScript(options.script);
   engine::LoadOptions load = options.load;
   if (load.anatPath.empty()) {  // the default data, made on first use as `demo` does
@@ -109,6 +108,30 @@ ViewerApp::~ViewerApp() {
   loading_.reset();
   viewTexture_.release();
   for (Texture& t : sliceTextures_) t.release();
+  if (renderContext_) glfwDestroyWindow(renderContext_);
+}
+
+void ViewerApp::setRenderer(const std::string& name) {
+  engine::checkRendererName(name);
+  if (worker_ && worker_->rendererName() == name) return;
+  std::function<void(bool)> gpuContext;
+  if (name == "gpu") {
+    if (!gpuAvailable_)
+      throw Error("--renderer gpu: this window has no OpenGL 4.5 core context (use fast)");
+    if (!renderContext_) {  // hidden, sharing the window's textures: the render thread's
+      glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
+      renderContext_ = glfwCreateWindow(16, 16, "boldray render", nullptr, window_);
+      glfwWindowHint(GLFW_VISIBLE, GLFW_TRUE);
+      if (!renderContext_) throw Error("--renderer gpu: no second OpenGL context to render on");
+    }
+    GLFWwindow* context = renderContext_;
+    gpuContext = [context](bool on) { glfwMakeContextCurrent(on ? context : nullptr); };
+  }
+  worker_.reset();  // its frames (and GPU textures) go with it
+  gpuTexture_ = 0;
+  submitted_.reset();
+  worker_ = std::make_unique<RenderWorker>(
+      name, &colormaps_, [] { glfwPostEmptyEvent(); }, gpuContext);
 }
 
 void ViewerApp::onDrop(int count, const char** paths) {
@@ -559,6 +582,8 @@ void ViewerApp::runScriptCommand(const ScriptCommand& c) {
     movieKind_ = c.args[1] == "turntable" ? 0 : 1;
     if (c.args.size() > 2) (movieKind_ == 0 ? movieFrames_ : movieFramesPerVolume_) = int(arg(2));
     exportMovie();
+  } else if (v == "renderer") {
+    setRenderer(c.args[0]);
   } else if (v == "mip" || v == "cutaway" || v == "shading") {
     if (c.args[0] != "on" && c.args[0] != "off") throw Error(v + " takes on or off");
     (v == "mip"       ? settings_.maximumProjection
@@ -687,30 +712,22 @@ int runViewer(const ViewerOptions& requested) {
       [](int, const char* text) { std::fprintf(stderr, "boldray view: GLFW: %s\n", text); });
   if (!glfwInit()) throw NoDisplayError("no display to open a window on (is DISPLAY set?)");
   const auto [width, height] = engine::parseSize(options.windowSize);
-  // The GPU backend's shaders need OpenGL 4.5 core; the CPU backends only show a texture.
-  const bool gpu = options.renderer == "gpu";
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, gpu ? 4 : 3);
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, gpu ? 5 : 3);
+  // OpenGL 4.5 core where there is one (the GPU backend's shaders need it), else 3.3 core,
+  // which is all the CPU backends need to show their frames.
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-  GLFWwindow* window = glfwCreateWindow(width, height, "boldray", nullptr, nullptr);
+  GLFWwindow* window = nullptr;
+  for (const auto& [major, minor] : {std::pair{4, 5}, std::pair{3, 3}}) {
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, major);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, minor);
+    if ((window = glfwCreateWindow(width, height, "boldray", nullptr, nullptr))) break;
+    if (options.renderer == "gpu") break;  // no 4.5: the error below says so
+  }
   if (!window) {
     glfwTerminate();
-    if (gpu)
+    if (options.renderer == "gpu")
       throw Error("view --renderer gpu: no OpenGL 4.5 core window here (try --renderer fast)");
     throw NoDisplayError("cannot open an OpenGL 3.3 window");
-  }
-  // The render thread's context: hidden, sharing the window's textures.
-  GLFWwindow* renderContext = nullptr;
-  if (gpu) {
-    glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
-    renderContext = glfwCreateWindow(16, 16, "boldray render", nullptr, window);
-    glfwDefaultWindowHints();
-    if (!renderContext) {
-      glfwDestroyWindow(window);
-      glfwTerminate();
-      throw Error("view --renderer gpu: no second OpenGL 4.5 context to render on");
-    }
   }
   glfwMakeContextCurrent(window);
   glfwSwapInterval(1);
@@ -722,7 +739,7 @@ int runViewer(const ViewerOptions& requested) {
   ImGui_ImplOpenGL3_Init("#version 330 core");
   int status = 1;
   {
-    ViewerApp app(window, options, renderContext);
+    ViewerApp app(window, options);
     glfwSetWindowUserPointer(window, &app);
     glfwSetDropCallback(window, [](GLFWwindow* w, int count, const char** paths) {
       static_cast<ViewerApp*>(glfwGetWindowUserPointer(w))->onDrop(count, paths);
@@ -733,7 +750,6 @@ int runViewer(const ViewerOptions& requested) {
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext();
-  if (renderContext) glfwDestroyWindow(renderContext);
   glfwDestroyWindow(window);
   glfwTerminate();
   return status;

@@ -42,9 +42,8 @@ struct ViewRect {
 
 class ViewerApp {
  public:
-  /// `renderContext` (the GPU backend): a hidden window whose context shares the window's
-  /// objects, for the render thread; null for the CPU backends.
-  ViewerApp(GLFWwindow* window, const ViewerOptions& options, GLFWwindow* renderContext = nullptr);
+  /// `window`'s context must be current; with OpenGL 4.5 core the GPU backend can be chosen.
+  ViewerApp(GLFWwindow* window, const ViewerOptions& options);
   ~ViewerApp();
   /// Runs until the window closes or the script quits; returns the exit status.
   int run();
@@ -97,6 +96,10 @@ class ViewerApp {
   void updateSlices();
 
   GLFWwindow* window_;
+  /// The GPU backend's render-thread context: a hidden window sharing `window_`'s textures,
+  /// made when the GPU is first chosen.
+  GLFWwindow* renderContext_ = nullptr;
+  bool gpuAvailable_ = false;  ///< `window_`'s context is OpenGL 4.5 core or later
   ViewerOptions options_;
   std::vector<Colormap> colormaps_;
   std::shared_ptr<Session> session_;
@@ -114,6 +117,8 @@ class ViewerApp {
   std::uint64_t serial_ = 0;
   std::optional<RenderRequest> submitted_;  // the newest request sent
   std::optional<RenderRequest> shown_;      // the request whose frame is on screen
+  /// Renders from now on with backend `name` (the panel's control, the script's `renderer`).
+  void setRenderer(const std::string& name);
   Texture viewTexture_;
   unsigned gpuTexture_ = 0;  ///< the GPU frame shown instead (owned by the render thread)
   ViewRect viewRect_;

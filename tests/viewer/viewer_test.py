@@ -213,7 +213,8 @@ if run.returncode == 0:
 # must be the one `render` draws with the CPU renderer.
 with open(path("gpu.txt"), "w") as f:
     f.write(f"mode combined\ntime 60\nwait 0.5\nscreenshot {path('gpu_window.png')}\n"
-            f"save-view {path('gpu_view.png')}\nstate {path('state_gpu.json')}\nquit\n")
+            f"save-view {path('gpu_view.png')}\nstate {path('state_gpu.json')}\n"
+            f"renderer fast\nstate {path('state_switched.json')}\nquit\n")
 run = subprocess.run(
     ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", boldray, "view", "--anat",
      os.path.join(data, "anat.nii.gz"), "--func", os.path.join(data, "func.nii.gz"),
@@ -232,6 +233,9 @@ if run.returncode == 0:
     saved = np.asarray(Image.open(path("gpu_view.png")).convert("RGB"), dtype=np.int32)
     check(saved.shape == cli.shape and np.abs(saved - cli).max() <= 2,
           "the GPU view saved from the viewer is the fast renderer's picture (within 2/255)")
+    sw = state("state_switched.json")
+    check(sw["renderer"] == "fast" and sw["shown"]["fullResolution"] and not sw["error"],
+          f"the renderer switches to fast in the running viewer ({sw['renderer']}, {sw['error']})")
     gv = sg["view"]
     gx, gy, gw, gh = int(gv["x"]), int(gv["y"]), int(gv["width"]), int(gv["height"])
     window = np.asarray(Image.open(path("gpu_window.png")).convert("RGB"), dtype=np.int32)
