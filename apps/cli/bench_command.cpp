@@ -388,12 +388,6 @@ void runBench(const BenchOptions& o) {
   report["frames_per_run"] = o.frames;
   report["simd_target"] = cpu::FastRenderer::simdTarget();
   report["renderer"] = o.renderer;
-  std::string gpuLine;
-  if (o.renderer == "gpu") {
-    gpuLine = gl::headlessGlInfo().summary();
-    report["gl"] = gpuLine;
-    gpuLine = "; GL " + gpuLine + ", frames finished on the GPU, not read back";
-  }
   report["threads"] = static_cast<int>(std::thread::hardware_concurrency());
   std::string table;
   auto row = [&](const std::string& label, const double ours[5], const double paper[5]) {
@@ -446,6 +440,14 @@ void runBench(const BenchOptions& o) {
       f.all = measureInit(all, o);
       f.gunzip = measureGunzip(load, o.runs);
     }
+  }
+  // Only now a GL context in this process: the init children above are forked from it, and a
+  // driver's threads do not survive a fork (the child hangs in EGL).
+  std::string gpuLine;
+  if (o.renderer == "gpu") {
+    gpuLine = gl::headlessGlInfo().summary();
+    report["gl"] = gpuLine;
+    gpuLine = "; GL " + gpuLine + ", frames finished on the GPU, not read back";
   }
 
   for (int dataset : o.datasets) {

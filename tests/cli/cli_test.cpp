@@ -201,12 +201,15 @@ TEST(Cli, GpuRendererDrawsTheFastPictureAndSaysWhichContextItUses) {
   EXPECT_GT(lit, 500) << "the comparison needs a picture";
   // The bench on the GPU: every condition of the paper's tables that applies to it.
   const std::string jsonPath = dir + "/bench.json";
-  const auto b = test::runBoldray("bench --renderer gpu --frames-only --data " + quoted(dir) +
+  // With init: its children are forked before this process makes a GL context (a driver's
+  // threads do not survive a fork).
+  const auto b = test::runBoldray("bench --renderer gpu --data " + quoted(dir) +
                                   "/bench --dataset 1 --runs 1 --frames 1 --size 32x24 --json > " +
                                   quoted(jsonPath) + " 2>/dev/null && cat " + quoted(jsonPath));
   ASSERT_EQ(b.exitCode, 0) << b.output;
   const auto j = nlohmann::json::parse(b.output);
   EXPECT_EQ(j["renderer"], "gpu");
+  EXPECT_GT(j["dataset1"]["init_s"]["all_first_frame"].get<double>(), 0) << j.dump();
   const auto& conditions = j["dataset1"]["conditions"];
   EXPECT_EQ(conditions.size(),
             25u);  // 5 columns × (on demand, preload, step 2, difference, rotating)
