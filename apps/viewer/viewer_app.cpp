@@ -85,7 +85,7 @@ ViewerApp::ViewerApp(GLFWwindow* window, const ViewerOptions& options)
   if (colormaps_.empty()) throw Error("no colour maps found (data/colormaps)");
   gpuAvailable_ = glfwGetWindowAttrib(window, GLFW_CONTEXT_VERSION_MAJOR) * 10 +
                       glfwGetWindowAttrib(window, GLFW_CONTEXT_VERSION_MINOR) >=
-                  45;
+                  45;  // as runViewer checks before choosing the GPU for auto
   setRenderer(options.renderer);
   if (!options.script.empty()) script_ = parseScript(options.script);
   engine::LoadOptions load = options.load;
@@ -721,11 +721,11 @@ int runViewer(const ViewerOptions& requested) {
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, major);
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, minor);
     if ((window = glfwCreateWindow(width, height, "boldray", nullptr, nullptr))) break;
-    if (options.renderer == "gpu") break;  // no 4.5: the error below says so
+    if (requested.renderer == "gpu") break;  // no 4.5: the error below says so
   }
   if (!window) {
     glfwTerminate();
-    if (options.renderer == "gpu")
+    if (requested.renderer == "gpu")
       throw Error("view --renderer gpu: no OpenGL 4.5 core window here (try --renderer fast)");
     throw NoDisplayError("cannot open an OpenGL 3.3 window");
   }
@@ -737,6 +737,15 @@ int runViewer(const ViewerOptions& requested) {
   ImGui::StyleColorsDark();
   ImGui_ImplGlfw_InitForOpenGL(window, true);
   ImGui_ImplOpenGL3_Init("#version 330 core");
+  const int version = glfwGetWindowAttrib(window, GLFW_CONTEXT_VERSION_MAJOR) * 10 +
+                      glfwGetWindowAttrib(window, GLFW_CONTEXT_VERSION_MINOR);
+  if (requested.renderer == "auto" && options.renderer == "gpu" && version < 45) {
+    std::fprintf(stderr,
+                 "boldray view: the window has OpenGL %d.%d, the GPU backend needs 4.5: "
+                 "rendering with the fast CPU renderer\n",
+                 version / 10, version % 10);
+    options.renderer = "fast";
+  }
   int status = 1;
   {
     ViewerApp app(window, options);

@@ -63,6 +63,7 @@ CASES = [
          clip=[(1, 0, 0, 0)], window=(20, 180), threshold=12.5),
     dict(size=(64, 48), mode="combined", time=40.5, func_render="mip", sign="positive",
          background=(0.1, 0.1, 0.2), renderer="reference"),
+    dict(size=(64, 48), mode="combined", azimuth=135, elevation=25, renderer="gpu"),  # llvmpipe
 ]
 
 
