@@ -45,7 +45,7 @@ void expectMatchesNibabel(const std::string& path, const io::NiftiImage& image,
     expectMatrixNear(*q, o["qform"], "qform");
 
   std::vector<float> values(static_cast<std::size_t>(h.voxelsPerVolume * h.volumes));
-  io::convertToFloat(h, image.data, values.data());
+  io::convertToFloat(h, image.bytes(), values.data());
   for (const auto& pick : o["values"]) {
     const auto i = pick[0].get<std::size_t>();
     if (pick[1].is_null()) {

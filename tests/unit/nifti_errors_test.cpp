@@ -222,14 +222,14 @@ TEST(NiftiExtensions, AreSkippedSafely) {
   const io::NiftiImage ok = io::readNifti(dir + "/comment.nii");
   EXPECT_TRUE(ok.info.warnings.empty());
   std::vector<float> v(24);
-  io::convertToFloat(ok.header(), ok.data, v.data());
+  io::convertToFloat(ok.header(), ok.bytes(), v.data());
   EXPECT_EQ(v[23], 7.0f);
 
   test::writeBytes(dir + "/badsize.nii", withExtension(6, 1000));
   const io::NiftiImage bad = io::readNifti(dir + "/badsize.nii");
   ASSERT_EQ(bad.info.warnings.size(), 1u);
   EXPECT_NE(bad.info.warnings[0].find("extension"), std::string::npos);
-  io::convertToFloat(bad.header(), bad.data, v.data());
+  io::convertToFloat(bad.header(), bad.bytes(), v.data());
   EXPECT_EQ(v[0], 7.0f);
 
   expectError(withExtension(32, 48), "extension", "CIFTI");
@@ -252,7 +252,7 @@ TEST(NiftiWarnings, InfiniteInterceptMeansNoScaling) {
   ASSERT_EQ(image.info.warnings.size(), 1u);
   EXPECT_NE(image.info.warnings[0].find("scl_inter"), std::string::npos);
   std::vector<float> v(24);
-  io::convertToFloat(image.header(), image.data, v.data());
+  io::convertToFloat(image.header(), image.bytes(), v.data());
   EXPECT_EQ(v[5], 7.0f);
 }
 
@@ -291,9 +291,9 @@ TEST(NiftiErrors, GzipBombStopsAtTheDeclaredSize) {
   const std::string dir = test::scratchDir("bomb");
   test::writeBytes(dir + "/bomb.nii.gz", gz);
   const io::NiftiImage image = io::readNifti(dir + "/bomb.nii.gz");
-  EXPECT_EQ(image.data.size(), 16u);
+  EXPECT_EQ(image.bytes().size(), 16u);
   std::vector<float> v(8);
-  io::convertToFloat(image.header(), image.data, v.data());
+  io::convertToFloat(image.header(), image.bytes(), v.data());
   EXPECT_EQ(v[7], 3.0f);
   // The control: the same damage within what must be read is reported.
   Bytes small = io::gzipCompress(
@@ -330,7 +330,7 @@ TEST(NiftiErrors, AVoxOffsetPastTheDataIsRefusedByNameWithoutAllocatingIt) {
   const std::string path = test::scratchDir("errors_offset") + "/far.nii.gz";
   test::writeBytes(path, io::gzipCompress(padded));
   const io::NiftiImage image = io::readNifti(path);
-  ASSERT_EQ(image.data.size(), 48u);
+  ASSERT_EQ(image.bytes().size(), 48u);
   std::vector<float> v(24);
   io::convertToFloat(image.header(), image.bytes(), v.data());
   EXPECT_EQ(v[23], 7.0f);

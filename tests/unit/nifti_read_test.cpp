@@ -5,9 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <fstream>
 
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/nifti_reader.h"
+#include "boldray/io/nifti_writer.h"
 #include "support/test_support.h"
 
 namespace boldray {
@@ -69,7 +72,7 @@ TEST_P(NiftiRoundTrip, ReadsWhatWasWrittenAndAgreesWithNibabel) {
   EXPECT_EQ(h.volumes, 2);
   EXPECT_DOUBLE_EQ(h.repetitionTimeSeconds(), 2.0);
   std::vector<float> values(stored.size());
-  io::convertToFloat(h, image.data, values.data());
+  io::convertToFloat(h, image.bytes(), values.data());
   for (std::size_t i = 0; i < stored.size(); ++i)
     ASSERT_FLOAT_EQ(values[i], static_cast<float>(stored[i] * 0.5 + 10)) << i;
 
@@ -106,7 +109,7 @@ std::vector<std::uint8_t> smallVoxels() {
 void expectSmallImage(const std::string& path) {
   const io::NiftiImage image = io::readNifti(path);
   std::vector<float> values(24);
-  io::convertToFloat(image.header(), image.data, values.data());
+  io::convertToFloat(image.header(), image.bytes(), values.data());
   for (int i = 0; i < 24; ++i) ASSERT_EQ(values[i], static_cast<float>(i)) << path;
 }
 
@@ -203,7 +206,7 @@ TEST(NiftiTypes, ComplexReadsAsMagnitudeInBothByteOrders) {
       test::writeBytes(path, bytes);
       const io::NiftiImage image = io::readNifti(path);
       std::vector<float> v(2);
-      io::convertToFloat(image.header(), image.data, v.data());
+      io::convertToFloat(image.header(), image.bytes(), v.data());
       EXPECT_FLOAT_EQ(v[0], 5.0f) << io::dataTypeName(type) << bigEndian;
       EXPECT_FLOAT_EQ(v[1], 13.0f);
       EXPECT_NE(image.info.warnings.at(0).find("magnitude"), std::string::npos);
@@ -220,7 +223,7 @@ TEST(NiftiTypes, SixtyFourBitIntegersAndRgb) {
   io::writeNifti(dir + "/i.nii", spec, std::span(reinterpret_cast<const std::uint8_t*>(ints), 24));
   const io::NiftiImage image = io::readNifti(dir + "/i.nii");
   std::vector<float> v(3);
-  io::convertToFloat(image.header(), image.data, v.data());
+  io::convertToFloat(image.header(), image.bytes(), v.data());
   EXPECT_EQ(v[0], -7.0f);
   EXPECT_EQ(v[2], 1234567.0f);
   const auto oracle = test::nibabelOracle(dir + "/i.nii");
@@ -244,6 +247,59 @@ TEST(NiftiContainers, GzippedImageOfAPair) {
   test::writeBytes(dir + "/p.hdr", io::encodeNifti(spec, {}));
   test::writeBytes(dir + "/p.img.gz", io::gzipCompress(smallVoxels()));
   expectSmallImage(dir + "/p.hdr");
+}
+
+}  // namespace
+}  // namespace boldray
+
+namespace boldray {
+namespace {
+
+/// Anonymous resident memory of this process (not the file pages a mapping brings in), bytes.
+std::int64_t anonymousResidentBytes() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("RssAnon:", 0) == 0) return std::stoll(line.substr(8)) * 1024;
+  return -1;
+}
+
+TEST(NiftiMapping, AnUncompressedRunIsMappedNotReadAndReadsAsTheCopyDoes) {
+  // 64×64×32 × 160 int16 (42 MB), in this machine's byte order, as one .nii and as a pair.
+  const std::string dir = test::scratchDir("mapped");
+  io::NiftiWriteSpec spec;
+  spec.dims = {64, 64, 32, 160};
+  const std::size_t n = 64 * 64 * 32 * 160;
+  std::vector<std::uint8_t> bytes(n * 2);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto v = static_cast<std::int16_t>((i * 2654435761u) % 4001);
+    std::memcpy(bytes.data() + 2 * i, &v, 2);
+  }
+  io::writeNifti(dir + "/run.nii", spec, bytes);
+  spec.singleFile = false;
+  test::writeBytes(dir + "/pair.hdr", io::encodeNifti(spec, {}));
+  test::writeBytes(dir + "/pair.img", bytes);
+  bytes = {};
+  for (const std::string name : {"/run.nii", "/pair.hdr"}) {
+    const std::int64_t before = anonymousResidentBytes();
+    const io::NiftiImage mapped = io::readNifti(dir + name);
+    EXPECT_FALSE(mapped.borrowed.empty()) << name << ": read, not mapped";
+    EXPECT_TRUE(mapped.data.empty()) << name;
+    // Converting two time points touches their pages only; nothing of the run was copied.
+    std::vector<float> a(64 * 64 * 32), b(a.size());
+    io::convertToFloat(mapped.header(), mapped.volumeBytes(7), a.data());
+    io::convertToFloat(mapped.header(), mapped.volumeBytes(150), a.data());
+    EXPECT_LT(anonymousResidentBytes() - before, 8 << 20) << name;
+    io::ReadOptions read;
+    read.mapUncompressed = false;
+    const io::NiftiImage copied = io::readNifti(dir + name, read);
+    EXPECT_TRUE(copied.borrowed.empty());
+    for (std::int64_t t : {0, 7, 159}) {
+      io::convertToFloat(mapped.header(), mapped.volumeBytes(t), a.data());
+      io::convertToFloat(copied.header(), copied.volumeBytes(t), b.data());
+      EXPECT_EQ(a, b) << name << " time " << t;
+    }
+  }
 }
 
 }  // namespace

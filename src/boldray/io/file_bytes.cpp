@@ -1,6 +1,10 @@
 #include "boldray/io/file_bytes.h"
 
+#include <fcntl.h>
 #include <libdeflate.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -204,6 +208,27 @@ void readGzipPrefix(const std::string& path, std::int64_t count, std::vector<std
   // Slow path: streams, stops at `count`, and says exactly what is wrong with a damaged file.
   in = {};
   readExact(path, 0, buffer, field);
+}
+
+MappedFile::~MappedFile() {
+  if (data) munmap(const_cast<std::uint8_t*>(data), size);
+}
+
+std::shared_ptr<const MappedFile> mapFile(const std::string& path) {
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return nullptr;
+  struct stat st {};
+  std::shared_ptr<MappedFile> mapped;
+  if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+    void* p = mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
+    if (p != MAP_FAILED) {
+      mapped = std::make_shared<MappedFile>();
+      mapped->data = static_cast<const std::uint8_t*>(p);
+      mapped->size = static_cast<std::size_t>(st.st_size);
+    }
+  }
+  close(fd);  // the mapping keeps the file
+  return mapped;
 }
 
 void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes) {

@@ -4,6 +4,7 @@
 // plain data both read correctly.
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -35,6 +36,19 @@ void readGzipPrefix(const std::string& path, std::int64_t count, std::vector<std
 
 /// Whether `path` exists as a regular file.
 bool fileExists(const std::string& path);
+
+/// A whole file mapped read-only (mmap): pages are read when first touched and the kernel may
+/// drop them again, so a large uncompressed run costs only the parts in use.
+struct MappedFile {
+  const std::uint8_t* data = nullptr;
+  std::size_t size = 0;
+  MappedFile() = default;
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  ~MappedFile();
+};
+/// Maps `path`; null when it cannot be mapped (an empty file, a pipe): read it instead.
+std::shared_ptr<const MappedFile> mapFile(const std::string& path);
 
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so a
 /// reader never sees a half-written file under the final name.

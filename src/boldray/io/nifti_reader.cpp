@@ -204,6 +204,16 @@ NiftiImage readNifti(const NiftiSource& source, const ReadOptions& options) {
     readGzipPrefix(image.info.dataPath, h.voxOffset + h.dataBytes, image.data, "data");
     image.data.erase(image.data.begin(), image.data.begin() + h.voxOffset);
   } else {
+    if (!gzip && options.mapUncompressed && h.bigEndian == hostBig && h.dataBytes > 0) {
+      // Used where it lies in the file; a file too short for its header is read below, which
+      // names the field.
+      const auto mapped = mapFile(image.info.dataPath);
+      if (mapped && std::int64_t(mapped->size) >= h.voxOffset + h.dataBytes) {
+        image.borrowed = {mapped->data + h.voxOffset, static_cast<std::size_t>(h.dataBytes)};
+        image.owner = mapped;
+        return image;
+      }
+    }
     image.data.resize(static_cast<std::size_t>(h.dataBytes));
     readExact(image.info.dataPath, h.voxOffset, image.data, "data", "vox_offset");
   }

@@ -17,6 +17,9 @@ namespace boldray::io {
 struct ReadOptions {
   /// Largest voxel data the reader will allocate, in bytes (default 8 GiB).
   std::int64_t maxDataBytes = std::int64_t{8} << 30;
+  /// Uncompressed files in this machine's byte order are mapped (mmap), not read: nothing is
+  /// copied, and only the pages in use stay in memory.
+  bool mapUncompressed = true;
 };
 
 /// A header with the file that holds its voxels.
@@ -51,9 +54,10 @@ struct NiftiSource {
 /// `data` or borrowed from memory.
 struct NiftiImage {
   NiftiFileInfo info;
-  std::vector<std::uint8_t> data;
-  std::span<const std::uint8_t> borrowed;  ///< a memory image's voxels, when not copied
-  std::shared_ptr<const void> owner;       ///< keeps `borrowed` alive
+  std::vector<std::uint8_t> data;  ///< voxels read (or byte-swapped) into memory; read `bytes()`
+  /// Voxels used where they are: a memory image's, or a mapped file's.
+  std::span<const std::uint8_t> borrowed;
+  std::shared_ptr<const void> owner;  ///< keeps `borrowed` alive
 
   const NiftiHeader& header() const { return info.header; }
   /// All voxel bytes, read or borrowed.
