@@ -254,9 +254,7 @@ void GlRenderer::draw(const OrbitCamera& camera, const RenderParams& params, int
     throw Error("--clip: the GPU renderer takes at most 3 clip planes (" +
                 std::to_string(params.clipPlanes.size()) + " given)");
   const StructuralLayer& a = scene_.anatomy;
-  const FunctionalLayer& f = scene_.functional;
   const bool hasAnatomy = a.volume && a.opacity && a.colormap;
-  const bool hasFunctional = f.current && s.activity && f.colormap && (f.difference || f.baseline);
   Program& program = s.program(hasAnatomy && s.anatomy.integer);
   glUseProgram(program.id());
   glBindVertexArray(s.vertexArray.get());
@@ -265,8 +263,33 @@ void GlRenderer::draw(const OrbitCamera& camera, const RenderParams& params, int
   glDisable(GL_SCISSOR_TEST);
   glDisable(GL_CULL_FACE);
   glViewport(0, 0, width, height);
-  const auto u = [&](const char* name) { return program.uniform(name); };
+  setRayUniforms(program, camera, params, width, height);
+  glUniform1i(program.uniform("uHasAnatomy"), hasAnatomy);
+  if (hasAnatomy) setAnatomyUniforms(program);
+  bindTexture(kColormapsUnit, GL_TEXTURE_2D, s.colormaps.get());
+  const FunctionalLayer& f = scene_.functional;
+  const bool hasFunctional = f.current && s.activity && f.colormap && (f.difference || f.baseline);
+  glUniform1i(program.uniform("uHasFunctional"), hasFunctional);
+  if (hasFunctional) setFunctionalUniforms(program);
+  for (const auto& [name, unit] : {std::pair{"uAnatomy", kAnatomyUnit},
+                                   {"uAnatomyColour", kAnatomyColourUnit},
+                                   {"uOpacityTable", kOpacityUnit},
+                                   {"uColormaps", kColormapsUnit},
+                                   {"uAnatomyCells", kAnatomyCellsUnit},
+                                   {"uActivity", kActivityUnit},
+                                   {"uBaseline", kBaselineUnit},
+                                   {"uActivityCells", kActivityCellsUnit},
+                                   {"uNextActivity", kNextActivityUnit},
+                                   {"uNextActivityCells", kNextActivityCellsUnit}})
+    glUniform1i(program.uniform(name), unit);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glActiveTexture(GL_TEXTURE0);
+  checkGlError("the ray-casting draw");
+}
 
+void GlRenderer::setRayUniforms(Program& program, const OrbitCamera& camera,
+                                const RenderParams& params, int width, int height) {
+  const auto u = [&](const char* name) { return program.uniform(name); };
   const CameraFrame view = cameraFrame(camera, width, height);
   setVec3(u("uEyeWorld"), view.eyeWorld);
   setVec3(u("uForwardWorld"), view.forwardWorld);
@@ -275,7 +298,8 @@ void GlRenderer::draw(const OrbitCamera& camera, const RenderParams& params, int
   glUniform2f(u("uTanHalfFov"), float(view.tanHalfFovY * view.aspect), float(view.tanHalfFovY));
   glUniform2f(u("uViewportSize"), float(width), float(height));
   glUniform1i(u("uMode"), static_cast<int>(params.mode));
-  const Volume* spacingSource = a.volume ? a.volume : f.current;
+  const Volume* spacingSource =
+      scene_.anatomy.volume ? scene_.anatomy.volume : scene_.functional.current;
   const double stepMm =
       params.stepVoxels * (spacingSource ? spacingSource->grid.minSpacingMm() : 1);
   glUniform1f(u("uStepMm"), float(stepMm));
@@ -293,78 +317,65 @@ void GlRenderer::draw(const OrbitCamera& camera, const RenderParams& params, int
   glUniform1i(u("uClipCount"), static_cast<int>(params.clipPlanes.size()));
   glUniform4fv(u("uClipPlanes"), 3, planes.data());
   glUniform1i(u("uCutaway"), params.cutaway);
+}
 
-  glUniform1i(u("uHasAnatomy"), hasAnatomy);
-  if (hasAnatomy) {
-    const Grid& g = a.volume->grid;
-    glUniformMatrix4fv(u("uAnatomyVoxelFromWorld"), 1, GL_FALSE,
-                       columnMajor(g.voxelFromWorld).data());
-    setDims(u("uAnatomyDims"), s.anatomy.dims);
-    glUniform1f(u("uAnatomyOffset"), s.anatomy.offset);
-    glUniform2f(u("uWindow"), float(a.window.min), float(a.window.max));
-    glUniform1f(u("uAnatomyOpacity"), float(a.opacityScale));
-    glUniform1i(u("uAnatomyRgb"), a.hasColour() && s.anatomyColour.texture);
-    glUniform1i(u("uShading"), a.shading);
-    glUniform1f(u("uFlatEpsilon"), float(Shading::flatEpsilon(a.window, g.minSpacingMm())));
-    glUniform4f(u("uShadingTerms"), float(Shading::kAmbient), float(Shading::kDiffuse),
-                float(Shading::kSpecular), float(Shading::kShininess));
-    const bool skip = skipping_ && s.anatomyCells.texture;
-    glUniform1i(u("uAnatomySkip"), skip);
-    if (skip) {
-      setDims(u("uAnatomyCellCount"), cellCounts(*a.cells));
-      glUniform1f(u("uAnatomyCellVoxels"), float(a.cells->cellVoxels));
-    }
-    bindTexture(kAnatomyUnit, GL_TEXTURE_3D, s.anatomy.texture.get());
-    bindTexture(kAnatomyColourUnit, GL_TEXTURE_3D, s.anatomyColour.texture.get());
-    bindTexture(kOpacityUnit, GL_TEXTURE_2D, s.opacity.get());
-    bindTexture(kAnatomyCellsUnit, GL_TEXTURE_3D, s.anatomyCells.texture.get());
+void GlRenderer::setAnatomyUniforms(Program& program) {
+  const State& s = *state_;
+  const StructuralLayer& a = scene_.anatomy;
+  const auto u = [&](const char* name) { return program.uniform(name); };
+  const Grid& g = a.volume->grid;
+  glUniformMatrix4fv(u("uAnatomyVoxelFromWorld"), 1, GL_FALSE,
+                     columnMajor(g.voxelFromWorld).data());
+  setDims(u("uAnatomyDims"), s.anatomy.dims);
+  glUniform1f(u("uAnatomyOffset"), s.anatomy.offset);
+  glUniform2f(u("uWindow"), float(a.window.min), float(a.window.max));
+  glUniform1f(u("uAnatomyOpacity"), float(a.opacityScale));
+  glUniform1i(u("uAnatomyRgb"), a.hasColour() && s.anatomyColour.texture);
+  glUniform1i(u("uShading"), a.shading);
+  glUniform1f(u("uFlatEpsilon"), float(Shading::flatEpsilon(a.window, g.minSpacingMm())));
+  glUniform4f(u("uShadingTerms"), float(Shading::kAmbient), float(Shading::kDiffuse),
+              float(Shading::kSpecular), float(Shading::kShininess));
+  const bool skip = skipping_ && s.anatomyCells.texture;
+  glUniform1i(u("uAnatomySkip"), skip);
+  if (skip) {
+    setDims(u("uAnatomyCellCount"), cellCounts(*a.cells));
+    glUniform1f(u("uAnatomyCellVoxels"), float(a.cells->cellVoxels));
   }
-  bindTexture(kColormapsUnit, GL_TEXTURE_2D, s.colormaps.get());
+  bindTexture(kAnatomyUnit, GL_TEXTURE_3D, s.anatomy.texture.get());
+  bindTexture(kAnatomyColourUnit, GL_TEXTURE_3D, s.anatomyColour.texture.get());
+  bindTexture(kOpacityUnit, GL_TEXTURE_2D, s.opacity.get());
+  bindTexture(kAnatomyCellsUnit, GL_TEXTURE_3D, s.anatomyCells.texture.get());
+}
 
-  glUniform1i(u("uHasFunctional"), hasFunctional);
-  if (hasFunctional) {
-    const Grid& g = f.current->grid;
-    glUniformMatrix4fv(u("uFunctionalVoxelFromWorld"), 1, GL_FALSE,
-                       columnMajor(g.voxelFromWorld).data());
-    setDims(u("uFunctionalDims"), s.activity->dims);
-    glUniform1i(u("uHasDifference"), f.difference != nullptr);
-    glUniform2f(u("uThresholds"), finiteThreshold(f.threshold),
-                finiteThreshold(f.negativeThreshold));
-    glUniform1i(u("uSignedMaps"), f.negativeColormap != nullptr);
-    glUniform1f(u("uMaxMagnitude"), float(f.maxMagnitude));
-    glUniform1f(u("uFunctionalOpacity"), float(f.opacityScale));
-    glUniform1i(u("uMaximumProjection"), f.projection == Projection::Maximum);
-    const bool blending = s.nextActivity != nullptr;
-    glUniform1i(u("uBlending"), blending);
-    glUniform1f(u("uBlendWeight"), s.blendWeight);
-    const MacrocellGrid* cells = blending ? f.blend[0].cells : f.activityCells;
-    const bool skip = skipping_ && s.activityCells && cells;
-    glUniform1i(u("uActivitySkip"), skip);
-    if (skip) {
-      setDims(u("uActivityCellCount"), cellCounts(*cells));
-      glUniform1f(u("uActivityCellVoxels"), float(cells->cellVoxels));
-    }
-    bindTexture(kNextActivityUnit, GL_TEXTURE_3D, blending ? s.nextActivity->texture.get() : 0);
-    bindTexture(kNextActivityCellsUnit, GL_TEXTURE_3D,
-                blending && skip ? s.nextActivityCells->texture.get() : 0);
-    bindTexture(kActivityUnit, GL_TEXTURE_3D, s.activity->texture.get());
-    bindTexture(kBaselineUnit, GL_TEXTURE_3D, f.difference ? 0 : s.baseline.texture.get());
-    bindTexture(kActivityCellsUnit, GL_TEXTURE_3D, skip ? s.activityCells->texture.get() : 0);
+void GlRenderer::setFunctionalUniforms(Program& program) {
+  const State& s = *state_;
+  const FunctionalLayer& f = scene_.functional;
+  const auto u = [&](const char* name) { return program.uniform(name); };
+  glUniformMatrix4fv(u("uFunctionalVoxelFromWorld"), 1, GL_FALSE,
+                     columnMajor(f.current->grid.voxelFromWorld).data());
+  setDims(u("uFunctionalDims"), s.activity->dims);
+  glUniform1i(u("uHasDifference"), f.difference != nullptr);
+  glUniform2f(u("uThresholds"), finiteThreshold(f.threshold), finiteThreshold(f.negativeThreshold));
+  glUniform1i(u("uSignedMaps"), f.negativeColormap != nullptr);
+  glUniform1f(u("uMaxMagnitude"), float(f.maxMagnitude));
+  glUniform1f(u("uFunctionalOpacity"), float(f.opacityScale));
+  glUniform1i(u("uMaximumProjection"), f.projection == Projection::Maximum);
+  const bool blending = s.nextActivity != nullptr;
+  glUniform1i(u("uBlending"), blending);
+  glUniform1f(u("uBlendWeight"), s.blendWeight);
+  const MacrocellGrid* cells = blending ? f.blend[0].cells : f.activityCells;
+  const bool skip = skipping_ && s.activityCells && cells;
+  glUniform1i(u("uActivitySkip"), skip);
+  if (skip) {
+    setDims(u("uActivityCellCount"), cellCounts(*cells));
+    glUniform1f(u("uActivityCellVoxels"), float(cells->cellVoxels));
   }
-  for (const auto& [name, unit] : {std::pair{"uAnatomy", kAnatomyUnit},
-                                   {"uAnatomyColour", kAnatomyColourUnit},
-                                   {"uOpacityTable", kOpacityUnit},
-                                   {"uColormaps", kColormapsUnit},
-                                   {"uAnatomyCells", kAnatomyCellsUnit},
-                                   {"uActivity", kActivityUnit},
-                                   {"uBaseline", kBaselineUnit},
-                                   {"uActivityCells", kActivityCellsUnit},
-                                   {"uNextActivity", kNextActivityUnit},
-                                   {"uNextActivityCells", kNextActivityCellsUnit}})
-    glUniform1i(u(name), unit);
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-  glActiveTexture(GL_TEXTURE0);
-  checkGlError("the ray-casting draw");
+  bindTexture(kActivityUnit, GL_TEXTURE_3D, s.activity->texture.get());
+  bindTexture(kBaselineUnit, GL_TEXTURE_3D, f.difference ? 0 : s.baseline.texture.get());
+  bindTexture(kActivityCellsUnit, GL_TEXTURE_3D, skip ? s.activityCells->texture.get() : 0);
+  bindTexture(kNextActivityUnit, GL_TEXTURE_3D, blending ? s.nextActivity->texture.get() : 0);
+  bindTexture(kNextActivityCellsUnit, GL_TEXTURE_3D,
+              blending && skip ? s.nextActivityCells->texture.get() : 0);
 }
 
 void GlRenderer::bindOwnTarget(int width, int height) {

@@ -20,6 +20,8 @@
 
 namespace boldray::gl {
 
+class Program;
+
 class GlRenderer final : public Renderer {
  public:
   /// With a headless context of its own; throws Error when none can be made.
@@ -63,6 +65,11 @@ class GlRenderer final : public Renderer {
   void selectTimePoint();
   void bindOwnTarget(int width, int height);
   void draw(const OrbitCamera& camera, const RenderParams& params, int width, int height);
+  // The shader's uniforms and textures, by layer.
+  void setRayUniforms(Program& program, const OrbitCamera& camera, const RenderParams& params,
+                      int width, int height);
+  void setAnatomyUniforms(Program& program);
+  void setFunctionalUniforms(Program& program);
 
   std::unique_ptr<HeadlessContext> context_;  // null: the caller's context
   std::unique_ptr<State> state_;
