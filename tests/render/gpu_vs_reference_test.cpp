@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "boldray/backends/cpu/reference_renderer.h"
@@ -61,6 +62,19 @@ void expectParity(const Scene& scene, const OrbitCamera& camera, const RenderPar
   EXPECT_GT(p.lit, 50) << where << ": the comparison needs a picture";
 }
 
+/// The load options of synth dataset `dataset`, made once per name in the scratch folder.
+engine::LoadOptions synthLoad(const std::string& name, int dataset = 1) {
+  const std::string dir = test::scratchDir(name);
+  if (!std::filesystem::exists(dir + "/func.nii.gz")) {
+    Warnings w;
+    engine::synthesizeDataset(dataset, dir, 1, engine::kRealAnatomyPath, w);
+  }
+  engine::LoadOptions load;
+  load.anatPath = dir + "/anat.nii.gz";
+  load.funcPath = dir + "/func.nii.gz";
+  return load;
+}
+
 constexpr RenderMode kModes[] = {RenderMode::Structural, RenderMode::Functional,
                                  RenderMode::Combined};
 
@@ -76,12 +90,7 @@ TEST(GpuVsReference, GoldenScenes) {
 
 /// A synth dataset through the engine, as `render` draws it by default.
 void compareDataset(int dataset, double time, const std::string& label) {
-  const std::string dir = test::scratchDir("gpu_synth" + std::to_string(dataset));
-  Warnings w;
-  engine::synthesizeDataset(dataset, dir, 1, engine::kRealAnatomyPath, w);
-  engine::LoadOptions load;
-  load.anatPath = dir + "/anat.nii.gz";
-  load.funcPath = dir + "/func.nii.gz";
+  const engine::LoadOptions load = synthLoad("gpu_synth" + std::to_string(dataset), dataset);
   const auto study = engine::Study::load(load);
   auto resources = study->makeScene({}, time);
   for (RenderMode mode : kModes) {
@@ -108,12 +117,7 @@ TEST(GpuVsReference, TemporalInterpolationBetweenTwoTimePoints) {
 TEST(GpuVsReference, BetweenTwoResidentTimePointsTheGpuBlendsThemUploadingNothing) {
   // Precomputed activity volumes stay put, so the scene names both neighbours of a fractional
   // time: the GPU keeps them resident and blends per sample. Pictures as the reference's.
-  const std::string dir = test::scratchDir("gpu_blend");
-  Warnings w;
-  engine::synthesizeDataset(1, dir, 1, engine::kRealAnatomyPath, w);
-  engine::LoadOptions load;
-  load.anatPath = dir + "/anat.nii.gz";
-  load.funcPath = dir + "/func.nii.gz";
+  engine::LoadOptions load = synthLoad("gpu_blend");
   load.differenceVolumes = true;
   const auto study = engine::Study::load(load);
   auto resources = study->makeScene({}, 35);
@@ -145,12 +149,7 @@ TEST(GpuVsReference, BetweenTwoResidentTimePointsTheGpuBlendsThemUploadingNothin
 }
 
 TEST(GpuVsReference, EveryFeatureOfTheCpuRenderers) {
-  const std::string dir = test::scratchDir("gpu_features");
-  Warnings w;
-  engine::synthesizeDataset(1, dir, 1, engine::kRealAnatomyPath, w);
-  engine::LoadOptions load;
-  load.anatPath = dir + "/anat.nii.gz";
-  load.funcPath = dir + "/func.nii.gz";
+  const engine::LoadOptions load = synthLoad("gpu_features");
   const auto study = engine::Study::load(load);
   engine::AppearanceOptions look;
   look.threshold = 0.6 * study->activityScale().threshold;  // plenty of ± activity
@@ -259,15 +258,10 @@ TEST(GpuVsReference, RgbAnatomyInItsOwnColours) {
 TEST(GpuVsReference, TimePointsStayResidentWithinTheBudgetAndStreamBeyondIt) {
   // A time point seen once is bound again without an upload, preloaded or on demand; with no
   // budget left, each switch streams the new time point. All draw the same pictures.
-  const std::string dir = test::scratchDir("gpu_resident");
-  Warnings w;
-  engine::synthesizeDataset(1, dir, 1, engine::kRealAnatomyPath, w);
   std::vector<Frame> first;
   for (TimePointStorage storage : {TimePointStorage::Preload, TimePointStorage::OnDemand})
     for (std::int64_t budget : {std::int64_t{1} << 30, std::int64_t{0}}) {
-      engine::LoadOptions load;
-      load.anatPath = dir + "/anat.nii.gz";
-      load.funcPath = dir + "/func.nii.gz";
+      engine::LoadOptions load = synthLoad("gpu_resident");
       load.storage = storage;
       const auto study = engine::Study::load(load);
       auto resources = study->makeScene({}, 10);

@@ -77,11 +77,18 @@ with open(path("script.txt"), "w") as f:
     f.write(script)
 
 env = dict(os.environ, ASAN_OPTIONS="detect_leaks=0")  # Mesa's own allocations are not ours
-run = subprocess.run(
-    ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", boldray, "view", "--anat",
-     os.path.join(data, "anat.nii.gz"), "--func", os.path.join(data, "func.nii.gz"),
-     "--script", path("script.txt")],
-    env=env, capture_output=True, text=True, timeout=600)
+
+
+def run_viewer(script, *options):
+    """The viewer on a virtual display over dataset 1, running `script` with `options`."""
+    return subprocess.run(
+        ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", boldray, "view", "--anat",
+         os.path.join(data, "anat.nii.gz"), "--func", os.path.join(data, "func.nii.gz"),
+         *options, "--script", path(script)],
+        env=env, capture_output=True, text=True, timeout=600)
+
+
+run = run_viewer("script.txt")
 print(run.stdout)
 print(run.stderr, file=sys.stderr)
 assert run.returncode == 0, f"viewer exited with {run.returncode}"
@@ -183,11 +190,7 @@ low = 0.6 * s0["threshold"]
 with open(path("clusters.txt"), "w") as f:
     f.write(f"mode combined\ntime 60\nthreshold {low}\nsave-view {path('clusters_view.png')}\n"
             f"state {path('state_clusters.json')}\nquit\n")
-run = subprocess.run(
-    ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", boldray, "view", "--anat",
-     os.path.join(data, "anat.nii.gz"), "--func", os.path.join(data, "func.nii.gz"),
-     "--cluster-size", "40", "--script", path("clusters.txt")],
-    env=env, capture_output=True, text=True, timeout=600)
+run = run_viewer("clusters.txt", "--cluster-size", "40")
 print(run.stderr, file=sys.stderr)
 check(run.returncode == 0, f"the viewer with clusters exits cleanly ({run.returncode})")
 if run.returncode == 0:
@@ -215,11 +218,7 @@ with open(path("gpu.txt"), "w") as f:
     f.write(f"mode combined\ntime 60\nwait 0.5\nscreenshot {path('gpu_window.png')}\n"
             f"save-view {path('gpu_view.png')}\nstate {path('state_gpu.json')}\n"
             f"renderer fast\nstate {path('state_switched.json')}\nquit\n")
-run = subprocess.run(
-    ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", boldray, "view", "--anat",
-     os.path.join(data, "anat.nii.gz"), "--func", os.path.join(data, "func.nii.gz"),
-     "--renderer", "gpu", "--script", path("gpu.txt")],
-    env=env, capture_output=True, text=True, timeout=600)
+run = run_viewer("gpu.txt", "--renderer", "gpu")
 print(run.stderr, file=sys.stderr)
 check(run.returncode == 0, f"the viewer with --renderer gpu exits cleanly ({run.returncode})")
 if run.returncode == 0:
