@@ -135,7 +135,8 @@ TEST(FunctionalSeries, BaselineIsTheMeanOfTheFirstNVolumes) {
 }
 
 TEST(FunctionalSeries, PreloadAndOnDemandRenderIdenticalImages) {
-  for (const io::DataType type : {io::DataType::Int16, io::DataType::Float32}) {
+  for (const io::DataType type :
+       {io::DataType::Int16, io::DataType::Float32, io::DataType::Float64}) {
     const std::string path =
         writeRun(test::scratchDir("storage" + std::to_string(int(type))), 4, type);
     Warnings w;
@@ -160,16 +161,12 @@ TEST(FunctionalSeries, PreloadAndOnDemandRenderIdenticalImages) {
       const std::int64_t other = (time + 1) % 4;
       EXPECT_EQ(onDemand.convertedVolume(other).voxels, preload.volumeAt(other).voxels);
     }
-    // Memory: int16 voxels are kept as they are (4 time points × 125 voxels × 2 bytes, plus the
-    // one float time point converted for display); float32 ones become the float copies.
+    // Memory: int16 and float32 voxels are kept as they are (4 time points × 125 voxels, plus
+    // the one float time point converted for display); float64 ones preloaded as float32.
     const std::int64_t floatVolume = 125 * 4;
-    if (type == io::DataType::Int16) {
-      EXPECT_EQ(preload.heldBytes(), 4 * 125 * 2 + floatVolume);
-      EXPECT_EQ(onDemand.heldBytes(), 4 * 125 * 2 + floatVolume);
-    } else {
-      EXPECT_EQ(preload.heldBytes(), 4 * floatVolume);
-      EXPECT_EQ(onDemand.heldBytes(), 4 * 125 * 4 + floatVolume);
-    }
+    const std::int64_t stored = 4 * 125 * io::bytesPerVoxel(type);
+    EXPECT_EQ(preload.heldBytes(), std::min(stored, 4 * floatVolume) + floatVolume) << int(type);
+    EXPECT_EQ(onDemand.heldBytes(), stored + floatVolume) << int(type);
   }
 }
 

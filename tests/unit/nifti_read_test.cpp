@@ -233,7 +233,7 @@ TEST(NiftiTypes, SixtyFourBitIntegersAndRgb) {
   const std::uint8_t rgb[9] = {255, 0, 0, 0, 255, 0, 10, 20, 30};
   io::writeNifti(dir + "/rgb.nii", spec, rgb);
   const io::NiftiImage colour = io::readNifti(dir + "/rgb.nii");
-  io::convertToFloat(colour.header(), colour.data, v.data());
+  io::convertToFloat(colour.header(), colour.bytes(), v.data());
   EXPECT_NEAR(v[0], 0.299 * 255, 1e-3);
   EXPECT_NEAR(v[1], 0.587 * 255, 1e-3);
   EXPECT_NEAR(v[2], 0.299 * 10 + 0.587 * 20 + 0.114 * 30, 1e-3);
@@ -283,8 +283,7 @@ TEST(NiftiMapping, AnUncompressedRunIsMappedNotReadAndReadsAsTheCopyDoes) {
   for (const std::string name : {"/run.nii", "/pair.hdr"}) {
     const std::int64_t before = anonymousResidentBytes();
     const io::NiftiImage mapped = io::readNifti(dir + name);
-    EXPECT_FALSE(mapped.borrowed.empty()) << name << ": read, not mapped";
-    EXPECT_TRUE(mapped.data.empty()) << name;
+    EXPECT_FALSE(mapped.held) << name << ": read, not mapped";
     // Converting two time points touches their pages only; nothing of the run was copied.
     std::vector<float> a(64 * 64 * 32), b(a.size());
     io::convertToFloat(mapped.header(), mapped.volumeBytes(7), a.data());
@@ -293,7 +292,7 @@ TEST(NiftiMapping, AnUncompressedRunIsMappedNotReadAndReadsAsTheCopyDoes) {
     io::ReadOptions read;
     read.mapUncompressed = false;
     const io::NiftiImage copied = io::readNifti(dir + name, read);
-    EXPECT_TRUE(copied.borrowed.empty());
+    EXPECT_TRUE(copied.held);
     for (std::int64_t t : {0, 7, 159}) {
       io::convertToFloat(mapped.header(), mapped.volumeBytes(t), a.data());
       io::convertToFloat(copied.header(), copied.volumeBytes(t), b.data());

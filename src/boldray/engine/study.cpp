@@ -1,5 +1,6 @@
 #include "boldray/engine/study.h"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -40,11 +41,16 @@ std::vector<MacrocellGrid> activityCellsOf(const FunctionalSeries& f, const Volu
   // One grid per time point, independent of each other: built on all cores (reading the run's
   // voxels or the precomputed volumes from several threads is safe).
   cells.resize(static_cast<std::size_t>(f.timePoints()));
+  tbb::enumerable_thread_specific<Volume> scratch;  // a time point converted, per thread
   tbb::parallel_for(std::int64_t{0}, f.timePoints(), [&](std::int64_t t) {
     const auto i = static_cast<std::size_t>(t);
-    cells[i] = activity.empty() ? buildDifferenceMacrocellGrid(f.convertedVolume(t), baseline,
-                                                               kActivityCellVoxels)
-                                : buildMacrocellGrid(activity[i], kActivityCellVoxels);
+    if (!activity.empty()) {
+      cells[i] = buildMacrocellGrid(activity[i], kActivityCellVoxels);
+      return;
+    }
+    Volume& current = scratch.local();
+    f.convertInto(t, current);
+    cells[i] = buildDifferenceMacrocellGrid(current, baseline, kActivityCellVoxels);
   });
   return cells;
 }
@@ -293,10 +299,10 @@ void Study::setTimePoint(SceneResources& r, double time) {
   f.residentKey = fraction == 0 ? keyOf(t0) : 0;
   f.blend = {};
   f.blendWeight = fraction;
-  if (fraction > 0 && (!activity.empty() || series.holdsEveryTimePoint()))
+  if (fraction > 0 && !activity.empty())
     for (std::size_t n = 0; n < 2; ++n)  // the neighbours, for a backend that blends them
-      f.blend[n] = {activity.empty() ? &series.volumeAt(t0 + std::int64_t(n)) : &activity[i0 + n],
-                    cells.empty() ? nullptr : &cells[i0 + n], keyOf(t0 + std::int64_t(n))};
+      f.blend[n] = {&activity[i0 + n], cells.empty() ? nullptr : &cells[i0 + n],
+                    keyOf(t0 + std::int64_t(n))};
   if (fraction > 0) {  // temporal interpolation between t0 and t0 + 1
     if (r.interpolatedTime != time) {
       if (!activity.empty()) {

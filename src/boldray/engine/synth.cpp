@@ -1,10 +1,13 @@
 #include "boldray/engine/synth.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <numbers>
+#include <type_traits>
 #include <vector>
 
 #include "boldray/io/file_bytes.h"
@@ -44,10 +47,11 @@ class Random {
   bool hasSpare_ = false;
 };
 
-/// LAS storage (as scanners and FSL write), voxel box centred on `centreWorld`.
-Mat4 lasWorldFromVoxel(const std::int64_t dims[3], const double spacing[3], Vec3 centreWorld) {
+/// LAS storage (as scanners and FSL write) or RAS, voxel box centred on `centreWorld`.
+Mat4 storageWorldFromVoxel(const std::int64_t dims[3], const double spacing[3], Vec3 centreWorld,
+                           bool ras = false) {
   Mat4 m = Mat4::identity();
-  m.m[0][0] = -spacing[0];
+  m.m[0][0] = ras ? spacing[0] : -spacing[0];
   m.m[1][1] = spacing[1];
   m.m[2][2] = spacing[2];
   const Vec3 centreVoxel{(dims[0] - 1) / 2.0, (dims[1] - 1) / 2.0, (dims[2] - 1) / 2.0};
@@ -126,14 +130,30 @@ std::int16_t toInt16(double v) {
 }  // namespace
 
 DatasetShape datasetShape(int dataset) {
-  if (dataset == 1) return {{64, 64, 24}, {3.75, 3.75, 5.0}, 126, 3.0};
-  if (dataset == 2) return {{80, 80, 41}, {3.0, 3.0, 3.5}, 114, 2.5};
+  if (dataset == 1) return {{64, 64, 24}, {3.75, 3.75, 5.0}, 126, 3.0, false, false, "dataset 1"};
+  if (dataset == 2) return {{80, 80, 41}, {3.0, 3.0, 3.5}, 114, 2.5, false, false, "dataset 2"};
   throw Error("--dataset: " + std::to_string(dataset) + " is not 1 or 2");
+}
+
+std::vector<std::string> largeShapeNames() {
+  return {"fmriprep", "hcp"};
+}
+
+DatasetShape largeShape(const std::string& name) {
+  // Both grids are centred on (0, -18, 18) mm, as the templates' boxes are.
+  if (name == "fmriprep") return {{97, 115, 97}, {2, 2, 2}, 200, 2.0, true, true, "fmriprep"};
+  if (name == "hcp") return {{91, 109, 91}, {2, 2, 2}, 1200, 0.72, true, false, "hcp"};
+  throw Error("--shape: '" + name + "' is not one of fmriprep, hcp");
 }
 
 std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint64_t seed,
                               const std::string& anatomySource, Warnings& warnings) {
-  const DatasetShape shape = datasetShape(dataset);
+  return synthesizeDataset(datasetShape(dataset), outDir, seed, anatomySource, warnings);
+}
+
+std::string synthesizeDataset(const DatasetShape& shape, const std::string& outDir,
+                              std::uint64_t seed, const std::string& anatomySource,
+                              Warnings& warnings) {
   std::filesystem::create_directories(outDir);
   Random random(seed);
   const Vec3 brainCentreWorld{0, -18, 18};
@@ -141,7 +161,7 @@ std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint6
   // Structural: 256×256×128, 0.9×0.9×1.4 mm (a 230×230×179 mm field of view), LAS.
   const std::int64_t anatDims[3] = {256, 256, 128};
   const double anatSpacing[3] = {0.9, 0.9, 1.4};
-  const Mat4 anatWorldFromVoxel = lasWorldFromVoxel(anatDims, anatSpacing, brainCentreWorld);
+  const Mat4 anatWorldFromVoxel = storageWorldFromVoxel(anatDims, anatSpacing, brainCentreWorld);
   std::optional<Volume> source;
   std::string origin = "phantom";
   if (!anatomySource.empty() && io::fileExists(anatomySource)) {
@@ -172,14 +192,18 @@ std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint6
   anatSpec.dims = {anatDims[0], anatDims[1], anatDims[2]};
   anatSpec.datatype = io::DataType::Int16;
   anatSpec.worldFromVoxel = anatWorldFromVoxel;
-  anatSpec.description = "boldray synth dataset " + std::to_string(dataset) + " anatomy";
+  anatSpec.description = "boldray synth " + shape.name + " anatomy";
   Volume anatVolume;
   anatVolume.grid = Grid::make({anatDims[0], anatDims[1], anatDims[2]}, anatWorldFromVoxel);
   anatVolume.voxels.assign(anat.begin(), anat.end());
 
   // Functional: baseline = smoothed anatomy in EPI contrast, activation blobs, noise.
-  const Mat4 funcWorldFromVoxel = lasWorldFromVoxel(shape.funcDims, shape.funcSpacingMm,
-                                                    brainCentreWorld + Vec3{1.5, -2.0, 4.0});
+  // The paper's runs sit a little off the anatomy's centre, as a scanner's slab does; the
+  // real-size ones on their template's grid.
+  const Vec3 funcCentreWorld =
+      shape.float32 ? brainCentreWorld : brainCentreWorld + Vec3{1.5, -2.0, 4.0};
+  const Mat4 funcWorldFromVoxel =
+      storageWorldFromVoxel(shape.funcDims, shape.funcSpacingMm, funcCentreWorld, shape.rasStorage);
   const std::int64_t nx = shape.funcDims[0], ny = shape.funcDims[1], nz = shape.funcDims[2];
   const std::size_t perVolume = static_cast<std::size_t>(nx * ny * nz);
   std::vector<double> baseline(perVolume, 0.0);
@@ -224,8 +248,8 @@ std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint6
       const double d = length(positions[i] - blobs[b].centreWorld) / blobs[b].sigmaMm;
       weights[b][i] = baseline[i] > 100 ? blobs[b].amplitude * std::exp(-0.5 * d * d) : 0.0;
     }
-  std::vector<std::int16_t> func(perVolume * static_cast<std::size_t>(shape.timePoints));
-  for (std::int64_t t = 0; t < shape.timePoints; ++t) {
+  // One time point's voxels: baseline × (1 + response) + noise, from `random`.
+  const auto makeTimePoint = [&](std::int64_t t, Random& noise, auto* out) {
     const auto tt = static_cast<std::size_t>(t);
     for (std::size_t i = 0; i < perVolume; ++i) {
       double change = 0;
@@ -236,22 +260,50 @@ std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint6
         change += weights[b][i] * r;
       }
       const double noiseSigma = baseline[i] > 100 ? 0.005 * baseline[i] : 3.0;
-      func[tt * perVolume + i] = toInt16(baseline[i] * (1 + change) + noiseSigma * random.normal());
+      const double v = baseline[i] * (1 + change) + noiseSigma * noise.normal();
+      // Pipelines' float outputs are zero outside the brain (masked, resampled from a box).
+      if constexpr (std::is_same_v<std::remove_pointer_t<decltype(out)>, float>)
+        out[i] = baseline[i] > 100 ? static_cast<float>(v) : 0.0f;
+      else
+        out[i] = toInt16(v);
     }
-    progress.update(anatDims[2] + t + 1);
-  }
-  progress.finish();
-
+  };
   io::NiftiWriteSpec funcSpec;
   funcSpec.dims = {nx, ny, nz, shape.timePoints};
-  funcSpec.datatype = io::DataType::Int16;
+  funcSpec.datatype = shape.float32 ? io::DataType::Float32 : io::DataType::Int16;
   funcSpec.worldFromVoxel = funcWorldFromVoxel;
   funcSpec.repetitionTimeSeconds = tr;
-  funcSpec.description = "boldray synth dataset " + std::to_string(dataset) + " BOLD";
+  funcSpec.description = "boldray synth " + shape.name + " BOLD";
   io::writeNifti(outDir + "/anat.nii.gz", anatSpec, int16Bytes(anat));
-  io::writeNifti(outDir + "/func.nii.gz", funcSpec, int16Bytes(func));
-  return "dataset " + std::to_string(dataset) + " (anatomy from " + origin + ", seed " +
-         std::to_string(seed) + ") in " + outDir;
+  if (!shape.float32) {
+    // The paper's runs: one stream of random numbers, as they have always been made.
+    std::vector<std::int16_t> func(perVolume * static_cast<std::size_t>(shape.timePoints));
+    for (std::int64_t t = 0; t < shape.timePoints; ++t) {
+      makeTimePoint(t, random, func.data() + static_cast<std::size_t>(t) * perVolume);
+      progress.update(anatDims[2] + t + 1);
+    }
+    io::writeNifti(outDir + "/func.nii.gz", funcSpec, int16Bytes(func));
+  } else {
+    // Real-size runs: a stream of random numbers per time point, made in batches on all cores
+    // and compressed as they come (an HCP run is 4.3 GB: never held whole).
+    io::NiftiStreamWriter writer(outDir + "/func.nii.gz", funcSpec, 1);
+    constexpr std::int64_t kBatch = 16;
+    std::vector<float> batch(perVolume * kBatch);
+    for (std::int64_t first = 0; first < shape.timePoints; first += kBatch) {
+      const std::int64_t n = std::min(kBatch, shape.timePoints - first);
+      tbb::parallel_for(std::int64_t{0}, n, [&](std::int64_t j) {
+        Random own(seed * 0x9e3779b97f4a7c15ull + static_cast<std::uint64_t>(first + j) + 1);
+        makeTimePoint(first + j, own, batch.data() + static_cast<std::size_t>(j) * perVolume);
+      });
+      writer.append({reinterpret_cast<const std::uint8_t*>(batch.data()),
+                     static_cast<std::size_t>(n) * perVolume * sizeof(float)});
+      progress.update(anatDims[2] + first + n);
+    }
+    writer.commit();
+  }
+  progress.finish();
+  return shape.name + " (anatomy from " + origin + ", seed " + std::to_string(seed) + ") in " +
+         outDir;
 }
 
 }  // namespace boldray::engine

@@ -1,25 +1,36 @@
 #pragma once
 // Look-alikes of the paper's two datasets (docs/architecture.md, "Benchmark conditions"): a
 // structural 256×256×128 int16 volume and a 4D int16 BOLD run with block-design activation, written
-// as NIfTI with correct affines. Deterministic from the seed.
+// as NIfTI with correct affines; and real-size float32 runs of the same brain in the shapes
+// fMRIPrep and the HCP write. Deterministic from the seed.
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "boldray/util/error.h"
 
 namespace boldray::engine {
 
-/// The shape of one of the paper's datasets.
+/// The shape of a synthetic run: the paper's datasets (int16, LAS) or a real-size one.
 struct DatasetShape {
   std::int64_t funcDims[3];
   double funcSpacingMm[3];
   std::int64_t timePoints;
   double trSeconds;
+  bool float32 = false;     ///< float32 voxels (as fMRIPrep and HCP write), else int16
+  bool rasStorage = false;  ///< x stored left to right (RAS), else right to left (LAS)
+  std::string name;         ///< "dataset 1", "fmriprep", ...
 };
 
 /// Dataset 1: 64×64×24 × 126, TR 3 s; dataset 2: 80×80×41 × 114, TR 2.5 s.
 DatasetShape datasetShape(int dataset);
+/// Real-size runs on the 2 mm MNI grids the pipelines write, float32: "fmriprep"
+/// (MNI152NLin2009cAsym res-2, 97×115×97 × 200, TR 2 s, RAS) and "hcp" (91×109×91 × 1200,
+/// TR 0.72 s, LAS: 4.3 GB of voxels).
+DatasetShape largeShape(const std::string& name);
+/// The names `largeShape` knows.
+std::vector<std::string> largeShapeNames();
 
 /// Where the real anatomy comes from when it is installed (Debian's mricron-data).
 inline constexpr const char* kRealAnatomyPath = "/usr/share/mricron/templates/ch2bet.nii.gz";
@@ -28,5 +39,9 @@ inline constexpr const char* kRealAnatomyPath = "/usr/share/mricron/templates/ch
 /// that file exists, else a phantom. Returns a one-line description of what was written.
 std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint64_t seed,
                               const std::string& anatomySource, Warnings& warnings);
+/// The same for any shape; a real-size run is made on all cores and written as it is made.
+std::string synthesizeDataset(const DatasetShape& shape, const std::string& outDir,
+                              std::uint64_t seed, const std::string& anatomySource,
+                              Warnings& warnings);
 
 }  // namespace boldray::engine

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <memory>
 
+#include "boldray/util/bulk_memory.h"
 #include "boldray/util/error.h"
 
 namespace boldray::io {
@@ -176,16 +177,14 @@ void readExact(const std::string& path, std::int64_t offset, std::span<std::uint
   if (filled < need) truncated(produced);
 }
 
-void readGzipPrefix(const std::string& path, std::int64_t count, std::vector<std::uint8_t>& buffer,
-                    const char* field) {
-  buffer.resize(static_cast<std::size_t>(count));
+void readGzipPrefix(const std::string& path, std::span<std::uint8_t> buffer, const char* field) {
   std::error_code ec;
   const auto compressedSize = std::filesystem::file_size(path, ec);
   if (ec) throwFileError(path, field, "cannot read the file size");
-  std::vector<std::uint8_t> in(compressedSize);
+  BulkBytes in(compressedSize);  // overwritten whole: no zero-filling
   {
     FilePtr f = openForReading(path);
-    if (std::fread(in.data(), 1, in.size(), f.get()) != in.size())
+    if (std::fread(in.data(), 1, in.size, f.get()) != in.size)
       throwFileError(path, field, "read failed");
   }
   struct Freer {
@@ -194,19 +193,19 @@ void readGzipPrefix(const std::string& path, std::int64_t count, std::vector<std
   std::unique_ptr<libdeflate_decompressor, Freer> d(libdeflate_alloc_decompressor());
   std::size_t inPos = 0, outPos = 0;
   bool whole = d != nullptr;
-  while (whole && outPos < buffer.size() && inPos + 2 <= in.size() && in[inPos] == 0x1f &&
-         in[inPos + 1] == 0x8b) {
+  while (whole && outPos < buffer.size() && inPos + 2 <= in.size && in.data()[inPos] == 0x1f &&
+         in.data()[inPos + 1] == 0x8b) {
     std::size_t inUsed = 0, outUsed = 0;
     const libdeflate_result r = libdeflate_gzip_decompress_ex(
-        d.get(), in.data() + inPos, in.size() - inPos, buffer.data() + outPos,
-        buffer.size() - outPos, &inUsed, &outUsed);
+        d.get(), in.data() + inPos, in.size - inPos, buffer.data() + outPos, buffer.size() - outPos,
+        &inUsed, &outUsed);
     if (r != LIBDEFLATE_SUCCESS) whole = false;
     inPos += inUsed;
     outPos += outUsed;
   }
   if (whole && outPos == buffer.size()) return;
   // Slow path: streams, stops at `count`, and says exactly what is wrong with a damaged file.
-  in = {};
+  in = BulkBytes();
   readExact(path, 0, buffer, field);
 }
 

@@ -24,11 +24,10 @@ std::vector<std::uint8_t> readPrefix(const std::string& path, std::size_t maxByt
 void readExact(const std::string& path, std::int64_t offset, std::span<std::uint8_t> out,
                const char* field, const char* offsetField = nullptr);
 
-/// Reads the first `count` decompressed bytes of a gzip file into `buffer` (resized to `count`):
-/// libdeflate for whole members (several times zlib's speed), zlib streaming when a member runs
-/// past `count` (trailing data, a gzip bomb) or for the precise error on a damaged stream.
-void readGzipPrefix(const std::string& path, std::int64_t count, std::vector<std::uint8_t>& buffer,
-                    const char* field);
+/// Fills `out` with the first decompressed bytes of a gzip file: libdeflate for whole members
+/// (several times zlib's speed), zlib streaming when a member runs past the end of `out`
+/// (trailing data, a gzip bomb) or for the precise error on a damaged stream.
+void readGzipPrefix(const std::string& path, std::span<std::uint8_t> out, const char* field);
 
 /// Throws "FILE: FIELD: file is truncated: needs N bytes (data from byte O), has H".
 [[noreturn]] void throwTruncated(const std::string& path, const char* field, std::int64_t offset,

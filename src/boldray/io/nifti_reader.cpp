@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "boldray/io/file_bytes.h"
+#include "boldray/util/bulk_memory.h"
 
 namespace boldray::io {
 namespace {
@@ -177,13 +178,22 @@ NiftiImage readNifti(const NiftiSource& source, const ReadOptions& options) {
   image.info = readNiftiInfo(source);
   const NiftiHeader& h = image.info.header;
   const bool hostBig = std::endian::native == std::endian::big;
+  // Voxels read or swapped go into a buffer of their own, kept by `owner`.
+  const auto ownBuffer = [&](std::int64_t bytes) {
+    auto buffer = std::make_shared<BulkBytes>(static_cast<std::size_t>(bytes));
+    image.owner = buffer;
+    image.held = true;
+    return buffer;
+  };
   if (source.memory) {
     if (h.bigEndian == hostBig) {  // used where it is
       image.borrowed = source.memory->voxels;
       image.owner = source.memory->owner;
     } else {
-      image.data.assign(source.memory->voxels.begin(), source.memory->voxels.end());
-      swapBytes(image.data, bytesPerComponent(h.datatype));
+      const auto buffer = ownBuffer(static_cast<std::int64_t>(source.memory->voxels.size()));
+      std::copy(source.memory->voxels.begin(), source.memory->voxels.end(), buffer->data());
+      swapBytes({buffer->data(), buffer->size}, bytesPerComponent(h.datatype));
+      image.borrowed = {buffer->data(), buffer->size};
     }
     return image;
   }
@@ -198,11 +208,13 @@ NiftiImage readNifti(const NiftiSource& source, const ReadOptions& options) {
   // Headers and extensions up to this size are inflated with the data in one pass; a larger
   // vox_offset is streamed past (never allocated: a hostile header may say 3.8e11).
   constexpr std::int64_t kInlineOffsetBytes = std::int64_t{1} << 20;
+  std::span<std::uint8_t> voxels;
   if (gzip && h.voxOffset <= kInlineOffsetBytes) {
-    // Inflate header and data in one pass, then drop the header bytes in place (no second
-    // buffer, so the peak stays at the data size).
-    readGzipPrefix(image.info.dataPath, h.voxOffset + h.dataBytes, image.data, "data");
-    image.data.erase(image.data.begin(), image.data.begin() + h.voxOffset);
+    // Header and data in one pass, into one buffer: the voxels start at vox_offset in it (no
+    // second buffer, no move).
+    const auto buffer = ownBuffer(h.voxOffset + h.dataBytes);
+    readGzipPrefix(image.info.dataPath, {buffer->data(), buffer->size}, "data");
+    voxels = {buffer->data() + h.voxOffset, static_cast<std::size_t>(h.dataBytes)};
   } else {
     if (!gzip && options.mapUncompressed && h.bigEndian == hostBig && h.dataBytes > 0) {
       // Used where it lies in the file; a file too short for its header is read below, which
@@ -214,10 +226,12 @@ NiftiImage readNifti(const NiftiSource& source, const ReadOptions& options) {
         return image;
       }
     }
-    image.data.resize(static_cast<std::size_t>(h.dataBytes));
-    readExact(image.info.dataPath, h.voxOffset, image.data, "data", "vox_offset");
+    const auto buffer = ownBuffer(h.dataBytes);
+    voxels = {buffer->data(), buffer->size};
+    readExact(image.info.dataPath, h.voxOffset, voxels, "data", "vox_offset");
   }
-  if (h.bigEndian != hostBig) swapBytes(image.data, bytesPerComponent(h.datatype));
+  if (h.bigEndian != hostBig) swapBytes(voxels, bytesPerComponent(h.datatype));
+  image.borrowed = voxels;
   return image;
 }
 

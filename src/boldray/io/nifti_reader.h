@@ -54,21 +54,20 @@ struct NiftiSource {
 /// `data` or borrowed from memory.
 struct NiftiImage {
   NiftiFileInfo info;
-  std::vector<std::uint8_t> data;  ///< voxels read (or byte-swapped) into memory; read `bytes()`
-  /// Voxels used where they are: a memory image's, or a mapped file's.
+  /// The voxels, host byte order: in a buffer read (or byte-swapped) into, in a memory image,
+  /// or in a mapped file.
   std::span<const std::uint8_t> borrowed;
   std::shared_ptr<const void> owner;  ///< keeps `borrowed` alive
+  bool held = false;  ///< read into memory of its own (not mapped, not a memory image's)
 
   const NiftiHeader& header() const { return info.header; }
-  /// All voxel bytes, read or borrowed.
-  std::span<const std::uint8_t> bytes() const {
-    return borrowed.empty() ? std::span<const std::uint8_t>(data) : borrowed;
-  }
+  /// All voxel bytes.
+  std::span<const std::uint8_t> bytes() const { return borrowed; }
   /// Drops the voxels (once converted).
   void release() {
-    data = {};
     borrowed = {};
     owner.reset();
+    held = false;
   }
   /// Raw bytes of 3D volume `t` (0-based).
   std::span<const std::uint8_t> volumeBytes(std::int64_t t) const;

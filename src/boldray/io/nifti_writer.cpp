@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <filesystem>
 
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/nifti_transform.h"
@@ -128,6 +129,72 @@ void writeNifti(const std::string& path, const NiftiWriteSpec& spec,
   const bool gz = path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0;
   if (gz) bytes = gzipCompress(bytes, 3);
   writeFileAtomically(path, bytes);
+}
+
+NiftiStreamWriter::NiftiStreamWriter(std::string path, const NiftiWriteSpec& spec, int gzipLevel)
+    : path_(std::move(path)), tmp_(path_ + ".part") {
+  if (spec.bigEndian != (std::endian::native == std::endian::big) || !spec.singleFile)
+    throw Error("NiftiStreamWriter: host byte order, single file only");
+  std::vector<std::uint8_t> header = encodeNifti(spec, {});
+  std::int64_t voxels = 1;
+  for (std::int64_t d : spec.dims) voxels *= d;
+  remaining_ = voxels * bytesPerVoxel(spec.datatype);
+  const bool gz = path_.size() > 3 && path_.compare(path_.size() - 3, 3, ".gz") == 0;
+  if (gz) {
+    const std::string mode = "wb" + std::to_string(std::clamp(gzipLevel, 1, 9));
+    gz_ = gzopen(tmp_.c_str(), mode.c_str());
+    if (gz_) gzbuffer(static_cast<gzFile>(gz_), 1 << 20);
+  } else {
+    plain_ = std::fopen(tmp_.c_str(), "wb");
+  }
+  if (!gz_ && !plain_) throwFileError(path_, "", "cannot open for writing");
+  // The header is written whole: a single file's voxels start right after it (vox_offset).
+  const std::int64_t keep = remaining_;
+  remaining_ = static_cast<std::int64_t>(header.size());
+  write(header);
+  remaining_ = keep;
+}
+
+NiftiStreamWriter::~NiftiStreamWriter() {
+  if (gz_) gzclose(static_cast<gzFile>(gz_));
+  if (plain_) std::fclose(plain_);
+  if (gz_ || plain_) std::remove(tmp_.c_str());
+}
+
+void NiftiStreamWriter::write(std::span<const std::uint8_t> bytes) {
+  if (static_cast<std::int64_t>(bytes.size()) > remaining_)
+    throwFileError(path_, "data", "more voxels given than the header declares");
+  remaining_ -= static_cast<std::int64_t>(bytes.size());
+  constexpr std::size_t kPiece = std::size_t{1} << 30;  // gzwrite takes an unsigned count
+  for (std::size_t done = 0; done < bytes.size(); done += kPiece) {
+    const std::size_t n = std::min(kPiece, bytes.size() - done);
+    const bool ok = gz_ ? gzwrite(static_cast<gzFile>(gz_), bytes.data() + done,
+                                  static_cast<unsigned>(n)) == static_cast<int>(n)
+                        : std::fwrite(bytes.data() + done, 1, n, plain_) == n;
+    if (!ok) throwFileError(path_, "", "write failed (disk full?)");
+  }
+}
+
+void NiftiStreamWriter::append(std::span<const std::uint8_t> voxels) {
+  write(voxels);
+}
+
+void NiftiStreamWriter::commit() {
+  if (remaining_ != 0)
+    throwFileError(path_, "data", std::to_string(remaining_) + " declared bytes were not given");
+  const bool closed = gz_ ? gzclose(static_cast<gzFile>(gz_)) == Z_OK : std::fclose(plain_) == 0;
+  gz_ = nullptr;
+  plain_ = nullptr;
+  if (!closed) {
+    std::remove(tmp_.c_str());
+    throwFileError(path_, "", "write failed (disk full?)");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp_, path_, ec);
+  if (ec) {
+    std::remove(tmp_.c_str());
+    throwFileError(path_, "", "cannot rename the temporary file into place: " + ec.message());
+  }
 }
 
 }  // namespace boldray::io

@@ -2,6 +2,7 @@
 // Writing NIfTI-1/-2 files: used by `boldray synth` and by tests that build fixtures at test time.
 
 #include <cstdint>
+#include <cstdio>
 #include <span>
 #include <string>
 #include <vector>
@@ -38,5 +39,29 @@ std::vector<std::uint8_t> gzipCompress(std::span<const std::uint8_t> bytes, int 
 /// Writes a single-file image; gzip-compressed when `path` ends in `.gz`. Atomic (temp + rename).
 void writeNifti(const std::string& path, const NiftiWriteSpec& spec,
                 std::span<const std::uint8_t> voxels);
+
+/// Writes a single-file image piece by piece, for runs too large to hold (synth's real-size
+/// shapes): one gzip member when `path` ends in `.gz`, as nibabel writes them. The file appears
+/// under its name only at `commit`, once every declared byte was given; until then it is a
+/// temporary file, removed if the writer is destroyed first.
+class NiftiStreamWriter {
+ public:
+  NiftiStreamWriter(std::string path, const NiftiWriteSpec& spec, int gzipLevel = 1);
+  ~NiftiStreamWriter();
+  NiftiStreamWriter(const NiftiStreamWriter&) = delete;
+  NiftiStreamWriter& operator=(const NiftiStreamWriter&) = delete;
+
+  /// The next voxels, in host byte order (a little-endian spec only).
+  void append(std::span<const std::uint8_t> voxels);
+  /// Checks that the data are complete, closes and renames the file into place.
+  void commit();
+
+ private:
+  void write(std::span<const std::uint8_t> bytes);
+  std::string path_, tmp_;
+  void* gz_ = nullptr;          // gzFile when compressing
+  std::FILE* plain_ = nullptr;  // else
+  std::int64_t remaining_ = 0;
+};
 
 }  // namespace boldray::io

@@ -3,6 +3,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "boldray/util/bulk_memory.h"
+
 namespace boldray {
 
 FunctionalSeries FunctionalSeries::load(const io::NiftiSource& source, TimePointStorage storage,
@@ -19,23 +21,37 @@ FunctionalSeries::FunctionalSeries(io::NiftiImage image, Grid grid, TimePointSto
   timePoints_ = h.volumes;
   trSeconds_ = h.repetitionTimeSeconds();
   toffsetSeconds_ = std::isfinite(h.toffset) ? h.toffset * h.secondsPerTimeUnit() : 0.0;
-  convertedAtLoad_ =
-      storage_ == TimePointStorage::Preload && io::bytesPerVoxel(h.datatype) >= int(sizeof(float));
-  if (convertedAtLoad_) {
-    // Time points convert independently: all cores (init is measured against gzip -dc).
-    preloaded_.resize(static_cast<std::size_t>(timePoints_));
-    tbb::parallel_for(std::int64_t{0}, timePoints_, [&](std::int64_t t) {
-      preloaded_[static_cast<std::size_t>(t)] = volumeFromImage(raw_, t, grid_);
-    });
-    raw_.release();  // the converted copies are all that is needed now
-  }
+  const bool keptAsStored =
+      h.datatype == io::DataType::Float32 || io::bytesPerVoxel(h.datatype) < int(sizeof(float));
+  if (storage_ == TimePointStorage::Preload && !keptAsStored) holdAsFloat32();
+}
+
+void FunctionalSeries::holdAsFloat32() {
+  const std::int64_t perVolume = grid_.voxelCount();
+  auto floats = std::make_shared<BulkBytes>(static_cast<std::size_t>(perVolume * timePoints_) *
+                                            sizeof(float));
+  auto* out = reinterpret_cast<float*>(floats->data());
+  // Time points convert independently: all cores (init is measured against gzip -dc).
+  tbb::parallel_for(std::int64_t{0}, timePoints_, [&](std::int64_t t) {
+    io::convertToFloat(raw_.header(), raw_.volumeBytes(t), out + t * perVolume);
+  });
+  io::NiftiImage converted;
+  converted.info = raw_.info;
+  io::NiftiHeader& h = converted.info.header;
+  h.datatype = io::DataType::Float32;
+  h.sclSlope = 0;  // applied
+  h.sclInter = 0;
+  h.dataBytes = static_cast<std::int64_t>(floats->size);
+  converted.borrowed = {floats->data(), floats->size};
+  converted.owner = std::move(floats);
+  converted.held = true;
+  raw_ = std::move(converted);
 }
 
 const Volume& FunctionalSeries::volumeAt(std::int64_t t) {
   if (t < 0 || t >= timePoints_)
     throw Error("time point " + std::to_string(t) + " is outside 0.." +
                 std::to_string(timePoints_ - 1));
-  if (convertedAtLoad_) return preloaded_[static_cast<std::size_t>(t)];
   if (cachedTime_ != t) {
     convertInto(t, cache_);
     cachedTime_ = t;
@@ -47,7 +63,7 @@ void FunctionalSeries::convertInto(std::int64_t t, Volume& out) const {
   // Into the same buffer each time, in parallel blocks: a switch of time point costs no
   // allocation (with its page faults) and a fraction of a millisecond.
   out.grid = grid_;
-  out.voxels.resize(static_cast<std::size_t>(grid_.voxelCount()));
+  resizeBulk(out.voxels, static_cast<std::size_t>(grid_.voxelCount()));
   const io::NiftiHeader& h = raw_.header();
   const auto bytesPerVoxel = static_cast<std::size_t>(io::bytesPerVoxel(h.datatype));
   const std::span<const std::uint8_t> bytes = raw_.volumeBytes(t);
@@ -60,15 +76,12 @@ void FunctionalSeries::convertInto(std::int64_t t, Volume& out) const {
 }
 
 Volume FunctionalSeries::convertedVolume(std::int64_t t) const {
-  if (convertedAtLoad_) return preloaded_[static_cast<std::size_t>(t)];
   Volume v;
   convertInto(t, v);
   return v;
 }
 
 float FunctionalSeries::valueAt(std::int64_t t, std::int64_t index) const {
-  if (convertedAtLoad_)
-    return preloaded_[static_cast<std::size_t>(t)].voxels[static_cast<std::size_t>(index)];
   const io::NiftiHeader& h = raw_.header();
   const auto bytes = static_cast<std::size_t>(io::bytesPerVoxel(h.datatype));
   float value = 0;
@@ -104,13 +117,12 @@ Volume FunctionalSeries::meanVolume(std::int64_t first, std::int64_t count) {
 
 void FunctionalSeries::setGrid(const Grid& grid) {
   grid_ = grid;
-  for (Volume& v : preloaded_) v.grid = grid;
   cache_.grid = grid;
 }
 
 std::int64_t FunctionalSeries::heldBytes() const {
-  std::int64_t bytes = static_cast<std::int64_t>(raw_.data.size());
-  for (const Volume& v : preloaded_) bytes += static_cast<std::int64_t>(v.voxels.size() * 4);
+  // Mapped voxels are the file's pages, not memory held.
+  const std::int64_t bytes = raw_.held ? static_cast<std::int64_t>(raw_.bytes().size()) : 0;
   return bytes + static_cast<std::int64_t>(cache_.voxels.size() * 4);
 }
 

@@ -13,10 +13,10 @@ namespace boldray {
 
 /// How the time points of a run are held in memory.
 enum class TimePointStorage {
-  /// Every time point ready at load, with its empty-space cells. Voxels of fewer bytes than float
-  /// (int16, uint8: most BOLD runs) stay as they are, host byte order: they are exact and half
-  /// the memory of float, and converting the one time point shown costs ~0.1 ms at a switch.
-  /// Wider types (float32, int32, float64) are converted to float at load.
+  /// Every time point in memory at load, with its empty-space cells. int16, uint8 and float32
+  /// voxels (most BOLD runs) stay as the file has them, in host byte order: exact, no copy, and
+  /// converting the one time point shown costs a fraction of a millisecond at a switch. Other
+  /// types (float64, int32, ...) are held as float32, scaling applied.
   Preload,
   OnDemand,  ///< raw voxels kept; the current time point converted (and its cells built) on change
 };
@@ -41,15 +41,14 @@ class FunctionalSeries {
   /// Render-ready volume at time point `t` (0-based; throws when out of range). On demand, this
   /// converts into a cache: the reference stays valid until the next call with another `t`.
   const Volume& volumeAt(std::int64_t t);
-  /// True when every time point was converted at load: `volumeAt(t)` then returns the same
-  /// unchanging volume for each t, not a cache that moves on.
-  bool holdsEveryTimePoint() const { return convertedAtLoad_; }
   /// Value of voxel `index` (x fastest) at time point `t`, read without touching the on-demand
   /// cache, so another thread may call it while one renders. Both must be in range.
   float valueAt(std::int64_t t, std::int64_t index) const;
   /// A float copy of time point `t` (in range), made without touching the on-demand cache: safe
   /// from any thread.
   Volume convertedVolume(std::int64_t t) const;
+  /// The same into `out`, reusing its buffer (a thread's scratch volume).
+  void convertInto(std::int64_t t, Volume& out) const;
   /// Values of voxel `index` at every time point (a time course), as `valueAt`.
   std::vector<float> timeCourse(std::int64_t index) const;
   /// Voxel-wise mean of time points [first, first + count).
@@ -60,16 +59,14 @@ class FunctionalSeries {
   std::int64_t heldBytes() const;
 
  private:
-  io::NiftiImage raw_;            // kept unless every time point was converted at load
-  bool convertedAtLoad_ = false;  // preloaded_ holds float time points
+  io::NiftiImage raw_;  // as the file has them, or as float32 (see TimePointStorage::Preload)
   Grid grid_;
   TimePointStorage storage_;
   std::int64_t timePoints_ = 0;
   double trSeconds_ = 0, toffsetSeconds_ = 0;
-  /// Converts time point `t` of the raw voxels into `out` (reusing its buffer).
-  void convertInto(std::int64_t t, Volume& out) const;
+  /// Replaces the voxels by float32 ones, scaling applied.
+  void holdAsFloat32();
 
-  std::vector<Volume> preloaded_;
   Volume cache_;
   std::int64_t cachedTime_ = -1;
 };

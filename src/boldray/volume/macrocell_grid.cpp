@@ -26,10 +26,13 @@ MacrocellGrid buildGrid(const Grid& grid, int s, RowAt&& rowAt) {
     lo = std::max<std::int64_t>(0, cell * s - 1);
     hi = std::min<std::int64_t>(n - 1, cell * s + s);
   };
+  // The passes' buffers are the thread's own, reused: a load builds a grid per time point on
+  // every core, and fresh buffers each time cost more in page faults than the passes.
+  thread_local std::vector<float> minX, maxX, minY, maxY, buffer;
   // Pass x: per row, per x cell.
-  std::vector<float> minX(static_cast<std::size_t>(c[0] * d[1] * d[2]), kInf);
-  std::vector<float> maxX(minX.size(), -kInf);
-  std::vector<float> buffer(static_cast<std::size_t>(d[0]));
+  minX.assign(static_cast<std::size_t>(c[0] * d[1] * d[2]), kInf);
+  maxX.assign(minX.size(), -kInf);
+  buffer.resize(static_cast<std::size_t>(d[0]));
   for (std::int64_t row = 0; row < d[1] * d[2]; ++row) {
     const float* values = rowAt(row, buffer.data());
     for (std::int64_t cx = 0; cx < c[0]; ++cx) {
@@ -47,8 +50,8 @@ MacrocellGrid buildGrid(const Grid& grid, int s, RowAt&& rowAt) {
     }
   }
   // Pass y: per (x cell, z), per y cell.
-  std::vector<float> minY(static_cast<std::size_t>(c[0] * c[1] * d[2]), kInf);
-  std::vector<float> maxY(minY.size(), -kInf);
+  minY.assign(static_cast<std::size_t>(c[0] * c[1] * d[2]), kInf);
+  maxY.assign(minY.size(), -kInf);
   for (std::int64_t z = 0; z < d[2]; ++z)
     for (std::int64_t cy = 0; cy < c[1]; ++cy) {
       std::int64_t lo, hi;
