@@ -108,7 +108,8 @@ class PyStudy {
     float* p = out.mutable_data();
     const std::int64_t n = d[0] * d[1] * d[2];
     py::gil_scoped_release release;
-    for (std::int64_t i = 0; i < n; ++i) p[i] = static_cast<float>(study_->activityAt(t, i));
+    const engine::ActivityReader activity = study_->activityReader(t);
+    for (std::int64_t i = 0; i < n; ++i) p[i] = static_cast<float>(activity(i));
     return out;
   }
 

@@ -122,11 +122,11 @@ std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Sessio
   FunctionalLayer layer = activationLayer(s, colormaps);
   layer.opacityScale = 1;
   const auto clustered = session.clustered();  // the clusters the 3D view shows
+  const engine::ActivityReader activity = session.study->activityReader(s.time, clustered.get());
   for (std::size_t i = 0; i < layers.functionalIndex.size(); ++i) {
     const std::int64_t v = layers.functionalIndex[i];
     if (v < 0) continue;
-    const ActivityColour c =
-        classifyActivity(layer, session.study->activityAt(s.time, v, clustered.get()));
+    const ActivityColour c = classifyActivity(layer, activity(v));
     if (c.alpha <= 0) continue;
     rgba[i * 4] = toByte(c.colour.r), rgba[i * 4 + 1] = toByte(c.colour.g),
              rgba[i * 4 + 2] = toByte(c.colour.b);

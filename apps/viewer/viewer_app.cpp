@@ -46,8 +46,10 @@ Vec3 mostActiveWorld(const Session& s) {
   const auto clustered = s.clustered();
   std::int64_t best = -1;
   double bestValue = -1;
+  const engine::ActivityReader activity =
+      s.study->activityReader(s.mostActiveTime, clustered.get());
   for (std::int64_t i = 0; i < f.grid().voxelCount(); ++i) {
-    const double a = std::abs(s.study->activityAt(s.mostActiveTime, i, clustered.get()));
+    const double a = std::abs(activity(i));
     if (a > bestValue) bestValue = a, best = i;
   }
   const auto& d = f.grid().dims;

@@ -77,24 +77,26 @@ TEST(Engine, ClustersAreJudgedAtTheThresholdsOfTheScene) {
   study->updateClusters(*scene);
   ASSERT_TRUE(scene->clustered);
   EXPECT_EQ(scene->clustered->positiveThreshold, low);
-  std::vector<Volume> expected = study->data().differences;
-  removeSmallClusters(expected, low, low, load.clusters);
   AppearanceOptions lowOptions = high;
   lowOptions.threshold = low;
   const auto fresh = study->makeScene(lowOptions, 0);
   std::size_t kept = 0, dropped = 0;
-  for (std::size_t t = 0; t < expected.size(); ++t) {
-    EXPECT_EQ(scene->clustered->activity[t].voxels, expected[t].voxels) << t;
-    EXPECT_EQ(fresh->clustered->activity[t].voxels, expected[t].voxels) << t;
-    kept += nonZero(expected[t]);
-    dropped += nonZero(study->data().differences[t]) - nonZero(expected[t]);
+  for (std::int64_t t = 0; t < study->timePoints(); ++t) {
+    const Volume activity = *study->activityVolume(t);
+    Volume expected = activity;
+    removeSmallClusters(expected, low, low, load.clusters);
+    EXPECT_EQ(study->activityVolume(t, scene->clustered.get())->voxels, expected.voxels) << t;
+    EXPECT_EQ(study->activityVolume(t, fresh->clustered.get())->voxels, expected.voxels) << t;
+    kept += nonZero(expected);
+    dropped += nonZero(activity) - nonZero(expected);
   }
   EXPECT_GT(kept, 0u);
   EXPECT_GT(dropped, 0u) << "the filter must drop something at the low threshold";
   // The study's own activity is never filtered.
   study->setTimePoint(*scene, 40);
-  EXPECT_EQ(scene->scene.functional.difference, &scene->clustered->activity[40]);
-  EXPECT_GT(nonZero(study->data().differences[40]), nonZero(scene->clustered->activity[40]));
+  EXPECT_EQ(scene->scene.functional.difference->voxels,
+            study->activityVolume(40, scene->clustered.get())->voxels);
+  EXPECT_GT(nonZero(*study->activityVolume(40)), nonZero(*scene->scene.functional.difference));
 }
 
 TEST(Engine, PickingHonoursTheModeAndTheClipPlanes) {

@@ -63,6 +63,18 @@ ActivityScale estimateActivityScale(const std::vector<Volume>& activity, const V
                  });
 }
 
+ActivityScale estimateActivityScale(const ActivitySource& source, const Volume& baseline) {
+  Volume made;
+  std::int64_t madeTime = -1;
+  return scaleOf(source.timePoints(), baseline, [&](std::int64_t t, std::size_t i) {
+    if (t != madeTime) {  // scaleOf visits one time point after another
+      source.compute(t, made);
+      madeTime = t;
+    }
+    return double(made.voxels[i]);
+  });
+}
+
 ActivityScale statisticalMapScale(const Volume& map) {
   ActivityScale s;
   s.threshold = kStatisticThreshold;

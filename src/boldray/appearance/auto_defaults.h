@@ -3,6 +3,7 @@
 // robust percentiles, an activation threshold from the noise of the activity itself.
 
 #include "boldray/appearance/transfer_function.h"
+#include "boldray/volume/activity.h"
 #include "boldray/volume/functional_series.h"
 
 namespace boldray {
@@ -25,6 +26,8 @@ inline constexpr double kThresholdSigmas = 3.5;
 /// Estimates the activity scale from up to 16 evenly spread time points, inside the mask where
 /// the baseline exceeds 20% of its 98th percentile.
 ActivityScale estimateActivityScale(FunctionalSeries& series, const Volume& baseline);
+/// The same for activity made a time point at a time (only the sampled time points are made).
+ActivityScale estimateActivityScale(const ActivitySource& source, const Volume& baseline);
 /// The same from precomputed activity volumes (any measure), masked by `baseline`.
 ActivityScale estimateActivityScale(const std::vector<Volume>& activity, const Volume& baseline);
 

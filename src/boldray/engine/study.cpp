@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <functional>
 
 #include "boldray/backends/cpu/reference_stages.h"
 #include "boldray/io/nifti_reader.h"
@@ -32,25 +33,23 @@ std::uint64_t nextGeneration() {
   return ++counter;
 }
 
-/// Empty-space cells of every activity volume, or of every preloaded time point's
-/// current − baseline (on demand: none; they are made when the time point changes).
-std::vector<MacrocellGrid> activityCellsOf(const FunctionalSeries& f, const Volume& baseline,
-                                           const std::vector<Volume>& activity) {
-  std::vector<MacrocellGrid> cells;
-  if (f.storage() != TimePointStorage::Preload && activity.empty()) return cells;
-  // One grid per time point, independent of each other: built on all cores (reading the run's
-  // voxels or the precomputed volumes from several threads is safe).
-  cells.resize(static_cast<std::size_t>(f.timePoints()));
-  tbb::enumerable_thread_specific<Volume> scratch;  // a time point converted, per thread
+/// Empty-space cells of every time point: of its activity as `makeActivity(t, scratch)` makes
+/// it, or (null) of its current − baseline. On all cores, a scratch volume per thread.
+std::vector<MacrocellGrid> cellsOfEveryTimePoint(
+    const FunctionalSeries& f, const Volume& baseline,
+    const std::function<void(std::int64_t, Volume&)>& makeActivity) {
+  std::vector<MacrocellGrid> cells(static_cast<std::size_t>(f.timePoints()));
+  tbb::enumerable_thread_specific<Volume> scratch;
   tbb::parallel_for(std::int64_t{0}, f.timePoints(), [&](std::int64_t t) {
-    const auto i = static_cast<std::size_t>(t);
-    if (!activity.empty()) {
-      cells[i] = buildMacrocellGrid(activity[i], kActivityCellVoxels);
-      return;
+    Volume& v = scratch.local();
+    auto& out = cells[static_cast<std::size_t>(t)];
+    if (makeActivity) {
+      makeActivity(t, v);
+      out = buildMacrocellGrid(v, kActivityCellVoxels);
+    } else {
+      f.convertInto(t, v);
+      out = buildDifferenceMacrocellGrid(v, baseline, kActivityCellVoxels);
     }
-    Volume& current = scratch.local();
-    f.convertInto(t, current);
-    cells[i] = buildDifferenceMacrocellGrid(current, baseline, kActivityCellVoxels);
   });
   return cells;
 }
@@ -122,9 +121,12 @@ void computeActivityOf(const LoadOptions& options, const LoadControl& control, S
   if (control.onProgress) control.onProgress(0.7, "baseline and activity");
   data.baseline = baselineVolume(f, spec);
   checkCancelled(control);
-  if (!spec.isPaperDifference() || options.differenceVolumes || options.clusters.minVoxels > 1) {
+  if (options.differenceVolumes) {  // the paper's precomputed condition: held, every one
     data.differences = computeActivity(f, spec);
     data.activity = estimateActivityScale(data.differences, data.baseline);
+  } else if (!spec.isPaperDifference() || options.clusters.minVoxels > 1) {
+    data.activitySource.emplace(f, spec);
+    data.activity = estimateActivityScale(*data.activitySource, data.baseline);
   } else {
     data.activity = estimateActivityScale(f, data.baseline);
   }
@@ -203,7 +205,14 @@ std::unique_ptr<Study> Study::loadTracked(const LoadOptions& options, const Load
     checkPlacement(anat, f.grid(), data.warnings);
   computeActivityOf(options, control, data);
   stage(0.85, "activity: empty-space cells");
-  data.activityCells = activityCellsOf(f, data.baseline, data.differences);
+  // Preloaded: every time point's cells now, so that playback builds none.
+  if (f.storage() == TimePointStorage::Preload || !data.differences.empty())
+    data.activityCells = cellsOfEveryTimePoint(
+        f, data.baseline,
+        study->hasActivityVolumes()
+            ? std::function<void(std::int64_t, Volume&)>(
+                  [&](std::int64_t t, Volume& out) { study->makeActivity(t, nullptr, out); })
+            : nullptr);
   return study;
 }
 
@@ -215,17 +224,74 @@ double Study::repetitionTimeSeconds() const {
   return hasFunctional() ? data_.functional->repetitionTimeSeconds() : 0;
 }
 
+void ClusteredActivity::apply(Volume& activity) const {
+  if (wholeRun)
+    wholeRun->apply(activity);
+  else
+    removeSmallClusters(activity, positiveThreshold, negativeThreshold, spec);
+}
+
 std::shared_ptr<const ClusteredActivity> Study::clusterActivity(double positiveThreshold,
                                                                 double negativeThreshold) const {
   if (!hasFunctional() || options_.clusters.minVoxels <= 1) return nullptr;
   auto c = std::make_shared<ClusteredActivity>();
   c->positiveThreshold = positiveThreshold;
   c->negativeThreshold = negativeThreshold;
-  c->activity = data_.differences;
-  removeSmallClusters(c->activity, positiveThreshold, negativeThreshold, options_.clusters);
-  c->cells = activityCellsOf(*data_.functional, data_.baseline, c->activity);
+  c->spec = options_.clusters;
+  const FunctionalSeries& f = *data_.functional;
+  if (c->spec.wholeRun) {  // one pass for the union over time
+    c->wholeRun.emplace(f.grid(), positiveThreshold, negativeThreshold, c->spec);
+    Volume v;
+    for (std::int64_t t = 0; t < f.timePoints(); ++t) {
+      makeActivity(t, nullptr, v);
+      c->wholeRun->add(v);
+    }
+    c->wholeRun->finish();
+  }
+  c->cells = cellsOfEveryTimePoint(
+      f, data_.baseline, [&](std::int64_t t, Volume& out) { makeActivity(t, c.get(), out); });
   c->generation = nextGeneration();
   return c;
+}
+
+void Study::makeActivity(std::int64_t t, const ClusteredActivity* clustered, Volume& out) const {
+  if (!data_.differences.empty())
+    out = data_.differences[static_cast<std::size_t>(t)];
+  else
+    data_.activitySource->compute(t, out);
+  if (clustered) clustered->apply(out);
+}
+
+std::shared_ptr<const Volume> Study::activityVolume(std::int64_t t,
+                                                    const ClusteredActivity* clustered) const {
+  if (!hasActivityVolumes()) return nullptr;
+  if (t < 0 || t >= timePoints())
+    throw Error("time point " + std::to_string(t) + " is outside 0.." +
+                std::to_string(timePoints() - 1));
+  if (!clustered && !data_.differences.empty())  // held by the study: not owned
+    return {std::shared_ptr<const Volume>(), &data_.differences[static_cast<std::size_t>(t)]};
+  const std::uint64_t generation = clustered ? clustered->generation : data_.generation;
+  std::shared_ptr<Volume> v;
+  {
+    std::lock_guard lock(activityMutex_);
+    for (const HeldActivity& h : recentActivity_)
+      if (h.time == t && h.generation == generation) return h.volume;
+    // A volume no one holds any more lends its buffer: playback then allocates (and faults
+    // in) nothing.
+    for (auto it = recentActivity_.begin(); it != recentActivity_.end(); ++it)
+      if (it->volume.use_count() == 1) {
+        v = std::move(it->volume);
+        recentActivity_.erase(it);
+        break;
+      }
+  }
+  if (!v) v = std::make_shared<Volume>();
+  makeActivity(t, clustered, *v);
+  std::lock_guard lock(activityMutex_);
+  constexpr std::size_t kRecent = 4;  // a view's two neighbours, a slice's, and one spare
+  if (recentActivity_.size() >= kRecent) recentActivity_.erase(recentActivity_.begin());
+  recentActivity_.push_back({t, generation, v});
+  return v;
 }
 
 void Study::updateClusters(SceneResources& r) const {
@@ -286,45 +352,49 @@ void Study::setTimePoint(SceneResources& r, double time) {
   if (!(time >= 0 && time <= last))
     throw Error("time point " + std::to_string(time) + " is outside 0.." +
                 std::to_string(series.timePoints() - 1));
-  const std::vector<Volume>& activity = r.clustered ? r.clustered->activity : data_.differences;
-  const std::vector<MacrocellGrid>& cells = r.clustered ? r.clustered->cells : data_.activityCells;
+  const ClusteredActivity* clustered = r.clustered.get();
+  const std::vector<MacrocellGrid>& cells = clustered ? clustered->cells : data_.activityCells;
   const auto t0 = static_cast<std::int64_t>(std::floor(time));
   const auto i0 = static_cast<std::size_t>(t0);
   const double fraction = time - static_cast<double>(t0);
   f.baseline = &data_.baseline;
   // An integer time point of this load (or of this clustering) always has the same voxels, held
-  // or converted again on demand: a GPU may keep it resident under that name.
-  const std::uint64_t generation = r.clustered ? r.clustered->generation : data_.generation;
+  // or made again: a GPU may keep it resident under that name.
+  const std::uint64_t generation = clustered ? clustered->generation : data_.generation;
   const auto keyOf = [&](std::int64_t t) { return (generation << 32) | std::uint64_t(t + 1); };
   f.residentKey = fraction == 0 ? keyOf(t0) : 0;
   f.blend = {};
   f.blendWeight = fraction;
-  if (fraction > 0 && !activity.empty())
+  const bool volumes = hasActivityVolumes();
+  // Both asked for before the last ones are let go, so that a neighbour already made is kept.
+  r.shownActivity = {activityVolume(t0, clustered),
+                     fraction > 0 ? activityVolume(t0 + 1, clustered) : nullptr};
+  const auto& shown = r.shownActivity;
+  if (fraction > 0 && volumes)
     for (std::size_t n = 0; n < 2; ++n)  // the neighbours, for a backend that blends them
-      f.blend[n] = {&activity[i0 + n], cells.empty() ? nullptr : &cells[i0 + n],
+      f.blend[n] = {shown[n].get(), cells.empty() ? nullptr : &cells[i0 + n],
                     keyOf(t0 + std::int64_t(n))};
   if (fraction > 0) {  // temporal interpolation between t0 and t0 + 1
     if (r.interpolatedTime != time) {
-      if (!activity.empty()) {
-        interpolateVolumes(activity[i0], activity[i0 + 1], fraction, r.interpolated);
+      if (volumes) {
+        interpolateVolumes(*shown[0], *shown[1], fraction, r.interpolated);
       } else {
         const Volume before = series.volumeAt(t0);  // a copy: on demand, the cache moves on
         interpolateVolumes(before, series.volumeAt(t0 + 1), fraction, r.interpolated);
       }
-      r.interpolatedCells =
-          !cells.empty() ? unionOfRanges(cells[i0], cells[i0 + 1])
-          : !activity.empty()
-              ? buildMacrocellGrid(r.interpolated, kActivityCellVoxels)
-              : buildDifferenceMacrocellGrid(r.interpolated, data_.baseline, kActivityCellVoxels);
+      r.interpolatedCells = !cells.empty() ? unionOfRanges(cells[i0], cells[i0 + 1])
+                            : volumes      ? buildMacrocellGrid(r.interpolated, kActivityCellVoxels)
+                                      : buildDifferenceMacrocellGrid(r.interpolated, data_.baseline,
+                                                                     kActivityCellVoxels);
       r.interpolatedTime = time;
     }
-    f.current = activity.empty() ? &r.interpolated : &series.volumeAt(t0);
-    f.difference = activity.empty() ? nullptr : &r.interpolated;
+    f.current = volumes ? &series.volumeAt(t0) : &r.interpolated;
+    f.difference = volumes ? &r.interpolated : nullptr;
     f.activityCells = &r.interpolatedCells;
     return;
   }
   f.current = &series.volumeAt(t0);
-  f.difference = activity.empty() ? nullptr : &activity[i0];
+  f.difference = shown[0].get();
   if (!cells.empty()) {
     f.activityCells = &cells[i0];
     return;
@@ -338,33 +408,41 @@ void Study::setTimePoint(SceneResources& r, double time) {
   f.activityCells = &r.currentActivityCells;
 }
 
+ActivityReader Study::activityReader(std::int64_t t, const ClusteredActivity* clustered) const {
+  ActivityReader r;
+  r.volume_ = activityVolume(t, clustered);
+  r.series_ = &*data_.functional;
+  r.baseline_ = &data_.baseline;
+  r.time_ = t;
+  return r;
+}
+
 double Study::activityAt(std::int64_t t, std::int64_t index,
                          const ClusteredActivity* clustered) const {
-  const auto i = static_cast<std::size_t>(index);
-  const auto ti = static_cast<std::size_t>(t);
-  if (clustered) return clustered->activity[ti].voxels[i];
-  if (!data_.differences.empty()) return data_.differences[ti].voxels[i];
-  return double(data_.functional->valueAt(t, index)) - data_.baseline.voxels[i];
+  return activityReader(t, clustered)(index);
 }
 
 std::int64_t Study::mostActiveTimePoint(double threshold, const ClusteredActivity* clustered) {
   if (!hasFunctional()) return 0;
-  FunctionalSeries& f = *data_.functional;
-  const std::vector<Volume>& activity = clustered ? clustered->activity : data_.differences;
-  std::int64_t best = 0;
-  double bestScore = -1;
-  for (std::int64_t t = 0; t < f.timePoints(); ++t) {
-    const Volume* a = activity.empty() ? nullptr : &activity[static_cast<std::size_t>(t)];
-    const Volume& v = a ? *a : f.volumeAt(t);
+  const FunctionalSeries& f = *data_.functional;
+  const bool volumes = hasActivityVolumes();
+  std::vector<double> scores(static_cast<std::size_t>(f.timePoints()));
+  tbb::enumerable_thread_specific<Volume> scratch;
+  tbb::parallel_for(std::int64_t{0}, f.timePoints(), [&](std::int64_t t) {
+    Volume& v = scratch.local();
+    if (volumes)
+      makeActivity(t, clustered, v);
+    else
+      f.convertInto(t, v);
     double score = 0;
     for (std::size_t i = 0; i < v.voxels.size(); ++i) {
       const double m =
-          std::abs(a ? double(v.voxels[i]) : double(v.voxels[i]) - data_.baseline.voxels[i]);
+          std::abs(volumes ? double(v.voxels[i]) : double(v.voxels[i]) - data_.baseline.voxels[i]);
       if (m >= threshold) score += m;
     }
-    if (score > bestScore) bestScore = score, best = t;
-  }
-  return best;
+    scores[static_cast<std::size_t>(t)] = score;
+  });
+  return std::max_element(scores.begin(), scores.end()) - scores.begin();
 }
 
 TimeCourse Study::timeCourse(Vec3 posWorld, const ClusteredActivity* clustered) const {
@@ -374,10 +452,12 @@ TimeCourse Study::timeCourse(Vec3 posWorld, const ClusteredActivity* clustered) 
   if (!voxel) return c;
   c.functionalIndex = voxel->second;
   const auto i = static_cast<std::size_t>(c.functionalIndex);
-  const std::vector<Volume>& activity = clustered ? clustered->activity : data_.differences;
-  c.isActivity = !activity.empty();
-  if (c.isActivity) {
-    for (const Volume& a : activity) c.values.push_back(a.voxels[i]);
+  (void)clustered;  // the voxel's own activity, whatever the clusters around it
+  c.isActivity = hasActivityVolumes();
+  if (!data_.differences.empty()) {
+    for (const Volume& a : data_.differences) c.values.push_back(a.voxels[i]);
+  } else if (data_.activitySource) {
+    c.values = data_.activitySource->course(c.functionalIndex);
   } else {
     c.values = data_.functional->timeCourse(c.functionalIndex);
     c.baseline = data_.baseline.voxels[i];
@@ -388,7 +468,8 @@ TimeCourse Study::timeCourse(Vec3 posWorld, const ClusteredActivity* clustered) 
 std::optional<Vec3> Study::pick(const Scene& view, const RenderParams& params, const Ray& ray,
                                 std::int64_t time, const ClusteredActivity* clustered) const {
   Scene scene = view;
-  Volume current, difference;
+  Volume current;
+  std::shared_ptr<const Volume> held;
   FunctionalLayer& f = scene.functional;
   f.current = f.baseline = f.difference = nullptr;
   f.activityCells = nullptr;
@@ -397,8 +478,8 @@ std::optional<Vec3> Study::pick(const Scene& view, const RenderParams& params, c
     current = data_.functional->convertedVolume(time);  // a copy: the cache is the renderer's
     f.current = &current;
     f.baseline = &data_.baseline;
-    const std::vector<Volume>& activity = clustered ? clustered->activity : data_.differences;
-    if (!activity.empty()) f.difference = &activity[static_cast<std::size_t>(time)];
+    held = activityVolume(time, clustered);
+    f.difference = held.get();
   }
   const auto depth = cpu::pickDepthMm(scene, params, ray);
   if (!depth) return std::nullopt;

@@ -24,13 +24,16 @@ namespace boldray::engine {
 
 /// Activity with the clusters smaller than the study's cluster size dropped, judged at one pair
 /// of thresholds. Immutable once made, so the views and slices that show it share it freely.
+/// A time point's filtered activity is made when asked for (Study::activityVolume).
 struct ClusteredActivity {
   double positiveThreshold = 0, negativeThreshold = 0;
-  std::vector<Volume> activity;      ///< one volume per time point
-  std::vector<MacrocellGrid> cells;  ///< their value ranges for empty-space skipping
-  std::uint64_t generation = 0;      ///< names these volumes (Scene's residentKey)
+  ClusterSpec spec;
+  std::optional<RunClusters> wholeRun;  ///< ClusterSpec::wholeRun: the run's clusters
+  std::vector<MacrocellGrid> cells;     ///< value ranges of every time point, for skipping
+  std::uint64_t generation = 0;         ///< names these volumes (Scene's residentKey)
+  /// Filters one time point's activity in place.
+  void apply(Volume& activity) const;
 };
-
 /// The loaded volumes with the statistics their defaults come from.
 struct StudyData {
   Volume anatomy;
@@ -44,9 +47,11 @@ struct StudyData {
   MacrocellGrid anatomyCells;
   std::optional<std::array<Volume, 3>> anatomyColour;  ///< RGB anatomy: its channels
   std::vector<MacrocellGrid> activityCells;
-  /// One activity volume per time point: with `differenceVolumes`, any measure but the
-  /// paper's, a cluster size, or a statistical map. Never cluster-filtered (see
-  /// ClusteredActivity).
+  /// Any measure but the paper's, or a cluster size: the activity, made a time point at a time
+  /// from the run (so a study holds about the run itself, whatever the measure).
+  std::optional<ActivitySource> activitySource;
+  /// One activity volume per time point, held: with `differenceVolumes` (the paper's
+  /// precomputed condition) or for a statistical map. Never cluster-filtered.
   std::vector<Volume> differences;
   bool statisticalMap = false;  ///< a 3D functional file: its values are the activity
   /// Names this load's volumes for backends that keep time points resident (Scene's
@@ -62,8 +67,10 @@ struct SceneResources {
   /// With a cluster size: the activity filtered at this scene's thresholds.
   std::shared_ptr<const ClusteredActivity> clustered;
   Scene scene;
-  // The time point's derived data: on demand, its activity cells; a fractional time, the
-  // activity (or the run) interpolated and its cells.
+  // The time point's derived data: its activity volumes (and a fractional time's next one),
+  // on demand its activity cells, a fractional time's activity (or run) interpolated and its
+  // cells.
+  std::array<std::shared_ptr<const Volume>, 2> shownActivity;
   MacrocellGrid currentActivityCells;
   std::int64_t cellsTime = -1;
   Volume interpolated;
@@ -74,11 +81,30 @@ struct SceneResources {
 /// The functional signal at one world point over the run.
 struct TimeCourse {
   std::int64_t functionalIndex = -1;  ///< linear index of the nearest functional voxel; −1: none
-  /// Precomputed activity (any measure but the paper's) as activity around 0; the paper's
-  /// difference as the raw signal around its baseline.
+  /// Activity volumes (any measure but the paper's) as activity around 0, before any cluster
+  /// filter (the voxel's own signal); the paper's difference as the raw signal around its
+  /// baseline.
   std::vector<float> values;
   double baseline = 0;
   bool isActivity = false;
+};
+
+/// The activity of one time point, read voxel by voxel (for a slice, or a whole volume): it
+/// holds that time point's activity volume, or reads current − baseline from the run.
+class ActivityReader {
+ public:
+  double operator()(std::int64_t index) const {
+    const auto i = static_cast<std::size_t>(index);
+    if (volume_) return volume_->voxels[i];
+    return double(series_->valueAt(time_, index)) - baseline_->voxels[i];
+  }
+
+ private:
+  friend class Study;
+  std::shared_ptr<const Volume> volume_;
+  const FunctionalSeries* series_ = nullptr;
+  const Volume* baseline_ = nullptr;
+  std::int64_t time_ = 0;
 };
 
 class Study {
@@ -113,9 +139,21 @@ class Study {
 
   /// The time point with the most supra-threshold activity (a default worth looking at).
   std::int64_t mostActiveTimePoint(double threshold, const ClusteredActivity* clustered = nullptr);
-  /// Activity of functional voxel `index` at integer time point `t` (thread-safe).
+  /// Whether activity comes as volumes (any measure but the paper's difference, a cluster
+  /// size, a statistical map); else it is the run's current − baseline, taken per sample.
+  bool hasActivityVolumes() const {
+    return data_.activitySource.has_value() || !data_.differences.empty();
+  }
+  /// The activity volume of integer time point `t`, filtered by `clustered` when given: held,
+  /// or made and kept for the next few calls. Null without activity volumes. Thread-safe.
+  std::shared_ptr<const Volume> activityVolume(std::int64_t t,
+                                               const ClusteredActivity* clustered = nullptr) const;
+  /// Activity of functional voxel `index` at integer time point `t` (thread-safe; for many
+  /// voxels of one time point, an `activityReader`).
   double activityAt(std::int64_t t, std::int64_t index,
                     const ClusteredActivity* clustered = nullptr) const;
+  /// The activity of integer time point `t` (filtered by `clustered`), voxel by voxel.
+  ActivityReader activityReader(std::int64_t t, const ClusteredActivity* clustered = nullptr) const;
   /// The signal over the run at the functional voxel nearest to `posWorld` (thread-safe).
   TimeCourse timeCourse(Vec3 posWorld, const ClusteredActivity* clustered = nullptr) const;
   /// The activity filtered at these thresholds (null without a cluster size).
@@ -136,9 +174,20 @@ class Study {
  private:
   Study() = default;
   static std::unique_ptr<Study> loadTracked(const LoadOptions& options, const LoadControl& control);
+  /// Activity of integer time point `t` (filtered by `clustered`) into `out`: a held volume's
+  /// copy or one made from the run. Needs activity volumes.
+  void makeActivity(std::int64_t t, const ClusteredActivity* clustered, Volume& out) const;
   LoadOptions options_;
   StudyData data_;
   SphereWorld framedSphereWorld_;
+  /// activityVolume's recent volumes; one no longer shown lends its buffer to the next.
+  struct HeldActivity {
+    std::int64_t time;
+    std::uint64_t generation;
+    std::shared_ptr<Volume> volume;
+  };
+  mutable std::mutex activityMutex_;
+  mutable std::vector<HeldActivity> recentActivity_;
 };
 
 /// Nearest voxel of `grid` to `posWorld` and its linear index; empty outside the lattice.

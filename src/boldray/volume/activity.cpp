@@ -1,10 +1,13 @@
 #include "boldray/volume/activity.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
+#include "boldray/util/bulk_memory.h"
 #include "boldray/volume/statistics.h"
 
 namespace boldray {
@@ -37,25 +40,6 @@ std::vector<std::int64_t> baselineVolumesOf(const ActivitySpec& spec, std::int64
     }
   }
   return picks;
-}
-
-/// Mean and σ over `picks` of every voxel.
-void meanAndSigma(const std::vector<Volume>& v, const std::vector<std::int64_t>& picks,
-                  std::vector<double>& mean, std::vector<double>& sigma) {
-  const std::size_t voxels = v.front().voxels.size();
-  mean.assign(voxels, 0);
-  sigma.assign(voxels, 0);
-  for (std::int64_t p : picks)
-    for (std::size_t i = 0; i < voxels; ++i) mean[i] += v[static_cast<std::size_t>(p)].voxels[i];
-  const double count = static_cast<double>(picks.size());
-  for (double& m : mean) m /= count;
-  if (picks.size() < 2) return;
-  for (std::int64_t p : picks)
-    for (std::size_t i = 0; i < voxels; ++i) {
-      const double d = v[static_cast<std::size_t>(p)].voxels[i] - mean[i];
-      sigma[i] += d * d;
-    }
-  for (double& s : sigma) s = std::sqrt(s / (count - 1));
 }
 
 }  // namespace
@@ -123,18 +107,22 @@ std::vector<bool> restFromEventsTsv(const std::string& path, std::int64_t n, dou
   return flags;
 }
 
-void smoothOverTime(std::vector<Volume>& series, TemporalSmoothing kind, double width) {
-  if (kind == TemporalSmoothing::None || series.size() < 2) return;
-  // Kernel weights over offsets −r..r.
-  std::vector<double> weights;
+std::vector<double> smoothingWeights(TemporalSmoothing kind, double width) {
   if (kind == TemporalSmoothing::MovingAverage) {
     const int r = std::max(0, static_cast<int>(std::lround(width)) / 2);
-    weights.assign(static_cast<std::size_t>(2 * r + 1), 1.0);
-  } else {
-    const double sigma = std::max(width, 1e-3) / 2.3548;  // FWHM → σ
-    const int r = std::max(1, static_cast<int>(std::ceil(3 * sigma)));
-    for (int o = -r; o <= r; ++o) weights.push_back(std::exp(-0.5 * o * o / (sigma * sigma)));
+    return std::vector<double>(static_cast<std::size_t>(2 * r + 1), 1.0);
   }
+  if (kind == TemporalSmoothing::None) return {1.0};
+  const double sigma = std::max(width, 1e-3) / 2.3548;  // FWHM → σ
+  const int r = std::max(1, static_cast<int>(std::ceil(3 * sigma)));
+  std::vector<double> weights;
+  for (int o = -r; o <= r; ++o) weights.push_back(std::exp(-0.5 * o * o / (sigma * sigma)));
+  return weights;
+}
+
+void smoothOverTime(std::vector<Volume>& series, TemporalSmoothing kind, double width) {
+  if (kind == TemporalSmoothing::None || series.size() < 2) return;
+  const std::vector<double> weights = smoothingWeights(kind, width);
   const int r = static_cast<int>(weights.size() / 2);
   const auto n = static_cast<std::int64_t>(series.size());
   const std::size_t voxels = series.front().voxels.size();
@@ -156,7 +144,10 @@ void smoothOverTime(std::vector<Volume>& series, TemporalSmoothing kind, double 
   }
 }
 
-std::vector<Volume> computeActivity(FunctionalSeries& series, const ActivitySpec& spec) {
+ActivitySource::ActivitySource(const FunctionalSeries& series, const ActivitySpec& spec)
+    : series_(&series),
+      spec_(spec),
+      weights_(smoothingWeights(spec.smoothing, spec.smoothingWidth)) {
   const std::int64_t n = series.timePoints();
   if (spec.baseline == BaselineKind::RestBlocks) {
     if (spec.rest.size() != static_cast<std::size_t>(n))
@@ -165,45 +156,142 @@ std::vector<Volume> computeActivity(FunctionalSeries& series, const ActivitySpec
     if (std::none_of(spec.rest.begin(), spec.rest.end(), [](bool r) { return r; }))
       throw Error("rest blocks: no time point of the run is rest");
   }
-  std::vector<Volume> values;
-  values.reserve(static_cast<std::size_t>(n));
-  for (std::int64_t t = 0; t < n; ++t) values.push_back(series.volumeAt(t));
-  smoothOverTime(values, spec.smoothing, spec.smoothingWidth);
-
-  const std::size_t voxels = values.front().voxels.size();
-  std::vector<double> mean, sigma;
-  std::vector<std::uint8_t> brain(voxels, 1);
   const bool fixedBaseline = spec.baseline != BaselineKind::Rolling;
-  if (fixedBaseline) meanAndSigma(values, baselineVolumesOf(spec, n, 0), mean, sigma);
-  if (spec.measure != ActivityMeasure::Difference) {
-    if (spec.measure == ActivityMeasure::ZScore && fixedBaseline &&
-        baselineVolumesOf(spec, n, 0).size() < 2)
-      throw Error("z-score needs a baseline of at least 2 volumes (its spread)");
-    std::vector<double> m0, s0;
-    meanAndSigma(values, baselineVolumesOf(spec, n, std::min<std::int64_t>(n - 1, 10)), m0, s0);
-    std::vector<float> asFloat(m0.begin(), m0.end());
-    const double top[1] = {0.98};
-    const double level = 0.2 * percentilesOfNonZero(asFloat, top)[0];
-    for (std::size_t i = 0; i < voxels; ++i) brain[i] = m0[i] > level && m0[i] > 0;
-  }
+  if (spec.measure == ActivityMeasure::ZScore && fixedBaseline &&
+      baselineVolumesOf(spec, n, 0).size() < 2)
+    throw Error("z-score needs a baseline of at least 2 volumes (its spread)");
+  if (fixedBaseline) baselineStatistics(0, mean_, sigma_);
+  brain_.assign(static_cast<std::size_t>(series.grid().voxelCount()), 1);
+  if (spec.measure == ActivityMeasure::Difference) return;
+  std::vector<double> m0 = mean_, s0;
+  if (!fixedBaseline) baselineStatistics(std::min<std::int64_t>(n - 1, 10), m0, s0);
+  std::vector<float> asFloat(m0.begin(), m0.end());
+  const double top[1] = {0.98};
+  const double level = 0.2 * percentilesOfNonZero(asFloat, top)[0];
+  for (std::size_t i = 0; i < brain_.size(); ++i) brain_[i] = m0[i] > level && m0[i] > 0;
+}
 
-  std::vector<Volume> activity(static_cast<std::size_t>(n));
-  for (std::int64_t t = 0; t < n; ++t) {
-    if (!fixedBaseline) meanAndSigma(values, baselineVolumesOf(spec, n, t), mean, sigma);
-    Volume& a = activity[static_cast<std::size_t>(t)];
-    a.grid = series.grid();
-    a.voxels.resize(voxels);
-    const Volume& v = values[static_cast<std::size_t>(t)];
+void ActivitySource::signalInto(std::int64_t t, std::vector<float>& out) const {
+  thread_local Volume scratch;
+  const std::size_t voxels = static_cast<std::size_t>(series_->grid().voxelCount());
+  resizeBulk(out, voxels);
+  if (weights_.size() == 1) {
+    series_->convertInto(t, scratch);
+    std::copy(scratch.voxels.begin(), scratch.voxels.end(), out.begin());
+    return;
+  }
+  // The same sums, in the same order, as smoothOverTime's over each voxel's time course.
+  thread_local std::vector<double> sum;
+  sum.assign(voxels, 0.0);
+  double weight = 0;
+  const int r = static_cast<int>(weights_.size() / 2);
+  for (int o = -r; o <= r; ++o) {
+    const std::int64_t s = t + o;
+    if (s < 0 || s >= series_->timePoints()) continue;
+    const double w = weights_[static_cast<std::size_t>(o + r)];
+    series_->convertInto(s, scratch);
+    for (std::size_t i = 0; i < voxels; ++i) sum[i] += w * scratch.voxels[i];
+    weight += w;
+  }
+  for (std::size_t i = 0; i < voxels; ++i) out[i] = static_cast<float>(sum[i] / weight);
+}
+
+double ActivitySource::signalAt(std::int64_t t, std::int64_t index) const {
+  if (weights_.size() == 1) return series_->valueAt(t, index);
+  double sum = 0, weight = 0;
+  const int r = static_cast<int>(weights_.size() / 2);
+  for (int o = -r; o <= r; ++o) {
+    const std::int64_t s = t + o;
+    if (s < 0 || s >= series_->timePoints()) continue;
+    const double w = weights_[static_cast<std::size_t>(o + r)];
+    sum += w * series_->valueAt(s, index);
+    weight += w;
+  }
+  return static_cast<float>(sum / weight);
+}
+
+void ActivitySource::baselineStatistics(std::int64_t t, std::vector<double>& mean,
+                                        std::vector<double>& sigma) const {
+  const std::vector<std::int64_t> picks = baselineVolumesOf(spec_, series_->timePoints(), t);
+  const std::size_t voxels = static_cast<std::size_t>(series_->grid().voxelCount());
+  mean.assign(voxels, 0);
+  sigma.assign(voxels, 0);
+  // Two passes (mean, then squared deviations), each reading the picked time points.
+  thread_local std::vector<float> signal;
+  for (std::int64_t p : picks) {
+    signalInto(p, signal);
+    for (std::size_t i = 0; i < voxels; ++i) mean[i] += signal[i];
+  }
+  const double count = static_cast<double>(picks.size());
+  for (double& m : mean) m /= count;
+  if (picks.size() < 2) return;
+  for (std::int64_t p : picks) {
+    signalInto(p, signal);
     for (std::size_t i = 0; i < voxels; ++i) {
-      const double d = v.voxels[i] - mean[i];
-      double out = d;
-      if (spec.measure == ActivityMeasure::PercentChange)
-        out = brain[i] ? 100.0 * d / mean[i] : 0.0;
-      else if (spec.measure == ActivityMeasure::ZScore)
-        out = brain[i] && sigma[i] > 1e-6 * std::abs(mean[i]) && sigma[i] > 0 ? d / sigma[i] : 0.0;
-      a.voxels[i] = std::isfinite(out) ? static_cast<float>(out) : 0.0f;
+      const double d = signal[i] - mean[i];
+      sigma[i] += d * d;
     }
   }
+  for (double& v : sigma) v = std::sqrt(v / (count - 1));
+}
+
+double ActivitySource::measure(double value, double mean, double sigma, std::size_t i) const {
+  const double d = value - mean;
+  double out = d;
+  if (spec_.measure == ActivityMeasure::PercentChange)
+    out = brain_[i] ? 100.0 * d / mean : 0.0;
+  else if (spec_.measure == ActivityMeasure::ZScore)
+    out = brain_[i] && sigma > 1e-6 * std::abs(mean) && sigma > 0 ? d / sigma : 0.0;
+  return std::isfinite(out) ? out : 0.0;
+}
+
+void ActivitySource::compute(std::int64_t t, Volume& out) const {
+  thread_local std::vector<float> signal;
+  thread_local std::vector<double> rollingMean, rollingSigma;
+  signalInto(t, signal);
+  const bool fixedBaseline = spec_.baseline != BaselineKind::Rolling;
+  if (!fixedBaseline) baselineStatistics(t, rollingMean, rollingSigma);
+  const std::vector<double>& mean = fixedBaseline ? mean_ : rollingMean;
+  const std::vector<double>& sigma = fixedBaseline ? sigma_ : rollingSigma;
+  out.grid = series_->grid();
+  resizeBulk(out.voxels, signal.size());
+  for (std::size_t i = 0; i < signal.size(); ++i)
+    out.voxels[i] = static_cast<float>(measure(signal[i], mean[i], sigma[i], i));
+}
+
+std::vector<float> ActivitySource::course(std::int64_t index) const {
+  const std::int64_t n = series_->timePoints();
+  const auto i = static_cast<std::size_t>(index);
+  std::vector<float> values(static_cast<std::size_t>(n));
+  for (std::int64_t t = 0; t < n; ++t) {
+    double mean = 0, sigma = 0;
+    if (spec_.baseline != BaselineKind::Rolling) {
+      mean = mean_[i];
+      sigma = sigma_[i];
+    } else {  // baselineStatistics at one voxel
+      const std::vector<std::int64_t> picks = baselineVolumesOf(spec_, n, t);
+      for (std::int64_t p : picks) mean += static_cast<float>(signalAt(p, index));
+      mean /= static_cast<double>(picks.size());
+      if (picks.size() > 1) {
+        for (std::int64_t p : picks) {
+          const double d = static_cast<float>(signalAt(p, index)) - mean;
+          sigma += d * d;
+        }
+        sigma = std::sqrt(sigma / (static_cast<double>(picks.size()) - 1));
+      }
+    }
+    values[static_cast<std::size_t>(t)] =
+        static_cast<float>(measure(static_cast<float>(signalAt(t, index)), mean, sigma, i));
+  }
+  return values;
+}
+
+std::vector<Volume> computeActivity(const FunctionalSeries& series, const ActivitySpec& spec) {
+  const ActivitySource source(series, spec);
+  std::vector<Volume> activity(static_cast<std::size_t>(series.timePoints()));
+  tbb::parallel_for(std::int64_t{0}, series.timePoints(), [&](std::int64_t t) {
+    source.compute(t, activity[static_cast<std::size_t>(t)]);
+  });
   return activity;
 }
 
@@ -268,35 +356,77 @@ std::vector<std::int64_t> labelClusters(const std::vector<std::uint8_t>& mask,
   return sizes;
 }
 
+namespace {
+
+/// Whether `a` is supra-threshold for sign index `s` (0: positive, 1: negative).
+bool isSupra(float a, int s, double positive, double negative) {
+  return s == 0 ? a >= positive && a > 0 : a <= -negative && a < 0;
+}
+
+/// Clears the supra-threshold voxels of sign `s` that `keep` does not hold.
+void clearUnkept(Volume& v, int s, double positive, double negative,
+                 const std::vector<std::uint8_t>& keep) {
+  for (std::size_t i = 0; i < v.voxels.size(); ++i)
+    if (!keep[i] && isSupra(v.voxels[i], s, positive, negative)) v.voxels[i] = 0;
+}
+
+/// The voxels of `mask` in clusters of at least `minVoxels`.
+std::vector<std::uint8_t> keptVoxels(const std::vector<std::uint8_t>& mask,
+                                     const std::array<std::int64_t, 3>& dims,
+                                     const ClusterSpec& spec) {
+  std::vector<std::int32_t> labels;
+  const std::vector<std::int64_t> sizes = labelClusters(mask, dims, spec.connectivity, labels);
+  std::vector<std::uint8_t> keep(mask.size());
+  for (std::size_t i = 0; i < mask.size(); ++i)
+    keep[i] = labels[i] && sizes[static_cast<std::size_t>(labels[i])] >= spec.minVoxels;
+  return keep;
+}
+
+}  // namespace
+
+void removeSmallClusters(Volume& activity, double positive, double negative,
+                         const ClusterSpec& spec) {
+  if (spec.minVoxels <= 1) return;
+  std::vector<std::uint8_t> mask(activity.voxels.size());
+  for (int s = 0; s < 2; ++s) {
+    for (std::size_t i = 0; i < mask.size(); ++i)
+      mask[i] = isSupra(activity.voxels[i], s, positive, negative);
+    clearUnkept(activity, s, positive, negative, keptVoxels(mask, activity.grid.dims, spec));
+  }
+}
+
+RunClusters::RunClusters(const Grid& grid, double positive, double negative,
+                         const ClusterSpec& spec)
+    : dims_(grid.dims), positive_(positive), negative_(negative), spec_(spec) {
+  for (auto& u : union_) u.assign(static_cast<std::size_t>(grid.voxelCount()), 0);
+}
+
+void RunClusters::add(const Volume& activity) {
+  for (int s = 0; s < 2; ++s)
+    for (std::size_t i = 0; i < activity.voxels.size(); ++i)
+      union_[s][i] = union_[s][i] || isSupra(activity.voxels[i], s, positive_, negative_);
+}
+
+void RunClusters::finish() {
+  for (auto& u : union_) u = keptVoxels(u, dims_, spec_);
+}
+
+void RunClusters::apply(Volume& activity) const {
+  if (spec_.minVoxels <= 1) return;
+  for (int s = 0; s < 2; ++s) clearUnkept(activity, s, positive_, negative_, union_[s]);
+}
+
 void removeSmallClusters(std::vector<Volume>& activity, double positive, double negative,
                          const ClusterSpec& spec) {
   if (spec.minVoxels <= 1 || activity.empty()) return;
-  const auto& dims = activity.front().grid.dims;
-  const std::size_t voxels = activity.front().voxels.size();
-  std::vector<std::int32_t> labels;
-  for (int sign : {+1, -1}) {
-    auto supra = [&](float a) {
-      return sign > 0 ? a >= positive && a > 0 : a <= -negative && a < 0;
-    };
-    std::vector<std::uint8_t> mask(voxels);
-    auto clear = [&](Volume& v, const std::vector<std::int64_t>& sizes) {
-      for (std::size_t i = 0; i < voxels; ++i)
-        if (supra(v.voxels[i]) &&
-            (!labels[i] || sizes[static_cast<std::size_t>(labels[i])] < spec.minVoxels))
-          v.voxels[i] = 0;
-    };
-    if (spec.wholeRun) {
-      for (const Volume& v : activity)
-        for (std::size_t i = 0; i < voxels; ++i) mask[i] = mask[i] || supra(v.voxels[i]);
-      const auto sizes = labelClusters(mask, dims, spec.connectivity, labels);
-      for (Volume& v : activity) clear(v, sizes);
-    } else {
-      for (Volume& v : activity) {
-        for (std::size_t i = 0; i < voxels; ++i) mask[i] = supra(v.voxels[i]);
-        clear(v, labelClusters(mask, dims, spec.connectivity, labels));
-      }
-    }
+  if (!spec.wholeRun) {
+    for (Volume& v : activity) removeSmallClusters(v, positive, negative, spec);
+    return;
   }
+  RunClusters run(activity.front().grid, positive, negative, spec);
+  for (const Volume& v : activity) run.add(v);
+  run.finish();
+  for (Volume& v : activity) run.apply(v);
 }
 
 void interpolateVolumes(const Volume& before, const Volume& after, double fraction, Volume& out) {

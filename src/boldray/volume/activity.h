@@ -3,8 +3,8 @@
 // first N, the rest blocks of a design, or a rolling window), how activity is measured (raw
 // difference, percent signal change, z-score against the baseline's spread), temporal
 // smoothing, cluster-size thresholds, statistical maps, and interpolation between time points.
-// Everything here is computed once at load into one activity volume per time point, so that
-// playback stays a pointer change.
+// Activity is computed one time point at a time from the run (`ActivitySource`): nothing the
+// size of the run is made, so a study holds about the run itself whatever the measure.
 
 #include <array>
 #include <cstdint>
@@ -53,13 +53,46 @@ std::vector<bool> restFromBlocks(std::int64_t timePoints, double trSeconds, doub
 std::vector<bool> restFromEventsTsv(const std::string& path, std::int64_t timePoints,
                                     double trSeconds, double lagSeconds = 6);
 
+/// Weights of the temporal smoothing kernel over offsets −r..r (one weight, 1, for None).
+std::vector<double> smoothingWeights(TemporalSmoothing kind, double width);
+
 /// Smooths every voxel's time course in place (edges renormalized, so a constant stays put).
 void smoothOverTime(std::vector<Volume>& series, TemporalSmoothing kind, double width);
 
-/// One activity volume per time point of `series` (every volume read once). Voxels whose
-/// baseline is below a fifth of the brain's 98th percentile get 0 for percent change and
-/// z-score (outside the brain both are noise over nothing).
-std::vector<Volume> computeActivity(FunctionalSeries& series, const ActivitySpec& spec);
+/// The activity of a run, one time point at a time: the fixed baseline's mean and σ and the
+/// brain mask are made at construction (one pass over the baseline volumes); `compute(t)` reads
+/// the time points it needs (t, its smoothing neighbours, a rolling window) from the series.
+/// Voxels whose baseline is below a fifth of the brain's 98th percentile get 0 for percent
+/// change and z-score (outside the brain both are noise over nothing).
+class ActivitySource {
+ public:
+  /// Throws an Error for a spec the run cannot satisfy (no rest volume, a z-score over one).
+  ActivitySource(const FunctionalSeries& series, const ActivitySpec& spec);
+  std::int64_t timePoints() const { return series_->timePoints(); }
+  /// Activity at time point `t` into `out`, reusing its buffer. Safe from any thread.
+  void compute(std::int64_t t, Volume& out) const;
+  /// Activity of voxel `index` at every time point.
+  std::vector<float> course(std::int64_t index) const;
+
+ private:
+  /// The (smoothed) signal of time point `t`, per voxel.
+  void signalInto(std::int64_t t, std::vector<float>& out) const;
+  double signalAt(std::int64_t t, std::int64_t index) const;
+  /// Mean and σ per voxel over the baseline volumes of time point `t`.
+  void baselineStatistics(std::int64_t t, std::vector<double>& mean,
+                          std::vector<double>& sigma) const;
+  double measure(double value, double mean, double sigma, std::size_t i) const;
+
+  const FunctionalSeries* series_;
+  ActivitySpec spec_;
+  std::vector<double> weights_;       // smoothing over offsets −r..r
+  std::vector<double> mean_, sigma_;  // the fixed baseline's (not Rolling)
+  std::vector<std::uint8_t> brain_;
+};
+
+/// One activity volume per time point of `series` (for `--difference-volumes`: the paper's
+/// precomputed condition).
+std::vector<Volume> computeActivity(const FunctionalSeries& series, const ActivitySpec& spec);
 
 /// The baseline volume the spec uses for display (for Rolling: the mean of the first W).
 Volume baselineVolume(FunctionalSeries& series, const ActivitySpec& spec);
@@ -76,6 +109,30 @@ struct ClusterSpec {
 };
 void removeSmallClusters(std::vector<Volume>& activity, double positiveThreshold,
                          double negativeThreshold, const ClusterSpec& spec);
+/// The same for one time point's activity, judged on its own (ClusterSpec::wholeRun ignored).
+void removeSmallClusters(Volume& activity, double positiveThreshold, double negativeThreshold,
+                         const ClusterSpec& spec);
+
+/// ClusterSpec::wholeRun: the clusters of the union over time of each sign's supra-threshold
+/// voxels, gathered a time point at a time.
+class RunClusters {
+ public:
+  RunClusters(const Grid& grid, double positiveThreshold, double negativeThreshold,
+              const ClusterSpec& spec);
+  /// Adds one time point's supra-threshold voxels to the unions (before `finish`).
+  void add(const Volume& activity);
+  /// Labels the unions' clusters.
+  void finish();
+  /// Clears the supra-threshold voxels of `activity` outside a large enough cluster.
+  void apply(Volume& activity) const;
+
+ private:
+  std::array<std::int64_t, 3> dims_;
+  double positive_, negative_;
+  ClusterSpec spec_;
+  std::array<std::vector<std::uint8_t>, 2> union_;  // then: kept voxels, per sign
+};
+
 /// Sizes of the clusters of `mask` (x fastest in `dims`), one label per voxel (0 = none).
 std::vector<std::int64_t> labelClusters(const std::vector<std::uint8_t>& mask,
                                         const std::array<std::int64_t, 3>& dims, int connectivity,

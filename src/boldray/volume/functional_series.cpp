@@ -2,6 +2,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "boldray/util/bulk_memory.h"
 
@@ -67,12 +68,16 @@ void FunctionalSeries::convertInto(std::int64_t t, Volume& out) const {
   const io::NiftiHeader& h = raw_.header();
   const auto bytesPerVoxel = static_cast<std::size_t>(io::bytesPerVoxel(h.datatype));
   const std::span<const std::uint8_t> bytes = raw_.volumeBytes(t);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.voxels.size(), 1 << 16),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      io::convertToFloat(
-                          h, bytes.subspan(r.begin() * bytesPerVoxel, r.size() * bytesPerVoxel),
-                          out.voxels.data() + r.begin());
-                    });
+  // Isolated: a thread that waits here runs only these blocks, never another task of a caller's
+  // parallel loop that would reuse its scratch volume (callers convert into thread-local ones).
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.voxels.size(), 1 << 16),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        io::convertToFloat(
+                            h, bytes.subspan(r.begin() * bytesPerVoxel, r.size() * bytesPerVoxel),
+                            out.voxels.data() + r.begin());
+                      });
+  });
 }
 
 Volume FunctionalSeries::convertedVolume(std::int64_t t) const {
