@@ -119,6 +119,50 @@ TEST(Activity, TemporalSmoothingKeepsConstantsAndAveragesNeighbours) {
   EXPECT_NEAR(g[9].voxels[0] / g[7].voxels[0], std::exp(-2.0), 1e-6);
 }
 
+TEST(Activity, MadeATimePointAtATimeAsTheWholeRunWouldBe) {
+  // Smoothing over time, a rolling baseline and a z-score, made for one time point at a time
+  // from the run: exactly what the whole run smoothed at once (smoothOverTime) and measured
+  // against the mean and σ of each window gives; and a voxel's course is the same values.
+  FunctionalSeries run = makeSeries(
+      12, 2, [](int i, std::int64_t t) { return 100.0 + i + 3.0 * std::sin(0.9 * t + i) + t % 3; });
+  ActivitySpec spec;
+  spec.baseline = BaselineKind::Rolling;
+  spec.rollingWindow = 3;
+  spec.measure = ActivityMeasure::ZScore;
+  spec.smoothing = TemporalSmoothing::Gaussian;
+  spec.smoothingWidth = 2;
+  std::vector<Volume> smoothed;
+  for (std::int64_t t = 0; t < 12; ++t) smoothed.push_back(run.convertedVolume(t));
+  smoothOverTime(smoothed, spec.smoothing, spec.smoothingWidth);
+  const ActivitySource source(run, spec);
+  Volume made;
+  for (std::int64_t t = 0; t < 12; ++t) {
+    source.compute(t, made);
+    const std::int64_t first = std::max<std::int64_t>(0, t - 3), count = t == 0 ? 1 : t - first;
+    for (int i = 0; i < 24; ++i) {
+      double mean = 0, sigma = 0;
+      for (std::int64_t p = t == 0 ? 0 : first; p < (t == 0 ? 1 : t); ++p)
+        mean += smoothed[p].voxels[i];
+      mean /= double(count);
+      for (std::int64_t p = first; p < t && count > 1; ++p) {
+        const double d = smoothed[p].voxels[i] - mean;
+        sigma += d * d;
+      }
+      sigma = count > 1 ? std::sqrt(sigma / double(count - 1)) : 0;
+      const double d = smoothed[t].voxels[i] - mean;
+      const float expected = sigma > 1e-6 * std::abs(mean) ? static_cast<float>(d / sigma) : 0.0f;
+      EXPECT_EQ(made.voxels[i], expected) << "t " << t << " voxel " << i;
+    }
+  }
+  for (int i : {0, 13, 23}) {
+    const std::vector<float> course = source.course(i);
+    for (std::int64_t t = 0; t < 12; ++t) {
+      source.compute(t, made);
+      EXPECT_EQ(course[t], made.voxels[i]) << "t " << t << " voxel " << i;
+    }
+  }
+}
+
 TEST(Activity, ClusterRemovalKeepsOnlyLargeEnoughClusters) {
   // 10³ map: a 3×3×3 block (27 voxels), an 8-voxel bar, a single voxel, and two voxels that
   // touch only at a corner (one cluster for 26-connectivity, two for 6).

@@ -205,8 +205,10 @@ std::unique_ptr<Study> Study::loadTracked(const LoadOptions& options, const Load
     checkPlacement(anat, f.grid(), data.warnings);
   computeActivityOf(options, control, data);
   stage(0.85, "activity: empty-space cells");
-  // Preloaded: every time point's cells now, so that playback builds none.
-  if (f.storage() == TimePointStorage::Preload || !data.differences.empty())
+  // Preloaded: every time point's cells now, so that playback builds none. (With a cluster
+  // size every scene shows its clusters' cells instead.)
+  const bool clustered = options.clusters.minVoxels > 1;
+  if ((f.storage() == TimePointStorage::Preload || !data.differences.empty()) && !clustered)
     data.activityCells = cellsOfEveryTimePoint(
         f, data.baseline,
         study->hasActivityVolumes()

@@ -370,16 +370,14 @@ void clearUnkept(Volume& v, int s, double positive, double negative,
     if (!keep[i] && isSupra(v.voxels[i], s, positive, negative)) v.voxels[i] = 0;
 }
 
-/// The voxels of `mask` in clusters of at least `minVoxels`.
-std::vector<std::uint8_t> keptVoxels(const std::vector<std::uint8_t>& mask,
-                                     const std::array<std::int64_t, 3>& dims,
-                                     const ClusterSpec& spec) {
-  std::vector<std::int32_t> labels;
+/// The voxels of `mask` in clusters of at least `minVoxels`, into `keep`.
+void keptVoxels(const std::vector<std::uint8_t>& mask, const std::array<std::int64_t, 3>& dims,
+                const ClusterSpec& spec, std::vector<std::uint8_t>& keep) {
+  thread_local std::vector<std::int32_t> labels;  // reused: fresh ones cost more in page faults
   const std::vector<std::int64_t> sizes = labelClusters(mask, dims, spec.connectivity, labels);
-  std::vector<std::uint8_t> keep(mask.size());
+  keep.resize(mask.size());
   for (std::size_t i = 0; i < mask.size(); ++i)
     keep[i] = labels[i] && sizes[static_cast<std::size_t>(labels[i])] >= spec.minVoxels;
-  return keep;
 }
 
 }  // namespace
@@ -387,11 +385,13 @@ std::vector<std::uint8_t> keptVoxels(const std::vector<std::uint8_t>& mask,
 void removeSmallClusters(Volume& activity, double positive, double negative,
                          const ClusterSpec& spec) {
   if (spec.minVoxels <= 1) return;
-  std::vector<std::uint8_t> mask(activity.voxels.size());
+  thread_local std::vector<std::uint8_t> mask, keep;
+  mask.resize(activity.voxels.size());
   for (int s = 0; s < 2; ++s) {
     for (std::size_t i = 0; i < mask.size(); ++i)
       mask[i] = isSupra(activity.voxels[i], s, positive, negative);
-    clearUnkept(activity, s, positive, negative, keptVoxels(mask, activity.grid.dims, spec));
+    keptVoxels(mask, activity.grid.dims, spec, keep);
+    clearUnkept(activity, s, positive, negative, keep);
   }
 }
 
@@ -408,7 +408,11 @@ void RunClusters::add(const Volume& activity) {
 }
 
 void RunClusters::finish() {
-  for (auto& u : union_) u = keptVoxels(u, dims_, spec_);
+  for (auto& u : union_) {
+    std::vector<std::uint8_t> keep;
+    keptVoxels(u, dims_, spec_, keep);
+    u = std::move(keep);
+  }
 }
 
 void RunClusters::apply(Volume& activity) const {
