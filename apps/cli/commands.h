@@ -2,6 +2,9 @@
 // The boldray commands: each adds its subcommand and options to the CLI11 app.
 
 #include <CLI/CLI.hpp>
+#include <memory>
+
+#include "boldray/engine/study.h"
 
 namespace boldray::cli {
 
@@ -14,6 +17,10 @@ void addViewCommand(CLI::App& app);
 
 /// Says once, on stderr, why `requested` ("auto") renders on the CPU here; nothing otherwise.
 void printRendererNotice(const std::string& requested);
+
+/// Study::load with a progress bar (stage and percent) on a terminal, for a load longer than a
+/// second; nothing when stderr is not a terminal.
+std::unique_ptr<engine::Study> loadStudy(const engine::LoadOptions& load);
 
 /// Prints warnings to stderr, one line each, prefixed "warning: ".
 void printWarnings(const std::vector<std::string>& warnings);

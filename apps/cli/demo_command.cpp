@@ -50,7 +50,7 @@ void runDemo(const DemoOptions& o) {
     synthesizeDataset(o.dataset, dataDir, 1, kRealAnatomyPath, warnings);
     printWarnings(warnings);
   }
-  const auto study = Study::load(load);
+  const auto study = loadStudy(load);
   printWarnings(study->warnings());
   auto resources = study->makeScene({}, 0);
   const std::int64_t active =

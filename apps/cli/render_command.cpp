@@ -1,7 +1,9 @@
 // `boldray render`: one image of the anatomy, the activity, or both, to PNG.
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "boldray/engine/backends.h"
 #include "boldray/engine/movie.h"
@@ -49,7 +51,7 @@ void runRender(const RenderCommandOptions& o) {
   pictureMode(hasFunctionalInput(o.load), o.shot.mode);
   const ViewOptions viewOptions = o.view.resolve();
   checkRendererName(viewOptions.renderer);
-  const auto study = Study::load(o.load);
+  const auto study = loadStudy(o.load);
   printWarnings(study->warnings());
   Shot shot = prepareShot(*study, o.appearance, viewOptions, o.shot.mode, o.shot.time);
   printRendererNotice(viewOptions.renderer);
@@ -73,6 +75,20 @@ void runRender(const RenderCommandOptions& o) {
 void printRendererNotice(const std::string& requested) {
   if (requested == "auto" && !engine::autoRenderer().notice.empty())
     std::fprintf(stderr, "boldray: %s\n", engine::autoRenderer().notice.c_str());
+}
+
+std::unique_ptr<Study> loadStudy(const engine::LoadOptions& load) {
+  constexpr int kSteps = 1000;
+  // After a second (BOLDRAY_PROGRESS_AFTER_S, for tests): a quick load prints nothing.
+  const char* after = std::getenv("BOLDRAY_PROGRESS_AFTER_S");
+  Progress progress("loading", kSteps, after ? std::atof(after) : 1.0);
+  engine::LoadControl control;
+  control.onProgress = [&](double fraction, const char* stage) {
+    progress.update(std::lround(fraction * kSteps), stage);
+  };
+  auto study = Study::load(load, control);
+  progress.finish();
+  return study;
 }
 
 void printWarnings(const std::vector<std::string>& warnings) {

@@ -136,6 +136,27 @@ TEST(Cli, RenderWritesAPngOfTheRequestedSize) {
   EXPECT_NE(bad.output.find("--size"), std::string::npos) << bad.output;
 }
 
+TEST(Cli, LoadingShowsStageAndPercentOnATerminalOnly) {
+  const std::string dir = test::scratchDir("cli_progress");
+  const std::string nib = test::nibabelDataDir();
+  const std::string args = "render --anat " + quoted(nib + "/anatomical.nii") + " --func " +
+                           quoted(nib + "/functional.nii") + " --size 32x32 -o " +
+                           quoted(dir + "/p.png");
+  // As if the load took longer than the second after which the bar appears.
+  const auto shown = test::runBoldrayInTerminal("BOLDRAY_PROGRESS_AFTER_S=0", args);
+  ASSERT_EQ(shown.exitCode, 0) << shown.output;
+  EXPECT_NE(shown.output.find("loading: reading the"), std::string::npos) << shown.output;
+  EXPECT_NE(shown.output.find("100%"), std::string::npos) << shown.output;
+  // Not a terminal (a log, a pipe): no bar, however long the load.
+  const auto piped = test::runBoldrayWithEnvironment("BOLDRAY_PROGRESS_AFTER_S=0", args);
+  ASSERT_EQ(piped.exitCode, 0) << piped.output;
+  EXPECT_EQ(piped.output.find("loading:"), std::string::npos) << piped.output;
+  // A terminal, and a load quicker than a second: nothing either.
+  const auto quick = test::runBoldrayInTerminal("", args);
+  ASSERT_EQ(quick.exitCode, 0) << quick.output;
+  EXPECT_EQ(quick.output.find("loading:"), std::string::npos) << quick.output;
+}
+
 TEST(Cli, SynthIsDeterministicAndReadableByNibabel) {
   const std::string a = test::scratchDir("cli_synth_a"), b = test::scratchDir("cli_synth_b");
   ASSERT_EQ(test::runBoldray("synth --dataset 1 --seed 7 --out " + quoted(a)).exitCode, 0);

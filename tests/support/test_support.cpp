@@ -127,4 +127,12 @@ CommandResult runBoldrayWithEnvironment(const std::string& assignments, const st
   return run(assignments + " " + std::string(BOLDRAY_EXECUTABLE) + " " + args);
 }
 
+CommandResult runBoldrayInTerminal(const std::string& assignments, const std::string& args) {
+  // `script -e` returns the command's status; the command goes through its shell, quoted once.
+  std::string command = assignments + " " + std::string(BOLDRAY_EXECUTABLE) + " " + args;
+  std::string quoted = "'";
+  for (char c : command) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return run("script -qec " + quoted + "' /dev/null");
+}
+
 }  // namespace boldray::test

@@ -38,6 +38,8 @@ struct CommandResult {
 CommandResult runBoldray(const std::string& args);
 /// The same with environment assignments ("NAME=value ...") for that run only.
 CommandResult runBoldrayWithEnvironment(const std::string& assignments, const std::string& args);
+/// The same on a pseudo-terminal (util-linux's `script`), as a user at a terminal runs it.
+CommandResult runBoldrayInTerminal(const std::string& assignments, const std::string& args);
 
 /// A volume on `grid` with voxels from f(i, j, k).
 template <typename F>

@@ -11,7 +11,6 @@
 #include "boldray/backends/cpu/reference_stages.h"
 #include "boldray/io/nifti_reader.h"
 #include "boldray/render/framing.h"
-#include "boldray/util/progress.h"
 
 namespace boldray::engine {
 namespace {
@@ -163,7 +162,6 @@ std::unique_ptr<Study> Study::loadTracked(const LoadOptions& options, const Load
   data.generation = nextGeneration();
   const bool withRun = hasFunctionalInput(options);
   const io::NiftiSource anatomy = anatomySource(options);
-  Progress progress("loading", withRun ? 2 : 1);
   const auto stage = [&](double fraction, const char* what) {
     checkCancelled(control);
     if (control.onProgress) control.onProgress(fraction, what);
@@ -179,13 +177,11 @@ std::unique_ptr<Study> Study::loadTracked(const LoadOptions& options, const Load
     stage(0, "reading the functional run");
     data.functional =
         FunctionalSeries::load(functionalSource(options), options.storage, data.warnings, read);
-    progress.update(1);
   }
   stage(0.4, "reading the anatomy");
   // Held once, as the bricks the fast renderer samples (int16 where exact).
   data.anatomy = loadStructuralVolume(anatomy, data.warnings, read, &data.anatomyHeader,
                                       VolumeStorage::Bricked);
-  progress.update(withRun ? 2 : 1);
   if (isColourImage(data.anatomyHeader))
     data.anatomyColour = loadColourChannels(anatomy, data.anatomy.grid, read);
   stage(0.5, "anatomy: empty-space cells");
@@ -194,7 +190,6 @@ std::unique_ptr<Study> Study::loadTracked(const LoadOptions& options, const Load
       data.anatomy.grid, data.anatomyCells,
       defaultWindow(data.anatomy, data.anatomyHeader.calMin, data.anatomyHeader.calMax));
   if (!withRun) return study;
-  progress.finish();
   FunctionalSeries& f = *data.functional;
   const Grid& anat = data.anatomy.grid;
   if (options.align == Alignment::Fit)
