@@ -2,6 +2,7 @@
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <atomic>
@@ -117,6 +118,7 @@ void computeActivityOf(const LoadOptions& options, const LoadControl& control, S
             : restFromEventsTsv(options.eventsPath, f.timePoints(), f.repetitionTimeSeconds(),
                                 options.hrfLagSeconds);
   }
+  checkCancelled(control);
   if (control.onProgress) control.onProgress(0.7, "baseline and activity");
   data.baseline = baselineVolume(f, spec);
   checkCancelled(control);
@@ -169,26 +171,36 @@ std::unique_ptr<Study> Study::loadTracked(const LoadOptions& options, const Load
   io::ReadOptions read;
   read.maxDataBytes =
       static_cast<std::int64_t>(options.maxMemoryGiB * double(std::int64_t{1} << 30));
-  // The run first, while nothing else is held: its compressed bytes and its voxels are the
-  // largest things a load holds at once (dataset 2: 25 + 60 MB). The anatomy's header is
-  // checked before, so that a bad anatomy fails at once, not after the run is read.
+  // The run and the anatomy are read at once, a core each (inflating is single-threaded). The
+  // anatomy's header is checked first, so that a bad anatomy fails at once.
   io::readNiftiInfo(anatomy);
-  if (withRun) {
-    stage(0, "reading the functional run");
-    data.functional =
-        FunctionalSeries::load(functionalSource(options), options.storage, data.warnings, read);
+  stage(0, withRun ? "reading the functional run and the anatomy" : "reading the anatomy");
+  Warnings runWarnings, anatomyWarnings;
+  tbb::task_group reading;
+  if (withRun)
+    reading.run([&] {
+      data.functional =
+          FunctionalSeries::load(functionalSource(options), options.storage, runWarnings, read);
+    });
+  try {
+    // Held once, as the bricks the fast renderer samples (int16 where exact).
+    data.anatomy = loadStructuralVolume(anatomy, anatomyWarnings, read, &data.anatomyHeader,
+                                        VolumeStorage::Bricked);
+  } catch (...) {
+    reading.wait();  // the run's error, if it has one, is said first (as it was read first)
+    throw;
   }
-  stage(0.4, "reading the anatomy");
-  // Held once, as the bricks the fast renderer samples (int16 where exact).
-  data.anatomy = loadStructuralVolume(anatomy, data.warnings, read, &data.anatomyHeader,
-                                      VolumeStorage::Bricked);
+  reading.wait();
+  for (const Warnings* w : {&runWarnings, &anatomyWarnings})
+    data.warnings.insert(data.warnings.end(), w->begin(), w->end());
   if (isColourImage(data.anatomyHeader))
     data.anatomyColour = loadColourChannels(anatomy, data.anatomy.grid, read);
   stage(0.5, "anatomy: empty-space cells");
   data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
-  study->framedSphereWorld_ = visibleSphereWorld(
-      data.anatomy.grid, data.anatomyCells,
-      defaultWindow(data.anatomy, data.anatomyHeader.calMin, data.anatomyHeader.calMax));
+  data.anatomyWindow =
+      defaultWindow(data.anatomy, data.anatomyHeader.calMin, data.anatomyHeader.calMax);
+  study->framedSphereWorld_ =
+      visibleSphereWorld(data.anatomy.grid, data.anatomyCells, data.anatomyWindow);
   if (!withRun) return study;
   FunctionalSeries& f = *data.functional;
   const Grid& anat = data.anatomy.grid;
@@ -311,9 +323,7 @@ std::unique_ptr<SceneResources> Study::makeScene(const AppearanceOptions& o, dou
   if (plusMinus) r->negativeColormap = loadColormap(o.negativeColormap);
   StructuralLayer& a = r->scene.anatomy;
   a.volume = &data_.anatomy;
-  a.window = o.window ? Window{o.window->first, o.window->second}
-                      : defaultWindow(data_.anatomy, data_.anatomyHeader.calMin,
-                                      data_.anatomyHeader.calMax);
+  a.window = o.window ? Window{o.window->first, o.window->second} : data_.anatomyWindow;
   if (!(a.window.max > a.window.min)) throw Error("--window: MAX must be greater than MIN");
   a.opacityScale = o.anatomyOpacity;
   a.shading = o.shading;

@@ -38,6 +38,7 @@ struct ClusteredActivity {
 struct StudyData {
   Volume anatomy;
   io::NiftiHeader anatomyHeader;
+  Window anatomyWindow;  ///< its default window: cal_min..cal_max, else robust percentiles
   std::optional<FunctionalSeries> functional;
   Volume baseline;
   ActivityScale activity;

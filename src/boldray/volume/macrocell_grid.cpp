@@ -2,6 +2,10 @@
 
 #include "boldray/volume/bricked_volume.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -28,26 +32,42 @@ MacrocellGrid buildGrid(const Grid& grid, int s, RowAt&& rowAt) {
   };
   // The passes' buffers are the thread's own, reused: a load builds a grid per time point on
   // every core, and fresh buffers each time cost more in page faults than the passes.
-  thread_local std::vector<float> minX, maxX, minY, maxY, buffer;
-  // Pass x: per row, per x cell.
+  thread_local std::vector<float> minX, maxX, minY, maxY;
+  // Pass x: per row, per x cell; rows in parallel blocks for a large volume (an anatomy), on
+  // this thread for a small one (a time point, built on every core already).
   minX.assign(static_cast<std::size_t>(c[0] * d[1] * d[2]), kInf);
   maxX.assign(minX.size(), -kInf);
-  buffer.resize(static_cast<std::size_t>(d[0]));
-  for (std::int64_t row = 0; row < d[1] * d[2]; ++row) {
-    const float* values = rowAt(row, buffer.data());
-    for (std::int64_t cx = 0; cx < c[0]; ++cx) {
-      std::int64_t lo, hi;
-      footprint(cx, d[0], lo, hi);
-      float mn = kInf, mx = -kInf;
-      for (std::int64_t i = lo; i <= hi; ++i) {
-        const float v = values[i];
-        if (std::isnan(v)) continue;  // "no data" widens nothing
-        mn = std::min(mn, v);
-        mx = std::max(mx, v);
+  // This thread's buffers by address: in a worker, `minX` would name the worker's own.
+  float* const lowX = minX.data();
+  float* const highX = maxX.data();
+  const auto rowsX = [&](std::int64_t firstRow, std::int64_t endRow) {
+    std::vector<float> buffer(static_cast<std::size_t>(d[0]));
+    for (std::int64_t row = firstRow; row < endRow; ++row) {
+      const float* values = rowAt(row, buffer.data());
+      for (std::int64_t cx = 0; cx < c[0]; ++cx) {
+        std::int64_t lo, hi;
+        footprint(cx, d[0], lo, hi);
+        float mn = kInf, mx = -kInf;
+        for (std::int64_t i = lo; i <= hi; ++i) {
+          const float v = values[i];
+          if (std::isnan(v)) continue;  // "no data" widens nothing
+          mn = std::min(mn, v);
+          mx = std::max(mx, v);
+        }
+        lowX[cx + c[0] * row] = mn;
+        highX[cx + c[0] * row] = mx;
       }
-      minX[static_cast<std::size_t>(cx + c[0] * row)] = mn;
-      maxX[static_cast<std::size_t>(cx + c[0] * row)] = mx;
     }
+  };
+  const std::int64_t rows = d[1] * d[2];
+  if (grid.voxelCount() < (std::int64_t{4} << 20)) {
+    rowsX(0, rows);
+  } else {
+    tbb::this_task_arena::isolate([&] {
+      tbb::parallel_for(
+          tbb::blocked_range<std::int64_t>(0, rows, 256),
+          [&](const tbb::blocked_range<std::int64_t>& r) { rowsX(r.begin(), r.end()); });
+    });
   }
   // Pass y: per (x cell, z), per y cell.
   minY.assign(static_cast<std::size_t>(c[0] * c[1] * d[2]), kInf);
