@@ -154,7 +154,7 @@ class Study:
 
     Load options are ``boldray render``'s: storage, align, baseline, blocks, events, hrf_lag,
     rolling, measure, smooth_time, smooth_width, cluster_size, cluster_connectivity,
-    cluster_run, difference_volumes, max_memory.
+    cluster_run, difference_volumes, max_memory, cache_mb.
     """
 
     def __init__(self, anat, func=None, **load_options):

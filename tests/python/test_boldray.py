@@ -144,7 +144,8 @@ PICTURE_SAMPLES = dict(
     background=(0, 0, 0.2), clip=[(1, 0, 0, 0)], cutaway=True, renderer="reference",
     gpu_memory=64.0)
 LOAD_SAMPLES = dict(
-    storage="ondemand", align="fit", max_memory=4.0, difference_volumes=True, baseline=2,
+    storage="ondemand", align="fit", max_memory=4.0, cache_mb=64.0, difference_volumes=True,
+    baseline=2,
     blocks=(10, 10), events=None, hrf_lag=4.0, rolling=3, measure="percent",
     smooth_time="gaussian", smooth_width=2.0, cluster_size=2, cluster_connectivity=6,
     cluster_run=True)

@@ -166,7 +166,10 @@ TEST(FunctionalSeries, PreloadAndOnDemandRenderIdenticalImages) {
     const std::int64_t floatVolume = 125 * 4;
     const std::int64_t stored = 4 * 125 * io::bytesPerVoxel(type);
     EXPECT_EQ(preload.heldBytes(), std::min(stored, 4 * floatVolume) + floatVolume) << int(type);
-    EXPECT_EQ(onDemand.heldBytes(), stored + floatVolume) << int(type);
+    // On demand from a .nii.gz: the file's index (one 32 KiB access point for so small a run)
+    // and the time point converted, never the voxels.
+    EXPECT_GE(onDemand.heldBytes() - floatVolume, 32768) << int(type);
+    EXPECT_LT(onDemand.heldBytes() - floatVolume, 32768 + 256) << int(type);
   }
 }
 

@@ -51,8 +51,14 @@ ActivityScale scaleOf(std::int64_t n, const Volume& baseline, ActivityAt&& activ
 }  // namespace
 
 ActivityScale estimateActivityScale(FunctionalSeries& series, const Volume& baseline) {
+  Volume made;  // not the series' cache: that keeps what is shown
+  std::int64_t madeTime = -1;
   return scaleOf(series.timePoints(), baseline, [&](std::int64_t t, std::size_t i) {
-    return double(series.volumeAt(t).voxels[i]) - baseline.voxels[i];
+    if (t != madeTime) {  // scaleOf visits one time point after another
+      series.convertInto(t, made);
+      madeTime = t;
+    }
+    return double(made.voxels[i]) - baseline.voxels[i];
   });
 }
 

@@ -72,7 +72,11 @@ struct LoadOptions {
   /// Supra-threshold clusters smaller than this are dropped, judged at the thresholds of each
   /// scene (so they follow the threshold).
   ClusterSpec clusters;
-  double maxMemoryGiB = 8;  ///< largest voxel data a file may declare
+  /// Largest voxel data a file may declare, in GiB; a run to preload that declares more is held
+  /// on demand instead (with a warning).
+  double maxMemoryGiB = 8;
+  /// On demand: MB of converted time points kept for going back and forth (at least one).
+  double cacheMb = 64;
 };
 
 /// Where the anatomy and the run come from: memory when given, else the paths.

@@ -176,11 +176,25 @@ std::unique_ptr<Study> Study::loadTracked(const LoadOptions& options, const Load
   io::readNiftiInfo(anatomy);
   stage(0, withRun ? "reading the functional run and the anatomy" : "reading the anatomy");
   Warnings runWarnings, anatomyWarnings;
+  TimePointStorage storage = options.storage;
+  if (withRun && storage == TimePointStorage::Preload && !options.funcMemory) {
+    // A run too large to preload is held on demand, from its file (mapped or indexed).
+    const io::NiftiFileInfo run = io::readNiftiInfo(functionalSource(options));
+    if (run.header.dataBytes > read.maxDataBytes) {
+      storage = TimePointStorage::OnDemand;
+      runWarnings.push_back("WARNING: " + run.dataPath + " declares " +
+                            std::to_string(run.header.dataBytes >> 20) +
+                            " MB of voxels, more than --max-memory: held on demand instead of "
+                            "preloaded");
+    }
+  }
   tbb::task_group reading;
   if (withRun)
     reading.run([&] {
       data.functional =
-          FunctionalSeries::load(functionalSource(options), options.storage, runWarnings, read);
+          FunctionalSeries::load(functionalSource(options), storage, runWarnings, read);
+      if (storage == TimePointStorage::OnDemand)
+        data.functional->setCacheBytes(static_cast<std::int64_t>(options.cacheMb * 1e6));
     });
   try {
     // Held once, as the bricks the fast renderer samples (int16 where exact).

@@ -37,8 +37,12 @@ void addLoadOptions(CLI::App& cmd, engine::LoadOptions& o, bool anatomyRequired)
       ->transform(CLI::CheckedTransformer(choices(engine::alignmentNames())))
       ->option_text(choiceText(engine::alignmentNames()));
   cmd.add_option("--max-memory", o.maxMemoryGiB,
-                 "Refuse files that declare more voxel data than this, in GiB")
+                 "Largest voxel data to hold, in GiB: a larger anatomy is refused, a larger run is "
+                 "held on demand")
       ->check(CLI::PositiveNumber);
+  cmd.add_option("--cache-mb", o.cacheMb,
+                 "On demand: MB of converted time points kept (default 64; at least one)")
+      ->check(CLI::NonNegativeNumber);
   cmd.add_flag("--difference-volumes", o.differenceVolumes,
                "Precompute activity volumes (current - baseline) for every time point at load");
   cmd.add_option("--baseline", o.baselineVolumes,

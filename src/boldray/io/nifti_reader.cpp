@@ -79,6 +79,18 @@ std::span<const std::uint8_t> NiftiImage::volumeBytes(std::int64_t t) const {
   return bytes().subspan(static_cast<std::size_t>(t * size), static_cast<std::size_t>(size));
 }
 
+std::span<const std::uint8_t> NiftiImage::volumeBytes(std::int64_t t,
+                                                      std::vector<std::uint8_t>& scratch) const {
+  if (!index) return volumeBytes(t);
+  const NiftiHeader& h = info.header;
+  const std::int64_t size = h.voxelsPerVolume * bytesPerVoxel(h.datatype);
+  scratch.resize(static_cast<std::size_t>(size));
+  index->read(h.voxOffset + t * size, scratch);
+  if (h.bigEndian != (std::endian::native == std::endian::big))
+    swapBytes(scratch, bytesPerComponent(h.datatype));
+  return scratch;
+}
+
 namespace {
 
 NiftiFileInfo memoryImageInfo(const NiftiMemoryImage& m) {
@@ -197,14 +209,28 @@ NiftiImage readNifti(const NiftiSource& source, const ReadOptions& options) {
     }
     return image;
   }
-  if (h.dataBytes > options.maxDataBytes)
-    throwFileError(image.info.headerPath, "dim",
-                   "declares " + std::to_string(h.dataBytes) +
-                       " bytes of voxel data, more than "
-                       "the memory cap of " +
-                       std::to_string(options.maxDataBytes) + " bytes");
+  // Checked where voxels would be allocated: a mapped or indexed file allocates none.
+  const auto checkCap = [&] {
+    if (h.dataBytes > options.maxDataBytes)
+      throwFileError(image.info.headerPath, "dim",
+                     "declares " + std::to_string(h.dataBytes) +
+                         " bytes of voxel data, more than the memory cap of " +
+                         std::to_string(options.maxDataBytes) + " bytes");
+  };
   const bool gzip = isGzipFile(image.info.dataPath);
+  if (gzip && !options.indexGzip) checkCap();  // before anything is inflated
   if (gzip) checkGzipBound(image.info);
+  if (gzip && options.indexGzip) {
+    // An access point every 4 MiB: 32 KiB each (an HCP run: ~34 MB), and a read inflates at
+    // most 4 MiB it does not want.
+    constexpr std::int64_t kSpan = std::int64_t{4} << 20;
+    image.index = GzipIndex::build(image.info.dataPath, h.voxOffset + h.dataBytes, kSpan, "data");
+    if (image.index && image.index->size() < h.voxOffset + h.dataBytes)
+      throwTruncated(image.info.dataPath, "data", h.voxOffset, h.dataBytes, image.index->size());
+    if (image.index) return image;
+    // Several gzip members (pigz): read whole below.
+  }
+
   // Headers and extensions up to this size are inflated with the data in one pass; a larger
   // vox_offset is streamed past (never allocated: a hostile header may say 3.8e11).
   constexpr std::int64_t kInlineOffsetBytes = std::int64_t{1} << 20;
@@ -212,6 +238,7 @@ NiftiImage readNifti(const NiftiSource& source, const ReadOptions& options) {
   if (gzip && h.voxOffset <= kInlineOffsetBytes) {
     // Header and data in one pass, into one buffer: the voxels start at vox_offset in it (no
     // second buffer, no move).
+    checkCap();
     const auto buffer = ownBuffer(h.voxOffset + h.dataBytes);
     readGzipPrefix(image.info.dataPath, {buffer->data(), buffer->size}, "data");
     voxels = {buffer->data() + h.voxOffset, static_cast<std::size_t>(h.dataBytes)};
@@ -226,6 +253,7 @@ NiftiImage readNifti(const NiftiSource& source, const ReadOptions& options) {
         return image;
       }
     }
+    checkCap();
     const auto buffer = ownBuffer(h.dataBytes);
     voxels = {buffer->data(), buffer->size};
     readExact(image.info.dataPath, h.voxOffset, voxels, "data", "vox_offset");

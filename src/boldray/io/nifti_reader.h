@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "boldray/io/gzip_index.h"
 #include "boldray/io/nifti_header.h"
 
 namespace boldray::io {
@@ -20,6 +21,10 @@ struct ReadOptions {
   /// Uncompressed files in this machine's byte order are mapped (mmap), not read: nothing is
   /// copied, and only the pages in use stay in memory.
   bool mapUncompressed = true;
+  /// A gzip file is indexed (GzipIndex), not inflated into memory: its volumes are read one at
+  /// a time (on demand). Nothing the size of the data is allocated, so `maxDataBytes` does not
+  /// apply.
+  bool indexGzip = false;
 };
 
 /// A header with the file that holds its voxels.
@@ -59,6 +64,8 @@ struct NiftiImage {
   std::span<const std::uint8_t> borrowed;
   std::shared_ptr<const void> owner;  ///< keeps `borrowed` alive
   bool held = false;  ///< read into memory of its own (not mapped, not a memory image's)
+  /// ReadOptions::indexGzip: the file's index; the voxels stay in the file.
+  std::shared_ptr<const GzipIndex> index;
 
   const NiftiHeader& header() const { return info.header; }
   /// All voxel bytes.
@@ -69,8 +76,11 @@ struct NiftiImage {
     owner.reset();
     held = false;
   }
-  /// Raw bytes of 3D volume `t` (0-based).
+  /// Raw bytes of 3D volume `t` (0-based) of voxels in memory (not indexed).
   std::span<const std::uint8_t> volumeBytes(std::int64_t t) const;
+  /// The same for any image: indexed, read (and byte-swapped) into `scratch`. Thread-safe.
+  std::span<const std::uint8_t> volumeBytes(std::int64_t t,
+                                            std::vector<std::uint8_t>& scratch) const;
 };
 
 /// Reads and validates the header only (cheap; used by `boldray info`).

@@ -303,8 +303,9 @@ Volume baselineVolume(FunctionalSeries& series, const ActivitySpec& spec) {
   Volume mean;
   mean.grid = series.grid();
   std::vector<double> sum(static_cast<std::size_t>(series.grid().voxelCount()), 0.0);
+  Volume v;  // not the series' cache: that keeps what is shown
   for (std::int64_t p : picks) {
-    const Volume& v = series.volumeAt(p);
+    series.convertInto(p, v);
     for (std::size_t i = 0; i < sum.size(); ++i) sum[i] += v.voxels[i];
   }
   mean.voxels.resize(sum.size());

@@ -4,13 +4,18 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
+#include <bit>
+
 #include "boldray/util/bulk_memory.h"
 
 namespace boldray {
 
 FunctionalSeries FunctionalSeries::load(const io::NiftiSource& source, TimePointStorage storage,
                                         Warnings& warnings, const io::ReadOptions& options) {
-  io::NiftiImage image = io::readNifti(source, options);
+  io::ReadOptions read = options;
+  read.indexGzip = storage == TimePointStorage::OnDemand;  // held: the index, not the run
+  io::NiftiImage image = io::readNifti(source, read);
   warnings.insert(warnings.end(), image.info.warnings.begin(), image.info.warnings.end());
   Grid grid = gridFromHeader(image.header(), source.path, warnings);
   return FunctionalSeries(std::move(image), grid, storage);
@@ -53,11 +58,24 @@ const Volume& FunctionalSeries::volumeAt(std::int64_t t) {
   if (t < 0 || t >= timePoints_)
     throw Error("time point " + std::to_string(t) + " is outside 0.." +
                 std::to_string(timePoints_ - 1));
-  if (cachedTime_ != t) {
-    convertInto(t, cache_);
-    cachedTime_ = t;
-  }
-  return cache_;
+  for (auto it = cache_.begin(); it != cache_.end(); ++it)
+    if (it->time == t) {
+      cache_.splice(cache_.begin(), cache_, it);
+      return cache_.front().volume;
+    }
+  const std::int64_t perVolume = grid_.voxelCount() * std::int64_t(sizeof(float));
+  const auto capacity =
+      static_cast<std::size_t>(std::max<std::int64_t>(1, cacheBytes_ / perVolume));
+  if (cache_.size() < capacity)
+    cache_.emplace_front();
+  else  // the least recently used lends its buffer
+    cache_.splice(cache_.begin(), cache_, std::prev(cache_.end()));
+  while (cache_.size() > capacity) cache_.pop_back();
+  Cached& c = cache_.front();
+  c.time = -1;  // a failed conversion leaves no stale entry
+  convertInto(t, c.volume);
+  c.time = t;
+  return c.volume;
 }
 
 void FunctionalSeries::convertInto(std::int64_t t, Volume& out) const {
@@ -67,7 +85,8 @@ void FunctionalSeries::convertInto(std::int64_t t, Volume& out) const {
   resizeBulk(out.voxels, static_cast<std::size_t>(grid_.voxelCount()));
   const io::NiftiHeader& h = raw_.header();
   const auto bytesPerVoxel = static_cast<std::size_t>(io::bytesPerVoxel(h.datatype));
-  const std::span<const std::uint8_t> bytes = raw_.volumeBytes(t);
+  thread_local std::vector<std::uint8_t> scratch;  // an indexed run's bytes of `t`
+  const std::span<const std::uint8_t> bytes = raw_.volumeBytes(t, scratch);
   // Isolated: a thread that waits here runs only these blocks, never another task of a caller's
   // parallel loop that would reuse its scratch volume (callers convert into thread-local ones).
   tbb::this_task_arena::isolate([&] {
@@ -90,8 +109,18 @@ float FunctionalSeries::valueAt(std::int64_t t, std::int64_t index) const {
   const io::NiftiHeader& h = raw_.header();
   const auto bytes = static_cast<std::size_t>(io::bytesPerVoxel(h.datatype));
   float value = 0;
-  io::convertToFloat(h, raw_.volumeBytes(t).subspan(static_cast<std::size_t>(index) * bytes, bytes),
-                     &value);
+  std::uint8_t raw[16];
+  const std::span<std::uint8_t> voxel(raw, bytes);
+  if (raw_.index) {  // only this voxel's bytes (swapped as the volume's would be)
+    raw_.index->read(h.voxOffset + (t * h.voxelsPerVolume + index) * std::int64_t(bytes), voxel);
+    if (h.bigEndian != (std::endian::native == std::endian::big))
+      for (std::size_t c = 0, w = io::bytesPerComponent(h.datatype); c < bytes; c += w)
+        std::reverse(raw + c, raw + c + w);
+  } else {
+    const auto held = raw_.volumeBytes(t).subspan(static_cast<std::size_t>(index) * bytes, bytes);
+    std::copy(held.begin(), held.end(), raw);
+  }
+  io::convertToFloat(h, voxel, &value);
   return value;
 }
 
@@ -122,13 +151,17 @@ Volume FunctionalSeries::meanVolume(std::int64_t first, std::int64_t count) {
 
 void FunctionalSeries::setGrid(const Grid& grid) {
   grid_ = grid;
-  cache_.grid = grid;
+  for (Cached& c : cache_) c.volume.grid = grid;
 }
 
 std::int64_t FunctionalSeries::heldBytes() const {
   // Mapped voxels are the file's pages, not memory held.
-  const std::int64_t bytes = raw_.held ? static_cast<std::int64_t>(raw_.bytes().size()) : 0;
-  return bytes + static_cast<std::int64_t>(cache_.voxels.size() * 4);
+  const std::int64_t bytes = raw_.held    ? static_cast<std::int64_t>(raw_.bytes().size())
+                             : raw_.index ? raw_.index->heldBytes()
+                                          : 0;
+  std::int64_t cached = 0;
+  for (const Cached& c : cache_) cached += static_cast<std::int64_t>(c.volume.voxels.size() * 4);
+  return bytes + cached;
 }
 
 }  // namespace boldray

@@ -4,6 +4,7 @@
 // (on demand).
 
 #include <cstdint>
+#include <list>
 #include <string>
 #include <vector>
 
@@ -38,9 +39,13 @@ class FunctionalSeries {
   /// Time of time point `t`, in seconds from the first volume (toffset + t·TR).
   double timeOfSeconds(std::int64_t t) const { return toffsetSeconds_ + trSeconds_ * t; }
 
-  /// Render-ready volume at time point `t` (0-based; throws when out of range). On demand, this
-  /// converts into a cache: the reference stays valid until the next call with another `t`.
+  /// Render-ready volume at time point `t` (0-based; throws when out of range), converted into
+  /// a cache of recent time points: the reference stays valid until the next call with another
+  /// `t`.
   const Volume& volumeAt(std::int64_t t);
+  /// Bytes the cache of converted time points may hold (at least one time point is). Preloaded
+  /// runs keep one: converting again costs a fraction of a millisecond.
+  void setCacheBytes(std::int64_t bytes) { cacheBytes_ = bytes; }
   /// Value of voxel `index` (x fastest) at time point `t`, read without touching the on-demand
   /// cache, so another thread may call it while one renders. Both must be in range.
   float valueAt(std::int64_t t, std::int64_t index) const;
@@ -55,7 +60,8 @@ class FunctionalSeries {
   Volume meanVolume(std::int64_t first, std::int64_t count);
   /// Moves the grid (e.g. to the paper's "fit" alignment); all time points follow.
   void setGrid(const Grid& grid);
-  /// Bytes held for voxel data (raw and converted), for the memory report.
+  /// Bytes held for voxel data (raw or a gzip file's index, and the converted cache), for the
+  /// memory report.
   std::int64_t heldBytes() const;
 
  private:
@@ -67,8 +73,12 @@ class FunctionalSeries {
   /// Replaces the voxels by float32 ones, scaling applied.
   void holdAsFloat32();
 
-  Volume cache_;
-  std::int64_t cachedTime_ = -1;
+  struct Cached {
+    std::int64_t time;
+    Volume volume;
+  };
+  std::list<Cached> cache_;  // most recently used first
+  std::int64_t cacheBytes_ = 0;
 };
 
 }  // namespace boldray
