@@ -139,6 +139,27 @@ TEST(Engine, TimeCourseIsTheActivityOfTheNearestFunctionalVoxel) {
   EXPECT_EQ(study->timeCourse({1e4, 0, 0}).functionalIndex, -1);  // outside the run
 }
 
+TEST(Engine, ARunTooLargeToPreloadIsHeldOnDemandWithOneWarning) {
+  // Dataset 1's run is 24.8 MB of voxels, its anatomy 16.8 MB: a 20 MB cap takes the anatomy,
+  // and holds the run on demand (indexed in its file) instead of refusing it.
+  LoadOptions load = datasetLoad();
+  load.maxMemoryGiB = 20.0 / 1024;
+  const auto capped = Study::load(load);
+  EXPECT_EQ(capped->data().functional->storage(), TimePointStorage::OnDemand);
+  const auto& w = capped->warnings();
+  EXPECT_EQ(std::count_if(w.begin(), w.end(),
+                          [](const std::string& s) {
+                            return s.find("held on demand") != std::string::npos &&
+                                   s.find("func.nii.gz") != std::string::npos;
+                          }),
+            1);
+  EXPECT_LT(capped->data().functional->heldBytes(), 4 << 20) << "the index, not the run";
+  const auto preloaded = Study::load(datasetLoad());
+  auto a = capped->makeScene({}, 40), b = preloaded->makeScene({}, 40);
+  EXPECT_EQ(a->scene.functional.current->voxels, b->scene.functional.current->voxels);
+  EXPECT_EQ(capped->activityScale().threshold, preloaded->activityScale().threshold);
+}
+
 TEST(Engine, ALoadCanBeCancelled) {
   int stages = 0;
   const std::function<bool()> cancelled = [&] { return stages >= 2; };
