@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <iostream>
 
 #include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/engine/backends.h"
@@ -158,6 +159,48 @@ TEST(Engine, ARunTooLargeToPreloadIsHeldOnDemandWithOneWarning) {
   auto a = capped->makeScene({}, 40), b = preloaded->makeScene({}, 40);
   EXPECT_EQ(a->scene.functional.current->voxels, b->scene.functional.current->voxels);
   EXPECT_EQ(capped->activityScale().threshold, preloaded->activityScale().threshold);
+}
+
+/// The q-quantile of all of `v` (linear between order statistics), sorted in full.
+double exactQuantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const double pos = q * double(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(pos);
+  const double f = pos - double(lo);
+  return v[lo] * (1 - f) + v[std::min(lo + 1, v.size() - 1)] * f;
+}
+
+TEST(Engine, DefaultsFromBoundedSamplesAreCloseToTheExactValues) {
+  // The defaults come from bounded samples with exact selection on them: the anatomy's window
+  // from at most 2 M evenly strided voxels, the activity's noise σ (and so the threshold) from 16
+  // evenly spread time points. Against the same statistics over every voxel and every time
+  // point: the window within 1 % of its width, the threshold within 5 %.
+  const auto study = Study::load(datasetLoad());
+  const StudyData& d = study->data();
+  std::vector<double> anatomy;
+  const auto& g = d.anatomy.grid.dims;
+  for (std::int64_t k = 0; k < g[2]; ++k)
+    for (std::int64_t j = 0; j < g[1]; ++j)
+      for (std::int64_t i = 0; i < g[0]; ++i)
+        if (const float v = d.anatomy.at(i, j, k); v != 0) anatomy.push_back(v);
+  const double low = exactQuantile(anatomy, kWindowLowFraction);
+  const double high = exactQuantile(anatomy, kWindowHighFraction);
+  EXPECT_NEAR(d.anatomyWindow.min, low, 0.01 * (high - low));
+  EXPECT_NEAR(d.anatomyWindow.max, high, 0.01 * (high - low));
+
+  std::vector<double> baseline(d.baseline.voxels.begin(), d.baseline.voxels.end());
+  std::erase(baseline, 0.0);
+  const double maskLevel = 0.2 * exactQuantile(baseline, 0.98);
+  std::vector<double> magnitudes;
+  for (std::int64_t t = 1; t < study->timePoints(); ++t)
+    for (std::size_t i = 0; i < d.baseline.voxels.size(); ++i)
+      if (d.baseline.voxels[i] > maskLevel)
+        magnitudes.push_back(std::abs(study->activityAt(t, std::int64_t(i))));
+  const double exactThreshold = kThresholdSigmas * exactQuantile(magnitudes, 0.5) / 0.6745;
+  EXPECT_NEAR(study->activityScale().threshold, exactThreshold, 0.05 * exactThreshold);
+  std::cout << "[defaults] window " << d.anatomyWindow.min << ".." << d.anatomyWindow.max
+            << " (exact " << low << ".." << high << "), threshold "
+            << study->activityScale().threshold << " (exact " << exactThreshold << ")\n";
 }
 
 TEST(Engine, ALoadCanBeCancelled) {
