@@ -293,7 +293,12 @@ std::shared_ptr<const Volume> Study::activityVolume(std::int64_t t,
                 std::to_string(timePoints() - 1));
   if (!clustered && !data_.differences.empty())  // held by the study: not owned
     return {std::shared_ptr<const Volume>(), &data_.differences[static_cast<std::size_t>(t)]};
-  const std::uint64_t generation = clustered ? clustered->generation : data_.generation;
+  return recentVolume(t, clustered ? clustered->generation : data_.generation,
+                      [&](Volume& out) { makeActivity(t, clustered, out); });
+}
+
+std::shared_ptr<const Volume> Study::recentVolume(std::int64_t t, std::uint64_t generation,
+                                                  const std::function<void(Volume&)>& make) const {
   std::shared_ptr<Volume> v;
   {
     std::lock_guard lock(activityMutex_);
@@ -309,7 +314,7 @@ std::shared_ptr<const Volume> Study::activityVolume(std::int64_t t,
       }
   }
   if (!v) v = std::make_shared<Volume>();
-  makeActivity(t, clustered, *v);
+  make(*v);
   std::lock_guard lock(activityMutex_);
   constexpr std::size_t kRecent = 4;  // a view's two neighbours, a slice's, and one spare
   if (recentActivity_.size() >= kRecent) recentActivity_.erase(recentActivity_.begin());
@@ -432,9 +437,15 @@ void Study::setTimePoint(SceneResources& r, double time) {
 ActivityReader Study::activityReader(std::int64_t t, const ClusteredActivity* clustered) const {
   ActivityReader r;
   r.volume_ = activityVolume(t, clustered);
-  r.series_ = &*data_.functional;
   r.baseline_ = &data_.baseline;
-  r.time_ = t;
+  if (!r.volume_) {  // the time point converted once (on demand a read from the file), kept
+    if (t < 0 || t >= timePoints())
+      throw Error("time point " + std::to_string(t) + " is outside 0.." +
+                  std::to_string(timePoints() - 1));
+    constexpr std::uint64_t kConverted = std::uint64_t{1} << 63;  // not an activity's name
+    r.current_ = recentVolume(t, data_.generation | kConverted,
+                              [&](Volume& out) { data_.functional->convertInto(t, out); });
+  }
   return r;
 }
 

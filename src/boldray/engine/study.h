@@ -4,6 +4,7 @@
 // viewer, and later Python, the web page and batch). See docs/architecture.md.
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -97,15 +98,14 @@ class ActivityReader {
   double operator()(std::int64_t index) const {
     const auto i = static_cast<std::size_t>(index);
     if (volume_) return volume_->voxels[i];
-    return double(series_->valueAt(time_, index)) - baseline_->voxels[i];
+    return double(current_->voxels[i]) - baseline_->voxels[i];
   }
 
  private:
   friend class Study;
-  std::shared_ptr<const Volume> volume_;
-  const FunctionalSeries* series_ = nullptr;
+  std::shared_ptr<const Volume> volume_;   // activity volumes: the time point's
+  std::shared_ptr<const Volume> current_;  // else the time point's signal, converted once
   const Volume* baseline_ = nullptr;
-  std::int64_t time_ = 0;
 };
 
 class Study {
@@ -178,6 +178,10 @@ class Study {
   /// Activity of integer time point `t` (filtered by `clustered`) into `out`: a held volume's
   /// copy or one made from the run. Needs activity volumes.
   void makeActivity(std::int64_t t, const ClusteredActivity* clustered, Volume& out) const;
+  /// A volume of time point `t` under `generation`, made by `make` unless one of the last few
+  /// calls made it. Thread-safe.
+  std::shared_ptr<const Volume> recentVolume(std::int64_t t, std::uint64_t generation,
+                                             const std::function<void(Volume&)>& make) const;
   LoadOptions options_;
   StudyData data_;
   SphereWorld framedSphereWorld_;
