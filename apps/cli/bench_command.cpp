@@ -25,10 +25,7 @@ namespace {
 
 using engine::AppearanceOptions;
 using engine::LoadOptions;
-using engine::SceneResources;
 using engine::Study;
-using engine::View;
-using engine::ViewOptions;
 
 /// The paper's iPad Pro figures (Tables 1–4), for the table printed beside ours.
 struct PaperFigures {

@@ -48,18 +48,28 @@ ActivityScale scaleOf(std::int64_t n, const Volume& baseline, ActivityAt&& activ
   return s;
 }
 
+/// scaleOf over time points made whole by `make(t, volume)` (into a scratch volume, not a
+/// series' cache), one after another as scaleOf visits them; `valueOf(volume, i)` the activity.
+template <class Make, class ValueOf>
+ActivityScale scaleOfMade(std::int64_t n, const Volume& baseline, Make&& make, ValueOf&& valueOf) {
+  Volume made;
+  std::int64_t madeTime = -1;
+  return scaleOf(n, baseline, [&](std::int64_t t, std::size_t i) {
+    if (t != madeTime) {
+      make(t, made);
+      madeTime = t;
+    }
+    return valueOf(made, i);
+  });
+}
+
 }  // namespace
 
 ActivityScale estimateActivityScale(FunctionalSeries& series, const Volume& baseline) {
-  Volume made;  // not the series' cache: that keeps what is shown
-  std::int64_t madeTime = -1;
-  return scaleOf(series.timePoints(), baseline, [&](std::int64_t t, std::size_t i) {
-    if (t != madeTime) {  // scaleOf visits one time point after another
-      series.convertInto(t, made);
-      madeTime = t;
-    }
-    return double(made.voxels[i]) - baseline.voxels[i];
-  });
+  return scaleOfMade(
+      series.timePoints(), baseline,
+      [&](std::int64_t t, Volume& out) { series.convertInto(t, out); },
+      [&](const Volume& v, std::size_t i) { return double(v.voxels[i]) - baseline.voxels[i]; });
 }
 
 ActivityScale estimateActivityScale(const std::vector<Volume>& activity, const Volume& baseline) {
@@ -70,15 +80,9 @@ ActivityScale estimateActivityScale(const std::vector<Volume>& activity, const V
 }
 
 ActivityScale estimateActivityScale(const ActivitySource& source, const Volume& baseline) {
-  Volume made;
-  std::int64_t madeTime = -1;
-  return scaleOf(source.timePoints(), baseline, [&](std::int64_t t, std::size_t i) {
-    if (t != madeTime) {  // scaleOf visits one time point after another
-      source.compute(t, made);
-      madeTime = t;
-    }
-    return double(made.voxels[i]);
-  });
+  return scaleOfMade(
+      source.timePoints(), baseline, [&](std::int64_t t, Volume& out) { source.compute(t, out); },
+      [](const Volume& v, std::size_t i) { return double(v.voxels[i]); });
 }
 
 ActivityScale statisticalMapScale(const Volume& map) {

@@ -140,12 +140,12 @@ std::unique_ptr<Study> Study::load(const LoadOptions& options, const LoadControl
   std::string doing = "reading the header of " + anatomySource(options).path;
   LoadControl tracked = control;
   tracked.onProgress = [&](double fraction, const char* what) {
-    doing = what;
-    doing +=
-        " (" +
-        (std::string(what).find("anatomy") != std::string::npos ? anatomySource(options).path
-                                                                : functionalSource(options).path) +
-        ")";
+    // The files the stage reads: the run, the anatomy, or both at once.
+    const std::string stage = what;
+    const bool anatomy = stage.find("anatomy") != std::string::npos;
+    const bool run = stage.find("functional") != std::string::npos || !anatomy;
+    doing = stage + " (" + (run ? functionalSource(options).path : "") +
+            (run && anatomy ? ", " : "") + (anatomy ? anatomySource(options).path : "") + ")";
     if (control.onProgress) control.onProgress(fraction, what);
   };
   try {

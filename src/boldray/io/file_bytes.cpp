@@ -242,6 +242,10 @@ void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> 
       throwFileError(path, "", "write failed (disk full?)");
     }
   }
+  renameIntoPlace(tmp, path);
+}
+
+void renameIntoPlace(const std::string& tmp, const std::string& path) {
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {

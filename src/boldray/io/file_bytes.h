@@ -49,6 +49,10 @@ struct MappedFile {
 /// Maps `path`; null when it cannot be mapped (an empty file, a pipe): read it instead.
 std::shared_ptr<const MappedFile> mapFile(const std::string& path);
 
+/// Renames a finished temporary file `tmp` to `path`; removes it and throws naming `path` when
+/// that fails.
+void renameIntoPlace(const std::string& tmp, const std::string& path);
+
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so a
 /// reader never sees a half-written file under the final name.
 void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes);

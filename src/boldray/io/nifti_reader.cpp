@@ -82,13 +82,23 @@ std::span<const std::uint8_t> NiftiImage::volumeBytes(std::int64_t t) const {
 std::span<const std::uint8_t> NiftiImage::volumeBytes(std::int64_t t,
                                                       std::vector<std::uint8_t>& scratch) const {
   if (!index) return volumeBytes(t);
-  const NiftiHeader& h = info.header;
-  const std::int64_t size = h.voxelsPerVolume * bytesPerVoxel(h.datatype);
+  const std::int64_t size = info.header.voxelsPerVolume * bytesPerVoxel(info.header.datatype);
   scratch.resize(static_cast<std::size_t>(size));
-  index->read(h.voxOffset + t * size, scratch);
-  if (h.bigEndian != (std::endian::native == std::endian::big))
-    swapBytes(scratch, bytesPerComponent(h.datatype));
+  copyBytes(t * size, scratch);
   return scratch;
+}
+
+void NiftiImage::copyBytes(std::int64_t offset, std::span<std::uint8_t> out) const {
+  if (!index) {
+    const auto held = bytes().subspan(static_cast<std::size_t>(offset), out.size());
+    std::copy(held.begin(), held.end(), out.begin());
+    return;
+  }
+  const NiftiHeader& h = info.header;
+  index->read(h.voxOffset + offset, out);
+  // Whole voxels, so the swap lines up with the components.
+  if (h.bigEndian != (std::endian::native == std::endian::big))
+    swapBytes(out, bytesPerComponent(h.datatype));
 }
 
 namespace {

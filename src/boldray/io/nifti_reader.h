@@ -81,6 +81,9 @@ struct NiftiImage {
   /// The same for any image: indexed, read (and byte-swapped) into `scratch`. Thread-safe.
   std::span<const std::uint8_t> volumeBytes(std::int64_t t,
                                             std::vector<std::uint8_t>& scratch) const;
+  /// Copies the voxel bytes from `offset` (in the data, host byte order) into `out`: from
+  /// memory, or read through the index. Thread-safe.
+  void copyBytes(std::int64_t offset, std::span<std::uint8_t> out) const;
 };
 
 /// Reads and validates the header only (cheap; used by `boldray info`).

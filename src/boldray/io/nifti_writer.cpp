@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
-#include <filesystem>
 
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/nifti_transform.h"
@@ -189,12 +188,7 @@ void NiftiStreamWriter::commit() {
     std::remove(tmp_.c_str());
     throwFileError(path_, "", "write failed (disk full?)");
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp_, path_, ec);
-  if (ec) {
-    std::remove(tmp_.c_str());
-    throwFileError(path_, "", "cannot rename the temporary file into place: " + ec.message());
-  }
+  renameIntoPlace(tmp_, path_);
 }
 
 }  // namespace boldray::io

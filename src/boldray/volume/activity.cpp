@@ -171,17 +171,12 @@ ActivitySource::ActivitySource(const FunctionalSeries& series, const ActivitySpe
   for (std::size_t i = 0; i < brain_.size(); ++i) brain_[i] = m0[i] > level && m0[i] > 0;
 }
 
-void ActivitySource::signalInto(std::int64_t t, std::vector<float>& out) const {
-  thread_local Volume scratch;
-  const std::size_t voxels = static_cast<std::size_t>(series_->grid().voxelCount());
-  resizeBulk(out, voxels);
-  if (weights_.size() == 1) {
-    series_->convertInto(t, scratch);
-    std::copy(scratch.voxels.begin(), scratch.voxels.end(), out.begin());
-    return;
-  }
+void ActivitySource::signalInto(std::int64_t t, Volume& out) const {
+  if (weights_.size() == 1) return series_->convertInto(t, out);
   // The same sums, in the same order, as smoothOverTime's over each voxel's time course.
+  thread_local Volume scratch;
   thread_local std::vector<double> sum;
+  const std::size_t voxels = static_cast<std::size_t>(series_->grid().voxelCount());
   sum.assign(voxels, 0.0);
   double weight = 0;
   const int r = static_cast<int>(weights_.size() / 2);
@@ -193,7 +188,9 @@ void ActivitySource::signalInto(std::int64_t t, std::vector<float>& out) const {
     for (std::size_t i = 0; i < voxels; ++i) sum[i] += w * scratch.voxels[i];
     weight += w;
   }
-  for (std::size_t i = 0; i < voxels; ++i) out[i] = static_cast<float>(sum[i] / weight);
+  out.grid = series_->grid();
+  resizeBulk(out.voxels, voxels);
+  for (std::size_t i = 0; i < voxels; ++i) out.voxels[i] = static_cast<float>(sum[i] / weight);
 }
 
 double ActivitySource::signalAt(std::int64_t t, std::int64_t index) const {
@@ -217,10 +214,10 @@ void ActivitySource::baselineStatistics(std::int64_t t, std::vector<double>& mea
   mean.assign(voxels, 0);
   sigma.assign(voxels, 0);
   // Two passes (mean, then squared deviations), each reading the picked time points.
-  thread_local std::vector<float> signal;
+  thread_local Volume signal;
   for (std::int64_t p : picks) {
     signalInto(p, signal);
-    for (std::size_t i = 0; i < voxels; ++i) mean[i] += signal[i];
+    for (std::size_t i = 0; i < voxels; ++i) mean[i] += signal.voxels[i];
   }
   const double count = static_cast<double>(picks.size());
   for (double& m : mean) m /= count;
@@ -228,7 +225,7 @@ void ActivitySource::baselineStatistics(std::int64_t t, std::vector<double>& mea
   for (std::int64_t p : picks) {
     signalInto(p, signal);
     for (std::size_t i = 0; i < voxels; ++i) {
-      const double d = signal[i] - mean[i];
+      const double d = signal.voxels[i] - mean[i];
       sigma[i] += d * d;
     }
   }
@@ -246,17 +243,14 @@ double ActivitySource::measure(double value, double mean, double sigma, std::siz
 }
 
 void ActivitySource::compute(std::int64_t t, Volume& out) const {
-  thread_local std::vector<float> signal;
   thread_local std::vector<double> rollingMean, rollingSigma;
-  signalInto(t, signal);
+  signalInto(t, out);  // then measured in place
   const bool fixedBaseline = spec_.baseline != BaselineKind::Rolling;
   if (!fixedBaseline) baselineStatistics(t, rollingMean, rollingSigma);
   const std::vector<double>& mean = fixedBaseline ? mean_ : rollingMean;
   const std::vector<double>& sigma = fixedBaseline ? sigma_ : rollingSigma;
-  out.grid = series_->grid();
-  resizeBulk(out.voxels, signal.size());
-  for (std::size_t i = 0; i < signal.size(); ++i)
-    out.voxels[i] = static_cast<float>(measure(signal[i], mean[i], sigma[i], i));
+  for (std::size_t i = 0; i < out.voxels.size(); ++i)
+    out.voxels[i] = static_cast<float>(measure(out.voxels[i], mean[i], sigma[i], i));
 }
 
 std::vector<float> ActivitySource::course(std::int64_t index) const {

@@ -76,7 +76,7 @@ class ActivitySource {
 
  private:
   /// The (smoothed) signal of time point `t`, per voxel.
-  void signalInto(std::int64_t t, std::vector<float>& out) const;
+  void signalInto(std::int64_t t, Volume& out) const;
   double signalAt(std::int64_t t, std::int64_t index) const;
   /// Mean and σ per voxel over the baseline volumes of time point `t`.
   void baselineStatistics(std::int64_t t, std::vector<double>& mean,

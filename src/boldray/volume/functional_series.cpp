@@ -5,7 +5,6 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
-#include <bit>
 
 #include "boldray/util/bulk_memory.h"
 
@@ -111,15 +110,7 @@ float FunctionalSeries::valueAt(std::int64_t t, std::int64_t index) const {
   float value = 0;
   std::uint8_t raw[16];
   const std::span<std::uint8_t> voxel(raw, bytes);
-  if (raw_.index) {  // only this voxel's bytes (swapped as the volume's would be)
-    raw_.index->read(h.voxOffset + (t * h.voxelsPerVolume + index) * std::int64_t(bytes), voxel);
-    if (h.bigEndian != (std::endian::native == std::endian::big))
-      for (std::size_t c = 0, w = io::bytesPerComponent(h.datatype); c < bytes; c += w)
-        std::reverse(raw + c, raw + c + w);
-  } else {
-    const auto held = raw_.volumeBytes(t).subspan(static_cast<std::size_t>(index) * bytes, bytes);
-    std::copy(held.begin(), held.end(), raw);
-  }
+  raw_.copyBytes((t * h.voxelsPerVolume + index) * std::int64_t(bytes), voxel);
   io::convertToFloat(h, voxel, &value);
   return value;
 }
