@@ -10,12 +10,23 @@ target_compile_definitions(boldray_test_support PUBLIC
   BOLDRAY_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
   BOLDRAY_EXECUTABLE="$<TARGET_FILE:boldray>")
 
+# Under the sanitizers: GCC 12's runtime intercepts __tls_get_addr and, when a dynamic TLS block
+# of a dlopen'd library (Mesa's driver) happens to start 16 bytes into a page, takes it for a
+# pre-2.25 glibc header and reads a bogus range; LeakSanitizer's scan at exit then crashes ("Tracer
+# caught signal 11", after a GL test had passed, seen in CI). Fixed in GCC 14 and LLVM 17; here
+# the interceptor is turned off, which leaves every other check on.
+set(boldray_test_environment "")
+if(BOLDRAY_SANITIZE)
+  set(boldray_test_environment ENVIRONMENT ASAN_OPTIONS=intercept_tls_get_addr=0)
+endif()
+
 # One executable per folder of tests, mirroring src/.
 function(boldray_add_test_executable name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE boldray_test_support GTest::gtest_main boldray::warnings)
   add_dependencies(${name} boldray)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 ${boldray_test_environment})
 endfunction()
 
 boldray_add_test_executable(boldray_unit_tests
@@ -39,7 +50,7 @@ boldray_add_test_executable(boldray_engine_tests engine/study_test.cpp)
 add_test(NAME viewer_window
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.py
                  $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/viewer_window)
-set_tests_properties(viewer_window PROPERTIES TIMEOUT 600)
+set_tests_properties(viewer_window PROPERTIES TIMEOUT 600 ${boldray_test_environment})
 boldray_add_test_executable(boldray_viewer_tests viewer/viewer_unit_test.cpp)
 target_link_libraries(boldray_viewer_tests PRIVATE boldray::viewer)
 
@@ -47,7 +58,7 @@ target_link_libraries(boldray_viewer_tests PRIVATE boldray::viewer)
 add_test(NAME movies_and_maps
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/movie_test.py
                  $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/movies_and_maps)
-set_tests_properties(movies_and_maps PROPERTIES TIMEOUT 600)
+set_tests_properties(movies_and_maps PROPERTIES TIMEOUT 600 ${boldray_test_environment})
 
 # Install, build an outside program against the CMake package, make the .deb. It tests packaging,
 # not memory safety: the sanitizer build skips it (an outside program would need ASan's runtime).
