@@ -81,15 +81,7 @@ Volume resampledCube(const Volume& v, std::int64_t n) {
 
 /// fps against image size, structural volume size and run length (dataset 1, preload).
 void runScaling(const BenchOptions& o) {
-  const std::string dir = o.dataDir + "/dataset1";
-  LoadOptions load;
-  load.anatPath = dir + "/anat.nii.gz";
-  load.funcPath = dir + "/func.nii.gz";
-  if (!io::fileExists(load.anatPath) || !io::fileExists(load.funcPath)) {
-    Warnings w;
-    engine::synthesizeDataset(1, dir, 1, engine::kRealAnatomyPath, w);
-  }
-  const auto study = Study::load(load);
+  const auto study = Study::load(benchDataset(o, 1));
   AppearanceOptions appearance = paperAppearance();
   appearance.anatomyOpacity = o.anatomyOpacity;
   auto scene = study->makeScene(appearance, 0);
@@ -143,6 +135,7 @@ void runScaling(const BenchOptions& o) {
 
 void runBench(const BenchOptions& o) {
   if (o.scaling) return runScaling(o);
+  if (o.ceiling) return runCeiling(o);
   if (o.large) return runLargeBench(o);
   const auto [width, height] = engine::parseSize(o.size);
   nlohmann::json report;
@@ -171,13 +164,6 @@ void runBench(const BenchOptions& o) {
     table += " |\n";
   };
 
-  auto loadOptionsOf = [&](int dataset) {
-    const std::string dir = o.dataDir + "/dataset" + std::to_string(dataset);
-    LoadOptions load;
-    load.anatPath = dir + "/anat.nii.gz";
-    load.funcPath = dir + "/func.nii.gz";
-    return load;
-  };
   // Table 1 first, for every dataset: init time and memory, one time point converted (on
   // demand) vs all (preload). Before any frames, so that the children forked for it start from
   // a small parent, not from what earlier conditions left resident.
@@ -186,17 +172,9 @@ void runBench(const BenchOptions& o) {
     Stats gunzip;
   };
   std::map<int, InitFigures> init;
+  for (int dataset : o.datasets) benchDataset(o, dataset);  // every dataset made first
   for (int dataset : o.datasets) {
-    const LoadOptions load = loadOptionsOf(dataset);
-    if (!io::fileExists(load.anatPath) || !io::fileExists(load.funcPath)) {
-      Warnings w;
-      const std::string dir = o.dataDir + "/dataset" + std::to_string(dataset);
-      std::fprintf(stderr, "bench: making dataset %d in %s\n", dataset, dir.c_str());
-      engine::synthesizeDataset(dataset, dir, 1, engine::kRealAnatomyPath, w);
-    }
-  }
-  for (int dataset : o.datasets) {
-    const LoadOptions load = loadOptionsOf(dataset);
+    const LoadOptions load = benchDataset(o, dataset);
     LoadOptions single = load, all = load;
     single.storage = TimePointStorage::OnDemand;
     all.storage = TimePointStorage::Preload;
@@ -217,7 +195,7 @@ void runBench(const BenchOptions& o) {
   }
 
   for (int dataset : o.datasets) {
-    const LoadOptions load = loadOptionsOf(dataset);
+    const LoadOptions load = benchDataset(o, dataset);
     LoadOptions single = load, all = load;
     single.storage = TimePointStorage::OnDemand;
     all.storage = TimePointStorage::Preload;
@@ -382,6 +360,9 @@ void addBenchCommand(CLI::App& app) {
       "Only structural, preload, step 1, still (for peer comparisons; implies --frames-only)");
   cmd->add_flag("--scaling", o->scaling,
                 "fps vs image size (256-1024), anatomy size (128^3-512^3) and run length");
+  cmd->add_flag("--ceiling", o->ceiling,
+                "Kernel samples/s against its packet ceiling (nothing skipped or terminated), "
+                "3 views, 1 and 2 threads");
   cmd->add_flag(
       "--large", o->large,
       "Real-size runs instead (--shapes, default fmriprep hcp): first picture vs gzip -dc, "

@@ -11,6 +11,8 @@
 #include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/backends/gl/gl_renderer.h"
 #include "boldray/engine/backends.h"
+#include "boldray/engine/synth.h"
+#include "boldray/io/file_bytes.h"
 
 namespace boldray::cli {
 
@@ -77,6 +79,19 @@ Stats stats(std::vector<double> v) {
 }
 
 /// The bench's view: its image size, the render defaults otherwise.
+LoadOptions benchDataset(const BenchOptions& o, int dataset) {
+  const std::string dir = o.dataDir + "/dataset" + std::to_string(dataset);
+  LoadOptions load;
+  load.anatPath = dir + "/anat.nii.gz";
+  load.funcPath = dir + "/func.nii.gz";
+  if (!io::fileExists(load.anatPath) || !io::fileExists(load.funcPath)) {
+    Warnings w;
+    std::fprintf(stderr, "bench: making dataset %d in %s\n", dataset, dir.c_str());
+    engine::synthesizeDataset(dataset, dir, 1, engine::kRealAnatomyPath, w);
+  }
+  return load;
+}
+
 ViewOptions benchView(const BenchOptions& o) {
   ViewOptions v;
   std::tie(v.width, v.height) = engine::parseSize(o.size);

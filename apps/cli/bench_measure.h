@@ -30,6 +30,7 @@ struct BenchOptions {
   bool structuralOnly = false;  ///< one condition: structural, preload, step 1, still
   bool scaling = false;         ///< the scaling sweeps instead of the paper's tables
   bool large = false;           ///< the real-size scenario instead of the paper's tables
+  bool ceiling = false;         ///< the kernel against its packet ceiling instead
   std::vector<std::string> shapes{"fmriprep", "hcp"};  ///< its runs (engine::largeShape)
   std::optional<std::pair<double, double>> window;
   std::string renderer = "fast";  ///< fast or gpu (the reference is too slow to bench)
@@ -80,7 +81,12 @@ FrameResult measureFrames(engine::Study& study, engine::SceneResources& scene, R
                           Progress& progress, std::int64_t& progressDone, std::int64_t cycle = 0,
                           bool activityPerSample = false, bool incremental = false);
 
+/// Load options of synth dataset `dataset` (1, 2) under o.dataDir, made there first if missing.
+engine::LoadOptions benchDataset(const BenchOptions& o, int dataset);
+
 /// The real-size scenario (bench_large.cpp).
 void runLargeBench(const BenchOptions& o);
+/// The kernel against its packet ceiling (bench_ceiling.cpp).
+void runCeiling(const BenchOptions& o);
 
 }  // namespace boldray::cli

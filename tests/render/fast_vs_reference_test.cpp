@@ -268,5 +268,43 @@ TEST(FastVsReference, SkippingChangesNothing) {
   }
 }
 
+TEST(FastVsReference, PacketCeilingTakesEverySampleAndDrawsTheSamePicture) {
+  // The ceiling `bench --ceiling` measures the kernel against: the same packets with nothing
+  // skipped and nothing terminated. With termination and skipping off in the kernel too, both
+  // composite the same samples in the same order: the same picture to the bit.
+  const std::string dir = test::scratchDir("synth_ceiling");
+  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
+  Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
+  test::TestScene t;
+  t.link();
+  t.scene.anatomy.volume = &p.anatomy;
+  t.scene.anatomy.window = defaultWindow(p.anatomy, 0, 0);
+  showActivity(t.scene.functional, p, 35);
+  cpu::FastRenderer kernel, ceiling;
+  kernel.setEmptySpaceSkipping(false);
+  ceiling.setPacketCeiling(true);
+  for (RenderMode mode : {RenderMode::Structural, RenderMode::Combined}) {
+    RenderParams params = paramsFor(mode);
+    params.terminateAt = 1.0;
+    const OrbitCamera cam = turnedCamera(p.anatomy.grid, 30, 20);
+    Frame a(97, 61), b(97, 61);  // partial packets at the right and bottom edges
+    kernel.renderScene(t.scene, cam, params, a);
+    ceiling.renderScene(t.scene, cam, params, b);
+    double worst = 0;
+    for (std::size_t i = 0; i < a.rgba.size(); ++i)
+      worst = std::max(worst, double(std::abs(a.rgba[i] - b.rgba[i])));
+    EXPECT_EQ(worst, 0.0) << renderModeName(mode);
+    // Every sample of every ray in the box, as the kernel takes them with nothing left out.
+    EXPECT_EQ(ceiling.lastFrameSamples(), kernel.lastFrameSamples()) << renderModeName(mode);
+  }
+  // With the defaults (skipping, termination at 0.99) the kernel takes far fewer samples.
+  cpu::FastRenderer defaults;
+  Frame c(97, 61);
+  const OrbitCamera cam = turnedCamera(p.anatomy.grid, 30, 20);
+  defaults.renderScene(t.scene, cam, paramsFor(RenderMode::Structural), c);
+  ceiling.renderScene(t.scene, cam, paramsFor(RenderMode::Structural), c);
+  EXPECT_LT(2 * defaults.lastFrameSamples(), ceiling.lastFrameSamples());
+}
+
 }  // namespace
 }  // namespace boldray

@@ -332,6 +332,23 @@ void setupRays(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, Lan
   }
 }
 
+/// Writes a packet's composited colours over the background into its pixels inside [x1, y1).
+void storePixels(const KernelScene& sc, VF transmit, VF accR, VF accG, VF accB, int x0, int y0,
+                 int w, int x1, int y1, Frame& frame) {
+  const DF df;
+  HWY_ALIGN float outR[kMaxLanes], outG[kMaxLanes], outB[kMaxLanes], outT[kMaxLanes];
+  hn::Store(hn::MulAdd(transmit, hn::Set(df, sc.background.r), accR), df, outR);
+  hn::Store(hn::MulAdd(transmit, hn::Set(df, sc.background.g), accG), df, outG);
+  hn::Store(hn::MulAdd(transmit, hn::Set(df, sc.background.b), accB), df, outB);
+  hn::Store(transmit, df, outT);
+  for (std::size_t lane = 0; lane < hn::Lanes(df); ++lane) {
+    const int x = x0 + static_cast<int>(lane) % w, y = y0 + static_cast<int>(lane) / w;
+    if (x >= x1 || y >= y1) continue;
+    float* out = frame.pixel(x, y);
+    out[0] = outR[lane], out[1] = outG[lane], out[2] = outB[lane], out[3] = 1.0f - outT[lane];
+  }
+}
+
 /// Casts a packet of rays, one per lane: pixels x0 + (lane mod w), y0 + (lane div w), those
 /// outside [x1, y1) left alone. Each lane marches, skips and terminates on its own; sampling,
 /// classification and compositing are vectorized across the rays. Returns samples evaluated.
@@ -486,17 +503,59 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
     k = kNext;
   }
 
-  HWY_ALIGN float outR[kMaxLanes], outG[kMaxLanes], outB[kMaxLanes], outT[kMaxLanes];
-  hn::Store(hn::MulAdd(transmit, hn::Set(df, sc.background.r), accR), df, outR);
-  hn::Store(hn::MulAdd(transmit, hn::Set(df, sc.background.g), accG), df, outG);
-  hn::Store(hn::MulAdd(transmit, hn::Set(df, sc.background.b), accB), df, outB);
-  hn::Store(transmit, df, outT);
-  for (std::size_t lane = 0; lane < lanes; ++lane) {
-    const int x = x0 + static_cast<int>(lane) % w, y = y0 + static_cast<int>(lane) / w;
-    if (x >= x1 || y >= y1) continue;
-    float* out = frame.pixel(x, y);
-    out[0] = outR[lane], out[1] = outG[lane], out[2] = outB[lane], out[3] = 1.0f - outT[lane];
+  storePixels(sc, transmit, accR, accG, accB, x0, y0, w, x1, y1, frame);
+  return evaluated;
+}
+
+/// The ceiling of `castPacket` (KernelScene::ceiling): the same packet, ray setup, bricked
+/// sampling, classification and compositing, but every lane takes every sample of its ray in the
+/// box: no skipping, no early termination, no clip planes, no per-layer cell bits. What the real
+/// kernel loses to divergence and to the work of skipping shows as the gap between the two.
+std::int64_t castPacketCeiling(const KernelScene& sc, int x0, int y0, int w, int x1, int y1,
+                               Frame& frame) {
+  const DF df;
+  LaneLines boxL, anatL, funcL;
+  HWY_ALIGN float dir[3][kMaxLanes] = {}, total[kMaxLanes] = {};
+  HWY_ALIGN double tFirst[kMaxLanes], directionWorld[3][kMaxLanes];
+  setupRays(sc, x0, y0, w, x1, y1, boxL, anatL, funcL, dir, total, tFirst, directionWorld);
+  const Lines anat = anatL.load(), func = funcL.load();
+  const VF end = hn::Load(df, total);
+  const VF one = hn::Set(df, 1.0f);
+  VF k = hn::Zero(df), transmit = one;
+  VF accR = hn::Zero(df), accG = hn::Zero(df), accB = hn::Zero(df);
+  std::int64_t evaluated = 0;
+  for (MF live = hn::Lt(k, end); !hn::AllFalse(df, live); live = hn::Lt(k, end)) {
+    VF alpha = hn::Zero(df), r = hn::Zero(df), g = hn::Zero(df), b = hn::Zero(df);
+    if (sc.anatomyOn) {
+      VF p[3];
+      anat.at(k, p);
+      MF inside;
+      const VF v = sampleTrilinear(sc.anatomy, p, inside);
+      const MF on = hn::And(hn::And(live, inside), hn::And(hn::Ge(v, hn::Set(df, sc.windowMin)),
+                                                           hn::Le(v, hn::Set(df, sc.windowMax))));
+      addFromLut(*sc.anatomyLut,
+                 hn::Mul(hn::Sub(v, hn::Set(df, sc.windowMin)), hn::Set(df, sc.windowToLut)), on,
+                 alpha, r, g, b, hn::FirstN(df, 0));
+    }
+    if (sc.functionalOn && sc.difference.voxels) {
+      VF p[3];
+      func.at(k, p);
+      MF inside;
+      const VF magnitude = hn::Abs(sampleTrilinear(sc.difference, p, inside));
+      const MF on = hn::And(hn::And(live, inside), hn::Ge(magnitude, hn::Set(df, sc.threshold)));
+      addFromLut(*sc.functionalLut,
+                 hn::Min(hn::Mul(magnitude, hn::Set(df, sc.magnitudeToLut)),
+                         hn::Set(df, float(kLutEntries - 1))),
+                 on, alpha, r, g, b, hn::FirstN(df, 0));
+    }
+    evaluated += static_cast<std::int64_t>(hn::CountTrue(df, live));
+    accR = hn::MulAdd(transmit, r, accR);
+    accG = hn::MulAdd(transmit, g, accG);
+    accB = hn::MulAdd(transmit, b, accB);
+    transmit = hn::Mul(transmit, hn::Sub(one, hn::Min(alpha, one)));
+    k = hn::Add(k, one);
   }
+  storePixels(sc, transmit, accR, accG, accB, x0, y0, w, x1, y1, frame);
   return evaluated;
 }
 
@@ -509,7 +568,9 @@ void RenderTileImpl(const KernelScene& sc, int x0, int y0, int x1, int y1, Frame
   const int h = lanes / w;
   std::int64_t samples = 0;
   for (int y = y0; y < y1; y += h)
-    for (int x = x0; x < x1; x += w) samples += castPacket(sc, x, y, w, x1, y1, frame);
+    for (int x = x0; x < x1; x += w)
+      samples += sc.ceiling ? castPacketCeiling(sc, x, y, w, x1, y1, frame)
+                            : castPacket(sc, x, y, w, x1, y1, frame);
   if (sc.sampleCounter) sc.sampleCounter->fetch_add(samples, std::memory_order_relaxed);
 }
 

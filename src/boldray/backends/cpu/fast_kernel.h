@@ -89,6 +89,9 @@ struct KernelScene {
   Rgb background;
   CameraFrame camera;
   std::atomic<std::int64_t>* sampleCounter = nullptr;  ///< samples evaluated, summed per tile
+  /// Measuring only: the packet ceiling. Every lane takes every sample of its ray in the box
+  /// (no skipping, no early termination, no clipping), through the same sampling code.
+  bool ceiling = false;
 };
 
 /// Renders pixels [x0, x1) × [y0, y1) of `frame` (best SIMD target of this CPU).

@@ -491,6 +491,7 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
     k.skip = c.skip;
   }
 
+  k.ceiling = ceiling_;
   std::atomic<std::int64_t> samples{0};
   k.sampleCounter = &samples;
   const bool kernelDraws = k.anatomyOn || k.functionalOn;
@@ -522,7 +523,7 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
   // What the next frame needs to draw only what changed, kept while playing (a copy of the
   // frame costs ~1 ms, which a turning camera should not pay): the first frame of a playback
   // is cast whole, the next ones incrementally.
-  c.lastValid = onlyTimeChanged && kernelDraws && !projected && skipping_;
+  c.lastValid = onlyTimeChanged && kernelDraws && !projected && skipping_ && !ceiling_;
   if (c.lastValid) {
     c.lastRgba = frame.rgba;
     c.lastVisible = c.visible;

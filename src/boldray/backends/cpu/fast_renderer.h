@@ -49,6 +49,10 @@ class FastRenderer final : public Renderer {
   /// and the view did not, only the tiles whose rays can meet activity visible at the old or the
   /// new time point are cast; the rest is the last frame's (bit-identical to a full render).
   void setIncrementalPlayback(bool on) { incremental_ = on; }
+  /// Measuring only: the packet ceiling (KernelScene::ceiling) — the same packets, tiles,
+  /// layout and sampling code with nothing skipped and nothing terminated early, so that
+  /// lastFrameSamples() / time is the kernel's samples/s without divergence or skipping work.
+  void setPacketCeiling(bool on) { ceiling_ = on; }
   /// Tiles (16×16 pixels) cast in the last frame.
   std::int64_t lastFrameTilesCast() const { return lastTilesCast_; }
   /// Samples evaluated in the last frame (after skipping and early termination).
@@ -67,6 +71,7 @@ class FastRenderer final : public Renderer {
   bool bricked_ = true;
   bool activityPerSample_ = false;
   bool incremental_ = true;
+  bool ceiling_ = false;
   std::int64_t lastSamples_ = 0, lastTilesCast_ = 0;
 };
 
