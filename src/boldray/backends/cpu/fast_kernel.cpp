@@ -83,13 +83,14 @@ HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const VF p[3], MF& inside
   inside = hn::FirstN(df, hn::Lanes(df));
   for (int a = 0; a < 3; ++a) {
     const float last = static_cast<float>(vol.dims[a] - 1);
-    inside = hn::And(
-        inside, hn::And(hn::Ge(p[a], hn::Set(df, -0.5f)), hn::Le(p[a], hn::Set(df, last + 0.5f))));
-    // Clamped first: every lane reads inside the volume, whatever its position (or NaN).
+    if (!vol.fillsBox)
+      inside = hn::And(inside, hn::And(hn::Ge(p[a], hn::Set(df, -0.5f)),
+                                       hn::Le(p[a], hn::Set(df, last + 0.5f))));
+    // Clamped first: every lane reads inside the volume, whatever its position (or NaN). Not
+    // negative, so truncation is the floor.
     const VF clamped = hn::Min(hn::Max(p[a], hn::Zero(df)), hn::Set(df, last));
-    const VF floor = hn::Floor(clamped);
-    frac[a] = hn::Sub(clamped, floor);
-    index[a] = hn::ConvertTo(di, floor);
+    index[a] = hn::ConvertTo(di, clamped);
+    frac[a] = hn::Sub(clamped, hn::ConvertTo(df, index[a]));
   }
   const float* v = vol.voxels;
   VI base, dx, dy, dz;
@@ -216,7 +217,8 @@ HWY_INLINE VI cellsAt(const KernelSkipGrid& skip, const VF p[3], VI cell[3]) {
   const DI di;
   const VF inverse = hn::Set(df, 1.0f / static_cast<float>(skip.cellVoxels));
   for (int a = 0; a < 3; ++a) {
-    const VF c = hn::Floor(hn::Mul(hn::Add(p[a], hn::Set(df, 0.5f)), inverse));
+    // Truncation rounds (−1, 0) up to 0 where floor gives −1, which the clamp makes 0 anyway.
+    const VF c = hn::Mul(hn::Add(p[a], hn::Set(df, 0.5f)), inverse);
     cell[a] = hn::Min(hn::Max(hn::ConvertTo(di, c), hn::Zero(di)), hn::Set(di, skip.cells[a] - 1));
   }
   const VI index =

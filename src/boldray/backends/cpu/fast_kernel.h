@@ -45,6 +45,8 @@ struct KernelVolume {
   /// Bricked only: int16 voxels (value − compactOffset) instead of `voxels`; see BrickedVolume.
   const std::int16_t* compact = nullptr;
   float compactOffset = 0;
+  /// The rays' box is this volume's grid, so every sample is inside it (no test per sample).
+  bool fillsBox = false;
 };
 
 /// Empty-space skipping: which macrocells of the marching grid can contribute.

@@ -485,6 +485,7 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
   k.camera = cameraFrame(camera, frame.width, frame.height);
   k.boxGrid = &box->grid;
   if (k.anatomyOn) prepareAnatomy(c, scene.anatomy, stepRatio, bricked_, k);
+  k.anatomy.fillsBox = box == scene.anatomy.volume;
   if (k.functionalOn) prepareFunctional(c, scene.functional, stepRatio, activityPerSample_, k);
   if (skipping_ && (k.anatomyOn || k.functionalOn)) {
     if (!c.skipMade || c.skipMode != params.mode) prepareSkipping(c, scene, params.mode, k);
