@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include <tbb/task_arena.h>
+
 #include "bench_measure.h"
 #include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/backends/gl/gl_renderer.h"
@@ -87,8 +89,9 @@ void runScaling(const BenchOptions& o) {
   auto scene = study->makeScene(appearance, 0);
   BenchOptions q = o;
   q.runs = std::max(1, o.runs);
-  // Every frame of every condition counts once: 3 image sizes × 2, 4 anatomy sizes, 4 cycles.
-  Progress progress("bench scaling", std::int64_t{3 * 2 + 4 + 4} * q.runs * q.frames);
+  // Every frame of every condition counts once: 3 image sizes × 2, 2 thread counts × 2, 4 anatomy
+  // sizes, 4 cycles.
+  Progress progress("bench scaling", std::int64_t{3 * 2 + 2 * 2 + 4 + 4} * q.runs * q.frames);
   std::int64_t done = 0;
   nlohmann::json report;
   std::string table =
@@ -110,6 +113,19 @@ void runScaling(const BenchOptions& o) {
          measureFrames(*study, *scene, RenderMode::Combined, true, 1, false, q, progress, done));
   }
   q.size = o.size;
+  for (int threads : {1, 2}) {  // cores used: the tiles run in an arena of that many threads
+    tbb::task_arena arena(threads);
+    for (RenderMode mode : {RenderMode::Structural, RenderMode::Combined}) {
+      FrameResult r;
+      arena.execute([&] {
+        r = measureFrames(*study, *scene, mode, mode == RenderMode::Combined, 1, false, q, progress,
+                          done);
+      });
+      line(std::to_string(threads) + (threads == 1 ? " thread, " : " threads, ") +
+               (mode == RenderMode::Structural ? "structural " : "combined all ") + o.size,
+           r);
+    }
+  }
   engine::StudyData& data = study->mutableData();
   const Volume original = data.anatomy;
   for (std::int64_t n : {128, 256, 384, 512}) {
