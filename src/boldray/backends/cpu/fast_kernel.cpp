@@ -448,7 +448,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
         r = hn::MulAdd(sr, f, r);
         g = hn::MulAdd(sg, f, g);
         b = hn::MulAdd(sb, f, b);
-      } else {
+      } else if (!hn::AllFalse(df, on)) {  // a packet wholly outside the window adds nothing
         addFromLut(*sc.anatomyLut, position, on, alpha, r, g, b, hn::FirstN(df, 0));
       }
     }
@@ -469,20 +469,20 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
       const VF magnitude = hn::Abs(activity);
       const VF position = hn::Min(hn::Mul(magnitude, hn::Set(df, sc.magnitudeToLut)),
                                   hn::Set(df, float(kLutEntries - 1)));
+      MF on, negative = hn::FirstN(df, 0);
       if (sc.signedActivity) {  // ±: each sign its own threshold and half of the table
         const VF zero = hn::Zero(df);
         const MF positive = hn::And(
             inside, hn::And(hn::Gt(activity, zero), hn::Ge(activity, hn::Set(df, sc.threshold))));
-        const MF negative = hn::And(
-            inside,
-            hn::And(hn::Lt(activity, zero), hn::Ge(magnitude, hn::Set(df, sc.negativeThreshold))));
-        addFromLut(*sc.functionalLut, position, hn::Or(positive, negative), alpha, r, g, b,
-                   negative);
+        negative = hn::And(inside, hn::And(hn::Lt(activity, zero),
+                                           hn::Ge(magnitude, hn::Set(df, sc.negativeThreshold))));
+        on = hn::Or(positive, negative);
       } else {
-        const MF on = hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, sc.threshold)),
-                                              hn::Gt(magnitude, hn::Zero(df))));
-        addFromLut(*sc.functionalLut, position, on, alpha, r, g, b, hn::FirstN(df, 0));
+        on = hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, sc.threshold)),
+                                     hn::Gt(magnitude, hn::Zero(df))));
       }
+      if (!hn::AllFalse(df, on))  // no lane above its threshold: nothing to classify
+        addFromLut(*sc.functionalLut, position, on, alpha, r, g, b, negative);
     }
     if (clipped) {  // the samples the clip planes remove add nothing
       const MF inWindow = hn::And(hn::Ge(k, windowFirst), hn::Le(k, windowLast));
