@@ -306,5 +306,24 @@ TEST(FastVsReference, PacketCeilingTakesEverySampleAndDrawsTheSamePicture) {
   EXPECT_LT(2 * defaults.lastFrameSamples(), ceiling.lastFrameSamples());
 }
 
+TEST(FastKernel, TakesOnlyTheVolumesItsGathersCanAddress) {
+  // 32-bit gathers: float element indices, or int16 byte offsets, below 2^31; a volume past that
+  // goes to the reference path (the fast renderer checks this before the kernel runs).
+  auto volume = [](std::int32_t n, bool bricked, bool compact) {
+    static const std::int16_t anyVoxels[1] = {0};
+    cpu::KernelVolume v;
+    v.dims[0] = v.dims[1] = v.dims[2] = n;
+    v.bricked = bricked;
+    v.bricks[0] = v.bricks[1] = (n + 7) / 8;
+    v.compact = compact ? anyVoxels : nullptr;
+    return v;
+  };
+  EXPECT_TRUE(cpu::gathersReach(volume(1000, false, false)));   // 1.0e9 elements
+  EXPECT_FALSE(cpu::gathersReach(volume(1291, false, false)));  // 2.15e9
+  EXPECT_TRUE(cpu::gathersReach(volume(900, true, true)));      // 113³ bricks: 2.10e9 bytes
+  EXPECT_FALSE(cpu::gathersReach(volume(920, true, true)));     // 115³ bricks: 2.22e9 bytes
+  EXPECT_TRUE(cpu::gathersReach(volume(920, true, false)));     // the same as float elements
+}
+
 }  // namespace
 }  // namespace boldray

@@ -604,6 +604,12 @@ const bool kTargetsCapped = [] {
 }();
 }  // namespace
 
+bool gathersReach(const KernelVolume& v) {
+  std::int64_t elements = std::int64_t{v.dims[0]} * v.dims[1] * v.dims[2];
+  if (v.bricked) elements = std::int64_t{v.bricks[0]} * v.bricks[1] * ((v.dims[2] + 7) / 8) * 729;
+  return (v.compact ? 2 * elements : elements) < (std::int64_t{1} << 31);
+}
+
 void renderTile(const KernelScene& scene, int x0, int y0, int x1, int y1, Frame& frame) {
   HWY_DYNAMIC_DISPATCH(RenderTileImpl)(scene, x0, y0, x1, y1, frame);
 }

@@ -96,6 +96,11 @@ struct KernelScene {
   bool ceiling = false;
 };
 
+/// Whether the kernel's 32-bit gathers reach every voxel of `v`: element indices (float) or
+/// byte offsets (int16 pairs) below 2³¹. Bricks add their apron (9³ stored per 8³), so an int16
+/// anatomy of more than ~750 M voxels (about 910³) takes the reference path.
+bool gathersReach(const KernelVolume& v);
+
 /// Renders pixels [x0, x1) × [y0, y1) of `frame` (best SIMD target of this CPU).
 void renderTile(const KernelScene& scene, int x0, int y0, int x1, int y1, Frame& frame);
 

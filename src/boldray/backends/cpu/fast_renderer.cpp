@@ -484,7 +484,10 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
   k.background = params.background;
   k.camera = cameraFrame(camera, frame.width, frame.height);
   k.boxGrid = &box->grid;
-  if (k.anatomyOn) prepareAnatomy(c, scene.anatomy, stepRatio, bricked_, k);
+  if (k.anatomyOn) {
+    prepareAnatomy(c, scene.anatomy, stepRatio, bricked_, k);
+    if (!gathersReach(k.anatomy)) return c.fallback.render(camera, params, frame);
+  }
   k.anatomy.fillsBox = box == scene.anatomy.volume;
   if (k.functionalOn) prepareFunctional(c, scene.functional, stepRatio, activityPerSample_, k);
   if (skipping_ && (k.anatomyOn || k.functionalOn)) {

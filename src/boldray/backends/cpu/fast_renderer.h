@@ -13,7 +13,8 @@
 // State: told the scene once (setScene), it keeps its tables, its own bricks or cells when the
 // scene brings none, the time point's current − baseline and the skip grids until a SceneChange
 // says they are stale, so a frame with only a new camera prepares nothing.
-// Not supported: volumes of 2³¹ voxels or more, and RGB anatomy (both take the reference path).
+// Not supported: volumes the kernel's 32-bit gathers cannot address (2³¹ voxels, or ~750 M for
+// int16 bricks: `gathersReach`), and RGB anatomy (both take the reference path).
 
 #include <memory>
 
