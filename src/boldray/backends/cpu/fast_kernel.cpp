@@ -14,6 +14,7 @@
 
 #include "boldray/backends/cpu/fast_kernel.h"
 #include "boldray/backends/cpu/reference_stages.h"
+#include "boldray/volume/bricked_volume.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace boldray::cpu::HWY_NAMESPACE {
@@ -95,20 +96,23 @@ HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const VF p[3], MF& inside
   const float* v = vol.voxels;
   VI base, dx, dy, dz;
   if (vol.bricked) {
-    // Brick (i >> 3), place in brick (i & 7); the apron holds every +1 neighbour.
-    const VI seven = hn::Set(di, 7);
-    const VI brick =
-        hn::Add(hn::ShiftRight<3>(index[0]),
-                hn::Mul(hn::Set(di, vol.bricks[0]),
-                        hn::Add(hn::ShiftRight<3>(index[1]),
-                                hn::Mul(hn::Set(di, vol.bricks[1]), hn::ShiftRight<3>(index[2])))));
-    const VI local = hn::Add(hn::And(index[0], seven),
-                             hn::Add(hn::Mul(hn::And(index[1], seven), hn::Set(di, 9)),
-                                     hn::Mul(hn::And(index[2], seven), hn::Set(di, 81))));
-    base = hn::Add(hn::Mul(brick, hn::Set(di, 729)), local);
+    // Brick (i >> log2 B), place in brick (i & (B − 1)); the apron holds every +1 neighbour.
+    constexpr int B = BrickedVolume::kBrick, S = BrickedVolume::kStored;
+    constexpr int kShift = std::countr_zero(static_cast<unsigned>(B));
+    static_assert(B == 1 << kShift, "bricks of a power-of-two edge");
+    const VI inBrick = hn::Set(di, B - 1);
+    const VI brick = hn::Add(
+        hn::ShiftRight<kShift>(index[0]),
+        hn::Mul(hn::Set(di, vol.bricks[0]),
+                hn::Add(hn::ShiftRight<kShift>(index[1]),
+                        hn::Mul(hn::Set(di, vol.bricks[1]), hn::ShiftRight<kShift>(index[2])))));
+    const VI local = hn::Add(hn::And(index[0], inBrick),
+                             hn::Add(hn::Mul(hn::And(index[1], inBrick), hn::Set(di, S)),
+                                     hn::Mul(hn::And(index[2], inBrick), hn::Set(di, S * S))));
+    base = hn::Add(hn::Mul(brick, hn::Set(di, BrickedVolume::kBrickValues)), local);
     dx = hn::Set(di, 1);
-    dy = hn::Set(di, 9);
-    dz = hn::Set(di, 81);
+    dy = hn::Set(di, S);
+    dz = hn::Set(di, S * S);
   } else {
     const VI strideY = hn::Set(di, vol.dims[0]);
     const VI strideZ = hn::Set(di, vol.dims[0] * vol.dims[1]);
@@ -133,7 +137,8 @@ HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const VF p[3], MF& inside
       const VF high = hn::ConvertTo(df, hn::ShiftRight<16>(pair));
       return lerp(low, high, frac[0]);
     };
-    const VF c00 = pairLerp(0), c10 = pairLerp(9), c01 = pairLerp(81), c11 = pairLerp(90);
+    constexpr int S = BrickedVolume::kStored;
+    const VF c00 = pairLerp(0), c10 = pairLerp(S), c01 = pairLerp(S * S), c11 = pairLerp(S + S * S);
     return hn::Add(lerp(lerp(c00, c10, frac[1]), lerp(c01, c11, frac[1]), frac[2]),
                    hn::Set(df, vol.compactOffset));
   }
@@ -606,7 +611,10 @@ const bool kTargetsCapped = [] {
 
 bool gathersReach(const KernelVolume& v) {
   std::int64_t elements = std::int64_t{v.dims[0]} * v.dims[1] * v.dims[2];
-  if (v.bricked) elements = std::int64_t{v.bricks[0]} * v.bricks[1] * ((v.dims[2] + 7) / 8) * 729;
+  constexpr int B = BrickedVolume::kBrick;
+  if (v.bricked)
+    elements = std::int64_t{v.bricks[0]} * v.bricks[1] * ((v.dims[2] + B - 1) / B) *
+               BrickedVolume::kBrickValues;
   return (v.compact ? 2 * elements : elements) < (std::int64_t{1} << 31);
 }
 
