@@ -240,15 +240,29 @@ TEST(FastVsReference, AnatomyHeldAsBricksDrawsTheSamePicture) {
   }
 }
 
-TEST(FastVsReference, SkippingChangesNothing) {
-  const std::string dir = test::scratchDir("synth_skip");
+/// Synth dataset 1 made in scratch folder `name`, loaded into `p`, shown by `t` at time 35.
+void showSynthDataset1(const std::string& name, Pair& p, test::TestScene& t) {
+  const std::string dir = test::scratchDir(name);
   ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
-  Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
-  test::TestScene t;
+  p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
   t.link();
   t.scene.anatomy.volume = &p.anatomy;
   t.scene.anatomy.window = defaultWindow(p.anatomy, 0, 0);
   showActivity(t.scene.functional, p, 35);
+}
+
+/// The largest difference of any channel of any pixel.
+double largestDifference(const Frame& a, const Frame& b) {
+  double worst = 0;
+  for (std::size_t i = 0; i < a.rgba.size(); ++i)
+    worst = std::max(worst, double(std::abs(a.rgba[i] - b.rgba[i])));
+  return worst;
+}
+
+TEST(FastVsReference, SkippingChangesNothing) {
+  Pair p;
+  test::TestScene t;
+  ASSERT_NO_FATAL_FAILURE(showSynthDataset1("synth_skip", p, t));
   cpu::FastRenderer skipping, plain;
   plain.setEmptySpaceSkipping(false);
   for (RenderMode mode : {RenderMode::Structural, RenderMode::Functional, RenderMode::Combined}) {
@@ -259,10 +273,7 @@ TEST(FastVsReference, SkippingChangesNothing) {
     plain.renderScene(t.scene, cam, params, b);
     // Each lane is one ray and a skipped sample would have added exactly nothing, so the
     // pictures are the same to the bit.
-    double worst = 0;
-    for (std::size_t i = 0; i < a.rgba.size(); ++i)
-      worst = std::max(worst, double(std::abs(a.rgba[i] - b.rgba[i])));
-    EXPECT_EQ(worst, 0.0) << renderModeName(mode);
+    EXPECT_EQ(largestDifference(a, b), 0.0) << renderModeName(mode);
     EXPECT_GT(skipping.lastFrameSamples(), 0);
     EXPECT_LT(skipping.lastFrameSamples(), plain.lastFrameSamples()) << "skipping must skip";
   }
@@ -272,14 +283,9 @@ TEST(FastVsReference, PacketCeilingTakesEverySampleAndDrawsTheSamePicture) {
   // The ceiling `bench --ceiling` measures the kernel against: the same packets with nothing
   // skipped and nothing terminated. With termination and skipping off in the kernel too, both
   // composite the same samples in the same order: the same picture to the bit.
-  const std::string dir = test::scratchDir("synth_ceiling");
-  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
-  Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
+  Pair p;
   test::TestScene t;
-  t.link();
-  t.scene.anatomy.volume = &p.anatomy;
-  t.scene.anatomy.window = defaultWindow(p.anatomy, 0, 0);
-  showActivity(t.scene.functional, p, 35);
+  ASSERT_NO_FATAL_FAILURE(showSynthDataset1("synth_ceiling", p, t));
   cpu::FastRenderer kernel, ceiling;
   kernel.setEmptySpaceSkipping(false);
   ceiling.setPacketCeiling(true);
@@ -290,10 +296,7 @@ TEST(FastVsReference, PacketCeilingTakesEverySampleAndDrawsTheSamePicture) {
     Frame a(97, 61), b(97, 61);  // partial packets at the right and bottom edges
     kernel.renderScene(t.scene, cam, params, a);
     ceiling.renderScene(t.scene, cam, params, b);
-    double worst = 0;
-    for (std::size_t i = 0; i < a.rgba.size(); ++i)
-      worst = std::max(worst, double(std::abs(a.rgba[i] - b.rgba[i])));
-    EXPECT_EQ(worst, 0.0) << renderModeName(mode);
+    EXPECT_EQ(largestDifference(a, b), 0.0) << renderModeName(mode);
     // Every sample of every ray in the box, as the kernel takes them with nothing left out.
     EXPECT_EQ(ceiling.lastFrameSamples(), kernel.lastFrameSamples()) << renderModeName(mode);
   }
