@@ -17,7 +17,9 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 # Every layer goes into the shared libboldray.so as well as into the executable.
-set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT EMSCRIPTEN)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 # Warnings for every target of the project, as one interface target.
 add_library(boldray_warnings INTERFACE)
@@ -29,19 +31,34 @@ if(BOLDRAY_SANITIZE)
   target_link_options(boldray_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
-find_package(PkgConfig REQUIRED)
-find_package(ZLIB REQUIRED)
-pkg_check_modules(deflate REQUIRED IMPORTED_TARGET libdeflate)
-find_package(PNG REQUIRED)
-find_package(TBB REQUIRED)
-find_package(hwy REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(nlohmann_json REQUIRED)
+if(EMSCRIPTEN)
+  # The web build (scripts/web.sh): the engine and web/'s module, nothing that needs a desktop.
+  include(cmake/web_dependencies.cmake)
+else()
+  find_package(PkgConfig REQUIRED)
+  find_package(ZLIB REQUIRED)
+  pkg_check_modules(deflate REQUIRED IMPORTED_TARGET libdeflate)
+  find_package(PNG REQUIRED)
+  find_package(TBB REQUIRED)
+  find_package(hwy REQUIRED)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json REQUIRED)
+endif()
+# The GPU backend: OpenGL 4.5 through EGL, so native only.
+if(EMSCRIPTEN)
+  set(BOLDRAY_GL OFF)
+else()
+  set(BOLDRAY_GL ON)
+endif()
 
 # Colour maps are data: the build tree and the install tree find them beside the executable.
 set(BOLDRAY_DATA_DIR ${CMAKE_SOURCE_DIR}/data)
 
 add_subdirectory(src/boldray)
+if(EMSCRIPTEN)
+  add_subdirectory(web)
+  return()
+endif()
 add_subdirectory(apps/cli)
 add_subdirectory(apps/viewer)
 

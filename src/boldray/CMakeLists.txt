@@ -5,9 +5,14 @@ add_subdirectory(volume)
 add_subdirectory(appearance)
 add_subdirectory(render)
 add_subdirectory(backends/cpu)
-add_subdirectory(backends/gl)
+if(BOLDRAY_GL)
+  add_subdirectory(backends/gl)
+endif()
 add_subdirectory(engine)
 add_subdirectory(frontend)
+if(EMSCRIPTEN)
+  return()  # no shared libraries in WebAssembly: web/ links the layers
+endif()
 
 # The installed library: every layer above in one shared libboldray.so (their archives whole,
 # built position-independent), with only standard-library headers in its interface.

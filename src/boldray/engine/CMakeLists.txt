@@ -3,5 +3,9 @@
 add_library(boldray_engine STATIC options.cpp study.cpp view.cpp shot.cpp backends.cpp info.cpp movie.cpp
                                   synth.cpp)
 add_library(boldray::engine ALIAS boldray_engine)
-target_link_libraries(boldray_engine PUBLIC boldray::cpu PRIVATE boldray::gl TBB::tbb nlohmann_json::nlohmann_json
+target_link_libraries(boldray_engine PUBLIC boldray::cpu PRIVATE TBB::tbb nlohmann_json::nlohmann_json
                                                           boldray::warnings)
+if(BOLDRAY_GL)
+  target_link_libraries(boldray_engine PRIVATE boldray::gl)
+  target_compile_definitions(boldray_engine PRIVATE BOLDRAY_HAS_GL=1)
+endif()

@@ -4,8 +4,10 @@
 
 #include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/backends/cpu/reference_renderer.h"
+#ifdef BOLDRAY_HAS_GL
 #include "boldray/backends/gl/gl_context.h"
 #include "boldray/backends/gl/gl_renderer.h"
+#endif
 #include "boldray/util/error.h"
 
 namespace boldray::engine {
@@ -18,7 +20,9 @@ const std::vector<std::pair<std::string, Factory>>& registry() {
       {"fast", [] { return std::unique_ptr<Renderer>(std::make_unique<cpu::FastRenderer>()); }},
       {"reference",
        [] { return std::unique_ptr<Renderer>(std::make_unique<cpu::ReferenceRenderer>()); }},
+#ifdef BOLDRAY_HAS_GL
       {"gpu", [] { return std::unique_ptr<Renderer>(gl::GlRenderer::makeHeadless()); }},
+#endif
   };
   return backends;
 }
@@ -27,6 +31,10 @@ const std::vector<std::pair<std::string, Factory>>& registry() {
 
 const AutoRenderer& autoRenderer() {
   static const AutoRenderer chosen = [] {
+#ifndef BOLDRAY_HAS_GL
+    return AutoRenderer{"fast",
+                        "this build has no GPU backend: rendering with the fast CPU renderer"};
+#else
     // Listing EGL's devices is cheap; a context (which loads the driver) is made only where a
     // hardware device is listed, so a machine without a GPU pays nothing for asking.
     std::string why = gl::whyNoHardwareGpu();
@@ -40,6 +48,7 @@ const AutoRenderer& autoRenderer() {
       }
     }
     return AutoRenderer{"fast", why + ": rendering with the fast CPU renderer"};
+#endif
   }();
   return chosen;
 }
@@ -75,8 +84,10 @@ std::unique_ptr<Renderer> makeRenderer(const std::string& name) {
 std::unique_ptr<Renderer> makeRenderer(const std::string& name, double gpuMemoryMb) {
   if (!(gpuMemoryMb >= 0)) throw Error("--gpu-memory: must be 0 or more MB");
   std::unique_ptr<Renderer> renderer = makeRenderer(name);
+#ifdef BOLDRAY_HAS_GL
   if (auto* gpu = dynamic_cast<gl::GlRenderer*>(renderer.get()))
     gpu->setResidentBudgetBytes(static_cast<std::int64_t>(gpuMemoryMb * 1e6));
+#endif
   return renderer;
 }
 

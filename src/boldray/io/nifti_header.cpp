@@ -7,6 +7,7 @@
 #include <cstring>
 #include <optional>
 
+#include "boldray/util/bit_cast.h"
 #include "boldray/util/checked.h"
 
 namespace boldray::io {
@@ -22,7 +23,7 @@ class FieldReader {
     std::array<std::uint8_t, sizeof(T)> raw;
     std::memcpy(raw.data(), bytes_.data() + offset, sizeof(T));
     if (swap_) std::reverse(raw.begin(), raw.end());
-    return std::bit_cast<T>(raw);
+    return bitCast<T>(raw);
   }
   std::string text(std::size_t offset, std::size_t length) const {
     const char* p = reinterpret_cast<const char*>(bytes_.data() + offset);

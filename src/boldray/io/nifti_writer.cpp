@@ -8,6 +8,7 @@
 
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/nifti_transform.h"
+#include "boldray/util/bit_cast.h"
 #include "boldray/util/error.h"
 
 namespace boldray::io {
@@ -18,7 +19,7 @@ class FieldWriter {
   FieldWriter(std::vector<std::uint8_t>& bytes, bool swap) : bytes_(bytes), swap_(swap) {}
   template <typename T>
   void put(std::size_t offset, T value) {
-    auto raw = std::bit_cast<std::array<std::uint8_t, sizeof(T)>>(value);
+    auto raw = bitCast<std::array<std::uint8_t, sizeof(T)>>(value);
     if (swap_) std::reverse(raw.begin(), raw.end());
     std::memcpy(bytes_.data() + offset, raw.data(), sizeof(T));
   }

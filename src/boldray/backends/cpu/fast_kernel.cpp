@@ -25,8 +25,10 @@ using DI = hn::RebindToSigned<DF>;
 using VF = hn::Vec<DF>;
 using VI = hn::Vec<DI>;
 using MF = hn::Mask<DF>;
+#if HWY_HAVE_FLOAT64
 using DD = hn::ScalableTag<double>;
 using VD = hn::Vec<DD>;
+#endif
 
 constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
 
@@ -258,6 +260,7 @@ HWY_INLINE VF pastCell(const KernelSkipGrid& skip, const Lines& box, const VI ce
 /// functional frame, setting rays up one lane at a time cost as much as marching them.
 /// Writes each lane's world direction, sample count (0: no samples), first sample's distance
 /// and its lines in the box, anatomy and functional volumes.
+#if HWY_HAVE_FLOAT64
 void setupRays(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, LaneLines& boxL,
                LaneLines& anatL, LaneLines& funcL, float dir[3][kMaxLanes], float total[kMaxLanes],
                double tFirst[kMaxLanes], double directionWorld[3][kMaxLanes]) {
@@ -338,6 +341,50 @@ void setupRays(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, Lan
     if (sc.functionalOn) storeLine(inFunctional, funcL, base, ndcX, ndcY, invLength, first);
   }
 }
+#else
+// Highway 1.0.3 has no double vectors on WASM: the same setup one lane at a time, with the
+// reference's own box and sample-count stages.
+void setupRays(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, LaneLines& boxL,
+               LaneLines& anatL, LaneLines& funcL, float dir[3][kMaxLanes], float total[kMaxLanes],
+               double tFirst[kMaxLanes], double directionWorld[3][kMaxLanes]) {
+  const std::size_t lanes = hn::Lanes(DF());
+  const CameraFrame& camera = sc.camera;
+  const RaysInVolume inBox(sc.boxGrid->voxelFromWorld, camera);
+  const RaysInVolume inAnatomy(sc.anatomy.voxelFromWorld, camera);
+  const RaysInVolume inFunctional(sc.current.voxelFromWorld, camera);
+  const double scaleX = 2.0 / camera.width * camera.tanHalfFovY * camera.aspect;
+  const double scaleY = 2.0 / camera.height * camera.tanHalfFovY;
+  for (std::size_t lane = 0; lane < lanes; ++lane) {
+    const int x = x0 + static_cast<int>(lane) % w, y = y0 + static_cast<int>(lane) / w;
+    const double ndcX = (x + 0.5) * scaleX - camera.tanHalfFovY * camera.aspect;
+    const double ndcY = camera.tanHalfFovY - (y + 0.5) * scaleY;
+    const double invLength = 1.0 / std::sqrt(ndcX * ndcX + (ndcY * ndcY + 1.0));
+    const auto directionIn = [&](const RaysInVolume& rays) {
+      return (rays.forwardVoxel + rays.rightVoxel * ndcX + rays.upVoxel * ndcY) * invLength;
+    };
+    const Vec3 d =
+        (camera.forwardWorld + camera.rightWorld * ndcX + camera.upWorld * ndcY) * invLength;
+    for (int a = 0; a < 3; ++a) {
+      directionWorld[a][lane] = d[a];
+      dir[a][lane] = static_cast<float>(d[a]);
+    }
+    const Vec3 boxDirection = directionIn(inBox);
+    const RaySegment seg = segmentInBox(inBox.originVoxel, boxDirection, *sc.boxGrid);
+    const std::int64_t samples = x < x1 && y < y1 ? sampleCount(seg, sc.stepMm) : 0;
+    total[lane] = static_cast<float>(std::clamp<std::int64_t>(samples, 0, std::int64_t{1} << 24));
+    tFirst[lane] = seg.tEnterMm + 0.5 * sc.stepMm;
+    const auto storeLine = [&](const RaysInVolume& rays, const Vec3& direction, LaneLines& out) {
+      for (int a = 0; a < 3; ++a) {
+        out.first[a][lane] = static_cast<float>(rays.originVoxel[a] + direction[a] * tFirst[lane]);
+        out.step[a][lane] = static_cast<float>(direction[a] * sc.stepMm);
+      }
+    };
+    storeLine(inBox, boxDirection, boxL);
+    if (sc.anatomyOn) storeLine(inAnatomy, directionIn(inAnatomy), anatL);
+    if (sc.functionalOn) storeLine(inFunctional, directionIn(inFunctional), funcL);
+  }
+}
+#endif
 
 /// Writes a packet's composited colours over the background into its pixels inside [x1, y1).
 void storePixels(const KernelScene& sc, VF transmit, VF accR, VF accG, VF accB, int x0, int y0,

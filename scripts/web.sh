@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# boldray in the browser. `bash scripts/web.sh` builds the site into build-web/site/: the engine
+# compiled to WebAssembly twice (with pthreads for cross-origin isolated pages, and single-thread),
+# the page (web/), and the default data made there with `boldray synth`.
+# `bash scripts/web.sh serve [--port N] [--data DIR]` builds it and serves it on
+# http://127.0.0.1:N/ (default 8080) with the COOP/COEP headers threads need, DIR under /data/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+out=build-web
+
+command=build
+if [[ "${1:-}" == serve || "${1:-}" == build ]]; then command=$1; shift; fi
+serve_args=()
+while (($#)); do
+  case "$1" in
+    --port|--data) (($# >= 2)) || { echo "web.sh: $1 needs a value" >&2; exit 2; }
+                   serve_args+=("$1" "$2"); shift 2 ;;
+    *) echo "web.sh: unknown argument '$1' (usage: web.sh [build] | serve [--port N] [--data DIR])" >&2; exit 2 ;;
+  esac
+done
+if ((${#serve_args[@]})) && [[ $command != serve ]]; then
+  echo "web.sh: --port and --data go with 'serve'" >&2; exit 2
+fi
+
+bash scripts/install-deps.sh --web
+
+# Emscripten's libraries are prebuilt in Debian's cache; without NODE_PATH its -O2 link cannot
+# find 'acorn' (design.md, platform facts).
+export EM_CACHE=/usr/share/emscripten/cache NODE_PATH=/usr/share/nodejs
+
+# zlib, libdeflate, Highway's target table and libpng for WebAssembly: Debian's own sources.
+sources=$out/sources
+if [[ ! -f $sources/.complete ]]; then
+  rm -rf "$sources" && mkdir -p "$sources"
+  (cd "$sources" && apt-get source -q zlib libdeflate highway libpng1.6 >apt-source.log 2>&1) || {
+    echo "web.sh: apt-get source failed (is a deb-src line for bookworm configured? install-deps.sh --web adds one):" >&2
+    tail -5 "$sources/apt-source.log" >&2; exit 1; }
+  touch "$sources/.complete"
+fi
+
+build_engine() {  # DIR THREADS
+  emcmake cmake -S . -B "$1" -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF \
+    -DBOLDRAY_WEB_SOURCES="$root/$sources" -DBOLDRAY_WEB_THREADS="$2" >"$1.configure.log" 2>&1 ||
+    { cat "$1.configure.log" >&2; exit 1; }
+  cmake --build "$1"
+}
+mkdir -p $out
+build_engine $out/mt ON
+build_engine $out/st OFF
+
+# The default data, made by the native CLI (built once if this machine has not built it).
+if [[ ! -x build/bin/boldray ]]; then bash scripts/build.sh -DBUILD_TESTING=OFF; fi
+data=$out/default-data
+if [[ ! -f $data/func.nii.gz ]]; then ./build/bin/boldray synth --dataset 1 --out "$data"; fi
+
+site=$out/site
+rm -rf "$site.tmp" && mkdir -p "$site.tmp/wasm-mt" "$site.tmp/wasm-st" "$site.tmp/data/default"
+cp web/index.html web/app.js web/engine_worker.js web/style.css "$site.tmp/"
+cp $out/mt/bin/boldray.js $out/mt/bin/boldray.wasm $out/mt/bin/boldray.worker.js "$site.tmp/wasm-mt/"
+cp $out/st/bin/boldray.js $out/st/bin/boldray.wasm "$site.tmp/wasm-st/"
+cp "$data/anat.nii.gz" "$data/func.nii.gz" "$site.tmp/data/default/"
+rm -rf "$site" && mv "$site.tmp" "$site"
+echo "web.sh: site in $site/ ($(du -sh "$site" | cut -f1)); serve it with: bash scripts/web.sh serve"
+
+if [[ $command == serve ]]; then
+  exec node web/serve.mjs --root "$site" "${serve_args[@]}"
+fi

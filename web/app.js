@@ -1,0 +1,547 @@
+// The page: its state (mirrored in the URL, so a view can be shared), the controls, mouse and
+// touch, and the engine's worker (engine_worker.js), which draws each frame with the same words
+// as `boldray render`. One render is in flight at a time; the newest state is drawn next.
+'use strict';
+
+const $ = (id) => document.getElementById(id);
+const canvas = $('view');
+const context2d = canvas.getContext('2d');
+
+const DEFAULT_DATA = {anat: 'data/default/anat.nii.gz', func: 'data/default/func.nii.gz'};
+
+// What the URL can say; every key is optional.
+const state = {
+  anat: DEFAULT_DATA.anat, func: DEFAULT_DATA.func,
+  mode: null, time: null, azimuth: 0, elevation: 0, zoom: 1, pan: [0, 0],
+  renderer: 'cpu', size: 512, step: 1, window: '', threshold: '', cmap: 'gray',
+  funcCmap: 'hot', negCmap: 'cool', mip: false, shading: false, clip: '', clipAt: 0,
+  speed: 1, loop: true, bench: false,
+};
+
+const page = {
+  worker: null, ready: false, study: null, loading: false,
+  inFlight: false, dirty: false, frames: 0, lastFrameMs: 0, frameTimes: [],
+  playing: false, playStartWall: 0, playStartTime: 0, nextId: 1, pending: new Map(),
+};
+// For tests and the bench: what the page has drawn.
+window.boldray = {frames: 0, loaded: false, error: '', idle: false, state, bench: null};
+
+// ---- state <-> URL ------------------------------------------------------------------------
+
+function readUrl() {
+  const q = new URLSearchParams(location.search);
+  const num = (k) => (q.has(k) && q.get(k) !== '' && Number.isFinite(+q.get(k)) ? +q.get(k) : null);
+  if (q.has('anat')) state.anat = q.get('anat');
+  if (q.has('func')) state.func = q.get('func');
+  if (q.has('mode')) state.mode = q.get('mode');
+  for (const k of ['time', 'azimuth', 'elevation', 'zoom', 'size', 'step', 'speed']) {
+    const v = num(k);
+    if (v !== null) state[k] = v;
+  }
+  if (q.has('pan')) state.pan = q.get('pan').split(',').map(Number).slice(0, 2);
+  for (const k of ['renderer', 'window', 'threshold', 'cmap', 'funcCmap', 'negCmap', 'clip'])
+    if (q.has(k)) state[k] = q.get(k);
+  if (q.has('clipAt')) state.clipAt = +q.get('clipAt') || 0;
+  for (const k of ['mip', 'shading', 'loop', 'bench'])
+    if (q.has(k)) state[k] = q.get(k) !== '0' && q.get(k) !== 'false';
+}
+
+let urlTimer = 0;
+function writeUrl() {
+  clearTimeout(urlTimer);
+  urlTimer = setTimeout(() => {
+    const q = new URLSearchParams();
+    const put = (k, v, dflt) => { if (v !== dflt && v !== null && v !== '') q.set(k, v); };
+    put('anat', state.anat, null);
+    q.set('func', state.func || '');
+    put('mode', state.mode, null);
+    put('time', state.time === null ? null : +state.time.toFixed(2), null);
+    put('azimuth', +state.azimuth.toFixed(1), 0);
+    put('elevation', +state.elevation.toFixed(1), 0);
+    put('zoom', +state.zoom.toFixed(3), 1);
+    if (state.pan[0] || state.pan[1]) q.set('pan', state.pan.map((v) => +v.toFixed(1)).join(','));
+    put('renderer', state.renderer, 'cpu');
+    put('size', state.size, 512);
+    put('step', state.step, 1);
+    for (const k of ['window', 'threshold', 'clip']) put(k, state[k], '');
+    put('cmap', state.cmap, 'gray');
+    put('funcCmap', state.funcCmap, 'hot');
+    put('negCmap', state.negCmap, 'cool');
+    if (state.clip) put('clipAt', state.clipAt, 0);
+    if (state.mip) q.set('mip', '1');
+    if (state.shading) q.set('shading', '1');
+    if (!state.loop) q.set('loop', '0');
+    put('speed', state.speed, 1);
+    history.replaceState(null, '', '?' + q.toString());
+  }, 200);
+}
+
+// ---- the words the engine takes (frontend/command_line.h) -----------------------------------
+
+function appearanceWords() {
+  const w = ['--cmap', state.cmap, '--func-cmap', state.funcCmap, '--neg-cmap', state.negCmap];
+  if (state.window) w.push('--window', state.window);
+  if (state.threshold !== '') w.push('--threshold', String(state.threshold));
+  if (state.mip) w.push('--func-render', 'mip');
+  if (state.shading) w.push('--shading');
+  return w;
+}
+
+function viewWords() {
+  const w = ['--size', `${state.size}x${state.size}`, '--azimuth', String(state.azimuth),
+    '--elevation', String(state.elevation), '--zoom', String(state.zoom),
+    '--pan', state.pan.join(','), '--step', String(state.step), '--renderer', 'fast'];
+  if (page.study && page.study.hasFunctional) {
+    w.push('--mode', state.mode || 'combined');
+    w.push('--time', String(state.time ?? 0));
+  } else {
+    w.push('--mode', 'structural');
+  }
+  if (state.clip) w.push('--clip', ...state.clip.split(','), String(state.clipAt));
+  return w;
+}
+
+// ---- the worker ---------------------------------------------------------------------------
+
+function request(message, transfer) {
+  const id = page.nextId++;
+  return new Promise((resolve, reject) => {
+    page.pending.set(id, {resolve, reject});
+    page.worker.postMessage({...message, id}, transfer || []);
+  });
+}
+
+function startWorker() {
+  return new Promise((resolve, reject) => {
+    page.worker = new Worker('engine_worker.js');
+    page.worker.onmessage = (event) => {
+      const m = event.data;
+      if (m.type === 'ready') {
+        $('version').textContent = `${m.version} · ${m.threads} thread${m.threads > 1 ? 's' : ''}`;
+        page.threads = m.threads;
+        resolve();
+        return;
+      }
+      const waiting = page.pending.get(m.id);
+      if (m.type === 'error' && !waiting) reject(new Error(m.message));
+      if (!waiting) return;
+      page.pending.delete(m.id);
+      if (m.type === 'error') waiting.reject(new Error(m.message));
+      else waiting.resolve(m);
+    };
+    page.worker.onerror = (e) => reject(new Error(e.message || 'the engine could not start'));
+    // Threads need SharedArrayBuffer, which needs a cross-origin isolated page.
+    page.worker.postMessage({type: 'start', threads: self.crossOriginIsolated === true});
+  });
+}
+
+// ---- loading -----------------------------------------------------------------------------
+
+function showProgress(fraction, text) {
+  $('progress').hidden = fraction === null;
+  if (fraction === null) return;
+  $('progress-bar').style.width = `${Math.round(100 * Math.max(0, Math.min(1, fraction)))}%`;
+  $('progress-text').textContent = text;
+}
+
+async function download(url, onBytes) {
+  const response = await fetch(url);
+  if (!response.ok) throw new Error(`${url}: ${response.status} ${response.statusText || 'cannot be read'}`);
+  const total = +response.headers.get('Content-Length') || 0;
+  const reader = response.body.getReader();
+  const chunks = [];
+  let got = 0;
+  for (;;) {
+    const {done, value} = await reader.read();
+    if (done) break;
+    chunks.push(value);
+    got += value.length;
+    onBytes(got, total);
+  }
+  const bytes = new Uint8Array(got);
+  let at = 0;
+  for (const c of chunks) { bytes.set(c, at); at += c.length; }
+  return bytes.buffer;
+}
+
+const baseName = (url) => decodeURIComponent(String(url).split(/[?#]/)[0].split('/').pop()) || 'input.nii';
+
+// `sources`: {anat, func} each a URL string, a File, or null (func only: no run).
+async function loadStudy(sources) {
+  page.loading = true;
+  window.boldray.loaded = false;
+  stopPlaying();
+  try {
+    const parts = [['anat', sources.anat], ['func', sources.func]].filter(([, s]) => s);
+    const progress = new Map(parts.map(([k]) => [k, [0, 0]]));
+    const report = () => {
+      let got = 0, total = 0;
+      for (const [g, t] of progress.values()) { got += g; total += t || g; }
+      showProgress(total ? got / total : 0, `Downloading ${(got / 1e6).toFixed(1)} MB`);
+    };
+    showProgress(0, 'Downloading');
+    const inputs = {};
+    await Promise.all(parts.map(async ([key, source]) => {
+      if (source instanceof File) {
+        inputs[key] = {name: source.name, bytes: await source.arrayBuffer()};
+        progress.set(key, [source.size, source.size]);
+      } else {
+        inputs[key] = {name: baseName(source), bytes: await download(source, (g, t) => {
+          progress.set(key, [g, t]);
+          report();
+        })};
+      }
+      report();
+    }));
+    showProgress(1, 'Preparing the study…');
+    const transfer = Object.values(inputs).map((i) => i.bytes);
+    const info = await request({type: 'load', anat: inputs.anat, func: inputs.func || null,
+      words: [], appearance: appearanceWords()}, transfer);
+    page.study = info;
+    lastSources = {anat: sources.anat, func: sources.func || null};
+    state.anat = sources.anat instanceof File ? state.anat : sources.anat;
+    state.func = sources.func instanceof File ? state.func : (sources.func || '');
+    if (info.hasFunctional) {
+      if (state.time === null || state.time > info.timePoints - 1) state.time = info.defaultTime;
+      if (!state.mode) state.mode = 'combined';
+    } else {
+      state.mode = 'structural';
+    }
+    if (info.warnings) showBanner(info.warnings.trim(), 'warning');
+    else hideBanner();
+    window.boldray.loaded = true;
+    syncControls();
+    requestRender();
+  } catch (e) {
+    // The study shown before (if any) stays: the page keeps working.
+    showBanner(e.message);
+    window.boldray.error = e.message;
+  } finally {
+    page.loading = false;
+    showProgress(null);
+  }
+}
+
+// ---- rendering ---------------------------------------------------------------------------
+
+function requestRender() {
+  page.dirty = true;
+  window.boldray.idle = false;
+  writeUrl();
+  if (!page.inFlight) renderNow();
+}
+
+async function renderNow() {
+  if (!page.study) return;
+  page.dirty = false;
+  page.inFlight = true;
+  try {
+    if (state.renderer === 'webgl') throw new Error('renderer=webgl: this build has no WebGL2 backend yet; drawing with the CPU');
+    const m = await request({type: 'render', appearance: appearanceWords(), view: viewWords(),
+      width: state.size, height: state.size});
+    drawFrame(m);
+  } catch (e) {
+    if (state.renderer === 'webgl') {
+      state.renderer = 'cpu';
+      syncControls();
+      page.dirty = true;
+    }
+    showBanner(e.message);
+    window.boldray.error = e.message;
+  } finally {
+    page.inFlight = false;
+    if (page.dirty) renderNow();
+    else window.boldray.idle = !page.playing;
+  }
+}
+
+function drawFrame(m) {
+  if (canvas.width !== m.width || canvas.height !== m.height) {
+    canvas.width = m.width;
+    canvas.height = m.height;
+  }
+  context2d.putImageData(new ImageData(new Uint8ClampedArray(m.pixels), m.width, m.height), 0, 0);
+  page.frames++;
+  window.boldray.frames = page.frames;
+  const now = performance.now();
+  page.frameTimes.push(now);
+  while (page.frameTimes.length && now - page.frameTimes[0] > 2000) page.frameTimes.shift();
+  const seconds = (now - page.frameTimes[0]) / 1000;
+  const fps = page.frameTimes.length > 1 && seconds > 0 ? (page.frameTimes.length - 1) / seconds : 0;
+  $('fps').textContent = `${fps ? fps.toFixed(1) + ' fps · ' : ''}${m.renderMs.toFixed(0)} ms/frame · ${page.threads} thr`;
+}
+
+// ---- playback ----------------------------------------------------------------------------
+
+function stopPlaying() {
+  page.playing = false;
+  $('play').textContent = 'Play';
+}
+
+function togglePlay() {
+  if (!page.study || !page.study.hasFunctional) return;
+  if (page.playing) return stopPlaying();
+  page.playing = true;
+  $('play').textContent = 'Pause';
+  if (state.time >= page.study.timePoints - 1) state.time = 0;
+  page.playStartWall = performance.now();
+  page.playStartTime = state.time;
+  requestAnimationFrame(playStep);
+}
+
+// Time follows the wall clock (a volume per TR, times the speed); frames that cannot keep up
+// are skipped rather than slowing the run down.
+function playStep() {
+  if (!page.playing) return;
+  const last = page.study.timePoints - 1;
+  const perVolumeMs = (page.study.tr > 0 ? page.study.tr * 1000 : 1000) / state.speed;
+  let t = page.playStartTime + (performance.now() - page.playStartWall) / perVolumeMs;
+  if (t > last) {
+    if (!state.loop) {
+      state.time = last;
+      stopPlaying();
+      syncControls();
+      requestRender();
+      return;
+    }
+    t %= last + 1;
+  }
+  const shown = Math.floor(t);
+  if (shown !== state.time) {
+    state.time = shown;
+    syncTime();
+    requestRender();
+  }
+  requestAnimationFrame(playStep);
+}
+
+// ---- controls ----------------------------------------------------------------------------
+
+function syncTime() {
+  $('time').value = state.time ?? 0;
+  $('time-out').textContent = page.study && page.study.hasFunctional
+    ? `${state.time} / ${page.study.timePoints - 1} (${((state.time ?? 0) * page.study.tr).toFixed(1)} s)` : '–';
+}
+
+function syncControls() {
+  const hasRun = page.study && page.study.hasFunctional;
+  $('mode').value = state.mode || (hasRun ? 'combined' : 'structural');
+  for (const o of $('mode').options) o.disabled = !hasRun && o.value !== 'structural';
+  $('time').max = hasRun ? page.study.timePoints - 1 : 0;
+  $('time-controls').hidden = !hasRun || page.study.statisticalMap;
+  syncTime();
+  $('renderer').value = state.renderer;
+  $('window').value = state.window;
+  $('threshold').value = state.threshold;
+  $('cmap').value = state.cmap;
+  $('func-cmap').value = state.funcCmap;
+  $('neg-cmap').value = state.negCmap;
+  $('step').value = state.step;
+  $('step-out').textContent = state.step;
+  $('mip').checked = state.mip;
+  $('shading').checked = state.shading;
+  $('clip').value = state.clip;
+  $('clip-at').value = state.clipAt;
+  $('clip-out').textContent = state.clipAt;
+  $('speed').value = String(state.speed);
+  $('loop').checked = state.loop;
+}
+
+function bindControls() {
+  const on = (id, event, f) => $(id).addEventListener(event, (e) => { f(e.target); requestRender(); });
+  on('mode', 'change', (t) => { state.mode = t.value; });
+  on('renderer', 'change', (t) => { state.renderer = t.value; });
+  on('time', 'input', (t) => { state.time = +t.value; syncTime(); if (page.playing) stopPlaying(); });
+  on('window', 'change', (t) => { state.window = t.value.trim(); });
+  on('threshold', 'change', (t) => { state.threshold = t.value.trim(); });
+  on('cmap', 'change', (t) => { state.cmap = t.value; });
+  on('func-cmap', 'change', (t) => { state.funcCmap = t.value; });
+  on('neg-cmap', 'change', (t) => { state.negCmap = t.value; });
+  on('step', 'input', (t) => { state.step = +t.value; $('step-out').textContent = t.value; });
+  on('mip', 'change', (t) => { state.mip = t.checked; });
+  on('shading', 'change', (t) => { state.shading = t.checked; });
+  on('clip', 'change', (t) => { state.clip = t.value; });
+  on('clip-at', 'input', (t) => { state.clipAt = +t.value; $('clip-out').textContent = t.value; });
+  on('speed', 'change', (t) => {
+    state.speed = +t.value;
+    page.playStartWall = performance.now();
+    page.playStartTime = state.time;
+  });
+  on('loop', 'change', (t) => { state.loop = t.checked; });
+  $('play').addEventListener('click', togglePlay);
+  $('reset-view').addEventListener('click', () => {
+    Object.assign(state, {azimuth: 0, elevation: 0, zoom: 1, pan: [0, 0]});
+    requestRender();
+  });
+  $('copy-link').addEventListener('click', () => navigator.clipboard && navigator.clipboard.writeText(location.href));
+  $('default-data').addEventListener('click', () => loadStudy(DEFAULT_DATA));
+  $('anat-file').addEventListener('change', (e) => {
+    if (e.target.files[0]) loadStudy({anat: e.target.files[0], func: pickedFunc()});
+  });
+  $('func-file').addEventListener('change', (e) => {
+    if (e.target.files[0]) loadStudy({anat: pickedAnat(), func: e.target.files[0]});
+  });
+  $('banner-close').addEventListener('click', hideBanner);
+  bindDrop();
+}
+
+// The files a new load keeps: those of the study shown (a File stays a File).
+let lastSources = {anat: null, func: null};
+const pickedAnat = () => lastSources.anat || state.anat;
+const pickedFunc = () => (lastSources.anat ? lastSources.func : state.func || null);
+
+// A dropped run is told from an anatomy by its name (bold, func, task, rest, stat maps), two
+// files by name or else by size (the run is the larger).
+function bindDrop() {
+  const stage = $('stage');
+  const looksFunctional = (f) => /bold|func|task-|rest|stat|zmap|tmap|cope/i.test(f.name);
+  stage.addEventListener('dragover', (e) => { e.preventDefault(); stage.classList.add('dragover'); });
+  stage.addEventListener('dragleave', () => stage.classList.remove('dragover'));
+  stage.addEventListener('drop', (e) => {
+    e.preventDefault();
+    stage.classList.remove('dragover');
+    const files = [...e.dataTransfer.files].slice(0, 2);
+    if (files.length === 2) {
+      let [a, f] = files;
+      if (looksFunctional(a) && !looksFunctional(f)) [a, f] = [f, a];
+      else if (looksFunctional(a) === looksFunctional(f) && a.size > f.size) [a, f] = [f, a];
+      loadStudy({anat: a, func: f});
+    } else if (files.length === 1) {
+      const file = files[0];
+      if (looksFunctional(file)) loadStudy({anat: pickedAnat(), func: file});
+      else loadStudy({anat: file, func: pickedFunc()});
+    }
+  });
+}
+
+function showBanner(text, kind) {
+  $('banner-text').textContent = text;
+  $('banner').className = kind || '';
+  $('banner').hidden = false;
+}
+function hideBanner() { $('banner').hidden = true; }
+
+// ---- mouse and touch -----------------------------------------------------------------------
+
+// Degrees per pixel of the canvas as shown, and mm per pixel for panning (the view spans about
+// 200 mm at zoom 1).
+const rotateRate = () => 180 / canvas.clientWidth;
+const panRate = () => 200 / (canvas.clientWidth * state.zoom);
+
+function rotateBy(dx, dy) {
+  state.azimuth = ((state.azimuth - dx * rotateRate()) % 360 + 540) % 360 - 180;
+  state.elevation = Math.max(-89, Math.min(89, state.elevation + dy * rotateRate()));
+  requestRender();
+}
+function panBy(dx, dy) {
+  state.pan = [state.pan[0] - dx * panRate(), state.pan[1] + dy * panRate()];
+  requestRender();
+}
+function zoomBy(factor) {
+  state.zoom = Math.max(0.1, Math.min(20, state.zoom * factor));
+  requestRender();
+}
+
+function bindPointer() {
+  let drag = null;
+  canvas.addEventListener('contextmenu', (e) => e.preventDefault());
+  canvas.addEventListener('mousedown', (e) => {
+    drag = {x: e.clientX, y: e.clientY, pan: e.button === 2 || e.shiftKey};
+  });
+  window.addEventListener('mousemove', (e) => {
+    if (!drag) return;
+    const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
+    drag.x = e.clientX;
+    drag.y = e.clientY;
+    if (drag.pan) panBy(dx, dy);
+    else rotateBy(dx, dy);
+  });
+  window.addEventListener('mouseup', () => { drag = null; });
+  canvas.addEventListener('wheel', (e) => {
+    e.preventDefault();
+    zoomBy(Math.exp(-e.deltaY * 0.001));
+  }, {passive: false});
+
+  // One finger rotates; two pinch (zoom) and move together (pan).
+  let touches = null;
+  const snapshot = (list) => [...list].map((t) => ({x: t.clientX, y: t.clientY}));
+  const centre = (p) => ({x: (p[0].x + p[1].x) / 2, y: (p[0].y + p[1].y) / 2});
+  const spread = (p) => Math.hypot(p[0].x - p[1].x, p[0].y - p[1].y);
+  const touchChange = (e) => { e.preventDefault(); touches = snapshot(e.touches); };
+  canvas.addEventListener('touchstart', touchChange, {passive: false});
+  canvas.addEventListener('touchend', touchChange, {passive: false});
+  canvas.addEventListener('touchcancel', touchChange, {passive: false});
+  canvas.addEventListener('touchmove', (e) => {
+    e.preventDefault();
+    const now = snapshot(e.touches);
+    if (touches && now.length === 1 && touches.length === 1) {
+      rotateBy(now[0].x - touches[0].x, now[0].y - touches[0].y);
+    } else if (touches && now.length >= 2 && touches.length >= 2) {
+      const before = spread(touches), after = spread(now);
+      if (before > 0 && after > 0) zoomBy(after / before);
+      const c0 = centre(touches), c1 = centre(now);
+      panBy(c1.x - c0.x, c1.y - c0.y);
+    }
+    touches = now;
+  }, {passive: false});
+}
+
+// ---- bench (?bench=1): frames per second at the page's size, reported as JSON ------------------
+
+async function bench() {
+  const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+  const frame = async () => {
+    const m = await request({type: 'render', appearance: appearanceWords(), view: viewWords(),
+      width: state.size, height: state.size});
+    drawFrame(m);
+    return m.renderMs;
+  };
+  const results = {size: state.size, threads: page.threads, crossOriginIsolated: self.crossOriginIsolated,
+    userAgent: navigator.userAgent, modes: {}};
+  const startTime = state.time;
+  const modes = page.study.hasFunctional ? ['structural', 'functional', 'combined'] : ['structural'];
+  const runs = 10;
+  for (const mode of modes) {
+    state.mode = mode;
+    state.time = startTime;
+    await frame();  // the first frame of a view makes its tables
+    const still = [];
+    for (let i = 0; i < runs; ++i) still.push(await frame());
+    const playback = [];
+    if (page.study.hasFunctional)
+      for (let i = 0; i < runs; ++i) {
+        state.time = (startTime + 1 + i) % page.study.timePoints;
+        playback.push(await frame());
+      }
+    results.modes[mode] = {
+      singleTimePointFps: 1000 / median(still), singleTimePointMs: median(still),
+      playbackFps: playback.length ? 1000 / median(playback) : null,
+      playbackMs: playback.length ? median(playback) : null,
+    };
+  }
+  state.time = startTime;
+  window.boldray.bench = results;
+  $('bench').hidden = false;
+  $('bench').textContent = JSON.stringify(results, null, 1);
+  console.log('BOLDRAY_BENCH ' + JSON.stringify(results));
+}
+
+// ---- start ---------------------------------------------------------------------------------
+
+async function main() {
+  readUrl();
+  syncControls();
+  bindControls();
+  bindPointer();
+  try {
+    await startWorker();
+  } catch (e) {
+    showBanner('The engine could not start: ' + e.message);
+    window.boldray.error = e.message;
+    return;
+  }
+  await loadStudy({anat: state.anat, func: state.func || null});
+  if (state.bench && window.boldray.loaded) await bench();
+}
+
+main();

@@ -1,0 +1,99 @@
+// The engine's thread: loads boldray.wasm (with pthreads where the page is cross-origin
+// isolated, else the single-thread build), holds one study, and answers the page's messages:
+//   {type: 'load', id, anat: {name, bytes}, func: {name, bytes} | null, words}
+//   {type: 'render', id, appearance: [...words], view: [...words]}
+// with {type: 'loaded' | 'frame' | 'error', id, ...}. A load that fails keeps the study shown.
+'use strict';
+
+let engine = null;  // the Emscripten module
+let study = null;
+let studyFolder = null;
+let loads = 0;
+
+function words(list) {
+  const v = new engine.Words();
+  for (const w of list) v.push_back(String(w));
+  return v;
+}
+
+function withWords(lists, f) {
+  const vs = lists.map(words);
+  try {
+    return f(...vs);
+  } finally {
+    for (const v of vs) v.delete();
+  }
+}
+
+async function start(threads) {
+  const folder = threads ? 'wasm-mt/' : 'wasm-st/';
+  const base = new URL('./' + folder, self.location.href).href;
+  importScripts(base + 'boldray.js');
+  engine = await self.createBoldray({
+    locateFile: (path) => base + path,
+    mainScriptUrlOrBlob: base + 'boldray.js',
+    print: (text) => console.log(text),
+    printErr: (text) => console.warn(text),
+  });
+  postMessage({type: 'ready', version: engine.version(), threads: engine.threads()});
+}
+
+function writeInput(folder, input) {
+  // The file keeps its own name, so the engine's errors name what the user gave.
+  const name = input.name.replace(/[\/\\]/g, '_') || 'input.nii';
+  engine.FS.writeFile(folder + '/' + name, new Uint8Array(input.bytes));
+  return folder + '/' + name;
+}
+
+function removeFolder(folder) {
+  if (!folder) return;
+  for (const entry of engine.FS.readdir(folder))
+    if (entry !== '.' && entry !== '..') engine.FS.unlink(folder + '/' + entry);
+  engine.FS.rmdir(folder);
+}
+
+function load(m) {
+  const folder = '/input' + (++loads);
+  engine.FS.mkdir(folder);
+  let loaded;
+  try {
+    const anat = writeInput(folder, m.anat);
+    const func = m.func ? writeInput(folder, m.func) : '';
+    loaded = withWords([m.words || []], (w) => new engine.Study(anat, func, w));
+  } catch (e) {
+    removeFolder(folder);
+    throw e;
+  }
+  if (study) study.delete();
+  removeFolder(studyFolder);
+  study = loaded;
+  studyFolder = folder;
+  const defaultTime = withWords([m.appearance || []], (a) => study.defaultTime(a));
+  postMessage({
+    type: 'loaded', id: m.id, timePoints: study.timePoints(), tr: study.repetitionTime(),
+    hasFunctional: study.hasFunctional(), statisticalMap: study.statisticalMap(),
+    warnings: study.warnings(), defaultTime,
+  });
+}
+
+function render(m) {
+  if (!study) throw new Error('no study is loaded');
+  const started = performance.now();
+  const view = withWords([m.appearance, m.view], (a, v) => study.render(a, v));
+  const pixels = new Uint8ClampedArray(view);  // a copy: the view is reused by the next render
+  postMessage({
+    type: 'frame', id: m.id, width: m.width, height: m.height, pixels: pixels.buffer,
+    renderMs: study.renderMs(), totalMs: performance.now() - started,
+  }, [pixels.buffer]);
+}
+
+onmessage = async (event) => {
+  const m = event.data;
+  try {
+    if (m.type === 'start') await start(m.threads);
+    else if (m.type === 'load') load(m);
+    else if (m.type === 'render') render(m);
+  } catch (e) {
+    postMessage({type: 'error', id: m.id, request: m.type, message: e && e.message ? e.message : String(e)});
+  }
+};

@@ -1,0 +1,156 @@
+// boldray for the browser (Embind): a study loaded from files the page wrote into Emscripten's
+// file system, drawn with the engine's own backends from the same words as `boldray render`
+// (frontend/command_line.h), so a URL's view and the CLI's draw the same pixels. The page's
+// worker (engine_worker.js) is the only caller; one study per object.
+
+#include <emscripten/bind.h>
+#include <emscripten/val.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "boldray/boldray.h"
+#include "boldray/engine/shot.h"
+#include "boldray/frontend/command_line.h"
+#include "tbb/web_pool.h"
+
+namespace boldray::web {
+namespace {
+
+using Words = std::vector<std::string>;
+
+// The colour maps ride inside the module (web/CMakeLists.txt's --embed-file).
+const bool dataDirectorySet = [] { return setenv("BOLDRAY_DATA_DIR", "/boldray", 0) == 0; }();
+
+/// Runs `f`, turning the engine's errors into JavaScript Errors with their message.
+template <typename F>
+auto orJsError(F&& f) {
+  try {
+    return f();
+  } catch (const std::exception& e) {
+    emscripten::val::global("Error").new_(std::string(e.what())).throw_();
+  }
+}
+
+class WebStudy {
+ public:
+  /// `loadWords`: the load options of `boldray render` (e.g. {"--baseline", "10"}).
+  WebStudy(const std::string& anat, const std::string& func, const Words& loadWords) {
+    orJsError([&] {
+      engine::LoadOptions load = frontend::parseLoadWords(loadWords);
+      load.anatPath = anat;
+      load.funcPath = func;
+      study_ = engine::Study::load(load);
+      return 0;
+    });
+  }
+
+  int timePoints() const { return static_cast<int>(study_->timePoints()); }
+  double repetitionTime() const { return study_->repetitionTimeSeconds(); }
+  bool hasFunctional() const { return study_->hasFunctional(); }
+  bool statisticalMap() const { return study_->isStatisticalMap(); }
+  std::string warnings() const {
+    std::string all;
+    for (const std::string& w : study_->warnings()) all += w + "\n";
+    return all;
+  }
+  /// The time point `boldray render` shows when no --time is given (the most active one).
+  int defaultTime(const Words& appearanceWords) {
+    return orJsError([&] {
+      if (!study_->hasFunctional()) return 0;
+      const frontend::PictureOptions o = frontend::parsePictureWords(appearanceWords);
+      const auto resources = study_->makeScene(o.appearance, 0);
+      return static_cast<int>(study_->mostActiveTimePoint(resources->scene.functional.threshold,
+                                                          resources->clustered.get()));
+    });
+  }
+
+  /// Draws the picture `appearanceWords` + `viewWords` ask for (their --time, or time point 0)
+  /// and returns its RGBA8 pixels, rows top to bottom: a view into memory that the next call
+  /// reuses. A scene is made again only when the appearance words change.
+  emscripten::val render(const Words& appearanceWords, const Words& viewWords) {
+    return orJsError([&] {
+      Words words = appearanceWords;
+      words.insert(words.end(), viewWords.begin(), viewWords.end());
+      const frontend::PictureOptions o = frontend::parsePictureWords(words);
+      const engine::ViewOptions viewOptions = o.view.resolve();
+      const RenderMode mode = engine::pictureMode(study_->hasFunctional(), o.shot.mode);
+      const double time = o.shot.time.value_or(0);
+      SceneChange changes = SceneChange::None;
+      if (!renderer_ || viewOptions.renderer != rendererName_) {
+        renderer_ = engine::makeRenderer(viewOptions.renderer);
+        rendererName_ = viewOptions.renderer;
+        changes = SceneChange::All;
+      }
+      if (!resources_ || appearanceWords != appearanceWords_) {
+        resources_ = study_->makeScene(o.appearance, 0);
+        appearanceWords_ = appearanceWords;
+        time_ = -1;
+        changes = changes | SceneChange::Appearance;  // the same volumes, new tables
+      }
+      if (study_->hasFunctional() && time != time_) {
+        if (!(time >= 0 && time <= double(study_->timePoints() - 1)))
+          throw Error("--time: " + std::to_string(time) + " is outside 0.." +
+                      std::to_string(study_->timePoints() - 1));
+        study_->setTimePoint(*resources_, time);
+        time_ = time;
+        changes = changes | SceneChange::TimePoint;
+      }
+      if (changes != SceneChange::None) renderer_->setScene(resources_->scene, changes);
+      const engine::View view = engine::makeView(viewOptions, *study_, resources_->scene, mode);
+      if (frame_.width != view.width || frame_.height != view.height)
+        frame_ = Frame(view.width, view.height);
+      const auto start = std::chrono::steady_clock::now();
+      renderer_->render(view.camera, view.params, frame_);
+      renderMs_ =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count();
+      const io::Rgb8Image rgb = toRgb8(frame_);
+      rgba_.resize(rgb.rgb.size() / 3 * 4);
+      for (std::size_t i = 0, n = rgb.rgb.size() / 3; i < n; ++i) {
+        rgba_[4 * i] = rgb.rgb[3 * i];
+        rgba_[4 * i + 1] = rgb.rgb[3 * i + 1];
+        rgba_[4 * i + 2] = rgb.rgb[3 * i + 2];
+        rgba_[4 * i + 3] = 255;
+      }
+      return emscripten::val(emscripten::typed_memory_view(rgba_.size(), rgba_.data()));
+    });
+  }
+  /// Milliseconds the backend took for the last picture (without the RGBA conversion).
+  double renderMs() const { return renderMs_; }
+
+ private:
+  std::unique_ptr<engine::Study> study_;
+  std::unique_ptr<Renderer> renderer_;
+  std::string rendererName_;
+  std::unique_ptr<engine::SceneResources> resources_;
+  Words appearanceWords_;
+  double time_ = -1;
+  Frame frame_;
+  std::vector<std::uint8_t> rgba_;
+  double renderMs_ = 0;
+};
+
+}  // namespace
+
+EMSCRIPTEN_BINDINGS(boldray) {
+  emscripten::register_vector<std::string>("Words");
+  emscripten::class_<WebStudy>("Study")
+      .constructor<const std::string&, const std::string&, const Words&>()
+      .function("timePoints", &WebStudy::timePoints)
+      .function("repetitionTime", &WebStudy::repetitionTime)
+      .function("hasFunctional", &WebStudy::hasFunctional)
+      .function("statisticalMap", &WebStudy::statisticalMap)
+      .function("warnings", &WebStudy::warnings)
+      .function("defaultTime", &WebStudy::defaultTime)
+      .function("render", &WebStudy::render)
+      .function("renderMs", &WebStudy::renderMs);
+  emscripten::function("version",
+                       emscripten::optional_override([] { return std::string(version()); }));
+  emscripten::function("threads", &tbb::web::concurrency);
+}
+
+}  // namespace boldray::web
