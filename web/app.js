@@ -24,7 +24,7 @@ const page = {
   playing: false, playStartWall: 0, playStartTime: 0, nextId: 1, pending: new Map(),
 };
 // For tests and the bench: what the page has drawn.
-window.boldray = {frames: 0, loaded: false, error: '', idle: false, state, bench: null};
+window.boldray = {frames: 0, loaded: false, loading: false, error: '', idle: false, state, bench: null};
 
 // ---- state <-> URL ------------------------------------------------------------------------
 
@@ -169,7 +169,8 @@ const baseName = (url) => decodeURIComponent(String(url).split(/[?#]/)[0].split(
 // `sources`: {anat, func} each a URL string, a File, or null (func only: no run).
 async function loadStudy(sources) {
   page.loading = true;
-  window.boldray.loaded = false;
+  window.boldray.loading = true;
+  window.boldray.error = '';
   stopPlaying();
   try {
     const parts = [['anat', sources.anat], ['func', sources.func]].filter(([, s]) => s);
@@ -218,6 +219,7 @@ async function loadStudy(sources) {
     window.boldray.error = e.message;
   } finally {
     page.loading = false;
+    window.boldray.loading = false;
     showProgress(null);
   }
 }
@@ -490,17 +492,24 @@ function bindPointer() {
 
 async function bench() {
   const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+  // A frame's engine time in the worker (words, time point, ray casting, RGBA): what the native
+  // bench times; and its round trip through the page to the canvas.
   const frame = async () => {
+    const sent = performance.now();
     const m = await request({type: 'render', appearance: appearanceWords(), view: viewWords(),
       width: state.size, height: state.size});
     drawFrame(m);
-    return m.renderMs;
+    return {engine: m.totalMs, page: performance.now() - sent};
   };
   const results = {size: state.size, threads: page.threads, crossOriginIsolated: self.crossOriginIsolated,
     userAgent: navigator.userAgent, modes: {}};
   const startTime = state.time;
   const modes = page.study.hasFunctional ? ['structural', 'functional', 'combined'] : ['structural'];
-  const runs = 10;
+  const runs = 15;
+  const summary = (frames) => (frames.length ? {
+    fps: 1000 / median(frames.map((f) => f.engine)), ms: median(frames.map((f) => f.engine)),
+    pageFps: 1000 / median(frames.map((f) => f.page)),
+  } : null);
   for (const mode of modes) {
     state.mode = mode;
     state.time = startTime;
@@ -508,16 +517,12 @@ async function bench() {
     const still = [];
     for (let i = 0; i < runs; ++i) still.push(await frame());
     const playback = [];
-    if (page.study.hasFunctional)
+    if (page.study.hasFunctional && mode !== 'structural')
       for (let i = 0; i < runs; ++i) {
         state.time = (startTime + 1 + i) % page.study.timePoints;
         playback.push(await frame());
       }
-    results.modes[mode] = {
-      singleTimePointFps: 1000 / median(still), singleTimePointMs: median(still),
-      playbackFps: playback.length ? 1000 / median(playback) : null,
-      playbackMs: playback.length ? median(playback) : null,
-    };
+    results.modes[mode] = {singleTimePoint: summary(still), playback: summary(playback)};
   }
   state.time = startTime;
   window.boldray.bench = results;

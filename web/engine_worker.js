@@ -62,7 +62,8 @@ function load(m) {
     loaded = withWords([m.words || []], (w) => new engine.Study(anat, func, w));
   } catch (e) {
     removeFolder(folder);
-    throw e;
+    // The user gave a file, not our folder: name the file alone.
+    throw new Error(String(e && e.message ? e.message : e).split(folder + '/').join(''));
   }
   if (study) study.delete();
   removeFolder(studyFolder);

@@ -14,6 +14,8 @@ const root = resolve(option('--root', '.'));
 const dataDir = option('--data', '') ? resolve(option('--data', '')) : '';
 const port = Number(option('--port', '8080'));
 const host = option('--host', '127.0.0.1');
+// Without the headers the page runs the single-thread build (the browser tests check both).
+const isolated = !args.includes('--no-isolation');
 
 const types = {
   '.html': 'text/html; charset=utf-8', '.js': 'text/javascript; charset=utf-8',
@@ -29,9 +31,11 @@ function inside(base, urlPath) {
 }
 
 const server = createServer((req, res) => {
-  res.setHeader('Cross-Origin-Opener-Policy', 'same-origin');
-  res.setHeader('Cross-Origin-Embedder-Policy', 'require-corp');
-  res.setHeader('Cross-Origin-Resource-Policy', 'same-origin');
+  if (isolated) {
+    res.setHeader('Cross-Origin-Opener-Policy', 'same-origin');
+    res.setHeader('Cross-Origin-Embedder-Policy', 'require-corp');
+    res.setHeader('Cross-Origin-Resource-Policy', 'same-origin');
+  }
   res.setHeader('Cache-Control', 'no-cache');
   const path = new URL(req.url, 'http://localhost').pathname;
   let file = dataDir && path.startsWith('/data/') && !path.startsWith('/data/default/')
