@@ -77,3 +77,17 @@ if(BOLDRAY_PYTHON AND NOT BOLDRAY_SANITIZE)
   set_tests_properties(python_module PROPERTIES TIMEOUT 600
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;BOLDRAY=$<TARGET_FILE:boldray>;BOLDRAY_TEST_WORK=${CMAKE_CURRENT_BINARY_DIR}/python_module")
 endif()
+
+# The web page in Debian's headless Chromium (web/tests/browser.mjs), against this build's CLI. It
+# needs the site scripts/web.sh builds and web/'s npm packages (scripts/test.sh makes both). A
+# browser test, not a memory-safety one: the sanitizer build skips it (the WASM engine is not the
+# sanitized one anyway).
+set(BOLDRAY_WEB_SITE ${PROJECT_SOURCE_DIR}/build-web/site CACHE PATH "The site scripts/web.sh builds")
+if(NOT BOLDRAY_SANITIZE)
+  foreach(case parity parity-single-thread bad-file touch)
+    add_test(NAME web_${case}
+             COMMAND node ${PROJECT_SOURCE_DIR}/web/tests/browser.mjs ${case} --site ${BOLDRAY_WEB_SITE}
+                     --boldray $<TARGET_FILE:boldray>)
+    set_tests_properties(web_${case} PROPERTIES TIMEOUT 300)
+  endforeach()
+endif()

@@ -499,7 +499,7 @@ async function bench() {
     const m = await request({type: 'render', appearance: appearanceWords(), view: viewWords(),
       width: state.size, height: state.size});
     drawFrame(m);
-    return {engine: m.totalMs, page: performance.now() - sent};
+    return {engine: m.totalMs, backend: m.renderMs, page: performance.now() - sent};
   };
   const results = {size: state.size, threads: page.threads, crossOriginIsolated: self.crossOriginIsolated,
     userAgent: navigator.userAgent, modes: {}};
@@ -508,6 +508,7 @@ async function bench() {
   const runs = 15;
   const summary = (frames) => (frames.length ? {
     fps: 1000 / median(frames.map((f) => f.engine)), ms: median(frames.map((f) => f.engine)),
+    backendFps: 1000 / median(frames.map((f) => f.backend)),
     pageFps: 1000 / median(frames.map((f) => f.page)),
   } : null);
   for (const mode of modes) {

@@ -108,14 +108,7 @@ class WebStudy {
       renderMs_ =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
               .count();
-      const io::Rgb8Image rgb = toRgb8(frame_);
-      rgba_.resize(rgb.rgb.size() / 3 * 4);
-      for (std::size_t i = 0, n = rgb.rgb.size() / 3; i < n; ++i) {
-        rgba_[4 * i] = rgb.rgb[3 * i];
-        rgba_[4 * i + 1] = rgb.rgb[3 * i + 1];
-        rgba_[4 * i + 2] = rgb.rgb[3 * i + 2];
-        rgba_[4 * i + 3] = 255;
-      }
+      toOpaqueRgba8(frame_, rgba_);
       return emscripten::val(emscripten::typed_memory_view(rgba_.size(), rgba_.data()));
     });
   }

@@ -1,6 +1,7 @@
 #pragma once
 // The frame buffer every backend writes: linear RGBA floats, rows top to bottom.
 
+#include <cstdint>
 #include <vector>
 
 #include "boldray/io/png.h"
@@ -23,5 +24,7 @@ struct Frame {
 
 /// 8-bit RGB of a frame: each channel clamped to [0, 1] and rounded.
 io::Rgb8Image toRgb8(const Frame& frame);
+/// The same colours as opaque RGBA8 (alpha 255), into `out` (resized): what a canvas shows.
+void toOpaqueRgba8(const Frame& frame, std::vector<std::uint8_t>& out);
 
 }  // namespace boldray

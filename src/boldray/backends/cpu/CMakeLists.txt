@@ -2,3 +2,8 @@ add_library(boldray_cpu STATIC reference_stages.cpp reference_renderer.cpp fast_
                                fast_renderer.cpp)
 add_library(boldray::cpu ALIAS boldray_cpu)
 target_link_libraries(boldray_cpu PUBLIC boldray::render PRIVATE TBB::tbb hwy::hwy boldray::warnings)
+if(EMSCRIPTEN)
+  # The kernel neither throws nor catches; without Emscripten's JavaScript exception wrappers
+  # around its calls it runs faster.
+  set_source_files_properties(fast_kernel.cpp PROPERTIES COMPILE_OPTIONS -fno-exceptions)
+endif()
