@@ -44,12 +44,6 @@ else()
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json REQUIRED)
 endif()
-# The GPU backend: OpenGL 4.5 through EGL, so native only.
-if(EMSCRIPTEN)
-  set(BOLDRAY_GL OFF)
-else()
-  set(BOLDRAY_GL ON)
-endif()
 
 # Colour maps are data: the build tree and the install tree find them beside the executable.
 set(BOLDRAY_DATA_DIR ${CMAKE_SOURCE_DIR}/data)

@@ -238,12 +238,11 @@ async function renderNow() {
   page.dirty = false;
   page.inFlight = true;
   try {
-    if (state.renderer === 'webgl') throw new Error('renderer=webgl: this build has no WebGL2 backend yet; drawing with the CPU');
     const m = await request({type: 'render', appearance: appearanceWords(), view: viewWords(),
-      width: state.size, height: state.size});
+      width: state.size, height: state.size, backend: state.renderer});
     drawFrame(m);
   } catch (e) {
-    if (state.renderer === 'webgl') {
+    if (state.renderer === 'webgl') {  // no WebGL2 here: the CPU draws instead
       state.renderer = 'cpu';
       syncControls();
       page.dirty = true;
@@ -270,7 +269,9 @@ function drawFrame(m) {
   while (page.frameTimes.length && now - page.frameTimes[0] > 2000) page.frameTimes.shift();
   const seconds = (now - page.frameTimes[0]) / 1000;
   const fps = page.frameTimes.length > 1 && seconds > 0 ? (page.frameTimes.length - 1) / seconds : 0;
-  $('fps').textContent = `${fps ? fps.toFixed(1) + ' fps · ' : ''}${m.renderMs.toFixed(0)} ms/frame · ${page.threads} thr`;
+  const where = m.backend === 'webgl' ? `WebGL2 (${m.gpu})` : `CPU, ${page.threads} thr`;
+  $('fps').textContent = `${fps ? fps.toFixed(1) + ' fps · ' : ''}${m.renderMs.toFixed(0)} ms/frame · ${where}`;
+  window.boldray.backend = m.backend;
 }
 
 // ---- playback ----------------------------------------------------------------------------
@@ -497,11 +498,11 @@ async function bench() {
   const frame = async () => {
     const sent = performance.now();
     const m = await request({type: 'render', appearance: appearanceWords(), view: viewWords(),
-      width: state.size, height: state.size});
+      width: state.size, height: state.size, backend: state.renderer});
     drawFrame(m);
     return {engine: m.totalMs, backend: m.renderMs, page: performance.now() - sent};
   };
-  const results = {size: state.size, threads: page.threads, crossOriginIsolated: self.crossOriginIsolated,
+  const results = {size: state.size, renderer: state.renderer, threads: page.threads, crossOriginIsolated: self.crossOriginIsolated,
     userAgent: navigator.userAgent, modes: {}};
   const startTime = state.time;
   const modes = page.study.hasFunctional ? ['structural', 'functional', 'combined'] : ['structural'];

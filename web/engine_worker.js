@@ -1,7 +1,7 @@
 // The engine's thread: loads boldray.wasm (with pthreads where the page is cross-origin
 // isolated, else the single-thread build), holds one study, and answers the page's messages:
 //   {type: 'load', id, anat: {name, bytes}, func: {name, bytes} | null, words}
-//   {type: 'render', id, appearance: [...words], view: [...words]}
+//   {type: 'render', id, appearance: [...words], view: [...words], backend: 'cpu' | 'webgl'}
 // with {type: 'loaded' | 'frame' | 'error', id, ...}. A load that fails keeps the study shown.
 'use strict';
 
@@ -9,6 +9,23 @@ let engine = null;  // the Emscripten module
 let study = null;
 let studyFolder = null;
 let loads = 0;
+let webgl = null;  // Emscripten's handle of the WebGL2 context the GPU backend draws in
+
+// A WebGL2 context of the worker's own (an OffscreenCanvas), made current for the GPU backend.
+// It renders into a float framebuffer (EXT_color_buffer_float) and reads the frame back.
+function useWebGl() {
+  if (webgl) return engine.GL.makeContextCurrent(webgl);
+  const context = new OffscreenCanvas(1, 1).getContext('webgl2', {
+    alpha: true, antialias: false, depth: false, stencil: false, premultipliedAlpha: false,
+    preserveDrawingBuffer: false, powerPreference: 'high-performance'});
+  if (!context) throw new Error('renderer=webgl: this browser gives no WebGL2 context (use renderer=cpu)');
+  if (!context.getExtension('EXT_color_buffer_float'))
+    throw new Error('renderer=webgl: WebGL2 here cannot render to float textures (EXT_color_buffer_float)');
+  webgl = engine.GL.registerContext(context, {majorVersion: 2, minorVersion: 0, enableExtensionsByDefault: true});
+  engine.GL.makeContextCurrent(webgl);
+  const info = context.getExtension('WEBGL_debug_renderer_info');
+  self.webglRenderer = info ? context.getParameter(info.UNMASKED_RENDERER_WEBGL) : context.getParameter(context.RENDERER);
+}
 
 function words(list) {
   const v = new engine.Words();
@@ -80,11 +97,14 @@ function load(m) {
 function render(m) {
   if (!study) throw new Error('no study is loaded');
   const started = performance.now();
-  const view = withWords([m.appearance, m.view], (a, v) => study.render(a, v));
+  const backend = m.backend || 'cpu';
+  if (backend === 'webgl') useWebGl();
+  const view = withWords([m.appearance, m.view], (a, v) => study.render(a, v, backend));
   const pixels = new Uint8ClampedArray(view);  // a copy: the view is reused by the next render
   postMessage({
     type: 'frame', id: m.id, width: m.width, height: m.height, pixels: pixels.buffer,
-    renderMs: study.renderMs(), totalMs: performance.now() - started,
+    renderMs: study.renderMs(), totalMs: performance.now() - started, backend,
+    gpu: backend === 'webgl' ? self.webglRenderer : '',
   }, [pixels.buffer]);
 }
 

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "boldray/backends/gl/gl_renderer.h"
 #include "boldray/boldray.h"
 #include "boldray/engine/shot.h"
 #include "boldray/frontend/command_line.h"
@@ -69,9 +70,11 @@ class WebStudy {
   }
 
   /// Draws the picture `appearanceWords` + `viewWords` ask for (their --time, or time point 0)
-  /// and returns its RGBA8 pixels, rows top to bottom: a view into memory that the next call
-  /// reuses. A scene is made again only when the appearance words change.
-  emscripten::val render(const Words& appearanceWords, const Words& viewWords) {
+  /// with `backend` ("cpu": the fast renderer; "webgl": the GPU backend in the WebGL2 context
+  /// the worker made current) and returns its RGBA8 pixels, rows top to bottom: a view into
+  /// memory that the next call reuses. A scene is made again only when the appearance changes.
+  emscripten::val render(const Words& appearanceWords, const Words& viewWords,
+                         const std::string& backend) {
     return orJsError([&] {
       Words words = appearanceWords;
       words.insert(words.end(), viewWords.begin(), viewWords.end());
@@ -80,9 +83,14 @@ class WebStudy {
       const RenderMode mode = engine::pictureMode(study_->hasFunctional(), o.shot.mode);
       const double time = o.shot.time.value_or(0);
       SceneChange changes = SceneChange::None;
-      if (!renderer_ || viewOptions.renderer != rendererName_) {
-        renderer_ = engine::makeRenderer(viewOptions.renderer);
-        rendererName_ = viewOptions.renderer;
+      if (!renderer_ || backend != backend_) {
+        if (backend == "webgl")
+          renderer_ = gl::GlRenderer::inCurrentContext();
+        else if (backend == "cpu")
+          renderer_ = engine::makeRenderer(viewOptions.renderer);
+        else
+          throw Error("renderer=" + backend + ": unknown (cpu or webgl)");
+        backend_ = backend;
         changes = SceneChange::All;
       }
       if (!resources_ || appearanceWords != appearanceWords_) {
@@ -118,7 +126,7 @@ class WebStudy {
  private:
   std::unique_ptr<engine::Study> study_;
   std::unique_ptr<Renderer> renderer_;
-  std::string rendererName_;
+  std::string backend_;
   std::unique_ptr<engine::SceneResources> resources_;
   Words appearanceWords_;
   double time_ = -1;

@@ -5,7 +5,8 @@ add_library(boldray_engine STATIC options.cpp study.cpp view.cpp shot.cpp backen
 add_library(boldray::engine ALIAS boldray_engine)
 target_link_libraries(boldray_engine PUBLIC boldray::cpu PRIVATE TBB::tbb nlohmann_json::nlohmann_json
                                                           boldray::warnings)
-if(BOLDRAY_GL)
+# The headless GPU backend (EGL) by name; the web page makes its WebGL2 one itself (web/).
+if(NOT EMSCRIPTEN)
   target_link_libraries(boldray_engine PRIVATE boldray::gl)
   target_compile_definitions(boldray_engine PRIVATE BOLDRAY_HAS_GL=1)
 endif()

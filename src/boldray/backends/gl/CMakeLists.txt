@@ -1,7 +1,10 @@
 # The GPU ray caster: OpenGL 4.5 core through libglvnd's libOpenGL and EGL (headless). Its
 # shaders are the .glsl files in shaders/, embedded at build time; each compiles as GLSL 4.50
 # core and as GLSL ES 3.00 (tests/render/check_shaders.sh checks both with glslangValidator).
-find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+# The web build: WebGL2 through Emscripten's GL library, in a context the page's worker makes.
+if(NOT EMSCRIPTEN)
+  find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+endif()
 
 set(boldray_gl_shaders prelude_gl450 prelude_es300 fullscreen.vert raycast.frag)
 set(boldray_gl_embedded)
@@ -20,6 +23,8 @@ endforeach()
 add_library(boldray_gl STATIC gl_context.cpp gl_program.cpp gl_textures.cpp gl_renderer.cpp
                               ${boldray_gl_embedded})
 add_library(boldray::gl ALIAS boldray_gl)
-target_link_libraries(boldray_gl PUBLIC boldray::render OpenGL::OpenGL OpenGL::EGL
-                                 PRIVATE boldray::warnings)
+target_link_libraries(boldray_gl PUBLIC boldray::render PRIVATE boldray::warnings)
+if(NOT EMSCRIPTEN)
+  target_link_libraries(boldray_gl PUBLIC OpenGL::OpenGL OpenGL::EGL)
+endif()
 set_property(GLOBAL PROPERTY BOLDRAY_SHADER_DIR ${CMAKE_CURRENT_SOURCE_DIR}/shaders)

@@ -109,7 +109,7 @@ std::unique_ptr<HeadlessContext> HeadlessContext::make() {
     }
     tried += " device: " + eglErrorText() + ";";
   }
-  EGLDisplay display = initialize(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY);
+  EGLDisplay display = initialize(EGL_PLATFORM_SURFACELESS_MESA, nullptr);
   if (display == EGL_NO_DISPLAY)
     throw Error("--renderer gpu: no OpenGL context can be made here:" + tried +
                 " EGL's surfaceless platform is not available (" + eglErrorText() +

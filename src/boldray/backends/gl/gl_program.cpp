@@ -44,7 +44,11 @@ GLuint compile(GLenum stage, const std::string& source, const char* file) {
 }  // namespace
 
 Program::Program(const std::vector<std::string>& defines) {
+#ifdef __EMSCRIPTEN__
+  std::string head = shaders::k_prelude_es300;  // WebGL2
+#else
   std::string head = shaders::k_prelude_gl450;
+#endif
   for (const std::string& d : defines) head += "#define " + d + "\n";
   const GLuint vertex =
       compile(GL_VERTEX_SHADER, head + shaders::k_fullscreen_vert, "fullscreen.vert.glsl");

@@ -335,12 +335,16 @@ vec4 marchRay(vec3 originWorld, vec3 directionWorld) {
   bool activityOn = uMode != 0 && uHasFunctional && !uMaximumProjection;
   if (!anatomyOn && !activityOn) return acc;
   bool functionalBox = uMode == 1;
-  Segment seg = functionalBox ? functionalSegmentOf(originWorld, directionWorld)
-                              : segmentInBox((uAnatomyVoxelFromWorld * vec4(originWorld, 1.0)).xyz,
-                                             mat3(uAnatomyVoxelFromWorld) * directionWorld,
-                                             uAnatomyDims);
+  // No ?: between structures: WebGL forbids it.
+  Segment seg;
+  if (functionalBox)
+    seg = functionalSegmentOf(originWorld, directionWorld);
+  else
+    seg = segmentInBox((uAnatomyVoxelFromWorld * vec4(originWorld, 1.0)).xyz,
+                       mat3(uAnatomyVoxelFromWorld) * directionWorld, uAnatomyDims);
   if (!seg.hit) return acc;
-  Segment functionalSegment = activityOn ? functionalSegmentOf(originWorld, directionWorld) : seg;
+  Segment functionalSegment = seg;
+  if (activityOn) functionalSegment = functionalSegmentOf(originWorld, directionWorld);
   float tFirst = seg.tEnter + 0.5 * uStepMm;
   SampleWindow clip = clipSamples(originWorld, directionWorld, tFirst);
   int samples = sampleCount(seg);
