@@ -84,7 +84,7 @@ endif()
 # sanitized one anyway).
 set(BOLDRAY_WEB_SITE ${PROJECT_SOURCE_DIR}/build-web/site CACHE PATH "The site scripts/web.sh builds")
 if(NOT BOLDRAY_SANITIZE)
-  foreach(case parity parity-single-thread bad-file touch)
+  foreach(case parity parity-single-thread webgl-parity bad-file touch)
     add_test(NAME web_${case}
              COMMAND node ${PROJECT_SOURCE_DIR}/web/tests/browser.mjs ${case} --site ${BOLDRAY_WEB_SITE}
                      --boldray $<TARGET_FILE:boldray>)

@@ -506,7 +506,7 @@ async function bench() {
     userAgent: navigator.userAgent, modes: {}};
   const startTime = state.time;
   const modes = page.study.hasFunctional ? ['structural', 'functional', 'combined'] : ['structural'];
-  const runs = 15;
+  const runs = Math.max(1, Math.min(100, Number(new URLSearchParams(location.search).get('runs')) || 15));
   const summary = (frames) => (frames.length ? {
     fps: 1000 / median(frames.map((f) => f.engine)), ms: median(frames.map((f) => f.engine)),
     backendFps: 1000 / median(frames.map((f) => f.backend)),

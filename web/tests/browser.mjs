@@ -1,6 +1,7 @@
 // The page in Debian's headless Chromium (playwright-core), against the native CLI:
 //   node web/tests/browser.mjs CASE --site build-web/site --boldray build/bin/boldray
 // CASE: parity (threads), parity-single-thread (a page that is not cross-origin isolated),
+// webgl-parity (the GPU backend on WebGL2: SwiftShader, a CPU rasterizer, in headless Chromium),
 // bad-file, touch, or bench (not a test: the page's ?bench=1 figures beside the native bench's,
 // as JSON). Each test exits 0 when it passes and 1 with the reason when it does not.
 import {execFileSync, spawn} from 'node:child_process';
@@ -41,11 +42,13 @@ function serve({isolated = true} = {}) {
   });
 }
 
-async function browser() {
+async function browser({webgl = false} = {}) {
   // As the machine's notes say: no sandbox as root, no background networking on a closed network.
+  // WebGL2 comes from SwiftShader, Chromium's CPU rasterizer; without it, no GPU at all.
+  const graphics = webgl ? ['--use-angle=swiftshader', '--enable-unsafe-swiftshader'] : ['--disable-gpu'];
   return chromium.launch({
     executablePath: '/usr/bin/chromium',
-    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+    args: ['--no-sandbox', ...graphics, '--disable-quic', '--no-first-run',
       '--disable-background-networking', '--disable-component-update', '--disable-sync'],
   });
 }
@@ -86,19 +89,28 @@ const differenceFromPng = (page, name) => page.evaluate(async (pngName) => {
   ref.drawImage(img, 0, 0);
   const a = ref.getImageData(0, 0, img.width, img.height).data;
   const b = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-  let max = 0, over = 0, lit = 0;
+  let max = 0, over = 0, lit = 0, sum = 0;
+  const histogram = new Array(256).fill(0);  // of |difference| per colour channel
   for (let i = 0; i < a.length; i += 4) {
     let d = 0;
-    for (let k = 0; k < 3; ++k) d = Math.max(d, Math.abs(a[i + k] - b[i + k]));
+    for (let k = 0; k < 3; ++k) {
+      const dk = Math.abs(a[i + k] - b[i + k]);
+      d = Math.max(d, dk);
+      sum += dk;
+      ++histogram[dk];
+    }
     max = Math.max(max, d);
     if (d > 2) ++over;
     if (a[i] + a[i + 1] + a[i + 2] > 30) ++lit;
   }
-  return {max, over, lit};
+  const channels = (a.length / 4) * 3;
+  let p999 = 0;
+  for (let seen = 0; p999 < 255 && (seen += histogram[p999]) < 0.999 * channels;) ++p999;
+  return {max, over, lit, mean: sum / channels, p999};
 }, name);
 
-function nativeRender(name, words) {
-  execFileSync(boldray, ['render', '--anat', anat, '--func', func, '--renderer', 'fast',
+function nativeRender(name, words, renderer = 'fast') {
+  execFileSync(boldray, ['render', '--anat', anat, '--func', func, '--renderer', renderer,
     '--size', '512x512', ...words, '-o', join(scratch, name)], {stdio: 'inherit'});
 }
 
@@ -126,6 +138,32 @@ async function parity(isolated) {
       if (d.size) fail(`canvas and native picture differ in size: ${d.size}`);
       if (d.lit < lit) fail(`the native picture shows too little (${d.lit} lit pixels, expected ${lit}+): a test that cannot fail`);
       if (d.max > 2) fail(`${v.mode}: the WASM picture differs from the native fast renderer by ${d.max}/255 (bound 2)`);
+      await page.context().close();
+    }
+  } finally {
+    await b.close();
+    server.stop();
+  }
+}
+
+// The GPU backend's parity bounds (tests/render/gpu_vs_reference_test.cpp) against the native
+// reference renderer: mean |difference| at most 0.25/255 and 99.9 % of the channels within 2/255.
+async function webglParity() {
+  const server = await serve();
+  const b = await browser({webgl: true});
+  try {
+    for (const [i, {view: v, lit}] of views.entries()) {
+      const query = new URLSearchParams([...Object.entries(v).map(([k, x]) => [k, String(x)]), ['renderer', 'webgl']]);
+      const page = await openPage(b, server.url + '?' + query);
+      const backend = await page.evaluate(() => window.boldray.backend);
+      if (backend !== 'webgl') fail(`the page drew with ${backend}: ${await page.evaluate(() => window.boldray.error)}`);
+      const gpu = await page.textContent('#fps');
+      nativeRender(`reference${i}.png`, Object.entries(v).flatMap(([k, x]) => [`--${k}`, String(x)]), 'reference');
+      const d = await differenceFromPng(page, `reference${i}.png`);
+      console.log(`${v.mode} az ${v.azimuth}: ${gpu}; mean ${d.mean.toFixed(3)}/255, 99.9% ${d.p999}/255, max ${d.max}/255, ${d.lit} lit`);
+      if (d.size) fail(`canvas and native picture differ in size: ${d.size}`);
+      if (d.lit < lit) fail(`the native picture shows too little (${d.lit} lit pixels, expected ${lit}+)`);
+      if (d.mean > 0.25 || d.p999 > 2) fail(`${v.mode}: WebGL2 against the reference: mean ${d.mean}/255, 99.9% ${d.p999}/255 (bounds 0.25, 2)`);
       await page.context().close();
     }
   } finally {
@@ -220,27 +258,54 @@ async function touch() {
   }
 }
 
+// Not a test: the page's ?bench=1 with the CPU (and WebGL2 on SwiftShader, fewer frames: a CPU
+// rasterizer), beside the native bench of the same data at its best SIMD target and at SSE4 (the
+// same 128-bit width as WASM SIMD128), all measured in this run.
 async function bench() {
   const server = await serve();
-  const b = await browser();
+  symlinkSync(join(site, 'data/default'), join(scratch, 'dataset1'));
+  const pageBench = async (renderer, runs) => {
+    const b = await browser({webgl: renderer === 'webgl'});
+    try {
+      const page = await b.newPage();
+      // The native bench's view: the default framing from 20° up, at the most active time point.
+      await page.goto(server.url + `?bench=1&elevation=20&size=512&renderer=${renderer}&runs=${runs}`);
+      await page.waitForFunction(() => window.boldray.bench || window.boldray.error, null, {timeout: 900000});
+      return await page.evaluate(() => window.boldray.bench || {error: window.boldray.error});
+    } finally {
+      await b.close();
+    }
+  };
+  const nativeBench = (simd) => {
+    const env = {...process.env};
+    if (simd) env.BOLDRAY_SIMD = simd;
+    const n = JSON.parse(execFileSync(boldray, ['bench', '--frames-only', '--dataset', '1', '--runs', '3',
+      '--frames', '20', '--json', '--data', scratch], {encoding: 'utf8', env}));
+    const fps = {};
+    for (const c of n.dataset1.conditions)
+      if (c.step === 1 && c.storage === 'preload' && !c.rotating && !c.incremental) fps[c.column] = c.fps;
+    return {simd: n.simd_target, threads: n.threads, fps};
+  };
   try {
-    const page = await b.newPage();
-    // The native bench's view: the default framing from 20° up, at the most active time point.
-    await page.goto(server.url + '?bench=1&elevation=20&size=512');
-    await page.waitForFunction(() => window.boldray.bench || window.boldray.error, null, {timeout: 600000});
-    const web = await page.evaluate(() => window.boldray.bench);
-    symlinkSync(join(site, 'data/default'), join(scratch, 'dataset1'));
-    const native = JSON.parse(execFileSync(boldray, ['bench', '--frames-only', '--dataset', '1',
-      '--runs', '3', '--frames', '20', '--json', '--data', scratch], {encoding: 'utf8'}));
-    console.log(JSON.stringify({web, native}, null, 1));
+    const web = {cpu: await pageBench('cpu', 15), webgl: await pageBench('webgl', 3)};
+    const native = {best: nativeBench(''), sse4: nativeBench('sse4')};
+    const pairs = [['structural', 'singleTimePoint', 'structural'], ['functional', 'singleTimePoint', 'functional single'],
+      ['functional', 'playback', 'functional all'], ['combined', 'singleTimePoint', 'combined single'],
+      ['combined', 'playback', 'combined all']];
+    const table = pairs.map(([mode, kind, column]) => {
+      const w = web.cpu.modes[mode][kind].fps;
+      return {mode, kind, wasmFps: w, nativeFps: native.best.fps[column], nativeSse4Fps: native.sse4.fps[column],
+        ratio: w / native.best.fps[column], ratioSse4: w / native.sse4.fps[column],
+        webglFps: web.webgl.modes ? web.webgl.modes[mode][kind].fps : null};
+    });
+    console.log(JSON.stringify({table, web, native}, null, 1));
   } finally {
-    await b.close();
     server.stop();
   }
 }
 
 const cases = {
-  parity: () => parity(true), 'parity-single-thread': () => parity(false),
+  parity: () => parity(true), 'parity-single-thread': () => parity(false), 'webgl-parity': webglParity,
   'bad-file': badFile, touch, bench,
 };
 try {
