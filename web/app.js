@@ -13,7 +13,7 @@ const DEFAULT_DATA = {anat: 'data/default/anat.nii.gz', func: 'data/default/func
 const state = {
   anat: DEFAULT_DATA.anat, func: DEFAULT_DATA.func,
   mode: null, time: null, azimuth: 0, elevation: 0, zoom: 1, pan: [0, 0],
-  renderer: 'cpu', size: 512, step: 1, window: '', threshold: '', cmap: 'gray',
+  renderer: 'cpu', size: 512, step: 1, window: '', threshold: '', negThreshold: '', cmap: 'gray',
   funcCmap: 'hot', negCmap: 'cool', mip: false, shading: false, clip: '', clipAt: 0,
   speed: 1, loop: true, bench: false,
 };
@@ -24,7 +24,8 @@ const page = {
   playing: false, playStartWall: 0, playStartTime: 0, nextId: 1, pending: new Map(),
 };
 // For tests and the bench: what the page has drawn.
-window.boldray = {frames: 0, loaded: false, loading: false, error: '', idle: false, state, bench: null};
+window.boldray = {frames: 0, loaded: false, loading: false, error: '', idle: false, state, bench: null,
+  progressStages: []};
 
 // ---- state <-> URL ------------------------------------------------------------------------
 
@@ -39,7 +40,7 @@ function readUrl() {
     if (v !== null) state[k] = v;
   }
   if (q.has('pan')) state.pan = q.get('pan').split(',').map(Number).slice(0, 2);
-  for (const k of ['renderer', 'window', 'threshold', 'cmap', 'funcCmap', 'negCmap', 'clip'])
+  for (const k of ['renderer', 'window', 'threshold', 'negThreshold', 'cmap', 'funcCmap', 'negCmap', 'clip'])
     if (q.has(k)) state[k] = q.get(k);
   if (q.has('clipAt')) state.clipAt = +q.get('clipAt') || 0;
   for (const k of ['mip', 'shading', 'loop', 'bench'])
@@ -63,7 +64,7 @@ function writeUrl() {
     put('renderer', state.renderer, 'cpu');
     put('size', state.size, 512);
     put('step', state.step, 1);
-    for (const k of ['window', 'threshold', 'clip']) put(k, state[k], '');
+    for (const k of ['window', 'threshold', 'negThreshold', 'clip']) put(k, state[k], '');
     put('cmap', state.cmap, 'gray');
     put('funcCmap', state.funcCmap, 'hot');
     put('negCmap', state.negCmap, 'cool');
@@ -82,6 +83,7 @@ function appearanceWords() {
   const w = ['--cmap', state.cmap, '--func-cmap', state.funcCmap, '--neg-cmap', state.negCmap];
   if (state.window) w.push('--window', state.window);
   if (state.threshold !== '') w.push('--threshold', String(state.threshold));
+  if (state.negThreshold !== '') w.push('--neg-threshold', String(state.negThreshold));
   if (state.mip) w.push('--func-render', 'mip');
   if (state.shading) w.push('--shading');
   return w;
@@ -122,6 +124,10 @@ function startWorker() {
         resolve();
         return;
       }
+      if (m.type === 'progress') {  // the engine's load stages, while it prepares the study
+        showProgress(m.fraction, `Preparing: ${m.stage}`);
+        return;
+      }
       const waiting = page.pending.get(m.id);
       if (m.type === 'error' && !waiting) reject(new Error(m.message));
       if (!waiting) return;
@@ -140,6 +146,8 @@ function startWorker() {
 function showProgress(fraction, text) {
   $('progress').hidden = fraction === null;
   if (fraction === null) return;
+  const stages = window.boldray.progressStages;
+  if (stages[stages.length - 1] !== text.replace(/[\d.]+ MB/, 'N MB')) stages.push(text.replace(/[\d.]+ MB/, 'N MB'));
   $('progress-bar').style.width = `${Math.round(100 * Math.max(0, Math.min(1, fraction)))}%`;
   $('progress-text').textContent = text;
 }
@@ -336,6 +344,7 @@ function syncControls() {
   $('renderer').value = state.renderer;
   $('window').value = state.window;
   $('threshold').value = state.threshold;
+  $('neg-threshold').value = state.negThreshold;
   $('cmap').value = state.cmap;
   $('func-cmap').value = state.funcCmap;
   $('neg-cmap').value = state.negCmap;
@@ -357,6 +366,7 @@ function bindControls() {
   on('time', 'input', (t) => { state.time = +t.value; syncTime(); if (page.playing) stopPlaying(); });
   on('window', 'change', (t) => { state.window = t.value.trim(); });
   on('threshold', 'change', (t) => { state.threshold = t.value.trim(); });
+  on('neg-threshold', 'change', (t) => { state.negThreshold = t.value.trim(); });
   on('cmap', 'change', (t) => { state.cmap = t.value; });
   on('func-cmap', 'change', (t) => { state.funcCmap = t.value; });
   on('neg-cmap', 'change', (t) => { state.negCmap = t.value; });

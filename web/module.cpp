@@ -4,6 +4,8 @@
 // worker (engine_worker.js) is the only caller; one study per object.
 
 #include <emscripten/bind.h>
+#include <emscripten/em_asm.h>
+#include <emscripten/threading.h>
 #include <emscripten/val.h>
 
 #include <chrono>
@@ -44,7 +46,14 @@ class WebStudy {
       engine::LoadOptions load = frontend::parseLoadWords(loadWords);
       load.anatPath = anat;
       load.funcPath = func;
-      study_ = engine::Study::load(load);
+      engine::LoadControl control;
+      control.onProgress = [](double fraction, const char* stage) {
+        // To the page from the worker's own thread (a pool thread's postMessage goes elsewhere).
+        if (!emscripten_is_main_runtime_thread()) return;
+        EM_ASM({ postMessage({type : 'progress', fraction : $0, stage : UTF8ToString($1)}); },
+               fraction, stage);
+      };
+      study_ = engine::Study::load(load, control);
       return 0;
     });
   }

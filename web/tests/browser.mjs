@@ -130,6 +130,10 @@ async function parity(isolated) {
       const page = await openPage(b, server.url + '?' + query);
       const threads = await page.evaluate(() => document.getElementById('version').textContent);
       const coi = await page.evaluate(() => self.crossOriginIsolated);
+      const stages = await page.evaluate(() => window.boldray.progressStages);
+      if (!stages.some((t) => t.startsWith('Downloading')) || !stages.some((t) => t.startsWith('Preparing: ')))
+        fail(`the progress bar did not show the download and the engine's stages: ${JSON.stringify(stages)}`);
+      if (i === 0) console.log('progress:', stages.join(' | '));
       if (coi !== isolated) fail(`crossOriginIsolated is ${coi}, expected ${isolated}`);
       if (isolated === /· 1 thread$/.test(threads)) fail(`the page runs ${threads} (isolated: ${isolated})`);
       nativeRender(`native${i}.png`, Object.entries(v).flatMap(([k, x]) => [`--${k}`, String(x)]));
