@@ -4,6 +4,9 @@
 #define HWY_TARGET_INCLUDE "boldray/backends/cpu/fast_kernel.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
+#if HWY_ARCH_WASM
+#include <wasm_simd128.h>
+#endif
 
 #include <algorithm>
 #include <bit>
@@ -25,9 +28,105 @@ using DI = hn::RebindToSigned<DF>;
 using VF = hn::Vec<DF>;
 using VI = hn::Vec<DI>;
 using MF = hn::Mask<DF>;
+// The ray setup's double vectors (`dv`): Highway's, or where Highway 1.0.3 has none (WASM) the
+// few operations it takes on WASM SIMD128's f64x2, the instructions Highway would emit.
 #if HWY_HAVE_FLOAT64
+namespace dv = hn;
 using DD = hn::ScalableTag<double>;
 using VD = hn::Vec<DD>;
+using DH = hn::Rebind<float, DD>;
+#elif HWY_ARCH_WASM
+namespace dv {
+struct DD {};
+struct DH {};  // two floats, demoted from a VD
+struct VD {
+  v128_t v;
+};
+struct MD {
+  v128_t v;
+};
+struct VH {
+  v128_t v;
+};
+inline std::size_t Lanes(DD) {
+  return 2;
+}
+inline VD Set(DD, double x) {
+  return {wasm_f64x2_splat(x)};
+}
+inline VD Zero(DD d) {
+  return Set(d, 0.0);
+}
+inline VD LoadU(DD, const double* p) {
+  return {wasm_v128_load(p)};
+}
+inline void StoreU(VD a, DD, double* p) {
+  wasm_v128_store(p, a.v);
+}
+inline VD Add(VD a, VD b) {
+  return {wasm_f64x2_add(a.v, b.v)};
+}
+inline VD Sub(VD a, VD b) {
+  return {wasm_f64x2_sub(a.v, b.v)};
+}
+inline VD Mul(VD a, VD b) {
+  return {wasm_f64x2_mul(a.v, b.v)};
+}
+inline VD Div(VD a, VD b) {
+  return {wasm_f64x2_div(a.v, b.v)};
+}
+inline VD Min(VD a, VD b) {
+  return {wasm_f64x2_min(a.v, b.v)};
+}
+inline VD Max(VD a, VD b) {
+  return {wasm_f64x2_max(a.v, b.v)};
+}
+inline VD Sqrt(VD a) {
+  return {wasm_f64x2_sqrt(a.v)};
+}
+inline VD Ceil(VD a) {
+  return {wasm_f64x2_ceil(a.v)};
+}
+inline VD MulAdd(VD a, VD b, VD c) {
+  return Add(Mul(a, b), c);
+}
+inline VD MulSub(VD a, VD b, VD c) {
+  return Sub(Mul(a, b), c);
+}
+inline VD NegMulAdd(VD a, VD b, VD c) {
+  return Sub(c, Mul(a, b));
+}
+inline MD Gt(VD a, VD b) {
+  return {wasm_f64x2_gt(a.v, b.v)};
+}
+inline MD Eq(VD a, VD b) {
+  return {wasm_f64x2_eq(a.v, b.v)};
+}
+inline MD And(MD a, MD b) {
+  return {wasm_v128_and(a.v, b.v)};
+}
+inline MD AndNot(MD notA, MD b) {
+  return {wasm_v128_andnot(b.v, notA.v)};
+}
+inline VD IfThenElse(MD m, VD yes, VD no) {
+  return {wasm_v128_bitselect(yes.v, no.v, m.v)};
+}
+inline VD IfThenElseZero(MD m, VD yes) {
+  return {wasm_v128_and(yes.v, m.v)};
+}
+inline VH DemoteTo(DH, VD a) {
+  return {wasm_f32x4_demote_f64x2_zero(a.v)};
+}
+inline void StoreU(VH a, DH, float* p) {
+  p[0] = wasm_f32x4_extract_lane(a.v, 0);
+  p[1] = wasm_f32x4_extract_lane(a.v, 1);
+}
+}  // namespace dv
+using DD = dv::DD;
+using VD = dv::VD;
+using DH = dv::DH;
+#else
+#error "the ray setup needs double vectors"
 #endif
 
 constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
@@ -260,13 +359,12 @@ HWY_INLINE VF pastCell(const KernelSkipGrid& skip, const Lines& box, const VI ce
 /// functional frame, setting rays up one lane at a time cost as much as marching them.
 /// Writes each lane's world direction, sample count (0: no samples), first sample's distance
 /// and its lines in the box, anatomy and functional volumes.
-#if HWY_HAVE_FLOAT64
 void setupRays(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, LaneLines& boxL,
                LaneLines& anatL, LaneLines& funcL, float dir[3][kMaxLanes], float total[kMaxLanes],
                double tFirst[kMaxLanes], double directionWorld[3][kMaxLanes]) {
   const DD dd;
-  const hn::Rebind<float, DD> dh;
-  const std::size_t lanes = hn::Lanes(DF()), wide = hn::Lanes(dd);
+  const DH dh;
+  const std::size_t lanes = hn::Lanes(DF()), wide = dv::Lanes(dd);
   const CameraFrame& camera = sc.camera;
   const RaysInVolume inBox(sc.boxGrid->voxelFromWorld, camera);
   const RaysInVolume inAnatomy(sc.anatomy.voxelFromWorld, camera);
@@ -277,114 +375,70 @@ void setupRays(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, Lan
     pixelX[lane] = x + 0.5, pixelY[lane] = y + 0.5;  // through the pixel's centre
     inImage[lane] = x < x1 && y < y1 ? 1.0 : 0.0;
   }
-  const VD one = hn::Set(dd, 1.0), zero = hn::Zero(dd);
-  const VD step = hn::Set(dd, sc.stepMm), halfStep = hn::Set(dd, 0.5 * sc.stepMm);
+  const VD one = dv::Set(dd, 1.0), zero = dv::Zero(dd);
+  const VD step = dv::Set(dd, sc.stepMm), halfStep = dv::Set(dd, 0.5 * sc.stepMm);
   // d = (forward + right·ndcX + up·ndcY)·inverseLength, per axis, for one space's axes.
   const auto directionIn = [&](const RaysInVolume& rays, int a, VD ndcX, VD ndcY, VD invLength) {
-    return hn::Mul(hn::MulAdd(hn::Set(dd, rays.upVoxel[a]), ndcY,
-                              hn::MulAdd(hn::Set(dd, rays.rightVoxel[a]), ndcX,
-                                         hn::Set(dd, rays.forwardVoxel[a]))),
+    return dv::Mul(dv::MulAdd(dv::Set(dd, rays.upVoxel[a]), ndcY,
+                              dv::MulAdd(dv::Set(dd, rays.rightVoxel[a]), ndcX,
+                                         dv::Set(dd, rays.forwardVoxel[a]))),
                    invLength);
   };
   const auto storeLine = [&](const RaysInVolume& rays, LaneLines& out, std::size_t base, VD ndcX,
                              VD ndcY, VD invLength, VD t) {
     for (int a = 0; a < 3; ++a) {
       const VD d = directionIn(rays, a, ndcX, ndcY, invLength);
-      hn::StoreU(hn::DemoteTo(dh, hn::MulAdd(d, t, hn::Set(dd, rays.originVoxel[a]))), dh,
+      dv::StoreU(dv::DemoteTo(dh, dv::MulAdd(d, t, dv::Set(dd, rays.originVoxel[a]))), dh,
                  out.first[a] + base);
-      hn::StoreU(hn::DemoteTo(dh, hn::Mul(d, step)), dh, out.step[a] + base);
+      dv::StoreU(dv::DemoteTo(dh, dv::Mul(d, step)), dh, out.step[a] + base);
     }
   };
   for (std::size_t base = 0; base < lanes; base += wide) {
-    const VD ndcX = hn::MulSub(hn::LoadU(dd, pixelX + base),
-                               hn::Set(dd, 2.0 / camera.width * camera.tanHalfFovY * camera.aspect),
-                               hn::Set(dd, camera.tanHalfFovY * camera.aspect));
-    const VD ndcY = hn::NegMulAdd(hn::LoadU(dd, pixelY + base),
-                                  hn::Set(dd, 2.0 / camera.height * camera.tanHalfFovY),
-                                  hn::Set(dd, camera.tanHalfFovY));
+    const VD ndcX = dv::MulSub(dv::LoadU(dd, pixelX + base),
+                               dv::Set(dd, 2.0 / camera.width * camera.tanHalfFovY * camera.aspect),
+                               dv::Set(dd, camera.tanHalfFovY * camera.aspect));
+    const VD ndcY = dv::NegMulAdd(dv::LoadU(dd, pixelY + base),
+                                  dv::Set(dd, 2.0 / camera.height * camera.tanHalfFovY),
+                                  dv::Set(dd, camera.tanHalfFovY));
     const VD invLength =
-        hn::Div(one, hn::Sqrt(hn::MulAdd(ndcX, ndcX, hn::MulAdd(ndcY, ndcY, one))));
+        dv::Div(one, dv::Sqrt(dv::MulAdd(ndcX, ndcX, dv::MulAdd(ndcY, ndcY, one))));
     const Vec3 worldAxes[3] = {camera.forwardWorld, camera.rightWorld, camera.upWorld};
     for (int a = 0; a < 3; ++a) {
-      const VD d = hn::Mul(
-          hn::MulAdd(hn::Set(dd, worldAxes[2][a]), ndcY,
-                     hn::MulAdd(hn::Set(dd, worldAxes[1][a]), ndcX, hn::Set(dd, worldAxes[0][a]))),
+      const VD d = dv::Mul(
+          dv::MulAdd(dv::Set(dd, worldAxes[2][a]), ndcY,
+                     dv::MulAdd(dv::Set(dd, worldAxes[1][a]), ndcX, dv::Set(dd, worldAxes[0][a]))),
           invLength);
-      hn::StoreU(d, dd, directionWorld[a] + base);
-      hn::StoreU(hn::DemoteTo(dh, d), dh, dir[a] + base);
+      dv::StoreU(d, dd, directionWorld[a] + base);
+      dv::StoreU(dv::DemoteTo(dh, d), dh, dir[a] + base);
     }
     // The box, slab by slab in its voxel space (as segmentInBox; an axis the ray does not move
     // along either excludes the ray or leaves t alone).
-    VD t0 = zero, t1 = hn::Set(dd, std::numeric_limits<double>::infinity());
-    auto hit = hn::Gt(hn::LoadU(dd, inImage + base), zero);
+    VD t0 = zero, t1 = dv::Set(dd, std::numeric_limits<double>::infinity());
+    auto hit = dv::Gt(dv::LoadU(dd, inImage + base), zero);
     for (int a = 0; a < 3; ++a) {
       const VD d = directionIn(inBox, a, ndcX, ndcY, invLength);
       const double o = inBox.originVoxel[a];
       const double lo = -0.5, hi = static_cast<double>(sc.boxGrid->dims[a]) - 0.5;
-      const auto still = hn::Eq(d, zero);
-      if (o < lo || o > hi) hit = hn::AndNot(still, hit);
-      const VD ta = hn::Div(hn::Set(dd, lo - o), d), tb = hn::Div(hn::Set(dd, hi - o), d);
-      t0 = hn::IfThenElse(still, t0, hn::Max(t0, hn::Min(ta, tb)));
-      t1 = hn::IfThenElse(still, t1, hn::Min(t1, hn::Max(ta, tb)));
+      const auto still = dv::Eq(d, zero);
+      if (o < lo || o > hi) hit = dv::AndNot(still, hit);
+      const VD ta = dv::Div(dv::Set(dd, lo - o), d), tb = dv::Div(dv::Set(dd, hi - o), d);
+      t0 = dv::IfThenElse(still, t0, dv::Max(t0, dv::Min(ta, tb)));
+      t1 = dv::IfThenElse(still, t1, dv::Min(t1, dv::Max(ta, tb)));
     }
-    hit = hn::And(hit, hn::Gt(t1, t0));
+    hit = dv::And(hit, dv::Gt(t1, t0));
     // Samples k = 0, 1, … with tEnter + (k + ½)·step < tExit; k stays an exact integer as a
     // float up to 2^24 samples.
     const VD samples =
-        hn::Min(hn::Max(hn::Ceil(hn::Sub(hn::Div(hn::Sub(t1, t0), step), hn::Set(dd, 0.5))), zero),
-                hn::Set(dd, double(1 << 24)));
-    hn::StoreU(hn::DemoteTo(dh, hn::IfThenElseZero(hit, samples)), dh, total + base);
-    const VD first = hn::Add(t0, halfStep);
-    hn::StoreU(first, dd, tFirst + base);
+        dv::Min(dv::Max(dv::Ceil(dv::Sub(dv::Div(dv::Sub(t1, t0), step), dv::Set(dd, 0.5))), zero),
+                dv::Set(dd, double(1 << 24)));
+    dv::StoreU(dv::DemoteTo(dh, dv::IfThenElseZero(hit, samples)), dh, total + base);
+    const VD first = dv::Add(t0, halfStep);
+    dv::StoreU(first, dd, tFirst + base);
     storeLine(inBox, boxL, base, ndcX, ndcY, invLength, first);
     if (sc.anatomyOn) storeLine(inAnatomy, anatL, base, ndcX, ndcY, invLength, first);
     if (sc.functionalOn) storeLine(inFunctional, funcL, base, ndcX, ndcY, invLength, first);
   }
 }
-#else
-// Highway 1.0.3 has no double vectors on WASM: the same setup one lane at a time, with the
-// reference's own box and sample-count stages.
-void setupRays(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, LaneLines& boxL,
-               LaneLines& anatL, LaneLines& funcL, float dir[3][kMaxLanes], float total[kMaxLanes],
-               double tFirst[kMaxLanes], double directionWorld[3][kMaxLanes]) {
-  const std::size_t lanes = hn::Lanes(DF());
-  const CameraFrame& camera = sc.camera;
-  const RaysInVolume inBox(sc.boxGrid->voxelFromWorld, camera);
-  const RaysInVolume inAnatomy(sc.anatomy.voxelFromWorld, camera);
-  const RaysInVolume inFunctional(sc.current.voxelFromWorld, camera);
-  const double scaleX = 2.0 / camera.width * camera.tanHalfFovY * camera.aspect;
-  const double scaleY = 2.0 / camera.height * camera.tanHalfFovY;
-  for (std::size_t lane = 0; lane < lanes; ++lane) {
-    const int x = x0 + static_cast<int>(lane) % w, y = y0 + static_cast<int>(lane) / w;
-    const double ndcX = (x + 0.5) * scaleX - camera.tanHalfFovY * camera.aspect;
-    const double ndcY = camera.tanHalfFovY - (y + 0.5) * scaleY;
-    const double invLength = 1.0 / std::sqrt(ndcX * ndcX + (ndcY * ndcY + 1.0));
-    const auto directionIn = [&](const RaysInVolume& rays) {
-      return (rays.forwardVoxel + rays.rightVoxel * ndcX + rays.upVoxel * ndcY) * invLength;
-    };
-    const Vec3 d =
-        (camera.forwardWorld + camera.rightWorld * ndcX + camera.upWorld * ndcY) * invLength;
-    for (int a = 0; a < 3; ++a) {
-      directionWorld[a][lane] = d[a];
-      dir[a][lane] = static_cast<float>(d[a]);
-    }
-    const Vec3 boxDirection = directionIn(inBox);
-    const RaySegment seg = segmentInBox(inBox.originVoxel, boxDirection, *sc.boxGrid);
-    const std::int64_t samples = x < x1 && y < y1 ? sampleCount(seg, sc.stepMm) : 0;
-    total[lane] = static_cast<float>(std::clamp<std::int64_t>(samples, 0, std::int64_t{1} << 24));
-    tFirst[lane] = seg.tEnterMm + 0.5 * sc.stepMm;
-    const auto storeLine = [&](const RaysInVolume& rays, const Vec3& direction, LaneLines& out) {
-      for (int a = 0; a < 3; ++a) {
-        out.first[a][lane] = static_cast<float>(rays.originVoxel[a] + direction[a] * tFirst[lane]);
-        out.step[a][lane] = static_cast<float>(direction[a] * sc.stepMm);
-      }
-    };
-    storeLine(inBox, boxDirection, boxL);
-    if (sc.anatomyOn) storeLine(inAnatomy, directionIn(inAnatomy), anatL);
-    if (sc.functionalOn) storeLine(inFunctional, directionIn(inFunctional), funcL);
-  }
-}
-#endif
 
 /// Writes a packet's composited colours over the background into its pixels inside [x1, y1).
 void storePixels(const KernelScene& sc, VF transmit, VF accR, VF accG, VF accB, int x0, int y0,
