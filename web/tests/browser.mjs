@@ -121,13 +121,26 @@ const views = [
   {view: {mode: 'functional', time: 61, azimuth: 30, elevation: -20}, lit: 1000},
 ];
 
+// Opens each of `views` (with `extra` URL keys), draws it natively with `renderer`, and hands
+// the page and their difference to `check` after the checks every comparison shares.
+async function compareViews(b, server, extra, renderer, check) {
+  for (const [i, {view: v, lit}] of views.entries()) {
+    const query = new URLSearchParams([...Object.entries(v).map(([k, x]) => [k, String(x)]), ...extra]);
+    const page = await openPage(b, server.url + '?' + query);
+    nativeRender(`${renderer}${i}.png`, Object.entries(v).flatMap(([k, x]) => [`--${k}`, String(x)]), renderer);
+    const d = await differenceFromPng(page, `${renderer}${i}.png`);
+    if (d.size) fail(`canvas and native picture differ in size: ${d.size}`);
+    if (d.lit < lit) fail(`the native picture shows too little (${d.lit} lit pixels, expected ${lit}+): a test that cannot fail`);
+    await check(page, v, d, i);
+    await page.context().close();
+  }
+}
+
 async function parity(isolated) {
   const server = await serve({isolated});
   const b = await browser();
   try {
-    for (const [i, {view: v, lit}] of views.entries()) {
-      const query = new URLSearchParams(Object.entries(v).map(([k, x]) => [k, String(x)]));
-      const page = await openPage(b, server.url + '?' + query);
+    await compareViews(b, server, [], 'fast', async (page, v, d, i) => {
       const threads = await page.evaluate(() => document.getElementById('version').textContent);
       const coi = await page.evaluate(() => self.crossOriginIsolated);
       const stages = await page.evaluate(() => window.boldray.progressStages);
@@ -136,14 +149,9 @@ async function parity(isolated) {
       if (i === 0) console.log('progress:', stages.join(' | '));
       if (coi !== isolated) fail(`crossOriginIsolated is ${coi}, expected ${isolated}`);
       if (isolated === /· 1 thread$/.test(threads)) fail(`the page runs ${threads} (isolated: ${isolated})`);
-      nativeRender(`native${i}.png`, Object.entries(v).flatMap(([k, x]) => [`--${k}`, String(x)]));
-      const d = await differenceFromPng(page, `native${i}.png`);
       console.log(`${v.mode} az ${v.azimuth}: ${threads}; max difference ${d.max}/255, ${d.over} pixels over 2, ${d.lit} lit`);
-      if (d.size) fail(`canvas and native picture differ in size: ${d.size}`);
-      if (d.lit < lit) fail(`the native picture shows too little (${d.lit} lit pixels, expected ${lit}+): a test that cannot fail`);
       if (d.max > 2) fail(`${v.mode}: the WASM picture differs from the native fast renderer by ${d.max}/255 (bound 2)`);
-      await page.context().close();
-    }
+    });
   } finally {
     await b.close();
     server.stop();
@@ -156,20 +164,13 @@ async function webglParity() {
   const server = await serve();
   const b = await browser({webgl: true});
   try {
-    for (const [i, {view: v, lit}] of views.entries()) {
-      const query = new URLSearchParams([...Object.entries(v).map(([k, x]) => [k, String(x)]), ['renderer', 'webgl']]);
-      const page = await openPage(b, server.url + '?' + query);
+    await compareViews(b, server, [['renderer', 'webgl']], 'reference', async (page, v, d) => {
       const backend = await page.evaluate(() => window.boldray.backend);
       if (backend !== 'webgl') fail(`the page drew with ${backend}: ${await page.evaluate(() => window.boldray.error)}`);
       const gpu = await page.textContent('#fps');
-      nativeRender(`reference${i}.png`, Object.entries(v).flatMap(([k, x]) => [`--${k}`, String(x)]), 'reference');
-      const d = await differenceFromPng(page, `reference${i}.png`);
       console.log(`${v.mode} az ${v.azimuth}: ${gpu}; mean ${d.mean.toFixed(3)}/255, 99.9% ${d.p999}/255, max ${d.max}/255, ${d.lit} lit`);
-      if (d.size) fail(`canvas and native picture differ in size: ${d.size}`);
-      if (d.lit < lit) fail(`the native picture shows too little (${d.lit} lit pixels, expected ${lit}+)`);
       if (d.mean > 0.25 || d.p999 > 2) fail(`${v.mode}: WebGL2 against the reference: mean ${d.mean}/255, 99.9% ${d.p999}/255 (bounds 0.25, 2)`);
-      await page.context().close();
-    }
+    });
   } finally {
     await b.close();
     server.stop();
