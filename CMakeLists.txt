@@ -43,6 +43,11 @@ else()
   find_package(hwy REQUIRED)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json REQUIRED)
+  # `boldray batch` over MPI ranks: on when an MPI (OpenMPI 4.1 in Debian) is installed.
+  # Its C interface from C++ (MPI_CXX_SKIP_MPICXX: not the removed C++ bindings).
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX QUIET)
+  option(BOLDRAY_MPI "Distribute boldray batch over MPI ranks (mpirun)" ${MPI_CXX_FOUND})
 endif()
 
 # Colour maps are data: the build tree and the install tree find them beside the executable.

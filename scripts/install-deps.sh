@@ -16,6 +16,7 @@ packages=(
   ffmpeg  # movies: MP4 and GIF (and ffprobe for their test)
   mricron-data  # real T1 anatomy (ch2bet) for the default data
   pybind11-dev python3-dev python3-numpy  # the Python module
+  libopenmpi-dev openmpi-bin  # `boldray batch` across ranks (mpirun)
 )
 test=false web=false
 for arg in "$@"; do

@@ -14,6 +14,7 @@ void addSynthCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 void addViewCommand(CLI::App& app);
+void addBatchCommand(CLI::App& app);
 
 /// Says once, on stderr, why `requested` ("auto") renders on the CPU here; nothing otherwise.
 void printRendererNotice(const std::string& requested);

@@ -14,6 +14,7 @@ void addSynthCommand(CLI::App& app) {
     std::uint64_t seed = 1;
     std::string anatomy = engine::kRealAnatomyPath;
     std::string shape;
+    engine::BidsSynthSpec bids;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -27,14 +28,39 @@ void addSynthCommand(CLI::App& app) {
                   "A real-size float32 run instead: fmriprep (97x115x97 x 200, TR 2 s) or hcp "
                   "(91x109x91 x 1200, TR 0.72 s: 4.3 GB of voxels)")
       ->check(CLI::IsMember(engine::largeShapeNames()));
-  cmd->add_option("--out", o->out, "Output folder")->required();
+  auto* out = cmd->add_option("--out", o->out, "Output folder");
+  auto* bids =
+      cmd->add_option("--bids", o->bids.root,
+                      "Write a small synthetic BIDS dataset into this folder instead: a T1w "
+                      "per subject (and session), motor-task runs with events.tsv and "
+                      "JSON sidecars");
+  bids->excludes(out);
+  cmd->add_option("--subjects", o->bids.subjects, "--bids: subjects (default 4)")
+      ->check(CLI::Range(1, 999))
+      ->needs(bids);
+  cmd->add_option("--sessions", o->bids.sessions,
+                  "--bids: sessions per subject (default 0: no session level)")
+      ->check(CLI::Range(0, 99))
+      ->needs(bids);
+  cmd->add_option("--runs", o->bids.runs, "--bids: runs per session (default 1)")
+      ->check(CLI::Range(1, 99))
+      ->needs(bids);
+  cmd->add_flag("--odd", o->bids.oddCases,
+                "--bids: add the odd cases a batch must cope with, on the last run of sub-01..03: "
+                "a header without TR (the sidecar has it), a run without events.tsv, a truncated "
+                "run")
+      ->needs(bids);
   cmd->add_option("--seed", o->seed, "Random seed (same seed, same files)");
   cmd->add_option("--anatomy-source", o->anatomy,
                   "Real T1 to resample (default: mricron-data's ch2bet; phantom when missing)");
   cmd->callback([o] {
     Warnings warnings;
+    if (o->out.empty() && o->bids.root.empty()) throw Error("synth: give --out DIR or --bids DIR");
+    o->bids.seed = o->seed;
+    o->bids.anatomySource = o->anatomy;
     const std::string what =
-        o->shape.empty()
+        !o->bids.root.empty() ? engine::synthesizeBids(o->bids, warnings)
+        : o->shape.empty()
             ? engine::synthesizeDataset(o->dataset, o->out, o->seed, o->anatomy, warnings)
             : engine::synthesizeDataset(engine::largeShape(o->shape), o->out, o->seed, o->anatomy,
                                         warnings);

@@ -92,12 +92,12 @@ MovieWriter::~MovieWriter() {
 }
 
 void MovieWriter::add(const io::Rgb8Image& frame) {
-  if (gInterrupted) throw Error("interrupted: " + output_ + " was not written");
+  if (gInterrupted) throw Interrupted("interrupted: " + output_ + " was not written");
   io::writePng(frameName(temp_, written_++), frame);
 }
 
 void MovieWriter::finish() {
-  if (gInterrupted) throw Error("interrupted: " + output_ + " was not written");
+  if (gInterrupted) throw Interrupted("interrupted: " + output_ + " was not written");
   if (written_ != frameCount_)
     throw Error("movie: " + std::to_string(written_) + " of " + std::to_string(frameCount_) +
                 " frames made");
@@ -128,7 +128,7 @@ void MovieWriter::finish() {
   if (const int status = runProgram(argv); status != 0)
     throw Error(output_ + ": ffmpeg failed (exit status " + std::to_string(status) + ")");
   progress.update(1);
-  if (gInterrupted) throw Error("interrupted: " + output_ + " was not written");
+  if (gInterrupted) throw Interrupted("interrupted: " + output_ + " was not written");
   fs::rename(encoded, output_);
   finished_ = true;
 }

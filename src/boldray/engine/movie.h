@@ -11,8 +11,14 @@
 #include "boldray/io/png.h"
 #include "boldray/render/camera.h"
 #include "boldray/render/frame.h"
+#include "boldray/util/error.h"
 
 namespace boldray::engine {
+
+/// Thrown when SIGINT or SIGTERM stopped an export (nothing was left under its name).
+struct Interrupted : Error {
+  using Error::Error;
+};
 
 enum class MovieFormat { PngSequence, Mp4, Gif };
 

@@ -68,7 +68,10 @@ struct LoadOptions {
   ActivitySpec activity;
   std::vector<double> blocks;  ///< REST,TASK[,OFFSET] seconds: rest-block baseline
   std::string eventsPath;      ///< BIDS events.tsv: rest-block baseline
-  double hrfLagSeconds = 6;    ///< rest starts this long after a task block or event ends
+  /// Seconds between time points, instead of the header's pixdim[4] (a BIDS sidecar's
+  /// RepetitionTime, which BIDS makes authoritative).
+  std::optional<double> repetitionTimeSeconds;
+  double hrfLagSeconds = 6;  ///< rest starts this long after a task block or event ends
   /// Supra-threshold clusters smaller than this are dropped, judged at the thresholds of each
   /// scene (so they follow the threshold).
   ClusterSpec clusters;

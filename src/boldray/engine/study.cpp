@@ -195,6 +195,14 @@ std::unique_ptr<Study> Study::loadTracked(const LoadOptions& options, const Load
           FunctionalSeries::load(functionalSource(options), storage, runWarnings, read);
       if (storage == TimePointStorage::OnDemand)
         data.functional->setCacheBytes(static_cast<std::int64_t>(options.cacheMb * 1e6));
+      if (options.repetitionTimeSeconds) {
+        data.functional->setRepetitionTimeSeconds(*options.repetitionTimeSeconds);
+        // The header's TR was replaced: its warning (the header's "pixdim[4]" field) no
+        // longer applies.
+        std::erase_if(runWarnings, [](const std::string& w) {
+          return w.find(": pixdim[4]: ") != std::string::npos;
+        });
+      }
     });
   try {
     // Held once, as the bricks the fast renderer samples (int16 where exact).

@@ -6,9 +6,12 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <type_traits>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/nifti_writer.h"
@@ -46,6 +49,9 @@ class Random {
   double spare_ = 0;
   bool hasSpare_ = false;
 };
+
+/// Where every synthetic grid is centred: the templates' boxes are centred here.
+const Vec3 kBrainCentreWorld{0, -18, 18};
 
 /// LAS storage (as scanners and FSL write) or RAS, voxel box centred on `centreWorld`.
 Mat4 storageWorldFromVoxel(const std::int64_t dims[3], const double spacing[3], Vec3 centreWorld,
@@ -151,29 +157,26 @@ std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint6
   return synthesizeDataset(datasetShape(dataset), outDir, seed, anatomySource, warnings);
 }
 
-std::string synthesizeDataset(const DatasetShape& shape, const std::string& outDir,
-                              std::uint64_t seed, const std::string& anatomySource,
-                              Warnings& warnings) {
-  std::filesystem::create_directories(outDir);
-  Random random(seed);
-  const Vec3 brainCentreWorld{0, -18, 18};
+namespace {
 
-  // Structural: 256×256×128, 0.9×0.9×1.4 mm (a 230×230×179 mm field of view), LAS.
-  const std::int64_t anatDims[3] = {256, 256, 128};
-  const double anatSpacing[3] = {0.9, 0.9, 1.4};
-  const Mat4 anatWorldFromVoxel = storageWorldFromVoxel(anatDims, anatSpacing, brainCentreWorld);
-  std::optional<Volume> source;
-  std::string origin = "phantom";
-  if (!anatomySource.empty() && io::fileExists(anatomySource)) {
-    source = loadStructuralVolume(anatomySource, warnings);
-    origin = anatomySource;
-  }
-  Progress progress("synth", anatDims[2] + shape.timePoints);
-  std::vector<std::int16_t> anat(static_cast<std::size_t>(anatDims[0] * anatDims[1] * anatDims[2]));
-  for (std::int64_t k = 0, i = 0; k < anatDims[2]; ++k) {
-    for (std::int64_t y = 0; y < anatDims[1]; ++y)
-      for (std::int64_t x = 0; x < anatDims[0]; ++x, ++i) {
-        const Vec3 posWorld = anatWorldFromVoxel.transformPoint(
+/// A subject's T1: `shape`'s anatomy grid resampled from `source` (or the phantom), with noise
+/// from `random`.
+struct SyntheticAnatomy {
+  Volume volume;  ///< the voxels as float, for making the run
+  std::vector<std::int16_t> voxels;
+  io::NiftiWriteSpec spec;
+};
+
+SyntheticAnatomy makeAnatomy(const DatasetShape& shape, const std::optional<Volume>& source,
+                             Random& random, Progress& progress) {
+  const std::int64_t* dims = shape.anatDims;
+  const Mat4 worldFromVoxel = storageWorldFromVoxel(dims, shape.anatSpacingMm, kBrainCentreWorld);
+  SyntheticAnatomy out;
+  out.voxels.resize(static_cast<std::size_t>(dims[0] * dims[1] * dims[2]));
+  for (std::int64_t k = 0, i = 0; k < dims[2]; ++k) {
+    for (std::int64_t y = 0; y < dims[1]; ++y)
+      for (std::int64_t x = 0; x < dims[0]; ++x, ++i) {
+        const Vec3 posWorld = worldFromVoxel.transformPoint(
             {static_cast<double>(x), static_cast<double>(y), static_cast<double>(k)});
         double v = 0;
         if (source) {
@@ -184,24 +187,29 @@ std::string synthesizeDataset(const DatasetShape& shape, const std::string& outD
           v = phantomValue(posWorld);
         }
         if (v > 0) v += 6.0 * random.normal();
-        anat[static_cast<std::size_t>(i)] = toInt16(std::max(0.0, v));
+        out.voxels[static_cast<std::size_t>(i)] = toInt16(std::max(0.0, v));
       }
     progress.update(k + 1);
   }
-  io::NiftiWriteSpec anatSpec;
-  anatSpec.dims = {anatDims[0], anatDims[1], anatDims[2]};
-  anatSpec.datatype = io::DataType::Int16;
-  anatSpec.worldFromVoxel = anatWorldFromVoxel;
-  anatSpec.description = "boldray synth " + shape.name + " anatomy";
-  Volume anatVolume;
-  anatVolume.grid = Grid::make({anatDims[0], anatDims[1], anatDims[2]}, anatWorldFromVoxel);
-  anatVolume.voxels.assign(anat.begin(), anat.end());
+  out.spec.dims = {dims[0], dims[1], dims[2]};
+  out.spec.datatype = io::DataType::Int16;
+  out.spec.worldFromVoxel = worldFromVoxel;
+  out.spec.description = "boldray synth " + shape.name + " anatomy";
+  out.volume.grid = Grid::make({dims[0], dims[1], dims[2]}, worldFromVoxel);
+  out.volume.voxels.assign(out.voxels.begin(), out.voxels.end());
+  return out;
+}
 
+/// Writes `shape`'s run over `anatomy` to `path`, with `headerTrSeconds` in pixdim[4]. int16 runs
+/// take their noise from `random`; float32 ones from a stream per time point made from `seed`.
+void writeRun(const DatasetShape& shape, const Volume& anatVolume, const std::string& path,
+              Random& random, std::uint64_t seed, double headerTrSeconds, Progress& progress) {
+  const std::int64_t progressBase = shape.anatDims[2];
   // Functional: baseline = smoothed anatomy in EPI contrast, activation blobs, noise.
   // The paper's runs sit a little off the anatomy's centre, as a scanner's slab does; the
   // real-size ones on their template's grid.
   const Vec3 funcCentreWorld =
-      shape.float32 ? brainCentreWorld : brainCentreWorld + Vec3{1.5, -2.0, 4.0};
+      shape.float32 ? kBrainCentreWorld : kBrainCentreWorld + Vec3{1.5, -2.0, 4.0};
   const Mat4 funcWorldFromVoxel =
       storageWorldFromVoxel(shape.funcDims, shape.funcSpacingMm, funcCentreWorld, shape.rasStorage);
   const std::int64_t nx = shape.funcDims[0], ny = shape.funcDims[1], nz = shape.funcDims[2];
@@ -272,38 +280,160 @@ std::string synthesizeDataset(const DatasetShape& shape, const std::string& outD
   funcSpec.dims = {nx, ny, nz, shape.timePoints};
   funcSpec.datatype = shape.float32 ? io::DataType::Float32 : io::DataType::Int16;
   funcSpec.worldFromVoxel = funcWorldFromVoxel;
-  funcSpec.repetitionTimeSeconds = tr;
+  funcSpec.repetitionTimeSeconds = headerTrSeconds;
   funcSpec.description = "boldray synth " + shape.name + " BOLD";
-  io::writeNifti(outDir + "/anat.nii.gz", anatSpec, int16Bytes(anat));
   if (!shape.float32) {
     // The paper's runs: one stream of random numbers, as they have always been made.
     std::vector<std::int16_t> func(perVolume * static_cast<std::size_t>(shape.timePoints));
     for (std::int64_t t = 0; t < shape.timePoints; ++t) {
       makeTimePoint(t, random, func.data() + static_cast<std::size_t>(t) * perVolume);
-      progress.update(anatDims[2] + t + 1);
+      progress.update(progressBase + t + 1);
     }
-    io::writeNifti(outDir + "/func.nii.gz", funcSpec, int16Bytes(func));
-  } else {
-    // Real-size runs: a stream of random numbers per time point, made in batches on all cores
-    // and compressed as they come (an HCP run is 4.3 GB: never held whole).
-    io::NiftiStreamWriter writer(outDir + "/func.nii.gz", funcSpec, 1);
-    constexpr std::int64_t kBatch = 16;
-    std::vector<float> batch(perVolume * kBatch);
-    for (std::int64_t first = 0; first < shape.timePoints; first += kBatch) {
-      const std::int64_t n = std::min(kBatch, shape.timePoints - first);
-      tbb::parallel_for(std::int64_t{0}, n, [&](std::int64_t j) {
-        Random own(seed * 0x9e3779b97f4a7c15ull + static_cast<std::uint64_t>(first + j) + 1);
-        makeTimePoint(first + j, own, batch.data() + static_cast<std::size_t>(j) * perVolume);
-      });
-      writer.append({reinterpret_cast<const std::uint8_t*>(batch.data()),
-                     static_cast<std::size_t>(n) * perVolume * sizeof(float)});
-      progress.update(anatDims[2] + first + n);
-    }
-    writer.commit();
+    io::writeNifti(path, funcSpec, int16Bytes(func));
+    return;
   }
+  // Real-size runs: a stream of random numbers per time point, made in batches on all cores
+  // and compressed as they come (an HCP run is 4.3 GB: never held whole).
+  io::NiftiStreamWriter writer(path, funcSpec, 1);
+  constexpr std::int64_t kBatch = 16;
+  std::vector<float> batch(perVolume * kBatch);
+  for (std::int64_t first = 0; first < shape.timePoints; first += kBatch) {
+    const std::int64_t n = std::min(kBatch, shape.timePoints - first);
+    tbb::parallel_for(std::int64_t{0}, n, [&](std::int64_t j) {
+      Random own(seed * 0x9e3779b97f4a7c15ull + static_cast<std::uint64_t>(first + j) + 1);
+      makeTimePoint(first + j, own, batch.data() + static_cast<std::size_t>(j) * perVolume);
+    });
+    writer.append({reinterpret_cast<const std::uint8_t*>(batch.data()),
+                   static_cast<std::size_t>(n) * perVolume * sizeof(float)});
+    progress.update(progressBase + first + n);
+  }
+  writer.commit();
+}
+
+/// The real anatomy to resample, when `anatomySource` names an existing file.
+std::optional<Volume> anatomySourceVolume(const std::string& anatomySource, Warnings& warnings) {
+  if (anatomySource.empty() || !io::fileExists(anatomySource)) return std::nullopt;
+  return loadStructuralVolume(anatomySource, warnings);
+}
+
+}  // namespace
+
+std::string synthesizeDataset(const DatasetShape& shape, const std::string& outDir,
+                              std::uint64_t seed, const std::string& anatomySource,
+                              Warnings& warnings) {
+  std::filesystem::create_directories(outDir);
+  Random random(seed);
+  const std::optional<Volume> source = anatomySourceVolume(anatomySource, warnings);
+  Progress progress("synth", shape.anatDims[2] + shape.timePoints);
+  const SyntheticAnatomy anatomy = makeAnatomy(shape, source, random, progress);
+  io::writeNifti(outDir + "/anat.nii.gz", anatomy.spec, int16Bytes(anatomy.voxels));
+  writeRun(shape, anatomy.volume, outDir + "/func.nii.gz", random, seed, shape.trSeconds, progress);
   progress.finish();
-  return shape.name + " (anatomy from " + origin + ", seed " + std::to_string(seed) + ") in " +
-         outDir;
+  return shape.name + " (anatomy from " + (source ? anatomySource : "phantom") + ", seed " +
+         std::to_string(seed) + ") in " + outDir;
+}
+
+DatasetShape bidsShape() {
+  DatasetShape shape{{64, 64, 32}, {3.5, 3.5, 4.0}, 80, 2.0, false, false, "bids"};
+  const std::int64_t anatDims[3] = {160, 192, 160};
+  std::copy(anatDims, anatDims + 3, shape.anatDims);
+  std::fill(shape.anatSpacingMm, shape.anatSpacingMm + 3, 1.0);
+  return shape;
+}
+
+namespace {
+
+void writeText(const std::filesystem::path& path, const std::string& text) {
+  std::filesystem::create_directories(path.parent_path());
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out.flush()) throw Error(path.string() + ": cannot write");
+}
+
+/// The events of the synthetic runs' design (writeRun's blocks: task A from 30 s every 120 s,
+/// task B from 90 s, 30 s each), as BIDS events.tsv rows.
+std::string motorEventsTsv(double runSeconds) {
+  std::string tsv = "onset\tduration\ttrial_type\n";
+  for (double onset = 30; onset < runSeconds; onset += 60) {
+    const bool left = std::fmod(onset - 30, 120) == 0;
+    tsv += std::to_string(static_cast<int>(onset)) + "\t30\t" +
+           (left ? "left_hand" : "right_hand") + "\n";
+  }
+  return tsv;
+}
+
+/// Cuts `path` to 60 % of its size: a transfer that stopped half way.
+void truncateFile(const std::filesystem::path& path) {
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) * 6 / 10);
+}
+
+}  // namespace
+
+std::string synthesizeBids(const BidsSynthSpec& spec, Warnings& warnings) {
+  namespace fs = std::filesystem;
+  if (spec.subjects < 1 || spec.subjects > 999) throw Error("--subjects: give 1 to 999");
+  if (spec.sessions < 0 || spec.sessions > 99) throw Error("--sessions: give 0 to 99");
+  if (spec.runs < 1 || spec.runs > 99) throw Error("--runs: give 1 to 99");
+  const fs::path root = spec.root;
+  const DatasetShape shape = bidsShape();
+  const std::optional<Volume> source = anatomySourceVolume(spec.anatomySource, warnings);
+  writeText(root / "dataset_description.json",
+            nlohmann::json{{"Name", "boldray synthetic study"},
+                           {"BIDSVersion", "1.8.0"},
+                           {"DatasetType", "raw"},
+                           {"GeneratedBy", {{{"Name", "boldray synth"}}}}}
+                    .dump(2) +
+                "\n");
+  std::string participants = "participant_id\n";
+  const int sessions = std::max(spec.sessions, 1);
+  Progress progress("synth --bids", std::int64_t{spec.subjects} * sessions);
+  for (int subject = 1; subject <= spec.subjects; ++subject) {
+    char label[16];
+    std::snprintf(label, sizeof label, "sub-%02d", subject);
+    participants += std::string(label) + "\n";
+    for (int session = 1; session <= sessions; ++session) {
+      fs::path dir = root / label;
+      std::string prefix = label;
+      if (spec.sessions > 0) {
+        dir /= "ses-" + std::to_string(session);
+        prefix += "_ses-" + std::to_string(session);
+      }
+      Random random(spec.seed * 1000003 + static_cast<std::uint64_t>(subject) * 101 +
+                    static_cast<std::uint64_t>(session));
+      Progress quiet("", 0, 1e9);  // the study's bar is the one shown
+      const SyntheticAnatomy anatomy = makeAnatomy(shape, source, random, quiet);
+      fs::create_directories(dir / "anat");
+      io::writeNifti((dir / "anat" / (prefix + "_T1w.nii.gz")).string(), anatomy.spec,
+                     int16Bytes(anatomy.voxels));
+      for (int run = 1; run <= spec.runs; ++run) {
+        const std::string stem = prefix + "_task-motor" +
+                                 (spec.runs > 1 ? "_run-" + std::to_string(run) : std::string());
+        const bool lastRun = session == sessions && run == spec.runs;
+        const bool noHeaderTr = spec.oddCases && lastRun && subject == 1;
+        const bool noEvents = spec.oddCases && lastRun && subject == 2;
+        const bool truncated = spec.oddCases && lastRun && subject == 3;
+        fs::create_directories(dir / "func");
+        const fs::path bold = dir / "func" / (stem + "_bold.nii.gz");
+        writeRun(shape, anatomy.volume, bold.string(), random, spec.seed,
+                 noHeaderTr ? 0.0 : shape.trSeconds, quiet);
+        if (truncated) truncateFile(bold);
+        writeText(
+            dir / "func" / (stem + "_bold.json"),
+            nlohmann::json{{"RepetitionTime", shape.trSeconds}, {"TaskName", "motor"}}.dump(2) +
+                "\n");
+        if (!noEvents)
+          writeText(dir / "func" / (stem + "_events.tsv"),
+                    motorEventsTsv(shape.trSeconds * static_cast<double>(shape.timePoints)));
+      }
+      progress.update(std::int64_t{subject - 1} * sessions + session);
+    }
+  }
+  writeText(root / "participants.tsv", participants);
+  progress.finish();
+  const int runs = spec.subjects * sessions * spec.runs;
+  return "a BIDS dataset of " + std::to_string(spec.subjects) + " subjects, " +
+         std::to_string(runs) + " runs (anatomy from " + (source ? spec.anatomySource : "phantom") +
+         (spec.oddCases ? ", with the odd cases" : "") + ") in " + spec.root;
 }
 
 }  // namespace boldray::engine

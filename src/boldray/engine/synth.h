@@ -21,6 +21,9 @@ struct DatasetShape {
   bool float32 = false;     ///< float32 voxels (as fMRIPrep and HCP write), else int16
   bool rasStorage = false;  ///< x stored left to right (RAS), else right to left (LAS)
   std::string name;         ///< "dataset 1", "fmriprep", ...
+  /// The anatomy: 256×256×128, 0.9×0.9×1.4 mm (a 230×230×179 mm field of view), LAS.
+  std::int64_t anatDims[3] = {256, 256, 128};
+  double anatSpacingMm[3] = {0.9, 0.9, 1.4};
 };
 
 /// Dataset 1: 64×64×24 × 126, TR 3 s; dataset 2: 80×80×41 × 114, TR 2.5 s.
@@ -43,5 +46,27 @@ std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint6
 std::string synthesizeDataset(const DatasetShape& shape, const std::string& outDir,
                               std::uint64_t seed, const std::string& anatomySource,
                               Warnings& warnings);
+
+/// A small synthetic BIDS dataset (`boldray synth --bids`): per subject (and session) a T1w, and
+/// runs of a motor task with their events.tsv and JSON sidecars.
+struct BidsSynthSpec {
+  std::string root;
+  int subjects = 4;
+  int sessions = 0;  ///< 0: no session level; else ses-1 .. ses-M, each with its own T1w
+  int runs = 1;      ///< per session; above 1 the files carry run-N
+  /// The odd cases a batch must cope with, on the last run of the first three subjects:
+  /// sub-01's header has no TR (only its sidecar has), sub-02's run has no events.tsv, sub-03's
+  /// run is truncated.
+  bool oddCases = false;
+  std::uint64_t seed = 1;
+  std::string anatomySource = kRealAnatomyPath;
+};
+
+/// The shape of BIDS synth's files: a 1 mm 160×192×160 T1w; runs of 64×64×32 3.5 mm voxels, 80
+/// time points at TR 2 s.
+DatasetShape bidsShape();
+
+/// Writes the dataset; returns a one-line description.
+std::string synthesizeBids(const BidsSynthSpec& spec, Warnings& warnings);
 
 }  // namespace boldray::engine

@@ -57,6 +57,9 @@ void addLoadOptions(CLI::App& cmd, engine::LoadOptions& o, bool anatomyRequired)
                  "Baseline = mean of the volumes outside the events of a BIDS events.tsv "
                  "(onset, duration)")
       ->check(CLI::ExistingFile);
+  cmd.add_option("--tr", o.repetitionTimeSeconds,
+                 "Seconds between time points, instead of the header's (pixdim[4])")
+      ->check(CLI::Range(1e-3, 1e4));
   cmd.add_option("--hrf-lag", o.hrfLagSeconds,
                  "Seconds after a task block or event before volumes count as rest again")
       ->check(CLI::NonNegativeNumber);

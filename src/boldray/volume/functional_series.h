@@ -36,6 +36,8 @@ class FunctionalSeries {
   TimePointStorage storage() const { return storage_; }
   /// Seconds between time points (0 when the header does not say).
   double repetitionTimeSeconds() const { return trSeconds_; }
+  /// Replaces the header's TR (a BIDS sidecar's RepetitionTime); positive.
+  void setRepetitionTimeSeconds(double seconds) { trSeconds_ = seconds; }
   /// Time of time point `t`, in seconds from the first volume (toffset + t·TR).
   double timeOfSeconds(std::int64_t t) const { return toffsetSeconds_ + trSeconds_ * t; }
 

@@ -1,0 +1,190 @@
+#include "boldray/batch/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "boldray/io/file_bytes.h"
+
+namespace boldray::batch {
+using nlohmann::json;
+namespace {
+
+// Hand-written rather than a template engine: Debian 12 packages none for C++ (inja, mustache
+// are not in bookworm), and the page is one table.
+constexpr const char* kStyle = R"(
+body { font: 14px/1.4 system-ui, sans-serif; margin: 1.5em; color: #222; background: #fafafa; }
+h1 { font-size: 1.5em; margin: 0 0 .2em; }
+.summary { color: #555; margin: 0 0 1em; }
+.summary b.failed { color: #b00020; }
+table { border-collapse: collapse; background: #fff; }
+th, td { border: 1px solid #ddd; padding: 6px; vertical-align: top; text-align: left; }
+th { background: #f0f0f0; position: sticky; top: 0; }
+tr.failed td.run { border-left: 4px solid #b00020; }
+tr.ok td.run { border-left: 4px solid #2e7d32; }
+td.run { white-space: nowrap; }
+td.run .id { font-family: ui-monospace, monospace; font-size: 12px; color: #555; }
+img, video { display: block; background: #000; }
+.header { font-size: 12px; min-width: 14em; }
+.header dt { font-weight: 600; margin-top: .3em; }
+.header dd { margin: 0; }
+.warnings { color: #8a5a00; font-size: 12px; padding-left: 1.2em; margin: 0; }
+.error { color: #b00020; font-weight: 600; max-width: 28em; }
+code { font-size: 12px; }
+)";
+
+std::string numberText(double v) {
+  std::ostringstream out;
+  out << std::round(v * 1000) / 1000;
+  return out.str();
+}
+
+/// "64×64×32 × 80": the grid, and the time points of a run.
+std::string dimsText(const json& dims) {
+  std::string out;
+  for (std::size_t i = 0; i < dims.size() && i < 3; ++i)
+    out += (i ? "×" : "") + std::to_string(dims[i].get<long long>());
+  if (dims.size() > 3) out += " × " + std::to_string(dims[3].get<long long>());
+  return out;
+}
+
+std::string spacingText(const json& pixdim) {
+  std::string out;
+  for (std::size_t i = 0; i < pixdim.size() && i < 3; ++i)
+    out += (i ? "×" : "") + numberText(pixdim[i].get<double>());
+  return out + " mm";
+}
+
+/// One file's header as a definition: dims, voxel size, datatype, orientation, transform
+/// source (and the TR for the run).
+std::string headerHtml(const char* label, const json& header, const json& record, bool bold) {
+  std::string out = std::string("<dt>") + label + "</dt><dd>";
+  if (header.is_null()) return out + "none</dd>";
+  if (header.contains("error"))
+    return out + "<span class=\"error\">" + htmlEscaped(header["error"].get<std::string>()) +
+           "</span></dd>";
+  out += dimsText(header["dims"]) + ", " + spacingText(header["pixdim"]) + ", " +
+         htmlEscaped(header["datatype"].get<std::string>()) + "<br>" +
+         htmlEscaped(header["orientation"].get<std::string>()) + " from the " +
+         htmlEscaped(header["transform_source"].get<std::string>());
+  if (bold && record.contains("tr_s")) {
+    const std::string source = record.value("tr_source", "");
+    out += "<br>TR " + (source == "none" ? std::string("unknown")
+                                         : numberText(record["tr_s"].get<double>()) + " s (" +
+                                               htmlEscaped(source) + ")");
+  }
+  return out + "</dd>";
+}
+
+std::string mediaCell(const json& outputs, const std::string& name, const ReportInput& input,
+                      const std::string& id) {
+  if (!outputs.contains(name)) return "<td>–</td>";
+  const std::string src = htmlEscaped(outputs[name].get<std::string>());
+  const int width = 160;
+  const int height = std::max(
+      1, static_cast<int>(std::lround(160.0 * input.imageHeight / std::max(1, input.imageWidth))));
+  const std::string size =
+      " width=\"" + std::to_string(width) + "\" height=\"" + std::to_string(height) + "\"";
+  if (src.size() > 4 && src.compare(src.size() - 4, 4, ".mp4") == 0)
+    return "<td><video src=\"" + src + "\"" + size +
+           " controls loop muted playsinline preload=\"metadata\"></video></td>";
+  return "<td><a href=\"" + src + "\"><img src=\"" + src + "\"" + size + " alt=\"" + name +
+         " view of " + htmlEscaped(id) + "\" loading=\"lazy\"></a></td>";
+}
+
+std::string rowHtml(const json& r, const ReportInput& input) {
+  const std::string id = r.value("id", "");
+  const bool ok = r.value("status", "") == "ok";
+  std::string row = "<tr id=\"" + htmlEscaped(id) + "\" class=\"" + (ok ? "ok" : "failed") +
+                    "\">\n<td class=\"run\"><b>sub-" + htmlEscaped(r.value("subject", "")) + "</b>";
+  for (const char* key : {"session", "task", "run"}) {
+    const std::string v = r.value(key, "");
+    if (!v.empty()) row += "<br>" + std::string(key) + " " + htmlEscaped(v);
+  }
+  row += "<br><span class=\"id\">" + htmlEscaped(id) + "</span></td>\n";
+  const json outputs = r.value("outputs", json::object());
+  for (const char* name : {"structural", "functional", "combined", "turntable", "time"})
+    row += mediaCell(outputs, name, input, id);
+  row += "\n<td class=\"header\"><dl>" +
+         headerHtml("BOLD", r.value("bold_header", json()), r, true) +
+         headerHtml("T1w", r.value("anat_header", json()), r, false);
+  if (r.contains("baseline"))
+    row += "<dt>Baseline</dt><dd>" + htmlEscaped(r["baseline"].get<std::string>()) + "</dd>";
+  if (r.contains("time_point"))
+    row += "<dt>Pictures at</dt><dd>time point " + numberText(r["time_point"].get<double>()) +
+           ", threshold " + numberText(r["threshold"].get<double>()) + "</dd>";
+  row += "</dl></td>\n<td>";
+  if (!ok) row += "<p class=\"error\">Failed: " + htmlEscaped(r.value("error", "unknown")) + "</p>";
+  const json warnings = r.value("warnings", json::array());
+  if (!warnings.empty()) {
+    row += "<ul class=\"warnings\">";
+    for (const json& w : warnings) row += "<li>" + htmlEscaped(w.get<std::string>()) + "</li>";
+    row += "</ul>";
+  }
+  return row + "</td>\n</tr>\n";
+}
+
+void writeText(const std::string& path, const std::string& text) {
+  io::writeFileAtomically(path, {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
+}
+
+}  // namespace
+
+std::string htmlEscaped(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
+    }
+  return out;
+}
+
+void writeReport(const std::string& outDir, const ReportInput& input) {
+  json records = json::array();
+  int failed = 0, warned = 0;
+  std::string rows;
+  for (const std::string& text : input.records) {
+    const json r = json::parse(text);
+    failed += r.value("status", "") != "ok";
+    warned += !r.value("warnings", json::array()).empty();
+    rows += rowHtml(r, input);
+    records.push_back(r);
+  }
+  const std::string name = htmlEscaped(input.datasetName);
+  std::string page =
+      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+      "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+      "<title>boldray QC: " +
+      name + "</title>\n<style>" + kStyle + "</style>\n</head>\n<body>\n<h1>" + name +
+      "</h1>\n<p class=\"summary\">" + std::to_string(input.records.size()) + " runs of <code>" +
+      htmlEscaped(input.datasetPath) + "</code> · ";
+  page += failed ? "<b class=\"failed\">" + std::to_string(failed) + " failed</b>"
+                 : std::string("none failed");
+  page += " · " + std::to_string(warned) + " with warnings<br>Options: <code>" +
+          htmlEscaped(input.options.empty() ? "(defaults)" : input.options) +
+          "</code> · <a href=\"report.json\">report.json</a></p>\n<table>\n<thead><tr><th>Run</th>"
+          "<th>Structural</th><th>Functional</th><th>Combined</th><th>Turntable</th>"
+          "<th>Time series</th><th>Header</th><th>Warnings</th></tr></thead>\n<tbody>\n" +
+          rows + "</tbody>\n</table>\n</body>\n</html>\n";
+  writeText(outDir + "/report.json", records.dump(2) + "\n");
+  writeText(outDir + "/index.html", page);
+}
+
+}  // namespace boldray::batch

@@ -1,0 +1,25 @@
+#pragma once
+// The batch's report: `OUT/index.html`, one row per run with its pictures, movies, header
+// summary, warnings and failure, and `OUT/report.json`, the runs' records in one file. Made only
+// from the records, so a report is the same bytes whoever rendered the runs.
+
+#include <string>
+#include <vector>
+
+namespace boldray::batch {
+
+struct ReportInput {
+  std::string datasetName;
+  std::string datasetPath;
+  std::string options;               ///< the look's options as words
+  std::vector<std::string> records;  ///< run.json texts, in the dataset's run order
+  int imageWidth = 512, imageHeight = 512;
+};
+
+/// Writes index.html and report.json under `outDir` (each to a temporary name, then renamed).
+void writeReport(const std::string& outDir, const ReportInput& input);
+
+/// `text` with &, <, >, " and ' escaped for HTML.
+std::string htmlEscaped(const std::string& text);
+
+}  // namespace boldray::batch
