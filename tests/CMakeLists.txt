@@ -60,6 +60,20 @@ add_test(NAME movies_and_maps
                  $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/movies_and_maps)
 set_tests_properties(movies_and_maps PROPERTIES TIMEOUT 600 ${boldray_test_environment})
 
+# Whole studies: `boldray batch` over a synthetic BIDS dataset in one process (also under the
+# sanitizers: it is our code end to end), and over `mpirun -n 3` (Release only: OpenMPI's own
+# allocations are not ours to check).
+add_test(NAME batch_single
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/batch/batch_test.py single
+                 $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/batch_single)
+set_tests_properties(batch_single PROPERTIES TIMEOUT 600 ${boldray_test_environment})
+if(BOLDRAY_MPI AND NOT BOLDRAY_SANITIZE)
+  add_test(NAME batch_mpi
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/batch/batch_test.py mpi
+                   $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/batch_mpi)
+  set_tests_properties(batch_mpi PROPERTIES TIMEOUT 600)
+endif()
+
 # Install, build an outside program against the CMake package, make the .deb. It tests packaging,
 # not memory safety: the sanitizer build skips it (an outside program would need ASan's runtime).
 if(NOT BOLDRAY_SANITIZE)

@@ -146,7 +146,7 @@ PICTURE_SAMPLES = dict(
 LOAD_SAMPLES = dict(
     storage="ondemand", align="fit", max_memory=4.0, cache_mb=64.0, difference_volumes=True,
     baseline=2,
-    blocks=(10, 10), events=None, hrf_lag=4.0, rolling=3, measure="percent",
+    blocks=(10, 10), events=None, tr=2.5, hrf_lag=4.0, rolling=3, measure="percent",
     smooth_time="gaussian", smooth_width=2.0, cluster_size=2, cluster_connectivity=6,
     cluster_run=True)
 
@@ -179,6 +179,9 @@ def test_every_load_option_of_the_cli_is_a_keyword():
         value = events if key == "events" else LOAD_SAMPLES[key]
         study = boldray.Study(ANATOMICAL, FUNCTIONAL, **{key: value})
         assert study.n_time_points == 20, key
+    # tr replaces the header's repetition time (as a BIDS sidecar's RepetitionTime does).
+    assert boldray.Study(ANATOMICAL, FUNCTIONAL, tr=2.5).tr == 2.5
+    assert boldray.Study(ANATOMICAL, FUNCTIONAL).tr != 2.5
 
 
 def test_bad_inputs_raise_with_the_clis_message():

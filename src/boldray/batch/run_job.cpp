@@ -68,6 +68,20 @@ std::optional<RunOutcome> keptRecord(const BidsRun& run, const BatchLook& look,
   return RunOutcome{record.dump(2), failed, true};
 }
 
+/// Removes what a killed batch left under temporary names in a run's folder (files end in
+/// ".part", movies' frame folders contain ".partial-").
+void removeLeftovers(const fs::path& dir) {
+  std::error_code ec;
+  std::vector<fs::path> leftovers;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.find(".partial-") != std::string::npos ||
+        (name.size() > 5 && name.compare(name.size() - 5, 5, ".part") == 0))
+      leftovers.push_back(it->path());
+  }
+  for (const fs::path& p : leftovers) fs::remove_all(p, ec);
+}
+
 /// The TR to use: the sidecar's RepetitionTime when it has one (BIDS makes it authoritative),
 /// with a warning when the header's is missing or differs.
 void chooseTr(const BidsRun& run, const json& boldHeader, engine::LoadOptions& load, json& record,
@@ -158,6 +172,7 @@ RunOutcome processRun(const BidsRun& run, const BatchLook& look, const std::stri
   const fs::path recordPath = dir / "run.json";
   if (auto kept = keptRecord(run, look, outDir, recordPath, retryFailed)) return *kept;
   fs::create_directories(dir);
+  removeLeftovers(dir);
   json record{{"id", run.id},
               {"subject", run.subject},
               {"session", run.session},
