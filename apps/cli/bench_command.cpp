@@ -153,6 +153,7 @@ void runBench(const BenchOptions& o) {
   if (o.scaling) return runScaling(o);
   if (o.ceiling) return runCeiling(o);
   if (o.large) return runLargeBench(o);
+  if (o.batchSubjects > 0) return runBatchBench(o, o.batchSubjects);
   const auto [width, height] = engine::parseSize(o.size);
   nlohmann::json report;
   report["size"] = o.size;
@@ -387,7 +388,18 @@ void addBenchCommand(CLI::App& app) {
       ->check(CLI::IsMember(engine::largeShapeNames()));
   cmd->add_option("--window", o->window, "Anatomy window MIN,MAX (default: as render)")
       ->delimiter(',');
-  cmd->callback([o] { runBench(*o); });
+  cmd->add_option("--batch", o->batchSubjects,
+                  "Runs per minute of `boldray batch` over a synthetic BIDS dataset of N subjects, "
+                  "in one process and under mpirun -n 2 and -n 3 (default there: --runs 3, "
+                  "--size 256x256)")
+      ->check(CLI::Range(1, 999));
+  cmd->callback([o, cmd] {
+    if (o->batchSubjects > 0) {
+      if (!cmd->count("--runs")) o->runs = 3;
+      if (!cmd->count("--size")) o->size = "256x256";
+    }
+    runBench(*o);
+  });
 }
 
 }  // namespace boldray::cli

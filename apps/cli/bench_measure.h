@@ -31,6 +31,7 @@ struct BenchOptions {
   bool scaling = false;         ///< the scaling sweeps instead of the paper's tables
   bool large = false;           ///< the real-size scenario instead of the paper's tables
   bool ceiling = false;         ///< the kernel against its packet ceiling instead
+  int batchSubjects = 0;        ///< above 0: `batch` runs per minute over this many subjects
   std::vector<std::string> shapes{"fmriprep", "hcp"};  ///< its runs (engine::largeShape)
   std::optional<std::pair<double, double>> window;
   std::string renderer = "fast";  ///< fast or gpu (the reference is too slow to bench)
@@ -88,5 +89,7 @@ engine::LoadOptions benchDataset(const BenchOptions& o, int dataset);
 void runLargeBench(const BenchOptions& o);
 /// The kernel against its packet ceiling (bench_ceiling.cpp).
 void runCeiling(const BenchOptions& o);
+/// `bench --batch`: runs per minute of `boldray batch` for 1, 2 and 3 ranks.
+void runBatchBench(const BenchOptions& o, int subjects);
 
 }  // namespace boldray::cli
