@@ -226,6 +226,31 @@ if case == "single":
           d1.get("tr_source") == "sidecar",
           "a derivative run pairs with its space's T1w and the raw dataset's events and sidecar")
 
+    # Sessions and runs: each run with its session's T1w, else another session's (said), and a
+    # run stored twice (.nii and .nii.gz) made once.
+    sessions = os.path.join(work, "sessions")
+    r = run("synth", "--bids", sessions, "--subjects", "1", "--sessions", "2", "--runs", "2")
+    check(r.returncode == 0, "synth --bids --sessions 2 --runs 2 " + r.stderr)
+    shutil.rmtree(os.path.join(sessions, "sub-01", "ses-2", "anat"))
+    func1 = os.path.join(sessions, "sub-01", "ses-1", "func", "sub-01_ses-1_task-motor_run-1_bold")
+    with open(func1 + ".nii.gz", "rb") as f:
+        subprocess.run(["gzip", "-dc"], stdin=f, stdout=open(func1 + ".nii", "wb"), check=True)
+    out = os.path.join(work, "sessions-qc")
+    r = subprocess.run([boldray, "batch", sessions, "--out", out, *LOOK], capture_output=True,
+                       text=True)
+    recs = records(out) if r.returncode == 0 else {}
+    ids = [f"sub-01_ses-{s}_task-motor_run-{n}" for s in (1, 2) for n in (1, 2)]
+    check(sorted(recs) == ids, f"a record per session and run ({sorted(recs)}) {r.stderr[-300:]}")
+    check(all(recs[i]["status"] == "ok" for i in ids if i in recs), "all four rendered")
+    check(recs.get(ids[0], {}).get("bold", "").endswith(".nii.gz") and
+          any("is the same run" in w for w in recs.get(ids[0], {}).get("warnings", [])),
+          "a run in .nii and .nii.gz is made once, from the .nii.gz, with a warning")
+    check(all(recs.get(i, {}).get("anat", "").endswith("ses-1/anat/sub-01_ses-1_T1w.nii.gz")
+              for i in ids), "every run pairs with ses-1's T1w (ses-2 has none)")
+    check(any("no T1w in" in w for w in recs.get(ids[2], {}).get("warnings", [])) and
+          not any("no T1w in" in w for w in recs.get(ids[0], {}).get("warnings", [])),
+          "a run given another session's T1w says so")
+
     # Errors name what is wrong.
     for args, says in (([os.path.join(work, "nowhere")], "nowhere"),
                        ([work], "no sub-* folders"),

@@ -269,8 +269,19 @@ BidsDataset scanBidsDataset(const std::string& rootText, const RunSelection& sel
     if (selection.space.empty() && !spaces.empty()) why += " (derivatives: give --space)";
     throw Error(why);
   }
-  std::sort(dataset.runs.begin(), dataset.runs.end(),
-            [](const BidsRun& a, const BidsRun& b) { return a.id < b.id; });
+  // A run stored twice (.nii and .nii.gz) is one run: the .nii.gz (sorted first) is kept.
+  std::sort(dataset.runs.begin(), dataset.runs.end(), [](const BidsRun& a, const BidsRun& b) {
+    return a.id != b.id ? a.id < b.id : a.boldPath > b.boldPath;
+  });
+  for (std::size_t i = 1; i < dataset.runs.size();)
+    if (dataset.runs[i].id == dataset.runs[i - 1].id) {
+      dataset.runs[i - 1].warnings.push_back(
+          dataset.runs[i].boldPath + " is the same run: using " +
+          fs::path(dataset.runs[i - 1].boldPath).filename().string());
+      dataset.runs.erase(dataset.runs.begin() + static_cast<std::ptrdiff_t>(i));
+    } else {
+      ++i;
+    }
   return dataset;
 }
 
