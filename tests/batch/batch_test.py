@@ -106,7 +106,8 @@ def check_report(out):
     except Exception as e:
         check(False, f"index.html is valid HTML5: {e}")
         return
-    refs = [el.get(attr) for el in document.iter() for attr in ("src", "href") if el.get(attr)]
+    refs = [el.get(attr) for el in document.iter() for attr in ("src", "href", "poster")
+            if el.get(attr)]
     missing = [r for r in refs
                if not os.path.isfile(os.path.join(out, urllib.parse.unquote(r)))]
     check(refs and not missing, f"the report's {len(refs)} references all exist ({missing[:3]})")

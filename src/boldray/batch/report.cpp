@@ -86,9 +86,15 @@ std::string mediaCell(const json& outputs, const std::string& name, const Report
       1, static_cast<int>(std::lround(160.0 * input.imageHeight / std::max(1, input.imageWidth))));
   const std::string size =
       " width=\"" + std::to_string(width) + "\" height=\"" + std::to_string(height) + "\"";
-  if (src.size() > 4 && src.compare(src.size() - 4, 4, ".mp4") == 0)
-    return "<td><video src=\"" + src + "\"" + size +
+  if (src.size() > 4 && src.compare(src.size() - 4, 4, ".mp4") == 0) {
+    // The combined picture until the movie plays: a still worth looking at, not a black box.
+    const std::string poster =
+        outputs.contains("combined")
+            ? " poster=\"" + htmlEscaped(outputs["combined"].get<std::string>()) + "\""
+            : "";
+    return "<td><video src=\"" + src + "\"" + poster + size +
            " controls loop muted playsinline preload=\"metadata\"></video></td>";
+  }
   return "<td><a href=\"" + src + "\"><img src=\"" + src + "\"" + size + " alt=\"" + name +
          " view of " + htmlEscaped(id) + "\" loading=\"lazy\"></a></td>";
 }

@@ -120,10 +120,12 @@ std::string chooseBaseline(const BidsRun& run, engine::LoadOptions& load,
     return "rest volumes outside the events of " + fs::path(run.eventsPath).filename().string();
   }
   if (ownBaseline) return load.blocks.empty() ? "rolling mean" : "rest blocks (--blocks)";
-  if (run.eventsPath.empty())
-    warnings.push_back("no events.tsv: the baseline is the mean of the first " +
-                       std::to_string(load.baselineVolumes) + " volume(s)");
-  return "mean of the first " + std::to_string(load.baselineVolumes) + " volume(s)";
+  const std::string first =
+      load.baselineVolumes == 1
+          ? "the first volume"
+          : "the mean of the first " + std::to_string(load.baselineVolumes) + " volumes";
+  if (run.eventsPath.empty()) warnings.push_back("no events.tsv: the baseline is " + first);
+  return first;
 }
 
 /// Renders the pictures and movies into `dir`; their names (relative to `outDir`) go to
