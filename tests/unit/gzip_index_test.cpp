@@ -113,8 +113,9 @@ TEST(GzipIndex, AnOnDemandRunHoldsTheIndexNotTheVoxels) {
     EXPECT_FLOAT_EQ(onDemand.valueAt(t, 12345), preload.valueAt(t, 12345)) << t;
   }
   EXPECT_EQ(onDemand.timeCourse(777), preload.timeCourse(777));
-  // The index (8 access points of 32 KiB for 31 MB) and at most three converted time points.
-  EXPECT_LE(onDemand.heldBytes(), 3 * perVolume + 16 * 33 * 1024);
+  // The index (an access point about every time point: at most 61 of 32 KiB for 60 time points
+  // of 512 KiB, 6 % of the run) and at most three converted time points.
+  EXPECT_LE(onDemand.heldBytes(), 3 * perVolume + 61 * 33 * 1024);
   EXPECT_GE(onDemand.heldBytes(), 3 * perVolume);
   EXPECT_GE(preload.heldBytes(), 60 * perVolume);
 }

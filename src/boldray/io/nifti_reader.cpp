@@ -231,10 +231,14 @@ NiftiImage readNifti(const NiftiSource& source, const ReadOptions& options) {
   if (gzip && !options.indexGzip) checkCap();  // before anything is inflated
   if (gzip) checkGzipBound(image.info);
   if (gzip && options.indexGzip) {
-    // An access point every 4 MiB: 32 KiB each (an HCP run: ~34 MB), and a read inflates at
-    // most 4 MiB it does not want.
-    constexpr std::int64_t kSpan = std::int64_t{4} << 20;
-    image.index = GzipIndex::build(image.info.dataPath, h.voxOffset + h.dataBytes, kSpan, "data");
+    // An access point about every time point (one volume's bytes, within 256 KiB..4 MiB): a
+    // read inflates at most that much it does not want, so going through the run costs about
+    // two inflations of it, not one per access point per time point; 32 KiB each (an HCP run:
+    // ~34 MB, dataset 1: 3 MB).
+    const std::int64_t volumeBytes = h.dataBytes / std::max<std::int64_t>(1, h.volumes);
+    const std::int64_t span =
+        std::clamp<std::int64_t>(volumeBytes, std::int64_t{256} << 10, std::int64_t{4} << 20);
+    image.index = GzipIndex::build(image.info.dataPath, h.voxOffset + h.dataBytes, span, "data");
     if (image.index && image.index->size() < h.voxOffset + h.dataBytes)
       throwTruncated(image.info.dataPath, "data", h.voxOffset, h.dataBytes, image.index->size());
     if (image.index) return image;
