@@ -62,9 +62,9 @@ class BatchProgress {
   void finish(const std::string& report) {
     bar_.finish();
     std::printf(
-        "batch: %zu runs (%zu made, %zu kept from an earlier batch), %zu failed; "
+        "batch: %zu run%s (%zu made, %zu kept from an earlier batch), %zu failed; "
         "report: %s\n",
-        runs_.size(), made_, kept_, failed_, report.c_str());
+        runs_.size(), runs_.size() == 1 ? "" : "s", made_, kept_, failed_, report.c_str());
   }
 
  private:

@@ -111,6 +111,9 @@ def check_report(out):
     missing = [r for r in refs
                if not os.path.isfile(os.path.join(out, urllib.parse.unquote(r)))]
     check(refs and not missing, f"the report's {len(refs)} references all exist ({missing[:3]})")
+    check(not document.findall(".//script") and
+          "<script>window.pwned" in "".join(document.find(".//h1").itertext()),
+          "the dataset's name is shown as text, not run as a script")
     rows = document.findall(".//tbody/tr")
     check(len(rows) == 3, f"the report has a row per run ({len(rows)})")
     failed = [tr for tr in rows if tr.get("class") == "failed"]
@@ -123,6 +126,13 @@ check(r.returncode == 0, "synth --bids --subjects 3 --odd " + r.stderr)
 single = os.path.join(work, "single")
 
 if case == "single":
+    # Text from the dataset reaches the page as text, never as markup.
+    description = os.path.join(dataset, "dataset_description.json")
+    with open(description) as f:
+        meta = json.load(f)
+    meta["Name"] = "study <script>window.pwned = 1</script>"
+    with open(description, "w") as f:
+        json.dump(meta, f)
     before = tree_digest(dataset)
     r = batch(single)
     check(r.returncode == 0, "batch exits 0 with a failed run: " + r.stderr[-400:])
@@ -174,7 +184,7 @@ if case == "single":
     r = batch(single, "--retry-failed")
     check("(1 made, 2 kept" in r.stdout, "--retry-failed tries the failed run again")
     r = batch(single, "--cmap", "bone", "--filter", "sub-02")
-    check("1 runs (1 made" in r.stdout, "other options make the run again: " + r.stdout.strip())
+    check("1 run (1 made" in r.stdout, "other options make the run again: " + r.stdout.strip())
 
     # Interrupted: nothing partial under a final name; the next batch completes.
     stopped = os.path.join(work, "stopped")

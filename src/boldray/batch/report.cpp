@@ -179,7 +179,8 @@ void writeReport(const std::string& outDir, const ReportInput& input) {
       "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
       "<title>boldray QC: " +
       name + "</title>\n<style>" + kStyle + "</style>\n</head>\n<body>\n<h1>" + name +
-      "</h1>\n<p class=\"summary\">" + std::to_string(input.records.size()) + " runs of <code>" +
+      "</h1>\n<p class=\"summary\">" + std::to_string(input.records.size()) +
+      (input.records.size() == 1 ? " run of <code>" : " runs of <code>") +
       htmlEscaped(input.datasetPath) + "</code> · ";
   page += failed ? "<b class=\"failed\">" + std::to_string(failed) + " failed</b>"
                  : std::string("none failed");
