@@ -53,6 +53,9 @@ endif()
 # Colour maps are data: the build tree and the install tree find them beside the executable.
 set(BOLDRAY_DATA_DIR ${CMAKE_SOURCE_DIR}/data)
 
+# The site scripts/web.sh builds: the browser tests open it, `boldray export` embeds its engine.
+set(BOLDRAY_WEB_SITE ${PROJECT_SOURCE_DIR}/build-web/site CACHE PATH "The site scripts/web.sh builds")
+
 add_subdirectory(src/boldray)
 if(EMSCRIPTEN)
   add_subdirectory(web)

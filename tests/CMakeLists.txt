@@ -96,9 +96,8 @@ endif()
 # needs the site scripts/web.sh builds and web/'s npm packages (scripts/test.sh makes both). A
 # browser test, not a memory-safety one: the sanitizer build skips it (the WASM engine is not the
 # sanitized one anyway).
-set(BOLDRAY_WEB_SITE ${PROJECT_SOURCE_DIR}/build-web/site CACHE PATH "The site scripts/web.sh builds")
 if(NOT BOLDRAY_SANITIZE)
-  foreach(case parity parity-single-thread webgl-parity bad-file touch)
+  foreach(case parity parity-single-thread webgl-parity bad-file touch export)
     add_test(NAME web_${case}
              COMMAND node ${PROJECT_SOURCE_DIR}/web/tests/browser.mjs ${case} --site ${BOLDRAY_WEB_SITE}
                      --boldray $<TARGET_FILE:boldray>)

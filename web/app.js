@@ -8,6 +8,9 @@ const canvas = $('view');
 const context2d = canvas.getContext('2d');
 
 const DEFAULT_DATA = {anat: 'data/default/anat.nii.gz', func: 'data/default/func.nii.gz'};
+// An exported page (`boldray export`, frontend/web_export.cpp): its engine, files and first view
+// are in the page itself, which opens from disk.
+const embedded = window.BOLDRAY_EMBEDDED || null;
 
 // What the URL can say; every key is optional.
 const state = {
@@ -22,6 +25,7 @@ const page = {
   worker: null, ready: false, study: null, loading: false,
   inFlight: false, dirty: false, frames: 0, lastFrameMs: 0, frameTimes: [],
   playing: false, playStartWall: 0, playStartTime: 0, nextId: 1, pending: new Map(),
+  loadWords: [], extraWords: [],  // an exported page's options the controls do not show
 };
 // For tests and the bench: what the page has drawn.
 window.boldray = {frames: 0, loaded: false, loading: false, error: '', idle: false, state, bench: null,
@@ -29,7 +33,50 @@ window.boldray = {frames: 0, loaded: false, loading: false, error: '', idle: fal
 
 // ---- state <-> URL ------------------------------------------------------------------------
 
+// ---- an exported page -----------------------------------------------------------------------
+
+// The bytes of an element web_export.cpp wrote: the page is windows-1252, one character a byte,
+// with NUL, CR, '<' and ESC written as ESC and a letter.
+function embeddedBytes(id) {
+  const text = document.getElementById(id).textContent;
+  const byteOf = new Uint8Array(65536);
+  const decoder = new TextDecoder('windows-1252');
+  for (let b = 0; b < 256; ++b) byteOf[decoder.decode(Uint8Array.of(b)).charCodeAt(0)] = b;
+  const escaped = {'0': 0x00, 'r': 0x0d, 'l': 0x3c, 'e': 0x1b};
+  const out = new Uint8Array(text.length);
+  let n = 0;
+  for (let i = 0; i < text.length; ++i) {
+    const b = byteOf[text.charCodeAt(i)];
+    out[n++] = b === 0x1b ? escaped[text[++i]] : b;
+  }
+  return out.slice(0, n).buffer;
+}
+
+// The words of `boldray render` the page was exported with: those its controls show become the
+// state, the others go with every frame.
+function applyPictureWords(words) {
+  const set = (key, f = (v) => v) => (v) => { state[key] = f(v); };
+  const known = {
+    '--mode': set('mode'), '--time': set('time', Number), '--azimuth': set('azimuth', Number),
+    '--elevation': set('elevation', Number), '--zoom': set('zoom', Number), '--step': set('step', Number),
+    '--pan': set('pan', (v) => v.split(',').map(Number).slice(0, 2)),
+    '--size': set('size', (v) => +v.split('x')[0]), '--window': set('window'),
+    '--threshold': set('threshold'), '--neg-threshold': set('negThreshold'), '--cmap': set('cmap'),
+    '--func-cmap': set('funcCmap'), '--neg-cmap': set('negCmap'),
+    '--func-render': set('mip', (v) => v === 'mip'), '--shading': () => { state.shading = true; },
+    '--renderer': () => {},  // the page draws with the CPU or WebGL2
+  };
+  for (let i = 0; i < words.length;) {
+    const flag = words[i++];
+    const values = [];
+    while (i < words.length && !words[i].startsWith('--')) values.push(words[i++]);
+    if (known[flag]) known[flag](...values);
+    else page.extraWords.push(flag, ...values);
+  }
+}
+
 function readUrl() {
+  if (embedded) return applyPictureWords(embedded.pictureWords || []);
   const q = new URLSearchParams(location.search);
   const num = (k) => (q.has(k) && q.get(k) !== '' && Number.isFinite(+q.get(k)) ? +q.get(k) : null);
   if (q.has('anat')) state.anat = q.get('anat');
@@ -49,6 +96,7 @@ function readUrl() {
 
 let urlTimer = 0;
 function writeUrl() {
+  if (embedded) return;  // a file: nothing to share by its URL
   clearTimeout(urlTimer);
   urlTimer = setTimeout(() => {
     const q = new URLSearchParams();
@@ -86,7 +134,7 @@ function appearanceWords() {
   if (state.negThreshold !== '') w.push('--neg-threshold', String(state.negThreshold));
   if (state.mip) w.push('--func-render', 'mip');
   if (state.shading) w.push('--shading');
-  return w;
+  return w.concat(page.extraWords);
 }
 
 function viewWords() {
@@ -115,7 +163,8 @@ function request(message, transfer) {
 
 function startWorker() {
   return new Promise((resolve, reject) => {
-    page.worker = new Worker('engine_worker.js');
+    page.worker = new Worker(embedded ? URL.createObjectURL(new Blob(
+      [document.getElementById('boldray-engine').textContent], {type: 'text/javascript'})) : 'engine_worker.js');
     page.worker.onmessage = (event) => {
       const m = event.data;
       if (m.type === 'ready') {
@@ -137,7 +186,12 @@ function startWorker() {
     };
     page.worker.onerror = (e) => reject(new Error(e.message || 'the engine could not start'));
     // Threads need SharedArrayBuffer, which needs a cross-origin isolated page.
-    page.worker.postMessage({type: 'start', threads: self.crossOriginIsolated === true});
+    if (embedded) {  // a file is never cross-origin isolated: the single-thread engine
+      const wasmBinary = embeddedBytes('boldray-wasm');
+      page.worker.postMessage({type: 'start', threads: false, wasmBinary}, [wasmBinary]);
+    } else {
+      page.worker.postMessage({type: 'start', threads: self.crossOriginIsolated === true});
+    }
   });
 }
 
@@ -194,6 +248,9 @@ async function loadStudy(sources) {
       if (source instanceof File) {
         inputs[key] = {name: source.name, bytes: await source.arrayBuffer()};
         progress.set(key, [source.size, source.size]);
+      } else if (source.element) {  // an exported page's file
+        inputs[key] = {name: source.name, bytes: embeddedBytes(source.element)};
+        progress.set(key, [inputs[key].bytes.byteLength, inputs[key].bytes.byteLength]);
       } else {
         inputs[key] = {name: baseName(source), bytes: await download(source, (g, t) => {
           progress.set(key, [g, t]);
@@ -205,7 +262,7 @@ async function loadStudy(sources) {
     showProgress(1, 'Preparing the study…');
     const transfer = Object.values(inputs).map((i) => i.bytes);
     const info = await request({type: 'load', anat: inputs.anat, func: inputs.func || null,
-      words: [], appearance: appearanceWords()}, transfer);
+      words: page.loadWords, appearance: appearanceWords()}, transfer);
     page.study = info;
     lastSources = {anat: sources.anat, func: sources.func || null};
     state.anat = sources.anat instanceof File ? state.anat : sources.anat;
@@ -272,6 +329,7 @@ function drawFrame(m) {
   context2d.putImageData(new ImageData(new Uint8ClampedArray(m.pixels), m.width, m.height), 0, 0);
   page.frames++;
   window.boldray.frames = page.frames;
+  if (page.frames === 1) window.boldray.firstFrameMs = performance.now();
   const now = performance.now();
   page.frameTimes.push(now);
   while (page.frameTimes.length && now - page.frameTimes[0] > 2000) page.frameTimes.shift();
@@ -557,7 +615,13 @@ async function main() {
     window.boldray.error = e.message;
     return;
   }
-  await loadStudy({anat: state.anat, func: state.func || null});
+  if (embedded) {
+    page.loadWords = embedded.loadWords || [];
+    $('default-data').hidden = true;
+    await loadStudy({anat: embedded.anat, func: embedded.func});
+  } else {
+    await loadStudy({anat: state.anat, func: state.func || null});
+  }
   if (state.bench && window.boldray.loaded) await bench();
 }
 

@@ -42,16 +42,18 @@ function withWords(lists, f) {
   }
 }
 
-async function start(threads) {
-  const folder = threads ? 'wasm-mt/' : 'wasm-st/';
-  const base = new URL('./' + folder, self.location.href).href;
-  importScripts(base + 'boldray.js');
-  engine = await self.createBoldray({
-    locateFile: (path) => base + path,
-    mainScriptUrlOrBlob: base + 'boldray.js',
-    print: (text) => console.log(text),
-    printErr: (text) => console.warn(text),
-  });
+// `wasmBinary`: an exported page's engine, whose boldray.js came in this worker's own script.
+async function start(threads, wasmBinary) {
+  const output = {print: (text) => console.log(text), printErr: (text) => console.warn(text)};
+  if (wasmBinary) {
+    engine = await self.createBoldray({...output, wasmBinary});
+  } else {
+    const folder = threads ? 'wasm-mt/' : 'wasm-st/';
+    const base = new URL('./' + folder, self.location.href).href;
+    importScripts(base + 'boldray.js');
+    engine = await self.createBoldray({
+      ...output, locateFile: (path) => base + path, mainScriptUrlOrBlob: base + 'boldray.js'});
+  }
   postMessage({type: 'ready', version: engine.version(), threads: engine.threads()});
 }
 
@@ -111,7 +113,7 @@ function render(m) {
 onmessage = async (event) => {
   const m = event.data;
   try {
-    if (m.type === 'start') await start(m.threads);
+    if (m.type === 'start') await start(m.threads, m.wasmBinary);
     else if (m.type === 'load') load(m);
     else if (m.type === 'render') render(m);
   } catch (e) {

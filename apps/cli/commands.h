@@ -15,6 +15,10 @@ void addDemoCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 void addViewCommand(CLI::App& app);
 void addBatchCommand(CLI::App& app);
+void addExportCommand(CLI::App& app);
+
+/// The words after the command's name, as the shell gave them (`export` hands them to the page).
+const std::vector<std::string>& commandArguments();
 
 /// Says once, on stderr, why `requested` ("auto") renders on the CPU here; nothing otherwise.
 void printRendererNotice(const std::string& requested);

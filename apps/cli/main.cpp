@@ -5,9 +5,20 @@
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "boldray/util/error.h"
 #include "commands.h"
+
+namespace boldray::cli {
+namespace {
+std::vector<std::string> gCommandArguments;
+}  // namespace
+
+const std::vector<std::string>& commandArguments() {
+  return gCommandArguments;
+}
+}  // namespace boldray::cli
 
 int main(int argc, char** argv) {
 #ifdef M_MMAP_THRESHOLD
@@ -27,6 +38,7 @@ int main(int argc, char** argv) {
   boldray::cli::addBenchCommand(app);
   boldray::cli::addViewCommand(app);
   boldray::cli::addBatchCommand(app);
+  boldray::cli::addExportCommand(app);
   // CLI11 would print the main help for `boldray nonsense --help` and exit 0: a word that is
   // not a command is an error naming the commands.
   if (argc > 1 && argv[1][0] != '-') {
@@ -42,6 +54,7 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
+  for (int i = 2; i < argc; ++i) boldray::cli::gCommandArguments.emplace_back(argv[i]);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

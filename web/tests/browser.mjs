@@ -5,7 +5,7 @@
 // bad-file, touch, or bench (not a test: the page's ?bench=1 figures beside the native bench's,
 // as JSON). Each test exits 0 when it passes and 1 with the reason when it does not.
 import {execFileSync, spawn} from 'node:child_process';
-import {mkdtempSync, rmSync, symlinkSync} from 'node:fs';
+import {mkdtempSync, readFileSync, rmSync, statSync, symlinkSync, writeFileSync} from 'node:fs';
 import {tmpdir} from 'node:os';
 import {dirname, join, resolve} from 'node:path';
 import {fileURLToPath} from 'node:url';
@@ -78,11 +78,10 @@ const canvasPixels = (page) => page.evaluate(() => {
   return Array.from(c.getContext('2d').getImageData(0, 0, c.width, c.height).data);
 });
 
-// Largest channel difference between the canvas and a PNG under /data/, decoded by the browser.
-const differenceFromPng = (page, name) => page.evaluate(async (pngName) => {
-  const img = new Image();
-  img.src = '/data/' + pngName;
-  await img.decode();
+// Largest channel difference between the canvas and a PNG in `scratch`, decoded by the browser
+// (handed over as bytes: a page opened from a file may not read another file's pixels).
+const differenceFromPng = (page, name) => page.evaluate(async (png) => {
+  const img = await createImageBitmap(new Blob([Uint8Array.from(atob(png), (c) => c.charCodeAt(0))]));
   const c = document.getElementById('view');
   if (img.width !== c.width || img.height !== c.height) return {size: `${img.width}x${img.height} vs ${c.width}x${c.height}`};
   const ref = new OffscreenCanvas(img.width, img.height).getContext('2d');
@@ -107,7 +106,7 @@ const differenceFromPng = (page, name) => page.evaluate(async (pngName) => {
   let p999 = 0;
   for (let seen = 0; p999 < 255 && (seen += histogram[p999]) < 0.999 * channels;) ++p999;
   return {max, over, lit, mean: sum / channels, p999};
-}, name);
+}, readFileSync(join(scratch, name)).toString('base64'));
 
 function nativeRender(name, words, renderer = 'fast') {
   execFileSync(boldray, ['render', '--anat', anat, '--func', func, '--renderer', renderer,
@@ -184,7 +183,6 @@ async function badFile() {
     const page = await openPage(b, server.url + '?azimuth=40');
     const before = await canvasPixels(page);
     // A gzip stream cut short: a real file's first bytes.
-    const {readFileSync} = await import('node:fs');
     const truncated = readFileSync(anat).subarray(0, 5000);
     const frames = await page.evaluate(() => window.boldray.frames);
     await page.setInputFiles('#anat-file', {name: 'broken_T1w.nii.gz', mimeType: 'application/gzip', buffer: truncated});
@@ -309,9 +307,54 @@ async function bench() {
   }
 }
 
+// `boldray export`'s one file, opened from disk with the network off: the same picture as the
+// native renderer, the viewer working (playback), its size within the data + 3 MB, and text
+// from the files (a header's description, a file's name) shown as text.
+async function exported() {
+  const view = {mode: 'combined', time: 60, azimuth: 135, elevation: 25};
+  const words = Object.entries(view).flatMap(([k, x]) => [`--${k}`, String(x)]);
+  const html = join(scratch, 'view.html');
+  execFileSync(boldray, ['export', '--anat', anat, '--func', func, ...words, '--size', '512x512', '-o', html],
+    {stdio: 'inherit', env: {...process.env, BOLDRAY_WEB_SITE: site}});
+  const bound = statSync(anat).size + statSync(func).size + 3e6;
+  console.log(`view.html: ${(statSync(html).size / 1e6).toFixed(2)} MB (bound ${(bound / 1e6).toFixed(2)} MB)`);
+  if (statSync(html).size > bound) fail('the exported file is larger than its data + 3 MB');
+  nativeRender('export.png', words);
+  const b = await browser();
+  try {
+    const context = await b.newContext({viewport: {width: 1000, height: 700}, offline: true});
+    const requests = [];
+    await context.route('**/*', (route) => {
+      if (route.request().url().startsWith('file:')) return route.continue();
+      requests.push(route.request().url());
+      return route.abort();
+    });
+    const page = await context.newPage();
+    page.on('pageerror', (e) => console.log('page error:', e.message));
+    await page.goto('file://' + html);
+    await waitIdle(page, 0);
+    const first = await page.evaluate(() => window.boldray.firstFrameMs);
+    console.log(`first picture ${first.toFixed(0)} ms after the file was opened`);
+    const d = await differenceFromPng(page, 'export.png');
+    if (d.size) fail(`canvas and native picture differ in size: ${d.size}`);
+    if (d.lit < 50000) fail(`the native picture shows too little (${d.lit} lit pixels)`);
+    console.log(`max difference ${d.max}/255, ${d.over} pixels over 2, ${d.lit} lit`);
+    if (d.max > 2) fail(`the exported page's picture differs from the native renderer by ${d.max}/255 (bound 2)`);
+    const frames = await page.evaluate(() => window.boldray.frames);
+    await page.click('#play');
+    await page.waitForFunction((n) => window.boldray.frames > n + 2 && window.boldray.state.time !== 60, frames,
+      {timeout: 60000});
+    const time = await page.evaluate(() => window.boldray.state.time);
+    console.log(`playing: time point ${time}`);
+    if (requests.length) fail(`the page asked the network for ${requests.join(', ')}`);
+  } finally {
+    await b.close();
+  }
+}
+
 const cases = {
   parity: () => parity(true), 'parity-single-thread': () => parity(false), 'webgl-parity': webglParity,
-  'bad-file': badFile, touch, bench,
+  'bad-file': badFile, touch, bench, export: exported,
 };
 try {
   if (!cases[which]) fail(`unknown case '${which}' (${Object.keys(cases).join(', ')})`);

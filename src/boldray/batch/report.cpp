@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "boldray/io/file_bytes.h"
+#include "boldray/util/html.h"
 
 namespace boldray::batch {
 using nlohmann::json;
@@ -136,31 +137,6 @@ void writeText(const std::string& path, const std::string& text) {
 }
 
 }  // namespace
-
-std::string htmlEscaped(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        out += c;
-    }
-  return out;
-}
 
 void writeReport(const std::string& outDir, const ReportInput& input) {
   json records = json::array();

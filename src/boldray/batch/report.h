@@ -19,7 +19,4 @@ struct ReportInput {
 /// Writes index.html and report.json under `outDir` (each to a temporary name, then renamed).
 void writeReport(const std::string& outDir, const ReportInput& input);
 
-/// `text` with &, <, >, " and ' escaped for HTML.
-std::string htmlEscaped(const std::string& text);
-
 }  // namespace boldray::batch

@@ -1,0 +1,121 @@
+// `boldray export`: one HTML file with the web viewer, its engine and the study's files inside,
+// opening from disk (file://, no server, no network) on the view `render` would draw.
+
+#include <cstdio>
+#include <filesystem>
+#include <set>
+
+#include "boldray/engine/backends.h"
+#include "boldray/engine/shot.h"
+#include "boldray/frontend/command_line.h"
+#include "boldray/frontend/web_export.h"
+#include "boldray/io/file_bytes.h"
+#include "commands.h"
+
+namespace boldray::cli {
+namespace {
+
+struct ExportOptions {
+  engine::LoadOptions load;
+  engine::AppearanceOptions appearance;
+  frontend::CliViewOptions view;
+  frontend::ShotOptions shot;
+  std::string output, title;
+  double maxSizeMb = 0;
+};
+
+/// The words the command was given, split into load and picture words (as the page's engine
+/// parses them), without the files and the export's own options.
+void splitWords(const std::vector<std::string>& arguments, frontend::WebExport& page) {
+  const std::vector<std::string> loads = frontend::loadOptionNames();
+  const std::vector<std::string> pictures = frontend::pictureOptionNames();
+  const std::set<std::string> loadNames(loads.begin(), loads.end());
+  const std::set<std::string> pictureNames(pictures.begin(), pictures.end());
+  std::vector<std::string>* into = nullptr;
+  for (const std::string& argument : arguments) {
+    if (argument.rfind("--", 0) == 0 && argument.size() > 2) {
+      const std::size_t equals = argument.find('=');
+      const std::string name =
+          argument.substr(2, equals == std::string::npos ? equals : equals - 2);
+      into = loadNames.count(name) && name != "anat" && name != "func" ? &page.loadWords
+             : pictureNames.count(name)                                ? &page.pictureWords
+                                                                       : nullptr;
+      if (into) into->push_back("--" + name);
+      if (into && equals != std::string::npos) into->push_back(argument.substr(equals + 1));
+    } else if (argument.rfind("-", 0) == 0 && argument.size() == 2) {
+      into = nullptr;  // -o
+    } else if (into) {
+      into->push_back(argument);
+    }
+  }
+}
+
+frontend::WebExport::Input inputOf(const std::string& path) {
+  const std::string name = std::filesystem::path(path).filename().string();
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".hdr" || ext == ".img" || name.ends_with(".img.gz"))
+    throw Error(path +
+                ": a .hdr/.img pair is two files; the page takes one: convert it to .nii.gz "
+                "first (e.g. nibabel's nib-convert)");
+  const auto mapped = io::mapFile(path);
+  if (!mapped) throw Error(path + ": cannot be read");
+  return {name, std::vector<std::uint8_t>(mapped->data, mapped->data + mapped->size)};
+}
+
+void runExport(const ExportOptions& o) {
+  // The page's engine parses the same words: a view `render` refuses is refused here first.
+  const std::string site = frontend::webSiteFolder();
+  const engine::ViewOptions viewOptions = o.view.resolve();
+  engine::checkRendererName(viewOptions.renderer);
+  const auto study = loadStudy(o.load);
+  printWarnings(study->warnings());
+  engine::prepareShot(*study, o.appearance, viewOptions, o.shot.mode, o.shot.time);
+  frontend::WebExport page;
+  page.anatomy = inputOf(o.load.anatPath);
+  if (!o.load.funcPath.empty()) page.functional.push_back(inputOf(o.load.funcPath));
+  splitWords(commandArguments(), page);
+  page.title = o.title.empty()
+                   ? "boldray: " + page.anatomy.name +
+                         (page.functional.empty() ? "" : " + " + page.functional[0].name)
+                   : o.title;
+  const std::string html = frontend::exportedPage(site, page);
+  const double megabytes = static_cast<double>(html.size()) / 1e6;
+  if (o.maxSizeMb > 0 && megabytes > o.maxSizeMb) {
+    char text[256];
+    std::snprintf(
+        text, sizeof text,
+        "%s: the page would be %.1f MB, more than --max-size %.1f MB (its files are "
+        "%.1f MB)",
+        o.output.c_str(), megabytes, o.maxSizeMb,
+        static_cast<double>(page.anatomy.bytes.size() +
+                            (page.functional.empty() ? 0 : page.functional[0].bytes.size())) /
+            1e6);
+    throw Error(text);
+  }
+  io::writeFileAtomically(o.output,
+                          {reinterpret_cast<const std::uint8_t*>(html.data()), html.size()});
+  std::fprintf(stderr, "%s: %.1f MB, opens from disk in a browser (no server, no network)\n",
+               o.output.c_str(), megabytes);
+}
+
+}  // namespace
+
+void addExportCommand(CLI::App& app) {
+  auto o = std::make_shared<ExportOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "export",
+      "Write one HTML file with the web viewer and the study inside: it opens from disk in a "
+      "browser (no server, no network) on the view render would draw");
+  frontend::addLoadOptions(*cmd, o->load, true);
+  frontend::addShotOptions(*cmd, o->shot);
+  frontend::addAppearanceOptions(*cmd, o->appearance);
+  frontend::addViewOptions(*cmd, o->view);
+  cmd->add_option("-o,--output", o->output, "Output HTML file")->required();
+  cmd->add_option("--max-size", o->maxSizeMb,
+                  "Refuse to write a page larger than this many MB (saying the size it needs)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--title", o->title, "The page's title (default: the files' names)");
+  cmd->callback([o] { runExport(*o); });
+}
+
+}  // namespace boldray::cli
