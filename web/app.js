@@ -264,6 +264,10 @@ async function loadStudy(sources) {
     const info = await request({type: 'load', anat: inputs.anat, func: inputs.func || null,
       words: page.loadWords, appearance: appearanceWords()}, transfer);
     page.study = info;
+    // Names and the description come from the files: shown as text, never as markup.
+    const nameOf = (s) => (s instanceof File || s.element ? s.name : baseName(s));
+    $('files').textContent = [nameOf(sources.anat) + (info.description ? ` (${info.description})` : ''),
+      ...(sources.func ? [nameOf(sources.func)] : [])].join(' + ');
     lastSources = {anat: sources.anat, func: sources.func || null};
     state.anat = sources.anat instanceof File ? state.anat : sources.anat;
     state.func = sources.func instanceof File ? state.func : (sources.func || '');

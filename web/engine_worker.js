@@ -92,7 +92,7 @@ function load(m) {
   postMessage({
     type: 'loaded', id: m.id, timePoints: study.timePoints(), tr: study.repetitionTime(),
     hasFunctional: study.hasFunctional(), statisticalMap: study.statisticalMap(),
-    warnings: study.warnings(), defaultTime,
+    warnings: study.warnings(), description: study.description(), defaultTime,
   });
 }
 

@@ -62,6 +62,8 @@ class WebStudy {
   double repetitionTime() const { return study_->repetitionTimeSeconds(); }
   bool hasFunctional() const { return study_->hasFunctional(); }
   bool statisticalMap() const { return study_->isStatisticalMap(); }
+  /// The anatomy header's description (the page shows it as text).
+  std::string description() const { return study_->data().anatomyHeader.descrip; }
   std::string warnings() const {
     std::string all;
     for (const std::string& w : study_->warnings()) all += w + "\n";
@@ -155,6 +157,7 @@ EMSCRIPTEN_BINDINGS(boldray) {
       .function("hasFunctional", &WebStudy::hasFunctional)
       .function("statisticalMap", &WebStudy::statisticalMap)
       .function("warnings", &WebStudy::warnings)
+      .function("description", &WebStudy::description)
       .function("defaultTime", &WebStudy::defaultTime)
       .function("render", &WebStudy::render)
       .function("renderMs", &WebStudy::renderMs);

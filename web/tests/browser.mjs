@@ -9,6 +9,7 @@ import {mkdtempSync, readFileSync, rmSync, statSync, symlinkSync, writeFileSync}
 import {tmpdir} from 'node:os';
 import {dirname, join, resolve} from 'node:path';
 import {fileURLToPath} from 'node:url';
+import {gunzipSync, gzipSync} from 'node:zlib';
 
 import {chromium} from 'playwright-core';
 
@@ -321,9 +322,10 @@ async function exported() {
   if (statSync(html).size > bound) fail('the exported file is larger than its data + 3 MB');
   nativeRender('export.png', words);
   const b = await browser();
-  try {
+  const requests = [];
+  // The file in a browser without a network: any request but for the file itself is refused.
+  const openFile = async (path) => {
     const context = await b.newContext({viewport: {width: 1000, height: 700}, offline: true});
-    const requests = [];
     await context.route('**/*', (route) => {
       if (route.request().url().startsWith('file:')) return route.continue();
       requests.push(route.request().url());
@@ -331,8 +333,12 @@ async function exported() {
     });
     const page = await context.newPage();
     page.on('pageerror', (e) => console.log('page error:', e.message));
-    await page.goto('file://' + html);
+    await page.goto('file://' + path);
     await waitIdle(page, 0);
+    return page;
+  };
+  try {
+    const page = await openFile(html);
     const first = await page.evaluate(() => window.boldray.firstFrameMs);
     console.log(`first picture ${first.toFixed(0)} ms after the file was opened`);
     const d = await differenceFromPng(page, 'export.png');
@@ -346,6 +352,25 @@ async function exported() {
       {timeout: 60000});
     const time = await page.evaluate(() => window.boldray.state.time);
     console.log(`playing: time point ${time}`);
+
+    // Markup in a file's name and in its header's description stays text.
+    const header = gunzipSync(readFileSync(anat));
+    header.fill(0, 148, 228);  // descrip: 80 bytes at 148
+    header.write('<script>window.pwned = 2</script>', 148, 'latin1');
+    const hostile = join(scratch, 'T1w <img src=x onerror="window.pwned = 1">.nii.gz');
+    writeFileSync(hostile, gzipSync(header));
+    const hostileHtml = join(scratch, 'hostile.html');
+    execFileSync(boldray, ['export', '--anat', hostile, '--func', func, '--size', '128x128', '-o', hostileHtml],
+      {stdio: 'inherit', env: {...process.env, BOLDRAY_WEB_SITE: site}});
+    const shown = await (await openFile(hostileHtml)).evaluate(() => ({
+      pwned: window.pwned, title: document.title, files: document.getElementById('files').textContent,
+      images: document.querySelectorAll('img').length, scripts: document.scripts.length}));
+    console.log('hostile names:', JSON.stringify(shown));
+    if (shown.pwned !== undefined) fail('markup from a file ran in the page');
+    if (!shown.title.includes('<img src=x onerror="window.pwned = 1">') ||
+        !shown.files.includes('<img src=x') || !shown.files.includes('<script>window.pwned = 2</script>'))
+      fail(`the file's name and description are not shown as text: ${JSON.stringify(shown)}`);
+    if (shown.images !== 0 || shown.scripts !== 6) fail(`elements were made from a file's text: ${JSON.stringify(shown)}`);
     if (requests.length) fail(`the page asked the network for ${requests.join(', ')}`);
   } finally {
     await b.close();
