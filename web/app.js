@@ -264,6 +264,8 @@ async function loadStudy(sources) {
     const info = await request({type: 'load', anat: inputs.anat, func: inputs.func || null,
       words: page.loadWords, appearance: appearanceWords()}, transfer);
     page.study = info;
+    window.boldray.timePoints = info.timePoints;
+    window.boldray.tr = info.tr;
     // Names and the description come from the files: shown as text, never as markup.
     const nameOf = (s) => (s instanceof File || s.element ? s.name : baseName(s));
     $('files').textContent = [nameOf(sources.anat) + (info.description ? ` (${info.description})` : ''),

@@ -2,6 +2,7 @@
 // opening from disk (file://, no server, no network) on the view `render` would draw.
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <set>
 
@@ -10,6 +11,9 @@
 #include "boldray/frontend/command_line.h"
 #include "boldray/frontend/web_export.h"
 #include "boldray/io/file_bytes.h"
+#include "boldray/io/nifti_reader.h"
+#include "boldray/io/nifti_writer.h"
+#include "boldray/volume/world_transform.h"
 #include "commands.h"
 
 namespace boldray::cli {
@@ -22,7 +26,63 @@ struct ExportOptions {
   frontend::ShotOptions shot;
   std::string output, title;
   double maxSizeMb = 0;
+  std::string timeWindow;  ///< FIRST:LAST, time points kept (0-based, inclusive)
+  int every = 1;           ///< every Nth time point kept
 };
+
+/// The run with only the time points `--time-window` and `--every` keep, as a new .nii.gz in
+/// memory: the same grid, placement, datatype and scaling, its TR times `every`. A --time among
+/// the picture words is moved to the kept time points. Read through the gzip index, one time
+/// point at a time, so a long run is never held whole.
+frontend::WebExport::Input keptTimePoints(const ExportOptions& o, std::vector<std::string>& words) {
+  const io::NiftiImage run = io::readNifti(o.load.funcPath, {.indexGzip = true});
+  const io::NiftiHeader& h = run.header();
+  const std::int64_t n = h.volumes;
+  std::int64_t first = 0, last = n - 1;
+  if (!o.timeWindow.empty()) {
+    const auto colon = o.timeWindow.find(':');
+    try {
+      if (colon == std::string::npos) throw std::invalid_argument("no colon");
+      first = std::stoll(o.timeWindow.substr(0, colon));
+      last = std::stoll(o.timeWindow.substr(colon + 1));
+    } catch (const std::exception&) {
+      throw Error("--time-window: give FIRST:LAST (time points, 0-based), not '" + o.timeWindow +
+                  "'");
+    }
+  }
+  if (first < 0 || last >= n || first > last)
+    throw Error("--time-window " + std::to_string(first) + ":" + std::to_string(last) + ": " +
+                o.load.funcPath + " has time points 0.." + std::to_string(n - 1));
+  Warnings warnings;
+  io::NiftiWriteSpec spec;
+  const std::int64_t kept = (last - first) / o.every + 1;
+  spec.dims = {h.dim[1], h.dim[2], h.dim[3], kept};
+  spec.datatype = h.datatype;
+  spec.worldFromVoxel = chooseWorldFromVoxel(h, o.load.funcPath, warnings).worldFromVoxel;
+  spec.repetitionTimeSeconds = h.repetitionTimeSeconds() * o.every;
+  if (h.scalingApplies()) spec.sclSlope = h.sclSlope, spec.sclInter = h.sclInter;
+  spec.calMin = h.calMin;
+  spec.calMax = h.calMax;
+  spec.description = h.descrip;
+  const std::int64_t volumeBytes = h.dataBytes / std::max<std::int64_t>(1, n);
+  std::vector<std::uint8_t> voxels(static_cast<std::size_t>(kept * volumeBytes));
+  for (std::int64_t k = 0; k < kept; ++k)
+    run.copyBytes((first + k * o.every) * volumeBytes,
+                  {voxels.data() + k * volumeBytes, static_cast<std::size_t>(volumeBytes)});
+  for (std::size_t i = 0; i + 1 < words.size(); ++i)
+    if (words[i] == "--time") {
+      const double t = (std::stod(words[i + 1]) - static_cast<double>(first)) / o.every;
+      if (t < 0 || t > static_cast<double>(kept - 1))
+        throw Error("--time " + words[i + 1] + " is not among the time points kept");
+      words[i + 1] = std::to_string(t);
+    }
+  std::string name = std::filesystem::path(o.load.funcPath).filename().string();
+  for (const char* ext : {".nii.gz", ".nii"})
+    if (name.ends_with(ext)) name.resize(name.size() - std::strlen(ext));
+  return {name + "_t" + std::to_string(first) + "-" + std::to_string(last) +
+              (o.every > 1 ? "-every" + std::to_string(o.every) : "") + ".nii.gz",
+          io::gzipCompress(io::encodeNifti(spec, voxels), 6)};
+}
 
 /// The words the command was given, split into load and picture words (as the page's engine
 /// parses them), without the files and the export's own options.
@@ -72,8 +132,12 @@ void runExport(const ExportOptions& o) {
   engine::prepareShot(*study, o.appearance, viewOptions, o.shot.mode, o.shot.time);
   frontend::WebExport page;
   page.anatomy = inputOf(o.load.anatPath);
-  if (!o.load.funcPath.empty()) page.functional.push_back(inputOf(o.load.funcPath));
   splitWords(commandArguments(), page);
+  const bool downsample = !o.timeWindow.empty() || o.every > 1;
+  if (downsample && o.load.funcPath.empty()) throw Error("--time-window and --every need --func");
+  if (!o.load.funcPath.empty())
+    page.functional.push_back(downsample ? keptTimePoints(o, page.pictureWords)
+                                         : inputOf(o.load.funcPath));
   page.title = o.title.empty()
                    ? "boldray: " + page.anatomy.name +
                          (page.functional.empty() ? "" : " + " + page.functional[0].name)
@@ -115,6 +179,10 @@ void addExportCommand(CLI::App& app) {
                   "Refuse to write a page larger than this many MB (saying the size it needs)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--title", o->title, "The page's title (default: the files' names)");
+  cmd->add_option("--time-window", o->timeWindow,
+                  "Only time points FIRST:LAST of the run (0-based, inclusive): a smaller file");
+  cmd->add_option("--every", o->every, "Only every Nth time point of the run (its TR times N)")
+      ->check(CLI::Range(1, 100000));
   cmd->callback([o] { runExport(*o); });
 }
 

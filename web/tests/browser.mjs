@@ -371,6 +371,17 @@ async function exported() {
         !shown.files.includes('<img src=x') || !shown.files.includes('<script>window.pwned = 2</script>'))
       fail(`the file's name and description are not shown as text: ${JSON.stringify(shown)}`);
     if (shown.images !== 0 || shown.scripts !== 6) fail(`elements were made from a file's text: ${JSON.stringify(shown)}`);
+
+    // A long run cut down: time points 20..79, every second one; --time follows.
+    const shortHtml = join(scratch, 'short.html');
+    execFileSync(boldray, ['export', '--anat', anat, '--func', func, '--time', '60', '--time-window', '20:79',
+      '--every', '2', '--size', '128x128', '-o', shortHtml], {stdio: 'inherit', env: {...process.env, BOLDRAY_WEB_SITE: site}});
+    const short = await (await openFile(shortHtml)).evaluate(() => ({
+      timePoints: window.boldray.timePoints, time: window.boldray.state.time, tr: window.boldray.tr}));
+    console.log(`--time-window 20:79 --every 2: ${(statSync(shortHtml).size / 1e6).toFixed(2)} MB, ${JSON.stringify(short)}`);
+    if (short.timePoints !== 30 || short.time !== 20 || short.tr !== 6)
+      fail(`the cut run is not time points 20, 22, .. 78 at TR 6 s shown at 20: ${JSON.stringify(short)}`);
+    if (!(statSync(shortHtml).size < statSync(html).size - 3e6)) fail('the cut run did not make a smaller file');
     if (requests.length) fail(`the page asked the network for ${requests.join(', ')}`);
   } finally {
     await b.close();
