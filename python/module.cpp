@@ -15,6 +15,7 @@
 #include "boldray/engine/info.h"
 #include "boldray/engine/shot.h"
 #include "boldray/frontend/command_line.h"
+#include "boldray/frontend/web_export.h"
 #include "boldray/io/nifti_writer.h"
 
 namespace py = pybind11;
@@ -44,12 +45,40 @@ std::shared_ptr<const io::NiftiMemoryImage> memoryImage(const py::tuple& t) {
 /// A study and the backends it has drawn with (kept: they are stateful).
 class PyStudy {
  public:
-  PyStudy(const py::object& anat, const py::object& func, const std::vector<std::string>& words) {
+  PyStudy(const py::object& anat, const py::object& func, const std::vector<std::string>& words)
+      : loadWords_(words) {
     engine::LoadOptions load = frontend::parseLoadWords(words);
     setSource(anat, load.anatPath, load.anatMemory);
     if (!func.is_none()) setSource(func, load.funcPath, load.funcMemory);
     py::gil_scoped_release release;
     study_ = engine::Study::load(load);
+    load_ = load;
+  }
+
+  /// The web page with this study inside, on the picture `words` ask for (`boldray export`).
+  py::bytes exportPage(const std::vector<std::string>& words, const std::string& title) {
+    const frontend::PictureOptions o = frontend::parsePictureWords(words);  // bad words fail here
+    frontend::checkExportable(load_);
+    std::string page;
+    {
+      py::gil_scoped_release release;
+      engine::prepareShot(*study_, o.appearance, o.view.resolve(), o.shot.mode, o.shot.time);
+      const auto input = [](const std::string& path,
+                            const std::shared_ptr<const io::NiftiMemoryImage>& memory,
+                            const char* name) {
+        return memory ? frontend::webInputFromMemory(name, memory->header, memory->voxels)
+                      : frontend::webInputFromFile(path);
+      };
+      frontend::WebExport e;
+      e.anatomy = input(load_.anatPath, load_.anatMemory, "anat.nii.gz");
+      if (!load_.funcPath.empty())
+        e.functional.push_back(input(load_.funcPath, load_.funcMemory, "func.nii.gz"));
+      e.loadWords = loadWords_;
+      e.pictureWords = words;
+      e.title = title;
+      page = frontend::exportedPage(frontend::webSiteFolder(), e);
+    }
+    return py::bytes(page);
   }
 
   std::int64_t timePoints() const { return study_->timePoints(); }
@@ -133,6 +162,8 @@ class PyStudy {
   }
 
   std::unique_ptr<engine::Study> study_;
+  engine::LoadOptions load_;  ///< the sources, for an exported page
+  std::vector<std::string> loadWords_;
 };
 
 /// A NIfTI-1 header (348 bytes + the 4 extension bytes) for an array of `shape` and datatype
@@ -184,6 +215,7 @@ PYBIND11_MODULE(_boldray, m) {
       .def_property_readonly("is_statistical_map", &PyStudy::statisticalMap)
       .def_property_readonly("held_bytes", &PyStudy::heldBytes)
       .def("render", &PyStudy::render)
+      .def("export_page", &PyStudy::exportPage)
       .def("movie", &PyStudy::movie)
       .def("activity", &PyStudy::activity)
       .def("time_course", &PyStudy::timeCourse);

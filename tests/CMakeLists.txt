@@ -89,7 +89,7 @@ if(BOLDRAY_PYTHON AND NOT BOLDRAY_SANITIZE)
   add_test(NAME python_module
            COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python_module PROPERTIES TIMEOUT 600
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;BOLDRAY=$<TARGET_FILE:boldray>;BOLDRAY_TEST_WORK=${CMAKE_CURRENT_BINARY_DIR}/python_module")
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;BOLDRAY=$<TARGET_FILE:boldray>;BOLDRAY_TEST_WORK=${CMAKE_CURRENT_BINARY_DIR}/python_module;BOLDRAY_WEB_SITE=${BOLDRAY_WEB_SITE}")
 endif()
 
 # The web page in Debian's headless Chromium (web/tests/browser.mjs), against this build's CLI. It
@@ -97,7 +97,7 @@ endif()
 # browser test, not a memory-safety one: the sanitizer build skips it (the WASM engine is not the
 # sanitized one anyway).
 if(NOT BOLDRAY_SANITIZE)
-  foreach(case parity parity-single-thread webgl-parity bad-file touch export)
+  foreach(case parity parity-single-thread webgl-parity bad-file touch export notebook)
     add_test(NAME web_${case}
              COMMAND node ${PROJECT_SOURCE_DIR}/web/tests/browser.mjs ${case} --site ${BOLDRAY_WEB_SITE}
                      --boldray $<TARGET_FILE:boldray>)

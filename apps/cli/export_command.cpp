@@ -110,20 +110,9 @@ void splitWords(const std::vector<std::string>& arguments, frontend::WebExport& 
   }
 }
 
-frontend::WebExport::Input inputOf(const std::string& path) {
-  const std::string name = std::filesystem::path(path).filename().string();
-  const std::string ext = std::filesystem::path(path).extension().string();
-  if (ext == ".hdr" || ext == ".img" || name.ends_with(".img.gz"))
-    throw Error(path +
-                ": a .hdr/.img pair is two files; the page takes one: convert it to .nii.gz "
-                "first (e.g. nibabel's nib-convert)");
-  const auto mapped = io::mapFile(path);
-  if (!mapped) throw Error(path + ": cannot be read");
-  return {name, std::vector<std::uint8_t>(mapped->data, mapped->data + mapped->size)};
-}
-
 void runExport(const ExportOptions& o) {
   // The page's engine parses the same words: a view `render` refuses is refused here first.
+  frontend::checkExportable(o.load);
   const std::string site = frontend::webSiteFolder();
   const engine::ViewOptions viewOptions = o.view.resolve();
   engine::checkRendererName(viewOptions.renderer);
@@ -131,13 +120,13 @@ void runExport(const ExportOptions& o) {
   printWarnings(study->warnings());
   engine::prepareShot(*study, o.appearance, viewOptions, o.shot.mode, o.shot.time);
   frontend::WebExport page;
-  page.anatomy = inputOf(o.load.anatPath);
+  page.anatomy = frontend::webInputFromFile(o.load.anatPath);
   splitWords(commandArguments(), page);
   const bool downsample = !o.timeWindow.empty() || o.every > 1;
   if (downsample && o.load.funcPath.empty()) throw Error("--time-window and --every need --func");
   if (!o.load.funcPath.empty())
     page.functional.push_back(downsample ? keptTimePoints(o, page.pictureWords)
-                                         : inputOf(o.load.funcPath));
+                                         : frontend::webInputFromFile(o.load.funcPath));
   page.title = o.title.empty()
                    ? "boldray: " + page.anatomy.name +
                          (page.functional.empty() ? "" : " + " + page.functional[0].name)

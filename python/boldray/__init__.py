@@ -19,7 +19,7 @@ import numpy as np
 
 from . import _boldray
 
-__all__ = ["Study", "Image", "info", "show", "version"]
+__all__ = ["Study", "Image", "Interactive", "info", "show", "version"]
 
 version = _boldray.version()
 _LOAD_NAMES = set(_boldray.load_option_names())
@@ -188,6 +188,22 @@ class Study:
                           fps or 0, _words(view, _PICTURE_NAMES))
         return path
 
+    def to_html(self, path, title="boldray", **view):
+        """Writes one HTML file with the web viewer and this study inside, as ``boldray
+        export``: it opens from disk in a browser (no server, no network) on this view, with
+        the whole viewer working. View options are ``render``'s. Returns ``path``."""
+        page = self._study.export_page(_words(view, _PICTURE_NAMES), title)
+        temporary = os.fspath(path) + ".part"
+        with open(temporary, "wb") as f:
+            f.write(page)
+        os.replace(temporary, path)
+        return path
+
+    def show_interactive(self, height=720, title="boldray", **view):
+        """The same viewer in a Jupyter output (an iframe holding the page), which stays in the
+        notebook's HTML when it is exported (``jupyter nbconvert --to html``)."""
+        return Interactive(self._study.export_page(_words(view, _PICTURE_NAMES), title), height)
+
     def activity(self, t):
         """The activity of time point ``t`` on the run's grid, (x, y, z) float32."""
         return self._study.activity(int(t))
@@ -197,6 +213,27 @@ class Study:
         mm): the activity, or for the paper's difference the signal minus its baseline."""
         values, baseline, is_activity, index = self._study.time_course(*map(float, world_mm))
         return values if is_activity else values - np.float32(baseline)
+
+
+# The page is windows-1252 (frontend/web_export.h) as browsers decode it: Python's cp1252 leaves
+# five bytes undefined, which browsers map to the C1 controls of the same value.
+_WINDOWS_1252 = {b: (bytes([b]).decode("cp1252") if b not in (0x81, 0x8D, 0x8F, 0x90, 0x9D)
+                     else chr(b)) for b in range(0x80, 0xA0)}
+
+
+class Interactive:
+    """An exported page shown in Jupyter: ``_repr_html_`` is an iframe whose ``srcdoc`` is the
+    page, its bytes decoded as a browser decodes the file."""
+
+    def __init__(self, page, height=720):
+        self.page = page
+        self.height = int(height)
+
+    def _repr_html_(self):
+        import html
+        text = self.page.decode("latin-1").translate(_WINDOWS_1252)
+        return (f'<iframe srcdoc="{html.escape(text, quote=True)}" style="width: 100%; '
+                f'height: {self.height}px; border: 0" title="boldray"></iframe>')
 
 
 def show(study, ax=None, **options):

@@ -292,3 +292,30 @@ def test_rendering_releases_the_gil(synth):
     took = time.perf_counter() - start
     assert took > 0.2, "the render is long enough to tell"
     assert max(gaps) < 0.5 * took, f"the main thread waited {max(gaps):.2f} of {took:.2f} s"
+
+
+def test_to_html_and_show_interactive(tmp_path):
+    # The page itself is checked in a browser (web/tests/browser.mjs export, notebook); here,
+    # what Python makes of it: the file, its size, the notebook's iframe, arrays inside.
+    study = boldray.Study(ANATOMICAL, FUNCTIONAL)
+    path = study.to_html(str(tmp_path / "view.html"), azimuth=30)
+    data = os.path.getsize(ANATOMICAL) + os.path.getsize(FUNCTIONAL)
+    size = os.path.getsize(path)
+    assert data < size <= data + 3e6
+    with open(path, "rb") as f:
+        page = f.read()
+    assert page.startswith(b"<!doctype html>") and b'charset="windows-1252"' in page
+    assert b'"--azimuth","30"' in page and b'"name":"anatomical.nii"' in page
+    shown = study.show_interactive(height=500)._repr_html_()
+    assert shown.startswith('<iframe srcdoc="&lt;!doctype html&gt;') and "height: 500px" in shown
+    # An (array, affine) study goes in as a .nii.gz made from the array.
+    grid = nib.load(ANATOMICAL)
+    from_array = boldray.Study((np.asanyarray(grid.dataobj), grid.affine))
+    with open(from_array.to_html(str(tmp_path / "array.html")), "rb") as f:
+        assert b'"name":"anat.nii.gz"' in f.read()
+    with pytest.raises(ValueError, match="events file does not go into"):
+        events = tmp_path / "events.tsv"
+        events.write_text("onset\tduration\n10\t10\n")
+        boldray.Study(ANATOMICAL, FUNCTIONAL, events=str(events)).to_html(str(tmp_path / "x.html"))
+    with pytest.raises(ValueError, match="azimuth"):
+        study.to_html(str(tmp_path / "bad.html"), azimuth="left")

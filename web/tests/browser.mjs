@@ -388,9 +388,51 @@ async function exported() {
   }
 }
 
+// Python's show_interactive in a notebook (nbformat), exported with Debian's nbconvert: the
+// notebook's HTML, opened from disk offline, draws the native renderer's picture in its output.
+async function notebook() {
+  const view = {mode: 'combined', time: 60, azimuth: 135, elevation: 25};
+  const words = Object.entries(view).flatMap(([k, x]) => [`--${k}`, String(x)]);
+  const ipynb = join(scratch, 'notebook.ipynb');
+  const script = `
+import sys, boldray, nbformat
+study = boldray.Study(sys.argv[1], sys.argv[2])
+shown = study.show_interactive(mode="combined", time=60, azimuth=135, elevation=25)
+cell = nbformat.v4.new_code_cell('study.show_interactive(mode="combined", time=60, azimuth=135, elevation=25)')
+cell.outputs = [nbformat.v4.new_output("display_data", data={"text/html": shown._repr_html_()})]
+notebook = nbformat.v4.new_notebook()
+notebook.cells = [cell]
+nbformat.write(notebook, sys.argv[3])
+`;
+  const env = {...process.env, BOLDRAY_WEB_SITE: site, PYTHONPATH: resolve(dirname(boldray), '..', 'python')};
+  execFileSync('/usr/bin/python3', ['-c', script, anat, func, ipynb], {stdio: 'inherit', env});
+  execFileSync('/usr/bin/python3', ['-m', 'nbconvert', '--to', 'html', ipynb], {stdio: 'inherit', env});
+  const html = join(scratch, 'notebook.html');
+  console.log(`notebook.html: ${(statSync(html).size / 1e6).toFixed(2)} MB`);
+  nativeRender('notebook.png', words);
+  const b = await browser();
+  try {
+    const context = await b.newContext({viewport: {width: 1200, height: 900}, offline: true});
+    const page = await context.newPage();
+    page.on('pageerror', (e) => console.log('page error:', e.message));
+    await page.goto('file://' + html);
+    await page.waitForFunction(() => document.querySelector('iframe'), null, {timeout: 60000});
+    const frame = await (await page.$('iframe')).contentFrame();
+    await frame.waitForFunction(() => window.boldray, null, {timeout: 60000});
+    await waitIdle(frame, 0);
+    const d = await differenceFromPng(frame, 'notebook.png');
+    if (d.size) fail(`canvas and native picture differ in size: ${d.size}`);
+    if (d.lit < 50000) fail(`the native picture shows too little (${d.lit} lit pixels)`);
+    console.log(`the notebook's viewer: max difference ${d.max}/255, ${d.lit} lit`);
+    if (d.max > 2) fail(`the notebook's picture differs from the native renderer by ${d.max}/255 (bound 2)`);
+  } finally {
+    await b.close();
+  }
+}
+
 const cases = {
   parity: () => parity(true), 'parity-single-thread': () => parity(false), 'webgl-parity': webglParity,
-  'bad-file': badFile, touch, bench, export: exported,
+  'bad-file': badFile, touch, bench, export: exported, notebook,
 };
 try {
   if (!cases[which]) fail(`unknown case '${which}' (${Object.keys(cases).join(', ')})`);

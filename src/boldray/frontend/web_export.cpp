@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "boldray/io/file_bytes.h"
+#include "boldray/io/nifti_writer.h"
 #include "boldray/util/error.h"
 #include "boldray/util/html.h"
 
@@ -106,6 +108,32 @@ std::string scriptSafeBytes(std::span<const std::uint8_t> bytes) {
     }
   }
   return out;
+}
+
+WebExport::Input webInputFromFile(const std::string& path) {
+  const std::string name = std::filesystem::path(path).filename().string();
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".hdr" || ext == ".img" || name.ends_with(".img.gz"))
+    throw Error(path +
+                ": a .hdr/.img pair is two files; the page takes one: convert it to .nii.gz "
+                "first (e.g. nibabel's nib-convert)");
+  const auto mapped = io::mapFile(path);
+  if (!mapped) throw Error(path + ": cannot be read");
+  return {name, std::vector<std::uint8_t>(mapped->data, mapped->data + mapped->size)};
+}
+
+WebExport::Input webInputFromMemory(const std::string& name, std::span<const std::uint8_t> header,
+                                    std::span<const std::uint8_t> voxels) {
+  std::vector<std::uint8_t> file(header.begin(), header.end());
+  file.insert(file.end(), voxels.begin(), voxels.end());
+  return {name, io::gzipCompress(file, 6)};
+}
+
+void checkExportable(const engine::LoadOptions& load) {
+  if (!load.eventsPath.empty())
+    throw Error("--events " + load.eventsPath +
+                ": an events file does not go into an exported page; give the baseline as "
+                "--blocks REST,TASK or --baseline N instead");
 }
 
 std::string webSiteFolder() {

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "boldray/engine/options.h"
+
 namespace boldray::frontend {
 
 /// What an exported page shows: its files and the words of `boldray render` for the view.
@@ -29,9 +31,20 @@ struct WebExport {
   std::string title = "boldray";
 };
 
+/// A study's file as the page takes it (a .nii or .nii.gz, bytes as they are). Throws for a
+/// .hdr/.img pair (two files), saying so.
+WebExport::Input webInputFromFile(const std::string& path);
+/// An image in memory (a NIfTI header and its voxels, as Python hands them over), gzipped.
+WebExport::Input webInputFromMemory(const std::string& name, std::span<const std::uint8_t> header,
+                                    std::span<const std::uint8_t> voxels);
+
 /// The site scripts/web.sh builds: $BOLDRAY_WEB_SITE, else this build's `build-web/site`.
 /// Throws Error saying how to build it when its files are missing.
 std::string webSiteFolder();
+
+/// Throws when `load` cannot go into a page: an events file is a third file the page's engine
+/// would not have.
+void checkExportable(const engine::LoadOptions& load);
 
 /// The page as one HTML file, from `site`'s files.
 std::string exportedPage(const std::string& site, const WebExport& page);
