@@ -58,7 +58,6 @@ class PyStudy {
   /// The web page with this study inside, on the picture `words` ask for (`boldray export`).
   py::bytes exportPage(const std::vector<std::string>& words, const std::string& title) {
     const frontend::PictureOptions o = frontend::parsePictureWords(words);  // bad words fail here
-    frontend::checkExportable(load_);
     std::string page;
     {
       py::gil_scoped_release release;
@@ -74,6 +73,7 @@ class PyStudy {
       if (!load_.funcPath.empty())
         e.functional.push_back(input(load_.funcPath, load_.funcMemory, "func.nii.gz"));
       e.loadWords = loadWords_;
+      frontend::addLoadInputs(load_, e);
       e.pictureWords = words;
       e.title = title;
       page = frontend::exportedPage(frontend::webSiteFolder(), e);

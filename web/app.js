@@ -26,6 +26,7 @@ const page = {
   inFlight: false, dirty: false, frames: 0, lastFrameMs: 0, frameTimes: [],
   playing: false, playStartWall: 0, playStartTime: 0, nextId: 1, pending: new Map(),
   loadWords: [], extraWords: [],  // an exported page's options the controls do not show
+  extras: [],  // and the files its load words name: {name, bytes}
 };
 // For tests and the bench: what the page has drawn.
 window.boldray = {frames: 0, loaded: false, loading: false, error: '', idle: false, state, bench: null,
@@ -262,7 +263,7 @@ async function loadStudy(sources) {
     showProgress(1, 'Preparing the study…');
     const transfer = Object.values(inputs).map((i) => i.bytes);
     const info = await request({type: 'load', anat: inputs.anat, func: inputs.func || null,
-      words: page.loadWords, appearance: appearanceWords()}, transfer);
+      words: page.loadWords, extras: page.extras, appearance: appearanceWords()}, transfer);
     page.study = info;
     window.boldray.timePoints = info.timePoints;
     window.boldray.tr = info.tr;
@@ -623,6 +624,7 @@ async function main() {
   }
   if (embedded) {
     page.loadWords = embedded.loadWords || [];
+    page.extras = (embedded.extras || []).map((x) => ({name: x.name, bytes: embeddedBytes(x.element)}));
     $('default-data').hidden = true;
     await loadStudy({anat: embedded.anat, func: embedded.func});
   } else {

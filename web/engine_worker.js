@@ -78,7 +78,10 @@ function load(m) {
   try {
     const anat = writeInput(folder, m.anat);
     const func = m.func ? writeInput(folder, m.func) : '';
-    loaded = withWords([m.words || []], (w) => new engine.Study(anat, func, w));
+    // Other files the words name (an exported page's events.tsv) sit beside them.
+    const extras = new Map((m.extras || []).map((x) => [x.name, writeInput(folder, x)]));
+    const words = (m.words || []).map((word) => extras.get(word) || word);
+    loaded = withWords([words], (w) => new engine.Study(anat, func, w));
   } catch (e) {
     removeFolder(folder);
     // The user gave a file, not our folder: name the file alone.

@@ -112,7 +112,6 @@ void splitWords(const std::vector<std::string>& arguments, frontend::WebExport& 
 
 void runExport(const ExportOptions& o) {
   // The page's engine parses the same words: a view `render` refuses is refused here first.
-  frontend::checkExportable(o.load);
   const std::string site = frontend::webSiteFolder();
   const engine::ViewOptions viewOptions = o.view.resolve();
   engine::checkRendererName(viewOptions.renderer);
@@ -122,6 +121,7 @@ void runExport(const ExportOptions& o) {
   frontend::WebExport page;
   page.anatomy = frontend::webInputFromFile(o.load.anatPath);
   splitWords(commandArguments(), page);
+  frontend::addLoadInputs(o.load, page);
   const bool downsample = !o.timeWindow.empty() || o.every > 1;
   if (downsample && o.load.funcPath.empty()) throw Error("--time-window and --every need --func");
   if (!o.load.funcPath.empty())

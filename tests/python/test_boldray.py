@@ -313,9 +313,12 @@ def test_to_html_and_show_interactive(tmp_path):
     from_array = boldray.Study((np.asanyarray(grid.dataobj), grid.affine))
     with open(from_array.to_html(str(tmp_path / "array.html")), "rb") as f:
         assert b'"name":"anat.nii.gz"' in f.read()
-    with pytest.raises(ValueError, match="events file does not go into"):
-        events = tmp_path / "events.tsv"
-        events.write_text("onset\tduration\n10\t10\n")
-        boldray.Study(ANATOMICAL, FUNCTIONAL, events=str(events)).to_html(str(tmp_path / "x.html"))
+    # An events file goes in beside the images, the words naming it there.
+    events = tmp_path / "events.tsv"
+    events.write_text("onset\tduration\n10\t10\n")
+    with open(boldray.Study(ANATOMICAL, FUNCTIONAL, events=str(events)).to_html(
+            str(tmp_path / "events.html")), "rb") as f:
+        page = f.read()
+    assert b'"--events","events.tsv"' in page and b'id="boldray-extra-0">onset' in page
     with pytest.raises(ValueError, match="azimuth"):
         study.to_html(str(tmp_path / "bad.html"), azimuth="left")

@@ -313,7 +313,10 @@ async function bench() {
 // from the files (a header's description, a file's name) shown as text.
 async function exported() {
   const view = {mode: 'combined', time: 60, azimuth: 135, elevation: 25};
-  const words = Object.entries(view).flatMap(([k, x]) => [`--${k}`, String(x)]);
+  // The baseline from an events file, which goes into the page beside the two images.
+  const events = join(scratch, 'task_events.tsv');
+  writeFileSync(events, 'onset\tduration\ttrial_type\n30\t30\tleft\n90\t30\tright\n150\t30\tleft\n');
+  const words = [...Object.entries(view).flatMap(([k, x]) => [`--${k}`, String(x)]), '--events', events];
   const html = join(scratch, 'view.html');
   execFileSync(boldray, ['export', '--anat', anat, '--func', func, ...words, '--size', '512x512', '-o', html],
     {stdio: 'inherit', env: {...process.env, BOLDRAY_WEB_SITE: site}});

@@ -129,11 +129,26 @@ WebExport::Input webInputFromMemory(const std::string& name, std::span<const std
   return {name, io::gzipCompress(file, 6)};
 }
 
-void checkExportable(const engine::LoadOptions& load) {
-  if (!load.eventsPath.empty())
-    throw Error("--events " + load.eventsPath +
-                ": an events file does not go into an exported page; give the baseline as "
-                "--blocks REST,TASK or --baseline N instead");
+void addLoadInputs(const engine::LoadOptions& load, WebExport& page) {
+  // Sets `flag`'s value among the load words, adding the pair when it is missing.
+  const auto set = [&](const std::string& flag, const std::string& value) {
+    auto& words = page.loadWords;
+    for (std::size_t i = 0; i + 1 < words.size(); ++i)
+      if (words[i] == flag) return void(words[i + 1] = value);
+    words.insert(words.end(), {flag, value});
+  };
+  if (!load.eventsPath.empty()) {
+    const auto mapped = io::mapFile(load.eventsPath);
+    if (!mapped) throw Error(load.eventsPath + ": cannot read the events file");
+    const std::string name = std::filesystem::path(load.eventsPath).filename().string();
+    page.extraFiles.push_back({name, {mapped->data, mapped->data + mapped->size}});
+    set("--events", name);  // the page's engine finds it beside the run
+  }
+  if (load.repetitionTimeSeconds) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.17g", *load.repetitionTimeSeconds);
+    set("--tr", text);
+  }
 }
 
 std::string webSiteFolder() {
@@ -166,6 +181,12 @@ std::string exportedPage(const std::string& siteText, const WebExport& e) {
   if (!e.functional.empty()) {
     config["func"] = {{"name", e.functional[0].name}, {"element", "boldray-func"}};
     payload += bytesElement("boldray-func", e.functional[0].bytes);
+  }
+  config["extras"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < e.extraFiles.size(); ++i) {
+    const std::string id = "boldray-extra-" + std::to_string(i);
+    config["extras"].push_back({{"name", e.extraFiles[i].name}, {"element", id}});
+    payload += bytesElement(id, e.extraFiles[i].bytes);
   }
   // JSON inside a script: ASCII, and no '<' that could end it (file names are the user's).
   std::string json = config.dump(-1, ' ', true);

@@ -26,6 +26,7 @@ struct WebExport {
   };
   Input anatomy;
   std::vector<Input> functional;          ///< none or one
+  std::vector<Input> extraFiles;          ///< others the load words name (an events.tsv)
   std::vector<std::string> loadWords;     ///< e.g. --baseline 5 (frontend::parseLoadWords)
   std::vector<std::string> pictureWords;  ///< e.g. --azimuth 30 (frontend::parsePictureWords)
   std::string title = "boldray";
@@ -42,9 +43,9 @@ WebExport::Input webInputFromMemory(const std::string& name, std::span<const std
 /// Throws Error saying how to build it when its files are missing.
 std::string webSiteFolder();
 
-/// Throws when `load` cannot go into a page: an events file is a third file the page's engine
-/// would not have.
-void checkExportable(const engine::LoadOptions& load);
+/// What of `load` the words alone cannot carry into the page: the events file (added to
+/// `extraFiles`, the words' --events naming it) and a TR given instead of the header's (--tr).
+void addLoadInputs(const engine::LoadOptions& load, WebExport& page);
 
 /// The page as one HTML file, from `site`'s files.
 std::string exportedPage(const std::string& site, const WebExport& page);
