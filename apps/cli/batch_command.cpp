@@ -11,6 +11,7 @@
 #include "boldray/batch/report.h"
 #include "boldray/engine/backends.h"
 #include "boldray/frontend/command_line.h"
+#include "boldray/frontend/web_export.h"
 #include "boldray/util/progress.h"
 #include "commands.h"
 
@@ -22,6 +23,7 @@ struct BatchCommandOptions {
   batch::RunSelection selection;
   std::vector<std::string> filter;
   bool retryFailed = false;
+  bool interactive = false;
   engine::LoadOptions load;
   engine::AppearanceOptions appearance;
   frontend::CliViewOptions view;
@@ -84,25 +86,36 @@ class BatchProgress {
 };
 
 /// The look's options as words, from CLI11's own listing of what was given (minus what selects
-/// runs): a rerun with other options makes its runs again.
-std::string fingerprintOf(const CLI::App& cmd) {
+/// runs): a rerun with other options makes its runs again, and an interactive page gets them.
+std::vector<std::string> lookWords(const CLI::App& cmd) {
   std::istringstream listing(cmd.config_to_str(false, false));
-  std::string line, words;
+  std::string line;
+  std::vector<std::string> words;
   while (std::getline(listing, line)) {
     const std::string key = line.substr(0, line.find('='));
-    bool selects = false;
+    bool selects = line.empty();
     for (const char* skip : {"dataset", "out", "filter", "task", "space", "retry-failed"})
       selects = selects || key == skip;
-    if (selects || line.empty()) continue;
-    // key=value (TOML, strings quoted) as the command line's --key value.
+    if (selects) continue;
+    // key=value (TOML: strings quoted, lists in brackets) as the command line's --key value.
     std::string value = line.substr(key.size() + 1);
     std::erase(value, '"');
-    words += (words.empty() ? "--" : " --") + key + (value == "true" ? "" : " " + value);
+    if (value.starts_with('['))
+      std::erase_if(value, [](char c) { return c == '[' || c == ']' || c == ' '; });
+    words.push_back("--" + key);
+    if (value != "true") words.push_back(value);
   }
   return words;
 }
 
-void runBatch(const BatchCommandOptions& o, const std::string& fingerprint) {
+std::string joined(const std::vector<std::string>& words) {
+  std::string text;
+  for (const std::string& w : words) text += (text.empty() ? "" : " ") + w;
+  return text;
+}
+
+void runBatch(const BatchCommandOptions& o, const std::vector<std::string>& words) {
+  const std::string fingerprint = joined(words);
   MpiJob mpi;
   batch::BatchLook look;
   look.load = o.load;
@@ -114,6 +127,20 @@ void runBatch(const BatchCommandOptions& o, const std::string& fingerprint) {
   look.fps = o.fps;
   look.fingerprint = fingerprint;
   engine::checkRendererName(look.view.renderer);
+  if (o.interactive) {
+    frontend::WebExport base;
+    frontend::splitRenderWords(words, base.loadWords, base.pictureWords);
+    const std::string site = frontend::webSiteFolder();  // missing: said before any run
+    look.interactivePage = [site, base](const batch::BidsRun& run,
+                                        const engine::LoadOptions& load) {
+      frontend::WebExport page = base;
+      page.anatomy = frontend::webInputFromFile(load.anatPath);
+      page.functional = {frontend::webInputFromFile(load.funcPath)};
+      frontend::addLoadInputs(load, page);
+      page.title = run.id;
+      return frontend::exportedPage(site, page);
+    };
+  }
   const RenderRun render = [&](const batch::BidsRun& run) {
     return batch::processRun(run, look, o.out, o.retryFailed);
   };
@@ -191,7 +218,10 @@ void addBatchCommand(CLI::App& app) {
       ->check(CLI::Range(1, 100));
   cmd->add_option("--fps", o->fps, "Movie frame rate (default 24 turntable, 10 time)")
       ->check(CLI::Range(0.1, 240.0));
-  cmd->callback([o, cmd] { runBatch(*o, fingerprintOf(*cmd)); });
+  cmd->add_flag("--interactive", o->interactive,
+                "Also write each run's interactive page (as boldray export: one file, opens from "
+                "disk), linked from its row");
+  cmd->callback([o, cmd] { runBatch(*o, lookWords(*cmd)); });
 }
 
 }  // namespace boldray::cli

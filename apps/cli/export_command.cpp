@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <set>
 
 #include "boldray/engine/backends.h"
 #include "boldray/engine/shot.h"
@@ -84,32 +83,6 @@ frontend::WebExport::Input keptTimePoints(const ExportOptions& o, std::vector<st
           io::gzipCompress(io::encodeNifti(spec, voxels), 6)};
 }
 
-/// The words the command was given, split into load and picture words (as the page's engine
-/// parses them), without the files and the export's own options.
-void splitWords(const std::vector<std::string>& arguments, frontend::WebExport& page) {
-  const std::vector<std::string> loads = frontend::loadOptionNames();
-  const std::vector<std::string> pictures = frontend::pictureOptionNames();
-  const std::set<std::string> loadNames(loads.begin(), loads.end());
-  const std::set<std::string> pictureNames(pictures.begin(), pictures.end());
-  std::vector<std::string>* into = nullptr;
-  for (const std::string& argument : arguments) {
-    if (argument.rfind("--", 0) == 0 && argument.size() > 2) {
-      const std::size_t equals = argument.find('=');
-      const std::string name =
-          argument.substr(2, equals == std::string::npos ? equals : equals - 2);
-      into = loadNames.count(name) && name != "anat" && name != "func" ? &page.loadWords
-             : pictureNames.count(name)                                ? &page.pictureWords
-                                                                       : nullptr;
-      if (into) into->push_back("--" + name);
-      if (into && equals != std::string::npos) into->push_back(argument.substr(equals + 1));
-    } else if (argument.rfind("-", 0) == 0 && argument.size() == 2) {
-      into = nullptr;  // -o
-    } else if (into) {
-      into->push_back(argument);
-    }
-  }
-}
-
 void runExport(const ExportOptions& o) {
   // The page's engine parses the same words: a view `render` refuses is refused here first.
   const std::string site = frontend::webSiteFolder();
@@ -120,7 +93,7 @@ void runExport(const ExportOptions& o) {
   engine::prepareShot(*study, o.appearance, viewOptions, o.shot.mode, o.shot.time);
   frontend::WebExport page;
   page.anatomy = frontend::webInputFromFile(o.load.anatPath);
-  splitWords(commandArguments(), page);
+  frontend::splitRenderWords(commandArguments(), page.loadWords, page.pictureWords);
   frontend::addLoadInputs(o.load, page);
   const bool downsample = !o.timeWindow.empty() || o.every > 1;
   if (downsample && o.load.funcPath.empty()) throw Error("--time-window and --every need --func");

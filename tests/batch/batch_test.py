@@ -237,6 +237,21 @@ if case == "single":
           d1.get("tr_source") == "sidecar",
           "a derivative run pairs with its space's T1w and the raw dataset's events and sidecar")
 
+    # --interactive: each run's page (boldray export) beside its pictures, linked from its row,
+    # carrying the run's events and sidecar TR to the page's engine.
+    interactive = os.path.join(work, "interactive")
+    r = batch(interactive, "--interactive", "--filter", "sub-01")
+    rec = records(interactive).get("sub-01_task-motor", {}) if r.returncode == 0 else {}
+    page_path = os.path.join(interactive, rec.get("outputs", {}).get("interactive", "missing"))
+    check(os.path.isfile(page_path), f"--interactive writes the run's page ({r.stderr[-300:]})")
+    if os.path.isfile(page_path):
+        with open(page_path, "rb") as f:
+            page = f.read()
+        check(b'"--events","sub-01_task-motor_events.tsv","--tr","2"' in page and
+              b'"--size","96x80"' in page, "the page gets the run's events, TR and the look")
+        with open(os.path.join(interactive, "index.html")) as f:
+            check('href="runs/sub-01_task-motor/view.html"' in f.read(), "the row links the page")
+
     # Sessions and runs: each run with its session's T1w, else another session's (said), and a
     # run stored twice (.nii and .nii.gz) made once.
     sessions = os.path.join(work, "sessions")

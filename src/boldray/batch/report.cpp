@@ -109,8 +109,12 @@ std::string rowHtml(const json& r, const ReportInput& input) {
     const std::string v = r.value(key, "");
     if (!v.empty()) row += "<br>" + std::string(key) + " " + htmlEscaped(v);
   }
-  row += "<br><span class=\"id\">" + htmlEscaped(id) + "</span></td>\n";
+  row += "<br><span class=\"id\">" + htmlEscaped(id) + "</span>";
   const json outputs = r.value("outputs", json::object());
+  if (outputs.contains("interactive"))
+    row += "<br><a href=\"" + htmlEscaped(outputs["interactive"].get<std::string>()) +
+           "\">interactive 3D view</a>";
+  row += "</td>\n";
   for (const char* name : {"structural", "functional", "combined", "turntable", "time"})
     row += mediaCell(outputs, name, input, id);
   row += "\n<td class=\"header\"><dl>" +

@@ -201,6 +201,12 @@ RunOutcome processRun(const BidsRun& run, const BatchLook& look, const std::stri
       const auto study = engine::Study::load(load);
       warnings.insert(warnings.end(), study->warnings().begin(), study->warnings().end());
       renderRun(*study, look, dir, relDir, record);
+      if (look.interactivePage) {
+        const std::string page = look.interactivePage(run, load);
+        io::writeFileAtomically((dir / "view.html").string(),
+                                {reinterpret_cast<const std::uint8_t*>(page.data()), page.size()});
+        record["outputs"]["interactive"] = relDir + "/view.html";
+      }
     } catch (const engine::Interrupted&) {
       throw;
     } catch (const std::bad_alloc&) {

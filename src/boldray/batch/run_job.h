@@ -4,6 +4,7 @@
 // outputs are its own folder, `OUT/runs/ID/`; each file is written under a temporary name and
 // renamed, and the record last, so a run without a complete record is made again.
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -23,6 +24,9 @@ struct BatchLook {
   std::optional<double> fps;  ///< both movies; default 24 (turntable) and 10 (time)
   /// The options as words: a run made with other options is made again.
   std::string fingerprint;
+  /// When set (`--interactive`): the run's exported page (`boldray export`), from its files and
+  /// the load options it was drawn with; written as `view.html`.
+  std::function<std::string(const BidsRun&, const engine::LoadOptions&)> interactivePage;
 };
 
 /// What became of a run.

@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 #include <map>
+#include <set>
 
 namespace boldray::frontend {
 namespace {
@@ -235,6 +236,31 @@ std::vector<std::string> pictureOptionNames() {
     addViewOptions(app, o.view);
     addShotOptions(app, o.shot);
   });
+}
+
+void splitRenderWords(const std::vector<std::string>& arguments,
+                      std::vector<std::string>& loadWords, std::vector<std::string>& pictureWords) {
+  const std::vector<std::string> loads = loadOptionNames();
+  const std::vector<std::string> pictures = pictureOptionNames();
+  const std::set<std::string> loadNames(loads.begin(), loads.end());
+  const std::set<std::string> pictureNames(pictures.begin(), pictures.end());
+  std::vector<std::string>* into = nullptr;
+  for (const std::string& argument : arguments) {
+    if (argument.rfind("--", 0) == 0 && argument.size() > 2) {
+      const std::size_t equals = argument.find('=');
+      const std::string name =
+          argument.substr(2, equals == std::string::npos ? equals : equals - 2);
+      into = loadNames.count(name) && name != "anat" && name != "func" ? &loadWords
+             : pictureNames.count(name)                                ? &pictureWords
+                                                                       : nullptr;
+      if (into) into->push_back("--" + name);
+      if (into && equals != std::string::npos) into->push_back(argument.substr(equals + 1));
+    } else if (argument.rfind("-", 0) == 0 && argument.size() == 2) {
+      into = nullptr;  // a short option: the command's own (-o)
+    } else if (into) {
+      into->push_back(argument);
+    }
+  }
 }
 
 engine::ViewOptions CliViewOptions::resolve() const {

@@ -52,6 +52,12 @@ struct PictureOptions {
 };
 PictureOptions parsePictureWords(const std::vector<std::string>& words);
 
+/// A command's words as the shell gave them (options only, no positionals), split into the load
+/// words and the picture words of `boldray render` — without the files (--anat, --func) and
+/// without options of neither kind (the command's own, with their values).
+void splitRenderWords(const std::vector<std::string>& arguments,
+                      std::vector<std::string>& loadWords, std::vector<std::string>& pictureWords);
+
 /// The long names (without "--") that parseLoadWords and parsePictureWords take.
 std::vector<std::string> loadOptionNames();
 std::vector<std::string> pictureOptionNames();
