@@ -32,6 +32,7 @@ if $web; then
 fi
 if $test; then
   packages+=(chromium  # the browser tests: headless, WebGL2 through SwiftShader
+             firefox-esr  # and an exported page in Firefox (WebDriver BiDi)
              libgtest-dev python3 python3-nibabel python3-numpy python3-nipy
              clang-14 libclang-rt-14-dev  # nipy: more real files; clang: libFuzzer
              xvfb xauth python3-pil         # the viewer test: a real window on a virtual display

@@ -2,8 +2,9 @@
 //   node web/tests/browser.mjs CASE --site build-web/site --boldray build/bin/boldray
 // CASE: parity (threads), parity-single-thread (a page that is not cross-origin isolated),
 // webgl-parity (the GPU backend on WebGL2: SwiftShader, a CPU rasterizer, in headless Chromium),
-// bad-file, touch, or bench (not a test: the page's ?bench=1 figures beside the native bench's,
-// as JSON). Each test exits 0 when it passes and 1 with the reason when it does not.
+// bad-file, touch, export (`boldray export`'s file from disk, offline), export-firefox (the same
+// in Firefox ESR), notebook (Python's show_interactive through nbconvert), or bench (not a test:
+// the page's ?bench=1 figures beside the native bench's, as JSON). Each test exits 0 when it passes and 1 with the reason when it does not.
 import {execFileSync, spawn} from 'node:child_process';
 import {mkdtempSync, readFileSync, rmSync, statSync, symlinkSync, writeFileSync} from 'node:fs';
 import {tmpdir} from 'node:os';
@@ -12,6 +13,7 @@ import {fileURLToPath} from 'node:url';
 import {gunzipSync, gzipSync} from 'node:zlib';
 
 import {chromium} from 'playwright-core';
+import puppeteer from 'puppeteer-core';
 
 const here = dirname(fileURLToPath(import.meta.url));
 const args = process.argv.slice(2);
@@ -391,6 +393,43 @@ async function exported() {
   }
 }
 
+// The same exported file in Debian's Firefox ESR (puppeteer over WebDriver BiDi; Playwright
+// drives only its own Firefox build), with every proxy pointing nowhere: the native picture,
+// and playback.
+async function exportedFirefox() {
+  const view = {mode: 'functional', time: 61, azimuth: 30, elevation: -20};
+  const words = Object.entries(view).flatMap(([k, x]) => [`--${k}`, String(x)]);
+  const html = join(scratch, 'firefox.html');
+  execFileSync(boldray, ['export', '--anat', anat, '--func', func, ...words, '--size', '512x512', '-o', html],
+    {stdio: 'inherit', env: {...process.env, BOLDRAY_WEB_SITE: site}});
+  nativeRender('firefox.png', words);
+  const nowhere = {'network.proxy.type': 1, 'network.proxy.no_proxies_on': ''};
+  for (const scheme of ['http', 'ssl']) Object.assign(nowhere, {[`network.proxy.${scheme}`]: '127.0.0.1', [`network.proxy.${scheme}_port`]: 9});
+  const b = await puppeteer.launch({browser: 'firefox', executablePath: '/usr/bin/firefox-esr', headless: true,
+    extraPrefsFirefox: nowhere});
+  try {
+    const page = await b.newPage();
+    page.on('pageerror', (e) => console.log('page error:', e.message));
+    await page.goto('file://' + html);
+    await page.waitForFunction(() => window.boldray && ((window.boldray.frames > 0 && window.boldray.idle) ||
+      window.boldray.error), {timeout: 120000});
+    const status = await page.evaluate(() => ({first: window.boldray.firstFrameMs, error: window.boldray.error,
+      agent: navigator.userAgent}));
+    if (status.error) fail(`Firefox: ${status.error}`);
+    console.log(`${status.agent}: first picture ${status.first.toFixed(0)} ms after the file was opened`);
+    const d = await differenceFromPng(page, 'firefox.png');
+    if (d.size) fail(`canvas and native picture differ in size: ${d.size}`);
+    if (d.lit < 1000) fail(`the native picture shows too little (${d.lit} lit pixels)`);
+    console.log(`Firefox: max difference ${d.max}/255, ${d.lit} lit`);
+    if (d.max > 2) fail(`Firefox's picture differs from the native renderer by ${d.max}/255 (bound 2)`);
+    await page.click('#play');
+    await page.waitForFunction(() => window.boldray.state.time !== 61, {timeout: 60000});
+    console.log(`Firefox playing: time point ${await page.evaluate(() => window.boldray.state.time)}`);
+  } finally {
+    await b.close();
+  }
+}
+
 // Python's show_interactive in a notebook (nbformat), exported with Debian's nbconvert: the
 // notebook's HTML, opened from disk offline, draws the native renderer's picture in its output.
 async function notebook() {
@@ -435,7 +474,7 @@ nbformat.write(notebook, sys.argv[3])
 
 const cases = {
   parity: () => parity(true), 'parity-single-thread': () => parity(false), 'webgl-parity': webglParity,
-  'bad-file': badFile, touch, bench, export: exported, notebook,
+  'bad-file': badFile, touch, bench, export: exported, 'export-firefox': exportedFirefox, notebook,
 };
 try {
   if (!cases[which]) fail(`unknown case '${which}' (${Object.keys(cases).join(', ')})`);
