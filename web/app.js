@@ -352,6 +352,7 @@ function drawFrame(m) {
 function stopPlaying() {
   page.playing = false;
   $('play').textContent = 'Play';
+  if (!page.inFlight && !page.dirty) window.boldray.idle = true;  // nothing left to draw
 }
 
 function togglePlay() {

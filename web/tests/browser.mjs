@@ -5,8 +5,8 @@
 // bad-file, touch, export (`boldray export`'s file from disk, offline), export-firefox (the same
 // in Firefox ESR), notebook (Python's show_interactive through nbconvert), or bench (not a test:
 // the page's ?bench=1 figures beside the native bench's, as JSON). Each test exits 0 when it passes and 1 with the reason when it does not.
-import {execFileSync, spawn} from 'node:child_process';
-import {mkdtempSync, readFileSync, rmSync, statSync, symlinkSync, writeFileSync} from 'node:fs';
+import {execFileSync, spawn, spawnSync} from 'node:child_process';
+import {existsSync, mkdtempSync, readFileSync, rmSync, statSync, symlinkSync, writeFileSync} from 'node:fs';
 import {tmpdir} from 'node:os';
 import {dirname, join, resolve} from 'node:path';
 import {fileURLToPath} from 'node:url';
@@ -325,6 +325,12 @@ async function exported() {
   const bound = statSync(anat).size + statSync(func).size + 3e6;
   console.log(`view.html: ${(statSync(html).size / 1e6).toFixed(2)} MB (bound ${(bound / 1e6).toFixed(2)} MB)`);
   if (statSync(html).size > bound) fail('the exported file is larger than its data + 3 MB');
+  const big = join(scratch, 'big.html');
+  const refused = spawnSync(boldray, ['export', '--anat', anat, '--func', func, '--max-size', '5', '-o', big],
+    {encoding: 'utf8', env: {...process.env, BOLDRAY_WEB_SITE: site}});
+  console.log('--max-size 5:', refused.stderr.trim());
+  if (refused.status === 0 || existsSync(big) || !/would be 14\.\d MB, more than --max-size 5\.0 MB/.test(refused.stderr))
+    fail('--max-size did not refuse a larger page, saying its size');
   nativeRender('export.png', words);
   const b = await browser();
   const requests = [];
@@ -357,6 +363,26 @@ async function exported() {
       {timeout: 60000});
     const time = await page.evaluate(() => window.boldray.state.time);
     console.log(`playing: time point ${time}`);
+    await page.click('#play');  // pause
+    // The controls work in the file as on the site: a drag rotates, the mode and threshold redraw.
+    const changes = [];
+    for (const act of [
+      async () => { await page.mouse.move(300, 300); await page.mouse.down(); await page.mouse.move(380, 300, {steps: 4}); await page.mouse.up(); },
+      () => page.selectOption('#mode', 'functional'),
+      async () => { await page.fill('#threshold', '4'); await page.press('#threshold', 'Enter'); },
+    ]) {
+      await waitIdle(page, 0);
+      const before = await canvasPixels(page);
+      const frames = await page.evaluate(() => window.boldray.frames);
+      await act();
+      await waitIdle(page, frames);
+      const after = await canvasPixels(page);
+      changes.push(after.filter((x, i) => x !== before[i]).length);
+    }
+    const state = await page.evaluate(() => window.boldray.state);
+    console.log(`drag, mode, threshold: ${changes.join(', ')} channel values changed; azimuth ${state.azimuth.toFixed(1)}`);
+    if (changes.some((n) => n < 1000) || Math.abs(state.azimuth - 135) < 10 || state.threshold !== '4')
+      fail(`a control did not work in the exported page: ${changes}, ${JSON.stringify(state)}`);
 
     // Markup in a file's name and in its header's description stays text.
     const header = gunzipSync(readFileSync(anat));
