@@ -175,17 +175,11 @@ RunOutcome processRun(const BidsRun& run, const BatchLook& look, const std::stri
   if (auto kept = keptRecord(run, look, outDir, recordPath, retryFailed)) return *kept;
   fs::create_directories(dir);
   removeLeftovers(dir);
-  json record{{"id", run.id},
-              {"subject", run.subject},
-              {"session", run.session},
-              {"task", run.task},
-              {"run", run.run},
-              {"bold", run.boldPath},
-              {"anat", run.anatPath},
-              {"events", run.eventsPath},
-              {"sidecar", run.sidecarPath},
-              {"inputs", inputsOf(run)},
-              {"fingerprint", look.fingerprint}};
+  // The run as the scan found it (runToJson, the one list of its fields), then what was made.
+  json record = json::parse(runToJson(run));
+  record.erase("error");  // set below, with this run's own failure if it has one
+  record["inputs"] = inputsOf(run);
+  record["fingerprint"] = look.fingerprint;
   record["outputs"] = json::object();
   record["bold_header"] = headerSummary(run.boldPath);
   record["anat_header"] = headerSummary(run.anatPath);
