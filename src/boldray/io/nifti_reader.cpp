@@ -234,7 +234,7 @@ NiftiImage readNifti(const NiftiSource& source, const ReadOptions& options) {
     // An access point about every time point (one volume's bytes, within 256 KiB..4 MiB): a
     // read inflates at most that much it does not want, so going through the run costs about
     // two inflations of it, not one per access point per time point; 32 KiB each (an HCP run:
-    // ~34 MB, dataset 1: 3 MB).
+    // ~38 MB, dataset 1: 3 MB).
     const std::int64_t volumeBytes = h.dataBytes / std::max<std::int64_t>(1, h.volumes);
     const std::int64_t span =
         std::clamp<std::int64_t>(volumeBytes, std::int64_t{256} << 10, std::int64_t{4} << 20);
