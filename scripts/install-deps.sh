@@ -39,6 +39,7 @@ if $test; then
              python3-pytest python3-matplotlib  # the Python module's tests
              glslang-tools                      # every shader checked as GLSL 4.50 and ES 3.00
              python3-html5lib                   # the batch report checked as valid HTML
+             python3-scipy                      # the cluster table's oracle (ndimage.label)
              python3-nbconvert python3-nbformat)  # an exported notebook with the viewer
 fi
 

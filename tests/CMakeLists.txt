@@ -60,6 +60,12 @@ add_test(NAME movies_and_maps
                  $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/movies_and_maps)
 set_tests_properties(movies_and_maps PROPERTIES TIMEOUT 600 ${boldray_test_environment})
 
+# `boldray clusters` against scipy's ndimage.label and nibabel's atlas lookups.
+add_test(NAME clusters_oracle
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/clusters_test.py
+                 $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/clusters_oracle)
+set_tests_properties(clusters_oracle PROPERTIES TIMEOUT 600 ${boldray_test_environment})
+
 # Whole studies: `boldray batch` over a synthetic BIDS dataset in one process (also under the
 # sanitizers: it is our code end to end), and over `mpirun -n 3` (Release only: OpenMPI's own
 # allocations are not ours to check).

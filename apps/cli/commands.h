@@ -16,6 +16,7 @@ void addBenchCommand(CLI::App& app);
 void addViewCommand(CLI::App& app);
 void addBatchCommand(CLI::App& app);
 void addExportCommand(CLI::App& app);
+void addClustersCommand(CLI::App& app);
 
 /// The words after the command's name, as the shell gave them (`export` hands them to the page).
 const std::vector<std::string>& commandArguments();

@@ -108,6 +108,21 @@ bool isGzipFile(const std::string& path) {
   return std::fread(magic, 1, 2, f.get()) == 2 && magic[0] == 0x1f && magic[1] == 0x8b;
 }
 
+std::string readTextFile(const std::string& path, const char* what, std::size_t maxBytes) {
+  const FilePtr f = openForReading(path);
+  std::string text;
+  char buffer[1 << 16];
+  for (std::size_t got; (got = std::fread(buffer, 1, sizeof buffer, f.get())) > 0;) {
+    if (text.size() + got > maxBytes)
+      throwFileError(path, "",
+                     std::string("too large for ") + what + " (over " +
+                         std::to_string(maxBytes >> 20) + " MB)");
+    text.append(buffer, got);
+  }
+  if (std::ferror(f.get())) throwFileError(path, "", std::string("cannot read ") + what);
+  return text;
+}
+
 bool fileExists(const std::string& path) {
   std::error_code ec;
   return std::filesystem::is_regular_file(path, ec);

@@ -33,6 +33,11 @@ void readGzipPrefix(const std::string& path, std::span<std::uint8_t> out, const 
 [[noreturn]] void throwTruncated(const std::string& path, const char* field, std::int64_t offset,
                                  std::int64_t need, std::int64_t have);
 
+/// The whole of a small text file (`what` says which, for the error): a label list, a table.
+/// Throws Error naming the file when it cannot be read or holds more than `maxBytes`.
+std::string readTextFile(const std::string& path, const char* what,
+                         std::size_t maxBytes = 64u << 20);
+
 /// Whether `path` exists as a regular file.
 bool fileExists(const std::string& path);
 
