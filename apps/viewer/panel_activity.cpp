@@ -34,6 +34,16 @@ void ViewerApp::drawActivationSection() {
     changed = true;
     if (s.negativeColormap >= 0 && s.negativeThreshold <= 0) s.negativeThreshold = s.threshold;
   }
+  changed |= ImGui::Checkbox("transparent threshold", &s.transparentThreshold);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(
+        "Highlight, don't hide: activity below the threshold fades out smoothly\n"
+        "(to nothing at the floor), and the slices outline what is above it.");
+  if (s.transparentThreshold) {
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(ImGui::CalcItemWidth() - 150);
+    changed |= sliderDouble("floor", s.transparentFloor, 0, 0.99, "%.2f");
+  }
   if (sliderDouble("full colour at", s.maxMagnitude, top / 200, top, "%.4g") && s.maxMagnitude > 0)
     changed = true;
   float opacity = static_cast<float>(s.functionalOpacity);

@@ -44,6 +44,20 @@ char letter(int axis, double sign) {
   return sign > 0 ? kPositive[axis] : kNegative[axis];
 }
 
+/// White on the pixels of `inside` with a 4-neighbour outside it (NiiVue's outlines, in 2D).
+void outlineRegions(const std::vector<std::uint8_t>& inside, int width, int height,
+                    std::vector<std::uint8_t>& rgba) {
+  const auto at = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < width && y < height &&
+           inside[static_cast<std::size_t>(y) * width + x];
+  };
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      if (at(x, y) && !(at(x - 1, y) && at(x + 1, y) && at(x, y - 1) && at(x, y + 1)))
+        for (int ch = 0; ch < 3; ++ch)
+          rgba[(static_cast<std::size_t>(y) * width + x) * 4 + ch] = 255;
+}
+
 std::uint8_t toByte(double v) {
   return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0, 1.0) * 255));
 }
@@ -118,19 +132,36 @@ std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Sessio
                                          const std::vector<Colormap>& colormaps) {
   std::vector<std::uint8_t> rgba = layers.anatomyRgba;
   if (!session.hasFunctional() || s.mode == RenderMode::Structural) return rgba;
-  // Classified as the 3D view classifies it (threshold and map per sign), at full opacity.
+  // Classified as the 3D view classifies it (threshold and map per sign), at full opacity; with
+  // a transparent threshold, activity below it is blended in by its fade and the
+  // supra-threshold regions get an outline.
   FunctionalLayer layer = activationLayer(s, colormaps);
   layer.opacityScale = 1;
+  FunctionalLayer hard = layer;
+  hard.thresholdFloor = 1;
+  const bool transparent = layer.thresholdFloor < 1;
   const auto clustered = session.clustered();  // the clusters the 3D view shows
   const engine::ActivityReader activity = session.study->activityReader(s.time, clustered.get());
-  for (std::size_t i = 0; i < layers.functionalIndex.size(); ++i) {
+  const std::size_t pixels = layers.functionalIndex.size();
+  std::vector<std::uint8_t> supra(transparent ? pixels : 0, 0);
+  for (std::size_t i = 0; i < pixels; ++i) {
     const std::int64_t v = layers.functionalIndex[i];
     if (v < 0) continue;
-    const ActivityColour c = classifyActivity(layer, activity(v));
+    const double a = activity(v);
+    const ActivityColour c = classifyActivity(layer, a);
     if (c.alpha <= 0) continue;
-    rgba[i * 4] = toByte(c.colour.r), rgba[i * 4 + 1] = toByte(c.colour.g),
-             rgba[i * 4 + 2] = toByte(c.colour.b);
+    double weight = 1;
+    if (transparent) {
+      supra[i] = activityShows(hard, a);
+      weight = thresholdFade(std::min(std::abs(a), layer.maxMagnitude), thresholdFor(layer, a),
+                             layer.thresholdFloor);
+    }
+    std::uint8_t* out = &rgba[i * 4];
+    const double colour[3] = {c.colour.r, c.colour.g, c.colour.b};
+    for (int ch = 0; ch < 3; ++ch)
+      out[ch] = toByte((1 - weight) * out[ch] / 255.0 + weight * colour[ch]);
   }
+  if (transparent) outlineRegions(supra, layers.plane.width, layers.plane.height, rgba);
   return rgba;
 }
 

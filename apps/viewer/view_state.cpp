@@ -72,6 +72,8 @@ ViewSettings defaultSettings(const Session& session, const std::vector<Colormap>
                            ? colormapIndex(colormaps, scene.functional.negativeColormap->name())
                            : -1;
   s.negativeThreshold = scene.functional.negativeThreshold;
+  s.transparentThreshold = scene.functional.thresholdFloor < 1;
+  if (s.transparentThreshold) s.transparentFloor = scene.functional.thresholdFloor;
   return s;
 }
 
@@ -84,6 +86,7 @@ FunctionalLayer activationLayer(const ViewSettings& s, const std::vector<Colorma
   f.negativeThreshold = s.negativeThreshold;
   // With one map over |activity| there are no signs to hide.
   showSigns(f, s.showPositive || !plusMinus, s.showNegative || !plusMinus);
+  f.thresholdFloor = s.transparentThreshold ? s.transparentFloor : 1;
   f.projection = s.maximumProjection ? Projection::Maximum : Projection::Composite;
   f.maxMagnitude = s.maxMagnitude;
   f.opacityScale = s.functionalOpacity;
@@ -174,6 +177,8 @@ std::string renderCommandLine(const Session& session, const ViewSettings& s, con
     } else {
       out << " --neg-cmap none";
     }
+    if (s.transparentThreshold)
+      out << " --threshold-mode transparent --transparent-floor " << s.transparentFloor;
     if (s.maximumProjection) out << " --func-render mip";
     if (load.storage == TimePointStorage::OnDemand) out << " --storage ondemand";
     if (load.align != engine::Alignment::Header)

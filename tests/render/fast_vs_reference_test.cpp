@@ -161,17 +161,25 @@ TEST(FastVsReference, PlusMinusClipPlanesCutawayMipAndShading) {
   const ClipPlane sagittal{{1, 0, 0}, centre.x + 5};
   const ClipPlane axial{normalize({0.2, 0.1, 1}), dot(normalize({0.2, 0.1, 1}), centre)};
   for (RenderMode mode : {RenderMode::Functional, RenderMode::Combined, RenderMode::Structural})
-    for (int variant = 0; variant < 5; ++variant) {
+    for (int variant = 0; variant < 7; ++variant) {
       if (mode == RenderMode::Structural && variant != 4) continue;
       RenderParams params;
       params.mode = mode;
       s.functional.projection = variant == 3 ? Projection::Maximum : Projection::Composite;
       s.anatomy.shading = variant == 4;
+      // Transparent thresholds, ± and one map over |activity| (its one threshold for both).
+      s.functional.thresholdFloor = variant >= 5 ? 0.4 : 1;
+      s.functional.negativeColormap = variant == 6 ? nullptr : &cool;
       if (variant == 1) params.clipPlanes = {sagittal};
       if (variant == 2) params.clipPlanes = {sagittal, axial}, params.cutaway = true;
       if (variant == 3) params.clipPlanes = {axial};
-      const char* names[] = {"plus/minus", "clip plane", "cutaway", "MIP with a clip plane",
-                             "gradient shading"};
+      const char* names[] = {"plus/minus",
+                             "clip plane",
+                             "cutaway",
+                             "MIP with a clip plane",
+                             "gradient shading",
+                             "transparent threshold, plus/minus",
+                             "transparent threshold, one map"};
       expectSamePicture(reference, fast, s, cam, params,
                         std::string(renderModeName(mode)) + " " + names[variant]);
     }

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "boldray/backends/cpu/reference_renderer.h"
@@ -64,6 +65,31 @@ TEST(FunctionalMode, ActivityBelowThresholdShowsNothing) {
   t.scene.functional.threshold = 9;
   const Frame g = test::renderWith(r, t.scene, test::axisCamera(), params(RenderMode::Functional));
   EXPECT_GT(g.pixel(16, 16)[3], 0.0f);
+}
+
+TEST(FunctionalMode, TransparentThresholdFadesSmoothlyToZeroAtItsFloor) {
+  // Threshold 10, floor 0.5: nothing up to 5, then opacity·smoothstep((|a| − 5) / 5) up to 10,
+  // the hard rule from 10 on — a ramp of activity gives that curve, for both signs.
+  cpu::ReferenceRenderer r;
+  for (double delta : {3.0, 5.0, 6.0, 7.5, 9.0, 9.99, 10.0, 30.0, -7.5}) {
+    test::TestScene t = activityCube(delta);
+    t.scene.functional.thresholdFloor = 0.5;
+    const Frame f =
+        test::renderWith(r, t.scene, test::axisCamera(), params(RenderMode::Functional));
+    const double magnitude = std::abs(delta), m = magnitude / 60.0;
+    const double s = std::clamp((magnitude - 5.0) / 5.0, 0.0, 1.0);
+    const double a = 0.2 * m * (magnitude >= 10 ? 1.0 : s * s * (3 - 2 * s));
+    EXPECT_NEAR(f.pixel(16, 16)[3], 1 - std::pow(1 - a, kN), 1e-5) << delta;
+    EXPECT_NEAR(f.pixel(16, 16)[0], m * (1 - std::pow(1 - a, kN)), 1e-5) << delta;
+  }
+  // Continuous at the threshold: just below it is the hard rule's value, within the slope.
+  test::TestScene below = activityCube(9.999), at = activityCube(10.0);
+  below.scene.functional.thresholdFloor = at.scene.functional.thresholdFloor = 0.5;
+  const auto alphaOf = [&](test::TestScene& t) {
+    return test::renderWith(r, t.scene, test::axisCamera(), params(RenderMode::Functional))
+        .pixel(16, 16)[3];
+  };
+  EXPECT_NEAR(alphaOf(below), alphaOf(at), 1e-4);
 }
 
 TEST(FunctionalMode, MagnitudeSaturatesAtMaxMagnitude) {

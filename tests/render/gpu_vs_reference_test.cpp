@@ -186,6 +186,9 @@ TEST(GpuVsReference, EveryFeatureOfTheCpuRenderers) {
   p.mode = RenderMode::Combined;
   expectParity(s, camera, p, "combined gradient shading");
   s.anatomy.shading = false;
+  s.functional.thresholdFloor = 0.4;
+  expectParity(s, camera, p, "combined transparent threshold");
+  s.functional.thresholdFloor = 1;
   s.functional.projection = Projection::Maximum;
   expectParity(s, camera, p, "combined MIP of the activity");
   p.mode = RenderMode::Functional;

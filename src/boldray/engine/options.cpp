@@ -34,6 +34,12 @@ const NamedValues<ActivitySign>& activitySignNames() {
   return names;
 }
 
+const NamedValues<ThresholdMode>& thresholdModeNames() {
+  static const NamedValues<ThresholdMode> names = {{"hard", ThresholdMode::Hard},
+                                                   {"transparent", ThresholdMode::Transparent}};
+  return names;
+}
+
 const NamedValues<Projection>& projectionNames() {
   static const NamedValues<Projection> names = {{"composite", Projection::Composite},
                                                 {"mip", Projection::Maximum}};

@@ -30,6 +30,9 @@ enum class Alignment {
 /// Which sign of the activity is shown.
 enum class ActivitySign { Both, Positive, Negative };
 
+/// How the threshold shows activity below it: hidden (hard), or fading out (transparent).
+enum class ThresholdMode { Hard, Transparent };
+
 /// The names a front end offers for each enum, in one place (CLI choices, the viewer's copy as
 /// CLI arguments, the Python keywords later).
 template <typename Enum>
@@ -37,6 +40,7 @@ using NamedValues = std::vector<std::pair<std::string, Enum>>;
 const NamedValues<RenderMode>& renderModeNames();
 const NamedValues<Alignment>& alignmentNames();
 const NamedValues<ActivitySign>& activitySignNames();
+const NamedValues<ThresholdMode>& thresholdModeNames();
 const NamedValues<Projection>& projectionNames();
 const NamedValues<TimePointStorage>& storageNames();
 const NamedValues<ActivityMeasure>& measureNames();
@@ -109,6 +113,10 @@ struct AppearanceOptions {
   std::optional<double> threshold;
   std::optional<double> negativeThreshold;  ///< default: the threshold
   ActivitySign sign = ActivitySign::Both;
+  /// Transparent: activity below the threshold stays visible, its opacity falling smoothly to 0
+  /// at `transparentFloor` × the threshold ("highlight, don't hide").
+  ThresholdMode thresholdMode = ThresholdMode::Hard;
+  double transparentFloor = 0.5;
   Projection projection = Projection::Composite;
   std::optional<double> maxActivity;
   bool shading = false;  ///< gradient shading of the anatomy

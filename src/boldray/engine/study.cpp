@@ -371,6 +371,10 @@ std::unique_ptr<SceneResources> Study::makeScene(const AppearanceOptions& o, dou
     throw Error("--sign " + nameOf(activitySignNames(), o.sign) +
                 " needs a negative colour map (--neg-cmap is none)");
   showSigns(f, o.sign != ActivitySign::Negative, o.sign != ActivitySign::Positive);
+  if (!(o.transparentFloor >= 0 && o.transparentFloor < 1))
+    throw Error("--transparent-floor: " + std::to_string(o.transparentFloor) +
+                " is outside [0, 1) (a fraction of the threshold)");
+  f.thresholdFloor = o.thresholdMode == ThresholdMode::Transparent ? o.transparentFloor : 1;
   f.projection = o.projection;
   if (hasFunctional()) {
     updateClusters(*r);

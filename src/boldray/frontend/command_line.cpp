@@ -107,6 +107,15 @@ void addAppearanceOptions(CLI::App& cmd, engine::AppearanceOptions& o) {
   cmd.add_option("--neg-threshold", o.negativeThreshold,
                  "Negative activity above -T shows nothing (default: --threshold)")
       ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--threshold-mode", o.thresholdMode,
+                 "hard: nothing below the threshold shows; transparent: activity below it fades "
+                 "out smoothly (highlight, don't hide)")
+      ->transform(CLI::CheckedTransformer(choices(engine::thresholdModeNames())))
+      ->option_text(choiceText(engine::thresholdModeNames()));
+  cmd.add_option("--transparent-floor", o.transparentFloor,
+                 "Transparent thresholds: the fraction of the threshold where opacity reaches 0 "
+                 "(default 0.5)")
+      ->check(CLI::Range(0.0, 0.99));
   cmd.add_option("--sign", o.sign, "Activation shown: both, positive or negative")
       ->transform(CLI::CheckedTransformer(choices(engine::activitySignNames())))
       ->option_text(choiceText(engine::activitySignNames()));

@@ -22,7 +22,10 @@ ActivityColour classifyActivity(const FunctionalLayer& layer, double activity) {
   if (!activityShows(layer, activity)) return {};
   const bool negative = layer.negativeColormap && activity < 0;
   const double m = std::min(1.0, std::abs(activity) / layer.maxMagnitude);
-  return {layer.opacityScale * m, (negative ? layer.negativeColormap : layer.colormap)->lookup(m)};
+  const double fade =
+      thresholdFade(m * layer.maxMagnitude, thresholdFor(layer, activity), layer.thresholdFloor);
+  return {layer.opacityScale * m * fade,
+          (negative ? layer.negativeColormap : layer.colormap)->lookup(m)};
 }
 
 void showSigns(FunctionalLayer& layer, bool positive, bool negative) {

@@ -2,6 +2,7 @@
 // Plain data shared by every backend (OSPRay's *Shared.h): what to draw and how. Backends read
 // the same numbers, so the reference and fast renderers agree by construction of their inputs.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <limits>
@@ -74,6 +75,10 @@ struct FunctionalLayer {
   /// coloured by its magnitude with this map. Null: the paper's one map over |activity|.
   const Colormap* negativeColormap = nullptr;
   double negativeThreshold = 0;
+  /// Transparent thresholds ("highlight, don't hide"): activity shows from this fraction of its
+  /// sign's threshold, its opacity rising smoothly from 0 there to the full rule at the
+  /// threshold. 1: a hard threshold (nothing below it shows).
+  double thresholdFloor = 1;
   Projection projection = Projection::Composite;
   double maxMagnitude = 1;             ///< |activity| shown at full colour and opacity
   double opacityScale = 0.5;           ///< opacity per one-voxel step at full magnitude
@@ -107,19 +112,36 @@ struct FunctionalLayer {
 inline double thresholdFor(const FunctionalLayer& layer, double activity) {
   return layer.negativeColormap && activity < 0 ? layer.negativeThreshold : layer.threshold;
 }
-/// Whether one activity value shows: its magnitude reaches its sign's threshold and is not 0.
+/// The magnitude from which activity of `activity`'s sign shows: its threshold, or with a
+/// transparent threshold that fraction of it (a hidden sign's +infinity stays +infinity).
+inline double visibleFrom(const FunctionalLayer& layer, double activity) {
+  const double t = thresholdFor(layer, activity);
+  return layer.thresholdFloor < 1 && t < std::numeric_limits<double>::infinity()
+             ? t * layer.thresholdFloor
+             : t;
+}
+/// Whether one activity value shows: its magnitude reaches `visibleFrom` and is not 0.
 inline bool activityShows(const FunctionalLayer& layer, double activity) {
   const double magnitude = activity < 0 ? -activity : activity;
-  return magnitude >= thresholdFor(layer, activity) && magnitude != 0;
+  return magnitude >= visibleFrom(layer, activity) && magnitude != 0;
+}
+/// A transparent threshold's opacity factor at `magnitude` (at most the full-colour magnitude:
+/// values past it are drawn as at it) for a sign's `threshold`: smoothstep from 0 at
+/// threshold·floor to 1 at the threshold; 1 at and above it, and for a hard threshold.
+inline double thresholdFade(double magnitude, double threshold, double floor) {
+  if (floor >= 1 || !(magnitude < threshold)) return 1;
+  const double low = threshold * floor;
+  const double s = std::clamp((magnitude - low) / (threshold - low), 0.0, 1.0);
+  return s * s * (3 - 2 * s);
 }
 /// Whether any activity in [low, high] can show (empty-space skipping, framing): the extremes
 /// decide, since both rules are monotonic in the magnitude.
 inline bool activityCanShow(const FunctionalLayer& layer, double low, double high) {
   return activityShows(layer, high) || activityShows(layer, low);
 }
-/// Classify and colour of one activity value (stages 3 and 4): nothing below its sign's
-/// threshold; else opacity = opacityScale · m and the sign's colour map at m, with
-/// m = min(1, |activity| / maxMagnitude). Colour not yet weighted by opacity.
+/// Classify and colour of one activity value (stages 3 and 4): nothing below `visibleFrom`;
+/// else opacity = opacityScale · m · thresholdFade(m · maxMagnitude) and the sign's colour map
+/// at m, with m = min(1, |activity| / maxMagnitude). Colour not yet weighted by opacity.
 struct ActivityColour {
   double alpha = 0;
   Rgb colour;

@@ -23,12 +23,15 @@ struct LutKey {
   const OpacityTable* opacity = nullptr;
   const Colormap* colormap = nullptr;
   double opacityScale = -1, stepRatio = -1;
+  /// A transparent threshold's fade is in the activity's table: its threshold relative to the
+  /// full-colour magnitude, and its floor (0, 1 with a hard threshold).
+  double relativeThreshold = 0, thresholdFloor = 1;
   bool operator==(const LutKey&) const = default;
 };
 
 /// Fills a table over normalized position x ∈ [0, 1] with α'(x) (step-corrected) and
-/// α'(x)·colour(x); `alphaAt` gives the uncorrected opacity. With `negative`, the second half
-/// holds the same over that colour map (negative activity).
+/// α'(x)·colour(x); `alphaAt(x, half)` gives the uncorrected opacity. With `negative`, the
+/// second half (half 1) holds the same over that colour map (negative activity).
 template <typename AlphaAt>
 void buildLut(KernelLut& lut, const Colormap& colormap, const Colormap* negative, double stepRatio,
               AlphaAt&& alphaAt) {
@@ -37,7 +40,7 @@ void buildLut(KernelLut& lut, const Colormap& colormap, const Colormap* negative
   for (int half = 0; half < (negative ? 2 : 1); ++half)
     for (int i = 0; i < kLutEntries; ++i) {
       const double x = static_cast<double>(i) / (kLutEntries - 1);
-      const double a = correctOpacity(alphaAt(x), stepRatio);
+      const double a = correctOpacity(alphaAt(x, half), stepRatio);
       const Rgb c = (half ? *negative : colormap).lookup(x);
       auto& e = entries[static_cast<std::size_t>(half * kLutEntries + i)];
       e = {a, a * c.r, a * c.g, a * c.b};
@@ -159,7 +162,7 @@ void prepareAnatomy(FastRenderer::Cache& c, const StructuralLayer& anat, double 
   const LutKey key{anat.opacity, anat.colormap, anat.opacityScale, stepRatio};
   if (!(key == c.anatomyKey)) {
     buildLut(c.anatomyLut, *anat.colormap, nullptr, stepRatio,
-             [&](double t) { return anat.opacityScale * anat.opacity->lookup(t); });
+             [&](double t, int) { return anat.opacityScale * anat.opacity->lookup(t); });
     c.anatomyKey = key;
   }
   k.anatomy = kernelVolume(anat.volume);
@@ -200,11 +203,29 @@ void prepareAnatomy(FastRenderer::Cache& c, const StructuralLayer& anat, double 
 /// The activity's kernel view: volumes, thresholds and table.
 void prepareFunctional(FastRenderer::Cache& c, const FunctionalLayer& func, double stepRatio,
                        bool perSample, KernelScene& k) {
-  const LutKey key{nullptr, func.colormap, func.opacityScale, stepRatio};
-  const LutKey negative{nullptr, func.negativeColormap, func.opacityScale, stepRatio};
+  // A hard threshold leaves the table alone: a threshold move changes only the kernel's test.
+  const bool fades = func.thresholdFloor < 1;
+  const double negativeThreshold = func.negativeColormap ? func.negativeThreshold : func.threshold;
+  const LutKey key{nullptr,
+                   func.colormap,
+                   func.opacityScale,
+                   stepRatio,
+                   fades ? func.threshold / func.maxMagnitude : 0,
+                   fades ? func.thresholdFloor : 1};
+  const LutKey negative{nullptr,
+                        func.negativeColormap,
+                        func.opacityScale,
+                        stepRatio,
+                        fades ? negativeThreshold / func.maxMagnitude : 0,
+                        fades ? func.thresholdFloor : 1};
   if (!(key == c.functionalKey) || !(negative == c.negativeKey)) {
     buildLut(c.functionalLut, *func.colormap, func.negativeColormap, stepRatio,
-             [&](double m) { return func.opacityScale * m; });
+             [&](double m, int half) {
+               const double threshold = half ? negativeThreshold : func.threshold;
+               if (!std::isfinite(threshold)) return 0.0;  // a hidden sign: never looked up
+               return func.opacityScale * m *
+                      thresholdFade(m * func.maxMagnitude, threshold, func.thresholdFloor);
+             });
     c.functionalKey = key;
     c.negativeKey = negative;
   }
@@ -231,9 +252,9 @@ void prepareFunctional(FastRenderer::Cache& c, const FunctionalLayer& func, doub
     }
     k.difference = kernelVolume(&c.frameDifference);
   }
-  k.threshold = static_cast<float>(func.threshold);
+  k.threshold = static_cast<float>(visibleFrom(func, 1.0));
   k.signedActivity = func.negativeColormap != nullptr;
-  k.negativeThreshold = static_cast<float>(func.negativeThreshold);
+  k.negativeThreshold = static_cast<float>(visibleFrom(func, -1.0));
   k.magnitudeToLut = static_cast<float>((kLutEntries - 1) / func.maxMagnitude);
   k.functionalLut = &c.functionalLut;
 }

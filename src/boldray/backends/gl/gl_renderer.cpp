@@ -357,6 +357,7 @@ void GlRenderer::setFunctionalUniforms(Program& program) {
   glUniform1i(u("uHasDifference"), f.difference != nullptr);
   glUniform2f(u("uThresholds"), finiteThreshold(f.threshold), finiteThreshold(f.negativeThreshold));
   glUniform1i(u("uSignedMaps"), f.negativeColormap != nullptr);
+  glUniform1f(u("uThresholdFloor"), float(f.thresholdFloor));
   glUniform1f(u("uMaxMagnitude"), float(f.maxMagnitude));
   glUniform1f(u("uFunctionalOpacity"), float(f.opacityScale));
   glUniform1i(u("uMaximumProjection"), f.projection == Projection::Maximum);

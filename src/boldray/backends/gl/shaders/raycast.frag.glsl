@@ -48,6 +48,7 @@ uniform sampler3D uActivity;
 uniform sampler3D uBaseline;
 uniform vec2 uThresholds;  // positive (or |activity| with one map), negative
 uniform bool uSignedMaps;  // a negative colour map is set
+uniform float uThresholdFloor;  // transparent thresholds: shows from this fraction; 1: hard
 uniform float uMaxMagnitude, uFunctionalOpacity;
 uniform bool uMaximumProjection;
 uniform bool uActivitySkip;
@@ -229,9 +230,20 @@ float thresholdFor(float activity) {
   return uSignedMaps && activity < 0.0 ? uThresholds.y : uThresholds.x;
 }
 
+float visibleFrom(float activity) {
+  return thresholdFor(activity) * min(uThresholdFloor, 1.0);
+}
+
 bool activityShows(float activity) {
   float magnitude = abs(activity);
-  return magnitude >= thresholdFor(activity) && magnitude != 0.0;
+  return magnitude >= visibleFrom(activity) && magnitude != 0.0;
+}
+
+float thresholdFade(float magnitude, float threshold) {
+  if (uThresholdFloor >= 1.0 || magnitude >= threshold) return 1.0;
+  float low = threshold * uThresholdFloor;
+  float s = clamp((magnitude - low) / (threshold - low), 0.0, 1.0);
+  return s * s * (3.0 - 2.0 * s);
 }
 
 bool activityCanShow(float low, float high) { return activityShows(high) || activityShows(low); }
@@ -241,7 +253,8 @@ vec4 classifyActivity(float activity) {
   if (!activityShows(activity)) return vec4(0.0);
   float m = min(1.0, abs(activity) / uMaxMagnitude);
   int row = uSignedMaps && activity < 0.0 ? 2 : 1;
-  return vec4(colormapLookup(row, m), uFunctionalOpacity * m);
+  float fade = thresholdFade(m * uMaxMagnitude, thresholdFor(activity));
+  return vec4(colormapLookup(row, m), uFunctionalOpacity * m * fade);
 }
 
 float correctOpacity(float alpha, float stepRatio) {
