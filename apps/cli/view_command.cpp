@@ -26,6 +26,11 @@ void addViewCommand(CLI::App& app) {
   cmd->add_option(
       "--renderer", o->renderer,
       "Backend: auto (default: gpu where there is a GPU, else fast), fast, reference or gpu");
+  cmd->add_option("--atlas", o->atlas,
+                  "Label atlas for the cluster table and readouts: aal, aicha, jhu (mricron-data) "
+                  "or a label image");
+  cmd->add_option("--atlas-labels", o->atlasLabels,
+                  "The atlas's label list (default: the .txt beside the image)");
   cmd->callback([o] {
     engine::checkRendererName(o->renderer);
     if (!o->load.funcPath.empty() && o->load.anatPath.empty())

@@ -6,7 +6,7 @@ pkg_check_modules(imgui REQUIRED IMPORTED_TARGET imgui)
 
 add_library(boldray_viewer STATIC session.cpp view_state.cpp render_worker.cpp slices.cpp
                                   script.cpp file_browser.cpp viewer_app.cpp panel.cpp gpu_frames.cpp
-                                  panel_activity.cpp)
+                                  panel_activity.cpp panel_clusters.cpp)
 add_library(boldray::viewer ALIAS boldray_viewer)
 target_include_directories(boldray_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(boldray_viewer PUBLIC boldray::engine

@@ -68,6 +68,18 @@ void ViewerApp::draw3DView() {
                              ImGuiButtonFlags_MouseButtonMiddle);
   viewRect_ = {origin.x, origin.y, size.x, size.y};
   handleViewInput(viewRect_);
+  if (atlas_ && session_ && ImGui::IsItemHovered() && !ImGui::IsAnyMouseDown()) {
+    // The region of the surface under the mouse (picked as a click would), looked up again
+    // only when the mouse moves.
+    const ImVec2 m = ImGui::GetIO().MousePos;
+    if (m.x != hoverMouse_.x || m.y != hoverMouse_.y) {
+      hoverMouse_ = m;
+      const auto hit = surfaceAt(viewRect_, m.x, m.y);
+      hoverLabel_ = hit ? atlasLabelAt(*hit) : "";
+      if (hit && hoverLabel_.empty()) hoverLabel_ = "(no region)";
+    }
+    if (!hoverLabel_.empty()) ImGui::SetTooltip("%s", hoverLabel_.c_str());
+  }
   ImDrawList* draw = ImGui::GetWindowDrawList();
   const ImVec2 end(origin.x + size.x, origin.y + size.y);
   if (gpuTexture_)  // the GPU backend's own texture: GL's rows, bottom to top
@@ -131,16 +143,21 @@ void ViewerApp::draw3DView() {
 
 void ViewerApp::updateSlices() {
   if (!session_) return;
-  char anatomyKey[200], overlayKey[160];
+  char anatomyKey[200], overlayKey[256];
   std::snprintf(anatomyKey, sizeof anatomyKey, "%p %.9g %.9g %.9g %d %.9g %.9g %d",
                 static_cast<const void*>(session_.get()), crosshairWorld_.x, crosshairWorld_.y,
                 crosshairWorld_.z, radiological_, settings_.window.min, settings_.window.max,
                 settings_.anatomyColormap);
-  std::snprintf(overlayKey, sizeof overlayKey, "%lld %.9g %.9g %d %d %d %.9g %d %d",
+  updateClusterTable();  // the highlighted cluster is a row of the current table
+  SliceHighlight highlight;
+  if (clusterTable_ && selectedCluster_ >= 0)
+    highlight = {clusterTable_->labels.get(), static_cast<std::int32_t>(selectedCluster_ + 1)};
+  std::snprintf(overlayKey, sizeof overlayKey, "%lld %.9g %.9g %d %d %d %.9g %d %d %d %.9g %p %d",
                 static_cast<long long>(settings_.time), settings_.threshold, settings_.maxMagnitude,
                 settings_.functionalColormap, static_cast<int>(settings_.mode),
                 settings_.negativeColormap, settings_.negativeThreshold, settings_.showPositive,
-                settings_.showNegative);
+                settings_.showNegative, settings_.transparentThreshold, settings_.transparentFloor,
+                static_cast<const void*>(highlight.labels), highlight.label);
   const bool anatomyChanged = sliceAnatomyKey_ != anatomyKey;
   if (anatomyChanged || sliceOverlayKey_ != overlayKey) {
     for (int a = 0; a < 3; ++a) {
@@ -150,7 +167,7 @@ void ViewerApp::updateSlices() {
         sliceLayers_[a] = sliceLayers(*session_, settings_, colormaps_, slicePlanes_[a]);
       }
       const std::vector<std::uint8_t> rgba =
-          compositeSlice(sliceLayers_[a], *session_, settings_, colormaps_);
+          compositeSlice(sliceLayers_[a], *session_, settings_, colormaps_, highlight);
       sliceTextures_[a].upload(rgba.data(), slicePlanes_[a].width, slicePlanes_[a].height, true);
     }
     sliceAnatomyKey_ = anatomyKey;
@@ -203,6 +220,12 @@ void ViewerApp::drawSlices() {
     char id[16];
     std::snprintf(id, sizeof id, "slice%d", a);
     ImGui::InvisibleButton(id, size);
+    if (atlas_ && ImGui::IsItemHovered()) {  // the region under the mouse
+      const ImVec2 m = ImGui::GetIO().MousePos;
+      const std::string region = atlasLabelAt(
+          worldAtPixel(p, (m.x - origin.x) / scale - 0.5, (m.y - origin.y) / scale - 0.5));
+      ImGui::SetTooltip("%s", region.empty() ? "(no region)" : region.c_str());
+    }
     if (ImGui::IsItemActive() && ImGui::IsMouseDown(0)) {  // click or drag moves the crosshair
       const ImVec2 m = ImGui::GetIO().MousePos;
       const Vec3 w =
@@ -277,6 +300,7 @@ void ViewerApp::drawPanel() {
       if (!f) ImGui::EndDisabled();
     }
     drawTimeSection();
+    drawClusterSection();  // where the activity is, right under when
     drawAppearanceSections();
   }
   ImGui::PopItemWidth();
@@ -471,6 +495,10 @@ void ViewerApp::drawMovieControls() {
 void ViewerApp::drawCrosshairSection() {
   const Readout r = readoutAt(*session_, crosshairWorld_, settings_.time);
   ImGui::Text("crosshair %.1f, %.1f, %.1f mm", r.world.x, r.world.y, r.world.z);
+  if (atlas_) {
+    const std::string region = atlasLabelAt(r.world);
+    ImGui::Text("%s: %s", atlasName_.c_str(), region.empty() ? "(no region)" : region.c_str());
+  }
   if (r.anatomyInside)
     ImGui::Text("anat [%lld %lld %lld] %.4g", static_cast<long long>(r.anatomyVoxel[0]),
                 static_cast<long long>(r.anatomyVoxel[1]),

@@ -20,6 +20,7 @@ std::vector<ScriptCommand> parseScript(const std::string& path) {
       {"state", {1, 1}},        {"speed", {1, 1}},      {"drop", {1, 2}},
       {"mip", {1, 1}},          {"clip", {1, 3}},       {"cutaway", {1, 1}},
       {"movie", {2, 3}},        {"shading", {1, 1}},    {"renderer", {1, 1}},
+      {"transparent", {1, 2}},  {"atlas", {1, 1}},      {"cluster", {1, 1}},
       {"quit", {0, 0}}};
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open the script");

@@ -44,9 +44,9 @@ char letter(int axis, double sign) {
   return sign > 0 ? kPositive[axis] : kNegative[axis];
 }
 
-/// White on the pixels of `inside` with a 4-neighbour outside it (NiiVue's outlines, in 2D).
+/// `colour` on the pixels of `inside` with a 4-neighbour outside it (NiiVue's outlines, in 2D).
 void outlineRegions(const std::vector<std::uint8_t>& inside, int width, int height,
-                    std::vector<std::uint8_t>& rgba) {
+                    std::vector<std::uint8_t>& rgba, std::array<std::uint8_t, 3> colour) {
   const auto at = [&](int x, int y) {
     return x >= 0 && y >= 0 && x < width && y < height &&
            inside[static_cast<std::size_t>(y) * width + x];
@@ -129,7 +129,8 @@ SliceLayers sliceLayers(const Session& session, const ViewSettings& s,
 
 std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Session& session,
                                          const ViewSettings& s,
-                                         const std::vector<Colormap>& colormaps) {
+                                         const std::vector<Colormap>& colormaps,
+                                         const SliceHighlight& highlight) {
   std::vector<std::uint8_t> rgba = layers.anatomyRgba;
   if (!session.hasFunctional() || s.mode == RenderMode::Structural) return rgba;
   // Classified as the 3D view classifies it (threshold and map per sign), at full opacity; with
@@ -161,7 +162,16 @@ std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Sessio
     for (int ch = 0; ch < 3; ++ch)
       out[ch] = toByte((1 - weight) * out[ch] / 255.0 + weight * colour[ch]);
   }
-  if (transparent) outlineRegions(supra, layers.plane.width, layers.plane.height, rgba);
+  const int w = layers.plane.width, h = layers.plane.height;
+  if (transparent) outlineRegions(supra, w, h, rgba, {255, 255, 255});
+  if (highlight.labels && highlight.label > 0) {
+    std::vector<std::uint8_t> inCluster(pixels, 0);
+    for (std::size_t i = 0; i < pixels; ++i) {
+      const std::int64_t v = layers.functionalIndex[i];
+      inCluster[i] = v >= 0 && (*highlight.labels)[static_cast<std::size_t>(v)] == highlight.label;
+    }
+    outlineRegions(inCluster, w, h, rgba, {255, 230, 0});
+  }
   return rgba;
 }
 

@@ -43,10 +43,17 @@ struct SliceLayers {
 };
 SliceLayers sliceLayers(const Session& session, const ViewSettings& settings,
                         const std::vector<Colormap>& colormaps, const SlicePlane& plane);
-/// The anatomy with the supra-threshold activity of `settings.time` over it, RGBA8.
+/// A cluster to outline in the slices: the functional voxels whose label is `label`.
+struct SliceHighlight {
+  const std::vector<std::int32_t>* labels = nullptr;  ///< per functional voxel; null: none
+  std::int32_t label = 0;
+};
+/// The anatomy with the supra-threshold activity of `settings.time` over it, RGBA8; the
+/// highlighted cluster outlined in yellow.
 std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Session& session,
                                          const ViewSettings& settings,
-                                         const std::vector<Colormap>& colormaps);
+                                         const std::vector<Colormap>& colormaps,
+                                         const SliceHighlight& highlight = {});
 
 /// What lies under the crosshair.
 struct Readout {

@@ -14,6 +14,8 @@ struct ViewerOptions {
   std::string script;        ///< actions to run, then quit (see script.h)
   std::string windowSize = "1280x800";
   std::string renderer = "auto";
+  std::string atlas;        ///< a label atlas by name (aal, aicha, jhu) or file; "": none
+  std::string atlasLabels;  ///< its label list (default: the one beside it)
 };
 
 /// Thrown when no window can be opened (no display): the caller may fall back to headless.

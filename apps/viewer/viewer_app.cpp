@@ -90,6 +90,7 @@ ViewerApp::ViewerApp(GLFWwindow* window, const ViewerOptions& options)
                   45;  // as runViewer checks before choosing the GPU for auto
   setRenderer(options.renderer);
   if (!options.script.empty()) script_ = parseScript(options.script);
+  if (!options.atlas.empty()) setAtlas(options.atlas, options.atlasLabels);
   engine::LoadOptions load = options.load;
   if (load.anatPath.empty()) {  // the default data, made on first use as `demo` does
     const std::string dir = options.defaultData + "/data/dataset1";
@@ -353,6 +354,13 @@ bool ViewerApp::settled() const {
 
 void ViewerApp::pick(const ViewRect& rect, double mouseX, double mouseY) {
   if (!session_) return;
+  if (const auto hit = surfaceAt(rect, mouseX, mouseY))
+    crosshairWorld_ = *hit;
+  else
+    status_ = "nothing visible under the cursor";
+}
+
+std::optional<Vec3> ViewerApp::surfaceAt(const ViewRect& rect, double mouseX, double mouseY) const {
   const auto [w, h] = viewPixels();
   const CameraFrame frame =
       cameraFrame(orbitCamera(camera_, session_->study->framedSphereWorld(), w, h), w, h);
@@ -360,13 +368,9 @@ void ViewerApp::pick(const ViewRect& rect, double mouseX, double mouseY) {
   const Ray ray = frame.rayThroughPixel(x, y);
   // The picture's own scene, mode and clip planes: the surface the user clicked.
   const auto clustered = session_->clustered();
-  if (const auto hit = session_->study->pick(pickingScene(*session_, settings_, colormaps_),
-                                             renderParamsFor(*session_, settings_), ray,
-                                             settings_.time, clustered.get())) {
-    crosshairWorld_ = *hit;
-  } else {
-    status_ = "nothing visible under the cursor";
-  }
+  return session_->study->pick(pickingScene(*session_, settings_, colormaps_),
+                               renderParamsFor(*session_, settings_), ray, settings_.time,
+                               clustered.get());
 }
 
 void ViewerApp::handleViewInput(const ViewRect& rect) {
@@ -519,7 +523,10 @@ void ViewerApp::writeState(const std::string& path) {
                       {"anatomyValue", r.anatomyValue},
                       {"functionalInside", r.functionalInside},
                       {"functionalVoxel", r.functionalVoxel},
-                      {"activity", r.activity}};
+                      {"activity", r.activity},
+                      {"label", atlasLabelAt(r.world)}};
+    j["clusters"] = clusterState();
+    j["transparentThreshold"] = settings_.transparentThreshold;
     j["timeCourse"] = timeCourse_.values;
     j["renderCommand"] = commandLine();
   }
@@ -641,6 +648,15 @@ void ViewerApp::runScriptCommand(const ScriptCommand& c) {
   } else if (v == "threshold") {
     settings_.threshold = arg(0);
     noteChange();
+  } else if (v == "transparent") {  // on|off [FLOOR]
+    settings_.transparentThreshold = c.args[0] == "on";
+    if (c.args.size() > 1) settings_.transparentFloor = std::clamp(arg(1), 0.0, 0.99);
+    noteChange();
+  } else if (v == "atlas") {
+    setAtlas(c.args[0], c.args[0] == options_.atlas ? options_.atlasLabels : "");
+  } else if (v == "cluster") {  // click the table's row N (1 = the largest cluster)
+    updateClusterTable();
+    goToCluster(static_cast<std::size_t>(std::max(1.0, arg(0))) - 1);
   } else if (v == "step") {
     settings_.stepVoxels = std::clamp(arg(0), 0.05, 16.0);
     noteChange();

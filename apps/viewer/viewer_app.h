@@ -9,6 +9,10 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include <imgui.h>
+#include "boldray/engine/clusters.h"
 #include "file_browser.h"
 #include "render_worker.h"
 #include "script.h"
@@ -66,6 +70,8 @@ class ViewerApp {
   void handleKeys();
   void handleViewInput(const ViewRect& rect);
   void pick(const ViewRect& rect, double mouseX, double mouseY);
+  /// The visible surface under a point of the 3D view (as a click picks it), if any.
+  std::optional<Vec3> surfaceAt(const ViewRect& rect, double mouseX, double mouseY) const;
   void resetCamera();
   void setMode(RenderMode mode);
   void setTime(std::int64_t t);
@@ -94,6 +100,16 @@ class ViewerApp {
   void drawCrosshairSection();
   void drawTimeCourse();
   void updateSlices();
+  // panel_clusters.cpp
+  void drawClusterSection();
+  void updateClusterTable();
+  void sortClusterRows();
+  void setAtlas(const std::string& nameOrFile, const std::string& labelsPath);
+  void goToCluster(std::size_t row);
+  /// The atlas's region name at `world` ("" without an atlas or outside every region).
+  std::string atlasLabelAt(Vec3 world) const;
+  /// The table's state for tests: count, selection and the first rows.
+  nlohmann::json clusterState() const;
 
   GLFWwindow* window_;
   /// The GPU backend's render-thread context: a hidden window sharing `window_`'s textures,
@@ -144,6 +160,18 @@ class ViewerApp {
   std::int64_t timeCourseIndex_ = -2;
   const Session* timeCourseSession_ = nullptr;
   const engine::ClusteredActivity* timeCourseClusters_ = nullptr;
+
+  std::shared_ptr<const LabelAtlas> atlas_;
+  std::string atlasName_;  ///< what the atlas was chosen as ("" for none)
+  std::shared_ptr<const engine::ClusterTable> clusterTable_;
+  std::string clusterKey_;                 ///< what `clusterTable_` was made for
+  double clusterMs_ = 0;                   ///< how long it took
+  std::vector<std::size_t> clusterOrder_;  ///< rows in the table's sort order
+  int clusterSortColumn_ = 2;
+  bool clusterSortAscending_ = false;
+  std::ptrdiff_t selectedCluster_ = -1;  ///< row of the table, −1: none
+  ImVec2 hoverMouse_{-1, -1};            ///< where the 3D view's hover label was looked up
+  std::string hoverLabel_;
 
   FileBrowser browser_;
   int browserRole_ = 0;

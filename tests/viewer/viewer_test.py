@@ -211,6 +211,49 @@ if run.returncode == 0:
     check(view.shape == none.shape and np.abs(view - none).max() > 20,
           "the cluster size changes this picture (the case tests something)")
 
+# The cluster panel with an atlas: a row's click puts the crosshair on its peak (the table is
+# `boldray clusters`'), names the region there and turns the view to it; a transparent
+# threshold's copied command draws the view.
+with open(path("atlas.txt"), "w") as f:
+    f.write(f"mode combined\ntime 35\nthreshold 12\nwait 0.3\nstate {path('state_table.json')}\n"
+            f"cluster 1\nwait 0.5\nscreenshot {path('clusters_panel.png')}\n"
+            f"state {path('state_cluster1.json')}\ntransparent on 0.4\n"
+            f"save-view {path('transparent_view.png')}\nstate {path('state_transparent.json')}\n"
+            f"quit\n")
+run = run_viewer("atlas.txt", "--atlas", "aal")
+print(run.stderr, file=sys.stderr)
+check(run.returncode == 0, f"the viewer with --atlas aal exits cleanly ({run.returncode})")
+if run.returncode == 0:
+    table = json.loads(subprocess.run(
+        [boldray, "clusters", "--anat", os.path.join(data, "anat.nii.gz"), "--func",
+         os.path.join(data, "func.nii.gz"), "--time", "35", "--threshold", "12",
+         "--neg-threshold", repr(s0["threshold"]),  # the viewer's moved only the + threshold
+         "--atlas", "aal", "--json"], check=True, capture_output=True, text=True).stdout)
+    before, after = state("state_table.json"), state("state_cluster1.json")
+    check(before["clusters"]["count"] == len(table["clusters"]) and
+          before["clusters"]["rows"][0]["peak_mm"] == table["clusters"][0]["peak_mm"],
+          f"the panel's table is `boldray clusters`' ({before['clusters']['count']} clusters, "
+          f"{before['clusters'].get('milliseconds', 0):.1f} ms)")
+    peak = table["clusters"][0]
+    check(np.allclose(after["crosshair"]["world"], peak["peak_mm"], atol=1e-6) and
+          after["clusters"]["selected"] == 1,
+          f"clicking row 1 puts the crosshair on its peak ({after['crosshair']['world']})")
+    check(after["crosshair"]["label"] == peak["peak_label"] != "",
+          f"the crosshair's region is shown: '{after['crosshair']['label']}'")
+    turned = (after["camera"]["azimuth"], after["camera"]["elevation"])
+    check(turned != (before["camera"]["azimuth"], before["camera"]["elevation"]) and
+          (turned[0] < 0) == (peak["peak_mm"][0] < 0),
+          f"the view turns to face the peak (azimuth, elevation {turned})")
+    command = state("state_transparent.json")["renderCommand"].split()
+    check("--threshold-mode" in command and "transparent" in command,
+          "the copied command carries the transparent threshold")
+    command[0], command[-1] = boldray, path("transparent_cli.png")
+    subprocess.run(command, check=True, capture_output=True)
+    view = np.asarray(Image.open(path("transparent_view.png")).convert("RGB"), dtype=np.int32)
+    cli = np.asarray(Image.open(path("transparent_cli.png")).convert("RGB"), dtype=np.int32)
+    check(view.shape == cli.shape and np.abs(view - cli).max() <= 1,
+          "with a transparent threshold the copied command reproduces the view")
+
 # The GPU backend in the window (llvmpipe here): the render thread draws into a texture of the
 # window's context and the window shows it with no readback. That picture, read off the window,
 # must be the one `render` draws with the CPU renderer.

@@ -76,20 +76,25 @@ LabelAtlas loadAtlas(const std::string& nameOrFile, const std::string& labelsPat
 
 ClusterTable clusterTable(const Study& study, const SceneResources& resources, double time,
                           const LabelAtlas* atlas) {
+  return clusterTable(study, resources.scene.functional, resources.clustered.get(), time, atlas);
+}
+
+ClusterTable clusterTable(const Study& study, const FunctionalLayer& f,
+                          const ClusteredActivity* clustered, double time,
+                          const LabelAtlas* atlas) {
   if (!study.hasFunctional()) throw Error("clusters need a functional run (--func FILE)");
   ClusterTable table;
   const std::int64_t last = study.timePoints() - 1;
   if (!(time >= 0 && time <= double(last)))
     throw Error("--time: " + std::to_string(time) + " is outside 0.." + std::to_string(last));
   table.time = std::clamp<std::int64_t>(std::llround(time), 0, last);
-  const FunctionalLayer& f = resources.scene.functional;
   table.positiveThreshold = f.threshold;
   // One map over |activity| judges both signs at its one threshold (as the picture does).
   table.negativeThreshold = f.negativeColormap ? f.negativeThreshold : f.threshold;
   table.connectivity = study.options().clusters.connectivity;
   table.minVoxels = std::max(1, study.options().clusters.minVoxels);
   table.grid = study.data().functional->grid();
-  const ActivityReader activity = study.activityReader(table.time, resources.clustered.get());
+  const ActivityReader activity = study.activityReader(table.time, clustered);
   ClusterMap map = findClusters(
       table.grid, [&](std::int64_t i) { return activity(i); }, table.positiveThreshold,
       table.negativeThreshold, table.connectivity, table.minVoxels);

@@ -64,6 +64,9 @@ struct ClusterTable {
 /// sign has none). Needs a functional run. Labels from `atlas` when given.
 ClusterTable clusterTable(const Study& study, const SceneResources& resources, double time,
                           const LabelAtlas* atlas);
+/// The same for a layer's thresholds (a viewer's settings) and the clusters it shows.
+ClusterTable clusterTable(const Study& study, const FunctionalLayer& thresholds,
+                          const ClusteredActivity* clustered, double time, const LabelAtlas* atlas);
 
 /// The table as JSON (numbers at full precision) and as tab-separated text with a header line
 /// (one row per cluster; regions as "NAME PERCENT%" joined by "; ").
