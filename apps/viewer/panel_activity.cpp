@@ -44,6 +44,12 @@ void ViewerApp::drawActivationSection() {
     ImGui::SetNextItemWidth(ImGui::CalcItemWidth() - 150);
     changed |= sliderDouble("floor", s.transparentFloor, 0, 0.99, "%.2f");
   }
+  if (session_->data().opacityMap) {  // dual coding: opacity from the map's magnitude
+    changed |= sliderDouble("opacity from |map|", s.opacityLow, 0, s.opacityHigh, "%.3g");
+    if (sliderDouble("full opacity at |map|", s.opacityHigh, s.opacityLow + 1e-3,
+                     std::max(10.0, 2 * s.opacityHigh), "%.3g"))
+      changed = true;
+  }
   if (sliderDouble("full colour at", s.maxMagnitude, top / 200, top, "%.4g") && s.maxMagnitude > 0)
     changed = true;
   float opacity = static_cast<float>(s.functionalOpacity);

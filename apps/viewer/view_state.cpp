@@ -72,6 +72,8 @@ ViewSettings defaultSettings(const Session& session, const std::vector<Colormap>
                            ? colormapIndex(colormaps, scene.functional.negativeColormap->name())
                            : -1;
   s.negativeThreshold = scene.functional.negativeThreshold;
+  s.opacityLow = scene.functional.opacityLow;
+  s.opacityHigh = scene.functional.opacityHigh;
   s.transparentThreshold = scene.functional.thresholdFloor < 1;
   if (s.transparentThreshold) s.transparentFloor = scene.functional.thresholdFloor;
   return s;
@@ -87,6 +89,8 @@ FunctionalLayer activationLayer(const ViewSettings& s, const std::vector<Colorma
   // With one map over |activity| there are no signs to hide.
   showSigns(f, s.showPositive || !plusMinus, s.showNegative || !plusMinus);
   f.thresholdFloor = s.transparentThreshold ? s.transparentFloor : 1;
+  f.opacityLow = s.opacityLow;
+  f.opacityHigh = s.opacityHigh;
   f.projection = s.maximumProjection ? Projection::Maximum : Projection::Composite;
   f.maxMagnitude = s.maxMagnitude;
   f.opacityScale = s.functionalOpacity;
@@ -103,6 +107,7 @@ Scene pickingScene(const Session& session, const ViewSettings& s,
   scene.anatomy.shading = s.shading;
   scene.anatomy.colormap = &colormaps[static_cast<std::size_t>(s.anatomyColormap)];
   scene.functional = activationLayer(s, colormaps);
+  scene.functional.opacityMap = session.resources->scene.functional.opacityMap;  // the load's
   return scene;
 }
 
@@ -158,6 +163,9 @@ std::string renderCommandLine(const Session& session, const ViewSettings& s, con
       for (std::size_t i = 1; i < load.blocks.size(); ++i) out << ',' << load.blocks[i];
     }
     if (!load.eventsPath.empty()) out << " --events " << shellQuoted(load.eventsPath);
+    if (!load.opacityMapPath.empty())
+      out << " --opacity-from " << shellQuoted(load.opacityMapPath) << " --opacity-range "
+          << s.opacityLow << ',' << s.opacityHigh;
     if (!load.blocks.empty() || !load.eventsPath.empty())
       if (load.hrfLagSeconds != 6) out << " --hrf-lag " << load.hrfLagSeconds;
     if (a.baseline == BaselineKind::Rolling) out << " --rolling " << a.rollingWindow;

@@ -57,10 +57,11 @@ struct ViewSettings {
   int negativeColormap = -1;                        ///< −1: one map over |activity| (the paper)
   double negativeThreshold = 0;
   bool showPositive = true, showNegative = true;
-  bool transparentThreshold = false;  ///< below the threshold: fade out, not hide
-  double transparentFloor = 0.5;      ///< where the fade reaches 0, × the threshold
-  bool maximumProjection = false;     ///< MIP of the activity
-  bool shading = false;               ///< gradient shading of the anatomy
+  bool transparentThreshold = false;       ///< below the threshold: fade out, not hide
+  double transparentFloor = 0.5;           ///< where the fade reaches 0, × the threshold
+  double opacityLow = 0, opacityHigh = 1;  ///< dual coding's ramp (with an opacity map)
+  bool maximumProjection = false;          ///< MIP of the activity
+  bool shading = false;                    ///< gradient shading of the anatomy
   std::array<ViewClipPlane, 3> clipPlanes;
   bool cutaway = false;
   double stepVoxels = 1;

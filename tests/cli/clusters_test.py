@@ -293,5 +293,32 @@ p = subprocess.run([boldray, "clusters", "--anat", anat1, "--func", func1, "--at
 check(p.returncode != 0 and "zstat1.nii.gz" in p.stderr and "not a label" in p.stderr,
       f"a z map as atlas: refused, its values are not labels ({p.stderr.strip()})")
 
+# Dual coding and transparent thresholds from the CLI: the z map gives the run's activity its
+# opacity; what cannot be drawn is refused naming the option.
+def render_png(name, *args):
+    out = os.path.join(work, name)
+    p = subprocess.run([boldray, "render", "--anat", anat1, "--func", func1, "--time", "35",
+                        "--size", "96x96", "-o", out, *args], capture_output=True, text=True)
+    return p, out
+
+
+plain, plain_png = render_png("plain.png", "--threshold", "5")
+dual, dual_png = render_png("dual.png", "--threshold", "5", "--opacity-from", zmap)
+faded, faded_png = render_png("faded.png", "--threshold", "5", "--threshold-mode", "transparent",
+                              "--transparent-floor", "0.3")
+check(plain.returncode == 0 and dual.returncode == 0 and faded.returncode == 0,
+      f"render --opacity-from and --threshold-mode transparent ({dual.stderr.strip()[-120:]})")
+if plain.returncode == 0 and dual.returncode == 0:
+    from PIL import Image
+    a, b, c = (np.asarray(Image.open(f).convert("RGB"), dtype=np.int32)
+               for f in (plain_png, dual_png, faded_png))
+    check(np.abs(a - b).max() > 20 and np.abs(a - c).max() > 5,
+          "the opacity map and the transparent threshold each change the picture")
+for args, needle in ((["--opacity-from", zmap, "--func-render", "mip"], "--opacity-from"),
+                     (["--opacity-range", "0,3"], "--opacity-range needs --opacity-from"),
+                     (["--opacity-from", zmap, "--opacity-range", "3,1"], "--opacity-range")):
+    p, _ = render_png("refused.png", *args)
+    check(p.returncode != 0 and needle in p.stderr, f"{' '.join(args[-2:])}: refused ({p.stderr.strip()})")
+
 print(f"{len(failures)} failures")
 sys.exit(1 if failures else 0)

@@ -185,6 +185,67 @@ TEST(FastVsReference, PlusMinusClipPlanesCutawayMipAndShading) {
     }
 }
 
+/// A z-like map of time point `time`'s activity (activity / (threshold / 3.1)) on a grid of
+/// its own: the run's, shifted by a fraction of a voxel and with a coarser y spacing, so that
+/// it is sampled through its own transform.
+Volume opacityMapOf(Pair& p, std::int64_t time) {
+  const Volume& current = p.run->volumeAt(time);
+  const Grid& g = current.grid;
+  const Grid mapGrid = Grid::make(
+      g.dims, g.worldFromVoxel * Mat4::translation({0.37, 0.21, 0.13}) * Mat4::scale({1, 1.1, 1}));
+  Volume map = test::makeVolume(mapGrid, [](double, double, double) { return 0.0; });
+  for (std::size_t i = 0; i < map.voxels.size(); ++i)
+    map.voxels[i] = static_cast<float>((current.voxels[i] - p.baseline.voxels[i]) /
+                                       (p.activity.threshold / 3.1));
+  return map;
+}
+
+TEST(FastVsReference, DualCodingTakesOpacityFromASecondMapOnItsOwnGrid) {
+  const std::string dir = test::scratchDir("synth_dual");
+  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
+  Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
+  const Volume map = opacityMapOf(p, 40);  // a map of another time point: opacity ≠ colour
+  test::TestScene t;
+  t.link();
+  Scene& s = t.scene;
+  Colormap hot = loadColormap("hot"), cool = loadColormap("cool");
+  s.anatomy.volume = &p.anatomy;
+  s.anatomy.window = defaultWindow(p.anatomy, 0, 0);
+  s.anatomy.opacityScale = 0.08;
+  showActivity(s.functional, p, 35);
+  s.functional.colormap = &hot;
+  s.functional.negativeColormap = &cool;
+  s.functional.negativeThreshold = p.activity.threshold;
+  s.functional.opacityScale = 0.6;
+  s.functional.opacityMap = &map;
+  s.functional.opacityLow = 0.5;
+  s.functional.opacityHigh = 3.1;
+  cpu::ReferenceRenderer reference;
+  cpu::FastRenderer fast;
+  const OrbitCamera cam = turnedCamera(p.anatomy.grid, 135, 25);
+  for (RenderMode mode : {RenderMode::Functional, RenderMode::Combined}) {
+    const std::string m(renderModeName(mode));
+    RenderParams params = paramsFor(mode);
+    s.functional.threshold = 0.5 * p.activity.threshold;
+    expectSamePicture(reference, fast, s, cam, params, m + " dual coding");
+    params.stepVoxels = 0.5;  // the kernel corrects the map's opacity for the step itself
+    expectSamePicture(reference, fast, s, cam, params, m + " dual coding, step 0.5");
+    params.stepVoxels = 1;
+    s.functional.thresholdFloor = 0.4;
+    expectSamePicture(reference, fast, s, cam, params, m + " dual coding, transparent threshold");
+    s.functional.thresholdFloor = 1;
+  }
+  // The map decides: without it the same scene draws another picture.
+  Frame with(96, 96), without(96, 96);
+  reference.renderScene(s, cam, paramsFor(RenderMode::Functional), with);
+  s.functional.opacityMap = nullptr;
+  reference.renderScene(s, cam, paramsFor(RenderMode::Functional), without);
+  double difference = 0;
+  for (std::size_t i = 0; i < with.rgba.size(); ++i)
+    difference = std::max(difference, double(std::abs(with.rgba[i] - without.rgba[i])));
+  EXPECT_GT(difference * 255, 20);
+}
+
 TEST(FastVsReference, FloatAnatomyLinearLayoutAndPartialPackets) {
   // Non-integer anatomy takes the float bricks (integer data takes int16), the linear layout
   // reads the volume itself, and a 97×61 frame leaves packets of rays partly outside the image.

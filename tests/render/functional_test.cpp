@@ -92,6 +92,37 @@ TEST(FunctionalMode, TransparentThresholdFadesSmoothlyToZeroAtItsFloor) {
   EXPECT_NEAR(alphaOf(below), alphaOf(at), 1e-4);
 }
 
+TEST(FunctionalMode, DualCodingTakesOpacityFromTheMapAndColourFromTheActivity) {
+  // Opacity map z over the box, ramp 1..3: opacity 0.2 · clamp((|z| − 1) / 2); colour at m.
+  cpu::ReferenceRenderer r;
+  for (double z : {0.5, 1.0, 2.0, -2.5, 3.0, 8.0}) {
+    test::TestScene t = activityCube(30);
+    const Volume map =
+        test::makeVolume(test::centredGrid(7, 3.0), [&](double, double, double) { return z; });
+    t.scene.functional.opacityMap = &map;
+    t.scene.functional.opacityLow = 1;
+    t.scene.functional.opacityHigh = 3;
+    const Frame f =
+        test::renderWith(r, t.scene, test::axisCamera(), params(RenderMode::Functional));
+    const double a = 0.2 * std::clamp((std::abs(z) - 1) / 2, 0.0, 1.0);
+    const double A = 1 - std::pow(1 - a, kN), m = 30.0 / 60.0;
+    EXPECT_NEAR(f.pixel(16, 16)[3], A, 1e-5) << z;
+    EXPECT_NEAR(f.pixel(16, 16)[0], m * A, 1e-5) << z;  // the red map at m: colour from activity
+  }
+  // Outside the map there is no opacity: a map covering the far half of the box along the
+  // view axis (y) gives opacity to the 10 samples there alone.
+  test::TestScene t = activityCube(30);
+  Grid half = test::centredGrid(kN, 1.0);
+  half.dims[1] = kN / 2;
+  half = Grid::make(half.dims, half.worldFromVoxel);
+  const Volume map = test::makeVolume(half, [](double, double, double) { return 5.0; });
+  t.scene.functional.opacityMap = &map;
+  t.scene.functional.opacityLow = 0;
+  t.scene.functional.opacityHigh = 1;
+  const Frame f = test::renderWith(r, t.scene, test::axisCamera(), params(RenderMode::Functional));
+  EXPECT_NEAR(f.pixel(16, 16)[3], 1 - std::pow(0.8, kN / 2), 1e-5);
+}
+
 TEST(FunctionalMode, MagnitudeSaturatesAtMaxMagnitude) {
   cpu::ReferenceRenderer r;
   test::TestScene t = activityCube(600);

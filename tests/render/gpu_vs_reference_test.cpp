@@ -189,6 +189,21 @@ TEST(GpuVsReference, EveryFeatureOfTheCpuRenderers) {
   s.functional.thresholdFloor = 0.4;
   expectParity(s, camera, p, "combined transparent threshold");
   s.functional.thresholdFloor = 1;
+  {  // dual coding: a z-like map of another time point, on a grid shifted by a fraction
+    const Volume& current = *s.functional.current;
+    const Grid& g = current.grid;
+    Volume map;
+    map.grid = Grid::make(g.dims, g.worldFromVoxel * Mat4::translation({0.37, 0.21, 0.13}));
+    map.voxels.resize(current.voxels.size());
+    for (std::size_t i = 0; i < map.voxels.size(); ++i)
+      map.voxels[i] =
+          float(study->activityAt(40, std::int64_t(i)) / (study->activityScale().threshold / 3.1));
+    s.functional.opacityMap = &map;
+    s.functional.opacityLow = 0.5;
+    s.functional.opacityHigh = 3.1;
+    expectParity(s, camera, p, "combined dual coding");
+    s.functional.opacityMap = nullptr;
+  }
   s.functional.projection = Projection::Maximum;
   expectParity(s, camera, p, "combined MIP of the activity");
   p.mode = RenderMode::Functional;

@@ -72,6 +72,9 @@ struct LoadOptions {
   ActivitySpec activity;
   std::vector<double> blocks;  ///< REST,TASK[,OFFSET] seconds: rest-block baseline
   std::string eventsPath;      ///< BIDS events.tsv: rest-block baseline
+  /// Dual coding: a map (e.g. a z map) whose magnitude gives the activity its opacity, placed
+  /// by its own header; "": opacity from the activity's magnitude.
+  std::string opacityMapPath;
   /// Seconds between time points, instead of the header's pixdim[4] (a BIDS sidecar's
   /// RepetitionTime, which BIDS makes authoritative).
   std::optional<double> repetitionTimeSeconds;
@@ -117,6 +120,8 @@ struct AppearanceOptions {
   /// at `transparentFloor` × the threshold ("highlight, don't hide").
   ThresholdMode thresholdMode = ThresholdMode::Hard;
   double transparentFloor = 0.5;
+  /// With an opacity map: |map| at zero opacity and at full (default 0 and 3.1, z's p < 0.001).
+  std::optional<std::pair<double, double>> opacityRange;
   Projection projection = Projection::Composite;
   std::optional<double> maxActivity;
   bool shading = false;  ///< gradient shading of the anatomy

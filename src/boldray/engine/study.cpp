@@ -223,7 +223,15 @@ std::unique_ptr<Study> Study::loadTracked(const LoadOptions& options, const Load
       defaultWindow(data.anatomy, data.anatomyHeader.calMin, data.anatomyHeader.calMax);
   study->framedSphereWorld_ =
       visibleSphereWorld(data.anatomy.grid, data.anatomyCells, data.anatomyWindow);
-  if (!withRun) return study;
+  if (!withRun) {
+    if (!options.opacityMapPath.empty()) throw Error("--opacity-from needs --func FILE");
+    return study;
+  }
+  if (!options.opacityMapPath.empty()) {
+    Warnings mapWarnings;
+    data.opacityMap = loadStructuralVolume(options.opacityMapPath, mapWarnings, read);
+    for (const std::string& w : mapWarnings) data.warnings.push_back("opacity map: " + w);
+  }
   FunctionalSeries& f = *data.functional;
   const Grid& anat = data.anatomy.grid;
   if (options.align == Alignment::Fit)
@@ -375,6 +383,20 @@ std::unique_ptr<SceneResources> Study::makeScene(const AppearanceOptions& o, dou
     throw Error("--transparent-floor: " + std::to_string(o.transparentFloor) +
                 " is outside [0, 1) (a fraction of the threshold)");
   f.thresholdFloor = o.thresholdMode == ThresholdMode::Transparent ? o.transparentFloor : 1;
+  if (data_.opacityMap) {
+    if (o.projection == Projection::Maximum)
+      throw Error(
+          "--opacity-from: dual coding composites sample by sample; it has no MIP "
+          "(--func-render mip)");
+    f.opacityMap = &*data_.opacityMap;
+    const auto [low, high] = o.opacityRange.value_or(std::pair{0.0, kStatisticThreshold});
+    if (!(high > low && low >= 0))
+      throw Error("--opacity-range: LOW,HIGH must have 0 <= LOW < HIGH");
+    f.opacityLow = low;
+    f.opacityHigh = high;
+  } else if (o.opacityRange) {
+    throw Error("--opacity-range needs --opacity-from FILE");
+  }
   f.projection = o.projection;
   if (hasFunctional()) {
     updateClusters(*r);

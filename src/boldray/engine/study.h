@@ -55,7 +55,8 @@ struct StudyData {
   /// One activity volume per time point, held: with `differenceVolumes` (the paper's
   /// precomputed condition) or for a statistical map. Never cluster-filtered.
   std::vector<Volume> differences;
-  bool statisticalMap = false;  ///< a 3D functional file: its values are the activity
+  bool statisticalMap = false;       ///< a 3D functional file: its values are the activity
+  std::optional<Volume> opacityMap;  ///< dual coding's map (LoadOptions::opacityMapPath)
   /// Names this load's volumes for backends that keep time points resident (Scene's
   /// residentKey); unique in the process.
   std::uint64_t generation = 0;

@@ -58,6 +58,10 @@ void addLoadOptions(CLI::App& cmd, engine::LoadOptions& o, bool anatomyRequired)
                  "Baseline = mean of the volumes outside the events of a BIDS events.tsv "
                  "(onset, duration)")
       ->check(CLI::ExistingFile);
+  cmd.add_option("--opacity-from", o.opacityMapPath,
+                 "Dual coding: the activity's opacity from this map's magnitude (e.g. a z map; "
+                 "see --opacity-range) while colour shows the activity")
+      ->check(CLI::ExistingFile);
   cmd.add_option("--tr", o.repetitionTimeSeconds,
                  "Seconds between time points, instead of the header's (pixdim[4])")
       ->check(CLI::Range(1e-3, 1e4));
@@ -116,6 +120,10 @@ void addAppearanceOptions(CLI::App& cmd, engine::AppearanceOptions& o) {
                  "Transparent thresholds: the fraction of the threshold where opacity reaches 0 "
                  "(default 0.5)")
       ->check(CLI::Range(0.0, 0.99));
+  cmd.add_option("--opacity-range", o.opacityRange,
+                 "With --opacity-from: |map| at zero and at full opacity LOW,HIGH (default "
+                 "0,3.1)")
+      ->delimiter(',');
   cmd.add_option("--sign", o.sign, "Activation shown: both, positive or negative")
       ->transform(CLI::CheckedTransformer(choices(engine::activitySignNames())))
       ->option_text(choiceText(engine::activitySignNames()));

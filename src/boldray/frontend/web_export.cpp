@@ -144,6 +144,10 @@ void addLoadInputs(const engine::LoadOptions& load, WebExport& page) {
     page.extraFiles.push_back({name, {mapped->data, mapped->data + mapped->size}});
     set("--events", name);  // the page's engine finds it beside the run
   }
+  if (!load.opacityMapPath.empty()) {
+    page.extraFiles.push_back(webInputFromFile(load.opacityMapPath));
+    set("--opacity-from", page.extraFiles.back().name);
+  }
   if (load.repetitionTimeSeconds) {
     char text[32];
     std::snprintf(text, sizeof text, "%.17g", *load.repetitionTimeSeconds);

@@ -18,13 +18,15 @@ std::string_view renderModeName(RenderMode mode) {
   return "?";
 }
 
-ActivityColour classifyActivity(const FunctionalLayer& layer, double activity) {
+ActivityColour classifyActivity(const FunctionalLayer& layer, double activity,
+                                double opacityValue) {
   if (!activityShows(layer, activity)) return {};
   const bool negative = layer.negativeColormap && activity < 0;
   const double m = std::min(1.0, std::abs(activity) / layer.maxMagnitude);
   const double fade =
       thresholdFade(m * layer.maxMagnitude, thresholdFor(layer, activity), layer.thresholdFloor);
-  return {layer.opacityScale * m * fade,
+  const double weight = layer.opacityMap ? opacityRamp(layer, opacityValue) : m;
+  return {layer.opacityScale * weight * fade,
           (negative ? layer.negativeColormap : layer.colormap)->lookup(m)};
 }
 

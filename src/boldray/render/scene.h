@@ -79,6 +79,11 @@ struct FunctionalLayer {
   /// sign's threshold, its opacity rising smoothly from 0 there to the full rule at the
   /// threshold. 1: a hard threshold (nothing below it shows).
   double thresholdFloor = 1;
+  /// Dual coding: the activity's opacity from a second map (e.g. a z map) on its own grid,
+  /// while colour shows the activity: opacity rises linearly from 0 at |map| = opacityLow to
+  /// full at opacityHigh. Null: opacity from the activity's magnitude. Composite only.
+  const Volume* opacityMap = nullptr;
+  double opacityLow = 0, opacityHigh = 1;
   Projection projection = Projection::Composite;
   double maxMagnitude = 1;             ///< |activity| shown at full colour and opacity
   double opacityScale = 0.5;           ///< opacity per one-voxel step at full magnitude
@@ -139,14 +144,26 @@ inline double thresholdFade(double magnitude, double threshold, double floor) {
 inline bool activityCanShow(const FunctionalLayer& layer, double low, double high) {
   return activityShows(layer, high) || activityShows(layer, low);
 }
+/// Dual coding's opacity factor for the opacity map's value at a point: linear from 0 at
+/// |value| = opacityLow to 1 at opacityHigh; 0 for NaN (outside the map, no data).
+inline double opacityRamp(const FunctionalLayer& layer, double value) {
+  if (!(value == value)) return 0;
+  const double magnitude = value < 0 ? -value : value;
+  if (!(layer.opacityHigh > layer.opacityLow)) return magnitude >= layer.opacityHigh ? 1 : 0;
+  return std::clamp((magnitude - layer.opacityLow) / (layer.opacityHigh - layer.opacityLow), 0.0,
+                    1.0);
+}
 /// Classify and colour of one activity value (stages 3 and 4): nothing below `visibleFrom`;
-/// else opacity = opacityScale · m · thresholdFade(m · maxMagnitude) and the sign's colour map
-/// at m, with m = min(1, |activity| / maxMagnitude). Colour not yet weighted by opacity.
+/// else opacity = opacityScale · w · thresholdFade(m · maxMagnitude) and the sign's colour map
+/// at m, with m = min(1, |activity| / maxMagnitude) and w = m, or with an opacity map
+/// `opacityRamp(opacityValue)` (the map sampled at the same point). Colour not yet weighted by
+/// opacity.
 struct ActivityColour {
   double alpha = 0;
   Rgb colour;
 };
-ActivityColour classifyActivity(const FunctionalLayer& layer, double activity);
+ActivityColour classifyActivity(const FunctionalLayer& layer, double activity,
+                                double opacityValue = 0);
 /// Hides a sign by making its threshold +infinity (the one encoding of "not shown").
 void showSigns(FunctionalLayer& layer, bool positive, bool negative);
 

@@ -2,8 +2,11 @@
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "boldray/backends/cpu/fast_kernel.cpp"
+// clang-format off: foreach_target.h must come first, then the per-target headers.
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
+#include <hwy/contrib/math/math-inl.h>
+// clang-format on
 #if HWY_ARCH_WASM
 #include <wasm_simd128.h>
 #endif
@@ -281,6 +284,50 @@ HWY_INLINE void addFromLut(const KernelLut& lut, VF position, MF on, VF& alpha, 
   r = hn::Add(r, part(alphaRed, true, 1));
   g = hn::Add(g, part(greenBlue, false, 2));
   b = hn::Add(b, part(greenBlue, true, 3));
+}
+
+/// Dual coding (as `classifyActivity` with an opacity map): colour from the activity's table
+/// position, opacity from the opacity map sampled at the same points, ramped, faded below a
+/// transparent threshold, corrected for the step; added where `on`.
+HWY_INLINE void addDualCoded(const KernelScene& sc, const VF p[3], VF magnitude, VF position, MF on,
+                             MF negative, VF& alpha, VF& r, VF& g, VF& b) {
+  const DF df;
+  const VF zero = hn::Zero(df), one = hn::Set(df, 1.0f);
+  VF q[3];
+  for (int i = 0; i < 3; ++i) {
+    const float* m = sc.opacityFromFunctional[i];
+    q[i] = hn::MulAdd(hn::Set(df, m[0]), p[0],
+                      hn::MulAdd(hn::Set(df, m[1]), p[1],
+                                 hn::MulAdd(hn::Set(df, m[2]), p[2], hn::Set(df, m[3]))));
+  }
+  MF inside;
+  const VF value = sampleTrilinear(sc.opacityMap, q, inside);
+  on = hn::And(on, hn::And(inside, hn::Eq(value, value)));  // NaN: no data, nothing shows
+  if (hn::AllFalse(df, on)) return;
+  VF weight =
+      hn::Mul(hn::Sub(hn::Abs(value), hn::Set(df, sc.opacityLow)), hn::Set(df, sc.opacityInvRange));
+  weight = hn::Min(hn::Max(weight, zero), one);
+  if (sc.fadeFloor < 1) {  // thresholdFade at min(|a|, maxMagnitude), each sign its threshold
+    const VF threshold = hn::IfThenElse(negative, hn::Set(df, sc.fadeNegativeThreshold),
+                                        hn::Set(df, sc.fadeThreshold));
+    const VF low = hn::Mul(threshold, hn::Set(df, sc.fadeFloor));
+    const VF shown = hn::Min(magnitude, hn::Set(df, sc.maxMagnitude));
+    VF t = hn::Div(hn::Sub(shown, low), hn::Sub(threshold, low));
+    t = hn::Min(hn::Max(t, zero), one);
+    const VF smooth =
+        hn::Mul(hn::Mul(t, t), hn::NegMulAdd(hn::Set(df, 2.0f), t, hn::Set(df, 3.0f)));
+    weight = hn::Mul(weight, hn::IfThenElse(hn::Ge(shown, threshold), one, smooth));
+  }
+  VF a = hn::Min(hn::Mul(weight, hn::Set(df, sc.opacityScale)), one);
+  if (sc.stepRatio != 1)  // α' = 1 − (1 − α)^ratio
+    a = hn::Sub(one, hn::Exp(df, hn::Mul(hn::Set(df, sc.stepRatio), hn::Log1p(df, hn::Neg(a)))));
+  a = hn::IfThenElseZero(on, a);
+  VF unused = zero, cr = zero, cg = zero, cb = zero;
+  addFromLut(*sc.colourLut, position, on, unused, cr, cg, cb, negative);
+  alpha = hn::Add(alpha, a);
+  r = hn::MulAdd(a, cr, r);
+  g = hn::MulAdd(a, cg, g);
+  b = hn::MulAdd(a, cb, b);
 }
 
 /// Gradient shading factors of a packet (as the reference's `shadingAt`): central differences
@@ -587,8 +634,12 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
         on = hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, sc.threshold)),
                                      hn::Gt(magnitude, hn::Zero(df))));
       }
-      if (!hn::AllFalse(df, on))  // no lane above its threshold: nothing to classify
+      if (hn::AllFalse(df, on)) {  // no lane above its threshold: nothing to classify
+      } else if (sc.opacityMap.voxels) {
+        addDualCoded(sc, p, magnitude, position, on, negative, alpha, r, g, b);
+      } else {
         addFromLut(*sc.functionalLut, position, on, alpha, r, g, b, negative);
+      }
     }
     if (clipped) {  // the samples the clip planes remove add nothing
       const MF inWindow = hn::And(hn::Ge(k, windowFirst), hn::Le(k, windowLast));

@@ -82,6 +82,15 @@ struct KernelScene {
   /// of `functionalLut`; false: |activity| with the first half.
   bool signedActivity = false;
   float negativeThreshold = 0;
+  /// Dual coding (FunctionalLayer::opacityMap): the map, the affine map from functional voxels
+  /// to its voxels, its ramp, and what the opacity is made of in the kernel (the table then
+  /// holds colours only: `colourLut`, opacity 1).
+  KernelVolume opacityMap;  ///< voxels null: no dual coding
+  float opacityFromFunctional[3][4] = {};
+  float opacityLow = 0, opacityInvRange = 0, opacityScale = 0, stepRatio = 1;
+  /// The hard thresholds and floor of a transparent threshold (fadeFloor 1: hard).
+  float fadeFloor = 1, fadeThreshold = 0, fadeNegativeThreshold = 0, maxMagnitude = 1;
+  const KernelLut* colourLut = nullptr;
   /// Clip planes (as `clipSamples` reads them); null or none: nothing clipped.
   const RenderParams* clip = nullptr;
   const Grid* boxGrid = nullptr;  ///< rays are clipped to this box

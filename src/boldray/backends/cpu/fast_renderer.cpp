@@ -112,8 +112,8 @@ struct FastRenderer::Cache {
   bool anatomyBricksMade = false;
   Volume linearAnatomy;
   std::shared_ptr<const BrickedVolume> linearAnatomyOf;
-  LutKey anatomyKey, functionalKey, negativeKey;
-  KernelLut anatomyLut, functionalLut;
+  LutKey anatomyKey, functionalKey, negativeKey, colourKey, negativeColourKey;
+  KernelLut anatomyLut, functionalLut, colourLut;  // colourLut: dual coding's colours
   // Grids built here when the scene brings none.
   MacrocellGrid ownAnatomyCells, ownActivityCells;
   bool ownAnatomyMade = false, ownActivityMade = false;
@@ -150,7 +150,7 @@ struct FastRenderer::Cache {
       frameDifferenceMade = ownActivityMade = false;
     if (changes != SceneChange::None) skipMade = false;
     if (any(changes, SceneChange::Appearance | SceneChange::Data))
-      anatomyKey = functionalKey = negativeKey = {};
+      anatomyKey = functionalKey = negativeKey = colourKey = negativeColourKey = {};
   }
 };
 
@@ -198,6 +198,36 @@ void prepareAnatomy(FastRenderer::Cache& c, const StructuralLayer& anat, double 
           static_cast<float>(anat.volume->grid.voxelFromWorld.m[row][col]);
   k.shadeEpsilon =
       static_cast<float>(Shading::flatEpsilon(anat.window, anat.volume->grid.minSpacingMm()));
+}
+
+/// Dual coding's kernel view: the opacity map, where functional voxels fall in it, its ramp,
+/// and a table of colours alone (opacity 1, uncorrected: the kernel makes the opacity).
+void prepareDualCoding(FastRenderer::Cache& c, const FunctionalLayer& func, double stepRatio,
+                       KernelScene& k) {
+  const LutKey key{nullptr, func.colormap, 1, 1, -1, 1};
+  const LutKey negative{nullptr, func.negativeColormap, 1, 1, -1, 1};
+  if (!(key == c.colourKey) || !(negative == c.negativeColourKey)) {
+    buildLut(c.colourLut, *func.colormap, func.negativeColormap, 1.0,
+             [](double, int) { return 1.0; });
+    c.colourKey = key;
+    c.negativeColourKey = negative;
+  }
+  k.colourLut = &c.colourLut;
+  k.opacityMap = kernelVolume(func.opacityMap);
+  const Mat4 mapFromFunctional =
+      func.opacityMap->grid.voxelFromWorld * func.current->grid.worldFromVoxel;
+  for (int row = 0; row < 3; ++row)
+    for (int col = 0; col < 4; ++col)
+      k.opacityFromFunctional[row][col] = static_cast<float>(mapFromFunctional.m[row][col]);
+  k.opacityLow = static_cast<float>(func.opacityLow);
+  k.opacityInvRange = static_cast<float>(1 / (func.opacityHigh - func.opacityLow));
+  k.opacityScale = static_cast<float>(func.opacityScale);
+  k.stepRatio = static_cast<float>(stepRatio);
+  k.fadeFloor = static_cast<float>(func.thresholdFloor);
+  k.fadeThreshold = static_cast<float>(std::min(func.threshold, 3.0e38));
+  k.fadeNegativeThreshold = static_cast<float>(
+      std::min(func.negativeColormap ? func.negativeThreshold : func.threshold, 3.0e38));
+  k.maxMagnitude = static_cast<float>(func.maxMagnitude);
 }
 
 /// The activity's kernel view: volumes, thresholds and table.
@@ -257,6 +287,8 @@ void prepareFunctional(FastRenderer::Cache& c, const FunctionalLayer& func, doub
   k.negativeThreshold = static_cast<float>(visibleFrom(func, -1.0));
   k.magnitudeToLut = static_cast<float>((kLutEntries - 1) / func.maxMagnitude);
   k.functionalLut = &c.functionalLut;
+  k.opacityMap = {};
+  if (func.opacityMap) prepareDualCoding(c, func, stepRatio, k);
 }
 
 /// For each anatomy cell, the box of activity cells its world box overlaps (once per pair of

@@ -58,6 +58,12 @@ Resampled resample(const Scene& scene, RenderMode mode, Vec3 posWorld) {
     else if (sampleTrilinear(*f.current, posVoxel, current) &&
              sampleTrilinear(*f.baseline, posVoxel, baseline))
       s.activity = current - baseline;
+    if (f.opacityMap && s.activity != 0) {
+      const Grid& g = f.opacityMap->grid;
+      if (!sampleTrilinear(*f.opacityMap, g.voxelFromWorld.transformPoint(posWorld),
+                           s.opacityValue))
+        s.opacityValue = std::numeric_limits<double>::quiet_NaN();
+    }
   }
   return s;
 }
@@ -99,8 +105,10 @@ ClassifiedSample classifyStructural(const StructuralLayer& layer, double value,
           layer.hasColour() ? sampledColour : layer.colormap->lookup(t)};
 }
 
-ClassifiedSample classifyFunctional(const FunctionalLayer& layer, double activity) {
-  const ActivityColour c = classifyActivity(layer, activity);  // the rule of every backend
+ClassifiedSample classifyFunctional(const FunctionalLayer& layer, double activity,
+                                    double opacityValue) {
+  // The rule of every backend.
+  const ActivityColour c = classifyActivity(layer, activity, opacityValue);
   return {c.alpha, c.colour};
 }
 
@@ -159,7 +167,8 @@ Accumulator marchRay(const Scene& scene, const RenderParams& params, const Ray& 
       }
       add(c);
     }
-    if (functionalOn && s.activity != 0) add(classifyFunctional(scene.functional, s.activity));
+    if (functionalOn && s.activity != 0)
+      add(classifyFunctional(scene.functional, s.activity, s.opacityValue));
     if (alpha <= 0) continue;
     composite(acc, premultiplied, std::min(alpha, 1.0));
     visit(t, acc);

@@ -30,8 +30,9 @@ std::int64_t sampleCount(const RaySegment& segment, double stepMm);
 struct Resampled {
   bool anatomyInside = false;
   double anatomy = 0;
-  Rgb anatomyColour;    ///< RGB data only: the voxel colour at the point, 0–1
-  double activity = 0;  ///< current − baseline; 0 outside the functional box ("no data")
+  Rgb anatomyColour;        ///< RGB data only: the voxel colour at the point, 0–1
+  double activity = 0;      ///< current − baseline; 0 outside the functional box ("no data")
+  double opacityValue = 0;  ///< dual coding: the opacity map here (NaN outside it)
 };
 
 /// Stage 2 — resample: trilinear at `posWorld` in each volume's own voxel space.
@@ -53,7 +54,9 @@ struct ClassifiedSample {
 ClassifiedSample classifyStructural(const StructuralLayer& layer, double value,
                                     const Rgb& sampledColour = {});
 /// Stages 3 and 4 for the activity: threshold, magnitude, colour map × magnitude opacity.
-ClassifiedSample classifyFunctional(const FunctionalLayer& layer, double activity);
+/// `opacityValue`: the opacity map at the point (dual coding), when the layer has one.
+ClassifiedSample classifyFunctional(const FunctionalLayer& layer, double activity,
+                                    double opacityValue = 0);
 
 /// Running front-to-back accumulation of one ray.
 struct Accumulator {

@@ -25,7 +25,8 @@ enum Unit : int {
   kBaselineUnit,
   kActivityCellsUnit,
   kNextActivityUnit,
-  kNextActivityCellsUnit
+  kNextActivityCellsUnit,
+  kOpacityMapUnit
 };
 
 struct GlRenderer::State {
@@ -42,6 +43,8 @@ struct GlRenderer::State {
   Texture opacity, colormaps;
   const Volume* baselineSource = nullptr;
   VolumeTexture baseline;
+  const Volume* opacityMapSource = nullptr;  // dual coding's map
+  VolumeTexture opacityMap;
 
   /// Time points kept by their scene's residentKey, least recently used first out.
   struct Resident {
@@ -161,7 +164,7 @@ void GlRenderer::setScene(const Scene& scene, SceneChange changes) {
 std::int64_t GlRenderer::textureBytes() const {
   const State& s = *state_;
   return s.anatomy.bytes + s.anatomyColour.bytes + s.anatomyCells.bytes + s.baseline.bytes +
-         s.residentBytes + s.streamed.bytes + s.streamedCells.bytes +
+         s.opacityMap.bytes + s.residentBytes + s.streamed.bytes + s.streamedCells.bytes +
          (OpacityTable::kEntries + Colormap::kEntries * 3 * 4) * 4;
 }
 
@@ -200,6 +203,14 @@ void GlRenderer::prepare() {
     uploadFloatVolume(*f.baseline, s.baseline, "the baseline");
     s.baselineSource = f.baseline;
     lastUpload_ += s.baseline.bytes;
+  }
+  if (data || f.opacityMap != s.opacityMapSource) {
+    s.opacityMap = {};
+    if (f.opacityMap) {
+      uploadFloatVolume(*f.opacityMap, s.opacityMap, "the opacity map");
+      lastUpload_ += s.opacityMap.bytes;
+    }
+    s.opacityMapSource = f.opacityMap;
   }
   if (any(pending_, SceneChange::TimePoint | SceneChange::Data)) selectTimePoint();
   pending_ = SceneChange::None;
@@ -280,7 +291,8 @@ void GlRenderer::draw(const OrbitCamera& camera, const RenderParams& params, int
                                    {"uBaseline", kBaselineUnit},
                                    {"uActivityCells", kActivityCellsUnit},
                                    {"uNextActivity", kNextActivityUnit},
-                                   {"uNextActivityCells", kNextActivityCellsUnit}})
+                                   {"uNextActivityCells", kNextActivityCellsUnit},
+                                   {"uOpacityMap", kOpacityMapUnit}})
     glUniform1i(program.uniform(name), unit);
   glDrawArrays(GL_TRIANGLES, 0, 3);
   glActiveTexture(GL_TEXTURE0);
@@ -358,6 +370,15 @@ void GlRenderer::setFunctionalUniforms(Program& program) {
   glUniform2f(u("uThresholds"), finiteThreshold(f.threshold), finiteThreshold(f.negativeThreshold));
   glUniform1i(u("uSignedMaps"), f.negativeColormap != nullptr);
   glUniform1f(u("uThresholdFloor"), float(f.thresholdFloor));
+  const bool dual = f.opacityMap && s.opacityMap.texture;
+  glUniform1i(u("uHasOpacityMap"), dual);
+  if (dual) {
+    glUniformMatrix4fv(u("uOpacityMapVoxelFromWorld"), 1, GL_FALSE,
+                       columnMajor(f.opacityMap->grid.voxelFromWorld).data());
+    setDims(u("uOpacityMapDims"), s.opacityMap.dims);
+    glUniform2f(u("uOpacityRange"), float(f.opacityLow), float(f.opacityHigh));
+  }
+  bindTexture(kOpacityMapUnit, GL_TEXTURE_3D, dual ? s.opacityMap.texture.get() : 0);
   glUniform1f(u("uMaxMagnitude"), float(f.maxMagnitude));
   glUniform1f(u("uFunctionalOpacity"), float(f.opacityScale));
   glUniform1i(u("uMaximumProjection"), f.projection == Projection::Maximum);

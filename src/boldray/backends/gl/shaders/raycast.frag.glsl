@@ -50,6 +50,11 @@ uniform vec2 uThresholds;  // positive (or |activity| with one map), negative
 uniform bool uSignedMaps;  // a negative colour map is set
 uniform float uThresholdFloor;  // transparent thresholds: shows from this fraction; 1: hard
 uniform float uMaxMagnitude, uFunctionalOpacity;
+uniform bool uHasOpacityMap;  // dual coding: the activity's opacity from this map
+uniform mat4 uOpacityMapVoxelFromWorld;
+uniform ivec3 uOpacityMapDims;
+uniform vec2 uOpacityRange;  // |map| at zero and at full opacity
+uniform sampler3D uOpacityMap;
 uniform bool uMaximumProjection;
 uniform bool uActivitySkip;
 uniform sampler3D uActivityCells;
@@ -206,6 +211,19 @@ float activityAt(vec3 posWorld) {
   return uHasDifference ? value : value - functionalAt(uBaseline, i0, i1, f);
 }
 
+// Dual coding's opacity factor at a world point (render/scene.h: opacityRamp); 0 outside the
+// map or on NaN.
+float opacityRampAt(vec3 posWorld) {
+  vec3 p = (uOpacityMapVoxelFromWorld * vec4(posWorld, 1.0)).xyz;
+  ivec3 i0, i1;
+  vec3 f;
+  if (!corners(p, uOpacityMapDims, i0, i1, f)) return 0.0;
+  float value = functionalAt(uOpacityMap, i0, i1, f);
+  if (isnan(value)) return 0.0;
+  if (!(uOpacityRange.y > uOpacityRange.x)) return abs(value) >= uOpacityRange.y ? 1.0 : 0.0;
+  return clamp((abs(value) - uOpacityRange.x) / (uOpacityRange.y - uOpacityRange.x), 0.0, 1.0);
+}
+
 // ---- Stages 3 and 4 — classify and colour (render/scene.h: the activity rules) ----
 
 float opacityLookup(float t) {
@@ -249,13 +267,16 @@ float thresholdFade(float magnitude, float threshold) {
 bool activityCanShow(float low, float high) { return activityShows(high) || activityShows(low); }
 
 // Opacity in .a, colour not yet weighted by it.
-vec4 classifyActivity(float activity) {
+// `weight`: dual coding's opacity factor at the point; below 0: the magnitude's.
+vec4 classifyActivity(float activity, float weight) {
   if (!activityShows(activity)) return vec4(0.0);
   float m = min(1.0, abs(activity) / uMaxMagnitude);
   int row = uSignedMaps && activity < 0.0 ? 2 : 1;
   float fade = thresholdFade(m * uMaxMagnitude, thresholdFor(activity));
-  return vec4(colormapLookup(row, m), uFunctionalOpacity * m * fade);
+  return vec4(colormapLookup(row, m), uFunctionalOpacity * (weight < 0.0 ? m : weight) * fade);
 }
+
+vec4 classifyActivity(float activity) { return classifyActivity(activity, -1.0); }
 
 float correctOpacity(float alpha, float stepRatio) {
   if (stepRatio == 1.0) return alpha;
@@ -393,7 +414,7 @@ vec4 marchRay(vec3 originWorld, vec3 directionWorld) {
     if (activityOn) {
       float activity = activityAt(posWorld);
       if (activity != 0.0) {
-        vec4 c = classifyActivity(activity);
+        vec4 c = classifyActivity(activity, uHasOpacityMap ? opacityRampAt(posWorld) : -1.0);
         float a = correctOpacity(c.a, uStepRatio);
         alpha += a;
         premultiplied += a * c.rgb;
