@@ -7,9 +7,14 @@ set_target_properties(boldray_python PROPERTIES OUTPUT_NAME _boldray
                       LIBRARY_OUTPUT_DIRECTORY ${boldray_python_tree})
 # The installed module links the installed libboldray.so: it finds the colour maps beside it.
 target_link_libraries(boldray_python PRIVATE boldray::boldray boldray::frontend boldray::warnings)
-add_custom_command(TARGET boldray_python POST_BUILD
-                   COMMAND ${CMAKE_COMMAND} -E copy_if_different
-                           ${CMAKE_CURRENT_SOURCE_DIR}/boldray/__init__.py ${boldray_python_tree}/)
+# The package's Python beside the module, copied again whenever it changes.
+add_custom_command(OUTPUT ${boldray_python_tree}/__init__.py
+                   COMMAND ${CMAKE_COMMAND} -E make_directory ${boldray_python_tree}
+                   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/boldray/__init__.py
+                           ${boldray_python_tree}/__init__.py
+                   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/boldray/__init__.py)
+add_custom_target(boldray_python_package ALL DEPENDS ${boldray_python_tree}/__init__.py)
+add_dependencies(boldray_python boldray_python_package)
 
 # Debian's python3 reads /usr/lib/python3/dist-packages and /usr/local/lib/python3.X/dist-packages.
 if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")

@@ -126,6 +126,24 @@ class PyStudy {
     engine::writeShotMovie(*study_, shot, spec, path, [](int, int) {});
   }
 
+  /// The cluster table of the picture `words` describe (`boldray clusters --json`), with atlas
+  /// labels from `atlas` (a name or a label image) when given.
+  std::string clusters(const std::vector<std::string>& words, const std::string& atlas,
+                       const std::string& atlasLabels) {
+    const frontend::PictureOptions o = frontend::parsePictureWords(words);
+    std::optional<LabelAtlas> labels;
+    Warnings warnings;
+    if (!atlas.empty()) labels = engine::loadAtlas(atlas, atlasLabels, warnings);
+    py::gil_scoped_release release;
+    const auto resources = study_->makeScene(o.appearance, 0);
+    const double time =
+        o.shot.time ? *o.shot.time
+                    : double(study_->mostActiveTimePoint(resources->scene.functional.threshold,
+                                                         resources->clustered.get()));
+    return engine::clusterTableJson(
+        engine::clusterTable(*study_, *resources, time, labels ? &*labels : nullptr));
+  }
+
   /// Activity of time point `t` on the run's grid, (x, y, z) float32.
   py::array_t<float> activity(std::int64_t t) const {
     if (!study_->hasFunctional()) throw Error("activity: the study has no functional run");
@@ -218,5 +236,6 @@ PYBIND11_MODULE(_boldray, m) {
       .def("export_page", &PyStudy::exportPage)
       .def("movie", &PyStudy::movie)
       .def("activity", &PyStudy::activity)
+      .def("clusters", &PyStudy::clusters)
       .def("time_course", &PyStudy::timeCourse);
 }

@@ -12,6 +12,7 @@ read), with the command line's one-line message.
 """
 
 import io as _io
+import json
 import os
 import sys
 
@@ -203,6 +204,17 @@ class Study:
         """The same viewer in a Jupyter output (an iframe holding the page), which stays in the
         notebook's HTML when it is exported (``jupyter nbconvert --to html``)."""
         return Interactive(self._study.export_page(_words(view, _PICTURE_NAMES), title), height)
+
+    def clusters(self, time=None, atlas=None, atlas_labels=None, **options):
+        """The clusters of the picture ``render`` would draw (``boldray clusters --json``): a
+        dict with the time point, thresholds and connectivity, and ``clusters``, largest first,
+        each with its sign, size (voxels, mm3), peak value and position (mm), centre of mass
+        and, with ``atlas`` ("aal", "aicha", "jhu" or a label image), the peak's label and the
+        regions it overlaps. Threshold options are ``render``'s keywords."""
+        words = _words(dict(options, time=time), _PICTURE_NAMES)
+        # An atlas is a name or a file (the engine says which, and which names there are).
+        return json.loads(self._study.clusters(words, os.fspath(atlas) if atlas else "",
+                                               _path(atlas_labels) if atlas_labels else ""))
 
     def activity(self, t):
         """The activity of time point ``t`` on the run's grid, (x, y, z) float32."""

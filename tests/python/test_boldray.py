@@ -142,13 +142,13 @@ PICTURE_SAMPLES = dict(
     max_activity=20.0, shading=True, opacity=0.1, func_opacity=0.5, size=(16, 12), azimuth=10,
     elevation=5, zoom=1.2, pan=(1, 2), step=1.5, terminate_at=0.95, no_opacity_correction=True,
     background=(0, 0, 0.2), clip=[(1, 0, 0, 0)], cutaway=True, renderer="reference",
-    gpu_memory=64.0)
+    gpu_memory=64.0, threshold_mode="transparent", transparent_floor=0.3, opacity_range=(1, 4))
 LOAD_SAMPLES = dict(
     storage="ondemand", align="fit", max_memory=4.0, cache_mb=64.0, difference_volumes=True,
     baseline=2,
     blocks=(10, 10), events=None, tr=2.5, hrf_lag=4.0, rolling=3, measure="percent",
     smooth_time="gaussian", smooth_width=2.0, cluster_size=2, cluster_connectivity=6,
-    cluster_run=True)
+    cluster_run=True, opacity_from=None)
 
 
 def test_every_render_option_of_the_cli_is_a_keyword():
@@ -157,11 +157,13 @@ def test_every_render_option_of_the_cli_is_a_keyword():
     missing = [n for n in options if n.replace("-", "_") not in PICTURE_SAMPLES]
     assert not missing, f"render options without a Python test value: {missing}"
     study = boldray.Study(ANATOMICAL, FUNCTIONAL)
+    dual = boldray.Study(ANATOMICAL, FUNCTIONAL, opacity_from=FUNCTIONAL)  # its first volume
     for name in options:
         key = name.replace("-", "_")
         extra = dict(clip=[(1, 0, 0, 0)]) if key == "cutaway" else {}
         extra["neg_cmap"] = "cool" if key == "sign" else extra.get("neg_cmap")
-        picture = study.render(**{"size": (16, 12), key: PICTURE_SAMPLES[key], **extra})
+        target = dual if key == "opacity_range" else study
+        picture = target.render(**{"size": (16, 12), key: PICTURE_SAMPLES[key], **extra})
         assert picture.shape[2] == 4, name
 
 
@@ -176,7 +178,7 @@ def test_every_load_option_of_the_cli_is_a_keyword():
     with open(events, "w") as f:
         f.write("onset\tduration\n10\t10\n30\t10\n")
     for key in loads:
-        value = events if key == "events" else LOAD_SAMPLES[key]
+        value = {"events": events, "opacity_from": FUNCTIONAL}.get(key, LOAD_SAMPLES[key])
         study = boldray.Study(ANATOMICAL, FUNCTIONAL, **{key: value})
         assert study.n_time_points == 20, key
     # tr replaces the header's repetition time (as a BIDS sidecar's RepetitionTime does).
@@ -253,6 +255,19 @@ def test_activity_and_time_course_agree():
         assert course[t] == pytest.approx(study.activity(t)[i, j, k], abs=1e-3)
     assert study.tr == pytest.approx(float(grid.header.get_zooms()[3]))
     assert study.threshold > 0
+
+
+def test_clusters_are_the_clis_table(synth):
+    anat, func = synth
+    study = boldray.Study(anat, func)
+    table = study.clusters(time=35, threshold=12, atlas="aal")
+    cli = json.loads(subprocess.run(
+        [BOLDRAY, "clusters", "--anat", anat, "--func", func, "--time", "35", "--threshold", "12",
+         "--atlas", "aal", "--json"], capture_output=True, text=True, check=True).stdout)
+    assert table == cli
+    assert table["clusters"][0]["voxels"] >= table["clusters"][-1]["voxels"]
+    with pytest.raises(ValueError, match="talairach"):
+        study.clusters(atlas="talairach")
 
 
 def test_a_picture_shows_itself_and_in_matplotlib():
