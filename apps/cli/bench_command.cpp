@@ -330,7 +330,7 @@ void runBench(const BenchOptions& o) {
     row("preload, activity per sample, step 1", perSampleFps, nullptr);
     row("preload, playback, still camera, incremental", incrementalFps, nullptr);
     if (dataset == 1) row("preload, step 1, rotating", rotatingFps, paper.rotating);
-    char foot[256];
+    char foot[384];
     std::snprintf(
         foot, sizeof foot,
         "\nTime-point switch (preload, median): %.3f ms functional, %.3f ms combined.%s\n",
@@ -339,6 +339,16 @@ void runBench(const BenchOptions& o) {
             ? (" GPU textures: up to " + std::to_string(int(textureMb + 0.5)) + " MB.").c_str()
             : "");
     table += foot;
+    if (!o.structuralOnly) {  // the viewer's cluster panel, per threshold or time-point change
+      const Stats clusters = measureClusterTable(load, 11);
+      d["cluster_table_ms"] = {{"median", clusters.median},
+                               {"spread", {clusters.min, clusters.max}}};
+      std::snprintf(foot, sizeof foot,
+                    "Cluster table (the data's thresholds, AAL labels): %.1f ms median (%.1f-%.1f) "
+                    "over 11 time points.\n",
+                    clusters.median, clusters.min, clusters.max);
+      table += foot;
+    }
   }
   if (o.json) {
     std::printf("%s\n", report.dump(2).c_str());

@@ -11,6 +11,7 @@
 #include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/backends/gl/gl_renderer.h"
 #include "boldray/engine/backends.h"
+#include "boldray/engine/clusters.h"
 #include "boldray/engine/synth.h"
 #include "boldray/io/file_bytes.h"
 
@@ -178,6 +179,26 @@ InitResult measureInit(const LoadOptions& load, const BenchOptions& o) {
 }
 
 /// `gzip -dc` of the dataset's files, the decompression floor for init.
+Stats measureClusterTable(const LoadOptions& load, int updates) {
+  LoadOptions preload = load;
+  preload.storage = TimePointStorage::Preload;
+  const auto study = Study::load(preload);
+  const auto scene = study->makeScene({}, 0);
+  std::optional<LabelAtlas> atlas;
+  Warnings warnings;
+  for (const engine::InstalledAtlas& a : engine::installedAtlases())
+    if (a.name == "aal") atlas = engine::loadAtlas(a.name, "", warnings);
+  std::vector<double> times;
+  for (int u = 0; u < updates; ++u) {
+    const double t = double((u * 7) % study->timePoints());
+    const auto start = Clock::now();
+    const engine::ClusterTable table =
+        engine::clusterTable(*study, *scene, t, atlas ? &*atlas : nullptr);
+    times.push_back(1e3 * seconds(start, Clock::now()));
+  }
+  return stats(times);
+}
+
 Stats measureGunzip(const LoadOptions& load, int runs) {
   std::vector<double> times;
   const std::string cmd = "gzip -dc '" + load.anatPath + "' '" + load.funcPath + "' > /dev/null";

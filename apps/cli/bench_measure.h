@@ -70,6 +70,10 @@ InitResult measureInit(const engine::LoadOptions& load, const BenchOptions& o);
 /// `gzip -dc` of the dataset's files, the decompression floor for init.
 Stats measureGunzip(const engine::LoadOptions& load, int runs);
 
+/// Milliseconds to make the cluster table (with AAL's labels when installed) of `updates`
+/// different time points at the data's thresholds: what the viewer's panel pays per change.
+Stats measureClusterTable(const engine::LoadOptions& load, int updates);
+
 struct FrameResult {
   Stats fps;
   double samplesPerFrame = 0;

@@ -18,6 +18,8 @@
 //   cutaway on|off          movie PATH turntable|time [FRAMES | FRAMES-PER-VOLUME]
 //   screenshot PATH         the whole window as shown (glReadPixels)
 //   save-view PATH          the 3D view at full resolution (the panel's screenshot button)
+//   transparent on|off [FLOOR]                    a transparent threshold (and its floor)
+//   atlas NAME|FILE|none    the cluster table's atlas      cluster N   click the table's row N
 //   state PATH              the viewer's state as JSON      quit
 // '#' starts a comment.
 
