@@ -81,8 +81,7 @@ void runClusters(const ClustersCommandOptions& o) {
     std::fputs(text.c_str(), stdout);
     return;
   }
-  io::writeFileAtomically(o.output,
-                          {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
+  io::writeFileAtomically(o.output, text);
   std::fprintf(stderr, "%s: %zu clusters at time point %lld\n", o.output.c_str(), table.rows.size(),
                static_cast<long long>(table.time));
 }

@@ -118,8 +118,7 @@ void runExport(const ExportOptions& o) {
             1e6);
     throw Error(text);
   }
-  io::writeFileAtomically(o.output,
-                          {reinterpret_cast<const std::uint8_t*>(html.data()), html.size()});
+  io::writeFileAtomically(o.output, html);
   std::fprintf(stderr, "%s: %.1f MB, opens from disk in a browser (no server, no network)\n",
                o.output.c_str(), megabytes);
 }

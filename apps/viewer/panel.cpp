@@ -148,7 +148,9 @@ void ViewerApp::updateSlices() {
                 static_cast<const void*>(session_.get()), crosshairWorld_.x, crosshairWorld_.y,
                 crosshairWorld_.z, radiological_, settings_.window.min, settings_.window.max,
                 settings_.anatomyColormap);
-  updateClusterTable();  // the highlighted cluster is a row of the current table
+  // A highlighted cluster is a row of the current table; without one the table is made only
+  // while its panel is open (not on every time point of a playback).
+  if (selectedCluster_ >= 0) updateClusterTable();
   SliceHighlight highlight;
   if (clusterTable_ && selectedCluster_ >= 0)
     highlight = {clusterTable_->labels.get(), static_cast<std::int32_t>(selectedCluster_ + 1)};

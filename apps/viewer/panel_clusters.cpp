@@ -185,8 +185,9 @@ void ViewerApp::drawClusterSection() {
       ImGui::TableSetColumnIndex(3);
       ImGui::Text("%.4g", r.cluster.peakValue);
       ImGui::TableSetColumnIndex(4);
-      ImGui::Text("%.0f, %.0f, %.0f", r.cluster.peakWorld.x, r.cluster.peakWorld.y,
-                  r.cluster.peakWorld.z);
+      const auto mm = [](double v) { return std::round(v) + 0.0; };  // no "-0"
+      ImGui::Text("%.0f, %.0f, %.0f", mm(r.cluster.peakWorld.x), mm(r.cluster.peakWorld.y),
+                  mm(r.cluster.peakWorld.z));
       ImGui::TableSetColumnIndex(5);
       ImGui::TextUnformatted(r.peakLabel.c_str());
       if (!r.regions.empty() && ImGui::IsItemHovered()) {

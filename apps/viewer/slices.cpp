@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace boldray::viewer {
 namespace {
@@ -143,13 +144,23 @@ std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Sessio
   const bool transparent = layer.thresholdFloor < 1;
   const auto clustered = session.clustered();  // the clusters the 3D view shows
   const engine::ActivityReader activity = session.study->activityReader(s.time, clustered.get());
+  // Dual coding: the map's ramp blends the colour in, as it sets the 3D view's opacity.
+  const Volume* map = session.resources->scene.functional.opacityMap;
+  layer.opacityMap = map;
   const std::size_t pixels = layers.functionalIndex.size();
   std::vector<std::uint8_t> supra(transparent ? pixels : 0, 0);
   for (std::size_t i = 0; i < pixels; ++i) {
     const std::int64_t v = layers.functionalIndex[i];
     if (v < 0) continue;
     const double a = activity(v);
-    const ActivityColour c = classifyActivity(layer, a);
+    double mapValue = 0;
+    if (map) {
+      const Vec3 world = worldAtPixel(layers.plane, double(i % std::size_t(layers.plane.width)),
+                                      double(i / std::size_t(layers.plane.width)));
+      if (!sampleTrilinear(*map, map->grid.voxelFromWorld.transformPoint(world), mapValue))
+        mapValue = std::numeric_limits<double>::quiet_NaN();
+    }
+    const ActivityColour c = classifyActivity(layer, a, mapValue);
     if (c.alpha <= 0) continue;
     double weight = 1;
     if (transparent) {
@@ -157,6 +168,7 @@ std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Sessio
       weight = thresholdFade(std::min(std::abs(a), layer.maxMagnitude), thresholdFor(layer, a),
                              layer.thresholdFloor);
     }
+    if (map) weight = c.alpha;  // the ramp (times the fade): opacityScale is 1 here
     std::uint8_t* out = &rgba[i * 4];
     const double colour[3] = {c.colour.r, c.colour.g, c.colour.b};
     for (int ch = 0; ch < 3; ++ch)

@@ -137,7 +137,7 @@ std::string rowHtml(const json& r, const ReportInput& input) {
 }
 
 void writeText(const std::string& path, const std::string& text) {
-  io::writeFileAtomically(path, {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
+  io::writeFileAtomically(path, text);
 }
 
 }  // namespace

@@ -197,8 +197,7 @@ RunOutcome processRun(const BidsRun& run, const BatchLook& look, const std::stri
       renderRun(*study, look, dir, relDir, record);
       if (look.interactivePage) {
         const std::string page = look.interactivePage(run, load);
-        io::writeFileAtomically((dir / "view.html").string(),
-                                {reinterpret_cast<const std::uint8_t*>(page.data()), page.size()});
+        io::writeFileAtomically((dir / "view.html").string(), page);
         record["outputs"]["interactive"] = relDir + "/view.html";
       }
     } catch (const engine::Interrupted&) {
@@ -214,8 +213,7 @@ RunOutcome processRun(const BidsRun& run, const BatchLook& look, const std::stri
   record["status"] = error.empty() ? "ok" : "failed";
   if (!error.empty()) record["error"] = error;
   const std::string text = record.dump(2);
-  io::writeFileAtomically(recordPath.string(),
-                          {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
+  io::writeFileAtomically(recordPath.string(), text);
   return {text, !error.empty(), false};
 }
 

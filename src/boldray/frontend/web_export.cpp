@@ -2,9 +2,7 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/nifti_writer.h"
@@ -17,11 +15,7 @@ namespace {
 constexpr std::uint8_t kEscape = 0x1B;
 
 std::string readText(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot read (a file of the web build)");
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
+  return io::readTextFile(path.string(), "the web build's page");
 }
 
 /// Calls `emit(codePoint)` for each UTF-8 sequence of `text` (ASCII bytes included).

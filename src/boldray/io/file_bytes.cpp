@@ -260,6 +260,10 @@ void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> 
   renameIntoPlace(tmp, path);
 }
 
+void writeFileAtomically(const std::string& path, std::string_view text) {
+  writeFileAtomically(path, {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
+}
+
 void renameIntoPlace(const std::string& tmp, const std::string& path) {
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);

@@ -7,6 +7,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace boldray::io {
@@ -61,5 +62,7 @@ void renameIntoPlace(const std::string& tmp, const std::string& path);
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so a
 /// reader never sees a half-written file under the final name.
 void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes);
+/// The same for text (a page, a record, a table).
+void writeFileAtomically(const std::string& path, std::string_view text);
 
 }  // namespace boldray::io
