@@ -56,7 +56,7 @@ void outlineRegions(const std::vector<std::uint8_t>& inside, int width, int heig
     for (int x = 0; x < width; ++x)
       if (at(x, y) && !(at(x - 1, y) && at(x + 1, y) && at(x, y - 1) && at(x, y + 1)))
         for (int ch = 0; ch < 3; ++ch)
-          rgba[(static_cast<std::size_t>(y) * width + x) * 4 + ch] = 255;
+          rgba[(static_cast<std::size_t>(y) * width + x) * 4 + ch] = colour[std::size_t(ch)];
 }
 
 std::uint8_t toByte(double v) {
