@@ -2,7 +2,8 @@
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "boldray/backends/cpu/fast_kernel.cpp"
-// clang-format off: foreach_target.h must come first, then the per-target headers.
+// foreach_target.h must come first, then the per-target headers: not sorted.
+// clang-format off
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 #include <hwy/contrib/math/math-inl.h>
