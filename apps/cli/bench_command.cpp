@@ -56,6 +56,43 @@ const PaperFigures kPaper[2] = {
      {0, 0, 0, 0, 0}},
 };
 
+/// Table 1 of one dataset: on demand (one time point converted) and preloaded.
+struct InitFigures {
+  InitResult single, all;
+  Stats gunzip;
+};
+
+/// `--init-only`: the time to the first picture against `gzip -dc` of the same files (#18's
+/// disk-speed target), and the peak memory.
+void printInit(const BenchOptions& o, const std::map<int, InitFigures>& init) {
+  nlohmann::json report;
+  std::string table =
+      "| dataset | load | loaded s | first picture s | x gzip -dc | peak MB |\n"
+      "|---|---|---|---|---|---|\n";
+  for (const auto& [dataset, f] : init)
+    for (const auto& [name, r] : {std::pair{"on demand", &f.single}, {"preload", &f.all}}) {
+      const double ratio = r->readySeconds.median / f.gunzip.median;
+      char line[256];
+      std::snprintf(line, sizeof line,
+                    "| %d | %s | %.2f | %.2f | %.2f (gzip -dc %.2f s) | %.0f |\n", dataset, name,
+                    r->seconds.median, r->readySeconds.median, ratio, f.gunzip.median,
+                    r->readyPeakMb.median);
+      table += line;
+      report["dataset" + std::to_string(dataset)][name] = {
+          {"loaded_s", r->seconds.median},
+          {"first_picture_s", r->readySeconds.median},
+          {"first_picture_spread", {r->readySeconds.min, r->readySeconds.max}},
+          {"gzip_dc_s", f.gunzip.median},
+          {"x_gzip_dc", ratio},
+          {"peak_mb", r->readyPeakMb.median}};
+    }
+  if (o.json)
+    std::printf("%s\n", report.dump(2).c_str());
+  else
+    std::printf("## boldray bench --init-only: %d runs, medians, first picture at %s\n\n%s", o.runs,
+                o.size.c_str(), table.c_str());
+}
+
 const char* kColumns[5] = {"structural", "functional single", "functional all", "combined single",
                            "combined all"};
 const RenderMode kModes[5] = {RenderMode::Structural, RenderMode::Functional,
@@ -184,10 +221,6 @@ void runBench(const BenchOptions& o) {
   // Table 1 first, for every dataset: init time and memory, one time point converted (on
   // demand) vs all (preload). Before any frames, so that the children forked for it start from
   // a small parent, not from what earlier conditions left resident.
-  struct InitFigures {
-    InitResult single, all;
-    Stats gunzip;
-  };
   std::map<int, InitFigures> init;
   for (int dataset : o.datasets) benchDataset(o, dataset);  // every dataset made first
   for (int dataset : o.datasets) {
@@ -202,6 +235,7 @@ void runBench(const BenchOptions& o) {
       f.gunzip = measureGunzip(load, o.runs);
     }
   }
+  if (o.initOnly) return printInit(o, init);
   // Only now a GL context in this process: the init children above are forked from it, and a
   // driver's threads do not survive a fork (the child hangs in EGL).
   std::string gpuLine;
@@ -382,6 +416,8 @@ void addBenchCommand(CLI::App& app) {
   cmd->add_option("--renderer", o->renderer, "Backend: fast (default) or gpu")
       ->check(CLI::IsMember({"fast", "gpu"}));
   cmd->add_flag("--frames-only", o->framesOnly, "Skip the init and memory measurements");
+  cmd->add_flag("--init-only", o->initOnly,
+                "Only the init and memory measurements (Table 1), against gzip -dc");
   cmd->add_flag(
       "--structural-only", o->structuralOnly,
       "Only structural, preload, step 1, still (for peer comparisons; implies --frames-only)");
@@ -396,6 +432,10 @@ void addBenchCommand(CLI::App& app) {
       "peak memory vs the raw run, fps");
   cmd->add_option("--shapes", o->shapes, "Runs of --large: fmriprep, hcp")
       ->check(CLI::IsMember(engine::largeShapeNames()));
+  cmd->add_option("--datatypes", o->datatypes,
+                  "Voxel types of the --large runs: float32 (default), int16, float64")
+      ->check(CLI::IsMember(engine::largeDatatypeNames()))
+      ->delimiter(',');
   cmd->add_option("--window", o->window, "Anatomy window MIN,MAX (default: as render)")
       ->delimiter(',');
   cmd->add_option("--batch", o->batchSubjects,

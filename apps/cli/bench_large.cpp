@@ -1,9 +1,10 @@
-// `boldray bench --large`: real-size runs (an fMRIPrep-shaped and an HCP-shaped float32 run over
-// the same anatomy, made by `synth --shape`): time to the first picture against `gzip -dc` of the
-// same files, peak memory against the run's raw size, for each way of loading and measuring
-// activity; then frame rates.
+// `boldray bench --large`: real-size runs (an fMRIPrep-shaped and an HCP-shaped run over the
+// same anatomy, made by `synth --shape`, float32 or `--datatypes`): time to the first picture
+// against `gzip -dc` of the same files, and peak memory against the run's raw size, for every
+// measure, preloaded and on demand; then frame rates.
 
 #include <cstdio>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "bench_measure.h"
@@ -16,24 +17,121 @@ namespace boldray::cli {
 namespace {
 
 struct LargeCondition {
-  const char* name;
+  std::string name;
   engine::LoadOptions load;
 };
 
+/// Every measure, preloaded and on demand.
 std::vector<LargeCondition> largeConditions(const engine::LoadOptions& base) {
-  std::vector<LargeCondition> c(5, {"", base});
-  c[0].name = "preload, difference (the paper's)";
-  c[1].name = "on demand, difference";
-  c[1].load.storage = TimePointStorage::OnDemand;
-  c[2].name = "preload, percent change, rest blocks 30/30 s";
-  c[2].load.activity.measure = ActivityMeasure::PercentChange;
-  c[2].load.blocks = {30, 30};
-  c[3].name = "preload, z-score, rest blocks 30/30 s";
-  c[3].load.activity.measure = ActivityMeasure::ZScore;
-  c[3].load.blocks = {30, 30};
-  c[4].name = "preload, clusters of 10 voxels or more";
-  c[4].load.clusters.minVoxels = 10;
+  struct Measure {
+    const char* name;
+    std::function<void(engine::LoadOptions&)> set;
+  };
+  const Measure measures[] = {
+      {"difference (the paper's)", [](engine::LoadOptions&) {}},
+      {"percent change, rest blocks 30/30 s",
+       [](engine::LoadOptions& l) {
+         l.activity.measure = ActivityMeasure::PercentChange;
+         l.blocks = {30, 30};
+       }},
+      {"z-score, rest blocks 30/30 s",
+       [](engine::LoadOptions& l) {
+         l.activity.measure = ActivityMeasure::ZScore;
+         l.blocks = {30, 30};
+       }},
+      {"difference, Gaussian smoothing FWHM 3 volumes",
+       [](engine::LoadOptions& l) {
+         l.activity.smoothing = TemporalSmoothing::Gaussian;
+         l.activity.smoothingWidth = 3;
+       }},
+      {"difference, clusters of 10 voxels or more",
+       [](engine::LoadOptions& l) { l.clusters.minVoxels = 10; }},
+  };
+  std::vector<LargeCondition> c;
+  for (const TimePointStorage storage : {TimePointStorage::Preload, TimePointStorage::OnDemand})
+    for (const Measure& m : measures) {
+      LargeCondition condition{
+          std::string(storage == TimePointStorage::Preload ? "preload, " : "on demand, ") + m.name,
+          base};
+      condition.load.storage = storage;
+      m.set(condition.load);
+      c.push_back(condition);
+    }
   return c;
+}
+
+/// One run's table (and JSON): every condition, then the frame rates when `withFrames`.
+nlohmann::json benchLargeRun(const BenchOptions& o, const std::string& name,
+                             const std::string& datatype, bool withFrames, std::string& table) {
+  const engine::DatasetShape shape = engine::largeShape(name, engine::largeDatatype(datatype));
+  // float32, the pipelines' own, keeps the folder it always had.
+  const std::string dir =
+      o.dataDir + "/large-" + name + (datatype == "float32" ? "" : "-" + datatype);
+  engine::LoadOptions base;
+  base.anatPath = dir + "/anat.nii.gz";
+  base.funcPath = dir + "/func.nii.gz";
+  if (!io::fileExists(base.anatPath) || !io::fileExists(base.funcPath)) {
+    std::fprintf(stderr, "bench: making the %s-shaped %s run in %s\n", name.c_str(),
+                 datatype.c_str(), dir.c_str());
+    Warnings w;
+    engine::synthesizeDataset(shape, dir, 1, engine::kRealAnatomyPath, w);
+  }
+  const double rawMb = double(io::readNiftiInfo(base.funcPath).header.dataBytes) / 1e6;
+  const Stats gunzip = measureGunzip(base, o.runs);
+  char head[512];
+  std::snprintf(head, sizeof head,
+                "\n### %s-shaped run: %lldx%lldx%lld x %lld %s, %.0f MB raw; gzip -dc of the "
+                "run and the anatomy %.2f s\n\n| load | first picture s | x gzip -dc | loaded s | "
+                "peak MB | x raw |\n|---|---|---|---|---|---|\n",
+                name.c_str(), (long long)shape.funcDims[0], (long long)shape.funcDims[1],
+                (long long)shape.funcDims[2], (long long)shape.timePoints, datatype.c_str(), rawMb,
+                gunzip.median);
+  table += head;
+  nlohmann::json runJson;
+  runJson["datatype"] = datatype;
+  runJson["raw_mb"] = rawMb;
+  runJson["gzip_dc_s"] = gunzip.median;
+  for (const LargeCondition& c : largeConditions(base)) {
+    const InitResult r = measureInit(c.load, o);
+    char line[256];
+    std::snprintf(line, sizeof line, "| %s | %.2f | %.2f | %.2f | %.0f | %.2f |\n", c.name.c_str(),
+                  r.readySeconds.median, r.readySeconds.median / gunzip.median, r.seconds.median,
+                  r.readyPeakMb.median, r.readyPeakMb.median / rawMb);
+    table += line;
+    runJson["loads"].push_back({{"load", c.name},
+                                {"first_picture_s", r.readySeconds.median},
+                                {"first_picture_spread", {r.readySeconds.min, r.readySeconds.max}},
+                                {"x_gzip_dc", r.readySeconds.median / gunzip.median},
+                                {"loaded_s", r.seconds.median},
+                                {"peak_mb", r.readyPeakMb.median},
+                                {"peak_over_raw", r.readyPeakMb.median / rawMb}});
+    std::fprintf(stderr, "bench: %s %s, %s: %.2f s (%.2fx gzip -dc), %.0f MB\n", name.c_str(),
+                 datatype.c_str(), c.name.c_str(), r.readySeconds.median,
+                 r.readySeconds.median / gunzip.median, r.readyPeakMb.median);
+  }
+  if (!withFrames) return runJson;
+  // Frame rates of the preloaded run (structural still, combined playing every time point).
+  const auto study = engine::Study::load(base);
+  engine::AppearanceOptions appearance = paperAppearance();
+  appearance.anatomyOpacity = o.anatomyOpacity;
+  auto scene = study->makeScene(appearance, 0);
+  Progress progress("bench " + name, 2 * std::int64_t{o.runs} * o.frames);
+  std::int64_t done = 0;
+  const FrameResult structural =
+      measureFrames(*study, *scene, RenderMode::Structural, false, 1, false, o, progress, done);
+  const FrameResult playing =
+      measureFrames(*study, *scene, RenderMode::Combined, true, 1, false, o, progress, done);
+  progress.finish();
+  char foot[256];
+  std::snprintf(foot, sizeof foot,
+                "\nPreloaded, %s, step 1: structural %.1f fps; combined, playing every time "
+                "point, %.1f fps (switch %.2f ms).\n",
+                o.size.c_str(), structural.fps.median, playing.fps.median, playing.switchMs);
+  table += foot;
+  runJson["fps"] = {{"structural", structural.fps.median},
+                    {"combined_playback", playing.fps.median},
+                    {"switch_ms", playing.switchMs}};
+  return runJson;
 }
 
 }  // namespace
@@ -43,69 +141,9 @@ void runLargeBench(const BenchOptions& o) {
   report["size"] = o.size;
   report["runs"] = o.runs;
   std::string table;
-  for (const std::string& name : o.shapes) {
-    const engine::DatasetShape shape = engine::largeShape(name);
-    const std::string dir = o.dataDir + "/large-" + name;
-    engine::LoadOptions base;
-    base.anatPath = dir + "/anat.nii.gz";
-    base.funcPath = dir + "/func.nii.gz";
-    if (!io::fileExists(base.anatPath) || !io::fileExists(base.funcPath)) {
-      std::fprintf(stderr, "bench: making the %s-shaped run in %s\n", name.c_str(), dir.c_str());
-      Warnings w;
-      engine::synthesizeDataset(shape, dir, 1, engine::kRealAnatomyPath, w);
-    }
-    const double rawMb = double(io::readNiftiInfo(base.funcPath).header.dataBytes) / 1e6;
-    const Stats gunzip = measureGunzip(base, o.runs);
-    char head[512];
-    std::snprintf(head, sizeof head,
-                  "\n### %s-shaped run: %lldx%lldx%lld x %lld float32, %.0f MB raw; gzip -dc of "
-                  "the run and the anatomy %.2f s\n\n| load | first picture s | x gzip -dc | "
-                  "loaded s | peak MB | x raw |\n|---|---|---|---|---|---|\n",
-                  name.c_str(), (long long)shape.funcDims[0], (long long)shape.funcDims[1],
-                  (long long)shape.funcDims[2], (long long)shape.timePoints, rawMb, gunzip.median);
-    table += head;
-    nlohmann::json shapeJson;
-    shapeJson["raw_mb"] = rawMb;
-    shapeJson["gzip_dc_s"] = gunzip.median;
-    for (const LargeCondition& c : largeConditions(base)) {
-      const InitResult r = measureInit(c.load, o);
-      char line[256];
-      std::snprintf(line, sizeof line, "| %s | %.2f | %.2f | %.2f | %.0f | %.2f |\n", c.name,
-                    r.readySeconds.median, r.readySeconds.median / gunzip.median, r.seconds.median,
-                    r.readyPeakMb.median, r.readyPeakMb.median / rawMb);
-      table += line;
-      shapeJson["loads"].push_back(
-          {{"load", c.name},
-           {"first_picture_s", r.readySeconds.median},
-           {"first_picture_spread", {r.readySeconds.min, r.readySeconds.max}},
-           {"loaded_s", r.seconds.median},
-           {"peak_mb", r.readyPeakMb.median},
-           {"peak_over_raw", r.readyPeakMb.median / rawMb}});
-      std::fflush(stdout);
-    }
-    // Frame rates of the preloaded run (structural still, combined playing every time point).
-    const auto study = engine::Study::load(base);
-    engine::AppearanceOptions appearance = paperAppearance();
-    appearance.anatomyOpacity = o.anatomyOpacity;
-    auto scene = study->makeScene(appearance, 0);
-    Progress progress("bench " + name, 2 * std::int64_t{o.runs} * o.frames);
-    std::int64_t done = 0;
-    const FrameResult structural =
-        measureFrames(*study, *scene, RenderMode::Structural, false, 1, false, o, progress, done);
-    const FrameResult playing =
-        measureFrames(*study, *scene, RenderMode::Combined, true, 1, false, o, progress, done);
-    progress.finish();
-    char foot[256];
-    std::snprintf(foot, sizeof foot,
-                  "\nPreloaded, %s, step 1: structural %.1f fps; combined, playing every time "
-                  "point, %.1f fps (switch %.2f ms).\n",
-                  o.size.c_str(), structural.fps.median, playing.fps.median, playing.switchMs);
-    table += foot;
-    shapeJson["fps"] = {{"structural", structural.fps.median},
-                        {"combined_playback", playing.fps.median},
-                        {"switch_ms", playing.switchMs}};
-    report[name] = shapeJson;
-  }
+  for (const std::string& name : o.shapes)
+    for (std::size_t d = 0; d < o.datatypes.size(); ++d)  // frame rates: of the first datatype
+      report[name].push_back(benchLargeRun(o, name, o.datatypes[d], d == 0, table));
   if (o.json)
     std::printf("%s\n", report.dump(2).c_str());
   else

@@ -27,12 +27,14 @@ struct BenchOptions {
   std::string layout = "bricked";
   double anatomyOpacity = engine::AppearanceOptions{}.anatomyOpacity;
   bool framesOnly = false;
+  bool initOnly = false;        ///< only Table 1 (init and memory), against gzip -dc
   bool structuralOnly = false;  ///< one condition: structural, preload, step 1, still
   bool scaling = false;         ///< the scaling sweeps instead of the paper's tables
   bool large = false;           ///< the real-size scenario instead of the paper's tables
   bool ceiling = false;         ///< the kernel against its packet ceiling instead
   int batchSubjects = 0;        ///< above 0: `batch` runs per minute over this many subjects
   std::vector<std::string> shapes{"fmriprep", "hcp"};  ///< its runs (engine::largeShape)
+  std::vector<std::string> datatypes{"float32"};       ///< and their voxels' types
   std::optional<std::pair<double, double>> window;
   std::string renderer = "fast";  ///< fast or gpu (the reference is too slow to bench)
 };

@@ -14,6 +14,7 @@ void addSynthCommand(CLI::App& app) {
     std::uint64_t seed = 1;
     std::string anatomy = engine::kRealAnatomyPath;
     std::string shape;
+    std::string datatype = "float32";
     engine::BidsSynthSpec bids;
   };
   auto o = std::make_shared<Options>();
@@ -25,9 +26,14 @@ void addSynthCommand(CLI::App& app) {
                   "1 (64x64x24 x 126, TR 3 s) or 2 (80x80x41 x 114, TR 2.5 s)")
       ->check(CLI::IsMember({1, 2}));
   cmd->add_option("--shape", o->shape,
-                  "A real-size float32 run instead: fmriprep (97x115x97 x 200, TR 2 s) or hcp "
+                  "A real-size run instead: fmriprep (97x115x97 x 200, TR 2 s) or hcp "
                   "(91x109x91 x 1200, TR 0.72 s: 4.3 GB of voxels)")
       ->check(CLI::IsMember(engine::largeShapeNames()));
+  cmd->add_option("--datatype", o->datatype,
+                  "--shape: the run's voxels: float32 (default, as the pipelines write), int16 "
+                  "or float64")
+      ->check(CLI::IsMember(engine::largeDatatypeNames()))
+      ->needs("--shape");
   auto* out = cmd->add_option("--out", o->out, "Output folder");
   auto* bids =
       cmd->add_option("--bids", o->bids.root,
@@ -62,8 +68,9 @@ void addSynthCommand(CLI::App& app) {
         !o->bids.root.empty() ? engine::synthesizeBids(o->bids, warnings)
         : o->shape.empty()
             ? engine::synthesizeDataset(o->dataset, o->out, o->seed, o->anatomy, warnings)
-            : engine::synthesizeDataset(engine::largeShape(o->shape), o->out, o->seed, o->anatomy,
-                                        warnings);
+            : engine::synthesizeDataset(
+                  engine::largeShape(o->shape, engine::largeDatatype(o->datatype)), o->out, o->seed,
+                  o->anatomy, warnings);
     printWarnings(warnings);
     std::printf("wrote %s\n", what.c_str());
   });

@@ -214,6 +214,52 @@ TEST(Activity, ClusterRemovalKeepsOnlyLargeEnoughClusters) {
   EXPECT_EQ(run[0].voxels[555], 0);
 }
 
+TEST(Activity, ClusterRemovalOfANoisyMapIsEachSignLabelledOnItsOwn) {
+  // Noise over a 17×13×11 grid, half the voxels supra-threshold of one sign or the other, so
+  // that clusters of both signs touch: against labelClusters of each sign's mask (the rule
+  // the cluster table uses), at every connectivity and a range of sizes.
+  Volume map;
+  map.grid = Grid::make({17, 13, 11}, Mat4::identity());
+  std::uint32_t state = 12345;
+  for (std::int64_t i = 0; i < map.grid.voxelCount(); ++i) {
+    state = state * 1664525u + 1013904223u;
+    map.voxels.push_back(float(int(state >> 24) - 128) / 32);  // -4 .. 4
+  }
+  map.voxels[7] = std::nanf("");  // "no data" is never in a cluster
+  const double positive = 1.5, negative = 2;
+  for (const int connectivity : {6, 18, 26})
+    for (const int minVoxels : {2, 5, 40}) {
+      Volume expected = map;
+      for (int s = 0; s < 2; ++s) {
+        std::vector<std::uint8_t> mask(map.voxels.size());
+        for (std::size_t i = 0; i < mask.size(); ++i)
+          mask[i] = s == 0 ? map.voxels[i] >= positive : map.voxels[i] <= -negative;
+        std::vector<std::int32_t> labels;
+        const auto sizes = labelClusters(mask, map.grid.dims, connectivity, labels);
+        for (std::size_t i = 0; i < mask.size(); ++i)
+          if (mask[i] && sizes[std::size_t(labels[i])] < minVoxels) expected.voxels[i] = 0;
+      }
+      Volume got = map;
+      removeSmallClusters(got, positive, negative,
+                          {.minVoxels = minVoxels, .connectivity = connectivity});
+      int cleared = 0;
+      for (std::size_t i = 0; i < map.voxels.size(); ++i) {
+        if (i == 7) continue;
+        ASSERT_EQ(got.voxels[i], expected.voxels[i])
+            << "voxel " << i << ", connectivity " << connectivity << ", size " << minVoxels;
+        cleared += got.voxels[i] != map.voxels[i];
+      }
+      EXPECT_TRUE(std::isnan(got.voxels[7]));
+      EXPECT_GT(cleared, 0) << connectivity << " " << minVoxels;  // the test removes something
+      // A second map through the same thread's buffers gives the same again.
+      Volume again = map;
+      removeSmallClusters(again, positive, negative,
+                          {.minVoxels = minVoxels, .connectivity = connectivity});
+      for (std::size_t i = 0; i < map.voxels.size(); ++i)
+        if (i != 7) ASSERT_EQ(again.voxels[i], got.voxels[i]);
+    }
+}
+
 TEST(Activity, InterpolationAtHalfIsTheMeanOfTheNeighbours) {
   Volume a, b, out;
   a.voxels = {0, 2, -4, 10};

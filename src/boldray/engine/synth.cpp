@@ -145,11 +145,28 @@ std::vector<std::string> largeShapeNames() {
   return {"fmriprep", "hcp"};
 }
 
-DatasetShape largeShape(const std::string& name) {
+DatasetShape largeShape(const std::string& name, io::DataType datatype) {
   // Both grids are centred on (0, -18, 18) mm, as the templates' boxes are.
-  if (name == "fmriprep") return {{97, 115, 97}, {2, 2, 2}, 200, 2.0, true, true, "fmriprep"};
-  if (name == "hcp") return {{91, 109, 91}, {2, 2, 2}, 1200, 0.72, true, false, "hcp"};
-  throw Error("--shape: '" + name + "' is not one of fmriprep, hcp");
+  DatasetShape shape;
+  if (name == "fmriprep")
+    shape = {{97, 115, 97}, {2, 2, 2}, 200, 2.0, true, true, "fmriprep"};
+  else if (name == "hcp")
+    shape = {{91, 109, 91}, {2, 2, 2}, 1200, 0.72, true, false, "hcp"};
+  else
+    throw Error("--shape: '" + name + "' is not one of fmriprep, hcp");
+  shape.datatype = datatype;
+  return shape;
+}
+
+std::vector<std::string> largeDatatypeNames() {
+  return {"int16", "float32", "float64"};
+}
+
+io::DataType largeDatatype(const std::string& name) {
+  if (name == "int16") return io::DataType::Int16;
+  if (name == "float32") return io::DataType::Float32;
+  if (name == "float64") return io::DataType::Float64;
+  throw Error("--datatype: '" + name + "' is not one of int16, float32, float64");
 }
 
 std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint64_t seed,
@@ -200,8 +217,9 @@ SyntheticAnatomy makeAnatomy(const DatasetShape& shape, const std::optional<Volu
   return out;
 }
 
-/// Writes `shape`'s run over `anatomy` to `path`, with `headerTrSeconds` in pixdim[4]. int16 runs
-/// take their noise from `random`; float32 ones from a stream per time point made from `seed`.
+/// Writes `shape`'s run over `anatomy` to `path`, with `headerTrSeconds` in pixdim[4]. The paper's
+/// runs take their noise from `random`; template-grid ones from a stream per time point made
+/// from `seed`.
 void writeRun(const DatasetShape& shape, const Volume& anatVolume, const std::string& path,
               Random& random, std::uint64_t seed, double headerTrSeconds, Progress& progress) {
   const std::int64_t progressBase = shape.anatDims[2];
@@ -209,7 +227,7 @@ void writeRun(const DatasetShape& shape, const Volume& anatVolume, const std::st
   // The paper's runs sit a little off the anatomy's centre, as a scanner's slab does; the
   // real-size ones on their template's grid.
   const Vec3 funcCentreWorld =
-      shape.float32 ? kBrainCentreWorld : kBrainCentreWorld + Vec3{1.5, -2.0, 4.0};
+      shape.templateGrid ? kBrainCentreWorld : kBrainCentreWorld + Vec3{1.5, -2.0, 4.0};
   const Mat4 funcWorldFromVoxel =
       storageWorldFromVoxel(shape.funcDims, shape.funcSpacingMm, funcCentreWorld, shape.rasStorage);
   const std::int64_t nx = shape.funcDims[0], ny = shape.funcDims[1], nz = shape.funcDims[2];
@@ -269,20 +287,22 @@ void writeRun(const DatasetShape& shape, const Volume& anatVolume, const std::st
       }
       const double noiseSigma = baseline[i] > 100 ? 0.005 * baseline[i] : 3.0;
       const double v = baseline[i] * (1 + change) + noiseSigma * noise.normal();
-      // Pipelines' float outputs are zero outside the brain (masked, resampled from a box).
-      if constexpr (std::is_same_v<std::remove_pointer_t<decltype(out)>, float>)
-        out[i] = baseline[i] > 100 ? static_cast<float>(v) : 0.0f;
+      // Pipelines' outputs are zero outside the brain (masked, resampled from a box).
+      using Out = std::remove_pointer_t<decltype(out)>;
+      const double kept = !shape.templateGrid || baseline[i] > 100 ? v : 0.0;
+      if constexpr (std::is_same_v<Out, std::int16_t>)
+        out[i] = toInt16(kept);
       else
-        out[i] = toInt16(v);
+        out[i] = static_cast<Out>(kept);
     }
   };
   io::NiftiWriteSpec funcSpec;
   funcSpec.dims = {nx, ny, nz, shape.timePoints};
-  funcSpec.datatype = shape.float32 ? io::DataType::Float32 : io::DataType::Int16;
+  funcSpec.datatype = shape.templateGrid ? shape.datatype : io::DataType::Int16;
   funcSpec.worldFromVoxel = funcWorldFromVoxel;
   funcSpec.repetitionTimeSeconds = headerTrSeconds;
   funcSpec.description = "boldray synth " + shape.name + " BOLD";
-  if (!shape.float32) {
+  if (!shape.templateGrid) {
     // The paper's runs: one stream of random numbers, as they have always been made.
     std::vector<std::int16_t> func(perVolume * static_cast<std::size_t>(shape.timePoints));
     for (std::int64_t t = 0; t < shape.timePoints; ++t) {
@@ -296,15 +316,21 @@ void writeRun(const DatasetShape& shape, const Volume& anatVolume, const std::st
   // and compressed as they come (an HCP run is 4.3 GB: never held whole).
   io::NiftiStreamWriter writer(path, funcSpec, 1);
   constexpr std::int64_t kBatch = 16;
-  std::vector<float> batch(perVolume * kBatch);
+  const auto bytesPerVoxel = static_cast<std::size_t>(io::bytesPerVoxel(funcSpec.datatype));
+  std::vector<std::uint8_t> batch(perVolume * kBatch * bytesPerVoxel);
   for (std::int64_t first = 0; first < shape.timePoints; first += kBatch) {
     const std::int64_t n = std::min(kBatch, shape.timePoints - first);
     tbb::parallel_for(std::int64_t{0}, n, [&](std::int64_t j) {
       Random own(seed * 0x9e3779b97f4a7c15ull + static_cast<std::uint64_t>(first + j) + 1);
-      makeTimePoint(first + j, own, batch.data() + static_cast<std::size_t>(j) * perVolume);
+      std::uint8_t* out = batch.data() + static_cast<std::size_t>(j) * perVolume * bytesPerVoxel;
+      if (funcSpec.datatype == io::DataType::Int16)
+        makeTimePoint(first + j, own, reinterpret_cast<std::int16_t*>(out));
+      else if (funcSpec.datatype == io::DataType::Float64)
+        makeTimePoint(first + j, own, reinterpret_cast<double*>(out));
+      else
+        makeTimePoint(first + j, own, reinterpret_cast<float*>(out));
     });
-    writer.append({reinterpret_cast<const std::uint8_t*>(batch.data()),
-                   static_cast<std::size_t>(n) * perVolume * sizeof(float)});
+    writer.append({batch.data(), static_cast<std::size_t>(n) * perVolume * bytesPerVoxel});
     progress.update(progressBase + first + n);
   }
   writer.commit();

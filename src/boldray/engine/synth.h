@@ -1,13 +1,15 @@
 #pragma once
 // Look-alikes of the paper's two datasets (docs/architecture.md, "Benchmark conditions"): a
 // structural 256×256×128 int16 volume and a 4D int16 BOLD run with block-design activation, written
-// as NIfTI with correct affines; and real-size float32 runs of the same brain in the shapes
-// fMRIPrep and the HCP write. Deterministic from the seed.
+// as NIfTI with correct affines; and real-size runs of the same brain in the shapes fMRIPrep and
+// the HCP write (float32, or int16 and float64 to test every datatype). Deterministic from the
+// seed.
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "boldray/io/nifti_header.h"
 #include "boldray/util/error.h"
 
 namespace boldray::engine {
@@ -18,9 +20,14 @@ struct DatasetShape {
   double funcSpacingMm[3];
   std::int64_t timePoints;
   double trSeconds;
-  bool float32 = false;     ///< float32 voxels (as fMRIPrep and HCP write), else int16
+  /// A real-size run on its template's grid, zero outside the brain as pipelines write it, made
+  /// a time point at a time on all cores; else one of the paper's (int16, one random stream).
+  bool templateGrid = false;
   bool rasStorage = false;  ///< x stored left to right (RAS), else right to left (LAS)
   std::string name;         ///< "dataset 1", "fmriprep", ...
+  /// The run's voxels (a template-grid run's; the paper's are int16): int16, float32 (as
+  /// fMRIPrep and HCP write) or float64.
+  io::DataType datatype = io::DataType::Int16;
   /// The anatomy: 256×256×128, 0.9×0.9×1.4 mm (a 230×230×179 mm field of view), LAS.
   std::int64_t anatDims[3] = {256, 256, 128};
   double anatSpacingMm[3] = {0.9, 0.9, 1.4};
@@ -28,10 +35,13 @@ struct DatasetShape {
 
 /// Dataset 1: 64×64×24 × 126, TR 3 s; dataset 2: 80×80×41 × 114, TR 2.5 s.
 DatasetShape datasetShape(int dataset);
-/// Real-size runs on the 2 mm MNI grids the pipelines write, float32: "fmriprep"
-/// (MNI152NLin2009cAsym res-2, 97×115×97 × 200, TR 2 s, RAS) and "hcp" (91×109×91 × 1200,
-/// TR 0.72 s, LAS: 4.3 GB of voxels).
-DatasetShape largeShape(const std::string& name);
+/// Real-size runs on the 2 mm MNI grids the pipelines write, float32 unless `datatype` says:
+/// "fmriprep" (MNI152NLin2009cAsym res-2, 97×115×97 × 200, TR 2 s, RAS) and "hcp"
+/// (91×109×91 × 1200, TR 0.72 s, LAS: 4.3 GB of float32 voxels).
+DatasetShape largeShape(const std::string& name, io::DataType datatype = io::DataType::Float32);
+/// The datatypes a real-size run can be made in, by their NIfTI names (int16, float32, float64).
+std::vector<std::string> largeDatatypeNames();
+io::DataType largeDatatype(const std::string& name);
 /// The names `largeShape` knows.
 std::vector<std::string> largeShapeNames();
 

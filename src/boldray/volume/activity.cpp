@@ -308,9 +308,10 @@ Volume baselineVolume(FunctionalSeries& series, const ActivitySpec& spec) {
   return mean;
 }
 
-std::vector<std::int64_t> labelClusters(const std::vector<std::uint8_t>& mask,
-                                        const std::array<std::int64_t, 3>& d, int connectivity,
-                                        std::vector<std::int32_t>& labels) {
+namespace {
+
+/// The neighbour offsets of a connectivity: 6 (faces), 18 (and edges) or 26 (and corners).
+std::vector<std::array<int, 3>> neighbourOffsets(int connectivity) {
   if (connectivity != 6 && connectivity != 18 && connectivity != 26)
     throw Error("cluster connectivity must be 6, 18 or 26, not " + std::to_string(connectivity));
   std::vector<std::array<int, 3>> offsets;
@@ -322,31 +323,52 @@ std::vector<std::int64_t> labelClusters(const std::vector<std::uint8_t>& mask,
           continue;
         offsets.push_back({x, y, z});
       }
-  labels.assign(mask.size(), 0);
-  std::vector<std::int64_t> sizes{0};  // label 0 = background
-  std::vector<std::int64_t> stack;
-  for (std::size_t seed = 0; seed < mask.size(); ++seed) {
-    if (!mask[seed] || labels[seed]) continue;
-    const auto label = static_cast<std::int32_t>(sizes.size());
-    std::int64_t size = 0;
-    stack.assign(1, static_cast<std::int64_t>(seed));
-    labels[seed] = label;
-    while (!stack.empty()) {  // flood fill with an explicit stack: no recursion depth limit
-      const std::int64_t i = stack.back();
-      stack.pop_back();
-      ++size;
-      const std::int64_t x = i % d[0], y = i / d[0] % d[1], z = i / (d[0] * d[1]);
-      for (const auto& o : offsets) {
-        const std::int64_t nx = x + o[0], ny = y + o[1], nz = z + o[2];
-        if (nx < 0 || ny < 0 || nz < 0 || nx >= d[0] || ny >= d[1] || nz >= d[2]) continue;
-        const std::int64_t j = nx + d[0] * (ny + d[1] * nz);
-        if (mask[static_cast<std::size_t>(j)] && !labels[static_cast<std::size_t>(j)]) {
-          labels[static_cast<std::size_t>(j)] = label;
-          stack.push_back(j);
-        }
+  return offsets;
+}
+
+/// Labels `label` the cluster of `seed`: the unlabelled voxels `inside(j)` says belong, reached
+/// through `offsets`. Appends them to `members` (its tail is the fill's queue, so there is no
+/// recursion depth limit) and returns how many there are.
+template <class Inside>
+std::int64_t fillCluster(std::int64_t seed, std::int32_t label,
+                         const std::array<std::int64_t, 3>& d,
+                         const std::vector<std::array<int, 3>>& offsets,
+                         std::vector<std::int32_t>& labels, std::vector<std::int64_t>& members,
+                         Inside&& inside) {
+  const std::size_t first = members.size();
+  labels[static_cast<std::size_t>(seed)] = label;
+  members.push_back(seed);
+  for (std::size_t k = first; k < members.size(); ++k) {
+    const std::int64_t i = members[k];
+    const std::int64_t x = i % d[0], y = i / d[0] % d[1], z = i / (d[0] * d[1]);
+    for (const auto& o : offsets) {
+      const std::int64_t nx = x + o[0], ny = y + o[1], nz = z + o[2];
+      if (nx < 0 || ny < 0 || nz < 0 || nx >= d[0] || ny >= d[1] || nz >= d[2]) continue;
+      const std::int64_t j = nx + d[0] * (ny + d[1] * nz);
+      if (!labels[static_cast<std::size_t>(j)] && inside(j)) {
+        labels[static_cast<std::size_t>(j)] = label;
+        members.push_back(j);
       }
     }
-    sizes.push_back(size);
+  }
+  return static_cast<std::int64_t>(members.size() - first);
+}
+
+}  // namespace
+
+std::vector<std::int64_t> labelClusters(const std::vector<std::uint8_t>& mask,
+                                        const std::array<std::int64_t, 3>& d, int connectivity,
+                                        std::vector<std::int32_t>& labels) {
+  const std::vector<std::array<int, 3>> offsets = neighbourOffsets(connectivity);
+  labels.assign(mask.size(), 0);
+  std::vector<std::int64_t> sizes{0};  // label 0 = background
+  std::vector<std::int64_t> members;
+  for (std::size_t seed = 0; seed < mask.size(); ++seed) {
+    if (!mask[seed] || labels[seed]) continue;
+    members.clear();
+    sizes.push_back(fillCluster(
+        static_cast<std::int64_t>(seed), static_cast<std::int32_t>(sizes.size()), d, offsets,
+        labels, members, [&](std::int64_t j) { return mask[std::size_t(j)] != 0; }));
   }
   return sizes;
 }
@@ -380,14 +402,29 @@ void keptVoxels(const std::vector<std::uint8_t>& mask, const std::array<std::int
 void removeSmallClusters(Volume& activity, double positive, double negative,
                          const ClusterSpec& spec) {
   if (spec.minVoxels <= 1) return;
-  thread_local std::vector<std::uint8_t> mask, keep;
-  mask.resize(activity.voxels.size());
-  for (int s = 0; s < 2; ++s) {
-    for (std::size_t i = 0; i < mask.size(); ++i)
-      mask[i] = isSupra(activity.voxels[i], s, positive, negative);
-    keptVoxels(mask, activity.grid.dims, spec, keep);
-    clearUnkept(activity, s, positive, negative, keep);
+  // Supra-threshold voxels are few (activation and a tail of noise): only they are labelled
+  // and visited, so a time point costs one pass over its voxels, not a pass per step per sign.
+  const std::vector<std::array<int, 3>> offsets = neighbourOffsets(spec.connectivity);
+  std::vector<float>& a = activity.voxels;
+  thread_local std::vector<std::int32_t> labels;  // all 0 between calls
+  thread_local std::vector<std::int64_t> supra, members;
+  if (labels.size() != a.size()) labels.assign(a.size(), 0);
+  supra.clear();
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (isSupra(a[i], 0, positive, negative) || isSupra(a[i], 1, positive, negative))
+      supra.push_back(static_cast<std::int64_t>(i));
+  std::int32_t label = 0;
+  for (const std::int64_t seed : supra) {
+    if (labels[static_cast<std::size_t>(seed)]) continue;
+    const int s = a[static_cast<std::size_t>(seed)] > 0 ? 0 : 1;  // each sign on its own
+    members.clear();
+    const std::int64_t size = fillCluster(
+        seed, ++label, activity.grid.dims, offsets, labels, members,
+        [&](std::int64_t j) { return isSupra(a[std::size_t(j)], s, positive, negative); });
+    if (size < spec.minVoxels)
+      for (const std::int64_t m : members) a[static_cast<std::size_t>(m)] = 0;
   }
+  for (const std::int64_t i : supra) labels[static_cast<std::size_t>(i)] = 0;
 }
 
 RunClusters::RunClusters(const Grid& grid, double positive, double negative,

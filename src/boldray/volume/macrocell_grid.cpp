@@ -48,11 +48,10 @@ MacrocellGrid buildGrid(const Grid& grid, int s, RowAt&& rowAt) {
         std::int64_t lo, hi;
         footprint(cx, d[0], lo, hi);
         float mn = kInf, mx = -kInf;
-        for (std::int64_t i = lo; i <= hi; ++i) {
+        for (std::int64_t i = lo; i <= hi; ++i) {  // branch-free: minss/maxss
           const float v = values[i];
-          if (std::isnan(v)) continue;  // "no data" widens nothing
-          mn = std::min(mn, v);
-          mx = std::max(mx, v);
+          mn = v < mn ? v : mn;  // a NaN ("no data") compares false: it widens nothing
+          mx = v > mx ? v : mx;
         }
         lowX[cx + c[0] * row] = mn;
         highX[cx + c[0] * row] = mx;
@@ -115,16 +114,21 @@ void MacrocellGrid::setRanges(const std::vector<float>& low, const std::vector<f
   unit = std::ldexp(1.0f, std::max(exponent, -100));
   // Exact: scaling by a power of two only moves the exponent, so floor and ceil see the value.
   const float perUnit = 1.0f / unit;
-  const auto toUnits = [&](float v, bool roundUp) {
-    if (std::isinf(v)) return static_cast<std::int16_t>(v > 0 ? kInfinite : -kInfinite);
-    const float u = roundUp ? std::ceil(v * perUnit) : std::floor(v * perUnit);
-    return static_cast<std::int16_t>(std::clamp(u, float(-(kInfinite - 1)), float(kInfinite - 1)));
-  };
+  // Finite values are within ±(kInfinite − 1) units, so clamping to ±kInfinite only maps
+  // ±infinity to ±kInfinite; floor and ceil then come from truncation, without libm calls, in
+  // loops the compiler vectorizes (a load builds one grid per time point).
+  constexpr float kLimit = float(kInfinite);
   lowUnits.resize(low.size());
   highUnits.resize(high.size());
   for (std::size_t c = 0; c < low.size(); ++c) {
-    lowUnits[c] = toUnits(low[c], false);
-    highUnits[c] = toUnits(high[c], true);
+    const float u = std::clamp(low[c] * perUnit, -kLimit, kLimit);
+    const auto t = static_cast<std::int32_t>(u);
+    lowUnits[c] = static_cast<std::int16_t>(t - (u < float(t)));  // floor
+  }
+  for (std::size_t c = 0; c < high.size(); ++c) {
+    const float u = std::clamp(high[c] * perUnit, -kLimit, kLimit);
+    const auto t = static_cast<std::int32_t>(u);
+    highUnits[c] = static_cast<std::int16_t>(t + (u > float(t)));  // ceil
   }
 }
 
