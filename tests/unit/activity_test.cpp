@@ -256,7 +256,9 @@ TEST(Activity, ClusterRemovalOfANoisyMapIsEachSignLabelledOnItsOwn) {
       removeSmallClusters(again, positive, negative,
                           {.minVoxels = minVoxels, .connectivity = connectivity});
       for (std::size_t i = 0; i < map.voxels.size(); ++i)
-        if (i != 7) ASSERT_EQ(again.voxels[i], got.voxels[i]);
+        if (i != 7) {
+          ASSERT_EQ(again.voxels[i], got.voxels[i]);
+        }
     }
 }
 

@@ -1,5 +1,8 @@
 #include "boldray/appearance/auto_defaults.h"
 
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -17,9 +20,11 @@ Window defaultWindow(const Volume& volume, double calMin, double calMax) {
 
 namespace {
 
-/// The scale from |activity| at `n` time points inside the mask of `baseline`.
-template <class ActivityAt>
-ActivityScale scaleOf(std::int64_t n, const Volume& baseline, ActivityAt&& activityAt) {
+/// The scale from |activity| at up to 16 of `n` time points inside the mask of `baseline`.
+/// `valuesAt(t, indices, out)` writes the activity of time point `t` at voxels `indices`; the
+/// time points are read in parallel (on demand, each is inflated from the file).
+template <class ValuesAt>
+ActivityScale scaleOf(std::int64_t n, const Volume& baseline, ValuesAt&& valuesAt) {
   const double top[1] = {0.98};
   const double maskLevel = 0.2 * percentilesOfNonZero(baseline.voxels, top)[0];
   std::vector<std::size_t> mask;
@@ -29,12 +34,15 @@ ActivityScale scaleOf(std::int64_t n, const Volume& baseline, ActivityAt&& activ
   const std::int64_t first = n > 1 ? 1 : 0;
   const std::int64_t picks = std::min<std::int64_t>(16, n - first);
   const std::size_t stride = std::max<std::size_t>(1, mask.size() * picks / 2'000'000);
-  std::vector<double> magnitudes;
-  for (std::int64_t k = 0; k < picks; ++k) {
+  std::vector<std::size_t> indices;
+  for (std::size_t m = 0; m < mask.size(); m += stride) indices.push_back(mask[m]);
+  std::vector<double> magnitudes(indices.size() * static_cast<std::size_t>(picks));
+  tbb::parallel_for(std::int64_t{0}, picks, [&](std::int64_t k) {
     const std::int64_t t = first + (picks > 1 ? k * (n - 1 - first) / (picks - 1) : 0);
-    for (std::size_t m = 0; m < mask.size(); m += stride)
-      magnitudes.push_back(std::abs(activityAt(t, mask[m])));
-  }
+    double* out = magnitudes.data() + static_cast<std::size_t>(k) * indices.size();
+    valuesAt(t, indices, out);
+    for (std::size_t j = 0; j < indices.size(); ++j) out[j] = std::abs(out[j]);
+  });
   ActivityScale s;
   if (magnitudes.empty()) return s;
   // Most voxels are inactive at most times: the median |activity| is noise. For a
@@ -48,19 +56,17 @@ ActivityScale scaleOf(std::int64_t n, const Volume& baseline, ActivityAt&& activ
   return s;
 }
 
-/// scaleOf over time points made whole by `make(t, volume)` (into a scratch volume, not a
-/// series' cache), one after another as scaleOf visits them; `valueOf(volume, i)` the activity.
+/// scaleOf over time points made whole by `make(t, volume)` (into a scratch volume per thread,
+/// not a series' cache); `valueOf(volume, i)` the activity.
 template <class Make, class ValueOf>
 ActivityScale scaleOfMade(std::int64_t n, const Volume& baseline, Make&& make, ValueOf&& valueOf) {
-  Volume made;
-  std::int64_t madeTime = -1;
-  return scaleOf(n, baseline, [&](std::int64_t t, std::size_t i) {
-    if (t != madeTime) {
-      make(t, made);
-      madeTime = t;
-    }
-    return valueOf(made, i);
-  });
+  tbb::enumerable_thread_specific<Volume> made;
+  return scaleOf(n, baseline,
+                 [&](std::int64_t t, const std::vector<std::size_t>& indices, double* out) {
+                   Volume& v = made.local();
+                   make(t, v);
+                   for (std::size_t j = 0; j < indices.size(); ++j) out[j] = valueOf(v, indices[j]);
+                 });
 }
 
 }  // namespace
@@ -74,8 +80,9 @@ ActivityScale estimateActivityScale(FunctionalSeries& series, const Volume& base
 
 ActivityScale estimateActivityScale(const std::vector<Volume>& activity, const Volume& baseline) {
   return scaleOf(static_cast<std::int64_t>(activity.size()), baseline,
-                 [&](std::int64_t t, std::size_t i) {
-                   return double(activity[static_cast<std::size_t>(t)].voxels[i]);
+                 [&](std::int64_t t, const std::vector<std::size_t>& indices, double* out) {
+                   const Volume& a = activity[static_cast<std::size_t>(t)];
+                   for (std::size_t j = 0; j < indices.size(); ++j) out[j] = a.voxels[indices[j]];
                  });
 }
 

@@ -120,13 +120,17 @@ void computeActivityOf(const LoadOptions& options, const LoadControl& control, S
   }
   checkCancelled(control);
   if (control.onProgress) control.onProgress(0.7, "baseline and activity");
-  data.baseline = baselineVolume(f, spec);
+  const bool madeAtATime =
+      !options.differenceVolumes && (!spec.isPaperDifference() || options.clusters.minVoxels > 1);
+  if (madeAtATime) data.activitySource.emplace(f, spec);
+  // The source's baseline mean is the run's own when nothing smooths it: not read again.
+  std::optional<Volume> mean = madeAtATime ? data.activitySource->rawBaselineMean() : std::nullopt;
+  data.baseline = mean ? std::move(*mean) : baselineVolume(f, spec);
   checkCancelled(control);
   if (options.differenceVolumes) {  // the paper's precomputed condition: held, every one
     data.differences = computeActivity(f, spec);
     data.activity = estimateActivityScale(data.differences, data.baseline);
-  } else if (!spec.isPaperDifference() || options.clusters.minVoxels > 1) {
-    data.activitySource.emplace(f, spec);
+  } else if (madeAtATime) {
     data.activity = estimateActivityScale(*data.activitySource, data.baseline);
   } else {
     data.activity = estimateActivityScale(f, data.baseline);

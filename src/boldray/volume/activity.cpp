@@ -1,6 +1,7 @@
 #include "boldray/volume/activity.h"
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -160,7 +161,7 @@ ActivitySource::ActivitySource(const FunctionalSeries& series, const ActivitySpe
   if (spec.measure == ActivityMeasure::ZScore && fixedBaseline &&
       baselineVolumesOf(spec, n, 0).size() < 2)
     throw Error("z-score needs a baseline of at least 2 volumes (its spread)");
-  if (fixedBaseline) baselineStatistics(0, mean_, sigma_);
+  if (fixedBaseline) fixedBaselineStatistics();
   brain_.assign(static_cast<std::size_t>(series.grid().voxelCount()), 1);
   if (spec.measure == ActivityMeasure::Difference) return;
   std::vector<double> m0 = mean_, s0;
@@ -230,6 +231,61 @@ void ActivitySource::baselineStatistics(std::int64_t t, std::vector<double>& mea
     }
   }
   for (double& v : sigma) v = std::sqrt(v / (count - 1));
+}
+
+void ActivitySource::fixedBaselineStatistics() {
+  // One pass, not baselineStatistics' two: each part reads a run of consecutive baseline
+  // volumes (so an on-demand run is inflated once, in order, per part), keeping Welford's running
+  // mean and sum of squared deviations; the parts are then combined (Chan, Golub and LeVeque).
+  // Within rounding of the two-pass values, and every core inflates.
+  const std::vector<std::int64_t> picks = baselineVolumesOf(spec_, series_->timePoints(), 0);
+  const auto voxels = static_cast<std::size_t>(series_->grid().voxelCount());
+  const std::size_t parts =
+      std::clamp<std::size_t>(static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()), 1,
+                              std::min<std::size_t>(8, picks.size()));
+  struct Part {
+    double count = 0;
+    std::vector<double> mean, squares;
+  };
+  std::vector<Part> part(parts);
+  tbb::parallel_for(std::size_t{0}, parts, [&](std::size_t k) {
+    Part& p = part[k];
+    p.mean.assign(voxels, 0);
+    p.squares.assign(voxels, 0);
+    Volume signal;
+    for (std::size_t j = picks.size() * k / parts; j < picks.size() * (k + 1) / parts; ++j) {
+      signalInto(picks[j], signal);
+      p.count += 1;
+      const double inverse = 1 / p.count;
+      for (std::size_t i = 0; i < voxels; ++i) {
+        const double x = signal.voxels[i], d = x - p.mean[i];
+        p.mean[i] += d * inverse;
+        p.squares[i] += d * (x - p.mean[i]);
+      }
+    }
+  });
+  for (std::size_t k = 1; k < parts; ++k) {
+    Part &a = part[0], &b = part[k];
+    const double n = a.count + b.count;
+    for (std::size_t i = 0; i < voxels; ++i) {
+      const double d = b.mean[i] - a.mean[i];
+      a.mean[i] += d * b.count / n;
+      a.squares[i] += b.squares[i] + d * d * a.count * b.count / n;
+    }
+    a.count = n;
+  }
+  mean_ = std::move(part[0].mean);
+  sigma_ = std::move(part[0].squares);
+  const double count = part[0].count;
+  for (double& v : sigma_) v = count > 1 ? std::sqrt(v / (count - 1)) : 0.0;
+}
+
+std::optional<Volume> ActivitySource::rawBaselineMean() const {
+  if (spec_.baseline == BaselineKind::Rolling || weights_.size() != 1) return std::nullopt;
+  Volume mean;
+  mean.grid = series_->grid();
+  mean.voxels.assign(mean_.begin(), mean_.end());
+  return mean;
 }
 
 double ActivitySource::measure(double value, double mean, double sigma, std::size_t i) const {

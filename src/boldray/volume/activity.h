@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,9 @@ class ActivitySource {
   void compute(std::int64_t t, Volume& out) const;
   /// Activity of voxel `index` at every time point.
   std::vector<float> course(std::int64_t index) const;
+  /// The fixed baseline's mean per voxel, when it is the run's own (no smoothing, not
+  /// Rolling): what baselineVolume gives, made in the same pass as σ. Else nothing.
+  std::optional<Volume> rawBaselineMean() const;
 
  private:
   /// The (smoothed) signal of time point `t`, per voxel.
@@ -81,6 +85,8 @@ class ActivitySource {
   /// Mean and σ per voxel over the baseline volumes of time point `t`.
   void baselineStatistics(std::int64_t t, std::vector<double>& mean,
                           std::vector<double>& sigma) const;
+  /// The same for the fixed baseline, in one parallel pass over its volumes.
+  void fixedBaselineStatistics();
   double measure(double value, double mean, double sigma, std::size_t i) const;
 
   const FunctionalSeries* series_;
