@@ -25,78 +25,81 @@ MacrocellGrid buildGrid(const Grid& grid, int s, RowAt&& rowAt) {
   constexpr float kInf = std::numeric_limits<float>::infinity();
   // Samples in cell c (positions [c·s − 0.5, c·s + s − 0.5)) touch voxels [c·s − 1, c·s + s].
   // That footprint covers positions [c·s − 1, c·s + s): a sample misplaced by rounding (far
-  // less than half a voxel) is still inside it. Min/max over it, one axis at a time.
+  // less than half a voxel) is still inside it. Min/max over it, one axis at a time: z and y
+  // first, element-wise over whole rows (x contiguous, so the compiler vectorizes them), then
+  // x over rows already reduced by about s² (a load builds one grid per time point).
+  // std::min(m, v) and std::max(m, v) keep m when v is NaN ("no data" widens nothing).
   auto footprint = [s](std::int64_t cell, std::int64_t n, std::int64_t& lo, std::int64_t& hi) {
     lo = std::max<std::int64_t>(0, cell * s - 1);
     hi = std::min<std::int64_t>(n - 1, cell * s + s);
   };
-  // The passes' buffers are the thread's own, reused: a load builds a grid per time point on
-  // every core, and fresh buffers each time cost more in page faults than the passes.
-  thread_local std::vector<float> minX, maxX, minY, maxY;
-  // Pass x: per row, per x cell; rows in parallel blocks for a large volume (an anatomy), on
-  // this thread for a small one (a time point, built on every core already).
-  minX.assign(static_cast<std::size_t>(c[0] * d[1] * d[2]), kInf);
-  maxX.assign(minX.size(), -kInf);
-  // This thread's buffers by address: in a worker, `minX` would name the worker's own.
-  float* const lowX = minX.data();
-  float* const highX = maxX.data();
-  const auto rowsX = [&](std::int64_t firstRow, std::int64_t endRow) {
-    std::vector<float> buffer(static_cast<std::size_t>(d[0]));
-    for (std::int64_t row = firstRow; row < endRow; ++row) {
-      const float* values = rowAt(row, buffer.data());
-      for (std::int64_t cx = 0; cx < c[0]; ++cx) {
-        std::int64_t lo, hi;
-        footprint(cx, d[0], lo, hi);
-        float mn = kInf, mx = -kInf;
-        for (std::int64_t i = lo; i <= hi; ++i) {  // branch-free: minss/maxss
-          const float v = values[i];
-          mn = v < mn ? v : mn;  // a NaN ("no data") compares false: it widens nothing
-          mx = v > mx ? v : mx;
-        }
-        lowX[cx + c[0] * row] = mn;
-        highX[cx + c[0] * row] = mx;
-      }
+  const auto widen = [](float* low, float* high, const float* lowFrom, const float* highFrom,
+                        std::int64_t n) {
+    for (std::int64_t x = 0; x < n; ++x) {
+      low[x] = std::min(low[x], lowFrom[x]);
+      high[x] = std::max(high[x], highFrom[x]);
     }
   };
-  const std::int64_t rows = d[1] * d[2];
+  // The passes' buffers are the thread's own, reused: a load builds a grid per time point on
+  // every core, and fresh buffers each time cost more in page faults than the passes.
+  thread_local std::vector<float> minZ, maxZ, minY, maxY;
+  // Pass z: per (y, z cell), rows of d[0]; z cells in parallel for a large volume (an
+  // anatomy), on this thread for a small one (a time point, built on every core already).
+  minZ.assign(static_cast<std::size_t>(d[0] * d[1] * c[2]), kInf);
+  maxZ.assign(minZ.size(), -kInf);
+  // This thread's buffers by address: in a worker, `minZ` would name the worker's own.
+  float* const lowZ = minZ.data();
+  float* const highZ = maxZ.data();
+  const auto slabsZ = [&](std::int64_t firstCell, std::int64_t endCell) {
+    std::vector<float> buffer(static_cast<std::size_t>(d[0]));
+    for (std::int64_t cz = firstCell; cz < endCell; ++cz) {
+      std::int64_t lo, hi;
+      footprint(cz, d[2], lo, hi);
+      for (std::int64_t z = lo; z <= hi; ++z)
+        for (std::int64_t y = 0; y < d[1]; ++y) {
+          const std::int64_t to = d[0] * (y + d[1] * cz);
+          const float* values = rowAt(y + d[1] * z, buffer.data());
+          widen(lowZ + to, highZ + to, values, values, d[0]);
+        }
+    }
+  };
   if (grid.voxelCount() < (std::int64_t{4} << 20)) {
-    rowsX(0, rows);
+    slabsZ(0, c[2]);
   } else {
     tbb::this_task_arena::isolate([&] {
       tbb::parallel_for(
-          tbb::blocked_range<std::int64_t>(0, rows, 256),
-          [&](const tbb::blocked_range<std::int64_t>& r) { rowsX(r.begin(), r.end()); });
+          tbb::blocked_range<std::int64_t>(0, c[2], 1),
+          [&](const tbb::blocked_range<std::int64_t>& r) { slabsZ(r.begin(), r.end()); });
     });
   }
-  // Pass y: per (x cell, z), per y cell.
-  minY.assign(static_cast<std::size_t>(c[0] * c[1] * d[2]), kInf);
+  // Pass y: per (y cell, z cell), rows of d[0].
+  minY.assign(static_cast<std::size_t>(d[0] * c[1] * c[2]), kInf);
   maxY.assign(minY.size(), -kInf);
-  for (std::int64_t z = 0; z < d[2]; ++z)
+  for (std::int64_t cz = 0; cz < c[2]; ++cz)
     for (std::int64_t cy = 0; cy < c[1]; ++cy) {
       std::int64_t lo, hi;
       footprint(cy, d[1], lo, hi);
-      for (std::int64_t y = lo; y <= hi; ++y)
-        for (std::int64_t cx = 0; cx < c[0]; ++cx) {
-          const auto from = static_cast<std::size_t>(cx + c[0] * (y + d[1] * z));
-          const auto to = static_cast<std::size_t>(cx + c[0] * (cy + c[1] * z));
-          minY[to] = std::min(minY[to], minX[from]);
-          maxY[to] = std::max(maxY[to], maxX[from]);
-        }
+      const std::int64_t to = d[0] * (cy + c[1] * cz);
+      for (std::int64_t y = lo; y <= hi; ++y) {
+        const std::int64_t from = d[0] * (y + d[1] * cz);
+        widen(minY.data() + to, maxY.data() + to, minZ.data() + from, maxZ.data() + from, d[0]);
+      }
     }
-  // Pass z.
+  // Pass x.
   std::vector<float> minValue(static_cast<std::size_t>(g.cellCount()), kInf);
   std::vector<float> maxValue(minValue.size(), -kInf);
-  for (std::int64_t cz = 0; cz < c[2]; ++cz) {
-    std::int64_t lo, hi;
-    footprint(cz, d[2], lo, hi);
-    for (std::int64_t z = lo; z <= hi; ++z)
-      for (std::int64_t cxy = 0; cxy < c[0] * c[1]; ++cxy) {
-        const auto from = static_cast<std::size_t>(cxy + c[0] * c[1] * z);
-        const auto to = static_cast<std::size_t>(cxy + c[0] * c[1] * cz);
-        minValue[to] = std::min(minValue[to], minY[from]);
-        maxValue[to] = std::max(maxValue[to], maxY[from]);
+  for (std::int64_t row = 0; row < c[1] * c[2]; ++row)
+    for (std::int64_t cx = 0; cx < c[0]; ++cx) {
+      std::int64_t lo, hi;
+      footprint(cx, d[0], lo, hi);
+      float mn = kInf, mx = -kInf;
+      for (std::int64_t x = lo; x <= hi; ++x) {
+        mn = std::min(mn, minY[static_cast<std::size_t>(x + d[0] * row)]);
+        mx = std::max(mx, maxY[static_cast<std::size_t>(x + d[0] * row)]);
       }
-  }
+      minValue[static_cast<std::size_t>(cx + c[0] * row)] = mn;
+      maxValue[static_cast<std::size_t>(cx + c[0] * row)] = mx;
+    }
   g.setRanges(minValue, maxValue);
   return g;
 }
