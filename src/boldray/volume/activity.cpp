@@ -175,23 +175,14 @@ ActivitySource::ActivitySource(const FunctionalSeries& series, const ActivitySpe
 void ActivitySource::signalInto(std::int64_t t, Volume& out) const {
   if (weights_.size() == 1) return series_->convertInto(t, out);
   // The same sums, in the same order, as smoothOverTime's over each voxel's time course.
-  thread_local Volume scratch;
-  thread_local std::vector<double> sum;
-  const std::size_t voxels = static_cast<std::size_t>(series_->grid().voxelCount());
-  sum.assign(voxels, 0.0);
-  double weight = 0;
+  std::vector<FunctionalSeries::WeightedTime> terms;
   const int r = static_cast<int>(weights_.size() / 2);
   for (int o = -r; o <= r; ++o) {
     const std::int64_t s = t + o;
-    if (s < 0 || s >= series_->timePoints()) continue;
-    const double w = weights_[static_cast<std::size_t>(o + r)];
-    series_->convertInto(s, scratch);
-    for (std::size_t i = 0; i < voxels; ++i) sum[i] += w * scratch.voxels[i];
-    weight += w;
+    if (s >= 0 && s < series_->timePoints())
+      terms.push_back({s, weights_[static_cast<std::size_t>(o + r)]});
   }
-  out.grid = series_->grid();
-  resizeBulk(out.voxels, voxels);
-  for (std::size_t i = 0; i < voxels; ++i) out.voxels[i] = static_cast<float>(sum[i] / weight);
+  series_->weightedSumInto(terms, out);
 }
 
 double ActivitySource::signalAt(std::int64_t t, std::int64_t index) const {
@@ -288,14 +279,43 @@ std::optional<Volume> ActivitySource::rawBaselineMean() const {
   return mean;
 }
 
-double ActivitySource::measure(double value, double mean, double sigma, std::size_t i) const {
+namespace {
+
+/// The measure's rule, stated once: for one voxel (`course`) and, hoisted out of the loop, for
+/// every voxel of a time point (`compute`).
+template <ActivityMeasure M>
+double measured(double value, double mean, double sigma, bool brain) {
   const double d = value - mean;
   double out = d;
-  if (spec_.measure == ActivityMeasure::PercentChange)
-    out = brain_[i] ? 100.0 * d / mean : 0.0;
-  else if (spec_.measure == ActivityMeasure::ZScore)
-    out = brain_[i] && sigma > 1e-6 * std::abs(mean) && sigma > 0 ? d / sigma : 0.0;
+  if constexpr (M == ActivityMeasure::PercentChange)
+    out = brain ? 100.0 * d / mean : 0.0;
+  else if constexpr (M == ActivityMeasure::ZScore)
+    out = brain && sigma > 1e-6 * std::abs(mean) && sigma > 0 ? d / sigma : 0.0;
   return std::isfinite(out) ? out : 0.0;
+}
+
+/// Calls `f` with the measure as a compile-time constant.
+template <class F>
+void withMeasure(ActivityMeasure m, F&& f) {
+  using enum ActivityMeasure;
+  switch (m) {
+    case Difference:
+      return f(std::integral_constant<ActivityMeasure, Difference>{});
+    case PercentChange:
+      return f(std::integral_constant<ActivityMeasure, PercentChange>{});
+    case ZScore:
+      return f(std::integral_constant<ActivityMeasure, ZScore>{});
+  }
+}
+
+}  // namespace
+
+double ActivitySource::measure(double value, double mean, double sigma, std::size_t i) const {
+  double out = 0;
+  withMeasure(spec_.measure, [&](auto m) {
+    out = measured<decltype(m)::value>(value, mean, sigma, brain_[i] != 0);
+  });
+  return out;
 }
 
 void ActivitySource::compute(std::int64_t t, Volume& out) const {
@@ -305,8 +325,11 @@ void ActivitySource::compute(std::int64_t t, Volume& out) const {
   if (!fixedBaseline) baselineStatistics(t, rollingMean, rollingSigma);
   const std::vector<double>& mean = fixedBaseline ? mean_ : rollingMean;
   const std::vector<double>& sigma = fixedBaseline ? sigma_ : rollingSigma;
-  for (std::size_t i = 0; i < out.voxels.size(); ++i)
-    out.voxels[i] = static_cast<float>(measure(out.voxels[i], mean[i], sigma[i], i));
+  withMeasure(spec_.measure, [&](auto m) {
+    for (std::size_t i = 0; i < out.voxels.size(); ++i)
+      out.voxels[i] = static_cast<float>(
+          measured<decltype(m)::value>(out.voxels[i], mean[i], sigma[i], brain_[i] != 0));
+  });
 }
 
 std::vector<float> ActivitySource::course(std::int64_t index) const {

@@ -98,6 +98,44 @@ void FunctionalSeries::convertInto(std::int64_t t, Volume& out) const {
   });
 }
 
+void FunctionalSeries::weightedSumInto(std::span<const WeightedTime> terms, Volume& out) const {
+  out.grid = grid_;
+  resizeBulk(out.voxels, static_cast<std::size_t>(grid_.voxelCount()));
+  const io::NiftiHeader& h = raw_.header();
+  const auto bytesPerVoxel = static_cast<std::size_t>(io::bytesPerVoxel(h.datatype));
+  // Each time point's bytes once (held or mapped ones are not copied; an indexed run's are
+  // inflated into the thread's scratch), then block by block: a block's sums and values stay in
+  // cache, where converting whole time points first would stream each through memory thrice.
+  thread_local std::vector<std::vector<std::uint8_t>> scratch;
+  if (scratch.size() < terms.size()) scratch.resize(terms.size());
+  std::vector<std::span<const std::uint8_t>> bytes(terms.size());
+  double weight = 0;
+  for (std::size_t k = 0; k < terms.size(); ++k) {
+    bytes[k] = raw_.volumeBytes(terms[k].time, scratch[k]);
+    weight += terms[k].weight;
+  }
+  constexpr std::size_t kBlock = 8192;
+  tbb::this_task_arena::isolate([&] {  // as in convertInto: callers hold thread-local buffers
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.voxels.size(), kBlock),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        double sum[kBlock];
+                        float values[kBlock];
+                        for (std::size_t b = r.begin(); b < r.end(); b += kBlock) {
+                          const std::size_t n = std::min(kBlock, r.end() - b);
+                          std::fill(sum, sum + n, 0.0);
+                          for (std::size_t k = 0; k < terms.size(); ++k) {
+                            io::convertToFloat(
+                                h, bytes[k].subspan(b * bytesPerVoxel, n * bytesPerVoxel), values);
+                            for (std::size_t i = 0; i < n; ++i)
+                              sum[i] += terms[k].weight * values[i];
+                          }
+                          for (std::size_t i = 0; i < n; ++i)
+                            out.voxels[b + i] = static_cast<float>(sum[i] / weight);
+                        }
+                      });
+  });
+}
+
 Volume FunctionalSeries::convertedVolume(std::int64_t t) const {
   Volume v;
   convertInto(t, v);

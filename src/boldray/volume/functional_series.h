@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <list>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,15 @@ class FunctionalSeries {
   Volume convertedVolume(std::int64_t t) const;
   /// The same into `out`, reusing its buffer (a thread's scratch volume).
   void convertInto(std::int64_t t, Volume& out) const;
+  /// One term of a weighted sum over time points.
+  struct WeightedTime {
+    std::int64_t time;
+    double weight;
+  };
+  /// Σ weight·value(time) / Σ weight per voxel, into `out` (its buffer reused), summed in
+  /// double in the order given: temporal smoothing without a converted copy of each time point.
+  /// Safe from any thread; the times must be in range.
+  void weightedSumInto(std::span<const WeightedTime> terms, Volume& out) const;
   /// Values of voxel `index` at every time point (a time course), as `valueAt`.
   std::vector<float> timeCourse(std::int64_t index) const;
   /// Voxel-wise mean of time points [first, first + count).

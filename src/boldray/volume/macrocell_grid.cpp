@@ -55,12 +55,13 @@ MacrocellGrid buildGrid(const Grid& grid, int s, RowAt&& rowAt) {
     for (std::int64_t cz = firstCell; cz < endCell; ++cz) {
       std::int64_t lo, hi;
       footprint(cz, d[2], lo, hi);
-      for (std::int64_t z = lo; z <= hi; ++z)
-        for (std::int64_t y = 0; y < d[1]; ++y) {
-          const std::int64_t to = d[0] * (y + d[1] * cz);
+      for (std::int64_t y = 0; y < d[1]; ++y) {  // z inside: the output row stays in cache
+        const std::int64_t to = d[0] * (y + d[1] * cz);
+        for (std::int64_t z = lo; z <= hi; ++z) {
           const float* values = rowAt(y + d[1] * z, buffer.data());
           widen(lowZ + to, highZ + to, values, values, d[0]);
         }
+      }
     }
   };
   if (grid.voxelCount() < (std::int64_t{4} << 20)) {
