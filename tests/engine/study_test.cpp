@@ -100,6 +100,51 @@ TEST(Engine, ClustersAreJudgedAtTheThresholdsOfTheScene) {
   EXPECT_GT(nonZero(*study->activityVolume(40)), nonZero(*scene->scene.functional.difference));
 }
 
+TEST(Engine, OnDemandClustersDrawWhatPreloadedOnesDraw) {
+  // Preloaded, the clustered activity's cells are made for every time point at once; on
+  // demand, for the time point shown, and made again when the clusters change with the
+  // threshold (stale cells would skip activity the new threshold shows).
+  LoadOptions load = datasetLoad();
+  load.clusters.minVoxels = 12;
+  const auto preloaded = Study::load(load);
+  load.storage = TimePointStorage::OnDemand;
+  const auto onDemand = Study::load(load);
+  AppearanceOptions high;
+  high.threshold = 2 * preloaded->activityScale().threshold;
+  auto a = preloaded->makeScene(high, 40), b = onDemand->makeScene(high, 40);
+  ASSERT_TRUE(a->clustered && b->clustered);
+  EXPECT_FALSE(a->clustered->cells.empty());
+  EXPECT_TRUE(b->clustered->cells.empty()) << "on demand: no pass over the whole run";
+  ViewOptions vo;
+  vo.width = vo.height = 64;
+  const View view = makeView(vo, *preloaded, a->scene, RenderMode::Combined);
+  const auto draw = [&](const Scene& scene) {
+    cpu::FastRenderer r;
+    Frame frame(64, 64);
+    r.renderScene(scene, view.camera, view.params, frame);
+    return frame.rgba;
+  };
+  EXPECT_EQ(draw(a->scene), draw(b->scene));
+  for (SceneResources* r : {a.get(), b.get()}) {
+    r->scene.functional.threshold = 0.6 * preloaded->activityScale().threshold;
+    r->scene.functional.negativeThreshold = r->scene.functional.threshold;
+  }
+  preloaded->updateClusters(*a);
+  onDemand->updateClusters(*b);
+  for (double t : {40.0, 41.0}) {
+    preloaded->setTimePoint(*a, t);
+    onDemand->setTimePoint(*b, t);
+    EXPECT_EQ(draw(a->scene), draw(b->scene)) << "at the lower threshold, time " << t;
+    // Both skip by the ranges of the activity they show.
+    const MacrocellGrid shown =
+        buildMacrocellGrid(*b->scene.functional.difference, kActivityCellVoxels);
+    for (const SceneResources* r : {a.get(), b.get()}) {
+      EXPECT_EQ(r->scene.functional.activityCells->lowUnits, shown.lowUnits) << t;
+      EXPECT_EQ(r->scene.functional.activityCells->highUnits, shown.highUnits) << t;
+    }
+  }
+}
+
 TEST(Engine, PickingHonoursTheModeAndTheClipPlanes) {
   const auto study = Study::load(datasetLoad());
   auto resources = study->makeScene({}, 0);

@@ -291,8 +291,12 @@ std::shared_ptr<const ClusteredActivity> Study::clusterActivity(double positiveT
     }
     c->wholeRun->finish();
   }
-  c->cells = cellsOfEveryTimePoint(
-      f, data_.baseline, [&](std::int64_t t, Volume& out) { makeActivity(t, c.get(), out); });
+  // Preloaded, every time point's cells now, so that playback builds none; on demand, as for
+  // unclustered activity, the shown time point's when it is shown (setTimePoint): a pass over
+  // the whole file here would double the time to the first picture.
+  if (f.storage() == TimePointStorage::Preload)
+    c->cells = cellsOfEveryTimePoint(
+        f, data_.baseline, [&](std::int64_t t, Volume& out) { makeActivity(t, c.get(), out); });
   c->generation = nextGeneration();
   return c;
 }
@@ -351,7 +355,8 @@ void Study::updateClusters(SceneResources& r) const {
       r.clustered->negativeThreshold == negative)
     return;
   r.clustered = clusterActivity(f.threshold, negative);
-  r.interpolatedTime = -1;
+  r.interpolatedTime = -1;  // both made from the clusters that were
+  r.cellsTime = -1;
 }
 
 std::unique_ptr<SceneResources> Study::makeScene(const AppearanceOptions& o, double time) {

@@ -30,8 +30,9 @@ struct ClusteredActivity {
   double positiveThreshold = 0, negativeThreshold = 0;
   ClusterSpec spec;
   std::optional<RunClusters> wholeRun;  ///< ClusterSpec::wholeRun: the run's clusters
-  std::vector<MacrocellGrid> cells;     ///< value ranges of every time point, for skipping
-  std::uint64_t generation = 0;         ///< names these volumes (Scene's residentKey)
+  std::vector<MacrocellGrid>
+      cells;  ///< value ranges of every time point, for skipping (preloaded runs; empty on demand)
+  std::uint64_t generation = 0;  ///< names these volumes (Scene's residentKey)
   /// Filters one time point's activity in place.
   void apply(Volume& activity) const;
 };

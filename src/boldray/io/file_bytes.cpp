@@ -208,6 +208,7 @@ void readGzipPrefix(const std::string& path, std::span<std::uint8_t> buffer, con
   std::unique_ptr<libdeflate_decompressor, Freer> d(libdeflate_alloc_decompressor());
   std::size_t inPos = 0, outPos = 0;
   bool whole = d != nullptr;
+  const BackgroundPrefault prefault(buffer.data(), buffer.size());  // while it is inflated into
   while (whole && outPos < buffer.size() && inPos + 2 <= in.size && in.data()[inPos] == 0x1f &&
          in.data()[inPos + 1] == 0x8b) {
     std::size_t inUsed = 0, outUsed = 0;

@@ -90,8 +90,8 @@ std::span<const std::uint8_t> NiftiImage::volumeBytes(std::int64_t t,
 
 void NiftiImage::copyBytes(std::int64_t offset, std::span<std::uint8_t> out) const {
   if (!index) {
-    const auto held = bytes().subspan(static_cast<std::size_t>(offset), out.size());
-    std::copy(held.begin(), held.end(), out.begin());
+    const auto kept = bytes().subspan(static_cast<std::size_t>(offset), out.size());
+    std::copy(kept.begin(), kept.end(), out.begin());
     return;
   }
   const NiftiHeader& h = info.header;

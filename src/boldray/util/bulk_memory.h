@@ -4,9 +4,11 @@
 // than inflating a run into it; backed by 2 MiB transparent huge pages it costs ~0.07 s. Loading
 // at disk speed needs this for every buffer the size of a run.
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <thread>
 #include <vector>
 
 namespace boldray {
@@ -32,6 +34,23 @@ void resizeBulk(std::vector<T>& v, std::size_t n) {
   }
   v.resize(n);
 }
+
+/// While alive, faults in the pages of [p, p + bytes) on a thread of its own, from the end
+/// backwards, as the caller fills the buffer from the start (Linux MADV_POPULATE_WRITE: page
+/// tables only, nothing written, so it races with nothing). On the virtual machines boldray is
+/// measured on, the kernel's zeroing of fresh pages costs about as much as inflating a run into
+/// them; this way the two overlap. A no-op for small buffers or where the kernel cannot.
+class BackgroundPrefault {
+ public:
+  BackgroundPrefault(void* p, std::size_t bytes);
+  ~BackgroundPrefault();
+  BackgroundPrefault(const BackgroundPrefault&) = delete;
+  BackgroundPrefault& operator=(const BackgroundPrefault&) = delete;
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
 
 /// An uninitialized array of `n` bytes (advised for huge pages when large): for data about to
 /// be overwritten whole, where zero-filling first would touch every page twice.
