@@ -11,6 +11,8 @@ auto isolate(const F& f) {
 }
 
 /// The threads a loop runs on: the pool's and the caller.
-inline int max_concurrency() { return tbb::web::concurrency(); }
+inline int max_concurrency() {
+  return tbb::web::concurrency();
+}
 
 }  // namespace tbb::this_task_arena
