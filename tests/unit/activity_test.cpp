@@ -163,6 +163,46 @@ TEST(Activity, MadeATimePointAtATimeAsTheWholeRunWouldBe) {
   }
 }
 
+TEST(Activity, SmoothedTimePointsOfAnInt16RunAreTheWholeRunSmoothed) {
+  // An int16 run (preloaded, yet held as stored: converted term by term, block by block, into
+  // the SIMD sums) with an odd voxel count over two blocks, unscaled and scaled: each smoothed
+  // time point is exactly what smoothOverTime makes of the whole run's converted volumes.
+  const std::int64_t dims[3] = {41, 23, 9}, n = 9;  // 8487 voxels
+  const std::int64_t voxels = dims[0] * dims[1] * dims[2];
+  for (const double slope : {0.0, 0.37}) {
+    io::NiftiWriteSpec spec;
+    spec.dims = {dims[0], dims[1], dims[2], n};
+    spec.datatype = io::DataType::Int16;
+    spec.sclSlope = slope;
+    spec.sclInter = slope == 0 ? 0 : -11.5;
+    std::vector<double> values;
+    for (std::int64_t t = 0; t < n; ++t)
+      for (std::int64_t i = 0; i < voxels; ++i)
+        values.push_back(double((i * 7919 + t * 104729) % 60001) - 30000);
+    const std::string path = test::scratchDir("activity") + "/int16-run.nii";
+    io::writeNifti(path, spec, test::encodeVoxels(values, io::DataType::Int16));
+    Warnings w;
+    FunctionalSeries run = FunctionalSeries::load(path, TimePointStorage::Preload, w);
+    std::vector<Volume> smoothed;
+    for (std::int64_t t = 0; t < n; ++t) smoothed.push_back(run.convertedVolume(t));
+    smoothOverTime(smoothed, TemporalSmoothing::Gaussian, 3);
+    const std::vector<double> weights = smoothingWeights(TemporalSmoothing::Gaussian, 3);
+    const auto r = static_cast<std::int64_t>(weights.size() / 2);
+    Volume signal;
+    for (std::int64_t t = 0; t < n; ++t) {
+      std::vector<FunctionalSeries::WeightedTime> terms;  // as ActivitySource's
+      for (std::int64_t o = -r; o <= r; ++o)
+        if (t + o >= 0 && t + o < n) terms.push_back({t + o, weights[o + r]});
+      run.weightedSumInto(terms, signal);
+      ASSERT_EQ(signal.voxels.size(), std::size_t(voxels));
+      std::int64_t differing = 0;
+      for (std::int64_t i = 0; i < voxels; ++i)
+        differing += signal.voxels[i] != smoothed[t].voxels[i];
+      EXPECT_EQ(differing, 0) << "slope " << slope << ", t " << t;
+    }
+  }
+}
+
 TEST(Activity, ClusterRemovalKeepsOnlyLargeEnoughClusters) {
   // 10³ map: a 3×3×3 block (27 voxels), an 8-voxel bar, a single voxel, and two voxels that
   // touch only at a corner (one cluster for 26-connectivity, two for 6).

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <type_traits>
 
 #include "boldray/io/file_bytes.h"
 #include "boldray/util/bulk_memory.h"
@@ -36,11 +37,20 @@ template <typename T>
 void convertTyped(std::span<const std::uint8_t> raw, float* out, bool scaled, double slope,
                   double inter) {
   const std::size_t n = raw.size() / sizeof(T);
-  for (std::size_t i = 0; i < n; ++i) {
+  const auto at = [&](std::size_t i) {
     T v;
     std::memcpy(&v, raw.data() + i * sizeof(T), sizeof(T));
-    const double d = static_cast<double>(v);
-    out[i] = static_cast<float>(scaled ? d * slope + inter : d);
+    return v;
+  };
+  if (scaled) {
+    for (std::size_t i = 0; i < n; ++i)
+      out[i] = static_cast<float>(static_cast<double>(at(i)) * slope + inter);
+  } else if constexpr (sizeof(T) < 8 || std::is_floating_point_v<T>) {
+    // Rounded once either way (the value is exact in double), and a loop without the branch
+    // and the detour through double vectorizes: time points are converted by the thousand.
+    for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<float>(at(i));
+  } else {  // a 64-bit integer is rounded to double first, then to float
+    for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<float>(static_cast<double>(at(i)));
   }
 }
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include "boldray/util/bulk_memory.h"
+#include "boldray/volume/weighted_sum.h"
 
 namespace boldray {
 
@@ -126,11 +127,9 @@ void FunctionalSeries::weightedSumInto(std::span<const WeightedTime> terms, Volu
                           for (std::size_t k = 0; k < terms.size(); ++k) {
                             io::convertToFloat(
                                 h, bytes[k].subspan(b * bytesPerVoxel, n * bytesPerVoxel), values);
-                            for (std::size_t i = 0; i < n; ++i)
-                              sum[i] += terms[k].weight * values[i];
+                            addWeighted(values, n, terms[k].weight, sum);
                           }
-                          for (std::size_t i = 0; i < n; ++i)
-                            out.voxels[b + i] = static_cast<float>(sum[i] / weight);
+                          divideIntoFloats(sum, n, weight, out.voxels.data() + b);
                         }
                       });
   });
