@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "boldray/volume/activity.h"
+#include "boldray/volume/cluster_fill.h"
 
 namespace boldray {
 namespace {
@@ -33,58 +33,74 @@ ClusterMap findClusters(const Grid& grid, const std::function<double(std::int64_
                         std::int64_t minVoxels) {
   const auto& d = grid.dims;
   const auto n = static_cast<std::size_t>(grid.voxelCount());
-  std::vector<double> values(n);
-  for (std::size_t i = 0; i < n; ++i) values[i] = activity(static_cast<std::int64_t>(i));
+  const std::vector<std::array<int, 3>> offsets = neighbourOffsets(connectivity);
   const Mat4& m = grid.worldFromVoxel;
   const Vec3 e0 = m.transformVector({1, 0, 0}), e1 = m.transformVector({0, 1, 0}),
              e2 = m.transformVector({0, 0, 1});
   const double voxelMm3 = std::abs(dot(e0, cross(e1, e2)));
 
-  std::vector<Cluster> clusters;
-  std::vector<std::vector<std::int64_t>> members;  // per cluster: its voxels' labelled index
-  std::vector<std::int32_t> signLabels, kept;
-  std::vector<std::int32_t> combined(n, 0);
-  std::vector<std::uint8_t> mask(n);
-  for (const int sign : {1, -1}) {
-    for (std::size_t i = 0; i < n; ++i) {
-      const double a = values[i];
-      mask[i] = sign > 0 ? a >= positiveThreshold && a > 0 : a <= -negativeThreshold && a < 0;
+  // Supra-threshold voxels are few: one pass finds them and their sign, and only they are
+  // labelled. The per-voxel scratch is the thread's, reset where it was set, so that a table
+  // made for every time point shown (the viewer's, playing) allocates none of the grid's size
+  // but its labels.
+  thread_local std::vector<std::int32_t> labels;  // all 0 between calls
+  thread_local std::vector<std::int8_t> signs;    // likewise
+  thread_local std::vector<std::int64_t> supra;
+  if (labels.size() != n) {
+    labels.assign(n, 0);
+    signs.assign(n, 0);
+  }
+  supra.clear();
+  struct Reset {  // even when `activity` throws
+    ~Reset() {
+      for (const std::int64_t i : supra) labels[std::size_t(i)] = signs[std::size_t(i)] = 0;
     }
-    const std::vector<std::int64_t> sizes = labelClusters(mask, d, connectivity, signLabels);
-    std::vector<Accumulator> sums(sizes.size());
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::int32_t label = signLabels[i];
-      if (!label) continue;
-      Accumulator& s = sums[static_cast<std::size_t>(label)];
-      const double magnitude = std::abs(values[i]);
+  } reset;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = activity(static_cast<std::int64_t>(i));
+    const int sign = a >= positiveThreshold && a > 0    ? 1
+                     : a <= -negativeThreshold && a < 0 ? -1
+                                                        : 0;
+    if (!sign) continue;
+    signs[i] = static_cast<std::int8_t>(sign);
+    supra.push_back(static_cast<std::int64_t>(i));
+  }
+
+  std::vector<Cluster> clusters;
+  std::vector<std::vector<std::int64_t>> members;  // per cluster: its voxels
+  std::vector<std::int64_t> filled;
+  std::int32_t label = 0;
+  for (const std::int64_t seed : supra) {
+    if (labels[std::size_t(seed)]) continue;
+    const std::int8_t sign = signs[std::size_t(seed)];  // each sign on its own
+    filled.clear();
+    fillCluster(seed, ++label, d, offsets, labels, filled,
+                [&](std::int64_t j) { return signs[std::size_t(j)] == sign; });
+    if (std::int64_t(filled.size()) < std::max<std::int64_t>(minVoxels, 1)) continue;
+    // In x-fastest order: the peak's tie rule, and the sums in the order of a scan.
+    std::sort(filled.begin(), filled.end());
+    Accumulator s;
+    for (const std::int64_t i : filled) {
+      const double value = activity(i), magnitude = std::abs(value);
       ++s.voxels;
       if (magnitude > s.peakMagnitude) {
         s.peakMagnitude = magnitude;
-        s.peakValue = values[i];
-        s.peakIndex = static_cast<std::int64_t>(i);
+        s.peakValue = value;
+        s.peakIndex = i;
       }
       s.weight += magnitude;
-      s.weightedVoxel = s.weightedVoxel + magnitude * asVec3(voxelOf(std::int64_t(i), d));
+      s.weightedVoxel = s.weightedVoxel + magnitude * asVec3(voxelOf(i, d));
     }
-    // Labels of this sign that are kept, as 1 + their index in `clusters`.
-    kept.assign(sizes.size(), 0);
-    for (std::size_t label = 1; label < sizes.size(); ++label) {
-      const Accumulator& s = sums[label];
-      if (s.voxels < std::max<std::int64_t>(minVoxels, 1)) continue;
-      Cluster c;
-      c.sign = sign;
-      c.voxels = s.voxels;
-      c.volumeMm3 = double(s.voxels) * voxelMm3;
-      c.peakValue = s.peakValue;
-      c.peakVoxel = voxelOf(s.peakIndex, d);
-      c.peakWorld = m.transformPoint(asVec3(c.peakVoxel));
-      c.centreOfMassWorld = m.transformPoint((1.0 / s.weight) * s.weightedVoxel);
-      clusters.push_back(c);
-      kept[label] = static_cast<std::int32_t>(clusters.size());
-    }
-    for (std::size_t i = 0; i < n; ++i)
-      if (signLabels[i] && kept[static_cast<std::size_t>(signLabels[i])])
-        combined[i] = kept[static_cast<std::size_t>(signLabels[i])];
+    Cluster c;
+    c.sign = sign;
+    c.voxels = s.voxels;
+    c.volumeMm3 = double(s.voxels) * voxelMm3;
+    c.peakValue = s.peakValue;
+    c.peakVoxel = voxelOf(s.peakIndex, d);
+    c.peakWorld = m.transformPoint(asVec3(c.peakVoxel));
+    c.centreOfMassWorld = m.transformPoint((1.0 / s.weight) * s.weightedVoxel);
+    clusters.push_back(c);
+    members.push_back(filled);
   }
 
   // Largest first; the labels follow the new order.
@@ -100,14 +116,13 @@ ClusterMap findClusters(const Grid& grid, const std::function<double(std::int64_
       return std::abs(x.peakValue) > std::abs(y.peakValue);
     return peakIndex(x) < peakIndex(y);
   });
-  std::vector<std::int32_t> newLabel(clusters.size() + 1, 0);
   ClusterMap out;
+  out.labels.assign(n, 0);
   for (std::size_t k = 0; k < order.size(); ++k) {
     out.clusters.push_back(clusters[order[k]]);
-    newLabel[order[k] + 1] = static_cast<std::int32_t>(k + 1);
+    for (const std::int64_t i : members[order[k]])
+      out.labels[std::size_t(i)] = static_cast<std::int32_t>(k + 1);
   }
-  for (std::int32_t& label : combined) label = newLabel[static_cast<std::size_t>(label)];
-  out.labels = std::move(combined);
   return out;
 }
 
