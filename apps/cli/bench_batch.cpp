@@ -2,11 +2,6 @@
 // one process and under `mpirun -n 2` and `-n 3` on this machine, each into a fresh folder,
 // median of --runs batches.
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -15,9 +10,8 @@
 #include "bench_measure.h"
 #include "boldray/engine/synth.h"
 #include "boldray/util/error.h"
+#include "boldray/util/process.h"
 #include "commands.h"
-
-extern char** environ;
 
 namespace boldray::cli {
 namespace {
@@ -25,22 +19,8 @@ namespace fs = std::filesystem;
 
 /// Runs `argv` with its output to /dev/null; its wall time in seconds. Throws when it fails.
 double timedRun(const std::vector<std::string>& argv) {
-  std::vector<char*> args;
-  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
   const auto start = Clock::now();
-  pid_t pid = 0;
-  const int error = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (error) throw Error("bench --batch: cannot start " + argv[0]);
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) throw Error("bench --batch: lost " + argv[0]);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+  if (runProgram(argv, /*quiet=*/true) != 0) {
     std::string command;
     for (const std::string& a : argv) command += (command.empty() ? "" : " ") + a;
     throw Error("bench --batch: failed: " + command);

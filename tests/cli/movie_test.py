@@ -72,14 +72,14 @@ p = subprocess.Popen([boldray, "render", *pair, "--movie", "turntable", "--movie
                       "--size", "128x128", "-o", slow], stdout=subprocess.PIPE,
                      stderr=subprocess.PIPE, text=True)
 deadline = time.time() + 60
-while time.time() < deadline and len(glob.glob(slow + ".partial-*/frame_*.png")) < 3:
+while time.time() < deadline and len(glob.glob(slow + ".part-*/frame_*.png")) < 3:
     time.sleep(0.05)
-check(len(glob.glob(slow + ".partial-*/frame_*.png")) >= 3, "the export writes frames as it goes")
+check(len(glob.glob(slow + ".part-*/frame_*.png")) >= 3, "the export writes frames as it goes")
 p.send_signal(signal.SIGINT)
 _, err = p.communicate(timeout=60)
 check(p.returncode != 0 and "interrupted" in err, f"Ctrl-C stops it with a message: {err.strip()}")
 check(not os.path.exists(slow), "nothing is left under the final name")
-check(not glob.glob(slow + ".partial*"), "the temporary frames are removed")
+check(not glob.glob(slow + ".part*"), "the temporary frames are removed")
 
 # A statistical map: a 3D z map with a positive and a negative blob in noise.
 anat = nibabel.load(os.path.join(data, "anat.nii.gz"))

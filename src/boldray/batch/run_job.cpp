@@ -68,17 +68,12 @@ std::optional<RunOutcome> keptRecord(const BidsRun& run, const BatchLook& look,
   return RunOutcome{record.dump(2), failed, true};
 }
 
-/// Removes what a killed batch left under temporary names in a run's folder (files end in
-/// ".part", movies' frame folders contain ".partial-").
+/// Removes what a killed batch left under temporary names in a run's folder.
 void removeLeftovers(const fs::path& dir) {
   std::error_code ec;
   std::vector<fs::path> leftovers;
-  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    if (name.find(".partial-") != std::string::npos ||
-        (name.size() > 5 && name.compare(name.size() - 5, 5, ".part") == 0))
-      leftovers.push_back(it->path());
-  }
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    if (io::isPartialName(it->path().filename().string())) leftovers.push_back(it->path());
   for (const fs::path& p : leftovers) fs::remove_all(p, ec);
 }
 

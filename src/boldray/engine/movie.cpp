@@ -1,6 +1,5 @@
 #include "boldray/engine/movie.h"
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -8,7 +7,9 @@
 #include <filesystem>
 #include <vector>
 
+#include "boldray/io/file_bytes.h"
 #include "boldray/util/error.h"
+#include "boldray/util/process.h"
 #include "boldray/util/progress.h"
 
 namespace boldray::engine {
@@ -24,23 +25,6 @@ void onSignal(int) {
 bool endsWith(const std::string& s, const char* suffix) {
   const std::string t = suffix;
   return s.size() >= t.size() && s.compare(s.size() - t.size(), t.size(), t) == 0;
-}
-
-/// Runs a program with arguments (no shell: paths need no quoting); its exit status.
-int runProgram(const std::vector<std::string>& argv) {
-  std::vector<char*> args;
-  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid < 0) throw Error("cannot start " + argv[0]);
-  if (pid == 0) {
-    execvp(args[0], args.data());
-    _exit(127);
-  }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) throw Error("lost " + argv[0]);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
 
 bool ffmpegAvailable() {
@@ -74,7 +58,7 @@ MovieWriter::MovieWriter(std::string output, int frameCount, double fps)
     throw Error(output_ +
                 ": MP4 and GIF are encoded by ffmpeg, which is not installed "
                 "(apt-get install ffmpeg), or give a folder for a PNG sequence");
-  temp_ = output_ + ".partial-" + std::to_string(::getpid());
+  temp_ = io::partialPath(output_, true);
   std::error_code ec;
   fs::remove_all(temp_, ec);
   fs::create_directories(temp_);

@@ -246,8 +246,16 @@ std::shared_ptr<const MappedFile> mapFile(const std::string& path) {
   return mapped;
 }
 
+std::string partialPath(const std::string& path, bool perProcess) {
+  return path + (perProcess ? ".part-" + std::to_string(::getpid()) : ".part");
+}
+
+bool isPartialName(std::string_view fileName) {
+  return fileName.ends_with(".part") || fileName.find(".part-") != std::string_view::npos;
+}
+
 void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes) {
-  const std::string tmp = path + ".part";
+  const std::string tmp = partialPath(path);
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throwFileError(path, "", "cannot open for writing");

@@ -55,6 +55,13 @@ struct MappedFile {
 /// Maps `path`; null when it cannot be mapped (an empty file, a pipe): read it instead.
 std::shared_ptr<const MappedFile> mapFile(const std::string& path);
 
+/// The temporary name `path` is written under before it is renamed to `path`: `path` + ".part",
+/// or with the process id for a writer that may meet another process's of the same output (a
+/// movie's frames, from two exports).
+std::string partialPath(const std::string& path, bool perProcess = false);
+/// Whether a file name is one `partialPath` gives: what a killed writer leaves behind.
+bool isPartialName(std::string_view fileName);
+
 /// Renames a finished temporary file `tmp` to `path`; removes it and throws naming `path` when
 /// that fails.
 void renameIntoPlace(const std::string& tmp, const std::string& path);

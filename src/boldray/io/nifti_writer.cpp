@@ -132,7 +132,7 @@ void writeNifti(const std::string& path, const NiftiWriteSpec& spec,
 }
 
 NiftiStreamWriter::NiftiStreamWriter(std::string path, const NiftiWriteSpec& spec, int gzipLevel)
-    : path_(std::move(path)), tmp_(path_ + ".part") {
+    : path_(std::move(path)), tmp_(partialPath(path_)) {
   if (spec.bigEndian != (std::endian::native == std::endian::big) || !spec.singleFile)
     throw Error("NiftiStreamWriter: host byte order, single file only");
   std::vector<std::uint8_t> header = encodeNifti(spec, {});
