@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <utility>
 
 #include "boldray/volume/activity.h"
 #include "support/test_support.h"
@@ -165,8 +166,9 @@ TEST(Activity, MadeATimePointAtATimeAsTheWholeRunWouldBe) {
 
 TEST(Activity, SmoothedTimePointsOfAnInt16RunAreTheWholeRunSmoothed) {
   // An int16 run (preloaded, yet held as stored: converted term by term, block by block, into
-  // the SIMD sums) with an odd voxel count over two blocks, unscaled and scaled: each smoothed
-  // time point is exactly what smoothOverTime makes of the whole run's converted volumes.
+  // the SIMD sums; and on demand through the gzip index) with an odd voxel count over two
+  // blocks, unscaled and scaled: each smoothed time point is exactly what smoothOverTime makes
+  // of the whole run's converted volumes.
   const std::int64_t dims[3] = {41, 23, 9}, n = 9;  // 8487 voxels
   const std::int64_t voxels = dims[0] * dims[1] * dims[2];
   for (const double slope : {0.0, 0.37}) {
@@ -181,6 +183,7 @@ TEST(Activity, SmoothedTimePointsOfAnInt16RunAreTheWholeRunSmoothed) {
         values.push_back(double((i * 7919 + t * 104729) % 60001) - 30000);
     const std::string path = test::scratchDir("activity") + "/int16-run.nii";
     io::writeNifti(path, spec, test::encodeVoxels(values, io::DataType::Int16));
+    io::writeNifti(path + ".gz", spec, test::encodeVoxels(values, io::DataType::Int16));
     Warnings w;
     FunctionalSeries run = FunctionalSeries::load(path, TimePointStorage::Preload, w);
     std::vector<Volume> smoothed;
@@ -188,17 +191,23 @@ TEST(Activity, SmoothedTimePointsOfAnInt16RunAreTheWholeRunSmoothed) {
     smoothOverTime(smoothed, TemporalSmoothing::Gaussian, 3);
     const std::vector<double> weights = smoothingWeights(TemporalSmoothing::Gaussian, 3);
     const auto r = static_cast<std::int64_t>(weights.size() / 2);
-    Volume signal;
-    for (std::int64_t t = 0; t < n; ++t) {
-      std::vector<FunctionalSeries::WeightedTime> terms;  // as ActivitySource's
-      for (std::int64_t o = -r; o <= r; ++o)
-        if (t + o >= 0 && t + o < n) terms.push_back({t + o, weights[o + r]});
-      run.weightedSumInto(terms, signal);
-      ASSERT_EQ(signal.voxels.size(), std::size_t(voxels));
-      std::int64_t differing = 0;
-      for (std::int64_t i = 0; i < voxels; ++i)
-        differing += signal.voxels[i] != smoothed[t].voxels[i];
-      EXPECT_EQ(differing, 0) << "slope " << slope << ", t " << t;
+    // Held, and read through the gzip index a time point at a time.
+    const FunctionalSeries indexed =
+        FunctionalSeries::load(path + ".gz", TimePointStorage::OnDemand, w);
+    for (const FunctionalSeries* series : {&std::as_const(run), &indexed}) {
+      Volume signal;
+      for (std::int64_t t = 0; t < n; ++t) {
+        std::vector<FunctionalSeries::WeightedTime> terms;  // as ActivitySource's
+        for (std::int64_t o = -r; o <= r; ++o)
+          if (t + o >= 0 && t + o < n) terms.push_back({t + o, weights[o + r]});
+        series->weightedSumInto(terms, signal);
+        ASSERT_EQ(signal.voxels.size(), std::size_t(voxels));
+        std::int64_t differing = 0;
+        for (std::int64_t i = 0; i < voxels; ++i)
+          differing += signal.voxels[i] != smoothed[t].voxels[i];
+        EXPECT_EQ(differing, 0) << (series == &run ? "held" : "indexed") << ", slope " << slope
+                                << ", t " << t;
+      }
     }
   }
 }

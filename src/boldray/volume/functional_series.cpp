@@ -78,6 +78,13 @@ const Volume& FunctionalSeries::volumeAt(std::int64_t t) {
   return c.volume;
 }
 
+std::vector<std::uint8_t>& FunctionalSeries::inflated() {
+  // One per thread, whichever of convertInto and weightedSumInto reads: a thread reads one time
+  // point at a time (the blocks of both are isolated).
+  thread_local std::vector<std::uint8_t> bytes;
+  return bytes;
+}
+
 void FunctionalSeries::convertInto(std::int64_t t, Volume& out) const {
   // Into the same buffer each time, in parallel blocks: a switch of time point costs no
   // allocation (with its page faults) and a fraction of a millisecond.
@@ -85,8 +92,7 @@ void FunctionalSeries::convertInto(std::int64_t t, Volume& out) const {
   resizeBulk(out.voxels, static_cast<std::size_t>(grid_.voxelCount()));
   const io::NiftiHeader& h = raw_.header();
   const auto bytesPerVoxel = static_cast<std::size_t>(io::bytesPerVoxel(h.datatype));
-  thread_local std::vector<std::uint8_t> scratch;  // an indexed run's bytes of `t`
-  const std::span<const std::uint8_t> bytes = raw_.volumeBytes(t, scratch);
+  const std::span<const std::uint8_t> bytes = raw_.volumeBytes(t, inflated());
   // Isolated: a thread that waits here runs only these blocks, never another task of a caller's
   // parallel loop that would reuse its scratch volume (callers convert into thread-local ones).
   tbb::this_task_arena::isolate([&] {
@@ -104,34 +110,55 @@ void FunctionalSeries::weightedSumInto(std::span<const WeightedTime> terms, Volu
   resizeBulk(out.voxels, static_cast<std::size_t>(grid_.voxelCount()));
   const io::NiftiHeader& h = raw_.header();
   const auto bytesPerVoxel = static_cast<std::size_t>(io::bytesPerVoxel(h.datatype));
-  // Each time point's bytes once (held or mapped ones are not copied; an indexed run's are
-  // inflated into the thread's scratch), then block by block: a block's sums and values stay in
-  // cache, where converting whole time points first would stream each through memory thrice.
-  thread_local std::vector<std::vector<std::uint8_t>> scratch;
-  if (scratch.size() < terms.size()) scratch.resize(terms.size());
-  std::vector<std::span<const std::uint8_t>> bytes(terms.size());
   double weight = 0;
-  for (std::size_t k = 0; k < terms.size(); ++k) {
-    bytes[k] = raw_.volumeBytes(terms[k].time, scratch[k]);
-    weight += terms[k].weight;
-  }
+  for (const WeightedTime& term : terms) weight += term.weight;
   constexpr std::size_t kBlock = 8192;
-  tbb::this_task_arena::isolate([&] {  // as in convertInto: callers hold thread-local buffers
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.voxels.size(), kBlock),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        double sum[kBlock];
-                        float values[kBlock];
-                        for (std::size_t b = r.begin(); b < r.end(); b += kBlock) {
-                          const std::size_t n = std::min(kBlock, r.end() - b);
-                          std::fill(sum, sum + n, 0.0);
-                          for (std::size_t k = 0; k < terms.size(); ++k) {
-                            io::convertToFloat(
-                                h, bytes[k].subspan(b * bytesPerVoxel, n * bytesPerVoxel), values);
-                            addWeighted(values, n, terms[k].weight, sum);
-                          }
-                          divideIntoFloats(sum, n, weight, out.voxels.data() + b);
-                        }
-                      });
+  const auto inBlocks = [&](auto&& f) {  // f(first voxel, count ≤ kBlock), on all cores
+    tbb::this_task_arena::isolate([&] {  // as in convertInto: callers hold thread-local buffers
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.voxels.size(), kBlock),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t b = r.begin(); b < r.end(); b += kBlock)
+                            f(b, std::min(kBlock, r.end() - b));
+                        });
+    });
+  };
+  // Adds voxels [b, b + n) of the terms whose bytes are `bytes` into `sum`.
+  const auto addTerms = [&](std::size_t b, std::size_t n,
+                            std::span<const std::span<const std::uint8_t>> bytes,
+                            std::span<const WeightedTime> of, double* sum) {
+    float values[kBlock];
+    for (std::size_t k = 0; k < of.size(); ++k) {
+      io::convertToFloat(h, bytes[k].subspan(b * bytesPerVoxel, n * bytesPerVoxel), values);
+      addWeighted(values, n, of[k].weight, sum);
+    }
+  };
+  if (!raw_.index) {
+    // Held or mapped bytes, used where they are, block by block: a block's sums and values stay
+    // in cache, where converting whole time points first would stream each through memory thrice.
+    std::vector<std::span<const std::uint8_t>> bytes;
+    for (const WeightedTime& term : terms) bytes.push_back(raw_.volumeBytes(term.time));
+    inBlocks([&](std::size_t b, std::size_t n) {
+      double sum[kBlock];
+      std::fill(sum, sum + n, 0.0);
+      addTerms(b, n, bytes, terms, sum);
+      divideIntoFloats(sum, n, weight, out.voxels.data() + b);
+    });
+    return;
+  }
+  // An indexed run: one time point inflated at a time, so that a thread holds one time point's
+  // bytes and the sums (a volume of doubles), not a time point per term; the same sums in the
+  // same order.
+  thread_local std::vector<double> sums;
+  resizeBulk(sums, out.voxels.size());
+  double* sum = sums.data();  // (a thread_local named in the blocks would be each thread's own)
+  std::fill(sum, sum + sums.size(), 0.0);
+  for (std::size_t k = 0; k < terms.size(); ++k) {
+    const std::span<const std::uint8_t> bytes[1] = {raw_.volumeBytes(terms[k].time, inflated())};
+    inBlocks(
+        [&](std::size_t b, std::size_t n) { addTerms(b, n, bytes, terms.subspan(k, 1), sum + b); });
+  }
+  inBlocks([&](std::size_t b, std::size_t n) {
+    divideIntoFloats(sum + b, n, weight, out.voxels.data() + b);
   });
 }
 

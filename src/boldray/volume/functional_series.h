@@ -84,6 +84,8 @@ class FunctionalSeries {
   double trSeconds_ = 0, toffsetSeconds_ = 0;
   /// Replaces the voxels by float32 ones, scaling applied.
   void holdAsFloat32();
+  /// The calling thread's buffer for an indexed run's bytes of a time point.
+  static std::vector<std::uint8_t>& inflated();
 
   struct Cached {
     std::int64_t time;
