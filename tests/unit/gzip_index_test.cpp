@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <tuple>
 
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/gzip_index.h"
 #include "boldray/io/nifti_writer.h"
+#include "boldray/util/error.h"
 #include "boldray/volume/functional_series.h"
 #include "support/test_support.h"
 
@@ -57,6 +59,26 @@ TEST(GzipIndex, EveryReadEqualsTheFileInflatedWhole) {
     EXPECT_TRUE(std::equal(out.begin(), out.end(), data.begin() + offset))
         << "offset " << offset << ", " << n << " bytes";
   }
+  // Consecutive pieces in one pass: each equals its bytes of the file, across access points,
+  // from an offset between them, and up to the end.
+  for (const auto& [offset, piece, count] :
+       {std::tuple<std::int64_t, std::size_t, std::int64_t>{0, 1'000'000, 12},
+        {1'234'567, 777'777, 9},
+        {std::int64_t(data.size()) - 30, 10, 3},
+        {42, 5, 1}}) {
+    std::vector<std::uint8_t> out(piece);
+    std::int64_t seen = 0;
+    index->readPieces(offset, out, count, [&](std::int64_t k) {
+      EXPECT_EQ(k, seen++);
+      EXPECT_TRUE(
+          std::equal(out.begin(), out.end(), data.begin() + offset + k * std::int64_t(piece)))
+          << "piece " << k << " of " << count << " from " << offset;
+    });
+    EXPECT_EQ(seen, count) << "from " << offset;
+  }
+  std::vector<std::uint8_t> whole(2);
+  EXPECT_THROW(index->readPieces(std::int64_t(data.size()) - 3, whole, 2, [](std::int64_t) {}),
+               Error);  // the second piece would pass the end
   std::vector<std::uint8_t> past(10);
   EXPECT_THROW(index->read(std::int64_t(data.size()) - 5, past), Error);
 }

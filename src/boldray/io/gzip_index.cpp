@@ -100,9 +100,15 @@ std::int64_t GzipIndex::heldBytes() const {
 }
 
 void GzipIndex::read(std::int64_t offset, std::span<std::uint8_t> out) const {
-  if (offset < 0 || offset + static_cast<std::int64_t>(out.size()) > size_)
+  readPieces(offset, out, 1, [](std::int64_t) {});
+}
+
+void GzipIndex::readPieces(std::int64_t offset, std::span<std::uint8_t> piece, std::int64_t count,
+                           const std::function<void(std::int64_t)>& each) const {
+  const auto pieceBytes = static_cast<std::int64_t>(piece.size());
+  if (offset < 0 || count < 0 || offset + pieceBytes * count > size_)
     throwFileError(path_, field_, "read outside the inflated data");
-  if (out.empty()) return;
+  if (piece.empty() || count == 0) return;
   // The last access point at or before `offset`.
   auto at = std::upper_bound(points_.begin(), points_.end(), offset,
                              [](std::int64_t o, const Point& p) { return o < p.out; });
@@ -121,13 +127,13 @@ void GzipIndex::read(std::int64_t offset, std::span<std::uint8_t> out) const {
   std::vector<std::uint8_t> input(kChunk), skip(kChunk);
   std::int64_t toSkip = offset - p.out;
   std::size_t filled = 0;
-  while (filled < out.size()) {
+  for (std::int64_t k = 0; k < count;) {
     if (toSkip > 0) {
       z.zs.next_out = skip.data();
       z.zs.avail_out = static_cast<uInt>(std::min<std::int64_t>(toSkip, kChunk));
     } else {
-      z.zs.next_out = out.data() + filled;
-      z.zs.avail_out = static_cast<uInt>(std::min<std::size_t>(out.size() - filled, 1u << 30));
+      z.zs.next_out = piece.data() + filled;
+      z.zs.avail_out = static_cast<uInt>(std::min<std::size_t>(piece.size() - filled, 1u << 30));
     }
     const uInt wanted = z.zs.avail_out;
     while (z.zs.avail_out > 0) {
@@ -142,10 +148,12 @@ void GzipIndex::read(std::int64_t offset, std::span<std::uint8_t> out) const {
       if (rc == Z_STREAM_END && z.zs.avail_out > 0)
         throwFileError(path_, field_, "the stream ends before the data");
     }
-    if (toSkip > 0)
+    if (toSkip > 0) {
       toSkip -= wanted;
-    else
-      filled += wanted;
+    } else if ((filled += wanted) == piece.size()) {
+      each(k++);
+      filled = 0;
+    }
   }
 }
 

@@ -31,6 +31,11 @@ class GzipIndex {
   std::int64_t heldBytes() const;
   /// Fills `out` with the inflated bytes from `offset` (within size()). Safe from any thread.
   void read(std::int64_t offset, std::span<std::uint8_t> out) const;
+  /// Reads `count` consecutive pieces of `piece.size()` bytes from `offset` in one pass (from one
+  /// access point, not one per piece), each into `piece`, calling `each(k)` once piece k is
+  /// there. Safe from any thread.
+  void readPieces(std::int64_t offset, std::span<std::uint8_t> piece, std::int64_t count,
+                  const std::function<void(std::int64_t)>& each) const;
 
  private:
   struct Point {

@@ -98,6 +98,23 @@ std::span<const std::uint8_t> NiftiImage::volumeBytes(std::int64_t t,
   return scratch;
 }
 
+void NiftiImage::forEachVolume(
+    std::int64_t first, std::int64_t count, std::vector<std::uint8_t>& scratch,
+    const std::function<void(std::int64_t, std::span<const std::uint8_t>)>& f) const {
+  if (!index) {
+    for (std::int64_t t = first; t < first + count; ++t) f(t, volumeBytes(t));
+    return;
+  }
+  const NiftiHeader& h = info.header;
+  const std::int64_t size = h.voxelsPerVolume * bytesPerVoxel(h.datatype);
+  scratch.resize(static_cast<std::size_t>(size));
+  const bool swapped = h.bigEndian != (std::endian::native == std::endian::big);
+  index->readPieces(h.voxOffset + first * size, scratch, count, [&](std::int64_t k) {
+    if (swapped) swapBytes(scratch, bytesPerComponent(h.datatype));
+    f(first + k, scratch);
+  });
+}
+
 void NiftiImage::copyBytes(std::int64_t offset, std::span<std::uint8_t> out) const {
   if (!index) {
     const auto kept = bytes().subspan(static_cast<std::size_t>(offset), out.size());

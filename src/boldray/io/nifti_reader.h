@@ -4,6 +4,7 @@
 // `convertToFloat` applies the datatype and scl_slope/scl_inter.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -81,6 +82,11 @@ struct NiftiImage {
   /// The same for any image: indexed, read (and byte-swapped) into `scratch`. Thread-safe.
   std::span<const std::uint8_t> volumeBytes(std::int64_t t,
                                             std::vector<std::uint8_t>& scratch) const;
+  /// Calls `f(t, bytes)` for the volumes first..first + count − 1 in order, as volumeBytes
+  /// gives them; an indexed image inflates them in one pass, each into `scratch` in turn.
+  void forEachVolume(
+      std::int64_t first, std::int64_t count, std::vector<std::uint8_t>& scratch,
+      const std::function<void(std::int64_t, std::span<const std::uint8_t>)>& f) const;
   /// Copies the voxel bytes from `offset` (in the data, host byte order) into `out`: from
   /// memory, or read through the index. Thread-safe.
   void copyBytes(std::int64_t offset, std::span<std::uint8_t> out) const;

@@ -147,15 +147,20 @@ void FunctionalSeries::weightedSumInto(std::span<const WeightedTime> terms, Volu
   }
   // An indexed run: one time point inflated at a time, so that a thread holds one time point's
   // bytes and the sums (a volume of doubles), not a time point per term; the same sums in the
-  // same order.
+  // same order. Consecutive time points (a smoothing window) are inflated in one pass.
   thread_local std::vector<double> sums;
   resizeBulk(sums, out.voxels.size());
   double* sum = sums.data();  // (a thread_local named in the blocks would be each thread's own)
   std::fill(sum, sum + sums.size(), 0.0);
-  for (std::size_t k = 0; k < terms.size(); ++k) {
-    const std::span<const std::uint8_t> bytes[1] = {raw_.volumeBytes(terms[k].time, inflated())};
-    inBlocks(
-        [&](std::size_t b, std::size_t n) { addTerms(b, n, bytes, terms.subspan(k, 1), sum + b); });
+  for (std::size_t k = 0, next = 1; k < terms.size(); k = next++) {
+    while (next < terms.size() && terms[next].time == terms[next - 1].time + 1) ++next;
+    raw_.forEachVolume(
+        terms[k].time, std::int64_t(next - k), inflated(),
+        [&](std::int64_t t, std::span<const std::uint8_t> volume) {
+          const std::span<const std::uint8_t> bytes[1] = {volume};
+          const auto term = terms.subspan(k + std::size_t(t - terms[k].time), 1);
+          inBlocks([&](std::size_t b, std::size_t n) { addTerms(b, n, bytes, term, sum + b); });
+        });
   }
   inBlocks([&](std::size_t b, std::size_t n) {
     divideIntoFloats(sum + b, n, weight, out.voxels.data() + b);
