@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
 
 #include "boldray/appearance/auto_defaults.h"
 #include "boldray/backends/cpu/fast_renderer.h"
@@ -225,6 +229,48 @@ TEST(Shading, FactorFollowsTheGradientAgainstTheView) {
       }
     }
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(centre[0][c], centre[1][c], 1e-4);
+  }
+}
+
+// Every 8-bit conversion (PNG, movie, canvas) rounds as std::lround of the clamped channel,
+// up to the last bit, at each rounding boundary and for values outside [0, 1] and NaN.
+TEST(Frame, EightBitChannelsAreTheClampedValueRoundedHalfAwayFromZero) {
+  std::vector<float> values = {
+      0.0f, -0.0f, 1.0f, -1.0f, 2.0f, 1e30f, -1e30f, std::numeric_limits<float>::infinity(),
+      -std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN(),
+      std::numeric_limits<float>::denorm_min(),
+      // ·255 is the float just below ½, which x + 0.5f rounds up to 1.
+      0x1.0101p-9f};
+  for (int k = 0; k < 256; ++k) {
+    // Around the value whose ·255 is k + ½ (and k itself), 40 floats either side.
+    for (const float centre : {(k + 0.5f) / 255.0f, k / 255.0f}) {
+      float below = centre, above = centre;
+      for (int i = 0; i < 40; ++i) {
+        below = std::nextafter(below, -1.0f), above = std::nextafter(above, 2.0f);
+        values.push_back(below), values.push_back(above);
+      }
+      values.push_back(centre);
+    }
+  }
+  std::mt19937 random(7);
+  std::uniform_real_distribution<float> any(-0.25f, 1.25f);
+  for (int i = 0; i < 100000; ++i) values.push_back(any(random));
+  const int n = static_cast<int>((values.size() + 3) / 4);
+  Frame frame(n, 1);
+  std::copy(values.begin(), values.end(), frame.rgba.begin());
+  const io::Rgb8Image rgb = toRgb8(frame);
+  std::vector<std::uint8_t> rgba;
+  toOpaqueRgba8(frame, rgba);
+  for (std::size_t i = 0; i < frame.rgba.size(); ++i) {
+    const float v = frame.rgba[i];
+    const long expected = std::isnan(v) ? 0 : std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f);
+    const std::size_t pixel = i / 4, c = i % 4;
+    if (c == 3) {
+      ASSERT_EQ(rgba[i], 255) << "pixel " << pixel;
+      continue;
+    }
+    ASSERT_EQ(rgba[i], expected) << "value " << v << " (index " << i << ")";
+    ASSERT_EQ(rgb.rgb[pixel * 3 + c], expected) << "value " << v << " (index " << i << ")";
   }
 }
 

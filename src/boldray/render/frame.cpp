@@ -1,14 +1,16 @@
 #include "boldray/render/frame.h"
 
-#include <algorithm>
-#include <cmath>
-
 namespace boldray {
 
 namespace {
 
+/// Clamped to [0, 1] (NaN to 0), scaled to 255 and rounded half away from zero, as std::lround
+/// would, without its library call, which WebAssembly makes for every channel of every frame
+/// (3–4 ms of a 512² frame in the page). x + ½ is exact in double for x in [0, 255], so the
+/// truncation is the rounding.
 std::uint8_t channel8(float v) {
-  return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+  const float x = (v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f) * 255.0f;
+  return static_cast<std::uint8_t>(static_cast<int>(static_cast<double>(x) + 0.5));
 }
 
 }  // namespace
