@@ -305,7 +305,8 @@ TEST(Engine, IncrementalPlaybackDrawsEveryFrameAsAFullRenderDoes) {
       const View view = makeView(vo, *study, resources->scene, mode);
       cpu::FastRenderer incremental, full;
       full.setIncrementalPlayback(false);
-      const std::int64_t tiles = 6 * 6;
+      // The full render casts every tile a visible cell projects to (the others are the
+      // background); the incremental one, of those, only the tiles activity reaches.
       std::int64_t skipped = 0;
       Frame a(96, 96), b(96, 96);
       for (double t = 0; t < double(study->timePoints()); t += t < 60 ? 1.0 : 2.5) {
@@ -316,18 +317,22 @@ TEST(Engine, IncrementalPlaybackDrawsEveryFrameAsAFullRenderDoes) {
         incremental.render(view.camera, view.params, a);
         full.render(view.camera, view.params, b);
         ASSERT_EQ(a.rgba, b.rgba) << renderModeName(mode) << " at time " << t;
-        if (t > 0) skipped += tiles - incremental.lastFrameTilesCast();
+        if (t > 0) skipped += full.lastFrameTilesCast() - incremental.lastFrameTilesCast();
       }
       EXPECT_GT(skipped, 0) << "playback cast every tile: nothing incremental";
       // A new camera or a new threshold is drawn whole.
       OrbitCamera turned = view.camera;
       turned.azimuthDeg += 10;
       incremental.render(turned, view.params, a);
-      EXPECT_EQ(incremental.lastFrameTilesCast(), tiles);
+      full.render(turned, view.params, b);
+      EXPECT_EQ(incremental.lastFrameTilesCast(), full.lastFrameTilesCast());
       resources->scene.functional.threshold *= 0.8;
       incremental.setScene(resources->scene, SceneChange::Appearance);
+      full.setScene(resources->scene, SceneChange::Appearance);
       incremental.render(turned, view.params, a);
-      EXPECT_EQ(incremental.lastFrameTilesCast(), tiles);
+      full.render(turned, view.params, b);
+      EXPECT_EQ(incremental.lastFrameTilesCast(), full.lastFrameTilesCast());
+      EXPECT_EQ(a.rgba, b.rgba);
       resources->scene.functional.threshold /= 0.8;
     }
   }

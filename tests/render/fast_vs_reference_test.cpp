@@ -345,6 +345,10 @@ TEST(FastVsReference, SkippingChangesNothing) {
     EXPECT_EQ(largestDifference(a, b), 0.0) << renderModeName(mode);
     EXPECT_GT(skipping.lastFrameSamples(), 0);
     EXPECT_LT(skipping.lastFrameSamples(), plain.lastFrameSamples()) << "skipping must skip";
+    // The tiles no visible cell projects to are the background, cast by no ray.
+    EXPECT_EQ(plain.lastFrameTilesCast(), 64);
+    EXPECT_LT(skipping.lastFrameTilesCast(), 64) << renderModeName(mode);
+    EXPECT_GT(skipping.lastFrameTilesCast(), 0) << renderModeName(mode);
   }
 }
 

@@ -274,7 +274,6 @@ HWY_INLINE void addFromLut(const KernelLut& lut, VF position, MF on, VF& alpha, 
   const auto* words = reinterpret_cast<const std::int32_t*>(lut.words.data());
   const VI pair = hn::Add(index, index);
   const VI alphaRed = hn::GatherIndex(di, words, pair);
-  const VI greenBlue = hn::GatherIndex(di, words + 1, pair);
   const VI low16 = hn::Set(di, 0xFFFF);
   auto part = [&](VI halves, bool high, int channel) {
     const VI q = high ? hn::BitCast(di, hn::ShiftRight<16>(hn::BitCast(du, halves)))
@@ -282,7 +281,14 @@ HWY_INLINE void addFromLut(const KernelLut& lut, VF position, MF on, VF& alpha, 
     return hn::IfThenElseZero(on, hn::Mul(hn::ConvertTo(df, q), hn::Set(df, lut.scale[channel])));
   };
   alpha = hn::Add(alpha, part(alphaRed, false, 0));
-  r = hn::Add(r, part(alphaRed, true, 1));
+  const VF red = part(alphaRed, true, 1);
+  r = hn::Add(r, red);
+  if (lut.gray) {  // green and blue are red, bit for bit
+    g = hn::Add(g, red);
+    b = hn::Add(b, red);
+    return;
+  }
+  const VI greenBlue = hn::GatherIndex(di, words + 1, pair);
   g = hn::Add(g, part(greenBlue, false, 2));
   b = hn::Add(b, part(greenBlue, true, 3));
 }

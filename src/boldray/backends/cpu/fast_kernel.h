@@ -32,6 +32,8 @@ struct KernelLut {
   /// that both gathers of a lookup read the same cache line.
   std::array<std::uint32_t, 4 * kLutEntries> words{};
   float scale[4] = {0, 0, 0, 0};  ///< peak of alpha, red, green, blue, each divided by 65535
+  /// Every entry's green and blue words equal its red (a gray map): one gather brings all four.
+  bool gray = false;
 };
 
 /// A volume as the kernel reads it.

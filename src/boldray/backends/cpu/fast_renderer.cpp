@@ -56,6 +56,11 @@ void buildLut(KernelLut& lut, const Colormap& colormap, const Colormap* negative
     lut.words[2 * i + 1] = quantize(i, 2) | quantize(i, 3) << 16;
   }
   for (int ch = 0; ch < 4; ++ch) lut.scale[ch] = static_cast<float>(peak[ch] / 65535);
+  lut.gray = lut.scale[1] == lut.scale[2] && lut.scale[1] == lut.scale[3];
+  for (std::size_t i = 0; i < entries.size() && lut.gray; ++i) {
+    const std::uint32_t red = lut.words[2 * i] >> 16, greenBlue = lut.words[2 * i + 1];
+    lut.gray = (greenBlue & 0xFFFF) == red && greenBlue >> 16 == red;
+  }
 }
 
 KernelVolume kernelVolume(const Volume* v) {
@@ -124,6 +129,9 @@ struct FastRenderer::Cache {
   std::vector<std::uint8_t> visible;
   std::vector<std::uint8_t> coarseVisible;
   KernelSkipGrid skip, coarseSkip;
+  /// Per coarse cell that shows, the box of its fine cells that show (fine cells, inclusive):
+  /// what a frame projects to find the tiles whose rays can meet anything.
+  std::vector<std::array<std::int32_t, 6>> visibleBoxes;
   bool skipMade = false;
   RenderMode skipMode = RenderMode::Structural;
   // Which activity cells each anatomy cell overlaps (combined mode); depends on the grids only.
@@ -340,12 +348,25 @@ void buildCoarseSkip(FastRenderer::Cache& c) {
   coarse.cellVoxels = fine.cellVoxels * kCoarse;
   c.coarseVisible.assign(
       static_cast<std::size_t>(coarse.cells[0]) * coarse.cells[1] * coarse.cells[2] + 3, 0);
+  const std::size_t coarseCount =
+      static_cast<std::size_t>(coarse.cells[0]) * coarse.cells[1] * coarse.cells[2];
+  std::vector<std::array<std::int32_t, 6>> boxes(coarseCount);
   for (std::int32_t z = 0; z < fine.cells[2]; ++z)
     for (std::int32_t y = 0; y < fine.cells[1]; ++y)
-      for (std::int32_t x = 0; x < fine.cells[0]; ++x)
-        if (c.visible[static_cast<std::size_t>(x + fine.cells[0] * (y + fine.cells[1] * z))])
-          c.coarseVisible[static_cast<std::size_t>(
-              x / kCoarse + coarse.cells[0] * (y / kCoarse + coarse.cells[1] * (z / kCoarse)))] = 1;
+      for (std::int32_t x = 0; x < fine.cells[0]; ++x) {
+        if (!c.visible[static_cast<std::size_t>(x + fine.cells[0] * (y + fine.cells[1] * z))])
+          continue;
+        const auto i = static_cast<std::size_t>(
+            x / kCoarse + coarse.cells[0] * (y / kCoarse + coarse.cells[1] * (z / kCoarse)));
+        auto& box = boxes[i];
+        if (!c.coarseVisible[i]) box = {x, y, z, x, y, z};
+        c.coarseVisible[i] = 1;
+        box = {std::min(box[0], x), std::min(box[1], y), std::min(box[2], z),
+               std::max(box[3], x), std::max(box[4], y), std::max(box[5], z)};
+      }
+  c.visibleBoxes.clear();
+  for (std::size_t i = 0; i < coarseCount; ++i)
+    if (c.coarseVisible[i]) c.visibleBoxes.push_back(boxes[i]);
   coarse.visible = c.coarseVisible.data();
   c.skip.coarse = &coarse;
 }
@@ -440,54 +461,85 @@ bool sameParams(const RenderParams& a, const RenderParams& b) {
   return true;
 }
 
-/// Incremental playback: the tiles (kTileSize squares, row-major) whose rays can meet a cell
-/// where activity shows at the old or the new time point. A ray that meets none of them samples
-/// only the anatomy (the kernel samples activity only in cells that carry its bit), the same at
-/// both time points, so its pixel is the previous frame's. Each such cell's box is projected to
-/// the screen and the tiles under its bounding rectangle (one pixel wider) are marked. Empty
-/// when every tile must be cast (a cell reaches behind the eye).
+/// Marks the tiles (kTileSize squares, row-major) under the screen rectangle, one pixel wider,
+/// of `box`: fine cells [box[0..2], box[3..5]] of `skip`, in `grid`'s voxel space. A ray through
+/// a pixel the rectangle does not hold meets none of those cells. False when a corner is behind
+/// the eye: every tile must then be cast.
+bool markTilesUnder(const std::array<std::int32_t, 6>& box, const KernelSkipGrid& skip,
+                    const Grid& grid, const CameraFrame& view, std::vector<std::uint8_t>& tiles) {
+  const int tilesX = (view.width + kTileSize - 1) / kTileSize;
+  const int tilesY = (view.height + kTileSize - 1) / kTileSize;
+  const double s = skip.cellVoxels;
+  const double sx = view.tanHalfFovY * view.aspect, sy = view.tanHalfFovY;
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+  for (int corner = 0; corner < 8; ++corner) {
+    // Cell c holds positions [c·s − ½, c·s + s − ½) per axis.
+    const auto edge = [&](int a) { return (corner >> a & 1 ? box[a + 3] + 1 : box[a]) * s - 0.5; };
+    const Vec3 fromEye =
+        grid.worldFromVoxel.transformPoint(Vec3{edge(0), edge(1), edge(2)}) - view.eyeWorld;
+    const double depth = dot(fromEye, view.forwardWorld);
+    if (!(depth > 1e-6)) return false;
+    const double px = (dot(fromEye, view.rightWorld) / depth / sx + 1) * 0.5 * view.width;
+    const double py = (1 - dot(fromEye, view.upWorld) / depth / sy) * 0.5 * view.height;
+    lo[0] = std::min(lo[0], px), hi[0] = std::max(hi[0], px);
+    lo[1] = std::min(lo[1], py), hi[1] = std::max(hi[1], py);
+  }
+  const auto tileOf = [](double p, int count) {
+    return std::clamp(static_cast<int>(std::floor(p / kTileSize)), 0, count - 1);
+  };
+  if (hi[0] < -1 || lo[0] > view.width + 1 || hi[1] < -1 || lo[1] > view.height + 1)
+    return true;  // off screen
+  for (int ty = tileOf(lo[1] - 1, tilesY); ty <= tileOf(hi[1] + 1, tilesY); ++ty)
+    for (int tx = tileOf(lo[0] - 1, tilesX); tx <= tileOf(hi[0] + 1, tilesX); ++tx)
+      tiles[static_cast<std::size_t>(ty * tilesX + tx)] = 1;
+  return true;
+}
+
+std::vector<std::uint8_t> noTiles(const CameraFrame& view) {
+  const int tilesX = (view.width + kTileSize - 1) / kTileSize;
+  const int tilesY = (view.height + kTileSize - 1) / kTileSize;
+  return std::vector<std::uint8_t>(static_cast<std::size_t>(tilesX) * tilesY, 0);
+}
+
+/// Incremental playback: the tiles whose rays can meet a cell where activity shows at the old
+/// or the new time point. A ray that meets none of them samples only the anatomy (the kernel
+/// samples activity only in cells that carry its bit), the same at both time points, so its
+/// pixel is the previous frame's. Empty when every tile must be cast.
 std::vector<std::uint8_t> tilesMeetingActivity(const std::vector<std::uint8_t>& before,
                                                const std::vector<std::uint8_t>& after,
                                                const KernelSkipGrid& skip, bool functionalMode,
                                                const Grid& grid, const CameraFrame& view) {
-  const int tilesX = (view.width + kTileSize - 1) / kTileSize;
-  const int tilesY = (view.height + kTileSize - 1) / kTileSize;
-  std::vector<std::uint8_t> tiles(static_cast<std::size_t>(tilesX) * tilesY, 0);
+  std::vector<std::uint8_t> tiles = noTiles(view);
   const std::uint8_t bit = functionalMode ? 1 : KernelSkipGrid::kActivityVisible;
-  const double s = skip.cellVoxels;
-  const double sx = view.tanHalfFovY * view.aspect, sy = view.tanHalfFovY;
   for (std::int32_t z = 0; z < skip.cells[2]; ++z)
     for (std::int32_t y = 0; y < skip.cells[1]; ++y)
       for (std::int32_t x = 0; x < skip.cells[0]; ++x) {
         const auto i = static_cast<std::size_t>(x + skip.cells[0] * (y + skip.cells[1] * z));
-        if (!((before[i] | after[i]) & bit)) continue;
-        double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
-        for (int corner = 0; corner < 8; ++corner) {
-          const Vec3 posVoxel{(x + (corner & 1)) * s - 0.5, (y + (corner >> 1 & 1)) * s - 0.5,
-                              (z + (corner >> 2 & 1)) * s - 0.5};
-          const Vec3 fromEye = grid.worldFromVoxel.transformPoint(posVoxel) - view.eyeWorld;
-          const double depth = dot(fromEye, view.forwardWorld);
-          if (!(depth > 1e-6)) return {};
-          const double px = (dot(fromEye, view.rightWorld) / depth / sx + 1) * 0.5 * view.width;
-          const double py = (1 - dot(fromEye, view.upWorld) / depth / sy) * 0.5 * view.height;
-          lo[0] = std::min(lo[0], px), hi[0] = std::max(hi[0], px);
-          lo[1] = std::min(lo[1], py), hi[1] = std::max(hi[1], py);
-        }
-        const auto tileOf = [](double p, int count) {
-          return std::clamp(static_cast<int>(std::floor(p / kTileSize)), 0, count - 1);
-        };
-        if (hi[0] < -1 || lo[0] > view.width + 1 || hi[1] < -1 || lo[1] > view.height + 1)
-          continue;  // off screen
-        for (int ty = tileOf(lo[1] - 1, tilesY); ty <= tileOf(hi[1] + 1, tilesY); ++ty)
-          for (int tx = tileOf(lo[0] - 1, tilesX); tx <= tileOf(hi[0] + 1, tilesX); ++tx)
-            tiles[static_cast<std::size_t>(ty * tilesX + tx)] = 1;
+        if ((before[i] | after[i]) & bit &&
+            !markTilesUnder({x, y, z, x, y, z}, skip, grid, view, tiles))
+          return {};
       }
   return tiles;
 }
 
-void fillBackground(const RenderParams& params, Frame& frame) {
-  for (int y = 0; y < frame.height; ++y)
-    for (int x = 0; x < frame.width; ++x) {
+/// The tiles whose rays can meet any cell that shows (`boxes`, Cache::visibleBoxes): every
+/// other tile is the background, as the kernel would draw it from no samples. Empty when every
+/// tile must be cast.
+std::vector<std::uint8_t> tilesReached(const std::vector<std::array<std::int32_t, 6>>& boxes,
+                                       const KernelSkipGrid& skip, const Grid& grid,
+                                       const CameraFrame& view) {
+  std::vector<std::uint8_t> tiles = noTiles(view);
+  for (const auto& box : boxes)
+    if (!markTilesUnder(box, skip, grid, view, tiles)) return {};
+  return tiles;
+}
+
+/// The background, alpha 0, over pixels [x0, x1) × [y0, y1) (all of them by default).
+void fillBackground(const RenderParams& params, Frame& frame, int x0 = 0, int y0 = 0,
+                    int x1 = std::numeric_limits<int>::max(),
+                    int y1 = std::numeric_limits<int>::max()) {
+  for (int y = y0; y < std::min(y1, frame.height); ++y)
+    for (int x = x0; x < std::min(x1, frame.width); ++x) {
       float* p = frame.pixel(x, y);
       p[0] = params.background.r, p[1] = params.background.g, p[2] = params.background.b, p[3] = 0;
     }
@@ -562,6 +614,10 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
                                      k.camera);
     if (!castTiles.empty()) std::copy(c.lastRgba.begin(), c.lastRgba.end(), frame.rgba.begin());
   }
+  // Tiles no visible cell projects to take no samples: the background, without ray setup.
+  std::vector<std::uint8_t> reached;
+  if (kernelDraws && k.skip.visible && !projected && !k.ceiling)
+    reached = tilesReached(c.visibleBoxes, k.skip, *k.boxGrid, k.camera);
   const int tilesX = (frame.width + kTileSize - 1) / kTileSize;
   const int tilesY = (frame.height + kTileSize - 1) / kTileSize;
   std::atomic<std::int64_t> cast{0};
@@ -570,6 +626,8 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
     const int x0 = t % tilesX * kTileSize, y0 = t / tilesX * kTileSize;
     const int x1 = std::min(x0 + kTileSize, frame.width),
               y1 = std::min(y0 + kTileSize, frame.height);
+    if (!reached.empty() && !reached[static_cast<std::size_t>(t)])
+      return fillBackground(params, frame, x0, y0, x1, y1);
     if (kernelDraws) renderTile(k, x0, y0, x1, y1, frame);
     if (projected)
       projectActivity(scene, params, k.camera, tbb::blocked_range2d<int>(y0, y1, x0, x1), frame);
