@@ -553,18 +553,35 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
   MF live = hn::Lt(k, end);  // lanes with samples left that have not yet turned opaque
   const VF terminateTransmit = hn::Set(df, 1.0f - sc.terminateAt);
   std::int64_t evaluated = 0;
+  // Where every live lane is in a cell with kSameAround, the next `sameRun` samples of each stay
+  // among that cell's neighbours (they move less than a cell along every axis) and keep its
+  // bits: the packet takes them without looking at the skip grid.
+  int sameRun = 0, unlooked = 0;
+  if (sc.skip.visible) {
+    VF largest = hn::Zero(df);
+    for (int a = 0; a < 3; ++a) largest = hn::Max(largest, hn::Abs(box.step[a]));
+    const float step = hn::GetLane(hn::MaxOfLanes(df, largest));
+    const float s = static_cast<float>(sc.skip.cellVoxels) - 0.01f;  // margin for rounding
+    if (step > 0) sameRun = static_cast<int>(std::min(s / step, 1e6f));
+  }
+  VI bits = hn::Zero(di);
   while (!hn::AllFalse(df, live)) {
     // The next sample of every lane follows from k and the skip grid alone, never from what was
     // sampled: the march runs ahead of the gathers, so their latencies overlap across steps.
     VF kNext = hn::Add(k, one);
     MF sampling = live;
     MF activityHere = live, anatomyHere = live;
-    if (sc.skip.visible) {
+    if (sc.skip.visible && unlooked > 0) {
+      --unlooked;
+    } else if (sc.skip.visible) {
       VF pBox[3];
       box.at(k, pBox);
       VI cell[3];
-      const VI bits = cellsAt(sc.skip, pBox, cell);
+      bits = cellsAt(sc.skip, pBox, cell);
       const MF empty = hn::RebindMask(df, hn::Eq(bits, hn::Zero(di)));
+      const MF same = hn::RebindMask(
+          df, hn::Ne(hn::And(bits, hn::Set(di, KernelSkipGrid::kSameAround)), hn::Zero(di)));
+      if (hn::AllFalse(df, hn::AndNot(same, live))) unlooked = sameRun;
       if (!hn::AllFalse(df, hn::And(empty, live))) {  // they jump past their cell, sample nothing
         VF jump = pastCell(sc.skip, box, cell, k);
         if (sc.skip.coarse) {  // or past the whole coarse cell, where that is empty too
@@ -578,12 +595,12 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
         kNext = hn::IfThenElse(empty, jump, kNext);
         sampling = hn::AndNot(empty, live);
       }
-      if (sc.skip.activityMarked) {  // combined: each layer only where its bit says it shows
-        activityHere = hn::RebindMask(
-            df, hn::Ne(hn::And(bits, hn::Set(di, KernelSkipGrid::kActivityVisible)), hn::Zero(di)));
-        anatomyHere = hn::RebindMask(
-            df, hn::Ne(hn::And(bits, hn::Set(di, KernelSkipGrid::kAnatomyVisible)), hn::Zero(di)));
-      }
+    }
+    if (sc.skip.activityMarked) {  // combined: each layer only where its bit says it shows
+      activityHere = hn::RebindMask(
+          df, hn::Ne(hn::And(bits, hn::Set(di, KernelSkipGrid::kActivityVisible)), hn::Zero(di)));
+      anatomyHere = hn::RebindMask(
+          df, hn::Ne(hn::And(bits, hn::Set(di, KernelSkipGrid::kAnatomyVisible)), hn::Zero(di)));
     }
     if (hn::AllFalse(df, sampling)) {
       k = kNext;

@@ -56,6 +56,9 @@ struct KernelSkipGrid {
   /// Per cell: kAnatomyVisible | kActivityVisible (combined), or 0/1 (one layer). Zero: skipped.
   const std::uint8_t* visible = nullptr;
   static constexpr std::uint8_t kAnatomyVisible = 1, kActivityVisible = 2;
+  /// Also set on a visible cell whose neighbours (the 26 in the grid) carry the same visible
+  /// bits: a lane there keeps those bits until it has moved a whole cell along some axis.
+  static constexpr std::uint8_t kSameAround = 4;
   /// Combined mode: the activity is sampled only in cells that carry kActivityVisible.
   bool activityMarked = false;
   std::int32_t cells[3] = {0, 0, 0};

@@ -339,6 +339,28 @@ void mapAnatomyToActivityCells(FastRenderer::Cache& c, const MacrocellGrid& anat
       }
 }
 
+/// Sets kSameAround on every visible cell whose neighbours in the grid carry its bits.
+void markSameAround(std::vector<std::uint8_t>& visible, const std::int32_t cells[3]) {
+  constexpr std::uint8_t kBits = KernelSkipGrid::kAnatomyVisible | KernelSkipGrid::kActivityVisible;
+  const auto at = [&](std::int32_t x, std::int32_t y, std::int32_t z) -> std::uint8_t& {
+    return visible[static_cast<std::size_t>(x + cells[0] * (y + cells[1] * z))];
+  };
+  for (std::int32_t z = 0; z < cells[2]; ++z)
+    for (std::int32_t y = 0; y < cells[1]; ++y)
+      for (std::int32_t x = 0; x < cells[0]; ++x) {
+        const std::uint8_t bits = at(x, y, z) & kBits;
+        bool same = bits != 0;
+        for (std::int32_t nz = std::max(z - 1, 0); same && nz <= std::min(z + 1, cells[2] - 1);
+             ++nz)
+          for (std::int32_t ny = std::max(y - 1, 0); same && ny <= std::min(y + 1, cells[1] - 1);
+               ++ny)
+            for (std::int32_t nx = std::max(x - 1, 0); same && nx <= std::min(x + 1, cells[0] - 1);
+                 ++nx)
+              same = (at(nx, ny, nz) & kBits) == bits;
+        if (same) at(x, y, z) |= KernelSkipGrid::kSameAround;
+      }
+}
+
 /// The coarse level of the skip grid: 4³ fine cells each, a few hundred bytes.
 void buildCoarseSkip(FastRenderer::Cache& c) {
   constexpr int kCoarse = 4;
@@ -434,6 +456,7 @@ void prepareSkipping(FastRenderer::Cache& c, const Scene& scene, RenderMode mode
   c.skip.visible = c.visible.data();
   for (int a = 0; a < 3; ++a) c.skip.cells[a] = static_cast<std::int32_t>(marching.cells[a]);
   c.skip.cellVoxels = marching.cellVoxels;
+  markSameAround(c.visible, c.skip.cells);
   buildCoarseSkip(c);
   c.skipMade = true;
   c.skipMode = mode;
