@@ -180,6 +180,26 @@ struct LaneLines {
   }
 };
 
+#if HWY_TARGET != HWY_SCALAR && HWY_HAVE_INTEGER64
+/// Float voxels `element` and `element` + 1 of each lane, in one 64-bit load per lane: half the
+/// loads of two 32-bit gathers (a WebAssembly gather is a scalar load per lane; an x86 gather
+/// costs about one per lane too).
+HWY_INLINE void voxelPairs(const float* voxels, VI element, VF& low, VF& high) {
+  const DF df;
+  const hn::Repartition<std::int64_t, DF> d64;
+  const hn::Half<DI> half;
+  const auto* words = reinterpret_cast<const std::int64_t*>(voxels);
+  const auto lowerLanes = hn::BitCast(
+      df, hn::GatherOffset(d64, words,
+                           hn::ShiftLeft<2>(hn::PromoteTo(d64, hn::LowerHalf(half, element)))));
+  const auto upperLanes = hn::BitCast(
+      df, hn::GatherOffset(d64, words,
+                           hn::ShiftLeft<2>(hn::PromoteTo(d64, hn::UpperHalf(half, element)))));
+  low = hn::ConcatEven(df, upperLanes, lowerLanes);
+  high = hn::ConcatOdd(df, upperLanes, lowerLanes);
+}
+#endif
+
 /// Trilinear samples at voxel positions `p`; `inside` is false outside the voxel box.
 HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const VF p[3], MF& inside) {
   const DF df;
@@ -247,6 +267,22 @@ HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const VF p[3], MF& inside
     return hn::Add(lerp(lerp(c00, c10, frac[1]), lerp(c01, c11, frac[1]), frac[2]),
                    hn::Set(df, vol.compactOffset));
   }
+#if HWY_TARGET != HWY_SCALAR && HWY_HAVE_INTEGER64
+  if (vol.dims[0] >= 2) {
+    // Each x pair in one load. At the last x voxel (dx 0: clamp to edge) the pair starts one
+    // voxel back and its high half is both corners, so no lane reads past its row.
+    const MF lastX = hn::RebindMask(df, hn::Eq(dx, hn::Zero(di)));
+    const VI first = hn::Sub(base, hn::IfThenElseZero(hn::RebindMask(di, lastX), hn::Set(di, 1)));
+    auto pairLerp = [&](VI start) {
+      VF low, high;
+      voxelPairs(v, start, low, high);
+      return lerp(hn::IfThenElse(lastX, high, low), high, frac[0]);
+    };
+    const VF c00 = pairLerp(first), c10 = pairLerp(hn::Add(first, dy));
+    const VF c01 = pairLerp(hn::Add(first, dz)), c11 = pairLerp(hn::Add(first, hn::Add(dy, dz)));
+    return lerp(lerp(c00, c10, frac[1]), lerp(c01, c11, frac[1]), frac[2]);
+  }
+#endif
   const VF c00 =
       lerp(hn::GatherIndex(df, v, base), hn::GatherIndex(df, v, hn::Add(base, dx)), frac[0]);
   const VI b10 = hn::Add(base, dy);
