@@ -5,12 +5,13 @@ namespace boldray {
 namespace {
 
 /// Clamped to [0, 1] (NaN to 0), scaled to 255 and rounded half away from zero, as std::lround
-/// would, without its library call, which WebAssembly makes for every channel of every frame
-/// (3–4 ms of a 512² frame in the page). x + ½ is exact in double for x in [0, 255], so the
-/// truncation is the rounding.
+/// would (equal for every float, checked exhaustively), in float operations alone: no library
+/// call, which WebAssembly makes for every channel of every frame, and a loop that vectorizes.
+/// x − trunc(x) is exact for x in [0, 255].
 std::uint8_t channel8(float v) {
   const float x = (v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f) * 255.0f;
-  return static_cast<std::uint8_t>(static_cast<int>(static_cast<double>(x) + 0.5));
+  const int whole = static_cast<int>(x);
+  return static_cast<std::uint8_t>(whole + (x - static_cast<float>(whole) >= 0.5f ? 1 : 0));
 }
 
 }  // namespace
@@ -27,12 +28,13 @@ io::Rgb8Image toRgb8(const Frame& frame) {
 }
 
 void toOpaqueRgba8(const Frame& frame, std::vector<std::uint8_t>& out) {
-  const std::size_t n = static_cast<std::size_t>(frame.width) * frame.height;
-  out.resize(n * 4);
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int c = 0; c < 3; ++c) out[i * 4 + c] = channel8(frame.rgba[i * 4 + c]);
-    out[i * 4 + 3] = 255;
-  }
+  // Every channel in one contiguous loop (it vectorizes), then alpha made opaque.
+  const std::size_t values = frame.rgba.size();
+  out.resize(values);
+  const float* in = frame.rgba.data();
+  std::uint8_t* bytes = out.data();
+  for (std::size_t i = 0; i < values; ++i) bytes[i] = channel8(in[i]);
+  for (std::size_t i = 3; i < values; i += 4) bytes[i] = 255;
 }
 
 }  // namespace boldray
