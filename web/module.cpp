@@ -89,7 +89,12 @@ class WebStudy {
     return orJsError([&] {
       Words words = appearanceWords;
       words.insert(words.end(), viewWords.begin(), viewWords.end());
-      const frontend::PictureOptions o = frontend::parsePictureWords(words);
+      // A still view sends the same words for every frame: they are parsed once.
+      if (words != parsedWords_) {
+        parsed_ = frontend::parsePictureWords(words);
+        parsedWords_ = std::move(words);
+      }
+      const frontend::PictureOptions& o = parsed_;
       const engine::ViewOptions viewOptions = o.view.resolve();
       const RenderMode mode = engine::pictureMode(study_->hasFunctional(), o.shot.mode);
       const double time = o.shot.time.value_or(0);
@@ -140,6 +145,8 @@ class WebStudy {
   std::string backend_;
   std::unique_ptr<engine::SceneResources> resources_;
   Words appearanceWords_;
+  Words parsedWords_;  // the words `parsed_` was parsed from
+  frontend::PictureOptions parsed_;
   double time_ = -1;
   Frame frame_;
   std::vector<std::uint8_t> rgba_;
