@@ -1,0 +1,261 @@
+// The fast kernel's sampling and classification of a packet (part of fast_kernel.cpp, compiled
+// once per SIMD target with it): trilinear samples of a volume in either layout, table lookups,
+// dual coding and gradient shading. Per-target include guard, as Highway's own -inl.h headers.
+#if defined(BOLDRAY_BACKENDS_CPU_KERNEL_SAMPLING_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef BOLDRAY_BACKENDS_CPU_KERNEL_SAMPLING_INL_H_
+#undef BOLDRAY_BACKENDS_CPU_KERNEL_SAMPLING_INL_H_
+#else
+#define BOLDRAY_BACKENDS_CPU_KERNEL_SAMPLING_INL_H_
+#endif
+
+// clang-format off
+#include <hwy/highway.h>
+#include <hwy/contrib/math/math-inl.h>
+// clang-format on
+
+#include <bit>
+#include <cstdint>
+
+#include "boldray/backends/cpu/fast_kernel.h"
+#include "boldray/volume/bricked_volume.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace boldray::cpu::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using DF = hn::ScalableTag<float>;
+using DI = hn::RebindToSigned<DF>;
+using VF = hn::Vec<DF>;
+using VI = hn::Vec<DI>;
+using MF = hn::Mask<DF>;
+
+#if HWY_TARGET != HWY_SCALAR && HWY_HAVE_INTEGER64
+/// Float voxels `element` and `element` + 1 of each lane, in one 64-bit load per lane: half the
+/// loads of two 32-bit gathers (a WebAssembly gather is a scalar load per lane; an x86 gather
+/// costs about one per lane too).
+HWY_INLINE void voxelPairs(const float* voxels, VI element, VF& low, VF& high) {
+  const DF df;
+  const hn::Repartition<std::int64_t, DF> d64;
+  const hn::Half<DI> half;
+  const auto* words = reinterpret_cast<const std::int64_t*>(voxels);
+  const auto lowerLanes = hn::BitCast(
+      df, hn::GatherOffset(d64, words,
+                           hn::ShiftLeft<2>(hn::PromoteTo(d64, hn::LowerHalf(half, element)))));
+  const auto upperLanes = hn::BitCast(
+      df, hn::GatherOffset(d64, words,
+                           hn::ShiftLeft<2>(hn::PromoteTo(d64, hn::UpperHalf(half, element)))));
+  low = hn::ConcatEven(df, upperLanes, lowerLanes);
+  high = hn::ConcatOdd(df, upperLanes, lowerLanes);
+}
+#endif
+
+/// Trilinear samples at voxel positions `p`; `inside` is false outside the voxel box.
+HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const VF p[3], MF& inside) {
+  const DF df;
+  const DI di;
+  VF frac[3];
+  VI index[3];
+  inside = hn::FirstN(df, hn::Lanes(df));
+  for (int a = 0; a < 3; ++a) {
+    const float last = static_cast<float>(vol.dims[a] - 1);
+    if (!vol.fillsBox)
+      inside = hn::And(inside, hn::And(hn::Ge(p[a], hn::Set(df, -0.5f)),
+                                       hn::Le(p[a], hn::Set(df, last + 0.5f))));
+    // Clamped first: every lane reads inside the volume, whatever its position (or NaN). Not
+    // negative, so truncation is the floor.
+    const VF clamped = hn::Min(hn::Max(p[a], hn::Zero(df)), hn::Set(df, last));
+    index[a] = hn::ConvertTo(di, clamped);
+    frac[a] = hn::Sub(clamped, hn::ConvertTo(df, index[a]));
+  }
+  const float* v = vol.voxels;
+  VI base, dx, dy, dz;
+  if (vol.bricked) {
+    // Brick (i >> log2 B), place in brick (i & (B − 1)); the apron holds every +1 neighbour.
+    constexpr int B = BrickedVolume::kBrick, S = BrickedVolume::kStored;
+    constexpr int kShift = std::countr_zero(static_cast<unsigned>(B));
+    static_assert(B == 1 << kShift, "bricks of a power-of-two edge");
+    const VI inBrick = hn::Set(di, B - 1);
+    const VI brick = hn::Add(
+        hn::ShiftRight<kShift>(index[0]),
+        hn::Mul(hn::Set(di, vol.bricks[0]),
+                hn::Add(hn::ShiftRight<kShift>(index[1]),
+                        hn::Mul(hn::Set(di, vol.bricks[1]), hn::ShiftRight<kShift>(index[2])))));
+    const VI local = hn::Add(hn::And(index[0], inBrick),
+                             hn::Add(hn::Mul(hn::And(index[1], inBrick), hn::Set(di, S)),
+                                     hn::Mul(hn::And(index[2], inBrick), hn::Set(di, S * S))));
+    base = hn::Add(hn::Mul(brick, hn::Set(di, BrickedVolume::kBrickValues)), local);
+    dx = hn::Set(di, 1);
+    dy = hn::Set(di, S);
+    dz = hn::Set(di, S * S);
+  } else {
+    const VI strideY = hn::Set(di, vol.dims[0]);
+    const VI strideZ = hn::Set(di, vol.dims[0] * vol.dims[1]);
+    base = hn::Add(index[0], hn::Add(hn::Mul(index[1], strideY), hn::Mul(index[2], strideZ)));
+    // The +1 neighbour, or 0 at the last voxel (clamp to edge); bricks store it in the apron.
+    VI next[3];
+    for (int a = 0; a < 3; ++a)
+      next[a] = hn::Sub(hn::Min(hn::Add(index[a], hn::Set(di, 1)), hn::Set(di, vol.dims[a] - 1)),
+                        index[a]);
+    dx = next[0], dy = hn::Mul(next[1], strideY), dz = hn::Mul(next[2], strideZ);
+  }
+  auto lerp = [](VF a, VF b, VF t) { return hn::MulAdd(t, hn::Sub(b, a), a); };
+  if (vol.compact) {
+    // One 32-bit gather at a voxel's byte offset brings the voxel (low half on little-endian
+    // machines) and its +x neighbour (high half), which the apron keeps in the same brick.
+    static_assert(std::endian::native == std::endian::little, "int16 pairs assume little-endian");
+    const auto* pairs = reinterpret_cast<const std::int32_t*>(vol.compact);
+    const VI offset = hn::ShiftLeft<1>(base);
+    auto pairLerp = [&](int elementDelta) {
+      const VI pair = hn::GatherOffset(di, pairs, hn::Add(offset, hn::Set(di, 2 * elementDelta)));
+      const VF low = hn::ConvertTo(df, hn::ShiftRight<16>(hn::ShiftLeft<16>(pair)));
+      const VF high = hn::ConvertTo(df, hn::ShiftRight<16>(pair));
+      return lerp(low, high, frac[0]);
+    };
+    constexpr int S = BrickedVolume::kStored;
+    const VF c00 = pairLerp(0), c10 = pairLerp(S), c01 = pairLerp(S * S), c11 = pairLerp(S + S * S);
+    return hn::Add(lerp(lerp(c00, c10, frac[1]), lerp(c01, c11, frac[1]), frac[2]),
+                   hn::Set(df, vol.compactOffset));
+  }
+#if HWY_TARGET != HWY_SCALAR && HWY_HAVE_INTEGER64
+  if (vol.dims[0] >= 2) {
+    // Each x pair in one load. At the last x voxel (dx 0: clamp to edge) the pair starts one
+    // voxel back and its high half is both corners, so no lane reads past its row.
+    const MF lastX = hn::RebindMask(df, hn::Eq(dx, hn::Zero(di)));
+    const VI first = hn::Sub(base, hn::IfThenElseZero(hn::RebindMask(di, lastX), hn::Set(di, 1)));
+    auto pairLerp = [&](VI start) {
+      VF low, high;
+      voxelPairs(v, start, low, high);
+      return lerp(hn::IfThenElse(lastX, high, low), high, frac[0]);
+    };
+    const VF c00 = pairLerp(first), c10 = pairLerp(hn::Add(first, dy));
+    const VF c01 = pairLerp(hn::Add(first, dz)), c11 = pairLerp(hn::Add(first, hn::Add(dy, dz)));
+    return lerp(lerp(c00, c10, frac[1]), lerp(c01, c11, frac[1]), frac[2]);
+  }
+#endif
+  const VF c00 =
+      lerp(hn::GatherIndex(df, v, base), hn::GatherIndex(df, v, hn::Add(base, dx)), frac[0]);
+  const VI b10 = hn::Add(base, dy);
+  const VF c10 =
+      lerp(hn::GatherIndex(df, v, b10), hn::GatherIndex(df, v, hn::Add(b10, dx)), frac[0]);
+  const VI b01 = hn::Add(base, dz);
+  const VF c01 =
+      lerp(hn::GatherIndex(df, v, b01), hn::GatherIndex(df, v, hn::Add(b01, dx)), frac[0]);
+  const VI b11 = hn::Add(b10, dz);
+  const VF c11 =
+      lerp(hn::GatherIndex(df, v, b11), hn::GatherIndex(df, v, hn::Add(b11, dx)), frac[0]);
+  return lerp(lerp(c00, c10, frac[1]), lerp(c01, c11, frac[1]), frac[2]);
+}
+
+/// Classify + colour for a packet: adds the layer's opacity and weighted colour where `on`,
+/// from the table's second half where `secondHalf`.
+HWY_INLINE void addFromLut(const KernelLut& lut, VF position, MF on, VF& alpha, VF& r, VF& g, VF& b,
+                           MF secondHalf) {
+  const DF df;
+  const DI di;
+  const VI index = hn::Add(
+      hn::Min(hn::Max(hn::NearestInt(position), hn::Zero(di)), hn::Set(di, kLutEntries - 1)),
+      hn::IfThenElseZero(hn::RebindMask(di, secondHalf), hn::Set(di, kLutEntries)));
+  const hn::RebindToUnsigned<DF> du;
+  const auto* words = reinterpret_cast<const std::int32_t*>(lut.words.data());
+  const VI pair = hn::Add(index, index);
+  const VI alphaRed = hn::GatherIndex(di, words, pair);
+  const VI low16 = hn::Set(di, 0xFFFF);
+  auto part = [&](VI halves, bool high, int channel) {
+    const VI q = high ? hn::BitCast(di, hn::ShiftRight<16>(hn::BitCast(du, halves)))
+                      : hn::And(halves, low16);
+    return hn::IfThenElseZero(on, hn::Mul(hn::ConvertTo(df, q), hn::Set(df, lut.scale[channel])));
+  };
+  alpha = hn::Add(alpha, part(alphaRed, false, 0));
+  const VF red = part(alphaRed, true, 1);
+  r = hn::Add(r, red);
+  if (lut.gray) {  // green and blue are red, bit for bit
+    g = hn::Add(g, red);
+    b = hn::Add(b, red);
+    return;
+  }
+  const VI greenBlue = hn::GatherIndex(di, words + 1, pair);
+  g = hn::Add(g, part(greenBlue, false, 2));
+  b = hn::Add(b, part(greenBlue, true, 3));
+}
+
+/// Dual coding (as `classifyActivity` with an opacity map): colour from the activity's table
+/// position, opacity from the opacity map sampled at the same points, ramped, faded below a
+/// transparent threshold, corrected for the step; added where `on`.
+HWY_INLINE void addDualCoded(const KernelScene& sc, const VF p[3], VF magnitude, VF position, MF on,
+                             MF negative, VF& alpha, VF& r, VF& g, VF& b) {
+  const DF df;
+  const VF zero = hn::Zero(df), one = hn::Set(df, 1.0f);
+  VF q[3];
+  for (int i = 0; i < 3; ++i) {
+    const float* m = sc.opacityFromFunctional[i];
+    q[i] = hn::MulAdd(hn::Set(df, m[0]), p[0],
+                      hn::MulAdd(hn::Set(df, m[1]), p[1],
+                                 hn::MulAdd(hn::Set(df, m[2]), p[2], hn::Set(df, m[3]))));
+  }
+  MF inside;
+  const VF value = sampleTrilinear(sc.opacityMap, q, inside);
+  on = hn::And(on, hn::And(inside, hn::Eq(value, value)));  // NaN: no data, nothing shows
+  if (hn::AllFalse(df, on)) return;
+  VF weight =
+      hn::Mul(hn::Sub(hn::Abs(value), hn::Set(df, sc.opacityLow)), hn::Set(df, sc.opacityInvRange));
+  weight = hn::Min(hn::Max(weight, zero), one);
+  if (sc.fadeFloor < 1) {  // thresholdFade at min(|a|, maxMagnitude), each sign its threshold
+    const VF threshold = hn::IfThenElse(negative, hn::Set(df, sc.fadeNegativeThreshold),
+                                        hn::Set(df, sc.fadeThreshold));
+    const VF low = hn::Mul(threshold, hn::Set(df, sc.fadeFloor));
+    const VF shown = hn::Min(magnitude, hn::Set(df, sc.maxMagnitude));
+    VF t = hn::Div(hn::Sub(shown, low), hn::Sub(threshold, low));
+    t = hn::Min(hn::Max(t, zero), one);
+    const VF smooth =
+        hn::Mul(hn::Mul(t, t), hn::NegMulAdd(hn::Set(df, 2.0f), t, hn::Set(df, 3.0f)));
+    weight = hn::Mul(weight, hn::IfThenElse(hn::Ge(shown, threshold), one, smooth));
+  }
+  VF a = hn::Min(hn::Mul(weight, hn::Set(df, sc.opacityScale)), one);
+  if (sc.stepRatio != 1)  // α' = 1 − (1 − α)^ratio
+    a = hn::Sub(one, hn::Exp(df, hn::Mul(hn::Set(df, sc.stepRatio), hn::Log1p(df, hn::Neg(a)))));
+  a = hn::IfThenElseZero(on, a);
+  VF unused = zero, cr = zero, cg = zero, cb = zero;
+  addFromLut(*sc.colourLut, position, on, unused, cr, cg, cb, negative);
+  alpha = hn::Add(alpha, a);
+  r = hn::MulAdd(a, cr, r);
+  g = hn::MulAdd(a, cg, g);
+  b = hn::MulAdd(a, cb, b);
+}
+
+/// Gradient shading factors of a packet (as the reference's `shadingAt`): central differences
+/// of the clamped trilinear interpolant at ±1 voxel, taken to world space, cosine with the ray.
+HWY_NOINLINE VF shadeFactors(const KernelScene& sc, const VF p[3], const VF direction[3]) {
+  const DF df;
+  MF ignored;
+  VF gVoxel[3];
+  for (int a = 0; a < 3; ++a) {
+    VF plus[3] = {p[0], p[1], p[2]}, minus[3] = {p[0], p[1], p[2]};
+    plus[a] = hn::Add(p[a], hn::Set(df, 1.0f));
+    minus[a] = hn::Sub(p[a], hn::Set(df, 1.0f));
+    gVoxel[a] = hn::Mul(hn::Set(df, 0.5f), hn::Sub(sampleTrilinear(sc.anatomy, plus, ignored),
+                                                   sampleTrilinear(sc.anatomy, minus, ignored)));
+  }
+  VF dotL = hn::Zero(df), norm2 = hn::Set(df, sc.shadeEpsilon * sc.shadeEpsilon);
+  for (int j = 0; j < 3; ++j) {
+    VF w = hn::Mul(gVoxel[0], hn::Set(df, sc.voxelFromWorldLinear[0][j]));
+    w = hn::MulAdd(gVoxel[1], hn::Set(df, sc.voxelFromWorldLinear[1][j]), w);
+    w = hn::MulAdd(gVoxel[2], hn::Set(df, sc.voxelFromWorldLinear[2][j]), w);
+    dotL = hn::MulAdd(w, direction[j], dotL);
+    norm2 = hn::MulAdd(w, w, norm2);
+  }
+  const VF c = hn::Abs(hn::Div(dotL, hn::Sqrt(norm2)));
+  VF c4 = hn::Mul(c, c);
+  c4 = hn::Mul(c4, c4);
+  const VF c8 = hn::Mul(c4, c4);
+  const VF c20 = hn::Mul(hn::Mul(c8, c8), c4);
+  VF f =
+      hn::MulAdd(hn::Set(df, float(Shading::kDiffuse)), c, hn::Set(df, float(Shading::kAmbient)));
+  f = hn::MulAdd(hn::Set(df, float(Shading::kSpecular)), c20, f);
+  // A NaN gradient (NaN voxels nearby) shades as flat, as in the reference.
+  return hn::IfThenElse(hn::IsNaN(f), hn::Set(df, float(Shading::kAmbient)), f);
+}
+
+}  // namespace boldray::cpu::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#endif  // BOLDRAY_BACKENDS_CPU_KERNEL_SAMPLING_INL_H_
