@@ -82,6 +82,12 @@ void swapBytes(std::span<std::uint8_t> data, int width) {
     std::reverse(data.begin() + i, data.begin() + i + width);
 }
 
+/// Whole voxels of `h`'s data, from the file's byte order into the host's.
+void toHostOrder(const NiftiHeader& h, std::span<std::uint8_t> voxels) {
+  if (h.bigEndian != (std::endian::native == std::endian::big))
+    swapBytes(voxels, bytesPerComponent(h.datatype));
+}
+
 }  // namespace
 
 std::span<const std::uint8_t> NiftiImage::volumeBytes(std::int64_t t) const {
@@ -108,9 +114,8 @@ void NiftiImage::forEachVolume(
   const NiftiHeader& h = info.header;
   const std::int64_t size = h.voxelsPerVolume * bytesPerVoxel(h.datatype);
   scratch.resize(static_cast<std::size_t>(size));
-  const bool swapped = h.bigEndian != (std::endian::native == std::endian::big);
   index->readPieces(h.voxOffset + first * size, scratch, count, [&](std::int64_t k) {
-    if (swapped) swapBytes(scratch, bytesPerComponent(h.datatype));
+    toHostOrder(h, scratch);
     f(first + k, scratch);
   });
 }
@@ -123,9 +128,7 @@ void NiftiImage::copyBytes(std::int64_t offset, std::span<std::uint8_t> out) con
   }
   const NiftiHeader& h = info.header;
   index->read(h.voxOffset + offset, out);
-  // Whole voxels, so the swap lines up with the components.
-  if (h.bigEndian != (std::endian::native == std::endian::big))
-    swapBytes(out, bytesPerComponent(h.datatype));
+  toHostOrder(h, out);  // whole voxels, so the swap lines up with the components
 }
 
 namespace {
@@ -299,7 +302,7 @@ NiftiImage readNifti(const NiftiSource& source, const ReadOptions& options) {
     voxels = {buffer->data(), buffer->size};
     readExact(image.info.dataPath, h.voxOffset, voxels, "data", "vox_offset");
   }
-  if (h.bigEndian != hostBig) swapBytes(voxels, bytesPerComponent(h.datatype));
+  toHostOrder(h, voxels);
   image.borrowed = voxels;
   return image;
 }
