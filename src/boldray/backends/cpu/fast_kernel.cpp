@@ -211,6 +211,32 @@ HWY_INLINE VF pastCell(const KernelSkipGrid& skip, const Lines& box, const VI ce
   return hn::Max(hn::Add(k, hn::Set(df, 1.0f)), next);
 }
 
+/// The samples of each lane's box line that can lie in `reach` (fine cells of `skip`, one voxel
+/// wider for rounding): from `first` (≥ 0) to before `end`, which it lowers; a lane whose line
+/// misses the box gets end 0. Every sample left out is in an empty cell.
+HWY_INLINE void keepWithin(const KernelSkipGrid& skip, const CellBox& reach, const Lines& box,
+                           VF& first, VF& end) {
+  const DF df;
+  const float s = static_cast<float>(skip.cellVoxels);
+  VF enter = hn::Zero(df), exit = hn::Set(df, 1e30f);
+  MF missed = hn::FirstN(df, 0);
+  for (int a = 0; a < 3; ++a) {
+    // Cell c holds positions [c·s − ½, c·s + s − ½) per axis.
+    const VF lo = hn::Set(df, static_cast<float>(reach[a]) * s - 1.5f);
+    const VF hi = hn::Set(df, static_cast<float>(reach[a + 3] + 1) * s + 0.5f);
+    const MF moving = hn::Ne(box.step[a], hn::Zero(df));
+    const VF ta = hn::Mul(hn::Sub(lo, box.first[a]), box.inverseStep[a]);
+    const VF tb = hn::Mul(hn::Sub(hi, box.first[a]), box.inverseStep[a]);
+    enter = hn::IfThenElse(moving, hn::Max(enter, hn::Min(ta, tb)), enter);
+    exit = hn::IfThenElse(moving, hn::Min(exit, hn::Max(ta, tb)), exit);
+    const MF outside = hn::Or(hn::Lt(box.first[a], lo), hn::Gt(box.first[a], hi));
+    missed = hn::Or(missed, hn::AndNot(moving, outside));
+  }
+  first = hn::Max(first, hn::Floor(enter));
+  end = hn::IfThenElseZero(hn::Not(missed),
+                           hn::Min(end, hn::Add(hn::Floor(exit), hn::Set(df, 2.0f))));
+}
+
 /// Ray setup of a packet (as `CameraFrame::rayThroughPixel`, `setupRay` and `sampleCount` per
 /// lane, the same double-precision formulas) in double vectors: for the few samples of a
 /// functional frame, setting rays up one lane at a time cost as much as marching them.
@@ -317,8 +343,8 @@ void storePixels(const KernelScene& sc, VF transmit, VF accR, VF accG, VF accB, 
 /// Casts a packet of rays, one per lane: pixels x0 + (lane mod w), y0 + (lane div w), those
 /// outside [x1, y1) left alone. Each lane marches, skips and terminates on its own; sampling,
 /// classification and compositing are vectorized across the rays. Returns samples evaluated.
-std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, int y1,
-                        Frame& frame) {
+std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, Frame& frame,
+                        const CellBox* reach) {
   const DF df;
   const DI di;
   const std::size_t lanes = hn::Lanes(df);
@@ -344,14 +370,15 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
       clipKeepInside[lane] = clip.keepInside ? -1 : 0;
     }
   const Lines box = boxL.load(), anat = anatL.load(), func = funcL.load();
-  const VF end = hn::Load(df, total);
+  VF end = hn::Load(df, total), k = hn::Zero(df);
+  if (reach) keepWithin(sc.skip, *reach, box, k, end);
   VF direction[3];
   for (int a = 0; a < 3; ++a) direction[a] = hn::Load(df, dir[a]);
   const VF windowFirst = hn::Load(df, clipFirst), windowLast = hn::Load(df, clipLast);
   const MF keepInside = hn::RebindMask(df, hn::Ne(hn::Load(di, clipKeepInside), hn::Zero(di)));
 
   const VF one = hn::Set(df, 1.0f);
-  VF k = hn::Zero(df), transmit = one;
+  VF transmit = one;
   VF accR = hn::Zero(df), accG = hn::Zero(df), accB = hn::Zero(df);
   MF live = hn::Lt(k, end);  // lanes with samples left that have not yet turned opaque
   const VF terminateTransmit = hn::Set(df, 1.0f - sc.terminateAt);
@@ -545,7 +572,8 @@ std::int64_t castPacketCeiling(const KernelScene& sc, int x0, int y0, int w, int
   return evaluated;
 }
 
-void RenderTileImpl(const KernelScene& sc, int x0, int y0, int x1, int y1, Frame& frame) {
+void RenderTileImpl(const KernelScene& sc, int x0, int y0, int x1, int y1, Frame& frame,
+                    const CellBox* reach) {
   // Packets of nearby pixels (4×4 for 16 lanes, 4×2 for 8, 2×2 for 4), so that their rays
   // enter, cross and leave the tissue nearly together.
   const int lanes = static_cast<int>(hn::Lanes(DF()));
@@ -556,7 +584,7 @@ void RenderTileImpl(const KernelScene& sc, int x0, int y0, int x1, int y1, Frame
   for (int y = y0; y < y1; y += h)
     for (int x = x0; x < x1; x += w)
       samples += sc.ceiling ? castPacketCeiling(sc, x, y, w, x1, y1, frame)
-                            : castPacket(sc, x, y, w, x1, y1, frame);
+                            : castPacket(sc, x, y, w, x1, y1, frame, reach);
   if (sc.sampleCounter) sc.sampleCounter->fetch_add(samples, std::memory_order_relaxed);
 }
 
@@ -597,8 +625,9 @@ bool gathersReach(const KernelVolume& v) {
   return (v.compact ? 2 * elements : elements) < (std::int64_t{1} << 31);
 }
 
-void renderTile(const KernelScene& scene, int x0, int y0, int x1, int y1, Frame& frame) {
-  HWY_DYNAMIC_DISPATCH(RenderTileImpl)(scene, x0, y0, x1, y1, frame);
+void renderTile(const KernelScene& scene, int x0, int y0, int x1, int y1, Frame& frame,
+                const CellBox* reach) {
+  HWY_DYNAMIC_DISPATCH(RenderTileImpl)(scene, x0, y0, x1, y1, frame, reach);
 }
 
 const char* simdTargetName() {

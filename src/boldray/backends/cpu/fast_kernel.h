@@ -68,6 +68,13 @@ struct KernelSkipGrid {
   const KernelSkipGrid* coarse = nullptr;
 };
 
+/// Fine cells [box[0..2], box[3..5]] of a skip grid, bounds included; box[0] > box[3]: none.
+using CellBox = std::array<std::int32_t, 6>;
+inline constexpr CellBox kNoCells = {1, 1, 1, 0, 0, 0};
+inline bool holdsCells(const CellBox& box) {
+  return box[0] <= box[3];
+}
+
 /// Everything one frame needs, resolved to pointers and floats.
 struct KernelScene {
   RenderMode mode = RenderMode::Structural;
@@ -115,8 +122,12 @@ struct KernelScene {
 /// anatomy of more than ~750 M voxels (about 910³) takes the reference path.
 bool gathersReach(const KernelVolume& v);
 
-/// Renders pixels [x0, x1) × [y0, y1) of `frame` (best SIMD target of this CPU).
-void renderTile(const KernelScene& scene, int x0, int y0, int x1, int y1, Frame& frame);
+/// Renders pixels [x0, x1) × [y0, y1) of `frame` (best SIMD target of this CPU). `reach`, when
+/// given: a box of the skip grid's fine cells holding every cell that shows which these pixels'
+/// rays can meet. Each ray then marches only the samples of its line that can lie in the box
+/// (one voxel wider, for rounding): the others meet only empty cells and would add nothing.
+void renderTile(const KernelScene& scene, int x0, int y0, int x1, int y1, Frame& frame,
+                const CellBox* reach = nullptr);
 
 /// Name of the SIMD target `renderTile` runs on (e.g. "AVX3", "AVX2").
 const char* simdTargetName();

@@ -131,7 +131,7 @@ struct FastRenderer::Cache {
   KernelSkipGrid skip, coarseSkip;
   /// Per coarse cell that shows, the box of its fine cells that show (fine cells, inclusive):
   /// what a frame projects to find the tiles whose rays can meet anything.
-  std::vector<std::array<std::int32_t, 6>> visibleBoxes;
+  std::vector<CellBox> visibleBoxes;
   bool skipMade = false;
   RenderMode skipMode = RenderMode::Structural;
   // Which activity cells each anatomy cell overlaps (combined mode); depends on the grids only.
@@ -372,7 +372,7 @@ void buildCoarseSkip(FastRenderer::Cache& c) {
       static_cast<std::size_t>(coarse.cells[0]) * coarse.cells[1] * coarse.cells[2] + 3, 0);
   const std::size_t coarseCount =
       static_cast<std::size_t>(coarse.cells[0]) * coarse.cells[1] * coarse.cells[2];
-  std::vector<std::array<std::int32_t, 6>> boxes(coarseCount);
+  std::vector<CellBox> boxes(coarseCount);
   for (std::int32_t z = 0; z < fine.cells[2]; ++z)
     for (std::int32_t y = 0; y < fine.cells[1]; ++y)
       for (std::int32_t x = 0; x < fine.cells[0]; ++x) {
@@ -484,12 +484,12 @@ bool sameParams(const RenderParams& a, const RenderParams& b) {
   return true;
 }
 
-/// Marks the tiles (kTileSize squares, row-major) under the screen rectangle, one pixel wider,
-/// of `box`: fine cells [box[0..2], box[3..5]] of `skip`, in `grid`'s voxel space. A ray through
-/// a pixel the rectangle does not hold meets none of those cells. False when a corner is behind
+/// Adds `box` (fine cells of `skip`, in `grid`'s voxel space) to the box of each tile
+/// (kTileSize squares, row-major) under its screen rectangle, one pixel wider. A ray through a
+/// pixel the rectangle does not hold meets none of those cells. False when a corner is behind
 /// the eye: every tile must then be cast.
-bool markTilesUnder(const std::array<std::int32_t, 6>& box, const KernelSkipGrid& skip,
-                    const Grid& grid, const CameraFrame& view, std::vector<std::uint8_t>& tiles) {
+bool markTilesUnder(const CellBox& box, const KernelSkipGrid& skip, const Grid& grid,
+                    const CameraFrame& view, std::vector<CellBox>& tiles) {
   const int tilesX = (view.width + kTileSize - 1) / kTileSize;
   const int tilesY = (view.height + kTileSize - 1) / kTileSize;
   const double s = skip.cellVoxels;
@@ -513,26 +513,30 @@ bool markTilesUnder(const std::array<std::int32_t, 6>& box, const KernelSkipGrid
   if (hi[0] < -1 || lo[0] > view.width + 1 || hi[1] < -1 || lo[1] > view.height + 1)
     return true;  // off screen
   for (int ty = tileOf(lo[1] - 1, tilesY); ty <= tileOf(hi[1] + 1, tilesY); ++ty)
-    for (int tx = tileOf(lo[0] - 1, tilesX); tx <= tileOf(hi[0] + 1, tilesX); ++tx)
-      tiles[static_cast<std::size_t>(ty * tilesX + tx)] = 1;
+    for (int tx = tileOf(lo[0] - 1, tilesX); tx <= tileOf(hi[0] + 1, tilesX); ++tx) {
+      CellBox& tile = tiles[static_cast<std::size_t>(ty * tilesX + tx)];
+      if (!holdsCells(tile)) tile = box;
+      for (int a = 0; a < 3; ++a)
+        tile[a] = std::min(tile[a], box[a]), tile[a + 3] = std::max(tile[a + 3], box[a + 3]);
+    }
   return true;
 }
 
-std::vector<std::uint8_t> noTiles(const CameraFrame& view) {
+std::vector<CellBox> noTiles(const CameraFrame& view) {
   const int tilesX = (view.width + kTileSize - 1) / kTileSize;
   const int tilesY = (view.height + kTileSize - 1) / kTileSize;
-  return std::vector<std::uint8_t>(static_cast<std::size_t>(tilesX) * tilesY, 0);
+  return std::vector<CellBox>(static_cast<std::size_t>(tilesX) * tilesY, kNoCells);
 }
 
 /// Incremental playback: the tiles whose rays can meet a cell where activity shows at the old
 /// or the new time point. A ray that meets none of them samples only the anatomy (the kernel
 /// samples activity only in cells that carry its bit), the same at both time points, so its
 /// pixel is the previous frame's. Empty when every tile must be cast.
-std::vector<std::uint8_t> tilesMeetingActivity(const std::vector<std::uint8_t>& before,
-                                               const std::vector<std::uint8_t>& after,
-                                               const KernelSkipGrid& skip, bool functionalMode,
-                                               const Grid& grid, const CameraFrame& view) {
-  std::vector<std::uint8_t> tiles = noTiles(view);
+std::vector<CellBox> tilesMeetingActivity(const std::vector<std::uint8_t>& before,
+                                          const std::vector<std::uint8_t>& after,
+                                          const KernelSkipGrid& skip, bool functionalMode,
+                                          const Grid& grid, const CameraFrame& view) {
+  std::vector<CellBox> tiles = noTiles(view);
   const std::uint8_t bit = functionalMode ? 1 : KernelSkipGrid::kActivityVisible;
   for (std::int32_t z = 0; z < skip.cells[2]; ++z)
     for (std::int32_t y = 0; y < skip.cells[1]; ++y)
@@ -545,13 +549,12 @@ std::vector<std::uint8_t> tilesMeetingActivity(const std::vector<std::uint8_t>& 
   return tiles;
 }
 
-/// The tiles whose rays can meet any cell that shows (`boxes`, Cache::visibleBoxes): every
-/// other tile is the background, as the kernel would draw it from no samples. Empty when every
-/// tile must be cast.
-std::vector<std::uint8_t> tilesReached(const std::vector<std::array<std::int32_t, 6>>& boxes,
-                                       const KernelSkipGrid& skip, const Grid& grid,
-                                       const CameraFrame& view) {
-  std::vector<std::uint8_t> tiles = noTiles(view);
+/// Per tile, the box of the cells that show (`boxes`, Cache::visibleBoxes) its rays can meet: a
+/// tile with none is the background, as the kernel would draw it from no samples, and the
+/// others' rays march only through their box. Empty when every tile must be cast whole.
+std::vector<CellBox> tilesReached(const std::vector<CellBox>& boxes, const KernelSkipGrid& skip,
+                                  const Grid& grid, const CameraFrame& view) {
+  std::vector<CellBox> tiles = noTiles(view);
   for (const auto& box : boxes)
     if (!markTilesUnder(box, skip, grid, view, tiles)) return {};
   return tiles;
@@ -628,7 +631,7 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
   k.sampleCounter = &samples;
   const bool kernelDraws = k.anatomyOn || k.functionalOn;
   // Only the time point changed, the view did not: cast only the tiles activity can reach.
-  std::vector<std::uint8_t> castTiles;
+  std::vector<CellBox> castTiles;
   if (incremental_ && onlyTimeChanged && c.lastValid && k.functionalOn && k.skip.visible &&
       frame.width == c.lastWidth && frame.height == c.lastHeight &&
       sameCamera(camera, c.lastCamera) && sameParams(params, c.lastParams) &&
@@ -638,20 +641,20 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
     if (!castTiles.empty()) std::copy(c.lastRgba.begin(), c.lastRgba.end(), frame.rgba.begin());
   }
   // Tiles no visible cell projects to take no samples: the background, without ray setup.
-  std::vector<std::uint8_t> reached;
+  std::vector<CellBox> reached;
   if (kernelDraws && k.skip.visible && !projected && !k.ceiling)
     reached = tilesReached(c.visibleBoxes, k.skip, *k.boxGrid, k.camera);
   const int tilesX = (frame.width + kTileSize - 1) / kTileSize;
   const int tilesY = (frame.height + kTileSize - 1) / kTileSize;
   std::atomic<std::int64_t> cast{0};
   tbb::parallel_for(0, tilesX * tilesY, [&](int t) {
-    if (!castTiles.empty() && !castTiles[static_cast<std::size_t>(t)]) return;
+    if (!castTiles.empty() && !holdsCells(castTiles[static_cast<std::size_t>(t)])) return;
     const int x0 = t % tilesX * kTileSize, y0 = t / tilesX * kTileSize;
     const int x1 = std::min(x0 + kTileSize, frame.width),
               y1 = std::min(y0 + kTileSize, frame.height);
-    if (!reached.empty() && !reached[static_cast<std::size_t>(t)])
-      return fillBackground(params, frame, x0, y0, x1, y1);
-    if (kernelDraws) renderTile(k, x0, y0, x1, y1, frame);
+    const CellBox* reach = reached.empty() ? nullptr : &reached[static_cast<std::size_t>(t)];
+    if (reach && !holdsCells(*reach)) return fillBackground(params, frame, x0, y0, x1, y1);
+    if (kernelDraws) renderTile(k, x0, y0, x1, y1, frame, reach);
     if (projected)
       projectActivity(scene, params, k.camera, tbb::blocked_range2d<int>(y0, y1, x0, x1), frame);
     cast.fetch_add(1, std::memory_order_relaxed);
