@@ -343,6 +343,9 @@ void storePixels(const KernelScene& sc, VF transmit, VF accR, VF accG, VF accB, 
 /// Casts a packet of rays, one per lane: pixels x0 + (lane mod w), y0 + (lane div w), those
 /// outside [x1, y1) left alone. Each lane marches, skips and terminates on its own; sampling,
 /// classification and compositing are vectorized across the rays. Returns samples evaluated.
+/// One loop per set of layers drawn (kAnatomy, kFunctional: sc.anatomyOn, sc.functionalOn), so
+/// that a loop holds no vectors of a layer it does not draw.
+template <bool kAnatomy, bool kFunctional>
 std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, Frame& frame,
                         const CellBox* reach) {
   const DF df;
@@ -395,6 +398,10 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
     if (step > 0) sameRun = static_cast<int>(std::min(s / step, 1e6f));
   }
   VI bits = hn::Zero(di);
+  // Each lane's first sample past the cell it was last looked up in: before it, the lane is
+  // still in that cell, with its bits, so the grid need not be read until some live lane
+  // reaches it.
+  VF lookAgain = hn::Zero(df);
   while (!hn::AllFalse(df, live)) {
     // The next sample of every lane follows from k and the skip grid alone, never from what was
     // sampled: the march runs ahead of the gathers, so their latencies overlap across steps.
@@ -403,7 +410,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
     MF activityHere = live, anatomyHere = live;
     if (sc.skip.visible && unlooked > 0) {
       --unlooked;
-    } else if (sc.skip.visible) {
+    } else if (sc.skip.visible && !hn::AllFalse(df, hn::And(live, hn::Ge(k, lookAgain)))) {
       VF pBox[3];
       box.at(k, pBox);
       VI cell[3];
@@ -412,8 +419,9 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
       const MF same = hn::RebindMask(
           df, hn::Ne(hn::And(bits, hn::Set(di, KernelSkipGrid::kSameAround)), hn::Zero(di)));
       if (hn::AllFalse(df, hn::AndNot(same, live))) unlooked = sameRun;
+      lookAgain = pastCell(sc.skip, box, cell, k);
       if (!hn::AllFalse(df, hn::And(empty, live))) {  // they jump past their cell, sample nothing
-        VF jump = pastCell(sc.skip, box, cell, k);
+        VF jump = lookAgain;
         if (sc.skip.coarse) {  // or past the whole coarse cell, where that is empty too
           VI coarseCell[3];
           const VI coarseBits = cellsAt(*sc.skip.coarse, pBox, coarseCell);
@@ -438,7 +446,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
       continue;
     }
     VF alpha = hn::Zero(df), r = hn::Zero(df), g = hn::Zero(df), b = hn::Zero(df);
-    if (sc.anatomyOn && !hn::AllFalse(df, hn::And(sampling, anatomyHere))) {
+    if (kAnatomy && !hn::AllFalse(df, hn::And(sampling, anatomyHere))) {
       VF p[3];
       anat.at(k, p);
       MF inside;
@@ -460,7 +468,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
       }
     }
     const MF functionalHere = hn::And(sampling, activityHere);
-    if (sc.functionalOn && !hn::AllFalse(df, functionalHere)) {
+    if (kFunctional && !hn::AllFalse(df, functionalHere)) {
       VF p[3];
       func.at(k, p);
       MF inside;
@@ -580,11 +588,15 @@ void RenderTileImpl(const KernelScene& sc, int x0, int y0, int x1, int y1, Frame
   int w = 1;
   while (w * w < lanes) w *= 2;
   const int h = lanes / w;
+  const auto cast = sc.ceiling                        ? nullptr
+                    : sc.anatomyOn && sc.functionalOn ? &castPacket<true, true>
+                    : sc.anatomyOn                    ? &castPacket<true, false>
+                                                      : &castPacket<false, true>;
   std::int64_t samples = 0;
   for (int y = y0; y < y1; y += h)
     for (int x = x0; x < x1; x += w)
-      samples += sc.ceiling ? castPacketCeiling(sc, x, y, w, x1, y1, frame)
-                            : castPacket(sc, x, y, w, x1, y1, frame, reach);
+      samples += cast ? cast(sc, x, y, w, x1, y1, frame, reach)
+                      : castPacketCeiling(sc, x, y, w, x1, y1, frame);
   if (sc.sampleCounter) sc.sampleCounter->fetch_add(samples, std::memory_order_relaxed);
 }
 
