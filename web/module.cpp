@@ -18,6 +18,8 @@
 #include "boldray/boldray.h"
 #include "boldray/engine/shot.h"
 #include "boldray/frontend/command_line.h"
+#include "tbb/blocked_range.h"
+#include "tbb/parallel_for.h"
 #include "tbb/web_pool.h"
 
 namespace boldray::web {
@@ -132,7 +134,12 @@ class WebStudy {
       renderMs_ =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
               .count();
-      toOpaqueRgba8(frame_, rgba_);
+      // In bands of rows on the pool's threads, as the frame was drawn.
+      rgba_.resize(frame_.rgba.size());
+      tbb::parallel_for(tbb::blocked_range<int>(0, frame_.height, 32),
+                        [&](const tbb::blocked_range<int>& rows) {
+                          toOpaqueRgba8Rows(frame_, rows.begin(), rows.end(), rgba_.data());
+                        });
       return emscripten::val(emscripten::typed_memory_view(rgba_.size(), rgba_.data()));
     });
   }

@@ -271,7 +271,15 @@ TEST(Frame, EightBitChannelsAreTheClampedValueRoundedHalfAwayFromZero) {
     }
     ASSERT_EQ(rgba[i], expected) << "value " << v << " (index " << i << ")";
     ASSERT_EQ(rgb.rgb[pixel * 3 + c], expected) << "value " << v << " (index " << i << ")";
-  }
+  }  // The same values as rows of a frame, converted in bands of rows: the same bytes.
+  Frame rows(16, (n + 15) / 16);
+  std::copy(values.begin(), values.end(), rows.rgba.begin());
+  std::vector<std::uint8_t> whole, banded(rows.rgba.size(), 0);
+  toOpaqueRgba8(rows, whole);
+  for (int y = 0; y < rows.height; y += 7)
+    toOpaqueRgba8Rows(rows, y, std::min(y + 7, rows.height), banded.data());
+  EXPECT_EQ(banded, whole);
+  EXPECT_TRUE(std::equal(rgba.begin(), rgba.end(), whole.begin()));
 }
 
 }  // namespace

@@ -28,13 +28,17 @@ io::Rgb8Image toRgb8(const Frame& frame) {
 }
 
 void toOpaqueRgba8(const Frame& frame, std::vector<std::uint8_t>& out) {
+  out.resize(frame.rgba.size());
+  toOpaqueRgba8Rows(frame, 0, frame.height, out.data());
+}
+
+void toOpaqueRgba8Rows(const Frame& frame, int y0, int y1, std::uint8_t* out) {
   // Every channel in one contiguous loop (it vectorizes), then alpha made opaque.
-  const std::size_t values = frame.rgba.size();
-  out.resize(values);
+  const std::size_t begin = std::size_t{4} * frame.width * y0;
+  const std::size_t end = std::size_t{4} * frame.width * y1;
   const float* in = frame.rgba.data();
-  std::uint8_t* bytes = out.data();
-  for (std::size_t i = 0; i < values; ++i) bytes[i] = channel8(in[i]);
-  for (std::size_t i = 3; i < values; i += 4) bytes[i] = 255;
+  for (std::size_t i = begin; i < end; ++i) out[i] = channel8(in[i]);
+  for (std::size_t i = begin + 3; i < end; i += 4) out[i] = 255;
 }
 
 }  // namespace boldray

@@ -26,5 +26,8 @@ struct Frame {
 io::Rgb8Image toRgb8(const Frame& frame);
 /// The same colours as opaque RGBA8 (alpha 255), into `out` (resized): what a canvas shows.
 void toOpaqueRgba8(const Frame& frame, std::vector<std::uint8_t>& out);
+/// Rows [y0, y1) of the same, into `out`, which holds the whole frame's bytes (so that bands of
+/// rows can be converted in parallel).
+void toOpaqueRgba8Rows(const Frame& frame, int y0, int y1, std::uint8_t* out);
 
 }  // namespace boldray
