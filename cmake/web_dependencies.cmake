@@ -8,7 +8,7 @@ enable_language(C)  # zlib, libdeflate and libpng
 # engine's errors reach the page), and shared memory for threads unless BOLDRAY_WEB_THREADS is
 # off (the build for pages that are not cross-origin isolated).
 option(BOLDRAY_WEB_THREADS "Web build with pthreads (needs a cross-origin isolated page)" ON)
-add_compile_options(-msimd128 -fexceptions -DHWY_WANT_WASM2)
+add_compile_options(-msimd128 -mnontrapping-fptoint -fexceptions -DHWY_WANT_WASM2)
 add_link_options(-fexceptions)
 if(BOLDRAY_WEB_THREADS)
   add_compile_options(-pthread)
