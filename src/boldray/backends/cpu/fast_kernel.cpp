@@ -345,7 +345,7 @@ void storePixels(const KernelScene& sc, VF transmit, VF accR, VF accG, VF accB, 
 /// classification and compositing are vectorized across the rays. Returns samples evaluated.
 /// One loop per set of layers drawn (kAnatomy, kFunctional: sc.anatomyOn, sc.functionalOn), so
 /// that a loop holds no vectors of a layer it does not draw.
-template <bool kAnatomy, bool kFunctional, bool kClipped>
+template <bool kAnatomy, bool kFunctional>
 std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, Frame& frame,
                         const CellBox* reach) {
   const DF df;
@@ -357,7 +357,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
   HWY_ALIGN float dir[3][kMaxLanes] = {}, total[kMaxLanes] = {};
   HWY_ALIGN float clipFirst[kMaxLanes] = {}, clipLast[kMaxLanes] = {};
   HWY_ALIGN std::int32_t clipKeepInside[kMaxLanes] = {};
-  constexpr bool clipped = kClipped;
+  const bool clipped = sc.clip && !sc.clip->clipPlanes.empty();
   HWY_ALIGN double tFirst[kMaxLanes], directionWorld[3][kMaxLanes];
   setupRays(sc, x0, y0, w, x1, y1, boxL, anatL, funcL, dir, total, tFirst, directionWorld);
   if (clipped)
@@ -588,14 +588,10 @@ void RenderTileImpl(const KernelScene& sc, int x0, int y0, int x1, int y1, Frame
   int w = 1;
   while (w * w < lanes) w *= 2;
   const int h = lanes / w;
-  const bool clipped = sc.clip && !sc.clip->clipPlanes.empty();
-  using Cast =
-      std::int64_t (*)(const KernelScene&, int, int, int, int, int, Frame&, const CellBox*);
-  const Cast casts[2][2][2] = {
-      {{nullptr, nullptr}, {&castPacket<false, true, false>, &castPacket<false, true, true>}},
-      {{&castPacket<true, false, false>, &castPacket<true, false, true>},
-       {&castPacket<true, true, false>, &castPacket<true, true, true>}}};
-  const Cast cast = sc.ceiling ? nullptr : casts[sc.anatomyOn][sc.functionalOn][clipped];
+  const auto cast = sc.ceiling                        ? nullptr
+                    : sc.anatomyOn && sc.functionalOn ? &castPacket<true, true>
+                    : sc.anatomyOn                    ? &castPacket<true, false>
+                                                      : &castPacket<false, true>;
   std::int64_t samples = 0;
   for (int y = y0; y < y1; y += h)
     for (int x = x0; x < x1; x += w)
