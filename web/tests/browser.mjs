@@ -329,7 +329,9 @@ async function exported() {
   const refused = spawnSync(boldray, ['export', '--anat', anat, '--func', func, '--max-size', '5', '-o', big],
     {encoding: 'utf8', env: {...process.env, BOLDRAY_WEB_SITE: site}});
   console.log('--max-size 5:', refused.stderr.trim());
-  if (refused.status === 0 || existsSync(big) || !/would be 14\.\d MB, more than --max-size 5\.0 MB/.test(refused.stderr))
+  // The size it names is the page's: view.html's, less the events file and the view's words.
+  const named = /would be (\d+\.\d) MB, more than --max-size 5\.0 MB/.exec(refused.stderr);
+  if (refused.status === 0 || existsSync(big) || !named || Math.abs(+named[1] - statSync(html).size / 1e6) > 0.1)
     fail('--max-size did not refuse a larger page, saying its size');
   nativeRender('export.png', words);
   const b = await browser();
