@@ -1,7 +1,8 @@
 // The engine's thread: loads boldray.wasm (with pthreads where the page is cross-origin
 // isolated, else the single-thread build), holds one study, and answers the page's messages:
 //   {type: 'load', id, anat: {name, bytes}, func: {name, bytes} | null, words}
-//   {type: 'render', id, appearance: [...words], view: [...words], backend: 'cpu' | 'webgl'}
+//   {type: 'render', id, appearance: [...words], view: [...words], backend: 'cpu' | 'webgl',
+//    spare: an ArrayBuffer for the pixels, or null}
 // with {type: 'loaded' | 'frame' | 'error', id, ...}. A load that fails keeps the study shown.
 'use strict';
 
@@ -105,12 +106,14 @@ function render(m) {
   const backend = m.backend || 'cpu';
   if (backend === 'webgl') useWebGl();
   const view = withWords([m.appearance, m.view], (a, v) => study.render(a, v, backend));
-  const pixels = new Uint8ClampedArray(view);  // a copy: the view is reused by the next render
+  // A copy, into the page's spare buffer where it fits: the view is reused by the next render.
+  const pixels = m.spare && m.spare.byteLength === view.length ? m.spare : new ArrayBuffer(view.length);
+  new Uint8Array(pixels).set(view);
   postMessage({
-    type: 'frame', id: m.id, width: m.width, height: m.height, pixels: pixels.buffer,
+    type: 'frame', id: m.id, width: m.width, height: m.height, pixels,
     renderMs: study.renderMs(), totalMs: performance.now() - started, backend,
     gpu: backend === 'webgl' ? self.webglRenderer : '',
-  }, [pixels.buffer]);
+  }, [pixels]);
 }
 
 onmessage = async (event) => {

@@ -252,6 +252,13 @@ void setupRays(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, Lan
   const RaysInVolume inBox(sc.boxGrid->voxelFromWorld, camera);
   const RaysInVolume inAnatomy(sc.anatomy.voxelFromWorld, camera);
   const RaysInVolume inFunctional(sc.current.voxelFromWorld, camera);
+  // A volume in the box's own voxel space (the anatomy in structural and combined mode, the run
+  // in functional mode) has the box's lines: copied below, not computed twice.
+  const auto boxSpace = [&](const KernelVolume& v) {
+    return v.voxelFromWorld.m == sc.boxGrid->voxelFromWorld.m;
+  };
+  const bool anatomyLines = sc.anatomyOn && !boxSpace(sc.anatomy),
+             functionalLines = sc.functionalOn && !boxSpace(sc.current);
   HWY_ALIGN double pixelX[kMaxLanes], pixelY[kMaxLanes], inImage[kMaxLanes];
   for (std::size_t lane = 0; lane < lanes; ++lane) {
     const int x = x0 + static_cast<int>(lane) % w, y = y0 + static_cast<int>(lane) / w;
@@ -318,9 +325,11 @@ void setupRays(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, Lan
     const VD first = dv::Add(t0, halfStep);
     dv::StoreU(first, dd, tFirst + base);
     storeLine(inBox, boxL, base, ndcX, ndcY, invLength, first);
-    if (sc.anatomyOn) storeLine(inAnatomy, anatL, base, ndcX, ndcY, invLength, first);
-    if (sc.functionalOn) storeLine(inFunctional, funcL, base, ndcX, ndcY, invLength, first);
+    if (anatomyLines) storeLine(inAnatomy, anatL, base, ndcX, ndcY, invLength, first);
+    if (functionalLines) storeLine(inFunctional, funcL, base, ndcX, ndcY, invLength, first);
   }
+  if (sc.anatomyOn && !anatomyLines) anatL = boxL;
+  if (sc.functionalOn && !functionalLines) funcL = boxL;
 }
 
 /// Writes a packet's composited colours over the background into its pixels inside [x1, y1).
