@@ -411,7 +411,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
   // still in that cell, with its bits, so the grid need not be read until some live lane
   // reaches it.
   VF lookAgain = hn::Zero(df);
-  while (!hn::AllFalse(df, live)) {
+  while (!noneOf(live)) {
     // The next sample of every lane follows from k and the skip grid alone, never from what was
     // sampled: the march runs ahead of the gathers, so their latencies overlap across steps.
     VF kNext = hn::Add(k, one);
@@ -419,7 +419,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
     MF activityHere = live, anatomyHere = live;
     if (sc.skip.visible && unlooked > 0) {
       --unlooked;
-    } else if (sc.skip.visible && !hn::AllFalse(df, hn::And(live, hn::Ge(k, lookAgain)))) {
+    } else if (sc.skip.visible && !noneOf(hn::And(live, hn::Ge(k, lookAgain)))) {
       VF pBox[3];
       box.at(k, pBox);
       VI cell[3];
@@ -427,15 +427,15 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
       const MF empty = hn::RebindMask(df, hn::Eq(bits, hn::Zero(di)));
       const MF same = hn::RebindMask(
           df, hn::Ne(hn::And(bits, hn::Set(di, KernelSkipGrid::kSameAround)), hn::Zero(di)));
-      if (hn::AllFalse(df, hn::AndNot(same, live))) unlooked = sameRun;
+      if (noneOf(hn::AndNot(same, live))) unlooked = sameRun;
       lookAgain = pastCell(sc.skip, box, cell, k);
-      if (!hn::AllFalse(df, hn::And(empty, live))) {  // they jump past their cell, sample nothing
+      if (!noneOf(hn::And(empty, live))) {  // they jump past their cell, sample nothing
         VF jump = lookAgain;
         if (sc.skip.coarse) {  // or past the whole coarse cell, where that is empty too
           VI coarseCell[3];
           const VI coarseBits = cellsAt(*sc.skip.coarse, pBox, coarseCell);
           const MF far = hn::And(empty, hn::RebindMask(df, hn::Eq(coarseBits, hn::Zero(di))));
-          if (!hn::AllFalse(df, far))
+          if (!noneOf(far))
             jump = hn::IfThenElse(far, hn::Max(jump, pastCell(*sc.skip.coarse, box, coarseCell, k)),
                                   jump);
         }
@@ -449,13 +449,13 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
       anatomyHere = hn::RebindMask(
           df, hn::Ne(hn::And(bits, hn::Set(di, KernelSkipGrid::kAnatomyVisible)), hn::Zero(di)));
     }
-    if (hn::AllFalse(df, sampling)) {
+    if (noneOf(sampling)) {
       k = kNext;
       live = hn::And(live, hn::Lt(k, end));
       continue;
     }
     VF alpha = hn::Zero(df), r = hn::Zero(df), g = hn::Zero(df), b = hn::Zero(df);
-    if (kAnatomy && !hn::AllFalse(df, hn::And(sampling, anatomyHere))) {
+    if (kAnatomy && !noneOf(hn::And(sampling, anatomyHere))) {
       VF p[3];
       anat.at(k, p);
       MF inside;
@@ -465,19 +465,19 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
           hn::And(hn::Ge(v, hn::Set(df, sc.windowMin)), hn::Le(v, hn::Set(df, sc.windowMax))));
       const VF position =
           hn::Mul(hn::Sub(v, hn::Set(df, sc.windowMin)), hn::Set(df, sc.windowToLut));
-      if (sc.shading && !hn::AllFalse(df, on)) {
+      if (sc.shading && !noneOf(on)) {
         VF sr = hn::Zero(df), sg = hn::Zero(df), sb = hn::Zero(df);
         addFromLut(*sc.anatomyLut, position, on, alpha, sr, sg, sb, hn::FirstN(df, 0));
         const VF f = shadeFactors(sc, p, direction);
         r = hn::MulAdd(sr, f, r);
         g = hn::MulAdd(sg, f, g);
         b = hn::MulAdd(sb, f, b);
-      } else if (!hn::AllFalse(df, on)) {  // a packet wholly outside the window adds nothing
+      } else if (!noneOf(on)) {  // a packet wholly outside the window adds nothing
         addFromLut(*sc.anatomyLut, position, on, alpha, r, g, b, hn::FirstN(df, 0));
       }
     }
     const MF functionalHere = hn::And(sampling, activityHere);
-    if (kFunctional && !hn::AllFalse(df, functionalHere)) {
+    if (kFunctional && !noneOf(functionalHere)) {
       VF p[3];
       func.at(k, p);
       MF inside;
@@ -505,7 +505,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
         on = hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, sc.threshold)),
                                      hn::Gt(magnitude, hn::Zero(df))));
       }
-      if (hn::AllFalse(df, on)) {  // no lane above its threshold: nothing to classify
+      if (noneOf(on)) {  // no lane above its threshold: nothing to classify
       } else if (sc.opacityMap.voxels) {
         addDualCoded(sc, p, magnitude, position, on, negative, alpha, r, g, b);
       } else {
@@ -521,7 +521,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
       g = hn::IfThenElseZero(kept, g);
       b = hn::IfThenElseZero(kept, b);
     }
-    evaluated += static_cast<std::int64_t>(hn::CountTrue(df, sampling));
+    evaluated += static_cast<std::int64_t>(countOf(sampling));
     // Front to back (paper, eq. 1–2): C += T·c, T ·= 1 − α; lanes that did not sample add 0.
     accR = hn::MulAdd(transmit, r, accR);
     accG = hn::MulAdd(transmit, g, accG);
@@ -554,7 +554,7 @@ std::int64_t castPacketCeiling(const KernelScene& sc, int x0, int y0, int w, int
   VF k = hn::Zero(df), transmit = one;
   VF accR = hn::Zero(df), accG = hn::Zero(df), accB = hn::Zero(df);
   std::int64_t evaluated = 0;
-  for (MF live = hn::Lt(k, end); !hn::AllFalse(df, live); live = hn::Lt(k, end)) {
+  for (MF live = hn::Lt(k, end); !noneOf(live); live = hn::Lt(k, end)) {
     VF alpha = hn::Zero(df), r = hn::Zero(df), g = hn::Zero(df), b = hn::Zero(df);
     if (sc.anatomyOn) {
       VF p[3];
@@ -578,7 +578,7 @@ std::int64_t castPacketCeiling(const KernelScene& sc, int x0, int y0, int w, int
                          hn::Set(df, float(kLutEntries - 1))),
                  on, alpha, r, g, b, hn::FirstN(df, 0));
     }
-    evaluated += static_cast<std::int64_t>(hn::CountTrue(df, live));
+    evaluated += static_cast<std::int64_t>(countOf(live));
     accR = hn::MulAdd(transmit, r, accR);
     accG = hn::MulAdd(transmit, g, accG);
     accB = hn::MulAdd(transmit, b, accB);

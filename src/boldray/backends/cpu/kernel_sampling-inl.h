@@ -29,6 +29,31 @@ using VF = hn::Vec<DF>;
 using VI = hn::Vec<DI>;
 using MF = hn::Mask<DF>;
 
+/// hn::AllFalse and hn::CountTrue of a packet's mask. Highway 1.0.3's WebAssembly targets move
+/// each 64-bit half of a mask to a scalar register to test it (for 8 lanes, 4 extracts and 3
+/// ORs on x64) or store it to count it; v128.any_true is one vector test and i32x4.bitmask one
+/// move mask. The packet loop tests masks about 8 times a step.
+HWY_INLINE bool noneOf(MF m) {
+#if HWY_TARGET == HWY_WASM_EMU256
+  return !wasm_v128_any_true(wasm_v128_or(m.m0.raw, m.m1.raw));
+#elif HWY_TARGET == HWY_WASM
+  return !wasm_v128_any_true(m.raw);
+#else
+  return hn::AllFalse(DF(), m);
+#endif
+}
+
+HWY_INLINE std::size_t countOf(MF m) {
+#if HWY_TARGET == HWY_WASM_EMU256
+  return static_cast<std::size_t>(std::popcount(wasm_i32x4_bitmask(m.m0.raw)) +
+                                  std::popcount(wasm_i32x4_bitmask(m.m1.raw)));
+#elif HWY_TARGET == HWY_WASM
+  return static_cast<std::size_t>(std::popcount(wasm_i32x4_bitmask(m.raw)));
+#else
+  return hn::CountTrue(DF(), m);
+#endif
+}
+
 #if HWY_TARGET != HWY_SCALAR && HWY_HAVE_INTEGER64
 /// Float voxels `element` and `element` + 1 of each lane, in one 64-bit load per lane: half the
 /// loads of two 32-bit gathers (a WebAssembly gather is a scalar load per lane; an x86 gather
@@ -195,7 +220,7 @@ HWY_INLINE void addDualCoded(const KernelScene& sc, const VF p[3], VF magnitude,
   MF inside;
   const VF value = sampleTrilinear(sc.opacityMap, q, inside);
   on = hn::And(on, hn::And(inside, hn::Eq(value, value)));  // NaN: no data, nothing shows
-  if (hn::AllFalse(df, on)) return;
+  if (noneOf(on)) return;
   VF weight =
       hn::Mul(hn::Sub(hn::Abs(value), hn::Set(df, sc.opacityLow)), hn::Set(df, sc.opacityInvRange));
   weight = hn::Min(hn::Max(weight, zero), one);
