@@ -515,7 +515,10 @@ bool markTilesUnder(const CellBox& box, const KernelSkipGrid& skip, const Grid& 
   for (int ty = tileOf(lo[1] - 1, tilesY); ty <= tileOf(hi[1] + 1, tilesY); ++ty)
     for (int tx = tileOf(lo[0] - 1, tilesX); tx <= tileOf(hi[0] + 1, tilesX); ++tx) {
       CellBox& tile = tiles[static_cast<std::size_t>(ty * tilesX + tx)];
-      if (!holdsCells(tile)) tile = box;
+      if (!holdsCells(tile)) {
+        tile = box;
+        continue;
+      }
       for (int a = 0; a < 3; ++a)
         tile[a] = std::min(tile[a], box[a]), tile[a + 3] = std::max(tile[a + 3], box[a + 3]);
     }
