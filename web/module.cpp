@@ -93,7 +93,7 @@ class WebStudy {
       words.insert(words.end(), viewWords.begin(), viewWords.end());
       // A still view sends the same words for every frame: they are parsed once.
       if (words != parsedWords_) {
-        parsed_ = frontend::parsePictureWords(words);
+        parsed_ = parser_.parse(words);
         parsedWords_ = std::move(words);
       }
       const frontend::PictureOptions& o = parsed_;
@@ -152,6 +152,7 @@ class WebStudy {
   std::string backend_;
   std::unique_ptr<engine::SceneResources> resources_;
   Words appearanceWords_;
+  frontend::PictureWordsParser parser_;
   Words parsedWords_;  // the words `parsed_` was parsed from
   frontend::PictureOptions parsed_;
   double time_ = -1;

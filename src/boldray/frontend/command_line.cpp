@@ -195,17 +195,22 @@ void addShotOptions(CLI::App& cmd, ShotOptions& o) {
 
 namespace {
 
-/// Parses `words` with the options `add` puts on a fresh CLI11 app.
-template <typename Add>
-void parseWords(const std::vector<std::string>& words, Add&& add) {
-  CLI::App app{"boldray"};
-  add(app);
+/// Parses `words` with `app`'s options (CLI11 clears what an earlier parse left first).
+void parseWith(CLI::App& app, const std::vector<std::string>& words) {
   std::vector<std::string> reversed(words.rbegin(), words.rend());  // CLI11 takes them so
   try {
     app.parse(reversed);
   } catch (const CLI::ParseError& e) {
     throw Error(e.what());
   }
+}
+
+/// Parses `words` with the options `add` puts on a fresh CLI11 app.
+template <typename Add>
+void parseWords(const std::vector<std::string>& words, Add&& add) {
+  CLI::App app{"boldray"};
+  add(app);
+  parseWith(app, words);
 }
 
 }  // namespace
@@ -217,13 +222,26 @@ engine::LoadOptions parseLoadWords(const std::vector<std::string>& words) {
 }
 
 PictureOptions parsePictureWords(const std::vector<std::string>& words) {
-  PictureOptions o;
-  parseWords(words, [&](CLI::App& app) {
-    addAppearanceOptions(app, o.appearance);
-    addViewOptions(app, o.view);
-    addShotOptions(app, o.shot);
-  });
-  return o;
+  return PictureWordsParser().parse(words);
+}
+
+struct PictureWordsParser::Parser {
+  CLI::App app{"boldray"};
+  PictureOptions options;  ///< what the app's options write to
+};
+
+PictureWordsParser::PictureWordsParser() : parser_(std::make_unique<Parser>()) {
+  addAppearanceOptions(parser_->app, parser_->options.appearance);
+  addViewOptions(parser_->app, parser_->options.view);
+  addShotOptions(parser_->app, parser_->options.shot);
+}
+
+PictureWordsParser::~PictureWordsParser() = default;
+
+PictureOptions PictureWordsParser::parse(const std::vector<std::string>& words) {
+  parser_->options = PictureOptions{};  // CLI11 writes only the options that are given
+  parseWith(parser_->app, words);
+  return parser_->options;
 }
 
 namespace {

@@ -4,6 +4,7 @@
 // the same words, so both accept the same options with the same checks and messages. Not part
 // of libboldray (whose interface is the standard library only): front ends link it.
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -51,6 +52,19 @@ struct PictureOptions {
   ShotOptions shot;
 };
 PictureOptions parsePictureWords(const std::vector<std::string>& words);
+
+/// parsePictureWords with its CLI11 parser made once, for a front end that parses a picture's
+/// words every frame (the web page, where making the parser again took 0.45 ms a frame).
+class PictureWordsParser {
+ public:
+  PictureWordsParser();
+  ~PictureWordsParser();
+  PictureOptions parse(const std::vector<std::string>& words);
+
+ private:
+  struct Parser;
+  std::unique_ptr<Parser> parser_;
+};
 
 /// A command's words as the shell gave them (options only, no positionals), split into the load
 /// words and the picture words of `boldray render` — without the files (--anat, --func) and
