@@ -128,20 +128,6 @@ using DH = dv::DH;
 
 constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
 
-/// The camera's rays in one volume's voxel space. An affine map takes the ray through pixel
-/// (ndcX, ndcY), eye + t·(forward + ndcX·right + ndcY·up)/len, to origin + t·(its mapped
-/// direction), so the eye and the three axes are mapped once per packet, not per ray; len is
-/// √(1 + ndcX² + ndcY²), the axes being orthonormal.
-struct RaysInVolume {
-  Vec3 originVoxel, forwardVoxel, rightVoxel, upVoxel;
-
-  RaysInVolume(const Mat4& voxelFromWorld, const CameraFrame& camera)
-      : originVoxel(voxelFromWorld.transformPoint(camera.eyeWorld)),
-        forwardVoxel(voxelFromWorld.transformVector(camera.forwardWorld)),
-        rightVoxel(voxelFromWorld.transformVector(camera.rightWorld)),
-        upVoxel(voxelFromWorld.transformVector(camera.upWorld)) {}
-};
-
 /// The lines of a packet's rays in one volume, one ray per lane.
 struct Lines {
   VF first[3], step[3];
@@ -249,16 +235,10 @@ void setupRays(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, Lan
   const DH dh;
   const std::size_t lanes = hn::Lanes(DF()), wide = dv::Lanes(dd);
   const CameraFrame& camera = sc.camera;
-  const RaysInVolume inBox(sc.boxGrid->voxelFromWorld, camera);
-  const RaysInVolume inAnatomy(sc.anatomy.voxelFromWorld, camera);
-  const RaysInVolume inFunctional(sc.current.voxelFromWorld, camera);
-  // A volume in the box's own voxel space (the anatomy in structural and combined mode, the run
-  // in functional mode) has the box's lines: copied below, not computed twice.
-  const auto boxSpace = [&](const KernelVolume& v) {
-    return v.voxelFromWorld.m == sc.boxGrid->voxelFromWorld.m;
-  };
-  const bool anatomyLines = sc.anatomyOn && !boxSpace(sc.anatomy),
-             functionalLines = sc.functionalOn && !boxSpace(sc.current);
+  const RaysInVolume& inBox = sc.boxRays;
+  // A volume in the box's own voxel space has the box's lines: copied below, not computed twice.
+  const bool anatomyLines = sc.anatomyOn && !sc.anatomyRays.boxSpace,
+             functionalLines = sc.functionalOn && !sc.functionalRays.boxSpace;
   HWY_ALIGN double pixelX[kMaxLanes], pixelY[kMaxLanes], inImage[kMaxLanes];
   for (std::size_t lane = 0; lane < lanes; ++lane) {
     const int x = x0 + static_cast<int>(lane) % w, y = y0 + static_cast<int>(lane) / w;
@@ -325,8 +305,8 @@ void setupRays(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, Lan
     const VD first = dv::Add(t0, halfStep);
     dv::StoreU(first, dd, tFirst + base);
     storeLine(inBox, boxL, base, ndcX, ndcY, invLength, first);
-    if (anatomyLines) storeLine(inAnatomy, anatL, base, ndcX, ndcY, invLength, first);
-    if (functionalLines) storeLine(inFunctional, funcL, base, ndcX, ndcY, invLength, first);
+    if (anatomyLines) storeLine(sc.anatomyRays, anatL, base, ndcX, ndcY, invLength, first);
+    if (functionalLines) storeLine(sc.functionalRays, funcL, base, ndcX, ndcY, invLength, first);
   }
   if (sc.anatomyOn && !anatomyLines) anatL = boxL;
   if (sc.functionalOn && !functionalLines) funcL = boxL;

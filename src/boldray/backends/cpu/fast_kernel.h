@@ -75,6 +75,25 @@ inline bool holdsCells(const CellBox& box) {
   return box[0] <= box[3];
 }
 
+/// The camera's rays in one volume's voxel space. An affine map takes the ray through pixel
+/// (ndcX, ndcY), eye + t·(forward + ndcX·right + ndcY·up)/len, to origin + t·(its mapped
+/// direction), so the eye and the three axes are mapped once a frame, not per ray; len is
+/// √(1 + ndcX² + ndcY²), the axes being orthonormal.
+struct RaysInVolume {
+  Vec3 originVoxel, forwardVoxel, rightVoxel, upVoxel;
+  /// The volume's voxel space is the box's (the anatomy in structural and combined mode, the run
+  /// in functional mode): its lines are the box's.
+  bool boxSpace = false;
+
+  RaysInVolume() = default;
+  RaysInVolume(const Mat4& voxelFromWorld, const Mat4& boxVoxelFromWorld, const CameraFrame& camera)
+      : originVoxel(voxelFromWorld.transformPoint(camera.eyeWorld)),
+        forwardVoxel(voxelFromWorld.transformVector(camera.forwardWorld)),
+        rightVoxel(voxelFromWorld.transformVector(camera.rightWorld)),
+        upVoxel(voxelFromWorld.transformVector(camera.upWorld)),
+        boxSpace(voxelFromWorld.m == boxVoxelFromWorld.m) {}
+};
+
 /// Everything one frame needs, resolved to pointers and floats.
 struct KernelScene {
   RenderMode mode = RenderMode::Structural;
@@ -111,10 +130,20 @@ struct KernelScene {
   float terminateAt = 0.99f;
   Rgb background;
   CameraFrame camera;
+  /// The camera's rays in the box's, the anatomy's and the run's voxel spaces (setRays).
+  RaysInVolume boxRays, anatomyRays, functionalRays;
   std::atomic<std::int64_t>* sampleCounter = nullptr;  ///< samples evaluated, summed per tile
   /// Measuring only: the packet ceiling. Every lane takes every sample of its ray in the box
   /// (no skipping, no early termination, no clipping), through the same sampling code.
   bool ceiling = false;
+
+  /// Maps the camera's rays into each volume's voxel space, once a frame, after `camera`,
+  /// `boxGrid`, `anatomy` and `current` are set.
+  void setRays() {
+    boxRays = RaysInVolume(boxGrid->voxelFromWorld, boxGrid->voxelFromWorld, camera);
+    anatomyRays = RaysInVolume(anatomy.voxelFromWorld, boxGrid->voxelFromWorld, camera);
+    functionalRays = RaysInVolume(current.voxelFromWorld, boxGrid->voxelFromWorld, camera);
+  }
 };
 
 /// Whether the kernel's 32-bit gathers reach every voxel of `v`: element indices (float) or

@@ -629,6 +629,7 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
     k.skip = c.skip;
   }
 
+  k.setRays();
   k.ceiling = ceiling_;
   std::atomic<std::int64_t> samples{0};
   k.sampleCounter = &samples;
