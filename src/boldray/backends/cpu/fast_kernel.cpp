@@ -72,11 +72,13 @@ inline VD Mul(VD a, VD b) {
 inline VD Div(VD a, VD b) {
   return {wasm_f64x2_div(a.v, b.v)};
 }
+// As Highway's float Min/Max on WASM: pmin/pmax, x86's minpd/maxpd. (f64x2.min/max propagate
+// NaN and order ±0, which V8 emits as eight instructions; no NaN or order of zeros matters here.)
 inline VD Min(VD a, VD b) {
-  return {wasm_f64x2_min(a.v, b.v)};
+  return {wasm_f64x2_pmin(b.v, a.v)};
 }
 inline VD Max(VD a, VD b) {
-  return {wasm_f64x2_max(a.v, b.v)};
+  return {wasm_f64x2_pmax(b.v, a.v)};
 }
 inline VD Sqrt(VD a) {
   return {wasm_f64x2_sqrt(a.v)};
