@@ -4,7 +4,7 @@
 // webgl-parity (the GPU backend on WebGL2: SwiftShader, a CPU rasterizer, in headless Chromium),
 // bad-file, touch, export (`boldray export`'s file from disk, offline), export-firefox (the same
 // in Firefox ESR), notebook (Python's show_interactive through nbconvert), or bench (not a test:
-// the page's ?bench=1 figures beside the native bench's, as JSON). Each test exits 0 when it passes and 1 with the reason when it does not.
+// the page's ?bench=1 figures beside the native bench's, as JSON; --rounds N, default 3). Each test exits 0 when it passes and 1 with the reason when it does not.
 import {execFileSync, spawn, spawnSync} from 'node:child_process';
 import {existsSync, mkdtempSync, readFileSync, rmSync, statSync, symlinkSync, writeFileSync} from 'node:fs';
 import {tmpdir} from 'node:os';
@@ -285,26 +285,39 @@ async function bench() {
   const nativeBench = (simd) => {
     const env = {...process.env};
     if (simd) env.BOLDRAY_SIMD = simd;
-    const n = JSON.parse(execFileSync(boldray, ['bench', '--frames-only', '--dataset', '1', '--runs', '3',
+    const n = JSON.parse(execFileSync(boldray, ['bench', '--frames-only', '--dataset', '1', '--runs', '1',
       '--frames', '20', '--json', '--data', scratch], {encoding: 'utf8', env}));
     const fps = {};
+    // The page's own configuration: time points preloaded (no difference volumes), activity
+    // from the time point's activity volume, step 1, a still camera, and playback that re-casts
+    // only the tiles activity reaches (the page's fast renderer does, as native's by default).
     for (const c of n.dataset1.conditions)
-      if (c.step === 1 && c.storage === 'preload' && !c.rotating && !c.incremental) fps[c.column] = c.fps;
+      if (c.step === 1 && c.storage === 'preload' && !c.rotating && !c.difference_volumes &&
+          !c.activity_per_sample && c.incremental === c.column.endsWith(' all')) fps[c.column] = c.fps;
     return {simd: n.simd_target, threads: n.threads, fps};
   };
+  // Page and native in turn, round after round, each ratio from one round: a shared machine's
+  // slow minutes then fall on both sides of a ratio, and the median of the rounds is reported.
+  const rounds = Math.max(1, Number(option('--rounds', '3')));
+  const median = (xs) => [...xs].sort((x, y) => x - y)[Math.floor(xs.length / 2)];
   try {
-    const web = {cpu: await pageBench('cpu', 15), webgl: await pageBench('webgl', 3)};
-    const native = {best: nativeBench(''), sse4: nativeBench('sse4')};
+    const webgl = await pageBench('webgl', 3);
+    const measured = [];
+    for (let r = 0; r < rounds; ++r)
+      measured.push({cpu: await pageBench('cpu', 15), native: {best: nativeBench(''), sse4: nativeBench('sse4')}});
     const pairs = [['structural', 'singleTimePoint', 'structural'], ['functional', 'singleTimePoint', 'functional single'],
       ['functional', 'playback', 'functional all'], ['combined', 'singleTimePoint', 'combined single'],
       ['combined', 'playback', 'combined all']];
     const table = pairs.map(([mode, kind, column]) => {
-      const w = web.cpu.modes[mode][kind].fps;
-      return {mode, kind, wasmFps: w, nativeFps: native.best.fps[column], nativeSse4Fps: native.sse4.fps[column],
-        ratio: w / native.best.fps[column], ratioSse4: w / native.sse4.fps[column],
-        webglFps: web.webgl.modes ? web.webgl.modes[mode][kind].fps : null};
+      const wasm = measured.map((m) => m.cpu.modes[mode][kind].fps);
+      const best = measured.map((m) => m.native.best.fps[column]);
+      const sse4 = measured.map((m) => m.native.sse4.fps[column]);
+      const ratios = wasm.map((w, i) => w / best[i]), ratiosSse4 = wasm.map((w, i) => w / sse4[i]);
+      return {mode, kind, wasmFps: median(wasm), nativeFps: median(best), nativeSse4Fps: median(sse4),
+        ratio: median(ratios), ratioSse4: median(ratiosSse4), ratios, ratiosSse4,
+        webglFps: webgl.modes ? webgl.modes[mode][kind].fps : null};
     });
-    console.log(JSON.stringify({table, web, native}, null, 1));
+    console.log(JSON.stringify({table, rounds: measured, webgl}, null, 1));
   } finally {
     server.stop();
   }
