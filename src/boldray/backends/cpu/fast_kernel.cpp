@@ -144,8 +144,9 @@ struct Lines {
 /// A packet's lines as the ray setup writes them, then loaded as vectors: lane i's samples in
 /// one volume's voxel space are p(k) = first[·][i] + k·step[·][i].
 struct LaneLines {
-  HWY_ALIGN float first[3][kMaxLanes] = {};
-  HWY_ALIGN float step[3][kMaxLanes] = {};
+  // Not cleared: setupRays writes every lane of all three lines.
+  HWY_ALIGN float first[3][kMaxLanes];
+  HWY_ALIGN float step[3][kMaxLanes];
 
   Lines load() const {
     const DF df;
@@ -229,7 +230,7 @@ HWY_INLINE void keepWithin(const KernelSkipGrid& skip, const CellBox& reach, con
 /// lane, the same double-precision formulas) in double vectors: for the few samples of a
 /// functional frame, setting rays up one lane at a time cost as much as marching them.
 /// Writes each lane's world direction, sample count (0: no samples), first sample's distance
-/// and its lines in the box, anatomy and functional volumes.
+/// and its lines in the box, anatomy and functional volumes (a layer not drawn: the box's).
 void setupRays(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, LaneLines& boxL,
                LaneLines& anatL, LaneLines& funcL, float dir[3][kMaxLanes], float total[kMaxLanes],
                double tFirst[kMaxLanes], double directionWorld[3][kMaxLanes]) {
@@ -310,8 +311,9 @@ void setupRays(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, Lan
     if (anatomyLines) storeLine(sc.anatomyRays, anatL, base, ndcX, ndcY, invLength, first);
     if (functionalLines) storeLine(sc.functionalRays, funcL, base, ndcX, ndcY, invLength, first);
   }
-  if (sc.anatomyOn && !anatomyLines) anatL = boxL;
-  if (sc.functionalOn && !functionalLines) funcL = boxL;
+  // A layer not drawn takes the box's lines too, so that every line the caller holds is set.
+  if (!anatomyLines) anatL = boxL;
+  if (!functionalLines) funcL = boxL;
 }
 
 /// Writes a packet's composited colours over the background into its pixels inside [x1, y1).
@@ -345,7 +347,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
 
   // Ray setup in double precision (as the reference), the lanes side by side.
   LaneLines boxL, anatL, funcL;
-  HWY_ALIGN float dir[3][kMaxLanes] = {}, total[kMaxLanes] = {};
+  HWY_ALIGN float dir[3][kMaxLanes], total[kMaxLanes];  // setupRays writes every lane
   HWY_ALIGN float clipFirst[kMaxLanes] = {}, clipLast[kMaxLanes] = {};
   HWY_ALIGN std::int32_t clipKeepInside[kMaxLanes] = {};
   const bool clipped = sc.clip && !sc.clip->clipPlanes.empty();
@@ -527,7 +529,7 @@ std::int64_t castPacketCeiling(const KernelScene& sc, int x0, int y0, int w, int
                                Frame& frame) {
   const DF df;
   LaneLines boxL, anatL, funcL;
-  HWY_ALIGN float dir[3][kMaxLanes] = {}, total[kMaxLanes] = {};
+  HWY_ALIGN float dir[3][kMaxLanes], total[kMaxLanes];  // setupRays writes every lane
   HWY_ALIGN double tFirst[kMaxLanes], directionWorld[3][kMaxLanes];
   setupRays(sc, x0, y0, w, x1, y1, boxL, anatL, funcL, dir, total, tFirst, directionWorld);
   const Lines anat = anatL.load(), func = funcL.load();
