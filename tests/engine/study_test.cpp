@@ -314,6 +314,8 @@ TEST(Engine, IncrementalPlaybackDrawsEveryFrameAsAFullRenderDoes) {
         const SceneChange change = t == 0 ? SceneChange::All : SceneChange::TimePoint;
         incremental.setScene(resources->scene, change);
         full.setScene(resources->scene, change);
+        // Whatever the caller's frame holds, every pixel must come from the renderer.
+        std::fill(a.rgba.begin(), a.rgba.end(), -1.0f);
         incremental.render(view.camera, view.params, a);
         full.render(view.camera, view.params, b);
         ASSERT_EQ(a.rgba, b.rgba) << renderModeName(mode) << " at time " << t;

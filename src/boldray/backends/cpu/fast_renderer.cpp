@@ -574,6 +574,15 @@ void fillBackground(const RenderParams& params, Frame& frame, int x0 = 0, int y0
     }
 }
 
+/// Copies pixels [x0, x1) × [y0, y1) of one frame's RGBA (`width` pixels a row) into another.
+void copyTile(const std::vector<float>& from, std::vector<float>& to, int width, int x0, int y0,
+              int x1, int y1) {
+  for (int y = y0; y < y1; ++y) {
+    const std::size_t row = (std::size_t(y) * width + x0) * 4;
+    std::copy(from.begin() + row, from.begin() + row + std::size_t(x1 - x0) * 4, to.begin() + row);
+  }
+}
+
 }  // namespace
 
 FastRenderer::FastRenderer() : cache_(std::make_unique<Cache>()) {}
@@ -642,8 +651,12 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
       c.lastVisible.size() == c.visible.size()) {
     castTiles = tilesMeetingActivity(c.lastVisible, c.visible, k.skip, functionalMode, *k.boxGrid,
                                      k.camera);
-    if (!castTiles.empty()) std::copy(c.lastRgba.begin(), c.lastRgba.end(), frame.rgba.begin());
   }
+  // What the next frame needs to draw only what changed, kept while playing (a copy of the
+  // frame costs ~1 ms, which a turning camera should not pay): the first frame of a playback
+  // is cast whole, the next ones incrementally. Each tile copies its own pixels, in or out.
+  const bool keep = onlyTimeChanged && kernelDraws && !projected && skipping_ && !ceiling_;
+  if (keep) c.lastRgba.resize(frame.rgba.size());
   // Tiles no visible cell projects to take no samples: the background, without ray setup.
   std::vector<CellBox> reached;
   if (kernelDraws && k.skip.visible && !projected && !k.ceiling)
@@ -652,25 +665,26 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
   const int tilesY = (frame.height + kTileSize - 1) / kTileSize;
   std::atomic<std::int64_t> cast{0};
   tbb::parallel_for(0, tilesX * tilesY, [&](int t) {
-    if (!castTiles.empty() && !holdsCells(castTiles[static_cast<std::size_t>(t)])) return;
     const int x0 = t % tilesX * kTileSize, y0 = t / tilesX * kTileSize;
     const int x1 = std::min(x0 + kTileSize, frame.width),
               y1 = std::min(y0 + kTileSize, frame.height);
+    if (!castTiles.empty() && !holdsCells(castTiles[static_cast<std::size_t>(t)]))
+      return copyTile(c.lastRgba, frame.rgba, frame.width, x0, y0, x1, y1);  // the last frame's
     const CellBox* reach = reached.empty() ? nullptr : &reached[static_cast<std::size_t>(t)];
-    if (reach && !holdsCells(*reach)) return fillBackground(params, frame, x0, y0, x1, y1);
-    if (kernelDraws) renderTile(k, x0, y0, x1, y1, frame, reach);
-    if (projected)
-      projectActivity(scene, params, k.camera, tbb::blocked_range2d<int>(y0, y1, x0, x1), frame);
-    cast.fetch_add(1, std::memory_order_relaxed);
+    if (reach && !holdsCells(*reach)) {
+      fillBackground(params, frame, x0, y0, x1, y1);
+    } else {
+      if (kernelDraws) renderTile(k, x0, y0, x1, y1, frame, reach);
+      if (projected)
+        projectActivity(scene, params, k.camera, tbb::blocked_range2d<int>(y0, y1, x0, x1), frame);
+      cast.fetch_add(1, std::memory_order_relaxed);
+    }
+    if (keep) copyTile(frame.rgba, c.lastRgba, frame.width, x0, y0, x1, y1);
   });
   lastSamples_ = samples.load();
   lastTilesCast_ = cast.load();
-  // What the next frame needs to draw only what changed, kept while playing (a copy of the
-  // frame costs ~1 ms, which a turning camera should not pay): the first frame of a playback
-  // is cast whole, the next ones incrementally.
-  c.lastValid = onlyTimeChanged && kernelDraws && !projected && skipping_ && !ceiling_;
+  c.lastValid = keep;
   if (c.lastValid) {
-    c.lastRgba = frame.rgba;
     c.lastVisible = c.visible;
     c.lastCamera = camera;
     c.lastParams = params;
