@@ -189,6 +189,7 @@ function startWorker() {
         showProgress(m.fraction, `Preparing: ${m.stage}`);
         return;
       }
+      if (m.type === 'error' && m.spare) page.spare = m.spare;  // a failed render's lent pixels
       const waiting = page.pending.get(m.id);
       if (m.type === 'error' && !waiting) reject(new Error(m.message));
       if (!waiting) return;

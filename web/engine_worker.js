@@ -123,6 +123,9 @@ onmessage = async (event) => {
     else if (m.type === 'load') load(m);
     else if (m.type === 'render') render(m);
   } catch (e) {
-    postMessage({type: 'error', id: m.id, request: m.type, message: e && e.message ? e.message : String(e)});
+    // A failed render gives back the buffer it was lent (unless it went out with a frame).
+    const spare = m.type === 'render' && m.spare && m.spare.byteLength > 0 ? m.spare : null;
+    postMessage({type: 'error', id: m.id, request: m.type, message: e && e.message ? e.message : String(e), spare},
+      spare ? [spare] : []);
   }
 };
