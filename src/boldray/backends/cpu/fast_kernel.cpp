@@ -169,9 +169,9 @@ HWY_INLINE VI cellsAt(const KernelSkipGrid& skip, const VF p[3], VI cell[3]) {
   const DI di;
   const VF inverse = hn::Set(df, 1.0f / static_cast<float>(skip.cellVoxels));
   for (int a = 0; a < 3; ++a) {
-    // Truncation rounds (−1, 0) up to 0 where floor gives −1, which the clamp makes 0 anyway.
+    // Below 0 (as far as −2²³) the integer is ≤ 0, and the clamp makes any integer a cell.
     const VF c = hn::Mul(hn::Add(p[a], hn::Set(df, 0.5f)), inverse);
-    cell[a] = hn::Min(hn::Max(hn::ConvertTo(di, c), hn::Zero(di)), hn::Set(di, skip.cells[a] - 1));
+    cell[a] = hn::Min(hn::Max(floorToInt(c), hn::Zero(di)), hn::Set(di, skip.cells[a] - 1));
   }
   const VI index =
       hn::Add(cell[0], hn::Mul(hn::Set(di, skip.cells[0]),

@@ -54,6 +54,29 @@ HWY_INLINE std::size_t countOf(MF m) {
 #endif
 }
 
+/// ⌊x⌋ as an int32, for x in [0, 2²³) (truncation, x being ≥ 0; ≤ 0 for x in (−2²³, 0)), and x
+/// rounded to the nearest integer (ties to even) for |x| < 2²²; some integer elsewhere. V8 makes
+/// WebAssembly's i32x4.trunc_sat_f32x4_s about 7 instructions; there they go through the
+/// float's bits instead: a float that is a whole number, plus 2²³ (plus 1.5·2²³ for either sign),
+/// holds that number in its low mantissa bits.
+HWY_INLINE VI floorToInt(VF x) {
+#if HWY_TARGET == HWY_WASM_EMU256 || HWY_TARGET == HWY_WASM
+  const VF magic = hn::Set(DF(), 8388608.0f);
+  return hn::Sub(hn::BitCast(DI(), hn::Add(hn::Floor(x), magic)), hn::BitCast(DI(), magic));
+#else
+  return hn::ConvertTo(DI(), x);
+#endif
+}
+
+HWY_INLINE VI nearestToInt(VF x) {
+#if HWY_TARGET == HWY_WASM_EMU256 || HWY_TARGET == HWY_WASM
+  const VF magic = hn::Set(DF(), 12582912.0f);
+  return hn::Sub(hn::BitCast(DI(), hn::Add(x, magic)), hn::BitCast(DI(), magic));
+#else
+  return hn::NearestInt(x);
+#endif
+}
+
 #if HWY_TARGET != HWY_SCALAR && HWY_HAVE_INTEGER64
 /// Float voxels `element` and `element` + 1 of each lane, in one 64-bit load per lane: half the
 /// loads of two 32-bit gathers (a WebAssembly gather is a scalar load per lane; an x86 gather
@@ -89,7 +112,7 @@ HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const VF p[3], MF& inside
     // Clamped first: every lane reads inside the volume, whatever its position (or NaN). Not
     // negative, so truncation is the floor.
     const VF clamped = hn::Min(hn::Max(p[a], hn::Zero(df)), hn::Set(df, last));
-    index[a] = hn::ConvertTo(di, clamped);
+    index[a] = floorToInt(clamped);
     frac[a] = hn::Sub(clamped, hn::ConvertTo(df, index[a]));
   }
   const float* v = vol.voxels;
@@ -177,9 +200,9 @@ HWY_INLINE void addFromLut(const KernelLut& lut, VF position, MF on, VF& alpha, 
                            MF secondHalf) {
   const DF df;
   const DI di;
-  const VI index = hn::Add(
-      hn::Min(hn::Max(hn::NearestInt(position), hn::Zero(di)), hn::Set(di, kLutEntries - 1)),
-      hn::IfThenElseZero(hn::RebindMask(di, secondHalf), hn::Set(di, kLutEntries)));
+  const VI index =
+      hn::Add(hn::Min(hn::Max(nearestToInt(position), hn::Zero(di)), hn::Set(di, kLutEntries - 1)),
+              hn::IfThenElseZero(hn::RebindMask(di, secondHalf), hn::Set(di, kLutEntries)));
   const hn::RebindToUnsigned<DF> du;
   const auto* words = reinterpret_cast<const std::int32_t*>(lut.words.data());
   const VI pair = hn::Add(index, index);
