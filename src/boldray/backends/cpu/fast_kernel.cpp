@@ -395,6 +395,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
   // still in that cell, with its bits, so the grid need not be read until some live lane
   // reaches it.
   VF lookAgain = hn::Zero(df);
+  PairCache differencePairs;
   while (!noneOf(live)) {
     // The next sample of every lane follows from k and the skip grid alone, never from what was
     // sampled: the march runs ahead of the gathers, so their latencies overlap across steps.
@@ -467,7 +468,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
       MF inside;
       VF activity;
       if (sc.difference.voxels) {
-        activity = sampleTrilinear(sc.difference, p, inside);
+        activity = sampleTrilinear(sc.difference, p, inside, &differencePairs, functionalHere);
       } else {
         MF insideBase;
         const VF cur = sampleTrilinear(sc.current, p, inside);

@@ -13,6 +13,7 @@
 #include <hwy/contrib/math/math-inl.h>
 // clang-format on
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 
@@ -97,8 +98,24 @@ HWY_INLINE void voxelPairs(const float* voxels, VI element, VF& low, VF& high) {
 }
 #endif
 
-/// Trilinear samples at voxel positions `p`; `inside` is false outside the voxel box.
-HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const VF p[3], MF& inside) {
+/// A packet's last x-pairs of one linear float volume, by each lane's first element (-1: none).
+/// A functional voxel is several samples deep (dataset 1's run: 4–5 at step 1), so a packet
+/// whose sampling lanes all start where they did takes the same voxels again: from here,
+/// instead of a load per lane and pair.
+struct PairCache {
+  static constexpr std::size_t kLanes = HWY_MAX_BYTES / sizeof(float);
+  HWY_ALIGN std::int32_t first[kLanes];
+  HWY_ALIGN float low[4][kLanes], high[4][kLanes];
+  PairCache() { std::fill(first, first + kLanes, -1); }
+};
+
+/// Trilinear samples at voxel positions `p`; `inside` is false outside the voxel box. With
+/// `lastPairs` (a linear float volume's), the lanes of `needed` may take the voxels of the last
+/// sample where they start at the same element; the values of lanes outside `needed` are then
+/// some voxel's, not theirs.
+HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const VF p[3], MF& inside,
+                              [[maybe_unused]] PairCache* lastPairs = nullptr,
+                              [[maybe_unused]] MF needed = MF()) {
   const DF df;
   const DI di;
   VF frac[3];
@@ -170,13 +187,26 @@ HWY_INLINE VF sampleTrilinear(const KernelVolume& vol, const VF p[3], MF& inside
     // voxel back and its high half is both corners, so no lane reads past its row.
     const MF lastX = hn::RebindMask(df, hn::Eq(dx, hn::Zero(di)));
     const VI first = hn::Sub(base, hn::IfThenElseZero(hn::RebindMask(di, lastX), hn::Set(di, 1)));
-    auto pairLerp = [&](VI start) {
+    // The four pairs are a function of `first` alone (its row gives dy and dz).
+    const bool again =
+        lastPairs &&
+        noneOf(
+            hn::AndNot(hn::RebindMask(df, hn::Eq(first, hn::Load(di, lastPairs->first))), needed));
+    if (lastPairs && !again) hn::Store(first, di, lastPairs->first);
+    auto pairLerp = [&](int j, VI start) {
       VF low, high;
-      voxelPairs(v, start, low, high);
+      if (again) {
+        low = hn::Load(df, lastPairs->low[j]), high = hn::Load(df, lastPairs->high[j]);
+      } else {
+        voxelPairs(v, start, low, high);
+        if (lastPairs)
+          hn::Store(low, df, lastPairs->low[j]), hn::Store(high, df, lastPairs->high[j]);
+      }
       return lerp(hn::IfThenElse(lastX, high, low), high, frac[0]);
     };
-    const VF c00 = pairLerp(first), c10 = pairLerp(hn::Add(first, dy));
-    const VF c01 = pairLerp(hn::Add(first, dz)), c11 = pairLerp(hn::Add(first, hn::Add(dy, dz)));
+    const VF c00 = pairLerp(0, first), c10 = pairLerp(1, hn::Add(first, dy));
+    const VF c01 = pairLerp(2, hn::Add(first, dz)),
+             c11 = pairLerp(3, hn::Add(first, hn::Add(dy, dz)));
     return lerp(lerp(c00, c10, frac[1]), lerp(c01, c11, frac[1]), frac[2]);
   }
 #endif
