@@ -278,6 +278,8 @@ void runBench(const BenchOptions& o) {
       std::fill(t, t + 5, std::nan(""));
     nlohmann::json conditionsJson = nlohmann::json::array();
     double switchMs[5] = {0, 0, 0, 0, 0}, textureMb = 0;
+    // Samples a frame, preload step 1 with and without the incremental path (playback columns).
+    double preloadSamples[5] = {0, 0, 0, 0, 0}, incrementalSamples[5] = {0, 0, 0, 0, 0};
     // Third pass: preloaded with precomputed difference volumes (the paper's future work).
     for (int pass = 0; pass < 3; ++pass) {
       const TimePointStorage storage =
@@ -321,6 +323,8 @@ void runBench(const BenchOptions& o) {
               measureFrames(*study, *scene, kModes[c], kPlayback[c], v.step, v.rotating, o,
                             progress, done, 0, v.activityPerSample, v.incremental);
           v.out[c] = r.fps.median;
+          if (v.out == preloadFps) preloadSamples[c] = r.samplesPerFrame;
+          if (v.out == incrementalFps) incrementalSamples[c] = r.samplesPerFrame;
           conditionsJson.push_back(
               {{"column", kColumns[c]},
                {"storage", storage == TimePointStorage::Preload ? "preload" : "ondemand"},
@@ -373,6 +377,16 @@ void runBench(const BenchOptions& o) {
             ? (" GPU textures: up to " + std::to_string(int(textureMb + 0.5)) + " MB.").c_str()
             : "");
     table += foot;
+    if (incrementalSamples[2] > 0 && preloadSamples[2] > 0 && preloadSamples[4] > 0) {
+      // What the incremental path had left to cast: activity that changes between time points
+      // along most rays leaves little to reuse.
+      std::snprintf(foot, sizeof foot,
+                    "Incremental playback cast %.0f %% (functional) and %.0f %% (combined) of a "
+                    "full frame's samples.\n",
+                    100 * incrementalSamples[2] / preloadSamples[2],
+                    100 * incrementalSamples[4] / preloadSamples[4]);
+      table += foot;
+    }
     if (!o.structuralOnly) {  // the viewer's cluster panel, per threshold or time-point change
       const Stats clusters = measureClusterTable(load, 11);
       d["cluster_table_ms"] = {{"median", clusters.median},
