@@ -377,7 +377,8 @@ void runBench(const BenchOptions& o) {
             ? (" GPU textures: up to " + std::to_string(int(textureMb + 0.5)) + " MB.").c_str()
             : "");
     table += foot;
-    if (incrementalSamples[2] > 0 && preloadSamples[2] > 0 && preloadSamples[4] > 0) {
+    if (preloadSamples[2] > 0 && preloadSamples[4] > 0 && incrementalSamples[2] > 0 &&
+        incrementalSamples[4] > 0) {
       // What the incremental path had left to cast: activity that changes between time points
       // along most rays leaves little to reuse.
       std::snprintf(foot, sizeof foot,

@@ -55,27 +55,26 @@ HWY_INLINE std::size_t countOf(MF m) {
 #endif
 }
 
-/// ⌊x⌋ as an int32, for x in [0, 2²³) (truncation, x being ≥ 0; ≤ 0 for x in (−2²³, 0)), and x
-/// rounded to the nearest integer (ties to even) for |x| < 2²²; some integer elsewhere. V8 makes
-/// WebAssembly's i32x4.trunc_sat_f32x4_s about 7 instructions; there they go through the
-/// float's bits instead: a float that is a whole number, plus 2²³ (plus 1.5·2²³ for either sign),
-/// holds that number in its low mantissa bits.
-HWY_INLINE VI floorToInt(VF x) {
-#if HWY_TARGET == HWY_WASM_EMU256 || HWY_TARGET == HWY_WASM
-  const VF magic = hn::Set(DF(), 8388608.0f);
-  return hn::Sub(hn::BitCast(DI(), hn::Add(hn::Floor(x), magic)), hn::BitCast(DI(), magic));
-#else
-  return hn::ConvertTo(DI(), x);
-#endif
+/// Highway's WebAssembly targets. V8 makes i32x4.trunc_sat_f32x4_s about 7 instructions, so
+/// there the conversions below go through the float's bits instead.
+constexpr bool kWasm = HWY_TARGET == HWY_WASM_EMU256 || HWY_TARGET == HWY_WASM;
+
+/// The integer a float holds once `magic` is added (2²³ for a whole number in [0, 2²³), 1.5·2²³
+/// to round either sign): it sits in the low mantissa bits.
+HWY_INLINE VI throughMantissa(VF x, float magic) {
+  const VF m = hn::Set(DF(), magic);
+  return hn::Sub(hn::BitCast(DI(), hn::Add(x, m)), hn::BitCast(DI(), m));
 }
 
+/// ⌊x⌋ as an int32, for x in [0, 2²³) (truncation, x being ≥ 0; ≤ 0 for x in (−2²³, 0)); some
+/// integer elsewhere.
+HWY_INLINE VI floorToInt(VF x) {
+  return kWasm ? throughMantissa(hn::Floor(x), 8388608.0f) : hn::ConvertTo(DI(), x);
+}
+
+/// x rounded to the nearest integer (ties to even) for |x| < 2²²; some integer elsewhere.
 HWY_INLINE VI nearestToInt(VF x) {
-#if HWY_TARGET == HWY_WASM_EMU256 || HWY_TARGET == HWY_WASM
-  const VF magic = hn::Set(DF(), 12582912.0f);
-  return hn::Sub(hn::BitCast(DI(), hn::Add(x, magic)), hn::BitCast(DI(), magic));
-#else
-  return hn::NearestInt(x);
-#endif
+  return kWasm ? throughMantissa(x, 12582912.0f) : hn::NearestInt(x);
 }
 
 #if HWY_TARGET != HWY_SCALAR && HWY_HAVE_INTEGER64
