@@ -5,22 +5,31 @@
 # the file path with gzip), events_fuzzer (BIDS events.tsv), colormap_fuzzer (colour-map JSON),
 # script_fuzzer (the viewer's script parser). Seeds are small (a header and a few voxels, short
 # texts), so that a second holds thousands of executions; the minimized inputs kept in
-# tests/fuzz/corpus/TARGET/ are read as seeds too. Findings land in build-fuzz/findings/ and fail
-# the run.
+# tests/fuzz/corpus/TARGET/ (the nifti fuzzer's in corpus/nifti/) are read as seeds too. The
+# targets are built in the sanitizer tree, build-sanitize (scripts/sanitize-build.sh: clang-14,
+# AddressSanitizer + UBSan), which scripts/test.sh also runs the suite in. Findings land in
+# build-sanitize/fuzz/findings/ and fail the run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 targets=(nifti_fuzzer events_fuzzer colormap_fuzzer script_fuzzer)
+# The corpus folder each target keeps its minimized findings in, under tests/fuzz/corpus/.
+declare -A kept_corpus=([nifti_fuzzer]=nifti [events_fuzzer]=events [colormap_fuzzer]=colormap
+                        [script_fuzzer]=script)
+for folder in tests/fuzz/corpus/*/; do  # a kept corpus no target reads is a corpus lost
+  name=$(basename "$folder") owner=""
+  for target in "${targets[@]}"; do [[ ${kept_corpus[$target]} == "$name" ]] && owner=$target; done
+  [[ -n $owner ]] || { echo "fuzz: tests/fuzz/corpus/$name/ is read by no target"; exit 1; }
+done
 build_log=$(mktemp)
-CC=clang-14 CXX=clang++-14 BUILD_DIR=build-fuzz BUILD_TYPE=RelWithDebInfo \
-  BUILD_TARGET="${targets[*]}" bash scripts/build.sh -DBUILD_TESTING=OFF -DBOLDRAY_FUZZ=ON \
-  -DBOLDRAY_SANITIZE=ON -DBOLDRAY_PYTHON=OFF >"$build_log" 2>&1 ||
+BUILD_TARGET="${targets[*]}" bash scripts/sanitize-build.sh >"$build_log" 2>&1 ||
   { tail -n 40 "$build_log"; echo "fuzz: the fuzz build failed"; exit 1; }
 rm -f "$build_log"
+work=build-sanitize/fuzz
 
-seeds=build-fuzz/seeds
+seeds=$work/seeds
 rm -rf "$seeds"
-mkdir -p "$seeds"/{nifti_fuzzer,events_fuzzer,colormap_fuzzer,script_fuzzer} build-fuzz/findings
+mkdir -p "$seeds"/{nifti_fuzzer,events_fuzzer,colormap_fuzzer,script_fuzzer} $work/findings
 # NIfTI: each real file Debian ships, cut to its header and first voxels, plain and gzipped.
 for f in /usr/lib/python3/dist-packages/nibabel/tests/data/*.nii* \
          /usr/lib/python3/dist-packages/nibabel/tests/data/*.hdr \
@@ -41,17 +50,17 @@ printf 'mode combined\ntime 10.5\ndrag 40 -3 right\nclip 90 0 -5\n# comment\nsta
 total=0
 per=$((seconds / ${#targets[@]} > 0 ? seconds / ${#targets[@]} : 1))
 for target in "${targets[@]}"; do
-  corpus=build-fuzz/corpus/$target
+  corpus=$work/corpus/$target
   mkdir -p "$corpus"
   kept=()
-  [[ -d tests/fuzz/corpus/$target ]] && kept=("tests/fuzz/corpus/$target")
-  log=build-fuzz/$target.log
-  ./build-fuzz/bin/"$target" "$corpus" "$seeds/$target" "${kept[@]}" -max_total_time="$per" \
-    -max_len=65536 -rss_limit_mb=2048 -artifact_prefix=build-fuzz/findings/ \
+  [[ -d tests/fuzz/corpus/${kept_corpus[$target]} ]] && kept=("tests/fuzz/corpus/${kept_corpus[$target]}")
+  log=$work/$target.log
+  ./build-sanitize/bin/"$target" "$corpus" "$seeds/$target" "${kept[@]}" -max_total_time="$per" \
+    -max_len=65536 -rss_limit_mb=2048 -artifact_prefix=$work/findings/ \
     -print_final_stats=1 >"$log" 2>&1 || { tail -n 30 "$log"; echo "fuzz: $target found a bug"; exit 1; }
   runs=$(awk '/stat::number_of_executed_units/ {print $2}' "$log")
   rate=$(awk '/stat::average_exec_per_sec/ {print $2}' "$log")
-  echo "fuzz: $target: $runs executions in ${per} s ($rate/s)"
+  echo "fuzz: $target: $runs executions in ${per} s ($rate/s), seeded from ${#kept[@]} kept corpus ${kept[*]:-(none)}"
   total=$((total + runs))
 done
 echo "fuzz: $total executions in all, no finding"

@@ -9,6 +9,7 @@ set -euo pipefail
 
 packages=(
   cmake ninja-build g++ pkg-config ca-certificates
+  ccache  # scripts/build.sh compiles through it: a later build of the same sources reuses objects
   zlib1g-dev libpng-dev libdeflate-dev libtbb-dev libhwy-dev
   libcli11-dev nlohmann-json3-dev
   libglfw3-dev libimgui-dev libgl-dev libgl1-mesa-dri  # the viewer: GLFW, Dear ImGui, OpenGL

@@ -5,7 +5,9 @@ add_library(boldray_test_support STATIC support/test_support.cpp support/nibabel
 target_include_directories(boldray_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(boldray_test_support PUBLIC boldray::engine GTest::gtest nlohmann_json::nlohmann_json
                                                   PRIVATE boldray::warnings)
-target_compile_definitions(boldray_test_support PUBLIC
+# PRIVATE: only test_support.cpp names the checkout's folders (testSourceDir()), so every other
+# test object is the same in any clone and comes from the compiler cache.
+target_compile_definitions(boldray_test_support PRIVATE
   BOLDRAY_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   BOLDRAY_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
   BOLDRAY_EXECUTABLE="$<TARGET_FILE:boldray>")
@@ -20,40 +22,66 @@ if(BOLDRAY_SANITIZE)
   set(boldray_test_environment ENVIRONMENT ASAN_OPTIONS=intercept_tls_get_addr=0)
 endif()
 
-# One executable per folder of tests, mirroring src/.
+# The synthetic datasets (synth 1 and 2), made once per tree through the engine by a fixture that
+# every test reading them requires (test::syntheticDataset finds them).
+add_executable(boldray_make_datasets support/make_datasets.cpp)
+target_link_libraries(boldray_make_datasets PRIVATE boldray::engine boldray::warnings)
+add_test(NAME make_synthetic_datasets
+         COMMAND boldray_make_datasets ${CMAKE_CURRENT_BINARY_DIR}/datasets)
+set_tests_properties(make_synthetic_datasets PROPERTIES FIXTURES_SETUP synthetic_datasets
+                     LABELS "unit;render;e2e;gpu;python" TIMEOUT 300 ${boldray_test_environment})
+
+# One executable per kind of test, its tests labelled LABEL (ctest -L: unit, render, e2e, gpu, web,
+# python; scripts/test.sh --quick runs unit and render). RUNS_CLI: its tests run the boldray
+# executable, which is then built first. DATASETS: they read the synthetic datasets. PROCESSORS: cores each test takes (llvmpipe, the GPU
+# backend without a GPU, draws on every core).
 function(boldray_add_test_executable name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 1 arg "RUNS_CLI;DATASETS" "LABEL;PROCESSORS" "")
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE boldray_test_support GTest::gtest_main boldray::warnings)
-  add_dependencies(${name} boldray)
+  if(arg_RUNS_CLI)
+    add_dependencies(${name} boldray)
+  endif()
+  if(NOT arg_PROCESSORS)
+    set(arg_PROCESSORS 1)
+  endif()
+  set(fixtures "")
+  if(arg_DATASETS)
+    set(fixtures FIXTURES_REQUIRED synthetic_datasets)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 300 ${boldray_test_environment})
+                       PROPERTIES TIMEOUT 300 LABELS ${arg_LABEL} PROCESSORS ${arg_PROCESSORS}
+                                  ${fixtures} ${boldray_test_environment})
 endfunction()
 
 boldray_add_test_executable(boldray_unit_tests
   unit/math_test.cpp unit/nifti_read_test.cpp unit/nifti_errors_test.cpp unit/nibabel_oracle_test.cpp
   unit/alignment_test.cpp unit/sampler_test.cpp unit/appearance_test.cpp unit/nibabel_parity_test.cpp
   unit/activity_test.cpp unit/bricked_storage_test.cpp unit/gzip_index_test.cpp unit/util_test.cpp
-  unit/command_line_test.cpp)
+  unit/command_line_test.cpp LABEL unit)
 target_link_libraries(boldray_unit_tests PRIVATE boldray::frontend)
 boldray_add_test_executable(boldray_render_tests
   render/analytic_test.cpp render/functional_test.cpp render/golden_test.cpp
-  render/fast_vs_reference_test.cpp render/features_test.cpp render/gpu_vs_reference_test.cpp)
-target_link_libraries(boldray_render_tests PRIVATE boldray::gl)
+  render/fast_vs_reference_test.cpp render/features_test.cpp LABEL render DATASETS)
+# The GPU backend against the reference: on llvmpipe here, which takes every core.
+boldray_add_test_executable(boldray_gpu_tests render/gpu_vs_reference_test.cpp
+                            LABEL gpu PROCESSORS 2 DATASETS)
+target_link_libraries(boldray_gpu_tests PRIVATE boldray::gl)
 
 # Every shader compiles as GLSL 4.50 core and as GLSL ES 3.00 (WebGL2), checked by glslangValidator.
 get_property(shader_dir GLOBAL PROPERTY BOLDRAY_SHADER_DIR)
 add_test(NAME shaders_both_profiles
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render/check_shaders.sh ${shader_dir}
                  ${CMAKE_CURRENT_BINARY_DIR}/shaders_both_profiles)
-boldray_add_test_executable(boldray_cli_tests cli/cli_test.cpp)
-boldray_add_test_executable(boldray_engine_tests engine/study_test.cpp)
+boldray_add_test_executable(boldray_cli_tests cli/cli_test.cpp LABEL e2e RUNS_CLI DATASETS)
+boldray_add_test_executable(boldray_engine_tests engine/study_test.cpp LABEL render DATASETS)
 
 # The viewer in a real window under Xvfb (scripts/install-deps.sh --test installs xvfb).
 add_test(NAME viewer_window
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.py
                  $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/viewer_window)
 set_tests_properties(viewer_window PROPERTIES TIMEOUT 600 ${boldray_test_environment})
-boldray_add_test_executable(boldray_viewer_tests viewer/viewer_unit_test.cpp)
+boldray_add_test_executable(boldray_viewer_tests viewer/viewer_unit_test.cpp LABEL unit)
 target_link_libraries(boldray_viewer_tests PRIVATE boldray::viewer)
 
 # Movies (ffmpeg, ffprobe) and statistical maps through the executable.

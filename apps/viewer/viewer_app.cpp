@@ -540,7 +540,9 @@ void ViewerApp::runScript() {
   }
   const auto now = Clock::now();
   if (now < scriptWaitUntil_) return;
-  if (!settled() && !playing_) {
+  // Playback never settles, so a playing script goes on without waiting for the frame; but never
+  // during a load, whose study the next line may need.
+  if (loading_ || (!settled() && !playing_)) {
     if (scriptSettleStart_ == Clock::time_point{}) scriptSettleStart_ = now;
     if (secondsBetween(scriptSettleStart_, now) > kSettleTimeoutSeconds) {
       std::fprintf(stderr, "boldray view: the script timed out waiting for a frame\n");
@@ -580,6 +582,7 @@ void ViewerApp::runScriptCommand(const ScriptCommand& c) {
     if (!modes.count(c.args[0])) throw Error("unknown mode '" + c.args[0] + "'");
     setMode(modes.at(c.args[0]));
   } else if (v == "time") {
+    if (!session_) throw Error("time: nothing is loaded");
     const double t = arg(0);
     setTime(static_cast<std::int64_t>(std::floor(t)));
     if (t > std::floor(t) && settings_.time + 1 < session_->timePoints())

@@ -111,6 +111,10 @@ def _nibabel_source(image, name):
     header = image.header.copy()
     if nib.is_proxy(image.dataobj):
         data = np.asanyarray(image.dataobj.get_unscaled())  # stored values; the header scales
+        # nib.load() moves a file's scaling into the proxy and leaves scl_slope nan in the
+        # header: put it back, or the raw integers would be drawn (nibabel's functional.nii:
+        # slope 0.0754, inter 3100.8).
+        header.set_slope_inter(image.dataobj.slope, image.dataobj.inter)
     else:
         data = np.asanyarray(image.dataobj)  # the values themselves
         header.set_data_dtype(data.dtype)

@@ -190,10 +190,11 @@ if case == "single":
     stopped = os.path.join(work, "stopped")
     p = subprocess.Popen([boldray, "batch", dataset, "--out", stopped, "--size", "192x192",
                           "--movie-frames", "48"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    # Interrupted at an event, not after a while: as soon as the first run's first picture is
+    # written, while its 48-frame movie (and two more runs) are still to come on any machine.
     deadline = time.time() + 60
     while time.time() < deadline and not glob.glob(stopped + "/runs/sub-01*/*.png"):
-        time.sleep(0.05)
-    time.sleep(0.5)
+        time.sleep(0.005)
     p.send_signal(signal.SIGINT)
     p.communicate(timeout=120)
     check(p.returncode != 0, f"an interrupted batch exits non-zero ({p.returncode})")
@@ -320,10 +321,9 @@ elif case == "mpi":
     p = subprocess.Popen([*launcher, boldray, "batch", dataset, "--out", stopped, "--size",
                           "192x192", "--movie-frames", "48"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    deadline = time.time() + 60
+    deadline = time.time() + 60  # stopped at the first picture, as the single-process case
     while time.time() < deadline and not glob.glob(stopped + "/runs/*/*.png"):
-        time.sleep(0.05)
-    time.sleep(0.5)
+        time.sleep(0.005)
     p.send_signal(signal.SIGTERM)
     p.communicate(timeout=120)
     check(p.returncode != 0, f"a stopped mpirun exits non-zero ({p.returncode})")

@@ -80,7 +80,7 @@ TEST(Cli, BenchSaysWhyALoadFailedInItsChild) {
 TEST(Cli, NoErrorIsABareOutOfMemory) {
   // The fuzzer's 79-byte finding: the error names the file and the field.
   const std::string finding =
-      std::string(BOLDRAY_TEST_SOURCE_DIR) + "/fuzz/corpus/nifti/vox-offset-3.8e11.nii.gz";
+      test::testSourceDir() + "/fuzz/corpus/nifti/vox-offset-3.8e11.nii.gz";
   const std::string dir = test::scratchDir("cli_oom");
   const auto r =
       test::runBoldray("render --anat " + quoted(finding) + " -o " + quoted(dir + "/x.png"));
@@ -195,7 +195,7 @@ namespace {
 
 TEST(Cli, GpuRendererDrawsTheFastPictureAndSaysWhichContextItUses) {
   const std::string dir = test::scratchDir("cli_gpu");
-  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out " + quoted(dir)).exitCode, 0);
+  const std::string data = test::syntheticDataset(1);
   const auto info = test::runBoldray("info --gpu");
   ASSERT_EQ(info.exitCode, 0) << info.output;
   EXPECT_NE(info.output.find("gpu renderer:"), std::string::npos) << info.output;
@@ -204,8 +204,8 @@ TEST(Cli, GpuRendererDrawsTheFastPictureAndSaysWhichContextItUses) {
   int i = 0;
   for (const char* renderer : {"fast", "gpu"}) {
     const std::string png = dir + "/" + renderer + ".png";
-    const auto r = test::runBoldray("render --anat " + quoted(dir + "/anat.nii.gz") + " --func " +
-                                    quoted(dir + "/func.nii.gz") + " --size 64x48 --renderer " +
+    const auto r = test::runBoldray("render --anat " + quoted(data + "/anat.nii.gz") + " --func " +
+                                    quoted(data + "/func.nii.gz") + " --size 64x48 --renderer " +
                                     renderer + " -o " + quoted(png));
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_NE(r.output.find(std::string("(") + renderer + " renderer)"), std::string::npos)
@@ -243,9 +243,9 @@ TEST(Cli, GpuRendererDrawsTheFastPictureAndSaysWhichContextItUses) {
 TEST(Cli, GpuRendererWithoutAnOpenGLContextIsAClearError) {
   // No EGL driver at all (glvnd pointed at none): a clear error, no picture, no crash.
   const std::string dir = test::scratchDir("cli_no_gpu");
-  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out " + quoted(dir)).exitCode, 0);
+  const std::string data = test::syntheticDataset(1);
   const auto r = test::runBoldrayWithEnvironment("__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json",
-                                                 "render --anat " + quoted(dir + "/anat.nii.gz") +
+                                                 "render --anat " + quoted(data + "/anat.nii.gz") +
                                                      " --renderer gpu --size 32x32 -o " +
                                                      quoted(dir + "/none.png"));
   EXPECT_EQ(r.exitCode, 1) << r.output;

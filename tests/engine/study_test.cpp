@@ -17,16 +17,8 @@
 namespace boldray::engine {
 namespace {
 
-/// Synth dataset 1, made once for every test of this file.
-const std::string& datasetDir() {
-  static const std::string dir = [] {
-    const std::string d = test::scratchDir("engine_dataset1");
-    Warnings w;
-    synthesizeDataset(1, d, 1, kRealAnatomyPath, w);
-    return d;
-  }();
-  return dir;
-}
+/// Synth dataset 1, made once per build tree (the synthetic_datasets fixture).
+std::string datasetDir() { return test::syntheticDataset(1); }
 
 LoadOptions datasetLoad() {
   LoadOptions o;

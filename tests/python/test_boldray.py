@@ -102,6 +102,58 @@ def test_a_nibabel_image_in_memory_draws_what_its_file_draws(synth):
     assert np.asarray(a)[..., :3].max() > 40
 
 
+def scaled_files():
+    """nibabel's test files whose stored values are scaled (scl_slope, scl_inter)."""
+    found = []
+    for name in sorted(os.listdir(NIBABEL_DATA)):
+        path = os.path.join(NIBABEL_DATA, name)
+        if not name.endswith((".nii", ".nii.gz", ".hdr")):
+            continue
+        try:
+            image = nib.load(path)
+        except Exception:  # not an image nibabel reads: not an oracle here
+            continue
+        proxy = image.dataobj
+        if nib.is_proxy(proxy) and (proxy.slope, proxy.inter) != (1.0, 0.0):
+            found.append(path)
+    return found
+
+
+def test_a_scaled_nibabel_image_draws_what_its_file_draws():
+    # nib.load() moves a file's scaling into its dataobj (the header then says scl_slope nan):
+    # the values boldray draws must be the scaled ones, as from the file itself.
+    files = [f for f in scaled_files() if f.endswith(".nii")] + \
+            [f for f in scaled_files() if not f.endswith(".nii")]
+    assert FUNCTIONAL in files, "functional.nii is scaled (slope 0.0754, inter 3100.8)"
+    compared = 0
+    for path in files:
+        image = nib.load(path)
+        if len(image.shape) == 4 and image.shape[3] > 1:  # a run: over its anatomy
+            pairs = [((ANATOMICAL, path), (nib.load(ANATOMICAL), image))]
+            modes = ["functional", "combined"]
+        else:
+            pairs = [((path, None), (image, None))]
+            modes = ["structural"]
+        try:
+            boldray.Study(*pairs[0][0])
+        except (ValueError, OSError):  # a format boldray does not read from a file either
+            continue
+        for (files_of, images_of) in pairs:
+            from_file, from_image = boldray.Study(*files_of), boldray.Study(*images_of)
+            if files_of[1]:
+                assert from_image.threshold == pytest.approx(from_file.threshold, rel=1e-6), path
+            for mode in modes:
+                a = np.asarray(from_file.render(mode=mode, size=(64, 64), azimuth=30, time=5
+                                                if files_of[1] else None))
+                b = np.asarray(from_image.render(mode=mode, size=(64, 64), azimuth=30, time=5
+                                                 if files_of[1] else None))
+                assert np.array_equal(a, b), f"{os.path.basename(path)} {mode}: " \
+                    f"max difference {np.abs(a.astype(int) - b.astype(int)).max()}/255"
+                assert a[..., :3].max() > 40, f"{path} {mode}: a picture"
+                compared += 1
+    assert compared >= 2
+
+
 @pytest.mark.parametrize("change", ["flipped", "permuted"])
 def test_an_array_with_a_flipped_or_permuted_affine_draws_as_its_file(change):
     image = nib.load(ANATOMICAL)
@@ -290,23 +342,35 @@ def test_movie_and_info(tmp_path):
 
 
 def test_rendering_releases_the_gil(synth):
+    # Counted, not timed: a worker renders again and again while this thread takes 50 short
+    # turns. Holding the GIL, each render would let this thread in only between renders (one
+    # turn per render); released, the turns run during a render, a 384² reference picture
+    # taking hundreds of 1 ms turns on any machine.
     anat, func = synth
     study = boldray.Study(anat, func)
-    done = threading.Event()
-    worker = threading.Thread(target=lambda: (study.render(size=(384, 384), renderer="reference"),
-                                              done.set()))
-    start = time.perf_counter()
+    started, stop, renders, errors = threading.Event(), threading.Event(), [0], []
+
+    def render_until_stopped():
+        started.set()
+        try:
+            while True:
+                study.render(size=(384, 384), renderer="reference")
+                renders[0] += 1
+                if stop.is_set():
+                    break
+        except Exception as e:  # reported below
+            errors.append(e)
+
+    worker = threading.Thread(target=render_until_stopped)
     worker.start()
-    gaps, last = [], time.perf_counter()
-    while not done.is_set():
-        now = time.perf_counter()
-        gaps.append(now - last)
-        last = now
+    started.wait()
+    turns = 50
+    for _ in range(turns):
         time.sleep(0.001)
+    stop.set()
     worker.join()
-    took = time.perf_counter() - start
-    assert took > 0.2, "the render is long enough to tell"
-    assert max(gaps) < 0.5 * took, f"the main thread waited {max(gaps):.2f} of {took:.2f} s"
+    assert not errors, errors
+    assert 1 <= renders[0] <= turns // 5, f"{renders[0]} renders in {turns} turns of this thread"
 
 
 def test_to_html_and_show_interactive(tmp_path):

@@ -126,15 +126,13 @@ TEST(FastVsReference, NibabelPairBigEndianAnatomy) {
 }
 
 TEST(FastVsReference, SynthDatasetLittleEndian) {
-  const std::string dir = test::scratchDir("synth");
-  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
+  const std::string dir = test::syntheticDataset(1);
   Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
   compareAll(p, 35, "synth");
 }
 
 TEST(FastVsReference, PlusMinusClipPlanesCutawayMipAndShading) {
-  const std::string dir = test::scratchDir("synth_features");
-  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
+  const std::string dir = test::syntheticDataset(1);
   Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
   test::TestScene t;
   t.link();
@@ -201,8 +199,7 @@ Volume opacityMapOf(Pair& p, std::int64_t time) {
 }
 
 TEST(FastVsReference, DualCodingTakesOpacityFromASecondMapOnItsOwnGrid) {
-  const std::string dir = test::scratchDir("synth_dual");
-  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
+  const std::string dir = test::syntheticDataset(1);
   Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
   const Volume map = opacityMapOf(p, 40);  // a map of another time point: opacity ≠ colour
   test::TestScene t;
@@ -249,8 +246,7 @@ TEST(FastVsReference, DualCodingTakesOpacityFromASecondMapOnItsOwnGrid) {
 TEST(FastVsReference, FloatAnatomyLinearLayoutAndPartialPackets) {
   // Non-integer anatomy takes the float bricks (integer data takes int16), the linear layout
   // reads the volume itself, and a 97×61 frame leaves packets of rays partly outside the image.
-  const std::string dir = test::scratchDir("synth_float");
-  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
+  const std::string dir = test::syntheticDataset(1);
   Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
   for (float& v : p.anatomy.voxels) v = v * 1.37f + 0.25f;
   test::TestScene t;
@@ -277,8 +273,7 @@ TEST(FastVsReference, FloatAnatomyLinearLayoutAndPartialPackets) {
 TEST(FastVsReference, AnatomyHeldAsBricksDrawsTheSamePicture) {
   // loadData keeps the anatomy only as bricks: both renderers, both layouts, draw from them
   // exactly what they draw from the float volume.
-  const std::string dir = test::scratchDir("synth_held");
-  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
+  const std::string dir = test::syntheticDataset(1);
   Pair p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
   Warnings w;
   const Volume held =
@@ -309,10 +304,9 @@ TEST(FastVsReference, AnatomyHeldAsBricksDrawsTheSamePicture) {
   }
 }
 
-/// Synth dataset 1 made in scratch folder `name`, loaded into `p`, shown by `t` at time 35.
-void showSynthDataset1(const std::string& name, Pair& p, test::TestScene& t) {
-  const std::string dir = test::scratchDir(name);
-  ASSERT_EQ(test::runBoldray("synth --dataset 1 --out '" + dir + "'").exitCode, 0);
+/// Synth dataset 1 loaded into `p`, shown by `t` at time 35.
+void showSynthDataset1(Pair& p, test::TestScene& t) {
+  const std::string dir = test::syntheticDataset(1);
   p = loadPair(dir + "/anat.nii.gz", dir + "/func.nii.gz");
   t.link();
   t.scene.anatomy.volume = &p.anatomy;
@@ -331,7 +325,7 @@ double largestDifference(const Frame& a, const Frame& b) {
 TEST(FastVsReference, SkippingChangesNothing) {
   Pair p;
   test::TestScene t;
-  ASSERT_NO_FATAL_FAILURE(showSynthDataset1("synth_skip", p, t));
+  ASSERT_NO_FATAL_FAILURE(showSynthDataset1(p, t));
   cpu::FastRenderer skipping, plain;
   plain.setEmptySpaceSkipping(false);
   for (RenderMode mode : {RenderMode::Structural, RenderMode::Functional, RenderMode::Combined}) {
@@ -358,7 +352,7 @@ TEST(FastVsReference, PacketCeilingTakesEverySampleAndDrawsTheSamePicture) {
   // composite the same samples in the same order: the same picture to the bit.
   Pair p;
   test::TestScene t;
-  ASSERT_NO_FATAL_FAILURE(showSynthDataset1("synth_ceiling", p, t));
+  ASSERT_NO_FATAL_FAILURE(showSynthDataset1(p, t));
   cpu::FastRenderer kernel, ceiling;
   kernel.setEmptySpaceSkipping(false);
   ceiling.setPacketCeiling(true);

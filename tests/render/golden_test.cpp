@@ -31,7 +31,7 @@ void checkGolden(const std::string& name, RenderMode mode) {
   const io::Rgb8Image actual = toRgb8(frame);
 
   const std::string expectedPath =
-      std::string(BOLDRAY_TEST_SOURCE_DIR) + "/render/golden/" + name + ".png";
+      test::testSourceDir() + "/render/golden/" + name + ".png";
   if (const char* update = std::getenv("BOLDRAY_UPDATE_GOLDEN");
       update && std::string(update) == "1") {
     io::writePng(expectedPath, actual);
@@ -57,7 +57,7 @@ void checkGolden(const std::string& name, RenderMode mode) {
     lit += actual.rgb[i] > 40 || actual.rgb[i + 1] > 40;
   EXPECT_GT(lit, 300) << name << " is (nearly) blank";
   if (worst > kMaxChannelDifference || mean > kMaxMeanDifference) {
-    const std::string outDir = std::string(BOLDRAY_TEST_BINARY_DIR) + "/golden_failures";
+    const std::string outDir = test::testBinaryDir() + "/golden_failures";
     std::filesystem::create_directories(outDir);
     io::writePng(outDir + "/" + name + "_actual.png", actual);
     io::writePng(outDir + "/" + name + "_diff.png", diff);

@@ -62,13 +62,9 @@ void expectParity(const Scene& scene, const OrbitCamera& camera, const RenderPar
   EXPECT_GT(p.lit, 50) << where << ": the comparison needs a picture";
 }
 
-/// The load options of synth dataset `dataset`, made once per name in the scratch folder.
-engine::LoadOptions synthLoad(const std::string& name, int dataset = 1) {
-  const std::string dir = test::scratchDir(name);
-  if (!std::filesystem::exists(dir + "/func.nii.gz")) {
-    Warnings w;
-    engine::synthesizeDataset(dataset, dir, 1, engine::kRealAnatomyPath, w);
-  }
+/// The load options of synth dataset `dataset`.
+engine::LoadOptions synthLoad(int dataset = 1) {
+  const std::string dir = test::syntheticDataset(dataset);
   engine::LoadOptions load;
   load.anatPath = dir + "/anat.nii.gz";
   load.funcPath = dir + "/func.nii.gz";
@@ -90,7 +86,7 @@ TEST(GpuVsReference, GoldenScenes) {
 
 /// A synth dataset through the engine, as `render` draws it by default.
 void compareDataset(int dataset, double time, const std::string& label) {
-  const engine::LoadOptions load = synthLoad("gpu_synth" + std::to_string(dataset), dataset);
+  const engine::LoadOptions load = synthLoad(dataset);
   const auto study = engine::Study::load(load);
   auto resources = study->makeScene({}, time);
   for (RenderMode mode : kModes) {
@@ -117,7 +113,7 @@ TEST(GpuVsReference, TemporalInterpolationBetweenTwoTimePoints) {
 TEST(GpuVsReference, BetweenTwoResidentTimePointsTheGpuBlendsThemUploadingNothing) {
   // Precomputed activity volumes stay put, so the scene names both neighbours of a fractional
   // time: the GPU keeps them resident and blends per sample. Pictures as the reference's.
-  engine::LoadOptions load = synthLoad("gpu_blend");
+  engine::LoadOptions load = synthLoad();
   load.differenceVolumes = true;
   const auto study = engine::Study::load(load);
   auto resources = study->makeScene({}, 35);
@@ -149,7 +145,7 @@ TEST(GpuVsReference, BetweenTwoResidentTimePointsTheGpuBlendsThemUploadingNothin
 }
 
 TEST(GpuVsReference, EveryFeatureOfTheCpuRenderers) {
-  const engine::LoadOptions load = synthLoad("gpu_features");
+  const engine::LoadOptions load = synthLoad();
   const auto study = engine::Study::load(load);
   engine::AppearanceOptions look;
   look.threshold = 0.6 * study->activityScale().threshold;  // plenty of ± activity
@@ -279,7 +275,7 @@ TEST(GpuVsReference, TimePointsStayResidentWithinTheBudgetAndStreamBeyondIt) {
   std::vector<Frame> first;
   for (TimePointStorage storage : {TimePointStorage::Preload, TimePointStorage::OnDemand})
     for (std::int64_t budget : {std::int64_t{1} << 30, std::int64_t{0}}) {
-      engine::LoadOptions load = synthLoad("gpu_resident");
+      engine::LoadOptions load = synthLoad();
       load.storage = storage;
       const auto study = engine::Study::load(load);
       auto resources = study->makeScene({}, 10);

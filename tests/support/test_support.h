@@ -12,6 +12,16 @@
 
 namespace boldray::test {
 
+/// The tests' source folder (tests/) and their build folder. Functions, not macros in every test:
+/// a test's object then does not name the checkout, and a clean clone elsewhere reuses it from
+/// the compiler cache.
+std::string testSourceDir();
+std::string testBinaryDir();
+
+/// The folder of synth dataset 1 or 2 (anat.nii.gz, func.nii.gz; seed 1, real anatomy), made
+/// once per build tree by the `synthetic_datasets` fixture. Read it; write nothing there.
+std::string syntheticDataset(int dataset);
+
 /// A fresh folder under the build tree, private to the running test (removed and recreated).
 std::string scratchDir(const std::string& name);
 

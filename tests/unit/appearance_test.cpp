@@ -52,7 +52,7 @@ TEST(Colormaps, EveryShippedMapLoadsWithSensibleEnds) {
   // Every file in data/colormaps, found by walking the folder: a new map is tested by adding it.
   std::vector<std::string> shipped;
   for (const auto& entry : std::filesystem::directory_iterator(
-           std::filesystem::path(BOLDRAY_TEST_SOURCE_DIR) / ".." / "data" / "colormaps"))
+           std::filesystem::path(test::testSourceDir()) / ".." / "data" / "colormaps"))
     if (entry.path().extension() == ".json") shipped.push_back(entry.path().stem().string());
   ASSERT_GE(shipped.size(), 8u);
   const std::vector<std::string> available = availableColormaps();

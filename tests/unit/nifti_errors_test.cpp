@@ -307,7 +307,7 @@ TEST(NiftiErrors, AVoxOffsetPastTheDataIsRefusedByNameWithoutAllocatingIt) {
   // The fuzzer's finding (tests/fuzz/corpus/nifti): 79 bytes of .nii.gz whose header says
   // vox_offset = 3.78e11. It used to end in a bare "out of memory".
   const std::string finding =
-      std::string(BOLDRAY_TEST_SOURCE_DIR) + "/fuzz/corpus/nifti/vox-offset-3.8e11.nii.gz";
+      test::testSourceDir() + "/fuzz/corpus/nifti/vox-offset-3.8e11.nii.gz";
   try {
     io::readNifti(finding);
     ADD_FAILURE() << "no error";
@@ -343,7 +343,7 @@ TEST(NiftiErrors, TheRegressionCorpusGivesClearErrorsNeverACrash) {
   // Minimized inputs the fuzzers found, kept in the repository: each must load or give a
   // boldray::Error naming its file — never another exception (a bad_alloc included).
   const std::filesystem::path corpus =
-      std::filesystem::path(BOLDRAY_TEST_SOURCE_DIR) / "fuzz" / "corpus" / "nifti";
+      std::filesystem::path(test::testSourceDir()) / "fuzz" / "corpus" / "nifti";
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(corpus)) {
     ++files;

@@ -71,6 +71,11 @@ state {path('state_playing.json')}
 pause
 drop {os.path.join(data2, 'func.nii.gz')} {os.path.join(data2, 'anat.nii.gz')}
 state {path('state_dropped.json')}
+play
+load-func {os.path.join(data, 'func.nii.gz')}
+time 2.5
+state {path('state_loaded_playing.json')}
+pause
 quit
 """
 with open(path("script.txt"), "w") as f:
@@ -168,6 +173,11 @@ check(pick["crosshair"]["world"] != click["crosshair"]["world"] and pick["crossh
 dropped = state("state_dropped.json")
 check(dropped["anat"].startswith(data2) and dropped["func"].startswith(data2) and not dropped["error"],
       "dropping an anatomy and a run on the window loads both (told apart by their headers)")
+
+loaded_playing = state("state_loaded_playing.json")
+check(loaded_playing["func"].startswith(data) and not loaded_playing["error"],
+      "a script that loads during playback waits for the load before its next line "
+      f"(func {loaded_playing['func']})")
 
 bad_state, alive = state("state_bad.json"), state("state_alive.json")
 garbage_state = state("state_garbage.json")
