@@ -8,12 +8,13 @@
 
 #include <cstring>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include "boldray/boldray.h"
 #include "boldray/engine/info.h"
-#include "boldray/engine/shot.h"
+#include "boldray/engine/session.h"
 #include "boldray/frontend/command_line.h"
 #include "boldray/frontend/web_export.h"
 #include "boldray/io/nifti_writer.h"
@@ -42,7 +43,9 @@ std::shared_ptr<const io::NiftiMemoryImage> memoryImage(const py::tuple& t) {
   return image;
 }
 
-/// A study and the backends it has drawn with (kept: they are stateful).
+/// A study and the render session its pictures are drawn through: one backend, its tables and
+/// the scene of the last options, kept from one render to the next (a new backend only when
+/// `renderer` names another, a new scene only when the appearance changes).
 class PyStudy {
  public:
   PyStudy(const py::object& anat, const py::object& func, const std::vector<std::string>& words)
@@ -52,6 +55,7 @@ class PyStudy {
     if (!func.is_none()) setSource(func, load.funcPath, load.funcMemory);
     py::gil_scoped_release release;
     study_ = engine::Study::load(load);
+    session_ = std::make_unique<engine::RenderSession>(study_);
     load_ = load;
   }
 
@@ -61,7 +65,10 @@ class PyStudy {
     std::string page;
     {
       py::gil_scoped_release release;
-      engine::prepareShot(*study_, o.appearance, o.view.resolve(), o.shot.mode, o.shot.time);
+      {
+        const std::lock_guard lock(sessionMutex_);  // the picture the page opens on must draw
+        session_->set(o.appearance, o.view.resolve(), o.shot.mode, o.shot.time);
+      }
       const auto input = [](const std::string& path,
                             const std::shared_ptr<const io::NiftiMemoryImage>& memory,
                             const char* name) {
@@ -97,9 +104,9 @@ class PyStudy {
     Frame frame;
     {
       py::gil_scoped_release release;
-      engine::Shot shot =
-          engine::prepareShot(*study_, o.appearance, view, o.shot.mode, o.shot.time);
-      frame = engine::renderShot(shot);
+      const std::lock_guard lock(sessionMutex_);  // Python threads may share a study
+      session_->set(o.appearance, view, o.shot.mode, o.shot.time);
+      session_->render(frame);
     }
     const io::Rgb8Image rgb = toRgb8(frame);
     py::array_t<std::uint8_t> out({frame.height, frame.width, 4});
@@ -122,8 +129,9 @@ class PyStudy {
     spec.framesPerVolume = framesPerVolume;
     spec.fps = fps > 0 ? fps : (turntable ? 24.0 : 10.0);
     py::gil_scoped_release release;
-    engine::Shot shot = engine::prepareShot(*study_, o.appearance, view, o.shot.mode, o.shot.time);
-    engine::writeShotMovie(*study_, shot, spec, path, [](int, int) {});
+    const std::lock_guard lock(sessionMutex_);
+    session_->set(o.appearance, view, o.shot.mode, o.shot.time);
+    session_->writeMovie(spec, path, [](int, int) {});
   }
 
   /// The cluster table of the picture `words` describe (`boldray clusters --json`), with atlas
@@ -179,7 +187,9 @@ class PyStudy {
     path = memory->name;
   }
 
-  std::unique_ptr<engine::Study> study_;
+  std::shared_ptr<engine::Study> study_;
+  std::mutex sessionMutex_;
+  std::unique_ptr<engine::RenderSession> session_;  ///< guarded by sessionMutex_
   engine::LoadOptions load_;  ///< the sources, for an exported page
   std::vector<std::string> loadWords_;
 };

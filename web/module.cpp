@@ -14,9 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "boldray/backends/gl/gl_renderer.h"
 #include "boldray/boldray.h"
-#include "boldray/engine/shot.h"
+#include "boldray/engine/session.h"
 #include "boldray/frontend/command_line.h"
 #include "tbb/blocked_range.h"
 #include "tbb/parallel_for.h"
@@ -56,6 +55,8 @@ class WebStudy {
                fraction, stage);
       };
       study_ = engine::Study::load(load, control);
+      // Its GPU backend draws in the WebGL2 context the worker made current.
+      session_ = std::make_unique<engine::RenderSession>(study_, engine::RendererContext::Current);
       return 0;
     });
   }
@@ -97,40 +98,15 @@ class WebStudy {
         parsedWords_ = std::move(words);
       }
       const frontend::PictureOptions& o = parsed_;
-      const engine::ViewOptions viewOptions = o.view.resolve();
-      const RenderMode mode = engine::pictureMode(study_->hasFunctional(), o.shot.mode);
-      const double time = o.shot.time.value_or(0);
-      SceneChange changes = SceneChange::None;
-      if (!renderer_ || backend != backend_) {
-        if (backend == "webgl")
-          renderer_ = gl::GlRenderer::inCurrentContext();
-        else if (backend == "cpu")
-          renderer_ = engine::makeRenderer(viewOptions.renderer);
-        else
-          throw Error("renderer=" + backend + ": unknown (cpu or webgl)");
-        backend_ = backend;
-        changes = SceneChange::All;
-      }
-      if (!resources_ || appearanceWords != appearanceWords_) {
-        resources_ = study_->makeScene(o.appearance, 0);
-        appearanceWords_ = appearanceWords;
-        time_ = -1;
-        changes = changes | SceneChange::Appearance;  // the same volumes, new tables
-      }
-      if (study_->hasFunctional() && time != time_) {
-        if (!(time >= 0 && time <= double(study_->timePoints() - 1)))
-          throw Error("--time: " + std::to_string(time) + " is outside 0.." +
-                      std::to_string(study_->timePoints() - 1));
-        study_->setTimePoint(*resources_, time);
-        time_ = time;
-        changes = changes | SceneChange::TimePoint;
-      }
-      if (changes != SceneChange::None) renderer_->setScene(resources_->scene, changes);
-      const engine::View view = engine::makeView(viewOptions, *study_, resources_->scene, mode);
-      if (frame_.width != view.width || frame_.height != view.height)
-        frame_ = Frame(view.width, view.height);
+      engine::ViewOptions view = o.view.resolve();
+      if (backend == "webgl")
+        view.renderer = "gpu";
+      else if (backend != "cpu")
+        throw Error("renderer=" + backend + ": unknown (cpu or webgl)");
+      // The session works out what changed (a new scene only for a new appearance).
+      session_->set(o.appearance, view, o.shot.mode, o.shot.time.value_or(0));
       const auto start = std::chrono::steady_clock::now();
-      renderer_->render(view.camera, view.params, frame_);
+      session_->render(frame_);
       renderMs_ =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
               .count();
@@ -147,15 +123,11 @@ class WebStudy {
   double renderMs() const { return renderMs_; }
 
  private:
-  std::unique_ptr<engine::Study> study_;
-  std::unique_ptr<Renderer> renderer_;
-  std::string backend_;
-  std::unique_ptr<engine::SceneResources> resources_;
-  Words appearanceWords_;
+  std::shared_ptr<engine::Study> study_;
+  std::unique_ptr<engine::RenderSession> session_;
   frontend::PictureWordsParser parser_;
   Words parsedWords_;  // the words `parsed_` was parsed from
   frontend::PictureOptions parsed_;
-  double time_ = -1;
   Frame frame_;
   std::vector<std::uint8_t> rgba_;
   double renderMs_ = 0;

@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "boldray/engine/clusters.h"
-#include "boldray/engine/shot.h"
+#include "boldray/engine/session.h"
 #include "boldray/frontend/command_line.h"
 #include "boldray/io/file_bytes.h"
 #include "commands.h"

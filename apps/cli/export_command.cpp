@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "boldray/engine/backends.h"
-#include "boldray/engine/shot.h"
+#include "boldray/engine/session.h"
 #include "boldray/frontend/command_line.h"
 #include "boldray/frontend/web_export.h"
 #include "boldray/io/file_bytes.h"
@@ -90,7 +90,7 @@ void runExport(const ExportOptions& o) {
   engine::checkRendererName(viewOptions.renderer);
   const auto study = loadStudy(o.load);
   printWarnings(study->warnings());
-  engine::prepareShot(*study, o.appearance, viewOptions, o.shot.mode, o.shot.time);
+  engine::RenderSession(*study).set(o.appearance, viewOptions, o.shot.mode, o.shot.time);
   frontend::WebExport page;
   page.anatomy = frontend::webInputFromFile(o.load.anatPath);
   frontend::splitRenderWords(commandArguments(), page.loadWords, page.pictureWords);

@@ -7,7 +7,7 @@
 
 #include "boldray/engine/backends.h"
 #include "boldray/engine/movie.h"
-#include "boldray/engine/shot.h"
+#include "boldray/engine/session.h"
 #include "boldray/frontend/command_line.h"
 #include "boldray/util/progress.h"
 #include "commands.h"
@@ -32,7 +32,8 @@ struct RenderCommandOptions {
 
 /// The movie: a turntable around the view, or the run (with interpolated frames between time
 /// points when asked).
-void renderMovie(const RenderCommandOptions& o, Study& study, Shot& shot) {
+void renderMovie(const RenderCommandOptions& o, RenderSession& session) {
+  const Study& study = session.study();
   MovieSpec spec;
   spec.turntable = o.movie == "turntable";
   spec.frames = o.movieFrames;
@@ -40,7 +41,7 @@ void renderMovie(const RenderCommandOptions& o, Study& study, Shot& shot) {
   spec.fps = o.fps.value_or(spec.turntable ? 24.0 : 10.0);
   const int frames = movieFrameCount(spec, study.hasFunctional() ? study.timePoints() : 1);
   Progress progress(o.movie + " movie", frames);
-  writeShotMovie(study, shot, spec, o.output, [&](int done, int) { progress.update(done); });
+  session.writeMovie(spec, o.output, [&](int done, int) { progress.update(done); });
   progress.finish();
   std::fprintf(stderr, "%s: %d frames, %s movie at %.3g fps\n", o.output.c_str(), frames,
                o.movie.c_str(), spec.fps);
@@ -53,21 +54,23 @@ void runRender(const RenderCommandOptions& o) {
   checkRendererName(viewOptions.renderer);
   const auto study = loadStudy(o.load);
   printWarnings(study->warnings());
-  Shot shot = prepareShot(*study, o.appearance, viewOptions, o.shot.mode, o.shot.time);
+  RenderSession session(*study);
+  session.set(o.appearance, viewOptions, o.shot.mode, o.shot.time);
   printRendererNotice(viewOptions.renderer);
-  if (!o.movie.empty()) return renderMovie(o, *study, shot);
+  if (!o.movie.empty()) return renderMovie(o, session);
   const auto start = std::chrono::steady_clock::now();
-  const Frame frame = renderShot(shot);
+  Frame frame;
+  session.render(frame);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   io::writePng(o.output, toRgb8(frame));
   std::fprintf(stderr, "%s: %s mode", o.output.c_str(),
-               std::string(renderModeName(shot.mode)).c_str());
+               std::string(renderModeName(session.mode())).c_str());
   if (study->hasFunctional())
-    std::fprintf(stderr, ", time point %g, threshold %.4g", shot.time,
-                 shot.resources->scene.functional.threshold);
+    std::fprintf(stderr, ", time point %g, threshold %.4g", session.time(),
+                 session.resources().scene.functional.threshold);
   std::fprintf(stderr, ", %dx%d in %.2f s (%s renderer)\n", frame.width, frame.height, seconds,
-               std::string(shot.renderer->name()).c_str());
+               std::string(session.renderer().name()).c_str());
 }
 
 }  // namespace

@@ -117,7 +117,8 @@ void RenderWorker::run() {
   try {
     if (gpuContext_ && rendererName_ == "gpu") {
       gpuContext_(true);
-      renderer_ = gl::GlRenderer::inCurrentContext();
+      renderer_ = engine::makeRenderer("gpu", engine::ViewOptions{}.gpuMemoryMb,
+                                       engine::RendererContext::Current);
       gpuFrames_ = std::make_unique<GpuFrames>();
     } else {
       renderer_ = engine::makeRenderer(rendererName_);

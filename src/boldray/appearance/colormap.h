@@ -11,6 +11,7 @@ namespace boldray {
 /// Linear RGB colour, channels in [0, 1].
 struct Rgb {
   float r = 0, g = 0, b = 0;
+  bool operator==(const Rgb&) const = default;
 };
 
 /// A colour lookup table over normalized intensity [0, 1].

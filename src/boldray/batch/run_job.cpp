@@ -8,7 +8,7 @@
 
 #include "boldray/engine/info.h"
 #include "boldray/engine/movie.h"
-#include "boldray/engine/shot.h"
+#include "boldray/engine/session.h"
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/png.h"
 #include "boldray/util/error.h"
@@ -132,16 +132,18 @@ void renderRun(engine::Study& study, const BatchLook& look, const fs::path& dir,
       study.hasFunctional() ? std::vector<RenderMode>{RenderMode::Structural,
                                                       RenderMode::Functional, RenderMode::Combined}
                             : std::vector<RenderMode>{RenderMode::Structural};
-  std::optional<engine::Shot> last;
+  engine::RenderSession session(study);
+  Frame frame;
   for (const RenderMode mode : modes) {
-    last = engine::prepareShot(study, look.appearance, look.view, mode, look.time);
+    session.set(look.appearance, look.view, mode, look.time);
     const std::string name = std::string(renderModeName(mode));
-    io::writePng((dir / (name + ".png")).string(), toRgb8(engine::renderShot(*last)));
+    session.render(frame);
+    io::writePng((dir / (name + ".png")).string(), toRgb8(frame));
     outputs[name] = relDir + "/" + name + ".png";
   }
   if (study.hasFunctional()) {
-    record["time_point"] = last->time;
-    record["threshold"] = last->resources->scene.functional.threshold;
+    record["time_point"] = session.time();
+    record["threshold"] = session.resources().scene.functional.threshold;
   }
   for (const bool turntable : {true, false}) {
     if (!turntable && study.timePoints() < 2) break;
@@ -151,7 +153,7 @@ void renderRun(engine::Study& study, const BatchLook& look, const fs::path& dir,
     spec.framesPerVolume = look.framesPerVolume;
     spec.fps = look.fps.value_or(turntable ? 24.0 : 10.0);
     const std::string name = turntable ? "turntable" : "time";
-    engine::writeShotMovie(study, *last, spec, (dir / (name + ".mp4")).string(), [](int, int) {});
+    session.writeMovie(spec, (dir / (name + ".mp4")).string(), [](int, int) {});
     outputs[name] = relDir + "/" + name + ".mp4";
   }
 }

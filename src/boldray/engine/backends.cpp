@@ -13,15 +13,30 @@
 namespace boldray::engine {
 namespace {
 
-using Factory = std::unique_ptr<Renderer> (*)();
+using Factory = std::unique_ptr<Renderer> (*)(RendererContext);
 
 const std::vector<std::pair<std::string, Factory>>& registry() {
   static const std::vector<std::pair<std::string, Factory>> backends = {
-      {"fast", [] { return std::unique_ptr<Renderer>(std::make_unique<cpu::FastRenderer>()); }},
+      {"fast",
+       [](RendererContext) {
+         return std::unique_ptr<Renderer>(std::make_unique<cpu::FastRenderer>());
+       }},
       {"reference",
-       [] { return std::unique_ptr<Renderer>(std::make_unique<cpu::ReferenceRenderer>()); }},
+       [](RendererContext) {
+         return std::unique_ptr<Renderer>(std::make_unique<cpu::ReferenceRenderer>());
+       }},
 #ifdef BOLDRAY_HAS_GL
-      {"gpu", [] { return std::unique_ptr<Renderer>(gl::GlRenderer::makeHeadless()); }},
+      {"gpu",
+       [](RendererContext context) {
+         if (context == RendererContext::Current)
+           return std::unique_ptr<Renderer>(gl::GlRenderer::inCurrentContext());
+#ifdef BOLDRAY_HAS_HEADLESS_GL
+         return std::unique_ptr<Renderer>(gl::GlRenderer::makeHeadless());
+#else
+         throw Error("--renderer gpu: this build draws on the GPU only in a context of its "
+                     "caller's (the web page's WebGL2 canvas)");
+#endif
+       }},
 #endif
   };
   return backends;
@@ -31,7 +46,7 @@ const std::vector<std::pair<std::string, Factory>>& registry() {
 
 const AutoRenderer& autoRenderer() {
   static const AutoRenderer chosen = [] {
-#ifndef BOLDRAY_HAS_GL
+#ifndef BOLDRAY_HAS_HEADLESS_GL
     return AutoRenderer{"fast",
                         "this build has no GPU backend: rendering with the fast CPU renderer"};
 #else
@@ -73,17 +88,26 @@ void checkRendererName(const std::string& name) {
   throw Error("--renderer: unknown backend '" + name + "' (known: " + known + ")");
 }
 
-std::unique_ptr<Renderer> makeRenderer(const std::string& name) {
+namespace {
+
+std::unique_ptr<Renderer> makeBackend(const std::string& name, RendererContext context) {
   checkRendererName(name);
   const std::string resolved = resolveRendererName(name);
   for (const auto& [n, make] : registry())
-    if (n == resolved) return make();
+    if (n == resolved) return make(context);
   return nullptr;  // not reached: checked above
 }
 
-std::unique_ptr<Renderer> makeRenderer(const std::string& name, double gpuMemoryMb) {
+}  // namespace
+
+std::unique_ptr<Renderer> makeRenderer(const std::string& name) {
+  return makeBackend(name, RendererContext::Headless);
+}
+
+std::unique_ptr<Renderer> makeRenderer(const std::string& name, double gpuMemoryMb,
+                                       RendererContext context) {
   if (!(gpuMemoryMb >= 0)) throw Error("--gpu-memory: must be 0 or more MB");
-  std::unique_ptr<Renderer> renderer = makeRenderer(name);
+  std::unique_ptr<Renderer> renderer = makeBackend(name, context);
 #ifdef BOLDRAY_HAS_GL
   if (auto* gpu = dynamic_cast<gl::GlRenderer*>(renderer.get()))
     gpu->setResidentBudgetBytes(static_cast<std::int64_t>(gpuMemoryMb * 1e6));

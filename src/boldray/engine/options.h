@@ -87,6 +87,9 @@ struct LoadOptions {
   double maxMemoryGiB = 8;
   /// On demand: MB of converted time points kept for going back and forth (at least one).
   double cacheMb = 64;
+  /// Every field (the in-memory images by identity): what a front end compares to know whether
+  /// a study must be loaded again.
+  bool operator==(const LoadOptions&) const = default;
 };
 
 /// Where the anatomy and the run come from: memory when given, else the paths.
@@ -127,6 +130,8 @@ struct AppearanceOptions {
   bool shading = false;  ///< gradient shading of the anatomy
   double anatomyOpacity = 0.08;
   double functionalOpacity = 0.6;
+  /// Every field: the render session makes a new scene when any of them changes.
+  bool operator==(const AppearanceOptions&) const = default;
 };
 
 /// A clip plane as a user gives it: a normal (any length but zero) and an offset in world mm;
@@ -134,6 +139,7 @@ struct AppearanceOptions {
 struct ClipPlaneSpec {
   Vec3 normal{1, 0, 0};
   double offsetMm = 0;
+  bool operator==(const ClipPlaneSpec&) const = default;
 };
 
 /// Camera and ray-casting choices of one view.
@@ -150,6 +156,7 @@ struct ViewOptions {
   std::string renderer = "auto";  ///< a backend name (`rendererNames()`); auto: the GPU if any
   /// GPU memory the time points kept resident may use, MB (the rest stream, one at a time).
   double gpuMemoryMb = 2048;
+  bool operator==(const ViewOptions&) const = default;
 };
 
 /// Parses "WxH" (e.g. 512x512) into width and height, 1..16384 each.

@@ -25,6 +25,7 @@ struct OrbitCamera {
   double panRightMm = 0;    ///< target shift along the image's right, mm
   double panUpMm = 0;       ///< target shift along the image's up, mm
   double fovYDeg = 30;      ///< vertical field of view
+  bool operator==(const OrbitCamera&) const = default;
 
   /// A camera that frames the whole voxel box of `grid` in an image of the given aspect.
   static OrbitCamera fitting(const Grid& grid, double aspect);

@@ -177,6 +177,7 @@ struct Scene {
 struct ClipPlane {
   Vec3 normalWorld{1, 0, 0};
   double offsetMm = 0;
+  bool operator==(const ClipPlane&) const = default;
 };
 
 /// How to cast the rays.
@@ -190,6 +191,9 @@ struct RenderParams {
   /// remove is cut out (a wedge or corner, MRIcroGL's cutaway).
   std::vector<ClipPlane> clipPlanes;
   bool cutaway = false;
+  /// Every field: a field added later is compared too (the fast renderer reuses last frame's
+  /// tiles only for the same camera and parameters).
+  bool operator==(const RenderParams&) const = default;
 };
 
 /// The samples k of a ray (at tFirst + k·step) that the clip planes leave: those in

@@ -15,6 +15,7 @@ struct Vec3 {
 
   constexpr double operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
   constexpr double& operator[](int i) { return i == 0 ? x : (i == 1 ? y : z); }
+  bool operator==(const Vec3&) const = default;
 };
 
 constexpr Vec3 operator+(Vec3 a, Vec3 b) {

@@ -41,6 +41,7 @@ struct ActivitySpec {
   /// True for what the paper does (first-volume difference, no smoothing): the renderer can then
   /// subtract per sample and nothing needs precomputing.
   bool isPaperDifference() const;
+  bool operator==(const ActivitySpec&) const = default;
 };
 
 /// Rest flags of a block design: blocks of `restSeconds` rest and `taskSeconds` task
@@ -112,6 +113,7 @@ struct ClusterSpec {
   int minVoxels = 0;
   int connectivity = 26;
   bool wholeRun = false;
+  bool operator==(const ClusterSpec&) const = default;
 };
 void removeSmallClusters(std::vector<Volume>& activity, double positiveThreshold,
                          double negativeThreshold, const ClusterSpec& spec);

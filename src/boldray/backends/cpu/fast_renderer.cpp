@@ -462,28 +462,6 @@ void prepareSkipping(FastRenderer::Cache& c, const Scene& scene, RenderMode mode
   c.skipMode = mode;
 }
 
-bool sameCamera(const OrbitCamera& a, const OrbitCamera& b) {
-  return a.targetWorld.x == b.targetWorld.x && a.targetWorld.y == b.targetWorld.y &&
-         a.targetWorld.z == b.targetWorld.z && a.distanceMm == b.distanceMm &&
-         a.azimuthDeg == b.azimuthDeg && a.elevationDeg == b.elevationDeg && a.zoom == b.zoom &&
-         a.panRightMm == b.panRightMm && a.panUpMm == b.panUpMm && a.fovYDeg == b.fovYDeg;
-}
-
-bool sameParams(const RenderParams& a, const RenderParams& b) {
-  if (a.mode != b.mode || a.stepVoxels != b.stepVoxels || a.terminateAt != b.terminateAt ||
-      a.opacityCorrection != b.opacityCorrection || a.cutaway != b.cutaway ||
-      a.background.r != b.background.r || a.background.g != b.background.g ||
-      a.background.b != b.background.b || a.clipPlanes.size() != b.clipPlanes.size())
-    return false;
-  for (std::size_t i = 0; i < a.clipPlanes.size(); ++i) {
-    const ClipPlane &p = a.clipPlanes[i], &q = b.clipPlanes[i];
-    if (p.offsetMm != q.offsetMm || p.normalWorld.x != q.normalWorld.x ||
-        p.normalWorld.y != q.normalWorld.y || p.normalWorld.z != q.normalWorld.z)
-      return false;
-  }
-  return true;
-}
-
 /// Adds `box` (fine cells of `skip`, in `grid`'s voxel space) to the box of each tile
 /// (kTileSize squares, row-major) under its screen rectangle, one pixel wider. A ray through a
 /// pixel the rectangle does not hold meets none of those cells. False when a corner is behind
@@ -647,7 +625,7 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
   std::vector<CellBox> castTiles;
   if (incremental_ && onlyTimeChanged && c.lastValid && k.functionalOn && k.skip.visible &&
       frame.width == c.lastWidth && frame.height == c.lastHeight &&
-      sameCamera(camera, c.lastCamera) && sameParams(params, c.lastParams) &&
+      camera == c.lastCamera && params == c.lastParams &&
       c.lastVisible.size() == c.visible.size()) {
     castTiles = tilesMeetingActivity(c.lastVisible, c.visible, k.skip, functionalMode, *k.boxGrid,
                                      k.camera);
