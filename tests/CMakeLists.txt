@@ -73,6 +73,7 @@ get_property(shader_dir GLOBAL PROPERTY BOLDRAY_SHADER_DIR)
 add_test(NAME shaders_both_profiles
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render/check_shaders.sh ${shader_dir}
                  ${CMAKE_CURRENT_BINARY_DIR}/shaders_both_profiles)
+set_tests_properties(shaders_both_profiles PROPERTIES LABELS unit)
 boldray_add_test_executable(boldray_cli_tests cli/cli_test.cpp LABEL e2e RUNS_CLI DATASETS)
 boldray_add_test_executable(boldray_engine_tests engine/study_test.cpp LABEL render DATASETS)
 
@@ -80,7 +81,8 @@ boldray_add_test_executable(boldray_engine_tests engine/study_test.cpp LABEL ren
 add_test(NAME viewer_window
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.py
                  $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/viewer_window)
-set_tests_properties(viewer_window PROPERTIES TIMEOUT 600 ${boldray_test_environment})
+set_tests_properties(viewer_window PROPERTIES TIMEOUT 600 LABELS e2e PROCESSORS 2
+                                               ${boldray_test_environment})
 boldray_add_test_executable(boldray_viewer_tests viewer/viewer_unit_test.cpp LABEL unit)
 target_link_libraries(boldray_viewer_tests PRIVATE boldray::viewer)
 
@@ -88,13 +90,13 @@ target_link_libraries(boldray_viewer_tests PRIVATE boldray::viewer)
 add_test(NAME movies_and_maps
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/movie_test.py
                  $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/movies_and_maps)
-set_tests_properties(movies_and_maps PROPERTIES TIMEOUT 600 ${boldray_test_environment})
+set_tests_properties(movies_and_maps PROPERTIES TIMEOUT 600 LABELS e2e ${boldray_test_environment})
 
 # `boldray clusters` against scipy's ndimage.label and nibabel's atlas lookups.
 add_test(NAME clusters_oracle
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/clusters_test.py
                  $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/clusters_oracle)
-set_tests_properties(clusters_oracle PROPERTIES TIMEOUT 600 ${boldray_test_environment})
+set_tests_properties(clusters_oracle PROPERTIES TIMEOUT 600 LABELS e2e ${boldray_test_environment})
 
 # Whole studies: `boldray batch` over a synthetic BIDS dataset in one process (also under the
 # sanitizers: it is our code end to end), and over `mpirun -n 3` (Release only: OpenMPI's own
@@ -102,12 +104,12 @@ set_tests_properties(clusters_oracle PROPERTIES TIMEOUT 600 ${boldray_test_envir
 add_test(NAME batch_single
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/batch/batch_test.py single
                  $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/batch_single)
-set_tests_properties(batch_single PROPERTIES TIMEOUT 600 ${boldray_test_environment})
+set_tests_properties(batch_single PROPERTIES TIMEOUT 600 LABELS e2e ${boldray_test_environment})
 if(BOLDRAY_MPI AND NOT BOLDRAY_SANITIZE)
   add_test(NAME batch_mpi
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/batch/batch_test.py mpi
                    $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/batch_mpi)
-  set_tests_properties(batch_mpi PROPERTIES TIMEOUT 600)
+  set_tests_properties(batch_mpi PROPERTIES TIMEOUT 600 LABELS e2e PROCESSORS 2)
 endif()
 
 # Install, build an outside program against the CMake package, make the .deb. It tests packaging,
@@ -116,7 +118,7 @@ if(NOT BOLDRAY_SANITIZE)
   add_test(NAME install_and_consume
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/install_and_consume ${PROJECT_SOURCE_DIR})
-  set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600)
+  set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600 LABELS e2e)
 endif()
 
 # The Python module with pytest, against the executable (Release only: a sanitized module would
@@ -124,8 +126,9 @@ endif()
 if(BOLDRAY_PYTHON AND NOT BOLDRAY_SANITIZE)
   add_test(NAME python_module
            COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(python_module PROPERTIES TIMEOUT 600
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;BOLDRAY=$<TARGET_FILE:boldray>;BOLDRAY_TEST_WORK=${CMAKE_CURRENT_BINARY_DIR}/python_module;BOLDRAY_WEB_SITE=${BOLDRAY_WEB_SITE}")
+  set_tests_properties(python_module PROPERTIES TIMEOUT 600 LABELS python
+    FIXTURES_REQUIRED synthetic_datasets
+    ENVIRONMENT "BOLDRAY_TEST_DATASETS=${CMAKE_CURRENT_BINARY_DIR}/datasets;PYTHONPATH=${CMAKE_BINARY_DIR}/python;BOLDRAY=$<TARGET_FILE:boldray>;BOLDRAY_TEST_WORK=${CMAKE_CURRENT_BINARY_DIR}/python_module;BOLDRAY_WEB_SITE=${BOLDRAY_WEB_SITE}")
 endif()
 
 # The web page in Debian's headless Chromium (web/tests/browser.mjs), against this build's CLI. It
@@ -138,6 +141,6 @@ if(NOT BOLDRAY_SANITIZE)
     add_test(NAME web_${case}
              COMMAND node ${PROJECT_SOURCE_DIR}/web/tests/browser.mjs ${case} --site ${BOLDRAY_WEB_SITE}
                      --boldray $<TARGET_FILE:boldray>)
-    set_tests_properties(web_${case} PROPERTIES TIMEOUT 300)
+    set_tests_properties(web_${case} PROPERTIES TIMEOUT 300 LABELS web PROCESSORS 2)
   endforeach()
 endif()

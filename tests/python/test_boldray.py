@@ -21,6 +21,7 @@ import boldray
 
 BOLDRAY = os.environ["BOLDRAY"]
 WORK = os.environ["BOLDRAY_TEST_WORK"]
+os.makedirs(WORK, exist_ok=True)
 NIBABEL_DATA = os.path.join(os.path.dirname(nib.__file__), "tests", "data")
 ANATOMICAL = os.path.join(NIBABEL_DATA, "anatomical.nii")
 FUNCTIONAL = os.path.join(NIBABEL_DATA, "functional.nii")
@@ -28,6 +29,10 @@ FUNCTIONAL = os.path.join(NIBABEL_DATA, "functional.nii")
 
 @pytest.fixture(scope="session")
 def synth():
+    # Synth dataset 1 as CTest's synthetic_datasets fixture made it, else made here (pytest alone).
+    made = os.path.join(os.environ.get("BOLDRAY_TEST_DATASETS", ""), "dataset1")
+    if os.path.exists(os.path.join(made, "func.nii.gz")):
+        return os.path.join(made, "anat.nii.gz"), os.path.join(made, "func.nii.gz")
     folder = os.path.join(WORK, "synth1")
     if not os.path.exists(os.path.join(folder, "func.nii.gz")):
         subprocess.run([BOLDRAY, "synth", "--dataset", "1", "--out", folder], check=True,
