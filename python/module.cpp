@@ -190,7 +190,7 @@ class PyStudy {
   std::shared_ptr<engine::Study> study_;
   std::mutex sessionMutex_;
   std::unique_ptr<engine::RenderSession> session_;  ///< guarded by sessionMutex_
-  engine::LoadOptions load_;  ///< the sources, for an exported page
+  engine::LoadOptions load_;                        ///< the sources, for an exported page
   std::vector<std::string> loadWords_;
 };
 
@@ -232,8 +232,14 @@ PYBIND11_MODULE(_boldray, m) {
         py::call_guard<py::gil_scoped_release>());
   m.def("array_header", &python::arrayHeader);
   m.def("renderer_names", &engine::rendererNames);
-  m.def("load_option_names", &frontend::loadOptionNames);
-  m.def("picture_option_names", &frontend::pictureOptionNames);
+  m.def("option_table", &frontend::optionTableJson);
+  m.def("keyword_words",
+        [](const std::vector<std::pair<std::string, std::vector<std::string>>>& keywords, bool load,
+           const std::string& what) {
+          std::vector<frontend::Keyword> k;
+          for (const auto& [name, values] : keywords) k.push_back({name, values});
+          return frontend::keywordsToWords(k, load, what);
+        });
   py::class_<PyStudy>(m, "Study")
       .def(py::init<const py::object&, const py::object&, const std::vector<std::string>&>())
       .def_property_readonly("n_time_points", &PyStudy::timePoints)

@@ -26,7 +26,7 @@ fi
 bash scripts/install-deps.sh --web
 
 # Emscripten's libraries are prebuilt in Debian's cache; without NODE_PATH its -O2 link cannot
-# find 'acorn' (design.md, platform facts).
+# find 'acorn' (Debian's emscripten 3.1.6 takes its node modules from /usr/share/nodejs).
 export EM_CACHE=/usr/share/emscripten/cache NODE_PATH=/usr/share/nodejs
 
 # zlib, libdeflate, Highway's target table and libpng for WebAssembly: Debian's own sources.

@@ -3,7 +3,7 @@ add_executable(boldray main.cpp info_command.cpp render_command.cpp
                        synth_command.cpp demo_command.cpp bench_command.cpp bench_measure.cpp
                        bench_large.cpp bench_ceiling.cpp view_command.cpp
                        batch_command.cpp batch_dispatch.cpp bench_batch.cpp export_command.cpp
-                       clusters_command.cpp)
+                       clusters_command.cpp options_command.cpp)
 target_link_libraries(boldray PRIVATE boldray::frontend boldray::engine boldray::gl boldray::viewer CLI11::CLI11
                                       nlohmann_json::nlohmann_json TBB::tbb boldray::batch boldray::warnings)
 # `mpirun -n N boldray batch`: MPI's C interface (OpenMPI from Debian), when the build has it.

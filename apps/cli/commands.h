@@ -17,6 +17,7 @@ void addViewCommand(CLI::App& app);
 void addBatchCommand(CLI::App& app);
 void addExportCommand(CLI::App& app);
 void addClustersCommand(CLI::App& app);
+void addOptionsCommand(CLI::App& app);
 
 /// The words after the command's name, as the shell gave them (`export` hands them to the page).
 const std::vector<std::string>& commandArguments();

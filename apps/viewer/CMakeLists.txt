@@ -9,6 +9,6 @@ add_library(boldray_viewer STATIC session.cpp view_state.cpp render_worker.cpp s
                                   panel_activity.cpp panel_clusters.cpp)
 add_library(boldray::viewer ALIAS boldray_viewer)
 target_include_directories(boldray_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(boldray_viewer PUBLIC boldray::engine
+target_link_libraries(boldray_viewer PUBLIC boldray::engine boldray::frontend
                       PRIVATE boldray::gl glfw OpenGL::GL PkgConfig::imgui nlohmann_json::nlohmann_json
                               boldray::warnings)

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "boldray/engine/view.h"
+#include "boldray/frontend/command_line.h"
 
 namespace boldray::viewer {
 namespace {
@@ -148,70 +148,70 @@ RenderParams renderParamsFor(const Session& session, const ViewSettings& s) {
   return params;
 }
 
+frontend::PictureOptions pictureOptions(const Session& session, const ViewSettings& s,
+                                        const CameraControl& c,
+                                        const std::vector<Colormap>& colormaps, int width,
+                                        int height) {
+  const auto mapName = [&](int index) { return colormaps[static_cast<std::size_t>(index)].name(); };
+  frontend::PictureOptions o;
+  engine::AppearanceOptions& a = o.appearance;
+  a.window = std::pair(s.window.min, s.window.max);
+  a.anatomyColormap = mapName(s.anatomyColormap);
+  a.anatomyOpacity = s.anatomyOpacity;
+  a.shading = s.shading;
+  engine::ViewOptions v;
+  v.width = width;
+  v.height = height;
+  v.azimuthDeg = c.azimuthDeg;
+  v.elevationDeg = c.elevationDeg;
+  v.zoom = c.zoom;
+  v.panRightMm = c.panRightMm;
+  v.panUpMm = c.panUpMm;
+  v.stepVoxels = s.stepVoxels;
+  v.opacityCorrection = s.opacityCorrection;
+  if (std::any_of(s.clipPlanes.begin(), s.clipPlanes.end(), [](auto& p) { return p.enabled; })) {
+    const RenderParams params = renderParamsFor(session, s);
+    for (const ClipPlane& p : params.clipPlanes)
+      v.clipPlanes.push_back({p.normalWorld, p.offsetMm});
+    v.cutaway = params.cutaway;
+  }
+  o.view = frontend::CliViewOptions::from(v);
+  o.shot.mode = s.mode;
+  if (!session.load.funcPath.empty()) {
+    o.shot.time = static_cast<double>(s.time) + s.timeFraction;
+    a.threshold = s.threshold;
+    a.maxActivity = s.maxMagnitude;
+    a.functionalOpacity = s.functionalOpacity;
+    a.functionalColormap = mapName(s.functionalColormap);
+    if (s.negativeColormap >= 0) {
+      a.negativeColormap = mapName(s.negativeColormap);
+      a.negativeThreshold = s.negativeThreshold;
+      if (!s.showPositive || !s.showNegative)
+        a.sign = s.showPositive ? engine::ActivitySign::Positive : engine::ActivitySign::Negative;
+    } else {
+      a.negativeColormap = "none";
+    }
+    if (s.transparentThreshold) {
+      a.thresholdMode = engine::ThresholdMode::Transparent;
+      a.transparentFloor = s.transparentFloor;
+    }
+    if (!session.load.opacityMapPath.empty())
+      a.opacityRange = std::pair(s.opacityLow, s.opacityHigh);
+    if (s.maximumProjection) a.projection = Projection::Maximum;
+  }
+  return o;
+}
+
 std::string renderCommandLine(const Session& session, const ViewSettings& s, const CameraControl& c,
                               const std::vector<Colormap>& colormaps, int width, int height) {
-  std::ostringstream out;
-  out.precision(6);
-  const engine::LoadOptions& load = session.load;
-  out << "boldray render --anat " << shellQuoted(load.anatPath);
-  if (!load.funcPath.empty()) {
-    out << " --func " << shellQuoted(load.funcPath) << " --time "
-        << static_cast<double>(s.time) + s.timeFraction;
-    const ActivitySpec& a = load.activity;
-    if (!load.blocks.empty()) {
-      out << " --blocks " << load.blocks[0];
-      for (std::size_t i = 1; i < load.blocks.size(); ++i) out << ',' << load.blocks[i];
-    }
-    if (!load.eventsPath.empty()) out << " --events " << shellQuoted(load.eventsPath);
-    if (!load.opacityMapPath.empty())
-      out << " --opacity-from " << shellQuoted(load.opacityMapPath) << " --opacity-range "
-          << s.opacityLow << ',' << s.opacityHigh;
-    if (!load.blocks.empty() || !load.eventsPath.empty())
-      if (load.hrfLagSeconds != 6) out << " --hrf-lag " << load.hrfLagSeconds;
-    if (a.baseline == BaselineKind::Rolling) out << " --rolling " << a.rollingWindow;
-    if (a.measure != ActivityMeasure::Difference)
-      out << " --measure " << engine::nameOf(engine::measureNames(), a.measure);
-    if (a.smoothing != TemporalSmoothing::None)
-      out << " --smooth-time " << engine::nameOf(engine::smoothingNames(), a.smoothing)
-          << " --smooth-width " << a.smoothingWidth;
-    if (load.clusters.minVoxels > 1)
-      out << " --cluster-size " << load.clusters.minVoxels << " --cluster-connectivity "
-          << load.clusters.connectivity << (load.clusters.wholeRun ? " --cluster-run" : "");
-    if (s.negativeColormap >= 0) {
-      out << " --neg-cmap " << colormaps[static_cast<std::size_t>(s.negativeColormap)].name()
-          << " --neg-threshold " << s.negativeThreshold;
-      if (!s.showPositive || !s.showNegative)
-        out << " --sign " << (s.showPositive ? "positive" : "negative");
-    } else {
-      out << " --neg-cmap none";
-    }
-    if (s.transparentThreshold)
-      out << " --threshold-mode transparent --transparent-floor " << s.transparentFloor;
-    if (s.maximumProjection) out << " --func-render mip";
-    if (load.storage == TimePointStorage::OnDemand) out << " --storage ondemand";
-    if (load.align != engine::Alignment::Header)
-      out << " --align " << engine::nameOf(engine::alignmentNames(), load.align);
-    if (load.baselineVolumes != 1) out << " --baseline " << load.baselineVolumes;
-    out << " --threshold " << s.threshold << " --max-activity " << s.maxMagnitude
-        << " --func-opacity " << s.functionalOpacity << " --func-cmap "
-        << colormaps[static_cast<std::size_t>(s.functionalColormap)].name();
-  }
-  out << " --mode " << renderModeName(s.mode) << " --window " << s.window.min << ',' << s.window.max
-      << " --opacity " << s.anatomyOpacity << " --cmap "
-      << colormaps[static_cast<std::size_t>(s.anatomyColormap)].name() << " --size " << width << 'x'
-      << height << " --azimuth " << c.azimuthDeg << " --elevation " << c.elevationDeg << " --zoom "
-      << c.zoom;
-  if (c.panRightMm != 0 || c.panUpMm != 0) out << " --pan " << c.panRightMm << ',' << c.panUpMm;
-  if (s.shading) out << " --shading";
-  out << " --step " << s.stepVoxels;
-  const RenderParams params = renderParamsFor(session, s);
-  for (const ClipPlane& p : params.clipPlanes)
-    out << " --clip " << p.normalWorld.x << ',' << p.normalWorld.y << ',' << p.normalWorld.z << ','
-        << p.offsetMm;
-  if (params.cutaway) out << " --cutaway";
-  if (!s.opacityCorrection) out << " --no-opacity-correction";
-  out << " -o view.png";
-  return out.str();
+  // The options as the schema writes them (only what differs from render's defaults).
+  std::vector<std::string> words = frontend::optionsToWords(session.load);
+  const std::vector<std::string> picture =
+      frontend::optionsToWords(pictureOptions(session, s, c, colormaps, width, height));
+  words.insert(words.end(), picture.begin(), picture.end());
+  std::string line = "boldray render";
+  for (const std::string& w : words) line += " " + shellQuoted(w);
+  return line + " -o view.png";
 }
 
 }  // namespace boldray::viewer

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "boldray/appearance/colormap.h"
+#include "boldray/frontend/command_line.h"
 #include "boldray/render/camera.h"
 #include "boldray/render/scene.h"
 #include "session.h"
@@ -91,7 +92,14 @@ Scene pickingScene(const Session& session, const ViewSettings& settings,
 /// Ray-casting parameters of the settings (clip planes placed around the anatomy's centre).
 RenderParams renderParamsFor(const Session& session, const ViewSettings& settings);
 
-/// The `boldray render` command line that reproduces the view, output `view.png`.
+/// The picture options of `boldray render` that reproduce the view at `width`×`height`.
+frontend::PictureOptions pictureOptions(const Session& session, const ViewSettings& settings,
+                                        const CameraControl& camera,
+                                        const std::vector<Colormap>& colormaps, int width,
+                                        int height);
+
+/// The `boldray render` command line that reproduces the view, output `view.png`: the load and
+/// picture options through the schema's writer (frontend::optionsToWords).
 std::string renderCommandLine(const Session& session, const ViewSettings& settings,
                               const CameraControl& camera, const std::vector<Colormap>& colormaps,
                               int width, int height);

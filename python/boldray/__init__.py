@@ -23,8 +23,8 @@ from . import _boldray
 __all__ = ["Study", "Image", "Interactive", "info", "show", "version"]
 
 version = _boldray.version()
-_LOAD_NAMES = set(_boldray.load_option_names())
-_PICTURE_NAMES = set(_boldray.picture_option_names())
+# The engine's option table (`boldray options --json`): every keyword's kind, by its CLI name.
+_OPTIONS = {row["name"]: row for row in json.loads(_boldray.option_table())}
 
 # NIfTI datatype codes of the numpy dtypes boldray reads (nifti1.h).
 _DATATYPES = {
@@ -49,37 +49,38 @@ def _path(p):
     return p
 
 
-def _word(value):
+def _text(value, kind=""):
+    """One value as the command line's text: 3.5, "20,180" for a sequence, "64x48" for a size."""
+    if kind == "size" and not isinstance(value, str):
+        return f"{value[0]}x{value[1]}"
     if isinstance(value, str):
         return value
     if isinstance(value, (list, tuple, np.ndarray)):
-        return ",".join(_word(v) for v in value)
+        return ",".join(_text(v) for v in value)
     if isinstance(value, (float, np.floating)):
-        return repr(float(value))
+        return repr(float(value))  # the shortest text that parses back to the same number
     return str(value)
 
 
-def _words(options, known=None, what="option"):
-    """Keyword options as the command line's words: cluster_size=10 -> --cluster-size 10."""
-    words = []
+def _keywords(options, load, what="option"):
+    """Keyword options as the command line's words (cluster_size=10 -> --cluster-size 10): their
+    kinds from the engine's option table, the words and the unknown-name error from the engine."""
+    keywords = []
     for name, value in options.items():
-        if known is not None and name.replace("_", "-") not in known:
-            takes = ", ".join(sorted(n.replace("-", "_") for n in known))
-            raise ValueError(f"boldray: unknown {what} '{name}' (known: {takes})")
         if value is None or value is False:
             continue
-        flag = "--" + name.replace("_", "-")
+        row = _OPTIONS.get(name.replace("_", "-"), {})
         if value is True:
-            words.append(flag)
-        elif name == "size":
-            words += [flag, value if isinstance(value, str) else f"{value[0]}x{value[1]}"]
-        elif name == "clip":
-            planes = [value] if np.ndim(value) == 1 else value
-            for plane in planes:
-                words += [flag, _word(plane)]
+            values = []  # a flag
+        elif row.get("repeated"):  # one value a time it is given (clip planes)
+            values = [_text(v) for v in ([value] if np.ndim(value) == 1 else value)]
         else:
-            words += [flag, _word(value)]
-    return words
+            values = [_text(value, row.get("type", ""))]
+        keywords.append((name, values))
+    try:
+        return _boldray.keyword_words(keywords, load, what)
+    except _boldray.Error as e:
+        raise ValueError(f"boldray: {e}") from None
 
 
 def _array_source(array, affine, name):
@@ -166,7 +167,7 @@ class Study:
         if "events" in load_options and load_options["events"] is not None:
             load_options["events"] = _path(load_options["events"])
         self._study = _boldray.Study(_source(anat, "anat"), _source(func, "func"),
-                                     _words(load_options, _LOAD_NAMES, "load option"))
+                                     _keywords(load_options, True, "load option"))
 
     n_time_points = property(lambda self: self._study.n_time_points,
                              doc="time points of the run (0 without one)")
@@ -182,7 +183,7 @@ class Study:
         options = dict(mode=mode, time=time, size=size, azimuth=azimuth, elevation=elevation,
                        zoom=zoom, window=window, threshold=threshold, renderer=renderer)
         options.update(appearance)
-        return self._study.render(_words(options, _PICTURE_NAMES)).view(Image)
+        return self._study.render(_keywords(options, False)).view(Image)
 
     def movie(self, path, kind="time", frames=72, frames_per_volume=1, fps=None, **view):
         """Writes a movie as ``boldray render --movie``: ``kind`` "time" (the run) or
@@ -190,14 +191,14 @@ class Study:
         if kind not in ("time", "turntable"):
             raise ValueError(f"boldray: kind: '{kind}' is not time or turntable")
         self._study.movie(os.fspath(path), kind == "turntable", frames, frames_per_volume,
-                          fps or 0, _words(view, _PICTURE_NAMES))
+                          fps or 0, _keywords(view, False))
         return path
 
     def to_html(self, path, title="boldray", **view):
         """Writes one HTML file with the web viewer and this study inside, as ``boldray
         export``: it opens from disk in a browser (no server, no network) on this view, with
         the whole viewer working. View options are ``render``'s. Returns ``path``."""
-        page = self._study.export_page(_words(view, _PICTURE_NAMES), title)
+        page = self._study.export_page(_keywords(view, False), title)
         temporary = os.fspath(path) + ".part"
         with open(temporary, "wb") as f:
             f.write(page)
@@ -207,7 +208,7 @@ class Study:
     def show_interactive(self, height=720, title="boldray", **view):
         """The same viewer in a Jupyter output (an iframe holding the page), which stays in the
         notebook's HTML when it is exported (``jupyter nbconvert --to html``)."""
-        return Interactive(self._study.export_page(_words(view, _PICTURE_NAMES), title), height)
+        return Interactive(self._study.export_page(_keywords(view, False), title), height)
 
     def clusters(self, time=None, atlas=None, atlas_labels=None, **options):
         """The clusters of the picture ``render`` would draw (``boldray clusters --json``): a
@@ -215,7 +216,7 @@ class Study:
         each with its sign, size (voxels, mm3), peak value and position (mm), centre of mass
         and, with ``atlas`` ("aal", "aicha", "jhu" or a label image), the peak's label and the
         regions it overlaps. Threshold options are ``render``'s keywords."""
-        words = _words(dict(options, time=time), _PICTURE_NAMES)
+        words = _keywords(dict(options, time=time), False)
         # An atlas is a name or a file (the engine says which, and which names there are).
         return json.loads(self._study.clusters(words, os.fspath(atlas) if atlas else "",
                                                _path(atlas_labels) if atlas_labels else ""))

@@ -79,8 +79,7 @@ TEST(Cli, BenchSaysWhyALoadFailedInItsChild) {
 
 TEST(Cli, NoErrorIsABareOutOfMemory) {
   // The fuzzer's 79-byte finding: the error names the file and the field.
-  const std::string finding =
-      test::testSourceDir() + "/fuzz/corpus/nifti/vox-offset-3.8e11.nii.gz";
+  const std::string finding = test::testSourceDir() + "/fuzz/corpus/nifti/vox-offset-3.8e11.nii.gz";
   const std::string dir = test::scratchDir("cli_oom");
   const auto r =
       test::runBoldray("render --anat " + quoted(finding) + " -o " + quoted(dir + "/x.png"));

@@ -18,7 +18,9 @@ namespace boldray::engine {
 namespace {
 
 /// Synth dataset 1, made once per build tree (the synthetic_datasets fixture).
-std::string datasetDir() { return test::syntheticDataset(1); }
+std::string datasetDir() {
+  return test::syntheticDataset(1);
+}
 
 LoadOptions datasetLoad() {
   LoadOptions o;

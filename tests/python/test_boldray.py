@@ -49,7 +49,7 @@ def cli_picture(anat, func, words, name):
 
 
 def words_of(options):
-    return boldray._words(options)
+    return boldray._keywords(options, False)
 
 
 def same_as_cli(study, anat, func, name, **options):

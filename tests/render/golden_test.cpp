@@ -30,8 +30,7 @@ void checkGolden(const std::string& name, RenderMode mode) {
   r.renderScene(t.scene, cam, p, frame);
   const io::Rgb8Image actual = toRgb8(frame);
 
-  const std::string expectedPath =
-      test::testSourceDir() + "/render/golden/" + name + ".png";
+  const std::string expectedPath = test::testSourceDir() + "/render/golden/" + name + ".png";
   if (const char* update = std::getenv("BOLDRAY_UPDATE_GOLDEN");
       update && std::string(update) == "1") {
     io::writePng(expectedPath, actual);

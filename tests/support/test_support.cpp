@@ -13,14 +13,19 @@
 
 namespace boldray::test {
 
-std::string testSourceDir() { return BOLDRAY_TEST_SOURCE_DIR; }
-std::string testBinaryDir() { return BOLDRAY_TEST_BINARY_DIR; }
+std::string testSourceDir() {
+  return BOLDRAY_TEST_SOURCE_DIR;
+}
+std::string testBinaryDir() {
+  return BOLDRAY_TEST_BINARY_DIR;
+}
 
 std::string syntheticDataset(int dataset) {
-  const std::filesystem::path dir =
-      std::filesystem::path(BOLDRAY_TEST_BINARY_DIR) / "datasets" / ("dataset" + std::to_string(dataset));
+  const std::filesystem::path dir = std::filesystem::path(BOLDRAY_TEST_BINARY_DIR) / "datasets" /
+                                    ("dataset" + std::to_string(dataset));
   if (!std::filesystem::exists(dir / "func.nii.gz"))
-    throw std::runtime_error(dir.string() + " is missing: ctest makes it first (the "
+    throw std::runtime_error(dir.string() +
+                             " is missing: ctest makes it first (the "
                              "make_synthetic_datasets fixture); a test run by hand needs it too");
   return dir.string();
 }

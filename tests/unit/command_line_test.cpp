@@ -6,8 +6,12 @@
 #include <string>
 #include <vector>
 
+#include <map>
+#include <nlohmann/json.hpp>
+
 #include "boldray/frontend/command_line.h"
 #include "boldray/util/error.h"
+#include "support/test_support.h"
 
 namespace boldray::frontend {
 namespace {
@@ -62,6 +66,95 @@ TEST(CommandLine, AParserThatRefusedAWordParsesTheNextWordsWhole) {
   EXPECT_EQ(o.view.view.zoom, 2);
   EXPECT_EQ(o.view.view.azimuthDeg, 0);
   expectSame(o, parsePictureWords(next));
+}
+
+/// A value of `row`'s option other than its default, by its type in the table. A new list
+/// option needs its value here (the test fails naming it until it has one).
+Words nonDefaultWords(const nlohmann::json& row) {
+  const std::string name = "--" + row["name"].get<std::string>(), type = row["type"];
+  const std::string existing = test::testSourceDir() + "/CMakeLists.txt";  // --events checks
+  if (type == "flag") return {name};
+  if (type == "number") return {name, "0.75"};  // inside every option's range, no default
+  if (type == "integer") return {name, "6"};    // a connectivity too
+  if (type == "text") return {name, existing};
+  if (type == "size") return {name, "64x48"};
+  if (type == "pair") return {name, "0.25,0.75"};
+  if (type == "choice")
+    for (const auto& c : row["choices"])
+      if (c != row["default"]) return {name, c.get<std::string>()};
+  const std::map<std::string, Words> lists = {
+      {"--blocks", {"--blocks", "30,20,4"}},
+      {"--background", {"--background", "0.25,0.5,0.75"}},
+      {"--clip", {"--clip", "1,0,0,5", "--clip", "0,0.5,1,-2.5"}}};
+  if (lists.count(name)) return lists.at(name);
+  ADD_FAILURE() << name << ": no test value for its type " << type;
+  return {};
+}
+
+TEST(OptionSchema, EveryOptionParsedWrittenAndParsedAgainIsTheSame) {
+  const auto table = nlohmann::json::parse(optionTableJson());
+  ASSERT_GT(table.size(), 45u);
+  EXPECT_TRUE(optionsToWords(engine::LoadOptions{}).empty());
+  EXPECT_TRUE(optionsToWords(PictureOptions{}).empty());
+  Words allLoad, allPicture;
+  for (const auto& row : table) {
+    const Words words = nonDefaultWords(row);
+    const bool load = row["group"] == "load";
+    SCOPED_TRACE(row.dump());
+    if (load) {
+      const engine::LoadOptions once = parseLoadWords(words);
+      EXPECT_FALSE(once == engine::LoadOptions{}) << "the option changed nothing";
+      const Words again = optionsToWords(once);
+      EXPECT_EQ(again, words);
+      EXPECT_TRUE(parseLoadWords(again) == once);
+      allLoad.insert(allLoad.end(), words.begin(), words.end());
+    } else {
+      const PictureOptions once = parsePictureWords(words);
+      EXPECT_FALSE(once == PictureOptions{}) << "the option changed nothing";
+      const Words again = optionsToWords(once);
+      EXPECT_EQ(again, words);
+      EXPECT_TRUE(parsePictureWords(again) == once);
+      allPicture.insert(allPicture.end(), words.begin(), words.end());
+    }
+  }
+  // All at once, in the table's order: the same words back.
+  EXPECT_EQ(optionsToWords(parseLoadWords(allLoad)), allLoad);
+  EXPECT_EQ(optionsToWords(parsePictureWords(allPicture)), allPicture);
+}
+
+TEST(OptionSchema, NumbersAreWrittenSoTheyParseBackExactly) {
+  PictureOptions o;
+  o.view.view.azimuthDeg = 0.1 + 0.2;  // 0.30000000000000004
+  o.appearance.threshold = 1.0 / 3.0;
+  o.view.panMm = std::pair(-1e-7, 12345.678901234567);
+  const PictureOptions back = parsePictureWords(optionsToWords(o));
+  EXPECT_EQ(back.view.view.azimuthDeg, o.view.view.azimuthDeg);
+  EXPECT_EQ(back.appearance.threshold, o.appearance.threshold);
+  EXPECT_EQ(back.view.panMm, o.view.panMm);
+}
+
+TEST(OptionSchema, TheEngineViewAndTheShellsFormAreOneAnother) {
+  const PictureOptions o =
+      parsePictureWords({"--size", "64x48", "--pan", "3,-4", "--background", "0.25,0.5,1", "--clip",
+                         "1,0,0,5", "--no-opacity-correction", "--azimuth", "30"});
+  const engine::ViewOptions v = o.view.resolve();
+  EXPECT_TRUE(CliViewOptions::from(v) == o.view);
+  EXPECT_TRUE(CliViewOptions::from(v).resolve() == v);
+}
+
+TEST(OptionSchema, KeywordsBecomeWordsAndAnUnknownOneNamesTheKnown) {
+  EXPECT_EQ(keywordsToWords({{"cluster_size", {"10"}}, {"cluster-run", {}}}, true, "load option"),
+            (Words{"--cluster-size", "10", "--cluster-run"}));
+  EXPECT_EQ(keywordsToWords({{"clip", {"1,0,0,0", "0,1,0,2"}}}, false, "option"),
+            (Words{"--clip", "1,0,0,0", "--clip", "0,1,0,2"}));
+  try {
+    keywordsToWords({{"azimut", {"3"}}}, false, "option");
+    ADD_FAILURE() << "took an unknown keyword";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown option 'azimut' (known: "), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("azimuth"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

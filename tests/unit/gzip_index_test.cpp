@@ -61,11 +61,14 @@ TEST(GzipIndex, EveryReadEqualsTheFileInflatedWhole) {
   }
   // Consecutive pieces in one pass: each equals its bytes of the file, across access points,
   // from an offset between them, and up to the end.
-  for (const auto& [offset, piece, count] :
+  for (const auto& [from, size, pieces] :
        {std::tuple<std::int64_t, std::size_t, std::int64_t>{0, 1'000'000, 12},
         {1'234'567, 777'777, 9},
         {std::int64_t(data.size()) - 30, 10, 3},
         {42, 5, 1}}) {
+    // Copies: clang 14 cannot capture structured bindings in a lambda (P1091, clang 16).
+    const std::int64_t offset = from, count = pieces;
+    const std::size_t piece = size;
     std::vector<std::uint8_t> out(piece);
     std::int64_t seen = 0;
     index->readPieces(offset, out, count, [&](std::int64_t k) {

@@ -306,8 +306,7 @@ TEST(NiftiErrors, GzipBombStopsAtTheDeclaredSize) {
 TEST(NiftiErrors, AVoxOffsetPastTheDataIsRefusedByNameWithoutAllocatingIt) {
   // The fuzzer's finding (tests/fuzz/corpus/nifti): 79 bytes of .nii.gz whose header says
   // vox_offset = 3.78e11. It used to end in a bare "out of memory".
-  const std::string finding =
-      test::testSourceDir() + "/fuzz/corpus/nifti/vox-offset-3.8e11.nii.gz";
+  const std::string finding = test::testSourceDir() + "/fuzz/corpus/nifti/vox-offset-3.8e11.nii.gz";
   try {
     io::readNifti(finding);
     ADD_FAILURE() << "no error";

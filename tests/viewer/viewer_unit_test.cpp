@@ -103,6 +103,7 @@ TEST(ViewState, CommandLineQuotesPathsAndCarriesTheView) {
   v.window = {10, 250};
   v.stepVoxels = 0.5;
   v.opacityCorrection = false;
+  v.anatomyColormap = 1;
   CameraControl c;
   c.azimuthDeg = 30;
   c.panRightMm = 4;
@@ -110,9 +111,11 @@ TEST(ViewState, CommandLineQuotesPathsAndCarriesTheView) {
   EXPECT_NE(line.find("--anat '/data/my brain'\\''s/T1.nii.gz'"), std::string::npos) << line;
   for (const char* part :
        {"--mode structural", "--window 10,250", "--size 640x480", "--azimuth 30", "--pan 4,0",
-        "--step 0.5", "--no-opacity-correction", "--cmap gray", "-o view.png"})
+        "--step 0.5", "--no-opacity-correction", "--cmap red", "-o view.png"})
     EXPECT_NE(line.find(part), std::string::npos) << part << " in " << line;
-  EXPECT_EQ(line.find("--func"), std::string::npos);
+  // What is render's default goes unsaid: the words parse back to the same options.
+  for (const char* unsaid : {"--func", "--zoom", "--opacity ", "--elevation 0"})
+    EXPECT_EQ(line.find(unsaid), std::string::npos) << unsaid << " in " << line;
 }
 
 }  // namespace

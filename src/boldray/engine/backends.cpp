@@ -33,8 +33,9 @@ const std::vector<std::pair<std::string, Factory>>& registry() {
 #ifdef BOLDRAY_HAS_HEADLESS_GL
          return std::unique_ptr<Renderer>(gl::GlRenderer::makeHeadless());
 #else
-         throw Error("--renderer gpu: this build draws on the GPU only in a context of its "
-                     "caller's (the web page's WebGL2 canvas)");
+         throw Error(
+             "--renderer gpu: this build draws on the GPU only in a context of its "
+             "caller's (the web page's WebGL2 canvas)");
 #endif
        }},
 #endif

@@ -1,10 +1,27 @@
 #include "boldray/frontend/command_line.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <charconv>
+#include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
+#include <type_traits>
 
 namespace boldray::frontend {
+
+/// Each option's words again, from the field it parses into: what optionsToWords writes.
+struct OptionWriter {
+  std::string name;  ///< "--name"
+  std::string type;  ///< flag, number, integer, text, size, choice, pair, list
+  std::vector<std::string> choices;
+  bool repeated = false;  ///< may be given again (one value list each time)
+  /// The value words of each time the option is given (a flag: one empty list; not given:
+  /// none).
+  std::function<std::vector<std::vector<std::string>>()> given;
+};
+
 namespace {
 
 /// CLI11's choices of an engine enum.
@@ -21,176 +38,300 @@ std::string choiceText(const engine::NamedValues<Enum>& names) {
   return text;
 }
 
-}  // namespace
+/// A number as the shortest text that parses back to it.
+std::string numberText(double v) {
+  char text[32];
+  const auto end = std::to_chars(text, text + sizeof text, v).ptr;
+  return std::string(text, end);
+}
+std::string valueText(double v) {
+  return numberText(v);
+}
+std::string valueText(int v) {
+  return std::to_string(v);
+}
+std::string valueText(const std::string& v) {
+  return v;
+}
+template <typename T>
+std::string joined(const std::vector<T>& values) {
+  std::string text;
+  for (const T& v : values) text += (text.empty() ? "" : ",") + valueText(v);
+  return text;
+}
 
-void addLoadOptions(CLI::App& cmd, engine::LoadOptions& o, bool anatomyRequired) {
-  auto* anat = cmd.add_option("--anat", o.anatPath,
-                              "Structural (anatomical) NIfTI file: .nii, .nii.gz, .hdr/.img");
+using Given = std::vector<std::vector<std::string>>;
+
+/// The options of one kind put on a CLI11 app, each with its writer: the one table of the
+/// options, parsed one way and written the other.
+struct Schema {
+  CLI::App& app;
+  std::vector<OptionWriter>* writers = nullptr;  ///< null: parsing only
+
+  void write(const std::string& name, const std::string& type, std::function<Given()> given,
+             std::vector<std::string> choiceNames = {}, bool repeated = false) {
+    if (writers)
+      writers->push_back({name, type, std::move(choiceNames), repeated, std::move(given)});
+  }
+  template <typename T>
+  static std::string typeOf() {
+    if constexpr (std::is_same_v<T, std::string>) return "text";
+    if constexpr (std::is_integral_v<T>) return "integer";
+    return "number";
+  }
+  template <typename Enum>
+  static std::vector<std::string> namesOf(const engine::NamedValues<Enum>& names) {
+    std::vector<std::string> out;
+    for (const auto& entry : names) out.push_back(entry.first);
+    return out;
+  }
+
+  /// A value option (a number, a path, a word); `type` names a text's form (size: WxH).
+  template <typename T>
+  CLI::Option* value(const std::string& name, T& field, const std::string& help,
+                     const std::string& type = typeOf<T>()) {
+    write(name, type, [&field] { return Given{{valueText(field)}}; });
+    return app.add_option(name, field, help);
+  }
+  /// An optional value: written only when it has one.
+  template <typename T>
+  CLI::Option* value(const std::string& name, std::optional<T>& field, const std::string& help) {
+    write(name, typeOf<T>(), [&field] { return field ? Given{{valueText(*field)}} : Given{}; });
+    return app.add_option(name, field, help);
+  }
+  /// A pair given as A,B.
+  CLI::Option* pair(const std::string& name, std::optional<std::pair<double, double>>& field,
+                    const std::string& help) {
+    write(name, "pair", [&field] {
+      return field ? Given{{numberText(field->first) + "," + numberText(field->second)}} : Given{};
+    });
+    return app.add_option(name, field, help)->delimiter(',');
+  }
+  /// A list given as A,B,C.
+  template <typename T>
+  CLI::Option* list(const std::string& name, T& field, const std::string& help) {
+    write(name, "list", [&field] {
+      if constexpr (std::is_same_v<T, std::vector<double>>)
+        return field.empty() ? Given{} : Given{{joined(field)}};
+      else
+        return field ? Given{{joined(*field)}} : Given{};
+    });
+    return app.add_option(name, field, help)->delimiter(',');
+  }
+  /// One of an enum's names.
+  template <typename Enum>
+  CLI::Option* choice(const std::string& name, Enum& field, const engine::NamedValues<Enum>& names,
+                      const std::string& help) {
+    write(
+        name, "choice", [&field, &names] { return Given{{engine::nameOf(names, field)}}; },
+        namesOf(names));
+    return app.add_option(name, field, help)
+        ->transform(CLI::CheckedTransformer(choices(names)))
+        ->option_text(choiceText(names));
+  }
+  template <typename Enum>
+  CLI::Option* choice(const std::string& name, std::optional<Enum>& field,
+                      const engine::NamedValues<Enum>& names, const std::string& help) {
+    write(
+        name, "choice",
+        [&field, &names] { return field ? Given{{engine::nameOf(names, *field)}} : Given{}; },
+        namesOf(names));
+    return app.add_option(name, field, help)
+        ->transform(CLI::CheckedTransformer(choices(names)))
+        ->option_text(choiceText(names));
+  }
+  CLI::Option* flag(const std::string& name, bool& field, const std::string& help) {
+    write(name, "flag", [&field] { return field ? Given{{}} : Given{}; });
+    return app.add_flag(name, field, help);
+  }
+};
+
+void addLoad(Schema& s, engine::LoadOptions& o, bool anatomyRequired) {
+  auto* anat =
+      s.value("--anat", o.anatPath, "Structural (anatomical) NIfTI file: .nii, .nii.gz, .hdr/.img");
   if (anatomyRequired) anat->required();
-  cmd.add_option("--func", o.funcPath, "Functional NIfTI file: 4D BOLD run (or a 3D map)");
-  cmd.add_option("--storage", o.storage,
-                 "How time points are held: preload (all converted at load) or ondemand")
-      ->transform(CLI::CheckedTransformer(choices(engine::storageNames())))
-      ->option_text(choiceText(engine::storageNames()));
-  cmd.add_option("--align", o.align,
-                 "World alignment: header (sform/qform, default) or fit (the paper's: stretch the "
-                 "functional box onto the anatomy's)")
-      ->transform(CLI::CheckedTransformer(choices(engine::alignmentNames())))
-      ->option_text(choiceText(engine::alignmentNames()));
-  cmd.add_option("--max-memory", o.maxMemoryGiB,
-                 "Largest voxel data to hold, in GiB: a larger anatomy is refused, a larger run is "
-                 "held on demand")
+  s.value("--func", o.funcPath, "Functional NIfTI file: 4D BOLD run (or a 3D map)");
+  s.choice("--storage", o.storage, engine::storageNames(),
+           "How time points are held: preload (all converted at load) or ondemand");
+  s.choice("--align", o.align, engine::alignmentNames(),
+           "World alignment: header (sform/qform, default) or fit (the paper's: stretch the "
+           "functional box onto the anatomy's)");
+  s.value("--max-memory", o.maxMemoryGiB,
+          "Largest voxel data to hold, in GiB: a larger anatomy is refused, a larger run is "
+          "held on demand")
       ->check(CLI::PositiveNumber);
-  cmd.add_option("--cache-mb", o.cacheMb,
-                 "On demand: MB of converted time points kept (default 64; at least one)")
+  s.value("--cache-mb", o.cacheMb,
+          "On demand: MB of converted time points kept (default 64; at least one)")
       ->check(CLI::NonNegativeNumber);
-  cmd.add_flag("--difference-volumes", o.differenceVolumes,
-               "Precompute activity volumes (current - baseline) for every time point at load");
-  cmd.add_option("--baseline", o.baselineVolumes,
-                 "Baseline = mean of the first N time points (default 1: the paper's first volume)")
+  s.flag("--difference-volumes", o.differenceVolumes,
+         "Precompute activity volumes (current - baseline) for every time point at load");
+  s.value("--baseline", o.baselineVolumes,
+          "Baseline = mean of the first N time points (default 1: the paper's first volume)")
       ->check(CLI::PositiveNumber);
-  cmd.add_option("--blocks", o.blocks,
-                 "Baseline = mean of the rest blocks of a block design REST,TASK[,OFFSET] in "
-                 "seconds (rest first)")
-      ->delimiter(',')
+  s.list("--blocks", o.blocks,
+         "Baseline = mean of the rest blocks of a block design REST,TASK[,OFFSET] in "
+         "seconds (rest first)")
       ->expected(2, 3);
-  cmd.add_option("--events", o.eventsPath,
-                 "Baseline = mean of the volumes outside the events of a BIDS events.tsv "
-                 "(onset, duration)")
+  s.value("--events", o.eventsPath,
+          "Baseline = mean of the volumes outside the events of a BIDS events.tsv "
+          "(onset, duration)")
       ->check(CLI::ExistingFile);
-  cmd.add_option("--opacity-from", o.opacityMapPath,
-                 "Dual coding: the activity's opacity from this map's magnitude (e.g. a z map; "
-                 "see --opacity-range) while colour shows the activity")
+  s.value("--opacity-from", o.opacityMapPath,
+          "Dual coding: the activity's opacity from this map's magnitude (e.g. a z map; "
+          "see --opacity-range) while colour shows the activity")
       ->check(CLI::ExistingFile);
-  cmd.add_option("--tr", o.repetitionTimeSeconds,
-                 "Seconds between time points, instead of the header's (pixdim[4])")
+  s.value("--tr", o.repetitionTimeSeconds,
+          "Seconds between time points, instead of the header's (pixdim[4])")
       ->check(CLI::Range(1e-3, 1e4));
-  cmd.add_option("--hrf-lag", o.hrfLagSeconds,
-                 "Seconds after a task block or event before volumes count as rest again")
+  s.value("--hrf-lag", o.hrfLagSeconds,
+          "Seconds after a task block or event before volumes count as rest again")
       ->check(CLI::NonNegativeNumber);
-  cmd.add_option("--rolling", o.activity.rollingWindow,
-                 "Baseline = mean of the W volumes before each time point")
+  // Sets the window and the baseline kind: written when the baseline is rolling.
+  s.app
+      .add_option("--rolling", o.activity.rollingWindow,
+                  "Baseline = mean of the W volumes before each time point")
       ->check(CLI::PositiveNumber)
       ->each([&o](const std::string&) { o.activity.baseline = BaselineKind::Rolling; });
-  cmd.add_option("--measure", o.activity.measure,
-                 "Activity: difference (value - baseline, the paper), percent (signal change) or "
-                 "zscore (against the baseline volumes' standard deviation)")
-      ->transform(CLI::CheckedTransformer(choices(engine::measureNames())))
-      ->option_text(choiceText(engine::measureNames()));
-  cmd.add_option("--smooth-time", o.activity.smoothing,
-                 "Temporal smoothing of every voxel: none, moving (average) or gaussian")
-      ->transform(CLI::CheckedTransformer(choices(engine::smoothingNames())))
-      ->option_text(choiceText(engine::smoothingNames()));
-  cmd.add_option("--smooth-width", o.activity.smoothingWidth,
-                 "Width of the temporal smoothing in volumes (moving: window; gaussian: FWHM)")
+  s.write("--rolling", "integer", [&o] {
+    return o.activity.baseline == BaselineKind::Rolling
+               ? Given{{valueText(o.activity.rollingWindow)}}
+               : Given{};
+  });
+  s.choice("--measure", o.activity.measure, engine::measureNames(),
+           "Activity: difference (value - baseline, the paper), percent (signal change) or "
+           "zscore (against the baseline volumes' standard deviation)");
+  s.choice("--smooth-time", o.activity.smoothing, engine::smoothingNames(),
+           "Temporal smoothing of every voxel: none, moving (average) or gaussian");
+  s.value("--smooth-width", o.activity.smoothingWidth,
+          "Width of the temporal smoothing in volumes (moving: window; gaussian: FWHM)")
       ->check(CLI::Range(0.5, 1000.0));
-  cmd.add_option("--cluster-size", o.clusters.minVoxels,
-                 "Drop supra-threshold clusters smaller than K functional voxels")
+  s.value("--cluster-size", o.clusters.minVoxels,
+          "Drop supra-threshold clusters smaller than K functional voxels")
       ->check(CLI::NonNegativeNumber);
-  cmd.add_option("--cluster-connectivity", o.clusters.connectivity,
-                 "Neighbours of a cluster voxel: 6 (faces), 18 (edges) or 26 (corners)")
+  s.value("--cluster-connectivity", o.clusters.connectivity,
+          "Neighbours of a cluster voxel: 6 (faces), 18 (edges) or 26 (corners)")
       ->check(CLI::IsMember({6, 18, 26}));
-  cmd.add_flag("--cluster-run", o.clusters.wholeRun,
-               "Judge cluster sizes on the whole run (the union over time), not per time point");
+  s.flag("--cluster-run", o.clusters.wholeRun,
+         "Judge cluster sizes on the whole run (the union over time), not per time point");
 }
 
-void addAppearanceOptions(CLI::App& cmd, engine::AppearanceOptions& o) {
-  cmd.add_option("--window", o.window,
-                 "Anatomy intensity window MIN,MAX (default: header cal_min/cal_max, else "
-                 "2nd-99.8th percentile of non-zero voxels)")
-      ->delimiter(',');
-  cmd.add_option("--cmap", o.anatomyColormap, "Anatomy colour map (data/colormaps/NAME.json)");
-  cmd.add_option("--func-cmap", o.functionalColormap,
-                 "Colour map of positive activation over its normalized magnitude");
-  cmd.add_option("--neg-cmap", o.negativeColormap,
-                 "Colour map of negative activation; none: one map over |activity| (the paper)");
-  cmd.add_option("--threshold", o.threshold,
-                 "Positive activity below this shows nothing (default: 3.5 x the robust noise "
-                 "sigma; 3.1 for a statistical map)")
+void addAppearance(Schema& s, engine::AppearanceOptions& o) {
+  s.pair("--window", o.window,
+         "Anatomy intensity window MIN,MAX (default: header cal_min/cal_max, else "
+         "2nd-99.8th percentile of non-zero voxels)");
+  s.value("--cmap", o.anatomyColormap, "Anatomy colour map (data/colormaps/NAME.json)");
+  s.value("--func-cmap", o.functionalColormap,
+          "Colour map of positive activation over its normalized magnitude");
+  s.value("--neg-cmap", o.negativeColormap,
+          "Colour map of negative activation; none: one map over |activity| (the paper)");
+  s.value("--threshold", o.threshold,
+          "Positive activity below this shows nothing (default: 3.5 x the robust noise "
+          "sigma; 3.1 for a statistical map)")
       ->check(CLI::NonNegativeNumber);
-  cmd.add_option("--neg-threshold", o.negativeThreshold,
-                 "Negative activity above -T shows nothing (default: --threshold)")
+  s.value("--neg-threshold", o.negativeThreshold,
+          "Negative activity above -T shows nothing (default: --threshold)")
       ->check(CLI::NonNegativeNumber);
-  cmd.add_option("--threshold-mode", o.thresholdMode,
-                 "hard: nothing below the threshold shows; transparent: activity below it fades "
-                 "out smoothly (highlight, don't hide)")
-      ->transform(CLI::CheckedTransformer(choices(engine::thresholdModeNames())))
-      ->option_text(choiceText(engine::thresholdModeNames()));
-  cmd.add_option("--transparent-floor", o.transparentFloor,
-                 "Transparent thresholds: the fraction of the threshold where opacity reaches 0 "
-                 "(default 0.5)")
+  s.choice("--threshold-mode", o.thresholdMode, engine::thresholdModeNames(),
+           "hard: nothing below the threshold shows; transparent: activity below it fades "
+           "out smoothly (highlight, don't hide)");
+  s.value("--transparent-floor", o.transparentFloor,
+          "Transparent thresholds: the fraction of the threshold where opacity reaches 0 "
+          "(default 0.5)")
       ->check(CLI::Range(0.0, 0.99));
-  cmd.add_option("--opacity-range", o.opacityRange,
-                 "With --opacity-from: |map| at zero and at full opacity LOW,HIGH (default "
-                 "0,3.1)")
-      ->delimiter(',');
-  cmd.add_option("--sign", o.sign, "Activation shown: both, positive or negative")
-      ->transform(CLI::CheckedTransformer(choices(engine::activitySignNames())))
-      ->option_text(choiceText(engine::activitySignNames()));
-  cmd.add_option("--func-render", o.projection,
-                 "Activation layer: composite (sample by sample) or mip (maximum intensity "
-                 "projection, drawn over the anatomy)")
-      ->transform(CLI::CheckedTransformer(choices(engine::projectionNames())))
-      ->option_text(choiceText(engine::projectionNames()));
-  cmd.add_option("--max-activity", o.maxActivity,
-                 "|activity| shown at full colour (default: 99.95th percentile)")
+  s.pair("--opacity-range", o.opacityRange,
+         "With --opacity-from: |map| at zero and at full opacity LOW,HIGH (default "
+         "0,3.1)");
+  s.choice("--sign", o.sign, engine::activitySignNames(),
+           "Activation shown: both, positive or negative");
+  s.choice("--func-render", o.projection, engine::projectionNames(),
+           "Activation layer: composite (sample by sample) or mip (maximum intensity "
+           "projection, drawn over the anatomy)");
+  s.value("--max-activity", o.maxActivity,
+          "|activity| shown at full colour (default: 99.95th percentile)")
       ->check(CLI::PositiveNumber);
-  cmd.add_flag("--shading", o.shading,
-               "Gradient shading of the anatomy (headlight; central differences)");
-  cmd.add_option("--opacity", o.anatomyOpacity, "Anatomy peak opacity per voxel step")
+  s.flag("--shading", o.shading,
+         "Gradient shading of the anatomy (headlight; central differences)");
+  s.value("--opacity", o.anatomyOpacity, "Anatomy peak opacity per voxel step")
       ->check(CLI::Range(0.0, 1.0));
-  cmd.add_option("--func-opacity", o.functionalOpacity,
-                 "Activation opacity per voxel step at full magnitude")
+  s.value("--func-opacity", o.functionalOpacity,
+          "Activation opacity per voxel step at full magnitude")
       ->check(CLI::Range(0.0, 1.0));
 }
 
-void addViewOptions(CLI::App& cmd, CliViewOptions& o) {
-  cmd.add_option("--size", o.size, "Image size WIDTHxHEIGHT");
-  cmd.add_option("--azimuth", o.view.azimuthDeg,
-                 "Degrees about the superior axis (0: from anterior, 90: from the right)");
-  cmd.add_option("--elevation", o.view.elevationDeg, "Degrees above the axial plane")
+void addView(Schema& s, CliViewOptions& o) {
+  s.value("--size", o.size, "Image size WIDTHxHEIGHT", "size");
+  s.value("--azimuth", o.view.azimuthDeg,
+          "Degrees about the superior axis (0: from anterior, 90: from the right)");
+  s.value("--elevation", o.view.elevationDeg, "Degrees above the axial plane")
       ->check(CLI::Range(-89.9, 89.9));
-  cmd.add_option("--zoom", o.view.zoom, "Zoom factor (>1 closer)")->check(CLI::PositiveNumber);
-  cmd.add_option("--pan", o.panMm, "Pan RIGHT,UP in mm")->delimiter(',');
-  cmd.add_option("--step", o.view.stepVoxels,
-                 "Sampling step in voxels of the anatomy's smallest spacing")
+  s.value("--zoom", o.view.zoom, "Zoom factor (>1 closer)")->check(CLI::PositiveNumber);
+  s.pair("--pan", o.panMm, "Pan RIGHT,UP in mm");
+  s.value("--step", o.view.stepVoxels, "Sampling step in voxels of the anatomy's smallest spacing")
       ->check(CLI::Range(0.05, 16.0));
-  cmd.add_option("--terminate-at", o.view.terminateAt,
-                 "Early ray termination opacity (1 = the paper's)")
+  s.value("--terminate-at", o.view.terminateAt, "Early ray termination opacity (1 = the paper's)")
       ->check(CLI::Range(0.0, 1.0));
-  cmd.add_flag(
+  s.flag(
       "--no-opacity-correction", o.noOpacityCorrection,
       "Do not correct opacity for the step size (reproduces the paper's lighter 2-voxel images)");
-  cmd.add_option("--background", o.background, "Background colour R,G,B in 0..1")
-      ->delimiter(',')
-      ->expected(3);
-  cmd.add_option("--clip", o.clipPlanes,
-                 "Clip plane NX,NY,NZ,D in world mm: removes the points with N.p > D (up to 3)")
+  s.list("--background", o.background, "Background colour R,G,B in 0..1")->expected(3);
+  // Given once per plane.
+  s.app
+      .add_option("--clip", o.clipPlanes,
+                  "Clip plane NX,NY,NZ,D in world mm: removes the points with N.p > D (up to 3)")
       ->delimiter(',')
       ->expected(4)
       ->take_all()
       ->allow_extra_args(false);
-  cmd.add_flag("--cutaway", o.view.cutaway,
-               "Remove only where every clip plane removes (a wedge or corner cut out)");
+  s.write(
+      "--clip", "list",
+      [&o] {
+        Given planes;
+        for (const std::vector<double>& plane : o.clipPlanes) planes.push_back({joined(plane)});
+        return planes;
+      },
+      {}, true);
+  s.flag("--cutaway", o.view.cutaway,
+         "Remove only where every clip plane removes (a wedge or corner cut out)");
   // Not checked here: the engine's registry names the known backends in its error.
-  cmd.add_option(
-      "--renderer", o.view.renderer,
-      "Backend: auto (default: gpu where EGL lists a GPU, else fast), fast (SIMD, empty-space "
-      "skipping), reference (the scalar oracle), gpu (OpenGL 4.5)");
-  cmd.add_option("--gpu-memory", o.view.gpuMemoryMb,
-                 "GPU backend: MB of GPU memory for time points kept resident (the rest stream)")
+  s.value("--renderer", o.view.renderer,
+          "Backend: auto (default: gpu where EGL lists a GPU, else fast), fast (SIMD, empty-space "
+          "skipping), reference (the scalar oracle), gpu (OpenGL 4.5)");
+  s.value("--gpu-memory", o.view.gpuMemoryMb,
+          "GPU backend: MB of GPU memory for time points kept resident (the rest stream)")
       ->check(CLI::NonNegativeNumber);
 }
 
-void addShotOptions(CLI::App& cmd, ShotOptions& o) {
-  cmd.add_option(
-         "--mode", o.mode,
-         "structural, functional or combined (default: combined with --func, else structural)")
-      ->transform(CLI::CheckedTransformer(choices(engine::renderModeNames())))
-      ->option_text(choiceText(engine::renderModeNames()));
-  cmd.add_option("--time", o.time,
-                 "Time point, 0-based (default: the most active one); a fraction such as 10.5 "
-                 "interpolates between its neighbours");
+void addShot(Schema& s, ShotOptions& o) {
+  s.choice("--mode", o.mode, engine::renderModeNames(),
+           "structural, functional or combined (default: combined with --func, else structural)");
+  s.value("--time", o.time,
+          "Time point, 0-based (default: the most active one); a fraction such as 10.5 "
+          "interpolates between its neighbours");
+}
+
+void addPicture(Schema& s, PictureOptions& o) {
+  addAppearance(s, o.appearance);
+  addView(s, o.view);
+  addShot(s, o.shot);
+}
+
+}  // namespace
+
+void addLoadOptions(CLI::App& cmd, engine::LoadOptions& options, bool anatomyRequired) {
+  Schema s{cmd};
+  addLoad(s, options, anatomyRequired);
+}
+void addAppearanceOptions(CLI::App& cmd, engine::AppearanceOptions& options) {
+  Schema s{cmd};
+  addAppearance(s, options);
+}
+void addViewOptions(CLI::App& cmd, CliViewOptions& options) {
+  Schema s{cmd};
+  addView(s, options);
+}
+void addShotOptions(CLI::App& cmd, ShotOptions& options) {
+  Schema s{cmd};
+  addShot(s, options);
 }
 
 namespace {
@@ -296,6 +437,132 @@ void splitRenderWords(const std::vector<std::string>& arguments,
       into->push_back(argument);
     }
   }
+}
+
+namespace {
+
+/// The writers of the options `add` puts on an app bound to `options`.
+template <typename Options, typename Add>
+std::vector<OptionWriter> writersOf(CLI::App& app, Options& options, Add&& add) {
+  std::vector<OptionWriter> writers;
+  Schema s{app, &writers};
+  add(s, options);
+  return writers;
+}
+
+template <typename Options, typename Add>
+std::vector<std::string> wordsOf(const Options& given, Add&& add) {
+  Options options = given, defaults{};
+  CLI::App app{"boldray"}, defaultApp{"boldray"};
+  const std::vector<OptionWriter> writers = writersOf(app, options, add);
+  const std::vector<OptionWriter> defaultWriters = writersOf(defaultApp, defaults, add);
+  std::vector<std::string> words;
+  for (std::size_t i = 0; i < writers.size(); ++i) {
+    const Given occurrences = writers[i].given();
+    if (occurrences == defaultWriters[i].given()) continue;  // the default: nothing to say
+    for (const std::vector<std::string>& values : occurrences) {
+      words.push_back(writers[i].name);
+      words.insert(words.end(), values.begin(), values.end());
+    }
+  }
+  return words;
+}
+
+void addLoadAll(Schema& s, engine::LoadOptions& o) {
+  addLoad(s, o, false);
+}
+
+/// Each option of `app` as a row of the table.
+nlohmann::json optionRows(const CLI::App& app, const std::vector<OptionWriter>& writers,
+                          const std::string& group) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const OptionWriter& w : writers) {
+    const Given given = w.given();  // of default options: the default
+    nlohmann::json row = {{"name", w.name.substr(2)},
+                          {"group", group},
+                          {"type", w.type},
+                          {"repeated", w.repeated},
+                          {"help", app.get_option(w.name)->get_description()}};
+    if (!w.choices.empty()) row["choices"] = w.choices;
+    if (w.type == "flag")
+      row["default"] = false;
+    else if (given.empty() || w.repeated)
+      row["default"] = nullptr;  // none: the engine decides from the data
+    else
+      row["default"] = given[0][0];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace
+
+std::vector<std::string> optionsToWords(const engine::LoadOptions& options) {
+  return wordsOf(options, addLoadAll);
+}
+
+std::vector<std::string> optionsToWords(const PictureOptions& options) {
+  return wordsOf(options, addPicture);
+}
+
+std::string optionTableJson() {
+  engine::LoadOptions load;
+  PictureOptions picture;
+  CLI::App loadApp{"boldray"}, pictureApp{"boldray"};
+  const auto loadWriters = writersOf(loadApp, load, addLoadAll);
+  const auto pictureWriters = writersOf(pictureApp, picture, addPicture);
+  nlohmann::json table = optionRows(loadApp, loadWriters, "load");
+  for (auto& row : optionRows(pictureApp, pictureWriters, "picture")) table.push_back(row);
+  return table.dump(1);
+}
+
+std::vector<std::string> keywordsToWords(const std::vector<Keyword>& keywords, bool load,
+                                         const std::string& what) {
+  const std::vector<std::string> names = load ? loadOptionNames() : pictureOptionNames();
+  std::vector<std::string> words;
+  for (const Keyword& k : keywords) {
+    std::string name = k.name;
+    std::replace(name.begin(), name.end(), '_', '-');
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      std::string known;
+      std::vector<std::string> sorted = names;
+      for (std::string& n : sorted) std::replace(n.begin(), n.end(), '-', '_');
+      std::sort(sorted.begin(), sorted.end());
+      for (const std::string& n : sorted) known += (known.empty() ? "" : ", ") + n;
+      throw Error("unknown " + what + " '" + k.name + "' (known: " + known + ")");
+    }
+    if (k.values.empty()) {
+      words.push_back("--" + name);  // a flag
+      continue;
+    }
+    for (const std::string& v : k.values) {
+      words.push_back("--" + name);
+      words.push_back(v);
+    }
+  }
+  return words;
+}
+
+CliViewOptions CliViewOptions::from(const engine::ViewOptions& v) {
+  CliViewOptions o;
+  o.view = v;
+  o.size = std::to_string(v.width) + "x" + std::to_string(v.height);
+  if (v.panRightMm != 0 || v.panUpMm != 0) o.panMm = std::pair(v.panRightMm, v.panUpMm);
+  if (!(v.background == Rgb{0, 0, 0}))
+    o.background = std::vector<double>{v.background.r, v.background.g, v.background.b};
+  for (const engine::ClipPlaneSpec& c : v.clipPlanes)
+    o.clipPlanes.push_back({c.normal.x, c.normal.y, c.normal.z, c.offsetMm});
+  o.noOpacityCorrection = !v.opacityCorrection;
+  // What resolve() sets from the shell's fields it keeps at their defaults.
+  const engine::ViewOptions defaults;
+  o.view.width = defaults.width;
+  o.view.height = defaults.height;
+  o.view.panRightMm = defaults.panRightMm;
+  o.view.panUpMm = defaults.panUpMm;
+  o.view.background = defaults.background;
+  o.view.clipPlanes.clear();
+  o.view.opacityCorrection = defaults.opacityCorrection;
+  return o;
 }
 
 engine::ViewOptions CliViewOptions::resolve() const {

@@ -28,12 +28,16 @@ struct CliViewOptions {
   bool noOpacityCorrection = false;
 
   engine::ViewOptions resolve() const;
+  /// The shell's form of `view` (resolve() gives it back).
+  static CliViewOptions from(const engine::ViewOptions& view);
+  bool operator==(const CliViewOptions&) const = default;
 };
 
 /// Which picture of a study: the mode and the time point (both defaulted from the data).
 struct ShotOptions {
   std::optional<RenderMode> mode;
   std::optional<double> time;
+  bool operator==(const ShotOptions&) const = default;
 };
 
 void addLoadOptions(CLI::App& cmd, engine::LoadOptions& options, bool anatomyRequired);
@@ -50,6 +54,7 @@ struct PictureOptions {
   engine::AppearanceOptions appearance;
   CliViewOptions view;
   ShotOptions shot;
+  bool operator==(const PictureOptions&) const = default;
 };
 PictureOptions parsePictureWords(const std::vector<std::string>& words);
 
@@ -75,5 +80,27 @@ void splitRenderWords(const std::vector<std::string>& arguments,
 /// The long names (without "--") that parseLoadWords and parsePictureWords take.
 std::vector<std::string> loadOptionNames();
 std::vector<std::string> pictureOptionNames();
+
+/// The words that parse back into `options` (parseLoadWords, parsePictureWords): each option
+/// whose value differs from its default, in the table's order, the files (--anat, --func)
+/// included. The one writer of options as words: the viewer's copied command, the Python
+/// keywords and the web page's words come from here.
+std::vector<std::string> optionsToWords(const engine::LoadOptions& options);
+std::vector<std::string> optionsToWords(const PictureOptions& options);
+
+/// The option table as JSON (`boldray options --json`): for each option of the load and the
+/// picture groups its name, group, type (flag, number, integer, text, size, choice, pair, list),
+/// default, choices, how many values it takes, whether it may be given again, and its help.
+std::string optionTableJson();
+
+/// Keyword options (name with '_' or '-', value as text; "" for a flag given; several values
+/// for an option given again) as the words they stand for, checked against the table: an
+/// unknown name is an Error naming the known ones (Python's keywords).
+struct Keyword {
+  std::string name;
+  std::vector<std::string> values;  ///< one value a time the option is given; {} for a flag
+};
+std::vector<std::string> keywordsToWords(const std::vector<Keyword>& keywords, bool load,
+                                         const std::string& what);
 
 }  // namespace boldray::frontend

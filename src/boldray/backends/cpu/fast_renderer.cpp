@@ -624,9 +624,8 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
   // Only the time point changed, the view did not: cast only the tiles activity can reach.
   std::vector<CellBox> castTiles;
   if (incremental_ && onlyTimeChanged && c.lastValid && k.functionalOn && k.skip.visible &&
-      frame.width == c.lastWidth && frame.height == c.lastHeight &&
-      camera == c.lastCamera && params == c.lastParams &&
-      c.lastVisible.size() == c.visible.size()) {
+      frame.width == c.lastWidth && frame.height == c.lastHeight && camera == c.lastCamera &&
+      params == c.lastParams && c.lastVisible.size() == c.visible.size()) {
     castTiles = tilesMeetingActivity(c.lastVisible, c.visible, k.skip, functionalMode, *k.boxGrid,
                                      k.camera);
   }
