@@ -49,14 +49,20 @@ mkdir -p $out
 build_engine $out/mt ON
 build_engine $out/st OFF
 
-# The default data, made by the native CLI (built once if this machine has not built it).
-if [[ ! -x build/bin/boldray ]]; then bash scripts/build.sh -DBUILD_TESTING=OFF; fi
+# The default data and the option table, from the native CLI (built once if this machine has not
+# built it, else brought up to date).
+if [[ ! -x build/bin/boldray ]]; then bash scripts/build.sh -DBUILD_TESTING=OFF
+else cmake --build build --target boldray >/dev/null; fi
 data=$out/default-data
 if [[ ! -f $data/func.nii.gz ]]; then ./build/bin/boldray synth --dataset 1 --out "$data"; fi
 
 site=$out/site
 rm -rf "$site.tmp" && mkdir -p "$site.tmp/wasm-mt" "$site.tmp/wasm-st" "$site.tmp/data/default"
-cp web/index.html web/app.js web/engine_worker.js web/style.css "$site.tmp/"
+cp web/index.html web/engine_worker.js web/style.css "$site.tmp/"
+# The page's script after the engine's option table, which it writes its words by.
+{ printf "'use strict';\n// The engine's option table (boldray options --json), put here by scripts/web.sh.\n"
+  printf 'const BOLDRAY_OPTIONS = '; ./build/bin/boldray options --json; printf ';\n'
+  cat web/app.js; } >"$site.tmp/app.js"
 cp $out/mt/bin/boldray.js $out/mt/bin/boldray.wasm $out/mt/bin/boldray.worker.js "$site.tmp/wasm-mt/"
 cp $out/st/bin/boldray.js $out/st/bin/boldray.wasm "$site.tmp/wasm-st/"
 cp "$data/anat.nii.gz" "$data/func.nii.gz" "$site.tmp/data/default/"

@@ -12,12 +12,22 @@ const DEFAULT_DATA = {anat: 'data/default/anat.nii.gz', func: 'data/default/func
 // are in the page itself, which opens from disk.
 const embedded = window.BOLDRAY_EMBEDDED || null;
 
+// The engine's option table (`boldray options --json`, frontend/command_line.h), which
+// scripts/web.sh puts before this file as BOLDRAY_OPTIONS: the words a frame is drawn with are
+// written by its rules, and the controls start from its defaults.
+const OPTION = new Map(BOLDRAY_OPTIONS.map((o) => [o.name, o]));
+const optionDefault = (name) => OPTION.get(name).default;
+const numberDefault = (name) => Number(optionDefault(name));
+
 // What the URL can say; every key is optional.
 const state = {
   anat: DEFAULT_DATA.anat, func: DEFAULT_DATA.func,
-  mode: null, time: null, azimuth: 0, elevation: 0, zoom: 1, pan: [0, 0],
-  renderer: 'cpu', size: 512, step: 1, window: '', threshold: '', negThreshold: '', cmap: 'gray',
-  funcCmap: 'hot', negCmap: 'cool', mip: false, shading: false, clip: '', clipAt: 0,
+  mode: null, time: null, azimuth: numberDefault('azimuth'), elevation: numberDefault('elevation'),
+  zoom: numberDefault('zoom'), pan: [0, 0],
+  renderer: 'cpu', size: +optionDefault('size').split('x')[0], step: numberDefault('step'),
+  window: '', threshold: '', negThreshold: '', cmap: optionDefault('cmap'),
+  funcCmap: optionDefault('func-cmap'), negCmap: optionDefault('neg-cmap'), mip: false, shading: false,
+  clip: '', clipAt: 0,
   speed: 1, loop: true, bench: false,
 };
 
@@ -70,8 +80,8 @@ function applyPictureWords(words) {
   };
   for (let i = 0; i < words.length;) {
     const flag = words[i++];
-    const values = [];
-    while (i < words.length && !words[i].startsWith('--')) values.push(words[i++]);
+    const option = OPTION.get(flag.slice(2));
+    const values = option && option.type === 'flag' ? [] : [words[i++]];  // one value, or none
     if (known[flag]) known[flag](...values);
     else page.extraWords.push(flag, ...values);
   }
@@ -107,17 +117,17 @@ function writeUrl() {
     q.set('func', state.func || '');
     put('mode', state.mode, null);
     put('time', state.time === null ? null : +state.time.toFixed(2), null);
-    put('azimuth', +state.azimuth.toFixed(1), 0);
-    put('elevation', +state.elevation.toFixed(1), 0);
-    put('zoom', +state.zoom.toFixed(3), 1);
+    put('azimuth', +state.azimuth.toFixed(1), numberDefault('azimuth'));
+    put('elevation', +state.elevation.toFixed(1), numberDefault('elevation'));
+    put('zoom', +state.zoom.toFixed(3), numberDefault('zoom'));
     if (state.pan[0] || state.pan[1]) q.set('pan', state.pan.map((v) => +v.toFixed(1)).join(','));
     put('renderer', state.renderer, 'cpu');
-    put('size', state.size, 512);
-    put('step', state.step, 1);
+    put('size', state.size, +optionDefault('size').split('x')[0]);
+    put('step', state.step, numberDefault('step'));
     for (const k of ['window', 'threshold', 'negThreshold', 'clip']) put(k, state[k], '');
-    put('cmap', state.cmap, 'gray');
-    put('funcCmap', state.funcCmap, 'hot');
-    put('negCmap', state.negCmap, 'cool');
+    put('cmap', state.cmap, optionDefault('cmap'));
+    put('funcCmap', state.funcCmap, optionDefault('func-cmap'));
+    put('negCmap', state.negCmap, optionDefault('neg-cmap'));
     if (state.clip) put('clipAt', state.clipAt, 0);
     if (state.mip) q.set('mip', '1');
     if (state.shading) q.set('shading', '1');
@@ -129,28 +139,42 @@ function writeUrl() {
 
 // ---- the words the engine takes (frontend/command_line.h) -----------------------------------
 
+// Options by their command-line names as the engine's words, in the table's order: a value
+// that is null or '' (or a flag that is false) says nothing, a repeated option is given once per
+// value, a list as A,B,C. A name the table lacks is a mistake here, not a word to send.
+function optionWords(values) {
+  const words = [];
+  for (const name of Object.keys(values))
+    if (!OPTION.has(name)) throw new Error(`optionWords: --${name} is not an option of the engine`);
+  for (const o of BOLDRAY_OPTIONS) {
+    const v = values[o.name];
+    if (v === undefined || v === null || v === '' || v === false) continue;
+    if (o.type === 'flag') {
+      words.push('--' + o.name);
+      continue;
+    }
+    for (const one of o.repeated ? v : [v])
+      words.push('--' + o.name, Array.isArray(one) ? one.join(',') : String(one));
+  }
+  return words;
+}
+
 function appearanceWords() {
-  const w = ['--cmap', state.cmap, '--func-cmap', state.funcCmap, '--neg-cmap', state.negCmap];
-  if (state.window) w.push('--window', state.window);
-  if (state.threshold !== '') w.push('--threshold', String(state.threshold));
-  if (state.negThreshold !== '') w.push('--neg-threshold', String(state.negThreshold));
-  if (state.mip) w.push('--func-render', 'mip');
-  if (state.shading) w.push('--shading');
-  return w.concat(page.extraWords);
+  return optionWords({
+    cmap: state.cmap, 'func-cmap': state.funcCmap, 'neg-cmap': state.negCmap, window: state.window,
+    threshold: state.threshold, 'neg-threshold': state.negThreshold,
+    'func-render': state.mip ? 'mip' : null, shading: state.shading,
+  }).concat(page.extraWords);
 }
 
 function viewWords() {
-  const w = ['--size', `${state.size}x${state.size}`, '--azimuth', String(state.azimuth),
-    '--elevation', String(state.elevation), '--zoom', String(state.zoom),
-    '--pan', state.pan.join(','), '--step', String(state.step), '--renderer', 'fast'];
-  if (page.study && page.study.hasFunctional) {
-    w.push('--mode', state.mode || 'combined');
-    w.push('--time', String(state.time ?? 0));
-  } else {
-    w.push('--mode', 'structural');
-  }
-  if (state.clip) w.push('--clip', ...state.clip.split(','), String(state.clipAt));
-  return w;
+  const run = page.study && page.study.hasFunctional;
+  return optionWords({
+    size: `${state.size}x${state.size}`, azimuth: state.azimuth, elevation: state.elevation,
+    zoom: state.zoom, pan: state.pan, step: state.step, renderer: 'fast',
+    mode: run ? state.mode || 'combined' : 'structural', time: run ? state.time ?? 0 : null,
+    clip: state.clip ? [[...state.clip.split(','), state.clipAt]] : null,
+  });
 }
 
 // ---- the worker ---------------------------------------------------------------------------

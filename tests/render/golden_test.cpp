@@ -33,6 +33,9 @@ void checkGolden(const std::string& name, RenderMode mode) {
   const std::string expectedPath = test::testSourceDir() + "/render/golden/" + name + ".png";
   if (const char* update = std::getenv("BOLDRAY_UPDATE_GOLDEN");
       update && std::string(update) == "1") {
+    // CI compares with the images in the repo; it never makes them (an update there would
+    // pass whatever the renderer draws).
+    ASSERT_EQ(std::getenv("CI"), nullptr) << "BOLDRAY_UPDATE_GOLDEN is refused when CI is set";
     io::writePng(expectedPath, actual);
     GTEST_SKIP() << "updated " << expectedPath;
   }

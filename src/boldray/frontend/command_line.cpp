@@ -2,7 +2,9 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -38,11 +40,20 @@ std::string choiceText(const engine::NamedValues<Enum>& names) {
   return text;
 }
 
-/// A number as the shortest text that parses back to it.
+/// A number as the shortest text that parses back to it the way CLI11 parses (strtold, then to
+/// double). Not std::to_chars: the web build's libc++ (Emscripten 3.1.6) has no floating-point
+/// to_chars.
 std::string numberText(double v) {
-  char text[32];
-  const auto end = std::to_chars(text, text + sizeof text, v).ptr;
-  return std::string(text, end);
+  char text[40];
+  if (v == std::floor(v) && std::fabs(v) < 1e15) {  // a whole number as one: 30, not 3e+01
+    std::snprintf(text, sizeof text, "%.0f", v);
+    return text;
+  }
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(text, sizeof text, "%.*g", digits, v);
+    if (static_cast<double>(std::strtold(text, nullptr)) == v) break;
+  }
+  return text;
 }
 std::string valueText(double v) {
   return numberText(v);
