@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cstdio>
 
-#include "boldray/backends/gl/gl_renderer.h"
 #include "boldray/engine/backends.h"
 #include "boldray/util/error.h"
 #include "gpu_frames.h"
@@ -53,75 +52,49 @@ bool RenderWorker::idle() const {
   return queue_.empty() && !busy_ && !done_;
 }
 
-void RenderWorker::exportMovie(const RenderRequest& request, const RenderParams& params) {
+void RenderWorker::exportMovie(const RenderRequest& request, engine::RenderSession& picture) {
   MovieJob& job = *request.movie;
   try {
-    Session& session = *request.session;
-    job.total = engine::movieFrameCount(job.spec, session.timePoints());
-    engine::writeMovie(
-        job.spec, job.path, session.timePoints(), request.camera, request.width, request.height,
-        [&](const OrbitCamera& camera, double time, Frame& frame) {
-          if (time >= 0) {
-            session.study->setTimePoint(*session.resources, time);
-            renderer_->setScene(sceneFor(session, request.settings, *colormaps_),
-                                SceneChange::TimePoint);
-          }
-          renderer_->render(camera, params, frame);
-        },
-        [&](int done, int) {
-          job.done = done;
-          if (job.cancel) throw Error("cancelled: " + job.path + " was not written");
-        });
+    job.total = engine::movieFrameCount(job.spec, request.session->timePoints());
+    picture.writeMovie(job.spec, job.path, [&](int done, int) {
+      job.done = done;
+      if (job.cancel) throw Error("cancelled: " + job.path + " was not written");
+    });
   } catch (const std::exception& e) {
     job.error = e.what();
   }
   job.finished = true;
 }
 
-void RenderWorker::setScene(const RenderRequest& request) {
+engine::RenderSession& RenderWorker::setPicture(const RenderRequest& request) {
   Session& session = *request.session;
-  const ViewSettings& s = request.settings;
-  SceneChange changes = SceneChange::None;
-  if (session.hasFunctional()) {
-    // Clusters follow the thresholds: filtered again when they move, then shared with the
-    // slices so that both show the same clusters.
-    FunctionalLayer& f = session.resources->scene.functional;
-    const FunctionalLayer wanted = activationLayer(s, *colormaps_);
-    f.threshold = wanted.threshold;
-    f.negativeThreshold = wanted.negativeThreshold;
-    f.negativeColormap = wanted.negativeColormap;
-    session.study->updateClusters(*session.resources);
-    if (session.resources->clustered.get() != lastClustered_) {
-      session.setClustered(session.resources->clustered);
-      lastClustered_ = session.resources->clustered.get();
-      changes = changes | SceneChange::TimePoint;
-    }
-    session.study->setTimePoint(*session.resources, static_cast<double>(s.time) + s.timeFraction);
+  if (!picture_ || lastSession_ != request.session) {
+    const bool inWindow = gpuContext_ && rendererName_ == "gpu";
+    picture_.reset();  // the old backend goes first (its GL objects, in this thread's context)
+    picture_ = std::make_unique<engine::RenderSession>(
+        *session.study,
+        inWindow ? engine::RendererContext::Current : engine::RendererContext::Headless);
+    lastSession_ = request.session;
   }
-  if (lastSession_ != request.session || !lastSettings_) {
-    changes = SceneChange::All;
-  } else {
-    if (lastSettings_->time != s.time || lastSettings_->timeFraction != s.timeFraction)
-      changes = changes | SceneChange::TimePoint;
-    ViewSettings appearance = s;
-    appearance.time = lastSettings_->time;
-    appearance.timeFraction = lastSettings_->timeFraction;
-    if (!(appearance == *lastSettings_)) changes = changes | SceneChange::Appearance;
-  }
-  lastSession_ = request.session;
-  lastSettings_ = s;
-  renderer_->setScene(sceneFor(session, s, *colormaps_), changes);
+  // The view as `boldray render` options: the picture is the copied command's by construction.
+  const frontend::PictureOptions o = pictureOptions(session, request.settings, request.control,
+                                                    *colormaps_, request.width, request.height);
+  engine::ViewOptions view = o.view.resolve();
+  view.renderer = rendererName_;
+  // Reduced frames also sample every other step (VTK's InteractiveSampleDistance); opacity
+  // correction keeps their look.
+  if (!request.fullResolution) view.stepVoxels = std::min(2 * view.stepVoxels, 4.0);
+  picture_->set(o.appearance, view, o.shot.mode, o.shot.time);
+  // Clusters follow the thresholds; the slices show the ones drawn.
+  if (session.hasFunctional()) session.setClustered(picture_->resources().clustered);
+  return *picture_;
 }
 
 void RenderWorker::run() {
   try {
     if (gpuContext_ && rendererName_ == "gpu") {
       gpuContext_(true);
-      renderer_ = engine::makeRenderer("gpu", engine::ViewOptions{}.gpuMemoryMb,
-                                       engine::RendererContext::Current);
       gpuFrames_ = std::make_unique<GpuFrames>();
-    } else {
-      renderer_ = engine::makeRenderer(rendererName_);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "boldray view: %s\n", e.what());
@@ -129,7 +102,7 @@ void RenderWorker::run() {
   serve();
   // GL objects go while this thread's context is still current.
   gpuFrames_.reset();
-  renderer_.reset();
+  picture_.reset();
   if (gpuContext_ && rendererName_ == "gpu") gpuContext_(false);
 }
 
@@ -148,18 +121,9 @@ void RenderWorker::serve() {
     RenderResult result;
     const auto start = std::chrono::steady_clock::now();
     try {
-      if (!renderer_) throw Error("no renderer: '" + rendererName_ + "' could not be made");
-      Session& session = *request.session;
-      setScene(request);
-      RenderParams params = renderParamsFor(session, request.settings);
-      // Reduced frames also sample every other step (VTK's InteractiveSampleDistance); opacity
-      // correction keeps their look.
-      if (!request.fullResolution) params.stepVoxels = std::min(2 * params.stepVoxels, 4.0);
-      if (frame.width != request.width || frame.height != request.height)
-        frame = Frame(request.width, request.height);
+      engine::RenderSession& picture = setPicture(request);
       if (request.movie) {
-        exportMovie(request, params);
-        lastSettings_.reset();  // the movie moved the time point: tell the next scene whole
+        exportMovie(request, picture);
       } else if (gpuFrames_ && request.savePath.empty()) {
         unsigned shown = 0, waiting = 0;
         {
@@ -167,10 +131,11 @@ void RenderWorker::serve() {
           shown = shownTexture_;
           waiting = done_ ? done_->gpuTexture : 0;
         }
-        result.gpuTexture = gpuFrames_->draw(*renderer_, request.camera, params, request.width,
-                                             request.height, shown, waiting);
+        const engine::View& view = picture.view();
+        result.gpuTexture = gpuFrames_->draw(picture.renderer(), view.camera, view.params,
+                                             view.width, view.height, shown, waiting);
       } else {
-        renderer_->render(request.camera, params, frame);
+        picture.render(frame);
         if (!request.savePath.empty()) io::writePng(request.savePath, toRgb8(frame));
       }
     } catch (const std::exception& e) {

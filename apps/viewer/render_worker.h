@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "boldray/engine/movie.h"
+#include "boldray/engine/session.h"
 #include "boldray/render/renderer.h"
 #include "view_state.h"
 
@@ -32,7 +33,8 @@ struct MovieJob {
 struct RenderRequest {
   std::shared_ptr<Session> session;
   ViewSettings settings;
-  OrbitCamera camera;
+  CameraControl control;  ///< the camera as the user moved it: what the worker draws
+  OrbitCamera camera;     ///< the same framed at the view's size (what the UI picks with)
   int width = 0, height = 0;
   bool fullResolution = true;       ///< false: a reduced frame (and step) while the user interacts
   std::string savePath;             ///< non-empty: write the frame there as PNG (a screenshot)
@@ -75,15 +77,16 @@ class RenderWorker {
  private:
   void run();
   void serve();  ///< the request loop
-  /// Tells the backend the request's scene, with what changed since the last one.
-  void setScene(const RenderRequest& request);
-  void exportMovie(const RenderRequest& request, const RenderParams& params);
+  /// The render session of the request's study, set to its picture: the engine works out what
+  /// changed since the last request (a new scene for new thresholds or maps, the time point).
+  engine::RenderSession& setPicture(const RenderRequest& request);
+  void exportMovie(const RenderRequest& request, engine::RenderSession& picture);
 
   std::string rendererName_;
-  std::unique_ptr<Renderer> renderer_;  ///< made and used on the worker thread
+  /// Of the study last drawn, its backend made and used on the worker thread (in the window's
+  /// context for "gpu" in a window).
+  std::unique_ptr<engine::RenderSession> picture_;
   std::shared_ptr<Session> lastSession_;
-  std::optional<ViewSettings> lastSettings_;
-  const engine::ClusteredActivity* lastClustered_ = nullptr;
   const std::vector<Colormap>* colormaps_;
   std::function<void()> onFrame_;
   std::function<void(bool)> gpuContext_;

@@ -111,18 +111,6 @@ Scene pickingScene(const Session& session, const ViewSettings& s,
   return scene;
 }
 
-Scene sceneFor(const Session& session, const ViewSettings& s,
-               const std::vector<Colormap>& colormaps) {
-  Scene scene = pickingScene(session, s, colormaps);
-  const FunctionalLayer& f = session.resources->scene.functional;
-  // What the time point sets (the render thread keeps these current).
-  scene.functional.current = f.current;
-  scene.functional.baseline = f.baseline;
-  scene.functional.difference = f.difference;
-  scene.functional.activityCells = f.activityCells;
-  return scene;
-}
-
 namespace {
 
 Vec3 clipNormal(const ViewClipPlane& p) {
@@ -176,7 +164,7 @@ frontend::PictureOptions pictureOptions(const Session& session, const ViewSettin
     v.cutaway = params.cutaway;
   }
   o.view = frontend::CliViewOptions::from(v);
-  o.shot.mode = s.mode;
+  o.shot.mode = session.load.funcPath.empty() ? RenderMode::Structural : s.mode;
   if (!session.load.funcPath.empty()) {
     o.shot.time = static_cast<double>(s.time) + s.timeFraction;
     a.threshold = s.threshold;

@@ -79,11 +79,6 @@ ViewSettings defaultSettings(const Session& session, const std::vector<Colormap>
 FunctionalLayer activationLayer(const ViewSettings& settings,
                                 const std::vector<Colormap>& colormaps);
 
-/// The scene to draw: the session's scene with `settings` applied (the time point is applied
-/// separately, by the render worker, because on demand it converts voxels).
-Scene sceneFor(const Session& session, const ViewSettings& settings,
-               const std::vector<Colormap>& colormaps);
-
 /// The scene's appearance without its time point (the anatomy and `settings`), safe to build
 /// on any thread: what picking hands to the engine.
 Scene pickingScene(const Session& session, const ViewSettings& settings,

@@ -293,6 +293,7 @@ void ViewerApp::requestRender() {
   RenderRequest r;
   r.session = session_;
   r.settings = settings_;
+  r.control = camera_;
   r.camera = orbitCamera(camera_, session_->study->framedSphereWorld(), w, h);
   // Playing at the acquisition rate leaves time to refine each time point; playing as fast as
   // possible changes the time point every frame and so stays interactive.
@@ -460,6 +461,7 @@ RenderRequest ViewerApp::fullViewRequest() {
   r.session = session_;
   r.settings = settings_;
   std::tie(r.width, r.height) = viewPixels();
+  r.control = camera_;
   r.camera = orbitCamera(camera_, session_->study->framedSphereWorld(), r.width, r.height);
   r.serial = ++serial_;
   return r;
