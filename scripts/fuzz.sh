@@ -60,7 +60,7 @@ for target in "${targets[@]}"; do
     -print_final_stats=1 >"$log" 2>&1 || { tail -n 30 "$log"; echo "fuzz: $target found a bug"; exit 1; }
   runs=$(awk '/stat::number_of_executed_units/ {print $2}' "$log")
   rate=$(awk '/stat::average_exec_per_sec/ {print $2}' "$log")
-  echo "fuzz: $target: $runs executions in ${per} s ($rate/s), seeded from ${#kept[@]} kept corpus ${kept[*]:-(none)}"
+  echo "fuzz: $target: $runs executions in ${per} s ($rate/s); kept corpus: ${kept[*]:-none}"
   total=$((total + runs))
 done
 echo "fuzz: $total executions in all, no finding"
