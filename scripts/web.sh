@@ -28,6 +28,11 @@ bash scripts/install-deps.sh --web
 # Emscripten's libraries are prebuilt in Debian's cache; without NODE_PATH its -O2 link cannot
 # find 'acorn' (Debian's emscripten 3.1.6 takes its node modules from /usr/share/nodejs).
 export EM_CACHE=/usr/share/emscripten/cache NODE_PATH=/usr/share/nodejs
+# Emscripten's clang through ccache too (EM_COMPILER_WRAPPER), sharing scripts/build.sh's cache
+# and its settings (paths relative to the checkout).
+if command -v ccache >/dev/null; then
+  export EM_COMPILER_WRAPPER=ccache CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
+fi
 
 # zlib, libdeflate, Highway's target table and libpng for WebAssembly: Debian's own sources.
 sources=$out/sources

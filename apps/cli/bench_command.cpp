@@ -19,6 +19,7 @@
 #include "boldray/engine/synth.h"
 #include "boldray/engine/view.h"
 #include "boldray/io/file_bytes.h"
+#include "boldray/io/nifti_writer.h"
 #include "boldray/util/progress.h"
 #include "commands.h"
 
@@ -118,6 +119,32 @@ Volume resampledCube(const Volume& v, std::int64_t n) {
   return out;
 }
 
+/// `anatomy` resampled to an n³ cube over its box as a study of its own: an int16 NIfTI in
+/// memory, loaded as its file would be (bricked, with its own cells), so the loaded study is
+/// never changed under its scenes.
+std::unique_ptr<Study> cubeStudy(const Volume& anatomy, std::int64_t n) {
+  const Volume cube = resampledCube(anatomy, n);
+  auto voxels = std::make_shared<std::vector<std::int16_t>>(cube.voxels.size());
+  for (std::size_t i = 0; i < cube.voxels.size(); ++i)
+    (*voxels)[i] = static_cast<std::int16_t>(std::clamp(std::lround(cube.voxels[i]), -32768L, 32767L));
+  io::NiftiWriteSpec spec;
+  spec.dims = {n, n, n};
+  spec.datatype = io::DataType::Int16;
+  spec.worldFromVoxel = cube.grid.worldFromVoxel;
+  spec.qformCode = 0;
+  spec.sformCode = 2;
+  auto image = std::make_shared<io::NiftiMemoryImage>();
+  image->name = "<anatomy resampled to " + std::to_string(n) + "^3>";
+  image->header = io::encodeNifti(spec, {});  // the header and its extension flag
+  image->voxels = {reinterpret_cast<const std::uint8_t*>(voxels->data()),
+                   voxels->size() * sizeof(std::int16_t)};
+  image->owner = voxels;
+  LoadOptions load;
+  load.anatPath = image->name;
+  load.anatMemory = image;
+  return Study::load(load);
+}
+
 /// fps against image size, structural volume size and run length (dataset 1, preload).
 void runScaling(const BenchOptions& o) {
   const auto study = Study::load(benchDataset(o, 1));
@@ -163,18 +190,12 @@ void runScaling(const BenchOptions& o) {
            r);
     }
   }
-  engine::StudyData& data = study->mutableData();
-  const Volume original = data.anatomy;
   for (std::int64_t n : {128, 256, 384, 512}) {
-    data.anatomy = resampledCube(original, n);
-    data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
-    auto cube = study->makeScene(appearance, 0);
+    const auto cubed = cubeStudy(study->anatomy(), n);
+    auto cube = cubed->makeScene(appearance, 0);
     line("anatomy " + std::to_string(n) + "^3, structural " + o.size,
-         measureFrames(*study, *cube, RenderMode::Structural, false, 1, false, q, progress, done));
+         measureFrames(*cubed, *cube, RenderMode::Structural, false, 1, false, q, progress, done));
   }
-  data.anatomy = original;
-  data.anatomyCells = buildMacrocellGrid(data.anatomy, kAnatomyCellVoxels);
-  scene = study->makeScene(appearance, 0);
   for (std::int64_t cycle : {2, 16, 64, 126})
     line("playback over " + std::to_string(cycle) + " time points, combined " + o.size,
          measureFrames(*study, *scene, RenderMode::Combined, true, 1, false, q, progress, done,

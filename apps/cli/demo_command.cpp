@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "boldray/engine/backends.h"
+#include "boldray/engine/session.h"
 #include "boldray/engine/study.h"
 #include "boldray/engine/synth.h"
 #include "boldray/engine/view.h"
@@ -52,26 +53,23 @@ void runDemo(const DemoOptions& o) {
   }
   const auto study = loadStudy(load);
   printWarnings(study->warnings());
-  auto resources = study->makeScene({}, 0);
-  const std::int64_t active =
-      study->mostActiveTimePoint(resources->scene.functional.threshold, resources->clustered.get());
-  study->setTimePoint(*resources, static_cast<double>(active));
-  const std::unique_ptr<Renderer> backend = makeRenderer(o.renderer);
-  printRendererNotice(o.renderer);
-  Renderer& renderer = *backend;
-  renderer.setScene(resources->scene, SceneChange::All);
-
   ViewOptions still;
   std::tie(still.width, still.height) = parseSize(o.size);
   still.azimuthDeg = 135;  // from the right, behind: motor and visual activation both in view
   still.elevationDeg = 25;
   still.zoom = 1;  // the default framing already fits the brain, not its grid
+  still.renderer = o.renderer;
+  RenderSession session(*study);
+  // The default appearance at the most active time point (the session's default time).
+  session.set({}, still, RenderMode::Structural);
+  const double active = session.time();
+  printRendererNotice(o.renderer);
   const std::string imagesDir = o.out + "/images";
   fs::create_directories(imagesDir);
+  Frame frame;
   for (RenderMode mode : {RenderMode::Structural, RenderMode::Functional, RenderMode::Combined}) {
-    const View view = makeView(still, *study, resources->scene, mode);
-    Frame frame(view.width, view.height);
-    renderer.render(view.camera, view.params, frame);
+    session.set({}, still, mode, active);
+    session.render(frame);
     io::writePng(imagesDir + "/" + std::string(renderModeName(mode)) + ".png", toRgb8(frame));
   }
 
@@ -83,9 +81,8 @@ void runDemo(const DemoOptions& o) {
     for (int i = 0; i < o.turntableFrames; ++i) {
       ViewOptions v = still;
       v.azimuthDeg = 360.0 * i / o.turntableFrames;
-      const View view = makeView(v, *study, resources->scene, RenderMode::Combined);
-      Frame frame(view.width, view.height);
-      renderer.render(view.camera, view.params, frame);
+      session.set({}, v, RenderMode::Combined, active);
+      session.render(frame);
       io::writePng(frameName(turnDir, "frame", i), toRgb8(frame));
       progress.update(i + 1);
     }
@@ -99,19 +96,16 @@ void runDemo(const DemoOptions& o) {
     Progress progress("time series", n);
     ViewOptions v = still;
     std::tie(v.width, v.height) = parseSize(o.seriesSize);
-    const View view = makeView(v, *study, resources->scene, RenderMode::Combined);
-    Frame frame(view.width, view.height);
     for (std::int64_t t = 0; t < n; ++t) {
-      study->setTimePoint(*resources, static_cast<double>(t));
-      renderer.setScene(resources->scene, SceneChange::TimePoint);
-      renderer.render(view.camera, view.params, frame);
+      session.set({}, v, RenderMode::Combined, static_cast<double>(t));
+      session.render(frame);
       io::writePng(frameName(seriesDir, "t", t), toRgb8(frame));
       progress.update(t + 1);
     }
   }
   std::printf("boldray demo: dataset %d, %lld time points (TR %.2f s), threshold %.4g\n", o.dataset,
               static_cast<long long>(n), study->repetitionTimeSeconds(),
-              resources->scene.functional.threshold);
+              session.resources().scene.functional.threshold);
   std::printf("  modes (time point %lld): %s/{structural,functional,combined}.png\n",
               static_cast<long long>(active), imagesDir.c_str());
   std::printf("  turntable: %s/frame_000..%03d.png\n", turnDir.c_str(), o.turntableFrames - 1);

@@ -14,6 +14,7 @@
 #include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/backends/cpu/reference_renderer.h"
 #include "boldray/backends/cpu/reference_stages.h"
+#include "boldray/engine/backends.h"
 #include "boldray/volume/functional_series.h"
 #include "render/render_fixtures.h"
 
@@ -22,11 +23,17 @@ namespace {
 
 constexpr int kSize = 41;
 
-/// The reference and the fast renderer: every check below holds for both.
+/// Every CPU backend of the engine's registry (the reference and the fast renderer today): every
+/// check below holds for each, exactly in floats. GPU backends draw through a render target and
+/// are held to the reference's pictures instead (gpu_vs_reference_test.cpp).
 std::vector<std::unique_ptr<Renderer>> bothRenderers() {
   std::vector<std::unique_ptr<Renderer>> r;
-  r.push_back(std::make_unique<cpu::ReferenceRenderer>());
-  r.push_back(std::make_unique<cpu::FastRenderer>());
+  for (const std::string& name : engine::rendererNames()) {
+    if (name == "auto" || name == "gpu") continue;  // gpu: needs a GL context; see above
+    r.push_back(engine::makeRenderer(name));
+    if (r.back()->rendersToGpuTarget()) r.pop_back();
+  }
+  EXPECT_GE(r.size(), 2u) << "the reference and the fast renderer at least";
   return r;
 }
 
@@ -80,10 +87,10 @@ void expectHalfSpaceRemoved(Renderer& renderer) {
 }
 
 TEST(ClipPlanes, OnePlaneRemovesExactlyItsHalfSpace) {
-  cpu::ReferenceRenderer reference;
-  cpu::FastRenderer fast;
-  expectHalfSpaceRemoved(reference);
-  expectHalfSpaceRemoved(fast);
+  for (const auto& r : bothRenderers()) {
+    SCOPED_TRACE(std::string(r->name()));
+    expectHalfSpaceRemoved(*r);
+  }
 }
 
 TEST(ClipPlanes, CutawayRemovesOnlyWhereEveryPlaneRemoves) {
@@ -168,11 +175,10 @@ TEST(PlusMinus, EachSignTakesItsOwnMapAndThreshold) {
   t.scene.functional.opacityScale = 0.3;
   RenderParams params;
   params.mode = RenderMode::Functional;
-  cpu::ReferenceRenderer reference;
-  cpu::FastRenderer fast;
   // centredGrid is LAS: voxel i < 10 lies at world x > 0, on the image's left from anterior.
   const int y = kSize / 2, left = kSize / 2 - 8, right = kSize / 2 + 8;
-  for (Renderer* r : std::initializer_list<Renderer*>{&reference, &fast}) {
+  for (const auto& owner : bothRenderers()) {
+    Renderer* r = owner.get();
     Frame f = test::renderWith(*r, t.scene, test::axisCamera(), params, kSize);
     const float* neg = f.pixel(left, y);  // red map: red; cool at 1: magenta (1, 0, 1)
     const float* pos = f.pixel(right, y);

@@ -119,8 +119,6 @@ class Study {
 
   const LoadOptions& options() const { return options_; }
   const StudyData& data() const { return data_; }
-  /// For benchmarks that swap the anatomy; nothing else should change a loaded study.
-  StudyData& mutableData() { return data_; }
   const Warnings& warnings() const { return data_.warnings; }
   const Volume& anatomy() const { return data_.anatomy; }
   bool hasFunctional() const { return data_.functional.has_value(); }
