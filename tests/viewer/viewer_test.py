@@ -175,7 +175,7 @@ check(dropped["anat"].startswith(data2) and dropped["func"].startswith(data2) an
       "dropping an anatomy and a run on the window loads both (told apart by their headers)")
 
 loaded_playing = state("state_loaded_playing.json")
-check(loaded_playing["func"].startswith(data) and not loaded_playing["error"],
+check(os.path.dirname(loaded_playing["func"]) == data and not loaded_playing["error"],
       "a script that loads during playback waits for the load before its next line "
       f"(func {loaded_playing['func']})")
 
