@@ -126,7 +126,8 @@ std::unique_ptr<Study> cubeStudy(const Volume& anatomy, std::int64_t n) {
   const Volume cube = resampledCube(anatomy, n);
   auto voxels = std::make_shared<std::vector<std::int16_t>>(cube.voxels.size());
   for (std::size_t i = 0; i < cube.voxels.size(); ++i)
-    (*voxels)[i] = static_cast<std::int16_t>(std::clamp(std::lround(cube.voxels[i]), -32768L, 32767L));
+    (*voxels)[i] =
+        static_cast<std::int16_t>(std::clamp(std::lround(cube.voxels[i]), -32768L, 32767L));
   io::NiftiWriteSpec spec;
   spec.dims = {n, n, n};
   spec.datatype = io::DataType::Int16;

@@ -221,10 +221,11 @@ FrameResult measureFrames(Study& study, SceneResources& scene, RenderMode mode, 
   viewOptions.stepVoxels = step;
   View view = engine::makeView(viewOptions, study, scene.scene, mode);
   Frame frame(view.width, view.height);
+  const bool run = study.hasFunctional();  // the anatomy-size rows load an anatomy alone
   const std::int64_t n = cycle > 0 ? cycle : study.timePoints();
   const std::int64_t still =
-      cycle > 0 ? 0 : study.mostActiveTimePoint(scene.scene.functional.threshold);
-  study.setTimePoint(scene, static_cast<double>(still));
+      cycle > 0 || !run ? 0 : study.mostActiveTimePoint(scene.scene.functional.threshold);
+  if (run) study.setTimePoint(scene, static_cast<double>(still));
   renderer->setScene(scene.scene, SceneChange::All);
   drawFrame(*renderer, view, frame);  // warm-up: caches, pages, textures
   std::vector<double> fps, samples, switches;

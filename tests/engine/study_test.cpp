@@ -9,6 +9,7 @@
 
 #include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/engine/backends.h"
+#include "boldray/engine/session.h"
 #include "boldray/engine/study.h"
 #include "boldray/engine/synth.h"
 #include "boldray/engine/view.h"
@@ -363,6 +364,58 @@ TEST(Engine, AStatefulBackendToldOnlyTheTimePointDrawsWhatAFreshOneDraws) {
     EXPECT_EQ(a.rgba, b.rgba) << name << " after a window change";
     resources->scene.anatomy.window.max *= 2;
   }
+}
+
+}  // namespace
+}  // namespace boldray::engine
+
+namespace boldray::engine {
+namespace {
+
+TEST(Study, ATimePointOfAnAnatomyAloneIsAClearErrorNotACrash) {
+  LoadOptions o;
+  o.anatPath = datasetDir() + "/anat.nii.gz";
+  const auto study = Study::load(o);
+  auto resources = study->makeScene({}, 0);
+  try {
+    study->setTimePoint(*resources, 0);
+    ADD_FAILURE() << "set a time point without a run";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("has no run"), std::string::npos) << e.what();
+  }
+  RenderSession session(*study);  // the session never asks for one
+  EXPECT_NO_THROW(session.set({}, {}, std::nullopt, 3.0));
+  EXPECT_EQ(session.mode(), RenderMode::Structural);
+}
+
+TEST(RenderSession, WorksOutWhatChangedFromTheOptionsAlone) {
+  const auto study = Study::load(datasetLoad());
+  RenderSession session(*study);
+  AppearanceOptions look;
+  ViewOptions view;
+  view.width = view.height = 32;
+  view.renderer = "fast";
+  EXPECT_EQ(session.set(look, view, std::nullopt, 10.0), SceneChange::All);
+  EXPECT_EQ(session.set(look, view, std::nullopt, 10.0), SceneChange::None);
+  view.azimuthDeg = 40;  // the camera: nothing for the backend to be told
+  EXPECT_EQ(session.set(look, view, RenderMode::Functional, 10.0), SceneChange::None);
+  EXPECT_EQ(session.set(look, view, RenderMode::Functional, 11.5), SceneChange::TimePoint);
+  look.threshold = 50;  // a new scene, pointed at the time shown
+  EXPECT_EQ(session.set(look, view, RenderMode::Functional, 11.5),
+            SceneChange::Appearance | SceneChange::TimePoint);
+  view.renderer = "reference";
+  EXPECT_EQ(session.set(look, view, RenderMode::Functional, 11.5), SceneChange::All);
+  try {
+    session.set(look, view, std::nullopt, double(study->timePoints()));
+    ADD_FAILURE() << "took a time past the run";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--time"), std::string::npos) << e.what();
+  }
+  // Without a time: the most active time point, as `boldray render` shows.
+  session.set({}, view);
+  auto resources = study->makeScene({}, 0);
+  EXPECT_EQ(session.time(), double(study->mostActiveTimePoint(resources->scene.functional.threshold,
+                                                              resources->clustered.get())));
 }
 
 }  // namespace

@@ -83,7 +83,8 @@ TEST(Golden, EveryScenePngOnEveryBackendOfTheRegistry) {
   const bool updating = update && std::string(update) == "1";
   // CI compares with the images in the repo; it never makes them (an update there would pass
   // whatever the renderer draws).
-  if (updating) ASSERT_EQ(std::getenv("CI"), nullptr) << "BOLDRAY_UPDATE_GOLDEN is refused when CI is set";
+  if (updating)
+    ASSERT_EQ(std::getenv("CI"), nullptr) << "BOLDRAY_UPDATE_GOLDEN is refused when CI is set";
   for (const nlohmann::json& entry : scenes) {
     const std::string name = entry["name"];
     const std::string expectedPath = folder + "/" + name + ".png";

@@ -415,6 +415,8 @@ std::unique_ptr<SceneResources> Study::makeScene(const AppearanceOptions& o, dou
 }
 
 void Study::setTimePoint(SceneResources& r, double time) {
+  if (!hasFunctional())
+    throw Error("time point " + std::to_string(time) + ": the study has no run");
   FunctionalLayer& f = r.scene.functional;
   FunctionalSeries& series = *data_.functional;
   const double last = static_cast<double>(series.timePoints() - 1);

@@ -43,7 +43,6 @@ void projectActivity(const Scene& scene, const RenderParams& params, const Camer
     }
 }
 
-
 }  // namespace
 
 FastRenderer::FastRenderer() : cache_(std::make_unique<Cache>()) {}

@@ -46,7 +46,6 @@ void mapAnatomyToActivityCells(FastRenderer::Cache& c, const MacrocellGrid& anat
       }
 }
 
-
 void markSameAround(std::vector<std::uint8_t>& visible, const std::int32_t cells[3]) {
   constexpr std::uint8_t kBits = KernelSkipGrid::kAnatomyVisible | KernelSkipGrid::kActivityVisible;
   const auto at = [&](std::int32_t x, std::int32_t y, std::int32_t z) -> std::uint8_t& {
@@ -67,7 +66,6 @@ void markSameAround(std::vector<std::uint8_t>& visible, const std::int32_t cells
         if (same) at(x, y, z) |= KernelSkipGrid::kSameAround;
       }
 }
-
 
 void buildCoarseSkip(FastRenderer::Cache& c) {
   constexpr int kCoarse = 4;
@@ -99,7 +97,6 @@ void buildCoarseSkip(FastRenderer::Cache& c) {
   coarse.visible = c.coarseVisible.data();
   c.skip.coarse = &coarse;
 }
-
 
 void prepareSkipping(FastRenderer::Cache& c, const Scene& scene, RenderMode mode,
                      const KernelScene& k) {
@@ -167,6 +164,5 @@ void prepareSkipping(FastRenderer::Cache& c, const Scene& scene, RenderMode mode
   c.skipMade = true;
   c.skipMode = mode;
 }
-
 
 }  // namespace boldray::cpu

@@ -50,7 +50,6 @@ void buildLut(KernelLut& lut, const Colormap& colormap, const Colormap* negative
   }
 }
 
-
 }  // namespace
 
 KernelVolume kernelVolume(const Volume* v) {
@@ -62,16 +61,13 @@ KernelVolume kernelVolume(const Volume* v) {
   return k;
 }
 
-
 bool sameGrid(const Grid& a, const Grid& b) {
   return a.dims == b.dims && maxAbsDifference(a.worldFromVoxel, b.worldFromVoxel) == 0;
 }
 
-
 bool anatomyHasColour(const Scene& scene) {
   return scene.anatomy.hasColour();
 }
-
 
 void prepareAnatomy(FastRenderer::Cache& c, const StructuralLayer& anat, double stepRatio,
                     bool bricked, KernelScene& k) {
@@ -116,7 +112,6 @@ void prepareAnatomy(FastRenderer::Cache& c, const StructuralLayer& anat, double 
       static_cast<float>(Shading::flatEpsilon(anat.window, anat.volume->grid.minSpacingMm()));
 }
 
-
 void prepareDualCoding(FastRenderer::Cache& c, const FunctionalLayer& func, double stepRatio,
                        KernelScene& k) {
   const LutKey key{nullptr, func.colormap, 1, 1, -1, 1};
@@ -144,7 +139,6 @@ void prepareDualCoding(FastRenderer::Cache& c, const FunctionalLayer& func, doub
       std::min(func.negativeColormap ? func.negativeThreshold : func.threshold, 3.0e38));
   k.maxMagnitude = static_cast<float>(func.maxMagnitude);
 }
-
 
 void prepareFunctional(FastRenderer::Cache& c, const FunctionalLayer& func, double stepRatio,
                        bool perSample, KernelScene& k) {
@@ -205,6 +199,5 @@ void prepareFunctional(FastRenderer::Cache& c, const FunctionalLayer& func, doub
   k.opacityMap = {};
   if (func.opacityMap) prepareDualCoding(c, func, stepRatio, k);
 }
-
 
 }  // namespace boldray::cpu

@@ -45,13 +45,11 @@ bool markTilesUnder(const CellBox& box, const KernelSkipGrid& skip, const Grid& 
   return true;
 }
 
-
 std::vector<CellBox> noTiles(const CameraFrame& view) {
   const int tilesX = (view.width + kTileSize - 1) / kTileSize;
   const int tilesY = (view.height + kTileSize - 1) / kTileSize;
   return std::vector<CellBox>(static_cast<std::size_t>(tilesX) * tilesY, kNoCells);
 }
-
 
 std::vector<CellBox> tilesMeetingActivity(const std::vector<std::uint8_t>& before,
                                           const std::vector<std::uint8_t>& after,
@@ -70,7 +68,6 @@ std::vector<CellBox> tilesMeetingActivity(const std::vector<std::uint8_t>& befor
   return tiles;
 }
 
-
 std::vector<CellBox> tilesReached(const std::vector<CellBox>& boxes, const KernelSkipGrid& skip,
                                   const Grid& grid, const CameraFrame& view) {
   std::vector<CellBox> tiles = noTiles(view);
@@ -78,7 +75,6 @@ std::vector<CellBox> tilesReached(const std::vector<CellBox>& boxes, const Kerne
     if (!markTilesUnder(box, skip, grid, view, tiles)) return {};
   return tiles;
 }
-
 
 void fillBackground(const RenderParams& params, Frame& frame, int x0, int y0, int x1, int y1) {
   for (int y = y0; y < std::min(y1, frame.height); ++y)
@@ -88,7 +84,6 @@ void fillBackground(const RenderParams& params, Frame& frame, int x0, int y0, in
     }
 }
 
-
 void copyTile(const std::vector<float>& from, std::vector<float>& to, int width, int x0, int y0,
               int x1, int y1) {
   for (int y = y0; y < y1; ++y) {
@@ -96,6 +91,5 @@ void copyTile(const std::vector<float>& from, std::vector<float>& to, int width,
     std::copy(from.begin() + row, from.begin() + row + std::size_t(x1 - x0) * 4, to.begin() + row);
   }
 }
-
 
 }  // namespace boldray::cpu
