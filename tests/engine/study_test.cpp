@@ -411,6 +411,18 @@ TEST(RenderSession, WorksOutWhatChangedFromTheOptionsAlone) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("--time"), std::string::npos) << e.what();
   }
+  // A call that fails halfway leaves nothing untold: the backend draws what a fresh session
+  // draws.
+  look.threshold = 70;
+  EXPECT_THROW(session.set(look, view, RenderMode::Functional, -1.0), Error);
+  const SceneChange after = session.set(look, view, RenderMode::Functional, 11.5);
+  EXPECT_TRUE(any(after, SceneChange::Appearance)) << int(after);
+  Frame drawn, fresh;
+  session.render(drawn);
+  RenderSession other(*study);
+  other.set(look, view, RenderMode::Functional, 11.5);
+  other.render(fresh);
+  EXPECT_EQ(drawn.rgba, fresh.rgba);
   // Without a time: the most active time point, as `boldray render` shows.
   session.set({}, view);
   auto resources = study->makeScene({}, 0);

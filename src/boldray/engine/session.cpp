@@ -20,46 +20,55 @@ RenderSession::RenderSession(Study& study, RendererContext context)
 SceneChange RenderSession::set(const AppearanceOptions& appearance, const ViewOptions& view,
                                std::optional<RenderMode> mode, std::optional<double> time) {
   const RenderMode shownMode = pictureMode(study_->hasFunctional(), mode);
-  SceneChange changes = SceneChange::None;
+  // What changed accumulates in pending_ until the backend has been told: a call that throws
+  // halfway (a time outside the run, a bad view) leaves it for the next one, so the backend
+  // never draws a scene it was not told of.
   if (!renderer_ || view.renderer != rendererName_ || view.gpuMemoryMb != gpuMemoryMb_) {
+    renderer_.reset();
     renderer_ = makeRenderer(view.renderer, view.gpuMemoryMb, context_);
     rendererName_ = view.renderer;
     gpuMemoryMb_ = view.gpuMemoryMb;
-    changes = SceneChange::All;
+    pending_ = SceneChange::All;
   }
-  const bool newScene = !appearance_ || !(appearance == *appearance_);
-  if (newScene) {
+  if (!appearance_ || !(appearance == *appearance_)) {
     // The same volumes with new tables and thresholds; the time point is set on it below.
     resources_ = study_->makeScene(appearance, 0);
     appearance_ = appearance;
-    changes = changes | SceneChange::Appearance;
+    mostActive_.reset();
+    timeSet_ = false;
+    pending_ = pending_ | SceneChange::Appearance;
   }
   double shownTime = 0;
   if (study_->hasFunctional()) {
-    const Scene& scene = resources_->scene;
-    shownTime = time ? *time
-                     : double(study_->mostActiveTimePoint(scene.functional.threshold,
-                                                          resources_->clustered.get()));
+    if (!time && !mostActive_)  // once a scene: it scans the run
+      mostActive_ = double(study_->mostActiveTimePoint(resources_->scene.functional.threshold,
+                                                       resources_->clustered.get()));
+    shownTime = time ? *time : *mostActive_;
     if (!(shownTime >= 0 && shownTime <= double(study_->timePoints() - 1)))
       throw Error("--time: " + std::to_string(shownTime) + " is outside 0.." +
                   std::to_string(study_->timePoints() - 1));
-    if (newScene || shownTime != time_) {
+    if (!timeSet_ || shownTime != time_) {
       study_->setTimePoint(*resources_, shownTime);  // a fractional time interpolates
-      changes = changes | SceneChange::TimePoint;
+      time_ = shownTime;
+      timeSet_ = true;
+      pending_ = pending_ | SceneChange::TimePoint;
     }
   }
   view_ = makeView(view, *study_, resources_->scene, shownMode);
   mode_ = shownMode;
-  time_ = shownTime;
-  if (changes != SceneChange::None) renderer_->setScene(resources_->scene, changes);
-  return changes;
+  const SceneChange told = pending_;
+  if (told != SceneChange::None) renderer_->setScene(resources_->scene, told);
+  pending_ = SceneChange::None;
+  return told;
 }
 
 void RenderSession::setTime(double time) {
-  if (!study_->hasFunctional() || time == time_) return;
+  if (!study_->hasFunctional() || (timeSet_ && time == time_)) return;
   study_->setTimePoint(*resources_, time);
   time_ = time;
-  renderer_->setScene(resources_->scene, SceneChange::TimePoint);
+  timeSet_ = true;
+  renderer_->setScene(resources_->scene, pending_ | SceneChange::TimePoint);
+  pending_ = SceneChange::None;
 }
 
 void RenderSession::render(Frame& frame) {

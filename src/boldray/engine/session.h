@@ -77,6 +77,9 @@ class RenderSession {
   std::optional<AppearanceOptions> appearance_;
   RenderMode mode_ = RenderMode::Structural;
   double time_ = 0;
+  bool timeSet_ = false;                     ///< resources_ points at time_
+  std::optional<double> mostActive_;         ///< of resources_'s scene, found once
+  SceneChange pending_ = SceneChange::None;  ///< changed, not yet told to the backend
   View view_;
 };
 
