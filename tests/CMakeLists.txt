@@ -83,8 +83,9 @@ add_test(NAME viewer_window
                  $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/viewer_window)
 set_tests_properties(viewer_window PROPERTIES TIMEOUT 600 LABELS e2e PROCESSORS 2
                                                ${boldray_test_environment})
-boldray_add_test_executable(boldray_viewer_tests viewer/viewer_unit_test.cpp LABEL unit)
-target_link_libraries(boldray_viewer_tests PRIVATE boldray::viewer)
+boldray_add_test_executable(boldray_viewer_tests viewer/viewer_unit_test.cpp
+                            viewer/viewer_controller_test.cpp LABEL unit DATASETS)
+target_link_libraries(boldray_viewer_tests PRIVATE boldray::viewer_core)
 
 # Movies (ffmpeg, ffprobe) and statistical maps through the executable.
 add_test(NAME movies_and_maps

@@ -5,6 +5,7 @@
 #include "boldray/engine/backends.h"
 #include "boldray/frontend/command_line.h"
 #include "commands.h"
+#include "script.h"
 #include "viewer.h"
 
 namespace boldray::cli {
@@ -20,8 +21,15 @@ void addViewCommand(CLI::App& app) {
   cmd->add_option("--data", o->defaultData,
                   "Folder of the default data (DATA/data/dataset1, made when missing)");
   cmd->add_option("--script", o->script,
-                  "Run the viewer actions in FILE, then quit (for tests; see apps/viewer/script.h)")
+                  "Run the viewer actions in FILE, one a line, then quit (--script-verbs lists them)")
       ->check(CLI::ExistingFile);
+  cmd->add_flag_callback(
+      "--script-verbs",
+      [] {
+        for (const viewer::ScriptVerb& v : viewer::scriptVerbs()) std::printf("%s\n", v.usage);
+        throw CLI::Success();
+      },
+      "List the actions a --script file may use, and exit");
   cmd->add_option("--window-size", o->windowSize, "Window size WIDTHxHEIGHT");
   cmd->add_option(
       "--renderer", o->renderer,

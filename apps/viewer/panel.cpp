@@ -68,7 +68,7 @@ void ViewerApp::draw3DView() {
                              ImGuiButtonFlags_MouseButtonMiddle);
   viewRect_ = {origin.x, origin.y, size.x, size.y};
   handleViewInput(viewRect_);
-  if (atlas_ && session_ && ImGui::IsItemHovered() && !ImGui::IsAnyMouseDown()) {
+  if (atlas_ && controller_.session && ImGui::IsItemHovered() && !ImGui::IsAnyMouseDown()) {
     // The region of the surface under the mouse (picked as a click would), looked up again
     // only when the mouse moves.
     const ImVec2 m = ImGui::GetIO().MousePos;
@@ -88,9 +88,10 @@ void ViewerApp::draw3DView() {
   else if (viewTexture_.id)
     draw->AddImage(textureId(viewTexture_), origin, end);
 
-  if (session_ && shown_) {  // the crosshair, projected with the camera of the shown frame
+  if (controller_.session &&
+      shown_) {  // the crosshair, projected with the camera of the shown frame
     const CameraFrame f = cameraFrame(shown_->camera, shown_->width, shown_->height);
-    const Vec3 d = crosshairWorld_ - f.eyeWorld;
+    const Vec3 d = controller_.crosshairWorld - f.eyeWorld;
     const double depth = dot(d, f.forwardWorld);
     if (depth > 0) {
       const double nx = dot(d, f.rightWorld) / (depth * f.tanHalfFovY * f.aspect);
@@ -103,18 +104,19 @@ void ViewerApp::draw3DView() {
     }
   }
   char text[256];
-  if (session_) {
+  if (controller_.session) {
     const int fps = static_cast<int>(shownTimes_.size());
-    if (session_->hasFunctional())
+    if (controller_.session->hasFunctional())
       std::snprintf(text, sizeof text, "%s   t = %lld / %lld   %d fps   %.0f ms  %dx%d%s",
-                    std::string(renderModeName(settings_.mode)).c_str(),
-                    static_cast<long long>(settings_.time),
-                    static_cast<long long>(session_->timePoints() - 1), fps, lastRenderMs_,
-                    shown_ ? shown_->width : 0, shown_ ? shown_->height : 0,
+                    std::string(renderModeName(controller_.settings.mode)).c_str(),
+                    static_cast<long long>(controller_.settings.time),
+                    static_cast<long long>(controller_.session->timePoints() - 1), fps,
+                    lastRenderMs_, shown_ ? shown_->width : 0, shown_ ? shown_->height : 0,
                     shown_ && !shown_->fullResolution ? " (reduced)" : "");
     else
       std::snprintf(text, sizeof text, "%s   %d fps   %.0f ms",
-                    std::string(renderModeName(settings_.mode)).c_str(), fps, lastRenderMs_);
+                    std::string(renderModeName(controller_.settings.mode)).c_str(), fps,
+                    lastRenderMs_);
     draw->AddText(ImVec2(origin.x + 8, origin.y + 6), IM_COL32(230, 230, 230, 255), text);
   }
   if (loading_) {
@@ -134,7 +136,7 @@ void ViewerApp::draw3DView() {
     ImGui::EndChild();
     ImGui::PopStyleColor();
   }
-  if (!session_ && !loading_)
+  if (!controller_.session && !loading_)
     draw->AddText(ImVec2(origin.x + 20, origin.y + size.y / 2), IM_COL32(200, 200, 200, 255),
                   "No data: open an anatomy in the File section, or drop a NIfTI file here.");
   ImGui::End();
@@ -142,12 +144,13 @@ void ViewerApp::draw3DView() {
 }
 
 void ViewerApp::updateSlices() {
-  if (!session_) return;
+  if (!controller_.session) return;
   char anatomyKey[200], overlayKey[256];
   std::snprintf(anatomyKey, sizeof anatomyKey, "%p %.9g %.9g %.9g %d %.9g %.9g %d",
-                static_cast<const void*>(session_.get()), crosshairWorld_.x, crosshairWorld_.y,
-                crosshairWorld_.z, radiological_, settings_.window.min, settings_.window.max,
-                settings_.anatomyColormap);
+                static_cast<const void*>(controller_.session.get()), controller_.crosshairWorld.x,
+                controller_.crosshairWorld.y, controller_.crosshairWorld.z,
+                controller_.radiological, controller_.settings.window.min,
+                controller_.settings.window.max, controller_.settings.anatomyColormap);
   // A highlighted cluster is a row of the current table; without one the table is made only
   // while its panel is open (not on every time point of a playback).
   if (selectedCluster_ >= 0) updateClusterTable();
@@ -155,34 +158,41 @@ void ViewerApp::updateSlices() {
   if (clusterTable_ && selectedCluster_ >= 0)
     highlight = {clusterTable_->labels.get(), static_cast<std::int32_t>(selectedCluster_ + 1)};
   std::snprintf(overlayKey, sizeof overlayKey, "%lld %.9g %.9g %d %d %d %.9g %d %d %d %.9g %p %d",
-                static_cast<long long>(settings_.time), settings_.threshold, settings_.maxMagnitude,
-                settings_.functionalColormap, static_cast<int>(settings_.mode),
-                settings_.negativeColormap, settings_.negativeThreshold, settings_.showPositive,
-                settings_.showNegative, settings_.transparentThreshold, settings_.transparentFloor,
-                static_cast<const void*>(highlight.labels), highlight.label);
+                static_cast<long long>(controller_.settings.time), controller_.settings.threshold,
+                controller_.settings.maxMagnitude, controller_.settings.functionalColormap,
+                static_cast<int>(controller_.settings.mode), controller_.settings.negativeColormap,
+                controller_.settings.negativeThreshold, controller_.settings.showPositive,
+                controller_.settings.showNegative, controller_.settings.transparentThreshold,
+                controller_.settings.transparentFloor, static_cast<const void*>(highlight.labels),
+                highlight.label);
   const bool anatomyChanged = sliceAnatomyKey_ != anatomyKey;
   if (anatomyChanged || sliceOverlayKey_ != overlayKey) {
     for (int a = 0; a < 3; ++a) {
       if (anatomyChanged) {
-        slicePlanes_[a] = slicePlane(session_->data().anatomy.grid, static_cast<SliceAxis>(a),
-                                     crosshairWorld_, radiological_);
-        sliceLayers_[a] = sliceLayers(*session_, settings_, colormaps_, slicePlanes_[a]);
+        slicePlanes_[a] =
+            slicePlane(controller_.session->data().anatomy.grid, static_cast<SliceAxis>(a),
+                       controller_.crosshairWorld, controller_.radiological);
+        sliceLayers_[a] = sliceLayers(*controller_.session, controller_.settings,
+                                      controller_.colormaps(), slicePlanes_[a]);
       }
       const std::vector<std::uint8_t> rgba =
-          compositeSlice(sliceLayers_[a], *session_, settings_, colormaps_, highlight);
+          compositeSlice(sliceLayers_[a], *controller_.session, controller_.settings,
+                         controller_.colormaps(), highlight);
       sliceTextures_[a].upload(rgba.data(), slicePlanes_[a].width, slicePlanes_[a].height, true);
     }
     sliceAnatomyKey_ = anatomyKey;
     sliceOverlayKey_ = overlayKey;
   }
-  const Readout r = readoutAt(*session_, crosshairWorld_, settings_.time);
-  const auto clustered = session_->clustered();
-  if (timeCourseSession_ != session_.get() || timeCourseIndex_ != r.functionalIndex ||
+  const Readout r =
+      readoutAt(*controller_.session, controller_.crosshairWorld, controller_.settings.time);
+  const auto clustered = controller_.session->clustered();
+  if (timeCourseSession_ != controller_.session.get() || timeCourseIndex_ != r.functionalIndex ||
       timeCourseClusters_ != clustered.get()) {
-    timeCourseSession_ = session_.get();
+    timeCourseSession_ = controller_.session.get();
     timeCourseIndex_ = r.functionalIndex;
     timeCourseClusters_ = clustered.get();
-    timeCourse_ = session_->study->timeCourse(crosshairWorld_, clustered.get());
+    timeCourse_ =
+        controller_.session->study->timeCourse(controller_.crosshairWorld, clustered.get());
   }
 }
 
@@ -193,7 +203,7 @@ void ViewerApp::drawSlices() {
   ImGui::SetNextWindowPos(ImVec2(0, display.y - stripHeight));
   ImGui::SetNextWindowSize(ImVec2(stripWidth, stripHeight));
   ImGui::Begin("##slices", nullptr, kFixedWindow);
-  if (!session_) {
+  if (!controller_.session) {
     ImGui::End();
     return;
   }
@@ -214,7 +224,7 @@ void ViewerApp::drawSlices() {
                 "xyz"[normal.y > 0   ? 1
                       : normal.z > 0 ? 2
                                      : 0],
-                dot(crosshairWorld_, normal));
+                dot(controller_.crosshairWorld, normal));
     (void)spacing;
     const float scale = std::min(cellWidth / p.width, cellHeight / p.height);
     const ImVec2 size(p.width * scale, p.height * scale);
@@ -233,11 +243,11 @@ void ViewerApp::drawSlices() {
       const Vec3 w =
           worldAtPixel(p, (m.x - origin.x) / scale - 0.5, (m.y - origin.y) / scale - 0.5);
       for (int k = 0; k < 3; ++k)
-        if (p.uWorld[k] != 0 || p.vWorld[k] != 0) crosshairWorld_[k] = w[k];
+        if (p.uWorld[k] != 0 || p.vWorld[k] != 0) controller_.crosshairWorld[k] = w[k];
     }
     const ImVec2 end(origin.x + size.x, origin.y + size.y);
     draw->AddImage(textureId(sliceTextures_[a]), origin, end);
-    const auto px = pixelOfWorld(p, crosshairWorld_);
+    const auto px = pixelOfWorld(p, controller_.crosshairWorld);
     const float cx = origin.x + float(px[0] + 0.5) * scale,
                 cy = origin.y + float(px[1] + 0.5) * scale;
     const ImU32 green = IM_COL32(0, 255, 120, 160);
@@ -282,23 +292,25 @@ void ViewerApp::drawPanel() {
     if (ImGui::Combo("renderer", &current, names, gpuAvailable_ ? 3 : 2)) {
       try {
         setRenderer(names[current]);
-        noteChange();
+        controller_.noteChange();
       } catch (const std::exception& e) {
         error_ = e.what();
       }
     }
   }
   drawFileSection();
-  if (session_) {
+  if (controller_.session) {
     if (ImGui::CollapsingHeader("Mode", ImGuiTreeNodeFlags_DefaultOpen)) {
-      int mode = static_cast<int>(settings_.mode);
-      const bool f = session_->hasFunctional();
-      if (ImGui::RadioButton("structural (1)", &mode, 0)) setMode(RenderMode::Structural);
+      int mode = static_cast<int>(controller_.settings.mode);
+      const bool f = controller_.session->hasFunctional();
+      if (ImGui::RadioButton("structural (1)", &mode, 0))
+        controller_.setMode(RenderMode::Structural);
       if (!f) ImGui::BeginDisabled();
       ImGui::SameLine();
-      if (ImGui::RadioButton("functional (2)", &mode, 1)) setMode(RenderMode::Functional);
+      if (ImGui::RadioButton("functional (2)", &mode, 1))
+        controller_.setMode(RenderMode::Functional);
       ImGui::SameLine();
-      if (ImGui::RadioButton("combined (3)", &mode, 2)) setMode(RenderMode::Combined);
+      if (ImGui::RadioButton("combined (3)", &mode, 2)) controller_.setMode(RenderMode::Combined);
       if (!f) ImGui::EndDisabled();
     }
     drawTimeSection();
@@ -312,8 +324,9 @@ void ViewerApp::drawPanel() {
 void ViewerApp::drawFileSection() {
   if (!ImGui::CollapsingHeader("File", ImGuiTreeNodeFlags_DefaultOpen)) return;
   const std::string here =
-      session_ ? std::filesystem::path(session_->load.anatPath).parent_path().string()
-               : std::string(".");
+      controller_.session
+          ? std::filesystem::path(controller_.session->load.anatPath).parent_path().string()
+          : std::string(".");
   if (ImGui::Button("Open anatomy...")) {
     browserRole_ = 1;
     browser_.open("Open anatomy", here.empty() ? "." : here);
@@ -323,20 +336,20 @@ void ViewerApp::drawFileSection() {
     browserRole_ = 2;
     browser_.open("Open functional run", here.empty() ? "." : here);
   }
-  if (session_) {
-    ImGui::TextWrapped("anatomy: %s", session_->load.anatPath.c_str());
-    if (session_->hasFunctional())
+  if (controller_.session) {
+    ImGui::TextWrapped("anatomy: %s", controller_.session->load.anatPath.c_str());
+    if (controller_.session->hasFunctional())
       ImGui::TextWrapped("functional: %s (%lld time points, TR %.2f s)",
-                         session_->load.funcPath.c_str(),
-                         static_cast<long long>(session_->timePoints()),
-                         session_->data().functional->repetitionTimeSeconds());
+                         controller_.session->load.funcPath.c_str(),
+                         static_cast<long long>(controller_.session->timePoints()),
+                         controller_.session->data().functional->repetitionTimeSeconds());
   }
   ImGui::TextDisabled("or drop NIfTI files on the window");
   if (loading_) {
     ImGui::ProgressBar(static_cast<float>(loading_->fraction()), ImVec2(-1, 0),
                        loading_->stage().c_str());
   }
-  if (!status_.empty()) ImGui::TextWrapped("%s", status_.c_str());
+  if (!controller_.status.empty()) ImGui::TextWrapped("%s", controller_.status.c_str());
   if (!error_.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, kErrorColour);
     ImGui::TextWrapped("Error: %s", error_.c_str());
@@ -351,32 +364,34 @@ void ViewerApp::drawFileSection() {
 }
 
 void ViewerApp::drawTimeSection() {
-  if (!session_->hasFunctional() ||
+  if (!controller_.session->hasFunctional() ||
       !ImGui::CollapsingHeader("Time", ImGuiTreeNodeFlags_DefaultOpen))
     return;
-  const FunctionalSeries& f = *session_->data().functional;
-  int t = static_cast<int>(settings_.time);
-  if (ImGui::SliderInt("time point", &t, 0, static_cast<int>(f.timePoints() - 1))) setTime(t);
-  ImGui::Text("t = %.1f s  (TR %.2f s)", f.timeOfSeconds(settings_.time),
+  const FunctionalSeries& f = *controller_.session->data().functional;
+  int t = static_cast<int>(controller_.settings.time);
+  if (ImGui::SliderInt("time point", &t, 0, static_cast<int>(f.timePoints() - 1)))
+    controller_.setTime(t);
+  ImGui::Text("t = %.1f s  (TR %.2f s)", f.timeOfSeconds(controller_.settings.time),
               f.repetitionTimeSeconds());
-  if (ImGui::Button("|<")) setTime(0);
+  if (ImGui::Button("|<")) controller_.setTime(0);
   ImGui::SameLine();
-  if (ImGui::Button("<")) setTime(settings_.time - 1);
+  if (ImGui::Button("<")) controller_.setTime(controller_.settings.time - 1);
   ImGui::SameLine();
-  if (ImGui::Button(playing_ ? "Pause (space)" : "Play (space)")) {
-    playing_ = !playing_;
-    lastStep_ = Clock::now();
+  if (ImGui::Button(controller_.playback.playing ? "Pause (space)" : "Play (space)")) {
+    controller_.playback.playing = !controller_.playback.playing;
+    controller_.playback.lastStep = Clock::now();
   }
   ImGui::SameLine();
-  if (ImGui::Button(">")) setTime(settings_.time + 1);
+  if (ImGui::Button(">")) controller_.setTime(controller_.settings.time + 1);
   ImGui::SameLine();
-  if (ImGui::Button(">|")) setTime(f.timePoints() - 1);
+  if (ImGui::Button(">|")) controller_.setTime(f.timePoints() - 1);
   ImGui::SameLine();
-  ImGui::Checkbox("loop", &loop_);
-  ImGui::Combo("speed", &speedIndex_, kSpeedNames, IM_ARRAYSIZE(kSpeedNames));
-  if (ImGui::Checkbox("interpolate between time points", &interpolate_) && !interpolate_) {
-    settings_.timeFraction = 0;
-    noteChange();
+  ImGui::Checkbox("loop", &controller_.playback.loop);
+  ImGui::Combo("speed", &controller_.playback.speedIndex, kSpeedNames, IM_ARRAYSIZE(kSpeedNames));
+  if (ImGui::Checkbox("interpolate between time points", &controller_.playback.interpolate) &&
+      !controller_.playback.interpolate) {
+    controller_.settings.timeFraction = 0;
+    controller_.noteChange();
   }
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip(
@@ -384,26 +399,27 @@ void ViewerApp::drawTimeSection() {
         "interpolated linearly between them.");
   ImGui::InputInt("baseline volumes", &baselineVolumes_);
   baselineVolumes_ = std::clamp(baselineVolumes_, 1, static_cast<int>(f.timePoints()));
-  if (baselineVolumes_ != session_->load.baselineVolumes) {
+  if (baselineVolumes_ != controller_.session->load.baselineVolumes) {
     ImGui::SameLine();
     if (ImGui::Button("Apply")) {
-      engine::LoadOptions load = session_->load;
+      engine::LoadOptions load = controller_.session->load;
       load.baselineVolumes = baselineVolumes_;
       startLoad(load);
     }
   }
-  ImGui::TextDisabled("baseline = mean of the first %d volume(s)", session_->load.baselineVolumes);
+  ImGui::TextDisabled("baseline = mean of the first %d volume(s)",
+                      controller_.session->load.baselineVolumes);
 }
 
 void ViewerApp::drawAppearanceSections() {
   if (ImGui::CollapsingHeader("Anatomy", ImGuiTreeNodeFlags_DefaultOpen)) {
-    const Histogram& h = session_->histogram;
+    const Histogram& h = controller_.session->histogram;
     const ImVec2 plotStart = ImGui::GetCursorScreenPos();
     ImGui::PlotHistogram("##histogram", h.counts.data(), static_cast<int>(h.counts.size()), 0,
                          nullptr, 0, FLT_MAX, ImVec2(ImGui::CalcItemWidth(), 60));
     const ImVec2 plotSize = ImGui::GetItemRectSize();
     ImDrawList* draw = ImGui::GetWindowDrawList();
-    for (double edge : {settings_.window.min, settings_.window.max}) {
+    for (double edge : {controller_.settings.window.min, controller_.settings.window.max}) {
       const float x = plotStart.x + float((edge - h.min) / (h.max - h.min)) * plotSize.x;
       if (x >= plotStart.x && x <= plotStart.x + plotSize.x)
         draw->AddLine(ImVec2(x, plotStart.y), ImVec2(x, plotStart.y + plotSize.y),
@@ -411,48 +427,53 @@ void ViewerApp::drawAppearanceSections() {
     }
     ImGui::SameLine();
     ImGui::TextDisabled("histogram\n(log count)");
-    float lo = static_cast<float>(settings_.window.min),
-          hi = static_cast<float>(settings_.window.max);
+    float lo = static_cast<float>(controller_.settings.window.min),
+          hi = static_cast<float>(controller_.settings.window.max);
     const float speed = static_cast<float>((h.max - h.min) / 500);
     if (ImGui::DragFloatRange2("window", &lo, &hi, speed, static_cast<float>(h.min),
                                static_cast<float>(h.max), "min %.4g", "max %.4g") &&
         hi > lo) {
-      settings_.window = {lo, hi};
-      noteChange();
+      controller_.settings.window = {lo, hi};
+      controller_.noteChange();
     }
-    if (sliderDouble("opacity##anatomy", settings_.anatomyOpacity, 0.001, 1, "%.3f",
+    if (sliderDouble("opacity##anatomy", controller_.settings.anatomyOpacity, 0.001, 1, "%.3f",
                      ImGuiSliderFlags_Logarithmic))
-      noteChange();
-    if (colormapCombo("colour map##anatomy", settings_.anatomyColormap, colormaps_)) noteChange();
-    if (ImGui::Checkbox("gradient shading", &settings_.shading)) noteChange();
+      controller_.noteChange();
+    if (colormapCombo("colour map##anatomy", controller_.settings.anatomyColormap,
+                      controller_.colormaps()))
+      controller_.noteChange();
+    if (ImGui::Checkbox("gradient shading", &controller_.settings.shading))
+      controller_.noteChange();
   }
-  if (session_->hasFunctional()) {
+  if (controller_.session->hasFunctional()) {
     drawActivationSection();
     drawActivitySection();
   }
   drawClipSection();
   if (ImGui::CollapsingHeader("Rendering", ImGuiTreeNodeFlags_DefaultOpen)) {
-    if (sliderDouble("step (voxels)", settings_.stepVoxels, 0.25, 4, "%.2f")) noteChange();
-    if (ImGui::Checkbox("opacity correction", &settings_.opacityCorrection)) noteChange();
+    if (sliderDouble("step (voxels)", controller_.settings.stepVoxels, 0.25, 4, "%.2f"))
+      controller_.noteChange();
+    if (ImGui::Checkbox("opacity correction", &controller_.settings.opacityCorrection))
+      controller_.noteChange();
     ImGui::SliderInt("fps while moving", &targetFps_, 5, 60);
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip(
           "While you drag or play, frames are reduced to keep this rate;\n"
           "they refine to full size when you stop.");
-    ImGui::Checkbox("radiological slices (L on the right)", &radiological_);
+    ImGui::Checkbox("radiological slices (L on the right)", &controller_.radiological);
   }
   if (ImGui::CollapsingHeader("Camera and screenshot", ImGuiTreeNodeFlags_DefaultOpen)) {
-    ImGui::Text("azimuth %.1f, elevation %.1f, zoom %.2f", camera_.azimuthDeg, camera_.elevationDeg,
-                camera_.zoom);
+    ImGui::Text("azimuth %.1f, elevation %.1f, zoom %.2f", controller_.camera.azimuthDeg,
+                controller_.camera.elevationDeg, controller_.camera.zoom);
     ImGui::TextDisabled(
         "left-drag rotate, right/middle-drag pan, wheel zoom,\n"
         "click pick, double-click reset (R)");
-    if (ImGui::Button("Reset camera")) resetCamera();
+    if (ImGui::Button("Reset camera")) controller_.resetCamera();
     ImGui::SameLine();
     if (ImGui::Button("Copy camera as CLI arguments")) {
       copiedCommand_ = commandLine();
       glfwSetClipboardString(window_, copiedCommand_.c_str());
-      status_ = "copied the render command to the clipboard";
+      controller_.status = "copied the render command to the clipboard";
     }
     if (!copiedCommand_.empty()) {
       ImGui::PushTextWrapPos(0);
@@ -468,7 +489,7 @@ void ViewerApp::drawAppearanceSections() {
 
 void ViewerApp::drawMovieControls() {
   const char* kinds[] = {"turntable", "time series"};
-  ImGui::Combo("movie", &movieKind_, kinds, session_->hasFunctional() ? 2 : 1);
+  ImGui::Combo("movie", &movieKind_, kinds, controller_.session->hasFunctional() ? 2 : 1);
   if (movieKind_ == 0)
     ImGui::SliderInt("frames in a turn", &movieFrames_, 2, 720);
   else
@@ -479,7 +500,7 @@ void ViewerApp::drawMovieControls() {
     ImGui::SetTooltip("NAME.mp4 (H.264), NAME.gif, or a folder for PNG frames");
   ImGui::SameLine();
   const bool running = movieJob_ && !movieJob_->finished;
-  if (!running && ImGui::Button("Export movie")) exportMovie();
+  if (!running && ImGui::Button("Export movie")) startMovie();
   if (running) {
     if (ImGui::Button("Cancel")) movieJob_->cancel = true;
     const int total = std::max(1, movieJob_->total.load());
@@ -495,7 +516,8 @@ void ViewerApp::drawMovieControls() {
 }
 
 void ViewerApp::drawCrosshairSection() {
-  const Readout r = readoutAt(*session_, crosshairWorld_, settings_.time);
+  const Readout r =
+      readoutAt(*controller_.session, controller_.crosshairWorld, controller_.settings.time);
   ImGui::Text("crosshair %.1f, %.1f, %.1f mm", r.world.x, r.world.y, r.world.z);
   if (atlas_) {
     const std::string region = atlasLabelAt(r.world);
@@ -507,13 +529,14 @@ void ViewerApp::drawCrosshairSection() {
                 static_cast<long long>(r.anatomyVoxel[2]), r.anatomyValue);
   else
     ImGui::TextDisabled("outside the anatomy");
-  if (session_->hasFunctional()) {
+  if (controller_.session->hasFunctional()) {
     if (r.functionalInside) {
       ImGui::Text("func [%lld %lld %lld] %.4g", static_cast<long long>(r.functionalVoxel[0]),
                   static_cast<long long>(r.functionalVoxel[1]),
                   static_cast<long long>(r.functionalVoxel[2]), r.functionalValue);
-      ImGui::Text("activity %+.4g%s", r.activity,
-                  std::abs(r.activity) >= settings_.threshold ? " (above threshold)" : "");
+      ImGui::Text(
+          "activity %+.4g%s", r.activity,
+          std::abs(r.activity) >= controller_.settings.threshold ? " (above threshold)" : "");
       drawTimeCourse();
     } else {
       ImGui::TextDisabled("outside the functional volume");
@@ -533,12 +556,13 @@ void ViewerApp::drawTimeCourse() {
   const auto n = static_cast<int>(timeCourse_.values.size());
   if (ImGui::IsItemActive() && n > 1) {  // click or drag in the plot picks the time point
     const float fx = (ImGui::GetIO().MousePos.x - origin.x) / size.x;
-    setTime(std::lround(std::clamp(fx, 0.0f, 1.0f) * (n - 1)));
+    controller_.setTime(std::lround(std::clamp(fx, 0.0f, 1.0f) * (n - 1)));
   }
   const double base = timeCourse_.baseline;
-  const double below =
-      settings_.negativeColormap >= 0 ? settings_.negativeThreshold : settings_.threshold;
-  double lo = base - below, hi = base + settings_.threshold;
+  const double below = controller_.settings.negativeColormap >= 0
+                           ? controller_.settings.negativeThreshold
+                           : controller_.settings.threshold;
+  double lo = base - below, hi = base + controller_.settings.threshold;
   for (float v : timeCourse_.values) lo = std::min(lo, double(v)), hi = std::max(hi, double(v));
   if (!(hi > lo)) hi = lo + 1;
   const double pad = 0.05 * (hi - lo);
@@ -552,14 +576,14 @@ void ViewerApp::drawTimeCourse() {
   draw->AddRectFilled(origin, ImVec2(origin.x + size.x, origin.y + size.y),
                       IM_COL32(20, 20, 24, 255));
   // The band |activity| < threshold around the baseline: inside it nothing is drawn.
-  draw->AddRectFilled(toScreen(0, base + settings_.threshold), toScreen(n - 1, base - below),
-                      IM_COL32(70, 70, 90, 120));
+  draw->AddRectFilled(toScreen(0, base + controller_.settings.threshold),
+                      toScreen(n - 1, base - below), IM_COL32(70, 70, 90, 120));
   draw->AddLine(toScreen(0, base), toScreen(n - 1, base), IM_COL32(150, 150, 170, 200));
   for (int i = 1; i < n; ++i)
     draw->AddLine(toScreen(i - 1, timeCourse_.values[i - 1]), toScreen(i, timeCourse_.values[i]),
                   IM_COL32(255, 200, 60, 255), 1.5f);
-  const ImVec2 top = toScreen(double(settings_.time), hi),
-               bottom = toScreen(double(settings_.time), lo);
+  const ImVec2 top = toScreen(double(controller_.settings.time), hi),
+               bottom = toScreen(double(controller_.settings.time), lo);
   draw->AddLine(top, bottom, IM_COL32(255, 80, 80, 255), 2);
   ImGui::TextDisabled(timeCourse_.isActivity ? "activity (hover for the key)"
                                              : "signal (hover for the key)");

@@ -14,7 +14,7 @@ namespace boldray::viewer {
 
 void ViewerApp::drawActivationSection() {
   if (!ImGui::CollapsingHeader("Activation", ImGuiTreeNodeFlags_DefaultOpen)) return;
-  ViewSettings& s = settings_;
+  ViewSettings& s = controller_.settings;
   const double top = std::max({s.maxMagnitude, s.threshold, s.negativeThreshold}) * 2;
   const bool plusMinus = s.negativeColormap >= 0;
   bool changed = false;
@@ -22,15 +22,16 @@ void ViewerApp::drawActivationSection() {
   if (plusMinus) ImGui::SameLine();
   ImGui::SetNextItemWidth(plusMinus ? ImGui::CalcItemWidth() - 80 : ImGui::CalcItemWidth());
   changed |= sliderDouble(plusMinus ? "threshold +" : "threshold |a|", s.threshold, 0, top, "%.4g");
-  changed |=
-      colormapCombo(plusMinus ? "map +" : "colour map", s.functionalColormap, colormaps_, nullptr);
+  changed |= colormapCombo(plusMinus ? "map +" : "colour map", s.functionalColormap,
+                           controller_.colormaps(), nullptr);
   if (plusMinus) {
     changed |= ImGui::Checkbox("negative", &s.showNegative);
     ImGui::SameLine();
     ImGui::SetNextItemWidth(ImGui::CalcItemWidth() - 80);
     changed |= sliderDouble("threshold -", s.negativeThreshold, 0, top, "%.4g");
   }
-  if (colormapCombo("map -", s.negativeColormap, colormaps_, "none: one map over |a|")) {
+  if (colormapCombo("map -", s.negativeColormap, controller_.colormaps(),
+                    "none: one map over |a|")) {
     changed = true;
     if (s.negativeColormap >= 0 && s.negativeThreshold <= 0) s.negativeThreshold = s.threshold;
   }
@@ -44,7 +45,7 @@ void ViewerApp::drawActivationSection() {
     ImGui::SetNextItemWidth(ImGui::CalcItemWidth() - 150);
     changed |= sliderDouble("floor", s.transparentFloor, 0, 0.99, "%.2f");
   }
-  if (session_->data().opacityMap) {  // dual coding: opacity from the map's magnitude
+  if (controller_.session->data().opacityMap) {  // dual coding: opacity from the map's magnitude
     changed |= sliderDouble("opacity from |map|", s.opacityLow, 0, s.opacityHigh, "%.3g");
     if (sliderDouble("full opacity at |map|", s.opacityHigh, s.opacityLow + 1e-3,
                      std::max(10.0, 2 * s.opacityHigh), "%.3g"))
@@ -61,15 +62,15 @@ void ViewerApp::drawActivationSection() {
     ImGui::SetTooltip(
         "Show the strongest activity along each ray over the anatomy\\n"
         "(a glass brain), instead of compositing it sample by sample.");
-  if (changed) noteChange();
+  if (changed) controller_.noteChange();
 }
 
 void ViewerApp::drawActivitySection() {
   if (!ImGui::CollapsingHeader("Activity (applied by reloading)")) return;
   engine::LoadOptions& p = pendingLoad_;
   ActivitySpec& a = p.activity;
-  const FunctionalSeries& f = *session_->data().functional;
-  if (session_->data().statisticalMap) {
+  const FunctionalSeries& f = *controller_.session->data().functional;
+  if (controller_.session->data().statisticalMap) {
     ImGui::TextWrapped("This functional file is 3D: a statistical map, shown as it is.");
     return;
   }
@@ -128,8 +129,8 @@ void ViewerApp::drawActivitySection() {
   }
   if (ImGui::Button("Apply (reload)")) {
     engine::LoadOptions load = pendingLoad_;
-    load.anatPath = session_->load.anatPath;
-    load.funcPath = session_->load.funcPath;
+    load.anatPath = controller_.session->load.anatPath;
+    load.funcPath = controller_.session->load.funcPath;
     startLoad(load);
   }
   ImGui::SameLine();
@@ -139,11 +140,11 @@ void ViewerApp::drawActivitySection() {
 void ViewerApp::drawClipSection() {
   if (!ImGui::CollapsingHeader("Clip planes")) return;
   bool changed = false;
-  const Grid& g = session_->data().anatomy.grid;
+  const Grid& g = controller_.session->data().anatomy.grid;
   double radius = 0;
   for (const Vec3& c : g.cornersWorld()) radius = std::max(radius, length(c - g.centreWorld()));
   for (int i = 0; i < 3; ++i) {
-    ViewClipPlane& p = settings_.clipPlanes[static_cast<std::size_t>(i)];
+    ViewClipPlane& p = controller_.settings.clipPlanes[static_cast<std::size_t>(i)];
     ImGui::PushID(i);
     char label[32];
     std::snprintf(label, sizeof label, "plane %d", i + 1);
@@ -168,8 +169,9 @@ void ViewerApp::drawClipSection() {
     }
     ImGui::PopID();
   }
-  changed |= ImGui::Checkbox("cutaway (remove only where all planes remove)", &settings_.cutaway);
-  if (changed) noteChange();
+  changed |= ImGui::Checkbox("cutaway (remove only where all planes remove)",
+                             &controller_.settings.cutaway);
+  if (changed) controller_.noteChange();
 }
 
 }  // namespace boldray::viewer

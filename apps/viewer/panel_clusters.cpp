@@ -27,27 +27,33 @@ void ViewerApp::setAtlas(const std::string& nameOrFile, const std::string& label
   warnings_.insert(warnings_.end(), warnings.begin(), warnings.end());
 }
 
+void ViewerApp::setAtlas(const std::string& nameOrFile) {
+  setAtlas(nameOrFile, nameOrFile == options_.atlas ? options_.atlasLabels : "");
+}
+
 std::string ViewerApp::atlasLabelAt(Vec3 world) const {
   return atlas_ ? atlas_->nameOf(atlas_->labelAt(world)) : "";
 }
 
 void ViewerApp::updateClusterTable() {
-  if (!session_ || !session_->hasFunctional()) {
+  if (!controller_.session || !controller_.session->hasFunctional()) {
     clusterTable_.reset();
     return;
   }
-  const auto clustered = session_->clustered();
-  const FunctionalLayer layer = activationLayer(settings_, colormaps_);
+  const auto clustered = controller_.session->clustered();
+  const FunctionalLayer layer = activationLayer(controller_.settings, controller_.colormaps());
   char key[256];
   std::snprintf(key, sizeof key, "%p %lld %.17g %.17g %d %p %p",
-                static_cast<const void*>(session_.get()), static_cast<long long>(settings_.time),
-                layer.threshold, layer.negativeColormap ? layer.negativeThreshold : -1.0,
+                static_cast<const void*>(controller_.session.get()),
+                static_cast<long long>(controller_.settings.time), layer.threshold,
+                layer.negativeColormap ? layer.negativeThreshold : -1.0,
                 layer.negativeColormap != nullptr, static_cast<const void*>(clustered.get()),
                 static_cast<const void*>(atlas_.get()));
   if (clusterKey_ == key) return;
   const auto start = std::chrono::steady_clock::now();
-  clusterTable_ = std::make_shared<const engine::ClusterTable>(engine::clusterTable(
-      *session_->study, layer, clustered.get(), double(settings_.time), atlas_.get()));
+  clusterTable_ = std::make_shared<const engine::ClusterTable>(
+      engine::clusterTable(*controller_.session->study, layer, clustered.get(),
+                           double(controller_.settings.time), atlas_.get()));
   clusterMs_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   clusterKey_ = key;
@@ -83,20 +89,10 @@ void ViewerApp::sortClusterRows() {
 }
 
 void ViewerApp::goToCluster(std::size_t row) {
+  updateClusterTable();
   if (!clusterTable_ || row >= clusterTable_->rows.size()) throw Error("no such cluster");
   selectedCluster_ = static_cast<std::ptrdiff_t>(row);
-  const Vec3 peak = clusterTable_->rows[row].cluster.peakWorld;
-  crosshairWorld_ = peak;
-  // Turn the view to look at the peak from outside: the eye on the line from the framed
-  // centre through the peak (camera.h: toEye = (sin az cos el, cos az cos el, sin el)).
-  const Vec3 d = peak - session_->study->framedSphereWorld().centreWorld;
-  if (length(d) > 1e-6) {
-    constexpr double kDegrees = 180 / 3.14159265358979323846;
-    camera_.azimuthDeg = std::atan2(d.x, d.y) * kDegrees;
-    camera_.elevationDeg = std::clamp(std::asin(d.z / length(d)) * kDegrees, -89.0, 89.0);
-    camera_.panRightMm = camera_.panUpMm = 0;
-  }
-  noteChange();
+  controller_.lookAt(clusterTable_->rows[row].cluster.peakWorld);
 }
 
 nlohmann::json ViewerApp::clusterState() const {
@@ -120,7 +116,7 @@ nlohmann::json ViewerApp::clusterState() const {
 }
 
 void ViewerApp::drawClusterSection() {
-  if (!session_ || !session_->hasFunctional()) return;
+  if (!controller_.session || !controller_.session->hasFunctional()) return;
   if (!ImGui::CollapsingHeader("Clusters", ImGuiTreeNodeFlags_DefaultOpen)) return;
   {  // the atlas: none, or an installed one (or the one given on the command line)
     std::vector<std::string> names{"none"};

@@ -22,39 +22,9 @@
 namespace boldray::viewer {
 namespace {
 
-constexpr double kInteractiveSeconds = 0.25;  // after the last change, refine to full size
-constexpr double kSettleTimeoutSeconds = 120;
-
-double secondsBetween(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
-
 bool sameRequest(const RenderRequest& a, const RenderRequest& b) {
-  const OrbitCamera &ca = a.camera, &cb = b.camera;
   return a.session == b.session && a.settings == b.settings && a.width == b.width &&
-         a.height == b.height && ca.azimuthDeg == cb.azimuthDeg &&
-         ca.elevationDeg == cb.elevationDeg && ca.zoom == cb.zoom &&
-         ca.panRightMm == cb.panRightMm && ca.panUpMm == cb.panUpMm &&
-         ca.distanceMm == cb.distanceMm;
-}
-
-/// The voxel of the most active time point with the largest |activity|, in world mm; the
-/// anatomy's centre without a functional run. The crosshair starts there.
-Vec3 mostActiveWorld(const Session& s) {
-  if (!s.hasFunctional()) return s.data().anatomy.grid.centreWorld();
-  const FunctionalSeries& f = *s.data().functional;
-  const auto clustered = s.clustered();
-  std::int64_t best = -1;
-  double bestValue = -1;
-  const engine::ActivityReader activity =
-      s.study->activityReader(s.mostActiveTime, clustered.get());
-  for (std::int64_t i = 0; i < f.grid().voxelCount(); ++i) {
-    const double a = std::abs(activity(i));
-    if (a > bestValue) bestValue = a, best = i;
-  }
-  const auto& d = f.grid().dims;
-  return f.grid().worldFromVoxel.transformPoint(
-      {double(best % d[0]), double(best / d[0] % d[1]), double(best / (d[0] * d[1]))});
+         a.height == b.height && a.camera == b.camera;
 }
 
 }  // namespace
@@ -82,14 +52,12 @@ void Texture::release() {
 }
 
 ViewerApp::ViewerApp(GLFWwindow* window, const ViewerOptions& options)
-    : window_(window), options_(options) {
-  for (const std::string& name : availableColormaps()) colormaps_.push_back(loadColormap(name));
-  if (colormaps_.empty()) throw Error("no colour maps found (data/colormaps)");
+    : window_(window), options_(options), controller_(*this) {
   gpuAvailable_ = glfwGetWindowAttrib(window, GLFW_CONTEXT_VERSION_MAJOR) * 10 +
                       glfwGetWindowAttrib(window, GLFW_CONTEXT_VERSION_MINOR) >=
                   45;  // as runViewer checks before choosing the GPU for auto
   setRenderer(options.renderer);
-  if (!options.script.empty()) script_ = parseScript(options.script);
+  if (!options.script.empty()) controller_.setScript(parseScript(options.script));
   if (!options.atlas.empty()) setAtlas(options.atlas, options.atlasLabels);
   engine::LoadOptions load = options.load;
   if (load.anatPath.empty()) {  // the default data, made on first use as `demo` does
@@ -134,11 +102,15 @@ void ViewerApp::setRenderer(const std::string& name) {
   gpuTexture_ = 0;
   submitted_.reset();
   worker_ = std::make_unique<RenderWorker>(
-      name, &colormaps_, [] { glfwPostEmptyEvent(); }, gpuContext);
+      name, &controller_.colormaps(), [] { glfwPostEmptyEvent(); }, gpuContext);
 }
 
 void ViewerApp::onDrop(int count, const char** paths) {
   for (int i = 0; i < count; ++i) dropped_.emplace_back(paths[i]);
+}
+
+void ViewerApp::dropFiles(const std::vector<std::string>& paths) {
+  dropped_.insert(dropped_.end(), paths.begin(), paths.end());
 }
 
 void ViewerApp::startLoad(engine::LoadOptions options) {
@@ -150,7 +122,7 @@ void ViewerApp::startLoad(engine::LoadOptions options) {
 }
 
 void ViewerApp::loadFile(const std::string& path, int role) {
-  engine::LoadOptions load = session_ ? session_->load : options_.load;
+  engine::LoadOptions load = controller_.session ? controller_.session->load : options_.load;
   try {
     if (role == 0) role = looksFunctional(path) ? 2 : 1;
   } catch (const std::exception& e) {
@@ -158,7 +130,7 @@ void ViewerApp::loadFile(const std::string& path, int role) {
     return;
   }
   if (role == 2) {
-    if (!session_) {
+    if (!controller_.session) {
       error_ = "open an anatomy before a functional run";
       return;
     }
@@ -183,7 +155,7 @@ void ViewerApp::pollLoad() {
       }
     }
     if (!anat.empty() && !func.empty()) {
-      engine::LoadOptions load = session_ ? session_->load : options_.load;
+      engine::LoadOptions load = controller_.session ? controller_.session->load : options_.load;
       load.anatPath = anat;
       load.funcPath = func;
       startLoad(load);
@@ -198,87 +170,31 @@ void ViewerApp::pollLoad() {
   } catch (const std::exception& e) {
     error_ = e.what();
     std::fprintf(stderr, "boldray view: %s\n", e.what());
-    if (!session_) status_ = "nothing loaded: open a file (File section) or drop one here";
+    if (!controller_.session)
+      controller_.status = "nothing loaded: open a file (File section) or drop one here";
   }
 }
 
 void ViewerApp::adopt(std::shared_ptr<Session> s) {
-  const bool first = !session_;
-  session_ = std::move(s);
-  warnings_ = session_->data().warnings;
+  controller_.adopt(std::move(s));
+  warnings_ = controller_.session->data().warnings;
   for (const std::string& w : warnings_) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  const RenderMode mode = settings_.mode;
-  settings_ = defaultSettings(*session_, colormaps_);
-  if (!first && (mode == RenderMode::Structural || session_->hasFunctional()))
-    settings_.mode = mode;
-  baselineVolumes_ = session_->load.baselineVolumes;
-  pendingLoad_ = session_->load;
+  baselineVolumes_ = controller_.session->load.baselineVolumes;
+  pendingLoad_ = controller_.session->load;
   std::snprintf(eventsPath_, sizeof eventsPath_, "%s", pendingLoad_.eventsPath.c_str());
-  crosshairWorld_ = mostActiveWorld(*session_);
   error_.clear();
-  char text[160];
-  std::snprintf(text, sizeof text, "loaded in %.2f s", session_->loadSeconds);
-  status_ = text;
-  noteChange();
 }
 
-void ViewerApp::setMode(RenderMode mode) {
-  if (mode != RenderMode::Structural && session_ && !session_->hasFunctional()) {
-    status_ = "the functional and combined modes need a functional run";
-    return;
-  }
-  settings_.mode = mode;
-  noteChange();
+ViewSize ViewerApp::viewSize() const {
+  const auto [w, h] = viewPixels();
+  return {w, h, viewRect_.h};
 }
 
-void ViewerApp::setTime(std::int64_t t) {
-  if (!session_ || !session_->hasFunctional()) return;
-  settings_.time = std::clamp<std::int64_t>(t, 0, session_->timePoints() - 1);
-  settings_.timeFraction = 0;
-  noteChange();
-}
-
-void ViewerApp::resetCamera() {
-  camera_ = CameraControl{};
-  noteChange();
-}
-
-void ViewerApp::advancePlayback() {
-  if (!playing_ || !session_ || session_->timePoints() < 2) return;
-  const auto now = Clock::now();
-  const double speed = kSpeeds[speedIndex_];
-  const double tr = session_->data().functional->repetitionTimeSeconds();
-  bool step = false;
-  if (speed == 0 || tr <= 0) {
-    // As fast as possible: the next time point once the last one is on screen.
-    step = shown_ && submitted_ && shown_->serial == submitted_->serial;
-  } else {
-    step = secondsBetween(lastStep_, now) >= tr / speed;
-  }
-  if (interpolate_ && speed > 0 && tr > 0) {
-    // Smooth playback: time moves on continuously, frames between time points interpolated.
-    const double shown = double(settings_.time) + settings_.timeFraction +
-                         secondsBetween(lastStep_, now) * speed / tr;
-    lastStep_ = now;
-    const double end = double(session_->timePoints() - 1);
-    double t = shown > end ? (loop_ ? std::fmod(shown, end) : end) : shown;
-    if (shown > end && !loop_) playing_ = false;
-    settings_.time = static_cast<std::int64_t>(std::floor(t));
-    settings_.timeFraction = t - std::floor(t);
-    noteChange();
-    return;
-  }
-  if (!step) return;
-  lastStep_ = now;
-  std::int64_t next = settings_.time + 1;
-  if (next >= session_->timePoints()) {
-    if (!loop_) {
-      playing_ = false;
-      return;
-    }
-    next = 0;
-  }
-  setTime(next);
+void ViewerApp::clickSlice(SliceAxis axis, double fx, double fy) {
+  const SlicePlane& p = slicePlanes_[static_cast<std::size_t>(axis)];
+  const Vec3 w = worldAtPixel(p, fx * p.width - 0.5, fy * p.height - 0.5);
+  for (int a = 0; a < 3; ++a)
+    if (p.uWorld[a] != 0 || p.vWorld[a] != 0) controller_.crosshairWorld[a] = w[a];
 }
 
 std::pair<int, int> ViewerApp::viewPixels() const {
@@ -288,16 +204,17 @@ std::pair<int, int> ViewerApp::viewPixels() const {
 }
 
 void ViewerApp::requestRender() {
-  if (!session_) return;
+  if (!controller_.session) return;
   const auto [w, h] = viewPixels();
   RenderRequest r;
-  r.session = session_;
-  r.settings = settings_;
-  r.control = camera_;
-  r.camera = orbitCamera(camera_, session_->study->framedSphereWorld(), w, h);
+  r.session = controller_.session;
+  r.settings = controller_.settings;
+  r.control = controller_.camera;
+  r.camera = orbitCamera(controller_.camera, controller_.session->study->framedSphereWorld(), w, h);
   // Playing at the acquisition rate leaves time to refine each time point; playing as fast as
   // possible changes the time point every frame and so stays interactive.
-  const bool interacting = secondsBetween(lastChange_, Clock::now()) < kInteractiveSeconds;
+  const bool interacting =
+      secondsBetween(controller_.lastChange, Clock::now()) < kInteractiveSeconds;
   r.fullResolution = !interacting;
   r.width = r.fullResolution ? w : std::max(32, static_cast<int>(w * interactiveScale_));
   r.height = r.fullResolution ? h : std::max(32, static_cast<int>(h * interactiveScale_));
@@ -324,7 +241,7 @@ void ViewerApp::pollRenderWorker() {
   }
   if (result->request.movie) return;  // the panel reports the export from its job
   if (!result->request.savePath.empty()) {
-    status_ = "saved " + result->request.savePath;
+    controller_.status = "saved " + result->request.savePath;
     return;  // a screenshot: the view on screen stays as it is
   }
   gpuTexture_ = result->gpuTexture;
@@ -350,28 +267,11 @@ void ViewerApp::pollRenderWorker() {
 bool ViewerApp::settled() const {
   return !loading_ && worker_->idle() && submitted_ && shown_ &&
          shown_->serial == submitted_->serial && shown_->fullResolution &&
-         secondsBetween(lastChange_, Clock::now()) >= kInteractiveSeconds;
-}
-
-void ViewerApp::pick(const ViewRect& rect, double mouseX, double mouseY) {
-  if (!session_) return;
-  if (const auto hit = surfaceAt(rect, mouseX, mouseY))
-    crosshairWorld_ = *hit;
-  else
-    status_ = "nothing visible under the cursor";
+         secondsBetween(controller_.lastChange, Clock::now()) >= kInteractiveSeconds;
 }
 
 std::optional<Vec3> ViewerApp::surfaceAt(const ViewRect& rect, double mouseX, double mouseY) const {
-  const auto [w, h] = viewPixels();
-  const CameraFrame frame =
-      cameraFrame(orbitCamera(camera_, session_->study->framedSphereWorld(), w, h), w, h);
-  const double x = (mouseX - rect.x) / rect.w * w, y = (mouseY - rect.y) / rect.h * h;
-  const Ray ray = frame.rayThroughPixel(x, y);
-  // The picture's own scene, mode and clip planes: the surface the user clicked.
-  const auto clustered = session_->clustered();
-  return session_->study->pick(pickingScene(*session_, settings_, colormaps_),
-                               renderParamsFor(*session_, settings_), ray, settings_.time,
-                               clustered.get());
+  return controller_.surfaceAt((mouseX - rect.x) / rect.w, (mouseY - rect.y) / rect.h);
 }
 
 void ViewerApp::handleViewInput(const ViewRect& rect) {
@@ -384,48 +284,38 @@ void ViewerApp::handleViewInput(const ViewRect& rect) {
     }
     if (!ImGui::IsMouseDown(b)) {
       if (dragging_[b] && b == 0 && dragTravel_ < 3 && hovered && !ImGui::IsMouseDoubleClicked(0))
-        pick(rect, io.MousePos.x, io.MousePos.y);
+        controller_.pick((io.MousePos.x - rect.x) / rect.w, (io.MousePos.y - rect.y) / rect.h);
       dragging_[b] = false;
     }
   }
   const double dx = io.MouseDelta.x, dy = io.MouseDelta.y;
   if (dragging_[0] || dragging_[1] || dragging_[2]) dragTravel_ += std::abs(dx) + std::abs(dy);
-  if (session_ && (dx != 0 || dy != 0) && dragTravel_ >= 3) {
-    if (dragging_[0]) {
-      orbitByDrag(camera_, dx, dy);
-      noteChange();
-    } else if (dragging_[1] || dragging_[2]) {
-      const auto [w, h] = viewPixels();
-      panByDrag(camera_, orbitCamera(camera_, session_->study->framedSphereWorld(), w, h),
-                static_cast<int>(rect.h), dx, dy);
-      noteChange();
-    }
+  if (controller_.session && (dx != 0 || dy != 0) && dragTravel_ >= 3) {
+    if (dragging_[0])
+      controller_.orbit(dx, dy);
+    else if (dragging_[1] || dragging_[2])
+      controller_.pan(dx, dy);
   }
-  if (hovered && io.MouseWheel != 0) {
-    zoomByWheel(camera_, io.MouseWheel);
-    noteChange();
-  }
-  if (hovered && ImGui::IsMouseDoubleClicked(0)) resetCamera();
+  if (hovered && io.MouseWheel != 0) controller_.zoom(io.MouseWheel);
+  if (hovered && ImGui::IsMouseDoubleClicked(0)) controller_.resetCamera();
 }
 
 void ViewerApp::handleKeys() {
   ImGuiIO& io = ImGui::GetIO();
-  if (io.WantTextInput || !session_) return;
-  if (ImGui::IsKeyPressed(GLFW_KEY_SPACE)) {
-    playing_ = !playing_;
-    lastStep_ = Clock::now();
-  }
-  if (ImGui::IsKeyPressed(GLFW_KEY_RIGHT)) setTime(settings_.time + 1);
-  if (ImGui::IsKeyPressed(GLFW_KEY_LEFT)) setTime(settings_.time - 1);
-  if (ImGui::IsKeyPressed(GLFW_KEY_HOME)) setTime(0);
-  if (ImGui::IsKeyPressed(GLFW_KEY_END)) setTime(session_->timePoints() - 1);
-  if (ImGui::IsKeyPressed(GLFW_KEY_1)) setMode(RenderMode::Structural);
-  if (ImGui::IsKeyPressed(GLFW_KEY_2)) setMode(RenderMode::Functional);
-  if (ImGui::IsKeyPressed(GLFW_KEY_3)) setMode(RenderMode::Combined);
+  if (io.WantTextInput || !controller_.session) return;
+  if (ImGui::IsKeyPressed(GLFW_KEY_SPACE)) controller_.togglePlay(Clock::now());
+  if (ImGui::IsKeyPressed(GLFW_KEY_RIGHT)) controller_.setTime(controller_.settings.time + 1);
+  if (ImGui::IsKeyPressed(GLFW_KEY_LEFT)) controller_.setTime(controller_.settings.time - 1);
+  if (ImGui::IsKeyPressed(GLFW_KEY_HOME)) controller_.setTime(0);
+  if (ImGui::IsKeyPressed(GLFW_KEY_END)) controller_.setTime(controller_.session->timePoints() - 1);
+  if (ImGui::IsKeyPressed(GLFW_KEY_1)) controller_.setMode(RenderMode::Structural);
+  if (ImGui::IsKeyPressed(GLFW_KEY_2)) controller_.setMode(RenderMode::Functional);
+  if (ImGui::IsKeyPressed(GLFW_KEY_3)) controller_.setMode(RenderMode::Combined);
   if (ImGui::IsKeyPressed(GLFW_KEY_M))
-    setMode(static_cast<RenderMode>((static_cast<int>(settings_.mode) + 1) % 3));
-  if (ImGui::IsKeyPressed(GLFW_KEY_R)) resetCamera();
-  if (ImGui::IsKeyPressed(GLFW_KEY_L)) loop_ = !loop_;
+    controller_.setMode(
+        static_cast<RenderMode>((static_cast<int>(controller_.settings.mode) + 1) % 3));
+  if (ImGui::IsKeyPressed(GLFW_KEY_R)) controller_.resetCamera();
+  if (ImGui::IsKeyPressed(GLFW_KEY_L)) controller_.playback.loop = !controller_.playback.loop;
 }
 
 void ViewerApp::captureWindow(const std::string& path) {
@@ -447,7 +337,7 @@ void ViewerApp::captureWindow(const std::string& path) {
 }
 
 void ViewerApp::saveView(const std::string& path) {
-  if (!session_) {
+  if (!controller_.session) {
     error_ = "nothing to save: no data loaded";
     return;
   }
@@ -458,17 +348,25 @@ void ViewerApp::saveView(const std::string& path) {
 
 RenderRequest ViewerApp::fullViewRequest() {
   RenderRequest r;
-  r.session = session_;
-  r.settings = settings_;
+  r.session = controller_.session;
+  r.settings = controller_.settings;
   std::tie(r.width, r.height) = viewPixels();
-  r.control = camera_;
-  r.camera = orbitCamera(camera_, session_->study->framedSphereWorld(), r.width, r.height);
+  r.control = controller_.camera;
+  r.camera = orbitCamera(controller_.camera, controller_.session->study->framedSphereWorld(),
+                         r.width, r.height);
   r.serial = ++serial_;
   return r;
 }
 
-void ViewerApp::exportMovie() {
-  if (!session_ || (movieJob_ && !movieJob_->finished)) return;
+void ViewerApp::exportMovie(const std::string& path, bool turntable, std::optional<int> count) {
+  std::snprintf(moviePath_, sizeof moviePath_, "%s", path.c_str());
+  movieKind_ = turntable ? 0 : 1;
+  if (count) (turntable ? movieFrames_ : movieFramesPerVolume_) = *count;
+  startMovie();
+}
+
+void ViewerApp::startMovie() {
+  if (!controller_.session || (movieJob_ && !movieJob_->finished)) return;
   movieJob_ = std::make_shared<MovieJob>();
   movieJob_->path = moviePath_;
   movieJob_->spec.turntable = movieKind_ == 0;
@@ -481,27 +379,28 @@ void ViewerApp::exportMovie() {
 }
 
 std::string ViewerApp::commandLine() const {
-  if (!session_) return {};
+  if (!controller_.session) return {};
   const auto [w, h] = viewPixels();
-  return renderCommandLine(*session_, settings_, camera_, colormaps_, w, h);
+  return renderCommandLine(*controller_.session, controller_.settings, controller_.camera,
+                           controller_.colormaps(), w, h);
 }
 
 void ViewerApp::writeState(const std::string& path) {
   nlohmann::json j;
-  j["loaded"] = session_ != nullptr;
+  j["loaded"] = controller_.session != nullptr;
   j["error"] = error_;
   j["warnings"] = warnings_;
-  j["status"] = status_;
-  j["mode"] = std::string(renderModeName(settings_.mode));
-  j["time"] = settings_.time;
-  j["timeFraction"] = settings_.timeFraction;
-  j["playing"] = playing_;
-  j["speed"] = kSpeedNames[speedIndex_];
-  j["camera"] = {{"azimuth", camera_.azimuthDeg},
-                 {"elevation", camera_.elevationDeg},
-                 {"zoom", camera_.zoom},
-                 {"panRight", camera_.panRightMm},
-                 {"panUp", camera_.panUpMm}};
+  j["status"] = controller_.status;
+  j["mode"] = std::string(renderModeName(controller_.settings.mode));
+  j["time"] = controller_.settings.time;
+  j["timeFraction"] = controller_.settings.timeFraction;
+  j["playing"] = controller_.playback.playing;
+  j["speed"] = kSpeedNames[controller_.playback.speedIndex];
+  j["camera"] = {{"azimuth", controller_.camera.azimuthDeg},
+                 {"elevation", controller_.camera.elevationDeg},
+                 {"zoom", controller_.camera.zoom},
+                 {"panRight", controller_.camera.panRightMm},
+                 {"panUp", controller_.camera.panUpMm}};
   const ImVec2 scale = ImGui::GetIO().DisplayFramebufferScale;
   j["view"] = {{"x", viewRect_.x * scale.x},
                {"y", viewRect_.y * scale.y},
@@ -514,12 +413,13 @@ void ViewerApp::writeState(const std::string& path) {
     j["shown"] = {{"width", shown_->width},
                   {"height", shown_->height},
                   {"fullResolution", shown_->fullResolution}};
-  if (session_) {
-    j["anat"] = session_->load.anatPath;
-    j["func"] = session_->load.funcPath;
-    j["timePoints"] = session_->timePoints();
-    j["threshold"] = settings_.threshold;
-    const Readout r = readoutAt(*session_, crosshairWorld_, settings_.time);
+  if (controller_.session) {
+    j["anat"] = controller_.session->load.anatPath;
+    j["func"] = controller_.session->load.funcPath;
+    j["timePoints"] = controller_.session->timePoints();
+    j["threshold"] = controller_.settings.threshold;
+    const Readout r =
+        readoutAt(*controller_.session, controller_.crosshairWorld, controller_.settings.time);
     j["crosshair"] = {{"world", {r.world.x, r.world.y, r.world.z}},
                       {"anatomyVoxel", r.anatomyVoxel},
                       {"anatomyValue", r.anatomyValue},
@@ -528,173 +428,31 @@ void ViewerApp::writeState(const std::string& path) {
                       {"activity", r.activity},
                       {"label", atlasLabelAt(r.world)}};
     j["clusters"] = clusterState();
-    j["transparentThreshold"] = settings_.transparentThreshold;
+    j["transparentThreshold"] = controller_.settings.transparentThreshold;
     j["timeCourse"] = timeCourse_.values;
     j["renderCommand"] = commandLine();
   }
   std::ofstream(path) << j.dump(2) << '\n';
 }
 
-void ViewerApp::runScript() {
-  if (scriptNext_ >= script_.size()) {
-    if (!script_.empty() && settled()) quit_ = true;  // a script ends the session
-    return;
-  }
-  const auto now = Clock::now();
-  if (now < scriptWaitUntil_) return;
-  // Playback never settles, so a playing script goes on without waiting for the frame; but never
-  // during a load, whose study the next line may need.
-  if (loading_ || (!settled() && !playing_)) {
-    if (scriptSettleStart_ == Clock::time_point{}) scriptSettleStart_ = now;
-    if (secondsBetween(scriptSettleStart_, now) > kSettleTimeoutSeconds) {
-      std::fprintf(stderr, "boldray view: the script timed out waiting for a frame\n");
-      exitStatus_ = 1;
-      quit_ = true;
-    }
-    return;
-  }
-  scriptSettleStart_ = {};
-  const ScriptCommand& c = script_[scriptNext_++];
-  try {
-    runScriptCommand(c);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "boldray view: script line %d: %s\n", c.line, e.what());
-    exitStatus_ = 1;
-    quit_ = true;
-  }
-}
-
-void ViewerApp::runScriptCommand(const ScriptCommand& c) {
-  const std::string& v = c.verb;
-  const auto arg = [&](std::size_t i) { return numberArg(c, i); };
-  if (v == "load") {
-    loadFile(c.args[0], 0);
-  } else if (v == "drop") {
-    std::vector<const char*> paths;
-    for (const std::string& p : c.args) paths.push_back(p.c_str());
-    onDrop(static_cast<int>(paths.size()), paths.data());
-  } else if (v == "load-anat") {
-    loadFile(c.args[0], 1);
-  } else if (v == "load-func") {
-    loadFile(c.args[0], 2);
-  } else if (v == "mode") {
-    const std::map<std::string, RenderMode> modes{{"structural", RenderMode::Structural},
-                                                  {"functional", RenderMode::Functional},
-                                                  {"combined", RenderMode::Combined}};
-    if (!modes.count(c.args[0])) throw Error("unknown mode '" + c.args[0] + "'");
-    setMode(modes.at(c.args[0]));
-  } else if (v == "time") {
-    if (!session_) throw Error("time: nothing is loaded");
-    const double t = arg(0);
-    setTime(static_cast<std::int64_t>(std::floor(t)));
-    if (t > std::floor(t) && settings_.time + 1 < session_->timePoints())
-      settings_.timeFraction = t - std::floor(t);
-  } else if (v == "movie") {
-    std::snprintf(moviePath_, sizeof moviePath_, "%s", c.args[0].c_str());
-    if (c.args[1] != "turntable" && c.args[1] != "time")
-      throw Error("movie KIND is turntable or time, not '" + c.args[1] + "'");
-    movieKind_ = c.args[1] == "turntable" ? 0 : 1;
-    if (c.args.size() > 2) (movieKind_ == 0 ? movieFrames_ : movieFramesPerVolume_) = int(arg(2));
-    exportMovie();
-  } else if (v == "renderer") {
-    setRenderer(c.args[0]);
-  } else if (v == "mip" || v == "cutaway" || v == "shading") {
-    if (c.args[0] != "on" && c.args[0] != "off") throw Error(v + " takes on or off");
-    (v == "mip"       ? settings_.maximumProjection
-     : v == "cutaway" ? settings_.cutaway
-                      : settings_.shading) = c.args[0] == "on";
-    noteChange();
-  } else if (v == "clip") {
-    if (c.args[0] == "off") {
-      for (ViewClipPlane& p : settings_.clipPlanes) p.enabled = false;
-    } else {
-      if (c.args.size() != 3) throw Error("clip takes AZIMUTH ELEVATION OFFSET, or off");
-      const auto free = std::find_if(settings_.clipPlanes.begin(), settings_.clipPlanes.end(),
-                                     [](const ViewClipPlane& p) { return !p.enabled; });
-      if (free == settings_.clipPlanes.end()) throw Error("clip: 3 planes already");
-      *free = {true, arg(0), arg(1), arg(2)};
-    }
-    noteChange();
-  } else if (v == "play") {
-    playing_ = true;
-    lastStep_ = Clock::now();
-  } else if (v == "speed") {
-    const std::map<std::string, int> speeds{{"1", 0}, {"2", 1}, {"5", 2}, {"10", 3}, {"max", 4}};
-    if (!speeds.count(c.args[0])) throw Error("speed '" + c.args[0] + "' is not 1, 2, 5, 10, max");
-    speedIndex_ = speeds.at(c.args[0]);
-  } else if (v == "pause") {
-    playing_ = false;
-  } else if (v == "drag") {
-    const bool pan = c.args.size() > 2 && c.args[2] == "right";
-    if (pan && session_) {
-      const auto [w, h] = viewPixels();
-      panByDrag(camera_, orbitCamera(camera_, session_->study->framedSphereWorld(), w, h),
-                static_cast<int>(viewRect_.h), arg(0), arg(1));
-    } else {
-      orbitByDrag(camera_, arg(0), arg(1));
-    }
-    noteChange();
-  } else if (v == "wheel") {
-    zoomByWheel(camera_, arg(0));
-    noteChange();
-  } else if (v == "reset-camera") {
-    resetCamera();
-  } else if (v == "click-view") {
-    pick(viewRect_, viewRect_.x + arg(0) * viewRect_.w, viewRect_.y + arg(1) * viewRect_.h);
-  } else if (v == "click-slice") {
-    const std::map<std::string, int> axes{{"axial", 0}, {"coronal", 1}, {"sagittal", 2}};
-    if (!axes.count(c.args[0])) throw Error("unknown slice '" + c.args[0] + "'");
-    const SlicePlane& p = slicePlanes_[static_cast<std::size_t>(axes.at(c.args[0]))];
-    const Vec3 w = worldAtPixel(p, arg(1) * p.width - 0.5, arg(2) * p.height - 0.5);
-    for (int a = 0; a < 3; ++a)
-      if (p.uWorld[a] != 0 || p.vWorld[a] != 0) crosshairWorld_[a] = w[a];
-  } else if (v == "crosshair") {
-    crosshairWorld_ = {arg(0), arg(1), arg(2)};
-  } else if (v == "threshold") {
-    settings_.threshold = arg(0);
-    noteChange();
-  } else if (v == "transparent") {  // on|off [FLOOR]
-    settings_.transparentThreshold = c.args[0] == "on";
-    if (c.args.size() > 1) settings_.transparentFloor = std::clamp(arg(1), 0.0, 0.99);
-    noteChange();
-  } else if (v == "atlas") {
-    setAtlas(c.args[0], c.args[0] == options_.atlas ? options_.atlasLabels : "");
-  } else if (v == "cluster") {  // click the table's row N (1 = the largest cluster)
-    updateClusterTable();
-    goToCluster(static_cast<std::size_t>(std::max(1.0, arg(0))) - 1);
-  } else if (v == "step") {
-    settings_.stepVoxels = std::clamp(arg(0), 0.05, 16.0);
-    noteChange();
-  } else if (v == "wait") {
-    scriptWaitUntil_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                          std::chrono::duration<double>(arg(0)));
-  } else if (v == "screenshot") {
-    captureWindow(c.args[0]);
-  } else if (v == "save-view") {
-    saveView(c.args[0]);
-  } else if (v == "state") {
-    writeState(c.args[0]);
-  } else if (v == "quit") {
-    quit_ = true;
-  }
-}
-
 double ViewerApp::nextWakeSeconds() const {
-  if (loading_ || scriptNext_ < script_.size() || (!script_.empty() && !quit_)) return 0.03;
+  if (loading_ || controller_.scriptPending()) return 0.03;
   if (!settled() && worker_->idle()) return 0.03;     // a refinement is due soon
   if (movieJob_ && !movieJob_->finished) return 0.1;  // the export's progress bar
-  if (playing_ && interpolate_) return 0.001;         // continuous time: the next frame when it can
-  if (playing_ && session_ && session_->hasFunctional()) {
-    const double speed = kSpeeds[speedIndex_];
-    const double tr = session_->data().functional->repetitionTimeSeconds();
+  if (controller_.playback.playing && controller_.playback.interpolate)
+    return 0.001;  // continuous time: the next frame when it can
+  if (controller_.playback.playing && controller_.session && controller_.session->hasFunctional()) {
+    const double speed = kSpeeds[controller_.playback.speedIndex];
+    const double tr = controller_.session->data().functional->repetitionTimeSeconds();
     if (speed > 0 && tr > 0)
-      return std::clamp(tr / speed - secondsBetween(lastStep_, Clock::now()), 0.001, 0.5);
+      return std::clamp(tr / speed - secondsBetween(controller_.playback.lastStep, Clock::now()),
+                        0.001, 0.5);
   }
   return 0.5;
 }
 
 int ViewerApp::run() {
-  while (!glfwWindowShouldClose(window_) && !quit_) {
+  while (!glfwWindowShouldClose(window_) && !controller_.quit) {
     const auto frameStart = Clock::now();
     // Draw only when something happened: input, a finished frame (the worker posts an empty
     // event), a playback step or a pending refinement. On a 2-core machine every window frame
@@ -702,7 +460,12 @@ int ViewerApp::run() {
     glfwWaitEventsTimeout(nextWakeSeconds());
     pollLoad();
     pollRenderWorker();
-    advancePlayback();  // after the poll: the next time point goes out in this same frame
+    controller_.advancePlayback(
+        Clock::now(),
+        shown_ && submitted_ &&
+            shown_->serial ==
+                submitted_
+                    ->serial);  // after the poll: the next time point goes out in this same frame
 
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
@@ -718,12 +481,12 @@ int ViewerApp::run() {
     glClearColor(0.08f, 0.08f, 0.09f, 1);
     glClear(GL_COLOR_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-    runScript();  // after drawing, so a screenshot reads this frame
+    controller_.stepScript(Clock::now());  // after drawing, so a screenshot reads this frame
     glfwSwapBuffers(window_);
     // About 60 UI frames a second at most: the ray caster needs the cores more.
     std::this_thread::sleep_until(frameStart + std::chrono::milliseconds(16));
   }
-  return exitStatus_;
+  return controller_.exitStatus;
 }
 
 int runViewer(const ViewerOptions& requested) {

@@ -1,6 +1,7 @@
 #pragma once
-// The viewer's window, its loop and its state. viewer_app.cpp holds the loop, input and
-// script; panel.cpp draws the controls, slices and time course.
+// The viewer's window and its loop, over the window-free ViewerController (controller.h) that
+// holds the state and runs the script. viewer_app.cpp holds the loop, input and the actions the
+// controller asks of the window; panel.cpp draws the controls, slices and time course.
 
 #include <chrono>
 #include <deque>
@@ -13,6 +14,7 @@
 
 #include <imgui.h>
 #include "boldray/engine/clusters.h"
+#include "controller.h"
 #include "file_browser.h"
 #include "render_worker.h"
 #include "script.h"
@@ -22,14 +24,6 @@
 struct GLFWwindow;
 
 namespace boldray::viewer {
-
-using Clock = std::chrono::steady_clock;
-
-/// Playback speeds: multiples of the acquisition rate (1 = real time at the file's TR);
-/// 0 = as fast as frames come.
-inline constexpr double kSpeeds[] = {1, 2, 5, 10, 0};
-inline constexpr const char* kSpeedNames[] = {"real time (TR)", "2x", "5x", "10x",
-                                              "as fast as possible"};
 
 /// A GL texture holding an RGB or RGBA8 image.
 struct Texture {
@@ -44,44 +38,46 @@ struct ViewRect {
   float x = 0, y = 0, w = 1, h = 1;
 };
 
-class ViewerApp {
+class ViewerApp final : public ViewerWindow {
  public:
   /// `window`'s context must be current; with OpenGL 4.5 core the GPU backend can be chosen.
   ViewerApp(GLFWwindow* window, const ViewerOptions& options);
-  ~ViewerApp();
+  ~ViewerApp() override;
   /// Runs until the window closes or the script quits; returns the exit status.
   int run();
   /// Files dropped on the window (GLFW callback).
   void onDrop(int count, const char** paths);
 
  private:
+  // ViewerWindow: what the controller (and its script) asks of the window.
+  void loadFile(const std::string& path, int role) override;
+  void dropFiles(const std::vector<std::string>& paths) override;
+  bool loading() const override { return loading_ != nullptr; }
+  bool settled() const override;
+  ViewSize viewSize() const override;
+  void setRenderer(const std::string& name) override;
+  void clickSlice(SliceAxis axis, double fx, double fy) override;
+  void captureWindow(const std::string& path) override;
+  void saveView(const std::string& path) override;
+  void exportMovie(const std::string& path, bool turntable, std::optional<int> count) override;
+  void writeState(const std::string& path) override;
+  void setAtlas(const std::string& nameOrFile) override;
+  void goToCluster(std::size_t row) override;
+
   // viewer_app.cpp
   void startLoad(engine::LoadOptions options);
-  void loadFile(const std::string& path, int role);  // role: 0 auto, 1 anatomy, 2 functional
   void pollLoad();
   void adopt(std::shared_ptr<Session> session);
-  void advancePlayback();
   void requestRender();
   void pollRenderWorker();
-  bool settled() const;
   double nextWakeSeconds() const;
-  void runScript();
-  void runScriptCommand(const ScriptCommand& command);
   void handleKeys();
   void handleViewInput(const ViewRect& rect);
-  void pick(const ViewRect& rect, double mouseX, double mouseY);
   /// The visible surface under a point of the 3D view (as a click picks it), if any.
   std::optional<Vec3> surfaceAt(const ViewRect& rect, double mouseX, double mouseY) const;
-  void resetCamera();
-  void setMode(RenderMode mode);
-  void setTime(std::int64_t t);
-  void noteChange() { lastChange_ = Clock::now(); }
-  void captureWindow(const std::string& path);
-  void saveView(const std::string& path);
-  void exportMovie();
+  void startMovie();                // the panel's movie settings
   RenderRequest fullViewRequest();  // the view at full size, with a new serial
   void drawMovieControls();
-  void writeState(const std::string& path);
   std::string commandLine() const;
   std::pair<int, int> viewPixels() const;
 
@@ -105,7 +101,6 @@ class ViewerApp {
   void updateClusterTable();
   void sortClusterRows();
   void setAtlas(const std::string& nameOrFile, const std::string& labelsPath);
-  void goToCluster(std::size_t row);
   /// The atlas's region name at `world` ("" without an atlas or outside every region).
   std::string atlasLabelAt(Vec3 world) const;
   /// The table's state for tests: count, selection and the first rows.
@@ -117,24 +112,16 @@ class ViewerApp {
   GLFWwindow* renderContext_ = nullptr;
   bool gpuAvailable_ = false;  ///< `window_`'s context is OpenGL 4.5 core or later
   ViewerOptions options_;
-  std::vector<Colormap> colormaps_;
-  std::shared_ptr<Session> session_;
+  ViewerController controller_;
   std::unique_ptr<BackgroundLoad> loading_;
   std::string error_;
   std::vector<std::string> warnings_;
   std::vector<std::string> dropped_;
 
-  ViewSettings settings_;
-  CameraControl camera_;
-  Vec3 crosshairWorld_;
-  bool radiological_ = false;
-
   std::unique_ptr<RenderWorker> worker_;
   std::uint64_t serial_ = 0;
   std::optional<RenderRequest> submitted_;  // the newest request sent
   std::optional<RenderRequest> shown_;      // the request whose frame is on screen
-  /// Renders from now on with backend `name` (the panel's control, the script's `renderer`).
-  void setRenderer(const std::string& name);
   Texture viewTexture_;
   unsigned gpuTexture_ = 0;  ///< the GPU frame shown instead (owned by the render thread)
   ViewRect viewRect_;
@@ -142,15 +129,11 @@ class ViewerApp {
   int targetFps_ = 30;  ///< while interacting, reduced frames aim at this rate
   double lastRenderMs_ = 0;
   std::deque<Clock::time_point> shownTimes_;  // for the 3D fps readout
-  Clock::time_point lastChange_{};
   bool dragging_[3] = {false, false, false};
   double dragTravel_ = 0;
 
-  bool playing_ = false, loop_ = true, interpolate_ = false;
   engine::LoadOptions pendingLoad_;  // the Activity section's choices, applied by reloading
   char eventsPath_[512] = "";
-  int speedIndex_ = 0;  // into kSpeeds in viewer_app.cpp
-  Clock::time_point lastStep_{};
 
   std::array<Texture, 3> sliceTextures_;
   std::array<SlicePlane, 3> slicePlanes_;
@@ -181,15 +164,7 @@ class ViewerApp {
   char moviePath_[512] = "boldray_movie.mp4";
   int movieKind_ = 0, movieFrames_ = 72, movieFramesPerVolume_ = 1;
   float movieFps_ = 24;
-  std::string status_;
   std::string copiedCommand_;
-
-  std::vector<ScriptCommand> script_;
-  std::size_t scriptNext_ = 0;
-  Clock::time_point scriptWaitUntil_{};
-  Clock::time_point scriptSettleStart_{};
-  bool quit_ = false;
-  int exitStatus_ = 0;
 };
 
 }  // namespace boldray::viewer

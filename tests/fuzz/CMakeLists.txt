@@ -12,7 +12,6 @@ boldray_add_fuzzer(events_fuzzer)  # BIDS events.tsv
 target_link_libraries(events_fuzzer PRIVATE boldray::volume)
 boldray_add_fuzzer(colormap_fuzzer)  # colour-map JSON
 target_link_libraries(colormap_fuzzer PRIVATE boldray::appearance)
-# The viewer's script parser, built from its one source file (no window libraries needed).
-boldray_add_fuzzer(script_fuzzer ${PROJECT_SOURCE_DIR}/apps/viewer/script.cpp)
-target_include_directories(script_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/apps/viewer)
-target_link_libraries(script_fuzzer PRIVATE boldray::util)
+# The viewer's script parser, with the verb table of its window-free part.
+boldray_add_fuzzer(script_fuzzer)
+target_link_libraries(script_fuzzer PRIVATE boldray::viewer_core)

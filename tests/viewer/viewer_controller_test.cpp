@@ -1,0 +1,208 @@
+// The viewer's controller without a window: the script's verbs (one table) change the state the
+// window draws, playback steps and loops, picking finds the anatomy, and a failing line stops the
+// script. The window's own actions (screenshots, movies, the renderer) are recorded by a window
+// that loads synchronously; tests/viewer/viewer_test.py runs the same verbs in a real window.
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "controller.h"
+#include "support/test_support.h"
+
+namespace boldray::viewer {
+namespace {
+
+/// A window with no screen: loads at once, is always settled, and writes down what it was
+/// asked to do.
+class RecordingWindow final : public ViewerWindow {
+ public:
+  ViewerController* controller = nullptr;
+  std::vector<std::string> calls;
+
+  void loadFile(const std::string& path, int role) override {
+    engine::LoadOptions load =
+        controller->session ? controller->session->load : engine::LoadOptions{};
+    (role == 2 ? load.funcPath : load.anatPath) = path;
+    controller->adopt(loadSession(load));
+  }
+  void dropFiles(const std::vector<std::string>& paths) override {
+    calls.push_back("drop " + std::to_string(paths.size()));
+  }
+  bool loading() const override { return false; }
+  bool settled() const override { return true; }
+  ViewSize viewSize() const override { return {320, 240, 240}; }
+  void setRenderer(const std::string& name) override { calls.push_back("renderer " + name); }
+  void clickSlice(SliceAxis axis, double, double) override {
+    calls.push_back("slice " + std::to_string(static_cast<int>(axis)));
+  }
+  void captureWindow(const std::string& path) override { calls.push_back("screenshot " + path); }
+  void saveView(const std::string& path) override { calls.push_back("save-view " + path); }
+  void exportMovie(const std::string& path, bool turntable, std::optional<int> count) override {
+    calls.push_back("movie " + path + (turntable ? " turntable " : " time ") +
+                    std::to_string(count.value_or(-1)));
+  }
+  void writeState(const std::string& path) override { calls.push_back("state " + path); }
+  void setAtlas(const std::string& name) override { calls.push_back("atlas " + name); }
+  void goToCluster(std::size_t row) override { calls.push_back("cluster " + std::to_string(row)); }
+};
+
+struct Fixture {
+  RecordingWindow window;
+  ViewerController controller{window};
+  Fixture() { window.controller = &controller; }
+
+  /// Runs `lines` as a script file, line by line, until it asks to quit.
+  void runScript(const std::string& lines) {
+    const std::string path = test::scratchDir("viewer_controller") + "/script.txt";
+    std::ofstream(path) << lines;
+    controller.setScript(parseScript(path));
+    for (int step = 0; step < 1000 && !controller.quit; ++step) controller.stepScript(Clock::now());
+  }
+};
+
+std::string dataset(const char* file) {
+  return test::syntheticDataset(1) + "/" + file;
+}
+
+TEST(ViewerController, EveryVerbOfTheTableIsCheckedByTheParserAndRuns) {
+  const auto& verbs = scriptVerbs();
+  ASSERT_GE(verbs.size(), 30u);
+  for (const ScriptVerb& v : verbs) {
+    EXPECT_LE(v.fewest, v.most) << v.name;
+    EXPECT_EQ(std::string(v.usage).rfind(v.name, 0), 0u) << v.name << ": usage starts with it";
+    EXPECT_NE(v.run, nullptr) << v.name;
+    EXPECT_EQ(findScriptVerb(v.name), &v);
+  }
+  const std::string path = test::scratchDir("viewer_verbs") + "/script.txt";
+  std::ofstream(path) << "mode functional\n\ntime 1 2\n";
+  try {
+    parseScript(path);
+    FAIL() << "a verb with too many arguments was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(":3: 'time' takes 1 arguments"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(ViewerController, AScriptChangesWhatTheWindowDraws) {
+  Fixture f;
+  f.runScript("load-anat " + dataset("anat.nii.gz") + "\nload-func " + dataset("func.nii.gz") +
+              "\nmode functional\ntime 3.25\nthreshold 0.3\ndrag 40 0\nwheel 2\nclip 90 0 5\n"
+              "mip on\ntransparent on 0.25\nstep 0.5\nspeed max\nplay\nrenderer reference\n"
+              "screenshot a.png\nmovie m.mp4 time 3\nclick-slice coronal 0.5 0.5\n"
+              "atlas aal\ncluster 2\nstate s.json\nquit\nmode structural\n");
+  ViewerController& c = f.controller;
+  EXPECT_EQ(c.exitStatus, 0);
+  ASSERT_TRUE(c.session && c.session->hasFunctional());
+  EXPECT_EQ(c.settings.mode, RenderMode::Functional);  // the line after quit did not run
+  EXPECT_EQ(c.settings.time, 3);
+  EXPECT_DOUBLE_EQ(c.settings.timeFraction, 0.25);
+  EXPECT_DOUBLE_EQ(c.settings.threshold, 0.3);
+  EXPECT_NE(c.camera.azimuthDeg, CameraControl{}.azimuthDeg);
+  EXPECT_NEAR(c.camera.zoom, 1.1 * 1.1, 1e-12);
+  EXPECT_TRUE(c.settings.clipPlanes[0].enabled);
+  EXPECT_DOUBLE_EQ(c.settings.clipPlanes[0].offsetMm, 5);
+  EXPECT_FALSE(c.settings.clipPlanes[1].enabled);
+  EXPECT_TRUE(c.settings.maximumProjection);
+  EXPECT_TRUE(c.settings.transparentThreshold);
+  EXPECT_DOUBLE_EQ(c.settings.transparentFloor, 0.25);
+  EXPECT_DOUBLE_EQ(c.settings.stepVoxels, 0.5);
+  EXPECT_TRUE(c.playback.playing);
+  EXPECT_EQ(c.playback.speedIndex, 4);
+  EXPECT_EQ(f.window.calls, (std::vector<std::string>{"renderer reference", "screenshot a.png",
+                                                      "movie m.mp4 time 3", "slice 1", "atlas aal",
+                                                      "cluster 1", "state s.json"}));
+}
+
+TEST(ViewerController, TimeIsClampedToTheRunAndModesNeedOne) {
+  Fixture f;
+  ViewerController& c = f.controller;
+  f.window.loadFile(dataset("anat.nii.gz"), 1);
+  const RenderMode before = c.settings.mode;
+  c.setMode(RenderMode::Functional);
+  EXPECT_EQ(c.settings.mode, before);
+  EXPECT_NE(c.settings.mode, RenderMode::Functional);
+  EXPECT_NE(c.status.find("need a functional run"), std::string::npos) << c.status;
+  f.window.loadFile(dataset("func.nii.gz"), 2);
+  const std::int64_t last = c.session->timePoints() - 1;
+  c.setTime(1e6);
+  EXPECT_EQ(c.settings.time, last);
+  EXPECT_EQ(c.settings.timeFraction, 0);  // nothing after the last time point to blend with
+  c.setTime(-3.5);
+  EXPECT_EQ(c.settings.time, 0);
+  EXPECT_EQ(c.settings.timeFraction, 0);
+}
+
+TEST(ViewerController, PlaybackStepsWhenTheFrameIsShownAndLoops) {
+  Fixture f;
+  ViewerController& c = f.controller;
+  f.window.loadFile(dataset("anat.nii.gz"), 1);
+  f.window.loadFile(dataset("func.nii.gz"), 2);
+  const std::int64_t n = c.session->timePoints();
+  c.playback.speedIndex = 4;  // as fast as frames come
+  c.playback.playing = true;
+  c.setTime(double(n - 1));
+  const auto now = Clock::now();
+  EXPECT_FALSE(c.advancePlayback(now, false));  // the last frame is not on screen yet
+  EXPECT_EQ(c.settings.time, n - 1);
+  EXPECT_TRUE(c.advancePlayback(now, true));
+  EXPECT_EQ(c.settings.time, 0);  // looped
+  c.playback.loop = false;
+  c.setTime(double(n - 1));
+  EXPECT_FALSE(c.advancePlayback(now, true));
+  EXPECT_FALSE(c.playback.playing);
+
+  // At real time: a step once a TR has passed, and with interpolation a fraction of one.
+  const double tr = c.session->data().functional->repetitionTimeSeconds();
+  ASSERT_GT(tr, 0);
+  c.playback = {};
+  c.playback.playing = true;
+  c.playback.lastStep = now;
+  c.setTime(0);
+  const auto later =
+      now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(tr * 1.01));
+  EXPECT_FALSE(c.advancePlayback(now, true));
+  EXPECT_TRUE(c.advancePlayback(later, false));
+  EXPECT_EQ(c.settings.time, 1);
+  c.playback.interpolate = true;
+  c.playback.lastStep = now;
+  EXPECT_TRUE(c.advancePlayback(
+      now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(tr * 0.5)),
+      false));
+  EXPECT_EQ(c.settings.time, 1);
+  EXPECT_NEAR(c.settings.timeFraction, 0.5, 1e-6);
+}
+
+TEST(ViewerController, ClickingTheViewPicksTheAnatomyAndTheEdgeNothing) {
+  Fixture f;
+  ViewerController& c = f.controller;
+  f.window.loadFile(dataset("anat.nii.gz"), 1);
+  c.setMode(RenderMode::Structural);
+  c.crosshairWorld = {1000, 1000, 1000};
+  c.pick(0.5, 0.5);
+  const Grid& anatomy = c.session->data().anatomy.grid;
+  const Vec3 voxel = anatomy.voxelFromWorld.transformPoint(c.crosshairWorld);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_GE(voxel[a], -0.5) << a;
+    EXPECT_LE(voxel[a], double(anatomy.dims[a]) - 0.5) << a;
+  }
+  const Vec3 picked = c.crosshairWorld;
+  c.pick(0.001, 0.001);  // the corner: background
+  EXPECT_EQ(c.crosshairWorld, picked);
+  EXPECT_EQ(c.status, "nothing visible under the cursor");
+}
+
+TEST(ViewerController, AFailingLineStopsTheScriptWithStatusOne) {
+  Fixture f;
+  f.runScript("time 3\nmode combined\n");  // nothing is loaded: `time` fails
+  EXPECT_TRUE(f.controller.quit);
+  EXPECT_EQ(f.controller.exitStatus, 1);
+  Fixture g;
+  g.runScript("load " + dataset("anat.nii.gz") + "\nmode sideways\n");
+  EXPECT_EQ(g.controller.exitStatus, 1);
+  ASSERT_TRUE(g.controller.session);
+}
+
+}  // namespace
+}  // namespace boldray::viewer
