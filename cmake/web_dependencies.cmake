@@ -61,11 +61,6 @@ add_library(web_hwy STATIC ${hwy_dir}/hwy/targets.cc)
 target_include_directories(web_hwy SYSTEM PUBLIC ${hwy_dir})
 add_library(hwy::hwy ALIAS web_hwy)
 
-# oneTBB's loops on a pool of pthreads (web/compat/tbb/web_pool.h says why).
-add_library(web_tbb STATIC ${PROJECT_SOURCE_DIR}/web/compat/web_pool.cpp)
-target_include_directories(web_tbb PUBLIC ${PROJECT_SOURCE_DIR}/web/compat)
-add_library(TBB::tbb ALIAS web_tbb)
-
 # Header-only libraries: their folders alone, not all of /usr/include (glibc's headers there
 # would shadow Emscripten's).
 set(header_links ${CMAKE_BINARY_DIR}/web-include/headers)

@@ -17,9 +17,7 @@
 #include "boldray/boldray.h"
 #include "boldray/engine/session.h"
 #include "boldray/frontend/command_line.h"
-#include "tbb/blocked_range.h"
-#include "tbb/parallel_for.h"
-#include "tbb/web_pool.h"
+#include "boldray/util/parallel.h"
 
 namespace boldray::web {
 namespace {
@@ -112,10 +110,9 @@ class WebStudy {
               .count();
       // In bands of rows on the pool's threads, as the frame was drawn.
       rgba_.resize(frame_.rgba.size());
-      tbb::parallel_for(tbb::blocked_range<int>(0, frame_.height, 32),
-                        [&](const tbb::blocked_range<int>& rows) {
-                          toOpaqueRgba8Rows(frame_, rows.begin(), rows.end(), rgba_.data());
-                        });
+      parallel::forRanges(0, frame_.height, 32, [&](int firstRow, int endRow) {
+        toOpaqueRgba8Rows(frame_, firstRow, endRow, rgba_.data());
+      });
       return emscripten::val(emscripten::typed_memory_view(rgba_.size(), rgba_.data()));
     });
   }
@@ -150,7 +147,7 @@ EMSCRIPTEN_BINDINGS(boldray) {
       .function("renderMs", &WebStudy::renderMs);
   emscripten::function("version",
                        emscripten::optional_override([] { return std::string(version()); }));
-  emscripten::function("threads", &tbb::web::concurrency);
+  emscripten::function("threads", &parallel::concurrency);
 }
 
 }  // namespace boldray::web

@@ -3,7 +3,7 @@
 add_library(boldray_bench STATIC bench_command.cpp bench_measure.cpp bench_large.cpp
                                  bench_ceiling.cpp bench_batch.cpp)
 target_link_libraries(boldray_bench PRIVATE boldray::engine boldray::gl CLI11::CLI11
-                                            nlohmann_json::nlohmann_json TBB::tbb boldray::warnings)
+                                            nlohmann_json::nlohmann_json boldray::warnings)
 # The boldray executable: each command a file; the options come from boldray::frontend.
 add_executable(boldray main.cpp info_command.cpp render_command.cpp
                        synth_command.cpp demo_command.cpp view_command.cpp
@@ -11,7 +11,7 @@ add_executable(boldray main.cpp info_command.cpp render_command.cpp
                        clusters_command.cpp options_command.cpp)
 target_link_libraries(boldray PRIVATE boldray_bench boldray::frontend boldray::engine boldray::gl
                                       boldray::viewer CLI11::CLI11 nlohmann_json::nlohmann_json
-                                      TBB::tbb boldray::batch boldray::warnings)
+                                      boldray::batch boldray::warnings)
 # `mpirun -n N boldray batch`: MPI's C interface (OpenMPI from Debian), when the build has it.
 if(BOLDRAY_MPI)
   target_link_libraries(boldray PRIVATE MPI::MPI_CXX)

@@ -4,8 +4,6 @@
 // (FastRenderer::setPacketCeiling). Three view directions, 1 and 2 threads, dataset 1's real
 // (ch2bet-based) anatomy, structural mode at the bench's image size.
 
-#include <tbb/task_arena.h>
-
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -16,6 +14,7 @@
 #include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/engine/study.h"
 #include "boldray/engine/view.h"
+#include "boldray/util/parallel.h"
 
 namespace boldray::cli {
 namespace {
@@ -68,9 +67,8 @@ void runCeiling(const BenchOptions& o) {
     const engine::View view = engine::makeView(vo, *study, scene->scene, RenderMode::Structural);
     Frame frame(view.width, view.height);
     for (int threads : threadCounts) {
-      tbb::task_arena arena(threads);
       double ceiling = 0, kernel = 0, samplesPerFrame = 0;
-      arena.execute([&] {
+      parallel::withThreads(threads, [&] {
         cpu::FastRenderer renderer;
         renderer.setScene(scene->scene, SceneChange::All);
         renderer.setPacketCeiling(true);

@@ -9,8 +9,6 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include <tbb/task_arena.h>
-
 #include "bench_measure.h"
 #include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/backends/gl/gl_renderer.h"
@@ -20,6 +18,7 @@
 #include "boldray/engine/view.h"
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/nifti_writer.h"
+#include "boldray/util/parallel.h"
 #include "boldray/util/progress.h"
 #include "commands.h"
 
@@ -178,11 +177,10 @@ void runScaling(const BenchOptions& o) {
          measureFrames(*study, *scene, RenderMode::Combined, true, 1, false, q, progress, done));
   }
   q.size = o.size;
-  for (int threads : {1, 2}) {  // cores used: the tiles run in an arena of that many threads
-    tbb::task_arena arena(threads);
+  for (int threads : {1, 2}) {  // cores used: the tiles run on that many threads
     for (RenderMode mode : {RenderMode::Structural, RenderMode::Combined}) {
       FrameResult r;
-      arena.execute([&] {
+      parallel::withThreads(threads, [&] {
         r = measureFrames(*study, *scene, mode, mode == RenderMode::Combined, 1, false, q, progress,
                           done);
       });

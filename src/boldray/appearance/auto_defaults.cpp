@@ -1,7 +1,5 @@
 #include "boldray/appearance/auto_defaults.h"
-
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
+#include "boldray/util/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -37,7 +35,7 @@ ActivityScale scaleOf(std::int64_t n, const Volume& baseline, ValuesAt&& valuesA
   std::vector<std::size_t> indices;
   for (std::size_t m = 0; m < mask.size(); m += stride) indices.push_back(mask[m]);
   std::vector<double> magnitudes(indices.size() * static_cast<std::size_t>(picks));
-  tbb::parallel_for(std::int64_t{0}, picks, [&](std::int64_t k) {
+  parallel::forEach(std::int64_t{0}, picks, [&](std::int64_t k) {
     const std::int64_t t = first + (picks > 1 ? k * (n - 1 - first) / (picks - 1) : 0);
     double* out = magnitudes.data() + static_cast<std::size_t>(k) * indices.size();
     valuesAt(t, indices, out);
@@ -60,7 +58,7 @@ ActivityScale scaleOf(std::int64_t n, const Volume& baseline, ValuesAt&& valuesA
 /// not a series' cache); `valueOf(volume, i)` the activity.
 template <class Make, class ValueOf>
 ActivityScale scaleOfMade(std::int64_t n, const Volume& baseline, Make&& make, ValueOf&& valueOf) {
-  tbb::enumerable_thread_specific<Volume> made;
+  parallel::PerThread<Volume> made;
   return scaleOf(n, baseline,
                  [&](std::int64_t t, const std::vector<std::size_t>& indices, double* out) {
                    Volume& v = made.local();

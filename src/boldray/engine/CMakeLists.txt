@@ -3,7 +3,7 @@
 add_library(boldray_engine STATIC options.cpp study.cpp view.cpp session.cpp backends.cpp
                                   info.cpp movie.cpp synth.cpp clusters.cpp)
 add_library(boldray::engine ALIAS boldray_engine)
-target_link_libraries(boldray_engine PUBLIC boldray::cpu PRIVATE TBB::tbb nlohmann_json::nlohmann_json
+target_link_libraries(boldray_engine PUBLIC boldray::cpu PRIVATE nlohmann_json::nlohmann_json
                                                           boldray::warnings)
 # The GPU backend by name: headless (EGL) natively; in the browser only in the page's WebGL2
 # context (RendererContext::Current).

@@ -1,8 +1,5 @@
 #include "boldray/engine/study.h"
-
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_group.h>
+#include "boldray/util/parallel.h"
 
 #include <algorithm>
 #include <atomic>
@@ -39,8 +36,8 @@ std::vector<MacrocellGrid> cellsOfEveryTimePoint(
     const FunctionalSeries& f, const Volume& baseline,
     const std::function<void(std::int64_t, Volume&)>& makeActivity) {
   std::vector<MacrocellGrid> cells(static_cast<std::size_t>(f.timePoints()));
-  tbb::enumerable_thread_specific<Volume> scratch;
-  tbb::parallel_for(std::int64_t{0}, f.timePoints(), [&](std::int64_t t) {
+  parallel::PerThread<Volume> scratch;
+  parallel::forEach(std::int64_t{0}, f.timePoints(), [&](std::int64_t t) {
     Volume& v = scratch.local();
     auto& out = cells[static_cast<std::size_t>(t)];
     if (makeActivity) {
@@ -192,7 +189,7 @@ std::unique_ptr<Study> Study::loadTracked(const LoadOptions& options, const Load
                             "preloaded");
     }
   }
-  tbb::task_group reading;
+  parallel::TaskGroup reading;
   if (withRun)
     reading.run([&] {
       data.functional =
@@ -504,8 +501,8 @@ std::int64_t Study::mostActiveTimePoint(double threshold, const ClusteredActivit
   const FunctionalSeries& f = *data_.functional;
   const bool volumes = hasActivityVolumes();
   std::vector<double> scores(static_cast<std::size_t>(f.timePoints()));
-  tbb::enumerable_thread_specific<Volume> scratch;
-  tbb::parallel_for(std::int64_t{0}, f.timePoints(), [&](std::int64_t t) {
+  parallel::PerThread<Volume> scratch;
+  parallel::forEach(std::int64_t{0}, f.timePoints(), [&](std::int64_t t) {
     Volume& v = scratch.local();
     if (volumes)
       makeActivity(t, clustered, v);

@@ -1,6 +1,5 @@
 #include "boldray/engine/synth.h"
-
-#include <tbb/parallel_for.h>
+#include "boldray/util/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -320,7 +319,7 @@ void writeRun(const DatasetShape& shape, const Volume& anatVolume, const std::st
   std::vector<std::uint8_t> batch(perVolume * kBatch * bytesPerVoxel);
   for (std::int64_t first = 0; first < shape.timePoints; first += kBatch) {
     const std::int64_t n = std::min(kBatch, shape.timePoints - first);
-    tbb::parallel_for(std::int64_t{0}, n, [&](std::int64_t j) {
+    parallel::forEach(std::int64_t{0}, n, [&](std::int64_t j) {
       Random own(seed * 0x9e3779b97f4a7c15ull + static_cast<std::uint64_t>(first + j) + 1);
       std::uint8_t* out = batch.data() + static_cast<std::size_t>(j) * perVolume * bytesPerVoxel;
       if (funcSpec.datatype == io::DataType::Int16)

@@ -1,7 +1,5 @@
 #include "boldray/volume/activity.h"
-
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
+#include "boldray/util/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -232,15 +230,14 @@ void ActivitySource::fixedBaselineStatistics() {
   // Within rounding of the two-pass values, and every core inflates.
   const std::vector<std::int64_t> picks = baselineVolumesOf(spec_, series_->timePoints(), 0);
   const auto voxels = static_cast<std::size_t>(series_->grid().voxelCount());
-  const std::size_t parts =
-      std::clamp<std::size_t>(static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()), 1,
-                              std::min<std::size_t>(8, picks.size()));
+  const std::size_t parts = std::clamp<std::size_t>(
+      static_cast<std::size_t>(parallel::concurrency()), 1, std::min<std::size_t>(8, picks.size()));
   struct Part {
     double count = 0;
     std::vector<double> mean, squares;
   };
   std::vector<Part> part(parts);
-  tbb::parallel_for(std::size_t{0}, parts, [&](std::size_t k) {
+  parallel::forEach(std::size_t{0}, parts, [&](std::size_t k) {
     Part& p = part[k];
     p.mean.assign(voxels, 0);
     p.squares.assign(voxels, 0);
@@ -363,7 +360,7 @@ std::vector<float> ActivitySource::course(std::int64_t index) const {
 std::vector<Volume> computeActivity(const FunctionalSeries& series, const ActivitySpec& spec) {
   const ActivitySource source(series, spec);
   std::vector<Volume> activity(static_cast<std::size_t>(series.timePoints()));
-  tbb::parallel_for(std::int64_t{0}, series.timePoints(), [&](std::int64_t t) {
+  parallel::forEach(std::int64_t{0}, series.timePoints(), [&](std::int64_t t) {
     source.compute(t, activity[static_cast<std::size_t>(t)]);
   });
   return activity;

@@ -1,6 +1,5 @@
 #include "boldray/volume/bricked_volume.h"
-
-#include <tbb/parallel_for.h>
+#include "boldray/util/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -25,7 +24,7 @@ std::optional<float> compactOffsetOf(const std::array<std::int64_t, 3>& dims,
   };
   const auto sliceSize = static_cast<std::size_t>(dims[0] * dims[1]);
   std::vector<SliceRange> slices(static_cast<std::size_t>(dims[2]));
-  tbb::parallel_for(std::int64_t{0}, dims[2], [&](std::int64_t z) {
+  parallel::forEach(std::int64_t{0}, dims[2], [&](std::int64_t z) {
     std::vector<float> slice(sliceSize);
     read(z, slice.data());
     SliceRange& r = slices[static_cast<std::size_t>(z)];
@@ -61,7 +60,7 @@ void fillBricks(const SliceReader& read, const BrickedVolume& b, std::vector<T>&
   out.resize(static_cast<std::size_t>(rowValues * b.bricks[2]));
   // One row of bricks (fixed bz) at a time, from the 9 slices it covers; rows in parallel, each
   // filling its own part of `out`.
-  tbb::parallel_for(std::int64_t{0}, b.bricks[2], [&](std::int64_t bz) {
+  parallel::forEach(std::int64_t{0}, b.bricks[2], [&](std::int64_t bz) {
     std::vector<float> slab(static_cast<std::size_t>(S * sliceSize));
     for (int z = 0; z < S; ++z) read(std::min(bz * B + z, d[2] - 1), slab.data() + z * sliceSize);
     auto i = static_cast<std::size_t>(bz * rowValues);

@@ -1,8 +1,5 @@
 #include "boldray/volume/functional_series.h"
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
+#include "boldray/util/parallel.h"
 
 #include <algorithm>
 
@@ -38,7 +35,7 @@ void FunctionalSeries::holdAsFloat32() {
                                             sizeof(float));
   auto* out = reinterpret_cast<float*>(floats->data());
   // Time points convert independently: all cores (init is measured against gzip -dc).
-  tbb::parallel_for(std::int64_t{0}, timePoints_, [&](std::int64_t t) {
+  parallel::forEach(std::int64_t{0}, timePoints_, [&](std::int64_t t) {
     io::convertToFloat(raw_.header(), raw_.volumeBytes(t), out + t * perVolume);
   });
   io::NiftiImage converted;
@@ -95,13 +92,12 @@ void FunctionalSeries::convertInto(std::int64_t t, Volume& out) const {
   const std::span<const std::uint8_t> bytes = raw_.volumeBytes(t, inflated());
   // Isolated: a thread that waits here runs only these blocks, never another task of a caller's
   // parallel loop that would reuse its scratch volume (callers convert into thread-local ones).
-  tbb::this_task_arena::isolate([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.voxels.size(), 1 << 16),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        io::convertToFloat(
-                            h, bytes.subspan(r.begin() * bytesPerVoxel, r.size() * bytesPerVoxel),
-                            out.voxels.data() + r.begin());
-                      });
+  parallel::isolate([&] {
+    parallel::forRanges(
+        std::size_t{0}, out.voxels.size(), std::size_t{1} << 16, [&](std::size_t b, std::size_t e) {
+          io::convertToFloat(h, bytes.subspan(b * bytesPerVoxel, (e - b) * bytesPerVoxel),
+                             out.voxels.data() + b);
+        });
   });
 }
 
@@ -114,12 +110,12 @@ void FunctionalSeries::weightedSumInto(std::span<const WeightedTime> terms, Volu
   for (const WeightedTime& term : terms) weight += term.weight;
   constexpr std::size_t kBlock = 8192;
   const auto inBlocks = [&](auto&& f) {  // f(first voxel, count ≤ kBlock), on all cores
-    tbb::this_task_arena::isolate([&] {  // as in convertInto: callers hold thread-local buffers
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.voxels.size(), kBlock),
-                        [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t b = r.begin(); b < r.end(); b += kBlock)
-                            f(b, std::min(kBlock, r.end() - b));
-                        });
+    parallel::isolate([&] {              // as in convertInto: callers hold thread-local buffers
+      parallel::forRanges(std::size_t{0}, out.voxels.size(), kBlock,
+                          [&](std::size_t first, std::size_t end) {
+                            for (std::size_t b = first; b < end; b += kBlock)
+                              f(b, std::min(kBlock, end - b));
+                          });
     });
   };
   // Adds voxels [b, b + n) of the terms whose bytes are `bytes` into `sum`.

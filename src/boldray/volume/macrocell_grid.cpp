@@ -1,10 +1,7 @@
 #include "boldray/volume/macrocell_grid.h"
+#include "boldray/util/parallel.h"
 
 #include "boldray/volume/bricked_volume.h"
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -67,10 +64,9 @@ MacrocellGrid buildGrid(const Grid& grid, int s, RowAt&& rowAt) {
   if (grid.voxelCount() < (std::int64_t{4} << 20)) {
     slabsZ(0, c[2]);
   } else {
-    tbb::this_task_arena::isolate([&] {
-      tbb::parallel_for(
-          tbb::blocked_range<std::int64_t>(0, c[2], 1),
-          [&](const tbb::blocked_range<std::int64_t>& r) { slabsZ(r.begin(), r.end()); });
+    parallel::isolate([&] {
+      parallel::forRanges(std::int64_t{0}, c[2], std::int64_t{1},
+                          [&](std::int64_t b, std::int64_t e) { slabsZ(b, e); });
     });
   }
   // Pass y: per (y cell, z cell), rows of d[0].

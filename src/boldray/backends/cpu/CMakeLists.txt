@@ -1,7 +1,7 @@
 add_library(boldray_cpu STATIC reference_stages.cpp reference_renderer.cpp fast_kernel.cpp
                                fast_tables.cpp fast_skip_grid.cpp fast_tiles.cpp fast_renderer.cpp)
 add_library(boldray::cpu ALIAS boldray_cpu)
-target_link_libraries(boldray_cpu PUBLIC boldray::render PRIVATE TBB::tbb hwy::hwy boldray::warnings)
+target_link_libraries(boldray_cpu PUBLIC boldray::render PRIVATE hwy::hwy boldray::warnings)
 if(EMSCRIPTEN)
   # The kernel neither throws nor catches; without Emscripten's JavaScript exception wrappers
   # around its calls it runs faster.

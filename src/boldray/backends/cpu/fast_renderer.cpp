@@ -1,8 +1,5 @@
 #include "boldray/backends/cpu/fast_renderer.h"
-
-#include <tbb/blocked_range.h>
-#include <tbb/blocked_range2d.h>
-#include <tbb/parallel_for.h>
+#include "boldray/util/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,10 +16,10 @@ namespace {
 /// drew there (or the background). Scalar: the functional box is small, and this is the
 /// reference's own code, so both renderers agree exactly on it.
 void projectActivity(const Scene& scene, const RenderParams& params, const CameraFrame& camera,
-                     const tbb::blocked_range2d<int>& tile, Frame& frame) {
+                     int x0, int y0, int x1, int y1, Frame& frame) {
   const bool overKernel = params.mode != RenderMode::Functional;
-  for (int y = tile.rows().begin(); y < tile.rows().end(); ++y)
-    for (int x = tile.cols().begin(); x < tile.cols().end(); ++x) {
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
       float* p = frame.pixel(x, y);
       // Undo the background to get back the ray's own associated colour.
       const double transmit = overKernel ? 1.0 - p[3] : 1.0;
@@ -123,7 +120,7 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
   const int tilesX = (frame.width + kTileSize - 1) / kTileSize;
   const int tilesY = (frame.height + kTileSize - 1) / kTileSize;
   std::atomic<std::int64_t> cast{0};
-  tbb::parallel_for(0, tilesX * tilesY, [&](int t) {
+  parallel::forEach(0, tilesX * tilesY, [&](int t) {
     const int x0 = t % tilesX * kTileSize, y0 = t / tilesX * kTileSize;
     const int x1 = std::min(x0 + kTileSize, frame.width),
               y1 = std::min(y0 + kTileSize, frame.height);
@@ -134,8 +131,7 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
       fillBackground(params, frame, x0, y0, x1, y1);
     } else {
       if (kernelDraws) renderTile(k, x0, y0, x1, y1, frame, reach);
-      if (projected)
-        projectActivity(scene, params, k.camera, tbb::blocked_range2d<int>(y0, y1, x0, x1), frame);
+      if (projected) projectActivity(scene, params, k.camera, x0, y0, x1, y1, frame);
       cast.fetch_add(1, std::memory_order_relaxed);
     }
     if (keep) copyTile(frame.rgba, c.lastRgba, frame.width, x0, y0, x1, y1);

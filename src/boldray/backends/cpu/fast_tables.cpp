@@ -2,9 +2,7 @@
 // each with its classification table, rebuilt only when their inputs change.
 
 #include "boldray/backends/cpu/fast_renderer_parts.h"
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
+#include "boldray/util/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -181,12 +179,11 @@ void prepareFunctional(FastRenderer::Cache& c, const FunctionalLayer& func, doub
       c.frameDifference.grid = func.current->grid;
       c.frameDifference.voxels.resize(func.current->voxels.size());
       float* difference = c.frameDifference.voxels.data();
-      tbb::parallel_for(
-          tbb::blocked_range<std::size_t>(0, c.frameDifference.voxels.size(), 1 << 15),
-          [&](const tbb::blocked_range<std::size_t>& r) {
-            for (std::size_t i = r.begin(); i < r.end(); ++i)
-              difference[i] = current[i] - baseline[i];
-          });
+      parallel::forRanges(std::size_t{0}, c.frameDifference.voxels.size(), std::size_t{1} << 15,
+                          [&](std::size_t b, std::size_t e) {
+                            for (std::size_t i = b; i < e; ++i)
+                              difference[i] = current[i] - baseline[i];
+                          });
       c.frameDifferenceMade = true;
     }
     k.difference = kernelVolume(&c.frameDifference);
