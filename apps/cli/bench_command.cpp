@@ -206,6 +206,199 @@ void runScaling(const BenchOptions& o) {
     std::printf("%s", table.c_str());
 }
 
+/// One row of a frame-rate table: ours, and the paper's in parentheses where it has one.
+std::string tableRow(const std::string& label, const double ours[5], const double paper[5]) {
+  std::string text = "| " + label;
+  for (int c = 0; c < 5; ++c) {
+    char cell[64];
+    if (std::isnan(ours[c]))
+      std::snprintf(cell, sizeof cell, " | -");
+    else if (paper && paper[c] > 0)
+      std::snprintf(cell, sizeof cell, " | %.1f (%.1f)", ours[c], paper[c]);
+    else
+      std::snprintf(cell, sizeof cell, " | %.1f", ours[c]);
+    text += cell;
+  }
+  return text + " |\n";
+}
+
+/// Table 1 for every dataset: init time and memory, one time point converted (on demand) vs
+/// all (preload), and gzip -dc of the same files.
+std::map<int, InitFigures> measureInitTable(const BenchOptions& o) {
+  std::map<int, InitFigures> init;
+  for (int dataset : o.datasets) benchDataset(o, dataset);  // every dataset made first
+  for (int dataset : o.datasets) {
+    const LoadOptions load = benchDataset(o, dataset);
+    LoadOptions single = load, all = load;
+    single.storage = TimePointStorage::OnDemand;
+    all.storage = TimePointStorage::Preload;
+    InitFigures& f = init[dataset];
+    if (!o.framesOnly && !o.structuralOnly) {
+      f.single = measureInit(single, o);
+      f.all = measureInit(all, o);
+      f.gunzip = measureGunzip(load, o.runs);
+    }
+  }
+  return init;
+}
+
+nlohmann::json initJson(const InitFigures& f) {
+  const auto& [single, all, gunzip] = f;
+  return {{"init_s",
+           {{"single", single.seconds.median},
+            {"all", all.seconds.median},
+            {"single_spread", {single.seconds.min, single.seconds.max}},
+            {"all_spread", {all.seconds.min, all.seconds.max}},
+            {"gzip_dc", gunzip.median},
+            {"single_first_frame", single.readySeconds.median},
+            {"all_first_frame", all.readySeconds.median}}},
+          {"peak_memory_mb",
+           {{"single", single.peakMb.median},
+            {"all", all.peakMb.median},
+            {"single_first_frame", single.readyPeakMb.median},
+            {"all_first_frame", all.readyPeakMb.median}}}};
+}
+
+/// Tables 2–4 of one dataset: frame rates per column, storage, step and variant.
+struct DatasetFrames {
+  // NaN: not measured in this run (e.g. --structural-only), printed as "-".
+  double singleFps[5], preloadFps[5], step2Fps[5], rotatingFps[5], differenceFps[5],
+      perSampleFps[5], incrementalFps[5];
+  nlohmann::json conditions = nlohmann::json::array();
+  double switchMs[5] = {0, 0, 0, 0, 0}, textureMb = 0;
+  // Samples a frame, preload step 1 with and without the incremental path (playback columns).
+  double preloadSamples[5] = {0, 0, 0, 0, 0}, incrementalSamples[5] = {0, 0, 0, 0, 0};
+
+  DatasetFrames() {
+    for (double* t : {singleFps, preloadFps, step2Fps, rotatingFps, differenceFps, perSampleFps,
+                      incrementalFps})
+      std::fill(t, t + 5, std::nan(""));
+  }
+};
+
+/// One variant of a pass: its step, camera and activity path, and the row it fills.
+struct Variant {
+  double step;
+  bool rotating;
+  double* out;
+  bool activityPerSample = false;  ///< trilinear(current) − trilinear(baseline)
+  bool incremental = false;        ///< playback re-casts only what activity reaches
+};
+
+/// The variants of pass 0 (on demand), 1 (preload) and 2 (preload with difference volumes).
+std::vector<Variant> passVariants(const BenchOptions& o, int pass, int dataset, DatasetFrames& f) {
+  if (o.structuralOnly)
+    return pass == 1 ? std::vector<Variant>{{1.0, false, f.preloadFps}} : std::vector<Variant>{};
+  if (pass == 0) return {{1.0, false, f.singleFps}};
+  if (pass == 2) return {{1.0, false, f.differenceFps}};
+  std::vector<Variant> variants = {{1.0, false, f.preloadFps},
+                                   {2.0, false, f.step2Fps},
+                                   {1.0, false, f.perSampleFps, true},
+                                   {1.0, false, f.incrementalFps, false, true}};
+  if (dataset == 1) variants.push_back({1.0, true, f.rotatingFps});
+  return variants;
+}
+
+DatasetFrames measureDatasetFrames(const BenchOptions& o, int dataset, const LoadOptions& load) {
+  DatasetFrames f;
+  const int conditions = o.structuralOnly ? 1 : 5 * 4 + 4 + 2 + (dataset == 1 ? 5 : 0);
+  Progress progress("bench dataset " + std::to_string(dataset),
+                    static_cast<std::int64_t>(conditions) * (o.runs * o.frames));
+  std::int64_t done = 0;
+  for (int pass = 0; pass < 3; ++pass) {
+    const std::vector<Variant> variants = passVariants(o, pass, dataset, f);
+    if (variants.empty()) continue;
+    const TimePointStorage storage =
+        pass == 0 ? TimePointStorage::OnDemand : TimePointStorage::Preload;
+    LoadOptions opts = load;
+    opts.storage = storage;
+    opts.differenceVolumes = pass == 2;
+    const auto study = Study::load(opts);
+    AppearanceOptions appearance = paperAppearance();
+    appearance.anatomyOpacity = o.anatomyOpacity;
+    appearance.window = o.window;
+    auto scene = study->makeScene(appearance, 0);
+    for (const Variant& v : variants)
+      for (int c = 0; c < (o.structuralOnly ? 1 : 5); ++c) {
+        if (v.activityPerSample && kModes[c] == RenderMode::Structural) continue;  // no activity
+        if (v.incremental && !kPlayback[c]) continue;  // only playback has frames to reuse
+        if (o.renderer != "fast" && (v.activityPerSample || v.incremental)) continue;
+        const FrameResult r =
+            measureFrames(*study, *scene, kModes[c], kPlayback[c], v.step, v.rotating, o, progress,
+                          done, 0, v.activityPerSample, v.incremental);
+        v.out[c] = r.fps.median;
+        if (v.out == f.preloadFps) f.preloadSamples[c] = r.samplesPerFrame;
+        if (v.out == f.incrementalFps) f.incrementalSamples[c] = r.samplesPerFrame;
+        f.conditions.push_back(
+            {{"column", kColumns[c]},
+             {"storage", storage == TimePointStorage::Preload ? "preload" : "ondemand"},
+             {"difference_volumes", pass == 2},
+             {"activity_per_sample", v.activityPerSample},
+             {"incremental", v.incremental},
+             {"step", v.step},
+             {"rotating", v.rotating},
+             {"fps", r.fps.median},
+             {"fps_spread", {r.fps.min, r.fps.max}},
+             {"samples_per_frame", r.samplesPerFrame},
+             {"samples_per_second", r.samplesPerFrame * r.fps.median},
+             {"switch_ms", r.switchMs},
+             {"gpu_texture_mb", r.textureMb}});
+        if (kPlayback[c]) f.switchMs[c] = r.switchMs;
+        f.textureMb = std::max(f.textureMb, r.textureMb);
+      }
+  }
+  progress.finish();
+  return f;
+}
+
+/// The dataset's section of the printed report: Table 1's line, Tables 2–4, the switch times.
+std::string datasetTable(const BenchOptions& o, int dataset, const InitFigures& init,
+                         const DatasetFrames& f) {
+  const PaperFigures& paper = kPaper[dataset - 1];
+  const auto& [single, all, gunzip] = init;
+  char head[512];
+  std::snprintf(head, sizeof head,
+                "\n### Dataset %d (paper's iPad Pro in parentheses)\n\n"
+                "Init: %.2f s single, %.2f s all time points (%.1f, %.1f); gzip -dc of the same "
+                "files %.2f s. Peak memory: %.0f MB single, %.0f MB all (%.0f, %.0f). With the "
+                "first frame drawn: %.2f s, %.2f s; %.0f MB, %.0f MB.\n\n"
+                "| fps at %s | structural | functional single | functional all | combined "
+                "single | combined all |\n|---|---|---|---|---|---|\n",
+                dataset, single.seconds.median, all.seconds.median, paper.initSingle, paper.initAll,
+                gunzip.median, single.peakMb.median, all.peakMb.median, paper.memorySingleMb,
+                paper.memoryAllMb, single.readySeconds.median, all.readySeconds.median,
+                single.readyPeakMb.median, all.readyPeakMb.median, o.size.c_str());
+  std::string table = head;
+  table += tableRow("on demand, step 1", f.singleFps, paper.singleTexture);
+  table += tableRow("preload, step 1", f.preloadFps, paper.preload);
+  table += tableRow("preload, step 2", f.step2Fps, paper.step2);
+  table += tableRow("preload + difference volumes, step 1", f.differenceFps, nullptr);
+  table += tableRow("preload, activity per sample, step 1", f.perSampleFps, nullptr);
+  table += tableRow("preload, playback, still camera, incremental", f.incrementalFps, nullptr);
+  if (dataset == 1) table += tableRow("preload, step 1, rotating", f.rotatingFps, paper.rotating);
+  char foot[384];
+  std::snprintf(
+      foot, sizeof foot,
+      "\nTime-point switch (preload, median): %.3f ms functional, %.3f ms combined.%s\n",
+      f.switchMs[2], f.switchMs[4],
+      f.textureMb > 0
+          ? (" GPU textures: up to " + std::to_string(int(f.textureMb + 0.5)) + " MB.").c_str()
+          : "");
+  table += foot;
+  if (f.preloadSamples[2] > 0 && f.preloadSamples[4] > 0 && f.incrementalSamples[2] > 0 &&
+      f.incrementalSamples[4] > 0) {
+    // What the incremental path had left to cast: activity that changes between time points
+    // along most rays leaves little to reuse.
+    std::snprintf(foot, sizeof foot,
+                  "Incremental playback cast %.0f %% (functional) and %.0f %% (combined) of a "
+                  "full frame's samples.\n",
+                  100 * f.incrementalSamples[2] / f.preloadSamples[2],
+                  100 * f.incrementalSamples[4] / f.preloadSamples[4]);
+    table += foot;
+  }
+  return table;
+}
+
 void runBench(const BenchOptions& o) {
   if (o.scaling) return runScaling(o);
   if (o.ceiling) return runCeiling(o);
@@ -222,39 +415,10 @@ void runBench(const BenchOptions& o) {
   report["simd_target"] = cpu::FastRenderer::simdTarget();
   report["renderer"] = o.renderer;
   report["threads"] = static_cast<int>(std::thread::hardware_concurrency());
-  std::string table;
-  auto row = [&](const std::string& label, const double ours[5], const double paper[5]) {
-    table += "| " + label;
-    for (int c = 0; c < 5; ++c) {
-      char cell[64];
-      if (std::isnan(ours[c]))
-        std::snprintf(cell, sizeof cell, " | -");
-      else if (paper && paper[c] > 0)
-        std::snprintf(cell, sizeof cell, " | %.1f (%.1f)", ours[c], paper[c]);
-      else
-        std::snprintf(cell, sizeof cell, " | %.1f", ours[c]);
-      table += cell;
-    }
-    table += " |\n";
-  };
 
-  // Table 1 first, for every dataset: init time and memory, one time point converted (on
-  // demand) vs all (preload). Before any frames, so that the children forked for it start from
-  // a small parent, not from what earlier conditions left resident.
-  std::map<int, InitFigures> init;
-  for (int dataset : o.datasets) benchDataset(o, dataset);  // every dataset made first
-  for (int dataset : o.datasets) {
-    const LoadOptions load = benchDataset(o, dataset);
-    LoadOptions single = load, all = load;
-    single.storage = TimePointStorage::OnDemand;
-    all.storage = TimePointStorage::Preload;
-    InitFigures& f = init[dataset];
-    if (!o.framesOnly && !o.structuralOnly) {
-      f.single = measureInit(single, o);
-      f.all = measureInit(all, o);
-      f.gunzip = measureGunzip(load, o.runs);
-    }
-  }
+  // Table 1 first, before any frames, so that the children forked for it start from a small
+  // parent, not from what earlier conditions left resident.
+  const std::map<int, InitFigures> init = measureInitTable(o);
   if (o.initOnly) return printInit(o, init);
   // Only now a GL context in this process: the init children above are forked from it, and a
   // driver's threads do not survive a fork (the child hangs in EGL).
@@ -265,159 +429,25 @@ void runBench(const BenchOptions& o) {
     gpuLine = "; GL " + gpuLine + ", frames finished on the GPU, not read back";
   }
 
+  std::string table;
   for (int dataset : o.datasets) {
     const LoadOptions load = benchDataset(o, dataset);
-    LoadOptions single = load, all = load;
-    single.storage = TimePointStorage::OnDemand;
-    all.storage = TimePointStorage::Preload;
-    const PaperFigures& paper = kPaper[dataset - 1];
-    nlohmann::json d;
-    const auto& [singleInit, allInit, gunzip] = init[dataset];
-    d["init_s"] = {{"single", singleInit.seconds.median},
-                   {"all", allInit.seconds.median},
-                   {"single_spread", {singleInit.seconds.min, singleInit.seconds.max}},
-                   {"all_spread", {allInit.seconds.min, allInit.seconds.max}},
-                   {"gzip_dc", gunzip.median},
-                   {"single_first_frame", singleInit.readySeconds.median},
-                   {"all_first_frame", allInit.readySeconds.median}};
-    d["peak_memory_mb"] = {{"single", singleInit.peakMb.median},
-                           {"all", allInit.peakMb.median},
-                           {"single_first_frame", singleInit.readyPeakMb.median},
-                           {"all_first_frame", allInit.readyPeakMb.median}};
-
-    // Tables 2–4: frame rates.
-    const int conditions = o.structuralOnly ? 1 : 5 * 4 + 4 + 2 + (dataset == 1 ? 5 : 0);
-    Progress progress("bench dataset " + std::to_string(dataset),
-                      static_cast<std::int64_t>(conditions) * (o.runs * o.frames));
-    std::int64_t done = 0;
-    // NaN: not measured in this run (e.g. --structural-only), printed as "-".
-    double singleFps[5], preloadFps[5], step2Fps[5], rotatingFps[5], differenceFps[5],
-        perSampleFps[5], incrementalFps[5];
-    for (double* t : {singleFps, preloadFps, step2Fps, rotatingFps, differenceFps, perSampleFps,
-                      incrementalFps})
-      std::fill(t, t + 5, std::nan(""));
-    nlohmann::json conditionsJson = nlohmann::json::array();
-    double switchMs[5] = {0, 0, 0, 0, 0}, textureMb = 0;
-    // Samples a frame, preload step 1 with and without the incremental path (playback columns).
-    double preloadSamples[5] = {0, 0, 0, 0, 0}, incrementalSamples[5] = {0, 0, 0, 0, 0};
-    // Third pass: preloaded with precomputed difference volumes (the paper's future work).
-    for (int pass = 0; pass < 3; ++pass) {
-      const TimePointStorage storage =
-          pass == 0 ? TimePointStorage::OnDemand : TimePointStorage::Preload;
-      LoadOptions opts = storage == TimePointStorage::Preload ? all : single;
-      opts.differenceVolumes = pass == 2;
-      const auto study = Study::load(opts);
-      AppearanceOptions appearance = paperAppearance();
-      appearance.anatomyOpacity = o.anatomyOpacity;
-      appearance.window = o.window;
-      auto scene = study->makeScene(appearance, 0);
-      struct Variant {
-        double step;
-        bool rotating;
-        double* out;
-        bool activityPerSample = false;  ///< trilinear(current) − trilinear(baseline)
-        bool incremental = false;        ///< playback re-casts only what activity reaches
-      };
-      std::vector<Variant> variants;
-      if (pass == 0) {
-        variants = {{1.0, false, singleFps}};
-      } else if (pass == 2) {
-        variants = {{1.0, false, differenceFps}};
-      } else {
-        variants = {{1.0, false, preloadFps},
-                    {2.0, false, step2Fps},
-                    {1.0, false, perSampleFps, true},
-                    {1.0, false, incrementalFps, false, true}};
-        if (dataset == 1) variants.push_back({1.0, true, rotatingFps});
-      }
-      if (o.structuralOnly) {
-        if (pass != 1) continue;
-        variants = {{1.0, false, preloadFps}};
-      }
-      for (const Variant& v : variants)
-        for (int c = 0; c < (o.structuralOnly ? 1 : 5); ++c) {
-          if (v.activityPerSample && kModes[c] == RenderMode::Structural) continue;  // no activity
-          if (v.incremental && !kPlayback[c]) continue;  // only playback has frames to reuse
-          if (o.renderer != "fast" && (v.activityPerSample || v.incremental)) continue;
-          const FrameResult r =
-              measureFrames(*study, *scene, kModes[c], kPlayback[c], v.step, v.rotating, o,
-                            progress, done, 0, v.activityPerSample, v.incremental);
-          v.out[c] = r.fps.median;
-          if (v.out == preloadFps) preloadSamples[c] = r.samplesPerFrame;
-          if (v.out == incrementalFps) incrementalSamples[c] = r.samplesPerFrame;
-          conditionsJson.push_back(
-              {{"column", kColumns[c]},
-               {"storage", storage == TimePointStorage::Preload ? "preload" : "ondemand"},
-               {"difference_volumes", pass == 2},
-               {"activity_per_sample", v.activityPerSample},
-               {"incremental", v.incremental},
-               {"step", v.step},
-               {"rotating", v.rotating},
-               {"fps", r.fps.median},
-               {"fps_spread", {r.fps.min, r.fps.max}},
-               {"samples_per_frame", r.samplesPerFrame},
-               {"samples_per_second", r.samplesPerFrame * r.fps.median},
-               {"switch_ms", r.switchMs},
-               {"gpu_texture_mb", r.textureMb}});
-          if (kPlayback[c]) switchMs[c] = r.switchMs;
-          textureMb = std::max(textureMb, r.textureMb);
-        }
-    }
-    progress.finish();
-    d["conditions"] = conditionsJson;
-    report["dataset" + std::to_string(dataset)] = d;
-
-    char head[512];
-    std::snprintf(head, sizeof head,
-                  "\n### Dataset %d (paper's iPad Pro in parentheses)\n\n"
-                  "Init: %.2f s single, %.2f s all time points (%.1f, %.1f); gzip -dc of the same "
-                  "files %.2f s. Peak memory: %.0f MB single, %.0f MB all (%.0f, %.0f). With the "
-                  "first frame drawn: %.2f s, %.2f s; %.0f MB, %.0f MB.\n\n"
-                  "| fps at %s | structural | functional single | functional all | combined "
-                  "single | combined all |\n|---|---|---|---|---|---|\n",
-                  dataset, singleInit.seconds.median, allInit.seconds.median, paper.initSingle,
-                  paper.initAll, gunzip.median, singleInit.peakMb.median, allInit.peakMb.median,
-                  paper.memorySingleMb, paper.memoryAllMb, singleInit.readySeconds.median,
-                  allInit.readySeconds.median, singleInit.readyPeakMb.median,
-                  allInit.readyPeakMb.median, o.size.c_str());
-    table += head;
-    row("on demand, step 1", singleFps, paper.singleTexture);
-    row("preload, step 1", preloadFps, paper.preload);
-    row("preload, step 2", step2Fps, paper.step2);
-    row("preload + difference volumes, step 1", differenceFps, nullptr);
-    row("preload, activity per sample, step 1", perSampleFps, nullptr);
-    row("preload, playback, still camera, incremental", incrementalFps, nullptr);
-    if (dataset == 1) row("preload, step 1, rotating", rotatingFps, paper.rotating);
-    char foot[384];
-    std::snprintf(
-        foot, sizeof foot,
-        "\nTime-point switch (preload, median): %.3f ms functional, %.3f ms combined.%s\n",
-        switchMs[2], switchMs[4],
-        textureMb > 0
-            ? (" GPU textures: up to " + std::to_string(int(textureMb + 0.5)) + " MB.").c_str()
-            : "");
-    table += foot;
-    if (preloadSamples[2] > 0 && preloadSamples[4] > 0 && incrementalSamples[2] > 0 &&
-        incrementalSamples[4] > 0) {
-      // What the incremental path had left to cast: activity that changes between time points
-      // along most rays leaves little to reuse.
-      std::snprintf(foot, sizeof foot,
-                    "Incremental playback cast %.0f %% (functional) and %.0f %% (combined) of a "
-                    "full frame's samples.\n",
-                    100 * incrementalSamples[2] / preloadSamples[2],
-                    100 * incrementalSamples[4] / preloadSamples[4]);
-      table += foot;
-    }
+    const DatasetFrames frames = measureDatasetFrames(o, dataset, load);
+    nlohmann::json d = initJson(init.at(dataset));
+    d["conditions"] = frames.conditions;
+    table += datasetTable(o, dataset, init.at(dataset), frames);
     if (!o.structuralOnly) {  // the viewer's cluster panel, per threshold or time-point change
       const Stats clusters = measureClusterTable(load, 11);
       d["cluster_table_ms"] = {{"median", clusters.median},
                                {"spread", {clusters.min, clusters.max}}};
-      std::snprintf(foot, sizeof foot,
+      char line[256];
+      std::snprintf(line, sizeof line,
                     "Cluster table (the data's thresholds, AAL labels): %.1f ms median (%.1f-%.1f) "
                     "over 11 time points.\n",
                     clusters.median, clusters.min, clusters.max);
-      table += foot;
+      table += line;
     }
+    report["dataset" + std::to_string(dataset)] = d;
   }
   if (o.json) {
     std::printf("%s\n", report.dump(2).c_str());
