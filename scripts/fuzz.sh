@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Fuzzes every parser of untrusted input with libFuzzer (clang-14, AddressSanitizer + UBSan) for
-# SECONDS in all (default 60, split between the targets; CI runs 60; a longer run:
-# `bash scripts/fuzz.sh 3600`). Targets: nifti_fuzzer (NIfTI header, extensions, conversion, and
+# SECONDS of fuzzing in all (default 60, split between the targets; CI runs 60; a longer run:
+# `bash scripts/fuzz.sh 3600`). The targets run side by side, one a core, so the wall time is
+# about SECONDS / cores. Targets: nifti_fuzzer (NIfTI header, extensions, conversion, and
 # the file path with gzip), events_fuzzer (BIDS events.tsv), colormap_fuzzer (colour-map JSON),
 # script_fuzzer (the viewer's script parser). Seeds are small (a header and a few voxels, short
 # texts), so that a second holds thousands of executions; the minimized inputs kept in
@@ -47,20 +48,37 @@ cp data/colormaps/*.json "$seeds/colormap_fuzzer/"
 printf 'mode combined\ntime 10.5\ndrag 40 -3 right\nclip 90 0 -5\n# comment\nstate out.json\nquit\n' \
   >"$seeds/script_fuzzer/script.txt"
 
-total=0
 per=$((seconds / ${#targets[@]} > 0 ? seconds / ${#targets[@]} : 1))
-for target in "${targets[@]}"; do
-  corpus=$work/corpus/$target
+fuzz_one() {  # TARGET: fuzz it for $per seconds; its log in $work/TARGET.log, its status returned
+  local target=$1 corpus=$work/corpus/$1 kept=()
   mkdir -p "$corpus"
-  kept=()
   [[ -d tests/fuzz/corpus/${kept_corpus[$target]} ]] && kept=("tests/fuzz/corpus/${kept_corpus[$target]}")
-  log=$work/$target.log
   ./build-sanitize/bin/"$target" "$corpus" "$seeds/$target" "${kept[@]}" -max_total_time="$per" \
     -max_len=65536 -rss_limit_mb=2048 -artifact_prefix=$work/findings/ \
-    -print_final_stats=1 >"$log" 2>&1 || { tail -n 30 "$log"; echo "fuzz: $target found a bug"; exit 1; }
+    -print_final_stats=1 >"$work/$target.log" 2>&1
+}
+# One target a core at a time: each still fuzzes for its $per seconds, in a fraction of the wall
+# time.
+jobs_at_once=$(nproc)
+declare -A pid_of=()
+failed=()
+for target in "${targets[@]}"; do
+  while (($(jobs -rp | wc -l) >= jobs_at_once)); do wait -n || true; done
+  fuzz_one "$target" & pid_of[$target]=$!
+done
+for target in "${targets[@]}"; do wait "${pid_of[$target]}" || failed+=("$target"); done
+total=0
+for target in "${targets[@]}"; do
+  log=$work/$target.log
+  if [[ " ${failed[*]} " == *" $target "* ]]; then
+    tail -n 30 "$log"
+    echo "fuzz: $target found a bug"
+    continue
+  fi
   runs=$(awk '/stat::number_of_executed_units/ {print $2}' "$log")
   rate=$(awk '/stat::average_exec_per_sec/ {print $2}' "$log")
-  echo "fuzz: $target: $runs executions in ${per} s ($rate/s); kept corpus: ${kept[*]:-none}"
+  echo "fuzz: $target: $runs executions in ${per} s ($rate/s)"
   total=$((total + runs))
 done
+((${#failed[@]} == 0)) || exit 1
 echo "fuzz: $total executions in all, no finding"

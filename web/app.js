@@ -13,30 +13,53 @@ const DEFAULT_DATA = {anat: 'data/default/anat.nii.gz', func: 'data/default/func
 const embedded = window.BOLDRAY_EMBEDDED || null;
 
 // The engine's option table (`boldray options --json`, frontend/command_line.h), which
-// scripts/web.sh puts before this file as BOLDRAY_OPTIONS: the words a frame is drawn with are
-// written by its rules, and the controls start from its defaults.
+// scripts/web.sh puts before this file as BOLDRAY_OPTIONS. The page keeps the engine's picture
+// options by their command-line names: they are its state, its URL keys (?threshold=3&func-cmap=red)
+// and the words each frame is drawn with (`boldray render --threshold 3 --func-cmap red` draws
+// the same picture). A control whose id is an option's name is that option's; every other option
+// gets a control under "More options", made from its row. The backend is the page's own choice.
 const OPTION = new Map(BOLDRAY_OPTIONS.map((o) => [o.name, o]));
-const optionDefault = (name) => OPTION.get(name).default;
-const numberDefault = (name) => Number(optionDefault(name));
+const PAGE_CHOOSES = new Set(['renderer', 'gpu-memory']);
+const PICTURE = BOLDRAY_OPTIONS.filter((o) => o.group === 'picture' && !PAGE_CHOOSES.has(o.name));
 
-// What the URL can say; every key is optional.
+// An option's value from its text (a URL's, a word's, a control's): a number, a pair of numbers,
+// a flag as true/false, else the text; null when it says nothing or cannot be one.
+function parseOption(o, text) {
+  if (text === null || text === undefined) return null;
+  text = String(text).trim();
+  if (o.type === 'flag') return text !== '0' && text !== 'false';
+  if (text === '') return null;
+  if (o.type === 'number' || o.type === 'integer') return Number.isFinite(+text) ? +text : null;
+  if (o.type === 'pair') {
+    const v = text.split(',').map(Number);
+    return v.length === 2 && v.every(Number.isFinite) ? v : null;
+  }
+  if (o.type === 'size') return /^\d+$/.test(text) ? `${text}x${text}` : text;
+  if (o.type === 'choice') return o.choices.includes(text) ? text : null;
+  return text;
+}
+// The text of a value, as the engine's words and the URL write it.
+const formatOption = (v) => (Array.isArray(v) ? v.join(',') : String(v));
+const optionDefault = (name) => OPTION.get(name).default;
+const defaultValue = (name) => parseOption(OPTION.get(name), optionDefault(name));
+const isDefault = (o, v) => v === null || v === false || (o.default !== null && formatOption(v) === o.default);
+
+// What the URL can say; every key is optional. The picture options start at the engine's
+// defaults (null where it has none: it decides, e.g. the threshold from the data); mode and time
+// null until a study says what it has.
 const state = {
   anat: DEFAULT_DATA.anat, func: DEFAULT_DATA.func,
-  mode: null, time: null, azimuth: numberDefault('azimuth'), elevation: numberDefault('elevation'),
-  zoom: numberDefault('zoom'), pan: [0, 0],
-  renderer: 'cpu', size: +optionDefault('size').split('x')[0], step: numberDefault('step'),
-  window: '', threshold: '', negThreshold: '', cmap: optionDefault('cmap'),
-  funcCmap: optionDefault('func-cmap'), negCmap: optionDefault('neg-cmap'), mip: false, shading: false,
-  clip: '', clipAt: 0,
-  speed: 1, loop: true, bench: false,
+  renderer: 'cpu', speed: 1, loop: true, bench: false,
 };
+for (const o of PICTURE) state[o.name] = o.repeated ? [] : defaultValue(o.name);
+const squareSize = () => +String(state.size).split('x')[0];
 
 const page = {
   worker: null, ready: false, study: null, loading: false,
   inFlight: false, dirty: false, frames: 0, lastFrameMs: 0, frameTimes: [],
   playing: false, playStartWall: 0, playStartTime: 0, nextId: 1, pending: new Map(),
   spare: null,  // the pixels of the frame last drawn, lent to the worker for the next
-  loadWords: [], extraWords: [],  // an exported page's options the controls do not show
+  loadWords: [],  // an exported page's load options
   extras: [],  // and the files its load words name: {name, bytes}
 };
 // For tests and the bench: what the page has drawn.
@@ -64,46 +87,43 @@ function embeddedBytes(id) {
   return out.slice(0, n).buffer;
 }
 
-// The words of `boldray render` the page was exported with: those its controls show become the
-// state, the others go with every frame.
+// The words of `boldray render` the page was exported with: its picture options become the
+// state; the others (its --renderer) are the page's to choose.
 function applyPictureWords(words) {
-  const set = (key, f = (v) => v) => (v) => { state[key] = f(v); };
-  const known = {
-    '--mode': set('mode'), '--time': set('time', Number), '--azimuth': set('azimuth', Number),
-    '--elevation': set('elevation', Number), '--zoom': set('zoom', Number), '--step': set('step', Number),
-    '--pan': set('pan', (v) => v.split(',').map(Number).slice(0, 2)),
-    '--size': set('size', (v) => +v.split('x')[0]), '--window': set('window'),
-    '--threshold': set('threshold'), '--neg-threshold': set('negThreshold'), '--cmap': set('cmap'),
-    '--func-cmap': set('funcCmap'), '--neg-cmap': set('negCmap'),
-    '--func-render': set('mip', (v) => v === 'mip'), '--shading': () => { state.shading = true; },
-    '--renderer': () => {},  // the page draws with the CPU or WebGL2
-  };
   for (let i = 0; i < words.length;) {
-    const flag = words[i++];
-    const option = OPTION.get(flag.slice(2));
-    const values = option && option.type === 'flag' ? [] : [words[i++]];  // one value, or none
-    if (known[flag]) known[flag](...values);
-    else page.extraWords.push(flag, ...values);
+    const option = OPTION.get(words[i++].slice(2));
+    const text = option && option.type === 'flag' ? '1' : words[i++];  // one value, or none
+    if (!option || PAGE_CHOOSES.has(option.name) || option.group !== 'picture') continue;
+    const v = parseOption(option, text);
+    if (option.repeated) state[option.name].push(formatOption(v));
+    else state[option.name] = v;
   }
 }
+
+// Keys of links made before the URL used the options' names.
+const OLD_KEYS = {negThreshold: 'neg-threshold', funcCmap: 'func-cmap', negCmap: 'neg-cmap'};
 
 function readUrl() {
   if (embedded) return applyPictureWords(embedded.pictureWords || []);
   const q = new URLSearchParams(location.search);
-  const num = (k) => (q.has(k) && q.get(k) !== '' && Number.isFinite(+q.get(k)) ? +q.get(k) : null);
   if (q.has('anat')) state.anat = q.get('anat');
   if (q.has('func')) state.func = q.get('func');
-  if (q.has('mode')) state.mode = q.get('mode');
-  for (const k of ['time', 'azimuth', 'elevation', 'zoom', 'size', 'step', 'speed']) {
-    const v = num(k);
-    if (v !== null) state[k] = v;
+  if (q.has('renderer')) state.renderer = q.get('renderer');
+  if (q.has('speed') && +q.get('speed') > 0) state.speed = +q.get('speed');
+  for (const k of ['loop', 'bench']) if (q.has(k)) state[k] = q.get(k) !== '0' && q.get(k) !== 'false';
+  for (const [key, text] of q) {
+    const o = OPTION.get(OLD_KEYS[key] || key);
+    if (!o || !PICTURE.includes(o)) continue;
+    const v = parseOption(o, text);
+    if (o.repeated) {
+      if (v !== null) state[o.name].push(formatOption(v));
+    } else if (v !== null || o.default === null) {
+      state[o.name] = v;
+    }
   }
-  if (q.has('pan')) state.pan = q.get('pan').split(',').map(Number).slice(0, 2);
-  for (const k of ['renderer', 'window', 'threshold', 'negThreshold', 'cmap', 'funcCmap', 'negCmap', 'clip'])
-    if (q.has(k)) state[k] = q.get(k);
-  if (q.has('clipAt')) state.clipAt = +q.get('clipAt') || 0;
-  for (const k of ['mip', 'shading', 'loop', 'bench'])
-    if (q.has(k)) state[k] = q.get(k) !== '0' && q.get(k) !== 'false';
+  if (q.get('mip') === '1') state['func-render'] = 'mip';
+  if (q.has('clipAt'))  // an old link: the plane's normal in clip=, its offset apart
+    state.clip = state.clip.map((c) => (c.split(',').length === 3 ? `${c},${+q.get('clipAt') || 0}` : c));
 }
 
 let urlTimer = 0;
@@ -112,29 +132,26 @@ function writeUrl() {
   clearTimeout(urlTimer);
   urlTimer = setTimeout(() => {
     const q = new URLSearchParams();
-    const put = (k, v, dflt) => { if (v !== dflt && v !== null && v !== '') q.set(k, v); };
-    put('anat', state.anat, null);
+    q.set('anat', state.anat);
     q.set('func', state.func || '');
-    put('mode', state.mode, null);
-    put('time', state.time === null ? null : +state.time.toFixed(2), null);
-    put('azimuth', +state.azimuth.toFixed(1), numberDefault('azimuth'));
-    put('elevation', +state.elevation.toFixed(1), numberDefault('elevation'));
-    put('zoom', +state.zoom.toFixed(3), numberDefault('zoom'));
-    if (state.pan[0] || state.pan[1]) q.set('pan', state.pan.map((v) => +v.toFixed(1)).join(','));
-    put('renderer', state.renderer, 'cpu');
-    put('size', state.size, +optionDefault('size').split('x')[0]);
-    put('step', state.step, numberDefault('step'));
-    for (const k of ['window', 'threshold', 'negThreshold', 'clip']) put(k, state[k], '');
-    put('cmap', state.cmap, optionDefault('cmap'));
-    put('funcCmap', state.funcCmap, optionDefault('func-cmap'));
-    put('negCmap', state.negCmap, optionDefault('neg-cmap'));
-    if (state.clip) put('clipAt', state.clipAt, 0);
-    if (state.mip) q.set('mip', '1');
-    if (state.shading) q.set('shading', '1');
+    if (state.renderer !== 'cpu') q.set('renderer', state.renderer);
+    for (const o of PICTURE) {
+      const v = state[o.name];
+      if (o.repeated) for (const one of v) q.append(o.name, one);
+      else if (!isDefault(o, v)) q.set(o.name, o.type === 'flag' ? '1' : formatOption(rounded(o.name, v)));
+    }
     if (!state.loop) q.set('loop', '0');
-    put('speed', state.speed, 1);
+    if (state.speed !== 1) q.set('speed', state.speed);
     history.replaceState(null, '', '?' + q.toString());
   }, 200);
+}
+
+// The camera as the mouse moves it has more digits than a link needs.
+function rounded(name, v) {
+  const digits = {time: 2, azimuth: 1, elevation: 1, zoom: 3, pan: 1}[name];
+  if (digits === undefined) return v;
+  const round = (x) => +x.toFixed(digits);
+  return Array.isArray(v) ? v.map(round) : round(v);
 }
 
 // ---- the words the engine takes (frontend/command_line.h) -----------------------------------
@@ -153,28 +170,21 @@ function optionWords(values) {
       words.push('--' + o.name);
       continue;
     }
-    for (const one of o.repeated ? v : [v])
-      words.push('--' + o.name, Array.isArray(one) ? one.join(',') : String(one));
+    for (const one of o.repeated ? v : [v]) words.push('--' + o.name, formatOption(one));
   }
   return words;
 }
 
-function appearanceWords() {
-  return optionWords({
-    cmap: state.cmap, 'func-cmap': state.funcCmap, 'neg-cmap': state.negCmap, window: state.window,
-    threshold: state.threshold, 'neg-threshold': state.negThreshold,
-    'func-render': state.mip ? 'mip' : null, shading: state.shading,
-  }).concat(page.extraWords);
-}
-
-function viewWords() {
+// The picture's words: every picture option of the state, the mode and time the study allows,
+// and the CPU backend (the worker draws with WebGL2 when the page asks).
+function pictureWords() {
   const run = page.study && page.study.hasFunctional;
-  return optionWords({
-    size: `${state.size}x${state.size}`, azimuth: state.azimuth, elevation: state.elevation,
-    zoom: state.zoom, pan: state.pan, step: state.step, renderer: 'fast',
-    mode: run ? state.mode || 'combined' : 'structural', time: run ? state.time ?? 0 : null,
-    clip: state.clip ? [[...state.clip.split(','), state.clipAt]] : null,
-  });
+  const values = {};
+  for (const o of PICTURE) values[o.name] = state[o.name];
+  values.mode = run ? state.mode || 'combined' : 'structural';
+  values.time = run ? state.time ?? 0 : null;
+  values.renderer = 'fast';
+  return optionWords(values);
 }
 
 // ---- the worker ---------------------------------------------------------------------------
@@ -193,8 +203,8 @@ function request(message, transfer) {
 function requestFrame() {
   const spare = page.spare;
   page.spare = null;
-  return request({type: 'render', appearance: appearanceWords(), view: viewWords(),
-    width: state.size, height: state.size, backend: state.renderer, spare}, spare ? [spare] : []);
+  return request({type: 'render', picture: pictureWords(), width: squareSize(), height: squareSize(),
+    backend: state.renderer, spare}, spare ? [spare] : []);
 }
 
 function startWorker() {
@@ -299,7 +309,7 @@ async function loadStudy(sources) {
     showProgress(1, 'Preparing the study…');
     const transfer = Object.values(inputs).map((i) => i.bytes);
     const info = await request({type: 'load', anat: inputs.anat, func: inputs.func || null,
-      words: page.loadWords, extras: page.extras, appearance: appearanceWords()}, transfer);
+      words: page.loadWords, extras: page.extras, picture: pictureWords()}, transfer);
     page.study = info;
     window.boldray.timePoints = info.timePoints;
     window.boldray.tr = info.tr;
@@ -436,47 +446,89 @@ function syncTime() {
     ? `${state.time} / ${page.study.timePoints - 1} (${((state.time ?? 0) * page.study.tr).toFixed(1)} s)` : '–';
 }
 
+// The control of each picture option: the element whose id is its name, or one made for it
+// under "More options" from its row of the table (a choice's list, a flag's checkbox, the help
+// as its tooltip).
+function optionControls() {
+  const more = $('more-options-list');
+  const controls = new Map();
+  for (const o of PICTURE) {
+    if (['size', 'azimuth', 'elevation', 'zoom', 'pan', 'time', 'clip'].includes(o.name)) continue;
+    let el = $(o.name);
+    if (!el) {
+      const label = document.createElement('label');
+      el = document.createElement(o.type === 'choice' ? 'select' : 'input');
+      el.id = o.name;
+      if (o.type === 'flag') {
+        el.type = 'checkbox';
+        label.append(el, ' ' + o.name);
+      } else {
+        if (el.tagName === 'INPUT') {
+          el.type = o.type === 'number' || o.type === 'integer' ? 'number' : 'text';
+          if (el.type === 'number') el.step = 'any';
+          el.placeholder = o.default ?? 'auto';
+        }
+        label.append(o.name + ' ', el);
+      }
+      more.append(label);
+    }
+    if (el.tagName === 'SELECT' && !el.options.length)
+      for (const c of o.choices) el.append(new Option(c, c));
+    el.title = o.help;
+    controls.set(o.name, el);
+  }
+  return controls;
+}
+let controls = new Map();
+
+function syncTime() {
+  $('time').value = state.time ?? 0;
+  $('time-out').textContent = page.study && page.study.hasFunctional
+    ? `${state.time} / ${page.study.timePoints - 1} (${((state.time ?? 0) * page.study.tr).toFixed(1)} s)` : '–';
+}
+
 function syncControls() {
   const hasRun = page.study && page.study.hasFunctional;
+  for (const [name, el] of controls) {
+    const v = state[name];
+    if (el.type === 'checkbox') el.checked = v === true;
+    else el.value = v === null ? (el.tagName === 'SELECT' ? defaultValue(name) ?? '' : '') : formatOption(v);
+  }
   $('mode').value = state.mode || (hasRun ? 'combined' : 'structural');
   for (const o of $('mode').options) o.disabled = !hasRun && o.value !== 'structural';
   $('time').max = hasRun ? page.study.timePoints - 1 : 0;
   $('time-controls').hidden = !hasRun || page.study.statisticalMap;
   syncTime();
-  $('renderer').value = state.renderer;
-  $('window').value = state.window;
-  $('threshold').value = state.threshold;
-  $('neg-threshold').value = state.negThreshold;
-  $('cmap').value = state.cmap;
-  $('func-cmap').value = state.funcCmap;
-  $('neg-cmap').value = state.negCmap;
-  $('step').value = state.step;
   $('step-out').textContent = state.step;
-  $('mip').checked = state.mip;
-  $('shading').checked = state.shading;
-  $('clip').value = state.clip;
-  $('clip-at').value = state.clipAt;
-  $('clip-out').textContent = state.clipAt;
+  const [nx, ny, nz, at] = (state.clip[0] || '').split(',');
+  $('clip-axis').value = state.clip.length ? [nx, ny, nz].join(',') : '';
+  $('clip-at').value = +at || 0;
+  $('clip-out').textContent = +at || 0;
+  $('renderer').value = state.renderer;
   $('speed').value = String(state.speed);
   $('loop').checked = state.loop;
 }
 
 function bindControls() {
+  controls = optionControls();
   const on = (id, event, f) => $(id).addEventListener(event, (e) => { f(e.target); requestRender(); });
-  on('mode', 'change', (t) => { state.mode = t.value; });
-  on('renderer', 'change', (t) => { state.renderer = t.value; });
+  for (const [name, el] of controls) {
+    const o = OPTION.get(name);
+    el.addEventListener(el.type === 'range' ? 'input' : 'change', () => {
+      state[name] = parseOption(o, el.type === 'checkbox' ? (el.checked ? '1' : '0') : el.value);
+      if (name === 'step') $('step-out').textContent = state.step;
+      requestRender();
+    });
+  }
   on('time', 'input', (t) => { state.time = +t.value; syncTime(); if (page.playing) stopPlaying(); });
-  on('window', 'change', (t) => { state.window = t.value.trim(); });
-  on('threshold', 'change', (t) => { state.threshold = t.value.trim(); });
-  on('neg-threshold', 'change', (t) => { state.negThreshold = t.value.trim(); });
-  on('cmap', 'change', (t) => { state.cmap = t.value; });
-  on('func-cmap', 'change', (t) => { state.funcCmap = t.value; });
-  on('neg-cmap', 'change', (t) => { state.negCmap = t.value; });
-  on('step', 'input', (t) => { state.step = +t.value; $('step-out').textContent = t.value; });
-  on('mip', 'change', (t) => { state.mip = t.checked; });
-  on('shading', 'change', (t) => { state.shading = t.checked; });
-  on('clip', 'change', (t) => { state.clip = t.value; });
-  on('clip-at', 'input', (t) => { state.clipAt = +t.value; $('clip-out').textContent = t.value; });
+  const setClip = () => {
+    const axis = $('clip-axis').value;
+    state.clip = axis ? [`${axis},${+$('clip-at').value}`] : [];
+    $('clip-out').textContent = $('clip-at').value;
+  };
+  on('clip-axis', 'change', setClip);
+  on('clip-at', 'input', setClip);
+  on('renderer', 'change', (t) => { state.renderer = t.value; });
   on('speed', 'change', (t) => {
     state.speed = +t.value;
     page.playStartWall = performance.now();
@@ -485,7 +537,7 @@ function bindControls() {
   on('loop', 'change', (t) => { state.loop = t.checked; });
   $('play').addEventListener('click', togglePlay);
   $('reset-view').addEventListener('click', () => {
-    Object.assign(state, {azimuth: 0, elevation: 0, zoom: 1, pan: [0, 0]});
+    for (const name of ['azimuth', 'elevation', 'zoom', 'pan']) state[name] = defaultValue(name);
     requestRender();
   });
   $('copy-link').addEventListener('click', () => navigator.clipboard && navigator.clipboard.writeText(location.href));
@@ -549,7 +601,8 @@ function rotateBy(dx, dy) {
   requestRender();
 }
 function panBy(dx, dy) {
-  state.pan = [state.pan[0] - dx * panRate(), state.pan[1] + dy * panRate()];
+  const [x, y] = state.pan || [0, 0];
+  state.pan = [x - dx * panRate(), y + dy * panRate()];
   requestRender();
 }
 function zoomBy(factor) {
@@ -613,7 +666,7 @@ async function bench() {
     drawFrame(m);
     return {engine: m.totalMs, backend: m.renderMs, page: performance.now() - sent};
   };
-  const results = {size: state.size, renderer: state.renderer, threads: page.threads, crossOriginIsolated: self.crossOriginIsolated,
+  const results = {size: squareSize(), renderer: state.renderer, threads: page.threads, crossOriginIsolated: self.crossOriginIsolated,
     userAgent: navigator.userAgent, modes: {}};
   const startTime = state.time;
   const modes = page.study.hasFunctional ? ['structural', 'functional', 'combined'] : ['structural'];
@@ -648,8 +701,8 @@ async function bench() {
 
 async function main() {
   readUrl();
-  syncControls();
   bindControls();
+  syncControls();
   bindPointer();
   try {
     await startWorker();

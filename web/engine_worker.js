@@ -1,7 +1,8 @@
 // The engine's thread: loads boldray.wasm (with pthreads where the page is cross-origin
 // isolated, else the single-thread build), holds one study, and answers the page's messages:
-//   {type: 'load', id, anat: {name, bytes}, func: {name, bytes} | null, words}
-//   {type: 'render', id, appearance: [...words], view: [...words], backend: 'cpu' | 'webgl',
+//   {type: 'load', id, anat: {name, bytes}, func: {name, bytes} | null, words (load options),
+//    picture: [...words] (the first frame's, for its default time point)}
+//   {type: 'render', id, picture: [...words], backend: 'cpu' | 'webgl',
 //    spare: an ArrayBuffer for the pixels, or null}
 // with {type: 'loaded' | 'frame' | 'error', id, ...}. A load that fails keeps the study shown.
 'use strict';
@@ -92,7 +93,7 @@ function load(m) {
   removeFolder(studyFolder);
   study = loaded;
   studyFolder = folder;
-  const defaultTime = withWords([m.appearance || []], (a) => study.defaultTime(a));
+  const defaultTime = withWords([m.picture || []], (p) => study.defaultTime(p));
   postMessage({
     type: 'loaded', id: m.id, timePoints: study.timePoints(), tr: study.repetitionTime(),
     hasFunctional: study.hasFunctional(), statisticalMap: study.statisticalMap(),
@@ -105,7 +106,7 @@ function render(m) {
   const started = performance.now();
   const backend = m.backend || 'cpu';
   if (backend === 'webgl') useWebGl();
-  const view = withWords([m.appearance, m.view], (a, v) => study.render(a, v, backend));
+  const view = withWords([m.picture], (p) => study.render(p, backend));
   // A copy, into the page's spare buffer where it fits: the view is reused by the next render.
   const pixels = m.spare && m.spare.byteLength === view.length ? m.spare : new ArrayBuffer(view.length);
   new Uint8Array(pixels).set(view);

@@ -71,29 +71,26 @@ class WebStudy {
     return all;
   }
   /// The time point `boldray render` shows when no --time is given (the most active one).
-  int defaultTime(const Words& appearanceWords) {
+  int defaultTime(const Words& pictureWords) {
     return orJsError([&] {
       if (!study_->hasFunctional()) return 0;
-      const frontend::PictureOptions o = frontend::parsePictureWords(appearanceWords);
+      const frontend::PictureOptions o = frontend::parsePictureWords(pictureWords);
       const auto resources = study_->makeScene(o.appearance, 0);
       return static_cast<int>(study_->mostActiveTimePoint(resources->scene.functional.threshold,
                                                           resources->clustered.get()));
     });
   }
 
-  /// Draws the picture `appearanceWords` + `viewWords` ask for (their --time, or time point 0)
+  /// Draws the picture `words` ask for (their --time, or time point 0)
   /// with `backend` ("cpu": the fast renderer; "webgl": the GPU backend in the WebGL2 context
   /// the worker made current) and returns its RGBA8 pixels, rows top to bottom: a view into
   /// memory that the next call reuses. A scene is made again only when the appearance changes.
-  emscripten::val render(const Words& appearanceWords, const Words& viewWords,
-                         const std::string& backend) {
+  emscripten::val render(const Words& words, const std::string& backend) {
     return orJsError([&] {
-      Words words = appearanceWords;
-      words.insert(words.end(), viewWords.begin(), viewWords.end());
       // A still view sends the same words for every frame: they are parsed once.
       if (words != parsedWords_) {
         parsed_ = parser_.parse(words);
-        parsedWords_ = std::move(words);
+        parsedWords_ = words;
       }
       const frontend::PictureOptions& o = parsed_;
       engine::ViewOptions view = o.view.resolve();

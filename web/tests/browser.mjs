@@ -121,6 +121,9 @@ const views = [
   {view: {mode: 'combined', time: 60, azimuth: 135, elevation: 25}, lit: 50000},
   {view: {mode: 'structural', time: 60, azimuth: -60, elevation: 10, zoom: 1.4}, lit: 100000},
   {view: {mode: 'functional', time: 61, azimuth: 30, elevation: -20}, lit: 1000},
+  // Any picture option is a URL key of its own name, given to the engine as the CLI's word.
+  {view: {mode: 'combined', time: 61, azimuth: 200, elevation: 35, threshold: 3, sign: 'positive',
+    'func-cmap': 'red', opacity: 0.05, clip: '1,0,0,10'}, lit: 60000},
 ];
 
 // Opens each of `views` (with `extra` URL keys), draws it natively with `renderer`, and hands
@@ -385,6 +388,8 @@ async function exported() {
       async () => { await page.mouse.move(300, 300); await page.mouse.down(); await page.mouse.move(380, 300, {steps: 4}); await page.mouse.up(); },
       () => page.selectOption('#mode', 'functional'),
       async () => { await page.fill('#threshold', '4'); await page.press('#threshold', 'Enter'); },
+      // A control made from the option table ("More options"), not written into the page.
+      async () => { await page.click('#more-options summary'); await page.selectOption('#sign', 'negative'); },
     ]) {
       await waitIdle(page, 0);
       const before = await canvasPixels(page);
@@ -395,8 +400,9 @@ async function exported() {
       changes.push(after.filter((x, i) => x !== before[i]).length);
     }
     const state = await page.evaluate(() => window.boldray.state);
-    console.log(`drag, mode, threshold: ${changes.join(', ')} channel values changed; azimuth ${state.azimuth.toFixed(1)}`);
-    if (changes.some((n) => n < 1000) || Math.abs(state.azimuth - 135) < 10 || state.threshold !== '4')
+    console.log(`drag, mode, threshold, sign: ${changes.join(', ')} channel values changed; azimuth ${state.azimuth.toFixed(1)}`);
+    if (changes.some((n) => n < 1000) || Math.abs(state.azimuth - 135) < 10 || state.threshold !== 4 ||
+        state.sign !== 'negative')
       fail(`a control did not work in the exported page: ${changes}, ${JSON.stringify(state)}`);
 
     // Markup in a file's name and in its header's description stays text.
