@@ -28,10 +28,14 @@ bash scripts/install-deps.sh --web
 # Emscripten's libraries are prebuilt in Debian's cache; without NODE_PATH its -O2 link cannot
 # find 'acorn' (Debian's emscripten 3.1.6 takes its node modules from /usr/share/nodejs).
 export EM_CACHE=/usr/share/emscripten/cache NODE_PATH=/usr/share/nodejs
-# Emscripten's clang through ccache too (EM_COMPILER_WRAPPER), sharing scripts/build.sh's cache
-# and its settings (paths relative to the checkout).
+# em++ itself through ccache, sharing scripts/build.sh's cache and its settings (paths relative to
+# the checkout): a hit then skips em++'s Python start as well as the compile (60 s against 22 s
+# for an engine whose every object is cached). ccache reads em++'s arguments as clang's, which
+# they are; em++ (its mtime) and every header it includes are in the hash.
+launcher=()
 if command -v ccache >/dev/null; then
-  export EM_COMPILER_WRAPPER=ccache CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
+  export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1 CCACHE_COMPILERTYPE=clang
+  launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 fi
 
 # zlib, libdeflate, Highway's target table and libpng for WebAssembly: Debian's own sources.
@@ -46,7 +50,8 @@ fi
 
 build_engine() {  # DIR THREADS
   emcmake cmake -S . -B "$1" -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF \
-    -DBOLDRAY_WEB_SOURCES="$root/$sources" -DBOLDRAY_WEB_THREADS="$2" >"$1.configure.log" 2>&1 ||
+    -DBOLDRAY_WEB_SOURCES="$root/$sources" -DBOLDRAY_WEB_THREADS="$2" "${launcher[@]}" \
+    >"$1.configure.log" 2>&1 ||
     { cat "$1.configure.log" >&2; exit 1; }
   cmake --build "$1"
 }
