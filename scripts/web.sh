@@ -31,10 +31,11 @@ export EM_CACHE=/usr/share/emscripten/cache NODE_PATH=/usr/share/nodejs
 # em++ itself through ccache, sharing scripts/build.sh's cache and its settings (paths relative to
 # the checkout): a hit then skips em++'s Python start as well as the compile (60 s against 22 s
 # for an engine whose every object is cached). ccache reads em++'s arguments as clang's, which
-# they are; em++ (its mtime) and every header it includes are in the hash.
+# they are; em++ (its mtime) and every header it includes are in the hash. Depend mode, as in
+# build.sh: a miss runs em++ once, not once more to preprocess.
 launcher=()
 if command -v ccache >/dev/null; then
-  export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1 CCACHE_COMPILERTYPE=clang
+  export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1 CCACHE_COMPILERTYPE=clang CCACHE_DEPEND=1
   launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 fi
 
