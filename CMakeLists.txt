@@ -43,6 +43,8 @@ else()
   find_package(hwy REQUIRED)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json REQUIRED)
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # the model's linear algebra
+  find_package(Boost 1.74 REQUIRED)            # Boost.Math: the t and normal distributions
   # `boldray batch` over MPI ranks: on when an MPI (OpenMPI 4.1 in Debian) is installed.
   # Its C interface from C++ (MPI_CXX_SKIP_MPICXX: not the removed C++ bindings).
   set(MPI_CXX_SKIP_MPICXX ON)

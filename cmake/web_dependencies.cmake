@@ -64,15 +64,19 @@ add_library(hwy::hwy ALIAS web_hwy)
 # Header-only libraries: their folders alone, not all of /usr/include (glibc's headers there
 # would shadow Emscripten's).
 set(header_links ${CMAKE_BINARY_DIR}/web-include/headers)
-foreach(dir CLI nlohmann)
+# Eigen's headers are under /usr/include/eigen3.
+foreach(dir CLI nlohmann boost eigen3/Eigen)
   if(NOT EXISTS /usr/include/${dir})
     message(FATAL_ERROR "web build: /usr/include/${dir} is missing (scripts/install-deps.sh installs it)")
   endif()
   file(MAKE_DIRECTORY ${header_links})
-  file(CREATE_LINK /usr/include/${dir} ${header_links}/${dir} SYMBOLIC)
+  get_filename_component(name ${dir} NAME)
+  file(CREATE_LINK /usr/include/${dir} ${header_links}/${name} SYMBOLIC)
 endforeach()
 add_library(web_headers INTERFACE)
 target_include_directories(web_headers SYSTEM INTERFACE ${header_links})
 add_library(CLI11::CLI11 ALIAS web_headers)
 add_library(nlohmann_json::nlohmann_json ALIAS web_headers)
+add_library(Eigen3::Eigen ALIAS web_headers)
+add_library(Boost::headers ALIAS web_headers)
 

@@ -12,6 +12,7 @@ packages=(
   ccache  # scripts/build.sh compiles through it: a later build of the same sources reuses objects
   zlib1g-dev libpng-dev libdeflate-dev libtbb-dev libhwy-dev
   libcli11-dev nlohmann-json3-dev
+  libeigen3-dev libboost-dev  # the GLM: Eigen's linear algebra, Boost.Math's t and normal
   libglfw3-dev libimgui-dev libgl-dev libgl1-mesa-dri  # the viewer: GLFW, Dear ImGui, OpenGL
   libegl-dev libegl1 libegl-mesa0  # the GPU backend without a display (EGL; llvmpipe where no GPU)
   ffmpeg  # movies: MP4 and GIF (and ffprobe for their test)
@@ -40,7 +41,7 @@ if $test; then
              python3-pytest python3-matplotlib  # the Python module's tests
              glslang-tools                      # every shader checked as GLSL 4.50 and ES 3.00
              python3-html5lib                   # the batch report checked as valid HTML
-             python3-scipy                      # the cluster table's oracle (ndimage.label)
+             python3-scipy                      # the cluster table's oracle (ndimage.label), z from t
              python3-nbconvert python3-nbformat)  # an exported notebook with the viewer
 fi
 

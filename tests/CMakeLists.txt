@@ -58,9 +58,9 @@ boldray_add_test_executable(boldray_unit_tests
   unit/math_test.cpp unit/nifti_read_test.cpp unit/nifti_errors_test.cpp unit/nibabel_oracle_test.cpp
   unit/alignment_test.cpp unit/sampler_test.cpp unit/appearance_test.cpp unit/nibabel_parity_test.cpp
   unit/activity_test.cpp unit/bricked_storage_test.cpp unit/gzip_index_test.cpp unit/util_test.cpp
-  unit/parallel_test.cpp
+  unit/parallel_test.cpp unit/design_test.cpp unit/glm_test.cpp
   unit/command_line_test.cpp LABEL unit)
-target_link_libraries(boldray_unit_tests PRIVATE boldray::frontend)
+target_link_libraries(boldray_unit_tests PRIVATE boldray::frontend boldray::model)
 boldray_add_test_executable(boldray_render_tests
   render/analytic_test.cpp render/functional_test.cpp render/golden_test.cpp
   render/fast_vs_reference_test.cpp render/features_test.cpp LABEL render DATASETS)
@@ -99,6 +99,12 @@ add_test(NAME clusters_oracle
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/clusters_test.py
                  $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/clusters_oracle)
 set_tests_properties(clusters_oracle PROPERTIES TIMEOUT 600 LABELS e2e ${boldray_test_environment})
+
+# `boldray glm` on realistic and null runs, read back with nibabel.
+add_test(NAME glm_realistic
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/glm_test.py
+                 $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/glm_realistic)
+set_tests_properties(glm_realistic PROPERTIES TIMEOUT 600 LABELS e2e ${boldray_test_environment})
 
 # Whole studies: `boldray batch` over a synthetic BIDS dataset in one process (also under the
 # sanitizers: it is our code end to end), and over `mpirun -n 3` (Release only: OpenMPI's own

@@ -18,6 +18,7 @@ void addBatchCommand(CLI::App& app);
 void addExportCommand(CLI::App& app);
 void addClustersCommand(CLI::App& app);
 void addOptionsCommand(CLI::App& app);
+void addGlmCommand(CLI::App& app);
 
 /// The words after the command's name, as the shell gave them (`export` hands them to the page).
 const std::vector<std::string>& commandArguments();

@@ -16,6 +16,8 @@ void addSynthCommand(CLI::App& app) {
     std::string shape;
     std::string datatype = "float32";
     engine::BidsSynthSpec bids;
+    bool realistic = false;
+    engine::RealisticSpec real;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -56,6 +58,17 @@ void addSynthCommand(CLI::App& app) {
                 "a header without TR (the sidecar has it), a run without events.tsv, a truncated "
                 "run")
       ->needs(bids);
+  auto* realistic = cmd->add_flag(
+      "--realistic", o->realistic,
+      "A task run with a real run's signal-to-noise instead (64x64x30 x 160, 3.5 mm, TR 2 s, 20 s "
+      "blocks, AR(1) noise, drift, int16): DIR/func.nii.gz, DIR/events.tsv, DIR/anat.nii.gz");
+  cmd->add_option("--tsnr", o->real.tsnr, "--realistic: temporal SNR in the brain (default 70)")
+      ->check(CLI::Range(1.0, 10000.0))
+      ->needs(realistic);
+  cmd->add_option("--bold", o->real.boldPercent,
+                  "--realistic: task signal change in percent (default 1.5; 0: a null run)")
+      ->check(CLI::Range(0.0, 50.0))
+      ->needs(realistic);
   cmd->add_option("--seed", o->seed, "Random seed (same seed, same files)");
   cmd->add_option("--anatomy-source", o->anatomy,
                   "Real T1 to resample (default: mricron-data's ch2bet; phantom when missing)");
@@ -64,8 +77,10 @@ void addSynthCommand(CLI::App& app) {
     if (o->out.empty() && o->bids.root.empty()) throw Error("synth: give --out DIR or --bids DIR");
     o->bids.seed = o->seed;
     o->bids.anatomySource = o->anatomy;
+    if (o->realistic && o->out.empty()) throw Error("synth --realistic: give --out DIR");
     const std::string what =
-        !o->bids.root.empty() ? engine::synthesizeBids(o->bids, warnings)
+        o->realistic ? engine::synthesizeRealistic(o->real, o->out, o->seed, o->anatomy, warnings)
+        : !o->bids.root.empty() ? engine::synthesizeBids(o->bids, warnings)
         : o->shape.empty()
             ? engine::synthesizeDataset(o->dataset, o->out, o->seed, o->anatomy, warnings)
             : engine::synthesizeDataset(

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "boldray/util/error.h"
+#include "boldray/util/parse.h"
 
 namespace boldray::viewer {
 
@@ -39,16 +40,10 @@ std::vector<ScriptCommand> parseScript(const std::string& path) {
 
 double numberArg(const ScriptCommand& c, std::size_t index) {
   const std::string& text = c.args.at(index);
-  std::size_t used = 0;
-  double value = 0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty())
+  const std::optional<double> value = parseNumber(text);
+  if (!value)
     throw Error("script line " + std::to_string(c.line) + ": '" + text + "' is not a number");
-  return value;
+  return *value;
 }
 
 }  // namespace boldray::viewer

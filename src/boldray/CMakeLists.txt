@@ -2,6 +2,7 @@
 add_subdirectory(util)
 add_subdirectory(io)
 add_subdirectory(volume)
+add_subdirectory(model)
 add_subdirectory(appearance)
 add_subdirectory(render)
 add_subdirectory(backends/cpu)
@@ -17,7 +18,7 @@ endif()
 
 # The installed library: every layer above in one shared libboldray.so (their archives whole,
 # built position-independent), with only standard-library headers in its interface.
-set(boldray_layers boldray_util boldray_io boldray_volume boldray_appearance boldray_render
+set(boldray_layers boldray_util boldray_io boldray_volume boldray_model boldray_appearance boldray_render
                    boldray_cpu boldray_gl boldray_engine)
 set(boldray_archives)
 foreach(layer IN LISTS boldray_layers)

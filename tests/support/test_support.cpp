@@ -127,6 +127,13 @@ nlohmann::json nibabelOracle(const std::string& path) {
   return nlohmann::json::parse(r.output);
 }
 
+nlohmann::json pythonOracle(const std::string& script, const std::string& args) {
+  const CommandResult r = run(std::string("/usr/bin/python3 ") + BOLDRAY_TEST_SOURCE_DIR +
+                              "/oracle/" + script + " " + args);
+  if (r.exitCode != 0) throw std::runtime_error(script + " failed: " + r.output);
+  return nlohmann::json::parse(r.output);
+}
+
 nlohmann::json nibabelOracleMany(const std::vector<std::string>& paths) {
   std::string command = std::string("/usr/bin/python3 ") + BOLDRAY_TEST_SOURCE_DIR +
                         "/oracle/nibabel_oracle.py --many";

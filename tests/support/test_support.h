@@ -36,6 +36,9 @@ std::vector<std::uint8_t> readBytes(const std::string& path);
 std::string nibabelDataDir();
 /// Runs tests/oracle/nibabel_oracle.py on `path` with Debian's /usr/bin/python3; its JSON.
 nlohmann::json nibabelOracle(const std::string& path);
+/// Runs tests/oracle/SCRIPT with `args` (shell-quoted by the caller) in Debian's /usr/bin/python3;
+/// the JSON it prints.
+nlohmann::json pythonOracle(const std::string& script, const std::string& args);
 /// The oracle on many files in one Python process: a JSON list, one object (with "status") each.
 nlohmann::json nibabelOracleMany(const std::vector<std::string>& paths);
 

@@ -80,10 +80,11 @@ TEST(ThreadPool, WithoutThreadsEverythingRunsOnTheCaller) {
 }
 
 TEST(ThreadPool, TasksRunOnThePoolsThreadsWhileTheCallerWaits) {
-  ThreadPool pool(1);
+  // What the task shares, before the pool: the pool's threads are joined before it goes.
   std::latch started(1), release(1);
   std::atomic<bool> done{false};
   std::thread::id ranOn;
+  ThreadPool pool(1);
   pool.submit([&] {
     ranOn = std::this_thread::get_id();
     started.count_down();
@@ -133,7 +134,9 @@ TEST(ParallelOnThePool, LoopsCoverTheRangeInPiecesOfAtLeastTheGrain) {
   std::sort(pieces.begin(), pieces.end());
   for (std::size_t k = 0; k < pieces.size(); ++k) {
     EXPECT_EQ(pieces[k].first, k == 0 ? 3 : pieces[k - 1].second);
-    if (k + 1 < pieces.size()) EXPECT_GE(pieces[k].second - pieces[k].first, 1000u);
+    if (k + 1 < pieces.size()) {
+      EXPECT_GE(pieces[k].second - pieces[k].first, 1000u);
+    }
   }
   EXPECT_EQ(pieces.back().second, 10007u);
   int empty = 0;

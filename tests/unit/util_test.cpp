@@ -26,8 +26,9 @@ TEST(Util, EveryPartialNameIsRecognizedAndNoFinalOne) {
     const std::string partial = io::partialPath("run/sub-01_bold.mp4", perProcess);
     EXPECT_NE(partial, "run/sub-01_bold.mp4");
     EXPECT_TRUE(io::isPartialName(partial.substr(partial.find('/') + 1)));
-    if (perProcess)  // a movie's frames folder, and the file encoded beside it
+    if (perProcess) {  // a movie's frames folder, and the file encoded beside it
       EXPECT_TRUE(io::isPartialName(partial.substr(partial.find('/') + 1) + ".mp4"));
+    }
   }
   for (const char* name :
        {"sub-01_bold.mp4", "report.html", "party.png", "sub-01_part-mag_bold.nii.gz"})

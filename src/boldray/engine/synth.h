@@ -57,6 +57,29 @@ std::string synthesizeDataset(const DatasetShape& shape, const std::string& outD
                               std::uint64_t seed, const std::string& anatomySource,
                               Warnings& warnings);
 
+/// A task run with a real run's signal-to-noise (`boldray synth --realistic`): 64×64×30 EPI of
+/// 3.5 mm, TR 2 s, 160 volumes; 20 s of task after every 20 s of rest, convolved with SPM's HRF,
+/// as `boldPercent` % signal change in a sphere of left motor cortex (7 mm, about 33 voxels); AR(1)
+/// noise of temporal SNR `tsnr`, a linear drift and a slow oscillation; int16 with scaling, as
+/// scanners write. Beside it, its events.tsv and the anatomy.
+struct RealisticSpec {
+  double tsnr = 70;          ///< mean / temporal σ in the brain (real runs: 40–100)
+  double boldPercent = 1.5;  ///< task signal change in the sphere (0: a null run)
+  double ar1 = 0.3;          ///< the noise's lag-1 autocorrelation
+  double driftPercent = 2;   ///< linear drift over the run
+  std::int64_t timePoints = 160;
+  double trSeconds = 2;
+  bool operator==(const RealisticSpec&) const = default;
+};
+/// The sphere's centre, world mm (left precentral gyrus).
+inline constexpr double kRealisticBlobWorld[3] = {-38, -22, 56};
+inline constexpr double kRealisticBlobRadiusMm = 7;
+
+/// Writes outDir/anat.nii.gz, outDir/func.nii.gz and outDir/events.tsv; a one-line description.
+std::string synthesizeRealistic(const RealisticSpec& spec, const std::string& outDir,
+                                std::uint64_t seed, const std::string& anatomySource,
+                                Warnings& warnings);
+
 /// A small synthetic BIDS dataset (`boldray synth --bids`): per subject (and session) a T1w, and
 /// runs of a motor task with their events.tsv and JSON sidecars.
 struct BidsSynthSpec {

@@ -1,0 +1,275 @@
+#include "boldray/model/glm.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <boost/math/distributions/normal.hpp>
+#include <boost/math/distributions/students_t.hpp>
+#include <cmath>
+#include <map>
+
+#include "boldray/util/error.h"
+#include "boldray/util/parallel.h"
+
+namespace boldray::model {
+namespace {
+
+using Matrix = Eigen::MatrixXd;
+using Vector = Eigen::VectorXd;
+
+/// The design as an n × p matrix.
+Matrix designMatrix(const DesignMatrix& d) {
+  Matrix x(d.rows, static_cast<Eigen::Index>(d.columnCount()));
+  for (std::size_t c = 0; c < d.columnCount(); ++c)
+    for (std::int64_t t = 0; t < d.rows; ++t) x(t, Eigen::Index(c)) = d.columns[c][std::size_t(t)];
+  return x;
+}
+
+/// Throws an Error naming each column that the columns before it already span.
+void checkFullRank(const DesignMatrix& d, const Matrix& x) {
+  std::vector<std::string> collinear;
+  Matrix kept(x.rows(), 0);
+  for (Eigen::Index c = 0; c < x.cols(); ++c) {
+    Matrix with(x.rows(), kept.cols() + 1);
+    with << kept, x.col(c);
+    Eigen::ColPivHouseholderQR<Matrix> qr(with);
+    qr.setThreshold(1e-10);
+    if (qr.rank() == with.cols())
+      kept = with;
+    else
+      collinear.push_back(d.names[std::size_t(c)]);
+  }
+  if (collinear.empty()) return;
+  std::string list;
+  for (const std::string& n : collinear) list += (list.empty() ? "" : ", ") + n;
+  throw Error("the design is rank deficient: " + list +
+              (collinear.size() > 1 ? " are combinations" : " is a combination") +
+              " of the columns before (drop a confound, or model fewer trial types)");
+}
+
+double dot(const double* a, const Vector& b) {
+  double s = 0;
+  for (Eigen::Index i = 0; i < b.size(); ++i) s += a[i] * b[i];
+  return s;
+}
+
+}  // namespace
+
+const std::vector<std::string>& noiseModelNames() {
+  static const std::vector<std::string> names = {"ols", "ar1"};
+  return names;
+}
+
+NoiseModel noiseModelFromName(const std::string& name) {
+  if (name == "ols") return NoiseModel::Ols;
+  if (name == "ar1") return NoiseModel::Ar1;
+  throw Error("--noise-model '" + name + "': unknown (ols, ar1)");
+}
+
+GlmAccumulator::GlmAccumulator(const DesignMatrix& design, std::vector<std::int64_t> voxels)
+    : design_(&design), p_(design.columnCount()), n_(design.rows), voxels_(std::move(voxels)) {
+  if (n_ <= std::int64_t(p_))
+    throw Error("the run has " + std::to_string(n_) + " time points, the design " +
+                std::to_string(p_) + " regressors: a fit needs more time points than regressors");
+  checkFullRank(design, designMatrix(design));
+  const std::size_t v = voxels_.size();
+  s0_.assign(v * p_, 0);
+  s1_.assign(v * p_, 0);
+  s2_.assign(v * p_, 0);
+  q0_.assign(v, 0);
+  q1_.assign(v, 0);
+  previous_.assign(v, 0);
+  first_.assign(v, 0);
+}
+
+void GlmAccumulator::add(std::int64_t t, const float* volume) {
+  if (t != next_)
+    throw Error("the GLM takes time points in order: " + std::to_string(next_) + " next, not " +
+                std::to_string(t));
+  if (t >= n_) throw Error("the GLM's run has " + std::to_string(n_) + " time points");
+  std::vector<double> x(p_), xBefore(p_);
+  for (std::size_t c = 0; c < p_; ++c) {
+    x[c] = design_->columns[c][std::size_t(t)];
+    xBefore[c] = t > 0 ? design_->columns[c][std::size_t(t - 1)] : 0;
+  }
+  const std::size_t p = p_;
+  parallel::forRanges(std::size_t{0}, voxels_.size(), std::size_t{4096},
+                      [&](std::size_t begin, std::size_t end) {
+                        for (std::size_t k = begin; k < end; ++k) {
+                          const float value = volume[voxels_[k]];
+                          if (t == 0) first_[k] = value;
+                          const double y = double(value) - double(first_[k]);
+                          double* s0 = &s0_[k * p];
+                          for (std::size_t c = 0; c < p; ++c) s0[c] += x[c] * y;
+                          q0_[k] += y * y;
+                          if (t > 0) {
+                            const double before = previous_[k];
+                            double *s1 = &s1_[k * p], *s2 = &s2_[k * p];
+                            for (std::size_t c = 0; c < p; ++c) {
+                              s1[c] += x[c] * before;
+                              s2[c] += xBefore[c] * y;
+                            }
+                            q1_[k] += y * before;
+                          }
+                          previous_[k] = y;
+                        }
+                      });
+  ++next_;
+}
+
+/// The first-order relation between the residuals' lag-1 correlation r and the noise's ρ, for a
+/// design X (Worsley et al. 2002): with R = I − X(XᵀX)⁻¹Xᵀ and S the symmetric lag-1 matrix
+/// (rᵀSr = Σ r_t r_{t+1}), E[rᵀSr] / E[rᵀr] ≈ (tr RS + 2ρ tr RSRS) / (tr R + 2ρ tr RS), so
+/// ρ = (r tr R − tr RS) / (2 (tr RSRS − r tr RS)). Every trace is reduced to p × p products.
+struct ArBiasCorrection {
+  double traceR = 0, traceRS = 0, traceRSRS = 0;
+
+  ArBiasCorrection(const Matrix& x, const Matrix& gramInverse) {
+    const Eigen::Index n = x.rows();
+    Matrix sx = Matrix::Zero(n, x.cols());  // S X
+    sx.bottomRows(n - 1) += 0.5 * x.topRows(n - 1);
+    sx.topRows(n - 1) += 0.5 * x.bottomRows(n - 1);
+    const Matrix a = gramInverse * (x.transpose() * sx);   // G⁻¹ XᵀSX
+    const Matrix b = gramInverse * (sx.transpose() * sx);  // G⁻¹ XᵀS²X
+    traceR = double(n) - double(x.cols());
+    traceRS = -a.trace();  // tr S = 0
+    traceRSRS = double(n - 1) / 2 - 2 * b.trace() + (a * a).trace();
+  }
+  double rho(double r) const { return (r * traceR - traceRS) / (2 * (traceRSRS - r * traceRS)); }
+};
+
+GlmFit GlmAccumulator::fit(NoiseModel noise, int arBins, bool correctArBias) const {
+  if (next_ != n_)
+    throw Error("the GLM has " + std::to_string(next_) + " of the run's " + std::to_string(n_) +
+                " time points");
+  const Matrix x = designMatrix(*design_);
+  const auto p = Eigen::Index(p_);
+  const Matrix gram = x.transpose() * x;
+  // Σ_{t≥1} x_t x_{t−1}ᵀ, and the last row (the whitened sums leave it out of one term).
+  const Matrix lagged = x.bottomRows(n_ - 1).transpose() * x.topRows(n_ - 1);
+  const Vector last = x.row(n_ - 1).transpose();
+  const Matrix olsInverse = gram.ldlt().solve(Matrix::Identity(p, p));
+  const ArBiasCorrection correction(x, olsInverse);
+
+  GlmFit fit;
+  fit.regressors = p_;
+  fit.timePoints = n_;
+  fit.noise = noise;
+  fit.voxels = voxels_;
+  const std::size_t v = voxels_.size();
+  fit.beta.assign(v * p_, 0);
+  fit.sigma2.assign(v, 0);
+  fit.rho.assign(v, 0);
+  fit.mean.assign(v, 0);
+  fit.bin.assign(v, 0);
+  const double dof = fit.degreesOfFreedom();
+  const auto constant =
+      std::find(design_->kinds.begin(), design_->kinds.end(), ColumnKind::Constant);
+  const std::size_t constantColumn =
+      constant == design_->kinds.end() ? p_ : std::size_t(constant - design_->kinds.begin());
+
+  // OLS at every voxel, and its residuals' lag-1 autocorrelation.
+  std::vector<int> binOf(v, 0);
+  parallel::forRanges(std::size_t{0}, v, std::size_t{1024}, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      const Eigen::Map<const Vector> s0(&s0_[k * p_], p), s1(&s1_[k * p_], p), s2(&s2_[k * p_], p);
+      const Vector beta = olsInverse * s0;
+      const double rss = std::max(0.0, q0_[k] - beta.dot(s0));
+      Eigen::Map<Vector>(&fit.beta[k * p_], p) = beta;
+      fit.sigma2[k] = rss / dof;
+      fit.mean[k] = float(double(first_[k]) + s0_[k * p_ + constantColumn] / double(n_));
+      if (noise == NoiseModel::Ar1 && rss > 0) {
+        const double lag1 = q1_[k] - beta.dot(s1 + s2) + beta.dot(lagged * beta);
+        const double r = lag1 / rss;
+        const double rho = correctArBias ? correction.rho(r) : r;
+        // nipy's and nilearn's bins: (ρ · bins) truncated toward zero.
+        binOf[k] = std::isfinite(rho) ? std::clamp(int(rho * arBins), -arBins + 1, arBins - 1) : 0;
+      }
+    }
+  });
+  if (noise == NoiseModel::Ols) {
+    fit.inverseGram.emplace_back(olsInverse.data(), olsInverse.data() + p * p);
+  } else {
+    // Per bin: the whitened Gram matrix X̃ᵀX̃ = XᵀX − ρ(L + Lᵀ) + ρ²(XᵀX − x_{n−1}x_{n−1}ᵀ).
+    std::map<int, std::uint16_t> index;
+    for (int b : binOf) index.emplace(b, 0);
+    std::vector<Matrix> inverses;
+    for (auto& [b, i] : index) {
+      const double r = double(b) / arBins;
+      const Matrix whitened =
+          gram - r * (lagged + lagged.transpose()) + r * r * (gram - last * last.transpose());
+      i = std::uint16_t(inverses.size());
+      inverses.push_back(whitened.ldlt().solve(Matrix::Identity(p, p)));
+      const Matrix& m = inverses.back();
+      fit.inverseGram.emplace_back(m.data(), m.data() + p * p);
+    }
+    parallel::forRanges(std::size_t{0}, v, std::size_t{1024}, [&](std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k) {
+        const double r = double(binOf[k]) / arBins;
+        const Eigen::Map<const Vector> s0(&s0_[k * p_], p), s1(&s1_[k * p_], p),
+            s2(&s2_[k * p_], p);
+        const double yLast = previous_[k];
+        // The whitened X̃ᵀỹ and ỹᵀỹ from the same sums.
+        const Vector xy = s0 - r * (s1 + s2) + r * r * (s0 - last * yLast);
+        const double yy = q0_[k] - 2 * r * q1_[k] + r * r * (q0_[k] - yLast * yLast);
+        const std::uint16_t i = index.at(binOf[k]);
+        const Vector beta = inverses[i] * xy;
+        Eigen::Map<Vector>(&fit.beta[k * p_], p) = beta;
+        fit.sigma2[k] = std::max(0.0, yy - beta.dot(xy)) / dof;
+        fit.rho[k] = float(r);
+        fit.bin[k] = i;
+      }
+    });
+  }
+  // The data were the voxel less its first value: the constant's β takes it back.
+  if (constantColumn < p_)
+    for (std::size_t k = 0; k < v; ++k) fit.beta[k * p_ + constantColumn] += first_[k];
+  return fit;
+}
+
+double pFromZ(double z) {
+  if (!std::isfinite(z)) return z > 0 ? 0 : 1;
+  return boost::math::cdf(boost::math::complement(boost::math::normal(), z));
+}
+
+double zFromT(double t, double dof) {
+  if (!std::isfinite(t)) return t;
+  const boost::math::students_t student(dof);
+  // The tail beyond |t|, and z with the same tail (a small tail's quantile, not 1 − cdf).
+  const double tail = boost::math::cdf(boost::math::complement(student, std::abs(t)));
+  if (tail <= 0) return t > 0 ? 38.0 : -38.0;  // beyond double's smallest tail (z ≈ 38.5)
+  const double z = boost::math::quantile(boost::math::complement(boost::math::normal(), tail));
+  return t >= 0 ? z : -z;
+}
+
+ContrastMaps contrastMaps(const GlmFit& fit, const std::vector<double>& weights) {
+  if (weights.size() != fit.regressors)
+    throw Error("a contrast of " + std::to_string(weights.size()) + " weights for " +
+                std::to_string(fit.regressors) + " regressors");
+  const auto p = Eigen::Index(fit.regressors);
+  const Eigen::Map<const Vector> c(weights.data(), p);
+  std::vector<double> cGc;  // c (X̃ᵀX̃)⁻¹ cᵀ per bin
+  for (const std::vector<double>& g : fit.inverseGram)
+    cGc.push_back(c.dot(Eigen::Map<const Matrix>(g.data(), p, p) * c));
+  const std::size_t v = fit.voxels.size();
+  ContrastMaps m;
+  for (auto* map : {&m.effect, &m.variance, &m.t, &m.z, &m.p, &m.percentSignalChange})
+    map->assign(v, 0);
+  const double dof = fit.degreesOfFreedom();
+  parallel::forRanges(std::size_t{0}, v, std::size_t{256}, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      const double effect = dot(&fit.beta[k * fit.regressors], c);
+      const double variance = fit.sigma2[k] * cGc[fit.bin[k]];
+      const double t = variance > 0 ? effect / std::sqrt(variance) : 0;
+      const double z = zFromT(t, dof);
+      m.effect[k] = float(effect);
+      m.variance[k] = float(variance);
+      m.t[k] = float(t);
+      m.z[k] = float(z);
+      m.p[k] = float(pFromZ(z));
+      m.percentSignalChange[k] = fit.mean[k] > 0 ? float(100 * effect / fit.mean[k]) : 0.0f;
+    }
+  });
+  return m;
+}
+
+}  // namespace boldray::model

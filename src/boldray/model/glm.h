@@ -1,0 +1,80 @@
+#pragma once
+// The first-level GLM, fitted at every voxel of a mask from one pass over the run: each time
+// point is read once, in order, and added to each voxel's sufficient statistics (XᵀY and the
+// lagged sums the AR(1) model needs), so memory stays a few dozen numbers a voxel whatever the
+// run's length. OLS, or AR(1) prewhitening as nipy and nilearn do it: each voxel's AR(1)
+// coefficient from its OLS residuals, truncated to bins of 0.01, then the model refitted with
+// the design and data whitened by it (the first row kept as it is). The residuals' lag-1
+// correlation underestimates the noise's — the design (its drift above all) takes low
+// frequencies out of them — so by default it is corrected for the design first, as fmristat
+// does (Worsley et al. 2002, first order); without it, p values on null runs are too small.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "boldray/model/design.h"
+
+namespace boldray::model {
+
+enum class NoiseModel { Ols, Ar1 };
+const std::vector<std::string>& noiseModelNames();  ///< "ols", "ar1"
+NoiseModel noiseModelFromName(const std::string& name);
+
+/// The model fitted at the voxels of a mask.
+struct GlmFit {
+  std::size_t regressors = 0;   ///< p, the design's columns
+  std::int64_t timePoints = 0;  ///< n
+  NoiseModel noise = NoiseModel::Ar1;
+  std::vector<std::int64_t> voxels;  ///< the mask: indices into the run's grid, ascending
+  std::vector<double> beta;          ///< p per voxel, voxel after voxel
+  std::vector<double> sigma2;        ///< residual variance of the (whitened) model, per voxel
+  std::vector<float> rho;            ///< the AR(1) coefficient used (binned; 0 for OLS)
+  std::vector<float> mean;           ///< the voxel's mean signal
+  /// (X̃ᵀX̃)⁻¹, p × p row-major, per AR bin (one for OLS), and each voxel's bin.
+  std::vector<std::vector<double>> inverseGram;
+  std::vector<std::uint16_t> bin;
+  double degreesOfFreedom() const { return double(timePoints) - double(regressors); }
+};
+
+/// A contrast's maps at the fit's voxels.
+struct ContrastMaps {
+  std::vector<float> effect, variance, t, z, p, percentSignalChange;
+};
+
+/// Adds a run's time points, in order, to every voxel's sufficient statistics; then fits.
+class GlmAccumulator {
+ public:
+  /// Throws an Error naming the collinear columns of a rank-deficient design, or when there
+  /// are fewer time points than regressors.
+  GlmAccumulator(const DesignMatrix& design, std::vector<std::int64_t> voxels);
+  /// Time point `t` (the next one: 0, 1, …) of the run, as every voxel of its grid.
+  void add(std::int64_t t, const float* volume);
+  std::int64_t added() const { return next_; }
+  /// The fit at the voxels (all time points added). `correctArBias`: the AR(1) coefficient
+  /// corrected for the design (false: nipy's and nilearn's estimate, the residuals' own).
+  GlmFit fit(NoiseModel noise, int arBins = 100, bool correctArBias = true) const;
+
+ private:
+  const DesignMatrix* design_;
+  std::size_t p_ = 0;
+  std::int64_t n_ = 0, next_ = 0;
+  std::vector<std::int64_t> voxels_;
+  // Per voxel, the data less its first value (which leaves the fit but the constant's β as it
+  // is, and keeps the sums small): S0 = Σ x_t y_t, S1 = Σ x_t y_{t−1}, S2 = Σ x_{t−1} y_t (p
+  // each), Q0 = Σ y_t², Q1 = Σ y_t y_{t−1}, the previous value and the first.
+  std::vector<double> s0_, s1_, s2_, q0_, q1_, previous_;
+  std::vector<float> first_;
+};
+
+/// The contrast `weights` (one per design column) of the fit: effect cβ, its variance
+/// σ² c(X̃ᵀX̃)⁻¹cᵀ, t, z from t with the fit's degrees of freedom (accurate far into the tail),
+/// one-sided p, and percent signal change (100 · effect / the voxel's mean).
+ContrastMaps contrastMaps(const GlmFit& fit, const std::vector<double>& weights);
+
+/// z with the upper-tail probability of t on `dof` degrees of freedom.
+double zFromT(double t, double dof);
+/// The upper-tail probability of z under N(0, 1).
+double pFromZ(double z);
+
+}  // namespace boldray::model

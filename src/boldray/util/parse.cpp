@@ -1,0 +1,20 @@
+#include "boldray/util/parse.h"
+
+#include <cmath>
+#include <exception>
+
+namespace boldray {
+
+std::optional<double> parseNumber(const std::string& text) {
+  std::size_t used = 0;
+  double value = 0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (text.empty() || used != text.size() || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+}  // namespace boldray

@@ -1,0 +1,180 @@
+// The GLM against nipy 0.5 (tests/oracle/nipy_glm.py): the same design and data, OLS and AR(1)
+// fits, a contrast's effect, variance and z at every voxel; z from t deep into the tail against
+// scipy; the fit's sufficient statistics against a direct computation; and bad designs.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include "boldray/model/contrast.h"
+#include "boldray/model/glm.h"
+#include "support/test_support.h"
+
+namespace boldray::model {
+namespace {
+
+struct TestRun {
+  DesignMatrix design;
+  std::int64_t voxels = 0;
+  std::vector<float> data;  ///< time point after time point
+};
+
+/// A block design's run: half the voxels respond to the task, each with AR(1) noise of its own
+/// coefficient (0 to 0.6), a slow drift and an offset, as real voxels do.
+TestRun blockRun(std::int64_t n, std::int64_t voxels, unsigned seed) {
+  TestRun run;
+  run.voxels = voxels;
+  run.design = makeDesign(blockEvents(20, 20, 0, double(n) * 2), n, 2.0, {});
+  const std::vector<double>& task = run.design.columns[0];
+  std::mt19937 random(seed);
+  std::normal_distribution<double> normal(0, 1);
+  run.data.assign(std::size_t(n * voxels), 0);
+  for (std::int64_t v = 0; v < voxels; ++v) {
+    const double rho = 0.6 * double(v % 7) / 6, offset = 800 + 5.0 * double(v % 50);
+    const double gain = v % 2 == 0 ? 8.0 * double(v % 5) : 0;
+    double noise = 0;
+    for (std::int64_t t = 0; t < n; ++t) {
+      noise = rho * noise + 10 * normal(random);
+      const double drift = 20 * std::sin(double(t) / double(n) * 3 + double(v));
+      run.data[std::size_t(t * voxels + v)] =
+          float(offset + gain * task[std::size_t(t)] + drift + noise);
+    }
+  }
+  return run;
+}
+
+GlmFit fitRun(const TestRun& run, NoiseModel noise, bool correctArBias = false) {
+  std::vector<std::int64_t> all(std::size_t(run.voxels));
+  for (std::size_t v = 0; v < all.size(); ++v) all[v] = std::int64_t(v);
+  GlmAccumulator accumulator(run.design, all);
+  for (std::int64_t t = 0; t < run.design.rows; ++t)
+    accumulator.add(t, &run.data[std::size_t(t * run.voxels)]);
+  return accumulator.fit(noise, 100, correctArBias);
+}
+
+nlohmann::json nipy(const TestRun& run, const std::vector<double>& weights) {
+  const std::string dir = test::scratchDir("glm_oracle");
+  writeDesignTsv(dir + "/design.tsv", run.design);
+  std::ofstream(dir + "/data.f32", std::ios::binary)
+      .write(reinterpret_cast<const char*>(run.data.data()),
+             std::streamsize(run.data.size() * sizeof(float)));
+  std::string w;
+  for (double x : weights) w += (w.empty() ? "" : ",") + std::to_string(x);
+  return test::pythonOracle("nipy_glm.py", "'" + dir + "/design.tsv' '" + dir + "/data.f32' " +
+                                               std::to_string(run.design.rows) + " " +
+                                               std::to_string(run.voxels) + " " + w);
+}
+
+TEST(Glm, OlsEqualsNipysAtEveryVoxel) {
+  const TestRun run = blockRun(160, 400, 1);
+  const std::vector<double> c = contrastWeights("task", run.design);
+  const ContrastMaps ours = contrastMaps(fitRun(run, NoiseModel::Ols), c);
+  const nlohmann::json theirs = nipy(run, c)["ols"];
+  int active = 0;
+  for (std::size_t v = 0; v < ours.z.size(); ++v) {
+    const double z = theirs["z"][v], effect = theirs["effect"][v], variance = theirs["variance"][v];
+    ASSERT_NEAR(ours.z[v], z, 1e-3) << "voxel " << v;
+    ASSERT_NEAR(ours.effect[v], effect, 1e-4 * std::max(1.0, std::abs(effect))) << v;
+    ASSERT_NEAR(ours.variance[v], variance, 1e-4 * variance) << v;
+    active += z > 3.1;
+  }
+  EXPECT_GT(active, 100);  // the test sees activation, not only noise
+}
+
+TEST(Glm, Ar1EqualsNipysWhereTheBinsAgree) {
+  const TestRun run = blockRun(160, 400, 2);
+  const std::vector<double> c = contrastWeights("task", run.design);
+  const GlmFit fit = fitRun(run, NoiseModel::Ar1);
+  const ContrastMaps ours = contrastMaps(fit, c);
+  const nlohmann::json theirs = nipy(run, c)["ar1"];
+  int sameBin = 0, otherBin = 0;
+  double spreadOfRho = 0;
+  for (std::size_t v = 0; v < ours.z.size(); ++v) {
+    const int bin = theirs["bins"][v];
+    spreadOfRho = std::max(spreadOfRho, double(fit.rho[v]));
+    if (std::lround(fit.rho[v] * 100) != bin) {
+      ++otherBin;  // ρ · 100 within rounding of a whole number: truncated to the next bin
+      continue;
+    }
+    ++sameBin;
+    const double z = theirs["z"][v];
+    ASSERT_NEAR(ours.z[v], z, 1e-3) << "voxel " << v << ", ρ " << fit.rho[v];
+  }
+  EXPECT_GT(spreadOfRho, 0.3);  // the run's noise is autocorrelated, so the test means something
+  EXPECT_LE(otherBin, 4) << sameBin << " voxels in the same bin";
+}
+
+TEST(Glm, ZFromTIsAccurateDeepIntoTheTail) {
+  const std::vector<std::pair<double, double>> cases = {{0.5, 10}, {3.1, 150}, {-4, 40},  {8, 30},
+                                                        {15, 100}, {40, 100},  {-25, 200}};
+  std::string args;
+  for (const auto& [t, dof] : cases) args += " " + std::to_string(t) + ":" + std::to_string(dof);
+  const nlohmann::json scipy = test::pythonOracle("t_to_z.py", args);
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const double z = scipy[i];
+    EXPECT_NEAR(zFromT(cases[i].first, cases[i].second), z, 1e-6 * std::max(1.0, std::abs(z)))
+        << "t " << cases[i].first << ", dof " << cases[i].second;
+  }
+  EXPECT_GT(zFromT(40, 100), 10);  // 1 − cdf would have underflowed to z = ∞ or 8.3
+  EXPECT_NEAR(pFromZ(3.1), 0.000967603, 1e-8);
+}
+
+TEST(Glm, TimePointsGoInOrderAndDesignsMustBeFullRank) {
+  const TestRun run = blockRun(40, 3, 3);
+  GlmAccumulator accumulator(run.design, {0, 1, 2});
+  EXPECT_THROW(accumulator.add(1, run.data.data()), Error);
+  accumulator.add(0, run.data.data());
+  EXPECT_THROW(accumulator.fit(NoiseModel::Ols), Error);  // 1 of 40 time points
+
+  Confounds twice{{"motion", "motion_copy"}, {run.design.columns[0], run.design.columns[0]}};
+  const DesignMatrix collinear = makeDesign(blockEvents(20, 20, 0, 80), 40, 2.0, {}, twice);
+  try {
+    GlmAccumulator bad(collinear, {0});
+    FAIL() << "a rank-deficient design was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("rank deficient: motion, motion_copy"), std::string::npos)
+        << e.what();
+  }
+  DesignSpec cubic;
+  cubic.drift = Drift::Polynomial;
+  cubic.driftOrder = 3;
+  const DesignMatrix shortRun = makeDesign(blockEvents(2, 2, 0, 8), 4, 2.0, cubic);
+  try {
+    GlmAccumulator tooShort(shortRun, {0});
+    FAIL() << "a design of more regressors than time points was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("4 time points, the design 5 regressors"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(makeDesign({}, 40, 2.0, {}), Error);  // nothing to model
+}
+
+TEST(Contrast, ExpressionsOverTheDesignsNames) {
+  DesignSpec spec;
+  spec.drift = Drift::None;
+  std::vector<Event> events = {{0, 10, 1, "faces", 0}, {20, 10, 1, "houses", 0}};
+  const DesignMatrix d = makeDesign(events, 30, 2, spec);
+  EXPECT_EQ(contrastWeights("faces", d), (std::vector<double>{1, 0, 0}));
+  EXPECT_EQ(contrastWeights("faces - houses", d), (std::vector<double>{1, -1, 0}));
+  EXPECT_EQ(contrastWeights("0.5*faces+0.5*houses", d), (std::vector<double>{0.5, 0.5, 0}));
+  EXPECT_EQ(contrastWeights("-2 * houses + faces", d), (std::vector<double>{1, -2, 0}));
+  try {
+    contrastWeights("faces-cars", d);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'cars' is not a column of the design (faces, houses, "
+                                         "constant)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(contrastWeights("faces houses", d), Error);
+  EXPECT_THROW(contrastWeights("", d), Error);
+  EXPECT_EQ(contrastLabel("faces-houses"), "facesMinusHouses");
+  EXPECT_EQ(contrastLabel("0.5*a+0.5*b"), "0p5TimesAPlus0p5TimesB");
+}
+
+}  // namespace
+}  // namespace boldray::model
