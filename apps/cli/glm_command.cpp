@@ -59,6 +59,13 @@ void addGlmCommand(CLI::App& app) {
       ->delimiter(',')
       ->expected(2, 3);
   cmd->add_option("--tr", o->tr, "Seconds between volumes (default: the header's pixdim[4])");
+  cmd->add_option("--confounds", o->glm.confoundsPath,
+                  "A confounds TSV (fMRIPrep's desc-confounds_timeseries.tsv); n/a cells take "
+                  "the column's mean")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--confound-columns", o->glm.confoundColumns,
+                  "Its columns: names, or the presets motion6 (default) and motion24")
+      ->delimiter(',');
   cmd->add_option("--hrf", o->hrf,
                   "spm (default), spm+derivative, spm+derivative+dispersion, glover, "
                   "glover+derivative")

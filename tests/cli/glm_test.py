@@ -85,6 +85,36 @@ check(model["NoiseModel"] == "ar1" and model["HRF"] == "spm" and model["DegreesO
 header = open(os.path.join(out, "func_design.tsv")).readline().split()
 check(header[0] == "motor" and header[-1] == "constant", f"the design's columns: {header}")
 
+# Confounds as fMRIPrep writes them: motion6 columns (the derivative's first row n/a) join the
+# design; the sphere still shows.
+rng = np.random.default_rng(5)
+names = ["trans_x", "trans_y", "trans_z", "rot_x", "rot_y", "rot_z", "trans_x_derivative1"]
+motion = rng.normal(0, 0.1, (160, 7))
+with open(os.path.join(task, "confounds.tsv"), "w") as f:
+    f.write("\t".join(names) + "\n")
+    for t, row in enumerate(motion):
+        cells = ["%.6f" % v for v in row]
+        if t == 0:
+            cells[-1] = "n/a"
+        f.write("\t".join(cells) + "\n")
+with_confounds = os.path.join(task, "glm_confounds")
+p = run("glm", "--func", os.path.join(task, "func.nii.gz"), "--events",
+        os.path.join(task, "events.tsv"), "--confounds", os.path.join(task, "confounds.tsv"),
+        "--confound-columns", "motion6,trans_x_derivative1", "--out", with_confounds)
+header = open(os.path.join(with_confounds, "func_design.tsv")).readline().split()
+model = json.load(open(os.path.join(with_confounds, "func_model.json")))
+zc = np.asarray(nibabel.load(os.path.join(with_confounds, "func_contrast-motor_stat-z_statmap.nii.gz")).dataobj)
+check(header[1:8] == names and model["DegreesOfFreedom"] == 160 - 14,
+      f"confounds join the design after the task ({header[1:8]}, {model['DegreesOfFreedom']} dof)")
+check((zc[sphere] > 3.1).sum() >= 0.5 * sphere.sum(), "with confounds the sphere still shows")
+with open(os.path.join(work, "short_confounds.tsv"), "w") as f:
+    f.write("trans_x\n" + "0\n" * 159)
+p = run("glm", "--func", os.path.join(task, "func.nii.gz"), "--events",
+        os.path.join(task, "events.tsv"), "--confounds", os.path.join(work, "short_confounds.tsv"),
+        "--confound-columns", "trans_x", "--out", os.path.join(work, "short"), ok=False)
+check(p.returncode != 0 and "short_confounds.tsv: 159 rows, the run has 160 time points" in p.stderr,
+      f"confounds of another length are refused: {p.stderr.strip()}")
+
 # Null runs: the same noise model, no task signal.
 passed = total = 0
 for seed in (2, 3, 4):

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "boldray/model/confounds.h"
 #include "boldray/model/design.h"
 #include "support/test_support.h"
 
@@ -220,6 +221,55 @@ TEST(Design, TheTsvHasAHeaderAndARowPerTimePoint) {
   int rows = 0;
   while (std::getline(in, line)) ++rows;
   EXPECT_EQ(rows, 100);
+}
+
+TEST(Confounds, FmriprepColumnsByNameAndPresetWithNaRows) {
+  std::string text =
+      "global_signal\ttrans_x\ttrans_y\ttrans_z\trot_x\trot_y\trot_z\t"
+      "trans_x_derivative1\tcsf\n";
+  for (int t = 0; t < 5; ++t) {
+    text += std::to_string(100 + t);
+    for (int m = 0; m < 6; ++m) text += "\t" + std::to_string(0.1 * (t + m));
+    text += t == 0 ? "\tn/a" : "\t" + std::to_string(0.5 * t);
+    text += "\t" + std::to_string(3 - t) + "\n";
+  }
+  const std::string path = writeText("sub-01_desc-confounds_timeseries.tsv", text);
+  const Confounds c = readConfounds(path, {"motion6", "trans_x_derivative1", "csf"}, 5);
+  ASSERT_EQ(c.names.size(), 8u);
+  EXPECT_EQ(c.names.front(), "trans_x");
+  EXPECT_EQ(c.names[5], "rot_z");
+  EXPECT_NEAR(c.columns[1][2], 0.1 * (2 + 1), 1e-12);  // trans_y at time point 2
+  // The n/a of the derivative's first row: the mean of its other rows (0.5, 1, 1.5, 2).
+  EXPECT_NEAR(c.columns[6][0], 1.25, 1e-12);
+  EXPECT_NEAR(c.columns[6][3], 1.5, 1e-12);
+  EXPECT_NEAR(c.columns[7][4], -1, 1e-12);
+  EXPECT_EQ(confoundColumnNames({"motion24"}).size(), 24u);
+  EXPECT_EQ(confoundColumnNames({"motion24"})[23], "rot_z_derivative1_power2");
+  // In the design: after the task, before the drift.
+  const DesignMatrix d = makeDesign(someEvents(), 5, 2.0, {}, c);
+  EXPECT_EQ(d.names[2], "trans_x");
+  EXPECT_EQ(d.kinds[2], ColumnKind::Confound);
+  EXPECT_EQ(d.names.back(), "constant");
+}
+
+TEST(Confounds, BadFilesNameWhatIsWrong) {
+  const std::string path =
+      writeText("confounds.tsv", "trans_x\ttrans_y\n0.1\t0.2\n0.3\tx\n0.5\t0.6\n");
+  const auto error = [&](const std::vector<std::string>& columns, std::int64_t rows) {
+    try {
+      readConfounds(path, columns, rows);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(error({"motion6"}, 3).find("confounds.tsv: no column trans_z, rot_x, rot_y, rot_z"),
+            std::string::npos);
+  EXPECT_NE(error({"trans_x"}, 4).find("confounds.tsv: 3 rows, the run has 4 time points"),
+            std::string::npos);
+  EXPECT_NE(error({"trans_y"}, 3).find("confounds.tsv:3: trans_y 'x' is not a number"),
+            std::string::npos);
+  EXPECT_EQ(error({"trans_x"}, 3), "accepted");
 }
 
 }  // namespace

@@ -108,8 +108,12 @@ GlmResult fitGlm(const GlmOptions& o) {
   if (run.timePoints() < 2) throw Error(o.funcPath + ": one volume: a model needs a run");
   r.grid = run.grid();
   const double runSeconds = double(run.timePoints()) * r.repetitionTimeSeconds;
+  const model::Confounds confounds =
+      o.confoundsPath.empty()
+          ? model::Confounds{}
+          : model::readConfounds(o.confoundsPath, o.confoundColumns, run.timePoints());
   r.design = model::makeDesign(eventsOf(o, runSeconds, r.warnings), run.timePoints(),
-                               r.repetitionTimeSeconds, o.design);
+                               r.repetitionTimeSeconds, o.design, confounds);
   for (std::size_t c = 0; c < r.design.columnCount(); ++c)
     if (r.design.kinds[c] == model::ColumnKind::Task &&
         *std::max_element(r.design.columns[c].begin(), r.design.columns[c].end()) == 0)
@@ -177,6 +181,8 @@ std::vector<std::string> writeGlmOutputs(const GlmResult& r, const GlmOptions& o
       {"Run", o.funcPath},
       {"Events", o.eventsPath.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.eventsPath)},
       {"Blocks", o.blocks},
+      {"Confounds",
+       o.confoundsPath.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.confoundsPath)},
       {"RepetitionTime", r.repetitionTimeSeconds},
       {"HRF", model::hrfName(o.design.hrf)},
       {"Oversampling", o.design.oversampling},

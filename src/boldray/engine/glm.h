@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "boldray/model/confounds.h"
 #include "boldray/model/contrast.h"
 #include "boldray/model/glm.h"
 #include "boldray/volume/volume.h"
@@ -18,6 +19,8 @@ struct GlmOptions {
   std::string eventsPath;                       ///< a BIDS events.tsv, or
   std::vector<double> blocks;                   ///< REST,TASK[,OFFSET] seconds
   std::optional<double> repetitionTimeSeconds;  ///< replaces the header's
+  std::string confoundsPath;                    ///< a confounds TSV (fMRIPrep's), or none
+  std::vector<std::string> confoundColumns = {"motion6"};  ///< names and presets
   model::DesignSpec design;
   model::NoiseModel noise = model::NoiseModel::Ar1;
   std::vector<std::string> contrasts;  ///< empty: the first trial type

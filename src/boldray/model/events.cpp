@@ -13,18 +13,6 @@
 namespace boldray::model {
 namespace {
 
-std::vector<std::string> splitTabs(const std::string& line) {
-  std::vector<std::string> cells;
-  std::istringstream in(line);
-  for (std::string c; std::getline(in, c, '\t');) {
-    while (!c.empty() && (c.back() == '\r' || c.back() == ' ')) c.pop_back();
-    while (!c.empty() && c.front() == ' ') c.erase(c.begin());
-    cells.push_back(c);
-  }
-  if (!line.empty() && line.back() == '\t') cells.emplace_back();
-  return cells;
-}
-
 /// A number of the file, or nullopt for BIDS's `n/a`; throws naming where it is.
 std::optional<double> numberCell(const std::string& text, const std::string& where,
                                  const char* column) {
@@ -41,7 +29,7 @@ std::vector<Event> readEventsTsv(const std::string& path) {
   if (!in) throw Error(path + ": cannot open the events file");
   std::string line;
   if (!std::getline(in, line)) throw Error(path + ": empty (expected a header line)");
-  const std::vector<std::string> columns = splitTabs(line);
+  const std::vector<std::string> columns = tsvCells(line);
   const auto find = [&](const char* name) -> std::optional<std::size_t> {
     const auto it = std::find(columns.begin(), columns.end(), name);
     if (it == columns.end()) return std::nullopt;
@@ -55,7 +43,7 @@ std::vector<Event> readEventsTsv(const std::string& path) {
   std::vector<Event> events;
   for (int lineNo = 2; std::getline(in, line); ++lineNo) {
     if (line.empty() || line == "\r") continue;
-    const std::vector<std::string> cells = splitTabs(line);
+    const std::vector<std::string> cells = tsvCells(line);
     const std::string where = path + ":" + std::to_string(lineNo);
     if (cells.size() != columns.size())
       throw Error(where + ": " + std::to_string(cells.size()) + " columns, the header has " +

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <exception>
+#include <sstream>
 
 namespace boldray {
 
@@ -15,6 +16,18 @@ std::optional<double> parseNumber(const std::string& text) {
   }
   if (text.empty() || used != text.size() || !std::isfinite(value)) return std::nullopt;
   return value;
+}
+
+std::vector<std::string> tsvCells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::istringstream in(line);
+  for (std::string c; std::getline(in, c, '\t');) {
+    while (!c.empty() && (c.back() == '\r' || c.back() == ' ')) c.pop_back();
+    while (!c.empty() && c.front() == ' ') c.erase(c.begin());
+    cells.push_back(c);
+  }
+  if (!line.empty() && line.back() == '\t') cells.emplace_back();
+  return cells;
 }
 
 }  // namespace boldray
