@@ -20,8 +20,9 @@ void addViewCommand(CLI::App& app) {
   frontend::addLoadOptions(*cmd, o->load, false);
   cmd->add_option("--data", o->defaultData,
                   "Folder of the default data (DATA/data/dataset1, made when missing)");
-  cmd->add_option("--script", o->script,
-                  "Run the viewer actions in FILE, one a line, then quit (--script-verbs lists them)")
+  cmd->add_option(
+         "--script", o->script,
+         "Run the viewer actions in FILE, one a line, then quit (--script-verbs lists them)")
       ->check(CLI::ExistingFile);
   cmd->add_flag_callback(
       "--script-verbs",
