@@ -5,7 +5,6 @@
 #include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
-#include <map>
 
 #include "boldray/util/error.h"
 #include "boldray/util/parallel.h"
@@ -190,14 +189,17 @@ GlmFit GlmAccumulator::fit(NoiseModel noise, int arBins, bool correctArBias) con
     fit.inverseGram.emplace_back(olsInverse.data(), olsInverse.data() + p * p);
   } else {
     // Per bin: the whitened Gram matrix X̃ᵀX̃ = XᵀX − ρ(L + Lᵀ) + ρ²(XᵀX − x_{n−1}x_{n−1}ᵀ).
-    std::map<int, std::uint16_t> index;
-    for (int b : binOf) index.emplace(b, 0);
+    // The bins in use, each numbered once, looked up by bin + arBins (no map in the voxel loop).
+    std::vector<int> index(std::size_t(2 * arBins), -1);
+    for (int b : binOf) index[std::size_t(b + arBins)] = 0;
     std::vector<Matrix> inverses;
-    for (auto& [b, i] : index) {
+    for (int b = -arBins; b < arBins; ++b) {
+      int& i = index[std::size_t(b + arBins)];
+      if (i < 0) continue;
       const double r = double(b) / arBins;
       const Matrix whitened =
           gram - r * (lagged + lagged.transpose()) + r * r * (gram - last * last.transpose());
-      i = std::uint16_t(inverses.size());
+      i = int(inverses.size());
       inverses.push_back(whitened.ldlt().solve(Matrix::Identity(p, p)));
       const Matrix& m = inverses.back();
       fit.inverseGram.emplace_back(m.data(), m.data() + p * p);
@@ -211,7 +213,7 @@ GlmFit GlmAccumulator::fit(NoiseModel noise, int arBins, bool correctArBias) con
         // The whitened X̃ᵀỹ and ỹᵀỹ from the same sums.
         const Vector xy = s0 - r * (s1 + s2) + r * r * (s0 - last * yLast);
         const double yy = q0_[k] - 2 * r * q1_[k] + r * r * (q0_[k] - yLast * yLast);
-        const std::uint16_t i = index.at(binOf[k]);
+        const auto i = std::uint16_t(index[std::size_t(binOf[k] + arBins)]);
         const Vector beta = inverses[i] * xy;
         Eigen::Map<Vector>(&fit.beta[k * p_], p) = beta;
         fit.sigma2[k] = std::max(0.0, yy - beta.dot(xy)) / dof;
