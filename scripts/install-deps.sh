@@ -42,6 +42,7 @@ if $test; then
              glslang-tools                      # every shader checked as GLSL 4.50 and ES 3.00
              python3-html5lib                   # the batch report checked as valid HTML
              python3-scipy                      # the cluster table's oracle (ndimage.label), z from t
+             python3-statsmodels                # the model's FDR oracle (multipletests)
              python3-nbconvert python3-nbformat)  # an exported notebook with the viewer
 fi
 

@@ -54,6 +54,7 @@ void runRender(const RenderCommandOptions& o) {
   checkRendererName(viewOptions.renderer);
   const auto study = loadStudy(o.load);
   printWarnings(study->warnings());
+  if (study->model()) std::fprintf(stderr, "%s\n", study->model()->summary().c_str());
   RenderSession session(*study);
   session.set(o.appearance, viewOptions, o.shot.mode, o.shot.time);
   printRendererNotice(viewOptions.renderer);
@@ -66,7 +67,9 @@ void runRender(const RenderCommandOptions& o) {
   io::writePng(o.output, toRgb8(frame));
   std::fprintf(stderr, "%s: %s mode", o.output.c_str(),
                std::string(renderModeName(session.mode())).c_str());
-  if (study->hasFunctional())
+  if (study->model() && session.time() == engine::kModelMapTime)
+    std::fprintf(stderr, ", the model's map");
+  else if (study->hasFunctional())
     std::fprintf(stderr, ", time point %g, threshold %.4g", session.time(),
                  session.resources().scene.functional.threshold);
   std::fprintf(stderr, ", %dx%d in %.2f s (%s renderer)\n", frame.width, frame.height, seconds,

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "boldray/io/file_bytes.h"
@@ -94,14 +96,22 @@ Volume GlmResult::volumeOf(const std::vector<float>& values) const {
 }
 
 GlmResult fitGlm(const GlmOptions& o) {
-  GlmResult r;
+  Warnings warnings;
   if (o.funcPath.empty()) throw Error("a model needs a run (--func FILE)");
   FunctionalSeries run =
-      FunctionalSeries::load(io::NiftiSource(o.funcPath), TimePointStorage::OnDemand, r.warnings);
+      FunctionalSeries::load(io::NiftiSource(o.funcPath), TimePointStorage::OnDemand, warnings);
   if (o.repetitionTimeSeconds) {
     if (!(*o.repetitionTimeSeconds > 0)) throw Error("--tr must be more than 0 s");
     run.setRepetitionTimeSeconds(*o.repetitionTimeSeconds);
   }
+  GlmResult r = fitGlm(run, o);
+  r.warnings.insert(r.warnings.begin(), warnings.begin(), warnings.end());
+  return r;
+}
+
+GlmResult fitGlm(const FunctionalSeries& run, const GlmOptions& o) {
+  GlmResult r;
+  const ModelOptions& m = o.model;
   r.repetitionTimeSeconds = run.repetitionTimeSeconds();
   if (!(r.repetitionTimeSeconds > 0))
     throw Error(o.funcPath + ": pixdim[4] (the TR) is 0: give --tr SECONDS");
@@ -109,11 +119,11 @@ GlmResult fitGlm(const GlmOptions& o) {
   r.grid = run.grid();
   const double runSeconds = double(run.timePoints()) * r.repetitionTimeSeconds;
   const model::Confounds confounds =
-      o.confoundsPath.empty()
+      m.confoundsPath.empty()
           ? model::Confounds{}
-          : model::readConfounds(o.confoundsPath, o.confoundColumns, run.timePoints());
+          : model::readConfounds(m.confoundsPath, m.confoundColumns, run.timePoints());
   r.design = model::makeDesign(eventsOf(o, runSeconds, r.warnings), run.timePoints(),
-                               r.repetitionTimeSeconds, o.design, confounds);
+                               r.repetitionTimeSeconds, m.design, confounds);
   for (std::size_t c = 0; c < r.design.columnCount(); ++c)
     if (r.design.kinds[c] == model::ColumnKind::Task &&
         *std::max_element(r.design.columns[c].begin(), r.design.columns[c].end()) == 0)
@@ -127,13 +137,13 @@ GlmResult fitGlm(const GlmOptions& o) {
     if (t > 0) run.convertInto(t, volume);
     accumulator.add(t, volume.voxels.data());
   }
-  const model::GlmFit all = accumulator.fit(o.noise);
+  const model::GlmFit all = accumulator.fit(m.noise);
   std::vector<float> mean(std::size_t(r.grid.voxelCount()), 0.0f);
   for (std::size_t k = 0; k < all.voxels.size(); ++k)
     mean[std::size_t(all.voxels[k])] = all.mean[k];
   r.fit = keepVoxels(all, voxelsAbove(mean, 0.2, &all.voxels));
   if (r.fit.voxels.empty()) throw Error(o.funcPath + ": no voxel is bright enough to be brain");
-  std::vector<std::string> expressions = o.contrasts;
+  std::vector<std::string> expressions = m.contrasts;
   if (expressions.empty()) expressions.push_back(r.design.names.front());
   for (const std::string& e : expressions) {
     GlmContrast c;
@@ -148,6 +158,7 @@ GlmResult fitGlm(const GlmOptions& o) {
 
 std::vector<std::string> writeGlmOutputs(const GlmResult& r, const GlmOptions& o,
                                          const std::string& dir) {
+  const ModelOptions& m = o.model;
   std::filesystem::create_directories(dir);
   const std::string prefix = dir + "/" + runPrefix(o.funcPath);
   std::vector<std::string> written;
@@ -182,15 +193,16 @@ std::vector<std::string> writeGlmOutputs(const GlmResult& r, const GlmOptions& o
       {"Events", o.eventsPath.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.eventsPath)},
       {"Blocks", o.blocks},
       {"Confounds",
-       o.confoundsPath.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.confoundsPath)},
+       m.confoundsPath.empty() ? nlohmann::json(nullptr) : nlohmann::json(m.confoundsPath)},
       {"RepetitionTime", r.repetitionTimeSeconds},
-      {"HRF", model::hrfName(o.design.hrf)},
-      {"Oversampling", o.design.oversampling},
-      {"SliceTimeRef", o.design.sliceTimeRef},
-      {"Drift", model::driftNames()[std::size_t(o.design.drift)]},
-      {"HighPassHz", o.design.highPassHz},
-      {"DriftOrder", o.design.driftOrder},
-      {"NoiseModel", model::noiseModelNames()[std::size_t(o.noise)]},
+      {"HRF", model::hrfName(m.design.hrf)},
+      {"Oversampling", m.design.oversampling},
+      {"SliceTimeRef", m.design.sliceTimeRef},
+      {"Drift", model::driftNames()[std::size_t(m.design.drift)]},
+      {"HighPassHz", m.design.highPassHz},
+      {"DriftOrder", m.design.driftOrder},
+      {"NoiseModel", model::noiseModelNames()[std::size_t(m.noise)]},
+      {"Threshold", model::heightThresholdText(heightThreshold(m))},
       {"Regressors", r.design.names},
       {"DegreesOfFreedom", r.fit.degreesOfFreedom()},
       {"MaskVoxels", r.fit.voxels.size()},
@@ -199,6 +211,98 @@ std::vector<std::string> writeGlmOutputs(const GlmResult& r, const GlmOptions& o
   io::writeFileAtomically(prefix + "_model.json", model.dump(2) + "\n");
   written.push_back(prefix + "_model.json");
   return written;
+}
+
+ModelPicture drawModel(GlmResult result, const ModelOptions& options, const ClusterSpec& clusters) {
+  ModelPicture d;
+  d.result = std::move(result);
+  d.height = heightThreshold(options);
+  d.extent = clusters.minVoxels > 0 ? clusters.minVoxels : kDefaultModelExtent;
+  const model::ContrastMaps& maps = d.contrast().maps;
+  const model::GlmFit& fit = d.result.fit;
+  const std::vector<std::uint8_t> pass = model::passingVoxels(d.height, maps.z, maps.p);
+  // The extent: clusters of passing voxels on the run's grid, the smaller ones dropped.
+  Volume passing = d.result.volumeOf(std::vector<float>(pass.begin(), pass.end()));
+  ClusterSpec extent = clusters;
+  extent.minVoxels = d.extent;
+  extent.wholeRun = false;
+  removeSmallClusters(passing, 0.5, std::numeric_limits<double>::infinity(), extent);
+  d.zCutoff = std::numeric_limits<double>::infinity();
+  std::vector<float> shownPercent(fit.voxels.size(), 0.0f);
+  for (std::size_t k = 0; k < fit.voxels.size(); ++k)
+    if (passing.voxels[std::size_t(fit.voxels[k])] > 0) {
+      d.shown.push_back(std::int64_t(k));
+      d.zCutoff = std::min(d.zCutoff, double(maps.z[k]));
+      shownPercent[k] = maps.percentSignalChange[k];
+    }
+  d.map = d.result.volumeOf(shownPercent);
+  d.z = d.result.volumeOf(maps.z);
+  d.mapCells = buildMacrocellGrid(d.map, kActivityCellVoxels);
+  const model::DesignMatrix& design = d.result.design;
+  for (std::size_t c = 0; c < design.columnCount(); ++c)
+    if (design.kinds[c] != model::ColumnKind::Task &&
+        design.kinds[c] != model::ColumnKind::TaskDerivative)
+      d.nuisance.push_back(c);
+  return d;
+}
+
+std::string ModelPicture::summary() const {
+  const model::ContrastMaps& maps = contrast().maps;
+  float peak = 0;
+  std::vector<float> percent;
+  for (std::int64_t k : shown) {
+    peak = std::max(peak, maps.z[std::size_t(k)]);
+    percent.push_back(maps.percentSignalChange[std::size_t(k)]);
+  }
+  std::nth_element(percent.begin(), percent.begin() + std::ptrdiff_t(percent.size() / 2),
+                   percent.end());
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "model: contrast %s, %s, clusters of %d+ voxels: %zu of %zu voxels shown",
+                contrast().expression.c_str(), model::heightThresholdText(height).c_str(), extent,
+                shown.size(), result.fit.voxels.size());
+  std::string line = text;
+  if (!shown.empty()) {
+    std::snprintf(text, sizeof text, " (peak z %.2f, median %.2f %% signal change)", peak,
+                  percent[percent.size() / 2]);
+    line += text;
+  }
+  return line;
+}
+
+void ModelPicture::cleanInPlace(std::int64_t t, Volume& out) const {
+  const model::GlmFit& fit = result.fit;
+  const model::DesignMatrix& design = result.design;
+  std::vector<float> cleaned(shown.size());
+  for (std::size_t s = 0; s < shown.size(); ++s) {
+    const auto k = std::size_t(shown[s]);
+    const double* beta = &fit.beta[k * fit.regressors];
+    double y = out.voxels[std::size_t(fit.voxels[k])];
+    for (std::size_t c : nuisance) y -= design.columns[c][std::size_t(t)] * beta[c];
+    cleaned[s] = float(100.0 * y / fit.mean[k]);
+  }
+  std::fill(out.voxels.begin(), out.voxels.end(), 0.0f);
+  for (std::size_t s = 0; s < shown.size(); ++s)
+    out.voxels[std::size_t(fit.voxels[std::size_t(shown[s])])] = cleaned[s];
+}
+
+std::pair<std::vector<float>, std::vector<float>> ModelPicture::course(
+    std::int64_t index, const std::vector<float>& raw) const {
+  const model::GlmFit& fit = result.fit;
+  const auto at = std::lower_bound(fit.voxels.begin(), fit.voxels.end(), index);
+  if (at == fit.voxels.end() || *at != index) return {};
+  const auto k = std::size_t(at - fit.voxels.begin());
+  const double* beta = &fit.beta[k * fit.regressors];
+  const model::DesignMatrix& design = result.design;
+  std::vector<float> cleaned(raw.size()), fitted(raw.size(), 0.0f);
+  for (std::size_t t = 0; t < raw.size(); ++t) {
+    double nuisancePart = 0, all = 0;
+    for (std::size_t c = 0; c < design.columnCount(); ++c) all += design.columns[c][t] * beta[c];
+    for (std::size_t c : nuisance) nuisancePart += design.columns[c][t] * beta[c];
+    cleaned[t] = float(100.0 * (raw[t] - nuisancePart) / fit.mean[k]);
+    fitted[t] = float(100.0 * (all - nuisancePart) / fit.mean[k]);
+  }
+  return {std::move(cleaned), std::move(fitted)};
 }
 
 }  // namespace boldray::engine

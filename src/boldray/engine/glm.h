@@ -7,9 +7,13 @@
 #include <string>
 #include <vector>
 
+#include "boldray/engine/model_options.h"
 #include "boldray/model/confounds.h"
 #include "boldray/model/contrast.h"
 #include "boldray/model/glm.h"
+#include "boldray/volume/activity.h"
+#include "boldray/volume/functional_series.h"
+#include "boldray/volume/macrocell_grid.h"
 #include "boldray/volume/volume.h"
 
 namespace boldray::engine {
@@ -19,11 +23,7 @@ struct GlmOptions {
   std::string eventsPath;                       ///< a BIDS events.tsv, or
   std::vector<double> blocks;                   ///< REST,TASK[,OFFSET] seconds
   std::optional<double> repetitionTimeSeconds;  ///< replaces the header's
-  std::string confoundsPath;                    ///< a confounds TSV (fMRIPrep's), or none
-  std::vector<std::string> confoundColumns = {"motion6"};  ///< names and presets
-  model::DesignSpec design;
-  model::NoiseModel noise = model::NoiseModel::Ar1;
-  std::vector<std::string> contrasts;  ///< empty: the first trial type
+  ModelOptions model;
   bool operator==(const GlmOptions&) const = default;
 };
 
@@ -44,11 +44,46 @@ struct GlmResult {
   Volume volumeOf(const std::vector<float>& values) const;
 };
 
-/// Fits the model. The brain mask: voxels whose mean over the run is at least a fifth of the
+/// Fits the model to `run` (its TR already set; `options.funcPath` names it in messages). The
+/// brain mask: voxels whose mean over the run is at least a fifth of the
 /// 98th percentile of the means (the rule the activity measures use), among those the first
 /// volume shows above a tenth of its own (so the sums are kept for the brain only). Throws an
 /// Error naming the file and the field on bad input.
+GlmResult fitGlm(const FunctionalSeries& run, const GlmOptions& options);
+/// The same for the run `options.funcPath` names, read on demand.
 GlmResult fitGlm(const GlmOptions& options);
+
+/// A fitted model as a study draws it: the voxels of its first contrast that pass the height
+/// threshold and the cluster extent, that contrast's effect there in % signal change (the map),
+/// its z everywhere in the mask (the opacity), and the run cleaned of the model's nuisance —
+/// drift, confounds, the constant — as % signal change, a time point at a time.
+struct ModelPicture {
+  GlmResult result;
+  model::HeightThreshold height;
+  int extent = 1;                     ///< k: smaller clusters are dropped
+  double zCutoff = 0;                 ///< the smallest z shown (infinity: none passes)
+  std::vector<std::int64_t> shown;    ///< indices into result.fit.voxels, ascending
+  Volume map;                         ///< % signal change of the effect at `shown`, 0 elsewhere
+  Volume z;                           ///< z at the fit's voxels, 0 elsewhere
+  MacrocellGrid mapCells;             ///< the map's value ranges
+  std::vector<std::size_t> nuisance;  ///< the design columns the cleaned run leaves out
+
+  const GlmContrast& contrast() const { return result.contrasts.front(); }
+  /// One line for a user: the contrast, the threshold and extent, what shows (voxels, peak z,
+  /// median % signal change).
+  std::string summary() const;
+  /// Time point `t` of the run, cleaned: 100 · (y − X_nuisance β_nuisance) / mean at the shown
+  /// voxels, 0 elsewhere. `out` holds the run's time point `t` on entry.
+  void cleanInPlace(std::int64_t t, Volume& out) const;
+  /// Run voxel `index`'s course `raw` cleaned as above, and the model's fit of it (the task
+  /// columns' part) on the same scale; both empty outside the fit's mask.
+  std::pair<std::vector<float>, std::vector<float>> course(std::int64_t index,
+                                                           const std::vector<float>& raw) const;
+};
+
+/// Thresholds `result`'s first contrast (a cluster extent of `clusters.minVoxels`, 0: the
+/// default) and makes its volumes.
+ModelPicture drawModel(GlmResult result, const ModelOptions& options, const ClusterSpec& clusters);
 
 /// Writes, atomically, into `dir`: PREFIX_contrast-LABEL_stat-{effect,variance,t,z,p,psc}_
 /// statmap.nii.gz per contrast, PREFIX_design.tsv and PREFIX_model.json (the model, the mask's

@@ -66,4 +66,51 @@ const NamedValues<TemporalSmoothing>& smoothingNames() {
   return names;
 }
 
+namespace {
+/// An enum's names from the model's own list of them and its parser.
+template <typename Enum>
+NamedValues<Enum> namedFrom(const std::vector<std::string>& names,
+                            Enum (*fromName)(const std::string&)) {
+  NamedValues<Enum> out;
+  for (const std::string& name : names) out.emplace_back(name, fromName(name));
+  return out;
+}
+}  // namespace
+
+const NamedValues<model::Hrf>& hrfModelNames() {
+  static const NamedValues<model::Hrf> names = namedFrom(model::hrfNames(), model::hrfFromName);
+  return names;
+}
+
+const NamedValues<model::Drift>& driftModelNames() {
+  static const NamedValues<model::Drift> names =
+      namedFrom(model::driftNames(), model::driftFromName);
+  return names;
+}
+
+const NamedValues<model::NoiseModel>& noiseModelChoiceNames() {
+  static const NamedValues<model::NoiseModel> names =
+      namedFrom(model::noiseModelNames(), model::noiseModelFromName);
+  return names;
+}
+
+model::HeightThreshold heightThreshold(const ModelOptions& o) {
+  using model::HeightControl;
+  std::vector<std::pair<const char*, model::HeightThreshold>> given;
+  if (o.zThreshold) given.push_back({"--z-threshold", {HeightControl::Z, *o.zThreshold}});
+  if (o.pThreshold) given.push_back({"--p-threshold", {HeightControl::P, *o.pThreshold}});
+  if (o.fdrQ) given.push_back({"--fdr", {HeightControl::Fdr, *o.fdrQ}});
+  if (o.bonferroniAlpha)
+    given.push_back({"--bonferroni", {HeightControl::Bonferroni, *o.bonferroniAlpha}});
+  if (given.size() > 1)
+    throw Error(std::string(given[0].first) + " and " + given[1].first +
+                ": give one height threshold");
+  if (given.empty()) return {};
+  const model::HeightThreshold t = given[0].second;
+  if (t.control != HeightControl::Z && !(t.value > 0 && t.value < 1))
+    throw Error(std::string(given[0].first) + ": " + std::to_string(t.value) +
+                " is not a probability in (0, 1)");
+  return t;
+}
+
 }  // namespace boldray::engine

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "boldray/engine/model_options.h"
 #include "boldray/io/nifti_reader.h"
 #include "boldray/render/scene.h"
 #include "boldray/volume/activity.h"
@@ -45,6 +46,9 @@ const NamedValues<Projection>& projectionNames();
 const NamedValues<TimePointStorage>& storageNames();
 const NamedValues<ActivityMeasure>& measureNames();
 const NamedValues<TemporalSmoothing>& smoothingNames();
+const NamedValues<model::Hrf>& hrfModelNames();
+const NamedValues<model::Drift>& driftModelNames();
+const NamedValues<model::NoiseModel>& noiseModelChoiceNames();
 
 /// The name of `value` in `names` (e.g. "combined").
 template <typename Enum>
@@ -71,7 +75,11 @@ struct LoadOptions {
   /// difference precomputes one activity volume per time point).
   ActivitySpec activity;
   std::vector<double> blocks;  ///< REST,TASK[,OFFSET] seconds: rest-block baseline
-  std::string eventsPath;      ///< BIDS events.tsv: rest-block baseline
+  std::string eventsPath;      ///< BIDS events.tsv: rest-block baseline (or the model's events)
+  /// Fit the run's model (with `eventsPath` or `blocks`) and draw it: its contrast's map,
+  /// thresholded, and over time the run cleaned of drift and confounds (see `Study`).
+  bool glm = false;
+  ModelOptions model;
   /// Dual coding: a map (e.g. a z map) whose magnitude gives the activity its opacity, placed
   /// by its own header; "": opacity from the activity's magnitude.
   std::string opacityMapPath;

@@ -37,7 +37,8 @@ class RenderSession {
 
   /// What the next frame shows. Makes the backend `view.renderer` names when it is another (or
   /// the first), a new scene when `appearance` differs from the last (defaulted operator==),
-  /// and points the scene at `time` (default: the most active time point) when it moved.
+  /// and points the scene at `time` (default: a model's map, else the most active time point)
+  /// when it moved.
   /// Throws Error for bad options: an unknown backend, a time outside the run, a bad view.
   /// Returns what changed, as the backend was told it.
   SceneChange set(const AppearanceOptions& appearance, const ViewOptions& view,
@@ -56,7 +57,8 @@ class RenderSession {
   Renderer& renderer() { return *renderer_; }
   const View& view() const { return view_; }
   RenderMode mode() const { return mode_; }
-  /// The time point shown (as asked, or the most active one); 0 without a run.
+  /// The time point shown (as asked, or the most active one; kModelMapTime: a model's map);
+  /// 0 without a run.
   double time() const { return time_; }
   /// Points the scene at `time` and tells the backend (a movie's frames, a playback).
   void setTime(double time);

@@ -5,10 +5,12 @@
 #include <atomic>
 #include <cmath>
 #include <functional>
+#include <tuple>
 
 #include "boldray/backends/cpu/reference_stages.h"
 #include "boldray/io/nifti_reader.h"
 #include "boldray/render/framing.h"
+#include "boldray/volume/statistics.h"
 
 namespace boldray::engine {
 namespace {
@@ -87,9 +89,41 @@ void checkPlacement(const Grid& anat, const Grid& func, Warnings& warnings) {
         "of it will show (try --align fit)");
 }
 
+/// LoadOptions::glm: the run's model fitted and drawn; its activity is the cleaned run, around
+/// a baseline of zero, shown at the model's voxels (so no threshold of its own: any value shows).
+void fitModelOf(const LoadOptions& options, const LoadControl& control, StudyData& data) {
+  if (!options.opacityMapPath.empty())
+    throw Error("--opacity-from: --glm takes the opacity from its own z map");
+  if (control.onProgress) control.onProgress(0.6, "functional: fitting the model");
+  GlmOptions glm;
+  glm.funcPath = functionalSource(options).path;
+  glm.eventsPath = options.eventsPath;
+  glm.blocks = options.blocks;
+  glm.model = options.model;
+  GlmResult fit = fitGlm(*data.functional, glm);
+  data.warnings.insert(data.warnings.end(), fit.warnings.begin(), fit.warnings.end());
+  data.model = std::make_shared<const ModelPicture>(
+      drawModel(std::move(fit), options.model, options.clusters));
+  data.baseline = data.model->map;
+  std::fill(data.baseline.voxels.begin(), data.baseline.voxels.end(), 0.0f);
+  data.activity = statisticalMapScale(data.model->map);
+  data.activity.threshold = 0;
+  data.activity.maxMagnitude = 0;  // the map's own: 99.95th percentile of |% signal change|
+  std::vector<float> shown;
+  for (float v : data.model->map.voxels)
+    if (v != 0) shown.push_back(std::abs(v));
+  if (!shown.empty())
+    data.activity.maxMagnitude = percentilesOfNonZero(shown, std::vector<double>{0.9995})[0];
+  if (!(data.activity.maxMagnitude > 0)) data.activity.maxMagnitude = 1;
+}
+
 /// Baseline, activity volumes and scale of a loaded run, as `options` asks.
 void computeActivityOf(const LoadOptions& options, const LoadControl& control, StudyData& data) {
   FunctionalSeries& f = *data.functional;
+  if (options.glm) {
+    fitModelOf(options, control, data);
+    return;
+  }
   if (f.timePoints() == 1) {
     // A 3D file is a statistical map (z or t, as FSL and SPM write them): its values are the
     // activity, against a baseline of zero.
@@ -228,7 +262,7 @@ std::unique_ptr<Study> Study::loadTracked(const LoadOptions& options, const Load
     if (!options.opacityMapPath.empty()) throw Error("--opacity-from needs --func FILE");
     return study;
   }
-  if (!options.opacityMapPath.empty()) {
+  if (!options.opacityMapPath.empty() && !options.glm) {
     Warnings mapWarnings;
     data.opacityMap = loadStructuralVolume(options.opacityMapPath, mapWarnings, read);
     for (const std::string& w : mapWarnings) data.warnings.push_back("opacity map: " + w);
@@ -245,7 +279,7 @@ std::unique_ptr<Study> Study::loadTracked(const LoadOptions& options, const Load
   stage(0.85, "activity: empty-space cells");
   // Preloaded: every time point's cells now, so that playback builds none. (With a cluster
   // size every scene shows its clusters' cells instead.)
-  const bool clustered = options.clusters.minVoxels > 1;
+  const bool clustered = options.clusters.minVoxels > 1 && !data.model;  // a model: its extent
   if ((f.storage() == TimePointStorage::Preload || !data.differences.empty()) && !clustered)
     data.activityCells = cellsOfEveryTimePoint(
         f, data.baseline,
@@ -273,7 +307,7 @@ void ClusteredActivity::apply(Volume& activity) const {
 
 std::shared_ptr<const ClusteredActivity> Study::clusterActivity(double positiveThreshold,
                                                                 double negativeThreshold) const {
-  if (!hasFunctional() || options_.clusters.minVoxels <= 1) return nullptr;
+  if (!hasFunctional() || options_.clusters.minVoxels <= 1 || data_.model) return nullptr;
   auto c = std::make_shared<ClusteredActivity>();
   c->positiveThreshold = positiveThreshold;
   c->negativeThreshold = negativeThreshold;
@@ -299,10 +333,14 @@ std::shared_ptr<const ClusteredActivity> Study::clusterActivity(double positiveT
 }
 
 void Study::makeActivity(std::int64_t t, const ClusteredActivity* clustered, Volume& out) const {
-  if (!data_.differences.empty())
+  if (data_.model) {
+    data_.functional->convertInto(t, out);
+    data_.model->cleanInPlace(t, out);
+  } else if (!data_.differences.empty()) {
     out = data_.differences[static_cast<std::size_t>(t)];
-  else
+  } else {
     data_.activitySource->compute(t, out);
+  }
   if (clustered) clustered->apply(out);
 }
 
@@ -344,7 +382,7 @@ std::shared_ptr<const Volume> Study::recentVolume(std::int64_t t, std::uint64_t 
 }
 
 void Study::updateClusters(SceneResources& r) const {
-  if (options_.clusters.minVoxels <= 1 || !hasFunctional()) return;
+  if (options_.clusters.minVoxels <= 1 || !hasFunctional() || data_.model) return;
   const FunctionalLayer& f = r.scene.functional;
   // One map over |activity| judges both signs at the one threshold.
   const double negative = f.negativeColormap ? f.negativeThreshold : f.threshold;
@@ -389,19 +427,25 @@ std::unique_ptr<SceneResources> Study::makeScene(const AppearanceOptions& o, dou
     throw Error("--transparent-floor: " + std::to_string(o.transparentFloor) +
                 " is outside [0, 1) (a fraction of the threshold)");
   f.thresholdFloor = o.thresholdMode == ThresholdMode::Transparent ? o.transparentFloor : 1;
-  if (data_.opacityMap) {
+  // Dual coding: a model's opacity from its z, from 0 to twice the smallest z it shows.
+  const Volume* opacityMap = data_.model        ? &data_.model->z
+                             : data_.opacityMap ? &*data_.opacityMap
+                                                : nullptr;
+  if (opacityMap) {
     if (o.projection == Projection::Maximum)
-      throw Error(
-          "--opacity-from: dual coding composites sample by sample; it has no MIP "
-          "(--func-render mip)");
-    f.opacityMap = &*data_.opacityMap;
-    const auto [low, high] = o.opacityRange.value_or(std::pair{0.0, kStatisticThreshold});
+      throw Error(std::string(data_.model ? "--glm" : "--opacity-from") +
+                  ": dual coding composites sample by sample; it has no MIP (--func-render mip)");
+    f.opacityMap = opacityMap;
+    const double full = data_.model && std::isfinite(data_.model->zCutoff)
+                            ? 2 * data_.model->zCutoff
+                            : kStatisticThreshold;
+    const auto [low, high] = o.opacityRange.value_or(std::pair{0.0, full});
     if (!(high > low && low >= 0))
       throw Error("--opacity-range: LOW,HIGH must have 0 <= LOW < HIGH");
     f.opacityLow = low;
     f.opacityHigh = high;
   } else if (o.opacityRange) {
-    throw Error("--opacity-range needs --opacity-from FILE");
+    throw Error("--opacity-range needs --opacity-from FILE or --glm");
   }
   f.projection = o.projection;
   if (hasFunctional()) {
@@ -416,6 +460,16 @@ void Study::setTimePoint(SceneResources& r, double time) {
     throw Error("time point " + std::to_string(time) + ": the study has no run");
   FunctionalLayer& f = r.scene.functional;
   FunctionalSeries& series = *data_.functional;
+  if (time == kModelMapTime && data_.model) {  // the model's map: one volume, never blended
+    f.baseline = &data_.baseline;
+    f.current = f.difference = &data_.model->map;
+    f.activityCells = &data_.model->mapCells;
+    f.residentKey = (data_.generation << 32) | 0xffffffffu;
+    f.blend = {};
+    f.blendWeight = 0;
+    r.shownActivity = {};
+    return;
+  }
   const double last = static_cast<double>(series.timePoints() - 1);
   if (!(time >= 0 && time <= last))
     throw Error("time point " + std::to_string(time) + " is outside 0.." +
@@ -528,7 +582,10 @@ TimeCourse Study::timeCourse(Vec3 posWorld, const ClusteredActivity* clustered) 
   const auto i = static_cast<std::size_t>(c.functionalIndex);
   (void)clustered;  // the voxel's own activity, whatever the clusters around it
   c.isActivity = hasActivityVolumes();
-  if (!data_.differences.empty()) {
+  if (data_.model) {
+    std::tie(c.values, c.fitted) =
+        data_.model->course(c.functionalIndex, data_.functional->timeCourse(c.functionalIndex));
+  } else if (!data_.differences.empty()) {
     for (const Volume& a : data_.differences) c.values.push_back(a.voxels[i]);
   } else if (data_.activitySource) {
     c.values = data_.activitySource->course(c.functionalIndex);
@@ -547,7 +604,10 @@ std::optional<Vec3> Study::pick(const Scene& view, const RenderParams& params, c
   FunctionalLayer& f = scene.functional;
   f.current = f.baseline = f.difference = nullptr;
   f.activityCells = nullptr;
-  if (params.mode != RenderMode::Structural && hasFunctional()) {
+  if (params.mode != RenderMode::Structural && data_.model && time == kModelMapTime) {
+    f.current = f.difference = &data_.model->map;
+    f.baseline = &data_.baseline;
+  } else if (params.mode != RenderMode::Structural && hasFunctional()) {
     time = std::clamp<std::int64_t>(time, 0, timePoints() - 1);
     current = data_.functional->convertedVolume(time);  // a copy: the cache is the renderer's
     f.current = &current;

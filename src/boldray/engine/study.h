@@ -12,6 +12,7 @@
 
 #include "boldray/appearance/auto_defaults.h"
 #include "boldray/appearance/colormap.h"
+#include "boldray/engine/glm.h"
 #include "boldray/engine/options.h"
 #include "boldray/io/nifti_header.h"
 #include "boldray/render/camera.h"
@@ -58,10 +59,17 @@ struct StudyData {
   std::vector<Volume> differences;
   bool statisticalMap = false;       ///< a 3D functional file: its values are the activity
   std::optional<Volume> opacityMap;  ///< dual coding's map (LoadOptions::opacityMapPath)
+  /// LoadOptions::glm: the fitted model; its time points' activity is the run cleaned of the
+  /// nuisance (% signal change at the voxels it shows), and its map has the time kModelMapTime.
+  std::shared_ptr<const ModelPicture> model;
   /// Names this load's volumes for backends that keep time points resident (Scene's
   /// residentKey); unique in the process.
   std::uint64_t generation = 0;
 };
+
+/// The "time" of a model's map (LoadOptions::glm): what a study with a model shows when no time
+/// point is asked for.
+inline constexpr double kModelMapTime = -1;
 
 /// Tables, colour maps and per-view state a Scene points to; owns them so that the Scene stays
 /// valid. One per view: two views of one study each have their own.
@@ -91,6 +99,9 @@ struct TimeCourse {
   std::vector<float> values;
   double baseline = 0;
   bool isActivity = false;
+  /// With a model: `values` is the run cleaned of the nuisance and this the model's fit, both in
+  /// % signal change.
+  std::vector<float> fitted;
 };
 
 /// The activity of one time point, read voxel by voxel (for a slice, or a whole volume): it
@@ -125,6 +136,8 @@ class Study {
   std::int64_t timePoints() const;
   double repetitionTimeSeconds() const;
   bool isStatisticalMap() const { return data_.statisticalMap; }
+  /// The fitted model (LoadOptions::glm), else null.
+  const ModelPicture* model() const { return data_.model.get(); }
   /// Default threshold and full-colour magnitude of the activity.
   const ActivityScale& activityScale() const { return data_.activity; }
 
@@ -132,7 +145,8 @@ class Study {
   /// there is a run). Throws Error for bad options (unknown colour map, empty window, …).
   std::unique_ptr<SceneResources> makeScene(const AppearanceOptions& options, double time);
   /// Points the scene's functional layer at time point `time`; a fractional time interpolates
-  /// linearly between its two neighbours. Throws outside 0..timePoints − 1.
+  /// linearly between its two neighbours; kModelMapTime: the model's map. Throws outside
+  /// 0..timePoints − 1.
   void setTimePoint(SceneResources& resources, double time);
   /// Makes `resources.clustered` match the scene's thresholds (after a threshold change); a
   /// no-op without a cluster size. Call `setTimePoint` afterwards.
@@ -143,7 +157,7 @@ class Study {
   /// Whether activity comes as volumes (any measure but the paper's difference, a cluster
   /// size, a statistical map); else it is the run's current − baseline, taken per sample.
   bool hasActivityVolumes() const {
-    return data_.activitySource.has_value() || !data_.differences.empty();
+    return data_.activitySource.has_value() || !data_.differences.empty() || data_.model;
   }
   /// The activity volume of integer time point `t`, filtered by `clustered` when given: held,
   /// or made and kept for the next few calls. Null without activity volumes. Thread-safe.

@@ -157,6 +157,57 @@ struct Schema {
   }
 };
 
+void addModel(Schema& s, engine::ModelOptions& o) {
+  s.value("--confounds", o.confoundsPath,
+          "Model: a confounds TSV (fMRIPrep's desc-confounds_timeseries.tsv); n/a cells take the "
+          "column's mean")
+      ->check(CLI::ExistingFile);
+  s.app
+      .add_option("--confound-columns", o.confoundColumns,
+                  "Model: the confounds' columns, names or the presets motion6 (default) and "
+                  "motion24")
+      ->delimiter(',');
+  s.write("--confound-columns", "list", [&o] { return Given{{joined(o.confoundColumns)}}; });
+  s.choice("--hrf", o.design.hrf, engine::hrfModelNames(),
+           "Model: the HRF (spm, as SPM's canonical; +derivative, +dispersion; glover)");
+  s.choice("--drift", o.design.drift, engine::driftModelNames(),
+           "Model: drift regressors, cosine (up to --high-pass), polynomial or none");
+  s.value("--high-pass", o.design.highPassHz,
+          "Model: the cosine drift's cutoff in Hz (default 1/128, as SPM and nilearn)")
+      ->check(CLI::PositiveNumber);
+  s.value("--drift-order", o.design.driftOrder, "Model: the polynomial drift's order")
+      ->check(CLI::Range(0, 10));
+  s.value("--slice-time-ref", o.design.sliceTimeRef,
+          "Model: where in the TR each volume was taken, 0-1 (default 0, as nilearn)")
+      ->check(CLI::Range(0.0, 1.0));
+  s.value("--oversampling", o.design.oversampling,
+          "Model: convolution grid steps per TR (default 50, as nilearn)")
+      ->check(CLI::Range(1, 1000));
+  s.choice("--noise-model", o.noise, engine::noiseModelChoiceNames(),
+           "Model: ar1 (prewhitened, default, as nilearn) or ols");
+  // Given once per contrast.
+  s.app.add_option("--contrast", o.contrasts,
+                   "Model: a contrast over the regressors' names, such as task, faces-houses or "
+                   "0.5*a+0.5*b (repeatable; default: the first trial type; the first is drawn)");
+  s.write(
+      "--contrast", "text",
+      [&o] {
+        Given given;
+        for (const std::string& c : o.contrasts) given.push_back({c});
+        return given;
+      },
+      {}, true);
+  s.value("--z-threshold", o.zThreshold,
+          "Model: voxels shown at z above this (default 3.1, one-sided)")
+      ->check(CLI::NonNegativeNumber);
+  s.value("--p-threshold", o.pThreshold,
+          "Model: instead, at an uncorrected one-sided p below this");
+  s.value("--fdr", o.fdrQ,
+          "Model: instead, at a false discovery rate below this q (Benjamini-Hochberg)");
+  s.value("--bonferroni", o.bonferroniAlpha,
+          "Model: instead, at a family-wise rate below this (Bonferroni over the mask's voxels)");
+}
+
 void addLoad(Schema& s, engine::LoadOptions& o, bool anatomyRequired) {
   auto* anat =
       s.value("--anat", o.anatPath, "Structural (anatomical) NIfTI file: .nii, .nii.gz, .hdr/.img");
@@ -181,11 +232,11 @@ void addLoad(Schema& s, engine::LoadOptions& o, bool anatomyRequired) {
       ->check(CLI::PositiveNumber);
   s.list("--blocks", o.blocks,
          "Baseline = mean of the rest blocks of a block design REST,TASK[,OFFSET] in "
-         "seconds (rest first)")
+         "seconds (rest first); with --glm, the model's task blocks")
       ->expected(2, 3);
   s.value("--events", o.eventsPath,
           "Baseline = mean of the volumes outside the events of a BIDS events.tsv "
-          "(onset, duration)")
+          "(onset, duration); with --glm, the model's events (a regressor per trial_type)")
       ->check(CLI::ExistingFile);
   s.value("--opacity-from", o.opacityMapPath,
           "Dual coding: the activity's opacity from this map's magnitude (e.g. a z map; "
@@ -224,6 +275,12 @@ void addLoad(Schema& s, engine::LoadOptions& o, bool anatomyRequired) {
       ->check(CLI::IsMember({6, 18, 26}));
   s.flag("--cluster-run", o.clusters.wholeRun,
          "Judge cluster sizes on the whole run (the union over time), not per time point");
+  s.flag("--glm", o.glm,
+         "Fit the run's GLM (events from --events, or --blocks) and draw it: the contrast's "
+         "map, colour from its % signal change and opacity from z, thresholded (--z-threshold, "
+         "--fdr, ...; --cluster-size, default 4); over time the run cleaned of drift and "
+         "confounds");
+  addModel(s, o.model);
 }
 
 void addAppearance(Schema& s, engine::AppearanceOptions& o) {
@@ -331,6 +388,10 @@ void addPicture(Schema& s, PictureOptions& o) {
 void addLoadOptions(CLI::App& cmd, engine::LoadOptions& options, bool anatomyRequired) {
   Schema s{cmd};
   addLoad(s, options, anatomyRequired);
+}
+void addModelOptions(CLI::App& cmd, engine::ModelOptions& options) {
+  Schema s{cmd};
+  addModel(s, options);
 }
 void addAppearanceOptions(CLI::App& cmd, engine::AppearanceOptions& options) {
   Schema s{cmd};

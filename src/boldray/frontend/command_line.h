@@ -41,6 +41,8 @@ struct ShotOptions {
 };
 
 void addLoadOptions(CLI::App& cmd, engine::LoadOptions& options, bool anatomyRequired);
+/// The model's options (part of the load options; `boldray glm` takes them on their own).
+void addModelOptions(CLI::App& cmd, engine::ModelOptions& options);
 void addAppearanceOptions(CLI::App& cmd, engine::AppearanceOptions& options);
 void addViewOptions(CLI::App& cmd, CliViewOptions& options);
 void addShotOptions(CLI::App& cmd, ShotOptions& options);

@@ -1,0 +1,35 @@
+#pragma once
+// What a front end asks of a run's model (`boldray glm`, and `--glm` in every front end): the
+// design beyond the events, the noise model, the contrasts and the height threshold. The
+// events, the block design, the TR and the cluster extent are the load options' own.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "boldray/model/design.h"
+#include "boldray/model/glm.h"
+#include "boldray/model/threshold.h"
+
+namespace boldray::engine {
+
+struct ModelOptions {
+  std::string confoundsPath;                               ///< a confounds TSV, or none
+  std::vector<std::string> confoundColumns = {"motion6"};  ///< names and presets
+  model::DesignSpec design;
+  model::NoiseModel noise = model::NoiseModel::Ar1;
+  std::vector<std::string> contrasts;  ///< empty: the first trial type; the first is drawn
+  /// The height threshold: at most one of these (none: z 3.1).
+  std::optional<double> zThreshold, pThreshold, fdrQ, bonferroniAlpha;
+  bool operator==(const ModelOptions&) const = default;
+};
+
+/// The height threshold the options name; throws an Error when more than one is given.
+model::HeightThreshold heightThreshold(const ModelOptions& options);
+
+/// The cluster extent a drawn model uses when `--cluster-size` is not given (k voxels at
+/// 26-connectivity): with z 3.1 on an unsmoothed run, a null run's picture is empty in at least
+/// 95 % of seeds (tests/cli/glm_test.py measures it).
+inline constexpr int kDefaultModelExtent = 4;
+
+}  // namespace boldray::engine
