@@ -17,6 +17,7 @@ struct GlmCommandOptions {
 };
 
 void runGlm(const GlmCommandOptions& o) {
+  engine::heightThreshold(o.glm.model);  // two thresholds fail before the fit
   const engine::GlmResult r = engine::fitGlm(o.glm);
   printWarnings(r.warnings);
   const std::vector<std::string> written = engine::writeGlmOutputs(r, o.glm, o.out);
@@ -57,6 +58,12 @@ void addGlmCommand(CLI::App& app) {
   cmd->add_option("--tr", o->glm.repetitionTimeSeconds,
                   "Seconds between volumes (default: the header's pixdim[4])");
   frontend::addModelOptions(*cmd, o->glm.model);
+  cmd->add_option("--cluster-size", o->glm.clusters.minVoxels,
+                  "The thresholded z map: drop clusters smaller than K voxels (default 4)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--cluster-connectivity", o->glm.clusters.connectivity,
+                  "Neighbours of a cluster voxel: 6, 18 or 26 (default)")
+      ->check(CLI::IsMember({6, 18, 26}));
   cmd->add_option("--out", o->out, "Folder for the maps, design.tsv and model.json")->required();
   cmd->callback([o] { runGlm(*o); });
 }

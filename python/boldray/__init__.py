@@ -72,8 +72,9 @@ def _keywords(options, load, what="option"):
         row = _OPTIONS.get(name.replace("_", "-"), {})
         if value is True:
             values = []  # a flag
-        elif row.get("repeated"):  # one value a time it is given (clip planes)
-            values = [_text(v) for v in ([value] if np.ndim(value) == 1 else value)]
+        elif row.get("repeated"):  # one value a time it is given (clip planes, contrasts)
+            one = isinstance(value, str) if row.get("type") == "text" else np.ndim(value) == 1
+            values = [_text(v) for v in ([value] if one else value)]
         else:
             values = [_text(value, row.get("type", ""))]
         keywords.append((name, values))

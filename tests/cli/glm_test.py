@@ -2,11 +2,13 @@
 """`boldray glm` on runs made as real ones are (`boldray synth --realistic`: tSNR 70, 1.5 % BOLD
 in a 7 mm sphere of left motor cortex, AR(1) noise, drift, int16), read back with nibabel: the
 maps carry the run's affine (left is left) and BIDS names; at z > 3.1 the sphere shows and
-little else does; on null runs (no task signal, several seeds) few voxels pass z > 3.1 — under
+little else does; the thresholded map's FDR and Bonferroni sets are statsmodels' multipletests';
+`render --glm` draws the sphere, and over time it switches on in task blocks and off in rest; on null runs (no task signal, several seeds) few voxels pass z > 3.1 — under
 0.3 %, where nipy's and nilearn's AR(1) estimate (the residuals' own, uncorrected for the design)
 lets 0.39 % through on the same runs; the nominal 0.1 % is not reached yet (0.2 % measured: the
 per-voxel AR(1) estimate's noise widens z's spread to 1.03); the design TSV and model JSON say
-what was fitted; bad input is refused naming the file and the field, with no output written.
+what was fitted; the default picture (z 3.1, clusters of 4+) of null runs is empty on every
+seed of ten; bad input is refused naming the file and the field, with no output written.
 
 Usage: glm_test.py BOLDRAY WORKDIR
 """
@@ -45,8 +47,8 @@ def realistic(name, *args):
     return folder
 
 
-def fit(folder, *args):
-    out = os.path.join(folder, "glm")
+def fit(folder, *args, name="glm"):
+    out = os.path.join(folder, name)
     p = run("glm", "--func", os.path.join(folder, "func.nii.gz"), "--events",
             os.path.join(folder, "events.tsv"), "--out", out, *args)
     print(p.stdout.strip())
@@ -115,17 +117,89 @@ p = run("glm", "--func", os.path.join(task, "func.nii.gz"), "--events",
 check(p.returncode != 0 and "short_confounds.tsv: 159 rows, the run has 160 time points" in p.stderr,
       f"confounds of another length are refused: {p.stderr.strip()}")
 
-# Null runs: the same noise model, no task signal.
-passed = total = 0
-for seed in (2, 3, 4):
+# The thresholded z map: FDR as statsmodels' multipletests(fdr_bh) finds it on the p map, with
+# no extent; by default (z 3.1, clusters of 4+) the sphere.
+from statsmodels.stats.multitest import multipletests
+
+p_map = np.asarray(nibabel.load(zpath.replace("stat-z", "stat-p")).dataobj)
+mask = z != 0
+for q in (0.05, 0.2):
+    fdr = fit(task, "--fdr", str(q), "--cluster-size", "1", name=f"glm_fdr{q}")
+    shown = np.asarray(nibabel.load(os.path.join(
+        fdr, "func_contrast-motor_stat-z_desc-thresholded_statmap.nii.gz")).dataobj) != 0
+    expected_fdr = np.zeros_like(mask)
+    expected_fdr[mask] = multipletests(p_map[mask].astype(np.float64), q, method="fdr_bh")[0]
+    check(shown.sum() > 0 and np.array_equal(shown, expected_fdr),
+          f"FDR q {q}: the voxels shown are multipletests' ({int(shown.sum())} and "
+          f"{int(expected_fdr.sum())})")
+bonferroni = fit(task, "--bonferroni", "0.05", "--cluster-size", "1", name="glm_bonferroni")
+shown = np.asarray(nibabel.load(os.path.join(
+    bonferroni, "func_contrast-motor_stat-z_desc-thresholded_statmap.nii.gz")).dataobj) != 0
+expected_b = np.zeros_like(mask)
+expected_b[mask] = multipletests(p_map[mask].astype(np.float64), 0.05, method="bonferroni")[0]
+check(shown.sum() > 0 and np.array_equal(shown, expected_b),
+      f"Bonferroni: the voxels shown are multipletests' ({int(shown.sum())})")
+default_shown = np.asarray(nibabel.load(
+    zpath.replace("stat-z", "stat-z_desc-thresholded")).dataobj) != 0
+check(default_shown[sphere].sum() >= 0.5 * sphere.sum() and default_shown[~sphere].sum() <= 3,
+      f"the default threshold (z 3.1, 4+ voxels) keeps the sphere ({int(default_shown[sphere].sum())})"
+      f" and {int(default_shown[~sphere].sum())} voxels elsewhere")
+p = run("glm", "--func", os.path.join(task, "func.nii.gz"), "--events",
+        os.path.join(task, "events.tsv"), "--fdr", "0.05", "--z-threshold", "3",
+        "--out", os.path.join(work, "two"), ok=False)
+check(p.returncode != 0 and "--z-threshold and --fdr: give one height threshold" in p.stderr
+      and not os.path.exists(os.path.join(work, "two")),
+      f"two height thresholds are refused before the fit: {p.stderr.strip()}")
+
+
+def warm_pixels(png):
+    """Pixels the activation colours (hot: red well above blue), in a picture of the run."""
+    from PIL import Image
+    rgb = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    return int(((rgb[..., 0] > rgb[..., 2] + 60) & (rgb[..., 0] > 80)).sum())
+
+
+def render_glm(folder, png, *args):
+    p = run("render", "--anat", os.path.join(folder, "anat.nii.gz"), "--func",
+            os.path.join(folder, "func.nii.gz"), "--events", os.path.join(folder, "events.tsv"),
+            "--glm", "--azimuth", "-60", "--elevation", "20", "--size", "128x128", "-o", png, *args)
+    line = next(l for l in p.stderr.splitlines() if l.startswith("model:"))
+    return int(line.split(": ")[2].split(" of ")[0]), line
+
+
+# render --glm: the map shows the sphere, and over time the blocks switch it on and off.
+shown_count, line = render_glm(task, os.path.join(work, "glm.png"))
+print(line)
+check(shown_count >= 0.5 * sphere.sum() and warm_pixels(os.path.join(work, "glm.png")) > 20,
+      f"render --glm draws the sphere ({shown_count} voxels, "
+      f"{warm_pixels(os.path.join(work, 'glm.png'))} warm pixels)")
+plain = os.path.join(work, "plain.png")
+run("render", "--anat", os.path.join(task, "anat.nii.gz"), "--func", os.path.join(task, "func.nii.gz"),
+    "--azimuth", "-60", "--elevation", "20", "--size", "128x128", "-o", plain)
+# The events: 20 s blocks, rest first; the HRF peaks about 6 s after a block starts.
+on, off = os.path.join(work, "on.png"), os.path.join(work, "off.png")
+render_glm(task, on, "--time", "16", "--threshold", "0.5")   # 32 s: 12 s into the first task block
+render_glm(task, off, "--time", "26", "--threshold", "0.5")  # 52 s: 12 s into the second rest
+check(warm_pixels(on) > 3 * max(1, warm_pixels(off)),
+      f"playback: the sphere shows in a task block and fades in rest ({warm_pixels(on)} and "
+      f"{warm_pixels(off)} warm pixels)")
+
+# Null runs: the same noise model, no task signal. Few voxels pass z > 3.1, and the default
+# picture (z 3.1, clusters of 4+) is empty on every seed.
+passed = total = empty = 0
+seeds = range(2, 12)
+for seed in seeds:
     null = realistic(f"null{seed}", "--bold", "0", "--seed", str(seed))
-    zn = np.asarray(nibabel.load(os.path.join(fit(null), "func_contrast-motor_stat-z_statmap.nii.gz")).dataobj)
-    passed += int((zn > 3.1).sum())
-    total += int((zn != 0).sum())
+    if seed < 5:
+        zn = np.asarray(nibabel.load(os.path.join(fit(null), "func_contrast-motor_stat-z_statmap.nii.gz")).dataobj)
+        passed += int((zn > 3.1).sum())
+        total += int((zn != 0).sum())
+    empty += render_glm(null, os.path.join(null, "glm.png"))[0] == 0
 rate, expected = passed / total, 0.000968
 sd = np.sqrt(expected * (1 - expected) / total)
 print(f"null runs: {passed} of {total} voxels at z > 3.1 ({100 * rate:.3f} %; nominal 0.097 % ± {100 * sd:.3f})")
 check(rate < 0.003, "null runs: under 0.3 % of the voxels pass z > 3.1")
+check(empty == len(seeds), f"null runs: render --glm's picture is empty on {empty} of {len(seeds)} seeds")
 
 # Bad input: one line naming the file and the field, nothing written.
 bad = os.path.join(work, "bad")

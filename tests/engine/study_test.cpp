@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -428,6 +429,94 @@ TEST(RenderSession, WorksOutWhatChangedFromTheOptionsAlone) {
   auto resources = study->makeScene({}, 0);
   EXPECT_EQ(session.time(), double(study->mostActiveTimePoint(resources->scene.functional.threshold,
                                                               resources->clustered.get())));
+}
+
+/// Pearson's correlation of two series of one length.
+double correlation(const std::vector<double>& a, const std::vector<double>& b) {
+  const auto n = double(a.size());
+  double ma = 0, mb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) ma += a[i] / n, mb += b[i] / n;
+  double ab = 0, aa = 0, bb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ab += (a[i] - ma) * (b[i] - mb);
+    aa += (a[i] - ma) * (a[i] - ma);
+    bb += (b[i] - mb) * (b[i] - mb);
+  }
+  return ab / std::sqrt(aa * bb);
+}
+
+/// A realistic run's model (tSNR 70, 1.5 % in a 7 mm sphere): drawn as its map by default, and
+/// over time as the run cleaned of the nuisance, the same on both storages.
+TEST(Engine, AModelIsDrawnAsItsMapAndOverTimeAsTheCleanedRun) {
+  const std::string dir = test::scratchDir("model_study");
+  Warnings warnings;
+  synthesizeRealistic(RealisticSpec{}, dir, 1, "", warnings);
+  std::vector<std::unique_ptr<Study>> studies;
+  for (TimePointStorage storage : {TimePointStorage::Preload, TimePointStorage::OnDemand}) {
+    LoadOptions load;
+    load.anatPath = dir + "/anat.nii.gz";
+    load.funcPath = dir + "/func.nii.gz";
+    load.eventsPath = dir + "/events.tsv";
+    load.glm = true;
+    load.storage = storage;
+    studies.push_back(Study::load(load));
+  }
+  const Study& study = *studies[0];
+  const ModelPicture* model = study.model();
+  ASSERT_NE(model, nullptr);
+  ASSERT_GE(model->shown.size(), 25u) << model->summary();
+  const Grid& grid = model->result.grid;
+  const model::GlmFit& fit = model->result.fit;
+  for (std::int64_t k : model->shown) {  // within a voxel of the sphere
+    const std::int64_t i = fit.voxels[std::size_t(k)];
+    const Vec3 voxel{double(i % grid.dims[0]), double(i / grid.dims[0] % grid.dims[1]),
+                     double(i / grid.dims[0] / grid.dims[1])};
+    const Vec3 world = grid.worldFromVoxel.transformPoint(voxel);
+    const Vec3 blob{kRealisticBlobWorld[0], kRealisticBlobWorld[1], kRealisticBlobWorld[2]};
+    EXPECT_LE(length(world - blob), kRealisticBlobRadiusMm + 3.5) << i;
+    EXPECT_NEAR(model->map.voxels[std::size_t(i)],
+                model->contrast().maps.percentSignalChange[std::size_t(k)], 1e-6);
+  }
+  EXPECT_EQ(nonZero(model->map), model->shown.size());
+  // Both storages: the same fit and the same cleaned time points.
+  const ModelPicture& other = *studies[1]->model();
+  EXPECT_EQ(other.shown, model->shown);
+  EXPECT_EQ(other.map.voxels, model->map.voxels);
+  for (std::int64_t t : {0, 17, 159})
+    EXPECT_EQ(studies[1]->activityVolume(t)->voxels, study.activityVolume(t)->voxels) << t;
+  // Over time the shown voxels' mean follows the task regressor (the blocks switch on and off),
+  // and one voxel's time course is the cleaned run with the model's fit.
+  const std::vector<double>& task = model->result.design.columns[0];
+  std::vector<double> mean;
+  for (std::int64_t t = 0; t < study.timePoints(); ++t) {
+    const auto a = study.activityVolume(t);
+    double sum = 0;
+    for (std::int64_t k : model->shown) sum += a->voxels[std::size_t(fit.voxels[std::size_t(k)])];
+    mean.push_back(sum / double(model->shown.size()));
+  }
+  EXPECT_GT(correlation(mean, task), 0.9);
+  const std::int64_t peak = fit.voxels[std::size_t(model->shown.front())];
+  const TimeCourse course = study.timeCourse(grid.worldFromVoxel.transformPoint(
+      {double(peak % grid.dims[0]), double(peak / grid.dims[0] % grid.dims[1]),
+       double(peak / grid.dims[0] / grid.dims[1])}));
+  ASSERT_EQ(course.values.size(), 160u);
+  ASSERT_EQ(course.fitted.size(), 160u);
+  for (std::int64_t t : {0, 40, 100})
+    EXPECT_NEAR(course.values[std::size_t(t)], study.activityVolume(t)->voxels[std::size_t(peak)],
+                1e-4);
+  EXPECT_GT(correlation(std::vector<double>(course.fitted.begin(), course.fitted.end()), task),
+            0.999);
+  // A session shows the map unless a time point is asked for.
+  RenderSession session(*studies[0]);
+  ViewOptions view;
+  view.width = view.height = 64;
+  view.renderer = "fast";
+  session.set(AppearanceOptions{}, view);
+  EXPECT_EQ(session.time(), kModelMapTime);
+  EXPECT_EQ(session.resources().scene.functional.difference, &model->map);
+  EXPECT_EQ(session.resources().scene.functional.opacityMap, &model->z);
+  session.set(AppearanceOptions{}, view, std::nullopt, 16.0);
+  EXPECT_EQ(session.time(), 16.0);
 }
 
 }  // namespace

@@ -189,6 +189,7 @@ def render_options():
     names = re.findall(r"^\s+(?:-\w,)?--([a-z][a-z-]*)", help_text, flags=re.M)
     not_picture = {"help", "anat", "func", "output", "movie", "movie-frames",
                    "frames-per-volume", "fps"} | set(LOAD_SAMPLES)
+    not_picture |= set(MODEL_SAMPLES)
     return [n for n in names if n.replace("-", "_") not in not_picture and n not in not_picture]
 
 
@@ -206,6 +207,12 @@ LOAD_SAMPLES = dict(
     blocks=(10, 10), events=None, tr=2.5, hrf_lag=4.0, rolling=3, measure="percent",
     smooth_time="gaussian", smooth_width=2.0, cluster_size=2, cluster_connectivity=6,
     cluster_run=True, opacity_from=None)
+# The model's (with glm=True and a block design; confounds: a TSV written below).
+MODEL_SAMPLES = dict(
+    glm=True, confounds=None, confound_columns=["trans_x", "rot_z"], hrf="glover",
+    drift="polynomial", high_pass=0.02, drift_order=2, slice_time_ref=0.5, oversampling=16,
+    noise_model="ols", contrast="task", z_threshold=2.3, p_threshold=0.01, fdr=0.1,
+    bonferroni=0.05)
 
 
 def test_every_render_option_of_the_cli_is_a_keyword():
@@ -231,6 +238,22 @@ def test_every_load_option_of_the_cli_is_a_keyword():
     start, end = names.index("storage"), names.index("cluster-run")
     loads = [n.replace("-", "_") for n in names[start:end + 1]]
     assert set(loads) == set(LOAD_SAMPLES), "a load option without a Python test value"
+    model = [n.replace("-", "_") for n in names[names.index("glm"):names.index("bonferroni") + 1]]
+    assert set(model) == set(MODEL_SAMPLES), "a model option without a Python test value"
+    confounds = os.path.join(WORK, "confounds.tsv")
+    with open(confounds, "w") as f:
+        names = ["trans_x", "trans_y", "trans_z", "rot_x", "rot_y", "rot_z"]
+        f.write("\t".join(names) + "\n")
+        for row in np.random.default_rng(3).normal(0, 0.1, (20, 6)):
+            f.write("\t".join(f"{v:.6f}" for v in row) + "\n")
+    for key in model:
+        value = {"confounds": confounds}.get(key, MODEL_SAMPLES[key])
+        extra = dict(glm=True, blocks=(10, 10))
+        if key == "confound_columns":
+            extra["confounds"] = confounds
+        study = boldray.Study(ANATOMICAL, FUNCTIONAL, **{**extra, key: value})
+        assert study.n_time_points == 20, key
+        assert study.render(size=(16, 12)).shape == (12, 16, 4), key
     events = os.path.join(WORK, "events.tsv")
     with open(events, "w") as f:
         f.write("onset\tduration\n10\t10\n30\t10\n")

@@ -84,6 +84,7 @@ Words nonDefaultWords(const nlohmann::json& row) {
       if (c != row["default"]) return {name, c.get<std::string>()};
   const std::map<std::string, Words> lists = {
       {"--blocks", {"--blocks", "30,20,4"}},
+      {"--confound-columns", {"--confound-columns", "trans_x,motion24"}},
       {"--background", {"--background", "0.25,0.5,0.75"}},
       {"--clip", {"--clip", "1,0,0,5", "--clip", "0,0.5,1,-2.5"}}};
   if (lists.count(name)) return lists.at(name);

@@ -10,6 +10,7 @@
 
 #include "boldray/model/contrast.h"
 #include "boldray/model/glm.h"
+#include "boldray/model/threshold.h"
 #include "support/test_support.h"
 
 namespace boldray::model {
@@ -174,6 +175,25 @@ TEST(Contrast, ExpressionsOverTheDesignsNames) {
   EXPECT_THROW(contrastWeights("", d), Error);
   EXPECT_EQ(contrastLabel("faces-houses"), "facesMinusHouses");
   EXPECT_EQ(contrastLabel("0.5*a+0.5*b"), "0p5TimesAPlus0p5TimesB");
+}
+
+TEST(Threshold, HeightControlsPassTheVoxelsTheirRulesName) {
+  // Benjamini and Hochberg's step-up rule, worked by hand: m = 5, q = 0.05 gives the bounds
+  // 0.01, 0.02, 0.03, 0.04, 0.05; the largest k with p_(k) ≤ k q / m is 3 (0.03 ≤ 0.03), though
+  // p_(2) = 0.025 is above its own bound.
+  const std::vector<float> p = {0.5f, 0.005f, 0.025f, 0.03f, 0.9f};
+  const std::vector<float> z = {0.0f, 2.6f, 1.96f, 1.88f, -1.3f};
+  EXPECT_FLOAT_EQ(float(fdrCutoff(p, 0.05)), 0.03f);
+  EXPECT_EQ(passingVoxels({HeightControl::Fdr, 0.05}, z, p),
+            (std::vector<std::uint8_t>{0, 1, 1, 1, 0}));
+  EXPECT_EQ(fdrCutoff(std::vector<float>{0.2f, 0.9f}, 0.05), -1);    // none
+  EXPECT_EQ(passingVoxels({HeightControl::Bonferroni, 0.05}, z, p),  // p ≤ 0.01
+            (std::vector<std::uint8_t>{0, 1, 0, 0, 0}));
+  EXPECT_EQ(passingVoxels({HeightControl::P, 0.03}, z, p),
+            (std::vector<std::uint8_t>{0, 1, 1, 1, 0}));
+  EXPECT_EQ(passingVoxels({HeightControl::Z, 1.9}, z, p),
+            (std::vector<std::uint8_t>{0, 1, 1, 0, 0}));
+  EXPECT_EQ(heightThresholdText({HeightControl::Fdr, 0.05}), "FDR q < 0.05");
 }
 
 }  // namespace

@@ -167,21 +167,26 @@ std::vector<std::string> writeGlmOutputs(const GlmResult& r, const GlmOptions& o
   spec.datatype = io::DataType::Float32;
   spec.worldFromVoxel = r.grid.worldFromVoxel;
   spec.qformCode = spec.sformCode = r.grid.transformCode > 0 ? r.grid.transformCode : 1;
+  const auto writeMap = [&](const GlmContrast& c, const std::string& stat,
+                            const std::vector<float>& values, const std::string& what) {
+    const Volume v = r.volumeOf(values);
+    spec.description = "boldray glm " + what + " of " + c.expression;
+    const std::string path = prefix + "_contrast-" + c.label + "_stat-" + stat + "_statmap.nii.gz";
+    io::writeNifti(path, spec,
+                   std::span(reinterpret_cast<const std::uint8_t*>(v.voxels.data()),
+                             v.voxels.size() * sizeof(float)));
+    written.push_back(path);
+  };
   for (const GlmContrast& c : r.contrasts) {
     const std::pair<const char*, const std::vector<float>*> stats[] = {
         {"effect", &c.maps.effect}, {"variance", &c.maps.variance},
         {"t", &c.maps.t},           {"z", &c.maps.z},
         {"p", &c.maps.p},           {"psc", &c.maps.percentSignalChange}};
-    for (const auto& [stat, values] : stats) {
-      const Volume v = r.volumeOf(*values);
-      spec.description = std::string("boldray glm ") + stat + " of " + c.expression;
-      const std::string path =
-          prefix + "_contrast-" + c.label + "_stat-" + stat + "_statmap.nii.gz";
-      io::writeNifti(path, spec,
-                     std::span(reinterpret_cast<const std::uint8_t*>(v.voxels.data()),
-                               v.voxels.size() * sizeof(float)));
-      written.push_back(path);
-    }
+    for (const auto& [stat, values] : stats) writeMap(c, stat, *values, stat);
+    std::vector<float> thresholded(c.maps.z.size(), 0.0f);
+    for (std::int64_t k : shownVoxels(r, c, heightThreshold(m), o.clusters))
+      thresholded[std::size_t(k)] = c.maps.z[std::size_t(k)];
+    writeMap(c, "z_desc-thresholded", thresholded, "thresholded z");
   }
   model::writeDesignTsv(prefix + "_design.tsv", r.design);
   written.push_back(prefix + "_design.tsv");
@@ -203,6 +208,8 @@ std::vector<std::string> writeGlmOutputs(const GlmResult& r, const GlmOptions& o
       {"DriftOrder", m.design.driftOrder},
       {"NoiseModel", model::noiseModelNames()[std::size_t(m.noise)]},
       {"Threshold", model::heightThresholdText(heightThreshold(m))},
+      {"ClusterExtent", o.clusters.minVoxels > 0 ? o.clusters.minVoxels : kDefaultModelExtent},
+      {"ClusterConnectivity", o.clusters.connectivity},
       {"Regressors", r.design.names},
       {"DegreesOfFreedom", r.fit.degreesOfFreedom()},
       {"MaskVoxels", r.fit.voxels.size()},
@@ -213,28 +220,36 @@ std::vector<std::string> writeGlmOutputs(const GlmResult& r, const GlmOptions& o
   return written;
 }
 
+std::vector<std::int64_t> shownVoxels(const GlmResult& result, const GlmContrast& contrast,
+                                      const model::HeightThreshold& height,
+                                      const ClusterSpec& clusters) {
+  const std::vector<std::uint8_t> pass =
+      model::passingVoxels(height, contrast.maps.z, contrast.maps.p);
+  // The extent: clusters of passing voxels on the run's grid, the smaller ones dropped.
+  Volume passing = result.volumeOf(std::vector<float>(pass.begin(), pass.end()));
+  ClusterSpec extent = clusters;
+  extent.minVoxels = clusters.minVoxels > 0 ? clusters.minVoxels : kDefaultModelExtent;
+  extent.wholeRun = false;
+  removeSmallClusters(passing, 0.5, std::numeric_limits<double>::infinity(), extent);
+  std::vector<std::int64_t> shown;
+  for (std::size_t k = 0; k < result.fit.voxels.size(); ++k)
+    if (passing.voxels[std::size_t(result.fit.voxels[k])] > 0) shown.push_back(std::int64_t(k));
+  return shown;
+}
+
 ModelPicture drawModel(GlmResult result, const ModelOptions& options, const ClusterSpec& clusters) {
   ModelPicture d;
   d.result = std::move(result);
   d.height = heightThreshold(options);
   d.extent = clusters.minVoxels > 0 ? clusters.minVoxels : kDefaultModelExtent;
   const model::ContrastMaps& maps = d.contrast().maps;
-  const model::GlmFit& fit = d.result.fit;
-  const std::vector<std::uint8_t> pass = model::passingVoxels(d.height, maps.z, maps.p);
-  // The extent: clusters of passing voxels on the run's grid, the smaller ones dropped.
-  Volume passing = d.result.volumeOf(std::vector<float>(pass.begin(), pass.end()));
-  ClusterSpec extent = clusters;
-  extent.minVoxels = d.extent;
-  extent.wholeRun = false;
-  removeSmallClusters(passing, 0.5, std::numeric_limits<double>::infinity(), extent);
+  d.shown = shownVoxels(d.result, d.contrast(), d.height, clusters);
   d.zCutoff = std::numeric_limits<double>::infinity();
-  std::vector<float> shownPercent(fit.voxels.size(), 0.0f);
-  for (std::size_t k = 0; k < fit.voxels.size(); ++k)
-    if (passing.voxels[std::size_t(fit.voxels[k])] > 0) {
-      d.shown.push_back(std::int64_t(k));
-      d.zCutoff = std::min(d.zCutoff, double(maps.z[k]));
-      shownPercent[k] = maps.percentSignalChange[k];
-    }
+  std::vector<float> shownPercent(d.result.fit.voxels.size(), 0.0f);
+  for (std::int64_t k : d.shown) {
+    d.zCutoff = std::min(d.zCutoff, double(maps.z[std::size_t(k)]));
+    shownPercent[std::size_t(k)] = maps.percentSignalChange[std::size_t(k)];
+  }
   d.map = d.result.volumeOf(shownPercent);
   d.z = d.result.volumeOf(maps.z);
   d.mapCells = buildMacrocellGrid(d.map, kActivityCellVoxels);

@@ -24,6 +24,7 @@ struct GlmOptions {
   std::vector<double> blocks;                   ///< REST,TASK[,OFFSET] seconds
   std::optional<double> repetitionTimeSeconds;  ///< replaces the header's
   ModelOptions model;
+  ClusterSpec clusters;  ///< the thresholded maps' extent (minVoxels 0: the default)
   bool operator==(const GlmOptions&) const = default;
 };
 
@@ -85,8 +86,16 @@ struct ModelPicture {
 /// default) and makes its volumes.
 ModelPicture drawModel(GlmResult result, const ModelOptions& options, const ClusterSpec& clusters);
 
+/// The voxels of `contrast` (indices into result.fit.voxels, ascending) that pass `height` in
+/// clusters of at least `clusters.minVoxels` (0: kDefaultModelExtent) on the run's grid.
+std::vector<std::int64_t> shownVoxels(const GlmResult& result, const GlmContrast& contrast,
+                                      const model::HeightThreshold& height,
+                                      const ClusterSpec& clusters);
+
 /// Writes, atomically, into `dir`: PREFIX_contrast-LABEL_stat-{effect,variance,t,z,p,psc}_
-/// statmap.nii.gz per contrast, PREFIX_design.tsv and PREFIX_model.json (the model, the mask's
+/// statmap.nii.gz per contrast, its z at the voxels shownVoxels keeps as
+/// PREFIX_contrast-LABEL_stat-z_desc-thresholded_statmap.nii.gz (FSL's thresh_zstat),
+/// PREFIX_design.tsv and PREFIX_model.json (the model, the mask's
 /// size, the degrees of freedom). PREFIX: the run's name less `_bold` and its extension. Returns
 /// the paths.
 std::vector<std::string> writeGlmOutputs(const GlmResult& result, const GlmOptions& options,
