@@ -144,10 +144,7 @@ class PyStudy {
     if (!atlas.empty()) labels = engine::loadAtlas(atlas, atlasLabels, warnings);
     py::gil_scoped_release release;
     const auto resources = study_->makeScene(o.appearance, 0);
-    const double time =
-        o.shot.time ? *o.shot.time
-                    : double(study_->mostActiveTimePoint(resources->scene.functional.threshold,
-                                                         resources->clustered.get()));
+    const double time = o.shot.time ? *o.shot.time : study_->defaultTime(*resources);
     return engine::clusterTableJson(
         engine::clusterTable(*study_, *resources, time, labels ? &*labels : nullptr));
   }

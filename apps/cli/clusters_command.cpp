@@ -27,12 +27,16 @@ struct ClustersCommandOptions {
 std::string readableTable(const ClusterTable& table, double threshold, double negative) {
   std::string out;
   char line[1024];
-  std::snprintf(line, sizeof line, "time point %lld, thresholds +%.4g / -%.4g, connectivity %d\n",
-                static_cast<long long>(table.time), threshold, negative, table.connectivity);
-  out += line;
+  if (!table.model.empty())
+    out += table.model + "\n";
+  else
+    std::snprintf(line, sizeof line, "time point %lld, thresholds +%.4g / -%.4g, connectivity %d\n",
+                  static_cast<long long>(table.time), threshold, negative, table.connectivity);
+  if (table.model.empty()) out += line;
   if (table.rows.empty()) return out + "no clusters\n";
   std::snprintf(line, sizeof line, "%3s %4s %7s %9s %10s  %-23s %s\n", "id", "sign", "voxels",
-                "mm3", "peak", "peak x,y,z (mm)", table.atlas.empty() ? "" : "peak label");
+                "mm3", table.statistic == "z" ? "peak z" : "peak", "peak x,y,z (mm)",
+                table.atlas.empty() ? "" : "peak label");
   out += line;
   for (std::size_t k = 0; k < table.rows.size(); ++k) {
     const ClusterRow& r = table.rows[k];
@@ -68,10 +72,7 @@ void runClusters(const ClustersCommandOptions& o) {
   printWarnings(study->warnings());
   printWarnings(atlasWarnings);
   const auto resources = study->makeScene(o.appearance, 0);
-  const double time = o.time
-                          ? *o.time
-                          : double(study->mostActiveTimePoint(resources->scene.functional.threshold,
-                                                              resources->clustered.get()));
+  const double time = o.time ? *o.time : study->defaultTime(*resources);
   const ClusterTable table = clusterTable(*study, *resources, time, atlas ? &*atlas : nullptr);
   const std::string text =
       o.json  ? clusterTableJson(table)
@@ -82,8 +83,9 @@ void runClusters(const ClustersCommandOptions& o) {
     return;
   }
   io::writeFileAtomically(o.output, text);
-  std::fprintf(stderr, "%s: %zu clusters at time point %lld\n", o.output.c_str(), table.rows.size(),
-               static_cast<long long>(table.time));
+  const std::string of =
+      table.time < 0 ? "of the model" : "at time point " + std::to_string(table.time);
+  std::fprintf(stderr, "%s: %zu clusters %s\n", o.output.c_str(), table.rows.size(), of.c_str());
 }
 
 }  // namespace

@@ -152,6 +152,11 @@ check(p.returncode != 0 and "--z-threshold and --fdr: give one height threshold"
       f"two height thresholds are refused before the fit: {p.stderr.strip()}")
 
 
+def scipy_norm_sf(z):
+    from scipy.stats import norm
+    return float(norm.sf(z))
+
+
 def warm_pixels(png):
     """Pixels the activation colours (hot: red well above blue), in a picture of the run."""
     from PIL import Image
@@ -183,6 +188,19 @@ render_glm(task, off, "--time", "26", "--threshold", "0.5")  # 52 s: 12 s into t
 check(warm_pixels(on) > 3 * max(1, warm_pixels(off)),
       f"playback: the sphere shows in a task block and fades in rest ({warm_pixels(on)} and "
       f"{warm_pixels(off)} warm pixels)")
+
+# clusters --glm: the model's clusters by z, with the peak's p and the atlas's labels.
+p = run("clusters", "--anat", os.path.join(task, "anat.nii.gz"), "--func",
+        os.path.join(task, "func.nii.gz"), "--events", os.path.join(task, "events.tsv"), "--glm",
+        "--atlas", "aal", "--json")
+table = json.loads(p.stdout)
+peak = table["clusters"][0] if table["clusters"] else {}
+check(table["statistic"] == "z" and table["time"] == -1 and len(table["clusters"]) == 1
+      and peak["voxels"] == shown_count
+      and np.linalg.norm(np.array(peak["centre_of_mass_mm"]) - BLOB) < 3.5
+      and abs(peak["peak_p"] - scipy_norm_sf(peak["peak_value"])) < 1e-3 * peak["peak_p"]
+      and peak["peak_label"] in ("Precentral_L", "Postcentral_L"),
+      f"clusters --glm: the sphere, by z with its p and label ({json.dumps(peak)[:300]})")
 
 # Null runs: the same noise model, no task signal. Few voxels pass z > 3.1, and the default
 # picture (z 3.1, clusters of 4+) is empty on every seed.

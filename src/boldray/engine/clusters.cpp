@@ -85,19 +85,38 @@ ClusterTable clusterTable(const Study& study, const FunctionalLayer& f,
   if (!study.hasFunctional()) throw Error("clusters need a functional run (--func FILE)");
   ClusterTable table;
   const std::int64_t last = study.timePoints() - 1;
-  if (!(time >= 0 && time <= double(last)))
+  const ModelPicture* model = time == kModelMapTime ? study.model() : nullptr;
+  if (!model && !(time >= 0 && time <= double(last)))
     throw Error("--time: " + std::to_string(time) + " is outside 0.." + std::to_string(last));
-  table.time = std::clamp<std::int64_t>(std::llround(time), 0, last);
-  table.positiveThreshold = f.threshold;
-  // One map over |activity| judges both signs at its one threshold (as the picture does).
-  table.negativeThreshold = f.negativeColormap ? f.negativeThreshold : f.threshold;
   table.connectivity = study.options().clusters.connectivity;
-  table.minVoxels = std::max(1, study.options().clusters.minVoxels);
   table.grid = study.data().functional->grid();
-  const ActivityReader activity = study.activityReader(table.time, clustered);
-  ClusterMap map = findClusters(
-      table.grid, [&](std::int64_t i) { return activity(i); }, table.positiveThreshold,
-      table.negativeThreshold, table.connectivity, table.minVoxels);
+  ClusterMap map;
+  if (model) {  // the voxels the model shows, already in clusters of its extent, by their z
+    table.time = -1;
+    table.statistic = "z";
+    table.model = model->summary();
+    table.positiveThreshold = model->zCutoff;
+    table.negativeThreshold = std::numeric_limits<double>::infinity();
+    table.minVoxels = model->extent;
+    std::vector<float> z(std::size_t(table.grid.voxelCount()), 0.0f);
+    for (std::int64_t k : model->shown) {
+      const auto i = std::size_t(model->result.fit.voxels[std::size_t(k)]);
+      z[i] = model->z.voxels[i];
+    }
+    map = findClusters(
+        table.grid, [&](std::int64_t i) { return z[std::size_t(i)]; }, table.positiveThreshold,
+        table.negativeThreshold, table.connectivity, 1);
+  } else {
+    table.time = std::clamp<std::int64_t>(std::llround(time), 0, last);
+    table.positiveThreshold = f.threshold;
+    // One map over |activity| judges both signs at its one threshold (as the picture does).
+    table.negativeThreshold = f.negativeColormap ? f.negativeThreshold : f.threshold;
+    table.minVoxels = std::max(1, study.options().clusters.minVoxels);
+    const ActivityReader activity = study.activityReader(table.time, clustered);
+    map = findClusters(
+        table.grid, [&](std::int64_t i) { return activity(i); }, table.positiveThreshold,
+        table.negativeThreshold, table.connectivity, table.minVoxels);
+  }
 
   for (const Cluster& c : map.clusters) table.rows.push_back({c, "", {}});
   if (atlas) {
@@ -145,6 +164,7 @@ std::string clusterTableJson(const ClusterTable& table) {
                           {"peak_voxel", c.peakVoxel},
                           {"peak_mm", vec3Json(c.peakWorld)},
                           {"centre_of_mass_mm", vec3Json(c.centreOfMassWorld)}};
+    if (table.statistic == "z") row["peak_p"] = model::pFromZ(c.peakValue);
     if (!table.atlas.empty()) {
       row["peak_label"] = r.peakLabel;
       row["regions"] = regions;
@@ -153,6 +173,8 @@ std::string clusterTableJson(const ClusterTable& table) {
   }
   const nlohmann::json j = {
       {"time", table.time},
+      {"statistic", table.statistic},
+      {"model", table.model.empty() ? nlohmann::json(nullptr) : nlohmann::json(table.model)},
       {"positive_threshold", finiteOrNull(table.positiveThreshold)},
       {"negative_threshold", finiteOrNull(table.negativeThreshold)},
       {"connectivity", table.connectivity},

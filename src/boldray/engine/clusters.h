@@ -47,7 +47,11 @@ struct ClusterRow {
 
 /// The cluster table of one picture.
 struct ClusterTable {
-  std::int64_t time = 0;  ///< the integer time point the activity is from
+  std::int64_t time = 0;  ///< the integer time point the activity is from; −1: a model's map
+  /// What the peak values are: "activity", or "z" for a model's map (whose rows then have the
+  /// peak's one-sided p, and whose thresholds are the smallest z shown).
+  std::string statistic = "activity";
+  std::string model;                                    ///< a model's map: its summary line
   double positiveThreshold = 0, negativeThreshold = 0;  ///< +inf: that sign is hidden
   int connectivity = 26;
   std::int64_t minVoxels = 1;
@@ -58,7 +62,8 @@ struct ClusterTable {
   Grid grid;  ///< the run's grid the labels and voxels are on
 };
 
-/// The clusters of `resources`' scene at integer time point `time` (a fraction is rounded):
+/// The clusters of `resources`' scene at integer time point `time` (a fraction is rounded;
+/// kModelMapTime: a model's clusters, of its z at the voxels it shows):
 /// the activity as shown — filtered by the study's cluster size when it has one — at the
 /// scene's thresholds (one map over |activity| judges both signs at its one threshold; a hidden
 /// sign has none). Needs a functional run. Labels from `atlas` when given.

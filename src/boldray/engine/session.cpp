@@ -40,11 +40,10 @@ SceneChange RenderSession::set(const AppearanceOptions& appearance, const ViewOp
   }
   double shownTime = 0;
   if (study_->hasFunctional()) {
-    const bool map = !time && study_->model();  // a model's picture: its map
-    if (!time && !map && !mostActive_)          // once a scene: it scans the run
-      mostActive_ = double(study_->mostActiveTimePoint(resources_->scene.functional.threshold,
-                                                       resources_->clustered.get()));
-    shownTime = time ? *time : map ? kModelMapTime : *mostActive_;
+    if (!time && !mostActive_)  // once a scene: it may scan the run
+      mostActive_ = study_->defaultTime(*resources_);
+    shownTime = time ? *time : *mostActive_;
+    const bool map = shownTime == kModelMapTime && study_->model();
     if (!map && !(shownTime >= 0 && shownTime <= double(study_->timePoints() - 1)))
       throw Error("--time: " + std::to_string(shownTime) + " is outside 0.." +
                   std::to_string(study_->timePoints() - 1));

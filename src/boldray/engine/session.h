@@ -80,7 +80,7 @@ class RenderSession {
   RenderMode mode_ = RenderMode::Structural;
   double time_ = 0;
   bool timeSet_ = false;                     ///< resources_ points at time_
-  std::optional<double> mostActive_;         ///< of resources_'s scene, found once
+  std::optional<double> mostActive_;         ///< the default time of resources_'s scene
   SceneChange pending_ = SceneChange::None;  ///< changed, not yet told to the backend
   View view_;
 };

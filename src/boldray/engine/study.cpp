@@ -550,6 +550,11 @@ double Study::activityAt(std::int64_t t, std::int64_t index,
   return activityReader(t, clustered)(index);
 }
 
+double Study::defaultTime(const SceneResources& r) {
+  if (data_.model) return kModelMapTime;
+  return double(mostActiveTimePoint(r.scene.functional.threshold, r.clustered.get()));
+}
+
 std::int64_t Study::mostActiveTimePoint(double threshold, const ClusteredActivity* clustered) {
   if (!hasFunctional()) return 0;
   const FunctionalSeries& f = *data_.functional;

@@ -152,6 +152,9 @@ class Study {
   /// no-op without a cluster size. Call `setTimePoint` afterwards.
   void updateClusters(SceneResources& resources) const;
 
+  /// The time a picture shows when none is asked for: a model's map (kModelMapTime), else the
+  /// time point with the most activity at the scene's threshold and clusters.
+  double defaultTime(const SceneResources& resources);
   /// The time point with the most supra-threshold activity (a default worth looking at).
   std::int64_t mostActiveTimePoint(double threshold, const ClusteredActivity* clustered = nullptr);
   /// Whether activity comes as volumes (any measure but the paper's difference, a cluster
