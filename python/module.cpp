@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "boldray/boldray.h"
+#include "boldray/engine/glm.h"
 #include "boldray/engine/info.h"
 #include "boldray/engine/session.h"
 #include "boldray/frontend/command_line.h"
@@ -216,6 +217,59 @@ py::bytes arrayHeader(const std::vector<std::int64_t>& shape, int code, bool big
   return py::bytes(reinterpret_cast<const char*>(bytes.data()), bytes.size());
 }
 
+/// A map of `grid` as an (x, y, z) float32 array.
+py::array_t<float> gridArray(const Grid& grid, const std::vector<float>& values) {
+  const auto& d = grid.dims;
+  py::array_t<float, py::array::f_style> out({d[0], d[1], d[2]});
+  std::memcpy(out.mutable_data(), values.data(), values.size() * sizeof(float));
+  return out;
+}
+
+/// `boldray glm` on the run at `func` with the load words' events or blocks, TR, model options
+/// and cluster extent: (the contrasts as [(label, expression, {stat: array})], the affine
+/// (4×4, row-major), the design's names and columns, warnings).
+py::tuple fitGlm(const std::string& func, const std::vector<std::string>& words) {
+  const engine::LoadOptions load = frontend::parseLoadWords(words);
+  engine::GlmOptions o;
+  o.funcPath = func;
+  o.eventsPath = load.eventsPath;
+  o.blocks = load.blocks;
+  o.repetitionTimeSeconds = load.repetitionTimeSeconds;
+  o.model = load.model;
+  o.clusters = load.clusters;
+  const model::HeightThreshold height = engine::heightThreshold(o.model);
+  engine::GlmResult r;
+  std::vector<std::vector<std::int64_t>> shown;
+  {
+    py::gil_scoped_release release;
+    r = engine::fitGlm(o);
+    for (const engine::GlmContrast& c : r.contrasts)
+      shown.push_back(engine::shownVoxels(r, c, height, o.clusters));
+  }
+  py::list contrasts;
+  for (std::size_t i = 0; i < r.contrasts.size(); ++i) {
+    const engine::GlmContrast& c = r.contrasts[i];
+    std::vector<float> thresholded(c.maps.z.size(), 0.0f);
+    for (std::int64_t k : shown[i]) thresholded[std::size_t(k)] = c.maps.z[std::size_t(k)];
+    py::dict maps;
+    const std::pair<const char*, const std::vector<float>*> stats[] = {
+        {"effect", &c.maps.effect},
+        {"variance", &c.maps.variance},
+        {"t", &c.maps.t},
+        {"z", &c.maps.z},
+        {"p", &c.maps.p},
+        {"psc", &c.maps.percentSignalChange},
+        {"z_thresholded", &thresholded}};
+    for (const auto& [stat, values] : stats)
+      maps[stat] = gridArray(r.grid, r.volumeOf(*values).voxels);
+    contrasts.append(py::make_tuple(c.label, c.expression, maps));
+  }
+  std::vector<double> affine;
+  for (const auto& row : r.grid.worldFromVoxel.m)
+    affine.insert(affine.end(), row.begin(), row.end());
+  return py::make_tuple(contrasts, affine, r.design.names, r.design.columns, r.warnings);
+}
+
 }  // namespace
 }  // namespace boldray::python
 
@@ -229,6 +283,7 @@ PYBIND11_MODULE(_boldray, m) {
         py::call_guard<py::gil_scoped_release>());
   m.def("array_header", &python::arrayHeader);
   m.def("renderer_names", &engine::rendererNames);
+  m.def("glm", &python::fitGlm, py::arg("func"), py::arg("words"));
   m.def("option_table", &frontend::optionTableJson);
   m.def("keyword_words",
         [](const std::vector<std::pair<std::string, std::vector<std::string>>>& keywords, bool load,

@@ -233,6 +233,42 @@ class Study:
         return values if is_activity else values - np.float32(baseline)
 
 
+def glm(func, events=None, blocks=None, **model):
+    """A run's first-level GLM, as ``boldray glm`` fits it: ``events`` (a BIDS events.tsv) or
+    ``blocks`` (rest, task[, offset] seconds), and the model's keywords — hrf, drift, high_pass,
+    drift_order, slice_time_ref, oversampling, noise_model, confounds, confound_columns,
+    contrast (one or a list), z_threshold / p_threshold / fdr / bonferroni, cluster_size, tr.
+
+    Returns a dict: for the first contrast its maps by name — "effect", "variance", "t", "z",
+    "p", "psc" (% signal change) and "z_thresholded" (z where the threshold and extent keep it,
+    else 0) — as nibabel images (when nibabel is there, else ``(array, affine)``); "contrasts":
+    every contrast's maps by label; "design": the design matrix's columns by name; "warnings".
+    """
+    if isinstance(func, os.PathLike) or isinstance(func, str):
+        path = _path(func)
+    elif hasattr(func, "get_filename") and func.get_filename():
+        path = func.get_filename()  # a nibabel image of a file: the file itself
+    else:
+        raise ValueError("boldray: glm: func must be a run's path (or a nibabel image of a file)")
+    options = dict(model, glm=True, events=_path(events) if events is not None else None,
+                   blocks=blocks)
+    contrasts, affine, names, columns, warnings = _boldray.glm(
+        path, _keywords(options, True, "model option"))
+    affine = np.array(affine, dtype=np.float64).reshape(4, 4)
+    try:
+        import nibabel
+        wrap = lambda a: nibabel.Nifti1Image(a, affine)  # noqa: E731
+    except ImportError:
+        wrap = lambda a: (a, affine)  # noqa: E731
+    by_label = {label: {stat: wrap(a) for stat, a in maps.items()}
+                for label, _, maps in contrasts}
+    result = dict(by_label[contrasts[0][0]])
+    result["contrasts"] = by_label
+    result["design"] = {name: np.asarray(c) for name, c in zip(names, columns)}
+    result["warnings"] = list(warnings)
+    return result
+
+
 # The page is windows-1252 (frontend/web_export.h) as browsers decode it: Python's cp1252 leaves
 # five bytes undefined, which browsers map to the C1 controls of the same value.
 _WINDOWS_1252 = {b: (bytes([b]).decode("cp1252") if b not in (0x81, 0x8D, 0x8F, 0x90, 0x9D)

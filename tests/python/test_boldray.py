@@ -429,3 +429,34 @@ def test_to_html_and_show_interactive(tmp_path):
     assert b'"--events","events.tsv"' in page and b'id="boldray-extra-0">onset' in page
     with pytest.raises(ValueError, match="azimuth"):
         study.to_html(str(tmp_path / "bad.html"), azimuth="left")
+
+
+def test_glm_returns_the_maps_boldray_glm_writes_and_a_study_draws_the_model():
+    run = os.path.join(WORK, "realistic")
+    subprocess.run([BOLDRAY, "synth", "--realistic", "--out", run], check=True,
+                   capture_output=True)
+    func, events = os.path.join(run, "func.nii.gz"), os.path.join(run, "events.tsv")
+    out = os.path.join(WORK, "realistic_glm")
+    subprocess.run([BOLDRAY, "glm", "--func", func, "--events", events, "--fdr", "0.05",
+                    "--out", out], check=True, capture_output=True)
+    maps = boldray.glm(func, events, fdr=0.05)
+    run_image = nib.load(func)
+    for stat in ("effect", "variance", "t", "z", "p", "psc", "z_thresholded"):
+        name = "z_desc-thresholded" if stat == "z_thresholded" else stat
+        written = nib.load(os.path.join(out, f"func_contrast-motor_stat-{name}_statmap.nii.gz"))
+        assert np.array_equal(np.asarray(maps[stat].dataobj), np.asarray(written.dataobj)), stat
+        assert np.allclose(maps[stat].affine, run_image.affine, atol=1e-4), stat
+    assert (np.asarray(maps["z_thresholded"].dataobj) > 0).sum() >= 25
+    assert list(maps["design"])[0] == "motor" and list(maps["design"])[-1] == "constant"
+    assert len(maps["design"]["motor"]) == 160
+    assert set(boldray.glm(func, events, contrast=["motor", "-motor"])["contrasts"]) == \
+        {"motor", "MinusMotor"}
+    with pytest.raises(ValueError, match="'rest' is not a column of the design"):
+        boldray.glm(func, events, contrast="motor-rest")
+    # A study with the model: its picture is the map; its clusters are the model's, by z.
+    study = boldray.Study(os.path.join(run, "anat.nii.gz"), func, glm=True, events=events)
+    table = study.clusters()
+    assert table["statistic"] == "z" and len(table["clusters"]) == 1
+    assert np.asarray(study.render(size=(64, 64), azimuth=-60))[..., 0].max() > 100
+    course = study.time_course(table["clusters"][0]["peak_mm"])
+    assert len(course) == 160
