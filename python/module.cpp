@@ -244,7 +244,7 @@ py::tuple fitGlm(const std::string& func, const std::vector<std::string>& words)
     py::gil_scoped_release release;
     r = engine::fitGlm(o);
     for (const engine::GlmContrast& c : r.contrasts)
-      shown.push_back(engine::shownVoxels(r, c, height, o.clusters));
+      shown.push_back(engine::shownVoxels(r, c, height, o.clusters).voxels);
   }
   py::list contrasts;
   for (std::size_t i = 0; i < r.contrasts.size(); ++i) {

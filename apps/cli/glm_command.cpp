@@ -59,7 +59,8 @@ void addGlmCommand(CLI::App& app) {
                   "Seconds between volumes (default: the header's pixdim[4])");
   frontend::addModelOptions(*cmd, o->glm.model);
   cmd->add_option("--cluster-size", o->glm.clusters.minVoxels,
-                  "The thresholded z map: drop clusters smaller than K voxels (default 4)")
+                  "The thresholded z map: drop clusters smaller than K voxels (default: random "
+                  "field theory's at the data's smoothness, at least 4)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--cluster-connectivity", o->glm.clusters.connectivity,
                   "Neighbours of a cluster voxel: 6, 18 or 26 (default)")

@@ -117,6 +117,23 @@ p = run("glm", "--func", os.path.join(task, "func.nii.gz"), "--events",
 check(p.returncode != 0 and "short_confounds.tsv: 159 rows, the run has 160 time points" in p.stderr,
       f"confounds of another length are refused: {p.stderr.strip()}")
 
+# --mask: only its voxels are fitted; a mask on another grid is refused.
+ijk = np.indices(z.shape).reshape(3, -1).T
+left = (nibabel.affines.apply_affine(z_img.affine, ijk)[:, 0] < 0).reshape(z.shape)
+left_mask = os.path.join(task, "left_mask.nii.gz")
+nibabel.Nifti1Image((left & brain).astype(np.uint8), z_img.affine).to_filename(left_mask)
+masked = fit(task, "--mask", left_mask, name="glm_masked")
+zm = np.asarray(nibabel.load(os.path.join(masked, "func_contrast-motor_stat-z_statmap.nii.gz")).dataobj)
+check((zm != 0).sum() > 0 and not (zm[~left] != 0).any() and (zm[sphere] > 3.1).sum() >= 0.5 * sphere.sum(),
+      f"--mask: only the left hemisphere is fitted ({int((zm != 0).sum())} voxels), the sphere shows")
+other = os.path.join(work, "other_grid_mask.nii.gz")
+nibabel.Nifti1Image(np.ones((10, 10, 10), np.uint8), z_img.affine).to_filename(other)
+p = run("glm", "--func", os.path.join(task, "func.nii.gz"), "--events",
+        os.path.join(task, "events.tsv"), "--mask", other, "--out", os.path.join(work, "m2"), ok=False)
+check(p.returncode != 0 and "other_grid_mask.nii.gz: dim[1..3] 10x10x10 is not the run's 64x64x30" in p.stderr
+      and not os.path.exists(os.path.join(work, "m2")),
+      f"a mask on another grid is refused: {p.stderr.strip()}")
+
 # The thresholded z map: FDR as statsmodels' multipletests(fdr_bh) finds it on the p map, with
 # no extent; by default (z 3.1, clusters of 4+) the sphere.
 from statsmodels.stats.multitest import multipletests
@@ -218,6 +235,21 @@ sd = np.sqrt(expected * (1 - expected) / total)
 print(f"null runs: {passed} of {total} voxels at z > 3.1 ({100 * rate:.3f} %; nominal 0.097 % ± {100 * sd:.3f})")
 check(rate < 0.003, "null runs: under 0.3 % of the voxels pass z > 3.1")
 check(empty == len(seeds), f"null runs: render --glm's picture is empty on {empty} of {len(seeds)} seeds")
+
+# Smoothed (--smooth-fwhm 6 on 3.5 mm voxels: 1.71 voxels FWHM): the smoothness is measured from
+# the residuals, and the extent random field theory gives at it keeps null runs empty (a fixed 4
+# voxels leaves every one of them with clusters) while the sphere still shows.
+smoothed = fit(task, "--smooth-fwhm", "6", name="glm_smoothed")
+fwhm = json.load(open(os.path.join(smoothed, "func_model.json")))["SmoothnessFwhmVoxels"]
+check(all(abs(f - 6 / 3.5) < 0.15 for f in fwhm), f"the smoothness measured: {fwhm} voxels FWHM")
+shown_smoothed, line = render_glm(task, os.path.join(work, "smoothed.png"), "--smooth-fwhm", "6")
+print(line)
+check(shown_smoothed >= sphere.sum(), f"smoothed: the sphere shows ({shown_smoothed} voxels)")
+empty = 0
+for seed in seeds:
+    empty += render_glm(os.path.join(work, f"null{seed}"), os.path.join(work, "null.png"),
+                        "--smooth-fwhm", "6")[0] == 0
+check(empty == len(seeds), f"smoothed null runs: the picture is empty on {empty} of {len(seeds)} seeds")
 
 # Bad input: one line naming the file and the field, nothing written.
 bad = os.path.join(work, "bad")

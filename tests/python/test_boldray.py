@@ -211,7 +211,7 @@ LOAD_SAMPLES = dict(
 MODEL_SAMPLES = dict(
     glm=True, confounds=None, confound_columns=["trans_x", "rot_z"], hrf="glover",
     drift="polynomial", high_pass=0.02, drift_order=2, slice_time_ref=0.5, oversampling=16,
-    noise_model="ols", contrast="task", z_threshold=2.3, p_threshold=0.01, fdr=0.1,
+    noise_model="ols", contrast="task", mask=None, smooth_fwhm=5.0, z_threshold=2.3, p_threshold=0.01, fdr=0.1,
     bonferroni=0.05)
 
 
@@ -246,8 +246,12 @@ def test_every_load_option_of_the_cli_is_a_keyword():
         f.write("\t".join(names) + "\n")
         for row in np.random.default_rng(3).normal(0, 0.1, (20, 6)):
             f.write("\t".join(f"{v:.6f}" for v in row) + "\n")
+    mask = os.path.join(WORK, "mask.nii")
+    run = nib.load(FUNCTIONAL)
+    first = np.asarray(run.dataobj)[..., 0]
+    nib.Nifti1Image((first > np.percentile(first, 50)).astype(np.uint8), run.affine).to_filename(mask)
     for key in model:
-        value = {"confounds": confounds}.get(key, MODEL_SAMPLES[key])
+        value = {"confounds": confounds, "mask": mask}.get(key, MODEL_SAMPLES[key])
         extra = dict(glm=True, blocks=(10, 10))
         if key == "confound_columns":
             extra["confounds"] = confounds

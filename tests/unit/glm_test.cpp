@@ -11,6 +11,7 @@
 #include "boldray/model/contrast.h"
 #include "boldray/model/glm.h"
 #include "boldray/model/threshold.h"
+#include "boldray/volume/spatial_smoothing.h"
 #include "support/test_support.h"
 
 namespace boldray::model {
@@ -194,6 +195,52 @@ TEST(Threshold, HeightControlsPassTheVoxelsTheirRulesName) {
   EXPECT_EQ(passingVoxels({HeightControl::Z, 1.9}, z, p),
             (std::vector<std::uint8_t>{0, 1, 1, 0, 0}));
   EXPECT_EQ(heightThresholdText({HeightControl::Fdr, 0.05}), "FDR q < 0.05");
+}
+
+TEST(Threshold, ClusterExtentFollowsRandomFieldTheory) {
+  // Friston et al. 1994's formulas worked in Python (scipy's norm.sf for Φc): 33 voxels at z 3.1
+  // over 50 000 voxels of FWHM 3; 98 at z 2.3 over 200 000 of FWHM 2.5; 335 when 500 voxels pass
+  // (more than the 48 the normal's tail expects).
+  EXPECT_EQ(clusterExtentForFwe(3.1, 50000, {3, 3, 3}, 0), 33);
+  EXPECT_EQ(clusterExtentForFwe(2.3, 200000, {2.5, 2.5, 2.5}, 0), 98);
+  EXPECT_EQ(clusterExtentForFwe(3.1, 50000, {3, 3, 3}, 500), 335);
+  EXPECT_EQ(clusterExtentForFwe(3.1, 50000, {0.5, 3, 3}, 0), 0);  // too rough for the theory
+}
+
+TEST(Smoothing, EqualsScipysGaussianFilterInVoxelUnits) {
+  // An anisotropic grid (3 × 3.5 × 4 mm) small enough that the kernel reaches past every edge.
+  Volume v;
+  v.grid = Grid::make({9, 7, 5}, Mat4::scale({3, 3.5, 4}), TransformSource::Sform);
+  std::mt19937 random(7);
+  std::normal_distribution<float> noise(100, 10);
+  for (std::int64_t i = 0; i < v.grid.voxelCount(); ++i) v.voxels.push_back(noise(random));
+  const std::string path = test::scratchDir("smoothing") + "/data.f32";
+  test::writeBytes(path,
+                   std::vector<std::uint8_t>(
+                       reinterpret_cast<const std::uint8_t*>(v.voxels.data()),
+                       reinterpret_cast<const std::uint8_t*>(v.voxels.data() + v.voxels.size())));
+  const double fwhm = 6;
+  const GaussianKernel kernel = gaussianKernel(fwhm, v.grid);
+  const double toSigma = 1 / std::sqrt(8 * std::log(2.0));
+  const nlohmann::json scipy = test::pythonOracle(
+      "gaussian_filter.py", "'" + path + "' 9 7 5 " + std::to_string(fwhm * toSigma / 3) + " " +
+                                std::to_string(fwhm * toSigma / 3.5) + " " +
+                                std::to_string(fwhm * toSigma / 4));
+  const Volume original = v;
+  smoothVolume(v, kernel);
+  ASSERT_EQ(scipy.size(), v.voxels.size());
+  for (std::size_t i = 0; i < v.voxels.size(); ++i) {
+    EXPECT_NEAR(v.voxels[i], scipy[i].get<double>(), 1e-4) << i;
+    // One voxel's sum alone is the volume's (in double: within float rounding).
+    if (i % 37 == 0)
+      EXPECT_NEAR(
+          smoothedAt(kernel, v.grid.dims, std::int64_t(i),
+                     [&](std::int64_t j) { return double(original.voxels[std::size_t(j)]); }),
+          v.voxels[i], 1e-3)
+          << i;
+  }
+  EXPECT_TRUE(gaussianKernel(0, v.grid).empty());
+  EXPECT_THROW(gaussianKernel(-1, v.grid), Error);
 }
 
 }  // namespace

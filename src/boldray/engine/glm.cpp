@@ -75,6 +75,29 @@ model::GlmFit keepVoxels(const model::GlmFit& fit, const std::vector<std::int64_
   return out;
 }
 
+/// The non-zero voxels of the mask at `path`, which must lie on the run's grid.
+std::vector<std::int64_t> voxelsOfMask(const std::string& path, const Grid& run) {
+  Warnings ignored;
+  const Volume mask = loadStructuralVolume(io::NiftiSource(path), ignored, {});
+  const auto& d = mask.grid.dims;
+  const auto& e = run.dims;
+  if (d != e)
+    throw Error(path + ": dim[1..3] " + std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" +
+                std::to_string(d[2]) + " is not the run's " + std::to_string(e[0]) + "x" +
+                std::to_string(e[1]) + "x" + std::to_string(e[2]) + " (a mask on the run's grid)");
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c)
+      if (std::abs(mask.grid.worldFromVoxel.m[r][c] - run.worldFromVoxel.m[r][c]) > 1e-3)
+        throw Error(path +
+                    ": its sform/qform places it elsewhere than the run (a mask on the "
+                    "run's grid)");
+  std::vector<std::int64_t> voxels;
+  for (std::size_t i = 0; i < mask.voxels.size(); ++i)
+    if (mask.voxels[i] != 0 && std::isfinite(mask.voxels[i])) voxels.push_back(std::int64_t(i));
+  if (voxels.empty()) throw Error(path + ": the mask has no non-zero voxel");
+  return voxels;
+}
+
 std::string runPrefix(const std::string& path) {
   std::string name = std::filesystem::path(path).filename().string();
   for (const char* ext : {".nii.gz", ".nii"})
@@ -129,20 +152,37 @@ GlmResult fitGlm(const FunctionalSeries& run, const GlmOptions& o) {
         *std::max_element(r.design.columns[c].begin(), r.design.columns[c].end()) == 0)
       r.warnings.push_back(o.eventsPath + ": trial type '" + r.design.names[c] +
                            "' has no event within the run");
-  // One pass over the run, in order; the sums kept for the voxels the first volume shows.
+  const std::optional<std::vector<std::int64_t>> maskVoxels =
+      m.maskPath.empty() ? std::nullopt : std::optional(voxelsOfMask(m.maskPath, r.grid));
+  const GaussianKernel smoothing = gaussianKernel(m.smoothFwhmMm, r.grid);
+  // One pass over the run, in order; the sums kept for the mask's voxels, or for those the
+  // first volume shows.
   Volume volume;
   run.convertInto(0, volume);
-  model::GlmAccumulator accumulator(r.design, voxelsAbove(volume.voxels, 0.1));
+  smoothVolume(volume, smoothing);
+  model::GlmAccumulator accumulator(
+      r.design, maskVoxels ? *maskVoxels : voxelsAbove(volume.voxels, 0.1), r.grid.dims);
   for (std::int64_t t = 0; t < run.timePoints(); ++t) {
-    if (t > 0) run.convertInto(t, volume);
+    if (t > 0) {
+      run.convertInto(t, volume);
+      smoothVolume(volume, smoothing);
+    }
     accumulator.add(t, volume.voxels.data());
   }
   const model::GlmFit all = accumulator.fit(m.noise);
   std::vector<float> mean(std::size_t(r.grid.voxelCount()), 0.0f);
   for (std::size_t k = 0; k < all.voxels.size(); ++k)
     mean[std::size_t(all.voxels[k])] = all.mean[k];
-  r.fit = keepVoxels(all, voxelsAbove(mean, 0.2, &all.voxels));
-  if (r.fit.voxels.empty()) throw Error(o.funcPath + ": no voxel is bright enough to be brain");
+  // A mask's voxels are kept where the run has signal (% signal change divides by the mean).
+  r.fit = keepVoxels(
+      all, maskVoxels ? voxelsAbove(mean, 0, &all.voxels) : voxelsAbove(mean, 0.2, &all.voxels));
+  if (maskVoxels && r.fit.voxels.size() < maskVoxels->size())
+    r.warnings.push_back(m.maskPath + ": " +
+                         std::to_string(maskVoxels->size() - r.fit.voxels.size()) +
+                         " of its voxels have no signal in the run: left out of the fit");
+  if (r.fit.voxels.empty())
+    throw Error(maskVoxels ? m.maskPath + ": none of its voxels has signal in the run"
+                           : o.funcPath + ": no voxel is bright enough to be brain");
   std::vector<std::string> expressions = m.contrasts;
   if (expressions.empty()) expressions.push_back(r.design.names.front());
   for (const std::string& e : expressions) {
@@ -184,7 +224,7 @@ std::vector<std::string> writeGlmOutputs(const GlmResult& r, const GlmOptions& o
         {"p", &c.maps.p},           {"psc", &c.maps.percentSignalChange}};
     for (const auto& [stat, values] : stats) writeMap(c, stat, *values, stat);
     std::vector<float> thresholded(c.maps.z.size(), 0.0f);
-    for (std::int64_t k : shownVoxels(r, c, heightThreshold(m), o.clusters))
+    for (std::int64_t k : shownVoxels(r, c, heightThreshold(m), o.clusters).voxels)
       thresholded[std::size_t(k)] = c.maps.z[std::size_t(k)];
     writeMap(c, "z_desc-thresholded", thresholded, "thresholded z");
   }
@@ -208,32 +248,49 @@ std::vector<std::string> writeGlmOutputs(const GlmResult& r, const GlmOptions& o
       {"DriftOrder", m.design.driftOrder},
       {"NoiseModel", model::noiseModelNames()[std::size_t(m.noise)]},
       {"Threshold", model::heightThresholdText(heightThreshold(m))},
-      {"ClusterExtent", o.clusters.minVoxels > 0 ? o.clusters.minVoxels : kDefaultModelExtent},
+      {"ClusterExtent", o.clusters.minVoxels > 0
+                            ? nlohmann::json(o.clusters.minVoxels)
+                            : nlohmann::json("from the smoothness (random field theory, "
+                                             "family-wise p 0.05), at least 4")},
+      {"SmoothnessFwhmVoxels", r.fit.smoothnessFwhmVoxels},
       {"ClusterConnectivity", o.clusters.connectivity},
       {"Regressors", r.design.names},
       {"DegreesOfFreedom", r.fit.degreesOfFreedom()},
       {"MaskVoxels", r.fit.voxels.size()},
-      {"Mask", "mean of the run at least 0.2 x its 98th percentile"},
+      {"Mask", m.maskPath.empty() ? nlohmann::json("mean of the run at least 0.2 x its 98th "
+                                                   "percentile")
+                                  : nlohmann::json(m.maskPath)},
+      {"SmoothingFwhmMm", m.smoothFwhmMm},
       {"Contrasts", contrasts}};
   io::writeFileAtomically(prefix + "_model.json", model.dump(2) + "\n");
   written.push_back(prefix + "_model.json");
   return written;
 }
 
-std::vector<std::int64_t> shownVoxels(const GlmResult& result, const GlmContrast& contrast,
-                                      const model::HeightThreshold& height,
-                                      const ClusterSpec& clusters) {
+ShownVoxels shownVoxels(const GlmResult& result, const GlmContrast& contrast,
+                        const model::HeightThreshold& height, const ClusterSpec& clusters) {
   const std::vector<std::uint8_t> pass =
       model::passingVoxels(height, contrast.maps.z, contrast.maps.p);
-  // The extent: clusters of passing voxels on the run's grid, the smaller ones dropped.
+  ShownVoxels shown;
+  shown.extent = clusters.minVoxels;
+  if (shown.extent <= 0) {  // the default: from the data's smoothness, at the lowest z passing
+    double z = std::numeric_limits<double>::infinity(), passing = 0;
+    for (std::size_t k = 0; k < pass.size(); ++k)
+      if (pass[k]) z = std::min(z, double(contrast.maps.z[k])), passing += 1;
+    if (height.control == model::HeightControl::Z) z = height.value;
+    shown.extent = std::max(kDefaultModelExtent,
+                            model::clusterExtentForFwe(z, double(result.fit.voxels.size()),
+                                                       result.fit.smoothnessFwhmVoxels, passing));
+  }
+  // Clusters of passing voxels on the run's grid, the smaller ones dropped.
   Volume passing = result.volumeOf(std::vector<float>(pass.begin(), pass.end()));
   ClusterSpec extent = clusters;
-  extent.minVoxels = clusters.minVoxels > 0 ? clusters.minVoxels : kDefaultModelExtent;
+  extent.minVoxels = shown.extent;
   extent.wholeRun = false;
   removeSmallClusters(passing, 0.5, std::numeric_limits<double>::infinity(), extent);
-  std::vector<std::int64_t> shown;
   for (std::size_t k = 0; k < result.fit.voxels.size(); ++k)
-    if (passing.voxels[std::size_t(result.fit.voxels[k])] > 0) shown.push_back(std::int64_t(k));
+    if (passing.voxels[std::size_t(result.fit.voxels[k])] > 0)
+      shown.voxels.push_back(std::int64_t(k));
   return shown;
 }
 
@@ -241,9 +298,10 @@ ModelPicture drawModel(GlmResult result, const ModelOptions& options, const Clus
   ModelPicture d;
   d.result = std::move(result);
   d.height = heightThreshold(options);
-  d.extent = clusters.minVoxels > 0 ? clusters.minVoxels : kDefaultModelExtent;
   const model::ContrastMaps& maps = d.contrast().maps;
-  d.shown = shownVoxels(d.result, d.contrast(), d.height, clusters);
+  ShownVoxels shown = shownVoxels(d.result, d.contrast(), d.height, clusters);
+  d.shown = std::move(shown.voxels);
+  d.extent = shown.extent;
   d.zCutoff = std::numeric_limits<double>::infinity();
   std::vector<float> shownPercent(d.result.fit.voxels.size(), 0.0f);
   for (std::int64_t k : d.shown) {
@@ -258,6 +316,7 @@ ModelPicture drawModel(GlmResult result, const ModelOptions& options, const Clus
     if (design.kinds[c] != model::ColumnKind::Task &&
         design.kinds[c] != model::ColumnKind::TaskDerivative)
       d.nuisance.push_back(c);
+  d.smoothing = gaussianKernel(options.smoothFwhmMm, d.result.grid);
   return d;
 }
 
@@ -277,6 +336,9 @@ std::string ModelPicture::summary() const {
                 contrast().expression.c_str(), model::heightThresholdText(height).c_str(), extent,
                 shown.size(), result.fit.voxels.size());
   std::string line = text;
+  const auto& f = result.fit.smoothnessFwhmVoxels;
+  std::snprintf(text, sizeof text, ", smoothness %.1fx%.1fx%.1f voxels FWHM", f[0], f[1], f[2]);
+  line += text;
   if (!shown.empty()) {
     std::snprintf(text, sizeof text, " (peak z %.2f, median %.2f %% signal change)", peak,
                   percent[percent.size() / 2]);
@@ -286,6 +348,7 @@ std::string ModelPicture::summary() const {
 }
 
 void ModelPicture::cleanInPlace(std::int64_t t, Volume& out) const {
+  smoothVolume(out, smoothing);
   const model::GlmFit& fit = result.fit;
   const model::DesignMatrix& design = result.design;
   std::vector<float> cleaned(shown.size());
@@ -302,10 +365,22 @@ void ModelPicture::cleanInPlace(std::int64_t t, Volume& out) const {
 }
 
 std::pair<std::vector<float>, std::vector<float>> ModelPicture::course(
-    std::int64_t index, const std::vector<float>& raw) const {
+    std::int64_t index, const FunctionalSeries& run) const {
   const model::GlmFit& fit = result.fit;
   const auto at = std::lower_bound(fit.voxels.begin(), fit.voxels.end(), index);
   if (at == fit.voxels.end() || *at != index) return {};
+  std::vector<float> raw;
+  if (smoothing.empty()) {
+    raw = run.timeCourse(index);
+  } else {  // the smoothed run's: each time point read once, the kernel summed at the voxel
+    Volume v;
+    for (std::int64_t t = 0; t < run.timePoints(); ++t) {
+      run.convertInto(t, v);
+      raw.push_back(float(smoothedAt(smoothing, v.grid.dims, index, [&](std::int64_t i) {
+        return double(v.voxels[std::size_t(i)]);
+      })));
+    }
+  }
   const auto k = std::size_t(at - fit.voxels.begin());
   const double* beta = &fit.beta[k * fit.regressors];
   const model::DesignMatrix& design = result.design;

@@ -14,6 +14,7 @@
 #include "boldray/volume/activity.h"
 #include "boldray/volume/functional_series.h"
 #include "boldray/volume/macrocell_grid.h"
+#include "boldray/volume/spatial_smoothing.h"
 #include "boldray/volume/volume.h"
 
 namespace boldray::engine {
@@ -68,6 +69,7 @@ struct ModelPicture {
   Volume z;                           ///< z at the fit's voxels, 0 elsewhere
   MacrocellGrid mapCells;             ///< the map's value ranges
   std::vector<std::size_t> nuisance;  ///< the design columns the cleaned run leaves out
+  GaussianKernel smoothing;           ///< the fit's, applied to the run before cleaning
 
   const GlmContrast& contrast() const { return result.contrasts.front(); }
   /// One line for a user: the contrast, the threshold and extent, what shows (voxels, peak z,
@@ -76,21 +78,25 @@ struct ModelPicture {
   /// Time point `t` of the run, cleaned: 100 · (y − X_nuisance β_nuisance) / mean at the shown
   /// voxels, 0 elsewhere. `out` holds the run's time point `t` on entry.
   void cleanInPlace(std::int64_t t, Volume& out) const;
-  /// Run voxel `index`'s course `raw` cleaned as above, and the model's fit of it (the task
-  /// columns' part) on the same scale; both empty outside the fit's mask.
+  /// Run voxel `index`'s course cleaned as above, and the model's fit of it (the task columns'
+  /// part) on the same scale; both empty outside the fit's mask.
   std::pair<std::vector<float>, std::vector<float>> course(std::int64_t index,
-                                                           const std::vector<float>& raw) const;
+                                                           const FunctionalSeries& run) const;
 };
 
 /// Thresholds `result`'s first contrast (a cluster extent of `clusters.minVoxels`, 0: the
 /// default) and makes its volumes.
 ModelPicture drawModel(GlmResult result, const ModelOptions& options, const ClusterSpec& clusters);
 
-/// The voxels of `contrast` (indices into result.fit.voxels, ascending) that pass `height` in
-/// clusters of at least `clusters.minVoxels` (0: kDefaultModelExtent) on the run's grid.
-std::vector<std::int64_t> shownVoxels(const GlmResult& result, const GlmContrast& contrast,
-                                      const model::HeightThreshold& height,
-                                      const ClusterSpec& clusters);
+/// The voxels of `contrast` that pass `height` in clusters of at least an extent on the run's
+/// grid: `clusters.minVoxels`, or when 0 the larger of kDefaultModelExtent and the extent random
+/// field theory gives a family-wise p of 0.05 at the residuals' smoothness (as FSL's cluster).
+struct ShownVoxels {
+  std::vector<std::int64_t> voxels;  ///< indices into result.fit.voxels, ascending
+  int extent = 1;                    ///< the extent used
+};
+ShownVoxels shownVoxels(const GlmResult& result, const GlmContrast& contrast,
+                        const model::HeightThreshold& height, const ClusterSpec& clusters);
 
 /// Writes, atomically, into `dir`: PREFIX_contrast-LABEL_stat-{effect,variance,t,z,p,psc}_
 /// statmap.nii.gz per contrast, its z at the voxels shownVoxels keeps as

@@ -19,6 +19,8 @@ struct ModelOptions {
   model::DesignSpec design;
   model::NoiseModel noise = model::NoiseModel::Ar1;
   std::vector<std::string> contrasts;  ///< empty: the first trial type; the first is drawn
+  std::string maskPath;     ///< the voxels to fit (non-zero), on the run's grid; "": automatic
+  double smoothFwhmMm = 0;  ///< Gaussian smoothing of each volume before the fit (0: none)
   /// The height threshold: at most one of these (none: z 3.1).
   std::optional<double> zThreshold, pThreshold, fdrQ, bonferroniAlpha;
   bool operator==(const ModelOptions&) const = default;
@@ -27,8 +29,9 @@ struct ModelOptions {
 /// The height threshold the options name; throws an Error when more than one is given.
 model::HeightThreshold heightThreshold(const ModelOptions& options);
 
-/// The cluster extent a drawn model uses when `--cluster-size` is not given (k voxels at
-/// 26-connectivity): with z 3.1 on an unsmoothed run, a null run's picture is empty in at least
+/// The smallest cluster extent a drawn model uses when `--cluster-size` is not given (k voxels
+/// at 26-connectivity; random field theory's, at the data's smoothness, when larger): with z 3.1
+/// on an unsmoothed run (too rough for the theory), a null run's picture is empty in at least
 /// 95 % of seeds (tests/cli/glm_test.py measures it).
 inline constexpr int kDefaultModelExtent = 4;
 

@@ -588,8 +588,7 @@ TimeCourse Study::timeCourse(Vec3 posWorld, const ClusteredActivity* clustered) 
   (void)clustered;  // the voxel's own activity, whatever the clusters around it
   c.isActivity = hasActivityVolumes();
   if (data_.model) {
-    std::tie(c.values, c.fitted) =
-        data_.model->course(c.functionalIndex, data_.functional->timeCourse(c.functionalIndex));
+    std::tie(c.values, c.fitted) = data_.model->course(c.functionalIndex, *data_.functional);
   } else if (!data_.differences.empty()) {
     for (const Volume& a : data_.differences) c.values.push_back(a.voxels[i]);
   } else if (data_.activitySource) {

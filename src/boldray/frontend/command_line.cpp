@@ -183,6 +183,13 @@ void addModel(Schema& s, engine::ModelOptions& o) {
   s.value("--oversampling", o.design.oversampling,
           "Model: convolution grid steps per TR (default 50, as nilearn)")
       ->check(CLI::Range(1, 1000));
+  s.value("--mask", o.maskPath,
+          "Model: fit the non-zero voxels of this mask (on the run's grid; default: from the "
+          "run's mean)")
+      ->check(CLI::ExistingFile);
+  s.value("--smooth-fwhm", o.smoothFwhmMm,
+          "Model: Gaussian smoothing of each volume before the fit, FWHM in mm (default 0)")
+      ->check(CLI::Range(0.0, 100.0));
   s.choice("--noise-model", o.noise, engine::noiseModelChoiceNames(),
            "Model: ar1 (prewhitened, default, as nilearn) or ols");
   // Given once per contrast.
@@ -278,8 +285,8 @@ void addLoad(Schema& s, engine::LoadOptions& o, bool anatomyRequired) {
   s.flag("--glm", o.glm,
          "Fit the run's GLM (events from --events, or --blocks) and draw it: the contrast's "
          "map, colour from its % signal change and opacity from z, thresholded (--z-threshold, "
-         "--fdr, ...; --cluster-size, default 4); over time the run cleaned of drift and "
-         "confounds");
+         "--fdr, ...; --cluster-size, default: random field theory's at the data's smoothness, at "
+         "least 4); over time the run cleaned of drift and confounds");
   addModel(s, o.model);
 }
 

@@ -64,7 +64,8 @@ NoiseModel noiseModelFromName(const std::string& name) {
   throw Error("--noise-model '" + name + "': unknown (ols, ar1)");
 }
 
-GlmAccumulator::GlmAccumulator(const DesignMatrix& design, std::vector<std::int64_t> voxels)
+GlmAccumulator::GlmAccumulator(const DesignMatrix& design, std::vector<std::int64_t> voxels,
+                               std::array<std::int64_t, 3> dims)
     : design_(&design), p_(design.columnCount()), n_(design.rows), voxels_(std::move(voxels)) {
   if (n_ <= std::int64_t(p_))
     throw Error("the run has " + std::to_string(n_) + " time points, the design " +
@@ -78,6 +79,22 @@ GlmAccumulator::GlmAccumulator(const DesignMatrix& design, std::vector<std::int6
   q1_.assign(v, 0);
   previous_.assign(v, 0);
   first_.assign(v, 0);
+  if (dims[0] > 0) {  // each voxel's next along x, y and z, when it is in the mask too
+    neighbour_.assign(3 * v, -1);
+    cross_.assign(3 * v, 0);
+    const std::array<std::int64_t, 3> stride = {1, dims[0], dims[0] * dims[1]};
+    for (std::size_t k = 0; k < v; ++k) {
+      const std::int64_t i = voxels_[k];
+      const std::array<std::int64_t, 3> at = {i % dims[0], i / dims[0] % dims[1],
+                                              i / (dims[0] * dims[1])};
+      for (std::size_t a = 0; a < 3; ++a) {
+        if (at[a] + 1 >= dims[a]) continue;
+        const auto next = std::lower_bound(voxels_.begin(), voxels_.end(), i + stride[a]);
+        if (next != voxels_.end() && *next == i + stride[a])
+          neighbour_[3 * k + a] = next - voxels_.begin();
+      }
+    }
+  }
 }
 
 void GlmAccumulator::add(std::int64_t t, const float* volume) {
@@ -112,6 +129,16 @@ void GlmAccumulator::add(std::int64_t t, const float* volume) {
                           previous_[k] = y;
                         }
                       });
+  if (!cross_.empty())  // this time point's y of each voxel with its neighbours'
+    parallel::forRanges(std::size_t{0}, voxels_.size(), std::size_t{4096},
+                        [&](std::size_t begin, std::size_t end) {
+                          for (std::size_t k = begin; k < end; ++k)
+                            for (std::size_t a = 0; a < 3; ++a) {
+                              const std::int64_t n = neighbour_[3 * k + a];
+                              if (n >= 0)
+                                cross_[3 * k + a] += previous_[k] * previous_[std::size_t(n)];
+                            }
+                        });
   ++next_;
 }
 
@@ -185,6 +212,12 @@ GlmFit GlmAccumulator::fit(NoiseModel noise, int arBins, bool correctArBias) con
       }
     }
   });
+  if (!cross_.empty()) {
+    std::vector<double> rss(v);
+    for (std::size_t k = 0; k < v; ++k) rss[k] = fit.sigma2[k] * dof;
+    fit.smoothnessFwhmVoxels =
+        smoothness(fit.beta, rss, std::vector<double>(gram.data(), gram.data() + p * p));
+  }
   if (noise == NoiseModel::Ols) {
     fit.inverseGram.emplace_back(olsInverse.data(), olsInverse.data() + p * p);
   } else {
@@ -226,6 +259,40 @@ GlmFit GlmAccumulator::fit(NoiseModel noise, int arBins, bool correctArBias) con
   if (constantColumn < p_)
     for (std::size_t k = 0; k < v; ++k) fit.beta[k * p_ + constantColumn] += first_[k];
   return fit;
+}
+
+std::array<double, 3> GlmAccumulator::smoothness(const std::vector<double>& beta,
+                                                 const std::vector<double>& rss,
+                                                 const std::vector<double>& gramValues) const {
+  const auto p = Eigen::Index(p_);
+  const Eigen::Map<const Matrix> gram(gramValues.data(), p, p);
+  // The residuals r = y − Xβ of two voxels: Σ r r' = Σ y y' − β'ᵀXᵀy − βᵀXᵀy' + βᵀXᵀXβ', all
+  // from the sums (the data less each voxel's first value leave residuals as they are).
+  const std::size_t v = voxels_.size();
+  std::vector<double> gramBeta(v * p_);  // XᵀXβ' once a voxel, not once a pair
+  parallel::forRanges(std::size_t{0}, v, std::size_t{1024}, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k)
+      Eigen::Map<Vector>(&gramBeta[k * p_], p) = gram * Eigen::Map<const Vector>(&beta[k * p_], p);
+  });
+  std::array<double, 3> sum{0, 0, 0}, count{0, 0, 0};
+  for (std::size_t k = 0; k < v; ++k)
+    for (std::size_t a = 0; a < 3; ++a) {
+      const std::int64_t nk = neighbour_[3 * k + a];
+      if (nk < 0) continue;
+      const auto n = std::size_t(nk);
+      if (!(rss[k] > 0 && rss[n] > 0)) continue;
+      const Eigen::Map<const Vector> b0(&beta[k * p_], p), b1(&beta[n * p_], p),
+          xy0(&s0_[k * p_], p), xy1(&s0_[n * p_], p), gb1(&gramBeta[n * p_], p);
+      const double rr = cross_[3 * k + a] - b1.dot(xy0) - b0.dot(xy1) + b0.dot(gb1);
+      sum[a] += rr / std::sqrt(rss[k] * rss[n]);
+      count[a] += 1;
+    }
+  std::array<double, 3> fwhm{0, 0, 0};
+  for (std::size_t a = 0; a < 3; ++a) {
+    const double rho = count[a] > 0 ? sum[a] / count[a] : 0;
+    if (rho > 0 && rho < 1) fwhm[a] = std::sqrt(-2 * std::log(2.0) / std::log(rho));
+  }
+  return fwhm;
 }
 
 double pFromZ(double z) {

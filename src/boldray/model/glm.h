@@ -9,6 +9,7 @@
 // frequencies out of them — so by default it is corrected for the design first, as fmristat
 // does (Worsley et al. 2002, first order); without it, p values on null runs are too small.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -34,6 +35,10 @@ struct GlmFit {
   /// (X̃ᵀX̃)⁻¹, p × p row-major, per AR bin (one for OLS), and each voxel's bin.
   std::vector<std::vector<double>> inverseGram;
   std::vector<std::uint16_t> bin;
+  /// The residuals' smoothness, FWHM in voxels along each axis (0: none measured): from the
+  /// OLS residuals' mean correlation ρ̄ between neighbours, FWHM = √(−2 ln 2 / ln ρ̄) (AFNI's
+  /// classic estimate, exact for a Gaussian autocorrelation). Needs the grid's dims.
+  std::array<double, 3> smoothnessFwhmVoxels{0, 0, 0};
   double degreesOfFreedom() const { return double(timePoints) - double(regressors); }
 };
 
@@ -47,7 +52,10 @@ class GlmAccumulator {
  public:
   /// Throws an Error naming the collinear columns of a rank-deficient design, or when there
   /// are fewer time points than regressors.
-  GlmAccumulator(const DesignMatrix& design, std::vector<std::int64_t> voxels);
+  /// `dims`: the run's grid, for the residuals' smoothness (its neighbours' sums); {0, 0, 0}:
+  /// not measured.
+  GlmAccumulator(const DesignMatrix& design, std::vector<std::int64_t> voxels,
+                 std::array<std::int64_t, 3> dims = {0, 0, 0});
   /// Time point `t` (the next one: 0, 1, …) of the run, as every voxel of its grid.
   void add(std::int64_t t, const float* volume);
   std::int64_t added() const { return next_; }
@@ -65,6 +73,14 @@ class GlmAccumulator {
   // each), Q0 = Σ y_t², Q1 = Σ y_t y_{t−1}, the previous value and the first.
   std::vector<double> s0_, s1_, s2_, q0_, q1_, previous_;
   std::vector<float> first_;
+  // The smoothness: per voxel and axis the next voxel's place in voxels_ (−1: none) and
+  // Σ y_t y'_t with it.
+  std::vector<std::int64_t> neighbour_;
+  std::vector<double> cross_;
+  /// From the OLS fit: β (p per voxel), each voxel's residual sum of squares and XᵀX (p × p).
+  std::array<double, 3> smoothness(const std::vector<double>& olsBeta,
+                                   const std::vector<double>& rss,
+                                   const std::vector<double>& gram) const;
 };
 
 /// The contrast `weights` (one per design column) of the fit: effect cβ, its variance

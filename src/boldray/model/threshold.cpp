@@ -1,6 +1,7 @@
 #include "boldray/model/threshold.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace boldray::model {
@@ -47,6 +48,24 @@ std::vector<std::uint8_t> passingVoxels(const HeightThreshold& t, std::span<cons
                                                                  : fdrCutoff(p, t.value);
   for (std::size_t k = 0; k < p.size(); ++k) pass[k] = double(p[k]) <= cutoff;
   return pass;
+}
+
+int clusterExtentForFwe(double z, double voxels, const std::array<double, 3>& fwhm, double observed,
+                        double alpha) {
+  if (!(fwhm[0] >= 1 && fwhm[1] >= 1 && fwhm[2] >= 1) || !(z > 1) || !(voxels > 0)) return 0;
+  const double pi = 3.14159265358979323846;
+  const double resels = voxels / (fwhm[0] * fwhm[1] * fwhm[2]);
+  // The 3D Euler characteristic density of a unit Gaussian field at z, per resel.
+  const double density =
+      std::pow(4 * std::log(2.0), 1.5) / std::pow(2 * pi, 2) * (z * z - 1) * std::exp(-z * z / 2);
+  const double clusters = resels * density;
+  const double supra = std::max(voxels * 0.5 * std::erfc(z / std::sqrt(2.0)), observed);
+  const double meanSize = supra / clusters;
+  const double beta = std::pow(std::tgamma(2.5) / meanSize, 2.0 / 3.0);
+  for (int k = 1; k < 1000000; ++k)
+    if (1 - std::exp(-clusters * std::exp(-beta * std::pow(double(k), 2.0 / 3.0))) <= alpha)
+      return k;
+  return 1000000;
 }
 
 }  // namespace boldray::model

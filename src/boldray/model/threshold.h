@@ -4,6 +4,7 @@
 // Bonferroni's family-wise rate. Each is one-sided, on the contrast's positive tail (a
 // t contrast, as FSL and SPM test it: the negative tail is the contrast's negation).
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -30,5 +31,16 @@ double fdrCutoff(std::span<const float> p, double q);
 /// over the m voxels (FDR's, α/m, or the p itself). 1 passes, 0 does not.
 std::vector<std::uint8_t> passingVoxels(const HeightThreshold& threshold, std::span<const float> z,
                                         std::span<const float> p);
+
+/// The smallest cluster extent k (voxels) whose family-wise p is at most `alpha` for clusters
+/// formed at z ≥ `z` in a search volume of `voxels` with the smoothness `fwhmVoxels`, by Gaussian
+/// random field theory as FSL's cluster and SPM use it (Friston et al. 1994): E[clusters] =
+/// resels · EC density, E[size] = E[supra-threshold voxels] / E[clusters], P(size ≥ k) =
+/// exp(−β k^(2/3)), P(largest ≥ k) = 1 − exp(−E[clusters] · P(size ≥ k)). The expected count of
+/// supra-threshold voxels is voxels · Φc(z), or `observed` when more (conservative where the
+/// null's tail is heavier than the normal's). 0 where the theory does not hold: a field rougher
+/// than a FWHM of one voxel on an axis.
+int clusterExtentForFwe(double z, double voxels, const std::array<double, 3>& fwhmVoxels,
+                        double observed, double alpha = 0.05);
 
 }  // namespace boldray::model
