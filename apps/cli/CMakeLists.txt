@@ -11,7 +11,7 @@ add_executable(boldray main.cpp info_command.cpp render_command.cpp
                        clusters_command.cpp options_command.cpp glm_command.cpp)
 target_link_libraries(boldray PRIVATE boldray_bench boldray::frontend boldray::engine boldray::gl
                                       boldray::viewer CLI11::CLI11 nlohmann_json::nlohmann_json
-                                      boldray::batch boldray::warnings)
+                                      boldray::batch boldray::figure boldray::warnings)
 # `mpirun -n N boldray batch`: MPI's C interface (OpenMPI from Debian), when the build has it.
 if(BOLDRAY_MPI)
   target_link_libraries(boldray PRIVATE MPI::MPI_CXX)

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "boldray/engine/glm.h"
+#include "boldray/figure/design_plot.h"
 #include "boldray/frontend/command_line.h"
 #include "commands.h"
 
@@ -20,7 +21,10 @@ void runGlm(const GlmCommandOptions& o) {
   engine::heightThreshold(o.glm.model);  // two thresholds fail before the fit
   const engine::GlmResult r = engine::fitGlm(o.glm);
   printWarnings(r.warnings);
-  const std::vector<std::string> written = engine::writeGlmOutputs(r, o.glm, o.out);
+  std::vector<std::string> written = engine::writeGlmOutputs(r, o.glm, o.out);
+  const std::string png = engine::glmOutputPrefix(o.glm, o.out) + "_design.png";
+  figure::writeDesignPng(png, r.design);
+  written.push_back(png);
   std::printf("%s: %zu regressors, %zu brain voxels, %s, %.0f degrees of freedom\n",
               o.glm.funcPath.c_str(), r.design.columnCount(), r.fit.voxels.size(),
               engine::nameOf(engine::noiseModelChoiceNames(), o.glm.model.noise).c_str(),

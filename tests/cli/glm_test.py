@@ -86,6 +86,15 @@ check(model["NoiseModel"] == "ar1" and model["HRF"] == "spm" and model["DegreesO
       f"{model['DegreesOfFreedom']} dof)")
 header = open(os.path.join(out, "func_design.tsv")).readline().split()
 check(header[0] == "motor" and header[-1] == "constant", f"the design's columns: {header}")
+# The design's picture: a column a regressor (28 px from x = 48), time down (3 px a scan from
+# y = 120), grey from each column's largest magnitude: the task column is lighter in task blocks.
+from PIL import Image
+design_png = np.asarray(Image.open(os.path.join(out, "func_design.png")).convert("L")).astype(int)
+motor = np.loadtxt(os.path.join(out, "func_design.tsv"), skiprows=1)[:, 0]
+grey = design_png[120 + 3 * np.arange(160) + 1, 48 + 14]
+check(design_png.shape[1] == 48 + 7 * 28 + 52 and np.corrcoef(grey, motor)[0, 1] > 0.99,
+      f"the design's picture: {design_png.shape}, task column grey vs regressor r = "
+      f"{np.corrcoef(grey, motor)[0, 1]:.4f}")
 
 # Confounds as fMRIPrep writes them: motion6 columns (the derivative's first row n/a) join the
 # design; the sphere still shows.

@@ -196,11 +196,15 @@ GlmResult fitGlm(const FunctionalSeries& run, const GlmOptions& o) {
   return r;
 }
 
+std::string glmOutputPrefix(const GlmOptions& o, const std::string& dir) {
+  return dir + "/" + runPrefix(o.funcPath);
+}
+
 std::vector<std::string> writeGlmOutputs(const GlmResult& r, const GlmOptions& o,
                                          const std::string& dir) {
   const ModelOptions& m = o.model;
   std::filesystem::create_directories(dir);
-  const std::string prefix = dir + "/" + runPrefix(o.funcPath);
+  const std::string prefix = glmOutputPrefix(o, dir);
   std::vector<std::string> written;
   io::NiftiWriteSpec spec;
   spec.dims = {r.grid.dims[0], r.grid.dims[1], r.grid.dims[2]};

@@ -104,6 +104,8 @@ ShownVoxels shownVoxels(const GlmResult& result, const GlmContrast& contrast,
 /// PREFIX_design.tsv and PREFIX_model.json (the model, the mask's
 /// size, the degrees of freedom). PREFIX: the run's name less `_bold` and its extension. Returns
 /// the paths.
+/// DIR/PREFIX, the start of every output's path.
+std::string glmOutputPrefix(const GlmOptions& options, const std::string& dir);
 std::vector<std::string> writeGlmOutputs(const GlmResult& result, const GlmOptions& options,
                                          const std::string& dir);
 
