@@ -33,6 +33,6 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 # The run-time libraries of the packages scripts/install-deps.sh builds against (Debian 12).
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "libtbb12, libhwy1, libdeflate0, libpng16-16, zlib1g, libglfw3, libgl1, libopengl0, libegl1, libstdc++6")
+    "libtbb12, libhwy1, libdeflate0, libpng16-16, zlib1g, libglfw3, libgl1, libopengl0, libegl1, libcairo2, fonts-dejavu-core, libstdc++6")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "ffmpeg, mricron-data")
 include(CPack)
