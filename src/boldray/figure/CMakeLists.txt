@@ -1,5 +1,5 @@
-#Figures drawn with cairo(vector and raster, with text) : the model's design matrix. Native
-#only(Debian's cairo; the web page draws its own).
-add_library(boldray_figure STATIC design_plot.cpp) add_library(boldray::figure ALIAS boldray_figure)
-    target_link_libraries(
-        boldray_figure PUBLIC boldray::model PRIVATE PkgConfig::cairo boldray::warnings)
+# Figures drawn with cairo (vector and raster, with text): the model's design matrix. Native
+# only (Debian's cairo; the web page draws its own).
+add_library(boldray_figure STATIC design_plot.cpp)
+add_library(boldray::figure ALIAS boldray_figure)
+target_link_libraries(boldray_figure PUBLIC boldray::model PRIVATE PkgConfig::cairo boldray::warnings)
