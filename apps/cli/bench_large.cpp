@@ -21,8 +21,29 @@ struct LargeCondition {
   engine::LoadOptions load;
 };
 
+/// A model's inputs for a run of `timePoints` at `trSeconds` in `dir`, as a task run's would be:
+/// events.tsv (two trial types, 12 s blocks every 30 s, alternating) and confounds.tsv (fMRIPrep's
+/// six motion columns, small random motion).
+void writeModelInputs(const std::string& dir, std::int64_t timePoints, double trSeconds) {
+  std::string events = "onset\tduration\ttrial_type\n";
+  int block = 0;
+  for (double onset = 10; onset + 12 <= double(timePoints) * trSeconds; onset += 30, ++block)
+    events += std::to_string(int(onset)) + "\t12\t" + (block % 2 ? "houses" : "faces") + "\n";
+  io::writeFileAtomically(dir + "/events.tsv", events);
+  std::string confounds = "trans_x\ttrans_y\ttrans_z\trot_x\trot_y\trot_z\n";
+  std::uint64_t state = 12345;
+  for (std::int64_t t = 0; t < timePoints; ++t)
+    for (int c = 0; c < 6; ++c) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;  // an LCG: reproducible
+      confounds += std::to_string(double(state >> 11) / double(1ull << 53) * 0.2 - 0.1) +
+                   (c == 5 ? "\n" : "\t");
+    }
+  io::writeFileAtomically(dir + "/confounds.tsv", confounds);
+}
+
 /// Every measure, preloaded and on demand.
-std::vector<LargeCondition> largeConditions(const engine::LoadOptions& base) {
+std::vector<LargeCondition> largeConditions(const engine::LoadOptions& base,
+                                            const std::string& dir) {
   struct Measure {
     const char* name;
     std::function<void(engine::LoadOptions&)> set;
@@ -46,6 +67,12 @@ std::vector<LargeCondition> largeConditions(const engine::LoadOptions& base) {
        }},
       {"difference, clusters of 10 voxels or more",
        [](engine::LoadOptions& l) { l.clusters.minVoxels = 10; }},
+      {"GLM: 2 trial types, cosine drift, 6 motion confounds, AR(1)",
+       [dir](engine::LoadOptions& l) {
+         l.glm = true;
+         l.eventsPath = dir + "/events.tsv";
+         l.model.confoundsPath = dir + "/confounds.tsv";
+       }},
   };
   std::vector<LargeCondition> c;
   for (const TimePointStorage storage : {TimePointStorage::Preload, TimePointStorage::OnDemand})
@@ -76,7 +103,10 @@ nlohmann::json benchLargeRun(const BenchOptions& o, const std::string& name,
     Warnings w;
     engine::synthesizeDataset(shape, dir, 1, engine::kRealAnatomyPath, w);
   }
-  const double rawMb = double(io::readNiftiInfo(base.funcPath).header.dataBytes) / 1e6;
+  const io::NiftiFileInfo info = io::readNiftiInfo(base.funcPath);
+  const double rawMb = double(info.header.dataBytes) / 1e6;
+  if (!io::fileExists(dir + "/events.tsv"))
+    writeModelInputs(dir, shape.timePoints, shape.trSeconds);
   const Stats gunzip = measureGunzip(base, o.runs);
   char head[512];
   std::snprintf(head, sizeof head,
@@ -91,7 +121,7 @@ nlohmann::json benchLargeRun(const BenchOptions& o, const std::string& name,
   runJson["datatype"] = datatype;
   runJson["raw_mb"] = rawMb;
   runJson["gzip_dc_s"] = gunzip.median;
-  for (const LargeCondition& c : largeConditions(base)) {
+  for (const LargeCondition& c : largeConditions(base, dir)) {
     const InitResult r = measureInit(c.load, o);
     char line[256];
     std::snprintf(line, sizeof line, "| %s | %.2f | %.2f | %.2f | %.0f | %.2f |\n", c.name.c_str(),

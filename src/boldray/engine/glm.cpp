@@ -10,6 +10,7 @@
 
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/nifti_writer.h"
+#include "boldray/util/parallel.h"
 #include "boldray/volume/functional_series.h"
 #include "boldray/volume/statistics.h"
 
@@ -156,18 +157,22 @@ GlmResult fitGlm(const FunctionalSeries& run, const GlmOptions& o) {
       m.maskPath.empty() ? std::nullopt : std::optional(voxelsOfMask(m.maskPath, r.grid));
   const GaussianKernel smoothing = gaussianKernel(m.smoothFwhmMm, r.grid);
   // One pass over the run, in order; the sums kept for the mask's voxels, or for those the
-  // first volume shows.
-  Volume volume;
-  run.convertInto(0, volume);
-  smoothVolume(volume, smoothing);
+  // first volume shows. The next time point is read (inflated, converted, smoothed) while this
+  // one is added: reading is one thread's work, so the sums take the other core.
+  std::array<Volume, 2> volumes;
+  const auto read = [&](std::int64_t t, Volume& into) {
+    run.convertInto(t, into);
+    smoothVolume(into, smoothing);
+  };
+  read(0, volumes[0]);
   model::GlmAccumulator accumulator(
-      r.design, maskVoxels ? *maskVoxels : voxelsAbove(volume.voxels, 0.1), r.grid.dims);
+      r.design, maskVoxels ? *maskVoxels : voxelsAbove(volumes[0].voxels, 0.1), r.grid.dims);
   for (std::int64_t t = 0; t < run.timePoints(); ++t) {
-    if (t > 0) {
-      run.convertInto(t, volume);
-      smoothVolume(volume, smoothing);
-    }
-    accumulator.add(t, volume.voxels.data());
+    parallel::TaskGroup next;
+    if (t + 1 < run.timePoints())
+      next.run([&, t] { read(t + 1, volumes[std::size_t((t + 1) % 2)]); });
+    accumulator.add(t, volumes[std::size_t(t % 2)].voxels.data());
+    next.wait();
   }
   const model::GlmFit all = accumulator.fit(m.noise);
   std::vector<float> mean(std::size_t(r.grid.voxelCount()), 0.0f);
