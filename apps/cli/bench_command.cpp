@@ -495,6 +495,8 @@ void addBenchCommand(CLI::App& app) {
       "--large", o->large,
       "Real-size runs instead (--shapes, default fmriprep hcp): first picture vs gzip -dc, "
       "peak memory vs the raw run, fps");
+  cmd->add_option("--loads", o->loadsMatching,
+                  "Loads of --large: only those whose name holds this text (such as GLM)");
   cmd->add_option("--shapes", o->shapes, "Runs of --large: fmriprep, hcp")
       ->check(CLI::IsMember(engine::largeShapeNames()));
   cmd->add_option("--datatypes", o->datatypes,

@@ -122,6 +122,7 @@ nlohmann::json benchLargeRun(const BenchOptions& o, const std::string& name,
   runJson["raw_mb"] = rawMb;
   runJson["gzip_dc_s"] = gunzip.median;
   for (const LargeCondition& c : largeConditions(base, dir)) {
+    if (c.name.find(o.loadsMatching) == std::string::npos) continue;
     const InitResult r = measureInit(c.load, o);
     char line[256];
     std::snprintf(line, sizeof line, "| %s | %.2f | %.2f | %.2f | %.0f | %.2f |\n", c.name.c_str(),

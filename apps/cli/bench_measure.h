@@ -35,6 +35,7 @@ struct BenchOptions {
   int batchSubjects = 0;        ///< above 0: `batch` runs per minute over this many subjects
   std::vector<std::string> shapes{"fmriprep", "hcp"};  ///< its runs (engine::largeShape)
   std::vector<std::string> datatypes{"float32"};       ///< and their voxels' types
+  std::string loadsMatching;  ///< --large: only the loads whose name holds this ("": all)
   std::optional<std::pair<double, double>> window;
   std::string renderer = "fast";  ///< fast or gpu (the reference is too slow to bench)
 };

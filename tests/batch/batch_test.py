@@ -114,7 +114,7 @@ def check_report(out):
     check(not document.findall(".//script") and
           "<script>window.pwned" in "".join(document.find(".//h1").itertext()),
           "the dataset's name is shown as text, not run as a script")
-    rows = document.findall(".//tbody/tr")
+    rows = document.find(".//tbody").findall("tr")  # the report's own, not a row's cluster table
     check(len(rows) == 3, f"the report has a row per run ({len(rows)})")
     failed = [tr for tr in rows if tr.get("class") == "failed"]
     check(len(failed) == 1 and "truncated" in "".join(failed[0].itertext()),
@@ -277,6 +277,32 @@ if case == "single":
     check(any("no T1w in" in w for w in recs.get(ids[2], {}).get("warnings", [])) and
           not any("no T1w in" in w for w in recs.get(ids[0], {}).get("warnings", [])),
           "a run given another session's T1w says so")
+
+    # --glm: a run with events gets its model — the map's pictures, its maps, design and model
+    # JSON, its clusters by z with AAL's labels — said in its row; a run without events gets
+    # none, with a warning.
+    modelled = os.path.join(work, "glm")
+    r = batch(modelled, "--glm")
+    check(r.returncode == 0, "batch --glm exits 0: " + r.stderr[-400:])
+    recs = records(modelled)
+    sub1 = recs["sub-01_task-motor"]
+    files = sub1["outputs"].get("model", [])
+    clusters = sub1.get("model_clusters", {}).get("clusters", [])
+    check(sub1["status"] == "ok" and sub1.get("model", "").startswith("model: contrast left_hand")
+          and any(f.endswith("_stat-z_statmap.nii.gz") for f in files)
+          and any(f.endswith("_design.png") for f in files)
+          and all(os.path.isfile(os.path.join(modelled, f)) for f in files),
+          f"sub-01: its model's maps and design ({sub1.get('model')}, {len(files)} files)")
+    check(clusters and clusters[0]["peak_value"] > 3.1 and clusters[0]["peak_p"] < 1e-3
+          and clusters[0].get("peak_label"),
+          f"sub-01: its model's clusters by z with labels ({json.dumps(clusters[:1])[:200]})")
+    sub2 = recs["sub-02_task-motor"]
+    check("model" not in sub2 and any("no events.tsv: no model" in w for w in sub2["warnings"]),
+          f"sub-02 (no events): no model, a warning ({sub2['warnings']})")
+    with open(os.path.join(modelled, "index.html")) as f:
+        page = f.read()
+    check("Model</dt>" in page and "peak z" in page, "the report's row shows the model and its clusters")
+    check_report(modelled)
 
     # Errors name what is wrong.
     for args, says in (([os.path.join(work, "nowhere")], "nowhere"),

@@ -3,5 +3,5 @@
 add_library(boldray_batch STATIC bids_dataset.cpp run_job.cpp report.cpp)
 add_library(boldray::batch ALIAS boldray_batch)
 target_include_directories(boldray_batch PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(boldray_batch PUBLIC boldray::engine PRIVATE nlohmann_json::nlohmann_json
+target_link_libraries(boldray_batch PUBLIC boldray::engine PRIVATE boldray::figure nlohmann_json::nlohmann_json
                                                           boldray::warnings)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -100,6 +101,27 @@ std::string mediaCell(const json& outputs, const std::string& name, const Report
          " view of " + htmlEscaped(id) + "\" loading=\"lazy\"></a></td>";
 }
 
+/// A model's clusters: size, peak z and p, where, and the atlas's label at the peak.
+std::string modelClustersHtml(const json& table) {
+  if (!table.is_object() || table["clusters"].empty()) return "";
+  std::string html =
+      "<dt>Clusters</dt><dd><table class=\"clusters\"><tr><th>voxels</th><th>peak "
+      "z</th><th>p</th><th>peak (mm)</th><th>label</th></tr>";
+  for (const json& c : table["clusters"]) {
+    const json& mm = c["peak_mm"];
+    char where[96];
+    std::snprintf(where, sizeof where, "%.0f, %.0f, %.0f", mm[0].get<double>(), mm[1].get<double>(),
+                  mm[2].get<double>());
+    char p[32];
+    std::snprintf(p, sizeof p, "%.2g", c.value("peak_p", 1.0));
+    html += "<tr><td>" + std::to_string(c["voxels"].get<long long>()) + "</td><td>" +
+            numberText(std::round(c["peak_value"].get<double>() * 100) / 100) + "</td><td>" + p +
+            "</td><td>" + where + "</td><td>" + htmlEscaped(c.value("peak_label", "")) +
+            "</td></tr>";
+  }
+  return html + "</table></dd>";
+}
+
 std::string rowHtml(const json& r, const ReportInput& input) {
   const std::string id = r.value("id", "");
   const bool ok = r.value("status", "") == "ok";
@@ -122,6 +144,9 @@ std::string rowHtml(const json& r, const ReportInput& input) {
          headerHtml("T1w", r.value("anat_header", json()), r, false);
   if (r.contains("baseline"))
     row += "<dt>Baseline</dt><dd>" + htmlEscaped(r["baseline"].get<std::string>()) + "</dd>";
+  if (r.contains("model"))
+    row += "<dt>Model</dt><dd>" + htmlEscaped(r["model"].get<std::string>()) + "</dd>" +
+           modelClustersHtml(r.value("model_clusters", json()));
   if (r.contains("time_point"))
     row += "<dt>Pictures at</dt><dd>time point " + numberText(r["time_point"].get<double>()) +
            ", threshold " + numberText(r["threshold"].get<double>()) + "</dd>";

@@ -6,9 +6,12 @@
 #include <new>
 #include <nlohmann/json.hpp>
 
+#include "boldray/engine/clusters.h"
+#include "boldray/engine/glm.h"
 #include "boldray/engine/info.h"
 #include "boldray/engine/movie.h"
 #include "boldray/engine/session.h"
+#include "boldray/figure/design_plot.h"
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/png.h"
 #include "boldray/util/error.h"
@@ -108,6 +111,15 @@ void chooseTr(const BidsRun& run, const json& boldHeader, engine::LoadOptions& l
 /// another; said in the record.
 std::string chooseBaseline(const BidsRun& run, engine::LoadOptions& load,
                            std::vector<std::string>& warnings) {
+  if (load.glm) {  // a model: the run's events (a batch's --blocks are every run's design)
+    if (!load.blocks.empty()) return "a model of the block design (--blocks)";
+    if (!run.eventsPath.empty()) {
+      load.eventsPath = run.eventsPath;
+      return "a model of the events of " + fs::path(run.eventsPath).filename().string();
+    }
+    load.glm = false;
+    warnings.push_back("no events.tsv: no model");
+  }
   const bool ownBaseline =
       !load.blocks.empty() || load.activity.baseline != BaselineKind::FirstVolumes;
   if (!ownBaseline && !run.eventsPath.empty()) {
@@ -141,7 +153,9 @@ void renderRun(engine::Study& study, const BatchLook& look, const fs::path& dir,
     io::writePng((dir / (name + ".png")).string(), toRgb8(frame));
     outputs[name] = relDir + "/" + name + ".png";
   }
-  if (study.hasFunctional()) {
+  if (study.hasFunctional() && study.model()) {
+    record["model"] = study.model()->summary();
+  } else if (study.hasFunctional()) {
     record["time_point"] = session.time();
     record["threshold"] = session.resources().scene.functional.threshold;
   }
@@ -156,6 +170,34 @@ void renderRun(engine::Study& study, const BatchLook& look, const fs::path& dir,
     session.writeMovie(spec, (dir / (name + ".mp4")).string(), [](int, int) {});
     outputs[name] = relDir + "/" + name + ".mp4";
   }
+}
+
+/// A run's model beside its pictures: its maps, design and model JSON in DIR/glm (as `boldray
+/// glm` writes them), and its clusters by z with the AAL atlas's labels when it is installed.
+void writeModel(engine::Study& study, const engine::LoadOptions& load, const fs::path& dir,
+                const std::string& relDir, json& record) {
+  engine::GlmOptions options;
+  options.funcPath = load.funcPath;
+  options.eventsPath = load.eventsPath;
+  options.blocks = load.blocks;
+  options.model = load.model;
+  options.clusters = load.clusters;
+  json maps = json::array();
+  for (const std::string& path :
+       engine::writeGlmOutputs(study.model()->result, options, (dir / "glm").string()))
+    maps.push_back(relDir + "/glm/" + fs::path(path).filename().string());
+  std::optional<LabelAtlas> atlas;
+  Warnings ignored;
+  for (const engine::InstalledAtlas& a : engine::installedAtlases())
+    if (a.name == "aal") atlas = engine::loadAtlas(a.name, "", ignored);
+  const std::string design =
+      engine::glmOutputPrefix(options, (dir / "glm").string()) + "_design.png";
+  figure::writeDesignPng(design, study.model()->result.design);
+  maps.push_back(relDir + "/glm/" + fs::path(design).filename().string());
+  record["outputs"]["model"] = maps;
+  const auto resources = study.makeScene({}, engine::kModelMapTime);
+  record["model_clusters"] = json::parse(engine::clusterTableJson(
+      engine::clusterTable(study, *resources, engine::kModelMapTime, atlas ? &*atlas : nullptr)));
 }
 
 }  // namespace
@@ -192,6 +234,7 @@ RunOutcome processRun(const BidsRun& run, const BatchLook& look, const std::stri
       const auto study = engine::Study::load(load);
       warnings.insert(warnings.end(), study->warnings().begin(), study->warnings().end());
       renderRun(*study, look, dir, relDir, record);
+      if (study->model()) writeModel(*study, load, dir, relDir, record);
       if (look.interactivePage) {
         const std::string page = look.interactivePage(run, load);
         io::writeFileAtomically((dir / "view.html").string(), page);
