@@ -172,6 +172,8 @@ void runBatch(const BatchCommandOptions& o, const std::vector<std::string>& word
   report.imageWidth = look.view.width;
   report.imageHeight = look.view.height;
   for (const batch::RunOutcome& outcome : outcomes) report.records.push_back(outcome.record);
+  // Computed here, on rank 0, once every rank's runs are written: a mean and a variance a voxel.
+  if (look.load.glm) report.group = batch::groupLevel(report.records, look, o.out);
   batch::writeReport(o.out, report);
   progress.finish(o.out + "/index.html");
 }

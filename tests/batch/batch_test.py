@@ -304,6 +304,35 @@ if case == "single":
     check("Model</dt>" in page and "peak z" in page, "the report's row shows the model and its clusters")
     check_report(modelled)
 
+    # The group level: four subjects on one grid, a one-sample t over their effect maps (scipy's
+    # ttest_1samp at every voxel), drawn at the top of the report with its clusters.
+    import nibabel
+    import numpy as np
+    from scipy.stats import ttest_1samp
+    four = os.path.join(work, "bids4")
+    run("synth", "--bids", four, "--subjects", "4")
+    grouped = os.path.join(work, "group")
+    r = subprocess.run([boldray, "batch", four, "--out", grouped, "--glm", *LOOK],
+                       capture_output=True, text=True)
+    check(r.returncode == 0, "batch --glm over four subjects: " + r.stderr[-300:])
+    effects = []
+    for rec in sorted(records(grouped).values(), key=lambda rec: rec["subject"]):
+        effect = next(f for f in rec["outputs"]["model"] if f.endswith("_stat-effect_statmap.nii.gz"))
+        effects.append(np.asarray(nibabel.load(os.path.join(grouped, effect)).dataobj))
+    effects = np.array(effects)
+    every = (effects != 0).all(axis=0)
+    expected = np.zeros(every.shape)
+    expected[every] = ttest_1samp(effects[:, every], 0).statistic
+    t_path = os.path.join(grouped, "group", "group_contrast-leftHand_stat-t_statmap.nii.gz")
+    t_map = np.asarray(nibabel.load(t_path).dataobj) if os.path.exists(t_path) else np.zeros(1)
+    check(t_map.shape == expected.shape and np.allclose(t_map, expected, rtol=1e-4, atol=1e-5),
+          f"the group t is scipy's ttest_1samp at every voxel ({int(every.sum())} voxels)")
+    with open(os.path.join(grouped, "index.html")) as f:
+        page = f.read()
+    check("Group level: leftHand" in page and "one-sample t over 4 subjects" in page
+          and "Postcentral_R" in page and "group/group_contrast-leftHand_z.png" in page,
+          "the report starts with the group level: picture, summary, the right motor cluster")
+
     # Errors name what is wrong.
     for args, says in (([os.path.join(work, "nowhere")], "nowhere"),
                        ([work], "no sub-* folders"),

@@ -43,6 +43,12 @@ std::string numberText(double v) {
 }
 
 /// "64×64×32 × 80": the grid, and the time points of a run.
+/// The last part of a path.
+std::string fileNameOf(const std::string& path) {
+  const std::size_t slash = path.rfind('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
 std::string dimsText(const json& dims) {
   std::string out;
   for (std::size_t i = 0; i < dims.size() && i < 3; ++i)
@@ -161,6 +167,21 @@ std::string rowHtml(const json& r, const ReportInput& input) {
   return row + "</td>\n</tr>\n";
 }
 
+/// The group level, above the runs: its picture, what it is, its clusters and its maps.
+std::string groupHtml(const ReportInput& input) {
+  if (!input.group) return "";
+  const GroupLevel& g = *input.group;
+  std::string html = "<section class=\"group\">\n<h2>Group level: " + htmlEscaped(g.contrast) +
+                     "</h2>\n<p><img src=\"" + htmlEscaped(g.picture) + "\" alt=\"group z map\" " +
+                     "width=\"" + std::to_string(input.imageWidth) + "\" height=\"" +
+                     std::to_string(input.imageHeight) + "\"></p>\n<p>" + htmlEscaped(g.summary) +
+                     "</p>\n<dl>" + modelClustersHtml(json::parse(g.clustersJson)) + "</dl>\n<p>";
+  for (std::size_t i = 0; i < g.maps.size(); ++i)
+    html += std::string(i ? " · " : "Maps: ") + "<a href=\"" + htmlEscaped(g.maps[i]) + "\">" +
+            htmlEscaped(fileNameOf(g.maps[i])) + "</a>";
+  return html + "</p>\n</section>\n";
+}
+
 void writeText(const std::string& path, const std::string& text) {
   io::writeFileAtomically(path, text);
 }
@@ -191,7 +212,8 @@ void writeReport(const std::string& outDir, const ReportInput& input) {
                  : std::string("none failed");
   page += " · " + std::to_string(warned) + " with warnings<br>Options: <code>" +
           htmlEscaped(input.options.empty() ? "(defaults)" : input.options) +
-          "</code> · <a href=\"report.json\">report.json</a></p>\n<table>\n<thead><tr><th>Run</th>"
+          "</code> · <a href=\"report.json\">report.json</a></p>\n" + groupHtml(input) +
+          "<table>\n<thead><tr><th>Run</th>"
           "<th>Structural</th><th>Functional</th><th>Combined</th><th>Turntable</th>"
           "<th>Time series</th><th>Header</th><th>Warnings</th></tr></thead>\n<tbody>\n" +
           rows + "</tbody>\n</table>\n</body>\n</html>\n";

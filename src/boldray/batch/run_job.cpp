@@ -202,6 +202,13 @@ void writeModel(engine::Study& study, const engine::LoadOptions& load, const fs:
 
 }  // namespace
 
+std::optional<LabelAtlas> reportAtlas() {
+  Warnings ignored;
+  for (const engine::InstalledAtlas& a : engine::installedAtlases())
+    if (a.name == "aal") return engine::loadAtlas(a.name, "", ignored);
+  return std::nullopt;
+}
+
 std::string runFolder(const BidsRun& run) {
   return "runs/" + run.id;
 }

@@ -10,6 +10,7 @@
 
 #include "boldray/batch/bids_dataset.h"
 #include "boldray/engine/options.h"
+#include "boldray/volume/label_atlas.h"
 
 namespace boldray::batch {
 
@@ -28,6 +29,9 @@ struct BatchLook {
   /// the load options it was drawn with; written as `view.html`.
   std::function<std::string(const BidsRun&, const engine::LoadOptions&)> interactivePage;
 };
+
+/// The atlas the report labels clusters with: AAL, where mricron-data installed it.
+std::optional<LabelAtlas> reportAtlas();
 
 /// What became of a run.
 struct RunOutcome {
