@@ -46,6 +46,7 @@ else()
   find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # the model's linear algebra
   find_package(Boost 1.74 REQUIRED)            # Boost.Math: the t and normal distributions
   pkg_check_modules(cairo REQUIRED IMPORTED_TARGET cairo)  # figures: the design matrix
+  pkg_check_modules(fontconfig REQUIRED IMPORTED_TARGET fontconfig)  # its text's fonts
   # `boldray batch` over MPI ranks: on when an MPI (OpenMPI 4.1 in Debian) is installed.
   # Its C interface from C++ (MPI_CXX_SKIP_MPICXX: not the removed C++ bindings).
   set(MPI_CXX_SKIP_MPICXX ON)

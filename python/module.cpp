@@ -167,11 +167,12 @@ class PyStudy {
   }
 
   /// The signal at the functional voxel nearest to a world point: (values, baseline, is
-  /// activity, voxel index); empty values outside the run.
+  /// activity, voxel index, a model's fit); empty values outside the run.
   py::tuple timeCourse(double x, double y, double z) const {
     const engine::TimeCourse c = study_->timeCourse({x, y, z});
     return py::make_tuple(py::array_t<float>(c.values.size(), c.values.data()), c.baseline,
-                          c.isActivity, c.functionalIndex);
+                          c.isActivity, c.functionalIndex,
+                          py::array_t<float>(c.fitted.size(), c.fitted.data()));
   }
 
  private:

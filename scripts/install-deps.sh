@@ -13,7 +13,7 @@ packages=(
   zlib1g-dev libpng-dev libdeflate-dev libtbb-dev libhwy-dev
   libcli11-dev nlohmann-json3-dev
   libeigen3-dev libboost-dev  # the GLM: Eigen's linear algebra, Boost.Math's t and normal
-  libcairo2-dev fonts-dejavu-core  # figures (the design matrix): cairo, with a font it finds
+  libcairo2-dev libfontconfig-dev fonts-dejavu-core  # figures: cairo, and the fonts it finds
   libglfw3-dev libimgui-dev libgl-dev libgl1-mesa-dri  # the viewer: GLFW, Dear ImGui, OpenGL
   libegl-dev libegl1 libegl-mesa0  # the GPU backend without a display (EGL; llvmpipe where no GPU)
   ffmpeg  # movies: MP4 and GIF (and ffprobe for their test)

@@ -231,6 +231,7 @@ void ViewerController::setTime(double t) {
   const double whole = std::floor(t);
   settings.time = static_cast<std::int64_t>(std::clamp(whole, 0.0, double(last)));
   settings.timeFraction = t > whole && whole >= 0 && settings.time < last ? t - whole : 0;
+  settings.modelMap = false;  // a time point asked for: the run at it
   noteChange();
 }
 
@@ -259,6 +260,7 @@ bool ViewerController::advancePlayback(Clock::time_point now, bool newestFrameSh
     if (shown > end && !p.loop) p.playing = false;
     settings.time = static_cast<std::int64_t>(std::floor(t));
     settings.timeFraction = t - std::floor(t);
+    settings.modelMap = false;
     noteChange();
     return true;
   }
@@ -293,7 +295,7 @@ std::optional<Vec3> ViewerController::surfaceAt(double fx, double fy) const {
   // The picture's own scene, mode and clip planes: the surface the user clicked.
   const auto clustered = session->clustered();
   return session->study->pick(pickingScene(*session, settings, colormaps_),
-                              renderParamsFor(*session, settings), ray, settings.time,
+                              renderParamsFor(*session, settings), ray, shownTimePoint(settings),
                               clustered.get());
 }
 

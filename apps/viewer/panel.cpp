@@ -183,8 +183,8 @@ void ViewerApp::updateSlices() {
     sliceAnatomyKey_ = anatomyKey;
     sliceOverlayKey_ = overlayKey;
   }
-  const Readout r =
-      readoutAt(*controller_.session, controller_.crosshairWorld, controller_.settings.time);
+  const Readout r = readoutAt(*controller_.session, controller_.crosshairWorld,
+                              shownTimePoint(controller_.settings));
   const auto clustered = controller_.session->clustered();
   if (timeCourseSession_ != controller_.session.get() || timeCourseIndex_ != r.functionalIndex ||
       timeCourseClusters_ != clustered.get()) {
@@ -368,6 +368,17 @@ void ViewerApp::drawTimeSection() {
       !ImGui::CollapsingHeader("Time", ImGuiTreeNodeFlags_DefaultOpen))
     return;
   const FunctionalSeries& f = *controller_.session->data().functional;
+  if (const engine::ModelPicture* model = controller_.session->study->model()) {
+    // The model's map, or the run at a time point cleaned of its drift and confounds.
+    if (ImGui::Checkbox("the model's map", &controller_.settings.modelMap))
+      controller_.noteChange();
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip(
+          "%s\nOff (or a time point chosen): the run at that time point, as %% "
+          "signal change\nafter the model's drift, confounds and constant, at the "
+          "voxels it shows.",
+          model->summary().c_str());
+  }
   int t = static_cast<int>(controller_.settings.time);
   if (ImGui::SliderInt("time point", &t, 0, static_cast<int>(f.timePoints() - 1)))
     controller_.setTime(t);
@@ -516,8 +527,8 @@ void ViewerApp::drawMovieControls() {
 }
 
 void ViewerApp::drawCrosshairSection() {
-  const Readout r =
-      readoutAt(*controller_.session, controller_.crosshairWorld, controller_.settings.time);
+  const Readout r = readoutAt(*controller_.session, controller_.crosshairWorld,
+                              shownTimePoint(controller_.settings));
   ImGui::Text("crosshair %.1f, %.1f, %.1f mm", r.world.x, r.world.y, r.world.z);
   if (atlas_) {
     const std::string region = atlasLabelAt(r.world);
@@ -564,6 +575,7 @@ void ViewerApp::drawTimeCourse() {
                            : controller_.settings.threshold;
   double lo = base - below, hi = base + controller_.settings.threshold;
   for (float v : timeCourse_.values) lo = std::min(lo, double(v)), hi = std::max(hi, double(v));
+  for (float v : timeCourse_.fitted) lo = std::min(lo, double(v)), hi = std::max(hi, double(v));
   if (!(hi > lo)) hi = lo + 1;
   const double pad = 0.05 * (hi - lo);
   lo -= pad;
@@ -575,6 +587,15 @@ void ViewerApp::drawTimeCourse() {
   ImDrawList* draw = ImGui::GetWindowDrawList();
   draw->AddRectFilled(origin, ImVec2(origin.x + size.x, origin.y + size.y),
                       IM_COL32(20, 20, 24, 255));
+  // A model's events shaded, as FSL's FEAT report shades them under its fit.
+  const engine::ModelPicture* model = controller_.session->study->model();
+  const double tr = controller_.session->data().functional->repetitionTimeSeconds();
+  if (model && tr > 0)
+    for (const model::Event& e : model->result.events)
+      draw->AddRectFilled(
+          toScreen(std::clamp(e.onsetSeconds / tr, 0.0, double(n - 1)), hi),
+          toScreen(std::clamp((e.onsetSeconds + e.durationSeconds) / tr, 0.0, double(n - 1)), lo),
+          IM_COL32(60, 90, 60, 110));
   // The band |activity| < threshold around the baseline: inside it nothing is drawn.
   draw->AddRectFilled(toScreen(0, base + controller_.settings.threshold),
                       toScreen(n - 1, base - below), IM_COL32(70, 70, 90, 120));
@@ -582,12 +603,22 @@ void ViewerApp::drawTimeCourse() {
   for (int i = 1; i < n; ++i)
     draw->AddLine(toScreen(i - 1, timeCourse_.values[i - 1]), toScreen(i, timeCourse_.values[i]),
                   IM_COL32(255, 200, 60, 255), 1.5f);
+  for (int i = 1; i < int(timeCourse_.fitted.size()); ++i)  // the model's fit over the data
+    draw->AddLine(toScreen(i - 1, timeCourse_.fitted[std::size_t(i - 1)]),
+                  toScreen(i, timeCourse_.fitted[std::size_t(i)]), IM_COL32(90, 200, 255, 255),
+                  2.0f);
   const ImVec2 top = toScreen(double(controller_.settings.time), hi),
                bottom = toScreen(double(controller_.settings.time), lo);
   draw->AddLine(top, bottom, IM_COL32(255, 80, 80, 255), 2);
-  ImGui::TextDisabled(timeCourse_.isActivity ? "activity (hover for the key)"
-                                             : "signal (hover for the key)");
-  if (ImGui::IsItemHovered() || plotHovered)
+  ImGui::TextDisabled(model                    ? "data and model fit, %% signal change (hover)"
+                      : timeCourse_.isActivity ? "activity (hover for the key)"
+                                               : "signal (hover for the key)");
+  if ((ImGui::IsItemHovered() || plotHovered) && model)
+    ImGui::SetTooltip(
+        "The voxel under the crosshair: yellow = the run cleaned of the model's\n"
+        "drift, confounds and constant, blue = the model's fit, green = the events,\n"
+        "red line = the time point shown. Click to go to a time point.");
+  else if (ImGui::IsItemHovered() || plotHovered)
     ImGui::SetTooltip(
         "Time course of the functional voxel under the crosshair:\n"
         "gray line = baseline, band = baseline +- threshold,\n"

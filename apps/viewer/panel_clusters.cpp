@@ -45,7 +45,7 @@ void ViewerApp::updateClusterTable() {
   char key[256];
   std::snprintf(key, sizeof key, "%p %lld %.17g %.17g %d %p %p",
                 static_cast<const void*>(controller_.session.get()),
-                static_cast<long long>(controller_.settings.time), layer.threshold,
+                static_cast<long long>(shownTimePoint(controller_.settings)), layer.threshold,
                 layer.negativeColormap ? layer.negativeThreshold : -1.0,
                 layer.negativeColormap != nullptr, static_cast<const void*>(clustered.get()),
                 static_cast<const void*>(atlas_.get()));
@@ -53,7 +53,7 @@ void ViewerApp::updateClusterTable() {
   const auto start = std::chrono::steady_clock::now();
   clusterTable_ = std::make_shared<const engine::ClusterTable>(
       engine::clusterTable(*controller_.session->study, layer, clustered.get(),
-                           double(controller_.settings.time), atlas_.get()));
+                           double(shownTimePoint(controller_.settings)), atlas_.get()));
   clusterMs_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   clusterKey_ = key;

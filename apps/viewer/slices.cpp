@@ -143,7 +143,8 @@ std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Sessio
   hard.thresholdFloor = 1;
   const bool transparent = layer.thresholdFloor < 1;
   const auto clustered = session.clustered();  // the clusters the 3D view shows
-  const engine::ActivityReader activity = session.study->activityReader(s.time, clustered.get());
+  const engine::ActivityReader activity =
+      session.study->activityReader(shownTimePoint(s), clustered.get());
   // Dual coding: the map's ramp blends the colour in, as it sets the 3D view's opacity.
   const Volume* map = session.resources->scene.functional.opacityMap;
   layer.opacityMap = map;

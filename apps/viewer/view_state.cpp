@@ -61,6 +61,7 @@ ViewSettings defaultSettings(const Session& session, const std::vector<Colormap>
   ViewSettings s;
   s.mode = session.hasFunctional() ? RenderMode::Combined : RenderMode::Structural;
   s.time = session.mostActiveTime;
+  s.modelMap = session.study->model() != nullptr;  // as `render --glm` shows it
   s.window = scene.anatomy.window;
   s.anatomyOpacity = scene.anatomy.opacityScale;
   s.functionalOpacity = scene.functional.opacityScale;
@@ -166,7 +167,7 @@ frontend::PictureOptions pictureOptions(const Session& session, const ViewSettin
   o.view = frontend::CliViewOptions::from(v);
   o.shot.mode = session.load.funcPath.empty() ? RenderMode::Structural : s.mode;
   if (!session.load.funcPath.empty()) {
-    o.shot.time = static_cast<double>(s.time) + s.timeFraction;
+    if (!s.modelMap) o.shot.time = static_cast<double>(s.time) + s.timeFraction;
     a.threshold = s.threshold;
     a.maxActivity = s.maxMagnitude;
     a.functionalOpacity = s.functionalOpacity;

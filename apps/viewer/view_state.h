@@ -67,8 +67,16 @@ struct ViewSettings {
   bool cutaway = false;
   double stepVoxels = 1;
   bool opacityCorrection = true;
+  /// With a model (--glm): its map instead of the time point (the cleaned run at `time`).
+  bool modelMap = false;
   bool operator==(const ViewSettings&) const = default;
 };
+
+/// The time point the settings show to the engine: `time`, or a model's map
+/// (engine::kModelMapTime).
+inline std::int64_t shownTimePoint(const ViewSettings& s) {
+  return s.modelMap ? std::int64_t(engine::kModelMapTime) : s.time;
+}
 
 /// Settings that show `session` as `boldray render` would by default (its window, threshold,
 /// most active time point); colour maps looked up by name in `colormaps`.

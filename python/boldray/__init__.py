@@ -229,8 +229,15 @@ class Study:
     def time_course(self, world_mm):
         """The signal over the run at the run's voxel nearest to ``world_mm`` (x, y, z in RAS+
         mm): the activity, or for the paper's difference the signal minus its baseline."""
-        values, baseline, is_activity, index = self._study.time_course(*map(float, world_mm))
+        values, baseline, is_activity, index, fitted = self._study.time_course(*map(float, world_mm))
         return values if is_activity else values - np.float32(baseline)
+
+    def model_time_course(self, world_mm):
+        """With ``glm=True``: at the run's voxel nearest to ``world_mm``, the run cleaned of the
+        model's drift, confounds and constant, and the model's fit, both in % signal change
+        (as FSL's FEAT report plots them). Empty arrays outside the model's mask."""
+        values, _, _, _, fitted = self._study.time_course(*map(float, world_mm))
+        return {"data": values, "fit": fitted}
 
 
 def glm(func, events=None, blocks=None, **model):

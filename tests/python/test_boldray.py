@@ -464,3 +464,8 @@ def test_glm_returns_the_maps_boldray_glm_writes_and_a_study_draws_the_model():
     assert np.asarray(study.render(size=(64, 64), azimuth=-60))[..., 0].max() > 100
     course = study.time_course(table["clusters"][0]["peak_mm"])
     assert len(course) == 160
+    model_course = study.model_time_course(table["clusters"][0]["peak_mm"])
+    assert np.array_equal(model_course["data"], course) and len(model_course["fit"]) == 160
+    task = maps["design"]["motor"]
+    assert np.corrcoef(model_course["fit"], task)[0, 1] > 0.999
+    assert np.corrcoef(model_course["data"], task)[0, 1] > 0.5

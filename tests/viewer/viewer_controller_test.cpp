@@ -7,6 +7,7 @@
 
 #include <fstream>
 
+#include "boldray/engine/synth.h"
 #include "controller.h"
 #include "support/test_support.h"
 
@@ -202,6 +203,32 @@ TEST(ViewerController, AFailingLineStopsTheScriptWithStatusOne) {
   g.runScript("load " + dataset("anat.nii.gz") + "\nmode sideways\n");
   EXPECT_EQ(g.controller.exitStatus, 1);
   ASSERT_TRUE(g.controller.session);
+}
+
+TEST(ViewerController, AModelShowsItsMapUntilATimePointIsChosen) {
+  const std::string dir = test::scratchDir("viewer_model");
+  Warnings warnings;
+  engine::synthesizeRealistic(engine::RealisticSpec{}, dir, 1, "", warnings);
+  engine::LoadOptions load;
+  load.anatPath = dir + "/anat.nii.gz";
+  load.funcPath = dir + "/func.nii.gz";
+  load.eventsPath = dir + "/events.tsv";
+  load.glm = true;
+  Fixture f;
+  ViewerController& c = f.controller;
+  c.adopt(loadSession(load));
+  ASSERT_TRUE(c.session && c.session->study->model());
+  EXPECT_TRUE(c.settings.modelMap);  // as `render --glm` shows it
+  EXPECT_EQ(shownTimePoint(c.settings), std::int64_t(engine::kModelMapTime));
+  const std::string map =
+      renderCommandLine(*c.session, c.settings, c.camera, c.colormaps(), 64, 64);
+  EXPECT_NE(map.find("--glm"), std::string::npos) << map;
+  EXPECT_EQ(map.find("--time"), std::string::npos) << map;
+  c.setTime(16);
+  EXPECT_FALSE(c.settings.modelMap);
+  EXPECT_NE(
+      renderCommandLine(*c.session, c.settings, c.camera, c.colormaps(), 64, 64).find("--time 16"),
+      std::string::npos);
 }
 
 }  // namespace

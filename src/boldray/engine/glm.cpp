@@ -146,8 +146,9 @@ GlmResult fitGlm(const FunctionalSeries& run, const GlmOptions& o) {
       m.confoundsPath.empty()
           ? model::Confounds{}
           : model::readConfounds(m.confoundsPath, m.confoundColumns, run.timePoints());
-  r.design = model::makeDesign(eventsOf(o, runSeconds, r.warnings), run.timePoints(),
-                               r.repetitionTimeSeconds, m.design, confounds);
+  r.events = eventsOf(o, runSeconds, r.warnings);
+  r.design =
+      model::makeDesign(r.events, run.timePoints(), r.repetitionTimeSeconds, m.design, confounds);
   for (std::size_t c = 0; c < r.design.columnCount(); ++c)
     if (r.design.kinds[c] == model::ColumnKind::Task &&
         *std::max_element(r.design.columns[c].begin(), r.design.columns[c].end()) == 0)

@@ -39,7 +39,8 @@ struct GlmResult {
   Grid grid;  ///< the run's voxel grid
   double repetitionTimeSeconds = 0;
   model::DesignMatrix design;
-  model::GlmFit fit;  ///< at the brain mask's voxels
+  std::vector<model::Event> events;  ///< the design's (the file's, or the block design's)
+  model::GlmFit fit;                 ///< at the brain mask's voxels
   std::vector<GlmContrast> contrasts;
   Warnings warnings;
   /// A map of the grid: `values` at the fit's voxels, 0 elsewhere.

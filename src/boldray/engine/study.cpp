@@ -347,6 +347,8 @@ void Study::makeActivity(std::int64_t t, const ClusteredActivity* clustered, Vol
 std::shared_ptr<const Volume> Study::activityVolume(std::int64_t t,
                                                     const ClusteredActivity* clustered) const {
   if (!hasActivityVolumes()) return nullptr;
+  if (t == std::int64_t(kModelMapTime) && data_.model)  // held by the model: not owned
+    return {std::shared_ptr<const Volume>(), &data_.model->map};
   if (t < 0 || t >= timePoints())
     throw Error("time point " + std::to_string(t) + " is outside 0.." +
                 std::to_string(timePoints() - 1));

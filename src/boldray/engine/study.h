@@ -163,7 +163,8 @@ class Study {
     return data_.activitySource.has_value() || !data_.differences.empty() || data_.model;
   }
   /// The activity volume of integer time point `t`, filtered by `clustered` when given: held,
-  /// or made and kept for the next few calls. Null without activity volumes. Thread-safe.
+  /// or made and kept for the next few calls (kModelMapTime: a model's map). Null without
+  /// activity volumes. Thread-safe.
   std::shared_ptr<const Volume> activityVolume(std::int64_t t,
                                                const ClusteredActivity* clustered = nullptr) const;
   /// Activity of functional voxel `index` at integer time point `t` (thread-safe; for many

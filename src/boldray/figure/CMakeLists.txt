@@ -2,4 +2,5 @@
 # only (Debian's cairo; the web page draws its own).
 add_library(boldray_figure STATIC design_plot.cpp)
 add_library(boldray::figure ALIAS boldray_figure)
-target_link_libraries(boldray_figure PUBLIC boldray::model PRIVATE PkgConfig::cairo boldray::warnings)
+target_link_libraries(boldray_figure PUBLIC boldray::model PRIVATE PkgConfig::cairo PkgConfig::fontconfig
+                                             boldray::warnings)
