@@ -103,7 +103,8 @@ set_tests_properties(clusters_oracle PROPERTIES TIMEOUT 600 LABELS e2e ${boldray
 # `boldray glm` on realistic and null runs, read back with nibabel.
 add_test(NAME glm_realistic
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/glm_test.py
-                 $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/glm_realistic)
+                 $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/glm_realistic
+                 $<$<BOOL:${BOLDRAY_SANITIZE}>:quick>)
 set_tests_properties(glm_realistic PROPERTIES TIMEOUT 600 LABELS e2e ${boldray_test_environment})
 
 # Whole studies: `boldray batch` over a synthetic BIDS dataset in one process (also under the

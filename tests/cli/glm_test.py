@@ -10,7 +10,10 @@ per-voxel AR(1) estimate's noise widens z's spread to 1.03); the design TSV and 
 what was fitted; the default picture (z 3.1, clusters of 4+) of null runs is empty on every
 seed of ten; bad input is refused naming the file and the field, with no output written.
 
-Usage: glm_test.py BOLDRAY WORKDIR
+Usage: glm_test.py BOLDRAY WORKDIR [quick]
+
+quick (the sanitizer tree): two null seeds, not ten, and no smoothed null runs — the code paths
+are the same; the null pictures' calibration is the Release tree's to measure.
 """
 import json
 import os
@@ -22,6 +25,7 @@ import nibabel
 import numpy as np
 
 boldray, work = sys.argv[1], sys.argv[2]
+quick = len(sys.argv) > 3 and sys.argv[3] == "quick"
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
 failures = []
@@ -231,7 +235,7 @@ check(table["statistic"] == "z" and table["time"] == -1 and len(table["clusters"
 # Null runs: the same noise model, no task signal. Few voxels pass z > 3.1, and the default
 # picture (z 3.1, clusters of 4+) is empty on every seed.
 passed = total = empty = 0
-seeds = range(2, 12)
+seeds = range(2, 4) if quick else range(2, 12)
 for seed in seeds:
     null = realistic(f"null{seed}", "--bold", "0", "--seed", str(seed))
     if seed < 5:
@@ -254,11 +258,13 @@ check(all(abs(f - 6 / 3.5) < 0.15 for f in fwhm), f"the smoothness measured: {fw
 shown_smoothed, line = render_glm(task, os.path.join(work, "smoothed.png"), "--smooth-fwhm", "6")
 print(line)
 check(shown_smoothed >= sphere.sum(), f"smoothed: the sphere shows ({shown_smoothed} voxels)")
-empty = 0
-for seed in seeds:
-    empty += render_glm(os.path.join(work, f"null{seed}"), os.path.join(work, "null.png"),
-                        "--smooth-fwhm", "6")[0] == 0
-check(empty == len(seeds), f"smoothed null runs: the picture is empty on {empty} of {len(seeds)} seeds")
+if not quick:
+    empty = 0
+    for seed in seeds:
+        empty += render_glm(os.path.join(work, f"null{seed}"), os.path.join(work, "null.png"),
+                            "--smooth-fwhm", "6")[0] == 0
+    check(empty == len(seeds),
+          f"smoothed null runs: the picture is empty on {empty} of {len(seeds)} seeds")
 
 # Bad input: one line naming the file and the field, nothing written.
 bad = os.path.join(work, "bad")
