@@ -230,39 +230,25 @@ py::array_t<float> gridArray(const Grid& grid, const std::vector<float>& values)
 /// and cluster extent: (the contrasts as [(label, expression, {stat: array})], the affine
 /// (4×4, row-major), the design's names and columns, warnings).
 py::tuple fitGlm(const std::string& func, const std::vector<std::string>& words) {
-  const engine::LoadOptions load = frontend::parseLoadWords(words);
-  engine::GlmOptions o;
-  o.funcPath = func;
-  o.eventsPath = load.eventsPath;
-  o.blocks = load.blocks;
-  o.repetitionTimeSeconds = load.repetitionTimeSeconds;
-  o.model = load.model;
-  o.clusters = load.clusters;
+  engine::LoadOptions load = frontend::parseLoadWords(words);
+  load.funcPath = func;
+  const engine::GlmOptions o = engine::glmOptionsOf(load);
   const model::HeightThreshold height = engine::heightThreshold(o.model);
   engine::GlmResult r;
-  std::vector<std::vector<std::int64_t>> shown;
+  std::vector<std::vector<float>> thresholded;
   {
     py::gil_scoped_release release;
     r = engine::fitGlm(o);
     for (const engine::GlmContrast& c : r.contrasts)
-      shown.push_back(engine::shownVoxels(r, c, height, o.clusters).voxels);
+      thresholded.push_back(engine::thresholdedZ(r, c, height, o.clusters));
   }
   py::list contrasts;
   for (std::size_t i = 0; i < r.contrasts.size(); ++i) {
     const engine::GlmContrast& c = r.contrasts[i];
-    std::vector<float> thresholded(c.maps.z.size(), 0.0f);
-    for (std::int64_t k : shown[i]) thresholded[std::size_t(k)] = c.maps.z[std::size_t(k)];
     py::dict maps;
-    const std::pair<const char*, const std::vector<float>*> stats[] = {
-        {"effect", &c.maps.effect},
-        {"variance", &c.maps.variance},
-        {"t", &c.maps.t},
-        {"z", &c.maps.z},
-        {"p", &c.maps.p},
-        {"psc", &c.maps.percentSignalChange},
-        {"z_thresholded", &thresholded}};
-    for (const auto& [stat, values] : stats)
-      maps[stat] = gridArray(r.grid, r.volumeOf(*values).voxels);
+    for (const auto& [stat, values] : engine::statMaps(c.maps))
+      maps[stat.c_str()] = gridArray(r.grid, r.volumeOf(*values).voxels);
+    maps["z_thresholded"] = gridArray(r.grid, r.volumeOf(thresholded[i]).voxels);
     contrasts.append(py::make_tuple(c.label, c.expression, maps));
   }
   std::vector<double> affine;

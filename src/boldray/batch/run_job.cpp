@@ -176,12 +176,7 @@ void renderRun(engine::Study& study, const BatchLook& look, const fs::path& dir,
 /// glm` writes them), and its clusters by z with the AAL atlas's labels when it is installed.
 void writeModel(engine::Study& study, const engine::LoadOptions& load, const fs::path& dir,
                 const std::string& relDir, json& record) {
-  engine::GlmOptions options;
-  options.funcPath = load.funcPath;
-  options.eventsPath = load.eventsPath;
-  options.blocks = load.blocks;
-  options.model = load.model;
-  options.clusters = load.clusters;
+  const engine::GlmOptions options = engine::glmOptionsOf(load);
   json maps = json::array();
   for (const std::string& path :
        engine::writeGlmOutputs(study.model()->result, options, (dir / "glm").string()))

@@ -119,6 +119,31 @@ Volume GlmResult::volumeOf(const std::vector<float>& values) const {
   return v;
 }
 
+GlmOptions glmOptionsOf(const LoadOptions& load) {
+  GlmOptions o;
+  o.funcPath = functionalSource(load).path;
+  o.eventsPath = load.eventsPath;
+  o.blocks = load.blocks;
+  o.repetitionTimeSeconds = load.repetitionTimeSeconds;
+  o.model = load.model;
+  o.clusters = load.clusters;
+  return o;
+}
+
+std::vector<std::pair<std::string, const std::vector<float>*>> statMaps(
+    const model::ContrastMaps& m) {
+  return {{"effect", &m.effect}, {"variance", &m.variance},      {"t", &m.t}, {"z", &m.z},
+          {"p", &m.p},           {"psc", &m.percentSignalChange}};
+}
+
+std::vector<float> thresholdedZ(const GlmResult& r, const GlmContrast& c,
+                                const model::HeightThreshold& height, const ClusterSpec& clusters) {
+  std::vector<float> z(c.maps.z.size(), 0.0f);
+  for (std::int64_t k : shownVoxels(r, c, height, clusters).voxels)
+    z[std::size_t(k)] = c.maps.z[std::size_t(k)];
+  return z;
+}
+
 GlmResult fitGlm(const GlmOptions& o) {
   Warnings warnings;
   if (o.funcPath.empty()) throw Error("a model needs a run (--func FILE)");
@@ -228,15 +253,9 @@ std::vector<std::string> writeGlmOutputs(const GlmResult& r, const GlmOptions& o
     written.push_back(path);
   };
   for (const GlmContrast& c : r.contrasts) {
-    const std::pair<const char*, const std::vector<float>*> stats[] = {
-        {"effect", &c.maps.effect}, {"variance", &c.maps.variance},
-        {"t", &c.maps.t},           {"z", &c.maps.z},
-        {"p", &c.maps.p},           {"psc", &c.maps.percentSignalChange}};
-    for (const auto& [stat, values] : stats) writeMap(c, stat, *values, stat);
-    std::vector<float> thresholded(c.maps.z.size(), 0.0f);
-    for (std::int64_t k : shownVoxels(r, c, heightThreshold(m), o.clusters).voxels)
-      thresholded[std::size_t(k)] = c.maps.z[std::size_t(k)];
-    writeMap(c, "z_desc-thresholded", thresholded, "thresholded z");
+    for (const auto& [stat, values] : statMaps(c.maps)) writeMap(c, stat, *values, stat);
+    writeMap(c, "z_desc-thresholded", thresholdedZ(r, c, heightThreshold(m), o.clusters),
+             "thresholded z");
   }
   model::writeDesignTsv(prefix + "_design.tsv", r.design);
   written.push_back(prefix + "_design.tsv");

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "boldray/engine/model_options.h"
+#include "boldray/engine/options.h"
 #include "boldray/model/confounds.h"
 #include "boldray/model/contrast.h"
 #include "boldray/model/glm.h"
@@ -46,6 +47,10 @@ struct GlmResult {
   /// A map of the grid: `values` at the fit's voxels, 0 elsewhere.
   Volume volumeOf(const std::vector<float>& values) const;
 };
+
+/// The model a study's load options ask for: their run's name, events or blocks, TR, model and
+/// cluster extent (one rule for the study, batch and Python).
+GlmOptions glmOptionsOf(const LoadOptions& load);
 
 /// Fits the model to `run` (its TR already set; `options.funcPath` names it in messages). The
 /// brain mask: voxels whose mean over the run is at least a fifth of the
@@ -105,6 +110,13 @@ ShownVoxels shownVoxels(const GlmResult& result, const GlmContrast& contrast,
 /// PREFIX_design.tsv and PREFIX_model.json (the model, the mask's
 /// size, the degrees of freedom). PREFIX: the run's name less `_bold` and its extension. Returns
 /// the paths.
+/// A contrast's maps by the names of their files' `stat-` entity: effect, variance, t, z, p, psc.
+std::vector<std::pair<std::string, const std::vector<float>*>> statMaps(
+    const model::ContrastMaps& maps);
+/// `contrast`'s z at the voxels shownVoxels keeps, 0 elsewhere (FSL's thresh_zstat).
+std::vector<float> thresholdedZ(const GlmResult& result, const GlmContrast& contrast,
+                                const model::HeightThreshold& height, const ClusterSpec& clusters);
+
 /// DIR/PREFIX, the start of every output's path.
 std::string glmOutputPrefix(const GlmOptions& options, const std::string& dir);
 std::vector<std::string> writeGlmOutputs(const GlmResult& result, const GlmOptions& options,

@@ -95,21 +95,15 @@ void fitModelOf(const LoadOptions& options, const LoadControl& control, StudyDat
   if (!options.opacityMapPath.empty())
     throw Error("--opacity-from: --glm takes the opacity from its own z map");
   if (control.onProgress) control.onProgress(0.6, "functional: fitting the model");
-  GlmOptions glm;
-  glm.funcPath = functionalSource(options).path;
-  glm.eventsPath = options.eventsPath;
-  glm.blocks = options.blocks;
-  glm.model = options.model;
-  GlmResult fit = fitGlm(*data.functional, glm);
+  GlmResult fit = fitGlm(*data.functional, glmOptionsOf(options));
   data.warnings.insert(data.warnings.end(), fit.warnings.begin(), fit.warnings.end());
   data.model = std::make_shared<const ModelPicture>(
       drawModel(std::move(fit), options.model, options.clusters));
   data.baseline = data.model->map;
   std::fill(data.baseline.voxels.begin(), data.baseline.voxels.end(), 0.0f);
-  data.activity = statisticalMapScale(data.model->map);
-  data.activity.threshold = 0;
-  data.activity.maxMagnitude = 0;  // the map's own: 99.95th percentile of |% signal change|
-  std::vector<float> shown;
+  data.activity = ActivityScale{};
+  data.activity.threshold = 0;  // the model chose the voxels; the map's own full colour:
+  std::vector<float> shown;     // the 99.95th percentile of |% signal change|
   for (float v : data.model->map.voxels)
     if (v != 0) shown.push_back(std::abs(v));
   if (!shown.empty())

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "boldray/util/error.h"
+#include "boldray/util/parallel.h"
 
 namespace boldray {
 namespace {
@@ -16,32 +17,33 @@ std::int64_t reflect(std::int64_t i, std::int64_t n) {
   return i < n ? i : period - 1 - i;
 }
 
-/// One axis's pass over the volume: each line along `axis` convolved with `w` (into `line`).
+/// One axis's pass over the volume: each line along `axis` convolved with `w`. A line is copied
+/// once with its mirrored ends, so the taps read without a boundary test; lines are independent,
+/// so they are shared out over the cores.
 void smoothAxis(std::vector<float>& voxels, const std::array<std::int64_t, 3>& dims, int axis,
                 const std::vector<double>& w) {
   const auto r = std::int64_t(w.size() / 2);
   const std::int64_t n = dims[std::size_t(axis)];
   const std::int64_t stride = axis == 0 ? 1 : axis == 1 ? dims[0] : dims[0] * dims[1];
-  std::vector<double> line(static_cast<std::size_t>(n));
   const std::int64_t lines = dims[0] * dims[1] * dims[2] / n;
-  for (std::int64_t l = 0; l < lines; ++l) {
-    // The line's first voxel: l over the two other axes, in x-fastest order.
-    std::int64_t start;
-    if (axis == 0)
-      start = l * dims[0];
-    else if (axis == 1)
-      start = (l / dims[0]) * dims[0] * dims[1] + l % dims[0];
-    else
-      start = l;
-    for (std::int64_t i = 0; i < n; ++i)
-      line[std::size_t(i)] = voxels[std::size_t(start + i * stride)];
-    for (std::int64_t i = 0; i < n; ++i) {
-      double sum = 0;
-      for (std::int64_t k = -r; k <= r; ++k)
-        sum += w[std::size_t(k + r)] * line[std::size_t(reflect(i + k, n))];
-      voxels[std::size_t(start + i * stride)] = float(sum);
-    }
-  }
+  parallel::forRanges(
+      std::int64_t{0}, lines, std::int64_t{64}, [&](std::int64_t first, std::int64_t last) {
+        std::vector<double> padded(static_cast<std::size_t>(n + 2 * r));
+        for (std::int64_t l = first; l < last; ++l) {
+          // The line's first voxel: l over the two other axes, in x-fastest order.
+          const std::int64_t start = axis == 0   ? l * dims[0]
+                                     : axis == 1 ? (l / dims[0]) * dims[0] * dims[1] + l % dims[0]
+                                                 : l;
+          for (std::int64_t i = -r; i < n + r; ++i)
+            padded[std::size_t(i + r)] = voxels[std::size_t(start + reflect(i, n) * stride)];
+          for (std::int64_t i = 0; i < n; ++i) {
+            double sum = 0;
+            const double* at = &padded[std::size_t(i)];
+            for (std::size_t k = 0; k < w.size(); ++k) sum += w[k] * at[k];
+            voxels[std::size_t(start + i * stride)] = float(sum);
+          }
+        }
+      });
 }
 
 }  // namespace
