@@ -76,10 +76,15 @@ async function waitIdle(page, frames) {
   if (error) fail(`the page did not load: ${error}`);
 }
 
-const canvasPixels = (page) => page.evaluate(() => {
+// The canvas's RGBA bytes. They cross as one base64 string: as an array of numbers, JSON took ~5 s
+// per picture here.
+const canvasPixels = async (page) => Buffer.from(await page.evaluate(() => {
   const c = document.getElementById('view');
-  return Array.from(c.getContext('2d').getImageData(0, 0, c.width, c.height).data);
-});
+  const bytes = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+  let text = '';
+  for (let i = 0; i < bytes.length; i += 0x8000) text += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
+  return btoa(text);
+}), 'base64');
 
 // Largest channel difference between the canvas and a PNG in `scratch`, decoded by the browser
 // (handed over as bytes: a page opened from a file may not read another file's pixels).
