@@ -69,6 +69,11 @@ void addSynthCommand(CLI::App& app) {
                   "--realistic: task signal change in percent (default 1.5; 0: a null run)")
       ->check(CLI::Range(0.0, 50.0))
       ->needs(realistic);
+  cmd->add_option("--drift", o->real.driftPercent,
+                  "--realistic: linear drift over the run in percent, with a slow oscillation of "
+                  "a quarter of it (default 2; 0: none)")
+      ->check(CLI::Range(0.0, 50.0))
+      ->needs(realistic);
   cmd->add_option("--seed", o->seed, "Random seed (same seed, same files)");
   cmd->add_option("--anatomy-source", o->anatomy,
                   "Real T1 to resample (default: mricron-data's ch2bet; phantom when missing)");

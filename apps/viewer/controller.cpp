@@ -50,6 +50,16 @@ double arg(const ScriptCommand& c, std::size_t i) {
   return numberArg(c, i);
 }
 
+model::HeightControl heightControlArg(const ScriptCommand& c) {
+  using model::HeightControl;
+  return choiceArg<HeightControl>(c,
+                                  {{"z", HeightControl::Z},
+                                   {"p", HeightControl::P},
+                                   {"fdr", HeightControl::Fdr},
+                                   {"bonferroni", HeightControl::Bonferroni}},
+                                  "threshold (z, p, fdr, bonferroni)");
+}
+
 using C = ViewerController;
 using S = ScriptCommand;
 
@@ -121,6 +131,24 @@ const std::vector<ScriptVerb> kVerbs = {
      [](C& c, const S& s) {
        c.settings.threshold = arg(s, 0);
        c.noteChange();
+     }},
+    {"model-contrast", 1, 1, "model-contrast EXPR: the model's contrast shown (no fit again)",
+     [](C& c, const S& s) {
+       engine::ModelShown shown = c.settings.modelShown;
+       shown.contrast = s.args[0];
+       c.showModel(shown);
+     }},
+    {"model-threshold", 2, 2, "model-threshold z|p|fdr|bonferroni VALUE: the model's height threshold",
+     [](C& c, const S& s) {
+       engine::ModelShown shown = c.settings.modelShown;
+       shown.height = {heightControlArg(s), arg(s, 1)};
+       c.showModel(shown);
+     }},
+    {"model-extent", 1, 1, "model-extent K: the model's cluster extent in voxels (0: automatic)",
+     [](C& c, const S& s) {
+       engine::ModelShown shown = c.settings.modelShown;
+       shown.extent = int(std::lround(arg(s, 0)));
+       c.showModel(shown);
      }},
     {"transparent", 1, 2, "transparent on|off [FLOOR]: fade below the threshold (to FLOOR × it)",
      [](C& c, const S& s) {
@@ -213,6 +241,22 @@ void ViewerController::adopt(std::shared_ptr<Session> s) {
   char text[160];
   std::snprintf(text, sizeof text, "loaded in %.2f s", session->loadSeconds);
   status = text;
+  noteChange();
+}
+
+void ViewerController::showModel(const engine::ModelShown& shown) {
+  const std::shared_ptr<const engine::ModelPicture> model =
+      session ? session->study->sharedModel() : nullptr;
+  if (!model) throw Error("the study has no model (load a run with its events and --glm)");
+  if (!shown.contrast.empty()) model::contrastWeights(shown.contrast, model->result.design);
+  const model::HeightThreshold& h = shown.height;
+  if (!std::isfinite(h.value) ||
+      (h.control != model::HeightControl::Z && !(h.value > 0 && h.value < 1)))
+    throw Error("the model's threshold " + model::heightThresholdText(h) +
+                ": a p, q or alpha is a probability in (0, 1)");
+  if (shown.extent < 0) throw Error("the model's cluster extent is negative");
+  settings.modelShown = shown;
+  settings.modelMap = true;
   noteChange();
 }
 

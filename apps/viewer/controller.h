@@ -104,6 +104,10 @@ class ViewerController {
 
   /// Refused, with a status line, when the mode needs a functional run and there is none.
   void setMode(RenderMode mode);
+  /// Shows another contrast, height threshold or extent of the loaded model (no fit again: the
+  /// render worker redraws it) and its map. Throws an Error, changing nothing, for a contrast
+  /// over an unknown regressor, a p, q or α outside (0, 1), or without a model.
+  void showModel(const engine::ModelShown& shown);
   /// Time point `t` (clamped to the run); a fractional part interpolates to the next one.
   void setTime(double t);
   void resetCamera();
@@ -125,7 +129,11 @@ class ViewerController {
   void zoom(double notches);
 
   // The script (`boldray view --script`).
-  void setScript(std::vector<ScriptCommand> commands) { script_ = std::move(commands); }
+  /// Runs `commands` from their first line (after any script before them).
+  void setScript(std::vector<ScriptCommand> commands) {
+    script_ = std::move(commands);
+    scriptNext_ = 0;
+  }
   /// Runs the script's next line once the window has settled (during playback, once nothing
   /// is loading); at the end, or on a failed line (printed), asks to quit.
   void stepScript(Clock::time_point now);

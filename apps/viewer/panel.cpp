@@ -18,8 +18,6 @@ constexpr float kPanelWidth = 390;
 constexpr ImGuiWindowFlags kFixedWindow = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove |
                                           ImGuiWindowFlags_NoSavedSettings |
                                           ImGuiWindowFlags_NoBringToFrontOnFocus;
-const ImVec4 kErrorColour(1.0f, 0.45f, 0.4f, 1.0f);
-const ImVec4 kWarningColour(1.0f, 0.8f, 0.3f, 1.0f);
 
 ImTextureID textureId(const Texture& t) {
   return reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(t.id));
@@ -314,6 +312,7 @@ void ViewerApp::drawPanel() {
       if (!f) ImGui::EndDisabled();
     }
     drawTimeSection();
+    drawModelSection();
     drawClusterSection();  // where the activity is, right under when
     drawAppearanceSections();
   }
@@ -368,7 +367,7 @@ void ViewerApp::drawTimeSection() {
       !ImGui::CollapsingHeader("Time", ImGuiTreeNodeFlags_DefaultOpen))
     return;
   const FunctionalSeries& f = *controller_.session->data().functional;
-  if (const engine::ModelPicture* model = controller_.session->study->model()) {
+  if (const auto model = controller_.session->study->sharedModel()) {
     // The model's map, or the run at a time point cleaned of its drift and confounds.
     if (ImGui::Checkbox("the model's map", &controller_.settings.modelMap))
       controller_.noteChange();
@@ -545,6 +544,10 @@ void ViewerApp::drawCrosshairSection() {
       ImGui::Text("func [%lld %lld %lld] %.4g", static_cast<long long>(r.functionalVoxel[0]),
                   static_cast<long long>(r.functionalVoxel[1]),
                   static_cast<long long>(r.functionalVoxel[2]), r.functionalValue);
+      if (std::isfinite(r.z)) {
+        ImGui::SameLine();
+        ImGui::Text("  model z %.2f", r.z);
+      }
       ImGui::Text(
           "activity %+.4g%s", r.activity,
           std::abs(r.activity) >= controller_.settings.threshold ? " (above threshold)" : "");
@@ -588,7 +591,8 @@ void ViewerApp::drawTimeCourse() {
   draw->AddRectFilled(origin, ImVec2(origin.x + size.x, origin.y + size.y),
                       IM_COL32(20, 20, 24, 255));
   // A model's events shaded, as FSL's FEAT report shades them under its fit.
-  const engine::ModelPicture* model = controller_.session->study->model();
+  const std::shared_ptr<const engine::ModelPicture> model =
+      controller_.session->study->sharedModel();
   const double tr = controller_.session->data().functional->repetitionTimeSeconds();
   if (model && tr > 0)
     for (const model::Event& e : model->result.events)

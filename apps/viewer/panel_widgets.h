@@ -10,6 +10,9 @@
 namespace boldray::viewer {
 
 /// A slider over a double; returns true when it moved.
+inline const ImVec4 kErrorColour(1.0f, 0.45f, 0.4f, 1.0f);
+inline const ImVec4 kWarningColour(1.0f, 0.8f, 0.3f, 1.0f);
+
 inline bool sliderDouble(const char* label, double& value, double lo, double hi, const char* format,
                          ImGuiSliderFlags flags = 0) {
   float f = static_cast<float>(value);

@@ -202,8 +202,13 @@ Readout readoutAt(const Session& session, Vec3 world, std::int64_t time) {
       r.functionalInside = true;
       r.functionalVoxel = voxel->first;
       r.functionalIndex = voxel->second;
-      r.functionalValue = session.data().functional->valueAt(time, voxel->second);
+      // A model's map is no time point of the run: its raw value is none.
+      r.functionalValue = time == std::int64_t(engine::kModelMapTime)
+                              ? std::numeric_limits<double>::quiet_NaN()
+                              : session.data().functional->valueAt(time, voxel->second);
       r.activity = session.study->activityAt(time, voxel->second, session.clustered().get());
+      if (const auto model = session.study->sharedModel())
+        r.z = model->z.voxels[std::size_t(voxel->second)];
     }
   return r;
 }

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -64,8 +65,9 @@ struct Readout {
   bool functionalInside = false;
   std::array<std::int64_t, 3> functionalVoxel{};
   std::int64_t functionalIndex = -1;  ///< linear index of the nearest functional voxel
-  double functionalValue = 0;         ///< at the time point
-  double activity = 0;                ///< value − baseline
+  double functionalValue = 0;         ///< at the time point (NaN for a model's map)
+  double activity = 0;                ///< value − baseline (a model's map: % signal change)
+  double z = std::numeric_limits<double>::quiet_NaN();  ///< a model's z there, else NaN
 };
 Readout readoutAt(const Session& session, Vec3 world, std::int64_t time);
 

@@ -62,6 +62,7 @@ ViewSettings defaultSettings(const Session& session, const std::vector<Colormap>
   s.mode = session.hasFunctional() ? RenderMode::Combined : RenderMode::Structural;
   s.time = session.mostActiveTime;
   s.modelMap = session.study->model() != nullptr;  // as `render --glm` shows it
+  if (s.modelMap) s.modelShown = engine::modelShownOf(session.load);
   s.window = scene.anatomy.window;
   s.anatomyOpacity = scene.anatomy.opacityScale;
   s.functionalOpacity = scene.functional.opacityScale;
@@ -194,7 +195,8 @@ frontend::PictureOptions pictureOptions(const Session& session, const ViewSettin
 std::string renderCommandLine(const Session& session, const ViewSettings& s, const CameraControl& c,
                               const std::vector<Colormap>& colormaps, int width, int height) {
   // The options as the schema writes them (only what differs from render's defaults).
-  std::vector<std::string> words = frontend::optionsToWords(session.load);
+  std::vector<std::string> words = frontend::optionsToWords(
+      session.load.glm ? engine::withModelShown(session.load, s.modelShown) : session.load);
   const std::vector<std::string> picture =
       frontend::optionsToWords(pictureOptions(session, s, c, colormaps, width, height));
   words.insert(words.end(), picture.begin(), picture.end());

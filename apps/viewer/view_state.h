@@ -69,6 +69,8 @@ struct ViewSettings {
   bool opacityCorrection = true;
   /// With a model (--glm): its map instead of the time point (the cleaned run at `time`).
   bool modelMap = false;
+  /// With a model: the contrast, threshold and extent shown (changed without fitting again).
+  engine::ModelShown modelShown;
   bool operator==(const ViewSettings&) const = default;
 };
 

@@ -96,6 +96,8 @@ class ViewerApp final : public ViewerWindow {
   void drawCrosshairSection();
   void drawTimeCourse();
   void updateSlices();
+  // panel_model.cpp
+  void drawModelSection();
   // panel_clusters.cpp
   void drawClusterSection();
   void updateClusterTable();
@@ -115,6 +117,7 @@ class ViewerApp final : public ViewerWindow {
   ViewerController controller_;
   std::unique_ptr<BackgroundLoad> loading_;
   std::string error_;
+  std::string modelContrastText_, modelError_;  ///< the model section's contrast field and error
   std::vector<std::string> warnings_;
   std::vector<std::string> dropped_;
 

@@ -330,7 +330,8 @@ if case == "single":
     with open(os.path.join(grouped, "index.html")) as f:
         page = f.read()
     check("Group level: leftHand" in page and "one-sample t over 4 subjects" in page
-          and "Postcentral_R" in page and "group/group_contrast-leftHand_z.png" in page,
+          and ("Postcentral_R" in page or "Precentral_R" in page)  # the hand's motor cortex
+          and "group/group_contrast-leftHand_z.png" in page,
           "the report starts with the group level: picture, summary, the right motor cluster")
 
     # Errors name what is wrong.

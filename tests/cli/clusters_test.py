@@ -18,6 +18,9 @@ import nibabel
 import numpy as np
 from scipy import ndimage
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from datasets import synth_dataset  # noqa: E402
+
 boldray, work = sys.argv[1], sys.argv[2]
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
@@ -124,9 +127,7 @@ def compare(name, table, act, affine, min_voxels=1):
 
 # Synth datasets 1 and 2 (int16 runs over an MNI-placed anatomy, motor blobs at ±38,−22,56).
 for dataset in ("1", "2"):
-    data = os.path.join(work, "d" + dataset)
-    subprocess.run([boldray, "synth", "--dataset", dataset, "--out", data], check=True,
-                   capture_output=True)
+    data = synth_dataset(boldray, dataset, work)
     anat, func = os.path.join(data, "anat.nii.gz"), os.path.join(data, "func.nii.gz")
     for connectivity in (6, 18, 26):
         table = clusters(anat, func, "--cluster-connectivity", str(connectivity), "--time", "35",
@@ -139,7 +140,7 @@ for dataset in ("1", "2"):
         check({"+", "-"} <= {r["sign"] for r in rows}, f"synth {dataset}: both signs found")
 
 # The defaults are render's: the most active time point at the data's threshold.
-data1 = os.path.join(work, "d1")
+data1 = synth_dataset(boldray, 1, work)
 anat1, func1 = os.path.join(data1, "anat.nii.gz"), os.path.join(data1, "func.nii.gz")
 default = clusters(anat1, func1)
 p = subprocess.run([boldray, "render", "--anat", anat1, "--func", func1, "--size", "32x32", "-o",

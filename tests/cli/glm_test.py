@@ -3,12 +3,13 @@
 in a 7 mm sphere of left motor cortex, AR(1) noise, drift, int16), read back with nibabel: the
 maps carry the run's affine (left is left) and BIDS names; at z > 3.1 the sphere shows and
 little else does; the thresholded map's FDR and Bonferroni sets are statsmodels' multipletests';
-`render --glm` draws the sphere, and over time it switches on in task blocks and off in rest; on null runs (no task signal, several seeds) few voxels pass z > 3.1 — under
-0.3 %, where nipy's and nilearn's AR(1) estimate (the residuals' own, uncorrected for the design)
-lets 0.39 % through on the same runs; the nominal 0.1 % is not reached yet (0.2 % measured: the
-per-voxel AR(1) estimate's noise widens z's spread to 1.03); the design TSV and model JSON say
-what was fitted; the default picture (z 3.1, clusters of 4+) of null runs is empty on every
-seed of ten; bad input is refused naming the file and the field, with no output written.
+`render --glm` draws the sphere, and over time it switches on in task blocks and off in rest;
+on null runs (no task signal, ten seeds) without drift the voxels at z > 3.1 are the nominal
+0.097 % within its sampling error and z's spread is 1 (the AR(1) estimate corrected for the
+design exactly and smoothed over space, as fmristat does; each voxel's own, as nipy and nilearn
+estimate it, let 0.15 % through), with the synth's drift a little more; the design TSV and model
+JSON say what was fitted; the default picture (z 3.1, clusters of 4+) of null runs is empty on
+every seed of ten; bad input is refused naming the file and the field, with no output written.
 
 Usage: glm_test.py BOLDRAY WORKDIR [quick]
 
@@ -232,22 +233,45 @@ check(table["statistic"] == "z" and table["time"] == -1 and len(table["clusters"
       and peak["peak_label"] in ("Precentral_L", "Postcentral_L"),
       f"clusters --glm: the sphere, by z with its p and label ({json.dumps(peak)[:300]})")
 
-# Null runs: the same noise model, no task signal. Few voxels pass z > 3.1, and the default
-# picture (z 3.1, clusters of 4+) is empty on every seed.
-passed = total = empty = 0
+# Null runs: the same noise model, no task signal. The default picture (z 3.1, clusters of 4+)
+# is empty on every seed. Without drift, the voxels passing z 3.1 are the nominal 0.097 % within
+# three standard errors (from the seeds' spread); with the synth's drift, which is the same in
+# every seed and leaks into the task regressor through the cosine basis (z's mean 0.043), a
+# little more pass.
+def null_z(folder):
+    z = np.asarray(nibabel.load(os.path.join(fit(folder), "func_contrast-motor_stat-z_statmap.nii.gz")).dataobj)
+    return z[z != 0]
+
+
+def rate_of(seed_zs):
+    rates = np.array([(z > 3.1).mean() for z in seed_zs])
+    zs = np.concatenate(seed_zs)
+    return (zs > 3.1).mean(), rates.std(ddof=1) / np.sqrt(len(rates)), zs.std()
+
+
+empty = 0
 seeds = range(2, 4) if quick else range(2, 12)
+drifting = []
 for seed in seeds:
     null = realistic(f"null{seed}", "--bold", "0", "--seed", str(seed))
-    if seed < 5:
-        zn = np.asarray(nibabel.load(os.path.join(fit(null), "func_contrast-motor_stat-z_statmap.nii.gz")).dataobj)
-        passed += int((zn > 3.1).sum())
-        total += int((zn != 0).sum())
+    if len(drifting) < 3:
+        drifting.append(null_z(null))
     empty += render_glm(null, os.path.join(null, "glm.png"))[0] == 0
-rate, expected = passed / total, 0.000968
-sd = np.sqrt(expected * (1 - expected) / total)
-print(f"null runs: {passed} of {total} voxels at z > 3.1 ({100 * rate:.3f} %; nominal 0.097 % ± {100 * sd:.3f})")
-check(rate < 0.003, "null runs: under 0.3 % of the voxels pass z > 3.1")
 check(empty == len(seeds), f"null runs: render --glm's picture is empty on {empty} of {len(seeds)} seeds")
+steady = [null_z(realistic(f"steady{seed}", "--bold", "0", "--drift", "0", "--seed", str(seed)))
+          for seed in seeds]
+nominal = 0.000968
+for name, zs, bound in (("without drift", steady, None), ("with drift", drifting, 0.0015)):
+    rate, se, spread = rate_of(zs)
+    print(f"null runs {name}: {100 * rate:.3f} % of the voxels at z > 3.1 (± {100 * se:.3f} over "
+          f"{len(zs)} seeds; nominal 0.097 %), z's spread {spread:.4f}")
+    if quick:
+        check(rate < 0.003, f"null runs {name}: under 0.3 % of the voxels pass z > 3.1")
+    elif bound is None:
+        check(abs(rate - nominal) <= 3 * se and abs(spread - 1) < 0.01,
+              f"null runs {name}: the nominal rate within 3 standard errors, z's spread 1 within 0.01")
+    else:
+        check(rate < bound, f"null runs {name}: under {100 * bound:.2f} % of the voxels pass z > 3.1")
 
 # Smoothed (--smooth-fwhm 6 on 3.5 mm voxels: 1.71 voxels FWHM): the smoothness is measured from
 # the residuals, and the extent random field theory gives at it keeps null runs empty (a fixed 4

@@ -17,12 +17,13 @@ import nibabel
 import numpy as np
 from PIL import Image
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from datasets import synth_dataset  # noqa: E402
+
 boldray, work = sys.argv[1], sys.argv[2]
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
-data = os.path.join(work, "data")
-subprocess.run([boldray, "synth", "--dataset", "1", "--out", data], check=True,
-               capture_output=True)
+data = synth_dataset(boldray, 1, work)
 pair = ["--anat", os.path.join(data, "anat.nii.gz"), "--func", os.path.join(data, "func.nii.gz")]
 failures = []
 

@@ -519,5 +519,57 @@ TEST(Engine, AModelIsDrawnAsItsMapAndOverTimeAsTheCleanedRun) {
   EXPECT_EQ(session.time(), 16.0);
 }
 
+// The viewer's model panel: another threshold, extent or contrast of the fit, shown without
+// fitting again, is the picture a study loaded with those options draws.
+TEST(Engine, AModelShownAnotherWayDrawsWhatAFreshFitDraws) {
+  const std::string dir = test::scratchDir("model_shown");
+  Warnings warnings;
+  synthesizeRealistic(RealisticSpec{}, dir, 1, "", warnings);
+  LoadOptions load;
+  load.anatPath = dir + "/anat.nii.gz";
+  load.funcPath = dir + "/func.nii.gz";
+  load.eventsPath = dir + "/events.tsv";
+  load.glm = true;
+  auto study = std::shared_ptr<Study>(Study::load(load));
+  RenderSession session(study);
+  ViewOptions view;
+  view.width = view.height = 96;
+  view.renderer = "fast";
+  AppearanceOptions appearance;
+  appearance.maxActivity = 2;  // one colour scale for every picture compared
+  session.set(appearance, view);
+  const std::size_t before = study->model()->shown.size();
+  EXPECT_FALSE(session.showModel(modelShownOf(load)));  // what shows already
+  const ModelShown shown{"2*motor", {model::HeightControl::Z, 4.5}, 5};
+  ASSERT_TRUE(session.showModel(shown));
+  session.set(appearance, view);
+  Frame redrawn;
+  session.render(redrawn);
+  EXPECT_LT(study->model()->shown.size(), before);
+  EXPECT_GT(study->model()->shown.size(), 0u);
+  EXPECT_EQ(study->model()->contrast().expression, "2*motor");
+  EXPECT_EQ(session.resources().scene.functional.difference, &study->model()->map);
+
+  const LoadOptions asked = withModelShown(load, shown);
+  EXPECT_EQ(asked.model.contrasts, std::vector<std::string>{"2*motor"});
+  EXPECT_EQ(asked.model.zThreshold, 4.5);
+  EXPECT_EQ(asked.clusters.minVoxels, 5);
+  EXPECT_EQ(modelShownOf(asked), shown);
+  auto fresh = std::shared_ptr<Study>(Study::load(asked));
+  EXPECT_EQ(fresh->model()->shown, study->model()->shown);
+  RenderSession freshSession(fresh);
+  freshSession.set(appearance, view);
+  Frame drawn;
+  freshSession.render(drawn);
+  EXPECT_EQ(drawn.rgba, redrawn.rgba);
+
+  // An FDR threshold and back to the first contrast; an unknown regressor changes nothing.
+  EXPECT_TRUE(session.showModel({"motor", {model::HeightControl::Fdr, 0.05}, 0}));
+  EXPECT_EQ(study->model()->contrast().expression, "motor");
+  const ModelShown fdr = modelShownOf(study->options());
+  EXPECT_THROW(session.showModel({"grip", {}, 0}), Error);
+  EXPECT_EQ(modelShownOf(study->options()), fdr);
+}
+
 }  // namespace
 }  // namespace boldray::engine

@@ -211,7 +211,7 @@ LOAD_SAMPLES = dict(
 MODEL_SAMPLES = dict(
     glm=True, confounds=None, confound_columns=["trans_x", "rot_z"], hrf="glover",
     drift="polynomial", high_pass=0.02, drift_order=2, slice_time_ref=0.5, oversampling=16,
-    noise_model="ols", contrast="task", mask=None, smooth_fwhm=5.0, z_threshold=2.3, p_threshold=0.01, fdr=0.1,
+    noise_model="ols", contrast="task", mask=None, smooth_fwhm=5.0, ar_smooth_fwhm=8.0, z_threshold=2.3, p_threshold=0.01, fdr=0.1,
     bonferroni=0.05)
 
 

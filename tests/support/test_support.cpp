@@ -13,16 +13,9 @@
 
 namespace boldray::test {
 
-std::string testSourceDir() {
-  return BOLDRAY_TEST_SOURCE_DIR;
-}
-std::string testBinaryDir() {
-  return BOLDRAY_TEST_BINARY_DIR;
-}
-
 std::string syntheticDataset(int dataset) {
-  const std::filesystem::path dir = std::filesystem::path(BOLDRAY_TEST_BINARY_DIR) / "datasets" /
-                                    ("dataset" + std::to_string(dataset));
+  const std::filesystem::path dir =
+      std::filesystem::path(testBinaryDir()) / "datasets" / ("dataset" + std::to_string(dataset));
   if (!std::filesystem::exists(dir / "func.nii.gz"))
     throw std::runtime_error(dir.string() +
                              " is missing: ctest makes it first (the "
@@ -39,7 +32,7 @@ std::string scratchDir(const std::string& name) {
       if (c == '/') c = '_';
   }
   const std::filesystem::path dir =
-      std::filesystem::path(BOLDRAY_TEST_BINARY_DIR) / "scratch" / owner / name;
+      std::filesystem::path(testBinaryDir()) / "scratch" / owner / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir.string();
@@ -120,23 +113,22 @@ CommandResult run(const std::string& command) {
 }  // namespace
 
 nlohmann::json nibabelOracle(const std::string& path) {
-  const CommandResult r = run(std::string("/usr/bin/python3 ") + BOLDRAY_TEST_SOURCE_DIR +
-                              "/oracle/nibabel_oracle.py '" + path + "'");
+  const CommandResult r =
+      run("/usr/bin/python3 " + testSourceDir() + "/oracle/nibabel_oracle.py '" + path + "'");
   if (r.exitCode != 0)
     throw std::runtime_error("nibabel oracle failed on " + path + ": " + r.output);
   return nlohmann::json::parse(r.output);
 }
 
 nlohmann::json pythonOracle(const std::string& script, const std::string& args) {
-  const CommandResult r = run(std::string("/usr/bin/python3 ") + BOLDRAY_TEST_SOURCE_DIR +
-                              "/oracle/" + script + " " + args);
+  const CommandResult r =
+      run("/usr/bin/python3 " + testSourceDir() + "/oracle/" + script + " " + args);
   if (r.exitCode != 0) throw std::runtime_error(script + " failed: " + r.output);
   return nlohmann::json::parse(r.output);
 }
 
 nlohmann::json nibabelOracleMany(const std::vector<std::string>& paths) {
-  std::string command = std::string("/usr/bin/python3 ") + BOLDRAY_TEST_SOURCE_DIR +
-                        "/oracle/nibabel_oracle.py --many";
+  std::string command = "/usr/bin/python3 " + testSourceDir() + "/oracle/nibabel_oracle.py --many";
   for (const auto& p : paths) command += " '" + p + "'";
   const CommandResult r = run(command);
   if (r.exitCode != 0) throw std::runtime_error("nibabel oracle failed: " + r.output);
@@ -144,16 +136,16 @@ nlohmann::json nibabelOracleMany(const std::vector<std::string>& paths) {
 }
 
 CommandResult runBoldray(const std::string& args) {
-  return run(std::string(BOLDRAY_EXECUTABLE) + " " + args);
+  return run(boldrayExecutable() + " " + args);
 }
 
 CommandResult runBoldrayWithEnvironment(const std::string& assignments, const std::string& args) {
-  return run(assignments + " " + std::string(BOLDRAY_EXECUTABLE) + " " + args);
+  return run(assignments + " " + boldrayExecutable() + " " + args);
 }
 
 CommandResult runBoldrayInTerminal(const std::string& assignments, const std::string& args) {
   // `script -e` returns the command's status; the command goes through its shell, quoted once.
-  std::string command = assignments + " " + std::string(BOLDRAY_EXECUTABLE) + " " + args;
+  std::string command = assignments + " " + boldrayExecutable() + " " + args;
   std::string quoted = "'";
   for (char c : command) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return run("script -qec " + quoted + "' /dev/null");

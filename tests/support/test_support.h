@@ -17,6 +17,8 @@ namespace boldray::test {
 /// the compiler cache.
 std::string testSourceDir();
 std::string testBinaryDir();
+/// The boldray executable of this tree.
+std::string boldrayExecutable();
 
 /// The folder of synth dataset 1 or 2 (anat.nii.gz, func.nii.gz; seed 1, real anatomy), made
 /// once per build tree by the `synthetic_datasets` fixture. Read it; write nothing there.

@@ -53,7 +53,7 @@ GlmFit fitRun(const TestRun& run, NoiseModel noise, bool correctArBias = false) 
   GlmAccumulator accumulator(run.design, all);
   for (std::int64_t t = 0; t < run.design.rows; ++t)
     accumulator.add(t, &run.data[std::size_t(t * run.voxels)]);
-  return accumulator.fit(noise, 100, correctArBias);
+  return accumulator.fit(noise, {.bins = 100, .truncate = true, .correctBias = correctArBias});
 }
 
 nlohmann::json nipy(const TestRun& run, const std::vector<double>& weights) {

@@ -229,6 +229,26 @@ TEST(ViewerController, AModelShowsItsMapUntilATimePointIsChosen) {
   EXPECT_NE(
       renderCommandLine(*c.session, c.settings, c.camera, c.colormaps(), 64, 64).find("--time 16"),
       std::string::npos);
+  // The model panel's verbs: what shows of the fit changes (the map again), and the copied
+  // command says so; the render worker redraws it (Engine.AModelShownAnotherWay…).
+  f.runScript("model-contrast 2*motor\nmodel-threshold fdr 0.01\nmodel-extent 7\n");
+  EXPECT_EQ(c.exitStatus, 0);
+  EXPECT_TRUE(c.settings.modelMap);
+  EXPECT_EQ(c.settings.modelShown,
+            (engine::ModelShown{"2*motor", {model::HeightControl::Fdr, 0.01}, 7}));
+  const std::string shown =
+      renderCommandLine(*c.session, c.settings, c.camera, c.colormaps(), 64, 64);
+  for (const char* words : {"--contrast '2*motor'", "--fdr 0.01", "--cluster-size 7"})
+    EXPECT_NE(shown.find(words), std::string::npos) << words << " in " << shown;
+  // A contrast over an unknown regressor, or a q of 2, fails its line and changes nothing.
+  for (const char* line : {"model-contrast grip\n", "model-threshold fdr 2\n"}) {
+    c.exitStatus = 0;
+    c.quit = false;
+    f.runScript(line);
+    EXPECT_EQ(c.exitStatus, 1) << line;
+    EXPECT_EQ(c.settings.modelShown.contrast, "2*motor") << line;
+    EXPECT_EQ(c.settings.modelShown.height.value, 0.01) << line;
+  }
 }
 
 }  // namespace

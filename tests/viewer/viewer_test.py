@@ -14,13 +14,14 @@ import sys
 import numpy as np
 from PIL import Image
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from datasets import synth_dataset  # noqa: E402
+
 boldray, work = sys.argv[1], sys.argv[2]
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
-data = os.path.join(work, "data")
-subprocess.run([boldray, "synth", "--dataset", "1", "--out", data], check=True)
-data2 = os.path.join(work, "data2")  # a second pair to drop on the window
-subprocess.run([boldray, "synth", "--dataset", "1", "--seed", "2", "--out", data2], check=True)
+data = synth_dataset(boldray, 1, work)
+data2 = synth_dataset(boldray, 2, work)  # a second pair to drop on the window
 bad = os.path.join(work, "bad.nii")
 with gzip.open(os.path.join(data, "anat.nii.gz")) as f:
     whole = f.read()
@@ -263,6 +264,36 @@ if run.returncode == 0:
     cli = np.asarray(Image.open(path("transparent_cli.png")).convert("RGB"), dtype=np.int32)
     check(view.shape == cli.shape and np.abs(view - cli).max() <= 1,
           "with a transparent threshold the copied command reproduces the view")
+
+# The model panel (--glm on a run of real SNR): a higher threshold and another contrast of the
+# kept fit, redrawn by the render worker; the copied command (a fresh fit with those options)
+# draws the same view.
+realistic = path("realistic")
+subprocess.run([boldray, "synth", "--realistic", "--out", realistic], check=True, capture_output=True)
+with open(path("model.txt"), "w") as f:
+    f.write(f"save-view {path('model_map.png')}\nmodel-contrast 2*motor\nmodel-threshold z 4.5\n"
+            f"save-view {path('model_higher.png')}\nstate {path('state_model.json')}\nquit\n")
+run = subprocess.run(
+    ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", boldray, "view", "--anat",
+     os.path.join(realistic, "anat.nii.gz"), "--func", os.path.join(realistic, "func.nii.gz"),
+     "--events", os.path.join(realistic, "events.tsv"), "--glm", "--script", path("model.txt")],
+    env=env, capture_output=True, text=True, timeout=600)
+print(run.stderr, file=sys.stderr)
+check(run.returncode == 0, f"the viewer with --glm exits cleanly ({run.returncode})")
+if run.returncode == 0:
+    command = state("state_model.json")["renderCommand"].split()
+    check("--z-threshold" in command and "'2*motor'" in command,
+          f"the copied command carries the panel's contrast and threshold ({' '.join(command[1:])})")
+    command = [w.strip("'") for w in command]
+    command[0], command[-1] = boldray, path("model_cli.png")
+    subprocess.run(command, check=True, capture_output=True)
+    before = np.asarray(Image.open(path("model_map.png")).convert("RGB"), dtype=np.int32)
+    higher = np.asarray(Image.open(path("model_higher.png")).convert("RGB"), dtype=np.int32)
+    cli = np.asarray(Image.open(path("model_cli.png")).convert("RGB"), dtype=np.int32)
+    check(0 < red_pixels(higher) < red_pixels(before),
+          f"a higher z shows less of the map ({red_pixels(higher)} of {red_pixels(before)} red pixels)")
+    check(higher.shape == cli.shape and np.abs(higher - cli).max() <= 1,
+          "the redrawn model is the copied command's fresh fit")
 
 # The GPU backend in the window (llvmpipe here): the render thread draws into a texture of the
 # window's context and the window shows it with no readback. That picture, read off the window,

@@ -1,5 +1,3 @@
 add_library(boldray_appearance STATIC colormap.cpp transfer_function.cpp auto_defaults.cpp)
 add_library(boldray::appearance ALIAS boldray_appearance)
 target_link_libraries(boldray_appearance PUBLIC boldray::volume PRIVATE nlohmann_json::nlohmann_json boldray::warnings)
-target_compile_definitions(boldray_appearance PRIVATE BOLDRAY_SOURCE_DATA_DIR="${BOLDRAY_DATA_DIR}"
-                           BOLDRAY_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/boldray")

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "boldray/util/build_paths.h"
 #include "boldray/util/error.h"
 
 namespace boldray {
@@ -63,12 +64,8 @@ std::vector<std::string> dataDirectories() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) dirs.push_back((exe.parent_path().parent_path() / "share" / "boldray").string());
-#ifdef BOLDRAY_SOURCE_DATA_DIR
-  dirs.emplace_back(BOLDRAY_SOURCE_DATA_DIR);
-#endif
-#ifdef BOLDRAY_INSTALL_DATA_DIR
-  dirs.emplace_back(BOLDRAY_INSTALL_DATA_DIR);  // the configured prefix, for a moved binary
-#endif
+  dirs.emplace_back(build::sourceDataDir());
+  dirs.emplace_back(build::installDataDir());  // the configured prefix, for a moved binary
   return dirs;
 }
 

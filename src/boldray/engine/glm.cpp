@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
 
@@ -108,6 +109,30 @@ std::string runPrefix(const std::string& path) {
   return name;
 }
 
+/// Smoothing of values at `voxels` of `grid` by a Gaussian of `fwhmMm`, normalized by the
+/// smoothed mask so that the mask's edge is not pulled toward the zeros beyond it (as fmristat
+/// smooths its AR coefficients); none for 0.
+std::function<void(std::vector<double>&)> maskedSmoothing(double fwhmMm, const Grid& grid,
+                                                          const std::vector<std::int64_t>& voxels) {
+  const GaussianKernel kernel = gaussianKernel(fwhmMm, grid);
+  if (kernel.empty()) return {};
+  return [kernel, grid, &voxels](std::vector<double>& values) {
+    Volume value, weight;
+    value.grid = weight.grid = grid;
+    value.voxels.assign(std::size_t(grid.voxelCount()), 0.0f);
+    weight.voxels = value.voxels;
+    for (std::size_t k = 0; k < voxels.size(); ++k) {
+      value.voxels[std::size_t(voxels[k])] = float(values[k]);
+      weight.voxels[std::size_t(voxels[k])] = 1;
+    }
+    smoothVolume(value, kernel);
+    smoothVolume(weight, kernel);
+    for (std::size_t k = 0; k < voxels.size(); ++k)
+      values[k] = double(value.voxels[std::size_t(voxels[k])]) /
+                  double(weight.voxels[std::size_t(voxels[k])]);
+  };
+}
+
 }  // namespace
 
 Volume GlmResult::volumeOf(const std::vector<float>& values) const {
@@ -200,7 +225,8 @@ GlmResult fitGlm(const FunctionalSeries& run, const GlmOptions& o) {
     accumulator.add(t, volumes[std::size_t(t % 2)].voxels.data());
     next.wait();
   }
-  const model::GlmFit all = accumulator.fit(m.noise);
+  const model::GlmFit all = accumulator.fit(
+      m.noise, {.smooth = maskedSmoothing(m.arSmoothFwhmMm, r.grid, accumulator.voxels())});
   std::vector<float> mean(std::size_t(r.grid.voxelCount()), 0.0f);
   for (std::size_t k = 0; k < all.voxels.size(); ++k)
     mean[std::size_t(all.voxels[k])] = all.mean[k];
@@ -290,6 +316,8 @@ std::vector<std::string> writeGlmOutputs(const GlmResult& r, const GlmOptions& o
                                                    "percentile")
                                   : nlohmann::json(m.maskPath)},
       {"SmoothingFwhmMm", m.smoothFwhmMm},
+      {"ArSmoothingFwhmMm", m.noise == model::NoiseModel::Ar1 ? nlohmann::json(m.arSmoothFwhmMm)
+                                                              : nlohmann::json(nullptr)},
       {"Contrasts", contrasts}};
   io::writeFileAtomically(prefix + "_model.json", model.dump(2) + "\n");
   written.push_back(prefix + "_model.json");
@@ -422,6 +450,53 @@ std::pair<std::vector<float>, std::vector<float>> ModelPicture::course(
     fitted[t] = float(100.0 * (all - nuisancePart) / fit.mean[k]);
   }
   return {std::move(cleaned), std::move(fitted)};
+}
+
+ModelShown modelShownOf(const LoadOptions& load) {
+  return {load.model.contrasts.empty() ? "" : load.model.contrasts.front(),
+          heightThreshold(load.model), load.clusters.minVoxels};
+}
+
+LoadOptions withModelShown(LoadOptions load, const ModelShown& shown) {
+  ModelOptions& m = load.model;
+  std::vector<std::string>& c = m.contrasts;
+  if (!shown.contrast.empty()) {
+    std::erase(c, shown.contrast);
+    c.insert(c.begin(), shown.contrast);
+  }
+  m.zThreshold = m.pThreshold = m.fdrQ = m.bonferroniAlpha = std::nullopt;
+  using model::HeightControl;
+  const model::HeightThreshold defaults;
+  switch (shown.height.control) {
+    case HeightControl::Z:
+      if (shown.height != defaults) m.zThreshold = shown.height.value;
+      break;
+    case HeightControl::P: m.pThreshold = shown.height.value; break;
+    case HeightControl::Fdr: m.fdrQ = shown.height.value; break;
+    case HeightControl::Bonferroni: m.bonferroniAlpha = shown.height.value; break;
+  }
+  load.clusters.minVoxels = shown.extent;
+  return load;
+}
+
+ModelPicture redrawModel(const ModelPicture& picture, const LoadOptions& options) {
+  GlmResult result = picture.result;  // the fit is kept; only what shows of it changes
+  if (!options.model.contrasts.empty()) {
+    const std::string& wanted = options.model.contrasts.front();
+    const auto known = std::find_if(result.contrasts.begin(), result.contrasts.end(),
+                                    [&](const GlmContrast& c) { return c.expression == wanted; });
+    if (known != result.contrasts.end()) {
+      std::rotate(result.contrasts.begin(), known, known + 1);
+    } else {
+      GlmContrast c;
+      c.expression = wanted;
+      c.label = model::contrastLabel(wanted);
+      c.weights = model::contrastWeights(wanted, result.design);
+      c.maps = model::contrastMaps(result.fit, c.weights);
+      result.contrasts.insert(result.contrasts.begin(), std::move(c));
+    }
+  }
+  return drawModel(std::move(result), options.model, options.clusters);
 }
 
 }  // namespace boldray::engine

@@ -90,6 +90,24 @@ struct ModelPicture {
                                                            const FunctionalSeries& run) const;
 };
 
+/// What of a fitted model a picture shows — its contrast, height threshold and cluster extent —
+/// as against what is fitted: a study changes it without fitting again (Study::showModel).
+struct ModelShown {
+  std::string contrast;  ///< an expression over the regressors; "": the load's first
+  model::HeightThreshold height;
+  int extent = 0;  ///< k voxels; 0: the default (random field theory's, at least 4)
+  bool operator==(const ModelShown&) const = default;
+};
+/// What `load` shows of its model.
+ModelShown modelShownOf(const LoadOptions& load);
+/// `load` showing `shown`: its first contrast, height threshold and cluster extent replaced (so
+/// that its words are the picture's).
+LoadOptions withModelShown(LoadOptions load, const ModelShown& shown);
+/// `picture`'s fit drawn as `options` shows it (their first contrast: one of the fit's, or a new
+/// expression over its regressors), without fitting again. Throws an Error for a contrast
+/// naming an unknown regressor.
+ModelPicture redrawModel(const ModelPicture& picture, const LoadOptions& options);
+
 /// Thresholds `result`'s first contrast (a cluster extent of `clusters.minVoxels`, 0: the
 /// default) and makes its volumes.
 ModelPicture drawModel(GlmResult result, const ModelOptions& options, const ClusterSpec& clusters);

@@ -13,6 +13,10 @@
 
 namespace boldray::engine {
 
+/// fmristat's default (fmrilm's fwhm_rho): on null runs of `synth --realistic` each voxel's own
+/// estimate lets 0.19 % of the voxels pass z 3.1, where 0.097 % is nominal.
+inline constexpr double kDefaultArSmoothFwhmMm = 15;
+
 struct ModelOptions {
   std::string confoundsPath;                               ///< a confounds TSV, or none
   std::vector<std::string> confoundColumns = {"motion6"};  ///< names and presets
@@ -21,6 +25,9 @@ struct ModelOptions {
   std::vector<std::string> contrasts;  ///< empty: the first trial type; the first is drawn
   std::string maskPath;     ///< the voxels to fit (non-zero), on the run's grid; "": automatic
   double smoothFwhmMm = 0;  ///< Gaussian smoothing of each volume before the fit (0: none)
+  /// The AR(1) coefficients smoothed over the mask, FWHM in mm, before whitening (fmristat's
+  /// 15 mm; 0: each voxel's own, as nilearn).
+  double arSmoothFwhmMm = kDefaultArSmoothFwhmMm;
   /// The height threshold: at most one of these (none: z 3.1).
   std::optional<double> zThreshold, pThreshold, fdrQ, bonferroniAlpha;
   bool operator==(const ModelOptions&) const = default;

@@ -62,6 +62,12 @@ SceneChange RenderSession::set(const AppearanceOptions& appearance, const ViewOp
   return told;
 }
 
+bool RenderSession::showModel(const ModelShown& shown) {
+  if (!study_->showModel(shown)) return false;
+  appearance_.reset();  // the scene points into the old picture
+  return true;
+}
+
 void RenderSession::setTime(double time) {
   if (!study_->hasFunctional() || (timeSet_ && time == time_)) return;
   study_->setTimePoint(*resources_, time);

@@ -62,6 +62,9 @@ class RenderSession {
   double time() const { return time_; }
   /// Points the scene at `time` and tells the backend (a movie's frames, a playback).
   void setTime(double time);
+  /// Shows another contrast, threshold or extent of the study's model (Study::showModel), without
+  /// fitting again; the next set() makes the scene again. Returns whether anything changed.
+  bool showModel(const ModelShown& shown);
 
   /// Writes the movie `spec` asks for from the view last set (a turntable around it, or the
   /// run from its first time point to its last) into `output`; `afterFrame(done, total)`

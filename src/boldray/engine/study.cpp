@@ -89,6 +89,20 @@ void checkPlacement(const Grid& anat, const Grid& func, Warnings& warnings) {
         "of it will show (try --align fit)");
 }
 
+/// A model's activity scale: no threshold of its own (the model chose the voxels), full colour
+/// at the 99.95th percentile of the map's |% signal change|.
+ActivityScale modelActivityScale(const ModelPicture& model) {
+  ActivityScale scale;
+  scale.threshold = 0;
+  std::vector<float> shown;
+  for (float v : model.map.voxels)
+    if (v != 0) shown.push_back(std::abs(v));
+  if (!shown.empty())
+    scale.maxMagnitude = percentilesOfNonZero(shown, std::vector<double>{0.9995})[0];
+  if (!(scale.maxMagnitude > 0)) scale.maxMagnitude = 1;
+  return scale;
+}
+
 /// LoadOptions::glm: the run's model fitted and drawn; its activity is the cleaned run, around
 /// a baseline of zero, shown at the model's voxels (so no threshold of its own: any value shows).
 void fitModelOf(const LoadOptions& options, const LoadControl& control, StudyData& data) {
@@ -101,14 +115,7 @@ void fitModelOf(const LoadOptions& options, const LoadControl& control, StudyDat
       drawModel(std::move(fit), options.model, options.clusters));
   data.baseline = data.model->map;
   std::fill(data.baseline.voxels.begin(), data.baseline.voxels.end(), 0.0f);
-  data.activity = ActivityScale{};
-  data.activity.threshold = 0;  // the model chose the voxels; the map's own full colour:
-  std::vector<float> shown;     // the 99.95th percentile of |% signal change|
-  for (float v : data.model->map.voxels)
-    if (v != 0) shown.push_back(std::abs(v));
-  if (!shown.empty())
-    data.activity.maxMagnitude = percentilesOfNonZero(shown, std::vector<double>{0.9995})[0];
-  if (!(data.activity.maxMagnitude > 0)) data.activity.maxMagnitude = 1;
+  data.activity = modelActivityScale(*data.model);
 }
 
 /// Baseline, activity volumes and scale of a loaded run, as `options` asks.
@@ -392,6 +399,7 @@ void Study::updateClusters(SceneResources& r) const {
 
 std::unique_ptr<SceneResources> Study::makeScene(const AppearanceOptions& o, double time) {
   auto r = std::make_unique<SceneResources>();
+  r->model = data_.model;
   r->anatomyColormap = loadColormap(o.anatomyColormap);
   r->functionalColormap = loadColormap(o.functionalColormap);
   const bool plusMinus = o.negativeColormap != "none";
@@ -583,8 +591,8 @@ TimeCourse Study::timeCourse(Vec3 posWorld, const ClusteredActivity* clustered) 
   const auto i = static_cast<std::size_t>(c.functionalIndex);
   (void)clustered;  // the voxel's own activity, whatever the clusters around it
   c.isActivity = hasActivityVolumes();
-  if (data_.model) {
-    std::tie(c.values, c.fitted) = data_.model->course(c.functionalIndex, *data_.functional);
+  if (const std::shared_ptr<const ModelPicture> model = sharedModel()) {
+    std::tie(c.values, c.fitted) = model->course(c.functionalIndex, *data_.functional);
   } else if (!data_.differences.empty()) {
     for (const Volume& a : data_.differences) c.values.push_back(a.voxels[i]);
   } else if (data_.activitySource) {
@@ -604,8 +612,9 @@ std::optional<Vec3> Study::pick(const Scene& view, const RenderParams& params, c
   FunctionalLayer& f = scene.functional;
   f.current = f.baseline = f.difference = nullptr;
   f.activityCells = nullptr;
-  if (params.mode != RenderMode::Structural && data_.model && time == kModelMapTime) {
-    f.current = f.difference = &data_.model->map;
+  const std::shared_ptr<const ModelPicture> model = sharedModel();
+  if (params.mode != RenderMode::Structural && model && time == kModelMapTime) {
+    f.current = f.difference = &model->map;
     f.baseline = &data_.baseline;
   } else if (params.mode != RenderMode::Structural && hasFunctional()) {
     time = std::clamp<std::int64_t>(time, 0, timePoints() - 1);
@@ -630,6 +639,25 @@ std::optional<std::pair<std::array<std::int64_t, 3>, std::int64_t>> nearestVoxel
     ijk[a] = static_cast<std::int64_t>(r);
   }
   return std::pair{ijk, ijk[0] + g.dims[0] * (ijk[1] + g.dims[1] * ijk[2])};
+}
+
+std::shared_ptr<const ModelPicture> Study::sharedModel() const {
+  std::lock_guard lock(modelMutex_);
+  return data_.model;
+}
+
+bool Study::showModel(const ModelShown& shown) {
+  if (!data_.model) throw Error("the study has no model (--glm)");
+  if (shown == modelShownOf(options_)) return false;
+  const LoadOptions options = withModelShown(options_, shown);
+  auto picture = std::make_shared<const ModelPicture>(redrawModel(*data_.model, options));
+  const ActivityScale scale = modelActivityScale(*picture);
+  std::lock_guard lock(modelMutex_);
+  options_ = options;
+  data_.model = std::move(picture);
+  data_.activity = scale;
+  data_.generation = nextGeneration();  // the cleaned time points change with the shown voxels
+  return true;
 }
 
 }  // namespace boldray::engine

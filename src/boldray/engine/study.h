@@ -78,6 +78,8 @@ struct SceneResources {
   Colormap anatomyColormap, functionalColormap, negativeColormap;
   /// With a cluster size: the activity filtered at this scene's thresholds.
   std::shared_ptr<const ClusteredActivity> clustered;
+  /// A model's picture, which the scene points into: kept while the scene is (Study::showModel).
+  std::shared_ptr<const ModelPicture> model;
   Scene scene;
   // The time point's derived data: its activity volumes (and a fractional time's next one),
   // on demand its activity cells, a fractional time's activity (or run) interpolated and its
@@ -136,8 +138,15 @@ class Study {
   std::int64_t timePoints() const;
   double repetitionTimeSeconds() const;
   bool isStatisticalMap() const { return data_.statisticalMap; }
-  /// The fitted model (LoadOptions::glm), else null.
+  /// The fitted model (LoadOptions::glm), else null. Valid until showModel.
   const ModelPicture* model() const { return data_.model.get(); }
+  /// The same, kept alive for a thread other than the one that calls showModel.
+  std::shared_ptr<const ModelPicture> sharedModel() const;
+  /// Shows another contrast, height threshold or extent of the fitted model without fitting
+  /// again (the options then say so). Scenes made before keep the old picture (alive) until they
+  /// are made again (makeScene). False when `shown` is what shows already. Throws Error for a
+  /// contrast naming an unknown regressor, or without a model.
+  bool showModel(const ModelShown& shown);
   /// Default threshold and full-colour magnitude of the activity.
   const ActivityScale& activityScale() const { return data_.activity; }
 
@@ -209,6 +218,7 @@ class Study {
     std::uint64_t generation;
     std::shared_ptr<Volume> volume;
   };
+  mutable std::mutex modelMutex_;  ///< data_.model, swapped by showModel
   mutable std::mutex activityMutex_;
   mutable std::vector<HeldActivity> recentActivity_;
 };

@@ -413,7 +413,7 @@ std::string synthesizeRealistic(const RealisticSpec& spec, const std::string& ou
   for (std::int64_t t = 0; t < spec.timePoints; ++t) {
     const double seconds = frames[std::size_t(t)];
     const double drift = 1 + spec.driftPercent / 100 * seconds / runEnd +
-                         0.005 * std::sin(2 * std::numbers::pi * seconds / 400);
+                         spec.driftPercent / 400 * std::sin(2 * std::numbers::pi * seconds / 400);
     for (std::size_t i = 0; i < perVolume; ++i) {
       if (t > 0) noise[i] = spec.ar1 * noise[i] + innovation * sigma[i] * random.normal();
       const double task = inBlob[i] ? spec.boldPercent / 100 * response[std::size_t(t)] : 0;

@@ -66,7 +66,9 @@ struct RealisticSpec {
   double tsnr = 70;          ///< mean / temporal σ in the brain (real runs: 40–100)
   double boldPercent = 1.5;  ///< task signal change in the sphere (0: a null run)
   double ar1 = 0.3;          ///< the noise's lag-1 autocorrelation
-  double driftPercent = 2;   ///< linear drift over the run
+  /// Linear drift over the run, in %, and a slow oscillation (400 s) of a quarter of it: the
+  /// same in every seed and voxel, as a scanner's (0: none).
+  double driftPercent = 2;
   std::int64_t timePoints = 160;
   double trSeconds = 2;
   bool operator==(const RealisticSpec&) const = default;

@@ -49,13 +49,10 @@ void writeDesignPng(const std::string& path, const model::DesignMatrix& design) 
   Context cr(cairo_create(surface.get()), cairo_destroy);
   cairo_set_source_rgb(cr.get(), 1, 1, 1);
   cairo_paint(cr.get());
+  const std::vector<std::vector<double>> greys = model::designGreys(design);
   for (int c = 0; c < columns; ++c) {
-    const std::vector<double>& column = design.columns[std::size_t(c)];
-    double peak = 0;
-    for (double v : column) peak = std::max(peak, std::abs(v));
     for (int t = 0; t < rows; ++t) {
-      const double v = peak > 0 ? column[std::size_t(t)] / peak : 0;
-      const double grey = 0.5 + 0.5 * v;
+      const double grey = greys[std::size_t(c)][std::size_t(t)];
       cairo_set_source_rgb(cr.get(), grey, grey, grey);
       cairo_rectangle(cr.get(), kLeft + c * kColumnWidth, kTop + t * rowHeight, kColumnWidth,
                       rowHeight);

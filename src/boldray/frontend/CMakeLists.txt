@@ -6,5 +6,3 @@ add_library(boldray_frontend OBJECT command_line.cpp web_export.cpp)
 add_library(boldray::frontend ALIAS boldray_frontend)
 target_include_directories(boldray_frontend PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(boldray_frontend PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json boldray::warnings)
-# Where `boldray export` finds the web build when BOLDRAY_WEB_SITE is not set.
-target_compile_definitions(boldray_frontend PRIVATE BOLDRAY_WEB_SITE_DEFAULT="${BOLDRAY_WEB_SITE}")

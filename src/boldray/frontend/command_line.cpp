@@ -192,6 +192,10 @@ void addModel(Schema& s, engine::ModelOptions& o) {
       ->check(CLI::Range(0.0, 100.0));
   s.choice("--noise-model", o.noise, engine::noiseModelChoiceNames(),
            "Model: ar1 (prewhitened, default, as nilearn) or ols");
+  s.value("--ar-smooth-fwhm", o.arSmoothFwhmMm,
+          "Model: the AR(1) coefficients smoothed over the mask before whitening, FWHM in mm "
+          "(default 15, as fmristat; 0: each voxel's own, as nilearn)")
+      ->check(CLI::Range(0.0, 100.0));
   // Given once per contrast.
   s.app.add_option("--contrast", o.contrasts,
                    "Model: a contrast over the regressors' names, such as task, faces-houses or "

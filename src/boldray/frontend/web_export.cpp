@@ -6,6 +6,7 @@
 
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/nifti_writer.h"
+#include "boldray/util/build_paths.h"
 #include "boldray/util/error.h"
 #include "boldray/util/html.h"
 
@@ -151,7 +152,7 @@ void addLoadInputs(const engine::LoadOptions& load, WebExport& page) {
 
 std::string webSiteFolder() {
   const char* env = std::getenv("BOLDRAY_WEB_SITE");
-  const std::string site = env && *env ? env : BOLDRAY_WEB_SITE_DEFAULT;
+  const std::string site = env && *env ? env : build::webSiteDir();
   for (const char* file : {"index.html", "app.js", "engine_worker.js", "style.css",
                            "wasm-st/boldray.js", "wasm-st/boldray.wasm"})
     if (!std::filesystem::is_regular_file(std::filesystem::path(site) / file))

@@ -1,10 +1,12 @@
 #include "boldray/io/nifti_writer.h"
 
+#include <libdeflate.h>
 #include <zlib.h>
 
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <memory>
 
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/nifti_transform.h"
@@ -107,19 +109,19 @@ std::vector<std::uint8_t> encodeNifti(const NiftiWriteSpec& spec,
   return out;
 }
 
+// libdeflate, not zlib: one call over the whole buffer (which a writer has anyway), 3-4x faster
+// at the same level and ratio.
 std::vector<std::uint8_t> gzipCompress(std::span<const std::uint8_t> bytes, int level) {
-  z_stream zs{};
-  if (deflateInit2(&zs, level, Z_DEFLATED, 16 + MAX_WBITS, 8, Z_DEFAULT_STRATEGY) != Z_OK)
-    throw Error("zlib: cannot initialise deflate");
-  std::vector<std::uint8_t> out(deflateBound(&zs, static_cast<uLong>(bytes.size())) + 64);
-  zs.next_in = const_cast<Bytef*>(bytes.data());
-  zs.avail_in = static_cast<uInt>(bytes.size());
-  zs.next_out = out.data();
-  zs.avail_out = static_cast<uInt>(out.size());
-  const int rc = deflate(&zs, Z_FINISH);
-  out.resize(zs.total_out);
-  deflateEnd(&zs);
-  if (rc != Z_STREAM_END) throw Error("zlib: deflate failed");
+  struct Freer {
+    void operator()(libdeflate_compressor* c) const { libdeflate_free_compressor(c); }
+  };
+  const std::unique_ptr<libdeflate_compressor, Freer> c(libdeflate_alloc_compressor(level));
+  if (!c) throw Error("libdeflate: cannot make a compressor of level " + std::to_string(level));
+  std::vector<std::uint8_t> out(libdeflate_gzip_compress_bound(c.get(), bytes.size()));
+  const std::size_t size =
+      libdeflate_gzip_compress(c.get(), bytes.data(), bytes.size(), out.data(), out.size());
+  if (size == 0) throw Error("libdeflate: gzip compression failed");
+  out.resize(size);
   return out;
 }
 

@@ -207,6 +207,17 @@ DesignMatrix makeDesign(const std::vector<Event>& events, std::int64_t timePoint
   return d;
 }
 
+std::vector<std::vector<double>> designGreys(const DesignMatrix& design) {
+  std::vector<std::vector<double>> greys;
+  for (const std::vector<double>& column : design.columns) {
+    double peak = 0;
+    for (double v : column) peak = std::max(peak, std::abs(v));
+    std::vector<double>& g = greys.emplace_back();
+    for (double v : column) g.push_back(0.5 + 0.5 * (peak > 0 ? v / peak : 0));
+  }
+  return greys;
+}
+
 void writeDesignTsv(const std::string& path, const DesignMatrix& design) {
   std::string text;
   for (std::size_t c = 0; c < design.names.size(); ++c) text += (c ? "\t" : "") + design.names[c];

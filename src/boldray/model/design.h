@@ -73,5 +73,9 @@ Confounds driftColumns(const std::vector<double>& frameTimes, const DesignSpec& 
 
 /// Writes the design as a TSV (a header of column names, a row per time point), atomically.
 void writeDesignTsv(const std::string& path, const DesignMatrix& design);
+/// The design as a picture shows it (the PNG beside the maps, the viewer's panel): per column,
+/// each value over the column's largest |value| as a grey 0.5 + 0.5·v in [0, 1] (black −1,
+/// white +1), as nilearn's plot_design_matrix scales it.
+std::vector<std::vector<double>> designGreys(const DesignMatrix& design);
 
 }  // namespace boldray::model

@@ -5,6 +5,7 @@
 #include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
+#include <cstdio>
 
 #include "boldray/util/error.h"
 #include "boldray/util/parallel.h"
@@ -142,28 +143,55 @@ void GlmAccumulator::add(std::int64_t t, const float* volume) {
   ++next_;
 }
 
-/// The first-order relation between the residuals' lag-1 correlation r and the noise's ρ, for a
-/// design X (Worsley et al. 2002): with R = I − X(XᵀX)⁻¹Xᵀ and S the symmetric lag-1 matrix
-/// (rᵀSr = Σ r_t r_{t+1}), E[rᵀSr] / E[rᵀr] ≈ (tr RS + 2ρ tr RSRS) / (tr R + 2ρ tr RS), so
-/// ρ = (r tr R − tr RS) / (2 (tr RSRS − r tr RS)). Every trace is reduced to p × p products.
-struct ArBiasCorrection {
-  double traceR = 0, traceRS = 0, traceRSRS = 0;
-
+/// The relation between the residuals' lag-1 correlation r and the noise's ρ, for a design X:
+/// with R = I − X(XᵀX)⁻¹Xᵀ, S the symmetric lag-1 matrix (rᵀSr = Σ r_t r_{t+1}) and V(ρ) the
+/// AR(1) correlation ρ^|i−j|, E[rᵀSr] / E[rᵀr] = tr(RSR V) / tr(R V) =: f(ρ), increasing in ρ.
+/// f is tabled on a fine grid of ρ and inverted by interpolation. Worsley et al. (2002) take f to
+/// first order in ρ; on `synth --realistic` runs (ρ 0.3, 160 volumes, cosine drift) that left ρ
+/// 0.012 low and z's spread on null runs at 1.02. Each trace is a sum over R's and RSR's
+/// diagonals (Σ_k ρ^k d_k), so a table entry costs n.
+class ArBiasCorrection {
+ public:
   ArBiasCorrection(const Matrix& x, const Matrix& gramInverse) {
     const Eigen::Index n = x.rows();
-    Matrix sx = Matrix::Zero(n, x.cols());  // S X
-    sx.bottomRows(n - 1) += 0.5 * x.topRows(n - 1);
-    sx.topRows(n - 1) += 0.5 * x.bottomRows(n - 1);
-    const Matrix a = gramInverse * (x.transpose() * sx);   // G⁻¹ XᵀSX
-    const Matrix b = gramInverse * (sx.transpose() * sx);  // G⁻¹ XᵀS²X
-    traceR = double(n) - double(x.cols());
-    traceRS = -a.trace();  // tr S = 0
-    traceRSRS = double(n - 1) / 2 - 2 * b.trace() + (a * a).trace();
+    const Matrix r = Matrix::Identity(n, n) - x * gramInverse * x.transpose();
+    Matrix rs = Matrix::Zero(n, n);  // R S
+    rs.rightCols(n - 1) += 0.5 * r.leftCols(n - 1);
+    rs.leftCols(n - 1) += 0.5 * r.rightCols(n - 1);
+    const Matrix rsr = rs * r;
+    std::vector<double> dr(std::size_t(n), 0), drsr(std::size_t(n), 0);  // Σ of both k-th diagonals
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index j = 0; j < n; ++j) {
+        dr[std::size_t(std::abs(i - j))] += r(i, j);
+        drsr[std::size_t(std::abs(i - j))] += rsr(i, j);
+      }
+    for (int g = 0; g < kSteps; ++g) {
+      const double rho = rhoAt(g);
+      double num = 0, den = 0, power = 1;
+      for (std::size_t k = 0; k < dr.size() && std::abs(power) > 1e-17; ++k, power *= rho) {
+        num += power * drsr[k];
+        den += power * dr[k];
+      }
+      f_[std::size_t(g)] = num / den;
+    }
   }
-  double rho(double r) const { return (r * traceR - traceRS) / (2 * (traceRSRS - r * traceRS)); }
+  /// ρ whose f is r (clamped to the table's ends, ±0.99).
+  double rho(double r) const {
+    if (!(r > f_.front())) return rhoAt(0);
+    if (!(r < f_.back())) return rhoAt(kSteps - 1);
+    const auto hi = std::size_t(std::upper_bound(f_.begin(), f_.end(), r) - f_.begin());
+    const double w = (r - f_[hi - 1]) / (f_[hi] - f_[hi - 1]);
+    return rhoAt(int(hi) - 1) + w * (rhoAt(int(hi)) - rhoAt(int(hi) - 1));
+  }
+
+ private:
+  static constexpr int kSteps = 397;  // ρ from −0.99 to 0.99 by 0.005
+  static double rhoAt(int g) { return -0.99 + 0.005 * g; }
+  std::array<double, kSteps> f_{};
 };
 
-GlmFit GlmAccumulator::fit(NoiseModel noise, int arBins, bool correctArBias) const {
+GlmFit GlmAccumulator::fit(NoiseModel noise, const ArEstimate& ar) const {
+  const int arBins = ar.bins;
   if (next_ != n_)
     throw Error("the GLM has " + std::to_string(next_) + " of the run's " + std::to_string(n_) +
                 " time points");
@@ -194,7 +222,7 @@ GlmFit GlmAccumulator::fit(NoiseModel noise, int arBins, bool correctArBias) con
       constant == design_->kinds.end() ? p_ : std::size_t(constant - design_->kinds.begin());
 
   // OLS at every voxel, and its residuals' lag-1 autocorrelation.
-  std::vector<int> binOf(v, 0);
+  std::vector<double> rhoOf(v, 0);
   parallel::forRanges(std::size_t{0}, v, std::size_t{1024}, [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k) {
       const Eigen::Map<const Vector> s0(&s0_[k * p_], p), s1(&s1_[k * p_], p), s2(&s2_[k * p_], p);
@@ -206,12 +234,20 @@ GlmFit GlmAccumulator::fit(NoiseModel noise, int arBins, bool correctArBias) con
       if (noise == NoiseModel::Ar1 && rss > 0) {
         const double lag1 = q1_[k] - beta.dot(s1 + s2) + beta.dot(lagged * beta);
         const double r = lag1 / rss;
-        const double rho = correctArBias ? correction.rho(r) : r;
-        // nipy's and nilearn's bins: (ρ · bins) truncated toward zero.
-        binOf[k] = std::isfinite(rho) ? std::clamp(int(rho * arBins), -arBins + 1, arBins - 1) : 0;
+        const double rho = ar.correctBias ? correction.rho(r) : r;
+        rhoOf[k] = std::isfinite(rho) ? std::clamp(rho, -1.0, 1.0) : 0;
       }
     }
   });
+  std::vector<int> binOf(v, 0);
+  if (noise == NoiseModel::Ar1) {
+    if (ar.smooth) ar.smooth(rhoOf);
+    for (std::size_t k = 0; k < v; ++k) {
+      const double scaled = rhoOf[k] * arBins;
+      binOf[k] =
+          std::clamp(int(ar.truncate ? scaled : std::round(scaled)), -arBins + 1, arBins - 1);
+    }
+  }
   if (!cross_.empty()) {
     std::vector<double> rss(v);
     for (std::size_t k = 0; k < v; ++k) rss[k] = fit.sigma2[k] * dof;

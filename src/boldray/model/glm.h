@@ -8,9 +8,13 @@
 // correlation underestimates the noise's — the design (its drift above all) takes low
 // frequencies out of them — so by default it is corrected for the design first, as fmristat
 // does (Worsley et al. 2002, first order); without it, p values on null runs are too small.
+// A voxel's estimate from one run is noisy too (±0.08 at 160 time points), and a ρ too small
+// makes z too large as surely as a biased one: fmristat and FSL's FILM smooth the estimates
+// over space before whitening, and so can the caller (ArEstimate::smooth).
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -47,6 +51,17 @@ struct ContrastMaps {
   std::vector<float> effect, variance, t, z, p, percentSignalChange;
 };
 
+/// How the AR(1) coefficients are estimated.
+struct ArEstimate {
+  int bins = 100;  ///< ρ rounded to the nearest 1/bins (nipy's and nilearn's bins: 100)
+  /// Truncated toward zero instead, as nipy and nilearn do (which makes ρ 0.005 low on average).
+  bool truncate = false;
+  bool correctBias = true;  ///< for the design (false: the residuals' own, nipy's and nilearn's)
+  /// The voxels' estimates (in the order of GlmFit::voxels) smoothed over space, in place, before
+  /// they are binned; none: each voxel's own (nipy's and nilearn's).
+  std::function<void(std::vector<double>& rho)> smooth;
+};
+
 /// Adds a run's time points, in order, to every voxel's sufficient statistics; then fits.
 class GlmAccumulator {
  public:
@@ -59,9 +74,9 @@ class GlmAccumulator {
   /// Time point `t` (the next one: 0, 1, …) of the run, as every voxel of its grid.
   void add(std::int64_t t, const float* volume);
   std::int64_t added() const { return next_; }
-  /// The fit at the voxels (all time points added). `correctArBias`: the AR(1) coefficient
-  /// corrected for the design (false: nipy's and nilearn's estimate, the residuals' own).
-  GlmFit fit(NoiseModel noise, int arBins = 100, bool correctArBias = true) const;
+  const std::vector<std::int64_t>& voxels() const { return voxels_; }
+  /// The fit at the voxels (all time points added).
+  GlmFit fit(NoiseModel noise, const ArEstimate& ar = {}) const;
 
  private:
   const DesignMatrix* design_;

@@ -1,5 +1,7 @@
+# build_paths.cpp: the configured folders (build_paths.h says why they are a file of their own).
+configure_file(build_paths.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/build_paths.cpp @ONLY)
 add_library(boldray_util STATIC bulk_memory.cpp error.cpp html.cpp math.cpp process.cpp progress.cpp
-                                thread_pool.cpp parse.cpp)
+                                thread_pool.cpp parse.cpp ${CMAKE_CURRENT_BINARY_DIR}/build_paths.cpp)
 add_library(boldray::util ALIAS boldray_util)
 target_include_directories(boldray_util PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(boldray_util PRIVATE boldray::warnings)
