@@ -3,11 +3,13 @@
 // against `gzip -dc` of the same files, and peak memory against the run's raw size, for every
 // measure, preloaded and on demand; then frame rates.
 
+#include <chrono>
 #include <cstdio>
 #include <functional>
 #include <nlohmann/json.hpp>
 
 #include "bench_measure.h"
+#include "boldray/engine/session.h"
 #include "boldray/engine/synth.h"
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/nifti_reader.h"
@@ -87,6 +89,43 @@ std::vector<LargeCondition> largeConditions(const engine::LoadOptions& base,
   return c;
 }
 
+/// The model panel's redraw: another threshold or contrast of the kept fit (showModel), the
+/// scene made again and a frame drawn, alternately, `runs` × 4 times; medians in ms.
+nlohmann::json measureModelRedraw(const engine::LoadOptions& load, const BenchOptions& o,
+                                  std::string& table) {
+  auto study = std::shared_ptr<engine::Study>(engine::Study::load(load));
+  engine::RenderSession session(study);
+  const engine::ViewOptions view = benchView(o);
+  const engine::AppearanceOptions appearance = paperAppearance();
+  session.set(appearance, view);
+  Frame frame;
+  session.render(frame);
+  std::vector<double> model, total;
+  for (int i = 0; i < 4 * o.runs; ++i) {
+    engine::ModelShown shown = engine::modelShownOf(study->options());
+    if (i % 2 == 0)
+      shown.height.value = shown.height.value == 3.1 ? 3.6 : 3.1;
+    else
+      shown.contrast = shown.contrast == "faces-houses" ? "faces" : "faces-houses";
+    const auto start = std::chrono::steady_clock::now();
+    session.showModel(shown);
+    session.set(appearance, view);
+    const auto shownAt = std::chrono::steady_clock::now();
+    session.render(frame);
+    const auto end = std::chrono::steady_clock::now();
+    model.push_back(std::chrono::duration<double, std::milli>(shownAt - start).count());
+    total.push_back(std::chrono::duration<double, std::milli>(end - start).count());
+  }
+  const double modelMs = stats(model).median, totalMs = stats(total).median;
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "\nModel panel (preloaded GLM): another threshold or contrast of the kept fit, "
+                "%.1f ms; with the frame at %s, %.1f ms.\n",
+                modelMs, o.size.c_str(), totalMs);
+  table += line;
+  return {{"redraw_ms", modelMs}, {"redraw_with_frame_ms", totalMs}};
+}
+
 /// One run's table (and JSON): every condition, then the frame rates when `withFrames`.
 nlohmann::json benchLargeRun(const BenchOptions& o, const std::string& name,
                              const std::string& datatype, bool withFrames, std::string& table) {
@@ -140,6 +179,10 @@ nlohmann::json benchLargeRun(const BenchOptions& o, const std::string& name,
                  datatype.c_str(), c.name.c_str(), r.readySeconds.median,
                  r.readySeconds.median / gunzip.median, r.readyPeakMb.median);
   }
+  for (const LargeCondition& c : largeConditions(base, dir))
+    if (c.load.glm && c.load.storage == TimePointStorage::Preload &&
+        c.name.find(o.loadsMatching) != std::string::npos)
+      runJson["model_panel"] = measureModelRedraw(c.load, o, table);
   if (!withFrames) return runJson;
   // Frame rates of the preloaded run (structural still, combined playing every time point).
   const auto study = engine::Study::load(base);

@@ -138,7 +138,8 @@ const std::vector<ScriptVerb> kVerbs = {
        shown.contrast = s.args[0];
        c.showModel(shown);
      }},
-    {"model-threshold", 2, 2, "model-threshold z|p|fdr|bonferroni VALUE: the model's height threshold",
+    {"model-threshold", 2, 2,
+     "model-threshold z|p|fdr|bonferroni VALUE: the model's height threshold",
      [](C& c, const S& s) {
        engine::ModelShown shown = c.settings.modelShown;
        shown.height = {heightControlArg(s), arg(s, 1)};
@@ -248,7 +249,7 @@ void ViewerController::showModel(const engine::ModelShown& shown) {
   const std::shared_ptr<const engine::ModelPicture> model =
       session ? session->study->sharedModel() : nullptr;
   if (!model) throw Error("the study has no model (load a run with its events and --glm)");
-  if (!shown.contrast.empty()) model::contrastWeights(shown.contrast, model->result.design);
+  if (!shown.contrast.empty()) model::contrastWeights(shown.contrast, model->result->design);
   const model::HeightThreshold& h = shown.height;
   if (!std::isfinite(h.value) ||
       (h.control != model::HeightControl::Z && !(h.value > 0 && h.value < 1)))

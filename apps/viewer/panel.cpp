@@ -595,7 +595,7 @@ void ViewerApp::drawTimeCourse() {
       controller_.session->study->sharedModel();
   const double tr = controller_.session->data().functional->repetitionTimeSeconds();
   if (model && tr > 0)
-    for (const model::Event& e : model->result.events)
+    for (const model::Event& e : model->result->events)
       draw->AddRectFilled(
           toScreen(std::clamp(e.onsetSeconds / tr, 0.0, double(n - 1)), hi),
           toScreen(std::clamp((e.onsetSeconds + e.durationSeconds) / tr, 0.0, double(n - 1)), lo),

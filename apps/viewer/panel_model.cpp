@@ -49,7 +49,7 @@ void ViewerApp::drawModelSection() {
   const std::shared_ptr<const engine::ModelPicture> model =
       controller_.session->study->sharedModel();
   if (!model || !ImGui::CollapsingHeader("Model", ImGuiTreeNodeFlags_DefaultOpen)) return;
-  const model::DesignMatrix& design = model->result.design;
+  const model::DesignMatrix& design = model->result->design;
   std::string regressors;
   for (const std::string& n : design.names) regressors += (regressors.empty() ? "" : ", ") + n;
   ImGui::TextWrapped("regressors: %s", regressors.c_str());
@@ -72,9 +72,9 @@ void ViewerApp::drawModelSection() {
   int control = static_cast<int>(shown.height.control);
   if (ImGui::Combo("threshold", &control, controls, IM_ARRAYSIZE(controls))) {
     shown.height.control = static_cast<model::HeightControl>(control);
-    shown.height.value = shown.height.control == model::HeightControl::Z     ? 3.1
-                         : shown.height.control == model::HeightControl::P   ? 0.001
-                                                                             : 0.05;
+    shown.height.value = shown.height.control == model::HeightControl::Z   ? 3.1
+                         : shown.height.control == model::HeightControl::P ? 0.001
+                                                                           : 0.05;
     changed = true;
   }
   double value = shown.height.value;
@@ -88,8 +88,9 @@ void ViewerApp::drawModelSection() {
     changed = true;
   }
   if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("Smaller clusters are dropped; 0: from the data's smoothness (random field\n"
-                      "theory, family-wise p 0.05), at least 4.");
+    ImGui::SetTooltip(
+        "Smaller clusters are dropped; 0: from the data's smoothness (random field\n"
+        "theory, family-wise p 0.05), at least 4.");
   if (changed) {
     try {
       controller_.showModel(shown);

@@ -465,8 +465,8 @@ TEST(Engine, AModelIsDrawnAsItsMapAndOverTimeAsTheCleanedRun) {
   const ModelPicture* model = study.model();
   ASSERT_NE(model, nullptr);
   ASSERT_GE(model->shown.size(), 25u) << model->summary();
-  const Grid& grid = model->result.grid;
-  const model::GlmFit& fit = model->result.fit;
+  const Grid& grid = model->result->grid;
+  const model::GlmFit& fit = model->result->fit;
   for (std::int64_t k : model->shown) {  // within a voxel of the sphere
     const std::int64_t i = fit.voxels[std::size_t(k)];
     const Vec3 voxel{double(i % grid.dims[0]), double(i / grid.dims[0] % grid.dims[1]),
@@ -486,7 +486,7 @@ TEST(Engine, AModelIsDrawnAsItsMapAndOverTimeAsTheCleanedRun) {
     EXPECT_EQ(studies[1]->activityVolume(t)->voxels, study.activityVolume(t)->voxels) << t;
   // Over time the shown voxels' mean follows the task regressor (the blocks switch on and off),
   // and one voxel's time course is the cleaned run with the model's fit.
-  const std::vector<double>& task = model->result.design.columns[0];
+  const std::vector<double>& task = model->result->design.columns[0];
   std::vector<double> mean;
   for (std::int64_t t = 0; t < study.timePoints(); ++t) {
     const auto a = study.activityVolume(t);

@@ -179,7 +179,7 @@ void writeModel(engine::Study& study, const engine::LoadOptions& load, const fs:
   const engine::GlmOptions options = engine::glmOptionsOf(load);
   json maps = json::array();
   for (const std::string& path :
-       engine::writeGlmOutputs(study.model()->result, options, (dir / "glm").string()))
+       engine::writeGlmOutputs(*study.model()->result, options, (dir / "glm").string()))
     maps.push_back(relDir + "/glm/" + fs::path(path).filename().string());
   std::optional<LabelAtlas> atlas;
   Warnings ignored;
@@ -187,7 +187,7 @@ void writeModel(engine::Study& study, const engine::LoadOptions& load, const fs:
     if (a.name == "aal") atlas = engine::loadAtlas(a.name, "", ignored);
   const std::string design =
       engine::glmOutputPrefix(options, (dir / "glm").string()) + "_design.png";
-  figure::writeDesignPng(design, study.model()->result.design);
+  figure::writeDesignPng(design, study.model()->result->design);
   maps.push_back(relDir + "/glm/" + fs::path(design).filename().string());
   record["outputs"]["model"] = maps;
   const auto resources = study.makeScene({}, engine::kModelMapTime);

@@ -100,7 +100,7 @@ ClusterTable clusterTable(const Study& study, const FunctionalLayer& f,
     table.minVoxels = model->extent;
     std::vector<float> z(std::size_t(table.grid.voxelCount()), 0.0f);
     for (std::int64_t k : model->shown) {
-      const auto i = std::size_t(model->result.fit.voxels[std::size_t(k)]);
+      const auto i = std::size_t(model->result->fit.voxels[std::size_t(k)]);
       z[i] = model->z.voxels[i];
     }
     map = findClusters(

@@ -351,29 +351,34 @@ ShownVoxels shownVoxels(const GlmResult& result, const GlmContrast& contrast,
   return shown;
 }
 
-ModelPicture drawModel(GlmResult result, const ModelOptions& options, const ClusterSpec& clusters) {
+ModelPicture drawModel(std::shared_ptr<const GlmResult> result, GlmContrast contrast,
+                       const ModelOptions& options, const ClusterSpec& clusters) {
   ModelPicture d;
   d.result = std::move(result);
+  d.shownContrast = std::move(contrast);
   d.height = heightThreshold(options);
   const model::ContrastMaps& maps = d.contrast().maps;
-  ShownVoxels shown = shownVoxels(d.result, d.contrast(), d.height, clusters);
+  // The z volume (the opacity) does not wait for the clusters: the viewer's panel redraws here.
+  parallel::TaskGroup zVolume;
+  zVolume.run([&] { d.z = d.result->volumeOf(maps.z); });
+  ShownVoxels shown = shownVoxels(*d.result, d.contrast(), d.height, clusters);
   d.shown = std::move(shown.voxels);
   d.extent = shown.extent;
   d.zCutoff = std::numeric_limits<double>::infinity();
-  std::vector<float> shownPercent(d.result.fit.voxels.size(), 0.0f);
+  std::vector<float> shownPercent(d.result->fit.voxels.size(), 0.0f);
   for (std::int64_t k : d.shown) {
     d.zCutoff = std::min(d.zCutoff, double(maps.z[std::size_t(k)]));
     shownPercent[std::size_t(k)] = maps.percentSignalChange[std::size_t(k)];
   }
-  d.map = d.result.volumeOf(shownPercent);
-  d.z = d.result.volumeOf(maps.z);
+  d.map = d.result->volumeOf(shownPercent);
   d.mapCells = buildMacrocellGrid(d.map, kActivityCellVoxels);
-  const model::DesignMatrix& design = d.result.design;
+  zVolume.wait();
+  const model::DesignMatrix& design = d.result->design;
   for (std::size_t c = 0; c < design.columnCount(); ++c)
     if (design.kinds[c] != model::ColumnKind::Task &&
         design.kinds[c] != model::ColumnKind::TaskDerivative)
       d.nuisance.push_back(c);
-  d.smoothing = gaussianKernel(options.smoothFwhmMm, d.result.grid);
+  d.smoothing = gaussianKernel(options.smoothFwhmMm, d.result->grid);
   return d;
 }
 
@@ -391,9 +396,9 @@ std::string ModelPicture::summary() const {
   std::snprintf(text, sizeof text,
                 "model: contrast %s, %s, clusters of %d+ voxels: %zu of %zu voxels shown",
                 contrast().expression.c_str(), model::heightThresholdText(height).c_str(), extent,
-                shown.size(), result.fit.voxels.size());
+                shown.size(), result->fit.voxels.size());
   std::string line = text;
-  const auto& f = result.fit.smoothnessFwhmVoxels;
+  const auto& f = result->fit.smoothnessFwhmVoxels;
   std::snprintf(text, sizeof text, ", smoothness %.1fx%.1fx%.1f voxels FWHM", f[0], f[1], f[2]);
   line += text;
   if (!shown.empty()) {
@@ -406,8 +411,8 @@ std::string ModelPicture::summary() const {
 
 void ModelPicture::cleanInPlace(std::int64_t t, Volume& out) const {
   smoothVolume(out, smoothing);
-  const model::GlmFit& fit = result.fit;
-  const model::DesignMatrix& design = result.design;
+  const model::GlmFit& fit = result->fit;
+  const model::DesignMatrix& design = result->design;
   std::vector<float> cleaned(shown.size());
   for (std::size_t s = 0; s < shown.size(); ++s) {
     const auto k = std::size_t(shown[s]);
@@ -423,7 +428,7 @@ void ModelPicture::cleanInPlace(std::int64_t t, Volume& out) const {
 
 std::pair<std::vector<float>, std::vector<float>> ModelPicture::course(
     std::int64_t index, const FunctionalSeries& run) const {
-  const model::GlmFit& fit = result.fit;
+  const model::GlmFit& fit = result->fit;
   const auto at = std::lower_bound(fit.voxels.begin(), fit.voxels.end(), index);
   if (at == fit.voxels.end() || *at != index) return {};
   std::vector<float> raw;
@@ -440,7 +445,7 @@ std::pair<std::vector<float>, std::vector<float>> ModelPicture::course(
   }
   const auto k = std::size_t(at - fit.voxels.begin());
   const double* beta = &fit.beta[k * fit.regressors];
-  const model::DesignMatrix& design = result.design;
+  const model::DesignMatrix& design = result->design;
   std::vector<float> cleaned(raw.size()), fitted(raw.size(), 0.0f);
   for (std::size_t t = 0; t < raw.size(); ++t) {
     double nuisancePart = 0, all = 0;
@@ -471,32 +476,37 @@ LoadOptions withModelShown(LoadOptions load, const ModelShown& shown) {
     case HeightControl::Z:
       if (shown.height != defaults) m.zThreshold = shown.height.value;
       break;
-    case HeightControl::P: m.pThreshold = shown.height.value; break;
-    case HeightControl::Fdr: m.fdrQ = shown.height.value; break;
-    case HeightControl::Bonferroni: m.bonferroniAlpha = shown.height.value; break;
+    case HeightControl::P:
+      m.pThreshold = shown.height.value;
+      break;
+    case HeightControl::Fdr:
+      m.fdrQ = shown.height.value;
+      break;
+    case HeightControl::Bonferroni:
+      m.bonferroniAlpha = shown.height.value;
+      break;
   }
   load.clusters.minVoxels = shown.extent;
   return load;
 }
 
 ModelPicture redrawModel(const ModelPicture& picture, const LoadOptions& options) {
-  GlmResult result = picture.result;  // the fit is kept; only what shows of it changes
-  if (!options.model.contrasts.empty()) {
-    const std::string& wanted = options.model.contrasts.front();
-    const auto known = std::find_if(result.contrasts.begin(), result.contrasts.end(),
-                                    [&](const GlmContrast& c) { return c.expression == wanted; });
-    if (known != result.contrasts.end()) {
-      std::rotate(result.contrasts.begin(), known, known + 1);
-    } else {
-      GlmContrast c;
-      c.expression = wanted;
-      c.label = model::contrastLabel(wanted);
-      c.weights = model::contrastWeights(wanted, result.design);
-      c.maps = model::contrastMaps(result.fit, c.weights);
-      result.contrasts.insert(result.contrasts.begin(), std::move(c));
-    }
-  }
-  return drawModel(std::move(result), options.model, options.clusters);
+  // The fit is shared, not copied; a contrast is looked up (the fit's, the one shown) or
+  // computed from it.
+  const std::string& wanted = options.model.contrasts.empty()
+                                  ? picture.result->contrasts.front().expression
+                                  : options.model.contrasts.front();
+  if (wanted == picture.contrast().expression)
+    return drawModel(picture.result, picture.contrast(), options.model, options.clusters);
+  for (const GlmContrast& c : picture.result->contrasts)
+    if (c.expression == wanted)
+      return drawModel(picture.result, c, options.model, options.clusters);
+  GlmContrast c;
+  c.expression = wanted;
+  c.label = model::contrastLabel(wanted);
+  c.weights = model::contrastWeights(wanted, picture.result->design);
+  c.maps = model::contrastMaps(picture.result->fit, c.weights);
+  return drawModel(picture.result, std::move(c), options.model, options.clusters);
 }
 
 }  // namespace boldray::engine

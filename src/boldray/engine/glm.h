@@ -3,6 +3,7 @@
 // fit over the run read once in order, the contrasts — and its maps written as a BIDS
 // derivative (`boldray glm`).
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -66,7 +67,8 @@ GlmResult fitGlm(const GlmOptions& options);
 /// its z everywhere in the mask (the opacity), and the run cleaned of the model's nuisance —
 /// drift, confounds, the constant — as % signal change, a time point at a time.
 struct ModelPicture {
-  GlmResult result;
+  std::shared_ptr<const GlmResult> result;  ///< the fit, shared by the pictures drawn from it
+  GlmContrast shownContrast;                ///< the contrast shown (one of the fit's, or another)
   model::HeightThreshold height;
   int extent = 1;                     ///< k: smaller clusters are dropped
   double zCutoff = 0;                 ///< the smallest z shown (infinity: none passes)
@@ -77,7 +79,7 @@ struct ModelPicture {
   std::vector<std::size_t> nuisance;  ///< the design columns the cleaned run leaves out
   GaussianKernel smoothing;           ///< the fit's, applied to the run before cleaning
 
-  const GlmContrast& contrast() const { return result.contrasts.front(); }
+  const GlmContrast& contrast() const { return shownContrast; }
   /// One line for a user: the contrast, the threshold and extent, what shows (voxels, peak z,
   /// median % signal change).
   std::string summary() const;
@@ -108,9 +110,10 @@ LoadOptions withModelShown(LoadOptions load, const ModelShown& shown);
 /// naming an unknown regressor.
 ModelPicture redrawModel(const ModelPicture& picture, const LoadOptions& options);
 
-/// Thresholds `result`'s first contrast (a cluster extent of `clusters.minVoxels`, 0: the
+/// Thresholds `contrast` of `result`'s fit (a cluster extent of `clusters.minVoxels`, 0: the
 /// default) and makes its volumes.
-ModelPicture drawModel(GlmResult result, const ModelOptions& options, const ClusterSpec& clusters);
+ModelPicture drawModel(std::shared_ptr<const GlmResult> result, GlmContrast contrast,
+                       const ModelOptions& options, const ClusterSpec& clusters);
 
 /// The voxels of `contrast` that pass `height` in clusters of at least an extent on the run's
 /// grid: `clusters.minVoxels`, or when 0 the larger of kDefaultModelExtent and the extent random

@@ -111,8 +111,9 @@ void fitModelOf(const LoadOptions& options, const LoadControl& control, StudyDat
   if (control.onProgress) control.onProgress(0.6, "functional: fitting the model");
   GlmResult fit = fitGlm(*data.functional, glmOptionsOf(options));
   data.warnings.insert(data.warnings.end(), fit.warnings.begin(), fit.warnings.end());
+  const auto result = std::make_shared<const GlmResult>(std::move(fit));
   data.model = std::make_shared<const ModelPicture>(
-      drawModel(std::move(fit), options.model, options.clusters));
+      drawModel(result, result->contrasts.front(), options.model, options.clusters));
   data.baseline = data.model->map;
   std::fill(data.baseline.voxels.begin(), data.baseline.voxels.end(), 0.0f);
   data.activity = modelActivityScale(*data.model);
