@@ -157,8 +157,8 @@ endif()
 # browser test, not a memory-safety one: the sanitizer build skips it (the WASM engine is not the
 # sanitized one anyway).
 if(NOT BOLDRAY_SANITIZE)
-  foreach(case parity parity-single-thread webgl-parity bad-file touch export export-firefox
-               notebook)
+  foreach(case parity parity-single-thread webgl-parity bad-file model touch export
+               export-firefox notebook)
     add_test(NAME web_${case}
              COMMAND node ${PROJECT_SOURCE_DIR}/web/tests/browser.mjs ${case} --site ${BOLDRAY_WEB_SITE}
                      --boldray $<TARGET_FILE:boldray>)

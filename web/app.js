@@ -49,6 +49,7 @@ const isDefault = (o, v) => v === null || v === false || (o.default !== null && 
 // null until a study says what it has.
 const state = {
   anat: DEFAULT_DATA.anat, func: DEFAULT_DATA.func,
+  events: '',  // a run's BIDS events.tsv (a URL): the page fits its model (--glm)
   renderer: 'cpu', speed: 1, loop: true, bench: false,
 };
 for (const o of PICTURE) state[o.name] = o.repeated ? [] : defaultValue(o.name);
@@ -108,6 +109,7 @@ function readUrl() {
   const q = new URLSearchParams(location.search);
   if (q.has('anat')) state.anat = q.get('anat');
   if (q.has('func')) state.func = q.get('func');
+  if (q.has('events')) state.events = q.get('events');
   if (q.has('renderer')) state.renderer = q.get('renderer');
   if (q.has('speed') && +q.get('speed') > 0) state.speed = +q.get('speed');
   for (const k of ['loop', 'bench']) if (q.has(k)) state[k] = q.get(k) !== '0' && q.get(k) !== 'false';
@@ -134,6 +136,7 @@ function writeUrl() {
     const q = new URLSearchParams();
     q.set('anat', state.anat);
     q.set('func', state.func || '');
+    if (state.events) q.set('events', state.events);
     if (state.renderer !== 'cpu') q.set('renderer', state.renderer);
     for (const o of PICTURE) {
       const v = state[o.name];
@@ -175,6 +178,8 @@ function optionWords(values) {
   return words;
 }
 
+const MODEL_MAP = -1;  // the engine's kModelMapTime: a model's map, not a time point
+
 // The picture's words: every picture option of the state, the mode and time the study allows,
 // and the CPU backend (the worker draws with WebGL2 when the page asks).
 function pictureWords() {
@@ -182,7 +187,8 @@ function pictureWords() {
   const values = {};
   for (const o of PICTURE) values[o.name] = state[o.name];
   values.mode = run ? state.mode || 'combined' : 'structural';
-  values.time = run ? state.time ?? 0 : null;
+  // A model's map (time -1, kModelMapTime) is the engine's default time: no --time for it.
+  values.time = run && state.time !== MODEL_MAP ? state.time ?? 0 : null;
   values.renderer = 'fast';
   return optionWords(values);
 }
@@ -275,14 +281,16 @@ async function download(url, onBytes) {
 
 const baseName = (url) => decodeURIComponent(String(url).split(/[?#]/)[0].split('/').pop()) || 'input.nii';
 
-// `sources`: {anat, func} each a URL string, a File, or null (func only: no run).
+// `sources`: {anat, func, events} each a URL string, a File, or null (func: no run; events: no
+// model, else the run's model is fitted here, in WebAssembly, as `--events FILE --glm`).
 async function loadStudy(sources) {
   page.loading = true;
   window.boldray.loading = true;
   window.boldray.error = '';
   stopPlaying();
   try {
-    const parts = [['anat', sources.anat], ['func', sources.func]].filter(([, s]) => s);
+    const parts = [['anat', sources.anat], ['func', sources.func],
+      ['events', sources.func ? sources.events : null]].filter(([, s]) => s);
     const progress = new Map(parts.map(([k]) => [k, [0, 0]]));
     const report = () => {
       let got = 0, total = 0;
@@ -308,20 +316,31 @@ async function loadStudy(sources) {
     }));
     showProgress(1, 'Preparing the study…');
     const transfer = Object.values(inputs).map((i) => i.bytes);
+    const words = [...page.loadWords], extras = [...page.extras];
+    if (inputs.events) {
+      extras.push(inputs.events);
+      words.push('--events', inputs.events.name, ...(words.includes('--glm') ? [] : ['--glm']));
+    }
+    // The first frame's picture: a new model shows its map (the engine's default).
+    if (inputs.events) state.time = null;
     const info = await request({type: 'load', anat: inputs.anat, func: inputs.func || null,
-      words: page.loadWords, extras: page.extras, picture: pictureWords()}, transfer);
+      words, extras, picture: pictureWords()}, transfer);
     page.study = info;
     window.boldray.timePoints = info.timePoints;
     window.boldray.tr = info.tr;
     // Names and the description come from the files: shown as text, never as markup.
     const nameOf = (s) => (s instanceof File || s.element ? s.name : baseName(s));
     $('files').textContent = [nameOf(sources.anat) + (info.description ? ` (${info.description})` : ''),
-      ...(sources.func ? [nameOf(sources.func)] : [])].join(' + ');
-    lastSources = {anat: sources.anat, func: sources.func || null};
+      ...(sources.func ? [nameOf(sources.func)] : []),
+      ...(inputs.events ? [nameOf(sources.events) + ' (model fitted)'] : [])].join(' + ');
+    lastSources = {anat: sources.anat, func: sources.func || null, events: inputs.events ? sources.events : null};
     state.anat = sources.anat instanceof File ? state.anat : sources.anat;
     state.func = sources.func instanceof File ? state.func : (sources.func || '');
+    state.events = inputs.events && !(sources.events instanceof File) ? sources.events : '';
+    page.study.model = info.model;
     if (info.hasFunctional) {
-      if (state.time === null || state.time > info.timePoints - 1) state.time = info.defaultTime;
+      if (state.time === null || state.time > info.timePoints - 1 || (state.time === MODEL_MAP && !info.model))
+        state.time = info.defaultTime;
       if (!state.mode) state.mode = 'combined';
     } else {
       state.mode = 'structural';
@@ -406,7 +425,7 @@ function togglePlay() {
   if (page.playing) return stopPlaying();
   page.playing = true;
   $('play').textContent = 'Pause';
-  if (state.time >= page.study.timePoints - 1) state.time = 0;
+  if (state.time === MODEL_MAP || state.time >= page.study.timePoints - 1) state.time = 0;
   page.playStartWall = performance.now();
   page.playStartTime = state.time;
   requestAnimationFrame(playStep);
@@ -439,12 +458,6 @@ function playStep() {
 }
 
 // ---- controls ----------------------------------------------------------------------------
-
-function syncTime() {
-  $('time').value = state.time ?? 0;
-  $('time-out').textContent = page.study && page.study.hasFunctional
-    ? `${state.time} / ${page.study.timePoints - 1} (${((state.time ?? 0) * page.study.tr).toFixed(1)} s)` : '–';
-}
 
 // The control of each picture option: the element whose id is its name, or one made for it
 // under "More options" from its row of the table (a choice's list, a flag's checkbox, the help
@@ -482,9 +495,11 @@ function optionControls() {
 let controls = new Map();
 
 function syncTime() {
-  $('time').value = state.time ?? 0;
-  $('time-out').textContent = page.study && page.study.hasFunctional
-    ? `${state.time} / ${page.study.timePoints - 1} (${((state.time ?? 0) * page.study.tr).toFixed(1)} s)` : '–';
+  const map = state.time === MODEL_MAP;
+  $('time').value = map ? 0 : state.time ?? 0;
+  $('time-out').textContent = !page.study || !page.study.hasFunctional ? '–'
+    : map ? `the model's map (${page.study.model})`
+      : `${state.time} / ${page.study.timePoints - 1} (${((state.time ?? 0) * page.study.tr).toFixed(1)} s)`;
 }
 
 function syncControls() {
@@ -548,17 +563,20 @@ function bindControls() {
   $('func-file').addEventListener('change', (e) => {
     if (e.target.files[0]) loadStudy({anat: pickedAnat(), func: e.target.files[0]});
   });
+  $('events-file').addEventListener('change', (e) => {
+    if (e.target.files[0]) loadStudy({anat: pickedAnat(), func: pickedFunc(), events: e.target.files[0]});
+  });
   $('banner-close').addEventListener('click', hideBanner);
   bindDrop();
 }
 
 // The files a new load keeps: those of the study shown (a File stays a File).
-let lastSources = {anat: null, func: null};
+let lastSources = {anat: null, func: null, events: null};
 const pickedAnat = () => lastSources.anat || state.anat;
 const pickedFunc = () => (lastSources.anat ? lastSources.func : state.func || null);
 
 // A dropped run is told from an anatomy by its name (bold, func, task, rest, stat maps), two
-// files by name or else by size (the run is the larger).
+// files by name or else by size (the run is the larger); a .tsv is the run's events (its model).
 function bindDrop() {
   const stage = $('stage');
   const looksFunctional = (f) => /bold|func|task-|rest|stat|zmap|tmap|cope/i.test(f.name);
@@ -567,15 +585,18 @@ function bindDrop() {
   stage.addEventListener('drop', (e) => {
     e.preventDefault();
     stage.classList.remove('dragover');
-    const files = [...e.dataTransfer.files].slice(0, 2);
+    const all = [...e.dataTransfer.files];
+    const events = all.find((f) => /\.tsv$/i.test(f.name));
+    const files = all.filter((f) => f !== events).slice(0, 2);
+    if (events && files.length === 0) return loadStudy({anat: pickedAnat(), func: pickedFunc(), events});
     if (files.length === 2) {
       let [a, f] = files;
       if (looksFunctional(a) && !looksFunctional(f)) [a, f] = [f, a];
       else if (looksFunctional(a) === looksFunctional(f) && a.size > f.size) [a, f] = [f, a];
-      loadStudy({anat: a, func: f});
+      loadStudy({anat: a, func: f, events});
     } else if (files.length === 1) {
       const file = files[0];
-      if (looksFunctional(file)) loadStudy({anat: pickedAnat(), func: file});
+      if (looksFunctional(file)) loadStudy({anat: pickedAnat(), func: file, events});
       else loadStudy({anat: file, func: pickedFunc()});
     }
   });
@@ -717,7 +738,7 @@ async function main() {
     $('default-data').hidden = true;
     await loadStudy({anat: embedded.anat, func: embedded.func});
   } else {
-    await loadStudy({anat: state.anat, func: state.func || null});
+    await loadStudy({anat: state.anat, func: state.func || null, events: state.events || null});
   }
   if (state.bench && window.boldray.loaded) await bench();
 }

@@ -98,6 +98,7 @@ function load(m) {
     type: 'loaded', id: m.id, timePoints: study.timePoints(), tr: study.repetitionTime(),
     hasFunctional: study.hasFunctional(), statisticalMap: study.statisticalMap(),
     warnings: study.warnings(), description: study.description(), defaultTime,
+    model: study.modelSummary() || null,
   });
 }
 

@@ -70,18 +70,22 @@ class WebStudy {
     for (const std::string& w : study_->warnings()) all += w + "\n";
     return all;
   }
-  /// The time point `boldray render` shows when no --time is given (the most active one).
+  /// The time `boldray render` shows when no --time is given: a model's map (-1,
+  /// kModelMapTime), else the most active time point.
   int defaultTime(const Words& pictureWords) {
     return orJsError([&] {
       if (!study_->hasFunctional()) return 0;
       const frontend::PictureOptions o = frontend::parsePictureWords(pictureWords);
       const auto resources = study_->makeScene(o.appearance, 0);
-      return static_cast<int>(study_->mostActiveTimePoint(resources->scene.functional.threshold,
-                                                          resources->clustered.get()));
+      return static_cast<int>(study_->defaultTime(*resources));
     });
   }
+  /// The model's one line (contrast, threshold, what shows); "" without a model.
+  std::string modelSummary() const {
+    return study_->model() ? study_->model()->summary() : std::string();
+  }
 
-  /// Draws the picture `words` ask for (their --time, or time point 0)
+  /// Draws the picture `words` ask for (their --time, or the default time: defaultTime)
   /// with `backend` ("cpu": the fast renderer; "webgl": the GPU backend in the WebGL2 context
   /// the worker made current) and returns its RGBA8 pixels, rows top to bottom: a view into
   /// memory that the next call reuses. A scene is made again only when the appearance changes.
@@ -99,7 +103,7 @@ class WebStudy {
       else if (backend != "cpu")
         throw Error("renderer=" + backend + ": unknown (cpu or webgl)");
       // The session works out what changed (a new scene only for a new appearance).
-      session_->set(o.appearance, view, o.shot.mode, o.shot.time.value_or(0));
+      session_->set(o.appearance, view, o.shot.mode, o.shot.time);
       const auto start = std::chrono::steady_clock::now();
       session_->render(frame_);
       renderMs_ =
@@ -140,6 +144,7 @@ EMSCRIPTEN_BINDINGS(boldray) {
       .function("warnings", &WebStudy::warnings)
       .function("description", &WebStudy::description)
       .function("defaultTime", &WebStudy::defaultTime)
+      .function("modelSummary", &WebStudy::modelSummary)
       .function("render", &WebStudy::render)
       .function("renderMs", &WebStudy::renderMs);
   emscripten::function("version",

@@ -2,7 +2,7 @@
 //   node web/tests/browser.mjs CASE --site build-web/site --boldray build/bin/boldray
 // CASE: parity (threads), parity-single-thread (a page that is not cross-origin isolated),
 // webgl-parity (the GPU backend on WebGL2: SwiftShader, a CPU rasterizer, in headless Chromium),
-// bad-file, touch, export (`boldray export`'s file from disk, offline), export-firefox (the same
+// bad-file, model (a run's events: its GLM fitted in WebAssembly), touch, export (`boldray export`'s file from disk, offline), export-firefox (the same
 // in Firefox ESR), notebook (Python's show_interactive through nbconvert), or bench (not a test:
 // the page's ?bench=1 figures beside the native bench's, as JSON; --rounds N, default 3). Each test exits 0 when it passes and 1 with the reason when it does not.
 import {execFileSync, spawn, spawnSync} from 'node:child_process';
@@ -96,7 +96,7 @@ const differenceFromPng = (page, name) => page.evaluate(async (png) => {
   ref.drawImage(img, 0, 0);
   const a = ref.getImageData(0, 0, img.width, img.height).data;
   const b = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-  let max = 0, over = 0, lit = 0, sum = 0;
+  let max = 0, over = 0, lit = 0, warm = 0, sum = 0;
   const histogram = new Array(256).fill(0);  // of |difference| per colour channel
   for (let i = 0; i < a.length; i += 4) {
     let d = 0;
@@ -109,11 +109,12 @@ const differenceFromPng = (page, name) => page.evaluate(async (png) => {
     max = Math.max(max, d);
     if (d > 2) ++over;
     if (a[i] + a[i + 1] + a[i + 2] > 30) ++lit;
+    if (a[i] > a[i + 1] + 40 && a[i] > a[i + 2] + 40) ++warm;  // activation's colours
   }
   const channels = (a.length / 4) * 3;
   let p999 = 0;
   for (let seen = 0; p999 < 255 && (seen += histogram[p999]) < 0.999 * channels;) ++p999;
-  return {max, over, lit, mean: sum / channels, p999};
+  return {max, over, lit, warm, mean: sum / channels, p999};
 }, readFileSync(join(scratch, name)).toString('base64'));
 
 function nativeRender(name, words, renderer = 'fast') {
@@ -181,6 +182,43 @@ async function webglParity() {
       console.log(`${v.mode} az ${v.azimuth}: ${gpu}; mean ${d.mean.toFixed(3)}/255, 99.9% ${d.p999}/255, max ${d.max}/255, ${d.lit} lit`);
       if (d.mean > 0.25 || d.p999 > 2) fail(`${v.mode}: WebGL2 against the reference: mean ${d.mean}/255, 99.9% ${d.p999}/255 (bounds 0.25, 2)`);
     });
+  } finally {
+    await b.close();
+    server.stop();
+  }
+}
+
+// A run of real SNR with its events.tsv in the URL (events=): the page fits the model in
+// WebAssembly and shows its map, as `boldray render --glm` draws it; playing shows time points.
+async function modelFit() {
+  const run = join(scratch, 'realistic');
+  execFileSync(boldray, ['synth', '--realistic', '--out', run], {stdio: 'inherit'});
+  const view = {azimuth: 250, elevation: 30};
+  execFileSync(boldray, ['render', '--anat', join(run, 'anat.nii.gz'), '--func', join(run, 'func.nii.gz'),
+    '--events', join(run, 'events.tsv'), '--glm', '--renderer', 'fast', '--size', '512x512',
+    ...Object.entries(view).flatMap(([k, x]) => [`--${k}`, String(x)]), '-o', join(scratch, 'model.png')],
+  {stdio: 'inherit'});
+  const server = await serve();
+  const b = await browser();
+  try {
+    const query = new URLSearchParams({anat: 'data/realistic/anat.nii.gz', func: 'data/realistic/func.nii.gz',
+      events: 'data/realistic/events.tsv', ...Object.fromEntries(Object.entries(view).map(([k, x]) => [k, String(x)]))});
+    const page = await openPage(b, server.url + '?' + query);
+    const time = await page.evaluate(() => window.boldray.state.time);
+    const shown = await page.textContent('#time-out');
+    console.log(`time ${time}: ${shown}`);
+    if (time !== -1 || !/model's map \(model: contrast motor/.test(shown)) fail('the page does not show the model\'s map');
+    const d = await differenceFromPng(page, 'model.png');
+    console.log(`the model's map: max difference ${d.max}/255, ${d.over} pixels over 2, ${d.warm} warm pixels`);
+    if (d.size) fail(`canvas and native picture differ in size: ${d.size}`);
+    if (d.warm < 20) fail(`the native picture shows too little of the map (${d.warm} warm pixels): a test that cannot fail`);
+    if (d.max > 2) fail(`the page's model differs from render --glm's by ${d.max}/255 (bound 2)`);
+    const frames = await page.evaluate(() => window.boldray.frames);
+    await page.click('#play');
+    await page.waitForFunction((n) => window.boldray.frames > n && window.boldray.state.time >= 0, frames,
+      {timeout: 60000});
+    await page.click('#play');
+    console.log(`playing: ${await page.textContent('#time-out')}`);
   } finally {
     await b.close();
     server.stop();
@@ -526,7 +564,7 @@ nbformat.write(notebook, sys.argv[3])
 
 const cases = {
   parity: () => parity(true), 'parity-single-thread': () => parity(false), 'webgl-parity': webglParity,
-  'bad-file': badFile, touch, bench, export: exported, 'export-firefox': exportedFirefox, notebook,
+  'bad-file': badFile, model: modelFit, touch, bench, export: exported, 'export-firefox': exportedFirefox, notebook,
 };
 try {
   if (!cases[which]) fail(`unknown case '${which}' (${Object.keys(cases).join(', ')})`);
