@@ -1,5 +1,7 @@
-// `boldray demo`: the main job. Makes the default data when missing, then renders the three
-// modes, a 36-frame turntable and the combined mode over the whole run, as PNGs.
+// `boldray demo`: the main job. Makes the default data when missing, then renders, as PNGs: a run
+// of real signal-to-noise (`synth --realistic`) as its model finds it (`--glm`: the map, a task
+// block, the design), so the first picture is what a user's own data will look like; then the
+// paper's dataset in three modes, a 36-frame turntable and the combined mode over the whole run.
 
 #include <chrono>
 #include <cstdio>
@@ -10,6 +12,7 @@
 #include "boldray/engine/study.h"
 #include "boldray/engine/synth.h"
 #include "boldray/engine/view.h"
+#include "boldray/figure/design_plot.h"
 #include "boldray/io/file_bytes.h"
 #include "boldray/util/progress.h"
 #include "commands.h"
@@ -38,9 +41,46 @@ std::string frameName(const std::string& dir, const char* prefix, std::int64_t i
   return dir + "/" + name;
 }
 
+/// The realistic run's model: its map and a time point of a task block from the left (where
+/// the sphere is), and the design, into `imagesDir`. Returns the model's line.
+std::string renderModel(const DemoOptions& o, const std::string& imagesDir) {
+  const std::string dir = o.out + "/data/realistic";
+  if (!io::fileExists(dir + "/func.nii.gz") || !io::fileExists(dir + "/events.tsv")) {
+    std::fprintf(stderr, "making a run of real SNR (synth --realistic) ...\n");
+    Warnings warnings;
+    synthesizeRealistic(RealisticSpec{}, dir, 1, kRealAnatomyPath, warnings);
+    printWarnings(warnings);
+  }
+  LoadOptions load;
+  load.anatPath = dir + "/anat.nii.gz";
+  load.funcPath = dir + "/func.nii.gz";
+  load.eventsPath = dir + "/events.tsv";
+  load.glm = true;
+  const auto study = loadStudy(load);
+  printWarnings(study->warnings());
+  ViewOptions left;
+  std::tie(left.width, left.height) = parseSize(o.size);
+  left.azimuthDeg = 250;
+  left.elevationDeg = 30;
+  left.renderer = o.renderer;
+  RenderSession session(*study);
+  Frame frame;
+  session.set({}, left, RenderMode::Combined);  // the map: the default time of a model
+  session.render(frame);
+  io::writePng(imagesDir + "/model.png", toRgb8(frame));
+  session.set({}, left, RenderMode::Combined, 17.0);  // 34 s: the first task block's response
+  session.render(frame);
+  io::writePng(imagesDir + "/model_block.png", toRgb8(frame));
+  figure::writeDesignPng(imagesDir + "/model_design.png", study->model()->result->design);
+  return study->model()->summary();
+}
+
 void runDemo(const DemoOptions& o) {
   namespace fs = std::filesystem;
   const auto start = std::chrono::steady_clock::now();
+  const std::string imagesDir = o.out + "/images";
+  fs::create_directories(imagesDir);
+  const std::string model = renderModel(o, imagesDir);
   const std::string dataDir = o.out + "/data/dataset" + std::to_string(o.dataset);
   LoadOptions load;
   load.anatPath = dataDir + "/anat.nii.gz";
@@ -64,8 +104,6 @@ void runDemo(const DemoOptions& o) {
   session.set({}, still, RenderMode::Structural);
   const double active = session.time();
   printRendererNotice(o.renderer);
-  const std::string imagesDir = o.out + "/images";
-  fs::create_directories(imagesDir);
   Frame frame;
   for (RenderMode mode : {RenderMode::Structural, RenderMode::Functional, RenderMode::Combined}) {
     session.set({}, still, mode, active);
@@ -103,6 +141,10 @@ void runDemo(const DemoOptions& o) {
       progress.update(t + 1);
     }
   }
+  std::printf("boldray demo: a run of real SNR (synth --realistic) and its GLM\n  %s\n",
+              model.c_str());
+  std::printf("  the model's map, a task block, the design: %s/model{,_block,_design}.png\n",
+              imagesDir.c_str());
   std::printf("boldray demo: dataset %d, %lld time points (TR %.2f s), threshold %.4g\n", o.dataset,
               static_cast<long long>(n), study->repetitionTimeSeconds(),
               session.resources().scene.functional.threshold);

@@ -67,7 +67,9 @@ void ViewerApp::drawModelSection() {
   }
   modelContrastText_ = text;
   if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("Over the regressors' names: motor, faces-houses, 0.5*a+0.5*b (Enter).");
+    ImGui::SetTooltip(
+        "Over the regressors' names: motor, faces-houses, 0.5*a+0.5*b; an F contrast's\n"
+        "rows joined by ; (faces;houses). Enter to show it.");
   const char* controls[] = {"z", "p (uncorrected)", "FDR q", "Bonferroni p"};
   int control = static_cast<int>(shown.height.control);
   if (ImGui::Combo("threshold", &control, controls, IM_ARRAYSIZE(controls))) {

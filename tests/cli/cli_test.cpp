@@ -178,6 +178,15 @@ TEST(Cli, DemoWritesEveryImage) {
   ASSERT_EQ(r.exitCode, 0) << r.output;
   for (const char* mode : {"structural", "functional", "combined"})
     EXPECT_TRUE(fs::exists(dir + "/images/" + mode + ".png")) << mode;
+  // First, a run of real SNR as its model finds it: the map shows the sphere.
+  for (const char* model : {"model", "model_block", "model_design"})
+    EXPECT_TRUE(fs::exists(dir + "/images/" + model + ".png")) << model;
+  EXPECT_NE(r.output.find("model: contrast motor, z > 3.1"), std::string::npos) << r.output;
+  const io::Rgb8Image map = io::readPng(dir + "/images/model.png");
+  int warm = 0;
+  for (std::size_t i = 0; i + 2 < map.rgb.size(); i += 3)
+    warm += map.rgb[i] > map.rgb[i + 1] + 40 && map.rgb[i] > map.rgb[i + 2] + 40;
+  EXPECT_GT(warm, 3) << "the model's map shows at 48x48";
   auto count = [](const std::string& d) {
     return std::distance(fs::directory_iterator(d), fs::directory_iterator{});
   };

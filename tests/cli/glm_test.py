@@ -4,7 +4,7 @@ in a 7 mm sphere of left motor cortex, AR(1) noise, drift, int16), read back wit
 maps carry the run's affine (left is left) and BIDS names; at z > 3.1 the sphere shows and
 little else does; the thresholded map's FDR and Bonferroni sets are statsmodels' multipletests';
 `render --glm` draws the sphere, and over time it switches on in task blocks and off in rest;
-on null runs (no task signal, ten seeds) without drift the voxels at z > 3.1 are the nominal
+on null runs (no task signal; six seeds) without drift the voxels at z > 3.1 are the nominal
 0.097 % within its sampling error and z's spread is 1 (the AR(1) estimate corrected for the
 design exactly and smoothed over space, as fmristat does; each voxel's own, as nipy and nilearn
 estimate it, let 0.15 % through), with the synth's drift a little more; the design TSV and model
@@ -85,6 +85,17 @@ check(elsewhere <= 0.003 * brain.sum(), "few voxels elsewhere pass z > 3.1")
 psc = np.asarray(nibabel.load(zpath.replace("stat-z", "stat-psc")).dataobj)
 check(abs(np.median(psc[sphere & (z > 3.1)]) - 1.5) < 0.6,
       f"percent signal change in the sphere near the 1.5 % made ({np.median(psc[sphere & (z > 3.1)]):.2f})")
+# An F contrast (rows joined by ;) over the response and its time derivative — a response of
+# any latency, the classic F — writes its F, z and p maps, and its z finds the sphere.
+f_out = fit(task, "--hrf", "spm+derivative", "--contrast", "motor;motor_derivative", name="glm_f")
+f_files = sorted(f for f in os.listdir(f_out) if "contrast-motorAndMotorDerivative_stat-" in f)
+check([f.split("_stat-")[1] for f in f_files] == ["F_statmap.nii.gz", "p_statmap.nii.gz",
+                                                 "z_desc-thresholded_statmap.nii.gz", "z_statmap.nii.gz"],
+      f"an F contrast writes its F, z and p maps ({f_files})")
+zf = np.asarray(nibabel.load(os.path.join(f_out, "func_contrast-motorAndMotorDerivative_stat-z_statmap.nii.gz")).dataobj)
+f_found, f_elsewhere = int((zf[sphere] > 3.1).sum()), int((zf[~sphere & (zf != 0)] > 3.1).sum())
+check(f_found >= 0.5 * sphere.sum() and f_elsewhere <= 0.003 * (zf != 0).sum(),
+      f"the F contrast finds the sphere ({f_found} of {int(sphere.sum())} voxels; {f_elsewhere} elsewhere)")
 model = json.load(open(os.path.join(out, "func_model.json")))
 check(model["NoiseModel"] == "ar1" and model["HRF"] == "spm" and model["DegreesOfFreedom"] == 160 - 7,
       f"the model JSON says what was fitted ({model['NoiseModel']}, {model['HRF']}, "
@@ -259,7 +270,7 @@ for seed in seeds:
     empty += render_glm(null, os.path.join(null, "glm.png"))[0] == 0
 check(empty == len(seeds), f"null runs: render --glm's picture is empty on {empty} of {len(seeds)} seeds")
 steady = [null_z(realistic(f"steady{seed}", "--bold", "0", "--drift", "0", "--seed", str(seed)))
-          for seed in seeds]
+          for seed in seeds[:6]]  # 215 000 voxels: the rate's standard error 0.006 %
 nominal = 0.000968
 for name, zs, bound in (("without drift", steady, None), ("with drift", drifting, 0.0015)):
     rate, se, spread = rate_of(zs)

@@ -448,9 +448,7 @@ double correlation(const std::vector<double>& a, const std::vector<double>& b) {
 /// A realistic run's model (tSNR 70, 1.5 % in a 7 mm sphere): drawn as its map by default, and
 /// over time as the run cleaned of the nuisance, the same on both storages.
 TEST(Engine, AModelIsDrawnAsItsMapAndOverTimeAsTheCleanedRun) {
-  const std::string dir = test::scratchDir("model_study");
-  Warnings warnings;
-  synthesizeRealistic(RealisticSpec{}, dir, 1, "", warnings);
+  const std::string dir = test::syntheticDataset(test::kRealisticDataset);
   std::vector<std::unique_ptr<Study>> studies;
   for (TimePointStorage storage : {TimePointStorage::Preload, TimePointStorage::OnDemand}) {
     LoadOptions load;
@@ -517,14 +515,29 @@ TEST(Engine, AModelIsDrawnAsItsMapAndOverTimeAsTheCleanedRun) {
   EXPECT_EQ(session.resources().scene.functional.opacityMap, &model->z);
   session.set(AppearanceOptions{}, view, std::nullopt, 16.0);
   EXPECT_EQ(session.time(), 16.0);
+  // The fast renderer draws the map as the reference does (the GPU's: GpuVsReference).
+  Frame fast, reference;
+  view.azimuthDeg = 250;  // the left hemisphere, where the sphere is
+  session.set(AppearanceOptions{}, view);
+  session.render(fast);
+  view.renderer = "reference";
+  session.set(AppearanceOptions{}, view);
+  session.render(reference);
+  double worst = 0;
+  int warm = 0;
+  for (std::size_t i = 0; i < fast.rgba.size(); i += 4) {
+    for (std::size_t c = 0; c < 3; ++c)
+      worst = std::max(worst, 255.0 * std::abs(double(fast.rgba[i + c] - reference.rgba[i + c])));
+    warm += reference.rgba[i] > reference.rgba[i + 2] + 0.15f;
+  }
+  EXPECT_LE(worst, 2.0);
+  EXPECT_GT(warm, 5) << "the map shows";
 }
 
 // The viewer's model panel: another threshold, extent or contrast of the fit, shown without
 // fitting again, is the picture a study loaded with those options draws.
 TEST(Engine, AModelShownAnotherWayDrawsWhatAFreshFitDraws) {
-  const std::string dir = test::scratchDir("model_shown");
-  Warnings warnings;
-  synthesizeRealistic(RealisticSpec{}, dir, 1, "", warnings);
+  const std::string dir = test::syntheticDataset(test::kRealisticDataset);
   LoadOptions load;
   load.anatPath = dir + "/anat.nii.gz";
   load.funcPath = dir + "/func.nii.gz";

@@ -106,6 +106,28 @@ TEST(GpuVsReference, SynthDataset1EveryMode) {
 TEST(GpuVsReference, SynthDataset2EveryMode) {
   compareDataset(2, 40, "synth 2");
 }
+// A run's model (--glm): its map (dual coded: colour from the effect, opacity from z) and a
+// time point of the run cleaned of the nuisance.
+TEST(GpuVsReference, AModelsMapAndItsCleanedRun) {
+  const std::string dir = test::syntheticDataset(test::kRealisticDataset);
+  engine::LoadOptions load;
+  load.anatPath = dir + "/anat.nii.gz";
+  load.funcPath = dir + "/func.nii.gz";
+  load.eventsPath = dir + "/events.tsv";
+  load.glm = true;
+  const auto study = engine::Study::load(load);
+  for (double time : {engine::kModelMapTime, 30.0}) {
+    auto resources = study->makeScene({}, time);
+    engine::ViewOptions vo;
+    vo.width = vo.height = 128;
+    vo.azimuthDeg = 250;  // the left hemisphere, where the sphere is
+    vo.elevationDeg = 30;
+    const engine::View view = engine::makeView(vo, *study, resources->scene, RenderMode::Combined);
+    expectParity(resources->scene, view.camera, view.params,
+                 time < 0 ? "the model's map" : "the cleaned run at 30", 128, 128);
+  }
+}
+
 TEST(GpuVsReference, TemporalInterpolationBetweenTwoTimePoints) {
   compareDataset(1, 35.4, "synth 1 at time 35.4");
 }

@@ -6,13 +6,15 @@ import subprocess
 
 
 def synth_dataset(boldray, dataset, work):
-    """The folder holding synth dataset `dataset` (1 or 2, seed 1): anat.nii.gz, func.nii.gz.
-    Read it; write nothing there (other tests read it too)."""
-    made = os.path.join(os.environ.get("BOLDRAY_TEST_DATASETS", ""), f"dataset{dataset}")
+    """The folder holding synth dataset `dataset` (1 or 2, seed 1): anat.nii.gz, func.nii.gz; or
+    for 0 the run of real SNR `synth --realistic` makes (seed 1, with events.tsv). Read it; write
+    nothing there (other tests read it too)."""
+    name = f"dataset{dataset}" if dataset else "realistic"
+    made = os.path.join(os.environ.get("BOLDRAY_TEST_DATASETS", ""), name)
     if os.environ.get("BOLDRAY_TEST_DATASETS") and os.path.exists(os.path.join(made, "func.nii.gz")):
         return made
-    folder = os.path.join(work, f"synth{dataset}")
+    folder = os.path.join(work, "synth-" + name)
     if not os.path.exists(os.path.join(folder, "func.nii.gz")):
-        subprocess.run([boldray, "synth", "--dataset", str(dataset), "--out", folder], check=True,
-                       capture_output=True)
+        what = ["--dataset", str(dataset)] if dataset else ["--realistic"]
+        subprocess.run([boldray, "synth", *what, "--out", folder], check=True, capture_output=True)
     return folder

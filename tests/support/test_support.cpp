@@ -15,7 +15,8 @@ namespace boldray::test {
 
 std::string syntheticDataset(int dataset) {
   const std::filesystem::path dir =
-      std::filesystem::path(testBinaryDir()) / "datasets" / ("dataset" + std::to_string(dataset));
+      std::filesystem::path(testBinaryDir()) / "datasets" /
+      (dataset ? "dataset" + std::to_string(dataset) : std::string("realistic"));
   if (!std::filesystem::exists(dir / "func.nii.gz"))
     throw std::runtime_error(dir.string() +
                              " is missing: ctest makes it first (the "

@@ -20,8 +20,10 @@ std::string testBinaryDir();
 /// The boldray executable of this tree.
 std::string boldrayExecutable();
 
-/// The folder of synth dataset 1 or 2 (anat.nii.gz, func.nii.gz; seed 1, real anatomy), made
-/// once per build tree by the `synthetic_datasets` fixture. Read it; write nothing there.
+/// The folder of synth dataset 1 or 2 (anat.nii.gz, func.nii.gz; seed 1, real anatomy), or for
+/// kRealisticDataset the run of real SNR `synth --realistic` makes (with events.tsv), made once
+/// per build tree by the `synthetic_datasets` fixture. Read it; write nothing there.
+inline constexpr int kRealisticDataset = 0;
 std::string syntheticDataset(int dataset);
 
 /// A fresh folder under the build tree, private to the running test (removed and recreated).

@@ -56,24 +56,27 @@ GlmFit fitRun(const TestRun& run, NoiseModel noise, bool correctArBias = false) 
   return accumulator.fit(noise, {.bins = 100, .truncate = true, .correctBias = correctArBias});
 }
 
-nlohmann::json nipy(const TestRun& run, const std::vector<double>& weights) {
+nlohmann::json nipy(const TestRun& run, const std::vector<std::vector<double>>& rows) {
   const std::string dir = test::scratchDir("glm_oracle");
   writeDesignTsv(dir + "/design.tsv", run.design);
   std::ofstream(dir + "/data.f32", std::ios::binary)
       .write(reinterpret_cast<const char*>(run.data.data()),
              std::streamsize(run.data.size() * sizeof(float)));
   std::string w;
-  for (double x : weights) w += (w.empty() ? "" : ",") + std::to_string(x);
+  for (const std::vector<double>& row : rows) {
+    if (!w.empty()) w += ";";
+    for (std::size_t i = 0; i < row.size(); ++i) w += (i ? "," : "") + std::to_string(row[i]);
+  }
   return test::pythonOracle("nipy_glm.py", "'" + dir + "/design.tsv' '" + dir + "/data.f32' " +
                                                std::to_string(run.design.rows) + " " +
-                                               std::to_string(run.voxels) + " " + w);
+                                               std::to_string(run.voxels) + " '" + w + "'");
 }
 
 TEST(Glm, OlsEqualsNipysAtEveryVoxel) {
   const TestRun run = blockRun(160, 400, 1);
   const std::vector<double> c = contrastWeights("task", run.design);
   const ContrastMaps ours = contrastMaps(fitRun(run, NoiseModel::Ols), c);
-  const nlohmann::json theirs = nipy(run, c)["ols"];
+  const nlohmann::json theirs = nipy(run, {c})["ols"];
   int active = 0;
   for (std::size_t v = 0; v < ours.z.size(); ++v) {
     const double z = theirs["z"][v], effect = theirs["effect"][v], variance = theirs["variance"][v];
@@ -90,7 +93,7 @@ TEST(Glm, Ar1EqualsNipysWhereTheBinsAgree) {
   const std::vector<double> c = contrastWeights("task", run.design);
   const GlmFit fit = fitRun(run, NoiseModel::Ar1);
   const ContrastMaps ours = contrastMaps(fit, c);
-  const nlohmann::json theirs = nipy(run, c)["ar1"];
+  const nlohmann::json theirs = nipy(run, {c})["ar1"];
   int sameBin = 0, otherBin = 0;
   double spreadOfRho = 0;
   for (std::size_t v = 0; v < ours.z.size(); ++v) {
@@ -106,6 +109,29 @@ TEST(Glm, Ar1EqualsNipysWhereTheBinsAgree) {
   }
   EXPECT_GT(spreadOfRho, 0.3);  // the run's noise is autocorrelated, so the test means something
   EXPECT_LE(otherBin, 4) << sameBin << " voxels in the same bin";
+}
+
+// An F contrast over the task and the first drift column (rows joined by ';'): F and its z at
+// every voxel as nipy's contrast_type="F".
+TEST(Glm, FContrastEqualsNipysAtEveryVoxel) {
+  const TestRun run = blockRun(160, 400, 3);
+  const std::vector<std::vector<double>> rows = contrastRows("task;cosine01", run.design);
+  ASSERT_EQ(rows.size(), 2u);
+  const ContrastMaps ours = fContrastMaps(fitRun(run, NoiseModel::Ols), rows);
+  const nlohmann::json theirs = nipy(run, rows)["ols"];
+  EXPECT_EQ(ours.rows, 2u);
+  int large = 0;
+  for (std::size_t v = 0; v < ours.z.size(); ++v) {
+    const double f = theirs["stat"][v], z = theirs["z"][v];
+    ASSERT_NEAR(ours.f[v], f, 1e-4 * std::max(1.0, f)) << "voxel " << v;
+    if (z < 8) ASSERT_NEAR(ours.z[v], z, 1e-3) << "voxel " << v;  // scipy's isf stops near 8.3
+    large += z > 3.1;
+  }
+  EXPECT_GT(large, 100);  // the test sees effects, not only noise
+  EXPECT_THROW(contrastRows("task;", run.design), Error);
+  EXPECT_THROW(fContrastMaps(fitRun(run, NoiseModel::Ols), contrastRows("task;2*task", run.design)),
+               Error);  // dependent rows
+  EXPECT_EQ(contrastLabel("task;cosine01"), "taskAndCosine01");
 }
 
 TEST(Glm, ZFromTIsAccurateDeepIntoTheTail) {

@@ -206,9 +206,7 @@ TEST(ViewerController, AFailingLineStopsTheScriptWithStatusOne) {
 }
 
 TEST(ViewerController, AModelShowsItsMapUntilATimePointIsChosen) {
-  const std::string dir = test::scratchDir("viewer_model");
-  Warnings warnings;
-  engine::synthesizeRealistic(engine::RealisticSpec{}, dir, 1, "", warnings);
+  const std::string dir = test::syntheticDataset(test::kRealisticDataset);
   engine::LoadOptions load;
   load.anatPath = dir + "/anat.nii.gz";
   load.funcPath = dir + "/func.nii.gz";

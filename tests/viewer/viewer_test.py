@@ -268,8 +268,7 @@ if run.returncode == 0:
 # The model panel (--glm on a run of real SNR): a higher threshold and another contrast of the
 # kept fit, redrawn by the render worker; the copied command (a fresh fit with those options)
 # draws the same view.
-realistic = path("realistic")
-subprocess.run([boldray, "synth", "--realistic", "--out", realistic], check=True, capture_output=True)
+realistic = synth_dataset(boldray, 0, work)
 with open(path("model.txt"), "w") as f:
     f.write(f"save-view {path('model_map.png')}\nmodel-contrast 2*motor\nmodel-threshold z 4.5\n"
             f"save-view {path('model_higher.png')}\nstate {path('state_model.json')}\nquit\n")

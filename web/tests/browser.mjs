@@ -219,6 +219,18 @@ async function modelFit() {
       {timeout: 60000});
     await page.click('#play');
     console.log(`playing: ${await page.textContent('#time-out')}`);
+    // `boldray export --glm`: the file carries the events and fits the model when opened.
+    const html = join(scratch, 'model.html');
+    execFileSync(boldray, ['export', '--anat', join(run, 'anat.nii.gz'), '--func', join(run, 'func.nii.gz'),
+      '--events', join(run, 'events.tsv'), '--glm', '--size', '512x512',
+      ...Object.entries(view).flatMap(([k, x]) => [`--${k}`, String(x)]), '-o', html],
+    {stdio: 'inherit', env: {...process.env, BOLDRAY_WEB_SITE: site}});
+    const file = await (await b.newContext({viewport: {width: 1000, height: 700}})).newPage();
+    await file.goto('file://' + html);
+    await waitIdle(file, 0);
+    const e = await differenceFromPng(file, 'model.png');
+    console.log(`export --glm: max difference ${e.max}/255, ${e.warm} warm pixels`);
+    if (e.size || e.max > 2) fail(`the exported model differs from render --glm's (${e.size || e.max + '/255'})`);
   } finally {
     await b.close();
     server.stop();

@@ -155,8 +155,20 @@ GlmOptions glmOptionsOf(const LoadOptions& load) {
   return o;
 }
 
+GlmContrast makeContrast(const std::string& expression, const model::DesignMatrix& design,
+                         const model::GlmFit& fit) {
+  GlmContrast c;
+  c.expression = expression;
+  c.label = model::contrastLabel(expression);
+  c.rows = model::contrastRows(expression, design);
+  c.maps =
+      c.rows.size() == 1 ? model::contrastMaps(fit, c.rows[0]) : model::fContrastMaps(fit, c.rows);
+  return c;
+}
+
 std::vector<std::pair<std::string, const std::vector<float>*>> statMaps(
     const model::ContrastMaps& m) {
+  if (m.rows > 1) return {{"F", &m.f}, {"z", &m.z}, {"p", &m.p}};  // as nilearn's and FSL's
   return {{"effect", &m.effect}, {"variance", &m.variance},      {"t", &m.t}, {"z", &m.z},
           {"p", &m.p},           {"psc", &m.percentSignalChange}};
 }
@@ -243,12 +255,7 @@ GlmResult fitGlm(const FunctionalSeries& run, const GlmOptions& o) {
   std::vector<std::string> expressions = m.contrasts;
   if (expressions.empty()) expressions.push_back(r.design.names.front());
   for (const std::string& e : expressions) {
-    GlmContrast c;
-    c.expression = e;
-    c.label = model::contrastLabel(e);
-    c.weights = model::contrastWeights(e, r.design);
-    c.maps = model::contrastMaps(r.fit, c.weights);
-    r.contrasts.push_back(std::move(c));
+    r.contrasts.push_back(makeContrast(e, r.design, r.fit));
   }
   return r;
 }
@@ -287,7 +294,11 @@ std::vector<std::string> writeGlmOutputs(const GlmResult& r, const GlmOptions& o
   written.push_back(prefix + "_design.tsv");
   nlohmann::json contrasts = nlohmann::json::array();
   for (const GlmContrast& c : r.contrasts)
-    contrasts.push_back({{"expression", c.expression}, {"label", c.label}, {"weights", c.weights}});
+    contrasts.push_back(
+        {{"expression", c.expression},
+         {"label", c.label},
+         {"weights", c.rows.size() == 1 ? nlohmann::json(c.rows[0]) : nlohmann::json(c.rows)},
+         {"type", c.rows.size() == 1 ? "t" : "F"}});
   const nlohmann::json model = {
       {"Run", o.funcPath},
       {"Events", o.eventsPath.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.eventsPath)},
@@ -501,12 +512,9 @@ ModelPicture redrawModel(const ModelPicture& picture, const LoadOptions& options
   for (const GlmContrast& c : picture.result->contrasts)
     if (c.expression == wanted)
       return drawModel(picture.result, c, options.model, options.clusters);
-  GlmContrast c;
-  c.expression = wanted;
-  c.label = model::contrastLabel(wanted);
-  c.weights = model::contrastWeights(wanted, picture.result->design);
-  c.maps = model::contrastMaps(picture.result->fit, c.weights);
-  return drawModel(picture.result, std::move(c), options.model, options.clusters);
+  return drawModel(picture.result,
+                   makeContrast(wanted, picture.result->design, picture.result->fit), options.model,
+                   options.clusters);
 }
 
 }  // namespace boldray::engine

@@ -33,9 +33,13 @@ struct GlmOptions {
 
 struct GlmContrast {
   std::string expression, label;
-  std::vector<double> weights;
-  model::ContrastMaps maps;  ///< at the fit's voxels
+  std::vector<std::vector<double>> rows;  ///< the weights: one row (t), or several (F)
+  model::ContrastMaps maps;               ///< at the fit's voxels
 };
+/// `expression`'s contrast of a fit of `design`: its rows and maps (a t contrast's, or an F
+/// contrast's for rows joined by `;`). Throws an Error naming an unknown regressor.
+GlmContrast makeContrast(const std::string& expression, const model::DesignMatrix& design,
+                         const model::GlmFit& fit);
 
 struct GlmResult {
   Grid grid;  ///< the run's voxel grid
@@ -131,7 +135,8 @@ ShownVoxels shownVoxels(const GlmResult& result, const GlmContrast& contrast,
 /// PREFIX_design.tsv and PREFIX_model.json (the model, the mask's
 /// size, the degrees of freedom). PREFIX: the run's name less `_bold` and its extension. Returns
 /// the paths.
-/// A contrast's maps by the names of their files' `stat-` entity: effect, variance, t, z, p, psc.
+/// A contrast's maps by the names of their files' `stat-` entity: effect, variance, t, z, p, psc
+/// (an F contrast: F, z, p).
 std::vector<std::pair<std::string, const std::vector<float>*>> statMaps(
     const model::ContrastMaps& maps);
 /// `contrast`'s z at the voxels shownVoxels keeps, 0 elsewhere (FSL's thresh_zstat).

@@ -199,7 +199,8 @@ void addModel(Schema& s, engine::ModelOptions& o) {
   // Given once per contrast.
   s.app.add_option("--contrast", o.contrasts,
                    "Model: a contrast over the regressors' names, such as task, faces-houses or "
-                   "0.5*a+0.5*b (repeatable; default: the first trial type; the first is drawn)");
+                   "0.5*a+0.5*b, or an F contrast's rows joined by ; (faces;houses) (repeatable; "
+                   "default: the first trial type; the first is drawn)");
   s.write(
       "--contrast", "text",
       [&o] {

@@ -67,6 +67,21 @@ std::vector<double> contrastWeights(const std::string& expression, const DesignM
   return weights;
 }
 
+std::vector<std::vector<double>> contrastRows(const std::string& expression,
+                                              const DesignMatrix& design) {
+  std::vector<std::vector<double>> rows;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t end = expression.find(';', start);
+    const std::string row = expression.substr(start, end - start);
+    if (row.find_first_not_of(' ') == std::string::npos)
+      throw Error("--contrast '" + expression + "': an empty row (rows are joined by ;)");
+    rows.push_back(contrastWeights(row, design));
+    if (end == std::string::npos) return rows;
+    start = end + 1;
+  }
+}
+
 std::string contrastLabel(const std::string& expression) {
   std::string label;
   bool upper = false;
@@ -82,6 +97,9 @@ std::string contrastLabel(const std::string& expression) {
       upper = true;
     } else if (c == '*') {
       label += "Times";
+      upper = true;
+    } else if (c == ';') {
+      label += "And";
       upper = true;
     } else if (c == '.') {
       label += "p";

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <boost/math/distributions/fisher_f.hpp>
 #include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
@@ -400,6 +401,54 @@ ContrastMaps contrastMaps(const GlmFit& fit, const std::vector<double>& weights)
       m.z[k] = float(z);
       m.p[k] = float(pFromZ(z));
       m.percentSignalChange[k] = fit.mean[k] > 0 ? float(100 * effect / fit.mean[k]) : 0.0f;
+    }
+  });
+  return m;
+}
+
+ContrastMaps fContrastMaps(const GlmFit& fit, const std::vector<std::vector<double>>& rows) {
+  const auto q = Eigen::Index(rows.size());
+  const auto p = Eigen::Index(fit.regressors);
+  Matrix c(q, p);
+  for (Eigen::Index r = 0; r < q; ++r) {
+    if (rows[std::size_t(r)].size() != fit.regressors)
+      throw Error("an F contrast's row of " + std::to_string(rows[std::size_t(r)].size()) +
+                  " weights for " + std::to_string(fit.regressors) + " regressors");
+    c.row(r) = Eigen::Map<const Vector>(rows[std::size_t(r)].data(), p).transpose();
+  }
+  // (C (X̃ᵀX̃)⁻¹ Cᵀ)⁻¹ per AR bin; rows that are combinations of each other leave it singular.
+  std::vector<Matrix> inverse;
+  for (const std::vector<double>& g : fit.inverseGram) {
+    const Matrix m = c * Eigen::Map<const Matrix>(g.data(), p, p) * c.transpose();
+    const Eigen::LDLT<Matrix> ldlt(m);
+    if (ldlt.info() != Eigen::Success || ldlt.vectorD().minCoeff() <= 1e-12 * m.trace())
+      throw Error("an F contrast's rows are not independent (one is a combination of the others)");
+    inverse.push_back(ldlt.solve(Matrix::Identity(q, q)));
+  }
+  const std::size_t v = fit.voxels.size();
+  ContrastMaps m;
+  m.rows = std::size_t(q);
+  for (auto* map : {&m.effect, &m.f, &m.z, &m.p, &m.percentSignalChange}) map->assign(v, 0);
+  const double dof = fit.degreesOfFreedom();
+  const boost::math::fisher_f distribution(double(q), dof);
+  parallel::forRanges(std::size_t{0}, v, std::size_t{256}, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      const Vector effect = c * Eigen::Map<const Vector>(&fit.beta[k * fit.regressors], p);
+      const double f = fit.sigma2[k] > 0
+                           ? effect.dot(inverse[fit.bin[k]] * effect) / (double(q) * fit.sigma2[k])
+                           : 0;
+      const double tail = f > 0 ? boost::math::cdf(boost::math::complement(distribution, f)) : 1;
+      // z with the same upper tail; a tail past double's smallest, z's largest (as zFromT).
+      const double z =
+          tail >= 1   ? 0
+          : tail <= 0 ? 38.0
+                      : boost::math::quantile(boost::math::complement(boost::math::normal(), tail));
+      const double rms = effect.norm() / std::sqrt(double(q));
+      m.effect[k] = float(rms);
+      m.f[k] = float(f);
+      m.z[k] = float(z);
+      m.p[k] = float(tail);
+      m.percentSignalChange[k] = fit.mean[k] > 0 ? float(100 * rms / fit.mean[k]) : 0.0f;
     }
   });
   return m;

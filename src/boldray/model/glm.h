@@ -46,9 +46,11 @@ struct GlmFit {
   double degreesOfFreedom() const { return double(timePoints) - double(regressors); }
 };
 
-/// A contrast's maps at the fit's voxels.
+/// A contrast's maps at the fit's voxels. An F contrast (rows > 1) has f, z, p and, for the
+/// picture's colour, the rows' root-mean-square effect and % signal change; no variance or t.
 struct ContrastMaps {
-  std::vector<float> effect, variance, t, z, p, percentSignalChange;
+  std::size_t rows = 1;
+  std::vector<float> effect, variance, t, f, z, p, percentSignalChange;
 };
 
 /// How the AR(1) coefficients are estimated.
@@ -102,6 +104,10 @@ class GlmAccumulator {
 /// σ² c(X̃ᵀX̃)⁻¹cᵀ, t, z from t with the fit's degrees of freedom (accurate far into the tail),
 /// one-sided p, and percent signal change (100 · effect / the voxel's mean).
 ContrastMaps contrastMaps(const GlmFit& fit, const std::vector<double>& weights);
+/// An F contrast's maps: F = (Cβ)ᵀ (C (X̃ᵀX̃)⁻¹ Cᵀ)⁻¹ (Cβ) / (q σ²) over the q rows of C (each a
+/// weight per regressor, linearly independent), its p from F(q, dof) and z with the same upper
+/// tail (nipy's and nilearn's F contrast). Throws an Error for rows that are not.
+ContrastMaps fContrastMaps(const GlmFit& fit, const std::vector<std::vector<double>>& rows);
 
 /// z with the upper-tail probability of t on `dof` degrees of freedom.
 double zFromT(double t, double dof);
