@@ -448,14 +448,9 @@ double correlation(const std::vector<double>& a, const std::vector<double>& b) {
 /// A realistic run's model (tSNR 70, 1.5 % in a 7 mm sphere): drawn as its map by default, and
 /// over time as the run cleaned of the nuisance, the same on both storages.
 TEST(Engine, AModelIsDrawnAsItsMapAndOverTimeAsTheCleanedRun) {
-  const std::string dir = test::syntheticDataset(test::kRealisticDataset);
   std::vector<std::unique_ptr<Study>> studies;
   for (TimePointStorage storage : {TimePointStorage::Preload, TimePointStorage::OnDemand}) {
-    LoadOptions load;
-    load.anatPath = dir + "/anat.nii.gz";
-    load.funcPath = dir + "/func.nii.gz";
-    load.eventsPath = dir + "/events.tsv";
-    load.glm = true;
+    LoadOptions load = test::realisticModelLoad();
     load.storage = storage;
     studies.push_back(Study::load(load));
   }
@@ -537,12 +532,7 @@ TEST(Engine, AModelIsDrawnAsItsMapAndOverTimeAsTheCleanedRun) {
 // The viewer's model panel: another threshold, extent or contrast of the fit, shown without
 // fitting again, is the picture a study loaded with those options draws.
 TEST(Engine, AModelShownAnotherWayDrawsWhatAFreshFitDraws) {
-  const std::string dir = test::syntheticDataset(test::kRealisticDataset);
-  LoadOptions load;
-  load.anatPath = dir + "/anat.nii.gz";
-  load.funcPath = dir + "/func.nii.gz";
-  load.eventsPath = dir + "/events.tsv";
-  load.glm = true;
+  const LoadOptions load = test::realisticModelLoad();
   auto study = std::shared_ptr<Study>(Study::load(load));
   RenderSession session(study);
   ViewOptions view;

@@ -109,12 +109,7 @@ TEST(GpuVsReference, SynthDataset2EveryMode) {
 // A run's model (--glm): its map (dual coded: colour from the effect, opacity from z) and a
 // time point of the run cleaned of the nuisance.
 TEST(GpuVsReference, AModelsMapAndItsCleanedRun) {
-  const std::string dir = test::syntheticDataset(test::kRealisticDataset);
-  engine::LoadOptions load;
-  load.anatPath = dir + "/anat.nii.gz";
-  load.funcPath = dir + "/func.nii.gz";
-  load.eventsPath = dir + "/events.tsv";
-  load.glm = true;
+  const engine::LoadOptions load = test::realisticModelLoad();
   const auto study = engine::Study::load(load);
   for (double time : {engine::kModelMapTime, 30.0}) {
     auto resources = study->makeScene({}, time);

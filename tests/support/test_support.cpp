@@ -24,6 +24,16 @@ std::string syntheticDataset(int dataset) {
   return dir.string();
 }
 
+engine::LoadOptions realisticModelLoad() {
+  const std::string dir = syntheticDataset(kRealisticDataset);
+  engine::LoadOptions load;
+  load.anatPath = dir + "/anat.nii.gz";
+  load.funcPath = dir + "/func.nii.gz";
+  load.eventsPath = dir + "/events.tsv";
+  load.glm = true;
+  return load;
+}
+
 std::string scratchDir(const std::string& name) {
   // Prefixed with the running test's name: ctest runs tests in parallel processes.
   std::string owner = "none";

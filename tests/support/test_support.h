@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "boldray/engine/options.h"
 #include "boldray/io/nifti_writer.h"
 #include "boldray/volume/volume.h"
 
@@ -25,6 +26,8 @@ std::string boldrayExecutable();
 /// per build tree by the `synthetic_datasets` fixture. Read it; write nothing there.
 inline constexpr int kRealisticDataset = 0;
 std::string syntheticDataset(int dataset);
+/// The realistic run with its anatomy and events, loaded with its model (--glm).
+engine::LoadOptions realisticModelLoad();
 
 /// A fresh folder under the build tree, private to the running test (removed and recreated).
 std::string scratchDir(const std::string& name);

@@ -206,12 +206,7 @@ TEST(ViewerController, AFailingLineStopsTheScriptWithStatusOne) {
 }
 
 TEST(ViewerController, AModelShowsItsMapUntilATimePointIsChosen) {
-  const std::string dir = test::syntheticDataset(test::kRealisticDataset);
-  engine::LoadOptions load;
-  load.anatPath = dir + "/anat.nii.gz";
-  load.funcPath = dir + "/func.nii.gz";
-  load.eventsPath = dir + "/events.tsv";
-  load.glm = true;
+  const engine::LoadOptions load = test::realisticModelLoad();
   Fixture f;
   ViewerController& c = f.controller;
   c.adopt(loadSession(load));
