@@ -69,7 +69,8 @@ boldray_add_test_executable(boldray_unit_tests
 target_link_libraries(boldray_unit_tests PRIVATE boldray::frontend boldray::model)
 boldray_add_test_executable(boldray_render_tests
   render/analytic_test.cpp render/functional_test.cpp render/golden_test.cpp
-  render/fast_vs_reference_test.cpp render/features_test.cpp LABEL render DATASETS)
+  render/fast_vs_reference_test.cpp render/features_test.cpp render/overlays_test.cpp LABEL render
+  DATASETS)
 # The GPU backend against the reference: on llvmpipe here, which takes every core.
 boldray_add_test_executable(boldray_gpu_tests render/gpu_vs_reference_test.cpp
                             LABEL gpu PROCESSORS 2 DATASETS)
@@ -82,7 +83,8 @@ add_test(NAME shaders_both_profiles
                  ${CMAKE_CURRENT_BINARY_DIR}/shaders_both_profiles)
 set_tests_properties(shaders_both_profiles PROPERTIES LABELS unit)
 boldray_add_test_executable(boldray_cli_tests cli/cli_test.cpp LABEL e2e RUNS_CLI DATASETS)
-boldray_add_test_executable(boldray_engine_tests engine/study_test.cpp LABEL render DATASETS)
+boldray_add_test_executable(boldray_engine_tests engine/study_test.cpp engine/overlays_test.cpp
+                            LABEL render DATASETS)
 
 # The viewer in a real window under Xvfb (scripts/install-deps.sh --test installs xvfb).
 add_test(NAME viewer_window

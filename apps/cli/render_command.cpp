@@ -57,6 +57,7 @@ void runRender(const RenderCommandOptions& o) {
   if (study->model()) std::fprintf(stderr, "%s\n", study->model()->summary().c_str());
   RenderSession session(*study);
   session.set(o.appearance, viewOptions, o.shot.mode, o.shot.time);
+  printWarnings(session.resources().warnings);
   printRendererNotice(viewOptions.renderer);
   if (!o.movie.empty()) return renderMovie(o, session);
   const auto start = std::chrono::steady_clock::now();

@@ -46,6 +46,12 @@ const NamedValues<Projection>& projectionNames() {
   return names;
 }
 
+const NamedValues<LayerBlend>& layerBlendNames() {
+  static const NamedValues<LayerBlend> names = {
+      {"over", LayerBlend::Over}, {"add", LayerBlend::Add}, {"max", LayerBlend::Max}};
+  return names;
+}
+
 const NamedValues<TimePointStorage>& storageNames() {
   static const NamedValues<TimePointStorage> names = {{"preload", TimePointStorage::Preload},
                                                       {"ondemand", TimePointStorage::OnDemand}};

@@ -118,6 +118,28 @@ struct Cancelled : Error {
   using Error::Error;
 };
 
+/// One overlay layer as `--overlay FILE[:key=value,…]` gives it (engine/overlays.h parses and
+/// loads it): a 3D map by default, shown by the activity's rules; with `labels`, a label image.
+struct OverlayOptions {
+  std::string path;
+  /// An in-memory image (Python) used instead of the path, which then only names it.
+  std::shared_ptr<const io::NiftiMemoryImage> memory;
+  std::string colormap = "hot";             ///< cmap: positive values (or |value|)
+  std::string negativeColormap = "cool";    ///< neg-cmap; none: one map over |value|
+  std::optional<double> threshold;          ///< default: 3.1 (a z map's one-sided p < 0.001)
+  std::optional<double> negativeThreshold;  ///< neg-threshold; default: the threshold
+  /// opacity: a map's per voxel step at full colour; a label's per voxel step.
+  double opacity = 0.6;
+  ActivitySign sign = ActivitySign::Both;
+  ThresholdMode thresholdMode = ThresholdMode::Hard;  ///< transparent: floor 0.5
+  LayerBlend blend = LayerBlend::Over;
+  bool labels = false;                  ///< a label image
+  std::vector<std::string> labelNames;  ///< labels=NAME,NAME: only these (empty: every one)
+  bool outline = false;                 ///< only each label's boundary
+  bool operator==(const OverlayOptions&) const = default;
+};
+const NamedValues<LayerBlend>& layerBlendNames();
+
 /// Appearance choices; empty optionals take the data-driven defaults.
 struct AppearanceOptions {
   std::optional<std::pair<double, double>> window;
@@ -138,6 +160,8 @@ struct AppearanceOptions {
   bool shading = false;  ///< gradient shading of the anatomy
   double anatomyOpacity = 0.08;
   double functionalOpacity = 0.6;
+  /// Overlay layers over the anatomy and the run, the last on top (at most kMaxOverlays).
+  std::vector<OverlayOptions> overlays;
   /// Every field: the render session makes a new scene when any of them changes.
   bool operator==(const AppearanceOptions&) const = default;
 };

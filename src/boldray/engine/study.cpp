@@ -453,11 +453,30 @@ std::unique_ptr<SceneResources> Study::makeScene(const AppearanceOptions& o, dou
     throw Error("--opacity-range needs --opacity-from FILE or --glm");
   }
   f.projection = o.projection;
+  if (o.overlays.size() > static_cast<std::size_t>(kMaxOverlays))
+    throw Error("--overlay: at most " + std::to_string(kMaxOverlays) + " layers (" +
+                std::to_string(o.overlays.size()) + " given)");
+  for (const OverlayOptions& overlay : o.overlays) {
+    auto& held = r->overlays.emplace_back(std::make_unique<OverlayResources>());
+    r->scene.overlays.push_back(
+        makeOverlayLayer(overlay, overlayData(overlay, r->warnings), *held));
+  }
   if (hasFunctional()) {
     updateClusters(*r);
     setTimePoint(*r, time);
   }
   return r;
+}
+
+std::shared_ptr<const OverlayData> Study::overlayData(const OverlayOptions& overlay,
+                                                      Warnings& fresh) {
+  const std::lock_guard lock(overlayMutex_);
+  for (const HeldOverlay& h : overlayFiles_)
+    if (h.path == overlay.path && h.memory == overlay.memory && h.labels == overlay.labels)
+      return h.data;
+  auto data = loadOverlay(overlay, fresh);
+  overlayFiles_.push_back({overlay.path, overlay.memory, overlay.labels, data});
+  return data;
 }
 
 void Study::setTimePoint(SceneResources& r, double time) {

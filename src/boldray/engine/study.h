@@ -14,6 +14,7 @@
 #include "boldray/appearance/colormap.h"
 #include "boldray/engine/glm.h"
 #include "boldray/engine/options.h"
+#include "boldray/engine/overlays.h"
 #include "boldray/io/nifti_header.h"
 #include "boldray/render/camera.h"
 #include "boldray/render/framing.h"
@@ -80,6 +81,10 @@ struct SceneResources {
   std::shared_ptr<const ClusteredActivity> clustered;
   /// A model's picture, which the scene points into: kept while the scene is (Study::showModel).
   std::shared_ptr<const ModelPicture> model;
+  /// The overlay layers' own data (the scene's `overlays` point into them), in their order.
+  std::vector<std::unique_ptr<OverlayResources>> overlays;
+  /// Warnings of the overlay files this scene loaded first.
+  Warnings warnings;
   Scene scene;
   // The time point's derived data: its activity volumes (and a fractional time's next one),
   // on demand its activity cells, a fractional time's activity (or run) interpolated and its
@@ -218,6 +223,17 @@ class Study {
     std::uint64_t generation;
     std::shared_ptr<Volume> volume;
   };
+  /// An overlay's file, loaded once per path and kind (Study::makeScene); `fresh` says it was
+  /// loaded now, with these warnings.
+  std::shared_ptr<const OverlayData> overlayData(const OverlayOptions& overlay, Warnings& fresh);
+  struct HeldOverlay {
+    std::string path;
+    std::shared_ptr<const io::NiftiMemoryImage> memory;
+    bool labels = false;
+    std::shared_ptr<const OverlayData> data;
+  };
+  std::mutex overlayMutex_;
+  std::vector<HeldOverlay> overlayFiles_;
   mutable std::mutex modelMutex_;  ///< data_.model, swapped by showModel
   mutable std::mutex activityMutex_;
   mutable std::vector<HeldActivity> recentActivity_;

@@ -11,6 +11,8 @@
 #include <set>
 #include <type_traits>
 
+#include "boldray/engine/overlays.h"
+
 namespace boldray::frontend {
 
 /// Each option's words again, from the field it parses into: what optionsToWords writes.
@@ -336,6 +338,26 @@ void addAppearance(Schema& s, engine::AppearanceOptions& o) {
   s.value("--func-opacity", o.functionalOpacity,
           "Activation opacity per voxel step at full magnitude")
       ->check(CLI::Range(0.0, 1.0));
+  // Given once per layer; each text parsed by the engine (keys named in its errors).
+  s.app.add_option_function<std::vector<std::string>>(
+      "--overlay",
+      [&o](const std::vector<std::string>& texts) {
+        o.overlays.clear();
+        for (const std::string& text : texts) o.overlays.push_back(engine::parseOverlay(text));
+      },
+      "An overlay layer FILE[:key=value,...] over the anatomy and the run, placed by its own "
+      "header (repeatable, the last on top): a 3D map (keys cmap, neg-cmap, threshold, "
+      "neg-threshold, opacity, sign, threshold-mode, blend=over|add|max) or a label image "
+      "(labels, or labels=NAME,NAME; outline)");
+  s.write(
+      "--overlay", "text",
+      [&o] {
+        Given given;
+        for (const engine::OverlayOptions& overlay : o.overlays)
+          given.push_back({engine::overlayText(overlay)});
+        return given;
+      },
+      {}, true);
 }
 
 void addView(Schema& s, CliViewOptions& o) {

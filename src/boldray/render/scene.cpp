@@ -30,6 +30,41 @@ ActivityColour classifyActivity(const FunctionalLayer& layer, double activity,
           (negative ? layer.negativeColormap : layer.colormap)->lookup(m)};
 }
 
+std::string_view layerBlendName(LayerBlend blend) {
+  switch (blend) {
+    case LayerBlend::Over:
+      return "over";
+    case LayerBlend::Add:
+      return "add";
+    case LayerBlend::Max:
+      return "max";
+  }
+  return "?";
+}
+
+int labelIndexAt(const Volume& labels, Vec3 posVoxel) {
+  std::int64_t index = 0;
+  for (int a = 2; a >= 0; --a) {
+    const double nearest = std::floor(posVoxel[a] + 0.5);
+    if (!(nearest >= 0 && nearest < static_cast<double>(labels.grid.dims[a]))) return 0;
+    index = index * labels.grid.dims[a] + static_cast<std::int64_t>(nearest);
+  }
+  return static_cast<int>(labels.voxels[static_cast<std::size_t>(index)]);
+}
+
+ActivityColour classifyOverlay(const OverlayLayer& layer, Vec3 posWorld) {
+  const Volume& v = *layer.volume();
+  const Vec3 posVoxel = v.grid.voxelFromWorld.transformPoint(posWorld);
+  if (layer.labels) {
+    const int index = labelIndexAt(v, posVoxel);
+    if (index <= 0) return {};
+    return {layer.labelOpacity, (*layer.labelColours)[static_cast<std::size_t>(index)]};
+  }
+  double value = 0;
+  if (!sampleTrilinear(v, posVoxel, value) || value == 0) return {};
+  return classifyActivity(layer.map, value);
+}
+
 void showSigns(FunctionalLayer& layer, bool positive, bool negative) {
   if (!positive) layer.threshold = std::numeric_limits<double>::infinity();
   if (!negative) layer.negativeThreshold = std::numeric_limits<double>::infinity();

@@ -167,10 +167,77 @@ ActivityColour classifyActivity(const FunctionalLayer& layer, double activity,
 /// Hides a sign by making its threshold +infinity (the one encoding of "not shown").
 void showSigns(FunctionalLayer& layer, bool positive, bool negative);
 
-/// Everything a backend draws.
+/// How an overlay layer meets what the layers below it give at a sample (its opacity a and
+/// colour c, both of this sample, step-corrected; below: premultiplied colour P and opacity A).
+enum class LayerBlend {
+  Over,  ///< P = a·c + (1 − a)·P, A = a + (1 − a)·A: stacked translucent layers (default)
+  Add,   ///< P += a·c, A += a: MRIcroGL's additive blending
+  Max,   ///< where a > A: P = a·c, A = a — the more opaque of the layer and what is below
+};
+std::string_view layerBlendName(LayerBlend blend);
+
+/// Blends one layer's sample (opacity `a`, colour `colour` not weighted by it) into what the
+/// layers below give at the sample (premultiplied colour `r, g, b` and opacity `alpha`). Every
+/// backend follows this rule (the GPU shader mirrors it).
+template <typename Real>
+inline void blendLayer(LayerBlend blend, Real a, Real cr, Real cg, Real cb, Real& r, Real& g,
+                       Real& b, Real& alpha) {
+  switch (blend) {
+    case LayerBlend::Over: {
+      const Real keep = Real(1) - a;
+      r = a * cr + keep * r, g = a * cg + keep * g, b = a * cb + keep * b;
+      alpha = a + keep * alpha;
+      return;
+    }
+    case LayerBlend::Add:
+      r += a * cr, g += a * cg, b += a * cb;
+      alpha += a;
+      return;
+    case LayerBlend::Max:
+      if (a > alpha) r = a * cr, g = a * cg, b = a * cb, alpha = a;
+      return;
+  }
+}
+
+/// One overlay layer: a 3D map (a z map, a second contrast, a region's probability) shown by
+/// the activity's rules, or a label image (an atlas, a region of interest) shown by a colour per
+/// label. Each is placed in world space by its own header and sampled on its own grid.
+struct OverlayLayer {
+  /// A map: the activity rules (thresholds, signs, maps, fade) over the map's values, which are
+  /// `map.difference` (and `map.current`, for its grid). Unused for labels.
+  FunctionalLayer map;
+  /// Labels: each voxel the index (1…) of its label's colour in `labelColours`, 0 where nothing
+  /// shows (another label, outside an outline); sampled at the nearest voxel, since labels do
+  /// not interpolate. Null: a map.
+  const Volume* labels = nullptr;
+  const std::vector<Rgb>* labelColours = nullptr;  ///< entry 0 unused
+  double labelOpacity = 0.5;                       ///< opacity per one-voxel step of a label
+  LayerBlend blend = LayerBlend::Over;
+  /// Value ranges of the layer's volume (a map's values, the labels' indices) for skipping.
+  const MacrocellGrid* cells = nullptr;
+
+  const Volume* volume() const { return labels ? labels : map.difference; }
+};
+
+/// The label index at `posVoxel` of a label layer: the nearest voxel's (as nibabel's
+/// `round(inv(affine) @ p)`), 0 outside the lattice.
+int labelIndexAt(const Volume& labels, Vec3 posVoxel);
+
+/// A layer's opacity and colour (not weighted by opacity) at world point `posWorld`: a map
+/// sampled trilinearly and classified by the activity's rules, or a label's colour at the nearest
+/// voxel. Zero opacity outside the layer's lattice.
+ActivityColour classifyOverlay(const OverlayLayer& layer, Vec3 posWorld);
+
+/// At most this many overlay layers in a scene.
+inline constexpr int kMaxOverlays = 8;
+
+/// Everything a backend draws, in this order at every sample: the anatomy and the run's
+/// activity (their colours added, as the paper's colouring stage), then each overlay in turn
+/// over what is below it by its `blend` (the last on top, as FSLeyes and NiiVue stack them).
 struct Scene {
   StructuralLayer anatomy;
   FunctionalLayer functional;
+  std::vector<OverlayLayer> overlays;
 };
 
 /// A clip plane in world space: it removes the points p with normalWorld·p > offsetMm.

@@ -164,7 +164,8 @@ struct LaneLines {
 
 /// Empty-space skipping for a packet: the skip-grid byte of each lane's macrocell at positions
 /// `p` (box voxel space). Cell c holds positions [c·s − 0.5, c·s + s − 0.5) per axis.
-HWY_INLINE VI cellsAt(const KernelSkipGrid& skip, const VF p[3], VI cell[3]) {
+HWY_INLINE VI cellsAt(const KernelSkipGrid& skip, const VF p[3], VI cell[3],
+                      VI* overlayBits = nullptr) {
   const DF df;
   const DI di;
   const VF inverse = hn::Set(df, 1.0f / static_cast<float>(skip.cellVoxels));
@@ -178,6 +179,10 @@ HWY_INLINE VI cellsAt(const KernelSkipGrid& skip, const VF p[3], VI cell[3]) {
                                hn::Add(cell[1], hn::Mul(hn::Set(di, skip.cells[1]), cell[2]))));
   // 32-bit loads at byte offsets (the table has 3 bytes of padding), low byte kept.
   const auto* words = reinterpret_cast<const std::int32_t*>(skip.visible);
+  if (overlayBits && skip.overlayMask)  // the same cells' overlay bits, in the same way
+    *overlayBits = hn::And(
+        hn::GatherOffset(di, reinterpret_cast<const std::int32_t*>(skip.overlayMask), index),
+        hn::Set(di, 0xFF));
   return hn::And(hn::GatherOffset(di, words, index), hn::Set(di, 0xFF));
 }
 
@@ -391,6 +396,8 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
     if (step > 0) sameRun = static_cast<int>(std::min(s / step, 1e6f));
   }
   VI bits = hn::Zero(di);
+  // Per lane, which overlays can show in its cell (all of them without an overlay mask).
+  VI overlayBits = hn::Set(di, 0xFF);
   // Each lane's first sample past the cell it was last looked up in: before it, the lane is
   // still in that cell, with its bits, so the grid need not be read until some live lane
   // reaches it.
@@ -408,7 +415,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
       VF pBox[3];
       box.at(k, pBox);
       VI cell[3];
-      bits = cellsAt(sc.skip, pBox, cell);
+      bits = cellsAt(sc.skip, pBox, cell, &overlayBits);
       const MF empty = hn::RebindMask(df, hn::Eq(bits, hn::Zero(di)));
       const MF same = hn::RebindMask(
           df, hn::Ne(hn::And(bits, hn::Set(di, KernelSkipGrid::kSameAround)), hn::Zero(di)));
@@ -495,6 +502,25 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
         addDualCoded(sc, p, magnitude, position, on, negative, alpha, r, g, b);
       } else {
         addFromLut(*sc.functionalLut, position, on, alpha, r, g, b, negative);
+      }
+    }
+    if (sc.overlayCount > 0) {  // each overlay in turn over what is below (Scene's order)
+      MF here = sampling;
+      if (sc.skip.overlayMask)
+        here = hn::And(here, hn::RebindMask(df, hn::Ne(overlayBits, hn::Zero(di))));
+      if (!noneOf(here)) {
+        VF pBox[3];
+        box.at(k, pBox);
+        for (int i = 0; i < sc.overlayCount; ++i) {
+          const MF on = hn::And(
+              here,
+              hn::RebindMask(df, hn::Ne(hn::And(overlayBits, hn::Set(di, 1 << i)), hn::Zero(di))));
+          if (noneOf(on)) continue;
+          VF la, lr, lg, lb;
+          overlaySample(sc.overlays[static_cast<std::size_t>(i)], pBox, on, la, lr, lg, lb);
+          blendOverlay(sc.overlays[static_cast<std::size_t>(i)].blend, la, lr, lg, lb, alpha, r, g,
+                       b);
+        }
       }
     }
     if (clipped) {  // the samples the clip planes remove add nothing
@@ -585,7 +611,8 @@ void RenderTileImpl(const KernelScene& sc, int x0, int y0, int x1, int y1, Frame
   const auto cast = sc.ceiling                        ? nullptr
                     : sc.anatomyOn && sc.functionalOn ? &castPacket<true, true>
                     : sc.anatomyOn                    ? &castPacket<true, false>
-                                                      : &castPacket<false, true>;
+                    : sc.functionalOn                 ? &castPacket<false, true>
+                                                      : &castPacket<false, false>;
   std::int64_t samples = 0;
   for (int y = y0; y < y1; y += h)
     for (int x = x0; x < x1; x += w)

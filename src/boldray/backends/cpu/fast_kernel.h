@@ -59,8 +59,14 @@ struct KernelSkipGrid {
   /// Also set on a visible cell whose neighbours (the 26 in the grid) carry the same visible
   /// bits: a lane there keeps those bits until it has moved a whole cell along some axis.
   static constexpr std::uint8_t kSameAround = 4;
-  /// Combined mode: the activity is sampled only in cells that carry kActivityVisible.
+  /// Set on a cell where some overlay layer can show (`overlayMask` says which).
+  static constexpr std::uint8_t kOverlayVisible = 8;
+  /// Combined mode, or any mode with overlays: the anatomy and the activity are sampled only in
+  /// cells that carry their bit.
   bool activityMarked = false;
+  /// With overlays: per cell, bit i set where overlay i can show (the same padding as
+  /// `visible`). Null: every overlay is sampled wherever a lane samples.
+  const std::uint8_t* overlayMask = nullptr;
   std::int32_t cells[3] = {0, 0, 0};
   std::int32_t cellVoxels = 8;
   /// Cells of 4³ of these (non-zero where any of them is): a ray in empty space jumps a
@@ -94,6 +100,23 @@ struct RaysInVolume {
         boxSpace(voxelFromWorld.m == boxVoxelFromWorld.m) {}
 };
 
+/// One overlay layer as the kernel reads it (OverlayLayer): its volume, where the box's voxels
+/// fall in it, and its classification.
+struct KernelOverlay {
+  KernelVolume volume;
+  float fromBox[3][4] = {};  ///< the box's voxel space to the layer's
+  LayerBlend blend = LayerBlend::Over;
+  /// A map: its table and thresholds, as the activity's (±: negative values from the table's
+  /// second half).
+  const KernelLut* lut = nullptr;
+  float threshold = 0, negativeThreshold = 0, magnitudeToLut = 0;
+  bool signedValues = false;
+  /// Labels (no `lut`): per colour index, the step-corrected opacity and the colour weighted by
+  /// it, four floats each; index 0 shows nothing.
+  const float* labelTable = nullptr;
+  std::int32_t labelEntries = 0;
+};
+
 /// Everything one frame needs, resolved to pointers and floats.
 struct KernelScene {
   RenderMode mode = RenderMode::Structural;
@@ -122,6 +145,9 @@ struct KernelScene {
   /// The hard thresholds and floor of a transparent threshold (fadeFloor 1: hard).
   float fadeFloor = 1, fadeThreshold = 0, fadeNegativeThreshold = 0, maxMagnitude = 1;
   const KernelLut* colourLut = nullptr;
+  /// The overlay layers, bottom first (Scene::overlays).
+  std::array<KernelOverlay, kMaxOverlays> overlays{};
+  int overlayCount = 0;
   /// Clip planes (as `clipSamples` reads them); null or none: nothing clipped.
   const RenderParams* clip = nullptr;
   const Grid* boxGrid = nullptr;  ///< rays are clipped to this box

@@ -73,7 +73,10 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
   constexpr std::int64_t kMaxVoxels = std::numeric_limits<std::int32_t>::max();
   if ((k.anatomyOn && anatomyHasColour(scene)) ||
       (k.anatomyOn && scene.anatomy.volume->grid.voxelCount() >= kMaxVoxels) ||
-      (k.functionalOn && scene.functional.current->grid.voxelCount() >= kMaxVoxels)) {
+      (k.functionalOn && scene.functional.current->grid.voxelCount() >= kMaxVoxels) ||
+      std::any_of(scene.overlays.begin(), scene.overlays.end(), [](const OverlayLayer& o) {
+        return o.volume()->grid.voxelCount() >= kMaxVoxels || o.volume()->isBricked();
+      })) {
     c.fallback.render(camera, params, frame);
     return;
   }
@@ -90,6 +93,7 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
   }
   k.anatomy.fillsBox = box == scene.anatomy.volume;
   if (k.functionalOn) prepareFunctional(c, scene.functional, stepRatio, activityPerSample_, k);
+  prepareOverlays(c, scene, stepRatio, k);
   if (skipping_ && (k.anatomyOn || k.functionalOn)) {
     if (!c.skipMade || c.skipMode != params.mode) prepareSkipping(c, scene, params.mode, k);
     k.skip = c.skip;
@@ -99,7 +103,7 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
   k.ceiling = ceiling_;
   std::atomic<std::int64_t> samples{0};
   k.sampleCounter = &samples;
-  const bool kernelDraws = k.anatomyOn || k.functionalOn;
+  const bool kernelDraws = k.anatomyOn || k.functionalOn || k.overlayCount > 0;
   // Only the time point changed, the view did not: cast only the tiles activity can reach.
   std::vector<CellBox> castTiles;
   if (incremental_ && onlyTimeChanged && c.lastValid && k.functionalOn && k.skip.visible &&

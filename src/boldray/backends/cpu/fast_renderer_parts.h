@@ -57,6 +57,19 @@ struct FastRenderer::Cache {
   // Which activity cells each anatomy cell overlaps (combined mode); depends on the grids only.
   Grid mapAnatomyGrid, mapFunctionalGrid;
   std::vector<std::array<std::int32_t, 6>> anatomyToActivityCells;
+  /// Per overlay layer: its activity table (a map) or label table, and which of its cells each
+  /// marching cell overlaps (for the grids it was made for).
+  struct OverlayTables {
+    LutKey key, negativeKey;
+    KernelLut lut;
+    std::vector<float> labelTable;
+    Grid cellsMarchingGrid, cellsLayerGrid;
+    std::vector<CellBox> cellsOfMarching;
+    MacrocellGrid ownCells;  ///< the layer's value ranges, when the scene brings none
+    bool ownCellsMade = false;
+  };
+  std::array<OverlayTables, kMaxOverlays> overlayTables;
+  std::vector<std::uint8_t> overlayMask;
   ReferenceRenderer fallback;
   // Incremental playback: the last frame drawn, the view it was drawn from and its skip grid.
   std::vector<float> lastRgba;
@@ -76,9 +89,14 @@ struct FastRenderer::Cache {
     }
     if (any(changes, SceneChange::Data | SceneChange::TimePoint))
       frameDifferenceMade = ownActivityMade = false;
-    if (changes != SceneChange::None) skipMade = false;
-    if (any(changes, SceneChange::Appearance | SceneChange::Data))
+    if (changes != SceneChange::None) {
+      skipMade = false;
+      for (OverlayTables& t : overlayTables) t.ownCellsMade = false;
+    }
+    if (any(changes, SceneChange::Appearance | SceneChange::Data)) {
       anatomyKey = functionalKey = negativeKey = colourKey = negativeColourKey = {};
+      for (OverlayTables& t : overlayTables) t.key = t.negativeKey = {};
+    }
   }
 };
 
@@ -99,6 +117,10 @@ void prepareAnatomy(FastRenderer::Cache& c, const StructuralLayer& anat, double 
 void prepareDualCoding(FastRenderer::Cache& c, const FunctionalLayer& func, double stepRatio,
                        KernelScene& k);
 
+/// The overlay layers' kernel views: volumes, where the box's voxels fall in them, tables.
+/// After `k.boxGrid` is set.
+void prepareOverlays(FastRenderer::Cache& c, const Scene& scene, double stepRatio, KernelScene& k);
+
 /// The activity's kernel view: volumes, thresholds and table.
 void prepareFunctional(FastRenderer::Cache& c, const FunctionalLayer& func, double stepRatio,
                        bool perSample, KernelScene& k);
@@ -110,8 +132,10 @@ void prepareFunctional(FastRenderer::Cache& c, const FunctionalLayer& func, doub
 void mapAnatomyToActivityCells(FastRenderer::Cache& c, const MacrocellGrid& anatomyCells,
                                const MacrocellGrid& activityCells, const Grid& ag, const Grid& fg);
 
-/// Sets kSameAround on every visible cell whose neighbours in the grid carry its bits.
-void markSameAround(std::vector<std::uint8_t>& visible, const std::int32_t cells[3]);
+/// Sets kSameAround on every visible cell whose neighbours in the grid carry its bits (and, with
+/// an overlay mask, its overlays).
+void markSameAround(std::vector<std::uint8_t>& visible, const std::int32_t cells[3],
+                    const std::vector<std::uint8_t>* overlayMask = nullptr);
 
 /// The coarse level of the skip grid: 4³ fine cells each, a few hundred bytes.
 void buildCoarseSkip(FastRenderer::Cache& c);

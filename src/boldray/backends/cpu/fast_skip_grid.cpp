@@ -8,6 +8,92 @@
 
 namespace boldray::cpu {
 
+namespace {
+
+/// For each cell of `from` (on grid `fg`), the box of cells of `to` (on grid `tg`) its world box
+/// overlaps.
+void cellBoxesOver(const MacrocellGrid& from, const MacrocellGrid& to, const Grid& fg,
+                   const Grid& tg, std::vector<CellBox>& out) {
+  out.resize(static_cast<std::size_t>(from.cellCount()));
+  const Mat4 toFromFrom = tg.voxelFromWorld * fg.worldFromVoxel;
+  const double s = from.cellVoxels, ts = to.cellVoxels;
+  for (std::int64_t z = 0; z < from.cells[2]; ++z)
+    for (std::int64_t y = 0; y < from.cells[1]; ++y)
+      for (std::int64_t x = 0; x < from.cells[0]; ++x) {
+        double lo[3] = {1e30, 1e30, 1e30}, hi[3] = {-1e30, -1e30, -1e30};
+        for (int corner = 0; corner < 8; ++corner) {
+          const Vec3 pf{(x + (corner & 1)) * s - 0.5, (y + ((corner >> 1) & 1)) * s - 0.5,
+                        (z + ((corner >> 2) & 1)) * s - 0.5};
+          const Vec3 pt = toFromFrom.transformPoint(pf);
+          for (int a = 0; a < 3; ++a)
+            lo[a] = std::min(lo[a], pt[a]), hi[a] = std::max(hi[a], pt[a]);
+        }
+        CellBox range{};
+        for (int a = 0; a < 3; ++a) {
+          // The cells of `to` whose sample positions [c·ts − 0.5, c·ts + ts − 0.5) overlap the
+          // box. No margin is needed: a cell's range already covers every voxel its samples
+          // touch, with half a voxel to spare for rounding. A box wholly outside maps to an
+          // empty range.
+          const double n = static_cast<double>(to.cells[a]);
+          const double first = std::floor((lo[a] + 0.5) / ts);
+          const double last = std::floor((hi[a] + 0.5) / ts);
+          range[a] = static_cast<std::int32_t>(std::clamp(first, 0.0, n));
+          range[a + 3] = static_cast<std::int32_t>(std::clamp(last, -1.0, n - 1));
+        }
+        out[static_cast<std::size_t>(from.index(x, y, z))] = range;
+      }
+}
+
+/// Whether `visible(cell)` holds for some cell of `cells` in `box`.
+template <typename Visible>
+bool anyIn(const MacrocellGrid& cells, const CellBox& box, Visible&& visible) {
+  for (std::int32_t z = box[2]; z <= box[5]; ++z)
+    for (std::int32_t y = box[1]; y <= box[4]; ++y)
+      for (std::int32_t x = box[0]; x <= box[3]; ++x)
+        if (visible(static_cast<std::size_t>(cells.index(x, y, z)))) return true;
+  return false;
+}
+
+/// Marks the cells of `marching` (on `grid`) where each overlay can show: bit i of
+/// `c.overlayMask`, and kOverlayVisible in `c.visible`.
+void markOverlays(FastRenderer::Cache& c, const Scene& scene, const MacrocellGrid& marching,
+                  const Grid& grid) {
+  const auto cellCount = static_cast<std::size_t>(marching.cellCount());
+  c.overlayMask.assign(cellCount + 3, 0);
+  for (std::size_t i = 0; i < scene.overlays.size(); ++i) {
+    const OverlayLayer& layer = scene.overlays[i];
+    FastRenderer::Cache::OverlayTables& t = c.overlayTables[i];
+    if (!layer.cells && !t.ownCellsMade) {
+      t.ownCells = buildMacrocellGrid(*layer.volume(), kActivityCellVoxels);
+      t.ownCellsMade = true;
+    }
+    const MacrocellGrid& cells = layer.cells ? *layer.cells : t.ownCells;
+    const Grid& layerGrid = layer.volume()->grid;
+    if (!sameGrid(t.cellsMarchingGrid, grid) || !sameGrid(t.cellsLayerGrid, layerGrid) ||
+        t.cellsOfMarching.size() != cellCount) {
+      cellBoxesOver(marching, cells, grid, layerGrid, t.cellsOfMarching);
+      t.cellsMarchingGrid = grid;
+      t.cellsLayerGrid = layerGrid;
+    }
+    const bool shows = layer.labels ? layer.labelOpacity > 0 : layer.map.opacityScale > 0;
+    if (!shows) continue;
+    const auto visible = [&](std::size_t cell) {
+      // Labels: a colour index above 0; a map: a value its rules show.
+      return layer.labels ? cells.high(cell) > 0
+                          : activityCanShow(layer.map, cells.low(cell), cells.high(cell));
+    };
+    for (std::size_t m = 0; m < cellCount; ++m)
+      if (anyIn(cells, t.cellsOfMarching[m], visible)) {
+        c.overlayMask[m] |= static_cast<std::uint8_t>(1u << i);
+        c.visible[m] |= KernelSkipGrid::kOverlayVisible;
+      }
+  }
+  c.skip.overlayMask = c.overlayMask.data();
+  c.skip.activityMarked = true;
+}
+
+}  // namespace
+
 void mapAnatomyToActivityCells(FastRenderer::Cache& c, const MacrocellGrid& anatomyCells,
                                const MacrocellGrid& activityCells, const Grid& ag, const Grid& fg) {
   const auto cellCount = static_cast<std::size_t>(anatomyCells.cellCount());
@@ -16,45 +102,25 @@ void mapAnatomyToActivityCells(FastRenderer::Cache& c, const MacrocellGrid& anat
     return;
   c.mapAnatomyGrid = ag;
   c.mapFunctionalGrid = fg;
-  c.anatomyToActivityCells.resize(cellCount);
-  const Mat4 funcFromAnat = fg.voxelFromWorld * ag.worldFromVoxel;
-  const double s = anatomyCells.cellVoxels, fs = activityCells.cellVoxels;
-  for (std::int64_t z = 0; z < anatomyCells.cells[2]; ++z)
-    for (std::int64_t y = 0; y < anatomyCells.cells[1]; ++y)
-      for (std::int64_t x = 0; x < anatomyCells.cells[0]; ++x) {
-        double lo[3] = {1e30, 1e30, 1e30}, hi[3] = {-1e30, -1e30, -1e30};
-        for (int corner = 0; corner < 8; ++corner) {
-          const Vec3 pa{(x + (corner & 1)) * s - 0.5, (y + ((corner >> 1) & 1)) * s - 0.5,
-                        (z + ((corner >> 2) & 1)) * s - 0.5};
-          const Vec3 pf = funcFromAnat.transformPoint(pa);
-          for (int a = 0; a < 3; ++a)
-            lo[a] = std::min(lo[a], pf[a]), hi[a] = std::max(hi[a], pf[a]);
-        }
-        std::array<std::int32_t, 6> range{};
-        for (int a = 0; a < 3; ++a) {
-          // The activity cells whose sample positions [c·fs − 0.5, c·fs + fs − 0.5) overlap the
-          // box. No margin is needed: a cell's range already covers every voxel its samples
-          // touch, with half a voxel to spare for rounding. A box wholly outside maps to an
-          // empty range.
-          const double n = static_cast<double>(activityCells.cells[a]);
-          const double first = std::floor((lo[a] + 0.5) / fs);
-          const double last = std::floor((hi[a] + 0.5) / fs);
-          range[a] = static_cast<std::int32_t>(std::clamp(first, 0.0, n));
-          range[a + 3] = static_cast<std::int32_t>(std::clamp(last, -1.0, n - 1));
-        }
-        c.anatomyToActivityCells[static_cast<std::size_t>(anatomyCells.index(x, y, z))] = range;
-      }
+  cellBoxesOver(anatomyCells, activityCells, ag, fg, c.anatomyToActivityCells);
 }
 
-void markSameAround(std::vector<std::uint8_t>& visible, const std::int32_t cells[3]) {
-  constexpr std::uint8_t kBits = KernelSkipGrid::kAnatomyVisible | KernelSkipGrid::kActivityVisible;
+void markSameAround(std::vector<std::uint8_t>& visible, const std::int32_t cells[3],
+                    const std::vector<std::uint8_t>* overlayMask) {
+  constexpr std::uint8_t kBits = KernelSkipGrid::kAnatomyVisible |
+                                 KernelSkipGrid::kActivityVisible | KernelSkipGrid::kOverlayVisible;
   const auto at = [&](std::int32_t x, std::int32_t y, std::int32_t z) -> std::uint8_t& {
     return visible[static_cast<std::size_t>(x + cells[0] * (y + cells[1] * z))];
+  };
+  // A cell's bits and its overlays, as one number.
+  const auto key = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
+    const auto i = static_cast<std::size_t>(x + cells[0] * (y + cells[1] * z));
+    return (visible[i] & kBits) | (overlayMask ? (*overlayMask)[i] << 8 : 0);
   };
   for (std::int32_t z = 0; z < cells[2]; ++z)
     for (std::int32_t y = 0; y < cells[1]; ++y)
       for (std::int32_t x = 0; x < cells[0]; ++x) {
-        const std::uint8_t bits = at(x, y, z) & kBits;
+        const int bits = key(x, y, z);
         bool same = bits != 0;
         for (std::int32_t nz = std::max(z - 1, 0); same && nz <= std::min(z + 1, cells[2] - 1);
              ++nz)
@@ -62,7 +128,7 @@ void markSameAround(std::vector<std::uint8_t>& visible, const std::int32_t cells
                ++ny)
             for (std::int32_t nx = std::max(x - 1, 0); same && nx <= std::min(x + 1, cells[0] - 1);
                  ++nx)
-              same = (at(nx, ny, nz) & kBits) == bits;
+              same = key(nx, ny, nz) == bits;
         if (same) at(x, y, z) |= KernelSkipGrid::kSameAround;
       }
 }
@@ -130,8 +196,11 @@ void prepareSkipping(FastRenderer::Cache& c, const Scene& scene, RenderMode mode
   c.skip = {};
   // 3 bytes of padding: the kernel reads the table with 32-bit loads at byte offsets.
   c.visible.assign(cellCount + 3, 0);
+  // With overlays each layer's bit says what a cell holds (functional mode too).
+  const bool overlays = !scene.overlays.empty();
   if (functionalMode) {
-    for (std::size_t i = 0; i < cellCount; ++i) c.visible[i] = activityVisible(i);
+    for (std::size_t i = 0; i < cellCount; ++i)
+      c.visible[i] = activityVisible(i) ? (overlays ? KernelSkipGrid::kActivityVisible : 1) : 0;
   } else {
     for (std::size_t i = 0; i < cellCount; ++i)
       c.visible[i] = anatomyShows && anatomyCells->high(i) >= anat.window.min &&
@@ -156,10 +225,12 @@ void prepareSkipping(FastRenderer::Cache& c, const Scene& scene, RenderMode mode
       c.skip.activityMarked = true;
     }
   }
+  const Grid& marchingGrid = functionalMode ? func.current->grid : anat.volume->grid;
+  if (overlays) markOverlays(c, scene, marching, marchingGrid);
   c.skip.visible = c.visible.data();
   for (int a = 0; a < 3; ++a) c.skip.cells[a] = static_cast<std::int32_t>(marching.cells[a]);
   c.skip.cellVoxels = marching.cellVoxels;
-  markSameAround(c.visible, c.skip.cells);
+  markSameAround(c.visible, c.skip.cells, overlays ? &c.overlayMask : nullptr);
   buildCoarseSkip(c);
   c.skipMade = true;
   c.skipMode = mode;

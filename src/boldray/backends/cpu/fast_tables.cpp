@@ -138,8 +138,11 @@ void prepareDualCoding(FastRenderer::Cache& c, const FunctionalLayer& func, doub
   k.maxMagnitude = static_cast<float>(func.maxMagnitude);
 }
 
-void prepareFunctional(FastRenderer::Cache& c, const FunctionalLayer& func, double stepRatio,
-                       bool perSample, KernelScene& k) {
+namespace {
+
+/// The activity rules' table of `func` (either sign's half), rebuilt only when its keys change.
+void activityLut(KernelLut& lut, LutKey& lastKey, LutKey& lastNegativeKey,
+                 const FunctionalLayer& func, double stepRatio) {
   // A hard threshold leaves the table alone: a threshold move changes only the kernel's test.
   const bool fades = func.thresholdFloor < 1;
   const double negativeThreshold = func.negativeColormap ? func.negativeThreshold : func.threshold;
@@ -155,17 +158,62 @@ void prepareFunctional(FastRenderer::Cache& c, const FunctionalLayer& func, doub
                         stepRatio,
                         fades ? negativeThreshold / func.maxMagnitude : 0,
                         fades ? func.thresholdFloor : 1};
-  if (!(key == c.functionalKey) || !(negative == c.negativeKey)) {
-    buildLut(c.functionalLut, *func.colormap, func.negativeColormap, stepRatio,
-             [&](double m, int half) {
-               const double threshold = half ? negativeThreshold : func.threshold;
-               if (!std::isfinite(threshold)) return 0.0;  // a hidden sign: never looked up
-               return func.opacityScale * m *
-                      thresholdFade(m * func.maxMagnitude, threshold, func.thresholdFloor);
-             });
-    c.functionalKey = key;
-    c.negativeKey = negative;
+  if (!(key == lastKey) || !(negative == lastNegativeKey)) {
+    buildLut(lut, *func.colormap, func.negativeColormap, stepRatio, [&](double m, int half) {
+      const double threshold = half ? negativeThreshold : func.threshold;
+      if (!std::isfinite(threshold)) return 0.0;  // a hidden sign: never looked up
+      return func.opacityScale * m *
+             thresholdFade(m * func.maxMagnitude, threshold, func.thresholdFloor);
+    });
+    lastKey = key;
+    lastNegativeKey = negative;
   }
+}
+
+}  // namespace
+
+void prepareOverlays(FastRenderer::Cache& c, const Scene& scene, double stepRatio, KernelScene& k) {
+  k.overlayCount = static_cast<int>(scene.overlays.size());
+  const Mat4& worldFromBox = k.boxGrid->worldFromVoxel;
+  for (std::size_t i = 0; i < scene.overlays.size(); ++i) {
+    const OverlayLayer& layer = scene.overlays[i];
+    FastRenderer::Cache::OverlayTables& t = c.overlayTables[i];
+    KernelOverlay& o = k.overlays[i];
+    o = {};
+    o.volume = kernelVolume(layer.volume());
+    const Mat4 layerFromBox = layer.volume()->grid.voxelFromWorld * worldFromBox;
+    for (int row = 0; row < 3; ++row)
+      for (int col = 0; col < 4; ++col)
+        o.fromBox[row][col] = static_cast<float>(layerFromBox.m[row][col]);
+    o.blend = layer.blend;
+    if (layer.labels) {
+      // A few hundred entries at most: made every frame.
+      const std::vector<Rgb>& colours = *layer.labelColours;
+      const double a = correctOpacity(layer.labelOpacity, stepRatio);
+      t.labelTable.assign(4 * colours.size(), 0.0f);
+      for (std::size_t e = 1; e < colours.size(); ++e) {
+        t.labelTable[4 * e] = static_cast<float>(a);
+        t.labelTable[4 * e + 1] = static_cast<float>(a * colours[e].r);
+        t.labelTable[4 * e + 2] = static_cast<float>(a * colours[e].g);
+        t.labelTable[4 * e + 3] = static_cast<float>(a * colours[e].b);
+      }
+      o.labelTable = t.labelTable.data();
+      o.labelEntries = static_cast<std::int32_t>(colours.size());
+      continue;
+    }
+    const FunctionalLayer& map = layer.map;
+    activityLut(t.lut, t.key, t.negativeKey, map, stepRatio);
+    o.lut = &t.lut;
+    o.threshold = static_cast<float>(visibleFrom(map, 1.0));
+    o.signedValues = map.negativeColormap != nullptr;
+    o.negativeThreshold = static_cast<float>(visibleFrom(map, -1.0));
+    o.magnitudeToLut = static_cast<float>((kLutEntries - 1) / map.maxMagnitude);
+  }
+}
+
+void prepareFunctional(FastRenderer::Cache& c, const FunctionalLayer& func, double stepRatio,
+                       bool perSample, KernelScene& k) {
+  activityLut(c.functionalLut, c.functionalKey, c.negativeKey, func, stepRatio);
   k.current = kernelVolume(func.current);
   k.baseline = kernelVolume(func.baseline);
   k.difference = kernelVolume(func.difference);

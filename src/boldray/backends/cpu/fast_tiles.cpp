@@ -56,7 +56,9 @@ std::vector<CellBox> tilesMeetingActivity(const std::vector<std::uint8_t>& befor
                                           const KernelSkipGrid& skip, bool functionalMode,
                                           const Grid& grid, const CameraFrame& view) {
   std::vector<CellBox> tiles = noTiles(view);
-  const std::uint8_t bit = functionalMode ? 1 : KernelSkipGrid::kActivityVisible;
+  // Functional mode marks the activity's cells 1, unless layers share the grid (overlays).
+  const std::uint8_t bit =
+      functionalMode && !skip.activityMarked ? 1 : KernelSkipGrid::kActivityVisible;
   for (std::int32_t z = 0; z < skip.cells[2]; ++z)
     for (std::int32_t y = 0; y < skip.cells[1]; ++y)
       for (std::int32_t x = 0; x < skip.cells[0]; ++x) {

@@ -299,6 +299,94 @@ HWY_INLINE void addDualCoded(const KernelScene& sc, const VF p[3], VF magnitude,
   b = hn::MulAdd(a, cb, b);
 }
 
+/// One overlay layer's sample (as `classifyOverlay`, the table holding the step correction):
+/// its opacity and weighted colour where `on`, 0 elsewhere. `pBox`: positions in the box's voxel
+/// space.
+HWY_INLINE void overlaySample(const KernelOverlay& o, const VF pBox[3], MF on, VF& a, VF& r, VF& g,
+                              VF& b) {
+  const DF df;
+  const DI di;
+  VF q[3];
+  for (int i = 0; i < 3; ++i) {
+    const float* m = o.fromBox[i];
+    q[i] = hn::MulAdd(hn::Set(df, m[0]), pBox[0],
+                      hn::MulAdd(hn::Set(df, m[1]), pBox[1],
+                                 hn::MulAdd(hn::Set(df, m[2]), pBox[2], hn::Set(df, m[3]))));
+  }
+  a = r = g = b = hn::Zero(df);
+  if (o.lut) {
+    MF inside;
+    const VF value = sampleTrilinear(o.volume, q, inside);
+    const VF magnitude = hn::Abs(value);
+    const VF position = hn::Min(hn::Mul(magnitude, hn::Set(df, o.magnitudeToLut)),
+                                hn::Set(df, float(kLutEntries - 1)));
+    inside = hn::And(inside, on);
+    MF shows, negative = hn::FirstN(df, 0);
+    if (o.signedValues) {
+      const VF zero = hn::Zero(df);
+      const MF positive = hn::And(hn::Gt(value, zero), hn::Ge(value, hn::Set(df, o.threshold)));
+      negative = hn::And(inside, hn::And(hn::Lt(value, zero),
+                                         hn::Ge(magnitude, hn::Set(df, o.negativeThreshold))));
+      shows = hn::Or(hn::And(inside, positive), negative);
+    } else {
+      shows = hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, o.threshold)),
+                                      hn::Gt(magnitude, hn::Zero(df))));
+    }
+    if (!noneOf(shows)) addFromLut(*o.lut, position, shows, a, r, g, b, negative);
+    return;
+  }
+  // Labels: the nearest voxel (as `labelIndexAt`: ⌊q + ½⌋ inside the lattice).
+  MF inside = on;
+  VI index[3];
+  for (int i = 0; i < 3; ++i) {
+    const VF shifted = hn::Add(q[i], hn::Set(df, 0.5f));
+    inside = hn::And(inside, hn::And(hn::Ge(shifted, hn::Zero(df)),
+                                     hn::Lt(shifted, hn::Set(df, float(o.volume.dims[i])))));
+    // Clamped first, so that every lane reads inside the volume; not negative, so truncation
+    // is the floor.
+    index[i] = floorToInt(
+        hn::Min(hn::Max(shifted, hn::Zero(df)), hn::Set(df, float(o.volume.dims[i] - 1))));
+  }
+  if (noneOf(inside)) return;
+  const VI voxel = hn::Add(
+      index[0], hn::Mul(hn::Set(di, o.volume.dims[0]),
+                        hn::Add(index[1], hn::Mul(hn::Set(di, o.volume.dims[1]), index[2]))));
+  const VI label =
+      hn::Min(hn::Max(hn::ConvertTo(di, hn::GatherIndex(df, o.volume.voxels, voxel)), hn::Zero(di)),
+              hn::Set(di, o.labelEntries - 1));
+  const MF shows = hn::And(inside, hn::RebindMask(df, hn::Gt(label, hn::Zero(di))));
+  if (noneOf(shows)) return;
+  const VI entry = hn::ShiftLeft<2>(label);
+  a = hn::IfThenElseZero(shows, hn::GatherIndex(df, o.labelTable, entry));
+  r = hn::IfThenElseZero(shows, hn::GatherIndex(df, o.labelTable, hn::Add(entry, hn::Set(di, 1))));
+  g = hn::IfThenElseZero(shows, hn::GatherIndex(df, o.labelTable, hn::Add(entry, hn::Set(di, 2))));
+  b = hn::IfThenElseZero(shows, hn::GatherIndex(df, o.labelTable, hn::Add(entry, hn::Set(di, 3))));
+}
+
+/// Blends one layer's sample (opacity `la`, weighted colour `lr, lg, lb`: 0 where it shows
+/// nothing) into what the layers below give, as `blendLayer`.
+HWY_INLINE void blendOverlay(LayerBlend blend, VF la, VF lr, VF lg, VF lb, VF& alpha, VF& r, VF& g,
+                             VF& b) {
+  const DF df;
+  switch (blend) {
+    case LayerBlend::Over: {
+      const VF keep = hn::Sub(hn::Set(df, 1.0f), la);
+      r = hn::MulAdd(keep, r, lr), g = hn::MulAdd(keep, g, lg), b = hn::MulAdd(keep, b, lb);
+      alpha = hn::MulAdd(keep, alpha, la);
+      return;
+    }
+    case LayerBlend::Add:
+      r = hn::Add(r, lr), g = hn::Add(g, lg), b = hn::Add(b, lb), alpha = hn::Add(alpha, la);
+      return;
+    case LayerBlend::Max: {
+      const MF more = hn::Gt(la, alpha);
+      r = hn::IfThenElse(more, lr, r), g = hn::IfThenElse(more, lg, g);
+      b = hn::IfThenElse(more, lb, b), alpha = hn::IfThenElse(more, la, alpha);
+      return;
+    }
+  }
+}
+
 /// Gradient shading factors of a packet (as the reference's `shadingAt`): central differences
 /// of the clamped trilinear interpolant at ±1 voxel, taken to world space, cosine with the ray.
 HWY_NOINLINE VF shadeFactors(const KernelScene& sc, const VF p[3], const VF direction[3]) {

@@ -139,7 +139,7 @@ Accumulator marchRay(const Scene& scene, const RenderParams& params, const Ray& 
   // A maximum intensity projection of the activity is taken separately (see castRay).
   const bool functionalOn =
       params.mode != RenderMode::Structural && scene.functional.projection == Projection::Composite;
-  if (!anatomyOn && !functionalOn) return acc;
+  if (!anatomyOn && !functionalOn && scene.overlays.empty()) return acc;
   const SampleWindow clip = clipSamples(params, ray, seg.tEnterMm + 0.5 * stepMm, stepMm);
 
   // Samples at the middle of each step: t = tEnter + (k + ½)·step.
@@ -169,6 +169,15 @@ Accumulator marchRay(const Scene& scene, const RenderParams& params, const Ray& 
     }
     if (functionalOn && s.activity != 0)
       add(classifyFunctional(scene.functional, s.activity, s.opacityValue));
+    // The overlays in turn, each by its blend over what the layers below give here.
+    for (const OverlayLayer& layer : scene.overlays) {
+      const ActivityColour c = classifyOverlay(layer, posWorld);
+      if (c.alpha <= 0) continue;
+      double r = premultiplied.r, g = premultiplied.g, b = premultiplied.b;
+      blendLayer<double>(layer.blend, correctOpacity(c.alpha, stepRatio), c.colour.r, c.colour.g,
+                         c.colour.b, r, g, b, alpha);
+      premultiplied = {static_cast<float>(r), static_cast<float>(g), static_cast<float>(b)};
+    }
     if (alpha <= 0) continue;
     composite(acc, premultiplied, std::min(alpha, 1.0));
     visit(t, acc);

@@ -157,6 +157,11 @@ GlRenderer::~GlRenderer() {
 }
 
 void GlRenderer::setScene(const Scene& scene, SceneChange changes) {
+  // Said, not drawn wrong: the shader has no overlay layers yet.
+  if (!scene.overlays.empty())
+    throw Error(
+        "--overlay: the gpu renderer does not draw overlay layers yet (use --renderer "
+        "fast)");
   scene_ = scene;
   pending_ = pending_ | changes;
 }

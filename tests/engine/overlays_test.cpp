@@ -1,0 +1,177 @@
+// Overlay layers in the engine: `--overlay FILE[:key=value,…]` parsed and written back, label
+// outlines against scipy's binary erosion, label subsets and colours from the files mricron-data
+// ships, and a study's scene with its layers.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "boldray/engine/overlays.h"
+#include "boldray/engine/study.h"
+#include "boldray/io/nifti_writer.h"
+#include "support/test_support.h"
+
+namespace boldray::engine {
+namespace {
+
+constexpr const char* kAal = "/usr/share/mricron/templates/aal.nii.gz";
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(OverlayOptions, ParseAndWriteBack) {
+  const OverlayOptions a = parseOverlay("zmap.nii.gz");
+  EXPECT_EQ(a.path, "zmap.nii.gz");
+  EXPECT_EQ(a, OverlayOptions{.path = "zmap.nii.gz"});
+  const OverlayOptions b = parseOverlay(
+      "/data/run:1/z.nii.gz:cmap=viridis,threshold=2.3,neg-threshold=4,opacity=0.25,sign=positive,"
+      "threshold-mode=transparent,blend=max");
+  EXPECT_EQ(b.path, "/data/run:1/z.nii.gz");  // a ':' in the path stays in it
+  EXPECT_EQ(b.colormap, "viridis");
+  EXPECT_EQ(b.threshold, 2.3);
+  EXPECT_EQ(b.negativeThreshold, 4);
+  EXPECT_EQ(b.opacity, 0.25);
+  EXPECT_EQ(b.sign, ActivitySign::Positive);
+  EXPECT_EQ(b.thresholdMode, ThresholdMode::Transparent);
+  EXPECT_EQ(b.blend, LayerBlend::Max);
+  const OverlayOptions c = parseOverlay("aal.nii.gz:labels=Precentral_L,Precentral_R,outline");
+  EXPECT_TRUE(c.labels);
+  EXPECT_TRUE(c.outline);
+  EXPECT_EQ(c.labelNames, (std::vector<std::string>{"Precentral_L", "Precentral_R"}));
+  EXPECT_TRUE(parseOverlay("aal.nii.gz:labels").labels);
+  for (const OverlayOptions& o : {a, b, c, parseOverlay("aal.nii.gz:labels,neg-cmap=none")})
+    EXPECT_EQ(parseOverlay(overlayText(o)), o) << overlayText(o);
+}
+
+TEST(OverlayOptions, BadKeysAndValuesAreNamed) {
+  std::string m = errorOf([] { parseOverlay("z.nii:cmap=hot,colour=red"); });
+  EXPECT_NE(m.find("unknown key 'colour'"), std::string::npos) << m;
+  EXPECT_NE(m.find("neg-threshold"), std::string::npos) << m;  // the keys it knows
+  m = errorOf([] { parseOverlay("z.nii:threshold=high"); });
+  EXPECT_NE(m.find("threshold=high is not a number"), std::string::npos) << m;
+  m = errorOf([] { parseOverlay("z.nii:blend=multiply"); });
+  EXPECT_NE(m.find("over, add, max"), std::string::npos) << m;
+  m = errorOf([] { parseOverlay("z.nii:opacity=2"); });
+  EXPECT_NE(m.find("opacity must be in 0..1"), std::string::npos) << m;
+  m = errorOf([] { parseOverlay("z.nii:outline"); });
+  EXPECT_NE(m.find("add the key labels"), std::string::npos) << m;
+  m = errorOf([] { parseOverlay("z.nii:cmap"); });
+  EXPECT_NE(m.find("cmap needs a value"), std::string::npos) << m;
+}
+
+/// A label image of three regions (a box, a ball, a one-voxel line) touching each other and
+/// the lattice's edge, written as int16 NIfTI.
+std::string writeLabels(const std::string& dir) {
+  const Grid grid = Grid::make({14, 12, 10}, Mat4::identity());
+  const Volume v = test::makeVolume(grid, [](double x, double y, double z) {
+    if ((x - 9) * (x - 9) + (y - 6) * (y - 6) + (z - 5) * (z - 5) < 10) return 2.0;
+    if (x < 6 && y > 2 && z < 7) return 1.0;
+    if (y == 0 && z == 9) return 7.0;
+    return 0.0;
+  });
+  io::NiftiWriteSpec spec;
+  spec.dims = {14, 12, 10};
+  spec.datatype = io::DataType::Int16;
+  std::vector<double> values(v.voxels.begin(), v.voxels.end());
+  const std::string path = dir + "/labels.nii.gz";
+  io::writeNifti(path, spec, test::encodeVoxels(values, io::DataType::Int16));
+  return path;
+}
+
+TEST(Overlays, OutlinesAreEachLabelMinusItsBinaryErosionAsScipyHasIt) {
+  const std::string path = writeLabels(test::scratchDir("overlay_outline"));
+  Warnings warnings;
+  const auto data = loadOverlay(parseOverlay(path + ":labels,outline"), warnings);
+  const Volume outline = labelOutline(data->volume);
+  const nlohmann::json oracle = test::pythonOracle("label_outline.py", path);
+  ASSERT_EQ(oracle.size(), outline.voxels.size());
+  std::size_t onOutline = 0, inside = 0;
+  for (std::size_t i = 0; i < outline.voxels.size(); ++i) {
+    ASSERT_EQ(outline.voxels[i], oracle[i].get<double>()) << "voxel " << i;
+    onOutline += outline.voxels[i] != 0;
+    inside += data->volume.voxels[i] != 0 && outline.voxels[i] == 0;
+  }
+  EXPECT_GT(onOutline, 50u);
+  EXPECT_GT(inside, 20u);  // the box and the ball have insides that the outline leaves out
+  // No table beside the file: a palette, and a warning that says so.
+  ASSERT_EQ(warnings.size(), 2u) << warnings.front();  // no label list, no colour table
+  EXPECT_NE(warnings[1].find("no colour table"), std::string::npos) << warnings[1];
+}
+
+TEST(Overlays, MricronsAtlasShowsTheNamedLabelsInItsLutColours) {
+  if (!std::filesystem::exists(kAal)) GTEST_SKIP() << "mricron-data is not installed";
+  Warnings warnings;
+  const OverlayOptions o = parseOverlay(std::string(kAal) + ":labels=Precentral_L,outline");
+  const auto data = loadOverlay(o, warnings);
+  EXPECT_TRUE(warnings.empty()) << warnings.front();
+  EXPECT_EQ(data->names.at(1), "Precentral_L");
+  // aal.nii.lut, 256 reds then greens then blues: Precentral_L (1) is entry 1.
+  const std::vector<std::uint8_t> bytes =
+      test::readBytes("/usr/share/mricron/templates/aal.nii.lut");
+  ASSERT_EQ(bytes.size(), 768u);
+  EXPECT_EQ(data->colours.at(1),
+            (Rgb{bytes[1] / 255.0f, bytes[257] / 255.0f, bytes[513] / 255.0f}));
+  OverlayResources r;
+  const OverlayLayer layer = makeOverlayLayer(o, data, r);
+  ASSERT_EQ(layer.labels, &r.labelIndices);
+  ASSERT_EQ(r.labelColours.size(), 2u);  // entry 0 and Precentral_L
+  std::size_t region = 0, shown = 0;
+  for (std::size_t i = 0; i < data->volume.voxels.size(); ++i) {
+    region += data->volume.voxels[i] == 1;
+    shown += r.labelIndices.voxels[i] != 0;
+    if (r.labelIndices.voxels[i] != 0) ASSERT_EQ(data->volume.voxels[i], 1) << "voxel " << i;
+  }
+  EXPECT_GT(shown, region / 10);  // the outline of a large region: a shell, not the whole
+  EXPECT_LT(shown, region);
+  const std::string m = errorOf([&] {
+    OverlayResources unused;
+    makeOverlayLayer(parseOverlay(std::string(kAal) + ":labels=Precentral"), data, unused);
+  });
+  EXPECT_NE(m.find("no label named 'Precentral'"), std::string::npos) << m;
+  EXPECT_NE(m.find("Precentral_L"), std::string::npos) << m;  // some of the names it has
+}
+
+TEST(Overlays, AStudysSceneHoldsItsLayersInOrderAndLoadsEachFileOnce) {
+  const std::string dir = test::syntheticDataset(1);
+  LoadOptions load;
+  load.anatPath = dir + "/anat.nii.gz";
+  load.funcPath = dir + "/func.nii.gz";
+  const auto study = Study::load(load);
+  const std::string labels = writeLabels(test::scratchDir("overlay_study"));
+  AppearanceOptions look;
+  look.overlays = {parseOverlay(dir + "/anat.nii.gz:cmap=viridis,threshold=900"),
+                   parseOverlay(labels + ":labels,blend=add")};
+  const auto r = study->makeScene(look, 0);
+  ASSERT_EQ(r->scene.overlays.size(), 2u);
+  EXPECT_EQ(r->scene.overlays[0].labels, nullptr);
+  EXPECT_EQ(r->scene.overlays[0].map.threshold, 900);
+  EXPECT_NE(r->scene.overlays[1].labels, nullptr);
+  EXPECT_EQ(r->scene.overlays[1].blend, LayerBlend::Add);
+  // The label image has no tables beside it: said once, when it is first loaded.
+  bool warned = false;
+  for (const std::string& w : r->warnings) warned |= w.find("no colour table") != std::string::npos;
+  EXPECT_TRUE(warned);
+  // The same files again: loaded before, no warnings now, the same data.
+  const auto again = study->makeScene(look, 0);
+  EXPECT_TRUE(again->warnings.empty());
+  EXPECT_EQ(again->overlays[0]->data, r->overlays[0]->data);
+  look.overlays.assign(9, look.overlays[0]);
+  const std::string m = errorOf([&] { study->makeScene(look, 0); });
+  EXPECT_NE(m.find("at most 8 layers"), std::string::npos) << m;
+  look.overlays = {parseOverlay(dir + "/missing.nii.gz")};
+  const std::string missing = errorOf([&] { study->makeScene(look, 0); });
+  EXPECT_NE(missing.find("missing.nii.gz"), std::string::npos) << missing;
+  // A run is not an overlay: said, naming the file and the field.
+  look.overlays = {parseOverlay(dir + "/func.nii.gz")};
+  const std::string run = errorOf([&] { study->makeScene(look, 0); });
+  EXPECT_NE(run.find("func.nii.gz: dim[4]"), std::string::npos) << run;
+}
+
+}  // namespace
+}  // namespace boldray::engine
