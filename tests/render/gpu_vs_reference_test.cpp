@@ -228,6 +228,43 @@ TEST(GpuVsReference, EveryFeatureOfTheCpuRenderers) {
   expectParity(s, camera, p, "functional positive only");
 }
 
+TEST(GpuVsReference, OverlayMapsAndLabelsOnTheirOwnGridsInEveryModeAndBlend) {
+  const auto study = engine::Study::load(synthLoad());
+  auto resources = study->makeScene({}, 35);
+  Scene& s = resources->scene;
+  const test::OverlayFixture o(study->anatomy().grid);
+  s.overlays = o.layers;
+  engine::ViewOptions vo;
+  vo.azimuthDeg = 60;
+  vo.elevationDeg = 20;
+  vo.width = vo.height = 96;
+  const engine::View view = engine::makeView(vo, *study, s, RenderMode::Combined);
+  {  // the layers show in this view: the GPU's picture without them would differ
+    Frame with(96, 96), without(96, 96);
+    gpu().renderScene(s, view.camera, view.params, with);
+    Scene bare = s;
+    bare.overlays.clear();
+    gpu().renderScene(bare, view.camera, view.params, without);
+    EXPECT_GT(compare(with, without).worst, 20.0) << "the overlays must show";
+  }
+  for (const LayerBlend blend : {LayerBlend::Over, LayerBlend::Add, LayerBlend::Max})
+    for (RenderMode mode : kModes) {
+      s.overlays[1].blend = blend;
+      RenderParams p = view.params;
+      p.mode = mode;
+      expectParity(s, view.camera, p,
+                   "overlays " + std::string(layerBlendName(blend)) + " " +
+                       std::string(renderModeName(mode)));
+    }
+  RenderParams p = view.params;
+  p.stepVoxels = 2;
+  s.anatomy.shading = true;
+  s.overlays[0].map.thresholdFloor = 0.5;
+  expectParity(s, view.camera, p, "overlays step 2, shading, a transparent threshold");
+  s.overlays.erase(s.overlays.begin());  // one layer fewer: the stack is made again
+  expectParity(s, view.camera, p, "one overlay");
+}
+
 TEST(GpuVsReference, AnatomyAndRunOfDifferentGridsEachSampledThroughItsOwnTransform) {
   // nibabel's real pair: a big-endian anatomy and a run of another resolution and field of view.
   Warnings w;

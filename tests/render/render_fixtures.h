@@ -3,6 +3,7 @@
 // seen straight down the y axis, so the central ray crosses exactly `n` one-millimetre samples.
 
 #include <cmath>
+#include <vector>
 
 #include "boldray/render/framing.h"
 #include "boldray/render/renderer.h"
@@ -96,5 +97,50 @@ inline OrbitCamera phantomCamera(const TestScene& t) {
   cam.elevationDeg = 20;
   return cam;
 }
+
+/// Two overlays on the synth dataset, each on its own grid: a signed map (two blobs, 3 mm voxels,
+/// stored RAS and turned 20° about z) and a label image's outline (2 mm, LAS, shifted).
+struct OverlayFixture {
+  Volume map, labels;
+  Colormap viridis = loadColormap("viridis"), cool = loadColormap("cool");
+  std::vector<Rgb> colours = {{}, {0.9f, 0.2f, 0.1f}, {0.1f, 0.8f, 0.3f}};
+  std::vector<OverlayLayer> layers;
+
+  explicit OverlayFixture(const Grid& anatomy) {
+    const Vec3 centre = anatomy.worldFromVoxel.transformPoint(
+        {(anatomy.dims[0] - 1) / 2.0, (anatomy.dims[1] - 1) / 2.0, (anatomy.dims[2] - 1) / 2.0});
+    Mat4 turned = Mat4::identity();
+    const double c = std::cos(0.35), s = std::sin(0.35);
+    turned.m[0][0] = 3 * c, turned.m[0][1] = -3 * s, turned.m[1][0] = 3 * s, turned.m[1][1] = 3 * c;
+    turned.m[2][2] = 3;
+    for (int a = 0; a < 3; ++a) turned.m[a][3] = centre[a] - 30;
+    map = test::makeVolume(Grid::make({20, 20, 20}, turned), [](double i, double j, double k) {
+      const auto blob = [&](double ci, double cj, double ck, double r) {
+        return std::exp(-((i - ci) * (i - ci) + (j - cj) * (j - cj) + (k - ck) * (k - ck)) / r);
+      };
+      return 7 * blob(8, 9, 11, 6) - 5 * blob(13, 6, 7, 4);
+    });
+    Mat4 las = Mat4::identity();
+    las.m[0][0] = -2, las.m[1][1] = 2, las.m[2][2] = 2;
+    las.m[0][3] = centre[0] + 25, las.m[1][3] = centre[1] - 20, las.m[2][3] = centre[2] - 15;
+    labels = test::makeVolume(Grid::make({25, 22, 16}, las), [](double i, double j, double k) {
+      if ((i - 8) * (i - 8) + (j - 10) * (j - 10) + (k - 8) * (k - 8) < 30) return 1.0;
+      return i > 14 && i < 21 && j > 4 && j < 18 && k > 3 ? 2.0 : 0.0;
+    });
+    OverlayLayer m;
+    m.map.current = m.map.baseline = m.map.difference = &map;
+    m.map.threshold = 2;
+    m.map.negativeThreshold = 1.5;
+    m.map.maxMagnitude = 7;
+    m.map.opacityScale = 0.5;
+    m.map.colormap = &viridis;
+    m.map.negativeColormap = &cool;
+    OverlayLayer l;
+    l.labels = &labels;
+    l.labelColours = &colours;
+    l.labelOpacity = 0.4;
+    layers = {m, l};
+  }
+};
 
 }  // namespace boldray::test

@@ -26,7 +26,9 @@ enum Unit : int {
   kActivityCellsUnit,
   kNextActivityUnit,
   kNextActivityCellsUnit,
-  kOpacityMapUnit
+  kOpacityMapUnit,
+  kOverlaysUnit,
+  kOverlayColoursUnit
 };
 
 struct GlRenderer::State {
@@ -45,6 +47,11 @@ struct GlRenderer::State {
   VolumeTexture baseline;
   const Volume* opacityMapSource = nullptr;  // dual coding's map
   VolumeTexture opacityMap;
+  // The overlay layers' volumes, stacked along z, and their colours (two rows a layer).
+  std::vector<const Volume*> overlaySources;
+  VolumeTexture overlays;
+  std::vector<int> overlaySlices;
+  Texture overlayColours;
 
   /// Time points kept by their scene's residentKey, least recently used first out.
   struct Resident {
@@ -157,11 +164,6 @@ GlRenderer::~GlRenderer() {
 }
 
 void GlRenderer::setScene(const Scene& scene, SceneChange changes) {
-  // Said, not drawn wrong: the shader has no overlay layers yet.
-  if (!scene.overlays.empty())
-    throw Error(
-        "--overlay: the gpu renderer does not draw overlay layers yet (use --renderer "
-        "fast)");
   scene_ = scene;
   pending_ = pending_ | changes;
 }
@@ -169,8 +171,8 @@ void GlRenderer::setScene(const Scene& scene, SceneChange changes) {
 std::int64_t GlRenderer::textureBytes() const {
   const State& s = *state_;
   return s.anatomy.bytes + s.anatomyColour.bytes + s.anatomyCells.bytes + s.baseline.bytes +
-         s.opacityMap.bytes + s.residentBytes + s.streamed.bytes + s.streamedCells.bytes +
-         (OpacityTable::kEntries + Colormap::kEntries * 3 * 4) * 4;
+         s.opacityMap.bytes + s.overlays.bytes + s.residentBytes + s.streamed.bytes +
+         s.streamedCells.bytes + (OpacityTable::kEntries + Colormap::kEntries * 3 * 4) * 4;
 }
 
 void GlRenderer::prepare() {
@@ -217,10 +219,68 @@ void GlRenderer::prepare() {
     }
     s.opacityMapSource = f.opacityMap;
   }
+  prepareOverlays();
   if (any(pending_, SceneChange::TimePoint | SceneChange::Data)) selectTimePoint();
   pending_ = SceneChange::None;
   lastPrepareMs_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+void GlRenderer::prepareOverlays() {
+  State& s = *state_;
+  std::vector<const Volume*> sources;
+  for (const OverlayLayer& o : scene_.overlays) sources.push_back(o.volume());
+  if (sources != s.overlaySources || any(pending_, SceneChange::Data)) {
+    s.overlays = sources.empty() ? VolumeTexture{}
+                                 : uploadStacked(sources, s.overlaySlices, "the overlay layers");
+    lastUpload_ += s.overlays.bytes;
+    s.overlaySources = sources;
+  }
+  if (!any(pending_, SceneChange::Appearance | SceneChange::Data) && s.overlayColours) return;
+  // Rows 2i and 2i + 1: a map's colour maps (+, −), or a label image's colours by index.
+  std::vector<std::vector<Rgb>> rows;
+  for (const OverlayLayer& o : scene_.overlays) {
+    if (o.labels) {
+      rows.push_back(*o.labelColours);
+      rows.emplace_back();
+      continue;
+    }
+    for (const Colormap* map : {o.map.colormap, o.map.negativeColormap}) {
+      const Colormap* shown = map ? map : o.map.colormap;
+      rows.emplace_back(shown->table().begin(), shown->table().end());
+    }
+  }
+  s.overlayColours = uploadColourRows(rows, "the overlay layers' colours");
+}
+
+void GlRenderer::setOverlayUniforms(Program& program) {
+  const State& s = *state_;
+  const auto u = [&](const char* name) { return program.uniform(name); };
+  const int count = static_cast<int>(scene_.overlays.size());
+  glUniform1i(u("uOverlayCount"), count);
+  if (count == 0) return;
+  std::vector<float> voxelFromWorld, rules, look;
+  std::vector<int> boxes;
+  for (int i = 0; i < count; ++i) {
+    const OverlayLayer& o = scene_.overlays[static_cast<std::size_t>(i)];
+    const Grid& g = o.volume()->grid;
+    const std::array<float, 16> m = columnMajor(g.voxelFromWorld);
+    voxelFromWorld.insert(voxelFromWorld.end(), m.begin(), m.end());
+    boxes.insert(boxes.end(), {int(g.dims[0]), int(g.dims[1]), int(g.dims[2]),
+                               s.overlaySlices[static_cast<std::size_t>(i)]});
+    const FunctionalLayer& f = o.map;
+    rules.insert(rules.end(), {finiteThreshold(f.threshold), finiteThreshold(f.negativeThreshold),
+                               float(f.thresholdFloor), float(f.maxMagnitude)});
+    look.insert(look.end(),
+                {float(o.labels ? o.labelOpacity : f.opacityScale), o.labels ? 1.0f : 0.0f,
+                 float(static_cast<int>(o.blend)), f.negativeColormap ? 1.0f : 0.0f});
+  }
+  glUniformMatrix4fv(u("uOverlayVoxelFromWorld"), count, GL_FALSE, voxelFromWorld.data());
+  glUniform4iv(u("uOverlayBox"), count, boxes.data());
+  glUniform4fv(u("uOverlayRules"), count, rules.data());
+  glUniform4fv(u("uOverlayLook"), count, look.data());
+  bindTexture(kOverlaysUnit, GL_TEXTURE_3D, s.overlays.texture.get());
+  bindTexture(kOverlayColoursUnit, GL_TEXTURE_2D, s.overlayColours.get());
 }
 
 void GlRenderer::selectTimePoint() {
@@ -287,6 +347,7 @@ void GlRenderer::draw(const OrbitCamera& camera, const RenderParams& params, int
   const bool hasFunctional = f.current && s.activity && f.colormap && (f.difference || f.baseline);
   glUniform1i(program.uniform("uHasFunctional"), hasFunctional);
   if (hasFunctional) setFunctionalUniforms(program);
+  setOverlayUniforms(program);
   for (const auto& [name, unit] : {std::pair{"uAnatomy", kAnatomyUnit},
                                    {"uAnatomyColour", kAnatomyColourUnit},
                                    {"uOpacityTable", kOpacityUnit},
@@ -297,7 +358,9 @@ void GlRenderer::draw(const OrbitCamera& camera, const RenderParams& params, int
                                    {"uActivityCells", kActivityCellsUnit},
                                    {"uNextActivity", kNextActivityUnit},
                                    {"uNextActivityCells", kNextActivityCellsUnit},
-                                   {"uOpacityMap", kOpacityMapUnit}})
+                                   {"uOpacityMap", kOpacityMapUnit},
+                                   {"uOverlays", kOverlaysUnit},
+                                   {"uOverlayColours", kOverlayColoursUnit}})
     glUniform1i(program.uniform(name), unit);
   glDrawArrays(GL_TRIANGLES, 0, 3);
   glActiveTexture(GL_TEXTURE0);

@@ -70,6 +70,9 @@ class GlRenderer final : public Renderer {
                       int width, int height);
   void setAnatomyUniforms(Program& program);
   void setFunctionalUniforms(Program& program);
+  /// Uploads the overlay layers' volumes (stacked) and colours when they changed.
+  void prepareOverlays();
+  void setOverlayUniforms(Program& program);
 
   std::unique_ptr<HeadlessContext> context_;  // null: the caller's context
   std::unique_ptr<State> state_;

@@ -196,4 +196,53 @@ Texture uploadColormaps(const std::array<const Colormap*, 3>& maps) {
   return t;
 }
 
+VolumeTexture uploadStacked(const std::vector<const Volume*>& volumes,
+                            std::vector<int>& firstSlices, const char* what) {
+  std::array<std::int64_t, 3> size{1, 1, 0};
+  firstSlices.clear();
+  for (const Volume* v : volumes) {
+    firstSlices.push_back(static_cast<int>(size[2]));
+    size[0] = std::max(size[0], v->grid.dims[0]);
+    size[1] = std::max(size[1], v->grid.dims[1]);
+    size[2] += v->grid.dims[2];
+  }
+  VolumeTexture t;
+  t.dims = textureDims(size, what);
+  t.texture = allocate3D(GL_R32F, t.dims, what);
+  t.bytes = size[0] * size[1] * size[2] * 4;
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  for (std::size_t i = 0; i < volumes.size(); ++i) {
+    const auto& d = volumes[i]->grid.dims;
+    forEachSlab(*volumes[i], [&](std::int64_t k0, std::int64_t slices, const float* values) {
+      glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, firstSlices[i] + int(k0), int(d[0]), int(d[1]),
+                      int(slices), GL_RED, GL_FLOAT, values);
+    });
+  }
+  checkGlError(what);
+  return t;
+}
+
+Texture uploadColourRows(const std::vector<std::vector<Rgb>>& rows, const char* what) {
+  std::size_t width = 1;
+  for (const auto& row : rows) width = std::max(width, row.size());
+  GLint limit = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &limit);
+  if (width > static_cast<std::size_t>(limit))
+    throw Error(std::string("--renderer gpu: ") + what + " has " + std::to_string(width) +
+                " entries; this GPU's textures hold at most " + std::to_string(limit) +
+                " (use --renderer fast)");
+  std::vector<float> texels(width * 4 * std::max<std::size_t>(rows.size(), 1), 0.0f);
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    for (std::size_t i = 0; i < rows[r].size(); ++i) {
+      float* out = texels.data() + (r * width + i) * 4;
+      out[0] = rows[r][i].r, out[1] = rows[r][i].g, out[2] = rows[r][i].b, out[3] = 1;
+    }
+  const int height = static_cast<int>(std::max<std::size_t>(rows.size(), 1));
+  Texture t = allocate2D(GL_RGBA32F, static_cast<int>(width), height);
+  glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, static_cast<int>(width), height, GL_RGBA, GL_FLOAT,
+                  texels.data());
+  checkGlError(what);
+  return t;
+}
+
 }  // namespace boldray::gl

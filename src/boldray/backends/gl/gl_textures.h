@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include "boldray/appearance/colormap.h"
 #include "boldray/appearance/transfer_function.h"
@@ -38,5 +39,11 @@ VolumeTexture uploadColour(const std::array<const Volume*, 3>& channels, const c
 Texture uploadOpacityTable(const OpacityTable& table);
 /// Colour maps as RGBA32F rows of Colormap::kEntries: anatomy, activity, negative activity.
 Texture uploadColormaps(const std::array<const Colormap*, 3>& maps);
+/// Several float volumes in one R32F texture, stacked along z (a texture unit for all the
+/// overlay layers); `firstSlices` receives where each begins.
+VolumeTexture uploadStacked(const std::vector<const Volume*>& volumes,
+                            std::vector<int>& firstSlices, const char* what);
+/// Rows of colours as one RGBA32F texture, each row as wide as the longest.
+Texture uploadColourRows(const std::vector<std::vector<Rgb>>& rows, const char* what);
 
 }  // namespace boldray::gl

@@ -66,6 +66,16 @@ uniform float uBlendWeight;
 uniform sampler3D uNextActivity;
 uniform sampler3D uNextActivityCells;
 
+// ---- Overlay layers (render/scene.h: OverlayLayer), the last on top ----
+const int kMaxOverlays = 8;
+uniform int uOverlayCount;
+uniform sampler3D uOverlays;        // R32F: the layers' volumes stacked along z
+uniform sampler2D uOverlayColours;  // rows 2i, 2i + 1: layer i's colour maps (±), or its labels'
+uniform mat4 uOverlayVoxelFromWorld[kMaxOverlays];
+uniform ivec4 uOverlayBox[kMaxOverlays];    // xyz: dims, w: first slice in uOverlays
+uniform vec4 uOverlayRules[kMaxOverlays];   // a map's thresholds (+, −), floor, maxMagnitude
+uniform vec4 uOverlayLook[kMaxOverlays];    // opacity, labels (1) or a map (0), blend, signed
+
 layout(location = 0) out vec4 fragColour;
 
 const int kOpacityEntries = 1025;
@@ -235,45 +245,67 @@ float opacityLookup(float t) {
          texelFetch(uOpacityTable, ivec2(i + 1, 0), 0).r * f;
 }
 
-vec3 colormapLookup(int row, float t) {
+vec3 colormapLookup(sampler2D table, int row, float t) {
   float x = clamp(isnan(t) || isinf(t) ? 0.0 : t, 0.0, 1.0) * float(kColormapEntries - 1);
   int i = min(int(x), kColormapEntries - 2);
   float f = x - float(i);
-  vec3 a = texelFetch(uColormaps, ivec2(i, row), 0).rgb;
-  vec3 b = texelFetch(uColormaps, ivec2(i + 1, row), 0).rgb;
+  vec3 a = texelFetch(table, ivec2(i, row), 0).rgb;
+  vec3 b = texelFetch(table, ivec2(i + 1, row), 0).rgb;
   return a + (b - a) * f;
 }
 
-float thresholdFor(float activity) {
-  return uSignedMaps && activity < 0.0 ? uThresholds.y : uThresholds.x;
+// The activity rules of one layer: the run's activity, or an overlay map's values.
+struct ActivityRules {
+  vec2 thresholds;  // positive (or |value| with one map), negative
+  bool signedMaps;  // a negative colour map is set
+  float fadeFloor;  // transparent thresholds: shows from this fraction; 1: hard
+  float maxMagnitude, opacity;
+};
+
+ActivityRules runRules() {
+  return ActivityRules(uThresholds, uSignedMaps, uThresholdFloor, uMaxMagnitude,
+                       uFunctionalOpacity);
 }
 
-float visibleFrom(float activity) {
-  return thresholdFor(activity) * min(uThresholdFloor, 1.0);
+float thresholdFor(ActivityRules r, float activity) {
+  return r.signedMaps && activity < 0.0 ? r.thresholds.y : r.thresholds.x;
 }
 
-bool activityShows(float activity) {
+float visibleFrom(ActivityRules r, float activity) {
+  return thresholdFor(r, activity) * min(r.fadeFloor, 1.0);
+}
+
+bool activityShows(ActivityRules r, float activity) {
   float magnitude = abs(activity);
-  return magnitude >= visibleFrom(activity) && magnitude != 0.0;
+  return magnitude >= visibleFrom(r, activity) && magnitude != 0.0;
 }
 
-float thresholdFade(float magnitude, float threshold) {
-  if (uThresholdFloor >= 1.0 || magnitude >= threshold) return 1.0;
-  float low = threshold * uThresholdFloor;
+float thresholdFade(ActivityRules r, float magnitude, float threshold) {
+  if (r.fadeFloor >= 1.0 || magnitude >= threshold) return 1.0;
+  float low = threshold * r.fadeFloor;
   float s = clamp((magnitude - low) / (threshold - low), 0.0, 1.0);
   return s * s * (3.0 - 2.0 * s);
 }
 
-bool activityCanShow(float low, float high) { return activityShows(high) || activityShows(low); }
+bool activityCanShow(float low, float high) {
+  return activityShows(runRules(), high) || activityShows(runRules(), low);
+}
+
+// A value's opacity (x) and normalized magnitude (y), by `r`'s rules; `weight`: dual coding's
+// opacity factor at the point, below 0: the magnitude's.
+vec2 activityOpacity(ActivityRules r, float activity, float weight) {
+  if (!activityShows(r, activity)) return vec2(0.0);
+  float m = min(1.0, abs(activity) / r.maxMagnitude);
+  float fade = thresholdFade(r, m * r.maxMagnitude, thresholdFor(r, activity));
+  return vec2(r.opacity * (weight < 0.0 ? m : weight) * fade, m);
+}
 
 // Opacity in .a, colour not yet weighted by it.
-// `weight`: dual coding's opacity factor at the point; below 0: the magnitude's.
 vec4 classifyActivity(float activity, float weight) {
-  if (!activityShows(activity)) return vec4(0.0);
-  float m = min(1.0, abs(activity) / uMaxMagnitude);
+  vec2 am = activityOpacity(runRules(), activity, weight);
+  if (am.x == 0.0 && am.y == 0.0) return vec4(0.0);
   int row = uSignedMaps && activity < 0.0 ? 2 : 1;
-  float fade = thresholdFade(m * uMaxMagnitude, thresholdFor(activity));
-  return vec4(colormapLookup(row, m), uFunctionalOpacity * (weight < 0.0 ? m : weight) * fade);
+  return vec4(colormapLookup(uColormaps, row, am.y), am.x);
 }
 
 vec4 classifyActivity(float activity) { return classifyActivity(activity, -1.0); }
@@ -307,6 +339,54 @@ float shadingAt(vec3 posVoxel, vec3 directionWorld) {
   float cosine = dot(gWorld, directionWorld) / sqrt(dot(gWorld, gWorld) + uFlatEpsilon * uFlatEpsilon);
   return isnan(cosine) || isinf(cosine) ? shadeFactor(0.0) : shadeFactor(cosine);
 }
+
+// ---- Overlay layers: each sampled on its own grid, blended over what is below ----
+
+// Layer i's opacity (.a, not step-corrected) and colour at a world point (render/scene.cpp:
+// classifyOverlay): a map trilinear by its rules, a label at the nearest voxel.
+vec4 overlaySample(int i, vec3 posWorld) {
+  vec3 p = (uOverlayVoxelFromWorld[i] * vec4(posWorld, 1.0)).xyz;
+  ivec3 dims = uOverlayBox[i].xyz;
+  ivec3 slab = ivec3(0, 0, uOverlayBox[i].w);
+  vec4 look = uOverlayLook[i];
+  if (look.y > 0.5) {  // labels
+    vec3 nearest = floor(p + 0.5);
+    if (any(lessThan(nearest, vec3(0.0))) || any(greaterThanEqual(nearest, vec3(dims))))
+      return vec4(0.0);
+    int e = int(texelFetch(uOverlays, ivec3(nearest) + slab, 0).r);
+    if (e <= 0) return vec4(0.0);
+    return vec4(texelFetch(uOverlayColours, ivec2(e, 2 * i), 0).rgb, look.x);
+  }
+  ivec3 i0, i1;
+  vec3 f;
+  if (!corners(p, dims, i0, i1, f)) return vec4(0.0);
+  float value = functionalAt(uOverlays, i0 + slab, i1 + slab, f);
+  if (value == 0.0) return vec4(0.0);
+  vec4 r = uOverlayRules[i];
+  ActivityRules rules = ActivityRules(r.xy, look.w > 0.5, r.z, r.w, look.x);
+  vec2 am = activityOpacity(rules, value, -1.0);
+  if (am.x == 0.0) return vec4(0.0);
+  int row = 2 * i + (rules.signedMaps && value < 0.0 ? 1 : 0);
+  return vec4(colormapLookup(uOverlayColours, row, am.y), am.x);
+}
+
+// One layer's sample (opacity a, colour c) into what the layers below give (render/scene.h:
+// blendLayer): over, add or the more opaque.
+void blendLayer(int blend, float a, vec3 c, inout vec3 premultiplied, inout float alpha) {
+  if (blend == 0) {
+    premultiplied = a * c + (1.0 - a) * premultiplied;
+    alpha = a + (1.0 - a) * alpha;
+  } else if (blend == 1) {
+    premultiplied += a * c;
+    alpha += a;
+  } else if (a > alpha) {
+    premultiplied = a * c;
+    alpha = a;
+  }
+}
+
+// Each layer's part of the ray, set once a ray (marchRay).
+Segment gOverlaySegments[kMaxOverlays];
 
 // ---- Empty-space skipping: the macrocell ranges the CPU renderers use ----
 
@@ -353,6 +433,13 @@ float emptyUntil(vec3 originWorld, vec3 directionWorld, float t, bool anatomyOn,
                                   uActivityCellVoxels, t));
     }
   }
+  // No skipping inside an overlay's box; up to the next box ahead.
+  for (int i = 0; i < uOverlayCount; ++i) {
+    if (t < gOverlaySegments[i].tEnter)
+      until = min(until, gOverlaySegments[i].tEnter);
+    else if (t <= gOverlaySegments[i].tExit)
+      return t;
+  }
   return until;
 }
 
@@ -367,7 +454,7 @@ vec4 marchRay(vec3 originWorld, vec3 directionWorld) {
   vec4 acc = vec4(0.0);  // associated colour, opacity
   bool anatomyOn = uMode != 1 && uHasAnatomy;
   bool activityOn = uMode != 0 && uHasFunctional && !uMaximumProjection;
-  if (!anatomyOn && !activityOn) return acc;
+  if (!anatomyOn && !activityOn && uOverlayCount == 0) return acc;
   bool functionalBox = uMode == 1;
   // No ?: between structures: WebGL forbids it.
   Segment seg;
@@ -379,6 +466,19 @@ vec4 marchRay(vec3 originWorld, vec3 directionWorld) {
   if (!seg.hit) return acc;
   Segment functionalSegment = seg;
   if (activityOn) functionalSegment = functionalSegmentOf(originWorld, directionWorld);
+  for (int i = 0; i < uOverlayCount; ++i) {
+    // Widened by a step for rounding: the sample's own test is exact.
+    Segment o = segmentInBox((uOverlayVoxelFromWorld[i] * vec4(originWorld, 1.0)).xyz,
+                             mat3(uOverlayVoxelFromWorld[i]) * directionWorld, uOverlayBox[i].xyz);
+    if (o.hit) {
+      o.tEnter -= uStepMm;
+      o.tExit += uStepMm;
+    } else {
+      o.tEnter = kInfinity;
+      o.tExit = -kInfinity;
+    }
+    gOverlaySegments[i] = o;
+  }
   float tFirst = seg.tEnter + 0.5 * uStepMm;
   SampleWindow clip = clipSamples(originWorld, directionWorld, tFirst);
   int samples = sampleCount(seg);
@@ -403,7 +503,7 @@ vec4 marchRay(vec3 originWorld, vec3 directionWorld) {
         if (value >= uWindow.x && value <= uWindow.y) {
           float t01 = uWindow.y > uWindow.x ? (value - uWindow.x) / (uWindow.y - uWindow.x) : 0.5;
           float a = uAnatomyOpacity * opacityLookup(t01);
-          vec3 colour = uAnatomyRgb ? colourAt(i0, i1, f) : colormapLookup(0, t01);
+          vec3 colour = uAnatomyRgb ? colourAt(i0, i1, f) : colormapLookup(uColormaps, 0, t01);
           if (uShading && a > 0.0) colour *= shadingAt(p, directionWorld);
           a = correctOpacity(a, uStepRatio);
           alpha += a;
@@ -419,6 +519,13 @@ vec4 marchRay(vec3 originWorld, vec3 directionWorld) {
         alpha += a;
         premultiplied += a * c.rgb;
       }
+    }
+    for (int i = 0; i < uOverlayCount; ++i) {
+      if (t < gOverlaySegments[i].tEnter || t > gOverlaySegments[i].tExit) continue;
+      vec4 c = overlaySample(i, posWorld);
+      if (c.a > 0.0)
+        blendLayer(int(uOverlayLook[i].z), correctOpacity(c.a, uStepRatio), c.rgb, premultiplied,
+                   alpha);
     }
     if (alpha <= 0.0) continue;
     float transmit = 1.0 - acc.a;
