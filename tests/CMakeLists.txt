@@ -69,7 +69,8 @@ boldray_add_test_executable(boldray_unit_tests
 target_link_libraries(boldray_unit_tests PRIVATE boldray::frontend boldray::model)
 boldray_add_test_executable(boldray_render_tests
   render/analytic_test.cpp render/functional_test.cpp render/golden_test.cpp
-  render/fast_vs_reference_test.cpp render/features_test.cpp render/overlays_test.cpp LABEL render
+  render/fast_vs_reference_test.cpp render/features_test.cpp render/overlays_test.cpp
+  render/show_through_test.cpp LABEL render
   DATASETS)
 # The GPU backend against the reference: on llvmpipe here, which takes every core.
 boldray_add_test_executable(boldray_gpu_tests render/gpu_vs_reference_test.cpp

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 #include "boldray/appearance/auto_defaults.h"
@@ -402,6 +403,25 @@ TEST(FastVsReference, OverlaysOnTheirOwnGridsInEveryModeStepAndBlend) {
                             params, where + " clipped");
         }
       }
+}
+
+TEST(FastVsReference, ShowThroughOnTheSynthDataset) {
+  Pair p;
+  test::TestScene t;
+  ASSERT_NO_FATAL_FAILURE(showSynthDataset1(p, t));
+  t.scene.anatomy.shading = true;
+  t.scene.anatomy.opacityScale = 0.3;
+  t.scene.showThroughMm = 40;
+  t.scene.functional.threshold *= 0.6;  // plenty of activity, at many depths
+  cpu::ReferenceRenderer reference;
+  cpu::FastRenderer fast;
+  for (double step : {1.0, 2.0})
+    for (const auto& view : {std::array{60.0, 20.0}, std::array{200.0, -30.0}}) {
+      RenderParams params = paramsFor(RenderMode::Combined);
+      params.stepVoxels = step;
+      expectSamePicture(reference, fast, t.scene, turnedCamera(p.anatomy.grid, view[0], view[1]),
+                        params, "show-through step " + std::to_string(step));
+    }
 }
 
 TEST(FastVsReference, OverlaysAreSkippedPerLayerAndSkippingChangesNothing) {

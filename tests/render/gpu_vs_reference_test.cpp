@@ -198,6 +198,12 @@ TEST(GpuVsReference, EveryFeatureOfTheCpuRenderers) {
   expectParity(s, camera, p, "structural gradient shading");
   p.mode = RenderMode::Combined;
   expectParity(s, camera, p, "combined gradient shading");
+  s.showThroughMm = 40;
+  const double opacity = s.anatomy.opacityScale;
+  s.anatomy.opacityScale = 0.3;
+  expectParity(s, camera, p, "combined show-through, opaque shaded anatomy");
+  s.showThroughMm = 0;
+  s.anatomy.opacityScale = opacity;
   s.anatomy.shading = false;
   s.functional.thresholdFloor = 0.4;
   expectParity(s, camera, p, "combined transparent threshold");

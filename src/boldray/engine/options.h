@@ -160,6 +160,9 @@ struct AppearanceOptions {
   bool shading = false;  ///< gradient shading of the anatomy
   double anatomyOpacity = 0.08;
   double functionalOpacity = 0.6;
+  /// Activation shown through an opaque anatomy down to this depth below its surface, mm
+  /// (render/scene.h: ShowThrough); 0: off.
+  double showThroughMm = 0;
   /// Overlay layers over the anatomy and the run, the last on top (at most kMaxOverlays).
   std::vector<OverlayOptions> overlays;
   /// Every field: the render session makes a new scene when any of them changes.

@@ -453,6 +453,13 @@ std::unique_ptr<SceneResources> Study::makeScene(const AppearanceOptions& o, dou
     throw Error("--opacity-range needs --opacity-from FILE or --glm");
   }
   f.projection = o.projection;
+  if (!(o.showThroughMm >= 0 && o.showThroughMm <= 1000))
+    throw Error("--show-through: a depth in mm (0-1000), or off");
+  if (o.showThroughMm > 0 && o.projection == Projection::Maximum)
+    throw Error(
+        "--show-through veils the anatomy in front of composited activity; it has no "
+        "MIP (--func-render mip)");
+  r->scene.showThroughMm = o.showThroughMm;
   if (o.overlays.size() > static_cast<std::size_t>(kMaxOverlays))
     throw Error("--overlay: at most " + std::to_string(kMaxOverlays) + " layers (" +
                 std::to_string(o.overlays.size()) + " given)");

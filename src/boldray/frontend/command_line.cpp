@@ -338,6 +338,12 @@ void addAppearance(Schema& s, engine::AppearanceOptions& o) {
   s.value("--func-opacity", o.functionalOpacity,
           "Activation opacity per voxel step at full magnitude")
       ->check(CLI::Range(0.0, 1.0));
+  s.value("--show-through", o.showThroughMm,
+          "Activation seen through an opaque anatomy (--shading --opacity 0.3): the cortex in "
+          "front of activity at most DEPTH_MM below its surface is veiled, more thickly the "
+          "deeper the activity lies; off (default) or DEPTH_MM")
+      ->transform([](const std::string& text) { return text == "off" ? std::string("0") : text; })
+      ->check(CLI::Range(0.0, 1000.0));
   // Given once per layer; each text parsed by the engine (keys named in its errors).
   s.app.add_option_function<std::vector<std::string>>(
       "--overlay",

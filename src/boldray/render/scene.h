@@ -231,6 +231,29 @@ ActivityColour classifyOverlay(const OverlayLayer& layer, Vec3 posWorld);
 /// At most this many overlay layers in a scene.
 inline constexpr int kMaxOverlays = 8;
 
+/// Activation that shows through the anatomy (`Scene::showThroughMm`): along a ray whose first
+/// supra-threshold activity lies at most that deep below the tissue's surface (the ray's first
+/// sample where the anatomy shows), the anatomy in front of that activity and within it (up to
+/// the sample where the ray leaves it) may reach only the opacity `veil(depth)` — it still draws
+/// the surface, shaded, but the rest of the tissue lets the activity through — and the deeper
+/// the activity, the thicker that veil, so depth reads as how veiled the activation looks. Rays
+/// with no such activity draw as without it, to the bit; everything behind is drawn as usual.
+struct ShowThrough {
+  static constexpr double kNearVeil = 0.1;  ///< at the surface
+  static constexpr double kFarVeil = 0.6;   ///< at the depth limit
+  /// The opacity the anatomy in front may reach over activity `depthMm` below the surface.
+  static double veil(double depthMm, double limitMm) {
+    return kNearVeil + (kFarVeil - kNearVeil) * std::clamp(depthMm / limitMm, 0.0, 1.0);
+  }
+  /// What of a front sample's opacity `alpha` (step-corrected) keeps the ray's opacity,
+  /// `accumulated` so far, at most `veil`: the factor on its opacity and colour.
+  static double keep(double alpha, double accumulated, double veil) {
+    if (!(alpha > 0)) return 1;
+    const double allowed = accumulated >= veil ? 0.0 : (veil - accumulated) / (1 - accumulated);
+    return alpha > allowed ? allowed / alpha : 1.0;
+  }
+};
+
 /// Everything a backend draws, in this order at every sample: the anatomy and the run's
 /// activity (their colours added, as the paper's colouring stage), then each overlay in turn
 /// over what is below it by its `blend` (the last on top, as FSLeyes and NiiVue stack them).
@@ -238,6 +261,9 @@ struct Scene {
   StructuralLayer anatomy;
   FunctionalLayer functional;
   std::vector<OverlayLayer> overlays;
+  /// Activation shown through the anatomy down to this depth below its surface, mm (ShowThrough);
+  /// 0: off. Composited activity only (not a MIP).
+  double showThroughMm = 0;
 };
 
 /// A clip plane in world space: it removes the points p with normalWorld·p > offsetMm.

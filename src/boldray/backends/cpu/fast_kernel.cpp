@@ -321,6 +321,116 @@ void setupRays(const KernelScene& sc, int x0, int y0, int w, int x1, int y1, Lan
   if (!functionalLines) funcL = boxL;
 }
 
+/// The activity of a packet at positions `p` (functional voxel space) and where it shows, by the
+/// thresholds as the kernel's loop tests them.
+HWY_INLINE MF activityShowsAt(const KernelScene& sc, const VF p[3], MF here, VF& activity,
+                              VF& magnitude, MF& negative, PairCache* pairs) {
+  const DF df;
+  MF inside;
+  if (sc.difference.voxels) {
+    activity = sampleTrilinear(sc.difference, p, inside, pairs, here);
+  } else {
+    MF insideBase;
+    const VF cur = sampleTrilinear(sc.current, p, inside);
+    activity = hn::Sub(cur, sampleTrilinear(sc.baseline, p, insideBase));
+  }
+  inside = hn::And(inside, here);
+  magnitude = hn::Abs(activity);
+  negative = hn::FirstN(df, 0);
+  if (sc.signedActivity) {  // ±: each sign its own threshold and half of the table
+    const VF zero = hn::Zero(df);
+    const MF positive = hn::And(
+        inside, hn::And(hn::Gt(activity, zero), hn::Ge(activity, hn::Set(df, sc.threshold))));
+    negative = hn::And(inside, hn::And(hn::Lt(activity, zero),
+                                       hn::Ge(magnitude, hn::Set(df, sc.negativeThreshold))));
+    return hn::Or(positive, negative);
+  }
+  return hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, sc.threshold)),
+                                 hn::Gt(magnitude, hn::Zero(df))));
+}
+
+/// Whether each lane's sample k is one the clip planes keep.
+HWY_INLINE MF keptByClip(VF k, VF windowFirst, VF windowLast, MF keepInside) {
+  const MF inWindow = hn::And(hn::Ge(k, windowFirst), hn::Le(k, windowLast));
+  return hn::Or(hn::And(inWindow, keepInside), hn::AndNot(keepInside, hn::Not(inWindow)));
+}
+
+/// Show-through's first pass: each lane's first run of samples from `k` (before `end`) where
+/// activity shows — its first sample into `first`, the sample past it into `past`, both −1 where
+/// none does — the activity alone sampled, and only in cells that can hold it.
+void firstActiveRuns(const KernelScene& sc, const Lines& box, const Lines& func, VF k, VF end,
+                     bool clipped, VF windowFirst, VF windowLast, MF keepInside, VF& first,
+                     VF& past) {
+  const DF df;
+  const DI di;
+  first = past = hn::Set(df, -1.0f);
+  MF searching = hn::Lt(k, end), running = hn::FirstN(df, 0);
+  while (!noneOf(hn::Or(searching, running))) {
+    VF next = hn::Add(k, hn::Set(df, 1.0f));
+    MF here = hn::Or(searching, running);
+    if (sc.skip.visible) {  // a lane in a cell without activity jumps past it (or its run ends)
+      VF pBox[3];
+      box.at(k, pBox);
+      VI cell[3];
+      const VI bits = cellsAt(sc.skip, pBox, cell);
+      here = hn::And(
+          here,
+          hn::RebindMask(df, hn::Ne(hn::And(bits, hn::Set(di, KernelSkipGrid::kActivityVisible)),
+                                    hn::Zero(di))));
+      next = hn::IfThenElse(here, next, pastCell(sc.skip, box, cell, k));
+    }
+    if (clipped) here = hn::And(here, keptByClip(k, windowFirst, windowLast, keepInside));
+    MF shows = hn::FirstN(df, 0);
+    if (!noneOf(here)) {
+      VF p[3];
+      func.at(k, p);
+      VF activity, magnitude;
+      MF negative;
+      shows = activityShowsAt(sc, p, here, activity, magnitude, negative, nullptr);
+    }
+    const MF stopped = hn::AndNot(shows, running);
+    past = hn::IfThenElse(stopped, k, past);
+    running = hn::AndNot(stopped, running);
+    const MF found = hn::And(searching, shows);
+    first = hn::IfThenElse(found, k, first);
+    running = hn::Or(running, found);
+    searching = hn::AndNot(found, searching);
+    k = next;
+    searching = hn::And(searching, hn::Lt(k, end));
+    const MF ranOut = hn::And(running, hn::Ge(k, end));
+    past = hn::IfThenElse(ranOut, end, past);
+    running = hn::AndNot(ranOut, running);
+  }
+}
+
+/// Show-through's veil on a packet's anatomy samples in front of the activity (ShowThrough):
+/// at a lane's first tissue sample its veil is set from the depth of its activity; each front
+/// sample then keeps only what holds the ray's opacity (1 − transmit) at the veil.
+HWY_INLINE void veilFront(const KernelScene& sc, VF k, VF firstActive, VF pastActive, MF sampling,
+                          VF transmit, VF& veil, MF& veilSet, VF& alpha, VF& r, VF& g, VF& b) {
+  const DF df;
+  const VF zero = hn::Zero(df), one = hn::Set(df, 1.0f);
+  const MF front = hn::And(hn::And(sampling, hn::Lt(k, pastActive)), hn::Gt(alpha, zero));
+  if (noneOf(front)) return;
+  const MF fresh = hn::AndNot(veilSet, front);
+  if (!noneOf(fresh)) {
+    const VF depth = hn::Mul(hn::Sub(firstActive, k), hn::Set(df, float(sc.stepMm)));
+    const VF limit = hn::Set(df, sc.showThroughMm);
+    const VF shown =
+        hn::MulAdd(hn::Set(df, float(ShowThrough::kFarVeil - ShowThrough::kNearVeil)),
+                   hn::Min(hn::Div(depth, limit), one), hn::Set(df, float(ShowThrough::kNearVeil)));
+    veil = hn::IfThenElse(fresh, hn::IfThenElse(hn::Le(depth, limit), shown, one), veil);
+    veilSet = hn::Or(veilSet, fresh);
+  }
+  const VF accumulated = hn::Sub(one, transmit);
+  const VF allowed =
+      hn::IfThenElseZero(hn::Lt(accumulated, veil), hn::Div(hn::Sub(veil, accumulated), transmit));
+  const MF cut = hn::And(front, hn::Gt(alpha, allowed));
+  if (noneOf(cut)) return;
+  const VF keep = hn::IfThenElse(cut, hn::Div(allowed, hn::IfThenElse(cut, alpha, one)), one);
+  alpha = hn::Mul(alpha, keep), r = hn::Mul(r, keep), g = hn::Mul(g, keep), b = hn::Mul(b, keep);
+}
+
 /// Writes a packet's composited colours over the background into its pixels inside [x1, y1).
 void storePixels(const KernelScene& sc, VF transmit, VF accR, VF accG, VF accB, int x0, int y0,
                  int w, int x1, int y1, Frame& frame) {
@@ -395,6 +505,14 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
     const float s = static_cast<float>(sc.skip.cellVoxels) - 0.01f;  // margin for rounding
     if (step > 0) sameRun = static_cast<int>(std::min(s / step, 1e6f));
   }
+  // Show-through: each lane's first sample of activity, found before the march.
+  const bool showThrough = kAnatomy && kFunctional && sc.showThroughMm > 0;
+  VF firstActive = hn::Set(df, -1.0f), pastActive = firstActive;
+  if (showThrough)
+    firstActiveRuns(sc, box, func, k, end, clipped, windowFirst, windowLast, keepInside,
+                    firstActive, pastActive);
+  VF veil = one;
+  MF veilSet = hn::FirstN(df, 0);
   VI bits = hn::Zero(di);
   // Per lane, which overlays can show in its cell (all of them without an overlay mask).
   VI overlayBits = hn::Set(di, 0xFF);
@@ -467,36 +585,20 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
       } else if (!noneOf(on)) {  // a packet wholly outside the window adds nothing
         addFromLut(*sc.anatomyLut, position, on, alpha, r, g, b, hn::FirstN(df, 0));
       }
+      if (showThrough)
+        veilFront(sc, k, firstActive, pastActive, sampling, transmit, veil, veilSet, alpha, r, g,
+                  b);
     }
     const MF functionalHere = hn::And(sampling, activityHere);
     if (kFunctional && !noneOf(functionalHere)) {
       VF p[3];
       func.at(k, p);
-      MF inside;
-      VF activity;
-      if (sc.difference.voxels) {
-        activity = sampleTrilinear(sc.difference, p, inside, &differencePairs, functionalHere);
-      } else {
-        MF insideBase;
-        const VF cur = sampleTrilinear(sc.current, p, inside);
-        activity = hn::Sub(cur, sampleTrilinear(sc.baseline, p, insideBase));
-      }
-      inside = hn::And(inside, functionalHere);
-      const VF magnitude = hn::Abs(activity);
+      VF activity, magnitude;
+      MF negative;
+      const MF on =
+          activityShowsAt(sc, p, functionalHere, activity, magnitude, negative, &differencePairs);
       const VF position = hn::Min(hn::Mul(magnitude, hn::Set(df, sc.magnitudeToLut)),
                                   hn::Set(df, float(kLutEntries - 1)));
-      MF on, negative = hn::FirstN(df, 0);
-      if (sc.signedActivity) {  // ±: each sign its own threshold and half of the table
-        const VF zero = hn::Zero(df);
-        const MF positive = hn::And(
-            inside, hn::And(hn::Gt(activity, zero), hn::Ge(activity, hn::Set(df, sc.threshold))));
-        negative = hn::And(inside, hn::And(hn::Lt(activity, zero),
-                                           hn::Ge(magnitude, hn::Set(df, sc.negativeThreshold))));
-        on = hn::Or(positive, negative);
-      } else {
-        on = hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, sc.threshold)),
-                                     hn::Gt(magnitude, hn::Zero(df))));
-      }
       if (noneOf(on)) {  // no lane above its threshold: nothing to classify
       } else if (sc.opacityMap.voxels) {
         addDualCoded(sc, p, magnitude, position, on, negative, alpha, r, g, b);
@@ -524,9 +626,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
       }
     }
     if (clipped) {  // the samples the clip planes remove add nothing
-      const MF inWindow = hn::And(hn::Ge(k, windowFirst), hn::Le(k, windowLast));
-      const MF kept =
-          hn::Or(hn::And(inWindow, keepInside), hn::AndNot(keepInside, hn::Not(inWindow)));
+      const MF kept = keptByClip(k, windowFirst, windowLast, keepInside);
       alpha = hn::IfThenElseZero(kept, alpha);
       r = hn::IfThenElseZero(kept, r);
       g = hn::IfThenElseZero(kept, g);

@@ -145,6 +145,8 @@ struct KernelScene {
   /// The hard thresholds and floor of a transparent threshold (fadeFloor 1: hard).
   float fadeFloor = 1, fadeThreshold = 0, fadeNegativeThreshold = 0, maxMagnitude = 1;
   const KernelLut* colourLut = nullptr;
+  /// Show-through (Scene::showThroughMm, combined mode): the depth limit in mm; 0 off.
+  float showThroughMm = 0;
   /// The overlay layers, bottom first (Scene::overlays).
   std::array<KernelOverlay, kMaxOverlays> overlays{};
   int overlayCount = 0;

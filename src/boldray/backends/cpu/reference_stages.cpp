@@ -122,6 +122,26 @@ void composite(Accumulator& acc, const Rgb& premultiplied, double alpha) {
 
 namespace {
 
+/// The ray's first run of samples (as marchRay takes them) where activity shows: its first
+/// sample and the sample past it; {−1, −1} when none does.
+std::pair<std::int64_t, std::int64_t> firstActivityRun(const Scene& scene, const Ray& ray,
+                                                       double tEnterMm, double stepMm,
+                                                       std::int64_t samples,
+                                                       const SampleWindow& clip) {
+  std::int64_t first = -1;
+  for (std::int64_t k = 0; k < samples; ++k) {
+    const double t = tEnterMm + (static_cast<double>(k) + 0.5) * stepMm;
+    const bool shows =
+        clip.keeps(k) &&
+        activityShows(scene.functional, resample(scene, RenderMode::Functional,
+                                                 ray.originWorld + ray.directionWorld * t)
+                                            .activity);
+    if (shows && first < 0) first = k;
+    if (!shows && first >= 0) return {first, k};
+  }
+  return {first, first < 0 ? -1 : samples};
+}
+
 /// The pipeline along one ray; `visit(tMm, acc)` sees the accumulation after every sample that
 /// added opacity.
 template <class Visit>
@@ -144,6 +164,12 @@ Accumulator marchRay(const Scene& scene, const RenderParams& params, const Ray& 
 
   // Samples at the middle of each step: t = tEnter + (k + ½)·step.
   const std::int64_t samples = sampleCount(seg, stepMm);
+  // Show-through: the anatomy in front of the first activity is veiled (ShowThrough).
+  const bool showThrough = scene.showThroughMm > 0 && anatomyOn && functionalOn;
+  const auto [firstActive, pastActive] =
+      showThrough ? firstActivityRun(scene, ray, seg.tEnterMm, stepMm, samples, clip)
+                  : std::pair<std::int64_t, std::int64_t>{-1, -1};
+  double veil = -1;  // set at the first tissue sample in front of the activity
   for (std::int64_t k = 0; k < samples; ++k) {
     if (!clip.keeps(k)) continue;
     const double t = seg.tEnterMm + (static_cast<double>(k) + 0.5) * stepMm;
@@ -165,7 +191,23 @@ Accumulator marchRay(const Scene& scene, const RenderParams& params, const Ray& 
         const auto f = static_cast<float>(shadingAt(scene.anatomy, posWorld, ray.directionWorld));
         c.colour = {c.colour.r * f, c.colour.g * f, c.colour.b * f};
       }
-      add(c);
+      if (k < pastActive && c.alpha > 0) {
+        if (veil < 0) {
+          const double depthMm = static_cast<double>(firstActive - k) * stepMm;
+          veil = depthMm <= scene.showThroughMm ? ShowThrough::veil(depthMm, scene.showThroughMm)
+                                                : 1.0;
+        }
+        const double keep = ShowThrough::keep(correctOpacity(c.alpha, stepRatio), acc.alpha, veil);
+        if (keep < 1) {  // the corrected opacity scaled: the sample weighs `keep` of itself
+          const double a = correctOpacity(c.alpha, stepRatio) * keep;
+          alpha += a;
+          premultiplied.r += static_cast<float>(a * c.colour.r);
+          premultiplied.g += static_cast<float>(a * c.colour.g);
+          premultiplied.b += static_cast<float>(a * c.colour.b);
+          c.alpha = 0;
+        }
+      }
+      if (c.alpha > 0) add(c);
     }
     if (functionalOn && s.activity != 0)
       add(classifyFunctional(scene.functional, s.activity, s.opacityValue));

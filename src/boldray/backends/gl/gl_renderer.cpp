@@ -397,6 +397,8 @@ void GlRenderer::setRayUniforms(Program& program, const OrbitCamera& camera,
   glUniform1i(u("uClipCount"), static_cast<int>(params.clipPlanes.size()));
   glUniform4fv(u("uClipPlanes"), 3, planes.data());
   glUniform1i(u("uCutaway"), params.cutaway);
+  glUniform1f(u("uShowThroughMm"), float(scene_.showThroughMm));
+  glUniform2f(u("uVeil"), float(ShowThrough::kNearVeil), float(ShowThrough::kFarVeil));
 }
 
 void GlRenderer::setAnatomyUniforms(Program& program) {

@@ -14,6 +14,9 @@ uniform vec3 uBackground;
 uniform int uClipCount;
 uniform vec4 uClipPlanes[3];  // xyz: normal (world), w: offset (mm)
 uniform bool uCutaway;
+// Show-through (render/scene.h: ShowThrough): depth limit in mm (0: off), the veil's two ends.
+uniform float uShowThroughMm;
+uniform vec2 uVeil;
 
 // ---- The anatomy layer ----
 uniform bool uHasAnatomy;
@@ -443,6 +446,37 @@ float emptyUntil(vec3 originWorld, vec3 directionWorld, float t, bool anatomyOn,
   return until;
 }
 
+// ---- Show-through: the first run of activity along the ray, and the veil in front ----
+
+// The first run of samples where activity shows (x: its first sample, y: the one past it; −1
+// when none), the activity alone sampled, skipping what cannot hold it.
+ivec2 firstActivityRun(vec3 originWorld, vec3 directionWorld, float tFirst, int samples,
+                       SampleWindow clip, Segment functionalSegment) {
+  int first = -1;
+  for (int k = 0; k < samples; ++k) {
+    float t = tFirst + float(k) * uStepMm;
+    if (first < 0) {
+      float until = emptyUntil(originWorld, directionWorld, t, false, true, functionalSegment);
+      if (until > t) {
+        k = max(k, int(min(ceil((until - tFirst) / uStepMm), float(samples))) - 1);
+        continue;
+      }
+    }
+    bool shows =
+        keeps(clip, k) && activityShows(runRules(), activityAt(originWorld + directionWorld * t));
+    if (shows && first < 0) first = k;
+    if (!shows && first >= 0) return ivec2(first, k);
+  }
+  return ivec2(first, first < 0 ? -1 : samples);
+}
+
+// What of a front sample's opacity keeps the ray's opacity at most the veil (ShowThrough::keep).
+float veilKeep(float alpha, float accumulated, float veil) {
+  if (!(alpha > 0.0)) return 1.0;
+  float allowed = accumulated >= veil ? 0.0 : (veil - accumulated) / (1.0 - accumulated);
+  return alpha > allowed ? allowed / alpha : 1.0;
+}
+
 // ---- Stage 5 — composite, and the whole ray ----
 
 Segment functionalSegmentOf(vec3 originWorld, vec3 directionWorld) {
@@ -482,6 +516,11 @@ vec4 marchRay(vec3 originWorld, vec3 directionWorld) {
   float tFirst = seg.tEnter + 0.5 * uStepMm;
   SampleWindow clip = clipSamples(originWorld, directionWorld, tFirst);
   int samples = sampleCount(seg);
+  ivec2 activeRun = ivec2(-1);
+  if (uShowThroughMm > 0.0 && anatomyOn && activityOn)
+    activeRun = firstActivityRun(originWorld, directionWorld, tFirst, samples, clip,
+                                 functionalSegment);
+  float veil = -1.0;  // set at the first tissue sample in front of the activity
   for (int k = 0; k < samples; ++k) {
     if (!keeps(clip, k)) continue;
     float t = tFirst + float(k) * uStepMm;
@@ -506,6 +545,15 @@ vec4 marchRay(vec3 originWorld, vec3 directionWorld) {
           vec3 colour = uAnatomyRgb ? colourAt(i0, i1, f) : colormapLookup(uColormaps, 0, t01);
           if (uShading && a > 0.0) colour *= shadingAt(p, directionWorld);
           a = correctOpacity(a, uStepRatio);
+          if (k < activeRun.y && a > 0.0) {
+            if (veil < 0.0) {
+              float depth = float(activeRun.x - k) * uStepMm;
+              veil = depth <= uShowThroughMm
+                         ? uVeil.x + (uVeil.y - uVeil.x) * clamp(depth / uShowThroughMm, 0.0, 1.0)
+                         : 1.0;
+            }
+            a *= veilKeep(a, acc.a, veil);
+          }
           alpha += a;
           premultiplied += a * colour;
         }

@@ -1,0 +1,159 @@
+// Show-through: activation under an opaque, shaded anatomy is seen, its depth legible as how
+// veiled it looks, and every ray that meets no activity draws as without it, bit for bit — in the
+// reference and the fast renderer (the GPU's parity: gpu_vs_reference_test.cpp).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "boldray/backends/cpu/fast_renderer.h"
+#include "boldray/backends/cpu/reference_renderer.h"
+#include "render/render_fixtures.h"
+
+namespace boldray {
+namespace {
+
+constexpr double kRadiusMm = 40;                // the anatomy: an opaque ball
+constexpr double kShallowMm = 5, kDeepMm = 25;  // blob centres below its surface (+y side)
+
+/// An opaque ball of tissue (1 mm voxels, shaded) with two activity blobs on a 3 mm grid, one
+/// 5 mm and one 25 mm below the surface the axis camera looks at.
+test::TestScene buriedBlobs() {
+  test::TestScene t;
+  t.anatomy = test::makeVolume(test::centredGrid(96), [](double i, double j, double k) {
+    const double x = i - 47.5, y = j - 47.5, z = k - 47.5;
+    return std::sqrt(x * x + y * y + z * z) < kRadiusMm ? 100.0 : 0.0;
+  });
+  const Grid funcGrid = test::centredGrid(32, 3.0);
+  t.baseline = test::makeVolume(funcGrid, [](double, double, double) { return 500.0; });
+  t.current = test::makeVolume(funcGrid, [&](double i, double j, double k) {
+    const Vec3 p = funcGrid.worldFromVoxel.transformPoint({i, j, k});
+    auto blob = [&](double x, double y) {
+      const double d2 = (p.x - x) * (p.x - x) + (p.y - y) * (p.y - y) + p.z * p.z;
+      return 5 * std::exp(-d2 / (2 * 3.0 * 3.0));
+    };
+    return 500 + blob(-15, kRadiusMm - kShallowMm) + blob(15, kRadiusMm - kDeepMm);
+  });
+  t.link();
+  t.scene.anatomy.window = {50, 150};
+  t.scene.anatomy.opacityScale = 0.3;
+  t.scene.anatomy.shading = true;
+  t.scene.functional.threshold = 1.5;
+  t.scene.functional.maxMagnitude = 5;
+  t.scene.functional.opacityScale = 0.6;
+  return t;
+}
+
+OrbitCamera fromAbove() {
+  OrbitCamera c = test::axisCamera();  // along −y
+  c.distanceMm = 260;
+  return c;
+}
+
+constexpr int kSize = 97;
+
+struct Shown {
+  double share = 0;              ///< of the activation MIP's lit pixels, those that show it
+  double shallow = 0, deep = 0;  ///< mean |Δ| from the anatomy alone over each blob's pixels
+  int lit = 0;
+};
+
+/// How the activation shows in `picture`, against the anatomy alone and the activity's MIP.
+Shown measure(const Frame& picture, const Frame& anatomy, const Frame& mip) {
+  Shown s;
+  int shallow = 0, deep = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      if (mip.pixel(x, y)[3] < 0.05f) continue;
+      double d = 0;
+      for (int c = 0; c < 3; ++c)
+        d = std::max(d, double(std::abs(picture.pixel(x, y)[c] - anatomy.pixel(x, y)[c])));
+      ++s.lit;
+      s.share += d >= 0.1;
+      // The shallow blob is at world x −15, the deep at +15: left and right of the image's
+      // centre as the camera sees them (its right is world −x from +y).
+      (x > kSize / 2 ? shallow : deep) += 1;
+      (x > kSize / 2 ? s.shallow : s.deep) += d;
+    }
+  s.share /= std::max(s.lit, 1);
+  s.shallow /= std::max(shallow, 1);
+  s.deep /= std::max(deep, 1);
+  return s;
+}
+
+TEST(ShowThrough, BuriedActivationShowsWithItsDepthAndNothingElseChanges) {
+  test::TestScene t = buriedBlobs();
+  cpu::ReferenceRenderer reference;
+  cpu::FastRenderer fast;
+  RenderParams combined;
+  combined.mode = RenderMode::Combined;
+  RenderParams structural = combined;
+  structural.mode = RenderMode::Structural;
+  RenderParams functional = combined;
+  functional.mode = RenderMode::Functional;
+  for (Renderer* r : std::initializer_list<Renderer*>{&reference, &fast}) {
+    SCOPED_TRACE(std::string(r->name()));
+    const Frame anatomy = test::renderWith(*r, t.scene, fromAbove(), structural, kSize);
+    t.scene.functional.projection = Projection::Maximum;
+    const Frame mip = test::renderWith(*r, t.scene, fromAbove(), functional, kSize);
+    t.scene.functional.projection = Projection::Composite;
+    t.scene.showThroughMm = 0;
+    const Frame hidden = test::renderWith(*r, t.scene, fromAbove(), combined, kSize);
+    t.scene.showThroughMm = 40;
+    const Frame shown = test::renderWith(*r, t.scene, fromAbove(), combined, kSize);
+    const Shown before = measure(hidden, anatomy, mip), after = measure(shown, anatomy, mip);
+    std::printf(
+        "[show-through] %s: share %.3f -> %.3f (%d MIP pixels); |delta| shallow %.3f, "
+        "deep %.3f\n",
+        std::string(r->name()).c_str(), before.share, after.share, after.lit, after.shallow,
+        after.deep);
+    EXPECT_GT(after.lit, 60);
+    EXPECT_LT(before.share, 0.5) << "the opaque ball must hide the deep blob";
+    EXPECT_GE(after.share, 0.9);
+    // Depth reads as the veil: the shallow blob stands out more than the deep one.
+    EXPECT_GT(after.shallow, 1.3 * after.deep);
+    EXPECT_GT(after.deep, 0.1);
+    // A ray that meets no activity (the MIP's alpha 0) draws as without show-through, bit for
+    // bit.
+    int untouched = 0;
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x) {
+        if (mip.pixel(x, y)[3] != 0) continue;
+        ++untouched;
+        for (int c = 0; c < 4; ++c)
+          ASSERT_EQ(shown.pixel(x, y)[c], hidden.pixel(x, y)[c]) << x << "," << y;
+      }
+    EXPECT_GT(untouched, kSize * kSize / 2);
+  }
+}
+
+TEST(ShowThrough, TheFastRendererDrawsTheReferencesPicture) {
+  test::TestScene t = buriedBlobs();
+  t.scene.showThroughMm = 40;
+  cpu::ReferenceRenderer reference;
+  cpu::FastRenderer fast;
+  for (double step : {1.0, 2.0})
+    for (double azimuth : {0.0, 35.0}) {
+      RenderParams p;
+      p.mode = RenderMode::Combined;
+      p.stepVoxels = step;
+      OrbitCamera camera = fromAbove();
+      camera.azimuthDeg = azimuth;
+      camera.elevationDeg = azimuth / 2;
+      const Frame a = test::renderWith(reference, t.scene, camera, p, kSize);
+      const Frame b = test::renderWith(fast, t.scene, camera, p, kSize);
+      double worst = 0, sum = 0;
+      for (std::size_t i = 0; i < a.rgba.size(); ++i) {
+        if (i % 4 == 3) continue;
+        const double d = std::abs(a.rgba[i] - b.rgba[i]);
+        worst = std::max(worst, d);
+        sum += d;
+      }
+      // The fast renderer's parity bounds (fast_vs_reference_test.cpp).
+      EXPECT_LE(worst * 255, 2.0) << "step " << step << " azimuth " << azimuth;
+      EXPECT_LE(sum / (a.rgba.size() * 0.75) * 255, 0.25) << "step " << step;
+    }
+}
+
+}  // namespace
+}  // namespace boldray
