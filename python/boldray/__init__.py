@@ -62,9 +62,34 @@ def _text(value, kind=""):
     return str(value)
 
 
+def _overlay_text(layer):
+    """One overlay layer as ``--overlay``'s text: "FILE[:key=value,...]" as it is, or
+    (FILE, {key: value}) — ``labels`` a name or a list of names or True, ``outline`` True."""
+    if isinstance(layer, (str, os.PathLike)):
+        return os.fspath(layer)
+    path, keys = layer
+    parts = []
+    for key, value in keys.items():
+        key = key.replace("_", "-")
+        if value is True:
+            parts.append(key)
+        elif value is None or value is False:
+            continue
+        elif key == "labels" and not isinstance(value, str):
+            parts.append("labels=" + ",".join(value))
+        else:
+            parts.append(f"{key}={_text(value)}")
+    return os.fspath(path) + (":" + ",".join(parts) if parts else "")
+
+
 def _keywords(options, load, what="option"):
     """Keyword options as the command line's words (cluster_size=10 -> --cluster-size 10): their
-    kinds from the engine's option table, the words and the unknown-name error from the engine."""
+    kinds from the engine's option table, the words and the unknown-name error from the engine.
+    ``overlays=[layer, ...]`` stands for ``--overlay`` given once per layer (_overlay_text)."""
+    options = dict(options)
+    layers = options.pop("overlays", None)
+    if layers:
+        options["overlay"] = [_overlay_text(layer) for layer in layers]
     keywords = []
     for name, value in options.items():
         if value is None or value is False:

@@ -50,7 +50,9 @@ TEST(OverlayOptions, ParseAndWriteBack) {
 }
 
 TEST(OverlayOptions, BadKeysAndValuesAreNamed) {
-  std::string m = errorOf([] { parseOverlay("z.nii:cmap=hot,colour=red"); });
+  std::string m = errorOf([] { parseOverlay("z.nii:colour=red"); });
+  EXPECT_NE(m.find("unknown key 'colour'"), std::string::npos) << m;  // not part of the path
+  m = errorOf([] { parseOverlay("z.nii:cmap=hot,colour=red"); });
   EXPECT_NE(m.find("unknown key 'colour'"), std::string::npos) << m;
   EXPECT_NE(m.find("neg-threshold"), std::string::npos) << m;  // the keys it knows
   m = errorOf([] { parseOverlay("z.nii:threshold=high"); });

@@ -80,6 +80,35 @@ def test_render_equals_the_cli_bit_for_bit_on_synth_data(synth, case):
     assert picture[..., :3].max() > 40, "a picture, not the background"
 
 
+def test_overlays_are_the_clis_layers_bit_for_bit(synth, tmp_path):
+    # A z-like map and a label image, each on its own grid, written by nibabel.
+    anat, func = synth
+    grid = nib.load(func)
+    data = np.asarray(grid.dataobj[..., 30], dtype=np.float32)
+    z = (data - data.mean()) / data.std()
+    zmap = str(tmp_path / "z.nii.gz")
+    nib.save(nib.Nifti1Image(z, grid.affine), zmap)
+    labels = np.zeros(z.shape, dtype=np.int16)
+    labels[4:12, 6:14, 5:10] = 1
+    labels[14:20, 6:14, 5:10] = 2
+    atlas = str(tmp_path / "labels.nii.gz")
+    nib.save(nib.Nifti1Image(labels, grid.affine), atlas)
+    study = boldray.Study(anat, func)
+    options = dict(size=(72, 64), azimuth=40, elevation=20,
+                   overlays=[(zmap, dict(cmap="viridis", threshold=1.5, blend="over")),
+                             (atlas, dict(labels=["2"], outline=True, opacity=0.5))])
+    picture = np.asarray(study.render(**options))
+    words = words_of(options)
+    assert words.count("--overlay") == 2
+    assert zmap + ":cmap=viridis,threshold=1.5,blend=over" in words
+    assert atlas + ":labels=2,outline,opacity=0.5" in words
+    assert np.array_equal(picture[..., :3], cli_picture(anat, func, words, "overlays"))
+    without = np.asarray(study.render(size=(72, 64), azimuth=40, elevation=20))
+    assert np.abs(picture.astype(int) - without).max() > 30, "the layers show"
+    with pytest.raises(ValueError, match="unknown key 'colour'"):
+        study.render(overlays=[(zmap, dict(colour="red"))])
+
+
 def test_render_equals_the_cli_on_the_nibabel_pair():
     study = boldray.Study(ANATOMICAL, FUNCTIONAL, baseline=3, measure="percent")
     options = dict(size=(64, 64), azimuth=30, threshold=0.5)
@@ -200,7 +229,8 @@ PICTURE_SAMPLES = dict(
     max_activity=20.0, shading=True, opacity=0.1, func_opacity=0.5, size=(16, 12), azimuth=10,
     elevation=5, zoom=1.2, pan=(1, 2), step=1.5, terminate_at=0.95, no_opacity_correction=True,
     background=(0, 0, 0.2), clip=[(1, 0, 0, 0)], cutaway=True, renderer="reference",
-    gpu_memory=64.0, threshold_mode="transparent", transparent_floor=0.3, opacity_range=(1, 4))
+    gpu_memory=64.0, threshold_mode="transparent", transparent_floor=0.3, opacity_range=(1, 4),
+    show_through=20.0, overlay=[ANATOMICAL + ":threshold=50,cmap=viridis"])
 LOAD_SAMPLES = dict(
     storage="ondemand", align="fit", max_memory=4.0, cache_mb=64.0, difference_volumes=True,
     baseline=2,

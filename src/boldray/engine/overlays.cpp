@@ -39,10 +39,11 @@ std::vector<std::string> items(const std::string& text) {
   }
 }
 
-/// Whether `text` (after a ':') starts a key list: its first item is a key, bare or with '='.
+/// Whether `text` (after a ':') starts a key list: its first item is key=value (a key unknown
+/// then named in the error, not taken for part of the path) or a bare key.
 bool startsKeys(const std::string& text) {
   const std::string first = items(text).front();
-  return isKey(first.substr(0, first.find('=')));
+  return first.find('=') != std::string::npos || isKey(first);
 }
 
 double numberOf(const std::string& spec, const std::string& key, const std::string& value) {
