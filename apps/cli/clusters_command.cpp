@@ -19,6 +19,7 @@ struct ClustersCommandOptions {
   AppearanceOptions appearance;
   std::optional<double> time;
   std::string atlas, atlasLabels;
+  int layer = 0;  ///< 0: the run's activity; N: overlay layer N
   bool json = false, tsv = false;
   std::string output;
 };
@@ -29,6 +30,9 @@ std::string readableTable(const ClusterTable& table, double threshold, double ne
   char line[1024];
   if (!table.model.empty())
     out += table.model + "\n";
+  else if (table.statistic == "value")
+    std::snprintf(line, sizeof line, "overlay layer, thresholds +%.4g / -%.4g, connectivity %d\n",
+                  threshold, negative, table.connectivity);
   else
     std::snprintf(line, sizeof line, "time point %lld, thresholds +%.4g / -%.4g, connectivity %d\n",
                   static_cast<long long>(table.time), threshold, negative, table.connectivity);
@@ -60,7 +64,8 @@ std::string readableTable(const ClusterTable& table, double threshold, double ne
 
 void runClusters(const ClustersCommandOptions& o) {
   if (o.json && o.tsv) throw Error("--json and --tsv: give one");
-  if (!hasFunctionalInput(o.load)) throw Error("clusters need --func FILE");
+  if (!hasFunctionalInput(o.load) && o.layer == 0)
+    throw Error("clusters need --func FILE (or --layer N of an --overlay)");
   Warnings atlasWarnings;
   // A bad atlas fails before the run is read.
   std::optional<LabelAtlas> atlas;
@@ -72,8 +77,12 @@ void runClusters(const ClustersCommandOptions& o) {
   printWarnings(study->warnings());
   printWarnings(atlasWarnings);
   const auto resources = study->makeScene(o.appearance, 0);
-  const double time = o.time ? *o.time : study->defaultTime(*resources);
-  const ClusterTable table = clusterTable(*study, *resources, time, atlas ? &*atlas : nullptr);
+  printWarnings(resources->warnings);
+  const LabelAtlas* labels = atlas ? &*atlas : nullptr;
+  const ClusterTable table =
+      o.layer > 0 ? overlayClusterTable(*study, *resources, o.layer, labels)
+                  : clusterTable(*study, *resources,
+                                 o.time ? *o.time : study->defaultTime(*resources), labels);
   const std::string text =
       o.json  ? clusterTableJson(table)
       : o.tsv ? clusterTableTsv(table)
@@ -83,8 +92,9 @@ void runClusters(const ClustersCommandOptions& o) {
     return;
   }
   io::writeFileAtomically(o.output, text);
-  const std::string of =
-      table.time < 0 ? "of the model" : "at time point " + std::to_string(table.time);
+  const std::string of = o.layer > 0      ? "of overlay layer " + std::to_string(o.layer)
+                         : table.time < 0 ? "of the model"
+                                          : "at time point " + std::to_string(table.time);
   std::fprintf(stderr, "%s: %zu clusters %s\n", o.output.c_str(), table.rows.size(), of.c_str());
 }
 
@@ -108,6 +118,10 @@ void addClustersCommand(CLI::App& app) {
   cmd->add_option("--atlas-labels", o->atlasLabels,
                   "The atlas's label list ('INDEX NAME' or 'INDEX<TAB>NAME' lines; default: "
                   "the .txt beside the image)");
+  cmd->add_option("--layer", o->layer,
+                  "The clusters of overlay layer N (1: the first --overlay, a map) at its "
+                  "thresholds, instead of the run's activity")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", o->json, "Print JSON (full precision, every region)");
   cmd->add_flag("--tsv", o->tsv, "Print tab-separated values with a header line");
   cmd->add_option("-o,--output", o->output, "Write to this file instead of standard output");

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 
+#include "boldray/engine/clusters.h"
 #include "boldray/engine/overlays.h"
 #include "boldray/engine/study.h"
 #include "boldray/io/nifti_writer.h"
@@ -173,6 +174,64 @@ TEST(Overlays, AStudysSceneHoldsItsLayersInOrderAndLoadsEachFileOnce) {
   look.overlays = {parseOverlay(dir + "/func.nii.gz")};
   const std::string run = errorOf([&] { study->makeScene(look, 0); });
   EXPECT_NE(run.find("func.nii.gz: dim[4]"), std::string::npos) << run;
+}
+
+}  // namespace
+}  // namespace boldray::engine
+
+namespace boldray::engine {
+namespace {
+
+TEST(Overlays, ALayersClustersAreTheTableOfTheSameMapGivenAsTheRun) {
+  // A z-like map with a positive and a negative blob, as --overlay and as --func (a statistical
+  // map): the same clusters, peaks and atlas labels.
+  const std::string dir = test::scratchDir("overlay_clusters");
+  const Grid grid =
+      Grid::make({30, 34, 28}, Mat4::translation({-45, -60, -40}) * Mat4::scale({3, 3, 3}));
+  const Volume map = test::makeVolume(grid, [](double i, double j, double k) {
+    const auto blob = [&](double ci, double cj, double ck) {
+      return std::exp(-((i - ci) * (i - ci) + (j - cj) * (j - cj) + (k - ck) * (k - ck)) / 8);
+    };
+    return 6 * blob(9, 12, 15) - 5 * blob(20, 20, 10);
+  });
+  io::NiftiWriteSpec spec;
+  spec.dims = {30, 34, 28};
+  spec.datatype = io::DataType::Float32;
+  spec.worldFromVoxel = grid.worldFromVoxel;
+  const std::string path = dir + "/z.nii.gz";
+  io::writeNifti(path, spec,
+                 test::encodeVoxels(std::vector<double>(map.voxels.begin(), map.voxels.end()),
+                                    io::DataType::Float32));
+  LoadOptions load;
+  load.anatPath = test::syntheticDataset(1) + "/anat.nii.gz";
+  AppearanceOptions look;
+  look.overlays = {parseOverlay(path + ":threshold=3.1")};
+  const auto overlayStudy = Study::load(load);
+  const auto layered = overlayStudy->makeScene(look, 0);
+  const ClusterTable fromLayer = overlayClusterTable(*overlayStudy, *layered, 1, nullptr);
+  load.funcPath = path;
+  const auto runStudy = Study::load(load);
+  AppearanceOptions runLook;
+  runLook.threshold = 3.1;
+  const auto run = runStudy->makeScene(runLook, 0);
+  const ClusterTable fromRun = clusterTable(*runStudy, *run, 0, nullptr);
+  ASSERT_EQ(fromLayer.rows.size(), 2u);
+  ASSERT_EQ(fromRun.rows.size(), fromLayer.rows.size());
+  for (std::size_t k = 0; k < fromRun.rows.size(); ++k) {
+    const Cluster &a = fromLayer.rows[k].cluster, &b = fromRun.rows[k].cluster;
+    EXPECT_EQ(a.voxels, b.voxels);
+    EXPECT_EQ(a.sign, b.sign);
+    EXPECT_NEAR(a.peakValue, b.peakValue, 1e-5);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(a.peakWorld[c], b.peakWorld[c], 1e-9);
+  }
+  EXPECT_EQ(fromLayer.statistic, "value");
+  std::string m;
+  try {
+    overlayClusterTable(*overlayStudy, *layered, 2, nullptr);
+  } catch (const Error& e) {
+    m = e.what();
+  }
+  EXPECT_NE(m.find("1 overlay layers"), std::string::npos) << m;
 }
 
 }  // namespace

@@ -79,6 +79,40 @@ ClusterTable clusterTable(const Study& study, const SceneResources& resources, d
   return clusterTable(study, resources.scene.functional, resources.clustered.get(), time, atlas);
 }
 
+namespace {
+
+/// The table's rows from `map`'s clusters, with the atlas regions each overlaps.
+void labelClusters(ClusterTable& table, ClusterMap map, const LabelAtlas* atlas) {
+  for (const Cluster& c : map.clusters) table.rows.push_back({c, "", {}});
+  if (atlas) {
+    table.atlas = atlas->name;
+    // Each cluster voxel's centre looked up in the atlas, counted per label.
+    std::vector<std::map<std::int64_t, std::int64_t>> counts(table.rows.size());
+    const auto& d = table.grid.dims;
+    for (std::size_t i = 0; i < map.labels.size(); ++i) {
+      if (!map.labels[i]) continue;
+      const auto n = static_cast<std::int64_t>(i);
+      const Vec3 voxel{double(n % d[0]), double(n / d[0] % d[1]), double(n / (d[0] * d[1]))};
+      ++counts[std::size_t(map.labels[i] - 1)]
+              [atlas->labelAt(table.grid.worldFromVoxel.transformPoint(voxel))];
+    }
+    for (std::size_t k = 0; k < table.rows.size(); ++k) {
+      ClusterRow& row = table.rows[k];
+      row.peakLabel = atlas->nameOf(atlas->labelAt(row.cluster.peakWorld));
+      for (const auto& [label, voxels] : counts[k])
+        if (label != 0)
+          row.regions.push_back({label, atlas->nameOf(label), voxels,
+                                 100.0 * double(voxels) / double(row.cluster.voxels)});
+      std::stable_sort(
+          row.regions.begin(), row.regions.end(),
+          [](const AtlasRegion& a, const AtlasRegion& b) { return a.voxels > b.voxels; });
+    }
+  }
+  table.labels = std::make_shared<const std::vector<std::int32_t>>(std::move(map.labels));
+}
+
+}  // namespace
+
 ClusterTable clusterTable(const Study& study, const FunctionalLayer& f,
                           const ClusteredActivity* clustered, double time,
                           const LabelAtlas* atlas) {
@@ -118,32 +152,36 @@ ClusterTable clusterTable(const Study& study, const FunctionalLayer& f,
         table.negativeThreshold, table.connectivity, table.minVoxels);
   }
 
-  for (const Cluster& c : map.clusters) table.rows.push_back({c, "", {}});
-  if (atlas) {
-    table.atlas = atlas->name;
-    // Each cluster voxel's centre looked up in the atlas, counted per label.
-    std::vector<std::map<std::int64_t, std::int64_t>> counts(table.rows.size());
-    const auto& d = table.grid.dims;
-    for (std::size_t i = 0; i < map.labels.size(); ++i) {
-      if (!map.labels[i]) continue;
-      const auto n = static_cast<std::int64_t>(i);
-      const Vec3 voxel{double(n % d[0]), double(n / d[0] % d[1]), double(n / (d[0] * d[1]))};
-      ++counts[std::size_t(map.labels[i] - 1)]
-              [atlas->labelAt(table.grid.worldFromVoxel.transformPoint(voxel))];
-    }
-    for (std::size_t k = 0; k < table.rows.size(); ++k) {
-      ClusterRow& row = table.rows[k];
-      row.peakLabel = atlas->nameOf(atlas->labelAt(row.cluster.peakWorld));
-      for (const auto& [label, voxels] : counts[k])
-        if (label != 0)
-          row.regions.push_back({label, atlas->nameOf(label), voxels,
-                                 100.0 * double(voxels) / double(row.cluster.voxels)});
-      std::stable_sort(
-          row.regions.begin(), row.regions.end(),
-          [](const AtlasRegion& a, const AtlasRegion& b) { return a.voxels > b.voxels; });
-    }
-  }
-  table.labels = std::make_shared<const std::vector<std::int32_t>>(std::move(map.labels));
+  labelClusters(table, std::move(map), atlas);
+  return table;
+}
+
+ClusterTable overlayClusterTable(const Study& study, const SceneResources& resources, int layer,
+                                 const LabelAtlas* atlas) {
+  const auto count = static_cast<int>(resources.scene.overlays.size());
+  if (layer < 1 || layer > count)
+    throw Error("--layer " + std::to_string(layer) + ": the picture has " + std::to_string(count) +
+                " overlay layers (--overlay), numbered from 1");
+  const OverlayLayer& o = resources.scene.overlays[static_cast<std::size_t>(layer - 1)];
+  if (o.labels)
+    throw Error("--layer " + std::to_string(layer) +
+                ": a label image; its regions are not clusters of a map");
+  const FunctionalLayer& f = o.map;
+  const Volume& values = *f.difference;
+  ClusterTable table;
+  table.time = -1;
+  table.statistic = "value";
+  table.connectivity = study.options().clusters.connectivity;
+  table.minVoxels = std::max(1, study.options().clusters.minVoxels);
+  table.grid = values.grid;
+  table.positiveThreshold = f.threshold;
+  table.negativeThreshold = f.negativeColormap ? f.negativeThreshold : f.threshold;
+  labelClusters(
+      table,
+      findClusters(
+          table.grid, [&](std::int64_t i) { return values.voxels[std::size_t(i)]; },
+          table.positiveThreshold, table.negativeThreshold, table.connectivity, table.minVoxels),
+      atlas);
   return table;
 }
 

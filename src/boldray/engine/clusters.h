@@ -73,6 +73,13 @@ ClusterTable clusterTable(const Study& study, const SceneResources& resources, d
 ClusterTable clusterTable(const Study& study, const FunctionalLayer& thresholds,
                           const ClusteredActivity* clustered, double time, const LabelAtlas* atlas);
 
+/// The clusters of overlay layer `layer` (1: the first `--overlay`) of `resources`' scene: its
+/// map's values at its thresholds, on its own grid, with the study's cluster size and
+/// connectivity (statistic "value", time −1). Throws Error for a layer that is not there or is a
+/// label image.
+ClusterTable overlayClusterTable(const Study& study, const SceneResources& resources, int layer,
+                                 const LabelAtlas* atlas);
+
 /// The table as JSON (numbers at full precision) and as tab-separated text with a header line
 /// (one row per cluster; regions as "NAME PERCENT%" joined by "; ").
 std::string clusterTableJson(const ClusterTable& table);
