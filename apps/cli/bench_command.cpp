@@ -402,6 +402,7 @@ std::string datasetTable(const BenchOptions& o, int dataset, const InitFigures& 
 void runBench(const BenchOptions& o) {
   if (o.scaling) return runScaling(o);
   if (o.ceiling) return runCeiling(o);
+  if (o.layers) return runLayersBench(o);
   if (o.large) return runLargeBench(o);
   if (o.batchSubjects > 0) return runBatchBench(o, o.batchSubjects);
   const auto [width, height] = engine::parseSize(o.size);
@@ -488,6 +489,9 @@ void addBenchCommand(CLI::App& app) {
       "Only structural, preload, step 1, still (for peer comparisons; implies --frames-only)");
   cmd->add_flag("--scaling", o->scaling,
                 "fps vs image size (256-1024), anatomy size (128^3-512^3) and run length");
+  cmd->add_flag("--layers", o->layers,
+                "A combined frame with 0, 1, 2, 4 and 8 overlay layers (and the AAL outline), and "
+                "with show-through, against none");
   cmd->add_flag("--ceiling", o->ceiling,
                 "Kernel samples/s against its packet ceiling (nothing skipped or terminated), "
                 "3 views, 1 and 2 threads");

@@ -179,11 +179,18 @@ HWY_INLINE VI cellsAt(const KernelSkipGrid& skip, const VF p[3], VI cell[3],
                                hn::Add(cell[1], hn::Mul(hn::Set(di, skip.cells[1]), cell[2]))));
   // 32-bit loads at byte offsets (the table has 3 bytes of padding), low byte kept.
   const auto* words = reinterpret_cast<const std::int32_t*>(skip.visible);
-  if (overlayBits && skip.overlayMask)  // the same cells' overlay bits, in the same way
-    *overlayBits = hn::And(
-        hn::GatherOffset(di, reinterpret_cast<const std::int32_t*>(skip.overlayMask), index),
-        hn::Set(di, 0xFF));
-  return hn::And(hn::GatherOffset(di, words, index), hn::Set(di, 0xFF));
+  const VI bits = hn::And(hn::GatherOffset(di, words, index), hn::Set(di, 0xFF));
+  if (overlayBits && skip.overlayMask) {
+    // The same cells' overlay bits, in the same way — only where some lane's cell has any.
+    const VI marked = hn::And(bits, hn::Set(di, KernelSkipGrid::kOverlayVisible));
+    *overlayBits =
+        noneOf(hn::RebindMask(DF(), hn::Ne(marked, hn::Zero(di))))
+            ? hn::Zero(di)
+            : hn::And(hn::GatherOffset(di, reinterpret_cast<const std::int32_t*>(skip.overlayMask),
+                                       index),
+                      hn::Set(di, 0xFF));
+  }
+  return bits;
 }
 
 /// The first sample index of each lane past its cell (`cell`, from cellsAt): where the box line
