@@ -160,7 +160,7 @@ endif()
 # browser test, not a memory-safety one: the sanitizer build skips it (the WASM engine is not the
 # sanitized one anyway).
 if(NOT BOLDRAY_SANITIZE)
-  foreach(case parity parity-single-thread webgl-parity bad-file model touch export
+  foreach(case parity parity-single-thread webgl-parity bad-file model layers touch export
                export-firefox notebook)
     add_test(NAME web_${case}
              COMMAND node ${PROJECT_SOURCE_DIR}/web/tests/browser.mjs ${case} --site ${BOLDRAY_WEB_SITE}

@@ -60,6 +60,7 @@ const page = {
   inFlight: false, dirty: false, frames: 0, lastFrameMs: 0, frameTimes: [],
   playing: false, playStartWall: 0, playStartTime: 0, nextId: 1, pending: new Map(),
   spare: null,  // the pixels of the frame last drawn, lent to the worker for the next
+  layers: new Map(),  // an overlay layer's source (URL or picked file's name) -> its path in the worker
   loadWords: [],  // an exported page's load options
   extras: [],  // and the files its load words name: {name, bytes}
 };
@@ -190,7 +191,104 @@ function pictureWords() {
   // A model's map (time -1, kModelMapTime) is the engine's default time: no --time for it.
   values.time = run && state.time !== MODEL_MAP ? state.time ?? 0 : null;
   values.renderer = 'fast';
+  // Each layer by its file's path in the worker, with its keys; one not yet there waits.
+  values.overlay = state.overlay.map(splitOverlay).filter((l) => page.layers.has(l.source))
+    .map((l) => page.layers.get(l.source) + (l.keys ? ':' + l.keys : ''));
   return optionWords(values);
+}
+
+// ---- overlay layers (--overlay FILE[:key=value,...]) ---------------------------------------
+
+// A layer's text split as the engine splits it (engine/overlays.cpp): the keys follow the last
+// ':' whose first item holds '=' or is a bare key, so a URL's own ':' stays in its source.
+function splitOverlay(text) {
+  for (let at = text.lastIndexOf(':'); at > 0; at = text.lastIndexOf(':', at - 1)) {
+    const first = text.slice(at + 1).split(',')[0];
+    if (first.includes('=') || first === 'labels' || first === 'outline')
+      return {source: text.slice(0, at), keys: text.slice(at + 1)};
+  }
+  return {source: text, keys: ''};
+}
+const isLabels = (keys) => keys.split(',').some((k) => k === 'labels' || k.startsWith('labels='));
+
+// The tables a label image's colours and names come from, beside it (a mricron .lut and .txt,
+// a BIDS dseg.tsv), as the engine looks for them.
+function tablesBeside(url) {
+  const bare = url.replace(/\.gz$/i, '').replace(/\.nii$/i, '');
+  return [bare + '.nii.lut', bare + '.lut', bare + '.nii.txt', bare + '.txt', bare + '.tsv'];
+}
+
+// Puts the files of every layer the state names into the worker (once each): a URL is
+// downloaded (with, for a label image, the tables beside it that exist), a picked file given.
+async function storeLayers(picked = []) {
+  for (const {source, keys} of state.overlay.map(splitOverlay)) {
+    if (page.layers.has(source)) continue;
+    const files = picked.filter((f) => f.name === source || !/\.(nii|gz|hdr|img)$/i.test(f.name));
+    let inputs;
+    if (files.length) {
+      inputs = await Promise.all(files.map(async (f) => ({name: f.name, bytes: await f.arrayBuffer()})));
+    } else {
+      inputs = [{name: baseName(source), bytes: await download(source, () => {})}];
+      if (isLabels(keys))
+        for (const table of tablesBeside(source)) {
+          const response = await fetch(table).catch(() => null);
+          if (response && response.ok) inputs.push({name: baseName(table), bytes: await response.arrayBuffer()});
+        }
+    }
+    const stored = await request({type: 'layer', files: inputs}, inputs.map((i) => i.bytes));
+    page.layers.set(source, stored.path);
+  }
+}
+
+// The layer list: each layer's file, its keys (editable), up, down and remove.
+function syncLayers() {
+  const list = $('layer-list');
+  list.replaceChildren();
+  state.overlay.forEach((text, i) => {
+    const {source, keys} = splitOverlay(text);
+    const row = document.createElement('div');
+    row.className = 'layer';
+    const name = document.createElement('span');
+    name.textContent = `${i + 1}. ${baseName(source)}`;  // a file's name: text, never markup
+    const edit = document.createElement('input');
+    edit.type = 'text';
+    edit.value = keys;
+    edit.placeholder = 'cmap=viridis,threshold=3.1 or labels,outline';
+    edit.title = OPTION.get('overlay').help;
+    edit.addEventListener('change', () => {
+      state.overlay[i] = source + (edit.value ? ':' + edit.value : '');
+      requestRender();
+    });
+    const button = (label, title, f) => {
+      const b = document.createElement('button');
+      b.textContent = label;
+      b.title = title;
+      b.addEventListener('click', () => { f(); syncLayers(); requestRender(); });
+      return b;
+    };
+    const swap = (j) => { [state.overlay[i], state.overlay[j]] = [state.overlay[j], state.overlay[i]]; };
+    row.append(name, edit,
+      button('↑', 'Draw it below the layer before', () => i > 0 && swap(i - 1)),
+      button('↓', 'Draw it over the layer after', () => i + 1 < state.overlay.length && swap(i + 1)),
+      button('×', 'Remove the layer', () => state.overlay.splice(i, 1)));
+    list.append(row);
+  });
+}
+
+// Layers from the file picker: a 3D map or a label image (with the tables picked beside it).
+async function addLayers(files) {
+  const images = files.filter((f) => /\.(nii|gz|hdr|img)$/i.test(f.name));
+  for (const image of images) {
+    const labels = files.some((f) => /\.(lut|txt|tsv)$/i.test(f.name));
+    state.overlay.push(image.name + (labels ? ':labels' : ''));
+  }
+  try {
+    await storeLayers(files);
+  } catch (e) {
+    showBanner(e.message);
+  }
+  syncLayers();
+  requestRender();
 }
 
 // ---- the worker ---------------------------------------------------------------------------
@@ -314,6 +412,7 @@ async function loadStudy(sources) {
       }
       report();
     }));
+    await storeLayers();
     showProgress(1, 'Preparing the study…');
     const transfer = Object.values(inputs).map((i) => i.bytes);
     const words = [...page.loadWords], extras = [...page.extras];
@@ -466,7 +565,7 @@ function optionControls() {
   const more = $('more-options-list');
   const controls = new Map();
   for (const o of PICTURE) {
-    if (['size', 'azimuth', 'elevation', 'zoom', 'pan', 'time', 'clip'].includes(o.name)) continue;
+    if (['size', 'azimuth', 'elevation', 'zoom', 'pan', 'time', 'clip', 'overlay'].includes(o.name)) continue;
     let el = $(o.name);
     if (!el) {
       const label = document.createElement('label');
@@ -522,6 +621,7 @@ function syncControls() {
   $('renderer').value = state.renderer;
   $('speed').value = String(state.speed);
   $('loop').checked = state.loop;
+  syncLayers();
 }
 
 function bindControls() {
@@ -557,6 +657,7 @@ function bindControls() {
   });
   $('copy-link').addEventListener('click', () => navigator.clipboard && navigator.clipboard.writeText(location.href));
   $('default-data').addEventListener('click', () => loadStudy(DEFAULT_DATA));
+  $('layer-file').addEventListener('change', (e) => addLayers([...e.target.files]));
   $('anat-file').addEventListener('change', (e) => {
     if (e.target.files[0]) loadStudy({anat: e.target.files[0], func: pickedFunc()});
   });

@@ -102,6 +102,17 @@ function load(m) {
   });
 }
 
+// An overlay layer's files (its image, a label image's tables), each in a folder of its own
+// that lives as long as the worker: the picture's --overlay names the image there.
+let layers = 0;
+function storeLayer(m) {
+  const folder = '/layers/' + (++layers);
+  if (layers === 1) engine.FS.mkdir('/layers');
+  engine.FS.mkdir(folder);
+  const paths = m.files.map((f) => writeInput(folder, f));
+  postMessage({type: 'stored', id: m.id, path: paths[0]});
+}
+
 function render(m) {
   if (!study) throw new Error('no study is loaded');
   const started = performance.now();
@@ -124,6 +135,7 @@ onmessage = async (event) => {
     if (m.type === 'start') await start(m.threads, m.wasmBinary);
     else if (m.type === 'load') load(m);
     else if (m.type === 'render') render(m);
+    else if (m.type === 'layer') storeLayer(m);
   } catch (e) {
     // A failed render gives back the buffer it was lent (unless it went out with a frame).
     const spare = m.type === 'render' && m.spare && m.spare.byteLength > 0 ? m.spare : null;

@@ -6,7 +6,7 @@
 // in Firefox ESR), notebook (Python's show_interactive through nbconvert), or bench (not a test:
 // the page's ?bench=1 figures beside the native bench's, as JSON; --rounds N, default 3). Each test exits 0 when it passes and 1 with the reason when it does not.
 import {execFileSync, spawn, spawnSync} from 'node:child_process';
-import {existsSync, mkdtempSync, readFileSync, rmSync, statSync, symlinkSync, writeFileSync} from 'node:fs';
+import {copyFileSync, existsSync, mkdtempSync, readFileSync, rmSync, statSync, symlinkSync, writeFileSync} from 'node:fs';
 import {tmpdir} from 'node:os';
 import {dirname, join, resolve} from 'node:path';
 import {fileURLToPath} from 'node:url';
@@ -231,6 +231,47 @@ async function modelFit() {
     const e = await differenceFromPng(file, 'model.png');
     console.log(`export --glm: max difference ${e.max}/255, ${e.warm} warm pixels`);
     if (e.size || e.max > 2) fail(`the exported model differs from render --glm's (${e.size || e.max + '/255'})`);
+  } finally {
+    await b.close();
+    server.stop();
+  }
+}
+
+// Overlay layers in the URL (overlay=): a map and mricron's AAL outline (its .lut fetched beside
+// it), drawn in WebAssembly as `boldray render --overlay` draws them natively; the layer list
+// shows them and removes one.
+async function layers() {
+  const aal = '/usr/share/mricron/templates/aal.nii';
+  if (!existsSync(aal + '.gz')) fail('mricron-data is not installed (install-deps.sh --test installs it)');
+  for (const ext of ['.gz', '.lut', '.txt']) copyFileSync(aal + ext, join(scratch, 'aal.nii' + ext));
+  copyFileSync(anat, join(scratch, 'map.nii.gz'));
+  const mapKeys = 'cmap=viridis,threshold=150,opacity=0.3';
+  const labelKeys = 'labels=Precentral_L,Precentral_R,outline,opacity=0.5';
+  const view = {mode: 'combined', time: 60, azimuth: 250, elevation: 30};
+  const words = Object.entries(view).flatMap(([k, x]) => [`--${k}`, String(x)]);
+  nativeRender('layers.png', [...words, '--overlay', join(scratch, 'map.nii.gz') + ':' + mapKeys,
+    '--overlay', join(scratch, 'aal.nii.gz') + ':' + labelKeys]);
+  nativeRender('no-layers.png', words);
+  const server = await serve();
+  const b = await browser();
+  try {
+    const query = new URLSearchParams([...Object.entries(view).map(([k, x]) => [k, String(x)]),
+      ['overlay', 'data/map.nii.gz:' + mapKeys], ['overlay', 'data/aal.nii.gz:' + labelKeys]]);
+    const page = await openPage(b, server.url + '?' + query);
+    const d = await differenceFromPng(page, 'layers.png');
+    const bare = await differenceFromPng(page, 'no-layers.png');
+    console.log(`layers: max difference ${d.max}/255 (${d.over} pixels over 2); from the picture without them ${bare.max}/255 (${bare.over} pixels)`);
+    if (d.size) fail(`canvas and native picture differ in size: ${d.size}`);
+    if (bare.over < 2000) fail(`the layers change only ${bare.over} pixels: a test that cannot fail`);
+    if (d.max > 2) fail(`the page's layers differ from render --overlay's by ${d.max}/255 (bound 2)`);
+    const rows = await page.$$eval('#layer-list .layer', (r) => r.map((x) => x.textContent));
+    if (rows.length !== 2) fail(`the layer list shows ${rows.length} layers: ${rows}`);
+    const frames = await page.evaluate(() => window.boldray.frames);
+    await page.click('#layer-list .layer:nth-child(2) button[title="Remove the layer"]');
+    await waitIdle(page, frames);
+    const left = await page.evaluate(() => window.boldray.state.overlay);
+    if (left.length !== 1 || !left[0].startsWith('data/map.nii.gz')) fail(`after removing the outline: ${left}`);
+    await page.waitForFunction(() => new URLSearchParams(location.search).getAll('overlay').length === 1);
   } finally {
     await b.close();
     server.stop();
@@ -576,7 +617,7 @@ nbformat.write(notebook, sys.argv[3])
 
 const cases = {
   parity: () => parity(true), 'parity-single-thread': () => parity(false), 'webgl-parity': webglParity,
-  'bad-file': badFile, model: modelFit, touch, bench, export: exported, 'export-firefox': exportedFirefox, notebook,
+  'bad-file': badFile, model: modelFit, layers, touch, bench, export: exported, 'export-firefox': exportedFirefox, notebook,
 };
 try {
   if (!cases[which]) fail(`unknown case '${which}' (${Object.keys(cases).join(', ')})`);
