@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "boldray/engine/backends.h"
+#include "boldray/engine/overlays.h"
 #include "boldray/frontend/command_line.h"
 #include "commands.h"
 #include "script.h"
@@ -40,6 +41,17 @@ void addViewCommand(CLI::App& app) {
                   "or a label image");
   cmd->add_option("--atlas-labels", o->atlasLabels,
                   "The atlas's label list (default: the .txt beside the image)");
+  cmd->add_option_function<std::vector<std::string>>(
+      "--overlay",
+      [o](const std::vector<std::string>& texts) {
+        for (const std::string& text : texts) o->overlays.push_back(engine::parseOverlay(text));
+      },
+      "An overlay layer FILE[:key=value,...] as render takes it (repeatable; the layer list "
+      "edits them)");
+  cmd->add_option("--show-through", o->showThroughMm,
+                  "Activation seen through an opaque anatomy, DEPTH_MM (render's option)")
+      ->transform([](const std::string& text) { return text == "off" ? std::string("0") : text; })
+      ->check(CLI::Range(0.0, 1000.0));
   cmd->callback([o] {
     engine::checkRendererName(o->renderer);
     if (!o->load.funcPath.empty() && o->load.anatPath.empty())

@@ -14,7 +14,8 @@ target_link_libraries(boldray_viewer_core PUBLIC boldray::engine boldray::fronte
                       PRIVATE boldray::warnings)
 
 add_library(boldray_viewer STATIC render_worker.cpp file_browser.cpp viewer_app.cpp panel.cpp
-                                  gpu_frames.cpp panel_activity.cpp panel_clusters.cpp panel_model.cpp)
+                                  gpu_frames.cpp panel_activity.cpp panel_clusters.cpp panel_model.cpp
+                                  panel_layers.cpp)
 add_library(boldray::viewer ALIAS boldray_viewer)
 target_link_libraries(boldray_viewer PUBLIC boldray::viewer_core
                       PRIVATE boldray::gl glfw OpenGL::GL PkgConfig::imgui nlohmann_json::nlohmann_json

@@ -29,15 +29,16 @@ Vec3 mostActiveWorld(const Session& s) {
       {double(best % d[0]), double(best / d[0] % d[1]), double(best / (d[0] * d[1]))});
 }
 
-bool onOff(const ScriptCommand& c) {
-  if (c.args[0] != "on" && c.args[0] != "off") throw Error(c.verb + " takes on or off");
-  return c.args[0] == "on";
+bool onOff(const ScriptCommand& c, std::size_t i = 0) {
+  if (c.args[i] != "on" && c.args[i] != "off") throw Error(c.verb + " takes on or off");
+  return c.args[i] == "on";
 }
 
 template <typename T>
-T choiceArg(const ScriptCommand& c, const std::map<std::string, T>& choices, const char* what) {
-  const auto it = choices.find(c.args[0]);
-  if (it == choices.end()) throw Error("unknown " + std::string(what) + " '" + c.args[0] + "'");
+T choiceArg(const ScriptCommand& c, const std::map<std::string, T>& choices, const char* what,
+            std::size_t i = 0) {
+  const auto it = choices.find(c.args[i]);
+  if (it == choices.end()) throw Error("unknown " + std::string(what) + " '" + c.args[i] + "'");
   return it->second;
 }
 
@@ -48,6 +49,15 @@ Session& loaded(ViewerController& c, const ScriptCommand& command) {
 
 double arg(const ScriptCommand& c, std::size_t i) {
   return numberArg(c, i);
+}
+
+/// A script's layer number (1: the bottom of the list) as an index into it.
+std::size_t layerArg(const ViewerController& c, const ScriptCommand& s) {
+  const double n = numberArg(s, 0);
+  if (!(n >= 1 && n <= double(c.settings.layers.size()) && n == std::floor(n)))
+    throw Error(s.verb + ": no layer " + s.args[0] + " (" +
+                std::to_string(c.settings.layers.size()) + " in the list)");
+  return static_cast<std::size_t>(n) - 1;
 }
 
 model::HeightControl heightControlArg(const ScriptCommand& c) {
@@ -151,6 +161,25 @@ const std::vector<ScriptVerb> kVerbs = {
        shown.extent = int(std::lround(arg(s, 0)));
        c.showModel(shown);
      }},
+    {"layer-add", 1, 1, "layer-add FILE[:key=value,...]: an overlay layer on top (as --overlay)",
+     [](C& c, const S& s) { c.addLayer(s.args[0]); }},
+    {"layer-keys", 2, 2,
+     "layer-keys N KEYS: layer N's keys (cmap=viridis,threshold=3.1; labels,outline)",
+     [](C& c, const S& s) { c.setLayerKeys(layerArg(c, s), s.args[1]); }},
+    {"layer-remove", 1, 1, "layer-remove N: remove layer N (1: the bottom)",
+     [](C& c, const S& s) { c.removeLayer(layerArg(c, s)); }},
+    {"layer-move", 2, 2,
+     "layer-move N up|down: draw layer N over (up) or under (down) its neighbour",
+     [](C& c, const S& s) {
+       c.moveLayer(layerArg(c, s), choiceArg<int>(s, {{"up", 1}, {"down", -1}}, "direction", 1));
+     }},
+    {"layer-show", 2, 2, "layer-show N on|off: show or hide layer N",
+     [](C& c, const S& s) { c.showLayer(layerArg(c, s), onOff(s, 1)); }},
+    {"show-through", 1, 1, "show-through DEPTH_MM|off: activation seen through an opaque anatomy",
+     [](C& c, const S& s) {
+       c.settings.showThroughMm = s.args[0] == "off" ? 0.0 : std::clamp(arg(s, 0), 0.0, 1000.0);
+       c.noteChange();
+     }},
     {"transparent", 1, 2, "transparent on|off [FLOOR]: fade below the threshold (to FLOOR × it)",
      [](C& c, const S& s) {
        c.settings.transparentThreshold = onOff(s);
@@ -236,12 +265,66 @@ void ViewerController::adopt(std::shared_ptr<Session> s) {
   const bool first = !session;
   session = std::move(s);
   const RenderMode mode = settings.mode;
+  const std::vector<ViewLayer> layers = settings.layers;  // the layers stay over a new study
+  const double showThrough = settings.showThroughMm;
   settings = defaultSettings(*session, colormaps_);
+  settings.layers = layers;
+  settings.showThroughMm = showThrough;
   if (!first && (mode == RenderMode::Structural || session->hasFunctional())) settings.mode = mode;
   crosshairWorld = mostActiveWorld(*session);
   char text[160];
   std::snprintf(text, sizeof text, "loaded in %.2f s", session->loadSeconds);
   status = text;
+  noteChange();
+}
+
+namespace {
+
+/// The layer `text` parses to, its file loaded (once, by the study) and its keys tried on it.
+engine::OverlayOptions checkedLayer(Session* session, const std::string& text) {
+  if (!session) throw Error("layer " + text + ": nothing is loaded");
+  const engine::OverlayOptions o = engine::parseOverlay(text);
+  Warnings warnings;
+  engine::OverlayResources trial;
+  engine::makeOverlayLayer(o, session->study->overlayData(o, warnings), trial);
+  return o;
+}
+
+}  // namespace
+
+void ViewerController::addLayer(const std::string& text) {
+  if (settings.layers.size() >= static_cast<std::size_t>(kMaxOverlays))
+    throw Error("layer " + text + ": at most " + std::to_string(kMaxOverlays) + " layers");
+  settings.layers.push_back({checkedLayer(session.get(), text), true});
+  noteChange();
+}
+
+void ViewerController::setLayerKeys(std::size_t index, const std::string& keys) {
+  if (index >= settings.layers.size()) throw Error("no layer " + std::to_string(index + 1));
+  ViewLayer& layer = settings.layers[index];
+  layer.options =
+      checkedLayer(session.get(), layer.options.path + (keys.empty() ? "" : ":" + keys));
+  noteChange();
+}
+
+void ViewerController::removeLayer(std::size_t index) {
+  if (index >= settings.layers.size()) throw Error("no layer " + std::to_string(index + 1));
+  settings.layers.erase(settings.layers.begin() + static_cast<std::ptrdiff_t>(index));
+  noteChange();
+}
+
+void ViewerController::moveLayer(std::size_t index, int by) {
+  if (index >= settings.layers.size()) throw Error("no layer " + std::to_string(index + 1));
+  const auto to = static_cast<std::size_t>(
+      std::clamp<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(index) + by, 0,
+                                 static_cast<std::ptrdiff_t>(settings.layers.size()) - 1));
+  std::swap(settings.layers[index], settings.layers[to]);
+  noteChange();
+}
+
+void ViewerController::showLayer(std::size_t index, bool visible) {
+  if (index >= settings.layers.size()) throw Error("no layer " + std::to_string(index + 1));
+  settings.layers[index].visible = visible;
   noteChange();
 }
 

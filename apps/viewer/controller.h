@@ -108,6 +108,16 @@ class ViewerController {
   /// render worker redraws it) and its map. Throws an Error, changing nothing, for a contrast
   /// over an unknown regressor, a p, q or α outside (0, 1), or without a model.
   void showModel(const engine::ModelShown& shown);
+  /// The layer list (`settings.layers`, 0 the bottom). Adds `text` (FILE[:key=value,…], as
+  /// `--overlay`) on top, its file loaded and its keys checked now: an Error, changing nothing,
+  /// for a bad file, key, colour map or label name.
+  void addLayer(const std::string& text);
+  /// Layer `index`'s keys replaced by `keys` (its file kept), checked as addLayer checks.
+  void setLayerKeys(std::size_t index, const std::string& keys);
+  void removeLayer(std::size_t index);
+  /// Layer `index` moved `by` places up (toward the top, drawn over more) or down.
+  void moveLayer(std::size_t index, int by);
+  void showLayer(std::size_t index, bool visible);
   /// Time point `t` (clamped to the run); a fractional part interpolates to the next one.
   void setTime(double t);
   void resetCamera();

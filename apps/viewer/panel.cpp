@@ -314,6 +314,7 @@ void ViewerApp::drawPanel() {
     drawTimeSection();
     drawModelSection();
     drawClusterSection();  // where the activity is, right under when
+    drawLayerSection();
     drawAppearanceSections();
   }
   ImGui::PopItemWidth();
@@ -539,6 +540,15 @@ void ViewerApp::drawCrosshairSection() {
                 static_cast<long long>(r.anatomyVoxel[2]), r.anatomyValue);
   else
     ImGui::TextDisabled("outside the anatomy");
+  // Every shown layer's value (or label) under the crosshair.
+  for (std::size_t k = 0; k < controller_.settings.layers.size(); ++k) {
+    const ViewLayer& layer = controller_.settings.layers[k];
+    if (!layer.visible) continue;
+    const std::string value = controller_.session->study->overlayReadout(layer.options, r.world);
+    ImGui::Text("layer %zu %s: %s", k + 1,
+                std::filesystem::path(layer.options.path).filename().string().c_str(),
+                value.empty() ? "-" : value.c_str());
+  }
   if (controller_.session->hasFunctional()) {
     if (r.functionalInside) {
       ImGui::Text("func [%lld %lld %lld] %.4g", static_cast<long long>(r.functionalVoxel[0]),

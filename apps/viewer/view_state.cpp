@@ -149,6 +149,9 @@ frontend::PictureOptions pictureOptions(const Session& session, const ViewSettin
   a.anatomyColormap = mapName(s.anatomyColormap);
   a.anatomyOpacity = s.anatomyOpacity;
   a.shading = s.shading;
+  for (const ViewLayer& layer : s.layers)
+    if (layer.visible) a.overlays.push_back(layer.options);
+  a.showThroughMm = s.showThroughMm;
   engine::ViewOptions v;
   v.width = width;
   v.height = height;

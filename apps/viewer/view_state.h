@@ -46,6 +46,13 @@ struct ViewClipPlane {
   bool operator==(const ViewClipPlane&) const = default;
 };
 
+/// An overlay layer as the viewer's list holds it: what `--overlay` gives, and whether it shows.
+struct ViewLayer {
+  engine::OverlayOptions options;
+  bool visible = true;
+  bool operator==(const ViewLayer&) const = default;
+};
+
 /// Appearance and time: everything of the picture but the camera.
 struct ViewSettings {
   RenderMode mode = RenderMode::Combined;
@@ -71,6 +78,9 @@ struct ViewSettings {
   bool modelMap = false;
   /// With a model: the contrast, threshold and extent shown (changed without fitting again).
   engine::ModelShown modelShown;
+  /// Overlay layers over the anatomy and the run, the last on top; kept when a study is loaded.
+  std::vector<ViewLayer> layers;
+  double showThroughMm = 0;  ///< activation through an opaque anatomy (0: off)
   bool operator==(const ViewSettings&) const = default;
 };
 

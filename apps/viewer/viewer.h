@@ -16,6 +16,8 @@ struct ViewerOptions {
   std::string renderer = "auto";
   std::string atlas;        ///< a label atlas by name (aal, aicha, jhu) or file; "": none
   std::string atlasLabels;  ///< its label list (default: the one beside it)
+  std::vector<engine::OverlayOptions> overlays;  ///< the layer list's first layers (--overlay)
+  double showThroughMm = 0;                      ///< --show-through
 };
 
 /// Thrown when no window can be opened (no display): the caller may fall back to headless.

@@ -176,7 +176,19 @@ void ViewerApp::pollLoad() {
 }
 
 void ViewerApp::adopt(std::shared_ptr<Session> s) {
+  const bool first = !controller_.session;
   controller_.adopt(std::move(s));
+  if (first) {  // the command line's layers, once there is a study to load them with
+    controller_.settings.showThroughMm = options_.showThroughMm;
+    for (const engine::OverlayOptions& o : options_.overlays) {
+      try {
+        controller_.addLayer(engine::overlayText(o));
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "boldray view: %s\n", e.what());
+        controller_.status = e.what();
+      }
+    }
+  }
   warnings_ = controller_.session->data().warnings;
   for (const std::string& w : warnings_) std::fprintf(stderr, "warning: %s\n", w.c_str());
   baselineVolumes_ = controller_.session->load.baselineVolumes;
@@ -429,6 +441,14 @@ void ViewerApp::writeState(const std::string& path) {
                       {"label", atlasLabelAt(r.world)}};
     j["clusters"] = clusterState();
     j["transparentThreshold"] = controller_.settings.transparentThreshold;
+    nlohmann::json layers = nlohmann::json::array();
+    for (const ViewLayer& layer : controller_.settings.layers)
+      layers.push_back(
+          {{"text", engine::overlayText(layer.options)},
+           {"visible", layer.visible},
+           {"value", controller_.session->study->overlayReadout(layer.options, r.world)}});
+    j["layers"] = layers;
+    j["showThrough"] = controller_.settings.showThroughMm;
     j["timeCourse"] = timeCourse_.values;
     j["renderCommand"] = commandLine();
   }

@@ -98,6 +98,8 @@ class ViewerApp final : public ViewerWindow {
   void updateSlices();
   // panel_model.cpp
   void drawModelSection();
+  // panel_layers.cpp
+  void drawLayerSection();
   // panel_clusters.cpp
   void drawClusterSection();
   void updateClusterTable();
@@ -118,6 +120,8 @@ class ViewerApp final : public ViewerWindow {
   std::unique_ptr<BackgroundLoad> loading_;
   std::string error_;
   std::string modelContrastText_, modelError_;  ///< the model section's contrast field and error
+  char layerText_[512] = {};                    ///< the layer section's file field
+  std::string layerError_;                      ///< and what its last change said
   std::vector<std::string> warnings_;
   std::vector<std::string> dropped_;
 

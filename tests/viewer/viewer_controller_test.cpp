@@ -244,5 +244,39 @@ TEST(ViewerController, AModelShowsItsMapUntilATimePointIsChosen) {
   }
 }
 
+TEST(ViewerController, TheLayerListAddsShowsMovesAndRemovesLayersAndTheCommandCarriesThem) {
+  Fixture f;
+  const std::string anat = dataset("anat.nii.gz");
+  f.runScript("load-anat " + anat + "\nload-func " + dataset("func.nii.gz") + "\nlayer-add " +
+              anat + ":cmap=viridis,threshold=150\nlayer-add " + anat +
+              ":threshold=100,blend=add\nlayer-move 2 down\nlayer-show 1 off\n"
+              "layer-keys 2 cmap=winter,threshold=120\nshow-through 30\n");
+  ASSERT_TRUE(f.controller.status.find("failed") == std::string::npos) << f.controller.status;
+  const std::vector<ViewLayer>& layers = f.controller.settings.layers;
+  ASSERT_EQ(layers.size(), 2u);
+  EXPECT_EQ(layers[0].options.blend, LayerBlend::Add);  // moved down to the bottom
+  EXPECT_FALSE(layers[0].visible);
+  EXPECT_EQ(layers[1].options.colormap, "winter");
+  EXPECT_EQ(layers[1].options.threshold, 120);
+  EXPECT_EQ(f.controller.settings.showThroughMm, 30);
+  // The copied command carries the shown layers (the hidden one not) and show-through.
+  const std::string line =
+      renderCommandLine(*f.controller.session, f.controller.settings, f.controller.camera,
+                        f.controller.colormaps(), 320, 240);
+  EXPECT_NE(line.find("--overlay " + anat + ":cmap=winter,threshold=120"), std::string::npos)
+      << line;
+  EXPECT_EQ(line.find("blend=add"), std::string::npos) << line;
+  EXPECT_NE(line.find("--show-through 30"), std::string::npos) << line;
+  // A bad key or file changes nothing and says why; the layers stay over a new study.
+  EXPECT_THROW(f.controller.addLayer(anat + ":cmap=nonsense"), Error);
+  EXPECT_THROW(f.controller.addLayer("missing.nii.gz"), Error);
+  EXPECT_EQ(f.controller.settings.layers.size(), 2u);
+  f.window.loadFile(dataset("func.nii.gz"), 2);
+  f.controller.removeLayer(0);
+  ASSERT_EQ(f.controller.settings.layers.size(), 1u);
+  EXPECT_EQ(f.controller.settings.layers[0].options.colormap, "winter");
+  EXPECT_THROW(f.controller.removeLayer(3), Error);
+}
+
 }  // namespace
 }  // namespace boldray::viewer

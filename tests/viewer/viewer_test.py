@@ -32,6 +32,9 @@ with open(garbage, "wb") as f:  # not NIfTI at all: fails on its header
     f.write(b"this is not a NIfTI file" * 20)
 
 
+AAL = "/usr/share/mricron/templates/aal.nii.gz"
+
+
 def path(name):
     return os.path.join(work, name)
 
@@ -230,6 +233,9 @@ with open(path("atlas.txt"), "w") as f:
             f"cluster 1\nwait 0.5\nscreenshot {path('clusters_panel.png')}\n"
             f"state {path('state_cluster1.json')}\ntransparent on 0.4\n"
             f"save-view {path('transparent_view.png')}\nstate {path('state_transparent.json')}\n"
+            f"transparent off\nlayer-add {AAL}:labels,outline,opacity=0.4\n"
+            f"layer-add {os.path.join(data, 'anat.nii.gz')}:cmap=viridis,threshold=150,opacity=0.2\n"
+            f"show-through 30\nsave-view {path('layers_view.png')}\nstate {path('state_layers.json')}\n"
             f"quit\n")
 run = run_viewer("atlas.txt", "--atlas", "aal")
 print(run.stderr, file=sys.stderr)
@@ -264,6 +270,24 @@ if run.returncode == 0:
     cli = np.asarray(Image.open(path("transparent_cli.png")).convert("RGB"), dtype=np.int32)
     check(view.shape == cli.shape and np.abs(view - cli).max() <= 1,
           "with a transparent threshold the copied command reproduces the view")
+    # The layer list: an atlas outline and a map over the run, with show-through; the readout
+    # names the crosshair's region in the label layer as the atlas does, and the copied command
+    # (two --overlay) draws the view.
+    layered = state("state_layers.json")
+    values = [layer["value"] for layer in layered["layers"]]
+    check(len(values) == 2 and values[0] == after["crosshair"]["label"],
+          f"each layer's value under the crosshair is read out ({values})")
+    command = [w.strip("'") for w in layered["renderCommand"].split()]
+    check(command.count("--overlay") == 2 and "--show-through" in command,
+          "the copied command carries the layers and show-through")
+    command[0], command[-1] = boldray, path("layers_cli.png")
+    subprocess.run(command, check=True, capture_output=True)
+    view = np.asarray(Image.open(path("layers_view.png")).convert("RGB"), dtype=np.int32)
+    cli = np.asarray(Image.open(path("layers_cli.png")).convert("RGB"), dtype=np.int32)
+    bare = np.asarray(Image.open(path("transparent_view.png")).convert("RGB"), dtype=np.int32)
+    check(view.shape == cli.shape and np.abs(view - cli).max() <= 1 and
+          np.sum(np.abs(view - bare).max(axis=2) > 30) > 2000,
+          "with layers the copied command reproduces the view, and the layers show")
 
 # The model panel (--glm on a run of real SNR): a higher threshold and another contrast of the
 # kept fit, redrawn by the render worker; the copied command (a fresh fit with those options)

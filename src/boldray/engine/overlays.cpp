@@ -68,6 +68,10 @@ Enum choiceOf(const std::string& spec, const std::string& key, const std::string
 
 std::string numberText(double v) {
   char text[40];
+  if (v == std::floor(v) && std::fabs(v) < 1e15) {  // a whole number as one: 120, not 1.2e+02
+    std::snprintf(text, sizeof text, "%.0f", v);
+    return text;
+  }
   for (int digits = 1; digits <= 17; ++digits) {
     std::snprintf(text, sizeof text, "%.*g", digits, v);
     if (std::strtod(text, nullptr) == v) break;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <tuple>
 
@@ -473,6 +474,24 @@ std::unique_ptr<SceneResources> Study::makeScene(const AppearanceOptions& o, dou
     setTimePoint(*r, time);
   }
   return r;
+}
+
+std::string Study::overlayReadout(const OverlayOptions& overlay, Vec3 posWorld) {
+  Warnings unused;
+  const auto data = overlayData(overlay, unused);
+  const Volume& v = data->volume;
+  const Vec3 posVoxel = v.grid.voxelFromWorld.transformPoint(posWorld);
+  if (overlay.labels) {
+    const int label = labelIndexAt(v, posVoxel);
+    if (label <= 0) return "";
+    const auto name = data->names.find(label);
+    return name != data->names.end() ? name->second : "label " + std::to_string(label);
+  }
+  double value = 0;
+  if (!sampleTrilinear(v, posVoxel, value)) return "";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.4g", value);
+  return text;
 }
 
 std::shared_ptr<const OverlayData> Study::overlayData(const OverlayOptions& overlay,

@@ -200,6 +200,13 @@ class Study {
   std::optional<Vec3> pick(const Scene& view, const RenderParams& params, const Ray& ray,
                            std::int64_t time, const ClusteredActivity* clustered = nullptr) const;
 
+  /// An overlay's file, loaded once per path and kind (makeScene uses the same); the warnings of
+  /// a file loaded now go to `fresh`. Thread-safe. Throws Error naming the file.
+  std::shared_ptr<const OverlayData> overlayData(const OverlayOptions& overlay, Warnings& fresh);
+  /// What overlay `overlay` holds at `posWorld`, as a readout says it: a map's value (trilinear,
+  /// as the picture samples it) or a label's name, "" outside its grid or where it holds nothing.
+  std::string overlayReadout(const OverlayOptions& overlay, Vec3 posWorld);
+
   /// What the default view frames, in every mode (so switching modes keeps the camera): the
   /// anatomy's voxels inside its default window (render/framing.h).
   const SphereWorld& framedSphereWorld() const { return framedSphereWorld_; }
@@ -223,9 +230,6 @@ class Study {
     std::uint64_t generation;
     std::shared_ptr<Volume> volume;
   };
-  /// An overlay's file, loaded once per path and kind (Study::makeScene); `fresh` says it was
-  /// loaded now, with these warnings.
-  std::shared_ptr<const OverlayData> overlayData(const OverlayOptions& overlay, Warnings& fresh);
   struct HeldOverlay {
     std::string path;
     std::shared_ptr<const io::NiftiMemoryImage> memory;
