@@ -836,6 +836,12 @@ async function main() {
   if (embedded) {
     page.loadWords = embedded.loadWords || [];
     page.extras = (embedded.extras || []).map((x) => ({name: x.name, bytes: embeddedBytes(x.element)}));
+    // The layers' files inside the page, stored before the study's first frame names them.
+    for (const layer of embedded.layers || []) {
+      const files = layer.files.map((f) => ({name: f.name, bytes: embeddedBytes(f.element)}));
+      const stored = await request({type: 'layer', files}, files.map((f) => f.bytes));
+      page.layers.set(layer.source, stored.path);
+    }
     $('default-data').hidden = true;
     await loadStudy({anat: embedded.anat, func: embedded.func});
   } else {

@@ -272,6 +272,17 @@ async function layers() {
     const left = await page.evaluate(() => window.boldray.state.overlay);
     if (left.length !== 1 || !left[0].startsWith('data/map.nii.gz')) fail(`after removing the outline: ${left}`);
     await page.waitForFunction(() => new URLSearchParams(location.search).getAll('overlay').length === 1);
+    // `boldray export --overlay`: the file carries the layers' files (and the atlas's tables).
+    const html = join(scratch, 'layers.html');
+    execFileSync(boldray, ['export', '--anat', anat, '--func', func, '--size', '512x512', ...words,
+      '--overlay', join(scratch, 'map.nii.gz') + ':' + mapKeys, '--overlay', join(scratch, 'aal.nii.gz') + ':' + labelKeys,
+      '-o', html], {stdio: 'inherit', env: {...process.env, BOLDRAY_WEB_SITE: site}});
+    const file = await (await b.newContext({viewport: {width: 1000, height: 700}})).newPage();
+    await file.goto('file://' + html);
+    await waitIdle(file, 0);
+    const e = await differenceFromPng(file, 'layers.png');
+    console.log(`export --overlay: max difference ${e.max}/255`);
+    if (e.size || e.max > 2) fail(`the exported layers differ from render --overlay's (${e.size || e.max + '/255'})`);
   } finally {
     await b.close();
     server.stop();

@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "boldray/engine/overlays.h"
+#include "boldray/frontend/command_line.h"
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/nifti_writer.h"
 #include "boldray/util/build_paths.h"
@@ -180,6 +182,29 @@ std::string exportedPage(const std::string& siteText, const WebExport& e) {
   if (!e.functional.empty()) {
     config["func"] = {{"name", e.functional[0].name}, {"element", "boldray-func"}};
     payload += bytesElement("boldray-func", e.functional[0].bytes);
+  }
+  // The overlay layers the picture words name, each file inside (a label image with the tables
+  // beside it that the engine reads), under the text the words give its file.
+  config["layers"] = nlohmann::json::array();
+  for (const engine::OverlayOptions& overlay :
+       parsePictureWords(e.pictureWords).appearance.overlays) {
+    nlohmann::json files = nlohmann::json::array();
+    std::vector<std::string> paths{overlay.path};
+    if (overlay.labels) {
+      std::string bare = overlay.path;
+      if (bare.ends_with(".gz")) bare.resize(bare.size() - 3);
+      if (bare.ends_with(".nii")) bare.resize(bare.size() - 4);
+      for (const char* table : {".nii.lut", ".lut", ".nii.txt", ".txt", ".tsv"})
+        if (std::filesystem::is_regular_file(bare + table)) paths.push_back(bare + table);
+    }
+    for (const std::string& path : paths) {
+      const std::string id = "boldray-layer-" + std::to_string(config["layers"].size()) + "-" +
+                             std::to_string(files.size());
+      const WebExport::Input input = webInputFromFile(path);
+      files.push_back({{"name", input.name}, {"element", id}});
+      payload += bytesElement(id, input.bytes);
+    }
+    config["layers"].push_back({{"source", overlay.path}, {"files", files}});
   }
   config["extras"] = nlohmann::json::array();
   for (std::size_t i = 0; i < e.extraFiles.size(); ++i) {
