@@ -163,8 +163,30 @@ void ViewerApp::updateSlices() {
                 controller_.settings.showNegative, controller_.settings.transparentThreshold,
                 controller_.settings.transparentFloor, static_cast<const void*>(highlight.labels),
                 highlight.label);
+  // The layers as the slices draw them, made again when the list changes.
+  std::string layersKey;
+  for (const ViewLayer& layer : controller_.settings.layers)
+    if (layer.visible) layersKey += engine::overlayText(layer.options) + "\n";
+  const bool layersChanged = layersKey != sliceLayersKey_;
+  if (layersChanged) {
+    sliceOverlays_.clear();
+    sliceOverlayData_.clear();
+    try {
+      for (const ViewLayer& layer : controller_.settings.layers) {
+        if (!layer.visible) continue;
+        Warnings unused;
+        auto& held = sliceOverlayData_.emplace_back(std::make_unique<engine::OverlayResources>());
+        sliceOverlays_.push_back(engine::makeOverlayLayer(
+            layer.options, controller_.session->study->overlayData(layer.options, unused), *held));
+      }
+    } catch (const std::exception& e) {  // checked when added: not expected here
+      sliceOverlays_.clear();
+      layerError_ = e.what();
+    }
+    sliceLayersKey_ = layersKey;
+  }
   const bool anatomyChanged = sliceAnatomyKey_ != anatomyKey;
-  if (anatomyChanged || sliceOverlayKey_ != overlayKey) {
+  if (anatomyChanged || layersChanged || sliceOverlayKey_ != overlayKey) {
     for (int a = 0; a < 3; ++a) {
       if (anatomyChanged) {
         slicePlanes_[a] =
@@ -175,7 +197,7 @@ void ViewerApp::updateSlices() {
       }
       const std::vector<std::uint8_t> rgba =
           compositeSlice(sliceLayers_[a], *controller_.session, controller_.settings,
-                         controller_.colormaps(), highlight);
+                         controller_.colormaps(), highlight, sliceOverlays_);
       sliceTextures_[a].upload(rgba.data(), slicePlanes_[a].width, slicePlanes_[a].height, true);
     }
     sliceAnatomyKey_ = anatomyKey;

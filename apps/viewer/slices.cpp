@@ -131,9 +131,31 @@ SliceLayers sliceLayers(const Session& session, const ViewSettings& s,
 std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Session& session,
                                          const ViewSettings& s,
                                          const std::vector<Colormap>& colormaps,
-                                         const SliceHighlight& highlight) {
+                                         const SliceHighlight& highlight,
+                                         const std::vector<OverlayLayer>& overlays) {
   std::vector<std::uint8_t> rgba = layers.anatomyRgba;
-  if (!session.hasFunctional() || s.mode == RenderMode::Structural) return rgba;
+  const int w = layers.plane.width, h = layers.plane.height;
+  // The layers over whatever is below, each pixel at its world point.
+  const auto drawOverlays = [&] {
+    if (overlays.empty()) return;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const Vec3 world = worldAtPixel(layers.plane, x, y);
+        std::uint8_t* out = &rgba[(static_cast<std::size_t>(y) * w + x) * 4];
+        for (const OverlayLayer& layer : overlays) {
+          const ActivityColour c = classifyOverlay(layer, world);
+          if (c.alpha <= 0) continue;
+          const double weight = layer.labels ? std::min(1.0, layer.labelOpacity) : 1.0;
+          const double colour[3] = {c.colour.r, c.colour.g, c.colour.b};
+          for (int ch = 0; ch < 3; ++ch)
+            out[ch] = toByte((1 - weight) * out[ch] / 255.0 + weight * colour[ch]);
+        }
+      }
+  };
+  if (!session.hasFunctional() || s.mode == RenderMode::Structural) {
+    drawOverlays();
+    return rgba;
+  }
   // Classified as the 3D view classifies it (threshold and map per sign), at full opacity; with
   // a transparent threshold, activity below it is blended in by its fade and the
   // supra-threshold regions get an outline.
@@ -175,8 +197,8 @@ std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Sessio
     for (int ch = 0; ch < 3; ++ch)
       out[ch] = toByte((1 - weight) * out[ch] / 255.0 + weight * colour[ch]);
   }
-  const int w = layers.plane.width, h = layers.plane.height;
   if (transparent) outlineRegions(supra, w, h, rgba, {255, 255, 255});
+  drawOverlays();
   if (highlight.labels && highlight.label > 0) {
     std::vector<std::uint8_t> inCluster(pixels, 0);
     for (std::size_t i = 0; i < pixels; ++i) {

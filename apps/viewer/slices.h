@@ -49,12 +49,14 @@ struct SliceHighlight {
   const std::vector<std::int32_t>* labels = nullptr;  ///< per functional voxel; null: none
   std::int32_t label = 0;
 };
-/// The anatomy with the supra-threshold activity of `settings.time` over it, RGBA8; the
-/// highlighted cluster outlined in yellow.
+/// The anatomy with the supra-threshold activity of `settings.time` over it, then the overlay
+/// layers `overlays` (the scene's, bottom first: a map where it shows, a label in its colour at
+/// its opacity), RGBA8; the highlighted cluster outlined in yellow.
 std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Session& session,
                                          const ViewSettings& settings,
                                          const std::vector<Colormap>& colormaps,
-                                         const SliceHighlight& highlight = {});
+                                         const SliceHighlight& highlight = {},
+                                         const std::vector<OverlayLayer>& overlays = {});
 
 /// What lies under the crosshair.
 struct Readout {

@@ -121,7 +121,11 @@ class ViewerApp final : public ViewerWindow {
   std::string error_;
   std::string modelContrastText_, modelError_;  ///< the model section's contrast field and error
   char layerText_[512] = {};                    ///< the layer section's file field
-  std::string layerError_;                      ///< and what its last change said
+  // The shown layers as the slices draw them (their data owned here), and the list's text.
+  std::vector<std::unique_ptr<engine::OverlayResources>> sliceOverlayData_;
+  std::vector<OverlayLayer> sliceOverlays_;
+  std::string sliceLayersKey_;
+  std::string layerError_;  ///< and what its last change said
   std::vector<std::string> warnings_;
   std::vector<std::string> dropped_;
 

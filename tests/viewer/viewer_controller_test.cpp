@@ -278,5 +278,42 @@ TEST(ViewerController, TheLayerListAddsShowsMovesAndRemovesLayersAndTheCommandCa
   EXPECT_THROW(f.controller.removeLayer(3), Error);
 }
 
+TEST(Slices, LayersAreDrawnOverTheSliceWhereTheyShow) {
+  Fixture f;
+  f.window.loadFile(dataset("anat.nii.gz"), 1);
+  f.window.loadFile(dataset("func.nii.gz"), 2);
+  const Session& session = *f.controller.session;
+  const ViewSettings& s = f.controller.settings;
+  const SlicePlane plane =
+      slicePlane(session.data().anatomy.grid, SliceAxis::Axial, f.controller.crosshairWorld, false);
+  const SliceLayers layers = sliceLayers(session, s, f.controller.colormaps(), plane);
+  // A map over the anatomy's bright half: viridis where it shows, the slice elsewhere.
+  const engine::OverlayOptions o =
+      engine::parseOverlay(dataset("anat.nii.gz") + ":cmap=viridis,threshold=150");
+  Warnings unused;
+  engine::OverlayResources held;
+  const OverlayLayer layer =
+      engine::makeOverlayLayer(o, session.study->overlayData(o, unused), held);
+  const std::vector<std::uint8_t> bare =
+      compositeSlice(layers, session, s, f.controller.colormaps());
+  const std::vector<std::uint8_t> with =
+      compositeSlice(layers, session, s, f.controller.colormaps(), {}, {layer});
+  std::size_t shown = 0, same = 0;
+  for (int y = 0; y < plane.height; ++y)
+    for (int x = 0; x < plane.width; ++x) {
+      const std::size_t i = (static_cast<std::size_t>(y) * plane.width + x) * 4;
+      const ActivityColour c = classifyOverlay(layer, worldAtPixel(plane, x, y));
+      if (c.alpha > 0) {
+        ++shown;
+        ASSERT_NEAR(with[i], 255 * c.colour.r, 1.0) << x << "," << y;
+        ASSERT_NEAR(with[i + 1], 255 * c.colour.g, 1.0);
+      } else {
+        same += with[i] == bare[i] && with[i + 1] == bare[i + 1] && with[i + 2] == bare[i + 2];
+      }
+    }
+  EXPECT_GT(shown, 500u);
+  EXPECT_EQ(same, std::size_t(plane.width) * plane.height - shown);
+}
+
 }  // namespace
 }  // namespace boldray::viewer

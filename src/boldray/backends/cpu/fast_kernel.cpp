@@ -528,6 +528,7 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
   // reaches it.
   VF lookAgain = hn::Zero(df);
   PairCache differencePairs;
+  std::array<PairCache, kMaxOverlays> overlayPairs;
   while (!noneOf(live)) {
     // The next sample of every lane follows from k and the skip grid alone, never from what was
     // sampled: the march runs ahead of the gathers, so their latencies overlap across steps.
@@ -626,7 +627,8 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
               hn::RebindMask(df, hn::Ne(hn::And(overlayBits, hn::Set(di, 1 << i)), hn::Zero(di))));
           if (noneOf(on)) continue;
           VF la, lr, lg, lb;
-          overlaySample(sc.overlays[static_cast<std::size_t>(i)], pBox, on, la, lr, lg, lb);
+          overlaySample(sc.overlays[static_cast<std::size_t>(i)], pBox, on, la, lr, lg, lb,
+                        &overlayPairs[static_cast<std::size_t>(i)]);
           blendOverlay(sc.overlays[static_cast<std::size_t>(i)].blend, la, lr, lg, lb, alpha, r, g,
                        b);
         }

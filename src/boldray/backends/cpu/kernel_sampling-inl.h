@@ -303,7 +303,7 @@ HWY_INLINE void addDualCoded(const KernelScene& sc, const VF p[3], VF magnitude,
 /// its opacity and weighted colour where `on`, 0 elsewhere. `pBox`: positions in the box's voxel
 /// space.
 HWY_INLINE void overlaySample(const KernelOverlay& o, const VF pBox[3], MF on, VF& a, VF& r, VF& g,
-                              VF& b) {
+                              VF& b, PairCache* pairs) {
   const DF df;
   const DI di;
   VF q[3];
@@ -316,7 +316,9 @@ HWY_INLINE void overlaySample(const KernelOverlay& o, const VF pBox[3], MF on, V
   a = r = g = b = hn::Zero(df);
   if (o.lut) {
     MF inside;
-    const VF value = sampleTrilinear(o.volume, q, inside);
+    // The layer's voxel pairs kept from the packet's last sample of it: a map on a coarse grid
+    // is taken from the same voxels for several steps, as the run's activity is.
+    const VF value = sampleTrilinear(o.volume, q, inside, pairs, on);
     const VF magnitude = hn::Abs(value);
     const VF position = hn::Min(hn::Mul(magnitude, hn::Set(df, o.magnitudeToLut)),
                                 hn::Set(df, float(kLutEntries - 1)));
