@@ -133,7 +133,8 @@ TEST(Overlays, TwoOverlappingSlabsCompositeAsTheClosedFormOfTheirBlend) {
   RenderParams p;
   p.terminateAt = 1;
   cpu::ReferenceRenderer reference;
-  const float* px = test::renderWith(reference, t.scene, test::axisCamera(), p).pixel(16, 16);
+  const Frame frame = test::renderWith(reference, t.scene, test::axisCamera(), p);
+  const float* px = frame.pixel(16, 16);
   for (int c = 0; c < 4; ++c) EXPECT_NEAR(px[c], expected[c], 2e-6) << "channel " << c;
 }
 
@@ -234,7 +235,8 @@ TEST(Overlays, LabelsShowTheirColourAtTheNearestVoxel) {
   cpu::ReferenceRenderer reference;
   cpu::FastRenderer fast;
   for (Renderer* r : std::initializer_list<Renderer*>{&reference, &fast}) {
-    const float* px = test::renderWith(*r, t.scene, test::axisCamera(), p).pixel(16, 16);
+    const Frame frame = test::renderWith(*r, t.scene, test::axisCamera(), p);
+    const float* px = frame.pixel(16, 16);
     for (int c = 0; c < 4; ++c) EXPECT_NEAR(px[c], expected[c], 2e-6) << r->name() << " " << c;
   }
 }

@@ -229,14 +229,21 @@ void GlRenderer::prepare() {
 void GlRenderer::prepareOverlays() {
   State& s = *state_;
   std::vector<const Volume*> sources;
-  for (const OverlayLayer& o : scene_.overlays) sources.push_back(o.volume());
-  if (sources != s.overlaySources || any(pending_, SceneChange::Data)) {
+  bool labels = false;
+  for (const OverlayLayer& o : scene_.overlays) {
+    sources.push_back(o.volume());
+    labels = labels || o.labels;
+  }
+  // A map's volume is the study's, kept as long as it is; a label image's shown indices are
+  // made per scene, and a new scene's may sit where the last one's did: again at each.
+  const bool newScene = any(pending_, SceneChange::Appearance | SceneChange::Data);
+  if (sources != s.overlaySources || any(pending_, SceneChange::Data) || (labels && newScene)) {
     s.overlays = sources.empty() ? VolumeTexture{}
                                  : uploadStacked(sources, s.overlaySlices, "the overlay layers");
     lastUpload_ += s.overlays.bytes;
     s.overlaySources = sources;
   }
-  if (!any(pending_, SceneChange::Appearance | SceneChange::Data) && s.overlayColours) return;
+  if (!newScene && s.overlayColours) return;
   // Rows 2i and 2i + 1: a map's colour maps (+, −), or a label image's colours by index.
   std::vector<std::vector<Rgb>> rows;
   for (const OverlayLayer& o : scene_.overlays) {
