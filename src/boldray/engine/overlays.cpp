@@ -8,6 +8,7 @@
 #include <set>
 
 #include "boldray/io/file_bytes.h"
+#include "boldray/util/parse.h"
 #include "boldray/volume/label_atlas.h"
 
 namespace boldray::engine {
@@ -66,19 +67,6 @@ Enum choiceOf(const std::string& spec, const std::string& key, const std::string
               known);
 }
 
-std::string numberText(double v) {
-  char text[40];
-  if (v == std::floor(v) && std::fabs(v) < 1e15) {  // a whole number as one: 120, not 1.2e+02
-    std::snprintf(text, sizeof text, "%.0f", v);
-    return text;
-  }
-  for (int digits = 1; digits <= 17; ++digits) {
-    std::snprintf(text, sizeof text, "%.*g", digits, v);
-    if (std::strtod(text, nullptr) == v) break;
-  }
-  return text;
-}
-
 /// A label's colour from a palette of well-separated hues (golden-angle steps), for a label
 /// image without a colour table.
 Rgb paletteColour(std::int64_t label) {
@@ -132,15 +120,7 @@ void readDsegTsv(const std::string& path, OverlayData& data) {
     start = end + 1;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
-    std::vector<std::string> cells;
-    std::size_t s = 0;
-    while (true) {
-      const auto tab = line.find('\t', s);
-      cells.push_back(line.substr(s, tab - s));
-      if (tab == std::string::npos) break;
-      s = tab + 1;
-    }
-    rows.push_back(std::move(cells));
+    rows.push_back(tsvCells(line));
   }
   if (rows.empty()) throw Error(path + ": no header row (index, name)");
   const auto column = [&](const std::string& name) {

@@ -23,8 +23,8 @@ namespace boldray::engine {
 const std::vector<std::string>& overlayKeys();
 
 /// Parses `FILE[:key=value,…]`: the keys follow the last ':' whose first item holds '=' or is a
-/// bare key (`labels`, `outline`), so a path may hold ':' elsewhere. `labels=A,B` takes the names after
-/// it up to the next key. Throws Error naming the option, the key and the keys it knows.
+/// bare key (`labels`, `outline`), so a path may hold ':' elsewhere. `labels=A,B` takes the names
+/// after it up to the next key. Throws Error naming the option, the key and the keys it knows.
 OverlayOptions parseOverlay(const std::string& text);
 /// The text that parses back into `overlay` (its keys that differ from the defaults).
 std::string overlayText(const OverlayOptions& overlay);

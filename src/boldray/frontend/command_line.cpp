@@ -12,6 +12,7 @@
 #include <type_traits>
 
 #include "boldray/engine/overlays.h"
+#include "boldray/util/parse.h"
 
 namespace boldray::frontend {
 
@@ -42,21 +43,6 @@ std::string choiceText(const engine::NamedValues<Enum>& names) {
   return text;
 }
 
-/// A number as the shortest text that parses back to it the way CLI11 parses (strtold, then to
-/// double). Not std::to_chars: the web build's libc++ (Emscripten 3.1.6) has no floating-point
-/// to_chars.
-std::string numberText(double v) {
-  char text[40];
-  if (v == std::floor(v) && std::fabs(v) < 1e15) {  // a whole number as one: 30, not 3e+01
-    std::snprintf(text, sizeof text, "%.0f", v);
-    return text;
-  }
-  for (int digits = 1; digits <= 17; ++digits) {
-    std::snprintf(text, sizeof text, "%.*g", digits, v);
-    if (static_cast<double>(std::strtold(text, nullptr)) == v) break;
-  }
-  return text;
-}
 std::string valueText(double v) {
   return numberText(v);
 }

@@ -1,6 +1,8 @@
 #include "boldray/util/parse.h"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <sstream>
 
@@ -16,6 +18,19 @@ std::optional<double> parseNumber(const std::string& text) {
   }
   if (text.empty() || used != text.size() || !std::isfinite(value)) return std::nullopt;
   return value;
+}
+
+std::string numberText(double v) {
+  char text[40];
+  if (v == std::floor(v) && std::fabs(v) < 1e15) {
+    std::snprintf(text, sizeof text, "%.0f", v);
+    return text;
+  }
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(text, sizeof text, "%.*g", digits, v);
+    if (static_cast<double>(std::strtold(text, nullptr)) == v) break;
+  }
+  return text;
 }
 
 std::vector<std::string> tsvCells(const std::string& line) {

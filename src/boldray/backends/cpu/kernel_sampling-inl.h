@@ -255,6 +255,15 @@ HWY_INLINE void addFromLut(const KernelLut& lut, VF position, MF on, VF& alpha, 
   b = hn::Add(b, part(greenBlue, true, 3));
 }
 
+/// Positions `p` through the rows of an affine map (3×4, row-major) into `q`.
+HWY_INLINE void affineAt(const float (&m)[3][4], const VF p[3], VF q[3]) {
+  const DF df;
+  for (int i = 0; i < 3; ++i)
+    q[i] = hn::MulAdd(hn::Set(df, m[i][0]), p[0],
+                      hn::MulAdd(hn::Set(df, m[i][1]), p[1],
+                                 hn::MulAdd(hn::Set(df, m[i][2]), p[2], hn::Set(df, m[i][3]))));
+}
+
 /// Dual coding (as `classifyActivity` with an opacity map): colour from the activity's table
 /// position, opacity from the opacity map sampled at the same points, ramped, faded below a
 /// transparent threshold, corrected for the step; added where `on`.
@@ -263,12 +272,7 @@ HWY_INLINE void addDualCoded(const KernelScene& sc, const VF p[3], VF magnitude,
   const DF df;
   const VF zero = hn::Zero(df), one = hn::Set(df, 1.0f);
   VF q[3];
-  for (int i = 0; i < 3; ++i) {
-    const float* m = sc.opacityFromFunctional[i];
-    q[i] = hn::MulAdd(hn::Set(df, m[0]), p[0],
-                      hn::MulAdd(hn::Set(df, m[1]), p[1],
-                                 hn::MulAdd(hn::Set(df, m[2]), p[2], hn::Set(df, m[3]))));
-  }
+  affineAt(sc.opacityFromFunctional, p, q);
   MF inside;
   const VF value = sampleTrilinear(sc.opacityMap, q, inside);
   on = hn::And(on, hn::And(inside, hn::Eq(value, value)));  // NaN: no data, nothing shows
@@ -307,12 +311,7 @@ HWY_INLINE void overlaySample(const KernelOverlay& o, const VF pBox[3], MF on, V
   const DF df;
   const DI di;
   VF q[3];
-  for (int i = 0; i < 3; ++i) {
-    const float* m = o.fromBox[i];
-    q[i] = hn::MulAdd(hn::Set(df, m[0]), pBox[0],
-                      hn::MulAdd(hn::Set(df, m[1]), pBox[1],
-                                 hn::MulAdd(hn::Set(df, m[2]), pBox[2], hn::Set(df, m[3]))));
-  }
+  affineAt(o.fromBox, pBox, q);
   a = r = g = b = hn::Zero(df);
   if (o.lut) {
     MF inside;
