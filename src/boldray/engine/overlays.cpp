@@ -170,6 +170,14 @@ void labelTablesOf(const std::string& path, OverlayData& data, Warnings& warning
 
 }  // namespace
 
+std::vector<std::string> labelTablesBeside(const std::string& imagePath) {
+  const std::string bare = bareName(imagePath);
+  std::vector<std::string> found;
+  for (const char* table : {".nii.lut", ".lut", ".nii.txt", ".txt", ".tsv"})
+    if (std::filesystem::is_regular_file(bare + table)) found.push_back(bare + table);
+  return found;
+}
+
 const std::vector<std::string>& overlayKeys() {
   static const std::vector<std::string> keys = {
       "cmap", "neg-cmap",       "threshold", "neg-threshold", "opacity",

@@ -29,6 +29,11 @@ OverlayOptions parseOverlay(const std::string& text);
 /// The text that parses back into `overlay` (its keys that differ from the defaults).
 std::string overlayText(const OverlayOptions& overlay);
 
+/// The tables beside a label image that give its colours and names, those that exist:
+/// X.nii.lut, X.lut, X.nii.txt, X.txt, X.tsv for X.nii[.gz] (what loadOverlay reads, and what
+/// an exported page carries with it).
+std::vector<std::string> labelTablesBeside(const std::string& imagePath);
+
 /// An overlay's file as a study holds it, loaded once per path (and kind).
 struct OverlayData {
   Volume volume;        ///< a map's values, or a label image's integer labels

@@ -190,13 +190,9 @@ std::string exportedPage(const std::string& siteText, const WebExport& e) {
        parsePictureWords(e.pictureWords).appearance.overlays) {
     nlohmann::json files = nlohmann::json::array();
     std::vector<std::string> paths{overlay.path};
-    if (overlay.labels) {
-      std::string bare = overlay.path;
-      if (bare.ends_with(".gz")) bare.resize(bare.size() - 3);
-      if (bare.ends_with(".nii")) bare.resize(bare.size() - 4);
-      for (const char* table : {".nii.lut", ".lut", ".nii.txt", ".txt", ".tsv"})
-        if (std::filesystem::is_regular_file(bare + table)) paths.push_back(bare + table);
-    }
+    if (overlay.labels)
+      for (const std::string& table : engine::labelTablesBeside(overlay.path))
+        paths.push_back(table);
     for (const std::string& path : paths) {
       const std::string id = "boldray-layer-" + std::to_string(config["layers"].size()) + "-" +
                              std::to_string(files.size());
