@@ -528,7 +528,8 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
   // reaches it.
   VF lookAgain = hn::Zero(df);
   PairCache differencePairs;
-  std::array<PairCache, kMaxOverlays> overlayPairs;
+  // One per layer; none (and no work) in a scene without layers.
+  std::vector<PairCache> overlayPairs(static_cast<std::size_t>(sc.overlayCount));
   while (!noneOf(live)) {
     // The next sample of every lane follows from k and the skip grid alone, never from what was
     // sampled: the march runs ahead of the gathers, so their latencies overlap across steps.
