@@ -91,8 +91,7 @@ boldray_add_test_executable(boldray_engine_tests engine/study_test.cpp engine/ov
 add_test(NAME viewer_window
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.py
                  $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/viewer_window)
-set_tests_properties(viewer_window PROPERTIES TIMEOUT 600 LABELS e2e PROCESSORS 2
-                                               ${boldray_test_environment})
+set_tests_properties(viewer_window PROPERTIES TIMEOUT 600 LABELS e2e ${boldray_test_environment})
 boldray_add_test_executable(boldray_viewer_tests viewer/viewer_unit_test.cpp
                             viewer/viewer_controller_test.cpp LABEL unit DATASETS)
 target_link_libraries(boldray_viewer_tests PRIVATE boldray::viewer_core)
@@ -165,6 +164,28 @@ if(NOT BOLDRAY_SANITIZE)
     add_test(NAME web_${case}
              COMMAND node ${PROJECT_SOURCE_DIR}/web/tests/browser.mjs ${case} --site ${BOLDRAY_WEB_SITE}
                      --boldray $<TARGET_FILE:boldray>)
-    set_tests_properties(web_${case} PROPERTIES TIMEOUT 300 LABELS web PROCESSORS 2)
+    # Two cores for the cases that keep both busy (WebAssembly threads, SwiftShader), measured
+    # from /proc/stat: parity 1.7, webgl-parity 1.9, touch 1.6; export, export-firefox, model and
+    # notebook wait on files and page loads (0.9-1.3) and share the machine with another test.
+    set(cores 2)
+    if(case MATCHES "^(model|export|export-firefox|notebook)$")
+      set(cores 1)
+    endif()
+    set_tests_properties(web_${case} PROPERTIES TIMEOUT 300 LABELS web PROCESSORS ${cores})
   endforeach()
 endif()
+
+# CTest starts the tests of highest COST first, and a clean clone has no timings of its own
+# (Testing/Temporary/CTestCostData.txt): the long tests are named here with their seconds on the
+# 2-core machine (Release tree), so that they start early and the short unit tests fill the other
+# core beside them, rather than ending the run alone.
+foreach(entry glm_realistic:73 web_webgl-parity:56 viewer_window:45 batch_single:41 web_export:23
+              web_notebook:23 python_module:15 web_model:15 batch_mpi:14 clusters_oracle:14
+              web_parity:12 web_parity-single-thread:12 web_layers:11 web_export-firefox:10)
+  string(REPLACE ":" ";" entry "${entry}")
+  list(GET entry 0 name)
+  list(GET entry 1 seconds)
+  if(TEST ${name})
+    set_tests_properties(${name} PROPERTIES COST ${seconds})
+  endif()
+endforeach()
