@@ -44,6 +44,9 @@ set_tests_properties(make_synthetic_datasets PROPERTIES FIXTURES_SETUP synthetic
 function(boldray_add_test_executable name)
   cmake_parse_arguments(PARSE_ARGV 1 arg "RUNS_CLI;DATASETS" "LABEL;PROCESSORS" "")
   add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
+  # Four test files to a compiler run (each includes gtest and the engine; apps/cli/CMakeLists.txt
+  # says why): 149 s of compiler time for the test objects, 90 s so.
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
   target_link_libraries(${name} PRIVATE boldray_test_support GTest::gtest_main boldray::warnings)
   if(arg_RUNS_CLI)
     add_dependencies(${name} boldray)

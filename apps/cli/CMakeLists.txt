@@ -17,3 +17,9 @@ if(BOLDRAY_MPI)
   target_link_libraries(boldray PRIVATE MPI::MPI_CXX)
   target_compile_definitions(boldray PRIVATE BOLDRAY_HAS_MPI=1)
 endif()
+# Every command includes CLI11 (header-only: ~5 s of a compiler run) and the engine's headers, so
+# they compile a few files to a run (CMake's unity build): two runs, one per core of the 2-core
+# machine, instead of one per file — the CLI's objects took 136 s of compiler time, 50 s this way.
+# Names private to a file must then differ between files (anonymous namespaces are shared).
+set_target_properties(boldray PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
+set_target_properties(boldray_bench PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 3)

@@ -14,15 +14,15 @@
 namespace boldray {
 namespace {
 
-constexpr int kN = 20;
+constexpr int kEdge = 20;
 
 /// Anatomy (value 100 in window [0,200]) and a functional pair with current − baseline = delta.
 test::TestScene activityCube(double delta) {
   test::TestScene t;
-  const Grid grid = test::centredGrid(kN);
+  const Grid grid = test::centredGrid(kEdge);
   t.anatomy = test::makeVolume(grid, [](double, double, double) { return 100.0; });
   // The functional volumes have their own, coarser grid covering the same box.
-  const Grid funcGrid = test::centredGrid(kN / 4, 4.0);
+  const Grid funcGrid = test::centredGrid(kEdge / 4, 4.0);
   t.baseline = test::makeVolume(funcGrid, [](double, double, double) { return 500.0; });
   t.current = test::makeVolume(funcGrid, [&](double, double, double) { return 500.0 + delta; });
   t.link();
@@ -48,7 +48,7 @@ TEST(FunctionalMode, ColourIsRedTimesNormalizedMagnitude) {
     const Frame f =
         test::renderWith(r, t.scene, test::axisCamera(), params(RenderMode::Functional));
     const double m = 30.0 / 60.0, a = 0.2 * m;
-    const double A = 1 - std::pow(1 - a, kN);
+    const double A = 1 - std::pow(1 - a, kEdge);
     const float* px = f.pixel(16, 16);
     EXPECT_NEAR(px[3], A, 1e-5) << delta;
     EXPECT_NEAR(px[0], m * A, 1e-5) << delta;  // red map at m is (m, 0, 0)
@@ -79,8 +79,8 @@ TEST(FunctionalMode, TransparentThresholdFadesSmoothlyToZeroAtItsFloor) {
     const double magnitude = std::abs(delta), m = magnitude / 60.0;
     const double s = std::clamp((magnitude - 5.0) / 5.0, 0.0, 1.0);
     const double a = 0.2 * m * (magnitude >= 10 ? 1.0 : s * s * (3 - 2 * s));
-    EXPECT_NEAR(f.pixel(16, 16)[3], 1 - std::pow(1 - a, kN), 1e-5) << delta;
-    EXPECT_NEAR(f.pixel(16, 16)[0], m * (1 - std::pow(1 - a, kN)), 1e-5) << delta;
+    EXPECT_NEAR(f.pixel(16, 16)[3], 1 - std::pow(1 - a, kEdge), 1e-5) << delta;
+    EXPECT_NEAR(f.pixel(16, 16)[0], m * (1 - std::pow(1 - a, kEdge)), 1e-5) << delta;
   }
   // Continuous at the threshold: just below it is the hard rule's value, within the slope.
   test::TestScene below = activityCube(9.999), at = activityCube(10.0);
@@ -105,29 +105,29 @@ TEST(FunctionalMode, DualCodingTakesOpacityFromTheMapAndColourFromTheActivity) {
     const Frame f =
         test::renderWith(r, t.scene, test::axisCamera(), params(RenderMode::Functional));
     const double a = 0.2 * std::clamp((std::abs(z) - 1) / 2, 0.0, 1.0);
-    const double A = 1 - std::pow(1 - a, kN), m = 30.0 / 60.0;
+    const double A = 1 - std::pow(1 - a, kEdge), m = 30.0 / 60.0;
     EXPECT_NEAR(f.pixel(16, 16)[3], A, 1e-5) << z;
     EXPECT_NEAR(f.pixel(16, 16)[0], m * A, 1e-5) << z;  // the red map at m: colour from activity
   }
   // Outside the map there is no opacity: a map covering the far half of the box along the
   // view axis (y) gives opacity to the 10 samples there alone.
   test::TestScene t = activityCube(30);
-  Grid half = test::centredGrid(kN, 1.0);
-  half.dims[1] = kN / 2;
+  Grid half = test::centredGrid(kEdge, 1.0);
+  half.dims[1] = kEdge / 2;
   half = Grid::make(half.dims, half.worldFromVoxel);
   const Volume map = test::makeVolume(half, [](double, double, double) { return 5.0; });
   t.scene.functional.opacityMap = &map;
   t.scene.functional.opacityLow = 0;
   t.scene.functional.opacityHigh = 1;
   const Frame f = test::renderWith(r, t.scene, test::axisCamera(), params(RenderMode::Functional));
-  EXPECT_NEAR(f.pixel(16, 16)[3], 1 - std::pow(0.8, kN / 2), 1e-5);
+  EXPECT_NEAR(f.pixel(16, 16)[3], 1 - std::pow(0.8, kEdge / 2), 1e-5);
 }
 
 TEST(FunctionalMode, MagnitudeSaturatesAtMaxMagnitude) {
   cpu::ReferenceRenderer r;
   test::TestScene t = activityCube(600);
   const Frame f = test::renderWith(r, t.scene, test::axisCamera(), params(RenderMode::Functional));
-  EXPECT_NEAR(f.pixel(16, 16)[3], 1 - std::pow(0.8, kN), 1e-5);
+  EXPECT_NEAR(f.pixel(16, 16)[3], 1 - std::pow(0.8, kEdge), 1e-5);
 }
 
 TEST(CombinedMode, AddsBothLayersColoursPerSample) {
@@ -136,7 +136,7 @@ TEST(CombinedMode, AddsBothLayersColoursPerSample) {
   const Frame f = test::renderWith(r, t.scene, test::axisCamera(), params(RenderMode::Combined));
   // Per sample: anatomy α_s = 0.05 colour 0.5 gray; activity α_f = 0.1 colour (0.5, 0, 0).
   const double as = 0.05, af = 0.1, a = as + af;
-  const double A = 1 - std::pow(1 - a, kN);
+  const double A = 1 - std::pow(1 - a, kEdge);
   const double red = (as * 0.5 + af * 0.5) / a, green = as * 0.5 / a;
   const float* px = f.pixel(16, 16);
   EXPECT_NEAR(px[3], A, 1e-5);
@@ -145,7 +145,7 @@ TEST(CombinedMode, AddsBothLayersColoursPerSample) {
   EXPECT_NEAR(px[2], green * A, 1e-5);
   // Structural mode ignores the activity.
   const Frame s = test::renderWith(r, t.scene, test::axisCamera(), params(RenderMode::Structural));
-  EXPECT_NEAR(s.pixel(16, 16)[3], 1 - std::pow(1 - as, kN), 1e-5);
+  EXPECT_NEAR(s.pixel(16, 16)[3], 1 - std::pow(1 - as, kEdge), 1e-5);
 }
 
 TEST(CombinedMode, FunctionalOutsideItsBoxContributesNothing) {

@@ -15,17 +15,17 @@
 namespace boldray {
 namespace {
 
-constexpr int kN = 20;  // the anatomy's cube, 1 mm voxels, centred on the origin
+constexpr int kCube = 20;  // the anatomy's cube, 1 mm voxels, centred on the origin
 
 /// A grid of 1 mm voxels covering x, z like the anatomy and, along y, the voxel centres
 /// yFirst … yFirst + ny − 1: the axis camera's central ray samples each at its centre.
 Grid slabGrid(std::int64_t ny, double yFirst) {
   Mat4 worldFromVoxel = Mat4::identity();
   worldFromVoxel.m[0][0] = -1;
-  worldFromVoxel.m[0][3] = (kN - 1) / 2.0;
+  worldFromVoxel.m[0][3] = (kCube - 1) / 2.0;
   worldFromVoxel.m[1][3] = yFirst;
-  worldFromVoxel.m[2][3] = -(kN - 1) / 2.0;
-  return Grid::make({kN, ny, kN}, worldFromVoxel);
+  worldFromVoxel.m[2][3] = -(kCube - 1) / 2.0;
+  return Grid::make({kCube, ny, kCube}, worldFromVoxel);
 }
 
 /// A map layer of constant `value` over `grid`, shown at full colour (value = maxMagnitude).
@@ -50,7 +50,7 @@ struct MapLayer {
 /// The anatomy is there but transparent (outside its window): only the overlays show.
 test::TestScene invisibleAnatomy() {
   test::TestScene t;
-  t.anatomy = test::makeVolume(test::centredGrid(kN), [](double, double, double) { return 250.0; });
+  t.anatomy = test::makeVolume(test::centredGrid(kCube), [](double, double, double) { return 250.0; });
   t.link();
   t.scene.anatomy.window = {0, 200};
   return t;

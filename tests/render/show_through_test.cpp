@@ -50,7 +50,7 @@ OrbitCamera fromAbove() {
   return c;
 }
 
-constexpr int kSize = 97;
+constexpr int kFrameSize = 97;
 
 struct Shown {
   double share = 0;              ///< of the activation MIP's lit pixels, those that show it
@@ -62,8 +62,8 @@ struct Shown {
 Shown measure(const Frame& picture, const Frame& anatomy, const Frame& mip) {
   Shown s;
   int shallow = 0, deep = 0;
-  for (int y = 0; y < kSize; ++y)
-    for (int x = 0; x < kSize; ++x) {
+  for (int y = 0; y < kFrameSize; ++y)
+    for (int x = 0; x < kFrameSize; ++x) {
       if (mip.pixel(x, y)[3] < 0.05f) continue;
       double d = 0;
       for (int c = 0; c < 3; ++c)
@@ -72,8 +72,8 @@ Shown measure(const Frame& picture, const Frame& anatomy, const Frame& mip) {
       s.share += d >= 0.1;
       // The shallow blob is at world x −15, the deep at +15: left and right of the image's
       // centre as the camera sees them (its right is world −x from +y).
-      (x > kSize / 2 ? shallow : deep) += 1;
-      (x > kSize / 2 ? s.shallow : s.deep) += d;
+      (x > kFrameSize / 2 ? shallow : deep) += 1;
+      (x > kFrameSize / 2 ? s.shallow : s.deep) += d;
     }
   s.share /= std::max(s.lit, 1);
   s.shallow /= std::max(shallow, 1);
@@ -93,14 +93,14 @@ TEST(ShowThrough, BuriedActivationShowsWithItsDepthAndNothingElseChanges) {
   functional.mode = RenderMode::Functional;
   for (Renderer* r : std::initializer_list<Renderer*>{&reference, &fast}) {
     SCOPED_TRACE(std::string(r->name()));
-    const Frame anatomy = test::renderWith(*r, t.scene, fromAbove(), structural, kSize);
+    const Frame anatomy = test::renderWith(*r, t.scene, fromAbove(), structural, kFrameSize);
     t.scene.functional.projection = Projection::Maximum;
-    const Frame mip = test::renderWith(*r, t.scene, fromAbove(), functional, kSize);
+    const Frame mip = test::renderWith(*r, t.scene, fromAbove(), functional, kFrameSize);
     t.scene.functional.projection = Projection::Composite;
     t.scene.showThroughMm = 0;
-    const Frame hidden = test::renderWith(*r, t.scene, fromAbove(), combined, kSize);
+    const Frame hidden = test::renderWith(*r, t.scene, fromAbove(), combined, kFrameSize);
     t.scene.showThroughMm = 40;
-    const Frame shown = test::renderWith(*r, t.scene, fromAbove(), combined, kSize);
+    const Frame shown = test::renderWith(*r, t.scene, fromAbove(), combined, kFrameSize);
     const Shown before = measure(hidden, anatomy, mip), after = measure(shown, anatomy, mip);
     std::printf(
         "[show-through] %s: share %.3f -> %.3f (%d MIP pixels); |delta| shallow %.3f, "
@@ -116,14 +116,14 @@ TEST(ShowThrough, BuriedActivationShowsWithItsDepthAndNothingElseChanges) {
     // A ray that meets no activity (the MIP's alpha 0) draws as without show-through, bit for
     // bit.
     int untouched = 0;
-    for (int y = 0; y < kSize; ++y)
-      for (int x = 0; x < kSize; ++x) {
+    for (int y = 0; y < kFrameSize; ++y)
+      for (int x = 0; x < kFrameSize; ++x) {
         if (mip.pixel(x, y)[3] != 0) continue;
         ++untouched;
         for (int c = 0; c < 4; ++c)
           ASSERT_EQ(shown.pixel(x, y)[c], hidden.pixel(x, y)[c]) << x << "," << y;
       }
-    EXPECT_GT(untouched, kSize * kSize / 2);
+    EXPECT_GT(untouched, kFrameSize * kFrameSize / 2);
   }
 }
 
@@ -140,8 +140,8 @@ TEST(ShowThrough, TheFastRendererDrawsTheReferencesPicture) {
       OrbitCamera camera = fromAbove();
       camera.azimuthDeg = azimuth;
       camera.elevationDeg = azimuth / 2;
-      const Frame a = test::renderWith(reference, t.scene, camera, p, kSize);
-      const Frame b = test::renderWith(fast, t.scene, camera, p, kSize);
+      const Frame a = test::renderWith(reference, t.scene, camera, p, kFrameSize);
+      const Frame b = test::renderWith(fast, t.scene, camera, p, kFrameSize);
       double worst = 0, sum = 0;
       for (std::size_t i = 0; i < a.rgba.size(); ++i) {
         if (i % 4 == 3) continue;
