@@ -50,7 +50,8 @@ struct MapLayer {
 /// The anatomy is there but transparent (outside its window): only the overlays show.
 test::TestScene invisibleAnatomy() {
   test::TestScene t;
-  t.anatomy = test::makeVolume(test::centredGrid(kCube), [](double, double, double) { return 250.0; });
+  t.anatomy =
+      test::makeVolume(test::centredGrid(kCube), [](double, double, double) { return 250.0; });
   t.link();
   t.scene.anatomy.window = {0, 200};
   return t;
