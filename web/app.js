@@ -51,6 +51,7 @@ const state = {
   anat: DEFAULT_DATA.anat, func: DEFAULT_DATA.func,
   events: '',  // a run's BIDS events.tsv (a URL): the page fits its model (--glm)
   renderer: 'cpu', speed: 1, loop: true, bench: false,
+  hidden: [],  // per overlay layer: true while it is hidden (kept, not drawn); the URL's hide=1,3
 };
 for (const o of PICTURE) state[o.name] = o.repeated ? [] : defaultValue(o.name);
 const squareSize = () => +String(state.size).split('x')[0];
@@ -113,6 +114,7 @@ function readUrl() {
   if (q.has('events')) state.events = q.get('events');
   if (q.has('renderer')) state.renderer = q.get('renderer');
   if (q.has('speed') && +q.get('speed') > 0) state.speed = +q.get('speed');
+  for (const n of (q.get('hide') || '').split(',')) if (+n >= 1) state.hidden[+n - 1] = true;
   for (const k of ['loop', 'bench']) if (q.has(k)) state[k] = q.get(k) !== '0' && q.get(k) !== 'false';
   for (const [key, text] of q) {
     const o = OPTION.get(OLD_KEYS[key] || key);
@@ -144,6 +146,8 @@ function writeUrl() {
       if (o.repeated) for (const one of v) q.append(o.name, one);
       else if (!isDefault(o, v)) q.set(o.name, o.type === 'flag' ? '1' : formatOption(rounded(o.name, v)));
     }
+    const hidden = state.overlay.map((_, i) => i + 1).filter((n) => state.hidden[n - 1]);
+    if (hidden.length) q.set('hide', hidden.join(','));
     if (!state.loop) q.set('loop', '0');
     if (state.speed !== 1) q.set('speed', state.speed);
     history.replaceState(null, '', '?' + q.toString());
@@ -191,8 +195,9 @@ function pictureWords() {
   // A model's map (time -1, kModelMapTime) is the engine's default time: no --time for it.
   values.time = run && state.time !== MODEL_MAP ? state.time ?? 0 : null;
   values.renderer = 'fast';
-  // Each layer by its file's path in the worker, with its keys; one not yet there waits.
-  values.overlay = state.overlay.map(splitOverlay).filter((l) => page.layers.has(l.source))
+  // Each shown layer by its file's path in the worker, with its keys; one not yet there waits.
+  values.overlay = state.overlay.filter((_, i) => !state.hidden[i]).map(splitOverlay)
+    .filter((l) => page.layers.has(l.source))
     .map((l) => page.layers.get(l.source) + (l.keys ? ':' + l.keys : ''));
   return optionWords(values);
 }
@@ -240,14 +245,23 @@ async function storeLayers(picked = []) {
   }
 }
 
-// The layer list: each layer's file, its keys (editable), up, down and remove.
+// The layer list: each layer's shown box, its file, its keys (editable), up, down and remove.
 function syncLayers() {
   const list = $('layer-list');
   list.replaceChildren();
+  state.hidden.length = state.overlay.length;
   state.overlay.forEach((text, i) => {
     const {source, keys} = splitOverlay(text);
     const row = document.createElement('div');
     row.className = 'layer';
+    const shown = document.createElement('input');
+    shown.type = 'checkbox';
+    shown.checked = !state.hidden[i];
+    shown.title = 'Show the layer (hidden, it keeps its place and keys)';
+    shown.addEventListener('change', () => {
+      state.hidden[i] = !shown.checked;
+      requestRender();
+    });
     const name = document.createElement('span');
     name.textContent = `${i + 1}. ${baseName(source)}`;  // a file's name: text, never markup
     const edit = document.createElement('input');
@@ -266,11 +280,14 @@ function syncLayers() {
       b.addEventListener('click', () => { f(); syncLayers(); requestRender(); });
       return b;
     };
-    const swap = (j) => { [state.overlay[i], state.overlay[j]] = [state.overlay[j], state.overlay[i]]; };
-    row.append(name, edit,
+    const swap = (j) => {
+      [state.overlay[i], state.overlay[j]] = [state.overlay[j], state.overlay[i]];
+      [state.hidden[i], state.hidden[j]] = [state.hidden[j], state.hidden[i]];
+    };
+    row.append(shown, name, edit,
       button('↑', 'Draw it below the layer before', () => i > 0 && swap(i - 1)),
       button('↓', 'Draw it over the layer after', () => i + 1 < state.overlay.length && swap(i + 1)),
-      button('×', 'Remove the layer', () => state.overlay.splice(i, 1)));
+      button('×', 'Remove the layer', () => { state.overlay.splice(i, 1); state.hidden.splice(i, 1); }));
     list.append(row);
   });
 }

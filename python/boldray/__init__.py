@@ -62,12 +62,22 @@ def _text(value, kind=""):
     return str(value)
 
 
-def _overlay_text(layer):
-    """One overlay layer as ``--overlay``'s text: "FILE[:key=value,...]" as it is, or
-    (FILE, {key: value}) — ``labels`` a name or a list of names or True, ``outline`` True."""
+def _overlay_text(layer, store=None):
+    """One overlay layer as ``--overlay``'s text: "FILE[:key=value,...]" as it is, or IMAGE, or
+    (IMAGE, {key: value}) — IMAGE a path, a nibabel image or an ``(array, affine)`` pair (held in
+    a file by ``store``), ``labels`` a name or a list of names or True, ``outline`` True."""
     if isinstance(layer, (str, os.PathLike)):
         return os.fspath(layer)
-    path, keys = layer
+    if isinstance(layer, tuple) and len(layer) == 2 and isinstance(layer[1], dict):
+        image, keys = layer
+    else:
+        image, keys = layer, {}
+    if isinstance(image, (str, os.PathLike)):
+        path = image
+    elif store is None:
+        raise ValueError("boldray: overlays: an image in memory needs a Study (give a path here)")
+    else:
+        path = store(image)
     parts = []
     for key, value in keys.items():
         key = key.replace("_", "-")
@@ -82,14 +92,14 @@ def _overlay_text(layer):
     return os.fspath(path) + (":" + ",".join(parts) if parts else "")
 
 
-def _keywords(options, load, what="option"):
+def _keywords(options, load, what="option", store=None):
     """Keyword options as the command line's words (cluster_size=10 -> --cluster-size 10): their
     kinds from the engine's option table, the words and the unknown-name error from the engine.
     ``overlays=[layer, ...]`` stands for ``--overlay`` given once per layer (_overlay_text)."""
     options = dict(options)
     layers = options.pop("overlays", None)
     if layers:
-        options["overlay"] = [_overlay_text(layer) for layer in layers]
+        options["overlay"] = [_overlay_text(layer, store) for layer in layers]
     keywords = []
     for name, value in options.items():
         if value is None or value is False:
@@ -194,6 +204,29 @@ class Study:
             load_options["events"] = _path(load_options["events"])
         self._study = _boldray.Study(_source(anat, "anat"), _source(func, "func"),
                                      _keywords(load_options, True, "load option"))
+        self._layer_folder = None  # the files of layers given in memory, while the study lives
+
+    def _store_layer(self, image):
+        """A layer given in memory (a nibabel image, an (array, affine) pair) as a NIfTI file the
+        engine reads as it reads any layer's: named by its content, so that the same image is one
+        file, loaded once (the engine keeps a layer's data by its path)."""
+        import hashlib
+        import tempfile
+        name, header, data = _source(image, "overlay")
+        digest = hashlib.sha1(header)
+        digest.update(data)
+        if self._layer_folder is None:
+            self._layer_folder = tempfile.TemporaryDirectory(prefix="boldray-layers-")
+        path = os.path.join(self._layer_folder.name, digest.hexdigest()[:20] + ".nii")
+        if not os.path.exists(path):
+            with open(path + ".part", "wb") as f:  # written whole, then renamed
+                f.write(header)
+                f.write(data)
+            os.replace(path + ".part", path)
+        return path
+
+    def _words(self, options, load=False, what="option"):
+        return _keywords(options, load, what, self._store_layer)
 
     n_time_points = property(lambda self: self._study.n_time_points,
                              doc="time points of the run (0 without one)")
@@ -209,7 +242,7 @@ class Study:
         options = dict(mode=mode, time=time, size=size, azimuth=azimuth, elevation=elevation,
                        zoom=zoom, window=window, threshold=threshold, renderer=renderer)
         options.update(appearance)
-        return self._study.render(_keywords(options, False)).view(Image)
+        return self._study.render(self._words(options)).view(Image)
 
     def movie(self, path, kind="time", frames=72, frames_per_volume=1, fps=None, **view):
         """Writes a movie as ``boldray render --movie``: ``kind`` "time" (the run) or
@@ -217,14 +250,14 @@ class Study:
         if kind not in ("time", "turntable"):
             raise ValueError(f"boldray: kind: '{kind}' is not time or turntable")
         self._study.movie(os.fspath(path), kind == "turntable", frames, frames_per_volume,
-                          fps or 0, _keywords(view, False))
+                          fps or 0, self._words(view))
         return path
 
     def to_html(self, path, title="boldray", **view):
         """Writes one HTML file with the web viewer and this study inside, as ``boldray
         export``: it opens from disk in a browser (no server, no network) on this view, with
         the whole viewer working. View options are ``render``'s. Returns ``path``."""
-        page = self._study.export_page(_keywords(view, False), title)
+        page = self._study.export_page(self._words(view), title)
         temporary = os.fspath(path) + ".part"
         with open(temporary, "wb") as f:
             f.write(page)
@@ -234,7 +267,7 @@ class Study:
     def show_interactive(self, height=720, title="boldray", **view):
         """The same viewer in a Jupyter output (an iframe holding the page), which stays in the
         notebook's HTML when it is exported (``jupyter nbconvert --to html``)."""
-        return Interactive(self._study.export_page(_keywords(view, False), title), height)
+        return Interactive(self._study.export_page(self._words(view), title), height)
 
     def clusters(self, time=None, atlas=None, atlas_labels=None, **options):
         """The clusters of the picture ``render`` would draw (``boldray clusters --json``): a
@@ -242,7 +275,7 @@ class Study:
         each with its sign, size (voxels, mm3), peak value and position (mm), centre of mass
         and, with ``atlas`` ("aal", "aicha", "jhu" or a label image), the peak's label and the
         regions it overlaps. Threshold options are ``render``'s keywords."""
-        words = _keywords(dict(options, time=time), False)
+        words = self._words(dict(options, time=time))
         # An atlas is a name or a file (the engine says which, and which names there are).
         return json.loads(self._study.clusters(words, os.fspath(atlas) if atlas else "",
                                                _path(atlas_labels) if atlas_labels else ""))

@@ -27,6 +27,10 @@ const boldray = resolve(option('--boldray', 'build/bin/boldray'));
 const anat = join(site, 'data/default/anat.nii.gz');
 const func = join(site, 'data/default/func.nii.gz');
 const scratch = mkdtempSync(join(tmpdir(), 'boldray-web-'));
+// A map layer's file (the anatomy, thresholded), which the page reads under data/ and the native
+// renderer from `scratch`.
+if (existsSync(anat)) copyFileSync(anat, join(scratch, 'map.nii.gz'));
+const nativePath = (key, value) => (key === 'overlay' ? value.replace(/^data\//, scratch + '/') : value);
 
 function fail(message) {
   throw new Error(message);
@@ -130,6 +134,9 @@ const views = [
   // Any picture option is a URL key of its own name, given to the engine as the CLI's word.
   {view: {mode: 'combined', time: 61, azimuth: 200, elevation: 35, threshold: 3, sign: 'positive',
     'func-cmap': 'red', opacity: 0.05, clip: '1,0,0,10'}, lit: 60000},
+  // and a map layer over both (WebAssembly and WebGL2 against the native renderers).
+  {view: {mode: 'combined', time: 60, azimuth: 250, elevation: 30,
+    overlay: 'data/map.nii.gz:cmap=viridis,threshold=150,opacity=0.3'}, lit: 60000},
 ];
 
 // Opens each of `views` (with `extra` URL keys), draws it natively with `renderer`, and hands
@@ -138,7 +145,7 @@ async function compareViews(b, server, extra, renderer, check) {
   for (const [i, {view: v, lit}] of views.entries()) {
     const query = new URLSearchParams([...Object.entries(v).map(([k, x]) => [k, String(x)]), ...extra]);
     const page = await openPage(b, server.url + '?' + query);
-    nativeRender(`${renderer}${i}.png`, Object.entries(v).flatMap(([k, x]) => [`--${k}`, String(x)]), renderer);
+    nativeRender(`${renderer}${i}.png`, Object.entries(v).flatMap(([k, x]) => [`--${k}`, nativePath(k, String(x))]), renderer);
     const d = await differenceFromPng(page, `${renderer}${i}.png`);
     if (d.size) fail(`canvas and native picture differ in size: ${d.size}`);
     if (d.lit < lit) fail(`the native picture shows too little (${d.lit} lit pixels, expected ${lit}+): a test that cannot fail`);
@@ -244,7 +251,6 @@ async function layers() {
   const aal = '/usr/share/mricron/templates/aal.nii';
   if (!existsSync(aal + '.gz')) fail('mricron-data is not installed (install-deps.sh --test installs it)');
   for (const ext of ['.gz', '.lut', '.txt']) copyFileSync(aal + ext, join(scratch, 'aal.nii' + ext));
-  copyFileSync(anat, join(scratch, 'map.nii.gz'));
   const mapKeys = 'cmap=viridis,threshold=150,opacity=0.3';
   const labelKeys = 'labels=Precentral_L,Precentral_R,outline,opacity=0.5';
   const view = {mode: 'combined', time: 60, azimuth: 250, elevation: 30};
@@ -266,6 +272,22 @@ async function layers() {
     if (d.max > 2) fail(`the page's layers differ from render --overlay's by ${d.max}/255 (bound 2)`);
     const rows = await page.$$eval('#layer-list .layer', (r) => r.map((x) => x.textContent));
     if (rows.length !== 2) fail(`the layer list shows ${rows.length} layers: ${rows}`);
+    // Hidden, a layer keeps its place and keys and is not drawn (the URL says which: hide=).
+    const toggleBoth = async () => {
+      const before = await page.evaluate(() => window.boldray.frames);
+      for (const n of [1, 2]) await page.click(`#layer-list .layer:nth-child(${n}) input[type=checkbox]`);
+      await waitIdle(page, before);
+    };
+    await toggleBoth();
+    const hidden = await differenceFromPng(page, 'no-layers.png');
+    console.log(`both layers hidden: max difference from the picture without them ${hidden.max}/255`);
+    if (hidden.max > 2) fail(`with both layers hidden the page differs from the picture without them by ${hidden.max}/255`);
+    await page.waitForFunction(() => new URLSearchParams(location.search).get('hide') === '1,2');
+    if ((await page.evaluate(() => window.boldray.state.overlay)).length !== 2) fail('hiding the layers removed them');
+    await toggleBoth();
+    const shownAgain = await differenceFromPng(page, 'layers.png');
+    if (shownAgain.max > 2) fail(`shown again, the layers differ from render --overlay's by ${shownAgain.max}/255`);
+    await page.waitForFunction(() => !new URLSearchParams(location.search).has('hide'));
     const frames = await page.evaluate(() => window.boldray.frames);
     await page.click('#layer-list .layer:nth-child(2) button[title="Remove the layer"]');
     await waitIdle(page, frames);
