@@ -107,6 +107,38 @@ TEST(Overlays, OutlinesAreEachLabelMinusItsBinaryErosionAsScipyHasIt) {
   EXPECT_NE(warnings[1].find("no colour table"), std::string::npos) << warnings[1];
 }
 
+TEST(Overlays, LabelsPastALutsEntriesTakeThePaletteAndAWarning) {
+  // Labels 1, 2, 7 and 300 (as FreeSurfer's and many atlases' numbers run past 255), and a .lut
+  // beside the image: entry L for L ≤ 255; 300 would wrap onto 44 in mricron, a colour another
+  // region may have; here it takes the palette's, and a warning says why.
+  const std::string dir = test::scratchDir("overlay_lut_past_255");
+  const Grid grid = Grid::make({6, 4, 3}, Mat4::identity());
+  const Volume v = test::makeVolume(grid, [](double x, double, double z) {
+    return x == 0 ? 1.0 : x == 1 ? 2.0 : x == 2 ? 7.0 : x == 3 && z == 1 ? 300.0 : 0.0;
+  });
+  io::NiftiWriteSpec spec;
+  spec.dims = {6, 4, 3};
+  spec.datatype = io::DataType::Int16;
+  const std::string path = dir + "/regions.nii.gz";
+  io::writeNifti(path, spec,
+                 test::encodeVoxels(std::vector<double>(v.voxels.begin(), v.voxels.end()),
+                                    io::DataType::Int16));
+  std::vector<std::uint8_t> table(768, 0);  // red = the entry's number, no green or blue
+  for (int i = 0; i < 256; ++i) table[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(i);
+  test::writeBytes(dir + "/regions.nii.lut", table);
+  Warnings warnings;
+  const auto data = loadOverlay(parseOverlay(path + ":labels"), warnings);
+  EXPECT_EQ(data->colours.at(7), (Rgb{7 / 255.0f, 0, 0}));
+  const Rgb past = data->colours.at(300);
+  EXPECT_NE(past, (Rgb{44 / 255.0f, 0, 0}));  // not the wrapped entry 300 − 256
+  EXPECT_GT(past.g + past.b, 0.1f);           // a palette colour, not one of the table's reds
+  bool said = false;
+  for (const std::string& w : warnings)
+    said = said || (w.find("1 labels above 255") != std::string::npos &&
+                    w.find("regions.nii.lut") != std::string::npos);
+  EXPECT_TRUE(said) << (warnings.empty() ? "no warning" : warnings.front());
+}
+
 TEST(Overlays, MricronsAtlasShowsTheNamedLabelsInItsLutColours) {
   if (!std::filesystem::exists(kAal)) GTEST_SKIP() << "mricron-data is not installed";
   Warnings warnings;

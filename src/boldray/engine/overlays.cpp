@@ -88,7 +88,8 @@ std::string bareName(const std::string& path) {
 }
 
 /// A mricron / ImageJ colour table: 768 bytes, 256 reds then 256 greens then 256 blues (an
-/// ImageJ table may carry a 32-byte header first). Label L takes entry L mod 256.
+/// ImageJ table may carry a 32-byte header first). Label L takes entry L; labels past 255 have
+/// no entry (mricron wraps them, so two regions would share a colour) and are left out.
 std::map<std::int64_t, Rgb> readLut(const std::string& path, const std::set<std::int64_t>& labels) {
   const std::string bytes = io::readTextFile(path, "a colour table (.lut)", 1 << 20);
   if (bytes.size() != 768 && bytes.size() != 800)
@@ -99,7 +100,8 @@ std::map<std::int64_t, Rgb> readLut(const std::string& path, const std::set<std:
   const std::size_t skip = bytes.size() - 768;
   std::map<std::int64_t, Rgb> colours;
   for (const std::int64_t label : labels) {
-    const auto i = static_cast<std::size_t>(label % 256);
+    if (label > 255) break;  // the set is ordered
+    const auto i = static_cast<std::size_t>(label);
     const auto byte = [&](std::size_t at) {
       return static_cast<float>(static_cast<unsigned char>(bytes[skip + at])) / 255.0f;
     };
@@ -160,7 +162,15 @@ void labelTablesOf(const std::string& path, OverlayData& data, Warnings& warning
   const std::string bare = bareName(path);
   if (fs::is_regular_file(bare + ".tsv")) readDsegTsv(bare + ".tsv", data);
   for (const std::string& lut : {bare + ".nii.lut", bare + ".lut"})
-    if (data.colours.empty() && fs::is_regular_file(lut)) data.colours = readLut(lut, present);
+    if (data.colours.empty() && fs::is_regular_file(lut)) {
+      data.colours = readLut(lut, present);
+      const auto past =
+          static_cast<std::size_t>(std::distance(present.upper_bound(255), present.end()));
+      if (past > 0)
+        warnings.push_back("overlay " + path + ": " + std::to_string(past) +
+                           " labels above 255, past the 256 entries of " + lut +
+                           ", take a palette");
+    }
   if (data.colours.empty())
     warnings.push_back("overlay " + path +
                        ": no colour table beside it (.lut or dseg.tsv); labels take a palette");
