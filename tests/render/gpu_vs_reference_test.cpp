@@ -267,6 +267,23 @@ TEST(GpuVsReference, OverlayMapsAndLabelsOnTheirOwnGridsInEveryModeAndBlend) {
   s.anatomy.shading = true;
   s.overlays[0].map.thresholdFloor = 0.5;
   expectParity(s, view.camera, p, "overlays step 2, shading, a transparent threshold");
+  // Show-through looks for the map layer's activity too (the labels' is not activation): with
+  // the run, and over the anatomy alone (the map lies deep in the synth brain: 80 mm).
+  s.showThroughMm = 80;
+  s.anatomy.opacityScale = 0.3;
+  p.stepVoxels = 1;
+  expectParity(s, view.camera, p, "overlays, show-through, opaque shaded anatomy");
+  p.mode = RenderMode::Structural;
+  expectParity(s, view.camera, p, "structural with overlays, show-through");
+  {  // and it shows: the map under the opaque anatomy changes the GPU's picture
+    Frame with(96, 96), without(96, 96);
+    gpu().renderScene(s, view.camera, p, with);
+    Scene veiled = s;
+    veiled.showThroughMm = 0;
+    gpu().renderScene(veiled, view.camera, p, without);
+    EXPECT_GT(compare(with, without).worst, 20.0) << "show-through must show the map layer";
+  }
+  s.showThroughMm = 0;
   s.overlays.erase(s.overlays.begin());  // one layer fewer: the stack is made again
   expectParity(s, view.camera, p, "one overlay");
 }

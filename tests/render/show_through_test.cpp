@@ -127,6 +127,102 @@ TEST(ShowThrough, BuriedActivationShowsWithItsDepthAndNothingElseChanges) {
   }
 }
 
+/// The blobs of buriedBlobs as a map layer (their activity values on the run's grid), over the
+/// anatomy alone: no run.
+struct BuriedMap {
+  test::TestScene t = buriedBlobs();
+  Volume map;
+  Colormap hot = loadColormap("hot");
+  BuriedMap() {
+    map.grid = t.current.grid;
+    map.voxels.resize(t.current.voxels.size());
+    for (std::size_t i = 0; i < map.voxels.size(); ++i)
+      map.voxels[i] = t.current.voxels[i] - t.baseline.voxels[i];
+    OverlayLayer layer;
+    layer.map = t.scene.functional;
+    layer.map.current = layer.map.baseline = layer.map.difference = &map;
+    layer.map.colormap = &hot;
+    layer.map.negativeColormap = nullptr;
+    t.scene.overlays = {layer};
+    t.scene.functional.current = t.scene.functional.baseline = nullptr;
+  }
+};
+
+TEST(ShowThrough, AMapLayersActivationShowsThroughAsTheRunsDoes) {
+  // A z map given as a layer (`--overlay zstat.nii.gz`) over an anatomy with no run: show-through
+  // looks for its activity as for the run's, in both renderers, and only map layers count.
+  BuriedMap b;
+  test::TestScene& t = b.t;
+  cpu::ReferenceRenderer reference;
+  cpu::FastRenderer fast;
+  RenderParams structural;
+  structural.mode = RenderMode::Structural;
+  Scene bare = t.scene;
+  bare.overlays.clear();
+  Frame previous(1, 1);
+  for (Renderer* r : std::initializer_list<Renderer*>{&reference, &fast}) {
+    SCOPED_TRACE(std::string(r->name()));
+    const Frame anatomy = test::renderWith(*r, bare, fromAbove(), structural, kFrameSize);
+    // The layer's own picture (no anatomy drawn): where its activity lies along a ray.
+    Scene layerOnly = t.scene;
+    layerOnly.anatomy.opacityScale = 0;
+    const Frame layer = test::renderWith(*r, layerOnly, fromAbove(), structural, kFrameSize);
+    t.scene.showThroughMm = 0;
+    const Frame hidden = test::renderWith(*r, t.scene, fromAbove(), structural, kFrameSize);
+    t.scene.showThroughMm = 40;
+    const Frame shown = test::renderWith(*r, t.scene, fromAbove(), structural, kFrameSize);
+    const Shown before = measure(hidden, anatomy, layer), after = measure(shown, anatomy, layer);
+    std::printf(
+        "[show-through, map layer] %s: share %.3f -> %.3f (%d pixels); |delta| shallow %.3f -> "
+        "%.3f, deep %.3f -> %.3f\n",
+        std::string(r->name()).c_str(), before.share, after.share, after.lit, before.shallow,
+        after.shallow, before.deep, after.deep);
+    EXPECT_GT(after.lit, 60);
+    EXPECT_GE(after.share, 0.9);
+    // The opaque ball hid the deep blob; show-through is what shows it.
+    EXPECT_LT(before.deep, 0.05);
+    EXPECT_GT(after.deep, 0.1);
+    // Depth reads as the veil here too, if less than with the run (0.43 against 0.34 here; the
+    // run's 0.28 against 0.15): a layer is drawn over the tissue at its samples, not added to it.
+    EXPECT_GT(after.shallow, 1.15 * after.deep);
+    int untouched = 0;
+    for (int y = 0; y < kFrameSize; ++y)
+      for (int x = 0; x < kFrameSize; ++x) {
+        if (layer.pixel(x, y)[3] != 0) continue;
+        ++untouched;
+        for (int c = 0; c < 4; ++c)
+          ASSERT_EQ(shown.pixel(x, y)[c], hidden.pixel(x, y)[c]) << x << "," << y;
+      }
+    EXPECT_GT(untouched, kFrameSize * kFrameSize / 2);
+    if (r == &fast) {  // the fast renderer's parity bounds against the reference
+      double worst = 0, sum = 0;
+      for (std::size_t i = 0; i < shown.rgba.size(); ++i) {
+        if (i % 4 == 3) continue;
+        const double d = std::abs(shown.rgba[i] - previous.rgba[i]);
+        worst = std::max(worst, d);
+        sum += d;
+      }
+      EXPECT_LE(worst * 255, 2.0);
+      EXPECT_LE(sum / (shown.rgba.size() * 0.75) * 255, 0.25);
+    }
+    previous = shown;
+  }
+  // A label layer is not activation: with only labels, show-through changes nothing.
+  Volume labels = b.map;
+  for (float& v : labels.voxels) v = v > 1.5f ? 1.0f : 0.0f;
+  std::vector<Rgb> colours = {{}, {0.2f, 0.9f, 0.2f}};
+  OverlayLayer region;
+  region.labels = &labels;
+  region.labelColours = &colours;
+  region.labelOpacity = 0.5;
+  t.scene.overlays = {region};
+  t.scene.showThroughMm = 40;
+  const Frame with = test::renderWith(reference, t.scene, fromAbove(), structural, kFrameSize);
+  t.scene.showThroughMm = 0;
+  const Frame without = test::renderWith(reference, t.scene, fromAbove(), structural, kFrameSize);
+  EXPECT_EQ(with.rgba, without.rgba);
+}
+
 TEST(ShowThrough, TheFastRendererDrawsTheReferencesPicture) {
   test::TestScene t = buriedBlobs();
   t.scene.showThroughMm = 40;

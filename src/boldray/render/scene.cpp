@@ -65,6 +65,20 @@ ActivityColour classifyOverlay(const OverlayLayer& layer, Vec3 posWorld) {
   return classifyActivity(layer.map, value);
 }
 
+bool overlayMapShows(const OverlayLayer& layer, Vec3 posWorld) {
+  if (layer.labels || !(layer.map.opacityScale > 0)) return false;
+  const Volume& v = *layer.volume();
+  double value = 0;
+  return sampleTrilinear(v, v.grid.voxelFromWorld.transformPoint(posWorld), value) &&
+         activityShows(layer.map, value);
+}
+
+bool anyOverlayMap(const std::vector<OverlayLayer>& overlays) {
+  return std::any_of(overlays.begin(), overlays.end(), [](const OverlayLayer& layer) {
+    return !layer.labels && layer.map.opacityScale > 0;
+  });
+}
+
 void showSigns(FunctionalLayer& layer, bool positive, bool negative) {
   if (!positive) layer.threshold = std::numeric_limits<double>::infinity();
   if (!negative) layer.negativeThreshold = std::numeric_limits<double>::infinity();

@@ -228,6 +228,14 @@ int labelIndexAt(const Volume& labels, Vec3 posVoxel);
 /// voxel. Zero opacity outside the layer's lattice.
 ActivityColour classifyOverlay(const OverlayLayer& layer, Vec3 posWorld);
 
+/// Whether a map layer's value at `posWorld` passes its thresholds (`activityShows`, the run's
+/// rule): what show-through looks for in a layer, as in the run. Never a label layer's: an atlas
+/// region is not activation.
+bool overlayMapShows(const OverlayLayer& layer, Vec3 posWorld);
+
+/// Whether `overlays` hold a map layer that can show (show-through looks for its activity).
+bool anyOverlayMap(const std::vector<OverlayLayer>& overlays);
+
 /// At most this many overlay layers in a scene.
 inline constexpr int kMaxOverlays = 8;
 

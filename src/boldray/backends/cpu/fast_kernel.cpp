@@ -363,10 +363,11 @@ HWY_INLINE MF keptByClip(VF k, VF windowFirst, VF windowLast, MF keepInside) {
 }
 
 /// Show-through's first pass: each lane's first run of samples from `k` (before `end`) where
-/// activity shows — its first sample into `first`, the sample past it into `past`, both −1 where
-/// none does — the activity alone sampled, and only in cells that can hold it.
-void firstActiveRuns(const KernelScene& sc, const Lines& box, const Lines& func, VF k, VF end,
-                     bool clipped, VF windowFirst, VF windowLast, MF keepInside, VF& first,
+/// activity shows — the run's (with `run`) or a map layer's (overlayMapShows) — its first sample
+/// into `first`, the sample past it into `past`, both −1 where none does; the activity alone
+/// sampled, and only in cells that can hold it.
+void firstActiveRuns(const KernelScene& sc, const Lines& box, const Lines& func, bool run, VF k,
+                     VF end, bool clipped, VF windowFirst, VF windowLast, MF keepInside, VF& first,
                      VF& past) {
   const DF df;
   const DI di;
@@ -375,25 +376,42 @@ void firstActiveRuns(const KernelScene& sc, const Lines& box, const Lines& func,
   while (!noneOf(hn::Or(searching, running))) {
     VF next = hn::Add(k, hn::Set(df, 1.0f));
     MF here = hn::Or(searching, running);
+    VF pBox[3];
+    box.at(k, pBox);
+    // Per lane: whether its cell can hold the run's activity, and which map layers can show.
+    MF runHere = hn::FirstN(df, run ? hn::Lanes(df) : 0);
+    VI mapBits = hn::Set(di, sc.overlayMapBits);
     if (sc.skip.visible) {  // a lane in a cell without activity jumps past it (or its run ends)
-      VF pBox[3];
-      box.at(k, pBox);
-      VI cell[3];
-      const VI bits = cellsAt(sc.skip, pBox, cell);
-      here = hn::And(
-          here,
+      VI cell[3], overlayBits = hn::Set(di, 0xFF);
+      const VI bits = cellsAt(sc.skip, pBox, cell, &overlayBits);
+      runHere = hn::And(
+          runHere,
           hn::RebindMask(df, hn::Ne(hn::And(bits, hn::Set(di, KernelSkipGrid::kActivityVisible)),
                                     hn::Zero(di))));
+      mapBits = hn::And(mapBits, overlayBits);
+      here = hn::And(here, hn::Or(runHere, hn::RebindMask(df, hn::Ne(mapBits, hn::Zero(di)))));
       next = hn::IfThenElse(here, next, pastCell(sc.skip, box, cell, k));
     }
     if (clipped) here = hn::And(here, keptByClip(k, windowFirst, windowLast, keepInside));
     MF shows = hn::FirstN(df, 0);
-    if (!noneOf(here)) {
+    if (run && !noneOf(hn::And(here, runHere))) {
       VF p[3];
       func.at(k, p);
       VF activity, magnitude;
       MF negative;
-      shows = activityShowsAt(sc, p, here, activity, magnitude, negative, nullptr);
+      shows =
+          activityShowsAt(sc, p, hn::And(here, runHere), activity, magnitude, negative, nullptr);
+    }
+    for (int i = 0; i < sc.overlayCount && !noneOf(hn::AndNot(shows, here)); ++i) {
+      const MF on = hn::AndNot(
+          shows, hn::And(here, hn::RebindMask(df, hn::Ne(hn::And(mapBits, hn::Set(di, 1 << i)),
+                                                         hn::Zero(di)))));
+      if (noneOf(on)) continue;
+      VF la, lr, lg, lb;
+      MF layerShows;
+      overlaySample(sc.overlays[static_cast<std::size_t>(i)], pBox, on, la, lr, lg, lb, nullptr,
+                    &layerShows);
+      shows = hn::Or(shows, layerShows);
     }
     const MF stopped = hn::AndNot(shows, running);
     past = hn::IfThenElse(stopped, k, past);
@@ -512,12 +530,13 @@ std::int64_t castPacket(const KernelScene& sc, int x0, int y0, int w, int x1, in
     const float s = static_cast<float>(sc.skip.cellVoxels) - 0.01f;  // margin for rounding
     if (step > 0) sameRun = static_cast<int>(std::min(s / step, 1e6f));
   }
-  // Show-through: each lane's first sample of activity, found before the march.
-  const bool showThrough = kAnatomy && kFunctional && sc.showThroughMm > 0;
+  // Show-through: each lane's first sample of activity (the run's or a map layer's), found
+  // before the march.
+  const bool showThrough = kAnatomy && sc.showThroughMm > 0;
   VF firstActive = hn::Set(df, -1.0f), pastActive = firstActive;
   if (showThrough)
-    firstActiveRuns(sc, box, func, k, end, clipped, windowFirst, windowLast, keepInside,
-                    firstActive, pastActive);
+    firstActiveRuns(sc, box, func, kFunctional, k, end, clipped, windowFirst, windowLast,
+                    keepInside, firstActive, pastActive);
   VF veil = one;
   MF veilSet = hn::FirstN(df, 0);
   VI bits = hn::Zero(di);

@@ -145,8 +145,11 @@ struct KernelScene {
   /// The hard thresholds and floor of a transparent threshold (fadeFloor 1: hard).
   float fadeFloor = 1, fadeThreshold = 0, fadeNegativeThreshold = 0, maxMagnitude = 1;
   const KernelLut* colourLut = nullptr;
-  /// Show-through (Scene::showThroughMm, combined mode): the depth limit in mm; 0 off.
+  /// Show-through (Scene::showThroughMm, the anatomy with the run's activity or a map layer):
+  /// the depth limit in mm; 0 off.
   float showThroughMm = 0;
+  /// Bit i where overlay i is a map that can show (show-through looks for its activity).
+  std::int32_t overlayMapBits = 0;
   /// The overlay layers, bottom first (Scene::overlays).
   std::array<KernelOverlay, kMaxOverlays> overlays{};
   int overlayCount = 0;

@@ -94,7 +94,8 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
   k.anatomy.fillsBox = box == scene.anatomy.volume;
   if (k.functionalOn) prepareFunctional(c, scene.functional, stepRatio, activityPerSample_, k);
   prepareOverlays(c, scene, stepRatio, k);
-  if (k.anatomyOn && k.functionalOn) k.showThroughMm = static_cast<float>(scene.showThroughMm);
+  if (k.anatomyOn && (k.functionalOn || anyOverlayMap(scene.overlays)))
+    k.showThroughMm = static_cast<float>(scene.showThroughMm);
   if (skipping_ && (k.anatomyOn || k.functionalOn)) {
     if (!c.skipMade || c.skipMode != params.mode) prepareSkipping(c, scene, params.mode, k);
     k.skip = c.skip;

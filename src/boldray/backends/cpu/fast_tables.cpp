@@ -174,6 +174,7 @@ void activityLut(KernelLut& lut, LutKey& lastKey, LutKey& lastNegativeKey,
 
 void prepareOverlays(FastRenderer::Cache& c, const Scene& scene, double stepRatio, KernelScene& k) {
   k.overlayCount = static_cast<int>(scene.overlays.size());
+  k.overlayMapBits = 0;
   const Mat4& worldFromBox = k.boxGrid->worldFromVoxel;
   for (std::size_t i = 0; i < scene.overlays.size(); ++i) {
     const OverlayLayer& layer = scene.overlays[i];
@@ -202,6 +203,7 @@ void prepareOverlays(FastRenderer::Cache& c, const Scene& scene, double stepRati
       continue;
     }
     const FunctionalLayer& map = layer.map;
+    if (map.opacityScale > 0) k.overlayMapBits |= 1 << i;
     activityLut(t.lut, t.key, t.negativeKey, map, stepRatio);
     o.lut = &t.lut;
     o.threshold = static_cast<float>(visibleFrom(map, 1.0));

@@ -305,9 +305,10 @@ HWY_INLINE void addDualCoded(const KernelScene& sc, const VF p[3], VF magnitude,
 
 /// One overlay layer's sample (as `classifyOverlay`, the table holding the step correction):
 /// its opacity and weighted colour where `on`, 0 elsewhere. `pBox`: positions in the box's voxel
-/// space.
+/// space. `mapShows`: the lanes where a map's value passes its thresholds (overlayMapShows;
+/// none for labels).
 HWY_INLINE void overlaySample(const KernelOverlay& o, const VF pBox[3], MF on, VF& a, VF& r, VF& g,
-                              VF& b, PairCache* pairs) {
+                              VF& b, PairCache* pairs, MF* mapShows = nullptr) {
   const DF df;
   const DI di;
   VF q[3];
@@ -333,9 +334,11 @@ HWY_INLINE void overlaySample(const KernelOverlay& o, const VF pBox[3], MF on, V
       shows = hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, o.threshold)),
                                       hn::Gt(magnitude, hn::Zero(df))));
     }
+    if (mapShows) *mapShows = shows;
     if (!noneOf(shows)) addFromLut(*o.lut, position, shows, a, r, g, b, negative);
     return;
   }
+  if (mapShows) *mapShows = hn::FirstN(df, 0);
   // Labels: the nearest voxel (as `labelIndexAt`: ⌊q + ½⌋ inside the lattice).
   MF inside = on;
   VI index[3];

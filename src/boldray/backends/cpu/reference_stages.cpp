@@ -122,20 +122,24 @@ void composite(Accumulator& acc, const Rgb& premultiplied, double alpha) {
 
 namespace {
 
-/// The ray's first run of samples (as marchRay takes them) where activity shows: its first
-/// sample and the sample past it; {−1, −1} when none does.
+/// The ray's first run of samples (as marchRay takes them) where activity shows — the run's
+/// (with `run`) or a map layer's: its first sample and the sample past it; {−1, −1} when none
+/// does.
 std::pair<std::int64_t, std::int64_t> firstActivityRun(const Scene& scene, const Ray& ray,
                                                        double tEnterMm, double stepMm,
                                                        std::int64_t samples,
-                                                       const SampleWindow& clip) {
+                                                       const SampleWindow& clip, bool run) {
   std::int64_t first = -1;
   for (std::int64_t k = 0; k < samples; ++k) {
     const double t = tEnterMm + (static_cast<double>(k) + 0.5) * stepMm;
-    const bool shows =
-        clip.keeps(k) &&
-        activityShows(scene.functional, resample(scene, RenderMode::Functional,
-                                                 ray.originWorld + ray.directionWorld * t)
-                                            .activity);
+    const Vec3 posWorld = ray.originWorld + ray.directionWorld * t;
+    bool shows = false;
+    if (clip.keeps(k)) {
+      shows = run && activityShows(scene.functional,
+                                   resample(scene, RenderMode::Functional, posWorld).activity);
+      for (const OverlayLayer& layer : scene.overlays)
+        shows = shows || overlayMapShows(layer, posWorld);
+    }
     if (shows && first < 0) first = k;
     if (!shows && first >= 0) return {first, k};
   }
@@ -165,9 +169,10 @@ Accumulator marchRay(const Scene& scene, const RenderParams& params, const Ray& 
   // Samples at the middle of each step: t = tEnter + (k + ½)·step.
   const std::int64_t samples = sampleCount(seg, stepMm);
   // Show-through: the anatomy in front of the first activity is veiled (ShowThrough).
-  const bool showThrough = scene.showThroughMm > 0 && anatomyOn && functionalOn;
+  const bool showThrough =
+      scene.showThroughMm > 0 && anatomyOn && (functionalOn || anyOverlayMap(scene.overlays));
   const auto [firstActive, pastActive] =
-      showThrough ? firstActivityRun(scene, ray, seg.tEnterMm, stepMm, samples, clip)
+      showThrough ? firstActivityRun(scene, ray, seg.tEnterMm, stepMm, samples, clip, functionalOn)
                   : std::pair<std::int64_t, std::int64_t>{-1, -1};
   double veil = -1;  // set at the first tissue sample in front of the activity
   for (std::int64_t k = 0; k < samples; ++k) {

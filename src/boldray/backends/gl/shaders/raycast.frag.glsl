@@ -373,6 +373,21 @@ vec4 overlaySample(int i, vec3 posWorld) {
   return vec4(colormapLookup(uOverlayColours, row, am.y), am.x);
 }
 
+// Whether map layer i shows at posWorld (render/scene.h: overlayMapShows): show-through looks
+// for its activity as for the run's; never a label layer's.
+bool overlayMapShows(int i, vec3 posWorld) {
+  vec4 look = uOverlayLook[i];
+  if (look.y > 0.5 || !(look.x > 0.0)) return false;
+  vec3 p = (uOverlayVoxelFromWorld[i] * vec4(posWorld, 1.0)).xyz;
+  ivec3 i0, i1;
+  vec3 f;
+  if (!corners(p, uOverlayBox[i].xyz, i0, i1, f)) return false;
+  ivec3 slab = ivec3(0, 0, uOverlayBox[i].w);
+  float value = functionalAt(uOverlays, i0 + slab, i1 + slab, f);
+  vec4 r = uOverlayRules[i];
+  return value != 0.0 && activityShows(ActivityRules(r.xy, look.w > 0.5, r.z, r.w, look.x), value);
+}
+
 // One layer's sample (opacity a, colour c) into what the layers below give (render/scene.h:
 // blendLayer): over, add or the more opaque.
 void blendLayer(int blend, float a, vec3 c, inout vec3 premultiplied, inout float alpha) {
@@ -448,22 +463,27 @@ float emptyUntil(vec3 originWorld, vec3 directionWorld, float t, bool anatomyOn,
 
 // ---- Show-through: the first run of activity along the ray, and the veil in front ----
 
-// The first run of samples where activity shows (x: its first sample, y: the one past it; −1
-// when none), the activity alone sampled, skipping what cannot hold it.
+// The first run of samples where activity shows — the run's (with `run`) or a map layer's (x:
+// its first sample, y: the one past it; −1 when none), the activity alone sampled, skipping
+// what cannot hold it.
 ivec2 firstActivityRun(vec3 originWorld, vec3 directionWorld, float tFirst, int samples,
-                       SampleWindow clip, Segment functionalSegment) {
+                       SampleWindow clip, Segment functionalSegment, bool run) {
   int first = -1;
   for (int k = 0; k < samples; ++k) {
     float t = tFirst + float(k) * uStepMm;
     if (first < 0) {
-      float until = emptyUntil(originWorld, directionWorld, t, false, true, functionalSegment);
+      float until = emptyUntil(originWorld, directionWorld, t, false, run, functionalSegment);
       if (until > t) {
         k = max(k, int(min(ceil((until - tFirst) / uStepMm), float(samples))) - 1);
         continue;
       }
     }
-    bool shows =
-        keeps(clip, k) && activityShows(runRules(), activityAt(originWorld + directionWorld * t));
+    vec3 posWorld = originWorld + directionWorld * t;
+    bool shows = false;
+    if (keeps(clip, k)) {
+      shows = run && activityShows(runRules(), activityAt(posWorld));
+      for (int i = 0; i < uOverlayCount; ++i) shows = shows || overlayMapShows(i, posWorld);
+    }
     if (shows && first < 0) first = k;
     if (!shows && first >= 0) return ivec2(first, k);
   }
@@ -517,9 +537,12 @@ vec4 marchRay(vec3 originWorld, vec3 directionWorld) {
   SampleWindow clip = clipSamples(originWorld, directionWorld, tFirst);
   int samples = sampleCount(seg);
   ivec2 activeRun = ivec2(-1);
-  if (uShowThroughMm > 0.0 && anatomyOn && activityOn)
+  bool mapLayers = false;  // render/scene.h: anyOverlayMap
+  for (int i = 0; i < uOverlayCount; ++i)
+    mapLayers = mapLayers || (uOverlayLook[i].y < 0.5 && uOverlayLook[i].x > 0.0);
+  if (uShowThroughMm > 0.0 && anatomyOn && (activityOn || mapLayers))
     activeRun = firstActivityRun(originWorld, directionWorld, tFirst, samples, clip,
-                                 functionalSegment);
+                                 functionalSegment, activityOn);
   float veil = -1.0;  // set at the first tissue sample in front of the activity
   for (int k = 0; k < samples; ++k) {
     if (!keeps(clip, k)) continue;
