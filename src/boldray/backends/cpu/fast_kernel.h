@@ -110,6 +110,12 @@ struct KernelOverlay {
   /// second half).
   const KernelLut* lut = nullptr;
   float threshold = 0, negativeThreshold = 0, magnitudeToLut = 0;
+  /// Per cell of the map's own grid (`cellVoxels` voxels a side, cell c holding positions
+  /// [c·s − 0.5, c·s + s − 0.5)): nonzero where it can show; null: not known. A packet none of
+  /// whose lanes is in such a cell takes no sample of the map.
+  const std::uint8_t* cellShows = nullptr;
+  std::int32_t cellDims[3] = {};
+  float inverseCellVoxels = 1;
   bool signedValues = false;
   /// Labels (no `lut`): per colour index, the step-corrected opacity and the colour weighted by
   /// it, four floats each; index 0 shows nothing.

@@ -99,6 +99,14 @@ void FastRenderer::render(const OrbitCamera& camera, const RenderParams& params,
   if (skipping_ && (k.anatomyOn || k.functionalOn)) {
     if (!c.skipMade || c.skipMode != params.mode) prepareSkipping(c, scene, params.mode, k);
     k.skip = c.skip;
+    for (int i = 0; i < k.overlayCount; ++i) {  // each map's own cells, made with the mask
+      const Cache::OverlayTables& t = c.overlayTables[static_cast<std::size_t>(i)];
+      KernelOverlay& o = k.overlays[static_cast<std::size_t>(i)];
+      if (!o.lut || t.cellShows.empty()) continue;
+      o.cellShows = t.cellShows.data();
+      for (int a = 0; a < 3; ++a) o.cellDims[a] = t.cellDims[a];
+      o.inverseCellVoxels = 1.0f / static_cast<float>(t.cellVoxels);
+    }
   }
 
   k.setRays();

@@ -67,6 +67,11 @@ struct FastRenderer::Cache {
     std::vector<CellBox> cellsOfMarching;
     MacrocellGrid ownCells;  ///< the layer's value ranges, when the scene brings none
     bool ownCellsMade = false;
+    /// A map's cells (of its own grid, `ownCells` or the scene's) where it can show, 1 byte
+    /// each (+3 for 32-bit loads); made with the overlay mask. Empty for labels.
+    std::vector<std::uint8_t> cellShows;
+    std::int32_t cellDims[3] = {};
+    int cellVoxels = 1;
   };
   std::array<OverlayTables, kMaxOverlays> overlayTables;
   std::vector<std::uint8_t> overlayMask;

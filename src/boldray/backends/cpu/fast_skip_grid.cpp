@@ -76,12 +76,18 @@ void markOverlays(FastRenderer::Cache& c, const Scene& scene, const MacrocellGri
       t.cellsLayerGrid = layerGrid;
     }
     const bool shows = layer.labels ? layer.labelOpacity > 0 : layer.map.opacityScale > 0;
+    t.cellShows.clear();
     if (!shows) continue;
-    const auto visible = [&](std::size_t cell) {
-      // Labels: a colour index above 0; a map: a value its rules show.
-      return layer.labels ? cells.high(cell) > 0
-                          : activityCanShow(layer.map, cells.low(cell), cells.high(cell));
-    };
+    // Labels: a colour index above 0; a map: a value its rules show.
+    const auto count = static_cast<std::size_t>(cells.cellCount());
+    t.cellShows.assign(count + 3, 0);
+    for (std::size_t cell = 0; cell < count; ++cell)
+      t.cellShows[cell] = layer.labels
+                              ? cells.high(cell) > 0
+                              : activityCanShow(layer.map, cells.low(cell), cells.high(cell));
+    for (int a = 0; a < 3; ++a) t.cellDims[a] = static_cast<std::int32_t>(cells.cells[a]);
+    t.cellVoxels = cells.cellVoxels;
+    const auto visible = [&](std::size_t cell) { return t.cellShows[cell] != 0; };
     for (std::size_t m = 0; m < cellCount; ++m)
       if (anyIn(cells, t.cellsOfMarching[m], visible)) {
         c.overlayMask[m] |= static_cast<std::uint8_t>(1u << i);

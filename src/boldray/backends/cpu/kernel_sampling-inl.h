@@ -314,6 +314,24 @@ HWY_INLINE void overlaySample(const KernelOverlay& o, const VF pBox[3], MF on, V
   VF q[3];
   affineAt(o.fromBox, pBox, q);
   a = r = g = b = hn::Zero(df);
+  if (mapShows) *mapShows = hn::FirstN(df, 0);
+  if (o.lut && o.cellShows) {
+    // Only the lanes in a cell of the map where it can show: the cell's byte, as cellsAt reads
+    // the skip grid's (the marching cells above are coarser, and turned).
+    const VF inverse = hn::Set(df, o.inverseCellVoxels);
+    VI cell[3];
+    for (int i = 0; i < 3; ++i)
+      cell[i] = hn::Min(
+          hn::Max(floorToInt(hn::Mul(hn::Add(q[i], hn::Set(df, 0.5f)), inverse)), hn::Zero(di)),
+          hn::Set(di, o.cellDims[i] - 1));
+    const VI index =
+        hn::Add(cell[0], hn::Mul(hn::Set(di, o.cellDims[0]),
+                                 hn::Add(cell[1], hn::Mul(hn::Set(di, o.cellDims[1]), cell[2]))));
+    const auto* words = reinterpret_cast<const std::int32_t*>(o.cellShows);
+    const VI shows = hn::And(hn::GatherOffset(di, words, index), hn::Set(di, 0xFF));
+    on = hn::And(on, hn::RebindMask(df, hn::Ne(shows, hn::Zero(di))));
+    if (noneOf(on)) return;
+  }
   if (o.lut) {
     MF inside;
     // The layer's voxel pairs kept from the packet's last sample of it: a map on a coarse grid
@@ -338,7 +356,6 @@ HWY_INLINE void overlaySample(const KernelOverlay& o, const VF pBox[3], MF on, V
     if (!noneOf(shows)) addFromLut(*o.lut, position, shows, a, r, g, b, negative);
     return;
   }
-  if (mapShows) *mapShows = hn::FirstN(df, 0);
   // Labels: the nearest voxel (as `labelIndexAt`: ⌊q + ½⌋ inside the lattice).
   MF inside = on;
   VI index[3];
