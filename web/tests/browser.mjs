@@ -132,10 +132,9 @@ const views = [
   {view: {mode: 'structural', time: 60, azimuth: -60, elevation: 10, zoom: 1.4}, lit: 100000},
   {view: {mode: 'functional', time: 61, azimuth: 30, elevation: -20}, lit: 1000},
   // Any picture option is a URL key of its own name, given to the engine as the CLI's word.
+  // With a map layer over both (WebAssembly and WebGL2 against the native renderers).
   {view: {mode: 'combined', time: 61, azimuth: 200, elevation: 35, threshold: 3, sign: 'positive',
-    'func-cmap': 'red', opacity: 0.05, clip: '1,0,0,10'}, lit: 60000},
-  // and a map layer over both (WebAssembly and WebGL2 against the native renderers).
-  {view: {mode: 'combined', time: 60, azimuth: 250, elevation: 30,
+    'func-cmap': 'red', opacity: 0.05, clip: '1,0,0,10',
     overlay: 'data/map.nii.gz:cmap=viridis,threshold=150,opacity=0.3'}, lit: 60000},
 ];
 
