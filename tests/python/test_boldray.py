@@ -80,9 +80,9 @@ def test_render_equals_the_cli_bit_for_bit_on_synth_data(synth, case):
     assert picture[..., :3].max() > 40, "a picture, not the background"
 
 
-def test_overlays_are_the_clis_layers_bit_for_bit(synth, tmp_path):
-    # A z-like map and a label image, each on its own grid, written by nibabel.
-    anat, func = synth
+def layer_images(func, tmp_path):
+    """A z-like map (the run's time point 30, standardized) and a label image of two boxes, on
+    the run's grid: their arrays, affine, and the files nibabel writes of them."""
     grid = nib.load(func)
     data = np.asarray(grid.dataobj[..., 30], dtype=np.float32)
     z = (data - data.mean()) / data.std()
@@ -93,6 +93,13 @@ def test_overlays_are_the_clis_layers_bit_for_bit(synth, tmp_path):
     labels[14:20, 6:14, 5:10] = 2
     atlas = str(tmp_path / "labels.nii.gz")
     nib.save(nib.Nifti1Image(labels, grid.affine), atlas)
+    return z, labels, grid.affine, zmap, atlas
+
+
+def test_overlays_are_the_clis_layers_bit_for_bit(synth, tmp_path):
+    # A z-like map and a label image, each on its own grid, written by nibabel.
+    anat, func = synth
+    z, labels, affine, zmap, atlas = layer_images(func, tmp_path)
     study = boldray.Study(anat, func)
     options = dict(size=(72, 64), azimuth=40, elevation=20,
                    overlays=[(zmap, dict(cmap="viridis", threshold=1.5, blend="over")),
@@ -113,30 +120,22 @@ def test_overlays_in_memory_draw_what_their_files_draw(synth, tmp_path):
     # The same map as a file, as a nibabel image and as an (array, affine) pair; the label image
     # as a nibabel image of int16.
     anat, func = synth
-    grid = nib.load(func)
-    data = np.asarray(grid.dataobj[..., 30], dtype=np.float32)
-    z = (data - data.mean()) / data.std()
-    zmap = str(tmp_path / "z.nii.gz")
-    nib.save(nib.Nifti1Image(z, grid.affine), zmap)
-    labels = np.zeros(z.shape, dtype=np.int16)
-    labels[4:12, 6:14, 5:10] = 3
-    atlas = str(tmp_path / "labels.nii.gz")
-    nib.save(nib.Nifti1Image(labels, grid.affine), atlas)
+    z, labels, affine, zmap, atlas = layer_images(func, tmp_path)
     study = boldray.Study(anat, func)
     view = dict(size=(72, 64), azimuth=40, elevation=20)
     keys = dict(cmap="viridis", threshold=1.5)
     from_files = np.asarray(study.render(**view, overlays=[(zmap, keys), (atlas, dict(labels=True))]))
-    for layer in (nib.Nifti1Image(z, grid.affine), (z, grid.affine)):
+    for layer in (nib.Nifti1Image(z, affine), (z, affine)):
         picture = np.asarray(study.render(**view, overlays=[(layer, keys),
-                                                            (nib.Nifti1Image(labels, grid.affine),
+                                                            (nib.Nifti1Image(labels, affine),
                                                              dict(labels=True))]))
         assert np.array_equal(picture, from_files)
     # Without keys, an image alone is a layer with the defaults (threshold 3.1).
-    alone = np.asarray(study.render(**view, overlays=[(z, grid.affine)]))
+    alone = np.asarray(study.render(**view, overlays=[(z, affine)]))
     assert np.array_equal(alone, np.asarray(study.render(**view, overlays=[zmap])))
     # The page exported with an image in memory carries it as a file.
     page = tmp_path / "layers.html"
-    study.to_html(page, **view, overlays=[(nib.Nifti1Image(z, grid.affine), keys)])
+    study.to_html(page, **view, overlays=[(nib.Nifti1Image(z, affine), keys)])
     assert page.stat().st_size > 0
     with pytest.raises(ValueError, match="overlay: give a path, a nibabel image or an"):
         study.render(overlays=[(42, dict(cmap="viridis"))])

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "boldray/backends/cpu/fast_renderer.h"
 #include "boldray/backends/cpu/reference_renderer.h"
@@ -81,6 +82,34 @@ Shown measure(const Frame& picture, const Frame& anatomy, const Frame& mip) {
   return s;
 }
 
+/// Every pixel where `guide` (the activity's own picture) is empty draws in `shown` as in
+/// `hidden`, bit for bit; and such pixels are most of the frame.
+void expectUnchangedWhereNothingShows(const Frame& shown, const Frame& hidden, const Frame& guide) {
+  int untouched = 0;
+  for (int y = 0; y < kFrameSize; ++y)
+    for (int x = 0; x < kFrameSize; ++x) {
+      if (guide.pixel(x, y)[3] != 0) continue;
+      ++untouched;
+      for (int c = 0; c < 4; ++c)
+        ASSERT_EQ(shown.pixel(x, y)[c], hidden.pixel(x, y)[c]) << x << "," << y;
+    }
+  EXPECT_GT(untouched, kFrameSize * kFrameSize / 2);
+}
+
+/// The fast renderer's parity bounds against the reference (fast_vs_reference_test.cpp): every
+/// colour channel within 2/255, their mean within 0.25/255.
+void expectFastParity(const Frame& reference, const Frame& fast, const std::string& what) {
+  double worst = 0, sum = 0;
+  for (std::size_t i = 0; i < reference.rgba.size(); ++i) {
+    if (i % 4 == 3) continue;
+    const double d = std::abs(reference.rgba[i] - fast.rgba[i]);
+    worst = std::max(worst, d);
+    sum += d;
+  }
+  EXPECT_LE(worst * 255, 2.0) << what;
+  EXPECT_LE(sum / (reference.rgba.size() * 0.75) * 255, 0.25) << what;
+}
+
 TEST(ShowThrough, BuriedActivationShowsWithItsDepthAndNothingElseChanges) {
   test::TestScene t = buriedBlobs();
   cpu::ReferenceRenderer reference;
@@ -115,15 +144,7 @@ TEST(ShowThrough, BuriedActivationShowsWithItsDepthAndNothingElseChanges) {
     EXPECT_GT(after.deep, 0.1);
     // A ray that meets no activity (the MIP's alpha 0) draws as without show-through, bit for
     // bit.
-    int untouched = 0;
-    for (int y = 0; y < kFrameSize; ++y)
-      for (int x = 0; x < kFrameSize; ++x) {
-        if (mip.pixel(x, y)[3] != 0) continue;
-        ++untouched;
-        for (int c = 0; c < 4; ++c)
-          ASSERT_EQ(shown.pixel(x, y)[c], hidden.pixel(x, y)[c]) << x << "," << y;
-      }
-    EXPECT_GT(untouched, kFrameSize * kFrameSize / 2);
+    expectUnchangedWhereNothingShows(shown, hidden, mip);
   }
 }
 
@@ -185,26 +206,8 @@ TEST(ShowThrough, AMapLayersActivationShowsThroughAsTheRunsDoes) {
     // Depth reads as the veil here too, if less than with the run (0.43 against 0.34 here; the
     // run's 0.28 against 0.15): a layer is drawn over the tissue at its samples, not added to it.
     EXPECT_GT(after.shallow, 1.15 * after.deep);
-    int untouched = 0;
-    for (int y = 0; y < kFrameSize; ++y)
-      for (int x = 0; x < kFrameSize; ++x) {
-        if (layer.pixel(x, y)[3] != 0) continue;
-        ++untouched;
-        for (int c = 0; c < 4; ++c)
-          ASSERT_EQ(shown.pixel(x, y)[c], hidden.pixel(x, y)[c]) << x << "," << y;
-      }
-    EXPECT_GT(untouched, kFrameSize * kFrameSize / 2);
-    if (r == &fast) {  // the fast renderer's parity bounds against the reference
-      double worst = 0, sum = 0;
-      for (std::size_t i = 0; i < shown.rgba.size(); ++i) {
-        if (i % 4 == 3) continue;
-        const double d = std::abs(shown.rgba[i] - previous.rgba[i]);
-        worst = std::max(worst, d);
-        sum += d;
-      }
-      EXPECT_LE(worst * 255, 2.0);
-      EXPECT_LE(sum / (shown.rgba.size() * 0.75) * 255, 0.25);
-    }
+    expectUnchangedWhereNothingShows(shown, hidden, layer);
+    if (r == &fast) expectFastParity(previous, shown, "a map layer's show-through");
     previous = shown;
   }
   // A label layer is not activation: with only labels, show-through changes nothing.
@@ -238,16 +241,8 @@ TEST(ShowThrough, TheFastRendererDrawsTheReferencesPicture) {
       camera.elevationDeg = azimuth / 2;
       const Frame a = test::renderWith(reference, t.scene, camera, p, kFrameSize);
       const Frame b = test::renderWith(fast, t.scene, camera, p, kFrameSize);
-      double worst = 0, sum = 0;
-      for (std::size_t i = 0; i < a.rgba.size(); ++i) {
-        if (i % 4 == 3) continue;
-        const double d = std::abs(a.rgba[i] - b.rgba[i]);
-        worst = std::max(worst, d);
-        sum += d;
-      }
-      // The fast renderer's parity bounds (fast_vs_reference_test.cpp).
-      EXPECT_LE(worst * 255, 2.0) << "step " << step << " azimuth " << azimuth;
-      EXPECT_LE(sum / (a.rgba.size() * 0.75) * 255, 0.25) << "step " << step;
+      expectFastParity(a, b,
+                       "step " + std::to_string(step) + " azimuth " + std::to_string(azimuth));
     }
 }
 

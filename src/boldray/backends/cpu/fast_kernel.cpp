@@ -407,11 +407,7 @@ void firstActiveRuns(const KernelScene& sc, const Lines& box, const Lines& func,
           shows, hn::And(here, hn::RebindMask(df, hn::Ne(hn::And(mapBits, hn::Set(di, 1 << i)),
                                                          hn::Zero(di)))));
       if (noneOf(on)) continue;
-      VF la, lr, lg, lb;
-      MF layerShows;
-      overlaySample(sc.overlays[static_cast<std::size_t>(i)], pBox, on, la, lr, lg, lb, nullptr,
-                    &layerShows);
-      shows = hn::Or(shows, layerShows);
+      shows = hn::Or(shows, overlayMapShowsAt(sc.overlays[static_cast<std::size_t>(i)], pBox, on));
     }
     const MF stopped = hn::AndNot(shows, running);
     past = hn::IfThenElse(stopped, k, past);

@@ -303,21 +303,19 @@ HWY_INLINE void addDualCoded(const KernelScene& sc, const VF p[3], VF magnitude,
   b = hn::MulAdd(a, cb, b);
 }
 
-/// One overlay layer's sample (as `classifyOverlay`, the table holding the step correction):
-/// its opacity and weighted colour where `on`, 0 elsewhere. `pBox`: positions in the box's voxel
-/// space. `mapShows`: the lanes where a map's value passes its thresholds (overlayMapShows;
-/// none for labels).
-HWY_INLINE void overlaySample(const KernelOverlay& o, const VF pBox[3], MF on, VF& a, VF& r, VF& g,
-                              VF& b, PairCache* pairs, MF* mapShows = nullptr) {
+/// Where a map layer shows (overlayMapShows) among the lanes `on`, at positions `q` of its own
+/// voxel space: its value there (`value`, `negative` where it shows by the negative threshold).
+/// Only the lanes in a cell of the map where it can show are sampled (the cell's byte, as
+/// cellsAt reads the skip grid's: the marching cells are coarser, and turned). `pairs`: the
+/// layer's voxel pairs kept from the packet's last sample of it (a map on a coarse grid is taken
+/// from the same voxels for several steps, as the run's activity is).
+HWY_INLINE MF mapShowsAt(const KernelOverlay& o, const VF q[3], MF on, PairCache* pairs, VF& value,
+                         MF& negative) {
   const DF df;
   const DI di;
-  VF q[3];
-  affineAt(o.fromBox, pBox, q);
-  a = r = g = b = hn::Zero(df);
-  if (mapShows) *mapShows = hn::FirstN(df, 0);
-  if (o.lut && o.cellShows) {
-    // Only the lanes in a cell of the map where it can show: the cell's byte, as cellsAt reads
-    // the skip grid's (the marching cells above are coarser, and turned).
+  negative = hn::FirstN(df, 0);
+  value = hn::Zero(df);
+  if (o.cellShows) {
     const VF inverse = hn::Set(df, o.inverseCellVoxels);
     VI cell[3];
     for (int i = 0; i < 3; ++i)
@@ -328,32 +326,50 @@ HWY_INLINE void overlaySample(const KernelOverlay& o, const VF pBox[3], MF on, V
         hn::Add(cell[0], hn::Mul(hn::Set(di, o.cellDims[0]),
                                  hn::Add(cell[1], hn::Mul(hn::Set(di, o.cellDims[1]), cell[2]))));
     const auto* words = reinterpret_cast<const std::int32_t*>(o.cellShows);
-    const VI shows = hn::And(hn::GatherOffset(di, words, index), hn::Set(di, 0xFF));
-    on = hn::And(on, hn::RebindMask(df, hn::Ne(shows, hn::Zero(di))));
-    if (noneOf(on)) return;
+    const VI can = hn::And(hn::GatherOffset(di, words, index), hn::Set(di, 0xFF));
+    on = hn::And(on, hn::RebindMask(df, hn::Ne(can, hn::Zero(di))));
+    if (noneOf(on)) return on;
   }
+  MF inside;
+  value = sampleTrilinear(o.volume, q, inside, pairs, on);
+  const VF magnitude = hn::Abs(value);
+  inside = hn::And(inside, on);
+  if (!o.signedValues)
+    return hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, o.threshold)),
+                                   hn::Gt(magnitude, hn::Zero(df))));
+  const VF zero = hn::Zero(df);
+  const MF positive = hn::And(hn::Gt(value, zero), hn::Ge(value, hn::Set(df, o.threshold)));
+  negative = hn::And(
+      inside, hn::And(hn::Lt(value, zero), hn::Ge(magnitude, hn::Set(df, o.negativeThreshold))));
+  return hn::Or(hn::And(inside, positive), negative);
+}
+
+/// The lanes of `on` where map layer `o` shows at box positions `pBox` (show-through's test).
+HWY_INLINE MF overlayMapShowsAt(const KernelOverlay& o, const VF pBox[3], MF on) {
+  VF q[3], value;
+  MF negative;
+  affineAt(o.fromBox, pBox, q);
+  return mapShowsAt(o, q, on, nullptr, value, negative);
+}
+
+/// One overlay layer's sample (as `classifyOverlay`, the table holding the step correction):
+/// its opacity and weighted colour where `on`, 0 elsewhere. `pBox`: positions in the box's voxel
+/// space.
+HWY_INLINE void overlaySample(const KernelOverlay& o, const VF pBox[3], MF on, VF& a, VF& r, VF& g,
+                              VF& b, PairCache* pairs) {
+  const DF df;
+  const DI di;
+  VF q[3];
+  affineAt(o.fromBox, pBox, q);
+  a = r = g = b = hn::Zero(df);
   if (o.lut) {
-    MF inside;
-    // The layer's voxel pairs kept from the packet's last sample of it: a map on a coarse grid
-    // is taken from the same voxels for several steps, as the run's activity is.
-    const VF value = sampleTrilinear(o.volume, q, inside, pairs, on);
-    const VF magnitude = hn::Abs(value);
-    const VF position = hn::Min(hn::Mul(magnitude, hn::Set(df, o.magnitudeToLut)),
+    VF value;
+    MF negative;
+    const MF shows = mapShowsAt(o, q, on, pairs, value, negative);
+    if (noneOf(shows)) return;
+    const VF position = hn::Min(hn::Mul(hn::Abs(value), hn::Set(df, o.magnitudeToLut)),
                                 hn::Set(df, float(kLutEntries - 1)));
-    inside = hn::And(inside, on);
-    MF shows, negative = hn::FirstN(df, 0);
-    if (o.signedValues) {
-      const VF zero = hn::Zero(df);
-      const MF positive = hn::And(hn::Gt(value, zero), hn::Ge(value, hn::Set(df, o.threshold)));
-      negative = hn::And(inside, hn::And(hn::Lt(value, zero),
-                                         hn::Ge(magnitude, hn::Set(df, o.negativeThreshold))));
-      shows = hn::Or(hn::And(inside, positive), negative);
-    } else {
-      shows = hn::And(inside, hn::And(hn::Ge(magnitude, hn::Set(df, o.threshold)),
-                                      hn::Gt(magnitude, hn::Zero(df))));
-    }
-    if (mapShows) *mapShows = shows;
-    if (!noneOf(shows)) addFromLut(*o.lut, position, shows, a, r, g, b, negative);
+    addFromLut(*o.lut, position, shows, a, r, g, b, negative);
     return;
   }
   // Labels: the nearest voxel (as `labelIndexAt`: ⌊q + ½⌋ inside the lattice).

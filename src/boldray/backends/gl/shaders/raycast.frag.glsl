@@ -345,14 +345,30 @@ float shadingAt(vec3 posVoxel, vec3 directionWorld) {
 
 // ---- Overlay layers: each sampled on its own grid, blended over what is below ----
 
+// Map layer i's value at a world point, trilinear; 0 outside its lattice.
+float overlayMapValue(int i, vec3 posWorld) {
+  vec3 p = (uOverlayVoxelFromWorld[i] * vec4(posWorld, 1.0)).xyz;
+  ivec3 i0, i1;
+  vec3 f;
+  if (!corners(p, uOverlayBox[i].xyz, i0, i1, f)) return 0.0;
+  ivec3 slab = ivec3(0, 0, uOverlayBox[i].w);
+  return functionalAt(uOverlays, i0 + slab, i1 + slab, f);
+}
+
+// Map layer i's rules (thresholds, signs, fade, opacity), as the run's.
+ActivityRules overlayRules(int i) {
+  vec4 r = uOverlayRules[i], look = uOverlayLook[i];
+  return ActivityRules(r.xy, look.w > 0.5, r.z, r.w, look.x);
+}
+
 // Layer i's opacity (.a, not step-corrected) and colour at a world point (render/scene.cpp:
 // classifyOverlay): a map trilinear by its rules, a label at the nearest voxel.
 vec4 overlaySample(int i, vec3 posWorld) {
-  vec3 p = (uOverlayVoxelFromWorld[i] * vec4(posWorld, 1.0)).xyz;
-  ivec3 dims = uOverlayBox[i].xyz;
-  ivec3 slab = ivec3(0, 0, uOverlayBox[i].w);
   vec4 look = uOverlayLook[i];
   if (look.y > 0.5) {  // labels
+    vec3 p = (uOverlayVoxelFromWorld[i] * vec4(posWorld, 1.0)).xyz;
+    ivec3 dims = uOverlayBox[i].xyz;
+    ivec3 slab = ivec3(0, 0, uOverlayBox[i].w);
     vec3 nearest = floor(p + 0.5);
     if (any(lessThan(nearest, vec3(0.0))) || any(greaterThanEqual(nearest, vec3(dims))))
       return vec4(0.0);
@@ -360,13 +376,9 @@ vec4 overlaySample(int i, vec3 posWorld) {
     if (e <= 0) return vec4(0.0);
     return vec4(texelFetch(uOverlayColours, ivec2(e, 2 * i), 0).rgb, look.x);
   }
-  ivec3 i0, i1;
-  vec3 f;
-  if (!corners(p, dims, i0, i1, f)) return vec4(0.0);
-  float value = functionalAt(uOverlays, i0 + slab, i1 + slab, f);
+  float value = overlayMapValue(i, posWorld);
   if (value == 0.0) return vec4(0.0);
-  vec4 r = uOverlayRules[i];
-  ActivityRules rules = ActivityRules(r.xy, look.w > 0.5, r.z, r.w, look.x);
+  ActivityRules rules = overlayRules(i);
   vec2 am = activityOpacity(rules, value, -1.0);
   if (am.x == 0.0) return vec4(0.0);
   int row = 2 * i + (rules.signedMaps && value < 0.0 ? 1 : 0);
@@ -378,14 +390,8 @@ vec4 overlaySample(int i, vec3 posWorld) {
 bool overlayMapShows(int i, vec3 posWorld) {
   vec4 look = uOverlayLook[i];
   if (look.y > 0.5 || !(look.x > 0.0)) return false;
-  vec3 p = (uOverlayVoxelFromWorld[i] * vec4(posWorld, 1.0)).xyz;
-  ivec3 i0, i1;
-  vec3 f;
-  if (!corners(p, uOverlayBox[i].xyz, i0, i1, f)) return false;
-  ivec3 slab = ivec3(0, 0, uOverlayBox[i].w);
-  float value = functionalAt(uOverlays, i0 + slab, i1 + slab, f);
-  vec4 r = uOverlayRules[i];
-  return value != 0.0 && activityShows(ActivityRules(r.xy, look.w > 0.5, r.z, r.w, look.x), value);
+  float value = overlayMapValue(i, posWorld);
+  return value != 0.0 && activityShows(overlayRules(i), value);
 }
 
 // One layer's sample (opacity a, colour c) into what the layers below give (render/scene.h:
