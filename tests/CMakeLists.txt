@@ -111,6 +111,12 @@ add_test(NAME clusters_oracle
                  $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/clusters_oracle)
 set_tests_properties(clusters_oracle PROPERTIES TIMEOUT 600 LABELS e2e ${boldray_test_environment})
 
+# Figures: the colour maps against matplotlib's definitions and the furniture `render` draws.
+add_test(NAME figures
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/figure_test.py
+                 $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/figures)
+set_tests_properties(figures PROPERTIES TIMEOUT 600 LABELS e2e ${boldray_test_environment})
+
 # `boldray glm` on realistic and null runs, read back with nibabel.
 add_test(NAME glm_realistic
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/glm_test.py
@@ -134,7 +140,7 @@ endif()
 
 # The Python scripts above read synth datasets 1 and 2 from the fixture's folder
 # (support/datasets.py), not made again by each of them.
-set_tests_properties(viewer_window movies_and_maps clusters_oracle PROPERTIES
+set_tests_properties(viewer_window movies_and_maps clusters_oracle figures PROPERTIES
                      FIXTURES_REQUIRED synthetic_datasets ENVIRONMENT_MODIFICATION
                      "BOLDRAY_TEST_DATASETS=set:${CMAKE_CURRENT_BINARY_DIR}/datasets")
 

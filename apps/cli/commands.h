@@ -19,6 +19,7 @@ void addExportCommand(CLI::App& app);
 void addClustersCommand(CLI::App& app);
 void addOptionsCommand(CLI::App& app);
 void addGlmCommand(CLI::App& app);
+void addColormapsCommand(CLI::App& app);
 
 /// The words after the command's name, as the shell gave them (`export` hands them to the page).
 const std::vector<std::string>& commandArguments();

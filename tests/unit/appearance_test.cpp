@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <filesystem>
 
 #include <cmath>
@@ -79,6 +80,109 @@ TEST(Colormaps, EveryShippedMapLoadsWithSensibleEnds) {
   const Colormap hot = loadColormap("hot");
   EXPECT_FLOAT_EQ(hot.lookup(1.0).b, 1.0f);
   EXPECT_FLOAT_EQ(hot.lookup(0.0).r, 0.0f);
+}
+
+/// CIELAB (D65) of a display (sRGB) colour: the lightness a map's claim is about.
+std::array<double, 3> cielab(const Rgb& c) {
+  auto linear = [](double v) {
+    return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+  };
+  const double r = linear(c.r), g = linear(c.g), b = linear(c.b);
+  const double xyz[3] = {(0.4124564 * r + 0.3575761 * g + 0.1804375 * b) / 0.95047,
+                         0.2126729 * r + 0.7151522 * g + 0.0721750 * b,
+                         (0.0193339 * r + 0.1191920 * g + 0.9503041 * b) / 1.08883};
+  double f[3];
+  for (int i = 0; i < 3; ++i) {
+    constexpr double kDelta = 6.0 / 29.0;
+    f[i] = xyz[i] > kDelta * kDelta * kDelta ? std::cbrt(xyz[i])
+                                             : xyz[i] / (3 * kDelta * kDelta) + 4.0 / 29.0;
+  }
+  return {116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])};
+}
+
+TEST(Colormaps, TheFieldsMapsShipWithAKindAndASource) {
+  const std::vector<std::string> available = availableColormaps();
+  EXPECT_GE(available.size(), 40u);
+  for (const char* name :
+       {"viridis",  "cividis",    "plasma",         "inferno", "magma",    "batlow", "RdBu_r",
+        "coolwarm", "hot",        "cool",           "winter",  "copper",   "bone",   "jet",
+        "actc",     "red-yellow", "blue-lightblue", "Greys_r", "twilight", "turbo"})
+    EXPECT_NE(std::find(available.begin(), available.end(), name), available.end()) << name;
+  for (const std::string& name : available) {
+    const Colormap map = loadColormap(name);
+    EXPECT_NE(map.info().kind, ColormapKind::Unspecified) << name;
+    EXPECT_FALSE(map.info().source.empty()) << name;
+  }
+  // matplotlib's viridis at its ends and middle (its _cm_listed.py table, entries 0, 128, 255).
+  const Colormap viridis = loadColormap("viridis");
+  EXPECT_NEAR(viridis.table()[0].r, 0.267004, 1e-5);
+  EXPECT_NEAR(viridis.table()[0].b, 0.329415, 1e-5);
+  EXPECT_NEAR(viridis.table()[128].g, 0.566949, 1e-5);
+  EXPECT_NEAR(viridis.table()[255].r, 0.993248, 1e-5);
+}
+
+TEST(Colormaps, LightnessIsMonotoneWhereAMapSaysSo) {
+  int claimed = 0;
+  for (const std::string& name : availableColormaps()) {
+    const Colormap map = loadColormap(name);
+    if (map.info().lightness == Lightness::Unclaimed) continue;
+    ++claimed;
+    const double sign = map.info().lightness == Lightness::Increasing ? 1 : -1;
+    for (int i = 1; i < Colormap::kEntries; ++i) {
+      const double step = sign * (cielab(map.table()[i])[0] - cielab(map.table()[i - 1])[0]);
+      ASSERT_GT(step, 0) << name << " between entries " << i - 1 << " and " << i;
+    }
+  }
+  EXPECT_GE(claimed, 25);
+  // A map that is not monotone is caught: jet's lightness rises and falls.
+  const Colormap jet = loadColormap("jet");
+  EXPECT_EQ(jet.info().lightness, Lightness::Unclaimed);
+  EXPECT_GT(cielab(jet.lookup(0.5))[0], cielab(jet.lookup(1.0))[0] + 30);
+}
+
+TEST(Colormaps, DivergingMapsHaveALightCentreAndEndsThatDiffer) {
+  int diverging = 0;
+  for (const std::string& name : availableColormaps()) {
+    const Colormap map = loadColormap(name);
+    if (map.info().kind != ColormapKind::Diverging) continue;
+    ++diverging;
+    // The lightest entry near the middle, where a signed value is 0 ...
+    int lightest = 0;
+    for (int i = 0; i < Colormap::kEntries; ++i)
+      if (cielab(map.table()[i])[0] > cielab(map.table()[lightest])[0]) lightest = i;
+    EXPECT_NEAR(lightest, Colormap::kEntries / 2, Colormap::kEntries / 10) << name;
+    // ... and strong + and strong − told apart (nilearn's cold_hot ends white at both).
+    const auto low = cielab(map.table().front()), high = cielab(map.table().back());
+    const double distance = std::hypot(low[0] - high[0], low[1] - high[1], low[2] - high[2]);
+    EXPECT_GT(distance, 20) << name;  // ten just-noticeable differences (ΔE*ab 2.3)
+  }
+  EXPECT_GE(diverging, 8);
+}
+
+TEST(Colormaps, AMapFileIsTakenByItsPath) {
+  const std::string dir = test::scratchDir("cmap-file");
+  const std::string path = dir + "/mine.json";
+  std::ofstream(path) << R"({"R": [0, 255], "G": [0, 0], "B": [255, 0], "kind": "diverging"})";
+  const Colormap map = loadColormap(path);
+  EXPECT_EQ(map.name(), path);
+  EXPECT_EQ(map.info().kind, ColormapKind::Diverging);
+  EXPECT_FLOAT_EQ(map.lookup(0).b, 1.0f);
+  EXPECT_FLOAT_EQ(map.lookup(1).r, 1.0f);
+  try {
+    loadColormap(dir + "/missing.json");
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.json"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir + "/kind.json")
+      << R"({"R": [0, 255], "G": [0, 0], "B": [0, 0], "kind": "wavy"})";
+  try {
+    loadColormap(dir + "/kind.json");
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("kind"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("wavy"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Colormaps, UnknownOrMalformedMapsGiveClearErrors) {

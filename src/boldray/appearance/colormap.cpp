@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +16,52 @@
 
 namespace boldray {
 namespace fs = std::filesystem;
+
+std::string_view colormapKindName(ColormapKind kind) {
+  switch (kind) {
+    case ColormapKind::Unspecified:
+      return "unspecified";
+    case ColormapKind::Sequential:
+      return "sequential";
+    case ColormapKind::Diverging:
+      return "diverging";
+    case ColormapKind::Cyclic:
+      return "cyclic";
+    case ColormapKind::Rainbow:
+      return "rainbow";
+  }
+  return "?";
+}
+
+namespace {
+
+/// The file's "kind", "lightness" and "source" keys (all optional).
+ColormapInfo infoOf(const nlohmann::json& j, const std::string& path) {
+  ColormapInfo info;
+  auto text = [&](const char* key) -> std::string {
+    if (!j.contains(key)) return {};
+    if (!j[key].is_string()) throwFileError(path, key, "must be a string");
+    return j[key].get<std::string>();
+  };
+  const std::string kind = text("kind");
+  bool known = kind.empty();
+  for (ColormapKind k : {ColormapKind::Sequential, ColormapKind::Diverging, ColormapKind::Cyclic,
+                         ColormapKind::Rainbow})
+    if (kind == colormapKindName(k)) info.kind = k, known = true;
+  if (!known)
+    throwFileError(path, "kind", "'" + kind + "' is not sequential, diverging, cyclic or rainbow");
+  const std::string lightness = text("lightness");
+  if (lightness == "increasing")
+    info.lightness = Lightness::Increasing;
+  else if (lightness == "decreasing")
+    info.lightness = Lightness::Decreasing;
+  else if (!lightness.empty())
+    throwFileError(path, "lightness", "'" + lightness + "' is not increasing or decreasing");
+  info.source = text("source");
+  return info;
+}
+
+}  // namespace
 
 Colormap::Colormap(std::string name, std::array<Rgb, kEntries> table)
     : name_(std::move(name)), table_(table) {}
@@ -81,6 +128,7 @@ Colormap loadColormapFile(const std::string& path, const std::string& name) {
   for (const char* key : {"R", "G", "B"})
     if (!j.contains(key) || !j[key].is_array())
       throwFileError(path, key, "missing or not an array of numbers");
+  ColormapInfo info = infoOf(j, path);
   try {
     const auto r = j["R"].get<std::vector<double>>();
     const auto g = j["G"].get<std::vector<double>>();
@@ -96,7 +144,9 @@ Colormap loadColormapFile(const std::string& path, const std::string& name) {
       throwFileError(path, "I", "R, G, B and I must have the same number of entries");
     std::vector<std::array<double, 3>> colours;
     for (std::size_t i = 0; i < r.size(); ++i) colours.push_back({r[i], g[i], b[i]});
-    return Colormap::fromControlPoints(name, positions, colours);
+    Colormap map = Colormap::fromControlPoints(name, positions, colours);
+    map.setInfo(std::move(info));
+    return map;
   } catch (const nlohmann::json::exception& e) {
     throwFileError(path, "", std::string("entries must be numbers: ") + e.what());
   } catch (const Error& e) {
@@ -105,6 +155,7 @@ Colormap loadColormapFile(const std::string& path, const std::string& name) {
 }
 
 Colormap loadColormap(const std::string& name) {
+  if (name.size() > 5 && name.ends_with(".json")) return loadColormapFile(name, name);
   const bool safeName = !name.empty() && name.find_first_of("/\\") == std::string::npos &&
                         name.find("..") == std::string::npos;
   if (safeName)
@@ -125,7 +176,15 @@ std::vector<std::string> availableColormaps() {
     for (const auto& entry : fs::directory_iterator(fs::path(dir) / "colormaps", ec))
       if (entry.path().extension() == ".json") names.insert(entry.path().stem().string());
   }
-  return {names.begin(), names.end()};
+  std::vector<std::string> sorted(names.begin(), names.end());
+  // As a person reads a list: "batlow, Blues_r, bone", not the capitals first.
+  auto lower = [](std::string text) {
+    for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return text;
+  };
+  std::stable_sort(sorted.begin(), sorted.end(),
+                   [&](const std::string& a, const std::string& b) { return lower(a) < lower(b); });
+  return sorted;
 }
 
 }  // namespace boldray

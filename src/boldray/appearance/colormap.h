@@ -1,9 +1,11 @@
 #pragma once
 // Colour maps are data (NiiVue's cmaps/*.json): control points in data/colormaps/NAME.json,
-// expanded into a 256-entry table when loaded. Adding a map is adding a file.
+// expanded into a 256-entry table when loaded. Adding a map is adding a file
+// (scripts/make-colormaps.py writes the ones taken from matplotlib and other tools).
 
 #include <array>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace boldray {
@@ -13,6 +15,21 @@ struct Rgb {
   float r = 0, g = 0, b = 0;
   bool operator==(const Rgb&) const = default;
 };
+
+/// What a map is for (the file's "kind"): a magnitude, a signed value about a centre, an angle.
+enum class ColormapKind { Unspecified, Sequential, Diverging, Cyclic, Rainbow };
+/// How CIELAB L* runs along a map, where its file claims it (the "lightness" key): a claim the
+/// unit tests hold every shipped map to.
+enum class Lightness { Unclaimed, Increasing, Decreasing };
+
+/// What a colour map file says about its map besides the colours.
+struct ColormapInfo {
+  ColormapKind kind = ColormapKind::Unspecified;
+  Lightness lightness = Lightness::Unclaimed;
+  std::string source;  ///< where the numbers come from
+};
+
+std::string_view colormapKindName(ColormapKind kind);
 
 /// A colour lookup table over normalized intensity [0, 1].
 class Colormap {
@@ -31,9 +48,12 @@ class Colormap {
   /// Colour at normalized intensity `t` (clamped to [0, 1]), linear between entries.
   Rgb lookup(double t) const;
   const std::array<Rgb, kEntries>& table() const { return table_; }
+  const ColormapInfo& info() const { return info_; }
+  void setInfo(ColormapInfo info) { info_ = std::move(info); }
 
  private:
   std::string name_;
+  ColormapInfo info_;
   std::array<Rgb, kEntries> table_{};
 };
 
@@ -42,8 +62,9 @@ class Colormap {
 /// executable, the source tree's `data/` (builds run in place), the configured install prefix.
 std::vector<std::string> dataDirectories();
 
-/// Loads `NAME` from the first data folder that has it; throws an Error listing the maps there
-/// when none does, or naming the file and field when the JSON is malformed.
+/// Loads `NAME` from the first data folder that has it, or a file when `NAME` ends in `.json`
+/// (the map is then named by its path); throws an Error listing the maps there when none does,
+/// or naming the file and field when the JSON is malformed.
 Colormap loadColormap(const std::string& name);
 
 /// Parses one colour map file.
