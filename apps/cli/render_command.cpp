@@ -8,6 +8,7 @@
 #include "boldray/engine/backends.h"
 #include "boldray/engine/movie.h"
 #include "boldray/engine/session.h"
+#include "boldray/figure/furniture.h"
 #include "boldray/frontend/command_line.h"
 #include "boldray/util/progress.h"
 #include "commands.h"
@@ -23,6 +24,7 @@ struct RenderCommandOptions {
   AppearanceOptions appearance;
   CliViewOptions view;
   frontend::ShotOptions shot;
+  frontend::FurnitureOptions furniture;
   std::string output;
   std::string movie;        ///< "", "turntable" or "time"
   int movieFrames = 72;     ///< turntable: frames in one turn
@@ -47,6 +49,27 @@ void renderMovie(const RenderCommandOptions& o, RenderSession& session) {
                o.movie.c_str(), spec.fps);
 }
 
+/// The furniture `o` asks for, over the picture `session` drew.
+void drawPictureFurniture(io::Rgb8Image& image, RenderSession& session,
+                          const RenderCommandOptions& o) {
+  figure::Furniture furniture;
+  if (o.furniture.colorbar) {
+    std::vector<std::string> overlayTitles;
+    for (const OverlayOptions& overlay : o.appearance.overlays)
+      overlayTitles.push_back(layerNameOf(overlay.path));
+    furniture.colourBars =
+        figure::colourBarsOf(session.resources().scene, session.mode(),
+                             activityTitle(session.study(), session.time()), overlayTitles);
+  }
+  furniture.orientationLabels = o.furniture.orientationLabels;
+  if (o.furniture.scaleBar || o.furniture.scaleBarMm)
+    furniture.scaleBarMm = o.furniture.scaleBarMm.value_or(-1);
+  furniture.background = session.view().params.background;
+  const View& view = session.view();
+  figure::drawFurniture(image, furniture, view.camera,
+                        cameraFrame(view.camera, view.width, view.height));
+}
+
 void runRender(const RenderCommandOptions& o) {
   // What fails without reading a file fails first: the mode, the view, the backend's name.
   pictureMode(hasFunctionalInput(o.load), o.shot.mode);
@@ -65,7 +88,9 @@ void runRender(const RenderCommandOptions& o) {
   session.render(frame);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  io::writePng(o.output, toRgb8(frame));
+  io::Rgb8Image image = toRgb8(frame);
+  if (o.furniture.any()) drawPictureFurniture(image, session, o);
+  io::writePng(o.output, image);
   std::fprintf(stderr, "%s: %s mode", o.output.c_str(),
                std::string(renderModeName(session.mode())).c_str());
   if (study->model() && session.time() == engine::kModelMapTime)
@@ -110,6 +135,7 @@ void addRenderCommand(CLI::App& app) {
   frontend::addShotOptions(*cmd, o->shot);
   frontend::addAppearanceOptions(*cmd, o->appearance);
   frontend::addViewOptions(*cmd, o->view);
+  frontend::addFurnitureOptions(*cmd, o->furniture);
   cmd->add_option("-o,--output", o->output,
                   "Output PNG file; with --movie: NAME.mp4, NAME.gif or a folder for PNG frames")
       ->required();

@@ -5,6 +5,8 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <functional>
 #include <tuple>
 
@@ -704,6 +706,28 @@ bool Study::showModel(const ModelShown& shown) {
   data_.activity = scale;
   data_.generation = nextGeneration();  // the cleaned time points change with the shown voxels
   return true;
+}
+
+std::string layerNameOf(const std::string& path) {
+  std::string name = std::filesystem::path(path).filename().string();
+  for (const char* suffix : {".gz", ".nii"})
+    if (name.size() > std::strlen(suffix) && name.ends_with(suffix))
+      name.resize(name.size() - std::strlen(suffix));
+  return name;
+}
+
+std::string activityTitle(const Study& study, double time) {
+  if (study.model() && time == kModelMapTime) return "% signal change";
+  if (study.isStatisticalMap()) return layerNameOf(study.options().funcPath);
+  switch (study.options().activity.measure) {
+    case ActivityMeasure::PercentChange:
+      return "% signal change";
+    case ActivityMeasure::ZScore:
+      return "z vs baseline";
+    case ActivityMeasure::Difference:
+      break;
+  }
+  return "signal - baseline";
 }
 
 }  // namespace boldray::engine

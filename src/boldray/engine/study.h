@@ -243,6 +243,14 @@ class Study {
   mutable std::vector<HeldActivity> recentActivity_;
 };
 
+/// What the activity's values are, as a colour bar's title says it: "% signal change" (a
+/// model's map, or that measure), "z vs baseline", "signal - baseline", or a statistical map's
+/// file name ("zstat1").
+std::string activityTitle(const Study& study, double time);
+
+/// A layer's name from its file: the file name without its folder and .nii/.nii.gz.
+std::string layerNameOf(const std::string& path);
+
 /// Nearest voxel of `grid` to `posWorld` and its linear index; empty outside the lattice.
 std::optional<std::pair<std::array<std::int64_t, 3>, std::int64_t>> nearestVoxel(const Grid& grid,
                                                                                  Vec3 posWorld);

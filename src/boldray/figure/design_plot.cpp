@@ -1,7 +1,6 @@
 #include "boldray/figure/design_plot.h"
 
 #include <cairo.h>
-#include <fontconfig/fontconfig.h>
 
 #include <algorithm>
 #include <cmath>
@@ -9,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "boldray/figure/font_caches.h"
 #include "boldray/io/file_bytes.h"
 #include "boldray/util/error.h"
 
@@ -17,15 +17,6 @@ namespace {
 
 using Surface = std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>;
 using Context = std::unique_ptr<cairo_t, decltype(&cairo_destroy)>;
-
-/// Text's font caches (cairo's and fontconfig's), let go at exit: they are meant to live as long
-/// as the process, and a leak checker would report them.
-struct FontCaches {
-  ~FontCaches() {
-    cairo_debug_reset_static_data();
-    FcFini();
-  }
-};
 
 cairo_status_t appendBytes(void* closure, const unsigned char* data, unsigned int length) {
   auto* bytes = static_cast<std::vector<std::uint8_t>*>(closure);
@@ -36,7 +27,7 @@ cairo_status_t appendBytes(void* closure, const unsigned char* data, unsigned in
 }  // namespace
 
 void writeDesignPng(const std::string& path, const model::DesignMatrix& design) {
-  static FontCaches fonts;  // made before the first text, so destroyed after the last
+  keepFontCaches();
   const auto columns = int(design.columnCount());
   const auto rows = int(design.rows);
   // Room for the names (written at 45°) above, the scans' numbers at the left.

@@ -403,6 +403,18 @@ void addShot(Schema& s, ShotOptions& o) {
           "interpolates between its neighbours");
 }
 
+void addFurniture(Schema& s, FurnitureOptions& o) {
+  s.flag("--colorbar", o.colorbar,
+         "Draw a colour bar per layer shown (its units, a tick at each threshold, +/- halves "
+         "when signed)");
+  s.flag("--orientation-labels", o.orientationLabels,
+         "Label each edge of the view with its anatomical direction (R/L, A/P, S/I)");
+  s.flag("--scale-bar", o.scaleBar,
+         "Draw a scale bar in mm at the depth of the view's centre (a round length)");
+  s.value("--scale-bar-mm", o.scaleBarMm, "The scale bar's length in mm (implies --scale-bar)")
+      ->check(CLI::PositiveNumber);
+}
+
 void addPicture(Schema& s, PictureOptions& o) {
   addAppearance(s, o.appearance);
   addView(s, o.view);
@@ -430,6 +442,10 @@ void addViewOptions(CLI::App& cmd, CliViewOptions& options) {
 void addShotOptions(CLI::App& cmd, ShotOptions& options) {
   Schema s{cmd};
   addShot(s, options);
+}
+void addFurnitureOptions(CLI::App& cmd, FurnitureOptions& options) {
+  Schema s{cmd};
+  addFurniture(s, options);
 }
 
 namespace {

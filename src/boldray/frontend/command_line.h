@@ -40,12 +40,23 @@ struct ShotOptions {
   bool operator==(const ShotOptions&) const = default;
 };
 
+/// A picture's furniture (figure/furniture.h), as `render` takes it.
+struct FurnitureOptions {
+  bool colorbar = false;           ///< a colour bar per layer shown
+  bool orientationLabels = false;  ///< the anatomical direction at each edge
+  bool scaleBar = false;           ///< a scale bar, `scaleBarMm` long (default: a round length)
+  std::optional<double> scaleBarMm;
+  bool any() const { return colorbar || orientationLabels || scaleBar || scaleBarMm; }
+  bool operator==(const FurnitureOptions&) const = default;
+};
+
 void addLoadOptions(CLI::App& cmd, engine::LoadOptions& options, bool anatomyRequired);
 /// The model's options (part of the load options; `boldray glm` takes them on their own).
 void addModelOptions(CLI::App& cmd, engine::ModelOptions& options);
 void addAppearanceOptions(CLI::App& cmd, engine::AppearanceOptions& options);
 void addViewOptions(CLI::App& cmd, CliViewOptions& options);
 void addShotOptions(CLI::App& cmd, ShotOptions& options);
+void addFurnitureOptions(CLI::App& cmd, FurnitureOptions& options);
 
 /// Parses `words` (e.g. {"--baseline", "10"}) as the load options of `boldray render`, without
 /// the file options. Throws Error with CLI11's message for a bad word or value.
