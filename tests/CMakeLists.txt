@@ -68,8 +68,8 @@ boldray_add_test_executable(boldray_unit_tests
   unit/alignment_test.cpp unit/sampler_test.cpp unit/appearance_test.cpp unit/nibabel_parity_test.cpp
   unit/activity_test.cpp unit/bricked_storage_test.cpp unit/gzip_index_test.cpp unit/util_test.cpp
   unit/parallel_test.cpp unit/design_test.cpp unit/glm_test.cpp
-  unit/command_line_test.cpp LABEL unit)
-target_link_libraries(boldray_unit_tests PRIVATE boldray::frontend boldray::model)
+  unit/command_line_test.cpp unit/furniture_test.cpp LABEL unit)
+target_link_libraries(boldray_unit_tests PRIVATE boldray::frontend boldray::model boldray::figure)
 boldray_add_test_executable(boldray_render_tests
   render/analytic_test.cpp render/functional_test.cpp render/golden_test.cpp
   render/fast_vs_reference_test.cpp render/features_test.cpp render/overlays_test.cpp

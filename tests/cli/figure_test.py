@@ -69,6 +69,52 @@ missing = subprocess.run([boldray, "render", *common, "--func-cmap", os.path.joi
 check(missing.returncode != 0 and "no.json" in missing.stderr,
       "a missing map file is an error naming it: " + missing.stderr.strip())
 
+# Furniture on `render`: drawn where it says, and the picture under it untouched.
+plain, furnished = os.path.join(work, "plain.png"), os.path.join(work, "furnished.png")
+run("render", *common, "-o", plain)
+run("render", *common, "--colorbar", "--orientation-labels", "--scale-bar", "-o", furnished)
+a = np.asarray(Image.open(plain)).astype(int)
+b = np.asarray(Image.open(furnished)).astype(int)
+changed = np.abs(a - b).max(axis=2) > 0
+check(changed[:, 96:].any(), "a colour bar at the right edge")
+check(changed[100:, :40].any(), "a scale bar at the bottom left")
+check(not changed[30:98, 24:64].any(), "the middle of the picture is left as it was")
+# The bar's strip: rows of one colour, each an entry of the functional map (hot: the default),
+# or the grey where nothing shows.
+hot = np.array(next(m for m in maps if m["name"] == "hot")["table"]) * 255
+strip = [tuple(b[y, x]) for y in range(128) for x in range(96, 128) if changed[y, x]]
+on_map = sum(1 for p in strip if np.abs(hot - p).max(axis=1).min() <= 1)
+check(on_map >= 20, f"{on_map} furniture pixels are entries of the hot map")
+
+# Left is left: a map in the left hemisphere (x < -20 mm), stored RAS and LAS, shows on the right
+# of a picture from the front (where the orientation labels put L), the same for both files.
+import nibabel  # noqa: E402
+anat = nibabel.load(os.path.join(data, "anat.nii.gz"))
+ijk = np.indices(anat.shape[:3]).reshape(3, -1)
+xyz = nibabel.affines.apply_affine(anat.affine, ijk.T)
+blob = ((xyz[:, 0] < -20) & (np.abs(xyz[:, 1] + 10) < 25) & (np.abs(xyz[:, 2] - 20) < 25))
+blob = blob.reshape(anat.shape[:3]).astype(np.float32) * 5
+las = nibabel.Nifti1Image(blob, anat.affine)  # the anatomy's storage: LAS
+flip = np.diag([-1.0, 1, 1, 1])
+flip[0, 3] = blob.shape[0] - 1  # voxel i of the copy is voxel n-1-i of the map
+ras = nibabel.Nifti1Image(np.ascontiguousarray(blob[::-1]), anat.affine @ flip)
+check("".join(nibabel.aff2axcodes(ras.affine)) == "RAS", "the flipped copy is RAS")
+pictures = {}
+for name, image in (("las", las), ("ras", ras)):
+    path = os.path.join(work, f"blob-{name}.nii.gz")
+    nibabel.save(image, path)
+    out = os.path.join(work, f"front-{name}.png")
+    run("render", "--anat", os.path.join(data, "anat.nii.gz"), "--size", "128x128",
+        "--overlay", path + ":cmap=red,threshold=1,opacity=0.9", "--orientation-labels", "-o", out)
+    pictures[name] = np.asarray(Image.open(out)).astype(int)
+difference = np.abs(pictures["las"] - pictures["ras"]).max()
+check(difference <= 2, f"the LAS and RAS maps draw the same picture (worst {difference}/255)")
+red = (pictures["ras"][:, :, 0] - pictures["ras"][:, :, 1]) > 60
+columns = np.nonzero(red)[1]
+check(red.sum() > 30 and columns.mean() > 64,
+      f"the left hemisphere's map lies in the picture's right half, under L ({red.sum()} px, "
+      f"mean column {columns.mean() if len(columns) else -1:.1f})")
+
 if failures:
     print(f"{len(failures)} failure(s)")
     sys.exit(1)
