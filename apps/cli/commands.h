@@ -4,7 +4,10 @@
 #include <CLI/CLI.hpp>
 #include <memory>
 
+#include "boldray/engine/session.h"
 #include "boldray/engine/study.h"
+#include "boldray/figure/furniture.h"
+#include "boldray/frontend/command_line.h"
 
 namespace boldray::cli {
 
@@ -20,6 +23,7 @@ void addClustersCommand(CLI::App& app);
 void addOptionsCommand(CLI::App& app);
 void addGlmCommand(CLI::App& app);
 void addColormapsCommand(CLI::App& app);
+void addFigureCommand(CLI::App& app);
 
 /// The words after the command's name, as the shell gave them (`export` hands them to the page).
 const std::vector<std::string>& commandArguments();
@@ -30,6 +34,12 @@ void printRendererNotice(const std::string& requested);
 /// Study::load with a progress bar (stage and percent) on a terminal, for a load longer than a
 /// second; nothing when stderr is not a terminal.
 std::unique_ptr<engine::Study> loadStudy(const engine::LoadOptions& load);
+
+/// The furniture `options` ask for over the picture `session` last drew (`appearance`: its
+/// layers' files, which title their colour bars).
+figure::Furniture pictureFurniture(engine::RenderSession& session,
+                                   const frontend::FurnitureOptions& options,
+                                   const engine::AppearanceOptions& appearance);
 
 /// Prints warnings to stderr, one line each, prefixed "warning: ".
 void printWarnings(const std::vector<std::string>& warnings);

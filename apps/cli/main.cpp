@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   boldray::cli::addOptionsCommand(app);
   boldray::cli::addGlmCommand(app);
   boldray::cli::addColormapsCommand(app);
+  boldray::cli::addFigureCommand(app);
   // CLI11 would print the main help for `boldray nonsense --help` and exit 0: a word that is
   // not a command is an error naming the commands.
   if (argc > 1 && argv[1][0] != '-') {

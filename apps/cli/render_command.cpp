@@ -52,19 +52,7 @@ void renderMovie(const RenderCommandOptions& o, RenderSession& session) {
 /// The furniture `o` asks for, over the picture `session` drew.
 void drawPictureFurniture(io::Rgb8Image& image, RenderSession& session,
                           const RenderCommandOptions& o) {
-  figure::Furniture furniture;
-  if (o.furniture.colorbar) {
-    std::vector<std::string> overlayTitles;
-    for (const OverlayOptions& overlay : o.appearance.overlays)
-      overlayTitles.push_back(layerNameOf(overlay.path));
-    furniture.colourBars =
-        figure::colourBarsOf(session.resources().scene, session.mode(),
-                             activityTitle(session.study(), session.time()), overlayTitles);
-  }
-  furniture.orientationLabels = o.furniture.orientationLabels;
-  if (o.furniture.scaleBar || o.furniture.scaleBarMm)
-    furniture.scaleBarMm = o.furniture.scaleBarMm.value_or(-1);
-  furniture.background = session.view().params.background;
+  const figure::Furniture furniture = pictureFurniture(session, o.furniture, o.appearance);
   const View& view = session.view();
   figure::drawFurniture(image, furniture, view.camera,
                         cameraFrame(view.camera, view.width, view.height));
@@ -103,6 +91,25 @@ void runRender(const RenderCommandOptions& o) {
 }
 
 }  // namespace
+
+figure::Furniture pictureFurniture(RenderSession& session,
+                                   const frontend::FurnitureOptions& options,
+                                   const AppearanceOptions& appearance) {
+  figure::Furniture furniture;
+  if (options.colorbar) {
+    std::vector<std::string> overlayTitles;
+    for (const OverlayOptions& overlay : appearance.overlays)
+      overlayTitles.push_back(layerNameOf(overlay.path));
+    furniture.colourBars =
+        figure::colourBarsOf(session.resources().scene, session.mode(),
+                             activityTitle(session.study(), session.time()), overlayTitles);
+  }
+  furniture.orientationLabels = options.orientationLabels;
+  if (options.scaleBar || options.scaleBarMm)
+    furniture.scaleBarMm = options.scaleBarMm.value_or(-1);
+  furniture.background = session.view().params.background;
+  return furniture;
+}
 
 void printRendererNotice(const std::string& requested) {
   if (requested == "auto" && !engine::autoRenderer().notice.empty())

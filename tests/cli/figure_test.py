@@ -115,6 +115,32 @@ check(red.sum() > 30 and columns.mean() > 64,
       f"the left hemisphere's map lies in the picture's right half, under L ({red.sum()} px, "
       f"mean column {columns.mean() if len(columns) else -1:.1f})")
 
+# `boldray figure`: four views at one scale in a 2x2 grid, a margin for the colour bar; each view
+# is the picture `render` draws from there (the left lateral one bit for bit), the medial ones cut
+# at the midline.
+fig = os.path.join(work, "fig.png")
+run("figure", *pair, "--layout", "lateral-medial", "--colorbar", "--size", "96x96", "-o", fig)
+f = np.asarray(Image.open(fig)).astype(int)
+check(f.shape[0] == 192 and f.shape[1] > 192, f"lateral-medial is 2x2 views of 96 and a margin: {f.shape}")
+panels = [f[r * 96:(r + 1) * 96, c * 96:(c + 1) * 96] for r in (0, 1) for c in (0, 1)]
+left = os.path.join(work, "left.png")
+run("render", *pair, "--size", "96x96", "--azimuth", "270", "-o", left)
+check(np.array_equal(panels[0], np.asarray(Image.open(left)).astype(int)),
+      "the figure's first view is render's picture from the left")
+check(np.abs(panels[2] - panels[1]).max() > 50 and np.abs(panels[2] - panels[0]).max() > 50,
+      "the left medial view is neither lateral view")
+check(np.abs(f[:, 192:] - f[0, -1]).max() > 0, "the colour bar is drawn in the margin")
+for layout in ("row:0,0;90,0;180,20", "left-right", "four"):
+    run("figure", *pair, "--layout", layout, "--size", "64x64", "-o", os.path.join(work, "l.png"))
+    shape = Image.open(os.path.join(work, "l.png")).size
+    expected = {"row:0,0;90,0;180,20": (192, 64), "left-right": (128, 64), "four": (128, 128)}[layout]
+    check(shape == expected, f"--layout {layout}: {shape}, {expected} expected")
+bad = subprocess.run([boldray, "figure", *pair, "--layout", "row:10,abc", "-o",
+                      os.path.join(work, "bad.png")], capture_output=True, text=True)
+check(bad.returncode != 0 and "row:10,abc" not in bad.stderr and "10,abc" in bad.stderr,
+      "a bad layout names the view: " + bad.stderr.strip())
+check(not os.path.exists(os.path.join(work, "bad.png")), "a failed figure leaves no file")
+
 if failures:
     print(f"{len(failures)} failure(s)")
     sys.exit(1)

@@ -60,12 +60,13 @@ struct Canvas {
   double scale;  ///< sizes are for a 512-pixel picture, scaled to this one's smaller side
   Rgb ink;       ///< text and lines
 
-  Canvas(io::Rgb8Image& target, const Rgb& background)
+  Canvas(io::Rgb8Image& target, const Rgb& background, double sizeScale)
       : image(target),
         surface(cairo_image_surface_create(CAIRO_FORMAT_RGB24, target.width, target.height),
                 cairo_surface_destroy),
         cr(nullptr, cairo_destroy),
-        scale(std::max(0.5, std::min(target.width, target.height) / 512.0)) {
+        scale(sizeScale > 0 ? sizeScale
+                            : std::max(0.5, std::min(target.width, target.height) / 512.0)) {
     const double luminance = 0.2126 * background.r + 0.7152 * background.g + 0.0722 * background.b;
     ink = luminance < 0.5 ? Rgb{1, 1, 1} : Rgb{0, 0, 0};
     copy(true);
@@ -239,7 +240,7 @@ FurnitureLayout drawFurniture(io::Rgb8Image& image, const Furniture& furniture,
                               const OrbitCamera& camera, const CameraFrame& frame) {
   if (image.width <= 0 || image.height <= 0) return {};
   keepFontCaches();
-  Canvas canvas(image, furniture.background);
+  Canvas canvas(image, furniture.background, furniture.scale);
   cairo_t* cr = canvas.cr.get();
   const double s = canvas.scale;
   FurnitureLayout layout;
@@ -282,6 +283,12 @@ FurnitureLayout drawFurniture(io::Rgb8Image& image, const Furniture& furniture,
     cairo_fill(cr);
     canvas.text(numberLabel(mm) + " mm", layout.scaleBarX0 + length / 2.0,
                 layout.scaleBarY - 10 * s);
+  }
+  if (!furniture.title.empty()) {
+    cairo_save(cr);
+    cairo_set_font_size(cr, 20 * s);
+    canvas.text(furniture.title, image.width / 2.0, 20 * s);
+    cairo_restore(cr);
   }
   cairo_surface_flush(canvas.surface.get());
   if (cairo_status(cr) != CAIRO_STATUS_SUCCESS)
