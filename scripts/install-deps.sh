@@ -39,7 +39,8 @@ if $test; then
              libgtest-dev python3 python3-nibabel python3-numpy python3-nipy
              clang-14 libclang-rt-14-dev  # nipy: more real files; clang: libFuzzer
              xvfb xauth python3-pil         # the viewer test: a real window on a virtual display
-             python3-pytest python3-matplotlib  # the Python module's tests
+             python3-pytest python3-matplotlib  # the Python module's tests; the colour maps' oracle
+             poppler-utils librsvg2-bin         # figures' PDF and SVG read back by other readers
              glslang-tools                      # every shader checked as GLSL 4.50 and ES 3.00
              python3-html5lib                   # the batch report checked as valid HTML
              python3-scipy                      # the cluster table's oracle (ndimage.label), z from t

@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "boldray/engine/session.h"
-#include "boldray/figure/furniture.h"
+#include "boldray/figure/figure_canvas.h"
 #include "boldray/frontend/command_line.h"
 #include "boldray/util/error.h"
 #include "boldray/util/parse.h"
@@ -72,13 +72,6 @@ FigureLayout parseLayout(const std::string& text, double midlineX) {
               "' is not lateral-medial, left-right, four or row:AZ,EL;AZ,EL;...");
 }
 
-/// `panel` into `canvas` with its top-left corner at (x0, y0).
-void pastePanel(io::Rgb8Image& canvas, const io::Rgb8Image& panel, int x0, int y0) {
-  for (int y = 0; y < panel.height; ++y)
-    std::copy_n(panel.rgb.data() + static_cast<std::size_t>(y) * panel.width * 3, panel.width * 3,
-                canvas.rgb.data() + (static_cast<std::size_t>(y0 + y) * canvas.width + x0) * 3);
-}
-
 void runFigure(const FigureCommandOptions& o) {
   pictureMode(hasFunctionalInput(o.load), o.shot.mode);
   const ViewOptions base = o.view.resolve();
@@ -96,16 +89,8 @@ void runFigure(const FigureCommandOptions& o) {
   // Room for the colour bars at the right and the title at the top.
   const int margin = o.furniture.colorbar ? static_cast<int>(std::lround(140 * scale)) : 0;
   const int band = o.title.empty() ? 0 : static_cast<int>(std::lround(40 * scale));
-  io::Rgb8Image canvas;
-  canvas.width = layout.columns * base.width + margin;
-  canvas.height = rows * base.height + band;
-  const Rgb background = base.background;
-  canvas.rgb.resize(static_cast<std::size_t>(canvas.width) * canvas.height * 3);
-  for (std::size_t i = 0; i < canvas.rgb.size(); i += 3) {
-    canvas.rgb[i] = static_cast<std::uint8_t>(std::lround(background.r * 255));
-    canvas.rgb[i + 1] = static_cast<std::uint8_t>(std::lround(background.g * 255));
-    canvas.rgb[i + 2] = static_cast<std::uint8_t>(std::lround(background.b * 255));
-  }
+  figure::FigureCanvas canvas(layout.columns * base.width + margin, rows * base.height + band,
+                              base.background);
   printRendererNotice(base.renderer);
   figure::Furniture shared;
   for (std::size_t i = 0; i < layout.panels.size(); ++i) {
@@ -117,26 +102,25 @@ void runFigure(const FigureCommandOptions& o) {
     if (i == 0) printWarnings(session.resources().warnings);
     Frame frame;
     session.render(frame);
-    io::Rgb8Image image = toRgb8(frame);
     // Each view its own directions; the scale bar once (every view is at the same scale).
     figure::Furniture own = pictureFurniture(session, o.furniture, o.appearance);
     if (i == 0) shared = own;
     own.colourBars.clear();
     if (i > 0) own.scaleBarMm = 0;
     const View& v = session.view();
-    figure::drawFurniture(image, own, v.camera, cameraFrame(v.camera, v.width, v.height));
-    pastePanel(canvas, image, static_cast<int>(i % layout.columns) * base.width,
-               band + static_cast<int>(i / layout.columns) * base.height);
+    canvas.placeView(toRgb8(frame), static_cast<int>(i % layout.columns) * base.width,
+                     band + static_cast<int>(i / layout.columns) * base.height, own, v.camera,
+                     cameraFrame(v.camera, v.width, v.height));
   }
   shared.orientationLabels = false;
   shared.scaleBarMm = 0;
   shared.title = o.title;
   shared.scale = scale;
   const View& v = session.view();
-  figure::drawFurniture(canvas, shared, v.camera, cameraFrame(v.camera, v.width, v.height));
-  io::writePng(o.output, canvas);
+  canvas.drawOver(shared, v.camera, cameraFrame(v.camera, v.width, v.height));
+  canvas.write(o.output, o.furniture.dpi);
   std::fprintf(stderr, "%s: %zu views (%s), %dx%d\n", o.output.c_str(), layout.panels.size(),
-               o.layout.c_str(), canvas.width, canvas.height);
+               o.layout.c_str(), canvas.width(), canvas.height());
 }
 
 }  // namespace
@@ -159,7 +143,10 @@ void addFigureCommand(CLI::App& app) {
                   "--size is each view's")
       ->capture_default_str();
   cmd->add_option("--title", o->title, "A title above the views");
-  cmd->add_option("-o,--output", o->output, "Output PNG file")->required();
+  cmd->add_option("-o,--output", o->output,
+                  "Output file: PNG, or .svg or .pdf (the views embedded at their pixels, the "
+                  "furniture as vectors and text)")
+      ->required();
   cmd->callback([o] { runFigure(*o); });
 }
 

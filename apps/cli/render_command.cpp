@@ -8,7 +8,7 @@
 #include "boldray/engine/backends.h"
 #include "boldray/engine/movie.h"
 #include "boldray/engine/session.h"
-#include "boldray/figure/furniture.h"
+#include "boldray/figure/figure_canvas.h"
 #include "boldray/frontend/command_line.h"
 #include "boldray/util/progress.h"
 #include "commands.h"
@@ -49,15 +49,6 @@ void renderMovie(const RenderCommandOptions& o, RenderSession& session) {
                o.movie.c_str(), spec.fps);
 }
 
-/// The furniture `o` asks for, over the picture `session` drew.
-void drawPictureFurniture(io::Rgb8Image& image, RenderSession& session,
-                          const RenderCommandOptions& o) {
-  const figure::Furniture furniture = pictureFurniture(session, o.furniture, o.appearance);
-  const View& view = session.view();
-  figure::drawFurniture(image, furniture, view.camera,
-                        cameraFrame(view.camera, view.width, view.height));
-}
-
 void runRender(const RenderCommandOptions& o) {
   // What fails without reading a file fails first: the mode, the view, the backend's name.
   pictureMode(hasFunctionalInput(o.load), o.shot.mode);
@@ -76,9 +67,11 @@ void runRender(const RenderCommandOptions& o) {
   session.render(frame);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  io::Rgb8Image image = toRgb8(frame);
-  if (o.furniture.any()) drawPictureFurniture(image, session, o);
-  io::writePng(o.output, image);
+  const View& view = session.view();
+  figure::FigureCanvas canvas(view.width, view.height, view.params.background);
+  canvas.placeView(toRgb8(frame), 0, 0, pictureFurniture(session, o.furniture, o.appearance),
+                   view.camera, cameraFrame(view.camera, view.width, view.height));
+  canvas.write(o.output, o.furniture.dpi);
   std::fprintf(stderr, "%s: %s mode", o.output.c_str(),
                std::string(renderModeName(session.mode())).c_str());
   if (study->model() && session.time() == engine::kModelMapTime)
@@ -143,8 +136,10 @@ void addRenderCommand(CLI::App& app) {
   frontend::addAppearanceOptions(*cmd, o->appearance);
   frontend::addViewOptions(*cmd, o->view);
   frontend::addFurnitureOptions(*cmd, o->furniture);
-  cmd->add_option("-o,--output", o->output,
-                  "Output PNG file; with --movie: NAME.mp4, NAME.gif or a folder for PNG frames")
+  cmd->add_option(
+         "-o,--output", o->output,
+         "Output PNG file (or .svg, .pdf: the picture embedded, its furniture as vectors); with "
+         "--movie: NAME.mp4, NAME.gif or a folder for PNG frames")
       ->required();
   cmd->add_option("--movie", o->movie,
                   "turntable (one turn around the view) or time (the whole run)")

@@ -141,6 +141,57 @@ check(bad.returncode != 0 and "row:10,abc" not in bad.stderr and "10,abc" in bad
       "a bad layout names the view: " + bad.stderr.strip())
 check(not os.path.exists(os.path.join(work, "bad.png")), "a failed figure leaves no file")
 
+# SVG and PDF: the same figure, the views embedded at their pixels and the furniture as vectors.
+# Rasterized by other engines (librsvg's rsvg-convert, poppler's cairo backend pdftocairo; not
+# pdftoppm, whose Splash smooths embedded images) at the page's 96 dpi they give the PNG's pixels
+# except at the edges of text and lines, which another rasterizer antialiases otherwise: at most
+# 3 % of the pixels differ by more than 2/255, and the colour bar's strip not at all.
+figure_args = [*pair, "--colorbar", "--orientation-labels", "--scale-bar", "--title", "Dataset 1",
+               "--size", "160x160"]
+outputs = {}
+for extension in ("png", "svg", "pdf"):
+    outputs[extension] = os.path.join(work, "figure." + extension)
+    run("figure", *figure_args, "-o", outputs[extension])
+with open(outputs["svg"], "rb") as svg:
+    head = svg.read(400)
+check(b"<svg" in head and b'width="292.5pt"' in head, "an SVG page of 390 px at 96 dpi: " + str(head[:200]))
+with open(outputs["pdf"], "rb") as pdf:
+    check(pdf.read(5) == b"%PDF-", "a PDF")
+png = np.asarray(Image.open(outputs["png"]).convert("RGB")).astype(int)
+subprocess.run(["rsvg-convert", "-o", os.path.join(work, "from-svg.png"), outputs["svg"]], check=True)
+subprocess.run(["pdftocairo", "-png", "-r", "96", "-singlefile", outputs["pdf"],
+                os.path.join(work, "from-pdf")], check=True)
+hot_entries = np.array(next(m for m in maps if m["name"] == "hot")["table"]) * 255
+cool_entries = np.array(next(m for m in maps if m["name"] == "cool")["table"]) * 255
+entries = np.concatenate([hot_entries, cool_entries, [[128, 128, 128]]])
+right = png[:, 320:]
+on_map = np.abs(right[:, :, None, :] - entries[None, None, :, :]).max(axis=3).min(axis=2) <= 1
+on_map &= right.max(axis=2) > 40  # not the background
+# The strip: the columns of map colours most of the bar's height (0.42 of the page) long, not the
+# white of the text.
+columns = on_map.sum(axis=0) > 0.3 * png.shape[0]
+rows = on_map[:, columns].all(axis=1)  # the strip's rows are whole (the tick's ink is not)
+is_strip = rows[:, None] & columns[None, :]
+check(columns.sum() >= 4, f"the colour bar's strip found in the PNG ({columns.sum()} columns)")
+right = right.reshape(-1, 3)
+is_strip = is_strip.reshape(-1)
+for name in ("from-svg.png", "from-pdf.png"):
+    raster = np.asarray(Image.open(os.path.join(work, name)).convert("RGB")).astype(int)
+    if raster.shape != png.shape:
+        check(False, f"{name}: {raster.shape}, the PNG's {png.shape} expected")
+        continue
+    differ = np.abs(raster - png).max(axis=2) > 2
+    check(differ.mean() <= 0.03, f"{name}: {100 * differ.mean():.2f} % of pixels differ from the PNG")
+    strip = np.abs(raster[:, 320:].reshape(-1, 3) - right).max(axis=1)[is_strip]
+    check(strip.max() == 0, f"{name}: the colour bar's strip differs by up to {strip.max()}/255")
+# --dpi: recorded in the PNG, and the size of a vector page.
+run("figure", *figure_args, "--dpi", "300", "-o", os.path.join(work, "print.png"))
+dpi = Image.open(os.path.join(work, "print.png")).info.get("dpi", (0, 0))
+check(abs(dpi[0] - 300) < 0.5, f"--dpi 300 recorded in the PNG: {dpi}")
+run("figure", *figure_args, "--dpi", "300", "-o", os.path.join(work, "print.svg"))
+with open(os.path.join(work, "print.svg"), "rb") as svg:
+    check(b'width="93.6pt"' in svg.read(400), "--dpi 300: 390 px make a 93.6 pt SVG page")
+
 if failures:
     print(f"{len(failures)} failure(s)")
     sys.exit(1)

@@ -17,9 +17,6 @@
 namespace boldray::figure {
 namespace {
 
-using Surface = std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>;
-using Context = std::unique_ptr<cairo_t, decltype(&cairo_destroy)>;
-
 /// A number as a label: up to three significant digits, no trailing zeros ("3.1", "12", "0.5"),
 /// and thousands whole ("1050").
 std::string numberLabel(double v) {
@@ -53,77 +50,75 @@ void setColour(cairo_t* cr, const Rgb& c) {
   cairo_set_source_rgb(cr, c.r, c.g, c.b);
 }
 
+/// A cairo context over a picture of `width`×`height` at its origin, with the furniture's sizes.
 struct Canvas {
-  io::Rgb8Image& image;
-  Surface surface;
-  Context cr;
-  double scale;  ///< sizes are for a 512-pixel picture, scaled to this one's smaller side
+  cairo_t* cr;
+  int width, height;
+  double scale;  ///< sizes are for a 512-pixel picture, scaled by this
   Rgb ink;       ///< text and lines
 
-  Canvas(io::Rgb8Image& target, const Rgb& background, double sizeScale)
-      : image(target),
-        surface(cairo_image_surface_create(CAIRO_FORMAT_RGB24, target.width, target.height),
-                cairo_surface_destroy),
-        cr(nullptr, cairo_destroy),
-        scale(sizeScale > 0 ? sizeScale
-                            : std::max(0.5, std::min(target.width, target.height) / 512.0)) {
+  Canvas(cairo_t* context, int w, int h, const Rgb& background, double sizeScale)
+      : cr(context),
+        width(w),
+        height(h),
+        scale(sizeScale > 0 ? sizeScale : std::max(0.5, std::min(w, h) / 512.0)) {
     const double luminance = 0.2126 * background.r + 0.7152 * background.g + 0.0722 * background.b;
     ink = luminance < 0.5 ? Rgb{1, 1, 1} : Rgb{0, 0, 0};
-    copy(true);
-    cr.reset(cairo_create(surface.get()));
-    cairo_select_font_face(cr.get(), "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL,
-                           CAIRO_FONT_WEIGHT_NORMAL);
-    cairo_set_font_size(cr.get(), 13 * scale);
-    cairo_set_line_width(cr.get(), std::max(1.0, std::round(scale)));
-  }
-  /// The image into cairo's surface (xRGB words) or back.
-  void copy(bool toSurface) {
-    cairo_surface_flush(surface.get());
-    unsigned char* data = cairo_image_surface_get_data(surface.get());
-    const int stride = cairo_image_surface_get_stride(surface.get());
-    for (int y = 0; y < image.height; ++y) {
-      auto* row = reinterpret_cast<std::uint32_t*>(data + static_cast<std::ptrdiff_t>(y) * stride);
-      std::uint8_t* rgb = image.rgb.data() + static_cast<std::size_t>(y) * image.width * 3;
-      for (int x = 0; x < image.width; ++x, rgb += 3) {
-        if (toSurface) {
-          row[x] = 0xFF000000u | std::uint32_t(rgb[0]) << 16 | std::uint32_t(rgb[1]) << 8 | rgb[2];
-        } else {
-          rgb[0] = std::uint8_t(row[x] >> 16), rgb[1] = std::uint8_t(row[x] >> 8);
-          rgb[2] = std::uint8_t(row[x]);
-        }
-      }
-    }
-    cairo_surface_mark_dirty(surface.get());
+    cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    // Unhinted metrics on every surface (an image's default hints them, a vector page's does
+    // not): text measures the same, so the furniture sits on the same pixels in PNG, SVG and PDF.
+    std::unique_ptr<cairo_font_options_t, decltype(&cairo_font_options_destroy)> options(
+        cairo_font_options_create(), cairo_font_options_destroy);
+    cairo_font_options_set_hint_metrics(options.get(), CAIRO_HINT_METRICS_OFF);
+    cairo_font_options_set_hint_style(options.get(), CAIRO_HINT_STYLE_NONE);
+    cairo_set_font_options(cr, options.get());
+    cairo_set_font_size(cr, 13 * scale);
+    cairo_set_line_width(cr, std::max(1.0, std::round(scale)));
   }
   double textWidth(const std::string& words) {
     cairo_text_extents_t e;
-    cairo_text_extents(cr.get(), words.c_str(), &e);
+    cairo_text_extents(cr, words.c_str(), &e);
     return e.x_advance;
   }
   /// Text centred on (x, y), or with its left edge at x when `leftAligned`; moved in so that it
   /// stays inside the picture.
   void text(const std::string& words, double x, double y, bool leftAligned = false) {
     cairo_text_extents_t e;
-    cairo_text_extents(cr.get(), words.c_str(), &e);
+    cairo_text_extents(cr, words.c_str(), &e);
     double left = leftAligned ? x : x - e.width / 2;
-    left = std::max(2.0, std::min(left, image.width - e.width - 2));
-    cairo_move_to(cr.get(), left - e.x_bearing, y - e.height / 2 - e.y_bearing);
-    cairo_show_text(cr.get(), words.c_str());
+    left = std::max(2.0, std::min(left, width - e.width - 2));
+    cairo_move_to(cr, left - e.x_bearing, y - e.height / 2 - e.y_bearing);
+    cairo_show_text(cr, words.c_str());
   }
-  /// One pixel of the surface, exactly (the bars' colours: no antialiasing, no rounding but
-  /// the 8-bit one a PNG of the frame makes).
-  void putPixel(int x, int y, const Rgb& c) {
-    unsigned char* data = cairo_image_surface_get_data(surface.get());
-    auto* row = reinterpret_cast<std::uint32_t*>(
-        data + static_cast<std::ptrdiff_t>(y) * cairo_image_surface_get_stride(surface.get()));
+  /// A strip of `colours` (a row each, top first) at (x, y), `width` wide: an image painted
+  /// pixel for pixel, so its colours are the 8-bit ones a PNG of the frame would hold, exactly,
+  /// in a PNG and in what an SVG or PDF reader draws.
+  void strip(int x, int y, int width, const std::vector<Rgb>& colours) {
+    cairo_surface_t* image =
+        cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, static_cast<int>(colours.size()));
+    unsigned char* data = cairo_image_surface_get_data(image);
+    const int stride = cairo_image_surface_get_stride(image);
     auto byte = [](float v) { return std::uint32_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255)); };
-    row[x] = 0xFF000000u | byte(c.r) << 16 | byte(c.g) << 8 | byte(c.b);
+    for (std::size_t row = 0; row < colours.size(); ++row) {
+      const Rgb& c = colours[row];
+      auto* words =
+          reinterpret_cast<std::uint32_t*>(data + static_cast<std::ptrdiff_t>(row) * stride);
+      std::fill_n(words, width, 0xFF000000u | byte(c.r) << 16 | byte(c.g) << 8 | byte(c.b));
+    }
+    cairo_surface_mark_dirty(image);
+    cairo_save(cr);
+    cairo_set_source_surface(cr, image, x, y);
+    cairo_pattern_set_filter(cairo_get_source(cr), CAIRO_FILTER_NEAREST);
+    cairo_rectangle(cr, x, y, width, static_cast<double>(colours.size()));
+    cairo_fill(cr);
+    cairo_restore(cr);
+    cairo_surface_destroy(image);  // the context holds it while it needs it
   }
 };
 
 /// One colour bar with its right edge (labels included) at `right`.
 FurnitureLayout::Bar drawBar(Canvas& canvas, const ColourBar& bar, double right) {
-  cairo_t* cr = canvas.cr.get();
+  cairo_t* cr = canvas.cr;
   const double s = canvas.scale;
   FurnitureLayout::Bar out;
   std::tie(out.top, out.bottom) = barRange(bar);
@@ -140,21 +135,18 @@ FurnitureLayout::Bar drawBar(Canvas& canvas, const ColourBar& bar, double right)
   for (const auto* list : {&values, &thresholds})
     for (double v : *list) labelWidth = std::max(labelWidth, canvas.textWidth(numberLabel(v)));
   out.width = int(std::lround(14 * s));
-  out.height = int(std::lround(0.42 * canvas.image.height));
+  out.height = int(std::lround(0.42 * canvas.height));
   out.x = int(std::lround(right - labelWidth - 10 * s)) - out.width;
-  out.y = (canvas.image.height - out.height) / 2;
+  out.y = (canvas.height - out.height) / 2;
   // The strip: each row the colour at its centre's value (grey where nothing shows).
-  cairo_surface_flush(canvas.surface.get());
   const Rgb hidden{0.5f, 0.5f, 0.5f};
   auto valueAt = [&](double row) {
     return out.top + (out.bottom - out.top) * (row - out.y) / out.height;
   };
-  for (int y = out.y; y < out.y + out.height; ++y) {
-    const Rgb c = barColourAt(bar, valueAt(y + 0.5)).value_or(hidden);
-    for (int x = out.x; x < out.x + out.width; ++x)
-      if (x >= 0 && x < canvas.image.width) canvas.putPixel(x, y, c);
-  }
-  cairo_surface_mark_dirty(canvas.surface.get());
+  std::vector<Rgb> colours;
+  for (int y = out.y; y < out.y + out.height; ++y)
+    colours.push_back(barColourAt(bar, valueAt(y + 0.5)).value_or(hidden));
+  canvas.strip(out.x, out.y, out.width, colours);
   // Its frame, outside the strip.
   setColour(cr, canvas.ink);
   const double line = cairo_get_line_width(cr);
@@ -236,15 +228,15 @@ double millimetresPerPixel(const OrbitCamera& camera, const CameraFrame& frame) 
   return 2 * depth * frame.tanHalfFovY / frame.height;
 }
 
-FurnitureLayout drawFurniture(io::Rgb8Image& image, const Furniture& furniture,
+FurnitureLayout drawFurniture(cairo_t* cr, int width, int height, const Furniture& furniture,
                               const OrbitCamera& camera, const CameraFrame& frame) {
-  if (image.width <= 0 || image.height <= 0) return {};
+  if (width <= 0 || height <= 0) return {};
   keepFontCaches();
-  Canvas canvas(image, furniture.background, furniture.scale);
-  cairo_t* cr = canvas.cr.get();
+  cairo_save(cr);
+  Canvas canvas(cr, width, height, furniture.background, furniture.scale);
   const double s = canvas.scale;
   FurnitureLayout layout;
-  double right = image.width - 6 * s;
+  double right = width - 6 * s;
   for (const ColourBar& bar : furniture.colourBars) {
     if (!bar.positive) continue;
     layout.bars.push_back(drawBar(canvas, bar, right));
@@ -256,12 +248,12 @@ FurnitureLayout drawFurniture(io::Rgb8Image& image, const Furniture& furniture,
     cairo_set_font_size(cr, 18 * s);
     const double margin = 14 * s;
     // The right edge's label stays left of the colour bars.
-    const double rightEdge = layout.bars.empty() ? image.width : layout.bars.back().x - 24 * s;
+    const double rightEdge = layout.bars.empty() ? width : layout.bars.back().x - 24 * s;
     const std::array<std::pair<Vec3, std::array<double, 2>>, 4> edges{{
-        {frame.rightWorld * -1.0, {margin, image.height / 2.0}},
-        {frame.rightWorld, {rightEdge - margin, image.height / 2.0}},
-        {frame.upWorld, {image.width / 2.0, margin}},
-        {frame.upWorld * -1.0, {image.width / 2.0, image.height - margin}},
+        {frame.rightWorld * -1.0, {margin, height / 2.0}},
+        {frame.rightWorld, {rightEdge - margin, height / 2.0}},
+        {frame.upWorld, {width / 2.0, margin}},
+        {frame.upWorld * -1.0, {width / 2.0, height - margin}},
     }};
     for (const auto& [direction, at] : edges) {
       layout.edgeLabels.push_back({directionLetters(direction), at[0], at[1]});
@@ -271,13 +263,13 @@ FurnitureLayout drawFurniture(io::Rgb8Image& image, const Furniture& furniture,
   }
   if (furniture.scaleBarMm != 0) {
     const double mmPerPixel = millimetresPerPixel(camera, frame);
-    const double mm = furniture.scaleBarMm > 0 ? furniture.scaleBarMm
-                                               : roundLength(0.2 * image.width * mmPerPixel);
+    const double mm =
+        furniture.scaleBarMm > 0 ? furniture.scaleBarMm : roundLength(0.2 * width * mmPerPixel);
     const int length = int(std::lround(mm / mmPerPixel));
     layout.scaleBarMm = mm;
     layout.scaleBarX0 = int(std::lround(16 * s));
     layout.scaleBarX1 = layout.scaleBarX0 + length;
-    layout.scaleBarY = int(std::lround(image.height - 20 * s));
+    layout.scaleBarY = int(std::lround(height - 20 * s));
     const double thickness = std::max(2.0, std::round(3 * s));
     cairo_rectangle(cr, layout.scaleBarX0, layout.scaleBarY, length, thickness);
     cairo_fill(cr);
@@ -287,14 +279,13 @@ FurnitureLayout drawFurniture(io::Rgb8Image& image, const Furniture& furniture,
   if (!furniture.title.empty()) {
     cairo_save(cr);
     cairo_set_font_size(cr, 20 * s);
-    canvas.text(furniture.title, image.width / 2.0, 20 * s);
+    canvas.text(furniture.title, width / 2.0, 20 * s);
     cairo_restore(cr);
   }
-  cairo_surface_flush(canvas.surface.get());
+  cairo_restore(cr);
   if (cairo_status(cr) != CAIRO_STATUS_SUCCESS)
     throw Error(std::string("drawing the furniture failed: ") +
                 cairo_status_to_string(cairo_status(cr)));
-  canvas.copy(false);
   return layout;
 }
 

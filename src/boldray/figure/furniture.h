@@ -1,9 +1,10 @@
 #pragma once
 // A picture's furniture (what a figure for a paper needs besides the volume): a colour bar per
 // layer, with a tick at each threshold and ± halves when signed; the anatomical direction at
-// each edge of the view; a scale bar in mm at the depth of the orbit's centre. Drawn over an
-// 8-bit image with cairo (text, lines) and by hand where a pixel must be exact (the bars'
-// colours are the colour map's own entries, so a test can read them back).
+// each edge of the view; a scale bar in mm at the depth of the orbit's centre; a title. Drawn
+// with cairo, so the same furniture is pixels in a PNG and vectors in SVG or PDF; the bars'
+// colours are the colour map's own entries at 8 bits, unantialiased, so a test can read them
+// back.
 
 #include <string>
 #include <vector>
@@ -12,6 +13,8 @@
 #include "boldray/io/png.h"
 #include "boldray/render/camera.h"
 #include "boldray/render/scene.h"
+
+typedef struct _cairo cairo_t;  // cairo.h's own declaration (cairo stays out of the interface)
 
 namespace boldray::figure {
 
@@ -72,7 +75,12 @@ std::string directionLetters(Vec3 directionWorld);
 /// Millimetres one pixel spans at the depth of the orbit's centre (`camera`, panned).
 double millimetresPerPixel(const OrbitCamera& camera, const CameraFrame& frame);
 
-/// Draws `furniture` over `image` (the picture `frame` describes) and says where.
+/// Draws `furniture` with `cr` over a `width`×`height` picture at its origin (the picture
+/// `frame` describes) and says where. Any cairo surface: an image, a recording, SVG, PDF.
+FurnitureLayout drawFurniture(cairo_t* cr, int width, int height, const Furniture& furniture,
+                              const OrbitCamera& camera, const CameraFrame& frame);
+
+/// The same over an 8-bit image (figure_canvas.h draws it through a FigureCanvas).
 FurnitureLayout drawFurniture(io::Rgb8Image& image, const Furniture& furniture,
                               const OrbitCamera& camera, const CameraFrame& frame);
 

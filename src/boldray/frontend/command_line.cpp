@@ -413,6 +413,10 @@ void addFurniture(Schema& s, FurnitureOptions& o) {
          "Draw a scale bar in mm at the depth of the view's centre (a round length)");
   s.value("--scale-bar-mm", o.scaleBarMm, "The scale bar's length in mm (implies --scale-bar)")
       ->check(CLI::PositiveNumber);
+  s.value("--dpi", o.dpi,
+          "Resolution: recorded in a PNG; an SVG or PDF page is sized so a pixel is 1/DPI inch "
+          "(default 96)")
+      ->check(CLI::Range(1.0, 10000.0));
 }
 
 void addPicture(Schema& s, PictureOptions& o) {

@@ -46,6 +46,7 @@ struct FurnitureOptions {
   bool orientationLabels = false;  ///< the anatomical direction at each edge
   bool scaleBar = false;           ///< a scale bar, `scaleBarMm` long (default: a round length)
   std::optional<double> scaleBarMm;
+  double dpi = 0;  ///< recorded in a PNG; a pixel's size on an SVG or PDF page (0: 96)
   bool any() const { return colorbar || orientationLabels || scaleBar || scaleBarMm; }
   bool operator==(const FurnitureOptions&) const = default;
 };

@@ -13,8 +13,9 @@ struct Rgb8Image {
   std::vector<std::uint8_t> rgb;  ///< width·height·3 bytes
 };
 
-/// Writes an RGB PNG atomically (temp file + rename).
-void writePng(const std::string& path, const Rgb8Image& image);
+/// Writes an RGB PNG atomically (temp file + rename); `dpi` > 0 is recorded as its resolution
+/// (the pHYs chunk, which print layouts and journals' checks read).
+void writePng(const std::string& path, const Rgb8Image& image, double dpi = 0);
 
 /// Reads any PNG as 8-bit RGB (alpha composited on black).
 Rgb8Image readPng(const std::string& path);
