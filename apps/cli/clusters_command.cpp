@@ -22,6 +22,7 @@ struct ClustersCommandOptions {
   int layer = 0;  ///< 0: the run's activity; N: overlay layer N
   bool json = false, tsv = false;
   std::string output;
+  frontend::SceneOptions scene;
 };
 
 /// The table for a terminal: aligned columns, the regions after the peak's label.
@@ -63,6 +64,11 @@ std::string readableTable(const ClusterTable& table, double threshold, double ne
 }
 
 void runClusters(const ClustersCommandOptions& o) {
+  if (!o.scene.saveScene.empty()) {
+    frontend::PictureOptions picture{o.appearance, {}, {}};
+    picture.shot.time = o.time;
+    frontend::writeScene(o.scene.saveScene, o.load, picture, {});
+  }
   if (o.json && o.tsv) throw Error("--json and --tsv: give one");
   if (!hasFunctionalInput(o.load) && o.layer == 0)
     throw Error("clusters need --func FILE (or --layer N of an --overlay)");
@@ -106,6 +112,7 @@ void addClustersCommand(CLI::App& app) {
       "clusters", "The clusters of the activity render would show: size, peak, atlas labels");
   frontend::addLoadOptions(*cmd, o->load, true);
   frontend::addAppearanceOptions(*cmd, o->appearance);
+  frontend::addSceneOptions(*cmd, o->scene);
   cmd->add_option("--time", o->time,
                   "Time point, 0-based (default: the most active one, as render); a fraction is "
                   "rounded");

@@ -27,6 +27,7 @@ struct ExportOptions {
   double maxSizeMb = 0;
   std::string timeWindow;  ///< FIRST:LAST, time points kept (0-based, inclusive)
   int every = 1;           ///< every Nth time point kept
+  frontend::SceneOptions scene;
 };
 
 /// The run with only the time points `--time-window` and `--every` keep, as a new .nii.gz in
@@ -84,6 +85,8 @@ frontend::WebExport::Input keptTimePoints(const ExportOptions& o, std::vector<st
 }
 
 void runExport(const ExportOptions& o) {
+  if (!o.scene.saveScene.empty())
+    frontend::writeScene(o.scene.saveScene, o.load, {o.appearance, o.view, o.shot}, {});
   // The page's engine parses the same words: a view `render` refuses is refused here first.
   const std::string site = frontend::webSiteFolder();
   const engine::ViewOptions viewOptions = o.view.resolve();
@@ -135,6 +138,7 @@ void addExportCommand(CLI::App& app) {
   frontend::addShotOptions(*cmd, o->shot);
   frontend::addAppearanceOptions(*cmd, o->appearance);
   frontend::addViewOptions(*cmd, o->view);
+  frontend::addSceneOptions(*cmd, o->scene);
   cmd->add_option("-o,--output", o->output, "Output HTML file")->required();
   cmd->add_option("--max-size", o->maxSizeMb,
                   "Refuse to write a page larger than this many MB (saying the size it needs)")

@@ -25,6 +25,7 @@ struct FigureCommandOptions {
   frontend::CliViewOptions view;
   frontend::ShotOptions shot;
   frontend::FurnitureOptions furniture;
+  frontend::SceneOptions scene;
   std::string layout = "lateral-medial";
   std::string title;
   std::string output;
@@ -76,6 +77,13 @@ void runFigure(const FigureCommandOptions& o) {
   pictureMode(hasFunctionalInput(o.load), o.shot.mode);
   const ViewOptions base = o.view.resolve();
   checkRendererName(base.renderer);
+  if (!o.scene.saveScene.empty()) {
+    std::vector<std::pair<std::string, std::string>> own;
+    if (o.layout != FigureCommandOptions{}.layout) own.emplace_back("layout", o.layout);
+    if (!o.title.empty()) own.emplace_back("title", o.title);
+    frontend::writeScene(o.scene.saveScene, o.load, {o.appearance, o.view, o.shot}, o.furniture,
+                         own);
+  }
   const auto study = loadStudy(o.load);
   printWarnings(study->warnings());
   const FigureLayout layout = parseLayout(o.layout, study->framedSphereWorld().centreWorld.x);
@@ -136,6 +144,7 @@ void addFigureCommand(CLI::App& app) {
   frontend::addAppearanceOptions(*cmd, o->appearance);
   frontend::addViewOptions(*cmd, o->view);
   frontend::addFurnitureOptions(*cmd, o->furniture);
+  frontend::addSceneOptions(*cmd, o->scene);
   cmd->add_option("--layout", o->layout,
                   "lateral-medial (both hemispheres' lateral and medial faces, the medial ones cut "
                   "at the midline), left-right, four (left, right, front, top), or "

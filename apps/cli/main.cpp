@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "boldray/frontend/command_line.h"
 #include "boldray/util/error.h"
 #include "commands.h"
 
@@ -59,9 +60,23 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  for (int i = 2; i < argc; ++i) boldray::cli::gCommandArguments.emplace_back(argv[i]);
   try {
-    app.parse(argc, argv);
+    for (int i = 2; i < argc; ++i) boldray::cli::gCommandArguments.emplace_back(argv[i]);
+    if (argc > 1 && argv[1][0] != '-') {
+      // --scene FILE: the scene's options that the command has, before the command line's own.
+      const CLI::App* command = app.get_subcommand(argv[1]);
+      auto known = [command](const std::string& name) {
+        return name != "scene" && name != "save-scene" &&
+               command->get_option_no_throw("--" + name) != nullptr;
+      };
+      boldray::cli::gCommandArguments =
+          boldray::frontend::withScene(boldray::cli::gCommandArguments, known);
+    }
+    std::vector<std::string> reversed(boldray::cli::gCommandArguments.rbegin(),
+                                      boldray::cli::gCommandArguments.rend());
+    if (argc > 1) reversed.emplace_back(argv[1]);  // CLI11 takes the words last first
+    app.name(argv[0]);  // as parse(argc, argv) names it, for the usage lines
+    app.parse(reversed);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const boldray::Error& e) {

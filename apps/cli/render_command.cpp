@@ -25,6 +25,7 @@ struct RenderCommandOptions {
   CliViewOptions view;
   frontend::ShotOptions shot;
   frontend::FurnitureOptions furniture;
+  frontend::SceneOptions scene;
   std::string output;
   std::string movie;        ///< "", "turntable" or "time"
   int movieFrames = 72;     ///< turntable: frames in one turn
@@ -54,6 +55,8 @@ void runRender(const RenderCommandOptions& o) {
   pictureMode(hasFunctionalInput(o.load), o.shot.mode);
   const ViewOptions viewOptions = o.view.resolve();
   checkRendererName(viewOptions.renderer);
+  if (!o.scene.saveScene.empty())  // before the picture: a scene names options, not data
+    frontend::writeScene(o.scene.saveScene, o.load, {o.appearance, o.view, o.shot}, o.furniture);
   const auto study = loadStudy(o.load);
   printWarnings(study->warnings());
   if (study->model()) std::fprintf(stderr, "%s\n", study->model()->summary().c_str());
@@ -136,6 +139,7 @@ void addRenderCommand(CLI::App& app) {
   frontend::addAppearanceOptions(*cmd, o->appearance);
   frontend::addViewOptions(*cmd, o->view);
   frontend::addFurnitureOptions(*cmd, o->furniture);
+  frontend::addSceneOptions(*cmd, o->scene);
   cmd->add_option(
          "-o,--output", o->output,
          "Output PNG file (or .svg, .pdf: the picture embedded, its furniture as vectors); with "

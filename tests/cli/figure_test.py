@@ -192,6 +192,32 @@ run("figure", *figure_args, "--dpi", "300", "-o", os.path.join(work, "print.svg"
 with open(os.path.join(work, "print.svg"), "rb") as svg:
     check(b'width="93.6pt"' in svg.read(400), "--dpi 300: 390 px make a 93.6 pt SVG page")
 
+# Scene files: a picture's options saved without its data draw the same picture again, bit for bit,
+# and another dataset with them; the command line's own options win over the scene's.
+scene = os.path.join(work, "view.json")
+look = ["--threshold", "12", "--func-cmap", "viridis", "--azimuth", "30", "--clip", "1,0,0,10",
+        "--colorbar", "--size", "120x100"]
+first, again = os.path.join(work, "scene-a.png"), os.path.join(work, "scene-b.png")
+run("render", *pair, *look, "--save-scene", scene, "-o", first)
+with open(scene) as f:
+    saved = json.load(f)
+check("anat" not in saved["options"] and saved["options"].get("threshold") == "12",
+      f"the scene holds the options, not the data: {saved['options']}")
+run("render", *pair, "--scene", scene, "-o", again)
+check(np.array_equal(np.asarray(Image.open(first)), np.asarray(Image.open(again))),
+      "the saved scene draws the picture again, bit for bit")
+other = synth_dataset(boldray, 2, work)
+run("render", "--anat", os.path.join(other, "anat.nii.gz"), "--func", os.path.join(other, "func.nii.gz"),
+    "--scene", scene, "-o", os.path.join(work, "scene-other.png"))
+check(Image.open(os.path.join(work, "scene-other.png")).size == (120, 100),
+      "the scene drawn on another dataset, at its size")
+run("render", *pair, "--scene", scene, "--size", "64x64", "-o", os.path.join(work, "scene-c.png"))
+check(Image.open(os.path.join(work, "scene-c.png")).size == (64, 64), "the command line's --size wins")
+run("figure", *pair, "--layout", "left-right", "--size", "64x64", "--save-scene", scene, "-o",
+    os.path.join(work, "f1.png"))
+run("figure", *pair, "--scene", scene, "-o", os.path.join(work, "f2.png"))
+check(Image.open(os.path.join(work, "f2.png")).size == (128, 64), "a figure's scene keeps its layout")
+
 if failures:
     print(f"{len(failures)} failure(s)")
     sys.exit(1)

@@ -6,8 +6,11 @@
 #include <string>
 #include <vector>
 
+#include <algorithm>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "boldray/frontend/command_line.h"
 #include "boldray/util/error.h"
@@ -121,6 +124,78 @@ TEST(OptionSchema, EveryOptionParsedWrittenAndParsedAgainIsTheSame) {
   // All at once, in the table's order: the same words back.
   EXPECT_EQ(optionsToWords(parseLoadWords(allLoad)), allLoad);
   EXPECT_EQ(optionsToWords(parsePictureWords(allPicture)), allPicture);
+}
+
+TEST(SceneFiles, EveryOptionButTheDataFilesIsSavedAndTakenBack) {
+  const auto table = nlohmann::json::parse(optionTableJson());
+  const std::set<std::string> dataFiles{"anat",         "func",      "events",
+                                        "opacity-from", "confounds", "mask"};
+  Words loadWords, pictureWords;
+  for (const auto& row : table) {
+    if (dataFiles.count(row["name"].get<std::string>())) continue;
+    const Words words = nonDefaultWords(row);
+    Words& into = row["group"] == "load" ? loadWords : pictureWords;
+    into.insert(into.end(), words.begin(), words.end());
+  }
+  engine::LoadOptions load = parseLoadWords(loadWords);
+  const PictureOptions picture = parsePictureWords(pictureWords);
+  FurnitureOptions furniture;
+  furniture.colorbar = true, furniture.scaleBarMm = 20, furniture.dpi = 300;
+  load.anatPath = "/data/sub-01/anat.nii.gz";  // data: not in the scene
+  load.eventsPath = test::testSourceDir() + "/CMakeLists.txt";
+  const std::string dir = test::scratchDir("scene");
+  writeScene(dir + "/view.json", load, picture, furniture, {{"layout", "four"}});
+  const auto scene = nlohmann::json::parse(std::ifstream(dir + "/view.json"));
+  EXPECT_EQ(scene["boldray"], "scene");
+  EXPECT_FALSE(scene["options"].contains("anat"));
+  EXPECT_FALSE(scene["options"].contains("events"));
+  EXPECT_EQ(scene["options"]["colorbar"], true);
+  EXPECT_EQ(scene["options"]["clip"].size(), 2u);  // an option given again: a list
+  EXPECT_EQ(scene["options"]["layout"], "four");
+  // Taken back by a command that has every option: the same options, the data files aside.
+  const Words all = sceneWords(dir + "/view.json", [](const std::string&) { return true; });
+  Words loadAgain, pictureAgain;
+  splitRenderWords(all, loadAgain, pictureAgain);
+  engine::LoadOptions expected = load;
+  expected.anatPath.clear(), expected.eventsPath.clear();
+  EXPECT_TRUE(parseLoadWords(loadAgain) == expected);
+  EXPECT_TRUE(parsePictureWords(pictureAgain) == picture);
+  for (const char* word : {"--colorbar", "--scale-bar-mm", "--dpi", "--layout"})
+    EXPECT_NE(std::find(all.begin(), all.end(), word), all.end()) << word;
+  // A command without an option skips it; the command line's own options win.
+  const Words some =
+      sceneWords(dir + "/view.json", [](const std::string& name) { return name == "zoom"; });
+  EXPECT_EQ(some, (Words{"--zoom", "0.75"}));
+  const Words merged = withScene({"--scene", dir + "/view.json", "--zoom", "3"},
+                                 [](const std::string& name) { return name != "scene"; });
+  EXPECT_EQ(std::count(merged.begin(), merged.end(), "--zoom"), 1);
+  EXPECT_EQ(*(std::find(merged.begin(), merged.end(), "--zoom") + 1), "3");
+  EXPECT_EQ(withScene({"--zoom", "3"}, [](const std::string&) { return true; }),
+            (Words{"--zoom", "3"}));
+}
+
+TEST(SceneFiles, ABadSceneNamesTheFileAndTheField) {
+  const std::string dir = test::scratchDir("bad-scene");
+  auto errorOf = [&](const std::string& text) {
+    std::ofstream(dir + "/s.json") << text;
+    try {
+      sceneWords(dir + "/s.json", [](const std::string&) { return true; });
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  auto expectMentions = [](const std::string& message, const std::string& what) {
+    EXPECT_NE(message.find("s.json"), std::string::npos) << message;
+    EXPECT_NE(message.find(what), std::string::npos) << message;
+  };
+  expectMentions(errorOf("{\"boldray\": \"scene\", "), "JSON");
+  expectMentions(errorOf(R"({"version": 1, "options": {}})"), "boldray");
+  expectMentions(errorOf(R"({"boldray": "scene", "version": 7, "options": {}})"), "version");
+  expectMentions(errorOf(R"({"boldray": "scene", "version": 1, "options": []})"), "options");
+  expectMentions(errorOf(R"({"boldray": "scene", "version": 1, "options": {"zoom": {}}})"),
+                 "options.zoom");
+  EXPECT_EQ(errorOf(R"({"boldray": "scene", "version": 1, "options": {"zoom": 2}})"), "no error");
 }
 
 TEST(OptionSchema, NumbersAreWrittenSoTheyParseBackExactly) {

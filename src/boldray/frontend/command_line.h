@@ -4,6 +4,7 @@
 // the same words, so both accept the same options with the same checks and messages. Not part
 // of libboldray (whose interface is the standard library only): front ends link it.
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -101,6 +102,35 @@ std::vector<std::string> pictureOptionNames();
 /// keywords and the web page's words come from here.
 std::vector<std::string> optionsToWords(const engine::LoadOptions& options);
 std::vector<std::string> optionsToWords(const PictureOptions& options);
+
+/// A scene file: the command line's --scene FILE and --save-scene FILE (render, figure, export,
+/// view, clusters).
+struct SceneOptions {
+  std::string scene, saveScene;
+};
+void addSceneOptions(CLI::App& cmd, SceneOptions& options);
+
+/// A scene file's text: every option of `load`, `picture` and `furniture` that is not at its
+/// default, but the data files (--anat, --func, --events, --opacity-from, --confounds, --mask),
+/// and `more` (a command's own: a figure's layout and title), as JSON:
+///   {"boldray": "scene", "version": 1, "options": {"threshold": "3.1", "colorbar": true,
+///    "overlay": ["zstat1.nii.gz:cmap=viridis"], ...}}
+/// (values as the command line's words; a flag true; an option given again, a list).
+std::string sceneJson(const engine::LoadOptions& load, const PictureOptions& picture,
+                      const FurnitureOptions& furniture,
+                      const std::vector<std::pair<std::string, std::string>>& more = {});
+/// The same written to `path` (atomically).
+void writeScene(const std::string& path, const engine::LoadOptions& load,
+                const PictureOptions& picture, const FurnitureOptions& furniture,
+                const std::vector<std::pair<std::string, std::string>>& more = {});
+/// The words of scene file `path`'s options that `known(name)` says a command has (others are
+/// another command's, and skipped). Throws Error naming the file and the field.
+std::vector<std::string> sceneWords(const std::string& path,
+                                    const std::function<bool(const std::string&)>& known);
+/// `arguments` (a command's words) with the options of the scene file their --scene names put
+/// first, but those the arguments give themselves (theirs win); unchanged without --scene.
+std::vector<std::string> withScene(const std::vector<std::string>& arguments,
+                                   const std::function<bool(const std::string&)>& known);
 
 /// The option table as JSON (`boldray options --json`): for each option of the load and the
 /// picture groups its name, group, type (flag, number, integer, text, size, choice, pair, list),
