@@ -6,7 +6,7 @@
 
 #include "boldray/engine/session.h"
 #include "boldray/engine/study.h"
-#include "boldray/figure/furniture.h"
+#include "boldray/figure/study_figure.h"
 #include "boldray/frontend/command_line.h"
 
 namespace boldray::cli {
@@ -35,11 +35,9 @@ void printRendererNotice(const std::string& requested);
 /// second; nothing when stderr is not a terminal.
 std::unique_ptr<engine::Study> loadStudy(const engine::LoadOptions& load);
 
-/// The furniture `options` ask for over the picture `session` last drew (`appearance`: its
-/// layers' files, which title their colour bars).
-figure::Furniture pictureFurniture(engine::RenderSession& session,
-                                   const frontend::FurnitureOptions& options,
-                                   const engine::AppearanceOptions& appearance);
+/// The figure layer's request for `furniture` (figure's `layout` and `title`).
+figure::FigureRequest requestOf(const frontend::FurnitureOptions& furniture,
+                                const std::string& layout = "", const std::string& title = "");
 
 /// Prints warnings to stderr, one line each, prefixed "warning: ".
 void printWarnings(const std::vector<std::string>& warnings);

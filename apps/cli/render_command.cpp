@@ -8,7 +8,7 @@
 #include "boldray/engine/backends.h"
 #include "boldray/engine/movie.h"
 #include "boldray/engine/session.h"
-#include "boldray/figure/figure_canvas.h"
+#include "boldray/figure/study_figure.h"
 #include "boldray/frontend/command_line.h"
 #include "boldray/util/progress.h"
 #include "commands.h"
@@ -66,15 +66,10 @@ void runRender(const RenderCommandOptions& o) {
   printRendererNotice(viewOptions.renderer);
   if (!o.movie.empty()) return renderMovie(o, session);
   const auto start = std::chrono::steady_clock::now();
-  Frame frame;
-  session.render(frame);
+  figure::writePicture(o.output, session, requestOf(o.furniture), o.appearance);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const View& view = session.view();
-  figure::FigureCanvas canvas(view.width, view.height, view.params.background);
-  canvas.placeView(toRgb8(frame), 0, 0, pictureFurniture(session, o.furniture, o.appearance),
-                   view.camera, cameraFrame(view.camera, view.width, view.height));
-  canvas.write(o.output, o.furniture.dpi);
   std::fprintf(stderr, "%s: %s mode", o.output.c_str(),
                std::string(renderModeName(session.mode())).c_str());
   if (study->model() && session.time() == engine::kModelMapTime)
@@ -82,30 +77,11 @@ void runRender(const RenderCommandOptions& o) {
   else if (study->hasFunctional())
     std::fprintf(stderr, ", time point %g, threshold %.4g", session.time(),
                  session.resources().scene.functional.threshold);
-  std::fprintf(stderr, ", %dx%d in %.2f s (%s renderer)\n", frame.width, frame.height, seconds,
+  std::fprintf(stderr, ", %dx%d in %.2f s (%s renderer)\n", view.width, view.height, seconds,
                std::string(session.renderer().name()).c_str());
 }
 
 }  // namespace
-
-figure::Furniture pictureFurniture(RenderSession& session,
-                                   const frontend::FurnitureOptions& options,
-                                   const AppearanceOptions& appearance) {
-  figure::Furniture furniture;
-  if (options.colorbar) {
-    std::vector<std::string> overlayTitles;
-    for (const OverlayOptions& overlay : appearance.overlays)
-      overlayTitles.push_back(layerNameOf(overlay.path));
-    furniture.colourBars =
-        figure::colourBarsOf(session.resources().scene, session.mode(),
-                             activityTitle(session.study(), session.time()), overlayTitles);
-  }
-  furniture.orientationLabels = options.orientationLabels;
-  if (options.scaleBar || options.scaleBarMm)
-    furniture.scaleBarMm = options.scaleBarMm.value_or(-1);
-  furniture.background = session.view().params.background;
-  return furniture;
-}
 
 void printRendererNotice(const std::string& requested) {
   if (requested == "auto" && !engine::autoRenderer().notice.empty())
