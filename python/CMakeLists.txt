@@ -6,7 +6,8 @@ pybind11_add_module(boldray_python MODULE NO_EXTRAS module.cpp)
 set_target_properties(boldray_python PROPERTIES OUTPUT_NAME _boldray
                       LIBRARY_OUTPUT_DIRECTORY ${boldray_python_tree})
 # The installed module links the installed libboldray.so: it finds the colour maps beside it.
-target_link_libraries(boldray_python PRIVATE boldray::boldray boldray::frontend boldray::warnings)
+target_link_libraries(boldray_python PRIVATE boldray::boldray boldray::frontend boldray::figure
+                                             boldray::warnings)
 # The package's Python beside the module, copied again whenever it changes.
 add_custom_command(OUTPUT ${boldray_python_tree}/__init__.py
                    COMMAND ${CMAKE_COMMAND} -E make_directory ${boldray_python_tree}

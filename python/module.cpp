@@ -6,9 +6,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cstring>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -16,6 +18,7 @@
 #include "boldray/engine/glm.h"
 #include "boldray/engine/info.h"
 #include "boldray/engine/session.h"
+#include "boldray/figure/study_figure.h"
 #include "boldray/frontend/command_line.h"
 #include "boldray/frontend/web_export.h"
 #include "boldray/io/nifti_writer.h"
@@ -118,6 +121,29 @@ class PyStudy {
       p[4 * i + 3] = static_cast<std::uint8_t>(std::lround(a * 255.0f));
     }
     return out;
+  }
+
+  /// The picture `words` ask for with its furniture, or (a layout given) a figure of several
+  /// views, written to `path` (PNG, SVG, PDF): `boldray render` and `boldray figure`.
+  void figure(const std::string& path, const std::vector<std::string>& words,
+              const figure::FigureRequest& request, bool several) {
+    const frontend::PictureOptions o = frontend::parsePictureWords(words);
+    const engine::ViewOptions view = o.view.resolve();
+    if (several) figure::parseFigureLayout(request.layout, 0);  // a bad layout fails first
+    py::gil_scoped_release release;
+    const std::lock_guard lock(sessionMutex_);
+    if (several) {
+      figure::writeFigure(path, *session_, o.appearance, view, o.shot.mode, o.shot.time, request);
+    } else {
+      session_->set(o.appearance, view, o.shot.mode, o.shot.time);
+      figure::writePicture(path, *session_, request, o.appearance);
+    }
+  }
+
+  /// A scene file of this study's load options and the picture `words` ask for (`--save-scene`).
+  void saveScene(const std::string& path, const std::vector<std::string>& words,
+                 const std::vector<std::pair<std::string, std::string>>& more) {
+    frontend::writeScene(path, load_, frontend::parsePictureWords(words), {}, more);
   }
 
   void movie(const std::string& path, bool turntable, int frames, int framesPerVolume, double fps,
@@ -272,6 +298,27 @@ PYBIND11_MODULE(_boldray, m) {
   m.def("renderer_names", &engine::rendererNames);
   m.def("glm", &python::fitGlm, py::arg("func"), py::arg("words"));
   m.def("option_table", &frontend::optionTableJson);
+  // `words` with the options of scene file `path` of the load (or the picture) group first, but
+  // those `words` give themselves.
+  m.def("with_scene", [](const std::string& path, std::vector<std::string> words, bool load) {
+    const std::vector<std::string> names =
+        load ? frontend::loadOptionNames() : frontend::pictureOptionNames();
+    const std::set<std::string> known(names.begin(), names.end());
+    words.insert(words.begin(), {"--scene", path});
+    std::vector<std::string> merged = frontend::withScene(
+        words, [&](const std::string& name) { return name != "scene" && known.count(name) > 0; });
+    const auto scene = std::find(merged.begin(), merged.end(), "--scene");
+    merged.erase(scene, scene + 2);
+    return merged;
+  });
+  py::class_<figure::FigureRequest>(m, "FigureRequest")
+      .def(py::init<>())
+      .def_readwrite("layout", &figure::FigureRequest::layout)
+      .def_readwrite("title", &figure::FigureRequest::title)
+      .def_readwrite("colorbar", &figure::FigureRequest::colorbar)
+      .def_readwrite("orientation_labels", &figure::FigureRequest::orientationLabels)
+      .def_readwrite("scale_bar_mm", &figure::FigureRequest::scaleBarMm)
+      .def_readwrite("dpi", &figure::FigureRequest::dpi);
   m.def("keyword_words",
         [](const std::vector<std::pair<std::string, std::vector<std::string>>>& keywords, bool load,
            const std::string& what) {
@@ -290,6 +337,8 @@ PYBIND11_MODULE(_boldray, m) {
       .def("render", &PyStudy::render)
       .def("export_page", &PyStudy::exportPage)
       .def("movie", &PyStudy::movie)
+      .def("figure", &PyStudy::figure)
+      .def("save_scene", &PyStudy::saveScene)
       .def("activity", &PyStudy::activity)
       .def("clusters", &PyStudy::clusters)
       .def("time_course", &PyStudy::timeCourse);

@@ -119,6 +119,17 @@ def _keywords(options, load, what="option", store=None):
         raise ValueError(f"boldray: {e}") from None
 
 
+def _with_scene(scene, words, load):
+    """``words`` with the options of scene file ``scene`` (of the load or the picture group)
+    first, but those ``words`` give themselves (``--scene``)."""
+    if scene is None:
+        return words
+    try:
+        return _boldray.with_scene(_path(scene), words, load)
+    except _boldray.Error as e:
+        raise ValueError(f"boldray: {e}") from None
+
+
 def _array_source(array, affine, name):
     array = np.asarray(array)
     if array.dtype.kind == "b":
@@ -199,11 +210,11 @@ class Study:
     cluster_run, difference_volumes, max_memory, cache_mb.
     """
 
-    def __init__(self, anat, func=None, **load_options):
+    def __init__(self, anat, func=None, scene=None, **load_options):
         if "events" in load_options and load_options["events"] is not None:
             load_options["events"] = _path(load_options["events"])
-        self._study = _boldray.Study(_source(anat, "anat"), _source(func, "func"),
-                                     _keywords(load_options, True, "load option"))
+        words = _with_scene(scene, _keywords(load_options, True, "load option"), True)
+        self._study = _boldray.Study(_source(anat, "anat"), _source(func, "func"), words)
         self._layer_folder = None  # the files of layers given in memory, while the study lives
 
     def _store_layer(self, image):
@@ -226,7 +237,9 @@ class Study:
         return path
 
     def _words(self, options, load=False, what="option"):
-        return _keywords(options, load, what, self._store_layer)
+        options = dict(options)
+        scene = options.pop("scene", None)
+        return _with_scene(scene, _keywords(options, load, what, self._store_layer), load)
 
     n_time_points = property(lambda self: self._study.n_time_points,
                              doc="time points of the run (0 without one)")
@@ -235,14 +248,45 @@ class Study:
                          doc="the default activity threshold (3.5 x robust noise sigma)")
     warnings = property(lambda self: list(self._study.warnings))
 
-    def render(self, mode=None, time=None, size=(512, 512), azimuth=0, elevation=0, zoom=1,
-               window=None, threshold=None, renderer="auto", **appearance):
+    def render(self, mode=None, time=None, size=None, azimuth=None, elevation=None, zoom=None,
+               window=None, threshold=None, renderer=None, **appearance):
         """The picture ``boldray render`` draws with these options, as an (H, W, 4) uint8 Image
-        (alpha: the ray's opacity). Every appearance option of ``boldray render`` is a keyword."""
+        (alpha: the ray's opacity). Every appearance option of ``boldray render`` is a keyword;
+        unset, ``render``'s defaults (512x512, azimuth 0, elevation 0, zoom 1, renderer auto) or
+        those of the scene file ``scene=PATH`` (``save_scene``, ``--save-scene``)."""
         options = dict(mode=mode, time=time, size=size, azimuth=azimuth, elevation=elevation,
                        zoom=zoom, window=window, threshold=threshold, renderer=renderer)
         options.update(appearance)
         return self._study.render(self._words(options)).view(Image)
+
+    def figure(self, path, layout="lateral-medial", title=None, colorbar=True,
+               orientation_labels=True, scale_bar=True, dpi=None, **view):
+        """Writes a figure as ``boldray figure``: the views ``layout`` names (lateral-medial,
+        left-right, four, "row:AZ,EL;AZ,EL;..."; None: the one view ``render`` draws, as
+        ``boldray render --colorbar ...``) at one scale, a colour bar per layer with its units
+        and thresholds, orientation labels, a scale bar (``scale_bar``: True for a round length,
+        or the mm) and ``title``, to PATH.png, PATH.svg or PATH.pdf (``dpi``: recorded in the
+        PNG, the page's size in SVG/PDF). View options are ``render``'s. Returns ``path``."""
+        request = _boldray.FigureRequest()
+        request.layout = layout or ""
+        request.title = title or ""
+        request.colorbar = bool(colorbar)
+        request.orientation_labels = bool(orientation_labels)
+        request.scale_bar_mm = (-1.0 if scale_bar is True else float(scale_bar or 0))
+        request.dpi = float(dpi or 0)
+        try:
+            self._study.figure(os.fspath(path), self._words(view), request, layout is not None)
+        except _boldray.Error as e:
+            raise ValueError(f"boldray: {e}") from None
+        return path
+
+    def save_scene(self, path, layout=None, title=None, **view):
+        """Writes a scene file (``--save-scene``): this study's load options and the picture
+        ``view`` asks for, without the data files, for ``render(scene=path)``,
+        ``Study(..., scene=path)`` or ``boldray render --scene PATH`` on this data or other."""
+        more = [(k, v) for k, v in (("layout", layout), ("title", title)) if v]
+        self._study.save_scene(os.fspath(path), self._words(view), more)
+        return path
 
     def movie(self, path, kind="time", frames=72, frames_per_volume=1, fps=None, **view):
         """Writes a movie as ``boldray render --movie``: ``kind`` "time" (the run) or

@@ -250,6 +250,10 @@ def render_options():
     names = re.findall(r"^\s+(?:-\w,)?--([a-z][a-z-]*)", help_text, flags=re.M)
     not_picture = {"help", "anat", "func", "output", "movie", "movie-frames",
                    "frames-per-volume", "fps"} | set(LOAD_SAMPLES)
+    # A picture's furniture is figure()'s keywords, scene files scene= and save_scene() (both
+    # tested against the CLI in test_figures_and_scenes_are_the_command_lines).
+    not_picture |= {"colorbar", "orientation-labels", "scale-bar", "scale-bar-mm", "dpi", "scene",
+                    "save-scene"}
     not_picture |= set(MODEL_SAMPLES)
     return [n for n in names if n.replace("-", "_") not in not_picture and n not in not_picture]
 
@@ -531,3 +535,40 @@ def test_glm_returns_the_maps_boldray_glm_writes_and_a_study_draws_the_model():
     task = maps["design"]["motor"]
     assert np.corrcoef(model_course["fit"], task)[0, 1] > 0.999
     assert np.corrcoef(model_course["data"], task)[0, 1] > 0.5
+
+
+def test_figures_and_scenes_are_the_command_lines(synth):
+    """figure() writes what `boldray figure` and `render --colorbar ...` write, bit for bit; a
+    scene saved from Python draws the same picture in Python and on the command line."""
+    anat, func = synth
+    study = boldray.Study(anat, func)
+    ours, theirs = os.path.join(WORK, "fig-py.png"), os.path.join(WORK, "fig-cli.png")
+    study.figure(ours, layout="left-right", size=(96, 96), threshold=12, title="left, right")
+    subprocess.run([BOLDRAY, "figure", "--anat", anat, "--func", func, "--layout", "left-right",
+                    "--size", "96x96", "--threshold", "12", "--title", "left, right",
+                    "--colorbar", "--orientation-labels", "--scale-bar", "-o", theirs],
+                   check=True, capture_output=True)
+    assert np.array_equal(np.asarray(PilImage.open(ours)), np.asarray(PilImage.open(theirs)))
+    one = os.path.join(WORK, "one-py.png")
+    study.figure(one, layout=None, scale_bar=20, orientation_labels=False, size=(80, 64))
+    subprocess.run([BOLDRAY, "render", "--anat", anat, "--func", func, "--size", "80x64",
+                    "--colorbar", "--scale-bar-mm", "20", "-o", theirs], check=True,
+                   capture_output=True)
+    assert np.array_equal(np.asarray(PilImage.open(one)), np.asarray(PilImage.open(theirs)))
+    with pytest.raises(ValueError, match="layout"):
+        study.figure(os.path.join(WORK, "bad.png"), layout="sideways")
+    assert not os.path.exists(os.path.join(WORK, "bad.png"))
+    # A scene from Python: the same picture from it in Python and on the command line.
+    scene = study.save_scene(os.path.join(WORK, "py-scene.json"), threshold=12,
+                             func_cmap="viridis", size=(100, 80), azimuth=40)
+    picture = study.render(scene=scene)
+    assert picture.shape == (80, 100, 4)
+    assert np.array_equal(picture, study.render(threshold=12, func_cmap="viridis",
+                                                size=(100, 80), azimuth=40))
+    assert np.array_equal(np.asarray(picture)[..., :3],
+                          cli_picture(anat, func, ["--scene", scene], "py-scene"))
+    assert study.render(scene=scene, size=(50, 40)).shape == (40, 50, 4)  # the keyword wins
+    with open(scene) as f:
+        assert "anat" not in json.load(f)["options"]
+    with pytest.raises(ValueError, match="scene"):
+        study.render(scene=os.path.join(WORK, "fig-py.png"))  # not a scene file

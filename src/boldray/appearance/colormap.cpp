@@ -122,8 +122,9 @@ Colormap loadColormapFile(const std::string& path, const std::string& name) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throwFileError(path, "", std::string("not valid JSON: ") + e.what());
+  } catch (const nlohmann::json::parse_error& e) {
+    // Its position, not its message: that quotes the bytes read, which need not be text.
+    throwFileError(path, "", "not valid JSON (at byte " + std::to_string(e.byte) + ")");
   }
   for (const char* key : {"R", "G", "B"})
     if (!j.contains(key) || !j[key].is_array())

@@ -728,8 +728,10 @@ std::vector<std::string> sceneWords(const std::string& path,
   nlohmann::json scene;
   try {
     scene = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throwFileError(path, "", std::string("not valid JSON: ") + e.what());
+  } catch (const nlohmann::json::parse_error& e) {
+    // Its position, not its message: that quotes the bytes read, which need not be text.
+    throwFileError(path, "",
+                   "not a scene file: not valid JSON (at byte " + std::to_string(e.byte) + ")");
   }
   if (!scene.is_object() || scene.value("boldray", "") != "scene")
     throwFileError(path, "boldray", "not a boldray scene (\"boldray\": \"scene\" missing)");
