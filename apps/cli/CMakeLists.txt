@@ -9,7 +9,7 @@ add_executable(boldray main.cpp info_command.cpp render_command.cpp
                        synth_command.cpp demo_command.cpp view_command.cpp
                        batch_command.cpp batch_dispatch.cpp export_command.cpp
                        clusters_command.cpp options_command.cpp glm_command.cpp
-                       colormaps_command.cpp figure_command.cpp)
+                       colormaps_command.cpp figure_command.cpp lightbox.cpp)
 target_link_libraries(boldray PRIVATE boldray_bench boldray::frontend boldray::engine boldray::gl
                                       boldray::viewer CLI11::CLI11 nlohmann_json::nlohmann_json
                                       boldray::batch boldray::figure boldray::warnings)

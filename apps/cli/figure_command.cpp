@@ -12,6 +12,7 @@
 #include "boldray/util/error.h"
 #include "boldray/util/parse.h"
 #include "commands.h"
+#include "lightbox.h"
 
 namespace boldray::cli {
 namespace {
@@ -27,6 +28,9 @@ struct FigureCommandOptions {
   frontend::SceneOptions scene;
   std::string layout = "lateral-medial";
   std::string title;
+  std::string lightbox, slices;  ///< a mosaic of slices instead of 3D views
+  bool radiological = false;
+  int slicePixels = 256;
   std::string output;
 };
 
@@ -42,9 +46,21 @@ void runFigure(const FigureCommandOptions& o) {
   const ViewOptions base = o.view.resolve();
   checkRendererName(base.renderer);
   const figure::FigureRequest request = requestOf(o.furniture, o.layout, o.title);
-  const auto study = loadStudy(o.load);
+  if (!o.lightbox.empty() && !o.slices.empty())
+    throw Error("--lightbox and --slices: give one (a mosaic along one axis, or slices by mm)");
+  auto study = loadStudy(o.load);
   figure::parseFigureLayout(o.layout, 0);  // a bad layout fails before anything is drawn
   printWarnings(study->warnings());
+  if (!o.lightbox.empty() || !o.slices.empty()) {
+    LightboxRequest lightbox{o.appearance,   o.lightbox,    o.slices, o.shot.time,
+                             o.radiological, o.slicePixels, {},       request};
+    for (const OverlayOptions& overlay : o.appearance.overlays)
+      lightbox.overlayTitles.push_back(layerNameOf(overlay.path));
+    const LightboxWritten written = writeLightbox(o.output, std::move(study), lightbox);
+    std::fprintf(stderr, "%s: %d slices, %dx%d\n", o.output.c_str(), written.slices, written.width,
+                 written.height);
+    return;
+  }
   printRendererNotice(base.renderer);
   RenderSession session(*study);
   const figure::FigureWritten written =
@@ -87,6 +103,17 @@ void addFigureCommand(CLI::App& app) {
                   "--size is each view's")
       ->capture_default_str();
   cmd->add_option("--title", o->title, "A title above the views");
+  cmd->add_option("--lightbox", o->lightbox,
+                  "A mosaic of slices instead of 3D views: AXIS:N, N slices (1-100) of axial, "
+                  "coronal or sagittal planes evenly over the head, drawn as the viewer's slices");
+  cmd->add_option("--slices", o->slices,
+                  "Slices by world position instead of 3D views: x=MM,y=MM,z=MM (a sagittal, "
+                  "coronal or axial slice each, repeatable letters), in a row");
+  cmd->add_flag("--radiological", o->radiological,
+                "Slices with the patient's left on the right (default: neurological, left on the "
+                "left); the labels say which");
+  cmd->add_option("--slice-pixels", o->slicePixels, "A slice's longer side in pixels")
+      ->check(CLI::Range(16, 4096));
   cmd->add_option("-o,--output", o->output,
                   "Output file: PNG, or .svg or .pdf (the views embedded at their pixels, the "
                   "furniture as vectors and text)")

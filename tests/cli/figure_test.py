@@ -107,6 +107,37 @@ for name, image in (("las", las), ("ras", ras)):
     run("render", "--anat", os.path.join(data, "anat.nii.gz"), "--size", "128x128",
         "--overlay", path + ":cmap=red,threshold=1,opacity=0.9", "--orientation-labels", "-o", out)
     pictures[name] = np.asarray(Image.open(out)).astype(int)
+# The same map in a slice mosaic (the viewer's slices): left on the left (neurological, the
+# labels' L), on the right with --radiological; the same picture from both files.
+mosaics = {}
+for name in ("las", "ras"):
+    for radiological in (False, True):
+        out = os.path.join(work, f"lightbox-{name}-{radiological}.png")
+        run("figure", "--anat", os.path.join(data, "anat.nii.gz"), "--lightbox", "axial:1",
+            "--slice-pixels", "96", "--orientation-labels",
+            *(["--radiological"] if radiological else []),
+            "--overlay", os.path.join(work, f"blob-{name}.nii.gz") + ":cmap=red,threshold=1,opacity=0.9",
+            "-o", out)
+        mosaics[name, radiological] = np.asarray(Image.open(out)).astype(int)
+for radiological in (False, True):
+    worst = np.abs(mosaics["las", radiological] - mosaics["ras", radiological]).max()
+    check(worst <= 2, f"lightbox (radiological {radiological}): LAS and RAS differ by {worst}/255")
+    m = mosaics["ras", radiological]
+    red = (m[:, :, 0] - m[:, :, 1]) > 60
+    columns = np.nonzero(red)[1]
+    middle = m.shape[1] / 2
+    on_left = red.sum() > 20 and columns.mean() < middle
+    check(on_left != radiological,
+          f"lightbox (radiological {radiological}): the left hemisphere's map at mean column "
+          f"{columns.mean() if len(columns) else -1:.1f} of {m.shape[1]}")
+bad = subprocess.run([boldray, "figure", *pair, "--slices", "x=1,w=3", "-o", os.path.join(work, "b.png")],
+                     capture_output=True, text=True)
+check(bad.returncode != 0 and "w=3" in bad.stderr, "a bad slice names it: " + bad.stderr.strip())
+# Slices by position: one sagittal, one coronal, one axial in a row.
+run("figure", *pair, "--slices", "x=-38,y=-22,z=56", "--slice-pixels", "64", "-o",
+    os.path.join(work, "slices.png"))
+check(Image.open(os.path.join(work, "slices.png")).size[0] >= 3 * 50, "three slices in a row")
+
 difference = np.abs(pictures["las"] - pictures["ras"]).max()
 check(difference <= 2, f"the LAS and RAS maps draw the same picture (worst {difference}/255)")
 red = (pictures["ras"][:, :, 0] - pictures["ras"][:, :, 1]) > 60

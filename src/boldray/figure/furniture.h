@@ -46,6 +46,7 @@ struct Furniture {
   double scaleBarMm = 0;  ///< 0: none; < 0: a round length of about a fifth of the width
   Rgb background;         ///< the picture's: text is white on dark, black on light
   std::string title;      ///< centred at the top; empty: none
+  std::string caption;    ///< at the top left (a slice's position); empty: none
   /// Sizes are for a 512-pixel picture, scaled by this (0: by the image's smaller side / 512; a
   /// figure of several views gives its views' scale, so its text matches theirs).
   double scale = 0;
