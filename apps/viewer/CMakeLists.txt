@@ -10,7 +10,7 @@ add_library(boldray_viewer_core STATIC session.cpp view_state.cpp slices.cpp scr
                                        controller.cpp)
 add_library(boldray::viewer_core ALIAS boldray_viewer_core)
 target_include_directories(boldray_viewer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(boldray_viewer_core PUBLIC boldray::engine boldray::frontend
+target_link_libraries(boldray_viewer_core PUBLIC boldray::engine boldray::frontend boldray::figure
                       PRIVATE boldray::warnings)
 
 add_library(boldray_viewer STATIC render_worker.cpp file_browser.cpp viewer_app.cpp panel.cpp

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <map>
 
+#include "boldray/frontend/command_line.h"
 #include "boldray/util/error.h"
 
 namespace boldray::viewer {
@@ -234,6 +235,15 @@ const std::vector<ScriptVerb> kVerbs = {
      [](C& c, const S& s) { c.window().captureWindow(s.args[0]); }},
     {"save-view", 1, 1, "save-view PATH: the 3D view at full resolution (the panel's button)",
      [](C& c, const S& s) { c.window().saveView(s.args[0]); }},
+    {"save-figure", 1, 2,
+     "save-figure PATH [LAYOUT]: the 3D view with colour bars, orientation labels and a scale "
+     "bar (PNG, SVG or PDF); LAYOUT lateral-medial|left-right|four|row:AZ,EL;... as figure's",
+     [](C& c, const S& s) {
+       c.window().saveFigure(s.args[0], s.args.size() > 1 ? s.args[1] : "");
+     }},
+    {"save-scene", 1, 1,
+     "save-scene PATH: the view's options as a scene file (render --scene PATH draws it)",
+     [](C& c, const S& s) { c.saveScene(s.args[0]); }},
     {"atlas", 1, 1, "atlas NAME|FILE|none: the cluster table's atlas",
      [](C& c, const S& s) { c.window().setAtlas(s.args[0]); }},
     {"cluster", 1, 1, "cluster N: click the cluster table's row N (1: the largest)",
@@ -259,6 +269,16 @@ const std::vector<ScriptVerb>& scriptVerbs() {
 ViewerController::ViewerController(ViewerWindow& window) : window_(window) {
   for (const std::string& name : availableColormaps()) colormaps_.push_back(loadColormap(name));
   if (colormaps_.empty()) throw Error("no colour maps found (data/colormaps)");
+}
+
+void ViewerController::saveScene(const std::string& path) {
+  if (!session) throw Error("save-scene: nothing to save, no data loaded");
+  const ViewSize size = window().viewSize();
+  frontend::writeScene(
+      path, session->load,
+      pictureOptions(*session, settings, camera, colormaps_, size.widthPixels, size.heightPixels),
+      {});
+  status = "saved the scene to " + path;
 }
 
 void ViewerController::adopt(std::shared_ptr<Session> s) {

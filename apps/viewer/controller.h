@@ -63,6 +63,9 @@ class ViewerWindow {
   virtual void saveView(const std::string& path) = 0;       ///< the 3D view at full size
   /// A turntable or time-series movie; `count`: frames (turntable) or frames per volume.
   virtual void exportMovie(const std::string& path, bool turntable, std::optional<int> count) = 0;
+  /// The 3D view as a figure (`boldray figure`; layout "": the view alone, as render draws it)
+  /// with its colour bars, orientation labels and scale bar, PNG, SVG or PDF by the name.
+  virtual void saveFigure(const std::string& path, const std::string& layout) = 0;
   virtual void writeState(const std::string& path) = 0;
   virtual void setAtlas(const std::string& nameOrFile) = 0;
   /// Selects row `row` of the cluster table (0: the largest) and moves the crosshair there.
@@ -97,6 +100,9 @@ class ViewerController {
   /// crosshair goes to the most active voxel.
   void adopt(std::shared_ptr<Session> session);
   void noteChange() { lastChange = Clock::now(); }
+  /// The view's options as a scene file (`--save-scene`: `render --scene PATH` draws the view
+  /// at the window's view size); an Error without data.
+  void saveScene(const std::string& path);
   /// True for a short time after a change (reduced frames are drawn meanwhile).
   bool interacting(Clock::time_point now) const {
     return secondsBetween(lastChange, now) < kInteractiveSeconds;

@@ -516,6 +516,25 @@ void ViewerApp::drawAppearanceSections() {
     ImGui::InputText("##shot", screenshotPath_, sizeof screenshotPath_);
     ImGui::SameLine();
     if (ImGui::Button("Save screenshot")) saveView(screenshotPath_);
+    // A figure for a paper: this view (or a layout of views) with colour bars, orientation
+    // labels and a scale bar, as `boldray figure` draws it.
+    const char* layouts[] = {"this view", "lateral-medial", "left-right", "four"};
+    ImGui::InputText("##figure", figurePath_, sizeof figurePath_);
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(120);
+    ImGui::Combo("##layout", &figureLayout_, layouts, 4);
+    ImGui::SameLine();
+    if (ImGui::Button("Save figure"))
+      saveFigure(figurePath_, figureLayout_ ? layouts[figureLayout_] : "");
+    ImGui::InputText("##scene", scenePath_, sizeof scenePath_);
+    ImGui::SameLine();
+    if (ImGui::Button("Save scene")) {
+      try {
+        controller_.saveScene(scenePath_);
+      } catch (const std::exception& e) {
+        error_ = e.what();
+      }
+    }
     drawMovieControls();
   }
 }

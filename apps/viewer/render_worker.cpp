@@ -125,6 +125,18 @@ void RenderWorker::serve() {
       engine::RenderSession& picture = setPicture(request);
       if (request.movie) {
         exportMovie(request, picture);
+      } else if (request.figure) {
+        const frontend::PictureOptions o =
+            pictureOptions(*request.session, request.settings, request.control, *colormaps_,
+                           request.width, request.height);
+        if (request.figure->layout.empty()) {
+          figure::writePicture(request.savePath, picture, *request.figure, o.appearance);
+        } else {
+          engine::ViewOptions view = o.view.resolve();
+          view.renderer = rendererName_;
+          figure::writeFigure(request.savePath, picture, o.appearance, view, o.shot.mode,
+                              o.shot.time, *request.figure);
+        }
       } else if (gpuFrames_ && request.savePath.empty()) {
         unsigned shown = 0, waiting = 0;
         {

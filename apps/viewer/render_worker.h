@@ -15,6 +15,7 @@
 
 #include "boldray/engine/movie.h"
 #include "boldray/engine/session.h"
+#include "boldray/figure/study_figure.h"
 #include "boldray/render/renderer.h"
 #include "view_state.h"
 
@@ -36,8 +37,11 @@ struct RenderRequest {
   CameraControl control;  ///< the camera as the user moved it: what the worker draws
   OrbitCamera camera;     ///< the same framed at the view's size (what the UI picks with)
   int width = 0, height = 0;
-  bool fullResolution = true;       ///< false: a reduced frame (and step) while the user interacts
-  std::string savePath;             ///< non-empty: write the frame there as PNG (a screenshot)
+  bool fullResolution = true;  ///< false: a reduced frame (and step) while the user interacts
+  std::string savePath;        ///< non-empty: write the frame there as PNG (a screenshot)
+  /// With `savePath`: a figure of this view there instead (its furniture; with a layout, its
+  /// views) — `boldray render --colorbar ...` or `boldray figure` of the copied command.
+  std::optional<figure::FigureRequest> figure;
   std::shared_ptr<MovieJob> movie;  ///< non-null: export a movie from this view
   std::uint64_t serial = 0;
 };

@@ -348,6 +348,22 @@ void ViewerApp::captureWindow(const std::string& path) {
   io::writePng(path, image);
 }
 
+void ViewerApp::saveFigure(const std::string& path, const std::string& layout) {
+  if (!controller_.session) {
+    error_ = "nothing to save: no data loaded";
+    return;
+  }
+  RenderRequest r = fullViewRequest();
+  r.savePath = path;
+  figure::FigureRequest request;
+  request.layout = layout;
+  request.colorbar = request.orientationLabels = true;
+  request.scaleBarMm = -1;                                    // a round length
+  if (!layout.empty()) figure::parseFigureLayout(layout, 0);  // a bad layout: the script's error
+  r.figure = request;
+  worker_->submit(std::move(r));
+}
+
 void ViewerApp::saveView(const std::string& path) {
   if (!controller_.session) {
     error_ = "nothing to save: no data loaded";

@@ -59,6 +59,7 @@ class ViewerApp final : public ViewerWindow {
   void clickSlice(SliceAxis axis, double fx, double fy) override;
   void captureWindow(const std::string& path) override;
   void saveView(const std::string& path) override;
+  void saveFigure(const std::string& path, const std::string& layout) override;
   void exportMovie(const std::string& path, bool turntable, std::optional<int> count) override;
   void writeState(const std::string& path) override;
   void setAtlas(const std::string& nameOrFile) override;
@@ -171,6 +172,9 @@ class ViewerApp final : public ViewerWindow {
   int browserRole_ = 0;
   int baselineVolumes_ = 1;
   char screenshotPath_[512] = "boldray_view.png";
+  char figurePath_[512] = "boldray_figure.png";  ///< .svg or .pdf: vector furniture
+  int figureLayout_ = 0;                          ///< into the panel's layouts (0: this view)
+  char scenePath_[512] = "boldray_scene.json";
   std::shared_ptr<MovieJob> movieJob_;  // the export running or last run
   char moviePath_[512] = "boldray_movie.mp4";
   int movieKind_ = 0, movieFrames_ = 72, movieFramesPerVolume_ = 1;

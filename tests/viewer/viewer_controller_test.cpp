@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "boldray/engine/synth.h"
 #include "controller.h"
@@ -39,6 +40,9 @@ class RecordingWindow final : public ViewerWindow {
   }
   void captureWindow(const std::string& path) override { calls.push_back("screenshot " + path); }
   void saveView(const std::string& path) override { calls.push_back("save-view " + path); }
+  void saveFigure(const std::string& path, const std::string& layout) override {
+    calls.push_back("save-figure " + path + " " + layout);
+  }
   void exportMovie(const std::string& path, bool turntable, std::optional<int> count) override {
     calls.push_back("movie " + path + (turntable ? " turntable " : " time ") +
                     std::to_string(count.value_or(-1)));
@@ -114,6 +118,21 @@ TEST(ViewerController, AScriptChangesWhatTheWindowDraws) {
   EXPECT_EQ(f.window.calls, (std::vector<std::string>{"renderer reference", "screenshot a.png",
                                                       "movie m.mp4 time 3", "slice 1", "atlas aal",
                                                       "cluster 1", "state s.json"}));
+}
+
+TEST(ViewerController, FiguresAndScenesOfTheView) {
+  Fixture f;
+  const std::string scene = test::scratchDir("viewer-scene") + "/view.json";
+  f.runScript("load-anat " + dataset("anat.nii.gz") + "\nload-func " + dataset("func.nii.gz") +
+              "\nthreshold 0.3\nsave-figure f.svg four\nsave-figure g.png\nsave-scene " + scene +
+              "\nquit\n");
+  EXPECT_EQ(f.controller.exitStatus, 0);
+  EXPECT_EQ(f.window.calls,
+            (std::vector<std::string>{"save-figure f.svg four", "save-figure g.png "}));
+  const auto saved = nlohmann::json::parse(std::ifstream(scene));
+  EXPECT_EQ(saved["boldray"], "scene");
+  EXPECT_EQ(saved["options"]["threshold"], "0.3");
+  EXPECT_FALSE(saved["options"].contains("anat"));
 }
 
 TEST(ViewerController, TimeIsClampedToTheRunAndModesNeedOne) {

@@ -55,6 +55,9 @@ mode combined
 click-slice axial 0.5 0.5
 state {path('state_click.json')}
 save-view {path('view.png')}
+save-scene {path('scene.json')}
+save-figure {path('figure.png')} left-right
+save-figure {path('figure.svg')}
 movie {path('viewer_turn.gif')} turntable 6
 state {path('state_movie.json')}
 click-view 0.5 0.5
@@ -164,6 +167,22 @@ check(saved.shape == from_cli.shape and saved.shape[:2] == (h, w),
       f"the saved view is the view's size ({saved.shape[1]}x{saved.shape[0]})")
 check(saved.shape == from_cli.shape and np.abs(saved - from_cli).max() <= 1,
       "the copied CLI arguments reproduce the saved view")
+
+# The viewer's scene draws the saved view on the command line; its figures are `figure`'s.
+subprocess.run([boldray, "render", "--anat", os.path.join(data, "anat.nii.gz"), "--func",
+                os.path.join(data, "func.nii.gz"), "--scene", path("scene.json"), "-o",
+                path("from_scene.png")], check=True, capture_output=True)
+from_scene = np.asarray(Image.open(path("from_scene.png")).convert("RGB"), dtype=np.int32)
+check(from_scene.shape == saved.shape and np.abs(from_scene - saved).max() <= 1,
+      "the viewer's saved scene draws the saved view with render --scene")
+if os.path.exists(path("figure.png")):
+    figure_size = Image.open(path("figure.png")).size
+    check(figure_size[1] == h and figure_size[0] > 2 * w,
+          f"save-figure left-right: two views of {w}x{h} and the colour bar ({figure_size})")
+else:
+    check(False, "save-figure wrote figure.png")
+with open(path("figure.svg"), "rb") as svg:
+    check(b"<svg" in svg.read(300), "save-figure figure.svg: an SVG")
 
 movie = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
                         "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0",
