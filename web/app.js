@@ -103,6 +103,73 @@ function applyPictureWords(words) {
   }
 }
 
+// ---- scene files (`boldray render --save-scene`, frontend/command_line.h's sceneJson) -------
+
+// A scene's picture options as the engine's words (its load options and a figure's are not the
+// page's to take). Throws, naming the field, for a file that is not a scene.
+function sceneWords(scene) {
+  if (!scene || scene.boldray !== 'scene') throw new Error('not a boldray scene ("boldray": "scene" missing)');
+  if (scene.version !== 1) throw new Error('version: this page reads scenes of version 1');
+  if (!scene.options || typeof scene.options !== 'object' || Array.isArray(scene.options))
+    throw new Error('options: missing or not an object of option names and values');
+  const words = [];
+  for (const [name, value] of Object.entries(scene.options)) {
+    const o = OPTION.get(name);
+    if (!o || !PICTURE.includes(o)) continue;  // a load option, a figure's, the page's own
+    if (o.type === 'flag') {
+      if (value === true) words.push('--' + name);
+      continue;
+    }
+    const values = o.repeated && Array.isArray(value) ? value : [value];
+    for (const v of values) words.push('--' + name, Array.isArray(v) ? v.join(' ') : String(v));
+  }
+  return words;
+}
+
+// The state's picture options as a scene, as `--save-scene` writes one.
+function sceneOfState() {
+  const options = {};
+  for (const o of PICTURE) {
+    const v = state[o.name];
+    if (o.repeated) {
+      if (v.length) options[o.name] = [...v];
+    } else if (!isDefault(o, v)) {
+      options[o.name] = o.type === 'flag' ? true : formatOption(v);
+    }
+  }
+  return {boldray: 'scene', version: 1, options};
+}
+
+// A scene's picture options replace the state's (the others back at their defaults).
+function applyScene(scene) {
+  const words = sceneWords(scene);
+  for (const o of PICTURE) state[o.name] = o.repeated ? [] : defaultValue(o.name);
+  state.hidden = [];
+  applyPictureWords(words);
+}
+
+function saveScene() {
+  const blob = new Blob([JSON.stringify(sceneOfState(), null, 1) + '\n'], {type: 'application/json'});
+  const link = document.createElement('a');
+  link.href = URL.createObjectURL(blob);
+  link.download = 'boldray_scene.json';
+  link.click();
+  setTimeout(() => URL.revokeObjectURL(link.href), 1000);
+}
+
+async function openScene(file) {
+  try {
+    applyScene(JSON.parse(await file.text()));
+  } catch (e) {
+    showBanner(`${file.name}: ${e.message}`);
+    return;
+  }
+  syncControls();
+  syncLayers();
+  await storeLayers();
+  requestRender();
+}
+
 // Keys of links made before the URL used the options' names.
 const OLD_KEYS = {negThreshold: 'neg-threshold', funcCmap: 'func-cmap', negCmap: 'neg-cmap'};
 
@@ -116,11 +183,13 @@ function readUrl() {
   if (q.has('speed') && +q.get('speed') > 0) state.speed = +q.get('speed');
   for (const n of (q.get('hide') || '').split(',')) if (+n >= 1) state.hidden[+n - 1] = true;
   for (const k of ['loop', 'bench']) if (q.has(k)) state[k] = q.get(k) !== '0' && q.get(k) !== 'false';
+  const repeatedSeen = new Set();  // the URL's own list replaces a scene's
   for (const [key, text] of q) {
     const o = OPTION.get(OLD_KEYS[key] || key);
     if (!o || !PICTURE.includes(o)) continue;
     const v = parseOption(o, text);
     if (o.repeated) {
+      if (!repeatedSeen.has(o.name)) state[o.name] = [], repeatedSeen.add(o.name);
       if (v !== null) state[o.name].push(formatOption(v));
     } else if (v !== null || o.default === null) {
       state[o.name] = v;
@@ -673,6 +742,8 @@ function bindControls() {
     requestRender();
   });
   $('copy-link').addEventListener('click', () => navigator.clipboard && navigator.clipboard.writeText(location.href));
+  $('save-scene').addEventListener('click', saveScene);
+  $('scene-file').addEventListener('change', (e) => e.target.files[0] && openScene(e.target.files[0]));
   $('default-data').addEventListener('click', () => loadStudy(DEFAULT_DATA));
   $('layer-file').addEventListener('change', (e) => addLayers([...e.target.files]));
   $('anat-file').addEventListener('change', (e) => {
@@ -839,6 +910,17 @@ async function bench() {
 // ---- start ---------------------------------------------------------------------------------
 
 async function main() {
+  // ?scene=URL: a scene file's options first, the URL's own keys over them.
+  const sceneUrl = !embedded && new URLSearchParams(location.search).get('scene');
+  if (sceneUrl) {
+    try {
+      const response = await fetch(sceneUrl);
+      if (!response.ok) throw new Error(`HTTP ${response.status}`);
+      applyScene(await response.json());
+    } catch (e) {
+      showBanner(`scene ${sceneUrl}: ${e.message}`);
+    }
+  }
   readUrl();
   bindControls();
   syncControls();

@@ -293,6 +293,31 @@ async function layers() {
     const left = await page.evaluate(() => window.boldray.state.overlay);
     if (left.length !== 1 || !left[0].startsWith('data/map.nii.gz')) fail(`after removing the outline: ${left}`);
     await page.waitForFunction(() => new URLSearchParams(location.search).getAll('overlay').length === 1);
+    // Scene files: the page's ?scene= draws what `render --scene` draws, and the page's Save scene
+    // is a scene `render --scene` draws the page's picture from.
+    const sceneOptions = {...Object.fromEntries(Object.entries(view).map(([k, x]) => [k, String(x)])),
+      overlay: ['data/map.nii.gz:' + mapKeys]};
+    const writeScene = (name, options) => writeFileSync(join(scratch, name), JSON.stringify({boldray: 'scene', version: 1,
+      options: {...options, overlay: options.overlay.map((o) => nativePath('overlay', o))}}));
+    writeFileSync(join(scratch, 'scene.json'), JSON.stringify({boldray: 'scene', version: 1, options: sceneOptions}));
+    writeScene('scene-native.json', sceneOptions);
+    nativeRender('scene.png', ['--scene', join(scratch, 'scene-native.json')]);
+    const fromScene = await openPage(b, server.url + '?scene=data/scene.json');
+    const s = await differenceFromPng(fromScene, 'scene.png');
+    const sceneBare = await differenceFromPng(fromScene, 'no-layers.png');
+    console.log(`?scene=: max difference from render --scene ${s.max}/255`);
+    if (s.size || s.max > 2) fail(`the page's ?scene= differs from render --scene's (${s.size || s.max + '/255'})`);
+    if (sceneBare.over < 2000) fail(`?scene= drew no layer (${sceneBare.over} pixels from the bare picture)`);
+    const [download] = await Promise.all([fromScene.waitForEvent('download'), fromScene.click('#save-scene')]);
+    const saved = JSON.parse(readFileSync(await download.path(), 'utf8'));
+    if (saved.boldray !== 'scene' || saved.options.azimuth !== '250' || saved.options.overlay.length !== 1)
+      fail(`the page's saved scene: ${JSON.stringify(saved)}`);
+    writeScene('saved-native.json', saved.options);
+    nativeRender('saved.png', ['--scene', join(scratch, 'saved-native.json')]);
+    const fromSaved = await differenceFromPng(fromScene, 'saved.png');
+    console.log(`Save scene: render --scene of it differs by ${fromSaved.max}/255`);
+    if (fromSaved.size || fromSaved.max > 2) fail(`render --scene of the page's saved scene differs (${fromSaved.size || fromSaved.max + '/255'})`);
+    await fromScene.context().close();
     // `boldray export --overlay`: the file carries the layers' files (and the atlas's tables).
     const html = join(scratch, 'layers.html');
     execFileSync(boldray, ['export', '--anat', anat, '--func', func, '--size', '512x512', ...words,
