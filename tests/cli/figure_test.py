@@ -99,8 +99,14 @@ flip = np.diag([-1.0, 1, 1, 1])
 flip[0, 3] = blob.shape[0] - 1  # voxel i of the copy is voxel n-1-i of the map
 ras = nibabel.Nifti1Image(np.ascontiguousarray(blob[::-1]), anat.affine @ flip)
 check("".join(nibabel.aff2axcodes(ras.affine)) == "RAS", "the flipped copy is RAS")
+# And stored with its axes permuted (voxel axes y, z, x: ASR), the affine's columns with them.
+permute = np.zeros((4, 4))
+permute[0, 2] = permute[1, 0] = permute[2, 1] = permute[3, 3] = 1  # voxel (j, k, i) -> (i, j, k)
+permuted = nibabel.Nifti1Image(np.ascontiguousarray(np.transpose(np.asarray(ras.dataobj), (1, 2, 0))),
+                               ras.affine @ permute)
+check("".join(nibabel.aff2axcodes(permuted.affine)) == "ASR", "the permuted copy is ASR")
 pictures = {}
-for name, image in (("las", las), ("ras", ras)):
+for name, image in (("las", las), ("ras", ras), ("permuted", permuted)):
     path = os.path.join(work, f"blob-{name}.nii.gz")
     nibabel.save(image, path)
     out = os.path.join(work, f"front-{name}.png")
@@ -110,7 +116,7 @@ for name, image in (("las", las), ("ras", ras)):
 # The same map in a slice mosaic (the viewer's slices): left on the left (neurological, the
 # labels' L), on the right with --radiological; the same picture from both files.
 mosaics = {}
-for name in ("las", "ras"):
+for name in ("las", "ras", "permuted"):
     for radiological in (False, True):
         out = os.path.join(work, f"lightbox-{name}-{radiological}.png")
         run("figure", "--anat", os.path.join(data, "anat.nii.gz"), "--lightbox", "axial:1",
@@ -120,8 +126,9 @@ for name in ("las", "ras"):
             "-o", out)
         mosaics[name, radiological] = np.asarray(Image.open(out)).astype(int)
 for radiological in (False, True):
-    worst = np.abs(mosaics["las", radiological] - mosaics["ras", radiological]).max()
-    check(worst <= 2, f"lightbox (radiological {radiological}): LAS and RAS differ by {worst}/255")
+    for other in ("ras", "permuted"):
+        worst = np.abs(mosaics["las", radiological] - mosaics[other, radiological]).max()
+        check(worst <= 2, f"lightbox (radiological {radiological}): LAS and {other} differ by {worst}/255")
     m = mosaics["ras", radiological]
     red = (m[:, :, 0] - m[:, :, 1]) > 60
     columns = np.nonzero(red)[1]
@@ -138,8 +145,9 @@ run("figure", *pair, "--slices", "x=-38,y=-22,z=56", "--slice-pixels", "64", "-o
     os.path.join(work, "slices.png"))
 check(Image.open(os.path.join(work, "slices.png")).size[0] >= 3 * 50, "three slices in a row")
 
-difference = np.abs(pictures["las"] - pictures["ras"]).max()
-check(difference <= 2, f"the LAS and RAS maps draw the same picture (worst {difference}/255)")
+for other in ("ras", "permuted"):
+    difference = np.abs(pictures["las"] - pictures[other]).max()
+    check(difference <= 2, f"the LAS and {other} maps draw the same picture (worst {difference}/255)")
 red = (pictures["ras"][:, :, 0] - pictures["ras"][:, :, 1]) > 60
 columns = np.nonzero(red)[1]
 check(red.sum() > 30 and columns.mean() > 64,

@@ -20,6 +20,22 @@ TEST(Math, InverseAffineRoundTripsPoints) {
   EXPECT_LT(maxAbsDifference(worldFromVoxel * *voxelFromWorld, Mat4::identity()), 1e-12);
 }
 
+TEST(Math, InverseAffineTakesEveryPermutationOfTheAxes) {
+  // A file stored with its voxel axes permuted has its entries off the diagonal, anywhere: each
+  // of the six permutations (with both signs) is regular and inverts.
+  const int orders[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (const auto& order : orders)
+    for (double sign : {1.0, -1.0}) {
+      Mat4 worldFromVoxel = Mat4::identity();
+      worldFromVoxel.m = {{{0, 0, 0, 10}, {0, 0, 0, -20}, {0, 0, 0, 30}, {0, 0, 0, 1}}};
+      for (int row = 0; row < 3; ++row)
+        worldFromVoxel.m[row][order[row]] = sign * (0.9 + row * 0.25);
+      const auto voxelFromWorld = inverseAffine(worldFromVoxel);
+      ASSERT_TRUE(voxelFromWorld) << order[0] << order[1] << order[2] << " sign " << sign;
+      EXPECT_LT(maxAbsDifference(worldFromVoxel * *voxelFromWorld, Mat4::identity()), 1e-12);
+    }
+}
+
 TEST(Math, InverseAffineRejectsSingularAndNonFinite) {
   Mat4 singular = Mat4::identity();
   singular.m[2][2] = 0;

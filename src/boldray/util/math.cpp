@@ -7,8 +7,11 @@ namespace boldray {
 std::optional<Mat4> inverseAffine(const Mat4& a) {
   if (!a.isFinite()) return std::nullopt;
   const double det = a.det3();
-  const double scale = std::abs(a.m[0][0]) + std::abs(a.m[1][1]) + std::abs(a.m[2][2]) +
-                       std::abs(a.m[0][1]) + std::abs(a.m[1][2]) + std::abs(a.m[2][0]);
+  // Every entry of the linear part: a file stored with its axes permuted has them anywhere
+  // (voxel axes y, z, x: entries (0,2), (1,0), (2,1) only).
+  double scale = 0;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) scale += std::abs(a.m[r][c]);
   // Relative test: a 0.001 mm voxel is legitimate, a rank-deficient matrix is not.
   if (!(std::abs(det) > 1e-12 * scale * scale * scale) || scale == 0) return std::nullopt;
   const auto& m = a.m;
