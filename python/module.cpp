@@ -315,6 +315,7 @@ PYBIND11_MODULE(_boldray, m) {
       .def(py::init<>())
       .def_readwrite("layout", &figure::FigureRequest::layout)
       .def_readwrite("title", &figure::FigureRequest::title)
+      .def_readwrite("caption", &figure::FigureRequest::caption)
       .def_readwrite("colorbar", &figure::FigureRequest::colorbar)
       .def_readwrite("orientation_labels", &figure::FigureRequest::orientationLabels)
       .def_readwrite("scale_bar_mm", &figure::FigureRequest::scaleBarMm)

@@ -27,7 +27,7 @@ struct FigureCommandOptions {
   frontend::FurnitureOptions furniture;
   frontend::SceneOptions scene;
   std::string layout = "lateral-medial";
-  std::string title;
+  std::string title, caption;
   std::string lightbox, slices;  ///< a mosaic of slices instead of 3D views
   bool radiological = false;
   int slicePixels = 256;
@@ -39,13 +39,15 @@ void runFigure(const FigureCommandOptions& o) {
     std::vector<std::pair<std::string, std::string>> own;
     if (o.layout != FigureCommandOptions{}.layout) own.emplace_back("layout", o.layout);
     if (!o.title.empty()) own.emplace_back("title", o.title);
+    if (!o.caption.empty()) own.emplace_back("caption", o.caption);
     frontend::writeScene(o.scene.saveScene, o.load, {o.appearance, o.view, o.shot}, o.furniture,
                          own);
   }
   pictureMode(hasFunctionalInput(o.load), o.shot.mode);
   const ViewOptions base = o.view.resolve();
   checkRendererName(base.renderer);
-  const figure::FigureRequest request = requestOf(o.furniture, o.layout, o.title);
+  figure::FigureRequest request = requestOf(o.furniture, o.layout, o.title);
+  request.caption = o.caption;
   if (!o.lightbox.empty() && !o.slices.empty())
     throw Error("--lightbox and --slices: give one (a mosaic along one axis, or slices by mm)");
   auto study = loadStudy(o.load);
@@ -103,6 +105,7 @@ void addFigureCommand(CLI::App& app) {
                   "--size is each view's")
       ->capture_default_str();
   cmd->add_option("--title", o->title, "A title above the views");
+  cmd->add_option("--caption", o->caption, "A caption below the views");
   cmd->add_option("--lightbox", o->lightbox,
                   "A mosaic of slices instead of 3D views: AXIS:N, N slices (1-100) of axial, "
                   "coronal or sagittal planes evenly over the head, drawn as the viewer's slices");

@@ -169,13 +169,15 @@ LightboxWritten writeLightbox(const std::string& path, std::unique_ptr<engine::S
   const double scale = std::max(0.5, std::min(cellWidth, cellHeight) / 512.0);
   const int margin = request.figure.colorbar ? static_cast<int>(std::lround(140 * scale)) : 0;
   const int band = request.figure.title.empty() ? 0 : static_cast<int>(std::lround(40 * scale));
+  const int foot = request.figure.caption.empty() ? 0 : static_cast<int>(std::lround(28 * scale));
   const Rgb background{0, 0, 0};
-  figure::FigureCanvas canvas(columns * cellWidth + margin, rows * cellHeight + band, background);
+  figure::FigureCanvas canvas(columns * cellWidth + margin, rows * cellHeight + band + foot,
+                              background);
   for (int i = 0; i < n; ++i) {
     figure::Furniture own;
     own.orientationLabels = request.figure.orientationLabels;
     own.scaleBarMm = i == 0 ? request.figure.scaleBarMm : 0;
-    own.caption =
+    own.cornerLabel =
         axisLetter(slices[i].axis) + " = " + numberText(std::round(slices[i].mm * 10) / 10);
     own.background = background;
     own.scale = scale;
@@ -192,6 +194,7 @@ LightboxWritten writeLightbox(const std::string& path, std::unique_ptr<engine::S
         engine::activityTitle(s, static_cast<double>(viewer::shownTimePoint(settings))),
         request.overlayTitles);
   shared.title = request.figure.title;
+  shared.caption = request.figure.caption;
   shared.scale = scale;
   shared.background = background;
   OrbitCamera camera;

@@ -260,16 +260,18 @@ class Study:
         return self._study.render(self._words(options)).view(Image)
 
     def figure(self, path, layout="lateral-medial", title=None, colorbar=True,
-               orientation_labels=True, scale_bar=True, dpi=None, **view):
+               orientation_labels=True, scale_bar=True, dpi=None, caption=None, **view):
         """Writes a figure as ``boldray figure``: the views ``layout`` names (lateral-medial,
         left-right, four, "row:AZ,EL;AZ,EL;..."; None: the one view ``render`` draws, as
         ``boldray render --colorbar ...``) at one scale, a colour bar per layer with its units
         and thresholds, orientation labels, a scale bar (``scale_bar``: True for a round length,
-        or the mm) and ``title``, to PATH.png, PATH.svg or PATH.pdf (``dpi``: recorded in the
-        PNG, the page's size in SVG/PDF). View options are ``render``'s. Returns ``path``."""
+        or the mm), ``title`` above and ``caption`` below, to PATH.png, PATH.svg or PATH.pdf
+        (``dpi``: recorded in the PNG, the page's size in SVG/PDF). View options are
+        ``render``'s. Returns ``path``."""
         request = _boldray.FigureRequest()
         request.layout = layout or ""
         request.title = title or ""
+        request.caption = caption or ""
         request.colorbar = bool(colorbar)
         request.orientation_labels = bool(orientation_labels)
         request.scale_bar_mm = (-1.0 if scale_bar is True else float(scale_bar or 0))

@@ -169,6 +169,11 @@ check(np.array_equal(panels[0], np.asarray(Image.open(left)).astype(int)),
 check(np.abs(panels[2] - panels[1]).max() > 50 and np.abs(panels[2] - panels[0]).max() > 50,
       "the left medial view is neither lateral view")
 check(np.abs(f[:, 192:] - f[0, -1]).max() > 0, "the colour bar is drawn in the margin")
+run("figure", *pair, "--layout", "left-right", "--size", "64x64", "--title", "T", "--caption",
+    "Figure 1. Left and right.", "-o", os.path.join(work, "captioned.png"))
+captioned = np.asarray(Image.open(os.path.join(work, "captioned.png"))).astype(int)
+check(captioned.shape[0] > 64 + 10, f"a title and a caption add bands: {captioned.shape}")
+check(np.abs(captioned[-12:, :128] - captioned[-1, 0]).max() > 0, "the caption is drawn at the bottom")
 for layout in ("row:0,0;90,0;180,20", "left-right", "four"):
     run("figure", *pair, "--layout", layout, "--size", "64x64", "-o", os.path.join(work, "l.png"))
     shape = Image.open(os.path.join(work, "l.png")).size

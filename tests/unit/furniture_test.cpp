@@ -42,7 +42,7 @@ TEST(Furniture, TheColourBarShowsTheMapAtEachRowsValueAndGreyBelowTheThresholds)
   ColourBar bar{"z", &positive, &negative, 8.0, 3.0, 4.0, true};
   io::Rgb8Image image = blackImage(384, 256);
   const OrbitCamera camera = someCamera();
-  const FurnitureLayout layout = drawFurniture(image, Furniture{{bar}, false, 0, Rgb{}, "", "", 0},
+  const FurnitureLayout layout = drawFurniture(image, Furniture{{bar}, false, 0, Rgb{}, "", "", "", 0},
                                                camera, cameraFrame(camera, 384, 256));
   ASSERT_EQ(layout.bars.size(), 1u);
   const FurnitureLayout::Bar& b = layout.bars[0];
@@ -75,7 +75,7 @@ TEST(Furniture, EachThresholdHasATickAtItsValue) {
   ColourBar bar{"t", &positive, &negative, 10.0, 3.1, 6.0, true};
   io::Rgb8Image image = blackImage(512, 512);
   const OrbitCamera camera = someCamera();
-  const FurnitureLayout layout = drawFurniture(image, Furniture{{bar}, false, 0, Rgb{}, "", "", 0},
+  const FurnitureLayout layout = drawFurniture(image, Furniture{{bar}, false, 0, Rgb{}, "", "", "", 0},
                                                camera, cameraFrame(camera, 512, 512));
   const FurnitureLayout::Bar& b = layout.bars.at(0);
   ASSERT_EQ(b.tickRows.size(), 2u);
@@ -97,7 +97,7 @@ TEST(Furniture, EachThresholdHasATickAtItsValue) {
   ColourBar magnitude{"|x|", &positive, nullptr, 10.0, 3.1, 3.1, true};
   io::Rgb8Image second = blackImage(512, 512);
   const FurnitureLayout one =
-      drawFurniture(second, Furniture{{magnitude}, false, 0, Rgb{}, "", "", 0}, camera,
+      drawFurniture(second, Furniture{{magnitude}, false, 0, Rgb{}, "", "", "", 0}, camera,
                     cameraFrame(camera, 512, 512));
   EXPECT_EQ(one.bars.at(0).bottom, 0.0);
   EXPECT_EQ(one.bars.at(0).tickRows.size(), 1u);
@@ -108,7 +108,7 @@ TEST(Furniture, TheScaleBarSpansItsMillimetresAtTheOrbitCentresDepth) {
   const CameraFrame frame = cameraFrame(camera, 600, 400);
   io::Rgb8Image image = blackImage(600, 400);
   const FurnitureLayout layout =
-      drawFurniture(image, Furniture{{}, false, 20, Rgb{}, "", "", 0}, camera, frame);
+      drawFurniture(image, Furniture{{}, false, 20, Rgb{}, "", "", "", 0}, camera, frame);
   ASSERT_GT(layout.scaleBarX1, layout.scaleBarX0 + 10);
   EXPECT_EQ(layout.scaleBarMm, 20);
   // The camera's rays through the bar's two ends, met with the plane through the (panned)
@@ -132,13 +132,13 @@ TEST(Furniture, TheScaleBarSpansItsMillimetresAtTheOrbitCentresDepth) {
   OrbitCamera closer = camera;
   closer.zoom *= 2;
   io::Rgb8Image again = blackImage(600, 400);
-  const FurnitureLayout zoomed = drawFurniture(again, Furniture{{}, false, 20, Rgb{}, "", "", 0},
+  const FurnitureLayout zoomed = drawFurniture(again, Furniture{{}, false, 20, Rgb{}, "", "", "", 0},
                                                closer, cameraFrame(closer, 600, 400));
   EXPECT_NEAR(zoomed.scaleBarX1 - zoomed.scaleBarX0, 2 * (layout.scaleBarX1 - layout.scaleBarX0),
               1);
   // A round length when none is given: 1, 2 or 5 × 10^k mm, at most a fifth of the width.
   const FurnitureLayout automatic =
-      drawFurniture(again, Furniture{{}, false, -1, Rgb{}, "", "", 0}, camera, frame);
+      drawFurniture(again, Furniture{{}, false, -1, Rgb{}, "", "", "", 0}, camera, frame);
   const double mantissa =
       automatic.scaleBarMm / std::pow(10.0, std::floor(std::log10(automatic.scaleBarMm)));
   EXPECT_TRUE(mantissa == 1 || mantissa == 2 || mantissa == 5) << automatic.scaleBarMm;
@@ -157,7 +157,7 @@ TEST(Furniture, EachEdgeNamesItsAnatomicalDirection) {
     OrbitCamera camera = OrbitCamera::fitting(Vec3{0, 0, 0}, 80, 1);
     camera.azimuthDeg = azimuth, camera.elevationDeg = elevation;
     io::Rgb8Image image = blackImage(256, 256);
-    const FurnitureLayout layout = drawFurniture(image, Furniture{{}, true, 0, Rgb{}, "", "", 0},
+    const FurnitureLayout layout = drawFurniture(image, Furniture{{}, true, 0, Rgb{}, "", "", "", 0},
                                                  camera, cameraFrame(camera, 256, 256));
     std::vector<std::string> texts;
     for (const auto& label : layout.edgeLabels) texts.push_back(label.text);

@@ -276,7 +276,8 @@ FurnitureLayout drawFurniture(cairo_t* cr, int width, int height, const Furnitur
     canvas.text(numberLabel(mm) + " mm", layout.scaleBarX0 + length / 2.0,
                 layout.scaleBarY - 10 * s);
   }
-  if (!furniture.caption.empty()) canvas.text(furniture.caption, 6 * s, 12 * s, true);
+  if (!furniture.cornerLabel.empty()) canvas.text(furniture.cornerLabel, 6 * s, 12 * s, true);
+  if (!furniture.caption.empty()) canvas.text(furniture.caption, width / 2.0, height - 14 * s);
   if (!furniture.title.empty()) {
     cairo_save(cr);
     cairo_set_font_size(cr, 20 * s);

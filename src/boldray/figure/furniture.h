@@ -43,10 +43,11 @@ std::vector<ColourBar> colourBarsOf(const Scene& scene, RenderMode mode,
 struct Furniture {
   std::vector<ColourBar> colourBars;  ///< from the right edge leftwards
   bool orientationLabels = false;     ///< R/L, A/P, S/I at the middle of each edge
-  double scaleBarMm = 0;  ///< 0: none; < 0: a round length of about a fifth of the width
-  Rgb background;         ///< the picture's: text is white on dark, black on light
-  std::string title;      ///< centred at the top; empty: none
-  std::string caption;    ///< at the top left (a slice's position); empty: none
+  double scaleBarMm = 0;    ///< 0: none; < 0: a round length of about a fifth of the width
+  Rgb background;           ///< the picture's: text is white on dark, black on light
+  std::string title;        ///< centred at the top; empty: none
+  std::string cornerLabel;  ///< at the top left (a slice's position); empty: none
+  std::string caption;      ///< centred at the bottom (a figure's caption); empty: none
   /// Sizes are for a 512-pixel picture, scaled by this (0: by the image's smaller side / 512; a
   /// figure of several views gives its views' scale, so its text matches theirs).
   double scale = 0;

@@ -82,7 +82,8 @@ FigureWritten writeFigure(const std::string& path, engine::RenderSession& sessio
   // Room for the colour bars at the right and the title at the top.
   const int margin = request.colorbar ? static_cast<int>(std::lround(140 * scale)) : 0;
   const int band = request.title.empty() ? 0 : static_cast<int>(std::lround(40 * scale));
-  FigureCanvas canvas(layout.columns * view.width + margin, rows * view.height + band,
+  const int foot = request.caption.empty() ? 0 : static_cast<int>(std::lround(28 * scale));
+  FigureCanvas canvas(layout.columns * view.width + margin, rows * view.height + band + foot,
                       view.background);
   Furniture shared;
   for (std::size_t i = 0; i < layout.views.size(); ++i) {
@@ -107,6 +108,7 @@ FigureWritten writeFigure(const std::string& path, engine::RenderSession& sessio
   shared.orientationLabels = false;
   shared.scaleBarMm = 0;
   shared.title = request.title;
+  shared.caption = request.caption;
   shared.scale = scale;
   const engine::View& last = session.view();
   canvas.drawOver(shared, last.camera, cameraFrame(last.camera, last.width, last.height));

@@ -19,7 +19,7 @@ struct FigureRequest {
   /// midline), left-right, four (left, right, front, top), or row:AZ,EL;AZ,EL;... (degrees added
   /// to the view's azimuth and elevation).
   std::string layout = "lateral-medial";
-  std::string title;
+  std::string title, caption;  ///< above and below the views
   bool colorbar = false, orientationLabels = false;
   double scaleBarMm = 0;  ///< 0: none; < 0: a round length
   double dpi = 0;         ///< recorded in a PNG; a pixel's size on an SVG or PDF page (0: 96)
