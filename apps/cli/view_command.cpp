@@ -1,6 +1,7 @@
 // `boldray view`: the interactive viewer (apps/viewer) on the command line.
 
 #include <cstdio>
+#include <set>
 
 #include "boldray/engine/backends.h"
 #include "boldray/engine/overlays.h"
@@ -48,11 +49,24 @@ void addViewCommand(CLI::App& app) {
       },
       "An overlay layer FILE[:key=value,...] as render takes it (repeatable; the layer list "
       "edits them)");
+  auto scene = std::make_shared<std::string>();
+  cmd->add_option("--scene", *scene,
+                  "Open with a scene file's options (--save-scene, the viewer's Save scene): its "
+                  "look, camera, mode, time and layers; the command line's own win")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--show-through", o->showThroughMm,
                   "Activation seen through an opaque anatomy, DEPTH_MM (render's option)")
       ->transform([](const std::string& text) { return text == "off" ? std::string("0") : text; })
       ->check(CLI::Range(0.0, 1000.0));
-  cmd->callback([o] {
+  cmd->callback([o, scene] {
+    if (!scene->empty()) {  // its load options, layers and show-through came as words already
+      const std::vector<std::string> names = frontend::pictureOptionNames();
+      const std::set<std::string> picture(names.begin(), names.end());
+      o->scenePicture =
+          frontend::parsePictureWords(frontend::sceneWords(*scene, [&](const std::string& n) {
+            return picture.count(n) && n != "overlay" && n != "show-through";
+          }));
+    }
     engine::checkRendererName(o->renderer);
     if (!o->load.funcPath.empty() && o->load.anatPath.empty())
       throw Error("--func needs --anat (the functional run is shown over an anatomy)");

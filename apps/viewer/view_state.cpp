@@ -56,8 +56,11 @@ void zoomByWheel(CameraControl& c, double notches) {
   c.zoom = std::clamp(c.zoom * std::pow(1.1, notches), 0.05, 50.0);
 }
 
-ViewSettings defaultSettings(const Session& session, const std::vector<Colormap>& colormaps) {
-  const Scene& scene = session.resources->scene;
+namespace {
+
+/// Settings showing `scene` (one of `session`'s study) at its most active time point.
+ViewSettings settingsOfScene(const Session& session, const Scene& scene,
+                             const std::vector<Colormap>& colormaps) {
   ViewSettings s;
   s.mode = session.hasFunctional() ? RenderMode::Combined : RenderMode::Structural;
   s.time = session.mostActiveTime;
@@ -79,6 +82,56 @@ ViewSettings defaultSettings(const Session& session, const std::vector<Colormap>
   s.transparentThreshold = scene.functional.thresholdFloor < 1;
   if (s.transparentThreshold) s.transparentFloor = scene.functional.thresholdFloor;
   return s;
+}
+
+}  // namespace
+
+ViewSettings defaultSettings(const Session& session, const std::vector<Colormap>& colormaps) {
+  return settingsOfScene(session, session.resources->scene, colormaps);
+}
+
+void applyPictureOptions(const Session& session, const frontend::PictureOptions& o,
+                         const std::vector<Colormap>& colormaps, ViewSettings& s,
+                         CameraControl& c) {
+  const engine::AppearanceOptions& a = o.appearance;
+  engine::AppearanceOptions look = a;
+  look.overlays.clear();                   // the caller's
+  look.sign = engine::ActivitySign::Both;  // a hidden sign's threshold reads +infinity: shown below
+  const auto resources = session.study->makeScene(look, 0);
+  ViewSettings from = settingsOfScene(session, resources->scene, colormaps);
+  from.layers = s.layers, from.showThroughMm = s.showThroughMm;
+  from.time = s.time, from.mode = s.mode, from.modelMap = s.modelMap,
+  from.modelShown = s.modelShown;
+  s = from;
+  s.showPositive = a.sign != engine::ActivitySign::Negative;
+  s.showNegative = a.sign != engine::ActivitySign::Positive;
+  s.shading = a.shading;
+  s.maximumProjection = a.projection == Projection::Maximum;
+  const engine::ViewOptions v = o.view.resolve();
+  c.azimuthDeg = v.azimuthDeg, c.elevationDeg = v.elevationDeg, c.zoom = v.zoom;
+  c.panRightMm = v.panRightMm, c.panUpMm = v.panUpMm;
+  s.stepVoxels = v.stepVoxels;
+  s.opacityCorrection = v.opacityCorrection;
+  // Clip planes as the panel holds them: a normal by azimuth and elevation, an offset from the
+  // anatomy's centre (renderParamsFor's inverse).
+  s.clipPlanes = {};
+  const Vec3 centre = session.data().anatomy.grid.centreWorld();
+  for (std::size_t i = 0; i < v.clipPlanes.size() && i < s.clipPlanes.size(); ++i) {
+    const Vec3 n = normalize(v.clipPlanes[i].normal);
+    const double degrees = 180 / 3.14159265358979;
+    s.clipPlanes[i] = {true, std::atan2(n.x, n.y) * degrees,
+                       std::asin(std::clamp(n.z, -1.0, 1.0)) * degrees,
+                       v.clipPlanes[i].offsetMm / length(v.clipPlanes[i].normal) - dot(n, centre)};
+  }
+  s.cutaway = v.cutaway;
+  if (o.shot.mode && (session.hasFunctional() || *o.shot.mode == RenderMode::Structural))
+    s.mode = *o.shot.mode;
+  if (o.shot.time && session.hasFunctional()) {
+    const double t = std::clamp(*o.shot.time, 0.0, double(session.timePoints() - 1));
+    s.time = static_cast<std::int64_t>(std::floor(t));
+    s.timeFraction = t - std::floor(t);
+    s.modelMap = false;
+  }
 }
 
 FunctionalLayer activationLayer(const ViewSettings& s, const std::vector<Colormap>& colormaps) {

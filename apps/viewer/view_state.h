@@ -113,6 +113,14 @@ frontend::PictureOptions pictureOptions(const Session& session, const ViewSettin
                                         const std::vector<Colormap>& colormaps, int width,
                                         int height);
 
+/// The view that `o` (a scene file's picture options, `render`'s words) describes, as settings
+/// and camera: its look through a scene made from its appearance (as defaultSettings reads
+/// one), its camera, step, clip planes, mode and time. Its layers and show-through are the
+/// caller's (the command line's --overlay and --show-through take them).
+void applyPictureOptions(const Session& session, const frontend::PictureOptions& o,
+                         const std::vector<Colormap>& colormaps, ViewSettings& settings,
+                         CameraControl& camera);
+
 /// The `boldray render` command line that reproduces the view, output `view.png`: the load and
 /// picture options through the schema's writer (frontend::optionsToWords).
 std::string renderCommandLine(const Session& session, const ViewSettings& settings,

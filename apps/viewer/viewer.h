@@ -1,9 +1,11 @@
 #pragma once
 // `boldray view`: the interactive viewer (GLFW window, OpenGL 3.3 core, Dear ImGui).
 
+#include <optional>
 #include <string>
 
 #include "boldray/engine/options.h"
+#include "boldray/frontend/command_line.h"
 #include "boldray/util/error.h"
 
 namespace boldray::viewer {
@@ -18,6 +20,9 @@ struct ViewerOptions {
   std::string atlasLabels;  ///< its label list (default: the one beside it)
   std::vector<engine::OverlayOptions> overlays;  ///< the layer list's first layers (--overlay)
   double showThroughMm = 0;                      ///< --show-through
+  /// --scene: a scene file's picture options (its look, camera, mode, time), applied to the
+  /// first study loaded.
+  std::optional<frontend::PictureOptions> scenePicture;
 };
 
 /// Thrown when no window can be opened (no display): the caller may fall back to headless.

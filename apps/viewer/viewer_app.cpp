@@ -179,6 +179,15 @@ void ViewerApp::adopt(std::shared_ptr<Session> s) {
   const bool first = !controller_.session;
   controller_.adopt(std::move(s));
   if (first) {  // the command line's layers, once there is a study to load them with
+    if (options_.scenePicture) {
+      try {
+        applyPictureOptions(*controller_.session, *options_.scenePicture, controller_.colormaps(),
+                            controller_.settings, controller_.camera);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "boldray view: --scene: %s\n", e.what());
+        controller_.status = e.what();
+      }
+    }
     controller_.settings.showThroughMm = options_.showThroughMm;
     for (const engine::OverlayOptions& o : options_.overlays) {
       try {

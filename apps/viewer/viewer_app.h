@@ -173,7 +173,7 @@ class ViewerApp final : public ViewerWindow {
   int baselineVolumes_ = 1;
   char screenshotPath_[512] = "boldray_view.png";
   char figurePath_[512] = "boldray_figure.png";  ///< .svg or .pdf: vector furniture
-  int figureLayout_ = 0;                          ///< into the panel's layouts (0: this view)
+  int figureLayout_ = 0;                         ///< into the panel's layouts (0: this view)
   char scenePath_[512] = "boldray_scene.json";
   std::shared_ptr<MovieJob> movieJob_;  // the export running or last run
   char moviePath_[512] = "boldray_movie.mp4";

@@ -5,10 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "boldray/engine/synth.h"
+#include "boldray/frontend/command_line.h"
 #include "controller.h"
 #include "support/test_support.h"
 
@@ -133,6 +135,50 @@ TEST(ViewerController, FiguresAndScenesOfTheView) {
   EXPECT_EQ(saved["boldray"], "scene");
   EXPECT_EQ(saved["options"]["threshold"], "0.3");
   EXPECT_FALSE(saved["options"].contains("anat"));
+}
+
+TEST(ViewerController, AScenesPictureOptionsBecomeTheViewAndComeBackTheSame) {
+  Fixture f;
+  f.runScript("load-anat " + dataset("anat.nii.gz") + "\nload-func " + dataset("func.nii.gz") +
+              "\nquit\n");
+  ViewerController& c = f.controller;
+  ASSERT_TRUE(c.session);
+  const std::vector<std::string> words = {"--threshold", "0.3",         "--neg-threshold",
+                                          "0.4",         "--func-cmap", "viridis",
+                                          "--cmap",      "bone",        "--opacity",
+                                          "0.1",         "--sign",      "positive",
+                                          "--shading",   "--azimuth",   "30",
+                                          "--elevation", "10",          "--zoom",
+                                          "1.5",         "--pan",       "4,-2",
+                                          "--clip",      "1,0,0,5",     "--step",
+                                          "0.5",         "--mode",      "functional",
+                                          "--time",      "3.25"};
+  const frontend::PictureOptions o = frontend::parsePictureWords(words);
+  applyPictureOptions(*c.session, o, c.colormaps(), c.settings, c.camera);
+  EXPECT_DOUBLE_EQ(c.settings.threshold, 0.3);
+  EXPECT_EQ(c.colormaps()[static_cast<std::size_t>(c.settings.functionalColormap)].name(),
+            "viridis");
+  EXPECT_TRUE(c.settings.shading);
+  EXPECT_FALSE(c.settings.showNegative);
+  EXPECT_DOUBLE_EQ(c.camera.azimuthDeg, 30);
+  EXPECT_EQ(c.settings.mode, RenderMode::Functional);
+  EXPECT_EQ(c.settings.time, 3);
+  // The view's own options back: the scene's, clip plane included.
+  const frontend::PictureOptions back =
+      pictureOptions(*c.session, c.settings, c.camera, c.colormaps(), 512, 512);
+  for (const std::string& w :
+       {"--threshold", "--func-cmap", "--cmap", "--opacity", "--sign", "--shading", "--azimuth",
+        "--elevation", "--zoom", "--pan", "--step", "--mode", "--time", "--neg-threshold"}) {
+    const auto given = std::find(words.begin(), words.end(), w);
+    const std::vector<std::string> written = frontend::optionsToWords(back);
+    const auto found = std::find(written.begin(), written.end(), w);
+    ASSERT_NE(found, written.end()) << w;
+    if (w != "--shading") EXPECT_EQ(*(found + 1), *(given + 1)) << w;
+  }
+  ASSERT_EQ(back.view.clipPlanes.size(), 1u);
+  EXPECT_NEAR(back.view.clipPlanes[0][0], 1, 1e-9);
+  EXPECT_NEAR(back.view.clipPlanes[0][1], 0, 1e-9);
+  EXPECT_NEAR(back.view.clipPlanes[0][3], 5, 1e-9);
 }
 
 TEST(ViewerController, TimeIsClampedToTheRunAndModesNeedOne) {

@@ -175,6 +175,17 @@ subprocess.run([boldray, "render", "--anat", os.path.join(data, "anat.nii.gz"), 
 from_scene = np.asarray(Image.open(path("from_scene.png")).convert("RGB"), dtype=np.int32)
 check(from_scene.shape == saved.shape and np.abs(from_scene - saved).max() <= 1,
       "the viewer's saved scene draws the saved view with render --scene")
+# And the viewer opened with that scene draws the view again.
+with open(path("scene_script.txt"), "w") as f:
+    f.write(f"save-view {path('view_from_scene.png')}\nstate {path('state_scene.json')}\nquit\n")
+reopened = run_viewer("scene_script.txt", "--scene", path("scene.json"))
+check(reopened.returncode == 0, f"view --scene exits 0 ({reopened.returncode}): {reopened.stderr[-300:]}")
+if os.path.exists(path("view_from_scene.png")):
+    again = np.asarray(Image.open(path("view_from_scene.png")).convert("RGB"), dtype=np.int32)
+    check(again.shape == saved.shape and np.abs(again - saved).max() <= 1,
+          "view --scene opens on the saved view (within 1/255)")
+else:
+    check(False, "view --scene saved its view")
 if os.path.exists(path("figure.png")):
     figure_size = Image.open(path("figure.png")).size
     check(figure_size[1] == h and figure_size[0] > 2 * w,
