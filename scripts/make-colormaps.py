@@ -14,6 +14,9 @@ NiiVue's JSON layout plus three keys boldray reads:
              test Colormaps.LightnessIsMonotoneWhereAMapSaysSo checks it); absent: not claimed
   source     where the numbers come from
 
+A matplotlib map is stored as the breakpoints of its 256 samples within 0.4/255 of each (the
+table boldray makes from them is within half an 8-bit step of matplotlib's).
+
 Usage: /usr/bin/python3 scripts/make-colormaps.py [DATA_DIR]   (default: data/ beside scripts/)
 """
 import json
@@ -102,6 +105,24 @@ def lightness(rgb):
     return 116 * f - 16
 
 
+def control_points(rgb, tolerance=0.4 / 255):
+    """The fewest 0-255 positions whose linear interpolation stays within `tolerance` of every
+    one of the 256 samples (greedy: each segment as long as it can be): a map stored as its
+    breakpoints, a few dozen for the smooth ones, instead of 256 entries."""
+    points, start = [0], 0
+    while start < 255:
+        end = start + 1
+        while end < 255:
+            t = (np.arange(start, end + 2) - start) / (end + 1 - start)
+            line = rgb[start] + np.outer(t, rgb[end + 1] - rgb[start])
+            if np.abs(line - rgb[start:end + 2]).max() > tolerance:
+                break
+            end += 1
+        points.append(end)
+        start = end
+    return points
+
+
 def write(path, entry):
     tmp = path + ".tmp"
     with open(tmp, "w") as out:
@@ -115,8 +136,10 @@ def main():
     folder = os.path.join(data, "colormaps")
     for name, kind, light in MATPLOTLIB:
         rgb = matplotlib.colormaps[name](np.linspace(0, 1, 256))[:, :3]
-        entry = {c: [round(float(v) * 255, 3) for v in rgb[:, i]] for i, c in enumerate("RGB")}
-        entry.update(kind=kind, source=f"matplotlib {matplotlib.__version__} '{name}', 256 samples")
+        at = control_points(rgb)
+        entry = {c: [round(float(v) * 255, 2) for v in rgb[at, i]] for i, c in enumerate("RGB")}
+        entry["I"] = at
+        entry.update(kind=kind, source=f"matplotlib {matplotlib.__version__} '{name}'")
         if light:
             entry["lightness"] = light
         write(os.path.join(folder, name + ".json"), entry)

@@ -34,8 +34,9 @@ def run(*args):
     return subprocess.run([boldray, *args], check=True, capture_output=True, text=True).stdout
 
 
-# Every map taken from matplotlib equals matplotlib's own, entry for entry (the files keep 0-255
-# to 3 decimals: 0.0005/255 of rounding, and the table is float32).
+# Every map taken from matplotlib equals matplotlib's own, entry for entry, to within what its file
+# promises: breakpoints within 0.4/255 of every sample (scripts/make-colormaps.py), kept to 2
+# decimals of 0-255 (0.005/255).
 maps = json.loads(run("colormaps", "--json", "--table"))
 check(len(maps) >= 40, f"{len(maps)} colour maps listed, at least 40 expected")
 compared = 0
@@ -46,7 +47,7 @@ for m in maps:
     ours = np.array(m["table"])
     theirs = matplotlib.colormaps[m["name"]](np.linspace(0, 1, 256))[:, :3]
     worst = np.abs(ours - theirs).max() * 255
-    check(worst < 0.01, f"{m['name']}: differs from matplotlib's by {worst:.4f}/255")
+    check(worst < 0.41, f"{m['name']}: differs from matplotlib's by {worst:.4f}/255")
     compared += 1
 check(compared >= 30, f"{compared} maps compared with matplotlib")
 listed = run("colormaps")

@@ -113,12 +113,14 @@ TEST(Colormaps, TheFieldsMapsShipWithAKindAndASource) {
     EXPECT_NE(map.info().kind, ColormapKind::Unspecified) << name;
     EXPECT_FALSE(map.info().source.empty()) << name;
   }
-  // matplotlib's viridis at its ends and middle (its _cm_listed.py table, entries 0, 128, 255).
+  // matplotlib's viridis at its ends and middle (its _cm_listed.py table, entries 0, 128, 255),
+  // to within what the file promises (breakpoints within 0.4/255, 2 decimals of 0-255).
   const Colormap viridis = loadColormap("viridis");
-  EXPECT_NEAR(viridis.table()[0].r, 0.267004, 1e-5);
-  EXPECT_NEAR(viridis.table()[0].b, 0.329415, 1e-5);
-  EXPECT_NEAR(viridis.table()[128].g, 0.566949, 1e-5);
-  EXPECT_NEAR(viridis.table()[255].r, 0.993248, 1e-5);
+  const double promised = 0.41 / 255;
+  EXPECT_NEAR(viridis.table()[0].r, 0.267004, promised);
+  EXPECT_NEAR(viridis.table()[0].b, 0.329415, promised);
+  EXPECT_NEAR(viridis.table()[128].g, 0.566949, promised);
+  EXPECT_NEAR(viridis.table()[255].r, 0.993248, promised);
 }
 
 TEST(Colormaps, LightnessIsMonotoneWhereAMapSaysSo) {
