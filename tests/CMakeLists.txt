@@ -190,7 +190,8 @@ endif()
 # core beside them, rather than ending the run alone.
 foreach(entry glm_realistic:73 web_webgl-parity:56 viewer_window:45 batch_single:41 web_export:23
               web_notebook:23 python_module:15 web_model:15 batch_mpi:14 clusters_oracle:14
-              web_parity:12 web_parity-single-thread:12 web_layers:11 web_export-firefox:10)
+              web_parity:12 web_parity-single-thread:12 web_layers:18 figures:18
+              web_export-firefox:10)
   string(REPLACE ":" ";" entry "${entry}")
   list(GET entry 0 name)
   list(GET entry 1 seconds)
