@@ -93,75 +93,105 @@ CameraFrame sliceFrame(const viewer::SlicePlane& plane, OrbitCamera& camera) {
   return frame;
 }
 
-}  // namespace
+/// A study drawn as the viewer's slices draw it: its session (the scene `request` asks for),
+/// the viewer's colour maps and the settings of that scene at its most active time point.
+class SliceStudy {
+ public:
+  SliceStudy(std::unique_ptr<engine::Study> study, const LightboxRequest& request)
+      : request_(request) {
+    session_.load = study->options();
+    session_.study = std::move(study);
+    engine::Study& s = *session_.study;
+    session_.resources = s.makeScene(request.appearance, 0);
+    session_.setClustered(session_.resources->clustered);
+    if (s.hasFunctional())
+      session_.mostActiveTime = s.mostActiveTimePoint(
+          session_.resources->scene.functional.threshold, session_.resources->clustered.get());
+    // The colour maps by name, as the viewer holds them (and the scene's own, if a file).
+    for (const std::string& name : availableColormaps()) colormaps_.push_back(loadColormap(name));
+    const Scene& scene = session_.resources->scene;
+    for (const Colormap* map :
+         {scene.anatomy.colormap, scene.functional.colormap, scene.functional.negativeColormap})
+      if (map && std::none_of(colormaps_.begin(), colormaps_.end(),
+                              [&](const Colormap& c) { return c.name() == map->name(); }))
+        colormaps_.push_back(*map);
+    settings_ = viewer::defaultSettings(session_, colormaps_);
+    if (request.time) settings_.time = static_cast<std::int64_t>(std::llround(*request.time));
+    if (!s.hasFunctional()) settings_.mode = RenderMode::Structural;
+  }
 
-LightboxWritten writeLightbox(const std::string& path, std::unique_ptr<engine::Study> study,
-                              const LightboxRequest& request) {
-  viewer::Session session;
-  session.load = study->options();
-  session.study = std::move(study);
-  engine::Study& s = *session.study;
-  session.resources = s.makeScene(request.appearance, 0);
-  session.setClustered(session.resources->clustered);
-  if (s.hasFunctional())
-    session.mostActiveTime = s.mostActiveTimePoint(session.resources->scene.functional.threshold,
-                                                   session.resources->clustered.get());
-  // The colour maps by name, as the viewer holds them (and the scene's own, if a file).
-  std::vector<Colormap> colormaps;
-  for (const std::string& name : availableColormaps()) colormaps.push_back(loadColormap(name));
-  const FunctionalLayer& f = session.resources->scene.functional;
-  for (const Colormap* map :
-       {session.resources->scene.anatomy.colormap, f.colormap, f.negativeColormap})
-    if (map && std::none_of(colormaps.begin(), colormaps.end(),
-                            [&](const Colormap& c) { return c.name() == map->name(); }))
-      colormaps.push_back(*map);
-  viewer::ViewSettings settings = viewer::defaultSettings(session, colormaps);
-  if (request.time) settings.time = static_cast<std::int64_t>(std::llround(*request.time));
-  if (!s.hasFunctional()) settings.mode = RenderMode::Structural;
-  const SphereWorld head = s.framedSphereWorld();
-  auto planeAt = [&](SliceAxis axis, double mm, int pixels) {
-    Vec3 through = head.centreWorld;  // each slice through the head's centre, along its axis
+  /// The slice along `axis` at `mm` through the head's centre, `pixels` on its longer side.
+  viewer::SlicePlane planeAt(SliceAxis axis, double mm, int pixels) const {
+    Vec3 through = session_.study->framedSphereWorld().centreWorld;
     through[axisIndex(axis)] = mm;
-    return viewer::slicePlane(s.data().anatomy.grid, axis, through, request.radiological, pixels);
-  };
-  // Where the anatomy shows along an axis: the first and last of 65 small slices over the head
-  // with 1 % of their pixels above black.
-  auto extent = [&](SliceAxis axis) {
+    return viewer::slicePlane(session_.data().anatomy.grid, axis, through, request_.radiological,
+                              pixels);
+  }
+
+  /// Where the anatomy shows along `axis`: the first and last of 65 small slices over the head
+  /// with 1 % of their pixels above black.
+  std::pair<double, double> extent(SliceAxis axis) const {
+    const SphereWorld head = session_.study->framedSphereWorld();
     const double centre = head.centreWorld[axisIndex(axis)];
     double first = centre + head.radiusMm, last = centre - head.radiusMm;
     for (int i = 0; i <= 64; ++i) {
       const double mm = centre - head.radiusMm + 2 * head.radiusMm * i / 64;
-      const viewer::SliceLayers small =
-          viewer::sliceLayers(session, settings, colormaps, planeAt(axis, mm, 64));
+      const std::vector<std::uint8_t>& rgba =
+          viewer::sliceLayers(session_, settings_, colormaps_, planeAt(axis, mm, 64)).anatomyRgba;
       std::size_t lit = 0;
-      for (std::size_t p = 0; p < small.anatomyRgba.size(); p += 4)
-        lit += std::max(
-                   {small.anatomyRgba[p], small.anatomyRgba[p + 1], small.anatomyRgba[p + 2]}) > 0;
-      if (lit * 100 >= small.anatomyRgba.size() / 4)
-        first = std::min(first, mm), last = std::max(last, mm);
+      for (std::size_t p = 0; p < rgba.size(); p += 4)
+        lit += std::max({rgba[p], rgba[p + 1], rgba[p + 2]}) > 0;
+      if (lit * 100 >= rgba.size() / 4) first = std::min(first, mm), last = std::max(last, mm);
     }
     if (first > last) first = last = centre;  // nothing shows: the centre
-    return std::pair{first, last};
-  };
-  const std::vector<SliceAt> slices = parseSlices(request.lightbox, request.slices, extent);
+    return {first, last};
+  }
+
+  /// The anatomy, activity and layers in `plane`, as the viewer's slice view shows them.
+  io::Rgb8Image draw(const viewer::SlicePlane& plane) const {
+    const viewer::SliceLayers layers = viewer::sliceLayers(session_, settings_, colormaps_, plane);
+    const std::vector<std::uint8_t> rgba = viewer::compositeSlice(
+        layers, session_, settings_, colormaps_, {}, session_.resources->scene.overlays);
+    io::Rgb8Image image;
+    image.width = plane.width, image.height = plane.height;
+    image.rgb.resize(static_cast<std::size_t>(image.width) * image.height * 3);
+    for (std::size_t i = 0; i < static_cast<std::size_t>(image.width) * image.height; ++i)
+      std::copy_n(&rgba[4 * i], 3, &image.rgb[3 * i]);
+    return image;
+  }
+
+  /// The colour bars of what the slices show.
+  std::vector<figure::ColourBar> colourBars() const {
+    const double time = static_cast<double>(viewer::shownTimePoint(settings_));
+    return figure::colourBarsOf(session_.resources->scene, settings_.mode,
+                                engine::activityTitle(*session_.study, time),
+                                request_.overlayTitles);
+  }
+
+ private:
+  const LightboxRequest& request_;
+  viewer::Session session_;
+  std::vector<Colormap> colormaps_;
+  viewer::ViewSettings settings_;
+};
+
+}  // namespace
+
+LightboxWritten writeLightbox(const std::string& path, std::unique_ptr<engine::Study> study,
+                              const LightboxRequest& request) {
+  const SliceStudy slicer(std::move(study), request);
+  const std::vector<SliceAt> slices = parseSlices(
+      request.lightbox, request.slices, [&](SliceAxis axis) { return slicer.extent(axis); });
   std::vector<viewer::SlicePlane> planes;
   std::vector<io::Rgb8Image> images;
   int cellWidth = 0, cellHeight = 0;
   for (const SliceAt& slice : slices) {
-    planes.push_back(planeAt(slice.axis, slice.mm, request.slicePixels));
-    const viewer::SliceLayers layers =
-        viewer::sliceLayers(session, settings, colormaps, planes.back());
-    const std::vector<std::uint8_t> rgba = viewer::compositeSlice(
-        layers, session, settings, colormaps, {}, session.resources->scene.overlays);
-    io::Rgb8Image image;
-    image.width = planes.back().width, image.height = planes.back().height;
-    image.rgb.resize(static_cast<std::size_t>(image.width) * image.height * 3);
-    for (std::size_t i = 0; i < static_cast<std::size_t>(image.width) * image.height; ++i)
-      std::copy_n(&rgba[4 * i], 3, &image.rgb[3 * i]);
-    images.push_back(std::move(image));
+    planes.push_back(slicer.planeAt(slice.axis, slice.mm, request.slicePixels));
+    images.push_back(slicer.draw(planes.back()));
     cellWidth = std::max(cellWidth, planes.back().width);
     cellHeight = std::max(cellHeight, planes.back().height);
   }
+  // A square-ish mosaic of a lightbox, a row of slices given by position.
   const int n = static_cast<int>(images.size());
   const int columns =
       request.slices.empty() ? static_cast<int>(std::ceil(std::sqrt(double(n)))) : n;
@@ -188,11 +218,7 @@ LightboxWritten writeLightbox(const std::string& path, std::unique_ptr<engine::S
     canvas.placeView(images[i], x, y, own, camera, frame);
   }
   figure::Furniture shared;
-  if (request.figure.colorbar)
-    shared.colourBars = figure::colourBarsOf(
-        session.resources->scene, settings.mode,
-        engine::activityTitle(s, static_cast<double>(viewer::shownTimePoint(settings))),
-        request.overlayTitles);
+  if (request.figure.colorbar) shared.colourBars = slicer.colourBars();
   shared.title = request.figure.title;
   shared.caption = request.figure.caption;
   shared.scale = scale;
