@@ -4,7 +4,7 @@
 # `bash scripts/fuzz.sh 3600`). The targets run side by side, one a core, so the wall time is
 # about SECONDS / cores. Targets: nifti_fuzzer (NIfTI header, extensions, conversion, and
 # the file path with gzip), events_fuzzer (BIDS events.tsv), colormap_fuzzer (colour-map JSON),
-# script_fuzzer (the viewer's script parser). Seeds are small (a header and a few voxels, short
+# script_fuzzer (the viewer's script parser), scene_fuzzer (scene files, --scene). Seeds are small (a header and a few voxels, short
 # texts), so that a second holds thousands of executions; the minimized inputs kept in
 # tests/fuzz/corpus/TARGET/ (the nifti fuzzer's in corpus/nifti/) are read as seeds too. The
 # targets are built in the sanitizer tree, build-sanitize (scripts/sanitize-build.sh: clang-14,
@@ -13,10 +13,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
-targets=(nifti_fuzzer events_fuzzer colormap_fuzzer script_fuzzer)
+targets=(nifti_fuzzer events_fuzzer colormap_fuzzer script_fuzzer scene_fuzzer)
 # The corpus folder each target keeps its minimized findings in, under tests/fuzz/corpus/.
 declare -A kept_corpus=([nifti_fuzzer]=nifti [events_fuzzer]=events [colormap_fuzzer]=colormap
-                        [script_fuzzer]=script)
+                        [script_fuzzer]=script [scene_fuzzer]=scene)
 for folder in tests/fuzz/corpus/*/; do  # a kept corpus no target reads is a corpus lost
   name=$(basename "$folder") owner=""
   for target in "${targets[@]}"; do [[ ${kept_corpus[$target]} == "$name" ]] && owner=$target; done
@@ -30,7 +30,7 @@ work=build-sanitize/fuzz
 
 seeds=$work/seeds
 rm -rf "$seeds"
-mkdir -p "$seeds"/{nifti_fuzzer,events_fuzzer,colormap_fuzzer,script_fuzzer} $work/findings
+mkdir -p "$seeds"/{nifti_fuzzer,events_fuzzer,colormap_fuzzer,script_fuzzer,scene_fuzzer} $work/findings
 # NIfTI: each real file Debian ships, cut to its header and first voxels, plain and gzipped.
 for f in /usr/lib/python3/dist-packages/nibabel/tests/data/*.nii* \
          /usr/lib/python3/dist-packages/nibabel/tests/data/*.hdr \
@@ -45,6 +45,8 @@ printf 'onset\tduration\ttrial_type\n0\t20\ttask\n40\t20\ttask\n' >"$seeds/event
 printf 'onset\tduration\n1.5\t2\n10\tn/a\n' >"$seeds/events_fuzzer/na.tsv"
 printf 'duration\tonset\r\n3\t0\r\n' >"$seeds/events_fuzzer/crlf.tsv"
 cp data/colormaps/*.json "$seeds/colormap_fuzzer/"
+printf '{"boldray": "scene", "version": 1, "options": {"threshold": "3.1", "colorbar": true, "overlay": ["z.nii.gz:cmap=viridis"], "clip": ["1,0,0,5"], "zoom": 1.5}}\n' \
+  >"$seeds/scene_fuzzer/scene.json"
 printf 'mode combined\ntime 10.5\ndrag 40 -3 right\nclip 90 0 -5\n# comment\nstate out.json\nquit\n' \
   >"$seeds/script_fuzzer/script.txt"
 

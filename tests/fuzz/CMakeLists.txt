@@ -12,6 +12,9 @@ boldray_add_fuzzer(events_fuzzer)  # BIDS events.tsv
 target_link_libraries(events_fuzzer PRIVATE boldray::volume)
 boldray_add_fuzzer(colormap_fuzzer)  # colour-map JSON
 target_link_libraries(colormap_fuzzer PRIVATE boldray::appearance)
+boldray_add_fuzzer(scene_fuzzer)  # scene files (--scene)
+target_link_libraries(scene_fuzzer PRIVATE boldray::frontend boldray::engine CLI11::CLI11
+                                           nlohmann_json::nlohmann_json)
 # The viewer's script parser, with the verb table of its window-free part.
 boldray_add_fuzzer(script_fuzzer)
 target_link_libraries(script_fuzzer PRIVATE boldray::viewer_core)

@@ -125,6 +125,8 @@ Colormap loadColormapFile(const std::string& path, const std::string& name) {
   } catch (const nlohmann::json::parse_error& e) {
     // Its position, not its message: that quotes the bytes read, which need not be text.
     throwFileError(path, "", "not valid JSON (at byte " + std::to_string(e.byte) + ")");
+  } catch (const nlohmann::json::exception& e) {  // a number out of range, say
+    throwFileError(path, "", "not valid JSON (nlohmann::json error " + std::to_string(e.id) + ")");
   }
   for (const char* key : {"R", "G", "B"})
     if (!j.contains(key) || !j[key].is_array())

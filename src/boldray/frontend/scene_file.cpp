@@ -84,8 +84,12 @@ std::vector<std::string> sceneWords(const std::string& path,
     // Its position, not its message: that quotes the bytes read, which need not be text.
     throwFileError(path, "",
                    "not a scene file: not valid JSON (at byte " + std::to_string(e.byte) + ")");
+  } catch (const nlohmann::json::exception& e) {  // a number out of range, say
+    throwFileError(
+        path, "",
+        "not a scene file: not valid JSON (nlohmann::json error " + std::to_string(e.id) + ")");
   }
-  if (!scene.is_object() || scene.value("boldray", "") != "scene")
+  if (!scene.is_object() || !scene.contains("boldray") || scene["boldray"] != "scene")
     throwFileError(path, "boldray", "not a boldray scene (\"boldray\": \"scene\" missing)");
   if (!scene.contains("version") || scene["version"] != 1)
     throwFileError(path, "version", "this boldray reads scenes of version 1");
