@@ -40,6 +40,11 @@ void runFigure(const FigureCommandOptions& o) {
     if (o.layout != FigureCommandOptions{}.layout) own.emplace_back("layout", o.layout);
     if (!o.title.empty()) own.emplace_back("title", o.title);
     if (!o.caption.empty()) own.emplace_back("caption", o.caption);
+    if (!o.lightbox.empty()) own.emplace_back("lightbox", o.lightbox);
+    if (!o.slices.empty()) own.emplace_back("slices", o.slices);
+    if (o.radiological) own.emplace_back("radiological", "");  // a flag
+    if (o.slicePixels != FigureCommandOptions{}.slicePixels)
+      own.emplace_back("slice-pixels", std::to_string(o.slicePixels));
     frontend::writeScene(o.scene.saveScene, o.load, {o.appearance, o.view, o.shot}, o.furniture,
                          own);
   }

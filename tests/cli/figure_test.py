@@ -262,6 +262,12 @@ run("figure", *pair, "--layout", "left-right", "--size", "64x64", "--save-scene"
     os.path.join(work, "f1.png"))
 run("figure", *pair, "--scene", scene, "-o", os.path.join(work, "f2.png"))
 check(Image.open(os.path.join(work, "f2.png")).size == (128, 64), "a figure's scene keeps its layout")
+run("figure", *pair, "--lightbox", "axial:4", "--radiological", "--slice-pixels", "64",
+    "--save-scene", scene, "-o", os.path.join(work, "lb1.png"))
+run("figure", *pair, "--scene", scene, "-o", os.path.join(work, "lb2.png"))
+check(np.array_equal(np.asarray(Image.open(os.path.join(work, "lb1.png"))),
+                     np.asarray(Image.open(os.path.join(work, "lb2.png")))),
+      "a mosaic's scene (lightbox, radiological, slice size) draws it again")
 
 if failures:
     print(f"{len(failures)} failure(s)")

@@ -112,7 +112,7 @@ void addSceneOptions(CLI::App& cmd, SceneOptions& options);
 
 /// A scene file's text: every option of `load`, `picture` and `furniture` that is not at its
 /// default, but the data files (--anat, --func, --events, --opacity-from, --confounds, --mask),
-/// and `more` (a command's own: a figure's layout and title), as JSON:
+/// and `more` (a command's own: a figure's layout and title; an empty value a flag), as JSON:
 ///   {"boldray": "scene", "version": 1, "options": {"threshold": "3.1", "colorbar": true,
 ///    "overlay": ["zstat1.nii.gz:cmap=viridis"], ...}}
 /// (values as the command line's words; a flag true; an option given again, a list).

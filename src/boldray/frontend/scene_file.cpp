@@ -62,7 +62,8 @@ std::string sceneJson(const engine::LoadOptions& load, const PictureOptions& pic
   addSceneEntries(entries, givenOptions(load));
   addSceneEntries(entries, givenOptions(picture));
   addSceneEntries(entries, givenOptions(furniture));
-  for (const auto& [name, value] : more) entries[name] = value;
+  for (const auto& [name, value] : more)  // "": a flag given
+    entries[name] = value.empty() ? nlohmann::ordered_json(true) : nlohmann::ordered_json(value);
   nlohmann::ordered_json scene = {{"boldray", "scene"}, {"version", 1}, {"options", entries}};
   return scene.dump(1) + "\n";
 }
