@@ -13,6 +13,7 @@
 #include <numeric>
 #include <set>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 namespace boldray {
@@ -102,8 +103,12 @@ TEST(ThreadPool, TasksRunOnThePoolsThreadsWhileTheCallerWaits) {
 }
 
 TEST(ThreadPool, ATaskGroupInsideAChunkWhoseTaskLoopsDoesNotDeadlock) {
-  // The chunk holds the pool while it waits for a task (on the pool's thread: the chunk waits
-  // until it has started there) whose own loop would need the pool: that loop runs inline.
+  // The chunk holds the pool while it waits for a task whose own loop would need the pool: that
+  // loop runs inline. When the chunk runs on the caller, it waits until the task has started on
+  // the pool's thread; when the pool's thread took the chunk itself (it may, when it is awake
+  // first) there is no other thread to start it on, and group.wait() runs it (that wait then
+  // held the only pool thread forever: the sanitizer tree's run timed out once in four).
+  const std::thread::id caller = std::this_thread::get_id();
   std::atomic<int> inner{0};
   ThreadPool::shared().runChunks(1, [&](std::int64_t) {
     std::latch started(1);
@@ -112,7 +117,7 @@ TEST(ThreadPool, ATaskGroupInsideAChunkWhoseTaskLoopsDoesNotDeadlock) {
       started.count_down();
       parallel::forEach(0, 10, [&](int) { inner.fetch_add(1); });
     });
-    started.wait();
+    if (std::this_thread::get_id() == caller) started.wait();
     group.wait();
   });
   EXPECT_EQ(inner.load(), 10);
