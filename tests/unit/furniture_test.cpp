@@ -42,8 +42,9 @@ TEST(Furniture, TheColourBarShowsTheMapAtEachRowsValueAndGreyBelowTheThresholds)
   ColourBar bar{"z", &positive, &negative, 8.0, 3.0, 4.0, true};
   io::Rgb8Image image = blackImage(384, 256);
   const OrbitCamera camera = someCamera();
-  const FurnitureLayout layout = drawFurniture(image, Furniture{{bar}, false, 0, Rgb{}, "", "", "", 0},
-                                               camera, cameraFrame(camera, 384, 256));
+  const FurnitureLayout layout =
+      drawFurniture(image, Furniture{{bar}, false, 0, Rgb{}, "", "", "", 0}, camera,
+                    cameraFrame(camera, 384, 256));
   ASSERT_EQ(layout.bars.size(), 1u);
   const FurnitureLayout::Bar& b = layout.bars[0];
   EXPECT_EQ(b.top, 8.0);  // both signs show: ±max
@@ -75,8 +76,9 @@ TEST(Furniture, EachThresholdHasATickAtItsValue) {
   ColourBar bar{"t", &positive, &negative, 10.0, 3.1, 6.0, true};
   io::Rgb8Image image = blackImage(512, 512);
   const OrbitCamera camera = someCamera();
-  const FurnitureLayout layout = drawFurniture(image, Furniture{{bar}, false, 0, Rgb{}, "", "", "", 0},
-                                               camera, cameraFrame(camera, 512, 512));
+  const FurnitureLayout layout =
+      drawFurniture(image, Furniture{{bar}, false, 0, Rgb{}, "", "", "", 0}, camera,
+                    cameraFrame(camera, 512, 512));
   const FurnitureLayout::Bar& b = layout.bars.at(0);
   ASSERT_EQ(b.tickRows.size(), 2u);
   for (int i = 0; i < 2; ++i) {
@@ -132,8 +134,8 @@ TEST(Furniture, TheScaleBarSpansItsMillimetresAtTheOrbitCentresDepth) {
   OrbitCamera closer = camera;
   closer.zoom *= 2;
   io::Rgb8Image again = blackImage(600, 400);
-  const FurnitureLayout zoomed = drawFurniture(again, Furniture{{}, false, 20, Rgb{}, "", "", "", 0},
-                                               closer, cameraFrame(closer, 600, 400));
+  const FurnitureLayout zoomed = drawFurniture(
+      again, Furniture{{}, false, 20, Rgb{}, "", "", "", 0}, closer, cameraFrame(closer, 600, 400));
   EXPECT_NEAR(zoomed.scaleBarX1 - zoomed.scaleBarX0, 2 * (layout.scaleBarX1 - layout.scaleBarX0),
               1);
   // A round length when none is given: 1, 2 or 5 × 10^k mm, at most a fifth of the width.
@@ -157,8 +159,8 @@ TEST(Furniture, EachEdgeNamesItsAnatomicalDirection) {
     OrbitCamera camera = OrbitCamera::fitting(Vec3{0, 0, 0}, 80, 1);
     camera.azimuthDeg = azimuth, camera.elevationDeg = elevation;
     io::Rgb8Image image = blackImage(256, 256);
-    const FurnitureLayout layout = drawFurniture(image, Furniture{{}, true, 0, Rgb{}, "", "", "", 0},
-                                                 camera, cameraFrame(camera, 256, 256));
+    const FurnitureLayout layout = drawFurniture(
+        image, Furniture{{}, true, 0, Rgb{}, "", "", "", 0}, camera, cameraFrame(camera, 256, 256));
     std::vector<std::string> texts;
     for (const auto& label : layout.edgeLabels) texts.push_back(label.text);
     return texts;  // left, right, top, bottom
