@@ -17,16 +17,25 @@ namespace {
 using Matrix = Eigen::MatrixXd;
 using Vector = Eigen::VectorXd;
 
-/// The design as an n × p matrix.
-Matrix designMatrix(const DesignMatrix& d) {
-  Matrix x(d.rows, static_cast<Eigen::Index>(d.columnCount()));
-  for (std::size_t c = 0; c < d.columnCount(); ++c)
-    for (std::int64_t t = 0; t < d.rows; ++t) x(t, Eigen::Index(c)) = d.columns[c][std::size_t(t)];
+std::vector<std::size_t> allColumns(std::size_t p) {
+  std::vector<std::size_t> all(p);
+  for (std::size_t c = 0; c < p; ++c) all[c] = c;
+  return all;
+}
+
+/// The design's first `rows` rows of `columns` as a matrix.
+Matrix designMatrix(const DesignMatrix& d, std::int64_t rows,
+                    const std::vector<std::size_t>& columns) {
+  Matrix x(rows, static_cast<Eigen::Index>(columns.size()));
+  for (std::size_t c = 0; c < columns.size(); ++c)
+    for (std::int64_t t = 0; t < rows; ++t)
+      x(t, Eigen::Index(c)) = d.columns[columns[c]][std::size_t(t)];
   return x;
 }
 
-/// Throws an Error naming each column that the columns before it already span.
-void checkFullRank(const DesignMatrix& d, const Matrix& x) {
+/// Throws an Error naming each of `columns` that the columns before it already span.
+void checkFullRank(const DesignMatrix& d, const std::vector<std::size_t>& columns,
+                   const Matrix& x) {
   std::vector<std::string> collinear;
   Matrix kept(x.rows(), 0);
   for (Eigen::Index c = 0; c < x.cols(); ++c) {
@@ -37,7 +46,7 @@ void checkFullRank(const DesignMatrix& d, const Matrix& x) {
     if (qr.rank() == with.cols())
       kept = with;
     else
-      collinear.push_back(d.names[std::size_t(c)]);
+      collinear.push_back(d.names[columns[std::size_t(c)]]);
   }
   if (collinear.empty()) return;
   std::string list;
@@ -66,13 +75,34 @@ NoiseModel noiseModelFromName(const std::string& name) {
   throw Error("--noise-model '" + name + "': unknown (ols, ar1)");
 }
 
+/// Throws an Error when `rows` time points are too few for `p` regressors.
+void checkLongEnough(std::int64_t rows, std::size_t p) {
+  if (rows <= std::int64_t(p))
+    throw Error("the run has " + std::to_string(rows) + " time points, the design " +
+                std::to_string(p) + " regressors: a fit needs more time points than regressors");
+}
+
 GlmAccumulator::GlmAccumulator(const DesignMatrix& design, std::vector<std::int64_t> voxels,
                                std::array<std::int64_t, 3> dims)
-    : design_(&design), p_(design.columnCount()), n_(design.rows), voxels_(std::move(voxels)) {
-  if (n_ <= std::int64_t(p_))
-    throw Error("the run has " + std::to_string(n_) + " time points, the design " +
-                std::to_string(p_) + " regressors: a fit needs more time points than regressors");
-  checkFullRank(design, designMatrix(design));
+    : GlmAccumulator(design, std::move(voxels), dims, false) {}
+
+GlmAccumulator GlmAccumulator::growing(const DesignMatrix& design, std::vector<std::int64_t> voxels,
+                                       std::array<std::int64_t, 3> dims) {
+  return GlmAccumulator(design, std::move(voxels), dims, true);
+}
+
+GlmAccumulator::GlmAccumulator(const DesignMatrix& design, std::vector<std::int64_t> voxels,
+                               std::array<std::int64_t, 3> dims, bool growing)
+    : design_(&design),
+      growing_(growing),
+      p_(design.columnCount()),
+      n_(design.rows),
+      voxels_(std::move(voxels)) {
+  if (!growing) {
+    checkLongEnough(n_, p_);
+    const std::vector<std::size_t> all = allColumns(p_);
+    checkFullRank(design, all, designMatrix(design, n_, all));
+  }
   const std::size_t v = voxels_.size();
   s0_.assign(v * p_, 0);
   s1_.assign(v * p_, 0);
@@ -103,7 +133,10 @@ void GlmAccumulator::add(std::int64_t t, const float* volume) {
   if (t != next_)
     throw Error("the GLM takes time points in order: " + std::to_string(next_) + " next, not " +
                 std::to_string(t));
-  if (t >= n_) throw Error("the GLM's run has " + std::to_string(n_) + " time points");
+  if (!growing_ && t >= n_) throw Error("the GLM's run has " + std::to_string(n_) + " time points");
+  if (t >= design_->rows)
+    throw Error("the growing design has " + std::to_string(design_->rows) + " rows, not " +
+                std::to_string(t + 1));
   std::vector<double> x(p_), xBefore(p_);
   for (std::size_t c = 0; c < p_; ++c) {
     x[c] = design_->columns[c][std::size_t(t)];
@@ -191,47 +224,84 @@ class ArBiasCorrection {
   std::array<double, kSteps> f_{};
 };
 
+struct GlmAccumulator::Sums {
+  std::size_t p = 0;  ///< the columns'
+  const double *s0 = nullptr, *s1 = nullptr, *s2 = nullptr;
+  std::vector<double> own0, own1, own2;  ///< the copies, when some columns are left out
+};
+
+GlmAccumulator::Sums GlmAccumulator::sumsOf(const std::vector<std::size_t>& columns) const {
+  Sums sums;
+  sums.p = columns.size();
+  if (columns == allColumns(p_)) {
+    sums.s0 = s0_.data();
+    sums.s1 = s1_.data();
+    sums.s2 = s2_.data();
+    return sums;
+  }
+  const std::size_t v = voxels_.size(), q = columns.size();
+  for (auto [own, from] : {std::pair{&sums.own0, &s0_}, {&sums.own1, &s1_}, {&sums.own2, &s2_}}) {
+    own->resize(v * q);
+    for (std::size_t k = 0; k < v; ++k)
+      for (std::size_t c = 0; c < q; ++c) (*own)[k * q + c] = (*from)[k * p_ + columns[c]];
+  }
+  sums.s0 = sums.own0.data();
+  sums.s1 = sums.own1.data();
+  sums.s2 = sums.own2.data();
+  return sums;
+}
+
 GlmFit GlmAccumulator::fit(NoiseModel noise, const ArEstimate& ar) const {
-  const int arBins = ar.bins;
   if (next_ != n_)
     throw Error("the GLM has " + std::to_string(next_) + " of the run's " + std::to_string(n_) +
                 " time points");
-  const Matrix x = designMatrix(*design_);
-  const auto p = Eigen::Index(p_);
+  return fitRows(noise, ar, allColumns(p_));
+}
+
+GlmFit GlmAccumulator::fitRows(NoiseModel noise, const ArEstimate& ar,
+                               const std::vector<std::size_t>& columns) const {
+  const int arBins = ar.bins;
+  const std::int64_t n = next_;
+  const std::size_t q = columns.size();
+  checkLongEnough(n, q);
+  const Matrix x = designMatrix(*design_, n, columns);
+  if (growing_) checkFullRank(*design_, columns, x);  // a fixed design was checked at the start
+  const Sums sums = sumsOf(columns);
+  const auto p = Eigen::Index(q);
   const Matrix gram = x.transpose() * x;
   // Σ_{t≥1} x_t x_{t−1}ᵀ, and the last row (the whitened sums leave it out of one term).
-  const Matrix lagged = x.bottomRows(n_ - 1).transpose() * x.topRows(n_ - 1);
-  const Vector last = x.row(n_ - 1).transpose();
+  const Matrix lagged = x.bottomRows(n - 1).transpose() * x.topRows(n - 1);
+  const Vector last = x.row(n - 1).transpose();
   const Matrix olsInverse = gram.ldlt().solve(Matrix::Identity(p, p));
   const ArBiasCorrection correction(x, olsInverse);
-
   GlmFit fit;
-  fit.regressors = p_;
-  fit.timePoints = n_;
+  fit.regressors = q;
+  fit.timePoints = n;
   fit.noise = noise;
   fit.voxels = voxels_;
   const std::size_t v = voxels_.size();
-  fit.beta.assign(v * p_, 0);
+  fit.beta.assign(v * q, 0);
   fit.sigma2.assign(v, 0);
   fit.rho.assign(v, 0);
   fit.mean.assign(v, 0);
   fit.bin.assign(v, 0);
   const double dof = fit.degreesOfFreedom();
-  const auto constant =
-      std::find(design_->kinds.begin(), design_->kinds.end(), ColumnKind::Constant);
-  const std::size_t constantColumn =
-      constant == design_->kinds.end() ? p_ : std::size_t(constant - design_->kinds.begin());
+  std::size_t constantColumn = q;
+  for (std::size_t c = 0; c < q; ++c)
+    if (design_->kinds[columns[c]] == ColumnKind::Constant) constantColumn = c;
 
   // OLS at every voxel, and its residuals' lag-1 autocorrelation.
   std::vector<double> rhoOf(v, 0);
   parallel::forRanges(std::size_t{0}, v, std::size_t{1024}, [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k) {
-      const Eigen::Map<const Vector> s0(&s0_[k * p_], p), s1(&s1_[k * p_], p), s2(&s2_[k * p_], p);
+      const Eigen::Map<const Vector> s0(&sums.s0[k * q], p), s1(&sums.s1[k * q], p),
+          s2(&sums.s2[k * q], p);
       const Vector beta = olsInverse * s0;
       const double rss = std::max(0.0, q0_[k] - beta.dot(s0));
-      Eigen::Map<Vector>(&fit.beta[k * p_], p) = beta;
+      Eigen::Map<Vector>(&fit.beta[k * q], p) = beta;
       fit.sigma2[k] = rss / dof;
-      fit.mean[k] = float(double(first_[k]) + s0_[k * p_ + constantColumn] / double(n_));
+      fit.mean[k] = float(double(first_[k]) +
+                          (constantColumn < q ? sums.s0[k * q + constantColumn] : 0) / double(n));
       if (noise == NoiseModel::Ar1 && rss > 0) {
         const double lag1 = q1_[k] - beta.dot(s1 + s2) + beta.dot(lagged * beta);
         const double r = lag1 / rss;
@@ -253,7 +323,7 @@ GlmFit GlmAccumulator::fit(NoiseModel noise, const ArEstimate& ar) const {
     std::vector<double> rss(v);
     for (std::size_t k = 0; k < v; ++k) rss[k] = fit.sigma2[k] * dof;
     fit.smoothnessFwhmVoxels =
-        smoothness(fit.beta, rss, std::vector<double>(gram.data(), gram.data() + p * p));
+        smoothness(sums, fit.beta, rss, std::vector<double>(gram.data(), gram.data() + p * p));
   }
   if (noise == NoiseModel::Ols) {
     fit.inverseGram.emplace_back(olsInverse.data(), olsInverse.data() + p * p);
@@ -277,15 +347,15 @@ GlmFit GlmAccumulator::fit(NoiseModel noise, const ArEstimate& ar) const {
     parallel::forRanges(std::size_t{0}, v, std::size_t{1024}, [&](std::size_t b, std::size_t e) {
       for (std::size_t k = b; k < e; ++k) {
         const double r = double(binOf[k]) / arBins;
-        const Eigen::Map<const Vector> s0(&s0_[k * p_], p), s1(&s1_[k * p_], p),
-            s2(&s2_[k * p_], p);
+        const Eigen::Map<const Vector> s0(&sums.s0[k * q], p), s1(&sums.s1[k * q], p),
+            s2(&sums.s2[k * q], p);
         const double yLast = previous_[k];
         // The whitened X̃ᵀỹ and ỹᵀỹ from the same sums.
         const Vector xy = s0 - r * (s1 + s2) + r * r * (s0 - last * yLast);
         const double yy = q0_[k] - 2 * r * q1_[k] + r * r * (q0_[k] - yLast * yLast);
         const auto i = std::uint16_t(index[std::size_t(binOf[k] + arBins)]);
         const Vector beta = inverses[i] * xy;
-        Eigen::Map<Vector>(&fit.beta[k * p_], p) = beta;
+        Eigen::Map<Vector>(&fit.beta[k * q], p) = beta;
         fit.sigma2[k] = std::max(0.0, yy - beta.dot(xy)) / dof;
         fit.rho[k] = float(r);
         fit.bin[k] = i;
@@ -293,23 +363,24 @@ GlmFit GlmAccumulator::fit(NoiseModel noise, const ArEstimate& ar) const {
     });
   }
   // The data were the voxel less its first value: the constant's β takes it back.
-  if (constantColumn < p_)
-    for (std::size_t k = 0; k < v; ++k) fit.beta[k * p_ + constantColumn] += first_[k];
+  if (constantColumn < q)
+    for (std::size_t k = 0; k < v; ++k) fit.beta[k * q + constantColumn] += first_[k];
   return fit;
 }
 
-std::array<double, 3> GlmAccumulator::smoothness(const std::vector<double>& beta,
+std::array<double, 3> GlmAccumulator::smoothness(const Sums& sums, const std::vector<double>& beta,
                                                  const std::vector<double>& rss,
                                                  const std::vector<double>& gramValues) const {
-  const auto p = Eigen::Index(p_);
+  const std::size_t q = sums.p;
+  const auto p = Eigen::Index(q);
   const Eigen::Map<const Matrix> gram(gramValues.data(), p, p);
   // The residuals r = y − Xβ of two voxels: Σ r r' = Σ y y' − β'ᵀXᵀy − βᵀXᵀy' + βᵀXᵀXβ', all
   // from the sums (the data less each voxel's first value leave residuals as they are).
   const std::size_t v = voxels_.size();
-  std::vector<double> gramBeta(v * p_);  // XᵀXβ' once a voxel, not once a pair
+  std::vector<double> gramBeta(v * q);  // XᵀXβ' once a voxel, not once a pair
   parallel::forRanges(std::size_t{0}, v, std::size_t{1024}, [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k)
-      Eigen::Map<Vector>(&gramBeta[k * p_], p) = gram * Eigen::Map<const Vector>(&beta[k * p_], p);
+      Eigen::Map<Vector>(&gramBeta[k * q], p) = gram * Eigen::Map<const Vector>(&beta[k * q], p);
   });
   std::array<double, 3> sum{0, 0, 0}, count{0, 0, 0};
   for (std::size_t k = 0; k < v; ++k)
@@ -318,8 +389,8 @@ std::array<double, 3> GlmAccumulator::smoothness(const std::vector<double>& beta
       if (nk < 0) continue;
       const auto n = std::size_t(nk);
       if (!(rss[k] > 0 && rss[n] > 0)) continue;
-      const Eigen::Map<const Vector> b0(&beta[k * p_], p), b1(&beta[n * p_], p),
-          xy0(&s0_[k * p_], p), xy1(&s0_[n * p_], p), gb1(&gramBeta[n * p_], p);
+      const Eigen::Map<const Vector> b0(&beta[k * q], p), b1(&beta[n * q], p),
+          xy0(&sums.s0[k * q], p), xy1(&sums.s0[n * q], p), gb1(&gramBeta[n * q], p);
       const double rr = cross_[3 * k + a] - b1.dot(xy0) - b0.dot(xy1) + b0.dot(gb1);
       sum[a] += rr / std::sqrt(rss[k] * rss[n]);
       count[a] += 1;

@@ -73,15 +73,28 @@ class GlmAccumulator {
   /// not measured.
   GlmAccumulator(const DesignMatrix& design, std::vector<std::int64_t> voxels,
                  std::array<std::int64_t, 3> dims = {0, 0, 0});
+  /// A run that grows (a live run): the caller appends a row to `design` (which must outlive
+  /// the accumulator) before each `add`, and fits the rows added so far with some of the
+  /// columns (fitRows). Nothing is checked until a fit.
+  static GlmAccumulator growing(const DesignMatrix& design, std::vector<std::int64_t> voxels,
+                                std::array<std::int64_t, 3> dims = {0, 0, 0});
   /// Time point `t` (the next one: 0, 1, …) of the run, as every voxel of its grid.
   void add(std::int64_t t, const float* volume);
   std::int64_t added() const { return next_; }
   const std::vector<std::int64_t>& voxels() const { return voxels_; }
   /// The fit at the voxels (all time points added).
   GlmFit fit(NoiseModel noise, const ArEstimate& ar = {}) const;
+  /// The fit of the time points added so far with the design's `columns` (indices, ascending):
+  /// the same as an accumulator over those rows and columns would give. Throws an Error as the
+  /// constructor does for a rank-deficient or too short design.
+  GlmFit fitRows(NoiseModel noise, const ArEstimate& ar,
+                 const std::vector<std::size_t>& columns) const;
 
  private:
+  GlmAccumulator(const DesignMatrix& design, std::vector<std::int64_t> voxels,
+                 std::array<std::int64_t, 3> dims, bool growing);
   const DesignMatrix* design_;
+  bool growing_ = false;
   std::size_t p_ = 0;
   std::int64_t n_ = 0, next_ = 0;
   std::vector<std::int64_t> voxels_;
@@ -95,7 +108,10 @@ class GlmAccumulator {
   std::vector<std::int64_t> neighbour_;
   std::vector<double> cross_;
   /// From the OLS fit: β (p per voxel), each voxel's residual sum of squares and XᵀX (p × p).
-  std::array<double, 3> smoothness(const std::vector<double>& olsBeta,
+  /// The per-voxel sums of some columns: the members' own, or a copy of those columns'.
+  struct Sums;
+  Sums sumsOf(const std::vector<std::size_t>& columns) const;
+  std::array<double, 3> smoothness(const Sums& sums, const std::vector<double>& olsBeta,
                                    const std::vector<double>& rss,
                                    const std::vector<double>& gram) const;
 };
