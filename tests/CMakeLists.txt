@@ -67,7 +67,7 @@ boldray_add_test_executable(boldray_unit_tests
   unit/math_test.cpp unit/nifti_read_test.cpp unit/nifti_errors_test.cpp unit/nibabel_oracle_test.cpp
   unit/alignment_test.cpp unit/sampler_test.cpp unit/appearance_test.cpp unit/nibabel_parity_test.cpp
   unit/activity_test.cpp unit/bricked_storage_test.cpp unit/gzip_index_test.cpp unit/util_test.cpp
-  unit/parallel_test.cpp unit/design_test.cpp unit/glm_test.cpp unit/live_glm_test.cpp
+  unit/parallel_test.cpp unit/design_test.cpp unit/glm_test.cpp unit/live_glm_test.cpp unit/realign_test.cpp
   unit/command_line_test.cpp unit/furniture_test.cpp LABEL unit)
 target_link_libraries(boldray_unit_tests PRIVATE boldray::frontend boldray::model boldray::figure)
 boldray_add_test_executable(boldray_render_tests
