@@ -18,6 +18,8 @@ void addSynthCommand(CLI::App& app) {
     engine::BidsSynthSpec bids;
     bool realistic = false;
     engine::RealisticSpec real;
+    std::string live;
+    engine::LiveSynthSpec liveSpec;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -62,24 +64,59 @@ void addSynthCommand(CLI::App& app) {
       "--realistic", o->realistic,
       "A task run with a real run's signal-to-noise instead (64x64x30 x 160, 3.5 mm, TR 2 s, 20 s "
       "blocks, AR(1) noise, drift, int16): DIR/func.nii.gz, DIR/events.tsv, DIR/anat.nii.gz");
-  cmd->add_option("--tsnr", o->real.tsnr, "--realistic: temporal SNR in the brain (default 70)")
-      ->check(CLI::Range(1.0, 10000.0))
-      ->needs(realistic);
+  auto* live = cmd->add_option(
+      "--live", o->live,
+      "Write the realistic run into this folder as it is acquired instead: DIR/anat.nii.gz, "
+      "DIR/events.tsv, DIR/motion.tsv (the motion applied), then DIR/vol-NNNNN.nii a TR apart "
+      "(each renamed into place), for view/render --follow");
+  live->excludes(out)->excludes(bids)->excludes(realistic);
+  cmd->add_option("--tsnr", o->real.tsnr,
+                  "--realistic, --live: temporal SNR in the brain (default 70)")
+      ->check(CLI::Range(1.0, 10000.0));
   cmd->add_option("--bold", o->real.boldPercent,
-                  "--realistic: task signal change in percent (default 1.5; 0: a null run)")
-      ->check(CLI::Range(0.0, 50.0))
-      ->needs(realistic);
+                  "--realistic, --live: task signal change in percent (default 1.5; 0: a null "
+                  "run)")
+      ->check(CLI::Range(0.0, 50.0));
   cmd->add_option("--drift", o->real.driftPercent,
-                  "--realistic: linear drift over the run in percent, with a slow oscillation of "
-                  "a quarter of it (default 2; 0: none)")
-      ->check(CLI::Range(0.0, 50.0))
-      ->needs(realistic);
+                  "--realistic, --live: linear drift over the run in percent, with a slow "
+                  "oscillation of a quarter of it (default 2; 0: none)")
+      ->check(CLI::Range(0.0, 50.0));
+  cmd->add_option("--tr", o->real.trSeconds,
+                  "--realistic, --live: seconds between volumes (default 2)")
+      ->check(CLI::Range(0.01, 60.0));
+  cmd->add_option("--volumes", o->real.timePoints, "--realistic, --live: volumes (default 160)")
+      ->check(CLI::Range(2, 100000));
+  cmd->add_option("--motion", o->liveSpec.motionMm,
+                  "--live: head motion, a slow drift reaching MM (and MM/50 rad) by the run's end "
+                  "and three jerks of half of it (default 0: a still head)")
+      ->check(CLI::Range(0.0, 20.0))
+      ->needs(live);
+  cmd->add_option("--pace", o->liveSpec.paceSeconds,
+                  "--live: seconds between volumes written, when not the TR (a fast replay)")
+      ->check(CLI::Range(0.0, 60.0))
+      ->needs(live);
   cmd->add_option("--seed", o->seed, "Random seed (same seed, same files)");
   cmd->add_option("--anatomy-source", o->anatomy,
                   "Real T1 to resample (default: mricron-data's ch2bet; phantom when missing)");
-  cmd->callback([o] {
+  cmd->callback([o, cmd] {
     Warnings warnings;
-    if (o->out.empty() && o->bids.root.empty()) throw Error("synth: give --out DIR or --bids DIR");
+    for (const char* name : {"--tsnr", "--bold", "--drift", "--tr", "--volumes"})
+      if (cmd->count(name) > 0 && !o->realistic && o->live.empty())
+        throw Error(std::string("synth ") + name + ": needs --realistic or --live");
+    if (!o->live.empty()) {
+      o->liveSpec.run = o->real;
+      std::printf("writing %lld volumes into %s, one every %g s\n",
+                  static_cast<long long>(o->real.timePoints), o->live.c_str(),
+                  o->liveSpec.paceSeconds.value_or(o->real.trSeconds));
+      std::fflush(stdout);
+      const std::string what =
+          engine::synthesizeLive(o->liveSpec, o->live, o->seed, o->anatomy, warnings);
+      printWarnings(warnings);
+      std::printf("wrote %s\n", what.c_str());
+      return;
+    }
+    if (o->out.empty() && o->bids.root.empty())
+      throw Error("synth: give --out DIR, --bids DIR or --live DIR");
     o->bids.seed = o->seed;
     o->bids.anatomySource = o->anatomy;
     if (o->realistic && o->out.empty()) throw Error("synth --realistic: give --out DIR");

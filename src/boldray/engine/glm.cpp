@@ -18,43 +18,6 @@
 namespace boldray::engine {
 namespace {
 
-/// The events of the options: the file's, or the block design's.
-std::vector<model::Event> eventsOf(const GlmOptions& o, double runSeconds, Warnings& warnings) {
-  if (!o.eventsPath.empty() && !o.blocks.empty())
-    throw Error("--events and --blocks: give one of them");
-  if (!o.blocks.empty()) {
-    if (o.blocks.size() < 2 || o.blocks.size() > 3)
-      throw Error("--blocks takes REST,TASK or REST,TASK,OFFSET (seconds)");
-    return model::blockEvents(o.blocks[0], o.blocks[1], o.blocks.size() > 2 ? o.blocks[2] : 0,
-                              runSeconds);
-  }
-  if (o.eventsPath.empty()) throw Error("a model needs --events FILE or --blocks REST,TASK");
-  std::vector<model::Event> events = model::readEventsTsv(o.eventsPath);
-  model::warnEventsPastTheEnd(events, runSeconds, o.eventsPath, warnings);
-  return events;
-}
-
-/// Voxel indices whose value is at least `fraction` of the 98th percentile of the non-zero ones.
-std::vector<std::int64_t> voxelsAbove(const std::vector<float>& values, double fraction,
-                                      const std::vector<std::int64_t>* among = nullptr) {
-  std::vector<float> of;
-  if (among)
-    for (std::int64_t i : *among) of.push_back(values[std::size_t(i)]);
-  const std::vector<double> p98 =
-      percentilesOfNonZero(std::span<const float>(among ? of : values), std::vector<double>{0.98});
-  const double floor = fraction * p98[0];
-  std::vector<std::int64_t> voxels;
-  const auto consider = [&](std::int64_t i) {
-    const float v = values[std::size_t(i)];
-    if (std::isfinite(v) && v > 0 && v >= floor) voxels.push_back(i);
-  };
-  if (among)
-    for (std::int64_t i : *among) consider(i);
-  else
-    for (std::int64_t i = 0; i < std::int64_t(values.size()); ++i) consider(i);
-  return voxels;
-}
-
 /// The fit at the voxels of `keep` (a subset of its own, ascending).
 model::GlmFit keepVoxels(const model::GlmFit& fit, const std::vector<std::int64_t>& keep) {
   model::GlmFit out = fit;
@@ -77,29 +40,6 @@ model::GlmFit keepVoxels(const model::GlmFit& fit, const std::vector<std::int64_
   return out;
 }
 
-/// The non-zero voxels of the mask at `path`, which must lie on the run's grid.
-std::vector<std::int64_t> voxelsOfMask(const std::string& path, const Grid& run) {
-  Warnings ignored;
-  const Volume mask = loadStructuralVolume(io::NiftiSource(path), ignored, {});
-  const auto& d = mask.grid.dims;
-  const auto& e = run.dims;
-  if (d != e)
-    throw Error(path + ": dim[1..3] " + std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" +
-                std::to_string(d[2]) + " is not the run's " + std::to_string(e[0]) + "x" +
-                std::to_string(e[1]) + "x" + std::to_string(e[2]) + " (a mask on the run's grid)");
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c)
-      if (std::abs(mask.grid.worldFromVoxel.m[r][c] - run.worldFromVoxel.m[r][c]) > 1e-3)
-        throw Error(path +
-                    ": its sform/qform places it elsewhere than the run (a mask on the "
-                    "run's grid)");
-  std::vector<std::int64_t> voxels;
-  for (std::size_t i = 0; i < mask.voxels.size(); ++i)
-    if (mask.voxels[i] != 0 && std::isfinite(mask.voxels[i])) voxels.push_back(std::int64_t(i));
-  if (voxels.empty()) throw Error(path + ": the mask has no non-zero voxel");
-  return voxels;
-}
-
 std::string runPrefix(const std::string& path) {
   std::string name = std::filesystem::path(path).filename().string();
   for (const char* ext : {".nii.gz", ".nii"})
@@ -107,30 +47,6 @@ std::string runPrefix(const std::string& path) {
       name.resize(name.size() - std::strlen(ext));
   if (name.ends_with("_bold")) name.resize(name.size() - 5);
   return name;
-}
-
-/// Smoothing of values at `voxels` of `grid` by a Gaussian of `fwhmMm`, normalized by the
-/// smoothed mask so that the mask's edge is not pulled toward the zeros beyond it (as fmristat
-/// smooths its AR coefficients); none for 0.
-std::function<void(std::vector<double>&)> maskedSmoothing(double fwhmMm, const Grid& grid,
-                                                          const std::vector<std::int64_t>& voxels) {
-  const GaussianKernel kernel = gaussianKernel(fwhmMm, grid);
-  if (kernel.empty()) return {};
-  return [kernel, grid, &voxels](std::vector<double>& values) {
-    Volume value, weight;
-    value.grid = weight.grid = grid;
-    value.voxels.assign(std::size_t(grid.voxelCount()), 0.0f);
-    weight.voxels = value.voxels;
-    for (std::size_t k = 0; k < voxels.size(); ++k) {
-      value.voxels[std::size_t(voxels[k])] = float(values[k]);
-      weight.voxels[std::size_t(voxels[k])] = 1;
-    }
-    smoothVolume(value, kernel);
-    smoothVolume(weight, kernel);
-    for (std::size_t k = 0; k < voxels.size(); ++k)
-      values[k] = double(value.voxels[std::size_t(voxels[k])]) /
-                  double(weight.voxels[std::size_t(voxels[k])]);
-  };
 }
 
 }  // namespace
@@ -181,6 +97,84 @@ std::vector<float> thresholdedZ(const GlmResult& r, const GlmContrast& c,
   return z;
 }
 
+std::vector<model::Event> modelEvents(const GlmOptions& o, double runSeconds, Warnings& warnings) {
+  if (!o.eventsPath.empty() && !o.blocks.empty())
+    throw Error("--events and --blocks: give one of them");
+  if (!o.blocks.empty()) {
+    if (o.blocks.size() < 2 || o.blocks.size() > 3)
+      throw Error("--blocks takes REST,TASK or REST,TASK,OFFSET (seconds)");
+    return model::blockEvents(o.blocks[0], o.blocks[1], o.blocks.size() > 2 ? o.blocks[2] : 0,
+                              runSeconds);
+  }
+  if (o.eventsPath.empty()) throw Error("a model needs --events FILE or --blocks REST,TASK");
+  std::vector<model::Event> events = model::readEventsTsv(o.eventsPath);
+  model::warnEventsPastTheEnd(events, runSeconds, o.eventsPath, warnings);
+  return events;
+}
+
+std::vector<std::int64_t> voxelsAbove(const std::vector<float>& values, double fraction,
+                                      const std::vector<std::int64_t>* among) {
+  std::vector<float> of;
+  if (among)
+    for (std::int64_t i : *among) of.push_back(values[std::size_t(i)]);
+  const std::vector<double> p98 =
+      percentilesOfNonZero(std::span<const float>(among ? of : values), std::vector<double>{0.98});
+  const double floor = fraction * p98[0];
+  std::vector<std::int64_t> voxels;
+  const auto consider = [&](std::int64_t i) {
+    const float v = values[std::size_t(i)];
+    if (std::isfinite(v) && v > 0 && v >= floor) voxels.push_back(i);
+  };
+  if (among)
+    for (std::int64_t i : *among) consider(i);
+  else
+    for (std::int64_t i = 0; i < std::int64_t(values.size()); ++i) consider(i);
+  return voxels;
+}
+
+std::vector<std::int64_t> voxelsOfMask(const std::string& path, const Grid& run) {
+  Warnings ignored;
+  const Volume mask = loadStructuralVolume(io::NiftiSource(path), ignored, {});
+  const auto& d = mask.grid.dims;
+  const auto& e = run.dims;
+  if (d != e)
+    throw Error(path + ": dim[1..3] " + std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" +
+                std::to_string(d[2]) + " is not the run's " + std::to_string(e[0]) + "x" +
+                std::to_string(e[1]) + "x" + std::to_string(e[2]) + " (a mask on the run's grid)");
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c)
+      if (std::abs(mask.grid.worldFromVoxel.m[r][c] - run.worldFromVoxel.m[r][c]) > 1e-3)
+        throw Error(path +
+                    ": its sform/qform places it elsewhere than the run (a mask on the "
+                    "run's grid)");
+  std::vector<std::int64_t> voxels;
+  for (std::size_t i = 0; i < mask.voxels.size(); ++i)
+    if (mask.voxels[i] != 0 && std::isfinite(mask.voxels[i])) voxels.push_back(std::int64_t(i));
+  if (voxels.empty()) throw Error(path + ": the mask has no non-zero voxel");
+  return voxels;
+}
+
+std::function<void(std::vector<double>&)> maskedSmoothing(double fwhmMm, const Grid& grid,
+                                                          const std::vector<std::int64_t>& voxels) {
+  const GaussianKernel kernel = gaussianKernel(fwhmMm, grid);
+  if (kernel.empty()) return {};
+  return [kernel, grid, &voxels](std::vector<double>& values) {
+    Volume value, weight;
+    value.grid = weight.grid = grid;
+    value.voxels.assign(std::size_t(grid.voxelCount()), 0.0f);
+    weight.voxels = value.voxels;
+    for (std::size_t k = 0; k < voxels.size(); ++k) {
+      value.voxels[std::size_t(voxels[k])] = float(values[k]);
+      weight.voxels[std::size_t(voxels[k])] = 1;
+    }
+    smoothVolume(value, kernel);
+    smoothVolume(weight, kernel);
+    for (std::size_t k = 0; k < voxels.size(); ++k)
+      values[k] = double(value.voxels[std::size_t(voxels[k])]) /
+                  double(weight.voxels[std::size_t(voxels[k])]);
+  };
+}
+
 GlmResult fitGlm(const GlmOptions& o) {
   Warnings warnings;
   if (o.funcPath.empty()) throw Error("a model needs a run (--func FILE)");
@@ -208,7 +202,7 @@ GlmResult fitGlm(const FunctionalSeries& run, const GlmOptions& o) {
       m.confoundsPath.empty()
           ? model::Confounds{}
           : model::readConfounds(m.confoundsPath, m.confoundColumns, run.timePoints());
-  r.events = eventsOf(o, runSeconds, r.warnings);
+  r.events = modelEvents(o, runSeconds, r.warnings);
   r.design =
       model::makeDesign(r.events, run.timePoints(), r.repetitionTimeSeconds, m.design, confounds);
   for (std::size_t c = 0; c < r.design.columnCount(); ++c)

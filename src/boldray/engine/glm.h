@@ -3,6 +3,7 @@
 // fit over the run read once in order, the contrasts — and its maps written as a BIDS
 // derivative (`boldray glm`).
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -56,6 +57,24 @@ struct GlmResult {
 /// The model a study's load options ask for: their run's name, events or blocks, TR, model and
 /// cluster extent (one rule for the study, batch and Python).
 GlmOptions glmOptionsOf(const LoadOptions& load);
+
+/// The events of the options: the file's (warned of when past `runSeconds`), or the block
+/// design's up to `runSeconds`. Throws an Error naming the file, or for neither.
+std::vector<model::Event> modelEvents(const GlmOptions& options, double runSeconds,
+                                      Warnings& warnings);
+/// Voxel indices (among `among`, when given) whose value is at least `fraction` of the 98th
+/// percentile of the non-zero ones: the model's automatic mask.
+std::vector<std::int64_t> voxelsAbove(const std::vector<float>& values, double fraction,
+                                      const std::vector<std::int64_t>* among = nullptr);
+/// The non-zero voxels of the mask at `path`, which must lie on the run's grid (else an Error
+/// naming the file and what differs).
+std::vector<std::int64_t> voxelsOfMask(const std::string& path, const Grid& run);
+
+/// Smoothing of values at `voxels` of `grid` by a Gaussian of `fwhmMm`, normalized by the
+/// smoothed mask so that the mask's edge is not pulled toward the zeros beyond it (as fmristat
+/// smooths its AR coefficients); none for 0. Keeps a reference to `voxels`.
+std::function<void(std::vector<double>&)> maskedSmoothing(double fwhmMm, const Grid& grid,
+                                                          const std::vector<std::int64_t>& voxels);
 
 /// Fits the model to `run` (its TR already set; `options.funcPath` names it in messages). The
 /// brain mask: voxels whose mean over the run is at least a fifth of the

@@ -65,6 +65,9 @@ class RenderSession {
   /// Shows another contrast, threshold or extent of the study's model (Study::showModel), without
   /// fitting again; the next set() makes the scene again. Returns whether anything changed.
   bool showModel(const ModelShown& shown);
+  /// The study's data changed under the session (a live run grew, its model was fitted again):
+  /// the next set() makes the scene again.
+  void studyChanged() { appearance_.reset(); }
 
   /// Writes the movie `spec` asks for from the view last set (a turntable around it, or the
   /// run from its first time point to its last) into `output`; `afterFrame(done, total)`

@@ -708,6 +708,28 @@ bool Study::showModel(const ModelShown& shown) {
   return true;
 }
 
+void Study::attachLiveRun(FunctionalSeries run) {
+  if (hasFunctional()) throw Error("the study has a run already: a live run needs its own");
+  checkPlacement(data_.anatomy.grid, run.grid(), data_.warnings);
+  data_.baseline.grid = run.grid();
+  data_.baseline.voxels.assign(std::size_t(run.grid().voxelCount()), 0.0f);
+  data_.functional.emplace(std::move(run));
+  data_.generation = nextGeneration();
+}
+
+void Study::appendLiveVolume(const Volume& volume) {
+  if (!hasFunctional()) throw Error("the study has no live run");
+  data_.functional->append(volume);
+}
+
+void Study::setLiveModel(std::shared_ptr<const ModelPicture> model) {
+  const ActivityScale scale = modelActivityScale(*model);
+  std::lock_guard lock(modelMutex_);
+  data_.model = std::move(model);
+  data_.activity = scale;
+  data_.generation = nextGeneration();
+}
+
 std::string layerNameOf(const std::string& path) {
   std::string name = std::filesystem::path(path).filename().string();
   for (const char* suffix : {".gz", ".nii"})

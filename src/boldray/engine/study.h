@@ -152,6 +152,13 @@ class Study {
   /// are made again (makeScene). False when `shown` is what shows already. Throws Error for a
   /// contrast naming an unknown regressor, or without a model.
   bool showModel(const ModelShown& shown);
+  /// A live run (engine/live_run.h): `run` becomes the study's run, growing a volume at a time
+  /// (appendLiveVolume), and its activity is the live model's picture (setLiveModel, before the
+  /// first frame). Throws an Error when the study has a run. Not thread-safe: the caller keeps
+  /// other threads from the study while the run grows.
+  void attachLiveRun(FunctionalSeries run);
+  void appendLiveVolume(const Volume& volume);
+  void setLiveModel(std::shared_ptr<const ModelPicture> model);
   /// Default threshold and full-colour magnitude of the activity.
   const ActivityScale& activityScale() const { return data_.activity; }
 

@@ -1,5 +1,4 @@
 #include "boldray/engine/synth.h"
-#include "boldray/util/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,59 +11,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "boldray/engine/synth_parts.h"
 #include "boldray/io/file_bytes.h"
 #include "boldray/io/nifti_writer.h"
 #include "boldray/model/design.h"
+#include "boldray/util/parallel.h"
 #include "boldray/util/progress.h"
 #include "boldray/volume/volume.h"
 
 namespace boldray::engine {
 namespace {
-
-/// splitmix64 + Box–Muller: the same numbers from the same seed on every platform
-/// (std::normal_distribution is not specified bit for bit).
-class Random {
- public:
-  explicit Random(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return (static_cast<double>(next() >> 11) + 0.5) * 0x1.0p-53; }
-  double normal() {
-    if (hasSpare_) {
-      hasSpare_ = false;
-      return spare_;
-    }
-    const double r = std::sqrt(-2.0 * std::log(uniform())), phi = 2 * std::numbers::pi * uniform();
-    spare_ = r * std::sin(phi);
-    hasSpare_ = true;
-    return r * std::cos(phi);
-  }
-
- private:
-  std::uint64_t state_;
-  double spare_ = 0;
-  bool hasSpare_ = false;
-};
-
-/// Where every synthetic grid is centred: the templates' boxes are centred here.
-const Vec3 kBrainCentreWorld{0, -18, 18};
-
-/// LAS storage (as scanners and FSL write) or RAS, voxel box centred on `centreWorld`.
-Mat4 storageWorldFromVoxel(const std::int64_t dims[3], const double spacing[3], Vec3 centreWorld,
-                           bool ras = false) {
-  Mat4 m = Mat4::identity();
-  m.m[0][0] = ras ? spacing[0] : -spacing[0];
-  m.m[1][1] = spacing[1];
-  m.m[2][2] = spacing[2];
-  const Vec3 centreVoxel{(dims[0] - 1) / 2.0, (dims[1] - 1) / 2.0, (dims[2] - 1) / 2.0};
-  const Vec3 offset = centreWorld - m.transformVector(centreVoxel);
-  for (int a = 0; a < 3; ++a) m.m[a][3] = offset[a];
-  return m;
-}
 
 /// A head-like phantom in world mm when no real anatomy is installed: scalp shell, grey-matter
 /// rim, white-matter core, ventricles.
@@ -123,16 +79,6 @@ struct Blob {
   int task;          // 0: task A, 1: task B, 2: either (default-mode deactivation)
 };
 
-std::vector<std::uint8_t> int16Bytes(const std::vector<std::int16_t>& v) {
-  std::vector<std::uint8_t> bytes(v.size() * 2);
-  std::memcpy(bytes.data(), v.data(), bytes.size());
-  return bytes;
-}
-
-std::int16_t toInt16(double v) {
-  return static_cast<std::int16_t>(std::clamp(std::lround(v), -32768L, 32767L));
-}
-
 }  // namespace
 
 DatasetShape datasetShape(int dataset) {
@@ -174,16 +120,6 @@ std::string synthesizeDataset(int dataset, const std::string& outDir, std::uint6
   return synthesizeDataset(datasetShape(dataset), outDir, seed, anatomySource, warnings);
 }
 
-namespace {
-
-/// A subject's T1: `shape`'s anatomy grid resampled from `source` (or the phantom), with noise
-/// from `random`.
-struct SyntheticAnatomy {
-  Volume volume;  ///< the voxels as float, for making the run
-  std::vector<std::int16_t> voxels;
-  io::NiftiWriteSpec spec;
-};
-
 SyntheticAnatomy makeAnatomy(const DatasetShape& shape, const std::optional<Volume>& source,
                              Random& random, Progress& progress) {
   const std::int64_t* dims = shape.anatDims;
@@ -216,6 +152,8 @@ SyntheticAnatomy makeAnatomy(const DatasetShape& shape, const std::optional<Volu
   out.volume.voxels.assign(out.voxels.begin(), out.voxels.end());
   return out;
 }
+
+namespace {
 
 /// Writes `shape`'s run over `anatomy` to `path`, with `headerTrSeconds` in pixdim[4]. The paper's
 /// runs take their noise from `random`; template-grid ones from a stream per time point made
@@ -336,13 +274,12 @@ void writeRun(const DatasetShape& shape, const Volume& anatVolume, const std::st
   writer.commit();
 }
 
-/// The real anatomy to resample, when `anatomySource` names an existing file.
+}  // namespace
+
 std::optional<Volume> anatomySourceVolume(const std::string& anatomySource, Warnings& warnings) {
   if (anatomySource.empty() || !io::fileExists(anatomySource)) return std::nullopt;
   return loadStructuralVolume(anatomySource, warnings);
 }
-
-}  // namespace
 
 std::string synthesizeDataset(const DatasetShape& shape, const std::string& outDir,
                               std::uint64_t seed, const std::string& anatomySource,
@@ -357,99 +294,6 @@ std::string synthesizeDataset(const DatasetShape& shape, const std::string& outD
   progress.finish();
   return shape.name + " (anatomy from " + (source ? anatomySource : "phantom") + ", seed " +
          std::to_string(seed) + ") in " + outDir;
-}
-
-std::string synthesizeRealistic(const RealisticSpec& spec, const std::string& outDir,
-                                std::uint64_t seed, const std::string& anatomySource,
-                                Warnings& warnings) {
-  if (!(spec.tsnr > 0) || spec.timePoints < 2 || !(spec.trSeconds > 0) || spec.boldPercent < 0)
-    throw Error("synth --realistic: --tsnr and the run must be positive, --bold not negative");
-  std::filesystem::create_directories(outDir);
-  Random random(seed);
-  const std::optional<Volume> source = anatomySourceVolume(anatomySource, warnings);
-  DatasetShape shape = datasetShape(1);
-  shape.name = "realistic run";
-  Progress progress("synth", shape.anatDims[2] + spec.timePoints);
-  const SyntheticAnatomy anatomy = makeAnatomy(shape, source, random, progress);
-  io::writeNifti(outDir + "/anat.nii.gz", anatomy.spec, int16Bytes(anatomy.voxels));
-
-  // The EPI: the anatomy's brain in EPI contrast, on a 3.5 mm slab.
-  const std::int64_t dims[3] = {64, 64, 30};
-  const double spacing[3] = {3.5, 3.5, 3.5};
-  const Mat4 worldFromVoxel =
-      storageWorldFromVoxel(dims, spacing, kBrainCentreWorld + Vec3{0, 0, 8});
-  const auto perVolume = static_cast<std::size_t>(dims[0] * dims[1] * dims[2]);
-  std::vector<double> baseline(perVolume);
-  std::vector<bool> inBlob(perVolume, false);
-  const Vec3 blob{kRealisticBlobWorld[0], kRealisticBlobWorld[1], kRealisticBlobWorld[2]};
-  for (std::int64_t k = 0, i = 0; k < dims[2]; ++k)
-    for (std::int64_t y = 0; y < dims[1]; ++y)
-      for (std::int64_t x = 0; x < dims[0]; ++x, ++i) {
-        const Vec3 p = worldFromVoxel.transformPoint({double(x), double(y), double(k)});
-        double a = 0;
-        if (!sampleTrilinear(anatomy.volume, anatomy.volume.grid.voxelFromWorld.transformPoint(p),
-                             a))
-          a = 0;
-        baseline[std::size_t(i)] = a > 80 ? 450.0 + 0.6 * a : 25.0;
-        inBlob[std::size_t(i)] = a > 80 && length(p - blob) <= kRealisticBlobRadiusMm;
-      }
-  // The task: blocks convolved with SPM's HRF (the model's own regressor), peak 1.
-  const std::vector<model::Event> events =
-      model::blockEvents(20, 20, 0, double(spec.timePoints) * spec.trSeconds);
-  const std::vector<double> frames = model::frameTimes(spec.timePoints, spec.trSeconds, 0);
-  std::vector<double> response = model::taskRegressors(events, frames, spec.trSeconds, {})[0];
-  const double peak = *std::max_element(response.begin(), response.end());
-  for (double& r : response) r /= peak;
-  // AR(1) noise whose stationary σ is the baseline over the temporal SNR (outside the brain, a
-  // few units, as a scanner's background).
-  std::vector<double> noise(perVolume), sigma(perVolume);
-  const double innovation = std::sqrt(1 - spec.ar1 * spec.ar1);
-  for (std::size_t i = 0; i < perVolume; ++i) {
-    sigma[i] = baseline[i] > 100 ? baseline[i] / spec.tsnr : 4.0;
-    noise[i] = sigma[i] * random.normal();
-  }
-  const double runEnd = frames.back();
-  std::vector<float> run(perVolume * std::size_t(spec.timePoints));
-  for (std::int64_t t = 0; t < spec.timePoints; ++t) {
-    const double seconds = frames[std::size_t(t)];
-    const double drift = 1 + spec.driftPercent / 100 * seconds / runEnd +
-                         spec.driftPercent / 400 * std::sin(2 * std::numbers::pi * seconds / 400);
-    for (std::size_t i = 0; i < perVolume; ++i) {
-      if (t > 0) noise[i] = spec.ar1 * noise[i] + innovation * sigma[i] * random.normal();
-      const double task = inBlob[i] ? spec.boldPercent / 100 * response[std::size_t(t)] : 0;
-      run[std::size_t(t) * perVolume + i] = float(baseline[i] * (drift + task) + noise[i]);
-    }
-    progress.update(shape.anatDims[2] + t + 1);
-  }
-  // int16 with a scale factor, as scanners write it.
-  const float largest = *std::max_element(run.begin(), run.end());
-  io::NiftiWriteSpec funcSpec;
-  funcSpec.dims = {dims[0], dims[1], dims[2], spec.timePoints};
-  funcSpec.datatype = io::DataType::Int16;
-  funcSpec.worldFromVoxel = worldFromVoxel;
-  funcSpec.repetitionTimeSeconds = spec.trSeconds;
-  funcSpec.sclSlope = std::max(1e-6, double(largest) / 30000);
-  funcSpec.description = "boldray synth --realistic";
-  std::vector<std::int16_t> stored(run.size());
-  for (std::size_t i = 0; i < run.size(); ++i) stored[i] = toInt16(run[i] / funcSpec.sclSlope);
-  io::writeNifti(outDir + "/func.nii.gz", funcSpec, int16Bytes(stored));
-  std::string tsv = "onset\tduration\ttrial_type\n";
-  for (const model::Event& e : events) {
-    char row[64];
-    std::snprintf(row, sizeof row, "%g\t%g\tmotor\n", e.onsetSeconds, e.durationSeconds);
-    tsv += row;
-  }
-  io::writeFileAtomically(outDir + "/events.tsv", tsv);
-  progress.finish();
-  std::size_t blobVoxels = 0;
-  for (bool b : inBlob) blobVoxels += b;
-  char what[256];
-  std::snprintf(what, sizeof what,
-                "a realistic run (tSNR %g, %g %% BOLD in %zu voxels of left motor cortex, AR(1) "
-                "%g, seed %llu) in %s",
-                spec.tsnr, spec.boldPercent, blobVoxels, spec.ar1,
-                static_cast<unsigned long long>(seed), outDir.c_str());
-  return what;
 }
 
 DatasetShape bidsShape() {

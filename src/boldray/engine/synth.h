@@ -6,11 +6,14 @@
 // seed.
 
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "boldray/io/nifti_header.h"
 #include "boldray/util/error.h"
+#include "boldray/volume/realign.h"
 
 namespace boldray::engine {
 
@@ -81,6 +84,30 @@ inline constexpr double kRealisticBlobRadiusMm = 7;
 std::string synthesizeRealistic(const RealisticSpec& spec, const std::string& outDir,
                                 std::uint64_t seed, const std::string& anatomySource,
                                 Warnings& warnings);
+
+/// A realistic run written while it is "acquired" (`boldray synth --live DIR`), for live runs:
+/// DIR/anat.nii.gz, DIR/events.tsv and DIR/motion.tsv (the head motion applied, a row per
+/// volume: trans_x trans_y trans_z in mm, rot_x rot_y rot_z in radians, as realignment reports
+/// them) first, then volume t as DIR/vol-NNNNN.nii (3D int16 with one scale factor for the run)
+/// at t TRs after the start, each written under a temporary name and renamed, as real-time
+/// exports do.
+struct LiveSynthSpec {
+  RealisticSpec run;  ///< its trSeconds is also the pace
+  /// Head motion: a slow drift reaching this many mm (and this / 50 radians) by the run's end,
+  /// and three jerks of half of it; 0: a still head.
+  double motionMm = 0;
+  /// Seconds between volumes written (default: the TR; tests write faster than they acquire).
+  std::optional<double> paceSeconds;
+};
+/// The head motion `synthesizeLive` applies to each volume (deterministic from the seed).
+std::vector<RigidMotion> simulatedMotion(std::int64_t volumes, double motionMm, std::uint64_t seed);
+/// Writes the live run; returns a one-line description once its last volume is written.
+/// `afterVolume(t)` is called when volume t is in place.
+std::string synthesizeLive(const LiveSynthSpec& spec, const std::string& outDir, std::uint64_t seed,
+                           const std::string& anatomySource, Warnings& warnings,
+                           const std::function<void(std::int64_t)>& afterVolume = {});
+/// The name of live volume `t` in its folder: vol-NNNNN.nii.
+std::string liveVolumeName(std::int64_t t);
 
 /// A small synthetic BIDS dataset (`boldray synth --bids`): per subject (and session) a T1w, and
 /// runs of a motor task with their events.tsv and JSON sidecars.

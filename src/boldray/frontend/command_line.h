@@ -16,6 +16,9 @@
 namespace CLI {
 class App;
 }
+namespace boldray::engine {
+struct FollowOptions;
+}
 
 namespace boldray::frontend {
 
@@ -58,6 +61,9 @@ void addModelOptions(CLI::App& cmd, engine::ModelOptions& options);
 void addAppearanceOptions(CLI::App& cmd, engine::AppearanceOptions& options);
 void addViewOptions(CLI::App& cmd, CliViewOptions& options);
 void addShotOptions(CLI::App& cmd, ShotOptions& options);
+/// A live run's options (engine/live_run.h): --follow DIR, --follow-timeout, --realign-to,
+/// --fd-limit, --motion-confounds, --ar-every (frontend/follow_options.cpp).
+void addFollowOptions(CLI::App& cmd, engine::FollowOptions& options);
 void addFurnitureOptions(CLI::App& cmd, FurnitureOptions& options);
 
 /// Parses `words` (e.g. {"--baseline", "10"}) as the load options of `boldray render`, without

@@ -7,6 +7,7 @@
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "boldray/util/error.h"
 #include "boldray/util/parallel.h"
@@ -267,13 +268,20 @@ GlmFit GlmAccumulator::fitRows(NoiseModel noise, const ArEstimate& ar,
   const Matrix x = designMatrix(*design_, n, columns);
   if (growing_) checkFullRank(*design_, columns, x);  // a fixed design was checked at the start
   const Sums sums = sumsOf(columns);
+  if (ar.given && ar.given->size() != voxels_.size())
+    throw Error("the GLM was given " + std::to_string(ar.given->size()) +
+                " AR(1) coefficients for " + std::to_string(voxels_.size()) + " voxels");
   const auto p = Eigen::Index(q);
   const Matrix gram = x.transpose() * x;
   // Σ_{t≥1} x_t x_{t−1}ᵀ, and the last row (the whitened sums leave it out of one term).
   const Matrix lagged = x.bottomRows(n - 1).transpose() * x.topRows(n - 1);
   const Vector last = x.row(n - 1).transpose();
   const Matrix olsInverse = gram.ldlt().solve(Matrix::Identity(p, p));
-  const ArBiasCorrection correction(x, olsInverse);
+  // The correction's table costs O(n³) (the residual-forming matrix): made only when used.
+  const std::optional<ArBiasCorrection> correction =
+      noise == NoiseModel::Ar1 && ar.correctBias && !ar.given
+          ? std::optional<ArBiasCorrection>(std::in_place, x, olsInverse)
+          : std::nullopt;
   GlmFit fit;
   fit.regressors = q;
   fit.timePoints = n;
@@ -302,17 +310,19 @@ GlmFit GlmAccumulator::fitRows(NoiseModel noise, const ArEstimate& ar,
       fit.sigma2[k] = rss / dof;
       fit.mean[k] = float(double(first_[k]) +
                           (constantColumn < q ? sums.s0[k * q + constantColumn] : 0) / double(n));
-      if (noise == NoiseModel::Ar1 && rss > 0) {
+      if (noise == NoiseModel::Ar1 && ar.given) {
+        rhoOf[k] = (*ar.given)[k];
+      } else if (noise == NoiseModel::Ar1 && rss > 0) {
         const double lag1 = q1_[k] - beta.dot(s1 + s2) + beta.dot(lagged * beta);
         const double r = lag1 / rss;
-        const double rho = ar.correctBias ? correction.rho(r) : r;
+        const double rho = correction ? correction->rho(r) : r;
         rhoOf[k] = std::isfinite(rho) ? std::clamp(rho, -1.0, 1.0) : 0;
       }
     }
   });
   std::vector<int> binOf(v, 0);
   if (noise == NoiseModel::Ar1) {
-    if (ar.smooth) ar.smooth(rhoOf);
+    if (ar.smooth && !ar.given) ar.smooth(rhoOf);
     for (std::size_t k = 0; k < v; ++k) {
       const double scaled = rhoOf[k] * arBins;
       binOf[k] =

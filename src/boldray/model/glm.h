@@ -62,6 +62,9 @@ struct ArEstimate {
   /// The voxels' estimates (in the order of GlmFit::voxels) smoothed over space, in place, before
   /// they are binned; none: each voxel's own (nipy's and nilearn's).
   std::function<void(std::vector<double>& rho)> smooth;
+  /// Each voxel's coefficient (in the order of GlmFit::voxels) from an earlier fit, used as it
+  /// is instead of estimated (a live model between its refits); null: estimated.
+  const std::vector<float>* given = nullptr;
 };
 
 /// Adds a run's time points, in order, to every voxel's sufficient statistics; then fits.

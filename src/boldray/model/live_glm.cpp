@@ -146,6 +146,17 @@ void LiveGlm::add(const float* volume, std::span<const double> confounds) {
   accumulator_.add(t, volume);
 }
 
+bool LiveGlm::canFit() const {
+  if (added() <= std::int64_t(regressors())) return false;
+  const DesignMatrix d = design();
+  Matrix x(d.rows, Eigen::Index(d.columnCount()));
+  for (std::size_t c = 0; c < d.columnCount(); ++c)
+    for (std::int64_t t = 0; t < d.rows; ++t) x(t, Eigen::Index(c)) = d.columns[c][std::size_t(t)];
+  Eigen::ColPivHouseholderQR<Matrix> qr(x);
+  qr.setThreshold(1e-10);  // GlmAccumulator's rank test
+  return qr.rank() == x.cols();
+}
+
 DesignMatrix LiveGlm::design() const {
   const std::int64_t n = added();
   DesignMatrix d;

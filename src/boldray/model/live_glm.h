@@ -60,8 +60,9 @@ class LiveGlm {
   const std::vector<std::int64_t>& voxels() const { return accumulator_.voxels(); }
   /// The regressors the model of the volumes so far has.
   std::size_t regressors() const;
-  /// Whether the volumes so far can be fitted (more of them than regressors).
-  bool canFit() const { return added() > std::int64_t(regressors()); }
+  /// Whether the volumes so far can be fitted: more of them than regressors, and a design of
+  /// full rank (a task's regressor is all zero until its first event has begun).
+  bool canFit() const;
 
   /// The design of the volumes so far as `makeDesign` makes it with polynomial drift of
   /// liveDriftOrder(added()): the task columns, the confounds, the drift, the constant.

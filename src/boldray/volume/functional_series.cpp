@@ -1,9 +1,10 @@
 #include "boldray/volume/functional_series.h"
-#include "boldray/util/parallel.h"
 
 #include <algorithm>
+#include <cstring>
 
 #include "boldray/util/bulk_memory.h"
+#include "boldray/util/parallel.h"
 #include "boldray/volume/weighted_sum.h"
 
 namespace boldray {
@@ -27,6 +28,45 @@ FunctionalSeries::FunctionalSeries(io::NiftiImage image, Grid grid, TimePointSto
   const bool keptAsStored =
       h.datatype == io::DataType::Float32 || io::bytesPerVoxel(h.datatype) < int(sizeof(float));
   if (storage_ == TimePointStorage::Preload && !keptAsStored) holdAsFloat32();
+}
+
+FunctionalSeries FunctionalSeries::growing(const Grid& grid, double trSeconds) {
+  io::NiftiImage image;
+  io::NiftiHeader& h = image.info.header;
+  h.dim = {4, grid.dims[0], grid.dims[1], grid.dims[2], 0, 1, 1, 1};
+  h.datatype = io::DataType::Float32;
+  h.bitpix = 32;
+  h.pixdim = {1, 1, 1, 1, trSeconds, 0, 0, 0};
+  h.xyztUnits = 2 | 8;  // mm, s
+  h.voxelsPerVolume = grid.voxelCount();
+  image.held = true;
+  FunctionalSeries series(std::move(image), grid, TimePointStorage::Preload);
+  series.trSeconds_ = trSeconds;
+  return series;
+}
+
+void FunctionalSeries::append(const Volume& volume) {
+  if (volume.grid.dims != grid_.dims || volume.voxels.size() != std::size_t(grid_.voxelCount()))
+    throw Error("a volume of " + std::to_string(volume.grid.dims[0]) + "x" +
+                std::to_string(volume.grid.dims[1]) + "x" + std::to_string(volume.grid.dims[2]) +
+                " voxels cannot join a run of " + std::to_string(grid_.dims[0]) + "x" +
+                std::to_string(grid_.dims[1]) + "x" + std::to_string(grid_.dims[2]));
+  const std::size_t size = volume.voxels.size() * sizeof(float);
+  const std::size_t held = std::size_t(timePoints_) * size;
+  if (!growingBytes_ || growingBytes_->size < held + size) {
+    // Room for twice the run (or 16 volumes): appending stays one volume's copy on average.
+    auto larger = std::make_shared<BulkBytes>(std::max(2 * held, 16 * size));
+    if (held > 0) std::memcpy(larger->data(), raw_.borrowed.data(), held);
+    growingBytes_ = std::move(larger);
+  }
+  std::memcpy(growingBytes_->data() + held, volume.voxels.data(), size);
+  ++timePoints_;
+  io::NiftiHeader& h = raw_.info.header;
+  h.dim[4] = timePoints_;
+  h.volumes = timePoints_;
+  h.dataBytes = std::int64_t(held + size);
+  raw_.borrowed = {growingBytes_->data(), held + size};
+  raw_.owner = growingBytes_;
 }
 
 void FunctionalSeries::holdAsFloat32() {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "boldray/util/bulk_memory.h"
 #include "boldray/volume/volume.h"
 
 namespace boldray {
@@ -31,6 +32,12 @@ class FunctionalSeries {
                                Warnings& warnings, const io::ReadOptions& options = {});
   /// Wraps an image already read.
   FunctionalSeries(io::NiftiImage image, Grid grid, TimePointStorage storage);
+  /// A run of no time points on `grid` that grows by `append` (a live run): float32 voxels in
+  /// memory, as a preloaded float32 run holds them.
+  static FunctionalSeries growing(const Grid& grid, double trSeconds);
+  /// Appends a time point (float voxels on the run's grid; throws an Error for another grid).
+  /// Not thread-safe against readers: the buffer may move.
+  void append(const Volume& volume);
 
   const Grid& grid() const { return grid_; }
   std::int64_t timePoints() const { return timePoints_; }
@@ -82,6 +89,7 @@ class FunctionalSeries {
   TimePointStorage storage_;
   std::int64_t timePoints_ = 0;
   double trSeconds_ = 0, toffsetSeconds_ = 0;
+  std::shared_ptr<BulkBytes> growingBytes_;  ///< a growing run's buffer (room for more)
   /// Replaces the voxels by float32 ones, scaling applied.
   void holdAsFloat32();
   /// The calling thread's buffer for an indexed run's bytes of a time point.

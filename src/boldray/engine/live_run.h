@@ -1,0 +1,124 @@
+#pragma once
+// A run watched while it is acquired (`render --follow`, `view --follow`): volumes taken from a
+// folder as they appear (one NIfTI file each, as real-time exports and dcm2niix per volume write
+// them), each realigned to a reference volume, added to the live model (model/live_glm.h) and to
+// the study's run, and the model's map drawn again — so the study shows the activation the run so
+// far supports, and grows by a volume at a time without reading again what it has.
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "boldray/engine/options.h"
+#include "boldray/engine/study.h"
+#include "boldray/model/live_glm.h"
+#include "boldray/volume/realign.h"
+
+namespace boldray::engine {
+
+/// How a live run is followed, realigned and modelled.
+struct FollowOptions {
+  std::string dir;               ///< the folder the volumes appear in
+  double timeoutSeconds = 30;    ///< the run ends when nothing new arrives for this long
+  int realignTo = 0;             ///< the volume the others are realigned to; −1: none
+  double fdLimitMm = 0.5;        ///< Power's framewise displacement above this flags a volume
+  bool motionConfounds = false;  ///< the six motion parameters as the model's confounds
+  /// An AR(1) model is refitted every this many volumes (and at the run's end); OLS between.
+  int arEvery = 10;
+  double pollSeconds = 0.005;
+  bool operator==(const FollowOptions&) const = default;
+};
+
+/// `load` with its anatomy, when it names none, the followed folder's anat.nii.gz (as
+/// `synth --live` writes it); throws an Error when there is none.
+LoadOptions withFollowedAnatomy(LoadOptions load, const FollowOptions& follow);
+
+/// Volumes as they appear in a folder, taken in name order once complete: a `.nii` whose size
+/// is what its header declares, or a `.nii.gz` (or a `.nii` of an unknown size) whose size has
+/// not changed since the last poll and which reads whole. Hidden files and the temporary names
+/// writers rename from are never taken.
+class VolumeFolder {
+ public:
+  /// `ignored`: files of the folder that are not volumes (the anatomy beside them).
+  explicit VolumeFolder(std::string dir, std::set<std::string> ignored = {});
+  /// The next complete volume, read, or nothing yet. A file that stays unreadable though its
+  /// size is stable for a second is passed over with a warning naming it.
+  struct Taken {
+    std::string path;
+    io::NiftiImage image;
+  };
+  std::optional<Taken> poll(Warnings& warnings);
+
+ private:
+  std::string dir_;
+  std::set<std::string> taken_;  ///< names taken, passed over or ignored
+  struct Seen {
+    std::uintmax_t size = 0;
+    std::chrono::steady_clock::time_point stableSince;
+  };
+  std::map<std::string, Seen> seen_;
+};
+
+/// One volume of a live run, as it was taken in.
+struct LiveVolume {
+  std::string path;
+  RigidMotion motion;  ///< against the reference (zero without realignment)
+  double framewiseDisplacementMm = 0;
+  bool flagged = false;  ///< its displacement passed FollowOptions::fdLimitMm
+  /// Milliseconds from the file found complete: read, realigned, in the model and its map.
+  double readMs = 0, realignMs = 0, modelMs = 0;
+  std::chrono::steady_clock::time_point found;
+};
+
+class LiveRun {
+ public:
+  /// Loads the anatomy (`load.anatPath`; `load.funcPath` must be empty: the run is the folder's)
+  /// and checks the model's options (events or blocks, contrasts). Throws an Error naming the
+  /// file or option.
+  LiveRun(const LoadOptions& load, const FollowOptions& follow);
+  ~LiveRun();
+
+  /// Waits for the next volume (polling the folder) and takes it in; false once nothing new has
+  /// arrived for the timeout (the run has ended). A volume on another grid than the first is
+  /// refused with a warning naming it, and the run goes on.
+  bool next();
+  const std::shared_ptr<Study>& study() const { return study_; }
+  const std::vector<LiveVolume>& volumes() const { return volumes_; }
+  /// The model's fit of the volumes so far (null until it can be fitted).
+  std::shared_ptr<const GlmResult> result() const { return result_; }
+  /// The warnings since the last call.
+  Warnings takeWarnings();
+  const FollowOptions& follow() const { return follow_; }
+
+ private:
+  void start(const Grid& grid, double trSeconds);
+  /// Realigns (or holds, before the reference) and adds a volume read from the folder.
+  void takeIn(Volume volume, LiveVolume record);
+  void addVolume(Volume volume, LiveVolume record);
+  /// Fits the volumes so far and gives the study the model's picture.
+  void redraw();
+  LoadOptions load_;
+  FollowOptions follow_;
+  std::shared_ptr<Study> study_;
+  VolumeFolder folder_;
+  Warnings warnings_;
+  std::chrono::steady_clock::time_point lastArrival_;
+  std::vector<LiveVolume> volumes_;
+  Grid grid_;
+  std::optional<Realigner> realigner_;
+  /// Volumes before the reference (FollowOptions::realignTo > 0), held until it arrives.
+  std::vector<std::pair<Volume, LiveVolume>> waiting_;
+  std::vector<model::Event> events_;
+  std::vector<std::string> expressions_;  ///< the contrasts (the first is drawn)
+  model::LiveDesign designSpec_;
+  std::unique_ptr<model::LiveGlm> model_;
+  std::shared_ptr<const GlmResult> result_;
+  std::vector<float> arRho_;  ///< the last AR(1) refit's coefficients, used until the next
+};
+
+}  // namespace boldray::engine
