@@ -124,6 +124,13 @@ add_test(NAME glm_realistic
                  $<$<BOOL:${BOLDRAY_SANITIZE}>:quick>)
 set_tests_properties(glm_realistic PROPERTIES TIMEOUT 600 LABELS e2e ${boldray_test_environment})
 
+# Live runs: `synth --live` and `render --follow` (realignment, the live model against `glm`).
+add_test(NAME live_runs
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/live_test.py
+                 $<TARGET_FILE:boldray> ${CMAKE_CURRENT_BINARY_DIR}/live_runs
+                 $<$<BOOL:${BOLDRAY_SANITIZE}>:quick>)
+set_tests_properties(live_runs PROPERTIES TIMEOUT 600 LABELS e2e ${boldray_test_environment})
+
 # Whole studies: `boldray batch` over a synthetic BIDS dataset in one process (also under the
 # sanitizers: it is our code end to end), and over `mpirun -n 3` (Release only: OpenMPI's own
 # allocations are not ours to check).
@@ -190,7 +197,7 @@ endif()
 # core beside them, rather than ending the run alone.
 foreach(entry glm_realistic:73 web_webgl-parity:56 viewer_window:45 batch_single:41 web_export:23
               web_notebook:23 python_module:15 web_model:15 batch_mpi:14 clusters_oracle:14
-              web_parity:12 web_parity-single-thread:12 web_layers:18 figures:18
+              web_parity:12 web_parity-single-thread:12 web_layers:18 figures:18 live_runs:20
               web_export-firefox:10)
   string(REPLACE ":" ";" entry "${entry}")
   list(GET entry 0 name)

@@ -135,11 +135,20 @@ TEST(LiveGlm, TheDriftOrderGrowsAsSpmsCosineCount) {
 TEST(LiveGlm, TooFewVolumesCannotBeFittedAndBadInputIsRefused) {
   const LiveRun run = liveRun();
   LiveGlm model({run.events, kTr, {}, {}}, allVoxels());
-  for (int t = 0; t < 3; ++t) model.add(&run.data[std::size_t(t) * kVoxels]);
-  EXPECT_FALSE(model.canFit());  // task, drift_1, constant: 3 regressors, 3 volumes
-  EXPECT_THROW(model.fit(NoiseModel::Ols), Error);
-  model.add(&run.data[3 * kVoxels]);
-  EXPECT_TRUE(model.canFit());
+  // The run starts with 16 s of rest: the task's regressor is 0 until its first block has
+  // begun, so the design (task, drift_1, constant) is rank deficient before.
+  std::int64_t first = 0;
+  for (std::int64_t t = 0; t < 20 && first == 0; ++t) {
+    model.add(&run.data[std::size_t(t) * kVoxels]);
+    if (model.canFit())
+      first = t + 1;
+    else
+      EXPECT_THROW(model.fit(NoiseModel::Ols), Error) << "after " << t + 1 << " volumes";
+  }
+  EXPECT_GT(first, 8);  // 8 volumes of rest
+  const DesignMatrix d = model.design();
+  EXPECT_GT(*std::max_element(d.columns[0].begin(), d.columns[0].end()), 0);
+  EXPECT_NO_THROW(model.fit(NoiseModel::Ols));
   const double values[] = {1.0};
   EXPECT_THROW(model.add(&run.data[0], values), Error);  // a confound the model has not
   EXPECT_THROW(LiveGlm({run.events, 0, {}, {}}, allVoxels()), Error);

@@ -1,7 +1,7 @@
 // Rigid realignment against motions known exactly: a head-like phantom defined analytically is
 // sampled on an EPI grid (64 × 64 × 40, 3 mm, oblique sform) as it lies and as it lies moved,
-// so the moved volume has no interpolation in it; the six parameters come back within 0.05 mm
-// and 0.05° without noise and within 0.1 mm / 0.1° with a real run's noise (tSNR 50).
+// so the moved volume has no interpolation in it; the six parameters come back within 0.02 mm
+// and 0.02° without noise and within 0.1 mm / 0.1° with a real run's noise (tSNR 50).
 
 #include <gtest/gtest.h>
 
@@ -82,10 +82,23 @@ TEST(Realign, RecoversKnownMotionsExactlyWithoutNoise) {
   const Realigner realigner(sampled(grid, {}, 0, 1));
   for (const RigidMotion& truth : kMotions) {
     const Realigner::Estimate e = realigner.estimate(sampled(grid, truth, 0, 2));
-    // Worst measured: 0.022° (the phantom's edge, 3 mm wide, is aliased on a 3 mm grid: the
+    // Worst measured: 0.009 (the phantom's edge, 3 mm wide, is aliased on a 3 mm grid: the
     // moved volume is not quite the reference resampled, and the fit splits the difference).
-    expectRecovered(truth, e.motion, 0.05, 0.05);
+    expectRecovered(truth, e.motion, 0.02, 0.02);
   }
+}
+
+TEST(Realign, AGlobalChangeOfIntensityIsNotTakenForMotion) {
+  // A scanner's drift: the whole volume 3 % brighter. Where the slab cuts the head, least squares
+  // on intensities would take that for a move along z; the estimate's gain takes it.
+  const Grid grid = epiGrid();
+  const Realigner realigner(sampled(grid, {}, 0, 1));
+  const RigidMotion truth{{0.4, 0, -0.7}, {0, 0.5 * kDegree, 0}};
+  Volume brighter = sampled(grid, truth, 0, 2);
+  for (float& v : brighter.voxels) v *= 1.03f;
+  const Realigner::Estimate e = realigner.estimate(brighter);
+  expectRecovered(truth, e.motion, 0.02, 0.02);
+  EXPECT_NEAR(e.intensityScale, 1 / 1.03, 1e-3);
 }
 
 TEST(Realign, RecoversKnownMotionsWithinATenthWithARealRunsNoise) {

@@ -9,6 +9,8 @@
 #include "boldray/engine/synth_parts.h"
 #include "boldray/io/file_bytes.h"
 #include "boldray/model/design.h"
+#include "boldray/util/parallel.h"
+#include "boldray/volume/spatial_smoothing.h"
 
 namespace boldray::engine {
 namespace {
@@ -21,15 +23,15 @@ class RealisticRun {
   RealisticRun(const RealisticSpec& spec, const SyntheticAnatomy& anatomy, Random& random)
       : spec_(spec), anatomy_(anatomy.volume), random_(random) {
     worldFromVoxel_ = storageWorldFromVoxel(kDims, kSpacing, kBrainCentreWorld + Vec3{0, 0, 8});
+    makeHead();
     baseline_.resize(perVolume());
     inBlob_.resize(perVolume());
     for (std::int64_t k = 0, i = 0; k < kDims[2]; ++k)
       for (std::int64_t y = 0; y < kDims[1]; ++y)
         for (std::int64_t x = 0; x < kDims[0]; ++x, ++i) {
-          const Vec3 p = worldFromVoxel_.transformPoint({double(x), double(y), double(k)});
-          const auto [baseline, blob] = headAt(p);
-          baseline_[std::size_t(i)] = baseline;
-          inBlob_[std::size_t(i)] = blob;
+          const Voxel v = voxelAt({double(x), double(y), double(k)}, nullptr);
+          baseline_[std::size_t(i)] = v.baseline;
+          inBlob_[std::size_t(i)] = v.blob;
         }
     // The task: blocks convolved with SPM's HRF (the model's own regressor), peak 1.
     events_ = model::blockEvents(20, 20, 0, double(spec.timePoints) * spec.trSeconds);
@@ -78,23 +80,56 @@ class RealisticRun {
         for (std::int64_t x = 0; x < kDims[0]; ++x, ++i) {
           const auto v = std::size_t(i);
           if (t > 0) noise_[v] = spec_.ar1 * noise_[v] + innovation * sigma_[v] * random_.normal();
-          double baseline = baseline_[v];
-          bool blob = inBlob_[v];
-          if (headFromMoved)
-            std::tie(baseline, blob) = headAt(headFromMoved->transformPoint(
-                worldFromVoxel_.transformPoint({double(x), double(y), double(k)})));
-          const double task = blob ? spec_.boldPercent / 100 * response_[std::size_t(t)] : 0;
-          out[v] = float(baseline * (drift + task) + noise_[v]);
+          const Voxel voxel = headFromMoved
+                                  ? voxelAt({double(x), double(y), double(k)}, headFromMoved)
+                                  : Voxel{baseline_[v], inBlob_[v]};
+          const double task = voxel.blob ? spec_.boldPercent / 100 * response_[std::size_t(t)] : 0;
+          out[v] = float(voxel.baseline * (drift + task) + noise_[v]);
         }
   }
 
  private:
-  /// The EPI's baseline signal and whether the task's sphere holds the head's point `p`.
+  /// The EPI's baseline signal at the head's point `p`, and whether the task's sphere holds it.
   std::pair<double, bool> headAt(Vec3 p) const {
     double a = 0;
     if (!sampleTrilinear(anatomy_, anatomy_.grid.voxelFromWorld.transformPoint(p), a)) a = 0;
     const Vec3 blob{kRealisticBlobWorld[0], kRealisticBlobWorld[1], kRealisticBlobWorld[2]};
     return {a > 80 ? 450.0 + 0.6 * a : 25.0, a > 80 && length(p - blob) <= kRealisticBlobRadiusMm};
+  }
+  /// The head's signal as the EPI sees it, band-limited: on a grid of half the EPI's voxels
+  /// reaching 4 voxels past the slab, blurred by the acquisition's point spread (a Gaussian of
+  /// one voxel's FWHM). A voxel of a volume samples it at its centre, so a moved head gives the
+  /// same picture moved, as a scanner's does (point samples of the head's sharp edges would
+  /// alias: a moved head would look changed, and realignment could not be held to a tenth of a
+  /// millimetre). The task's sphere stays sharp: a voxel is in it or not.
+  void makeHead() {
+    constexpr double kPast = 4, kFine = 0.5;
+    const std::array<std::int64_t, 3> dims = {std::int64_t((kDims[0] + 2 * kPast) / kFine),
+                                              std::int64_t((kDims[1] + 2 * kPast) / kFine),
+                                              std::int64_t((kDims[2] + 2 * kPast) / kFine)};
+    const double start = -kPast - kFine / 2;
+    const Grid grid = Grid::make(dims, worldFromVoxel_ * Mat4::translation({start, start, start}) *
+                                           Mat4::scale({kFine, kFine, kFine}));
+    headSignal_ = {grid, std::vector<float>(std::size_t(grid.voxelCount())), nullptr};
+    parallel::forEach(std::int64_t{0}, dims[2], [&](std::int64_t k) {
+      for (std::int64_t j = 0; j < dims[1]; ++j)
+        for (std::int64_t i = 0; i < dims[0]; ++i)
+          headSignal_.voxels[std::size_t(i + dims[0] * (j + dims[1] * k))] = float(
+              headAt(grid.worldFromVoxel.transformPoint({double(i), double(j), double(k)})).first);
+    });
+    smoothVolume(headSignal_, gaussianKernel(kSpacing[0], grid));
+  }
+  struct Voxel {
+    double baseline;
+    bool blob;  ///< in the task's sphere
+  };
+  /// EPI voxel `posVoxel`'s signal; `headFromMoved`: with the head moved.
+  Voxel voxelAt(Vec3 posVoxel, const Mat4* headFromMoved) const {
+    Vec3 p = worldFromVoxel_.transformPoint(posVoxel);
+    if (headFromMoved) p = headFromMoved->transformPoint(p);
+    Voxel v{25.0, headAt(p).second};  // beyond the fine grid: the background
+    sampleTrilinear(headSignal_, headSignal_.grid.voxelFromWorld.transformPoint(p), v.baseline);
+    return v;
   }
 
   RealisticSpec spec_;
@@ -102,7 +137,8 @@ class RealisticRun {
   Random& random_;
   Mat4 worldFromVoxel_;
   std::vector<double> baseline_, noise_, sigma_, response_, frames_;
-  std::vector<bool> inBlob_;
+  std::vector<double> inBlob_;    ///< each voxel's share of the task's sphere
+  Volume headSignal_, headTask_;  ///< makeHead's
   std::vector<model::Event> events_;
 };
 

@@ -34,6 +34,45 @@ bool sampleInside(const Volume& v, Vec3 posVoxel, double& out, double margin = 0
   return true;
 }
 
+/// Keys' cubic convolution weights (a = −1/2) of the four taps around a point `f` past the
+/// second: exact at the voxels, third-order accurate between.
+std::array<double, 4> cubicWeights(double f) {
+  const double f2 = f * f, f3 = f2 * f;
+  return {-0.5 * f3 + f2 - 0.5 * f, 1.5 * f3 - 2.5 * f2 + 1, -1.5 * f3 + 2 * f2 + 0.5 * f,
+          0.5 * f3 - 0.5 * f2};
+}
+
+/// Cubic interpolation of `v` at `posVoxel`, inside the box shrunk by `margin` (at least 1) only.
+/// The estimate samples the moved volume so: trilinear interpolation blurs it by an amount that
+/// changes with the sub-voxel position, and the blur's residual, projected on the reference's
+/// gradients, biased the motion by 0.1 mm on realistic runs (cubic: under 0.01).
+bool sampleCubic(const Volume& v, Vec3 posVoxel, double& out, double margin) {
+  const auto& d = v.grid.dims;
+  if (!(posVoxel.x >= margin && posVoxel.y >= margin && posVoxel.z >= margin &&
+        posVoxel.x <= double(d[0] - 1) - margin && posVoxel.y <= double(d[1] - 1) - margin &&
+        posVoxel.z <= double(d[2] - 1) - margin))
+    return false;
+  const std::int64_t i = std::int64_t(posVoxel.x), j = std::int64_t(posVoxel.y),
+                     k = std::int64_t(posVoxel.z);
+  const std::array<double, 4> wx = cubicWeights(posVoxel.x - double(i)),
+                              wy = cubicWeights(posVoxel.y - double(j)),
+                              wz = cubicWeights(posVoxel.z - double(k));
+  const std::int64_t sy = d[0], sz = d[0] * d[1];
+  const float* base = &v.voxels[std::size_t((i - 1) + sy * (j - 1) + sz * (k - 1))];
+  double sum = 0;
+  for (int c = 0; c < 4; ++c) {
+    double plane = 0;
+    for (int b = 0; b < 4; ++b) {
+      const float* row = base + c * sz + b * sy;
+      plane +=
+          wy[std::size_t(b)] * (wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3]);
+    }
+    sum += wz[std::size_t(c)] * plane;
+  }
+  out = sum;
+  return true;
+}
+
 Volume smoothed(const Volume& volume, double fwhmMm) {
   Volume copy{volume.grid, volume.voxels, nullptr};
   smoothVolume(copy, gaussianKernel(fwhmMm, copy.grid));
@@ -93,7 +132,8 @@ Realigner::Realigner(const Volume& reference) : grid_(reference.grid) {
     const std::int64_t sy = d[0], sz = d[0] * d[1];
     // Near the grid's faces the smoothing mirrors what lies inside, and what lies outside moves
     // in: those voxels would pull the fit toward no motion.
-    level.marginVoxels = std::ceil(fwhmVoxels) + 1;
+    level.marginVoxels =
+        std::ceil(4 * fwhmVoxels / 2.3548) + 1;  // the kernel's reach (4 σ), and one
     const auto m = std::int64_t(level.marginVoxels);
     for (std::int64_t k = m; k + m < d[2]; k += stride)
       for (std::int64_t j = m; j + m < d[1]; j += stride)
@@ -123,46 +163,54 @@ Realigner::Estimate Realigner::estimate(const Volume& moving, const RigidMotion&
     throw Error("realignment: the volume's grid is not the reference's");
   Estimate result;
   result.motion = start;
+  // A run's global intensity drifts (scanner heating: a few percent), and where the slab cuts
+  // the head, a change of intensity looks like a move along z to least squares on intensities:
+  // a seventh parameter scales the moved volume.
+  using Vector7 = Eigen::Matrix<double, 7, 1>;
+  using Matrix7 = Eigen::Matrix<double, 7, 7>;
+  double gain = 1;
   for (const Level& level : levels_) {
     const Volume m = smoothed(moving, level.smoothFwhmMm);
     for (int iteration = 0; iteration < 40; ++iteration) {
       ++result.iterations;
       const Mat4 voxelFromReference =
           grid_.voxelFromWorld * result.motion.movedFromReference(centreWorld_);
-      Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
-      Eigen::Matrix<double, 6, 1> gradient = Eigen::Matrix<double, 6, 1>::Zero();
+      Matrix7 normal = Matrix7::Zero();
+      Vector7 gradient = Vector7::Zero();
       double squares = 0, counted = 0;
       std::mutex sums;
-      parallel::forRanges(
-          std::size_t{0}, level.points.size(), std::size_t{8192},
-          [&](std::size_t b, std::size_t e) {
-            Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Zero();
-            Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
-            double s = 0, n = 0;
-            for (std::size_t p = b; p < e; ++p) {
-              const Point& point = level.points[p];
-              double value;
-              if (!sampleInside(m, voxelFromReference.transformPoint(point.posWorld), value))
-                continue;
-              const Eigen::Map<const Eigen::Matrix<double, 6, 1>> j(point.jacobian.data());
-              const double r = value - point.value;
-              a.selfadjointView<Eigen::Lower>().rankUpdate(j);
-              g += r * j;
-              s += r * r;
-              n += 1;
-            }
-            std::lock_guard lock(sums);
-            normal += a;
-            gradient += g;
-            squares += s;
-            counted += n;
-          });
+      parallel::forRanges(std::size_t{0}, level.points.size(), std::size_t{8192},
+                          [&](std::size_t b, std::size_t e) {
+                            Matrix7 a = Matrix7::Zero();
+                            Vector7 g = Vector7::Zero();
+                            double s = 0, n = 0;
+                            for (std::size_t p = b; p < e; ++p) {
+                              const Point& point = level.points[p];
+                              double value;
+                              if (!sampleCubic(m, voxelFromReference.transformPoint(point.posWorld),
+                                               value, level.marginVoxels))
+                                continue;
+                              const auto& d = point.jacobian;
+                              const Vector7 j{d[0], d[1], d[2], d[3], d[4], d[5], point.value};
+                              const double r = gain * value - point.value;
+                              a.selfadjointView<Eigen::Lower>().rankUpdate(j);
+                              g += r * j;
+                              s += r * r;
+                              n += 1;
+                            }
+                            std::lock_guard lock(sums);
+                            normal += a;
+                            gradient += g;
+                            squares += s;
+                            counted += n;
+                          });
       if (counted < 64) throw Error("realignment: the volume has moved out of the grid");
-      const Eigen::Matrix<double, 6, 1> step =
-          normal.selfadjointView<Eigen::Lower>().ldlt().solve(gradient);
+      const Vector7 step = normal.selfadjointView<Eigen::Lower>().ldlt().solve(gradient);
+      gain -= step[6];
       result.motion.translationMm = result.motion.translationMm - Vec3{step[0], step[1], step[2]};
       result.motion.rotationRad = result.motion.rotationRad - Vec3{step[3], step[4], step[5]};
       result.rmsResidual = std::sqrt(squares / counted);
+      result.intensityScale = gain;
       // Converged when no point moves by more than a thousandth of a millimetre (rotations as
       // arcs at 100 mm).
       const double moved = std::abs(step[0]) + std::abs(step[1]) + std::abs(step[2]) +

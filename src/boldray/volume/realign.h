@@ -1,13 +1,15 @@
 #pragma once
 // Rigid realignment of a run's volumes to a reference volume, as real-time fMRI does it for each
-// volume as it arrives (OpenNFT, AFNI's plug_realtime): six parameters, least squares on the
-// intensities, Gauss–Newton on a coarse-to-fine pyramid. As SPM's spm_realign, the Jacobian is
-// the reference's (its gradients, once per level), so an iteration costs one trilinear sample
-// and a few sums per point; each level's points are the reference's voxels (every second one
-// on the coarse level) where it shows the head.
+// volume as it arrives (OpenNFT, AFNI's plug_realtime): six parameters (and a global intensity
+// scale, so that a scanner's drift is not taken for motion), least squares on the intensities,
+// Gauss–Newton on two levels, both volumes smoothed by 3 voxels' FWHM then by 2. As SPM's
+// spm_realign, the Jacobian is the reference's (its gradients, once per level), so an iteration
+// costs one cubic sample of the moved volume and a few sums per point; a level's points are the
+// reference's voxels (every second one on the coarse level) where it shows the head, away from
+// the grid's faces.
 // Hand-written: Debian's registration toolkits (ITK, elastix) would cost a copy of each volume
 // into their image types and back within a 150 ms budget, and the method is a page of arithmetic
-// over Eigen's 6 × 6 solve.
+// over Eigen's 7 × 7 solve.
 
 #include <array>
 #include <vector>
@@ -41,7 +43,8 @@ class Realigner {
   struct Estimate {
     RigidMotion motion;
     int iterations = 0;
-    double rmsResidual = 0;  ///< over the finest level's points, in the volume's units
+    double rmsResidual = 0;     ///< over the finest level's points, in the volume's units
+    double intensityScale = 1;  ///< the reference's intensity over the volume's
   };
   /// The motion of `moving` (on the reference's grid) against the reference, starting from
   /// `start` (the previous volume's: heads move slowly).
