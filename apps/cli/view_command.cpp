@@ -58,6 +58,7 @@ void addViewCommand(CLI::App& app) {
                   "Activation seen through an opaque anatomy, DEPTH_MM (render's option)")
       ->transform([](const std::string& text) { return text == "off" ? std::string("0") : text; })
       ->check(CLI::Range(0.0, 1000.0));
+  frontend::addFollowOptions(*cmd, o->follow);
   cmd->callback([o, scene] {
     if (!scene->empty()) {  // its load options, layers and show-through came as words already
       const std::vector<std::string> names = frontend::pictureOptionNames();
@@ -68,8 +69,11 @@ void addViewCommand(CLI::App& app) {
           }));
     }
     engine::checkRendererName(o->renderer);
+    if (!o->load.funcPath.empty() && !o->follow.dir.empty())
+      throw Error("--follow takes the run from its folder: give no --func");
     if (!o->load.funcPath.empty() && o->load.anatPath.empty())
       throw Error("--func needs --anat (the functional run is shown over an anatomy)");
+    if (!o->follow.dir.empty()) o->load = engine::withFollowedAnatomy(o->load, o->follow);
     int status = 0;
     try {
       status = viewer::runViewer(*o);

@@ -6,7 +6,7 @@ pkg_check_modules(imgui REQUIRED IMPORTED_TARGET imgui)
 
 # Its window-free part: what is loaded, the view's state, slices, the script and the controller
 # that runs it (tested and fuzzed without a window).
-add_library(boldray_viewer_core STATIC session.cpp view_state.cpp slices.cpp script.cpp
+add_library(boldray_viewer_core STATIC session.cpp live_feed.cpp view_state.cpp slices.cpp script.cpp
                                        controller.cpp)
 add_library(boldray::viewer_core ALIAS boldray_viewer_core)
 target_include_directories(boldray_viewer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -7,6 +7,7 @@
 
 #include "boldray/frontend/command_line.h"
 #include "boldray/util/error.h"
+#include "live_feed.h"
 
 namespace boldray::viewer {
 namespace {
@@ -25,8 +26,23 @@ Vec3 mostActiveWorld(const Session& s) {
     const double a = std::abs(activity(i));
     if (a > bestValue) bestValue = a, best = i;
   }
+  if (!(bestValue > 0)) return s.data().anatomy.grid.centreWorld();  // nothing active
   const auto& d = f.grid().dims;
   return f.grid().worldFromVoxel.transformPoint(
+      {double(best % d[0]), double(best / d[0] % d[1]), double(best / (d[0] * d[1]))});
+}
+
+/// The world point of the largest value of a model's map; empty when it shows nothing.
+std::optional<Vec3> modelPeakWorld(const engine::ModelPicture& model) {
+  const Volume& map = model.map;
+  std::int64_t best = -1;
+  float bestValue = 0;
+  for (std::size_t i = 0; i < map.voxels.size(); ++i)
+    if (std::abs(map.voxels[i]) > bestValue)
+      bestValue = std::abs(map.voxels[i]), best = std::int64_t(i);
+  if (best < 0) return std::nullopt;
+  const auto& d = map.grid.dims;
+  return map.grid.worldFromVoxel.transformPoint(
       {double(best % d[0]), double(best / d[0] % d[1]), double(best / (d[0] * d[1]))});
 }
 
@@ -255,6 +271,12 @@ const std::vector<ScriptVerb> kVerbs = {
        c.waitUntil(Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                       std::chrono::duration<double>(arg(s, 0))));
      }},
+    {"wait-live", 1, 1,
+     "wait-live N: wait until the live run (view --follow) has N volumes in, or has ended",
+     [](C& c, const S& s) {
+       if (!c.session || !c.session->live) throw Error("wait-live: no live run (view --follow)");
+       c.waitForLive(static_cast<std::size_t>(std::max(0.0, arg(s, 0))));
+     }},
     {"state", 1, 1, "state PATH: the viewer's state as JSON",
      [](C& c, const S& s) { c.window().writeState(s.args[0]); }},
     {"quit", 0, 0, "quit", [](C& c, const S&) { c.quit = true; }},
@@ -371,6 +393,19 @@ void ViewerController::setMode(RenderMode mode) {
   }
   settings.mode = mode;
   noteChange();
+}
+
+void ViewerController::liveGrew() {
+  if (!session || !session->hasFunctional()) return;
+  if (followLive) settings.time = session->timePoints() - 1;
+  // The crosshair goes to the activation once the model first shows some (then it is the
+  // user's).
+  if (!livePeakShown_)
+    if (const auto model = session->study->sharedModel())
+      if (const std::optional<Vec3> peak = modelPeakWorld(*model)) {
+        crosshairWorld = *peak;
+        livePeakShown_ = true;
+      }
 }
 
 void ViewerController::setTime(double t) {
@@ -498,6 +533,12 @@ void ViewerController::stepScript(Clock::time_point now) {
     return;
   }
   if (now < scriptWaitUntil_) return;
+  if (scriptWaitVolumes_ > 0) {
+    const LiveFeed* feed = session ? session->feed.get() : nullptr;
+    if (feed && feed->volumes().size() < scriptWaitVolumes_ && !feed->ended()) return;
+    if (!feed && session && session->live) return;  // the window makes the feed
+    scriptWaitVolumes_ = 0;
+  }
   // Playback never settles, so a playing script goes on without waiting for the frame; but never
   // during a load, whose study the next line may need.
   if (window_.loading() || (!window_.settled() && !playback.playing)) {

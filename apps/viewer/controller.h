@@ -159,6 +159,15 @@ class ViewerController {
   void run(const ScriptCommand& command);
   /// The script waits until `when` before its next line.
   void waitUntil(Clock::time_point when) { scriptWaitUntil_ = when; }
+  /// The script waits until the live run has `volumes` volumes in (or has ended).
+  void waitForLive(std::size_t volumes) { scriptWaitVolumes_ = volumes; }
+
+  // A live run (`view --follow`).
+  /// The window applied the live run's newest volumes: the view follows the newest time point
+  /// unless the user has chosen one (followLive off).
+  void liveGrew();
+  /// Whether the view shows the newest volume as it arrives (off once the user picks a time).
+  bool followLive = true;
   bool quit = false;
   int exitStatus = 0;
 
@@ -168,6 +177,8 @@ class ViewerController {
   std::vector<ScriptCommand> script_;
   std::size_t scriptNext_ = 0;
   Clock::time_point scriptWaitUntil_{};
+  std::size_t scriptWaitVolumes_ = 0;
+  bool livePeakShown_ = false;  ///< the crosshair was put on the live model's first peak
   Clock::time_point scriptSettleStart_{};
 };
 

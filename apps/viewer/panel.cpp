@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "live_feed.h"
 #include "panel_widgets.h"
 #include "viewer_app.h"
 
@@ -116,6 +117,17 @@ void ViewerApp::draw3DView() {
                     std::string(renderModeName(controller_.settings.mode)).c_str(), fps,
                     lastRenderMs_);
     draw->AddText(ImVec2(origin.x + 8, origin.y + 6), IM_COL32(230, 230, 230, 255), text);
+    if (const LiveFeed* feed = controller_.session->feed.get()) {  // the live badge
+      std::snprintf(text, sizeof text,
+                    feed->ended() ? "run ended: %zu volumes" : "LIVE  %zu volumes",
+                    feed->volumes().size());
+      const ImVec2 at(origin.x + 8, origin.y + 24);
+      const ImVec2 extent = ImGui::CalcTextSize(text);
+      draw->AddRectFilled(
+          ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + extent.x + 4, at.y + extent.y + 2),
+          feed->ended() ? IM_COL32(70, 70, 70, 220) : IM_COL32(200, 30, 30, 220), 3);
+      draw->AddText(at, IM_COL32(255, 255, 255, 255), text);
+    }
   }
   if (loading_) {
     ImGui::SetCursorScreenPos(ImVec2(origin.x + size.x * 0.25f, origin.y + size.y * 0.5f));
@@ -144,11 +156,13 @@ void ViewerApp::draw3DView() {
 void ViewerApp::updateSlices() {
   if (!controller_.session) return;
   char anatomyKey[200], overlayKey[256];
-  std::snprintf(anatomyKey, sizeof anatomyKey, "%p %.9g %.9g %.9g %d %.9g %.9g %d",
-                static_cast<const void*>(controller_.session.get()), controller_.crosshairWorld.x,
-                controller_.crosshairWorld.y, controller_.crosshairWorld.z,
-                controller_.radiological, controller_.settings.window.min,
-                controller_.settings.window.max, controller_.settings.anatomyColormap);
+  std::snprintf(anatomyKey, sizeof anatomyKey, "%p %llu %.9g %.9g %.9g %d %.9g %.9g %d",
+                static_cast<const void*>(controller_.session.get()),
+                static_cast<unsigned long long>(controller_.session->version.load()),
+                controller_.crosshairWorld.x, controller_.crosshairWorld.y,
+                controller_.crosshairWorld.z, controller_.radiological,
+                controller_.settings.window.min, controller_.settings.window.max,
+                controller_.settings.anatomyColormap);
   // A highlighted cluster is a row of the current table; without one the table is made only
   // while its panel is open (not on every time point of a playback).
   if (selectedCluster_ >= 0) updateClusterTable();
@@ -333,6 +347,7 @@ void ViewerApp::drawPanel() {
       if (ImGui::RadioButton("combined (3)", &mode, 2)) controller_.setMode(RenderMode::Combined);
       if (!f) ImGui::EndDisabled();
     }
+    drawLiveSection();
     drawTimeSection();
     drawModelSection();
     drawClusterSection();  // where the activity is, right under when
@@ -385,6 +400,67 @@ void ViewerApp::drawFileSection() {
   }
 }
 
+void ViewerApp::drawLiveSection() {
+  const LiveFeed* feed = controller_.session->feed.get();
+  if (!feed || !ImGui::CollapsingHeader("Live run", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  const std::vector<engine::LiveVolume>& volumes = feed->volumes();
+  std::size_t flagged = 0;
+  for (const engine::LiveVolume& v : volumes) flagged += v.flagged;
+  if (feed->ended())
+    ImGui::Text("the run has ended: %zu volumes (%zu flagged)", volumes.size(), flagged);
+  else
+    ImGui::TextColored(ImVec4(1, 0.35f, 0.3f, 1), "LIVE: %zu volumes (%zu flagged)", volumes.size(),
+                       flagged);
+  ImGui::TextDisabled("following %s", feed->follow().dir.c_str());
+  if (ImGui::Checkbox("show the newest volume", &controller_.followLive) && controller_.followLive)
+    controller_.liveGrew();
+  if (volumes.empty()) return;
+  const engine::LiveVolume& last = volumes.back();
+  const double took = last.readMs + last.realignMs + last.modelMs;
+  ImGui::Text("last: FD %.2f mm, read %.0f + realign %.0f + model %.0f = %.0f ms",
+              last.framewiseDisplacementMm, last.readMs, last.realignMs, last.modelMs, took);
+  // The motion: framewise displacement (the limit dashed) and the translations (x red, y green,
+  // z blue), one point a volume.
+  const float width = ImGui::GetContentRegionAvail().x, height = 60;
+  for (int plot = 0; plot < 2; ++plot) {
+    ImGui::TextDisabled(
+        plot == 0 ? "framewise displacement (mm; limit %.2f)" : "translation x, y, z (mm)",
+        feed->follow().fdLimitMm);
+    const ImVec2 at = ImGui::GetCursorScreenPos();
+    ImGui::Dummy(ImVec2(width, height));
+    ImDrawList* draw = ImGui::GetWindowDrawList();
+    draw->AddRectFilled(at, ImVec2(at.x + width, at.y + height), IM_COL32(25, 25, 28, 255));
+    double lo = 0, hi = plot == 0 ? 2 * feed->follow().fdLimitMm : 0.5;
+    for (const engine::LiveVolume& v : volumes)
+      for (int a = 0; a < (plot == 0 ? 1 : 3); ++a) {
+        const double value = plot == 0 ? v.framewiseDisplacementMm : v.motion.translationMm[a];
+        lo = std::min(lo, value);
+        hi = std::max(hi, value);
+      }
+    const auto point = [&](std::size_t i, double value) {
+      const double x = volumes.size() > 1 ? double(i) / double(volumes.size() - 1) : 0;
+      return ImVec2(at.x + float(x) * width,
+                    at.y + height - float((value - lo) / (hi - lo)) * height);
+    };
+    if (plot == 0) {
+      const ImVec2 a = point(0, feed->follow().fdLimitMm),
+                   b = point(volumes.size() - 1, feed->follow().fdLimitMm);
+      draw->AddLine(ImVec2(at.x, a.y), ImVec2(at.x + width, b.y), IM_COL32(200, 80, 80, 160));
+    }
+    const ImU32 colours[] = {IM_COL32(230, 90, 80, 255), IM_COL32(90, 200, 90, 255),
+                             IM_COL32(90, 140, 240, 255)};
+    for (int a = 0; a < (plot == 0 ? 1 : 3); ++a)
+      for (std::size_t i = 1; i < volumes.size(); ++i) {
+        const auto value = [&](std::size_t k) {
+          return plot == 0 ? volumes[k].framewiseDisplacementMm
+                           : volumes[k].motion.translationMm[a];
+        };
+        draw->AddLine(point(i - 1, value(i - 1)), point(i, value(i)),
+                      plot == 0 ? IM_COL32(230, 230, 230, 255) : colours[a]);
+      }
+  }
+}
+
 void ViewerApp::drawTimeSection() {
   if (!controller_.session->hasFunctional() ||
       !ImGui::CollapsingHeader("Time", ImGuiTreeNodeFlags_DefaultOpen))
@@ -402,8 +478,10 @@ void ViewerApp::drawTimeSection() {
           model->summary().c_str());
   }
   int t = static_cast<int>(controller_.settings.time);
-  if (ImGui::SliderInt("time point", &t, 0, static_cast<int>(f.timePoints() - 1)))
+  if (ImGui::SliderInt("time point", &t, 0, static_cast<int>(f.timePoints() - 1))) {
     controller_.setTime(t);
+    controller_.followLive = false;  // held by the user (the Live section follows again)
+  }
   ImGui::Text("t = %.1f s  (TR %.2f s)", f.timeOfSeconds(controller_.settings.time),
               f.repetitionTimeSeconds());
   if (ImGui::Button("|<")) controller_.setTime(0);

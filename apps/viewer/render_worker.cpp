@@ -75,6 +75,11 @@ engine::RenderSession& RenderWorker::setPicture(const RenderRequest& request) {
         *session.study,
         inWindow ? engine::RendererContext::Current : engine::RendererContext::Headless);
     lastSession_ = request.session;
+    lastVersion_ = session.version;
+  }
+  if (session.version != lastVersion_) {  // a live run grew: its scene is made again
+    picture_->studyChanged();
+    lastVersion_ = session.version;
   }
   // The view as `boldray render` options: the picture is the copied command's by construction.
   const frontend::PictureOptions o = pictureOptions(session, request.settings, request.control,
@@ -122,6 +127,8 @@ void RenderWorker::serve() {
     RenderResult result;
     const auto start = std::chrono::steady_clock::now();
     try {
+      // The study is not changed while it is drawn (a live run's volumes wait for the frame).
+      std::lock_guard study(request.session->studyMutex);
       engine::RenderSession& picture = setPicture(request);
       if (request.movie) {
         exportMovie(request, picture);

@@ -44,6 +44,7 @@ struct RenderRequest {
   std::optional<figure::FigureRequest> figure;
   std::shared_ptr<MovieJob> movie;  ///< non-null: export a movie from this view
   std::uint64_t serial = 0;
+  std::uint64_t studyVersion = 0;  ///< Session::version when asked (a live run grows)
 };
 
 struct RenderResult {
@@ -91,6 +92,7 @@ class RenderWorker {
   /// context for "gpu" in a window).
   std::unique_ptr<engine::RenderSession> picture_;
   std::shared_ptr<Session> lastSession_;
+  std::uint64_t lastVersion_ = 0;
   const std::vector<Colormap>* colormaps_;
   std::function<void()> onFrame_;
   std::function<void(bool)> gpuContext_;

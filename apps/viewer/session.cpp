@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "boldray/io/nifti_reader.h"
+#include "live_feed.h"
 
 namespace boldray::viewer {
 namespace {
@@ -35,12 +36,15 @@ Histogram anatomyHistogram(const Volume& anatomy) {
 
 }  // namespace
 
-std::shared_ptr<Session> loadSession(const engine::LoadOptions& options,
-                                     const engine::LoadControl& control) {
-  const auto start = std::chrono::steady_clock::now();
-  auto s = std::make_shared<Session>();
-  s->load = options;
-  s->study = engine::Study::load(options, control);
+Session::Session() = default;
+Session::~Session() = default;
+
+namespace {
+
+/// The session's default scene and the statistics the panel shows, of its study loaded.
+std::shared_ptr<Session> finishSession(std::shared_ptr<Session> s,
+                                       const engine::LoadControl& control,
+                                       std::chrono::steady_clock::time_point start) {
   if (control.onProgress) control.onProgress(0.95, "scene");
   s->resources = s->study->makeScene({}, 0);
   s->setClustered(s->resources->clustered);
@@ -52,6 +56,32 @@ std::shared_ptr<Session> loadSession(const engine::LoadOptions& options,
   return s;
 }
 
+}  // namespace
+
+std::shared_ptr<Session> loadSession(const engine::LoadOptions& options,
+                                     const engine::LoadControl& control) {
+  const auto start = std::chrono::steady_clock::now();
+  auto s = std::make_shared<Session>();
+  s->load = options;
+  s->study = engine::Study::load(options, control);
+  return finishSession(std::move(s), control, start);
+}
+
+std::shared_ptr<Session> loadLiveSession(const engine::LoadOptions& options,
+                                         const engine::FollowOptions& follow,
+                                         const engine::LoadControl& control) {
+  const auto start = std::chrono::steady_clock::now();
+  auto s = std::make_shared<Session>();
+  s->load = engine::withFollowedAnatomy(options, follow);
+  if (control.onProgress) control.onProgress(0.1, "anatomy");
+  s->live = std::make_shared<engine::LiveRun>(s->load, follow);
+  if (control.onProgress) control.onProgress(0.5, "waiting for the run's first volume");
+  while (s->live->volumes().empty())
+    if (!s->live->next()) throw Error(follow.dir + ": no volume arrived");
+  s->study = s->live->study();
+  return finishSession(std::move(s), control, start);
+}
+
 BackgroundLoad::BackgroundLoad(engine::LoadOptions options) : options_(std::move(options)) {
   engine::LoadControl control;
   control.onProgress = [this](double fraction, const char* stage) {
@@ -61,6 +91,19 @@ BackgroundLoad::BackgroundLoad(engine::LoadOptions options) : options_(std::move
   };
   result_ =
       std::async(std::launch::async, [this, control] { return loadSession(options_, control); });
+}
+
+BackgroundLoad::BackgroundLoad(engine::LoadOptions options, engine::FollowOptions follow)
+    : options_(std::move(options)) {
+  engine::LoadControl control;
+  control.onProgress = [this](double fraction, const char* stage) {
+    fraction_ = fraction;
+    std::lock_guard lock(stageMutex_);
+    stage_ = stage;
+  };
+  result_ = std::async(std::launch::async, [this, control, follow] {
+    return loadLiveSession(options_, follow, control);
+  });
 }
 
 BackgroundLoad::~BackgroundLoad() {

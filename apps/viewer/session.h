@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "boldray/engine/live_run.h"
 #include "boldray/engine/study.h"
 
 namespace boldray::viewer {
@@ -21,9 +22,13 @@ struct Histogram {
   std::vector<float> counts;  ///< log(1 + count) per bin, so small tails stay visible
 };
 
+class LiveFeed;
+
 struct Session {
+  Session();
+  ~Session();
   engine::LoadOptions load;
-  std::unique_ptr<engine::Study> study;
+  std::shared_ptr<engine::Study> study;
   std::unique_ptr<engine::SceneResources> resources;  ///< the defaults; changed by the worker only
   Histogram histogram;
   std::int64_t mostActiveTime = 0;
@@ -32,6 +37,15 @@ struct Session {
   const engine::StudyData& data() const { return study->data(); }
   bool hasFunctional() const { return study->hasFunctional(); }
   std::int64_t timePoints() const { return study->timePoints(); }
+
+  /// `view --follow`: the live run, its feed (made by the window once it has the session), and
+  /// how often the study has changed (a render request drawn from an older one makes its scene
+  /// again). The render worker holds `studyMutex` while it draws from the study; the UI thread
+  /// changes the study only with it held.
+  std::shared_ptr<engine::LiveRun> live;
+  std::unique_ptr<LiveFeed> feed;
+  std::atomic<std::uint64_t> version{0};
+  std::mutex studyMutex;
 
   /// With a cluster size: the activity filtered at the thresholds last drawn (the render worker
   /// sets it; the slices and readouts read it, so all show the same clusters). Null otherwise.
@@ -53,10 +67,18 @@ struct Session {
 std::shared_ptr<Session> loadSession(const engine::LoadOptions& options,
                                      const engine::LoadControl& control = {});
 
+/// A live run's session (`view --follow`): the anatomy, and the run from its first volume, which
+/// the load waits for (up to the follow timeout; then an Error).
+std::shared_ptr<Session> loadLiveSession(const engine::LoadOptions& options,
+                                         const engine::FollowOptions& follow,
+                                         const engine::LoadControl& control = {});
+
 /// A load running on its own thread, so the window stays responsive.
 class BackgroundLoad {
  public:
   explicit BackgroundLoad(engine::LoadOptions options);
+  /// A live run's (loadLiveSession).
+  BackgroundLoad(engine::LoadOptions options, engine::FollowOptions follow);
   ~BackgroundLoad();
   /// True once the load has finished, with success or an error.
   bool ready() const;

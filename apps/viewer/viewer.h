@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "boldray/engine/live_run.h"
 #include "boldray/engine/options.h"
 #include "boldray/frontend/command_line.h"
 #include "boldray/util/error.h"
@@ -23,6 +24,8 @@ struct ViewerOptions {
   /// --scene: a scene file's picture options (its look, camera, mode, time), applied to the
   /// first study loaded.
   std::optional<frontend::PictureOptions> scenePicture;
+  /// --follow DIR: a live run, its anatomy --anat or DIR/anat.nii.gz (engine/live_run.h).
+  engine::FollowOptions follow;
 };
 
 /// Thrown when no window can be opened (no display): the caller may fall back to headless.

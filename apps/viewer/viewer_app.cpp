@@ -18,13 +18,14 @@
 #include "boldray/engine/backends.h"
 #include "boldray/engine/synth.h"
 #include "boldray/io/file_bytes.h"
+#include "live_feed.h"
 
 namespace boldray::viewer {
 namespace {
 
 bool sameRequest(const RenderRequest& a, const RenderRequest& b) {
   return a.session == b.session && a.settings == b.settings && a.width == b.width &&
-         a.height == b.height && a.camera == b.camera;
+         a.height == b.height && a.camera == b.camera && a.studyVersion == b.studyVersion;
 }
 
 }  // namespace
@@ -60,6 +61,10 @@ ViewerApp::ViewerApp(GLFWwindow* window, const ViewerOptions& options)
   if (!options.script.empty()) controller_.setScript(parseScript(options.script));
   if (!options.atlas.empty()) setAtlas(options.atlas, options.atlasLabels);
   engine::LoadOptions load = options.load;
+  if (!options.follow.dir.empty()) {  // a live run: its anatomy, then its first volume
+    loading_ = std::make_unique<BackgroundLoad>(load, options.follow);
+    return;
+  }
   if (load.anatPath.empty()) {  // the default data, made on first use as `demo` does
     const std::string dir = options.defaultData + "/data/dataset1";
     load.anatPath = dir + "/anat.nii.gz";
@@ -175,6 +180,20 @@ void ViewerApp::pollLoad() {
   }
 }
 
+void ViewerApp::pollLive() {
+  Session* s = controller_.session.get();
+  if (!s || !s->live) return;
+  if (!s->feed) s->feed = std::make_unique<LiveFeed>(s->live, [] { glfwPostEmptyEvent(); });
+  for (const std::string& m : s->feed->takeMessages()) {
+    std::fprintf(stderr, "boldray view: %s\n", m.c_str());
+    controller_.status = m;
+  }
+  std::unique_lock lock(s->studyMutex, std::try_to_lock);  // the worker is drawing: next frame
+  if (!lock || !s->feed->apply()) return;
+  ++s->version;
+  controller_.liveGrew();
+}
+
 void ViewerApp::adopt(std::shared_ptr<Session> s) {
   const bool first = !controller_.session;
   controller_.adopt(std::move(s));
@@ -229,6 +248,7 @@ void ViewerApp::requestRender() {
   const auto [w, h] = viewPixels();
   RenderRequest r;
   r.session = controller_.session;
+  r.studyVersion = controller_.session->version;
   r.settings = controller_.settings;
   r.control = controller_.camera;
   r.camera = orbitCamera(controller_.camera, controller_.session->study->framedSphereWorld(), w, h);
@@ -386,6 +406,7 @@ void ViewerApp::saveView(const std::string& path) {
 RenderRequest ViewerApp::fullViewRequest() {
   RenderRequest r;
   r.session = controller_.session;
+  r.studyVersion = controller_.session->version;
   r.settings = controller_.settings;
   std::tie(r.width, r.height) = viewPixels();
   r.control = controller_.camera;
@@ -450,6 +471,18 @@ void ViewerApp::writeState(const std::string& path) {
     j["shown"] = {{"width", shown_->width},
                   {"height", shown_->height},
                   {"fullResolution", shown_->fullResolution}};
+  if (controller_.session && controller_.session->feed) {
+    const LiveFeed& feed = *controller_.session->feed;
+    std::size_t flagged = 0;
+    for (const engine::LiveVolume& v : feed.volumes()) flagged += v.flagged;
+    j["live"] = {{"volumes", feed.volumes().size()},
+                 {"ended", feed.ended()},
+                 {"following", controller_.followLive},
+                 {"flagged", flagged},
+                 {"modelVoxelsShown", controller_.session->study->model()
+                                          ? controller_.session->study->model()->shown.size()
+                                          : 0}};
+  }
   if (controller_.session) {
     j["anat"] = controller_.session->load.anatPath;
     j["func"] = controller_.session->load.funcPath;
@@ -505,6 +538,7 @@ int ViewerApp::run() {
     glfwWaitEventsTimeout(nextWakeSeconds());
     pollLoad();
     pollRenderWorker();
+    pollLive();
     controller_.advancePlayback(
         Clock::now(),
         shown_ && submitted_ &&

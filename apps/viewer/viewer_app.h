@@ -68,6 +68,9 @@ class ViewerApp final : public ViewerWindow {
   // viewer_app.cpp
   void startLoad(engine::LoadOptions options);
   void pollLoad();
+  /// A live run's newest volumes into the study, when the render worker is not drawing it.
+  void pollLive();
+  void drawLiveSection();
   void adopt(std::shared_ptr<Session> session);
   void requestRender();
   void pollRenderWorker();

@@ -84,6 +84,47 @@ def motion_recovered():
     check(os.path.getsize(os.path.join(work, "moving.png")) > 0, "the live picture was written")
 
 
+def viewer_follows():
+    """`view --follow` in a real window (Xvfb): the run grows as volumes arrive, the view follows
+    the newest, the live badge and the model's voxels show."""
+    import json
+    from PIL import Image
+    folder = os.path.join(work, "viewed")
+    # 3 % BOLD (motor cortex at 3T) so that 60 volumes (two minutes) show it.
+    writer = subprocess.Popen([boldray, "synth", "--live", folder, "--volumes", "60", "--pace",
+                               "0.1", "--motion", "1", "--bold", "3", "--seed", "7"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    script = os.path.join(work, "view.txt")
+    states = [os.path.join(work, f"view_state{i}.json") for i in (1, 2)]
+    shot = os.path.join(work, "view.png")
+    with open(script, "w") as f:
+        f.write(f"wait-live 20\nstate {states[0]}\nwait-live 60\nwait 0.3\nstate {states[1]}\n"
+                f"screenshot {shot}\n")
+    while not os.path.exists(os.path.join(folder, "events.tsv")):
+        time.sleep(0.05)
+    p = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1280x800x24", boldray, "view",
+                        "--follow", folder, "--events", os.path.join(folder, "events.tsv"),
+                        "--follow-timeout", "3", "--script", script],
+                       capture_output=True, text=True, timeout=300)
+    writer.wait()
+    check(p.returncode == 0, "view --follow ran its script" + ("" if p.returncode == 0 else
+                                                               ": " + p.stderr[-400:]))
+    if p.returncode != 0:
+        return
+    first, last = (json.load(open(s)) for s in states)
+    check(first["live"]["volumes"] >= 20 and first["time"] == first["live"]["volumes"] - 1,
+          f"at 20 volumes the view shows the newest ({first['time']} of {first['live']['volumes']})")
+    check(last["live"]["volumes"] == 60 and last["time"] == 59 and last["live"]["following"],
+          f"at the end: 60 volumes, time point 59 shown ({last['time']})")
+    check(last["live"]["modelVoxelsShown"] > 0,
+          f"the live model shows voxels ({last['live']['modelVoxelsShown']})")
+    check(last["live"]["flagged"] >= 1, f"the jerks are flagged ({last['live']['flagged']})")
+    image = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    badge = image[20:40, 0:130]
+    red = (badge[..., 0] > 150) & (badge[..., 1] < 80) & (badge[..., 2] < 80)
+    check(red.sum() > 200, f"the LIVE badge is drawn ({int(red.sum())} red pixels)")
+
+
 def write_slowly(source, target, chunk=2048, pause=0.005):
     """Writes `source` to `target` in place, a chunk at a time, as a writer that does not rename."""
     data = open(source, "rb").read()
@@ -187,6 +228,7 @@ model_equals_offline()
 bad_input()
 if not quick:
     motion_recovered()
+    viewer_follows()
 if failures:
     print(f"{len(failures)} failed")
     sys.exit(1)

@@ -192,7 +192,7 @@ bool LiveRun::next() {
                             " volumes; a followed folder takes one volume a file: left out");
         return true;
       }
-      if (study_->hasFunctional() && !sameGrid(grid, grid_)) {
+      if (started_ && !sameGrid(grid, grid_)) {
         warnings_.push_back(
             taken->path + ": " +
             (grid.dims != grid_.dims
@@ -204,7 +204,7 @@ bool LiveRun::next() {
       }
       Volume volume = volumeFromImage(taken->image, 0, grid);
       record.readMs = millisecondsSince(record.found);
-      if (!study_->hasFunctional()) {
+      if (!started_) {
         warnings_.insert(warnings_.end(), gridWarnings.begin(), gridWarnings.end());
         const double tr =
             load_.repetitionTimeSeconds.value_or(taken->image.header().repetitionTimeSeconds());
@@ -223,7 +223,11 @@ bool LiveRun::next() {
 
 void LiveRun::start(const Grid& grid, double trSeconds) {
   grid_ = grid;
-  study_->attachLiveRun(FunctionalSeries::growing(grid, trSeconds));
+  trSeconds_ = trSeconds;
+  started_ = true;
+  change([study = study_, grid, trSeconds] {
+    study->attachLiveRun(FunctionalSeries::growing(grid, trSeconds));
+  });
   model::LiveDesign design{events_, trSeconds, load_.model.design, {}};
   if (follow_.motionConfounds) design.confoundNames = kMotionNames;
   expressions_ = load_.model.contrasts;
@@ -277,18 +281,21 @@ void LiveRun::addVolume(Volume volume, LiveVolume record) {
   const double motion[6] = {t.x, t.y, t.z, r.x, r.y, r.z};
   model_->add(volume.voxels.data(), follow_.motionConfounds ? std::span<const double>(motion)
                                                             : std::span<const double>());
-  study_->appendLiveVolume(volume);
-  redraw();
+  // The volume and the picture of the model with it, together: a study whose run is longer than
+  // its model's design is never seen.
+  change([study = study_, volume = std::make_shared<const Volume>(std::move(volume)),
+          picture = picture()] {
+    study->appendLiveVolume(*volume);
+    study->setLiveModel(picture);
+  });
   record.modelMs = millisecondsSince(modelStart);
   volumes_.push_back(std::move(record));
 }
 
-void LiveRun::redraw() {
-  const double tr = study_->repetitionTimeSeconds();
-  if (!model_->canFit()) {
-    study_->setLiveModel(emptyPicture(grid_, tr, model_->design(), events_, expressions_.front()));
-    return;
-  }
+std::shared_ptr<const ModelPicture> LiveRun::picture() {
+  const double tr = trSeconds_;
+  if (!model_->canFit())
+    return emptyPicture(grid_, tr, model_->design(), events_, expressions_.front());
   const model::NoiseModel noise = load_.model.noise;
   model::ArEstimate ar;
   ar.smooth = maskedSmoothing(load_.model.arSmoothFwhmMm, grid_, model_->voxels());
@@ -306,8 +313,8 @@ void LiveRun::redraw() {
   for (const std::string& e : expressions_)
     result->contrasts.push_back(makeContrast(e, result->design, result->fit));
   result_ = result;
-  study_->setLiveModel(std::make_shared<const ModelPicture>(
-      drawModel(result, result->contrasts.front(), load_.model, load_.clusters)));
+  return std::make_shared<const ModelPicture>(
+      drawModel(result, result->contrasts.front(), load_.model, load_.clusters));
 }
 
 }  // namespace boldray::engine

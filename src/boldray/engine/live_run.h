@@ -5,8 +5,10 @@
 // the study's run, and the model's map drawn again — so the study shows the activation the run so
 // far supports, and grows by a volume at a time without reading again what it has.
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -94,14 +96,27 @@ class LiveRun {
   /// The warnings since the last call.
   Warnings takeWarnings();
   const FollowOptions& follow() const { return follow_; }
+  /// How the study is changed (its run attached, a volume appended with the model's picture of
+  /// it, at once): by default there and then, on the thread calling next(); else handed to
+  /// `apply` to be run in order where no other thread reads the study (the viewer's UI thread,
+  /// between frames). The study is changed by no other means.
+  void setApply(std::function<void(std::function<void()>)> apply) { apply_ = std::move(apply); }
+  /// Makes a next() waiting for a volume return false (from any thread).
+  void cancel() { cancelled_ = true; }
 
  private:
   void start(const Grid& grid, double trSeconds);
   /// Realigns (or holds, before the reference) and adds a volume read from the folder.
   void takeIn(Volume volume, LiveVolume record);
   void addVolume(Volume volume, LiveVolume record);
-  /// Fits the volumes so far and gives the study the model's picture.
-  void redraw();
+  /// The model's picture of the volumes so far.
+  std::shared_ptr<const ModelPicture> picture();
+  void change(std::function<void()> f) {
+    if (apply_)
+      apply_(std::move(f));
+    else
+      f();
+  }
   LoadOptions load_;
   FollowOptions follow_;
   std::shared_ptr<Study> study_;
@@ -119,6 +134,10 @@ class LiveRun {
   std::unique_ptr<model::LiveGlm> model_;
   std::shared_ptr<const GlmResult> result_;
   std::vector<float> arRho_;  ///< the last AR(1) refit's coefficients, used until the next
+  double trSeconds_ = 0;
+  bool started_ = false;  ///< the first volume has fixed the grid and the TR
+  std::function<void(std::function<void()>)> apply_;
+  std::atomic<bool> cancelled_{false};
 };
 
 }  // namespace boldray::engine
