@@ -1,7 +1,8 @@
 # The benchmarks (`boldray bench`: the paper's tables, scaling, large runs, the kernel's ceiling,
 # batch): a target of their own, which the executable links.
 add_library(boldray_bench STATIC bench_command.cpp bench_measure.cpp bench_large.cpp
-                                 bench_ceiling.cpp bench_batch.cpp bench_layers.cpp)
+                                 bench_ceiling.cpp bench_batch.cpp bench_layers.cpp
+                                 bench_live.cpp)
 target_link_libraries(boldray_bench PRIVATE boldray::engine boldray::gl CLI11::CLI11
                                             nlohmann_json::nlohmann_json boldray::warnings)
 # The boldray executable: each command a file; the options come from boldray::frontend.

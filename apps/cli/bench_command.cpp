@@ -403,6 +403,7 @@ void runBench(const BenchOptions& o) {
   if (o.scaling) return runScaling(o);
   if (o.ceiling) return runCeiling(o);
   if (o.layers) return runLayersBench(o);
+  if (o.live) return runLiveBench(o);
   if (o.large) return runLargeBench(o);
   if (o.batchSubjects > 0) return runBatchBench(o, o.batchSubjects);
   const auto [width, height] = engine::parseSize(o.size);
@@ -492,6 +493,10 @@ void addBenchCommand(CLI::App& app) {
   cmd->add_flag("--layers", o->layers,
                 "A combined frame with 0, 1, 2, 4 and 8 overlay layers (and the AAL outline), and "
                 "with show-through, against none");
+  cmd->add_flag("--live", o->live,
+                "A live run's latency: from a volume's file complete to its picture (realigned, "
+                "the model updated, a combined frame drawn), median and worst, on a 64x64x40 "
+                "and a 97x115x97 run");
   cmd->add_flag("--ceiling", o->ceiling,
                 "Kernel samples/s against its packet ceiling (nothing skipped or terminated), "
                 "3 views, 1 and 2 threads");

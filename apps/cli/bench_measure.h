@@ -33,6 +33,7 @@ struct BenchOptions {
   bool large = false;           ///< the real-size scenario instead of the paper's tables
   bool ceiling = false;         ///< the kernel against its packet ceiling instead
   bool layers = false;          ///< what overlay layers and show-through cost a frame
+  bool live = false;            ///< a live run's latency per volume
   int batchSubjects = 0;        ///< above 0: `batch` runs per minute over this many subjects
   std::vector<std::string> shapes{"fmriprep", "hcp"};  ///< its runs (engine::largeShape)
   std::vector<std::string> datatypes{"float32"};       ///< and their voxels' types
@@ -99,6 +100,8 @@ void runLargeBench(const BenchOptions& o);
 void runCeiling(const BenchOptions& o);
 /// `bench --layers`: a combined frame with 0–8 overlay layers and with show-through.
 void runLayersBench(const BenchOptions& o);
+/// `bench --live` (bench_live.cpp): a live run's latency, from a volume's file to its picture.
+void runLiveBench(const BenchOptions& o);
 /// `bench --batch`: runs per minute of `boldray batch` for 1, 2 and 3 ranks.
 void runBatchBench(const BenchOptions& o, int subjects);
 

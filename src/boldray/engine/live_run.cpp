@@ -225,8 +225,12 @@ void LiveRun::start(const Grid& grid, double trSeconds) {
   grid_ = grid;
   trSeconds_ = trSeconds;
   started_ = true;
-  change([study = study_, grid, trSeconds] {
-    study->attachLiveRun(FunctionalSeries::growing(grid, trSeconds));
+  // Room for the run the events plan (and a quarter more): its voxels are not moved as it grows.
+  double end = 0;
+  for (const model::Event& e : events_) end = std::max(end, e.onsetSeconds + e.durationSeconds);
+  const auto expected = std::int64_t(std::clamp(1.25 * end / trSeconds, 64.0, 4096.0));
+  change([study = study_, grid, trSeconds, expected] {
+    study->attachLiveRun(FunctionalSeries::growing(grid, trSeconds, expected));
   });
   model::LiveDesign design{events_, trSeconds, load_.model.design, {}};
   if (follow_.motionConfounds) design.confoundNames = kMotionNames;

@@ -5,6 +5,7 @@
 // the HCP write (float32, or int16 and float64 to test every datatype). Deterministic from the
 // seed.
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -74,6 +75,8 @@ struct RealisticSpec {
   double driftPercent = 2;
   std::int64_t timePoints = 160;
   double trSeconds = 2;
+  std::array<std::int64_t, 3> dims{64, 64, 30};  ///< the EPI's grid, centred on the brain
+  double spacingMm = 3.5;
   bool operator==(const RealisticSpec&) const = default;
 };
 /// The sphere's centre, world mm (left precentral gyrus).

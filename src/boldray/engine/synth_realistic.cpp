@@ -22,13 +22,15 @@ class RealisticRun {
  public:
   RealisticRun(const RealisticSpec& spec, const SyntheticAnatomy& anatomy, Random& random)
       : spec_(spec), anatomy_(anatomy.volume), random_(random) {
-    worldFromVoxel_ = storageWorldFromVoxel(kDims, kSpacing, kBrainCentreWorld + Vec3{0, 0, 8});
+    const double spacing[3] = {spec.spacingMm, spec.spacingMm, spec.spacingMm};
+    worldFromVoxel_ =
+        storageWorldFromVoxel(spec.dims.data(), spacing, kBrainCentreWorld + Vec3{0, 0, 8});
     makeHead();
     baseline_.resize(perVolume());
     inBlob_.resize(perVolume());
-    for (std::int64_t k = 0, i = 0; k < kDims[2]; ++k)
-      for (std::int64_t y = 0; y < kDims[1]; ++y)
-        for (std::int64_t x = 0; x < kDims[0]; ++x, ++i) {
+    for (std::int64_t k = 0, i = 0; k < dims()[2]; ++k)
+      for (std::int64_t y = 0; y < dims()[1]; ++y)
+        for (std::int64_t x = 0; x < dims()[0]; ++x, ++i) {
           const Voxel v = voxelAt({double(x), double(y), double(k)}, nullptr);
           baseline_[std::size_t(i)] = v.baseline;
           inBlob_[std::size_t(i)] = v.blob;
@@ -49,9 +51,8 @@ class RealisticRun {
     }
   }
 
-  static constexpr std::int64_t kDims[3] = {64, 64, 30};
-  static constexpr double kSpacing[3] = {3.5, 3.5, 3.5};
-  std::size_t perVolume() const { return std::size_t(kDims[0] * kDims[1] * kDims[2]); }
+  const std::array<std::int64_t, 3>& dims() const { return spec_.dims; }
+  std::size_t perVolume() const { return std::size_t(dims()[0] * dims()[1] * dims()[2]); }
   const Mat4& worldFromVoxel() const { return worldFromVoxel_; }
   const std::vector<model::Event>& events() const { return events_; }
   std::size_t blobVoxels() const {
@@ -75,9 +76,9 @@ class RealisticRun {
     const double drift = 1 + spec_.driftPercent / 100 * seconds / runEnd +
                          spec_.driftPercent / 400 * std::sin(2 * std::numbers::pi * seconds / 400);
     const double innovation = std::sqrt(1 - spec_.ar1 * spec_.ar1);
-    for (std::int64_t k = 0, i = 0; k < kDims[2]; ++k)
-      for (std::int64_t y = 0; y < kDims[1]; ++y)
-        for (std::int64_t x = 0; x < kDims[0]; ++x, ++i) {
+    for (std::int64_t k = 0, i = 0; k < dims()[2]; ++k)
+      for (std::int64_t y = 0; y < dims()[1]; ++y)
+        for (std::int64_t x = 0; x < dims()[0]; ++x, ++i) {
           const auto v = std::size_t(i);
           if (t > 0) noise_[v] = spec_.ar1 * noise_[v] + innovation * sigma_[v] * random_.normal();
           const Voxel voxel = headFromMoved
@@ -104,9 +105,10 @@ class RealisticRun {
   /// millimetre). The task's sphere stays sharp: a voxel is in it or not.
   void makeHead() {
     constexpr double kPast = 4, kFine = 0.5;
-    const std::array<std::int64_t, 3> dims = {std::int64_t((kDims[0] + 2 * kPast) / kFine),
-                                              std::int64_t((kDims[1] + 2 * kPast) / kFine),
-                                              std::int64_t((kDims[2] + 2 * kPast) / kFine)};
+    const std::array<std::int64_t, 3> dims = {
+        std::int64_t((double(spec_.dims[0]) + 2 * kPast) / kFine),
+        std::int64_t((double(spec_.dims[1]) + 2 * kPast) / kFine),
+        std::int64_t((double(spec_.dims[2]) + 2 * kPast) / kFine)};
     const double start = -kPast - kFine / 2;
     const Grid grid = Grid::make(dims, worldFromVoxel_ * Mat4::translation({start, start, start}) *
                                            Mat4::scale({kFine, kFine, kFine}));
@@ -117,7 +119,7 @@ class RealisticRun {
           headSignal_.voxels[std::size_t(i + dims[0] * (j + dims[1] * k))] = float(
               headAt(grid.worldFromVoxel.transformPoint({double(i), double(j), double(k)})).first);
     });
-    smoothVolume(headSignal_, gaussianKernel(kSpacing[0], grid));
+    smoothVolume(headSignal_, gaussianKernel(spec_.spacingMm, grid));
   }
   struct Voxel {
     double baseline;
@@ -146,6 +148,11 @@ void checkRealistic(const RealisticSpec& spec, const char* command) {
   if (!(spec.tsnr > 0) || spec.timePoints < 2 || !(spec.trSeconds > 0) || spec.boldPercent < 0)
     throw Error(std::string(command) +
                 ": --tsnr, --tr and the run must be positive, --bold not negative");
+  if (spec.dims[0] < 8 || spec.dims[1] < 8 || spec.dims[2] < 8 || spec.dims[0] > 512 ||
+      spec.dims[1] > 512 || spec.dims[2] > 512 || !(spec.spacingMm >= 0.5 && spec.spacingMm <= 10))
+    throw Error(std::string(command) +
+                ": the grid must be 8 to 512 voxels along each axis, of "
+                "0.5 to 10 mm");
 }
 
 void writeEventsTsv(const std::string& path, const std::vector<model::Event>& events) {
@@ -193,7 +200,7 @@ std::string synthesizeRealistic(const RealisticSpec& spec, const std::string& ou
   // int16 with a scale factor, as scanners write it.
   const float largest = *std::max_element(run.begin(), run.end());
   io::NiftiWriteSpec funcSpec;
-  const auto& dims = RealisticRun::kDims;
+  const auto& dims = epi.dims();
   funcSpec.dims = {dims[0], dims[1], dims[2], spec.timePoints};
   funcSpec.datatype = io::DataType::Int16;
   funcSpec.worldFromVoxel = epi.worldFromVoxel();
@@ -276,7 +283,7 @@ std::string synthesizeLive(const LiveSynthSpec& spec, const std::string& outDir,
   io::writeFileAtomically(outDir + "/motion.tsv", tsv);
 
   io::NiftiWriteSpec volumeSpec;
-  const auto& dims = RealisticRun::kDims;
+  const auto& dims = epi.dims();
   volumeSpec.dims = {dims[0], dims[1], dims[2]};
   volumeSpec.datatype = io::DataType::Int16;
   volumeSpec.worldFromVoxel = epi.worldFromVoxel();

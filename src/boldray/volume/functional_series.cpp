@@ -30,7 +30,8 @@ FunctionalSeries::FunctionalSeries(io::NiftiImage image, Grid grid, TimePointSto
   if (storage_ == TimePointStorage::Preload && !keptAsStored) holdAsFloat32();
 }
 
-FunctionalSeries FunctionalSeries::growing(const Grid& grid, double trSeconds) {
+FunctionalSeries FunctionalSeries::growing(const Grid& grid, double trSeconds,
+                                           std::int64_t expectedTimePoints) {
   io::NiftiImage image;
   io::NiftiHeader& h = image.info.header;
   h.dim = {4, grid.dims[0], grid.dims[1], grid.dims[2], 0, 1, 1, 1};
@@ -42,6 +43,7 @@ FunctionalSeries FunctionalSeries::growing(const Grid& grid, double trSeconds) {
   image.held = true;
   FunctionalSeries series(std::move(image), grid, TimePointStorage::Preload);
   series.trSeconds_ = trSeconds;
+  series.expectedTimePoints_ = std::max<std::int64_t>(1, expectedTimePoints);
   return series;
 }
 
@@ -54,8 +56,10 @@ void FunctionalSeries::append(const Volume& volume) {
   const std::size_t size = volume.voxels.size() * sizeof(float);
   const std::size_t held = std::size_t(timePoints_) * size;
   if (!growingBytes_ || growingBytes_->size < held + size) {
-    // Room for twice the run (or 16 volumes): appending stays one volume's copy on average.
-    auto larger = std::make_shared<BulkBytes>(std::max(2 * held, 16 * size));
+    // Room for the run expected, then for twice the run: appending stays one volume's copy on
+    // average, and the pages are not touched until written.
+    auto larger =
+        std::make_shared<BulkBytes>(std::max(2 * held, std::size_t(expectedTimePoints_) * size));
     if (held > 0) std::memcpy(larger->data(), raw_.borrowed.data(), held);
     growingBytes_ = std::move(larger);
   }

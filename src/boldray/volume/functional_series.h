@@ -33,8 +33,10 @@ class FunctionalSeries {
   /// Wraps an image already read.
   FunctionalSeries(io::NiftiImage image, Grid grid, TimePointStorage storage);
   /// A run of no time points on `grid` that grows by `append` (a live run): float32 voxels in
-  /// memory, as a preloaded float32 run holds them.
-  static FunctionalSeries growing(const Grid& grid, double trSeconds);
+  /// memory, as a preloaded float32 run holds them, with room for `expectedTimePoints` (the
+  /// memory is reserved, not touched: a longer run moves its voxels once they pass it).
+  static FunctionalSeries growing(const Grid& grid, double trSeconds,
+                                  std::int64_t expectedTimePoints = 16);
   /// Appends a time point (float voxels on the run's grid; throws an Error for another grid).
   /// Not thread-safe against readers: the buffer may move.
   void append(const Volume& volume);
@@ -90,6 +92,7 @@ class FunctionalSeries {
   std::int64_t timePoints_ = 0;
   double trSeconds_ = 0, toffsetSeconds_ = 0;
   std::shared_ptr<BulkBytes> growingBytes_;  ///< a growing run's buffer (room for more)
+  std::int64_t expectedTimePoints_ = 16;
   /// Replaces the voxels by float32 ones, scaling applied.
   void holdAsFloat32();
   /// The calling thread's buffer for an indexed run's bytes of a time point.

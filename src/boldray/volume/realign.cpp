@@ -124,8 +124,10 @@ Realigner::Realigner(const Volume& reference) : grid_(reference.grid) {
   if (!(threshold > 0)) throw Error("realignment: the reference volume has no signal");
   const Vec3 spacing = grid_.spacingMm();
   const double voxelMm = std::max({spacing.x, spacing.y, spacing.z});
-  // Coarse: smoothed over 3 voxels, every second voxel; fine: 1.5 voxels, every voxel.
-  for (const auto [fwhmVoxels, stride] : {std::pair{3.0, 2}, std::pair{2.0, 1}}) {
+  // Coarse: smoothed over 3 voxels, every second point of the fine level's; fine: over 2 voxels,
+  // a point every 3 mm or so (SPM samples every 4 mm; small voxels need not all be summed).
+  const int fine = std::max(1, int(std::floor(3.0 / voxelMm + 0.5)));
+  for (const auto [fwhmVoxels, stride] : {std::pair{3.0, 2 * fine}, std::pair{2.0, fine}}) {
     Level& level = levels_.emplace_back();
     level.smoothFwhmMm = fwhmVoxels * voxelMm;
     const Volume f = smoothed(reference, level.smoothFwhmMm);
