@@ -177,48 +177,50 @@ Warnings LiveRun::takeWarnings() {
 }
 
 bool LiveRun::next() {
-  while (true) {
-    std::optional<VolumeFolder::Taken> taken = folder_.poll(warnings_);
-    if (taken) {
-      lastArrival_ = Clock::now();
-      LiveVolume record;
-      record.path = taken->path;
-      record.found = Clock::now();
-      Warnings gridWarnings;
-      const Grid grid = gridFromHeader(taken->image.header(), taken->path, gridWarnings);
-      if (taken->image.header().volumes != 1) {
-        warnings_.push_back(taken->path + ": dim[4] " +
-                            std::to_string(taken->image.header().volumes) +
-                            " volumes; a followed folder takes one volume a file: left out");
-        return true;
-      }
-      if (started_ && !sameGrid(grid, grid_)) {
-        warnings_.push_back(
-            taken->path + ": " +
-            (grid.dims != grid_.dims
-                 ? "dim[1..3] " + dimsText(grid.dims) + " is not the run's " + dimsText(grid_.dims)
-                 : "its sform/qform places it elsewhere "
-                   "than the run's first volume") +
-            ": left out of the live run");
-        return true;
-      }
-      Volume volume = volumeFromImage(taken->image, 0, grid);
-      record.readMs = millisecondsSince(record.found);
-      if (!started_) {
-        warnings_.insert(warnings_.end(), gridWarnings.begin(), gridWarnings.end());
-        const double tr =
-            load_.repetitionTimeSeconds.value_or(taken->image.header().repetitionTimeSeconds());
-        if (!(tr > 0))
-          throw Error(taken->path + ": pixdim[4]: no TR: give --tr (the live model needs it)");
-        start(grid, tr);
-      }
-      takeIn(std::move(volume), std::move(record));
-      return true;
-    }
+  while (!cancelled_) {
+    if (takeAvailable()) return true;
     if (std::chrono::duration<double>(Clock::now() - lastArrival_).count() > follow_.timeoutSeconds)
       return false;
     std::this_thread::sleep_for(std::chrono::duration<double>(follow_.pollSeconds));
   }
+  return false;
+}
+
+bool LiveRun::takeAvailable() {
+  std::optional<VolumeFolder::Taken> taken = folder_.poll(warnings_);
+  if (!taken) return false;
+  lastArrival_ = Clock::now();
+  LiveVolume record;
+  record.path = taken->path;
+  record.found = Clock::now();
+  Warnings gridWarnings;
+  const Grid grid = gridFromHeader(taken->image.header(), taken->path, gridWarnings);
+  if (taken->image.header().volumes != 1) {
+    warnings_.push_back(taken->path + ": dim[4] " + std::to_string(taken->image.header().volumes) +
+                        " volumes; a followed folder takes one volume a file: left out");
+    return true;
+  }
+  if (started_ && !sameGrid(grid, grid_)) {
+    warnings_.push_back(taken->path + ": " +
+                        (grid.dims != grid_.dims ? "dim[1..3] " + dimsText(grid.dims) +
+                                                       " is not the run's " + dimsText(grid_.dims)
+                                                 : "its sform/qform places it elsewhere than the "
+                                                   "run's first volume") +
+                        ": left out of the live run");
+    return true;
+  }
+  Volume volume = volumeFromImage(taken->image, 0, grid);
+  record.readMs = millisecondsSince(record.found);
+  if (!started_) {
+    warnings_.insert(warnings_.end(), gridWarnings.begin(), gridWarnings.end());
+    const double tr =
+        load_.repetitionTimeSeconds.value_or(taken->image.header().repetitionTimeSeconds());
+    if (!(tr > 0))
+      throw Error(taken->path + ": pixdim[4]: no TR: give --tr (the live model needs it)");
+    start(grid, tr);
+  }
+  takeIn(std::move(volume), std::move(record));
+  return true;
 }
 
 void LiveRun::start(const Grid& grid, double trSeconds) {

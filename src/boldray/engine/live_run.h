@@ -89,6 +89,9 @@ class LiveRun {
   /// arrived for the timeout (the run has ended). A volume on another grid than the first is
   /// refused with a warning naming it, and the run goes on.
   bool next();
+  /// Takes the next volume in if one is complete, without waiting: true when one was taken (or
+  /// refused). For a caller with a loop of its own (the web page's worker).
+  bool takeAvailable();
   const std::shared_ptr<Study>& study() const { return study_; }
   const std::vector<LiveVolume>& volumes() const { return volumes_; }
   /// The model's fit of the volumes so far (null until it can be fitted).

@@ -139,8 +139,8 @@ class RealisticRun {
   Random& random_;
   Mat4 worldFromVoxel_;
   std::vector<double> baseline_, noise_, sigma_, response_, frames_;
-  std::vector<double> inBlob_;    ///< each voxel's share of the task's sphere
-  Volume headSignal_, headTask_;  ///< makeHead's
+  std::vector<bool> inBlob_;
+  Volume headSignal_;  ///< makeHead's
   std::vector<model::Event> events_;
 };
 
