@@ -17,6 +17,7 @@
 #include "boldray/boldray.h"
 #include "boldray/engine/glm.h"
 #include "boldray/engine/info.h"
+#include "boldray/engine/live_run.h"
 #include "boldray/engine/session.h"
 #include "boldray/figure/study_figure.h"
 #include "boldray/frontend/command_line.h"
@@ -63,6 +64,56 @@ class PyStudy {
     load_ = load;
   }
 
+  /// A live run (docs/live.md): the volumes appearing in `follow.dir`, over the anatomy the
+  /// words name (--anat) or the folder's anat.nii.gz. Waits for nothing: next() takes them.
+  PyStudy(const std::vector<std::string>& words, const engine::FollowOptions& follow)
+      : loadWords_(words) {
+    load_ = engine::withFollowedAnatomy(frontend::parseLoadWords(words), follow);
+    py::gil_scoped_release release;
+    live_ = std::make_unique<engine::LiveRun>(load_, follow);
+    study_ = live_->study();
+    session_ = std::make_unique<engine::RenderSession>(study_);
+  }
+
+  /// Waits for the live run's next volume and takes it in: false once the run has ended.
+  bool next() {
+    if (!live_) throw Error("next: the study is not a live run (boldray.follow)");
+    py::gil_scoped_release release;
+    const std::lock_guard lock(sessionMutex_);
+    const std::size_t before = live_->volumes().size();
+    while (live_->next())
+      if (live_->volumes().size() > before) {
+        session_->studyChanged();
+        return true;
+      }
+    return false;
+  }
+  /// The volumes taken in: (path, translation mm, rotation rad, framewise displacement, flagged,
+  /// read ms, realign ms, model ms) each.
+  py::list liveVolumes() const {
+    py::list out;
+    if (!live_) return out;
+    for (const engine::LiveVolume& v : live_->volumes()) {
+      const Vec3 &t = v.motion.translationMm, &r = v.motion.rotationRad;
+      out.append(py::make_tuple(v.path, py::make_tuple(t.x, t.y, t.z),
+                                py::make_tuple(r.x, r.y, r.z), v.framewiseDisplacementMm, v.flagged,
+                                v.readMs, v.realignMs, v.modelMs));
+    }
+    return out;
+  }
+  std::vector<std::string> liveWarnings() { return live_ ? live_->takeWarnings() : Warnings{}; }
+  /// The live model's first contrast's z at the run's grid, (x, y, z) float32; None before it
+  /// can be fitted.
+  py::object liveZ() const {
+    if (!live_ || !live_->result()) return py::none();
+    const engine::GlmResult& r = *live_->result();
+    const Volume z = r.volumeOf(r.contrasts.front().maps.z);
+    const auto& d = z.grid.dims;
+    py::array_t<float, py::array::f_style> out({d[0], d[1], d[2]});
+    std::memcpy(out.mutable_data(), z.voxels.data(), z.voxels.size() * sizeof(float));
+    return std::move(out);
+  }
+
   /// The web page with this study inside, on the picture `words` ask for (`boldray export`).
   py::bytes exportPage(const std::vector<std::string>& words, const std::string& title) {
     const frontend::PictureOptions o = frontend::parsePictureWords(words);  // bad words fail here
@@ -93,6 +144,13 @@ class PyStudy {
   }
 
   std::int64_t timePoints() const { return study_->timePoints(); }
+  std::vector<double> affine() const {
+    std::vector<double> m;
+    if (!study_->hasFunctional()) return m;
+    for (const auto& row : study_->data().functional->grid().worldFromVoxel.m)
+      m.insert(m.end(), row.begin(), row.end());
+    return m;
+  }
   double tr() const { return study_->repetitionTimeSeconds(); }
   double threshold() const { return study_->activityScale().threshold; }
   const Warnings& warnings() const { return study_->warnings(); }
@@ -212,6 +270,7 @@ class PyStudy {
     path = memory->name;
   }
 
+  std::unique_ptr<engine::LiveRun> live_;  ///< boldray.follow's; declared first, goes last
   std::shared_ptr<engine::Study> study_;
   std::mutex sessionMutex_;
   std::unique_ptr<engine::RenderSession> session_;  ///< guarded by sessionMutex_
@@ -342,5 +401,22 @@ PYBIND11_MODULE(_boldray, m) {
       .def("save_scene", &PyStudy::saveScene)
       .def("activity", &PyStudy::activity)
       .def("clusters", &PyStudy::clusters)
-      .def("time_course", &PyStudy::timeCourse);
+      .def("time_course", &PyStudy::timeCourse)
+      .def(
+          py::init([](const std::vector<std::string>& words, const std::string& dir, double timeout,
+                      int realignTo, double fdLimit, bool motionConfounds, int arEvery) {
+            engine::FollowOptions follow;
+            follow.dir = dir;
+            follow.timeoutSeconds = timeout;
+            follow.realignTo = realignTo;
+            follow.fdLimitMm = fdLimit;
+            follow.motionConfounds = motionConfounds;
+            follow.arEvery = arEvery;
+            return std::make_unique<PyStudy>(words, follow);
+          }))
+      .def("next", &PyStudy::next)
+      .def_property_readonly("live_volumes", &PyStudy::liveVolumes)
+      .def("live_warnings", &PyStudy::liveWarnings)
+      .def("live_z", &PyStudy::liveZ)
+      .def_property_readonly("run_affine", &PyStudy::affine);
 }

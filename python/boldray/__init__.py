@@ -20,7 +20,7 @@ import numpy as np
 
 from . import _boldray
 
-__all__ = ["Study", "Image", "Interactive", "info", "show", "version"]
+__all__ = ["Study", "LiveStudy", "Image", "Interactive", "follow", "info", "show", "version"]
 
 version = _boldray.version()
 # The engine's option table (`boldray options --json`): every keyword's kind, by its CLI name.
@@ -342,6 +342,73 @@ class Study:
         (as FSL's FEAT report plots them). Empty arrays outside the model's mask."""
         values, _, _, _, fitted = self._study.time_course(*map(float, world_mm))
         return {"data": values, "fit": fitted}
+
+
+class LiveStudy(Study):
+    """A run while it is acquired (``boldray.follow``): iterate to take each volume in as it
+    appears — realigned, the model updated — until the run ends; each step yields the volume's
+    record. ``render``, ``figure``, ``clusters`` and the rest draw the run so far (the model's
+    map by default)."""
+
+    def __init__(self, folder, anat=None, timeout=30, realign_to=0, fd_limit=0.5,
+                 motion_confounds=False, ar_every=10, **load_options):
+        if "events" in load_options and load_options["events"] is not None:
+            load_options["events"] = _path(load_options["events"])
+        if anat is not None:
+            load_options["anat"] = _path(anat)
+        words = _keywords(load_options, True, "load option")
+        if realign_to is None or realign_to == "off":
+            realign_to = -1
+        self._study = _boldray.Study(words, _path(folder), float(timeout), int(realign_to),
+                                     float(fd_limit), bool(motion_confounds), int(ar_every))
+        self._layer_folder = None
+
+    def next(self):
+        """Waits for the next volume and takes it in; its record, or None once the run has
+        ended (nothing new for ``timeout`` seconds)."""
+        return self.volumes[-1] if self._study.next() else None
+
+    def __iter__(self):
+        while True:
+            record = self.next()
+            if record is None:
+                return
+            yield record
+
+    @property
+    def volumes(self):
+        """Every volume taken in: dicts of path, translation (mm), rotation (radians), fd
+        (framewise displacement, mm), flagged, and the milliseconds read, realign and model
+        took."""
+        keys = ("path", "translation", "rotation", "fd", "flagged", "read_ms", "realign_ms",
+                "model_ms")
+        return [dict(zip(keys, v)) for v in self._study.live_volumes]
+
+    @property
+    def warnings(self):
+        return list(self._study.live_warnings())
+
+    def z(self):
+        """The live model's z map (its first contrast) on the run's grid, as a nibabel image
+        (``(array, affine)`` without nibabel); None before the model can be fitted."""
+        z = self._study.live_z()
+        if z is None:
+            return None
+        affine = np.array(self._study.run_affine, dtype=np.float64).reshape(4, 4)
+        try:
+            import nibabel
+            return nibabel.Nifti1Image(z, affine)
+        except ImportError:
+            return z, affine
+
+
+def follow(folder, events=None, anat=None, **options):
+    """A live run (docs/live.md): the volumes appearing in ``folder`` (one NIfTI a volume, in
+    name order), over ``anat`` (default: the folder's anat.nii.gz), with the model of
+    ``events`` (or ``blocks``). Options: timeout (seconds without a volume that end the run),
+    realign_to (a volume, or "off"), fd_limit (mm), motion_confounds, ar_every, and the model's
+    and load options as keywords. Iterate the result to take the volumes in."""
+    return LiveStudy(folder, anat=anat, events=events, **options)
 
 
 def glm(func, events=None, blocks=None, **model):

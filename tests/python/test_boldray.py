@@ -255,6 +255,9 @@ def render_options():
     not_picture |= {"colorbar", "orientation-labels", "scale-bar", "scale-bar-mm", "dpi", "scene",
                     "save-scene"}
     not_picture |= set(MODEL_SAMPLES)
+    # A live run's are boldray.follow()'s keywords (test_follow_takes_a_live_run_in_...).
+    not_picture |= {"follow", "follow-timeout", "realign-to", "fd-limit", "motion-confounds",
+                    "ar-every", "save-live"}
     return [n for n in names if n.replace("-", "_") not in not_picture and n not in not_picture]
 
 
@@ -572,3 +575,39 @@ def test_figures_and_scenes_are_the_command_lines(synth):
         assert "anat" not in json.load(f)["options"]
     with pytest.raises(ValueError, match="scene"):
         study.render(scene=os.path.join(WORK, "fig-py.png"))  # not a scene file
+
+
+def test_follow_takes_a_live_run_in_as_render_follow_does(tmp_path):
+    folder = str(tmp_path / "live")
+    subprocess.run([BOLDRAY, "synth", "--live", folder, "--volumes", "40", "--pace", "0",
+                    "--motion", "1", "--bold", "3", "--seed", "2"], check=True,
+                   capture_output=True)
+    live = boldray.follow(folder, events=os.path.join(folder, "events.tsv"), timeout=0.5)
+    assert live.z() is None  # nothing taken in yet
+    records = list(live)
+    assert len(records) == 40 and records[0]["path"].endswith("vol-00000.nii")
+    truth = np.loadtxt(os.path.join(folder, "motion.tsv"), skiprows=1)
+    found = np.array([list(r["translation"]) + list(r["rotation"]) for r in live.volumes])
+    assert np.sqrt(((found[:, :3] - truth[:, :3]) ** 2).mean(axis=0)).max() < 0.1
+    assert np.degrees(np.sqrt(((found[:, 3:] - truth[:, 3:]) ** 2).mean(axis=0))).max() < 0.1
+    assert any(r["flagged"] for r in records)
+    z = live.z()
+    assert np.allclose(z.affine, nib.load(os.path.join(folder, "vol-00000.nii")).affine)
+    assert z.get_fdata().max() > 5  # the 3 % sphere, after 80 s
+    assert live.n_time_points == 40
+    picture = np.asarray(live.render(size=(64, 64), azimuth=250, elevation=30))
+    assert picture.shape == (64, 64, 4)
+    # As render --follow draws the same volumes.
+    out = str(tmp_path / "live.png")
+    subprocess.run([BOLDRAY, "render", "--follow", folder, "--events",
+                    os.path.join(folder, "events.tsv"), "--follow-timeout", "0.5", "--size",
+                    "64x64", "--azimuth", "250", "--elevation", "30", "--renderer", "fast",
+                    "-o", out], check=True, capture_output=True)
+    cli = np.asarray(PilImage.open(out).convert("RGB")).astype(int)
+    ours = np.asarray(live.render(size=(64, 64), azimuth=250, elevation=30,
+                                  renderer="fast"))[..., :3].astype(int)
+    assert np.abs(cli - ours).max() <= 2
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(ValueError, match="anat.nii.gz"):
+        boldray.follow(str(empty), events=os.path.join(folder, "events.tsv"))
