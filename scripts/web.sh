@@ -2,8 +2,9 @@
 # boldray in the browser. `bash scripts/web.sh` builds the site into build-web/site/: the engine
 # compiled to WebAssembly twice (with pthreads for cross-origin isolated pages, and single-thread),
 # the page (web/), and the default data made there with `boldray synth`.
-# `bash scripts/web.sh serve [--port N] [--data DIR]` builds it and serves it on
-# http://127.0.0.1:N/ (default 8080) with the COOP/COEP headers threads need, DIR under /data/.
+# `bash scripts/web.sh serve [--port N] [--data DIR] [--follow DIR]` builds it and serves it on
+# http://127.0.0.1:N/ (default 8080) with the COOP/COEP headers threads need, DIR under /data/;
+# with --follow DIR the page follows the live run whose volumes appear in DIR (docs/live.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -14,13 +15,13 @@ if [[ "${1:-}" == serve || "${1:-}" == build ]]; then command=$1; shift; fi
 serve_args=()
 while (($#)); do
   case "$1" in
-    --port|--data) (($# >= 2)) || { echo "web.sh: $1 needs a value" >&2; exit 2; }
+    --port|--data|--follow) (($# >= 2)) || { echo "web.sh: $1 needs a value" >&2; exit 2; }
                    serve_args+=("$1" "$2"); shift 2 ;;
-    *) echo "web.sh: unknown argument '$1' (usage: web.sh [build] | serve [--port N] [--data DIR])" >&2; exit 2 ;;
+    *) echo "web.sh: unknown argument '$1' (usage: web.sh [build] | serve [--port N] [--data DIR] [--follow DIR])" >&2; exit 2 ;;
   esac
 done
 if ((${#serve_args[@]})) && [[ $command != serve ]]; then
-  echo "web.sh: --port and --data go with 'serve'" >&2; exit 2
+  echo "web.sh: --port, --data and --follow go with 'serve'" >&2; exit 2
 fi
 
 bash scripts/install-deps.sh --web
@@ -70,10 +71,11 @@ if [[ ! -f $data/func.nii.gz ]]; then ./build/bin/boldray synth --dataset 1 --ou
 site=$out/site
 rm -rf "$site.tmp" && mkdir -p "$site.tmp/wasm-mt" "$site.tmp/wasm-st" "$site.tmp/data/default"
 cp web/index.html web/engine_worker.js web/style.css "$site.tmp/"
-# The page's script after the engine's option table, which it writes its words by.
+# The page's script after the engine's option table, which it writes its words by (its live
+# mode, live.js, with it).
 { printf "'use strict';\n// The engine's option table (boldray options --json), put here by scripts/web.sh.\n"
   printf 'const BOLDRAY_OPTIONS = '; ./build/bin/boldray options --json; printf ';\n'
-  cat web/app.js; } >"$site.tmp/app.js"
+  cat web/live.js web/app.js; } >"$site.tmp/app.js"
 cp $out/mt/bin/boldray.js $out/mt/bin/boldray.wasm $out/mt/bin/boldray.worker.js "$site.tmp/wasm-mt/"
 cp $out/st/bin/boldray.js $out/st/bin/boldray.wasm "$site.tmp/wasm-st/"
 cp "$data/anat.nii.gz" "$data/func.nii.gz" "$site.tmp/data/default/"

@@ -175,7 +175,7 @@ endif()
 # browser test, not a memory-safety one: the sanitizer build skips it (the WASM engine is not the
 # sanitized one anyway).
 if(NOT BOLDRAY_SANITIZE)
-  foreach(case parity parity-single-thread webgl-parity bad-file model layers touch export
+  foreach(case parity parity-single-thread webgl-parity bad-file model live layers touch export
                export-firefox notebook)
     add_test(NAME web_${case}
              COMMAND node ${PROJECT_SOURCE_DIR}/web/tests/browser.mjs ${case} --site ${BOLDRAY_WEB_SITE}
@@ -184,7 +184,7 @@ if(NOT BOLDRAY_SANITIZE)
     # from /proc/stat: parity 1.7, webgl-parity 1.9, touch 1.6; export, export-firefox, model and
     # notebook wait on files and page loads (0.9-1.3) and share the machine with another test.
     set(cores 2)
-    if(case MATCHES "^(model|export|export-firefox|notebook)$")
+    if(case MATCHES "^(model|live|export|export-firefox|notebook)$")
       set(cores 1)
     endif()
     set_tests_properties(web_${case} PROPERTIES TIMEOUT 300 LABELS web PROCESSORS ${cores})

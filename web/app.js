@@ -944,6 +944,16 @@ async function main() {
     $('default-data').hidden = true;
     await loadStudy({anat: embedded.anat, func: embedded.func});
   } else {
+    const live = await liveInfo();  // served with --follow DIR: a live run (live.js)
+    if (live) {
+      try {
+        await followLive(live);
+      } catch (e) {
+        showBanner(e.message);
+        window.boldray.error = e.message;
+      }
+      return;
+    }
     await loadStudy({anat: state.anat, func: state.func || null, events: state.events || null});
   }
   if (state.bench && window.boldray.loaded) await bench();

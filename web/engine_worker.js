@@ -4,6 +4,8 @@
 //    picture: [...words] (the first frame's, for its default time point)}
 //   {type: 'render', id, picture: [...words], backend: 'cpu' | 'webgl',
 //    spare: an ArrayBuffer for the pixels, or null}
+//   {type: 'follow', id, anat: {name, bytes}, events: {name, bytes}, words}: a live run, whose
+//    volumes come as {type: 'volume', id, name, bytes} (answered {type: 'grew', ...})
 // with {type: 'loaded' | 'frame' | 'error', id, ...}. A load that fails keeps the study shown.
 'use strict';
 
@@ -102,6 +104,34 @@ function load(m) {
   });
 }
 
+// A live run (docs/live.md): the anatomy and events in a folder of their own, the volumes in
+// /live, each written under a temporary name and renamed, as a scanner's export writes them, then
+// taken in by the engine (realigned, modelled).
+function follow(m) {
+  const folder = '/input' + (++loads);
+  engine.FS.mkdir(folder);
+  const anat = writeInput(folder, m.anat);
+  const events = writeInput(folder, m.events);
+  engine.FS.mkdir('/live');
+  const words = [...(m.words || []), '--events', events];
+  if (study) study.delete();
+  study = withWords([words], (w) => new engine.Study(anat, '/live', w, true));
+  studyFolder = null;
+  postMessage({type: 'loaded', id: m.id, timePoints: 0, tr: 0, hasFunctional: false,
+    statisticalMap: false, warnings: study.warnings(), description: study.description(),
+    defaultTime: 0, model: null});
+}
+
+function volume(m) {
+  const name = m.name.replace(/[\/\\]/g, '_');
+  engine.FS.writeFile('/live/.' + name + '.part', new Uint8Array(m.bytes));
+  engine.FS.rename('/live/.' + name + '.part', '/live/' + name);
+  const taken = study.takeVolumes();
+  const live = JSON.parse(study.liveInfo());
+  postMessage({type: 'grew', id: m.id, taken, timePoints: study.timePoints(), tr: study.repetitionTime(),
+    hasFunctional: study.hasFunctional(), model: study.modelSummary() || null, live});
+}
+
 // An overlay layer's files (its image, a label image's tables), each in a folder of its own
 // that lives as long as the worker: the picture's --overlay names the image there.
 let layers = 0;
@@ -136,6 +166,8 @@ onmessage = async (event) => {
     else if (m.type === 'load') load(m);
     else if (m.type === 'render') render(m);
     else if (m.type === 'layer') storeLayer(m);
+    else if (m.type === 'follow') follow(m);
+    else if (m.type === 'volume') volume(m);
   } catch (e) {
     // A failed render gives back the buffer it was lent (unless it went out with a frame).
     const spare = m.type === 'render' && m.spare && m.spare.byteLength > 0 ? m.spare : null;

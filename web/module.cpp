@@ -8,6 +8,8 @@
 #include <emscripten/threading.h>
 #include <emscripten/val.h>
 
+#include <nlohmann/json.hpp>
+
 #include <chrono>
 #include <cstdlib>
 #include <memory>
@@ -15,6 +17,7 @@
 #include <vector>
 
 #include "boldray/boldray.h"
+#include "boldray/engine/live_run.h"
 #include "boldray/engine/session.h"
 #include "boldray/frontend/command_line.h"
 #include "boldray/util/parallel.h"
@@ -57,6 +60,51 @@ class WebStudy {
       session_ = std::make_unique<engine::RenderSession>(study_, engine::RendererContext::Current);
       return 0;
     });
+  }
+
+  /// A live run (docs/live.md): the volumes the page writes into `folder` (each renamed into
+  /// place) are taken in by takeVolumes; `loadWords` name the events (--events) and the model.
+  WebStudy(const std::string& anat, const std::string& folder, const Words& loadWords,
+           bool follow) {
+    orJsError([&] {
+      if (!follow) throw Error("a live study follows a folder");
+      engine::LoadOptions load = frontend::parseLoadWords(loadWords);
+      load.anatPath = anat;
+      engine::FollowOptions options;
+      options.dir = folder;
+      live_ = std::make_unique<engine::LiveRun>(load, options);
+      study_ = live_->study();
+      session_ = std::make_unique<engine::RenderSession>(study_, engine::RendererContext::Current);
+      return 0;
+    });
+  }
+  /// Takes in the volumes complete in the folder; returns how many (the next picture shows them).
+  int takeVolumes() {
+    return orJsError([&] {
+      int taken = 0;
+      while (live_ && live_->takeAvailable()) ++taken;
+      if (taken > 0) session_->studyChanged();
+      return taken;
+    });
+  }
+  /// The live run as JSON: volumes, flagged, the last one's displacement and stages (ms), the
+  /// warnings since the last call.
+  std::string liveInfo() {
+    nlohmann::json j;
+    if (!live_) return "{}";
+    const std::vector<engine::LiveVolume>& v = live_->volumes();
+    std::size_t flagged = 0;
+    for (const engine::LiveVolume& r : v) flagged += r.flagged;
+    j["volumes"] = v.size();
+    j["flagged"] = flagged;
+    if (!v.empty())
+      j["last"] = {{"fd", v.back().framewiseDisplacementMm},
+                   {"readMs", v.back().readMs},
+                   {"realignMs", v.back().realignMs},
+                   {"modelMs", v.back().modelMs}};
+    j["warnings"] = live_->takeWarnings();
+    j["model"] = study_->model() && live_->result() ? study_->model()->summary() : "";
+    return j.dump();
   }
 
   int timePoints() const { return static_cast<int>(study_->timePoints()); }
@@ -121,6 +169,7 @@ class WebStudy {
   double renderMs() const { return renderMs_; }
 
  private:
+  std::unique_ptr<engine::LiveRun> live_;  ///< a live run's (declared first: goes last)
   std::shared_ptr<engine::Study> study_;
   std::unique_ptr<engine::RenderSession> session_;
   frontend::PictureWordsParser parser_;
@@ -137,6 +186,9 @@ EMSCRIPTEN_BINDINGS(boldray) {
   emscripten::register_vector<std::string>("Words");
   emscripten::class_<WebStudy>("Study")
       .constructor<const std::string&, const std::string&, const Words&>()
+      .constructor<const std::string&, const std::string&, const Words&, bool>()
+      .function("takeVolumes", &WebStudy::takeVolumes)
+      .function("liveInfo", &WebStudy::liveInfo)
       .function("timePoints", &WebStudy::timePoints)
       .function("repetitionTime", &WebStudy::repetitionTime)
       .function("hasFunctional", &WebStudy::hasFunctional)

@@ -2,7 +2,8 @@
 //   node web/tests/browser.mjs CASE --site build-web/site --boldray build/bin/boldray
 // CASE: parity (threads), parity-single-thread (a page that is not cross-origin isolated),
 // webgl-parity (the GPU backend on WebGL2: SwiftShader, a CPU rasterizer, in headless Chromium),
-// bad-file, model (a run's events: its GLM fitted in WebAssembly), touch, export (`boldray export`'s file from disk, offline), export-firefox (the same
+// bad-file, model (a run's events: its GLM fitted in WebAssembly), live (serve --follow: a live
+// run taken in as its volumes appear), touch, export (`boldray export`'s file from disk, offline), export-firefox (the same
 // in Firefox ESR), notebook (Python's show_interactive through nbconvert), or bench (not a test:
 // the page's ?bench=1 figures beside the native bench's, as JSON; --rounds N, default 3). Each test exits 0 when it passes and 1 with the reason when it does not.
 import {execFileSync, spawn, spawnSync} from 'node:child_process';
@@ -240,6 +241,62 @@ async function modelFit() {
   } finally {
     await b.close();
     server.stop();
+  }
+}
+
+// A live run (`serve --follow DIR`): volumes renamed into the folder one at a time while the
+// page follows; it takes each in (realigned, the model updated, in WebAssembly) and ends with the
+// picture `render --follow` draws of the same volumes.
+async function live() {
+  const made = join(scratch, 'made'), followed = join(scratch, 'followed');
+  const volumes = 45;
+  execFileSync(boldray, ['synth', '--live', made, '--volumes', String(volumes), '--pace', '0', '--bold', '3',
+    '--motion', '0.5', '--seed', '4'], {stdio: 'inherit'});
+  const view = {azimuth: 250, elevation: 30};
+  const viewWords = Object.entries(view).flatMap(([k, x]) => [`--${k}`, String(x)]);
+  execFileSync(boldray, ['render', '--follow', made, '--events', join(made, 'events.tsv'), '--follow-timeout', '0.5',
+    '--renderer', 'fast', '--size', '512x512', ...viewWords, '-o', join(scratch, 'live.png')], {stdio: 'inherit'});
+  execFileSync('mkdir', ['-p', followed]);
+  for (const name of ['anat.nii.gz', 'events.tsv']) copyFileSync(join(made, name), join(followed, name));
+  const child = spawn(process.execPath, [join(here, '..', 'serve.mjs'), '--root', site, '--port', '0',
+    '--follow', followed], {stdio: ['ignore', 'pipe', 'inherit']});
+  const url = await new Promise((resolveUrl, reject) => {
+    child.stdout.on('data', (chunk) => {
+      const m = /on (http:\/\/[^/]+\/)/.exec(String(chunk));
+      if (m) resolveUrl(m[1]);
+    });
+    child.on('exit', (code) => reject(new Error(`serve.mjs exited with ${code}`)));
+  });
+  const b = await browser();
+  try {
+    const context = await b.newContext({viewport: {width: 1000, height: 700}});
+    const page = await context.newPage();
+    page.on('pageerror', (e) => console.log('page error:', e.message));
+    await page.goto(url + '?' + new URLSearchParams(Object.fromEntries(Object.entries(view).map(([k, x]) => [k, String(x)]))));
+    await page.waitForFunction(() => window.boldray.loaded || window.boldray.error, null, {timeout: 120000});
+    const error = await page.evaluate(() => window.boldray.error);
+    if (error) fail(`the live page did not start: ${error}`);
+    // The scanner: each volume written under a hidden name and renamed, 50 ms apart.
+    for (let t = 0; t < volumes; ++t) {
+      const name = `vol-${String(t).padStart(5, '0')}.nii`;
+      copyFileSync(join(made, name), join(followed, '.' + name + '.part'));
+      execFileSync('mv', [join(followed, '.' + name + '.part'), join(followed, name)]);
+      await new Promise((r) => setTimeout(r, 50));
+    }
+    await page.waitForFunction((n) => window.boldray.live && window.boldray.live.volumes === n && window.boldray.idle,
+      volumes, {timeout: 120000});
+    const state = await page.evaluate(() => ({live: window.boldray.live, badge: document.getElementById('live').textContent}));
+    console.log(`the page: ${state.badge}; ${state.live.model}`);
+    if (!/^LIVE · 45 volumes/.test(state.badge)) fail(`the live badge says '${state.badge}'`);
+    if (!/contrast motor/.test(state.live.model)) fail(`the page shows no model: '${state.live.model}'`);
+    const d = await differenceFromPng(page, 'live.png');
+    console.log(`against render --follow: max difference ${d.max}/255, ${d.over} pixels over 2, ${d.warm} warm pixels`);
+    if (d.size) fail(`canvas and native picture differ in size: ${d.size}`);
+    if (d.warm < 20) fail(`the native picture shows too little of the map (${d.warm} warm pixels): a test that cannot fail`);
+    if (d.max > 2) fail(`the page's live picture differs from render --follow's by ${d.max}/255 (bound 2)`);
+  } finally {
+    await b.close();
+    child.kill();
   }
 }
 
@@ -674,7 +731,7 @@ nbformat.write(notebook, sys.argv[3])
 
 const cases = {
   parity: () => parity(true), 'parity-single-thread': () => parity(false), 'webgl-parity': webglParity,
-  'bad-file': badFile, model: modelFit, layers, touch, bench, export: exported, 'export-firefox': exportedFirefox, notebook,
+  'bad-file': badFile, model: modelFit, live, layers, touch, bench, export: exported, 'export-firefox': exportedFirefox, notebook,
 };
 try {
   if (!cases[which]) fail(`unknown case '${which}' (${Object.keys(cases).join(', ')})`);
