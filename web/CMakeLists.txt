@@ -6,7 +6,6 @@ add_executable(boldray_web module.cpp ${PROJECT_SOURCE_DIR}/src/boldray/boldray.
 target_compile_definitions(boldray_web PRIVATE BOLDRAY_VERSION="${PROJECT_VERSION}")
 set_target_properties(boldray_web PROPERTIES OUTPUT_NAME boldray SUFFIX .js)
 target_link_libraries(boldray_web PRIVATE boldray::engine boldray::gl boldray::frontend CLI11::CLI11
-                                          nlohmann_json::nlohmann_json
                                           boldray::warnings)
 target_link_options(boldray_web PRIVATE
   --bind -sMODULARIZE=1 -sEXPORT_NAME=createBoldray -sENVIRONMENT=web,worker

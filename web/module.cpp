@@ -8,9 +8,8 @@
 #include <emscripten/threading.h>
 #include <emscripten/val.h>
 
-#include <nlohmann/json.hpp>
-
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <string>
@@ -88,23 +87,39 @@ class WebStudy {
     });
   }
   /// The live run as JSON: volumes, flagged, the last one's displacement and stages (ms), the
-  /// warnings since the last call.
+  /// warnings since the last call, the model's one line. (Written by hand: nlohmann's JSON
+  /// would add its code to the module, which the exported page carries.)
   std::string liveInfo() {
-    nlohmann::json j;
     if (!live_) return "{}";
+    const auto quoted = [](const std::string& text) {
+      std::string q = "\"";
+      for (const char c : text) {
+        if (c == '"' || c == '\\') q += '\\';
+        if (static_cast<unsigned char>(c) >= 0x20) q += c;
+      }
+      return q + "\"";
+    };
     const std::vector<engine::LiveVolume>& v = live_->volumes();
     std::size_t flagged = 0;
     for (const engine::LiveVolume& r : v) flagged += r.flagged;
-    j["volumes"] = v.size();
-    j["flagged"] = flagged;
-    if (!v.empty())
-      j["last"] = {{"fd", v.back().framewiseDisplacementMm},
-                   {"readMs", v.back().readMs},
-                   {"realignMs", v.back().realignMs},
-                   {"modelMs", v.back().modelMs}};
-    j["warnings"] = live_->takeWarnings();
-    j["model"] = study_->model() && live_->result() ? study_->model()->summary() : "";
-    return j.dump();
+    char numbers[256];
+    std::snprintf(numbers, sizeof numbers, "{\"volumes\": %zu, \"flagged\": %zu", v.size(),
+                  flagged);
+    std::string j = numbers;
+    if (!v.empty()) {
+      std::snprintf(numbers, sizeof numbers,
+                    ", \"last\": {\"fd\": %.6g, \"readMs\": %.6g, \"realignMs\": %.6g, "
+                    "\"modelMs\": %.6g}",
+                    v.back().framewiseDisplacementMm, v.back().readMs, v.back().realignMs,
+                    v.back().modelMs);
+      j += numbers;
+    }
+    j += ", \"warnings\": [";
+    const Warnings warnings = live_->takeWarnings();
+    for (std::size_t i = 0; i < warnings.size(); ++i) j += (i ? ", " : "") + quoted(warnings[i]);
+    j += "], \"model\": " +
+         quoted(study_->model() && live_->result() ? study_->model()->summary() : "") + "}";
+    return j;
   }
 
   int timePoints() const { return static_cast<int>(study_->timePoints()); }
