@@ -89,7 +89,7 @@ class PyStudy {
     return false;
   }
   /// The volumes taken in: (path, translation mm, rotation rad, framewise displacement, flagged,
-  /// read ms, realign ms, model ms) each.
+  /// read ms, realign ms, model ms, censored) each.
   py::list liveVolumes() const {
     py::list out;
     if (!live_) return out;
@@ -97,7 +97,7 @@ class PyStudy {
       const Vec3 &t = v.motion.translationMm, &r = v.motion.rotationRad;
       out.append(py::make_tuple(v.path, py::make_tuple(t.x, t.y, t.z),
                                 py::make_tuple(r.x, r.y, r.z), v.framewiseDisplacementMm, v.flagged,
-                                v.readMs, v.realignMs, v.modelMs));
+                                v.readMs, v.realignMs, v.modelMs, v.censored));
     }
     return out;
   }
@@ -402,18 +402,19 @@ PYBIND11_MODULE(_boldray, m) {
       .def("activity", &PyStudy::activity)
       .def("clusters", &PyStudy::clusters)
       .def("time_course", &PyStudy::timeCourse)
-      .def(
-          py::init([](const std::vector<std::string>& words, const std::string& dir, double timeout,
-                      int realignTo, double fdLimit, bool motionConfounds, int arEvery) {
-            engine::FollowOptions follow;
-            follow.dir = dir;
-            follow.timeoutSeconds = timeout;
-            follow.realignTo = realignTo;
-            follow.fdLimitMm = fdLimit;
-            follow.motionConfounds = motionConfounds;
-            follow.arEvery = arEvery;
-            return std::make_unique<PyStudy>(words, follow);
-          }))
+      .def(py::init([](const std::vector<std::string>& words, const std::string& dir,
+                       double timeout, int realignTo, double fdLimit, bool motionConfounds,
+                       int arEvery, bool censor) {
+        engine::FollowOptions follow;
+        follow.dir = dir;
+        follow.timeoutSeconds = timeout;
+        follow.realignTo = realignTo;
+        follow.fdLimitMm = fdLimit;
+        follow.motionConfounds = motionConfounds;
+        follow.arEvery = arEvery;
+        follow.censor = censor;
+        return std::make_unique<PyStudy>(words, follow);
+      }))
       .def("next", &PyStudy::next)
       .def_property_readonly("live_volumes", &PyStudy::liveVolumes)
       .def("live_warnings", &PyStudy::liveWarnings)

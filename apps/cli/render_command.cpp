@@ -43,12 +43,13 @@ struct RenderCommandOptions {
 /// displacement and whether it was flagged.
 void writeLiveMotion(const std::string& path, const LiveRun& live) {
   std::string tsv =
-      "trans_x\ttrans_y\ttrans_z\trot_x\trot_y\trot_z\tframewise_displacement\tflagged\n";
+      "trans_x\ttrans_y\ttrans_z\trot_x\trot_y\trot_z\tframewise_displacement\tflagged\tcensored\n";
   for (const LiveVolume& v : live.volumes()) {
     char row[200];
     const Vec3 &t = v.motion.translationMm, &r = v.motion.rotationRad;
-    std::snprintf(row, sizeof row, "%.6f\t%.6f\t%.6f\t%.8f\t%.8f\t%.8f\t%.6f\t%d\n", t.x, t.y, t.z,
-                  r.x, r.y, r.z, v.framewiseDisplacementMm, v.flagged ? 1 : 0);
+    std::snprintf(row, sizeof row, "%.6f\t%.6f\t%.6f\t%.8f\t%.8f\t%.8f\t%.6f\t%d\t%d\n", t.x, t.y,
+                  t.z, r.x, r.y, r.z, v.framewiseDisplacementMm, v.flagged ? 1 : 0,
+                  v.censored ? 1 : 0);
     tsv += row;
   }
   io::writeFileAtomically(path, tsv);
@@ -90,7 +91,10 @@ void renderLive(const RenderCommandOptions& o) {
     std::fprintf(stderr,
                  "%s: volume %zu, FD %.2f mm%s; %zu voxels shown; %.0f ms (read %.0f, realign "
                  "%.0f, model %.0f, picture %.0f)\n",
-                 v.path.c_str(), shown, v.framewiseDisplacementMm, v.flagged ? " (flagged)" : "",
+                 v.path.c_str(), shown, v.framewiseDisplacementMm,
+                 v.censored  ? " (flagged, censored)"
+                 : v.flagged ? " (flagged)"
+                             : "",
                  model ? model->shown.size() : std::size_t{0}, latencies.back(), v.readMs,
                  v.realignMs, v.modelMs,
                  std::chrono::duration<double, std::milli>(done - drawStart).count());
@@ -112,6 +116,11 @@ void renderLive(const RenderCommandOptions& o) {
     if (live.result()) {
       GlmOptions glm = glmOptionsOf(o.load);
       glm.funcPath = o.follow.dir + "/live_bold.nii";  // the outputs' prefix: live_
+      // The live model's drift (model/live_glm.h), as the JSON beside the maps says it.
+      const model::DesignMatrix& design = live.result()->design;
+      glm.model.design.drift = model::Drift::Polynomial;
+      glm.model.design.driftOrder =
+          int(std::count(design.kinds.begin(), design.kinds.end(), model::ColumnKind::Drift));
       writeGlmOutputs(*live.result(), glm, o.saveLive);
     }
   }

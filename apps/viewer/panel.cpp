@@ -404,13 +404,14 @@ void ViewerApp::drawLiveSection() {
   const LiveFeed* feed = controller_.session->feed.get();
   if (!feed || !ImGui::CollapsingHeader("Live run", ImGuiTreeNodeFlags_DefaultOpen)) return;
   const std::vector<engine::LiveVolume>& volumes = feed->volumes();
-  std::size_t flagged = 0;
-  for (const engine::LiveVolume& v : volumes) flagged += v.flagged;
+  std::size_t flagged = 0, censored = 0;
+  for (const engine::LiveVolume& v : volumes) flagged += v.flagged, censored += v.censored;
   if (feed->ended())
-    ImGui::Text("the run has ended: %zu volumes (%zu flagged)", volumes.size(), flagged);
+    ImGui::Text("the run has ended: %zu volumes (%zu flagged, %zu censored)", volumes.size(),
+                flagged, censored);
   else
-    ImGui::TextColored(ImVec4(1, 0.35f, 0.3f, 1), "LIVE: %zu volumes (%zu flagged)", volumes.size(),
-                       flagged);
+    ImGui::TextColored(ImVec4(1, 0.35f, 0.3f, 1), "LIVE: %zu volumes (%zu flagged, %zu censored)",
+                       volumes.size(), flagged, censored);
   ImGui::TextDisabled("following %s", feed->follow().dir.c_str());
   if (ImGui::Checkbox("show the newest volume", &controller_.followLive) && controller_.followLive)
     controller_.liveGrew();

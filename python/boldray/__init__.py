@@ -351,7 +351,7 @@ class LiveStudy(Study):
     map by default)."""
 
     def __init__(self, folder, anat=None, timeout=30, realign_to=0, fd_limit=0.5,
-                 motion_confounds=False, ar_every=10, **load_options):
+                 motion_confounds=False, ar_every=10, censor=False, **load_options):
         if "events" in load_options and load_options["events"] is not None:
             load_options["events"] = _path(load_options["events"])
         if anat is not None:
@@ -360,7 +360,8 @@ class LiveStudy(Study):
         if realign_to is None or realign_to == "off":
             realign_to = -1
         self._study = _boldray.Study(words, _path(folder), float(timeout), int(realign_to),
-                                     float(fd_limit), bool(motion_confounds), int(ar_every))
+                                     float(fd_limit), bool(motion_confounds), int(ar_every),
+                                     bool(censor))
         self._layer_folder = None
 
     def next(self):
@@ -378,10 +379,10 @@ class LiveStudy(Study):
     @property
     def volumes(self):
         """Every volume taken in: dicts of path, translation (mm), rotation (radians), fd
-        (framewise displacement, mm), flagged, and the milliseconds read, realign and model
-        took."""
+        (framewise displacement, mm), flagged, censored (left out of the model), and the
+        milliseconds read, realign and model took."""
         keys = ("path", "translation", "rotation", "fd", "flagged", "read_ms", "realign_ms",
-                "model_ms")
+                "model_ms", "censored")
         return [dict(zip(keys, v)) for v in self._study.live_volumes]
 
     @property
@@ -406,8 +407,8 @@ def follow(folder, events=None, anat=None, **options):
     """A live run (docs/live.md): the volumes appearing in ``folder`` (one NIfTI a volume, in
     name order), over ``anat`` (default: the folder's anat.nii.gz), with the model of
     ``events`` (or ``blocks``). Options: timeout (seconds without a volume that end the run),
-    realign_to (a volume, or "off"), fd_limit (mm), motion_confounds, ar_every, and the model's
-    and load options as keywords. Iterate the result to take the volumes in."""
+    realign_to (a volume, or "off"), fd_limit (mm), censor, motion_confounds, ar_every, and the
+    model's and load options as keywords. Iterate the result to take the volumes in."""
     return LiveStudy(folder, anat=anat, events=events, **options)
 
 

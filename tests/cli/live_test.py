@@ -15,6 +15,7 @@ Usage: live_test.py BOLDRAY WORKDIR [quick]
 
 quick (the sanitizer tree): the model's run only, of 30 volumes.
 """
+import json
 import math
 import os
 import shutil
@@ -82,6 +83,22 @@ def motion_recovered():
     check(bool(np.all(flagged[clear_jerks])), "every volume of true FD > 0.6 mm is flagged")
     check(not np.any(flagged[fd_true < 0.4]), "no volume of true FD < 0.4 mm is flagged")
     check(os.path.getsize(os.path.join(work, "moving.png")) > 0, "the live picture was written")
+    # --censor: the flagged volumes leave the model (its degrees of freedom), not the run.
+    censored_out = os.path.join(work, "moving-censored")
+    run("render", "--events", os.path.join(folder, "events.tsv"), "--follow", folder,
+        "--follow-timeout", "1", "--censor", "--save-live", censored_out, "-o",
+        os.path.join(work, "moving-censored.png"))
+    header, censored = read_tsv(os.path.join(censored_out, "live_motion.tsv"))
+    left_out = int(censored[:, header.index("censored")].sum())
+    check(left_out == int(flagged.sum()) and left_out > 0,
+          f"--censor leaves out the flagged volumes ({left_out})")
+    dof = [json.load(open(os.path.join(d, "live_model.json")))["DegreesOfFreedom"]
+           for d in (out, censored_out)]
+    check(dof[0] - dof[1] == left_out, f"the model lost their degrees of freedom ({dof})")
+    model_json = json.load(open(os.path.join(out, "live_model.json")))
+    check(model_json["Drift"] == "polynomial" and model_json["DriftOrder"] == 2,
+          f"the JSON says the live model's drift (polynomial, order 2 at 80 volumes: "
+          f"{model_json['Drift']} {model_json['DriftOrder']})")
 
 
 def viewer_follows():

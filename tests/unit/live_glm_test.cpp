@@ -3,11 +3,13 @@
 // rows with polynomial drift of liveDriftOrder(N) — OLS and AR(1), with and without an HRF's
 // derivatives and confounds — and the drift order grows as SPM's cosine count does. The run
 // passes the events' end (144 frames), so the task columns are made longer once on the way.
+// Censored volumes leave the fit as if they had not been acquired.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+#include <set>
 
 #include "boldray/model/contrast.h"
 #include "boldray/model/live_glm.h"
@@ -116,6 +118,42 @@ TEST(LiveGlm, Ar1EqualsTheOfflineFitOfTheSameVolumes) {
 
 TEST(LiveGlm, WithConfoundsAndAnHrfsDerivativesEqualsTheOfflineFit) {
   expectLiveEqualsOffline(Hrf::SpmDerivative, true, NoiseModel::Ols);
+}
+
+TEST(LiveGlm, CensoredVolumesLeaveTheFitAsIfTheyWereNeverThere) {
+  // OLS: the fit of the other volumes, in the design of every frame less the censored rows.
+  const LiveRun run = liveRun();
+  const std::set<std::int64_t> censored = {10, 11, 33, 60, 61, 62};
+  constexpr std::int64_t n = 90;
+  LiveGlm model({run.events, kTr, {}, {}}, allVoxels());
+  for (std::int64_t t = 0; t < n; ++t)
+    model.add(&run.data[std::size_t(t * kVoxels)], {}, censored.contains(t));
+  EXPECT_EQ(model.frames(), n);
+  EXPECT_EQ(model.added(), n - std::int64_t(censored.size()));
+  EXPECT_EQ(model.design().rows, n);
+  DesignSpec spec;
+  spec.drift = Drift::Polynomial;
+  spec.driftOrder = liveDriftOrder(n, kTr, spec);
+  const DesignMatrix full = makeDesign(run.events, n, kTr, spec);
+  DesignMatrix kept = full;
+  kept.rows = n - std::int64_t(censored.size());
+  kept.frameTimes.clear();
+  std::vector<float> data;
+  for (auto& column : kept.columns) column.clear();
+  for (std::int64_t t = 0; t < n; ++t) {
+    if (censored.contains(t)) continue;
+    for (std::size_t c = 0; c < full.columnCount(); ++c)
+      kept.columns[c].push_back(full.columns[c][std::size_t(t)]);
+    kept.frameTimes.push_back(full.frameTimes[std::size_t(t)]);
+    data.insert(data.end(), run.data.begin() + t * kVoxels, run.data.begin() + (t + 1) * kVoxels);
+  }
+  GlmAccumulator offline(kept, allVoxels());
+  for (std::int64_t t = 0; t < kept.rows; ++t) offline.add(t, &data[std::size_t(t * kVoxels)]);
+  const GlmFit theirs = offline.fit(NoiseModel::Ols), ours = model.fit(NoiseModel::Ols);
+  EXPECT_EQ(ours.degreesOfFreedom(), theirs.degreesOfFreedom());
+  const std::vector<double> c = contrastWeights("task", model.design());
+  const ContrastMaps a = contrastMaps(ours, c), b = contrastMaps(theirs, c);
+  for (std::size_t v = 0; v < a.z.size(); ++v) EXPECT_NEAR(a.z[v], b.z[v], 1e-5) << "voxel " << v;
 }
 
 TEST(LiveGlm, TheDriftOrderGrowsAsSpmsCosineCount) {

@@ -271,6 +271,7 @@ void LiveRun::addVolume(Volume volume, LiveVolume record) {
   record.framewiseDisplacementMm =
       volumes_.empty() ? 0 : framewiseDisplacementMm(volumes_.back().motion, record.motion);
   record.flagged = record.framewiseDisplacementMm > follow_.fdLimitMm;
+  record.censored = record.flagged && follow_.censor;
   const auto modelStart = Clock::now();
   if (!model_) {
     // The model's voxels: the mask's, or where the first volume shows the brain.
@@ -285,8 +286,9 @@ void LiveRun::addVolume(Volume volume, LiveVolume record) {
   const Vec3& t = record.motion.translationMm;
   const Vec3& r = record.motion.rotationRad;
   const double motion[6] = {t.x, t.y, t.z, r.x, r.y, r.z};
-  model_->add(volume.voxels.data(), follow_.motionConfounds ? std::span<const double>(motion)
-                                                            : std::span<const double>());
+  model_->add(volume.voxels.data(),
+              follow_.motionConfounds ? std::span<const double>(motion) : std::span<const double>(),
+              record.censored);
   // The volume and the picture of the model with it, together: a study whose run is longer than
   // its model's design is never seen.
   change([study = study_, volume = std::make_shared<const Volume>(std::move(volume)),

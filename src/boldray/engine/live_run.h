@@ -30,6 +30,7 @@ struct FollowOptions {
   int realignTo = 0;             ///< the volume the others are realigned to; −1: none
   double fdLimitMm = 0.5;        ///< Power's framewise displacement above this flags a volume
   bool motionConfounds = false;  ///< the six motion parameters as the model's confounds
+  bool censor = false;           ///< flagged volumes are left out of the model
   /// An AR(1) model is refitted every this many volumes (and at the run's end); OLS between.
   int arEvery = 10;
   double pollSeconds = 0.005;
@@ -71,7 +72,8 @@ struct LiveVolume {
   std::string path;
   RigidMotion motion;  ///< against the reference (zero without realignment)
   double framewiseDisplacementMm = 0;
-  bool flagged = false;  ///< its displacement passed FollowOptions::fdLimitMm
+  bool flagged = false;   ///< its displacement passed FollowOptions::fdLimitMm
+  bool censored = false;  ///< flagged and left out of the model (FollowOptions::censor)
   /// Milliseconds from the file found complete: read, realigned, in the model and its map.
   double readMs = 0, realignMs = 0, modelMs = 0;
   std::chrono::steady_clock::time_point found;

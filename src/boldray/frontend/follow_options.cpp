@@ -44,6 +44,10 @@ void addFollowOptions(CLI::App& cmd, engine::FollowOptions& o) {
                  "mm is flagged (default 0.5)")
       ->check(CLI::Range(0.0, 100.0))
       ->needs(follow);
+  cmd.add_flag("--censor", o.censor,
+               "--follow: leave the flagged volumes out of the live model (their frames stay in "
+               "its design)")
+      ->needs(follow);
   cmd.add_flag("--motion-confounds", o.motionConfounds,
                "--follow: the six realignment parameters as the live model's confounds")
       ->needs(follow);

@@ -82,6 +82,7 @@ LiveGlm::LiveGlm(LiveDesign design, std::vector<std::int64_t> voxels,
       horizonVolumes_(horizonOf(spec_)),
       ahead_(taskDesign(spec_, std::int64_t(horizonVolumes_))),
       rows_(emptyRows(spec_, ahead_)),
+      frameRows_(rows_),
       accumulator_(GlmAccumulator::growing(rows_, std::move(voxels), dims)) {
   taskColumns_ = ahead_.columnCount();
 }
@@ -115,7 +116,7 @@ void LiveGlm::extendAhead(std::int64_t capacity) {
 }
 
 std::size_t LiveGlm::regressors() const {
-  return columnsAt(std::max<std::int64_t>(added(), 1)).size();
+  return columnsAt(std::max<std::int64_t>(frames_, 1)).size();
 }
 
 std::vector<std::size_t> LiveGlm::columnsAt(std::int64_t n) const {
@@ -128,65 +129,75 @@ std::vector<std::size_t> LiveGlm::columnsAt(std::int64_t n) const {
   return columns;
 }
 
-void LiveGlm::add(const float* volume, std::span<const double> confounds) {
+void LiveGlm::add(const float* volume, std::span<const double> confounds, bool censored) {
   if (confounds.size() != spec_.confoundNames.size())
     throw Error("a live model's volume has " + std::to_string(confounds.size()) +
                 " confound values, the model " + std::to_string(spec_.confoundNames.size()));
-  const std::int64_t t = added();
+  const std::int64_t t = frames_;
   if (t >= ahead_.rows) extendAhead(2 * ahead_.rows);
-  std::size_t c = 0;
-  for (; c < taskColumns_; ++c) rows_.columns[c].push_back(ahead_.columns[c][std::size_t(t)]);
-  for (double value : confounds) rows_.columns[c++].push_back(value);
+  std::vector<double> row;
+  for (std::size_t c = 0; c < taskColumns_; ++c) row.push_back(ahead_.columns[c][std::size_t(t)]);
+  row.insert(row.end(), confounds.begin(), confounds.end());
   const std::vector<double> drift =
       legendre(2 * double(t) / horizonVolumes_ - 1, kMaxLiveDriftOrder);
-  for (int k = 1; k <= kMaxLiveDriftOrder; ++k) rows_.columns[c++].push_back(drift[std::size_t(k)]);
-  rows_.columns[c].push_back(1.0);
-  rows_.frameTimes.push_back((double(t) + spec_.spec.sliceTimeRef) * spec_.trSeconds);
-  ++rows_.rows;
-  accumulator_.add(t, volume);
+  row.insert(row.end(), drift.begin() + 1, drift.end());
+  row.push_back(1.0);
+  const double seconds = (double(t) + spec_.spec.sliceTimeRef) * spec_.trSeconds;
+  for (DesignMatrix* d : {&frameRows_, &rows_}) {
+    if (d == &rows_ && censored) continue;
+    for (std::size_t c = 0; c < row.size(); ++c) d->columns[c].push_back(row[c]);
+    d->frameTimes.push_back(seconds);
+    ++d->rows;
+  }
+  ++frames_;
+  if (censored) return;
+  kept_.push_back(t);
+  accumulator_.add(added(), volume);
 }
 
 bool LiveGlm::canFit() const {
   if (added() <= std::int64_t(regressors())) return false;
-  const DesignMatrix d = design();
-  Matrix x(d.rows, Eigen::Index(d.columnCount()));
-  for (std::size_t c = 0; c < d.columnCount(); ++c)
-    for (std::int64_t t = 0; t < d.rows; ++t) x(t, Eigen::Index(c)) = d.columns[c][std::size_t(t)];
+  // The fit's rows (another combination of an HRF's derivatives changes no rank).
+  const std::vector<std::size_t> columns = columnsAt(frames_);
+  Matrix x(added(), Eigen::Index(columns.size()));
+  for (std::size_t c = 0; c < columns.size(); ++c)
+    for (std::int64_t t = 0; t < added(); ++t)
+      x(t, Eigen::Index(c)) = rows_.columns[columns[c]][std::size_t(t)];
   Eigen::ColPivHouseholderQR<Matrix> qr(x);
   qr.setThreshold(1e-10);  // GlmAccumulator's rank test
   return qr.rank() == x.cols();
 }
 
 DesignMatrix LiveGlm::design() const {
-  const std::int64_t n = added();
+  const std::int64_t n = frames_;
   DesignMatrix d;
   d.rows = n;
-  d.frameTimes = rows_.frameTimes;
+  d.frameTimes = frameRows_.frameTimes;
   const bool derivatives = hrfSuffixes(spec_.spec.hrf).size() > 1;
   const DesignMatrix tasks = derivatives && n >= 2 ? taskDesign(spec_, n) : DesignMatrix{};
   for (std::size_t c : columnsAt(n)) {
-    d.names.push_back(rows_.names[c]);
-    d.kinds.push_back(rows_.kinds[c]);
+    d.names.push_back(frameRows_.names[c]);
+    d.kinds.push_back(frameRows_.kinds[c]);
     d.columns.push_back(derivatives && c < taskColumns_ && n >= 2 ? tasks.columns[c]
-                                                                  : rows_.columns[c]);
+                                                                  : frameRows_.columns[c]);
   }
   return d;
 }
 
 GlmFit LiveGlm::fit(NoiseModel noise, const ArEstimate& ar) const {
   const std::int64_t n = added();
-  GlmFit fit = accumulator_.fitRows(noise, ar, columnsAt(n));
+  GlmFit fit = accumulator_.fitRows(noise, ar, columnsAt(frames_));
   if (hrfSuffixes(spec_.spec.hrf).size() == 1) return fit;
   // An HRF's derivatives are orthogonalized against its regressor over the run's frames, so
   // their combination changes as the run grows (their span does not): the fit is taken to the
   // n frames' columns X' = X M, β' = M⁻¹ β, (X'ᵀX')⁻¹ = M⁻¹ (XᵀX)⁻¹ M⁻ᵀ.
-  const DesignMatrix offline = taskDesign(spec_, n);
+  const DesignMatrix offline = taskDesign(spec_, frames_);
   const auto k = Eigen::Index(taskColumns_);
   Matrix x(n, k), xOffline(n, k);
   for (Eigen::Index c = 0; c < k; ++c)
     for (std::int64_t t = 0; t < n; ++t) {
       x(t, c) = rows_.columns[std::size_t(c)][std::size_t(t)];
-      xOffline(t, c) = offline.columns[std::size_t(c)][std::size_t(t)];
+      xOffline(t, c) = offline.columns[std::size_t(c)][std::size_t(kept_[std::size_t(t)])];
     }
   const Matrix m = (x.transpose() * x).ldlt().solve(x.transpose() * xOffline);
   const auto p = Eigen::Index(fit.regressors);

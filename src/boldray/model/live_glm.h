@@ -55,8 +55,14 @@ class LiveGlm {
   LiveGlm& operator=(const LiveGlm&) = delete;
 
   /// The next volume, as every voxel of the grid, and its confounds (one a confound name).
-  void add(const float* volume, std::span<const double> confounds = {});
+  /// `censored`: the volume is left out of the fit (its frame stays in the design: the task and
+  /// drift of the frames after it are where they are); for OLS the fit is then exactly that of
+  /// the other volumes, for AR(1) the volumes either side of it are taken as neighbours.
+  void add(const float* volume, std::span<const double> confounds = {}, bool censored = false);
+  /// The volumes in the fit (not censored).
   std::int64_t added() const { return accumulator_.added(); }
+  /// Every volume given, censored or not: the design's rows.
+  std::int64_t frames() const { return frames_; }
   const std::vector<std::int64_t>& voxels() const { return accumulator_.voxels(); }
   /// The regressors the model of the volumes so far has.
   std::size_t regressors() const;
@@ -64,8 +70,9 @@ class LiveGlm {
   /// full rank (a task's regressor is all zero until its first event has begun).
   bool canFit() const;
 
-  /// The design of the volumes so far as `makeDesign` makes it with polynomial drift of
-  /// liveDriftOrder(added()): the task columns, the confounds, the drift, the constant.
+  /// The design of the volumes so far (every frame, censored ones too) as `makeDesign` makes it
+  /// with polynomial drift of liveDriftOrder(frames()): the task columns, the confounds, the
+  /// drift, the constant.
   DesignMatrix design() const;
   /// The model of the volumes so far, in design()'s columns. Throws an Error as
   /// GlmAccumulator::fitRows does.
@@ -78,9 +85,12 @@ class LiveGlm {
   /// The task regressors at the frames 0..capacity − 1 (made again, longer, when the run passes
   /// it; the frames made before keep their values).
   DesignMatrix ahead_;
-  /// Every column the sums hold, a row per volume added: the task columns, the confounds,
-  /// Legendre polynomials 1..kMaxLiveDriftOrder, the constant.
-  DesignMatrix rows_;
+  /// Every column the sums hold, a row per volume in the fit: the task columns, the confounds,
+  /// Legendre polynomials 1..kMaxLiveDriftOrder, the constant; and the same with a row for
+  /// every frame, and which frames the fit has.
+  DesignMatrix rows_, frameRows_;
+  std::vector<std::int64_t> kept_;
+  std::int64_t frames_ = 0;
   GlmAccumulator accumulator_;
   /// The columns of rows_ the model of `n` volumes has.
   std::vector<std::size_t> columnsAt(std::int64_t n) const;
