@@ -220,6 +220,44 @@ def model_equals_offline():
                               f"(largest difference {difference:.2e}, peak z {b.max():.2f})")
     check(b.max() > 3, "the motor sphere shows in the model")
 
+    # The same run as one 4D .nii whose file grows: the header, then volume after volume (the
+    # sixth a few bytes at a time), as a writer that appends in place writes it.
+    growing = os.path.join(work, "growing", "run.nii")
+    os.makedirs(os.path.dirname(growing))
+    whole = run4d.to_bytes()  # the int16 voxels and their scale factor, as glm read them
+    offset, size = len(whole) - stack.nbytes, stack[..., 0].nbytes
+    out4d = os.path.join(work, "growing-out")
+    follower = subprocess.Popen(
+        [boldray, "render", "--anat", os.path.join(made, "anat.nii.gz"), "--events",
+         os.path.join(made, "events.tsv"), "--follow", growing, "--follow-timeout", "3",
+         "--realign-to", "off", "--noise-model", "ols", "--mask", mask_path, "--save-live",
+         out4d, "-o", os.path.join(work, "growing.png")],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    with open(growing, "wb") as f:
+        f.write(whole[:offset])
+        f.flush()
+        for t in range(volumes):
+            part = whole[offset + t * size:offset + (t + 1) * size]
+            step = 4096 if t == 5 else len(part)
+            for i in range(0, len(part), step):
+                f.write(part[i:i + step])
+                f.flush()
+                time.sleep(0.003 if t == 5 else 0)
+            time.sleep(0.01)
+    _, stderr = follower.communicate(timeout=600)
+    check(follower.returncode == 0 and f"the run ended: {volumes} volumes" in stderr,
+          f"a growing 4D file: {volumes} volumes taken" + ("" if follower.returncode == 0 else
+                                                           ": " + stderr[-300:]))
+    if follower.returncode == 0:
+        grown = nibabel.load(os.path.join(out4d, "live_contrast-motor_stat-z_statmap.nii.gz"))
+        difference = np.abs(grown.get_fdata() - b)[inside].max()
+        check(difference <= 1e-4, f"its live z = glm's of the same volumes ({difference:.2e})")
+    gz = run("render", "--anat", os.path.join(made, "anat.nii.gz"), "--events",
+             os.path.join(made, "events.tsv"), "--follow", func, "-o",
+             os.path.join(work, "x.png"), ok=False)
+    check(gz.returncode != 0 and "uncompressed .nii" in gz.stderr,
+          "a growing .nii.gz is refused: " + gz.stderr.strip().splitlines()[-1])
+
 
 def bad_input():
     empty = os.path.join(work, "empty")

@@ -1,8 +1,10 @@
 #include "boldray/engine/live_run.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <thread>
 
@@ -17,6 +19,11 @@ using Clock = std::chrono::steady_clock;
 
 double millisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+/// A followed path that names a NIfTI file (a growing run), not a folder, there yet or not.
+bool isRunFileName(const std::string& path) {
+  return path.ends_with(".nii") || path.ends_with(".nii.gz");
 }
 
 bool isVolumeName(const std::string& name) {
@@ -87,7 +94,11 @@ std::string dimsText(const std::array<std::int64_t, 3>& d) {
 
 LoadOptions withFollowedAnatomy(LoadOptions load, const FollowOptions& follow) {
   if (!load.anatPath.empty() || load.anatMemory) return load;
-  const std::string beside = (std::filesystem::path(follow.dir) / "anat.nii.gz").string();
+  const std::filesystem::path followed(follow.dir);
+  const std::string beside =
+      ((isRunFileName(follow.dir) ? followed.parent_path() : followed) /
+       "anat.nii.gz")
+          .string();
   if (!io::fileExists(beside))
     throw Error("--follow " + follow.dir + ": give --anat FILE (the folder has no anat.nii.gz)");
   load.anatPath = beside;
@@ -97,7 +108,7 @@ LoadOptions withFollowedAnatomy(LoadOptions load, const FollowOptions& follow) {
 VolumeFolder::VolumeFolder(std::string dir, std::set<std::string> ignored)
     : dir_(std::move(dir)), taken_(std::move(ignored)) {}
 
-std::optional<VolumeFolder::Taken> VolumeFolder::poll(Warnings& warnings) {
+std::optional<VolumeSource::Taken> VolumeFolder::poll(Warnings& warnings) {
   namespace fs = std::filesystem;
   std::error_code error;
   std::vector<std::string> names;
@@ -145,12 +156,84 @@ std::optional<VolumeFolder::Taken> VolumeFolder::poll(Warnings& warnings) {
   }
 }
 
+GrowingRunFile::GrowingRunFile(std::string path) : path_(std::move(path)) {
+  if (path_.ends_with(".gz"))
+    throw Error(path_ +
+                ": a growing run must be an uncompressed .nii (a gzip stream cannot be "
+                "read while it is written)");
+}
+
+namespace {
+
+/// Sets dim[0] and dim[4] of a fixed NIfTI header (its own byte order) to 3 and 1: one volume.
+void makeOneVolume(std::vector<std::uint8_t>& header, const io::NiftiHeader& parsed) {
+  const bool swap = parsed.bigEndian != (std::endian::native == std::endian::big);
+  const auto put = [&](std::size_t at, std::int64_t value, std::size_t bytes) {
+    for (std::size_t b = 0; b < bytes; ++b) {
+      const std::size_t k = swap ? bytes - 1 - b : b;  // the value's byte b, little end first
+      header[at + k] = std::uint8_t((std::uint64_t(value) >> (8 * b)) & 0xff);
+    }
+  };
+  const std::size_t dim = parsed.version == 1 ? 40 : 16, width = parsed.version == 1 ? 2 : 8;
+  put(dim, 3, width);
+  put(dim + 4 * width, 1, width);
+}
+
+}  // namespace
+
+std::optional<VolumeSource::Taken> GrowingRunFile::poll(Warnings& warnings) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const std::uintmax_t size = fs::file_size(path_, error);
+  if (error) return std::nullopt;  // not there yet
+  if (header_.empty()) {
+    // The header alone (the file is shorter than it declares until its last volume is written).
+    std::vector<std::uint8_t> first(std::min<std::size_t>(std::size_t(size), io::kMaxHeaderBytes));
+    std::ifstream in(path_, std::ios::binary);
+    in.read(reinterpret_cast<char*>(first.data()), std::streamsize(first.size()));
+    if (!in || first.size() < 348) return std::nullopt;
+    Warnings headerWarnings;
+    try {
+      parsed_ = io::parseNiftiHeader(first, path_, headerWarnings);
+    } catch (const Error&) {
+      if (first.size() < io::kMaxHeaderBytes) return std::nullopt;  // half-written yet
+      throw;
+    }
+    if (!parsed_.singleFile)
+      throw Error(path_ + ": a growing run must be one .nii file, not a .hdr/.img pair");
+    warnings.insert(warnings.end(), headerWarnings.begin(), headerWarnings.end());
+    header_.assign(first.begin(), first.begin() + (parsed_.version == 1 ? 348 : 540));
+    makeOneVolume(header_, parsed_);
+  }
+  const std::int64_t bytes = parsed_.voxelsPerVolume * io::bytesPerVoxel(parsed_.datatype);
+  const std::int64_t at = parsed_.voxOffset + next_ * bytes;
+  if (std::int64_t(size) < at + bytes) return std::nullopt;  // volume next_ is not all there
+  auto image = std::make_shared<io::NiftiMemoryImage>();
+  image->name = path_;
+  image->header = header_;
+  auto voxels = std::make_shared<std::vector<std::uint8_t>>(std::size_t(bytes));
+  std::ifstream in(path_, std::ios::binary);
+  in.seekg(at);
+  in.read(reinterpret_cast<char*>(voxels->data()), std::streamsize(bytes));
+  if (!in) return std::nullopt;
+  image->voxels = *voxels;
+  image->owner = voxels;
+  char name[64];
+  std::snprintf(name, sizeof name, " (volume %lld)", static_cast<long long>(next_));
+  ++next_;
+  return Taken{path_ + name,
+               io::readNifti(io::NiftiSource(std::shared_ptr<const io::NiftiMemoryImage>(image)))};
+}
+
 LiveRun::LiveRun(const LoadOptions& load, const FollowOptions& follow)
     : load_(load),
       follow_(follow),
-      folder_(follow.dir,
-              filesOfTheFolder(follow.dir, {load.anatPath, load.eventsPath, load.model.maskPath,
-                                            load.model.confoundsPath})),
+      source_(isRunFileName(follow.dir)
+                  ? std::unique_ptr<VolumeSource>(std::make_unique<GrowingRunFile>(follow.dir))
+                  : std::make_unique<VolumeFolder>(
+                        follow.dir, filesOfTheFolder(follow.dir, {load.anatPath, load.eventsPath,
+                                                                  load.model.maskPath,
+                                                                  load.model.confoundsPath}))),
       lastArrival_(Clock::now()) {
   if (!load.funcPath.empty() || load.funcMemory)
     throw Error("--follow takes the run from its folder: give no --func");
@@ -187,7 +270,7 @@ bool LiveRun::next() {
 }
 
 bool LiveRun::takeAvailable() {
-  std::optional<VolumeFolder::Taken> taken = folder_.poll(warnings_);
+  std::optional<VolumeSource::Taken> taken = source_->poll(warnings_);
   if (!taken) return false;
   lastArrival_ = Clock::now();
   LiveVolume record;

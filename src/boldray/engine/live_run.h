@@ -25,7 +25,7 @@ namespace boldray::engine {
 
 /// How a live run is followed, realigned and modelled.
 struct FollowOptions {
-  std::string dir;               ///< the folder the volumes appear in
+  std::string dir;               ///< the folder the volumes appear in, or a 4D .nii that grows
   double timeoutSeconds = 30;    ///< the run ends when nothing new arrives for this long
   int realignTo = 0;             ///< the volume the others are realigned to; −1: none
   double fdLimitMm = 0.5;        ///< Power's framewise displacement above this flags a volume
@@ -38,24 +38,33 @@ struct FollowOptions {
 };
 
 /// `load` with its anatomy, when it names none, the followed folder's anat.nii.gz (as
-/// `synth --live` writes it); throws an Error when there is none.
+/// `synth --live` writes it; a growing file's: the one beside it); throws an Error when there is
+/// none.
 LoadOptions withFollowedAnatomy(LoadOptions load, const FollowOptions& follow);
+
+/// Where a live run's volumes come from.
+class VolumeSource {
+ public:
+  virtual ~VolumeSource() = default;
+  struct Taken {
+    std::string path;      ///< names the volume in messages
+    io::NiftiImage image;  ///< the volume, a 3D image
+  };
+  /// The next complete volume, read, or nothing yet.
+  virtual std::optional<Taken> poll(Warnings& warnings) = 0;
+};
 
 /// Volumes as they appear in a folder, taken in name order once complete: a `.nii` whose size
 /// is what its header declares, or a `.nii.gz` (or a `.nii` of an unknown size) whose size has
 /// not changed since the last poll and which reads whole. Hidden files and the temporary names
 /// writers rename from are never taken.
-class VolumeFolder {
+class VolumeFolder : public VolumeSource {
  public:
   /// `ignored`: files of the folder that are not volumes (the anatomy beside them).
   explicit VolumeFolder(std::string dir, std::set<std::string> ignored = {});
-  /// The next complete volume, read, or nothing yet. A file that stays unreadable though its
-  /// size is stable for a second is passed over with a warning naming it.
-  struct Taken {
-    std::string path;
-    io::NiftiImage image;
-  };
-  std::optional<Taken> poll(Warnings& warnings);
+  /// A file that stays unreadable though its size is stable for a second is passed over with a
+  /// warning naming it.
+  std::optional<Taken> poll(Warnings& warnings) override;
 
  private:
   std::string dir_;
@@ -65,6 +74,22 @@ class VolumeFolder {
     std::chrono::steady_clock::time_point stableSince;
   };
   std::map<std::string, Seen> seen_;
+};
+
+/// The volumes of a 4D `.nii` whose file grows as they are written (its header first, then one
+/// volume after another): volume t is taken once the file holds all of its bytes. Its header's
+/// dim[4] is not trusted (a writer may give the planned count, or update it). An uncompressed
+/// file only: a gzip stream cannot be read while it is written.
+class GrowingRunFile : public VolumeSource {
+ public:
+  explicit GrowingRunFile(std::string path);
+  std::optional<Taken> poll(Warnings& warnings) override;
+
+ private:
+  std::string path_;
+  std::vector<std::uint8_t> header_;  ///< the fixed header, once the file has it
+  io::NiftiHeader parsed_;
+  std::int64_t next_ = 0;  ///< the next volume
 };
 
 /// One volume of a live run, as it was taken in.
@@ -125,7 +150,7 @@ class LiveRun {
   LoadOptions load_;
   FollowOptions follow_;
   std::shared_ptr<Study> study_;
-  VolumeFolder folder_;
+  std::unique_ptr<VolumeSource> source_;  ///< a folder of volumes, or a growing 4D file
   Warnings warnings_;
   std::chrono::steady_clock::time_point lastArrival_;
   std::vector<LiveVolume> volumes_;

@@ -11,9 +11,9 @@ void addFollowOptions(CLI::App& cmd, engine::FollowOptions& o) {
   auto* follow = cmd.add_option(
       "--follow", o.dir,
       "Follow a run while it is acquired: one NIfTI file per volume appearing in DIR (as "
-      "real-time exports and dcm2niix write them; taken in name order once complete), each "
-      "realigned and added to a live model of the run so far (with --events or --blocks; see "
-      "docs/live.md)");
+      "real-time exports and dcm2niix write them; taken in name order once complete), or the "
+      "volumes of a 4D .nii whose file grows; each realigned and added to a live model of the "
+      "run so far (with --events or --blocks; see docs/live.md)");
   cmd.add_option("--follow-timeout", o.timeoutSeconds,
                  "--follow: the run ends when no volume arrives for this many seconds (default 30)")
       ->check(CLI::Range(0.01, 86400.0))
