@@ -96,9 +96,7 @@ LoadOptions withFollowedAnatomy(LoadOptions load, const FollowOptions& follow) {
   if (!load.anatPath.empty() || load.anatMemory) return load;
   const std::filesystem::path followed(follow.dir);
   const std::string beside =
-      ((isRunFileName(follow.dir) ? followed.parent_path() : followed) /
-       "anat.nii.gz")
-          .string();
+      ((isRunFileName(follow.dir) ? followed.parent_path() : followed) / "anat.nii.gz").string();
   if (!io::fileExists(beside))
     throw Error("--follow " + follow.dir + ": give --anat FILE (the folder has no anat.nii.gz)");
   load.anatPath = beside;
