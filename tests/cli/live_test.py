@@ -143,10 +143,15 @@ def viewer_follows():
 
 
 def write_slowly(source, target, chunk=2048, pause=0.005):
-    """Writes `source` to `target` in place, a chunk at a time, as a writer that does not rename."""
+    """Writes `source` to `target` in place as a writer that does not rename: its header and the
+    first voxels byte by byte, the rest a chunk at a time."""
     data = open(source, "rb").read()
     with open(target, "wb") as f:
-        for i in range(0, len(data), chunk):
+        for i in range(600):
+            f.write(data[i:i + 1])
+            f.flush()
+            time.sleep(0.001)
+        for i in range(600, len(data), chunk):
             f.write(data[i:i + chunk])
             f.flush()
             time.sleep(pause)

@@ -256,8 +256,8 @@ def render_options():
                     "save-scene"}
     not_picture |= set(MODEL_SAMPLES)
     # A live run's are boldray.follow()'s keywords (test_follow_takes_a_live_run_in_...).
-    not_picture |= {"follow", "follow-timeout", "realign-to", "fd-limit", "motion-confounds",
-                    "ar-every", "save-live"}
+    not_picture |= {"follow", "follow-timeout", "realign-to", "fd-limit", "censor",
+                    "motion-confounds", "ar-every", "save-live"}
     return [n for n in names if n.replace("-", "_") not in not_picture and n not in not_picture]
 
 
