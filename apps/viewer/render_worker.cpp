@@ -89,7 +89,10 @@ engine::RenderSession& RenderWorker::setPicture(const RenderRequest& request) {
   // Reduced frames also sample every other step (VTK's InteractiveSampleDistance); opacity
   // correction keeps their look.
   if (!request.fullResolution) view.stepVoxels = std::min(2 * view.stepVoxels, 4.0);
-  if (session.load.glm) picture_->showModel(request.settings.modelShown);
+  // A live run's model shows the same (its next volumes' pictures too: ViewerApp::pollLive).
+  const auto model = session.study->sharedModel();
+  if (session.load.glm || (session.live && model && !model->result->fit.voxels.empty()))
+    picture_->showModel(request.settings.modelShown);
   picture_->set(o.appearance, view, o.shot.mode, o.shot.time);
   // Clusters follow the thresholds; the slices show the ones drawn.
   if (session.hasFunctional()) session.setClustered(picture_->resources().clustered);

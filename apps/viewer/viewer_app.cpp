@@ -184,6 +184,7 @@ void ViewerApp::pollLive() {
   Session* s = controller_.session.get();
   if (!s || !s->live) return;
   if (!s->feed) s->feed = std::make_unique<LiveFeed>(s->live, [] { glfwPostEmptyEvent(); });
+  s->live->setShown(controller_.settings.modelShown);  // the model panel's, for the next volumes
   for (const std::string& m : s->feed->takeMessages()) {
     std::fprintf(stderr, "boldray view: %s\n", m.c_str());
     controller_.status = m;
@@ -481,7 +482,10 @@ void ViewerApp::writeState(const std::string& path) {
                  {"flagged", flagged},
                  {"modelVoxelsShown", controller_.session->study->model()
                                           ? controller_.session->study->model()->shown.size()
-                                          : 0}};
+                                          : 0},
+                 {"modelSummary", controller_.session->study->model()
+                                      ? controller_.session->study->model()->summary()
+                                      : ""}};
   }
   if (controller_.session) {
     j["anat"] = controller_.session->load.anatPath;

@@ -115,7 +115,8 @@ def viewer_follows():
     states = [os.path.join(work, f"view_state{i}.json") for i in (1, 2)]
     shot = os.path.join(work, "view.png")
     with open(script, "w") as f:
-        f.write(f"wait-live 20\nstate {states[0]}\nwait-live 60\nwait 0.3\nstate {states[1]}\n"
+        f.write(f"wait-live 20\nstate {states[0]}\nmodel-threshold z 2.3\nwait-live 60\nwait 0.3\n"
+                f"state {states[1]}\n"
                 f"screenshot {shot}\n")
     while not os.path.exists(os.path.join(folder, "events.tsv")):
         time.sleep(0.05)
@@ -136,6 +137,10 @@ def viewer_follows():
     check(last["live"]["modelVoxelsShown"] > 0,
           f"the live model shows voxels ({last['live']['modelVoxelsShown']})")
     check(last["live"]["flagged"] >= 1, f"the jerks are flagged ({last['live']['flagged']})")
+    # The model panel's threshold, set at 20 volumes, holds for the pictures of the later ones.
+    check("z > 2.3" in last["live"]["modelSummary"],
+          "the model's threshold set mid-run holds for the later volumes: " +
+          last["live"]["modelSummary"])
     image = np.asarray(Image.open(shot).convert("RGB")).astype(int)
     badge = image[20:40, 0:130]
     red = (badge[..., 0] > 150) & (badge[..., 1] < 80) & (badge[..., 2] < 80)

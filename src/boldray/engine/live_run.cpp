@@ -381,6 +381,11 @@ void LiveRun::addVolume(Volume volume, LiveVolume record) {
   volumes_.push_back(std::move(record));
 }
 
+void LiveRun::setShown(const ModelShown& shown) {
+  std::lock_guard lock(shownMutex_);
+  shown_ = shown;
+}
+
 std::shared_ptr<const ModelPicture> LiveRun::picture() {
   const double tr = trSeconds_;
   if (!model_->canFit())
@@ -402,6 +407,25 @@ std::shared_ptr<const ModelPicture> LiveRun::picture() {
   for (const std::string& e : expressions_)
     result->contrasts.push_back(makeContrast(e, result->design, result->fit));
   result_ = result;
+  std::optional<ModelShown> shown;
+  {
+    std::lock_guard lock(shownMutex_);
+    shown = shown_;
+  }
+  if (shown) {  // the model panel's choice, drawn as Study::showModel draws it
+    try {
+      const LoadOptions drawn = withModelShown(load_, *shown);
+      const GlmContrast contrast = shown->contrast.empty()
+                                       ? result->contrasts.front()
+                                       : makeContrast(shown->contrast, result->design, result->fit);
+      return std::make_shared<const ModelPicture>(
+          drawModel(result, contrast, drawn.model, drawn.clusters));
+    } catch (const Error& e) {  // a contrast the panel mistyped: said, and the run goes on
+      warnings_.push_back(std::string(e.what()) + ": the live run shows its first contrast");
+      std::lock_guard lock(shownMutex_);
+      shown_.reset();
+    }
+  }
   return std::make_shared<const ModelPicture>(
       drawModel(result, result->contrasts.front(), load_.model, load_.clusters));
 }

@@ -11,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <string>
@@ -133,6 +134,9 @@ class LiveRun {
   void setApply(std::function<void(std::function<void()>)> apply) { apply_ = std::move(apply); }
   /// Makes a next() waiting for a volume return false (from any thread).
   void cancel() { cancelled_ = true; }
+  /// What the pictures of the next volumes show of the model — contrast, height threshold,
+  /// extent (the viewer's model panel; Study::showModel redraws the current one). Thread-safe.
+  void setShown(const ModelShown& shown);
 
  private:
   void start(const Grid& grid, double trSeconds);
@@ -168,6 +172,8 @@ class LiveRun {
   bool started_ = false;  ///< the first volume has fixed the grid and the TR
   std::function<void(std::function<void()>)> apply_;
   std::atomic<bool> cancelled_{false};
+  std::mutex shownMutex_;
+  std::optional<ModelShown> shown_;  ///< setShown's, else the load's
 };
 
 }  // namespace boldray::engine
