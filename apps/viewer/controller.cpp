@@ -397,14 +397,20 @@ void ViewerController::setMode(RenderMode mode) {
 
 void ViewerController::liveGrew() {
   if (!session || !session->hasFunctional()) return;
-  if (followLive) settings.time = session->timePoints() - 1;
-  // The crosshair goes to the activation once the model first shows some (then it is the
-  // user's).
-  if (!livePeakShown_)
+  if (followLive) {
+    settings.time = session->timePoints() - 1;
+    // The map's scale as `render --follow` draws it: full colour at its 99.95th percentile,
+    // opacity full at twice the smallest z shown (the load's were an empty map's).
+    settings.maxMagnitude = session->study->activityScale().maxMagnitude;
+    if (const auto model = session->study->sharedModel(); model && std::isfinite(model->zCutoff))
+      settings.opacityHigh = 2 * model->zCutoff;
+  }
+  // The crosshair follows the model's peak until the user puts it elsewhere.
+  if (!liveCrosshair_ || crosshairWorld == *liveCrosshair_)
     if (const auto model = session->study->sharedModel())
       if (const std::optional<Vec3> peak = modelPeakWorld(*model)) {
         crosshairWorld = *peak;
-        livePeakShown_ = true;
+        liveCrosshair_ = *peak;
       }
 }
 

@@ -164,7 +164,7 @@ class ViewerController {
 
   // A live run (`view --follow`).
   /// The window applied the live run's newest volumes: the view follows the newest time point
-  /// unless the user has chosen one (followLive off).
+  /// and the model map's scale unless the user has chosen a time (followLive off).
   void liveGrew();
   /// Whether the view shows the newest volume as it arrives (off once the user picks a time).
   bool followLive = true;
@@ -178,7 +178,8 @@ class ViewerController {
   std::size_t scriptNext_ = 0;
   Clock::time_point scriptWaitUntil_{};
   std::size_t scriptWaitVolumes_ = 0;
-  bool livePeakShown_ = false;  ///< the crosshair was put on the live model's first peak
+  /// Where liveGrew last put the crosshair (the model's peak): it follows while there.
+  std::optional<Vec3> liveCrosshair_;
   Clock::time_point scriptSettleStart_{};
 };
 

@@ -35,7 +35,7 @@ struct Session {
   double loadSeconds = 0;
 
   const engine::StudyData& data() const { return study->data(); }
-  bool hasFunctional() const { return study->hasFunctional(); }
+  bool hasFunctional() const { return study && study->hasFunctional(); }
   std::int64_t timePoints() const { return study->timePoints(); }
 
   /// `view --follow`: the live run, its feed (made by the window once it has the session), and

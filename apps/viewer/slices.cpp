@@ -167,8 +167,11 @@ std::vector<std::uint8_t> compositeSlice(const SliceLayers& layers, const Sessio
   const auto clustered = session.clustered();  // the clusters the 3D view shows
   const engine::ActivityReader activity =
       session.study->activityReader(shownTimePoint(s), clustered.get());
-  // Dual coding: the map's ramp blends the colour in, as it sets the 3D view's opacity.
-  const Volume* map = session.resources->scene.functional.opacityMap;
+  // Dual coding: the map's ramp blends the colour in, as it sets the 3D view's opacity. A model's
+  // is its picture's z, the one shown now (a live run's changes with each volume, another
+  // contrast's with the model panel), held while the slice is drawn.
+  const auto model = session.study->sharedModel();
+  const Volume* map = model ? &model->z : session.resources->scene.functional.opacityMap;
   layer.opacityMap = map;
   const std::size_t pixels = layers.functionalIndex.size();
   std::vector<std::uint8_t> supra(transparent ? pixels : 0, 0);

@@ -222,8 +222,9 @@ frontend::PictureOptions pictureOptions(const Session& session, const ViewSettin
     v.cutaway = params.cutaway;
   }
   o.view = frontend::CliViewOptions::from(v);
-  o.shot.mode = session.load.funcPath.empty() ? RenderMode::Structural : s.mode;
-  if (!session.load.funcPath.empty()) {
+  // The study's run (a live run has no file of its own), not the load's path.
+  o.shot.mode = session.hasFunctional() ? s.mode : RenderMode::Structural;
+  if (session.hasFunctional()) {
     if (!s.modelMap) o.shot.time = static_cast<double>(s.time) + s.timeFraction;
     a.threshold = s.threshold;
     a.maxActivity = s.maxMagnitude;

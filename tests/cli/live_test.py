@@ -116,7 +116,7 @@ def viewer_follows():
     shot = os.path.join(work, "view.png")
     with open(script, "w") as f:
         f.write(f"wait-live 20\nstate {states[0]}\nmodel-threshold z 2.3\nwait-live 60\nwait 0.3\n"
-                f"state {states[1]}\n"
+                f"drag -200 60\nwait 0.5\nstate {states[1]}\n"
                 f"screenshot {shot}\n")
     while not os.path.exists(os.path.join(folder, "events.tsv")):
         time.sleep(0.05)
@@ -142,6 +142,13 @@ def viewer_follows():
           "the model's threshold set mid-run holds for the later volumes: " +
           last["live"]["modelSummary"])
     image = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    # The 3D view draws the map (combined, the run's own mode: a live run has no --func file).
+    check("--mode structural" not in last["renderCommand"],
+          "the view's picture is combined: " + last["renderCommand"])
+    v = last["view"]
+    view = image[int(v["y"]):int(v["y"] + v["height"]), int(v["x"]):int(v["x"] + v["width"])]
+    warm = int(((view[..., 0] > view[..., 1] + 60) & (view[..., 0] > view[..., 2] + 60)).sum())
+    check(warm > 30, f"the 3D view shows the activation ({warm} warm pixels)")
     badge = image[20:40, 0:130]
     red = (badge[..., 0] > 150) & (badge[..., 1] < 80) & (badge[..., 2] < 80)
     check(red.sum() > 200, f"the LIVE badge is drawn ({int(red.sum())} red pixels)")
