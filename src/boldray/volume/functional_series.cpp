@@ -56,10 +56,12 @@ void FunctionalSeries::append(const Volume& volume) {
   const std::size_t size = volume.voxels.size() * sizeof(float);
   const std::size_t held = std::size_t(timePoints_) * size;
   if (!growingBytes_ || growingBytes_->size < held + size) {
-    // Room for the run expected, then for twice the run: appending stays one volume's copy on
+    // Room for the run expected (at most 2 GiB of address space at once, which a machine with
+    // little memory still grants), then for twice the run: appending stays one volume's copy on
     // average, and the pages are not touched until written.
-    auto larger =
-        std::make_shared<BulkBytes>(std::max(2 * held, std::size_t(expectedTimePoints_) * size));
+    const std::size_t expected = std::min(std::size_t(expectedTimePoints_) * size,
+                                          std::max(std::size_t{1} << 31, 16 * size));
+    auto larger = std::make_shared<BulkBytes>(std::max(2 * held, expected));
     if (held > 0) std::memcpy(larger->data(), raw_.borrowed.data(), held);
     growingBytes_ = std::move(larger);
   }
