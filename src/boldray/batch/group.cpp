@@ -17,15 +17,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-/// Grids that agree to a thousandth of a millimetre are one grid.
-bool sameGrid(const Grid& a, const Grid& b) {
-  if (a.dims != b.dims) return false;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c)
-      if (std::abs(a.worldFromVoxel.m[r][c] - b.worldFromVoxel.m[r][c]) > 1e-3) return false;
-  return true;
-}
-
 struct SubjectMaps {
   std::string anatomy;       ///< the subject's first run's
   std::vector<Volume> runs;  ///< the first contrast's effect, per run
@@ -69,7 +60,7 @@ std::optional<GroupLevel> groupLevel(const std::vector<std::string>& records, co
     Volume v =
         loadStructuralVolume(io::NiftiSource((fs::path(outDir) / effect).string()), ignored, {});
     auto grid = std::find_if(grids.begin(), grids.end(),
-                             [&](const auto& g) { return sameGrid(g.first, v.grid); });
+                             [&](const auto& g) { return g.first.matches(v.grid); });
     if (grid == grids.end()) grid = grids.insert(grids.end(), {v.grid, {}});
     SubjectMaps& subject = grid->second[r.value("subject", "")];
     if (subject.anatomy.empty()) subject.anatomy = r.value("anat", "");

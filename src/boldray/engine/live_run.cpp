@@ -78,14 +78,6 @@ std::set<std::string> filesOfTheFolder(const std::string& dir,
   return names;
 }
 
-bool sameGrid(const Grid& a, const Grid& b) {
-  if (a.dims != b.dims) return false;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c)
-      if (std::abs(a.worldFromVoxel.m[r][c] - b.worldFromVoxel.m[r][c]) > 1e-3) return false;
-  return true;
-}
-
 std::string dimsText(const std::array<std::int64_t, 3>& d) {
   return std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]);
 }
@@ -281,7 +273,7 @@ bool LiveRun::takeAvailable() {
                         " volumes; a followed folder takes one volume a file: left out");
     return true;
   }
-  if (started_ && !sameGrid(grid, grid_)) {
+  if (started_ && !grid.matches(grid_)) {
     warnings_.push_back(taken->path + ": " +
                         (grid.dims != grid_.dims ? "dim[1..3] " + dimsText(grid.dims) +
                                                        " is not the run's " + dimsText(grid_.dims)

@@ -36,6 +36,12 @@ struct Grid {
   std::array<Vec3, 8> cornersWorld() const;
   /// Centre of the voxel box, in world mm.
   Vec3 centreWorld() const;
+  /// The same lattice placed in the same place: equal dims, and `worldFromVoxel` entries within
+  /// `toleranceMm` (a header's float rounding).
+  bool matches(const Grid& other, double toleranceMm = 1e-3) const {
+    return dims == other.dims &&
+           maxAbsDifference(worldFromVoxel, other.worldFromVoxel) <= toleranceMm;
+  }
 };
 
 struct BrickedVolume;
